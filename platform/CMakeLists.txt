@@ -5,6 +5,7 @@ add_library(rheosim_platform STATIC
   traffic_recorder.cpp
   soc.cpp
   lockstep_checker.cpp
+  numerics_limits.cpp
   vcd_writer.cpp
   cosim.cpp
   resource_report.cpp

@@ -6,6 +6,7 @@
 #include <optional>
 
 #include "platform/lockstep_checker.hpp"
+#include "platform/numerics_limits.hpp"
 #include "platform/resource_report.hpp"
 #include "platform/soc.hpp"
 #include "platform/vcd_writer.hpp"
@@ -143,7 +144,8 @@ nlohmann::json run_cosim(const Scenario& scenario, const PlatformConfig& config,
                            DeviceMap{kAcceleratorBase, kDramBase, config.dram.size_bytes});
   RunRecorder recorder(options.out_dir);
   std::optional<LockstepChecker> checker;
-  if (config.check.every_steps > 0) checker.emplace(scenario, config.check.every_steps);
+  if (config.check.every_steps > 0)
+    checker.emplace(scenario, config.check.every_steps, numerics_limits(scenario, config));
   ProgressMeter progress("co-sim", steps, options.progress);
   if (options.vcd_path) {
     const double window = config.trace.window_s > 0
@@ -362,16 +364,12 @@ nlohmann::json run_cosim(const Scenario& scenario, const PlatformConfig& config,
   if (!checker) {
     report["numerics"]["max_abs_position_error_m"] = nullptr;
     report["numerics"]["max_rel_force_error"] = nullptr;
+    report["numerics"]["within_tolerance"] = nullptr;  // nothing compared
   }
   // Bit-exactness is expected exactly when the accelerator sums in the golden model's order
   // in double precision; anything else then is a regression.
-  const hw::AcceleratorConfig& a = config.accelerator;
-  const bool golden_order =
-      config.order == ElementOrder::input &&
-      (a.fabric == hw::Fabric::banked || a.adder_tree == hw::AdderTree::chain);
-  report["numerics"]["golden_order"] = golden_order;
-  report["numerics"]["expect_bit_exact"] =
-      golden_order && a.number_format == hw::NumberFormat::float64;
+  report["numerics"]["golden_order"] = golden_summation_order(config);
+  report["numerics"]["expect_bit_exact"] = expects_bit_exact(config);
   if (!failure.empty()) {
     report["error"] = failure;
     report["error_step"] = result.error_step;

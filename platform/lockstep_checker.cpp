@@ -5,6 +5,8 @@
 #include <cmath>
 #include <cstring>
 
+#include "sw/util/format.hpp"
+
 namespace rheosim::platform {
 
 nlohmann::json NumericsSummary::to_json() const {
@@ -17,11 +19,21 @@ nlohmann::json NumericsSummary::to_json() const {
                       {"max_abs_force_error_N", max_abs_force_error_N},
                       {"max_rel_force_error", max_rel_force_error}};
   if (!golden_error.empty()) j["golden_error"] = golden_error;
+  j["tolerance"] = {{"bit_exact", limits.bit_exact},
+                    {"position_m", limits.position_m},
+                    {"force_rel", limits.force_rel},
+                    {"basis", limits.basis}};
+  // Nothing compared: nothing to judge.
+  j["within_tolerance"] = checks > 0 ? nlohmann::json(within_tolerance) : nlohmann::json();
+  if (!tolerance_failure.empty()) j["tolerance_failure"] = tolerance_failure;
   return j;
 }
 
-LockstepChecker::LockstepChecker(const Scenario& scenario, std::int64_t every_steps)
-    : golden_(scenario), every_(every_steps) {}
+LockstepChecker::LockstepChecker(const Scenario& scenario, std::int64_t every_steps,
+                                 const NumericsLimits& limits)
+    : golden_(scenario), every_(every_steps) {
+  summary_.limits = limits;
+}
 
 bool LockstepChecker::advance(std::int64_t steps_done) {
   if (!summary_.golden_error.empty()) return false;
@@ -71,6 +83,70 @@ void LockstepChecker::compare(const double* x, const double* v, const double* fo
   if (force_scale_N_ > 0.0)
     summary_.max_rel_force_error =
         std::max(summary_.max_rel_force_error, force_error / force_scale_N_);
+  if (summary_.within_tolerance) check_limits(x, v, force, a, step);
+}
+
+namespace {
+
+const char* const kAxis[3] = {"x", "y", "z"};
+
+std::string full(double v) {
+  return format_double(v);
+}
+
+// "step 12, point 40 position.z: accelerator 0.0123 m, golden model 0.0124 m"
+std::string point_value(std::int64_t step, std::size_t j, const char* figure, const char* unit,
+                        double device, double golden) {
+  return "step " + std::to_string(step) + ", point " + std::to_string(j / 3) + " " + figure + "." +
+         kAxis[j % 3] + ": accelerator " + full(device) + " " + unit + ", golden model " +
+         full(golden) + " " + unit;
+}
+
+bool same_bits(double p, double q) {
+  return std::memcmp(&p, &q, sizeof p) == 0;
+}
+
+}  // namespace
+
+void LockstepChecker::check_limits(const double* x, const double* v, const double* force,
+                                   const std::vector<double>& element_state, std::int64_t step) {
+  const NumericsLimits& limits = summary_.limits;
+  const std::size_t n3 = 3 * golden_.positions().size();
+  const double* gx = golden_.positions().front().data();
+  const double* gv = golden_.velocities().front().data();
+  const double* gf = golden_.internal_forces().front().data();
+  const std::vector<double>& ge = golden_.voigt_fractions();
+  std::string& failure = summary_.tolerance_failure;
+  if (limits.bit_exact) {
+    // Point by point, then element by element: the first value whose bits differ.
+    for (std::size_t j = 0; j < n3 && failure.empty(); ++j) {
+      if (!same_bits(x[j], gx[j]))
+        failure = point_value(step, j, "position", "m", x[j], gx[j]);
+      else if (!same_bits(v[j], gv[j]))
+        failure = point_value(step, j, "velocity", "m/s", v[j], gv[j]);
+      else if (!same_bits(force[j], gf[j]))
+        failure = point_value(step, j, "force", "N", force[j], gf[j]);
+    }
+    for (std::size_t k = 0; k < element_state.size() && failure.empty(); ++k)
+      if (!same_bits(element_state[k], ge[k]))
+        failure = "step " + std::to_string(step) + ", element " + std::to_string(k) +
+                  " state: accelerator " + full(element_state[k]) + ", golden model " + full(ge[k]);
+    if (!failure.empty()) failure += "; bit-exact expected (the golden summation order in float64)";
+  } else {
+    for (std::size_t j = 0; j < n3 && failure.empty(); ++j) {
+      const double position_error = std::abs(x[j] - gx[j]);
+      const double force_rel_error =
+          force_scale_N_ > 0.0 ? std::abs(force[j] - gf[j]) / force_scale_N_ : 0.0;
+      if (!(position_error <= limits.position_m))
+        failure = point_value(step, j, "position", "m", x[j], gx[j]) + ", difference " +
+                  full(position_error) + " m > tolerance_m " + full(limits.position_m) + " m";
+      else if (!(force_rel_error <= limits.force_rel))
+        failure = point_value(step, j, "force", "N", force[j], gf[j]) + ", difference " +
+                  full(force_rel_error) + " of the largest golden force " + full(force_scale_N_) +
+                  " N > force_rel_tolerance " + full(limits.force_rel);
+    }
+  }
+  if (!failure.empty()) summary_.within_tolerance = false;
 }
 
 void LockstepChecker::after_device_step(std::int64_t steps_done, const hw::DatapathView& view,

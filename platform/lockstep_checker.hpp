@@ -1,6 +1,7 @@
 #pragma once
 
 #include <cstdint>
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
@@ -8,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "hw/datapath/datapath.hpp"
+#include "platform/numerics_limits.hpp"
 #include "sw/golden/golden_model.hpp"
 
 namespace rheosim::platform {
@@ -25,6 +27,11 @@ struct NumericsSummary {
   double max_abs_force_error_N = 0.0;
   double max_rel_force_error = 0.0;
   std::string golden_error;  // the golden model stopped (its message)
+  // Against `limits`: false from the first compared value beyond them, which
+  // `tolerance_failure` names (step, point or element, figure, both values, the limit).
+  NumericsLimits limits;
+  bool within_tolerance = true;
+  std::string tolerance_failure;
   nlohmann::json to_json() const;
 };
 
@@ -32,7 +39,10 @@ struct NumericsSummary {
 // steps: positions, velocities, Voigt fractions, and the internal forces of the step.
 class LockstepChecker {
  public:
-  LockstepChecker(const Scenario& scenario, std::int64_t every_steps);
+  // Without limits nothing is out of tolerance.
+  LockstepChecker(const Scenario& scenario, std::int64_t every_steps,
+                  const NumericsLimits& limits = {false, std::numeric_limits<double>::infinity(),
+                                                  std::numeric_limits<double>::infinity(), ""});
 
   // After device step `steps_done` (hw-integrate): the device's local memories, elements in
   // table order, `order[position]` the scenario index.
@@ -49,6 +59,9 @@ class LockstepChecker {
   bool advance(std::int64_t steps_done);  // false when no comparison is due
   void compare(const double* x, const double* v, const double* force, const std::vector<double>& a,
                std::int64_t step);
+  // Records the first value of this check beyond the limits, if there is one.
+  void check_limits(const double* x, const double* v, const double* force,
+                    const std::vector<double>& element_state, std::int64_t step);
 
   GoldenModel golden_;
   std::int64_t every_;

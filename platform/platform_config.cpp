@@ -104,6 +104,9 @@ PlatformConfig read_platform_config(const ConfigObject& root) {
     const ConfigObject c = section(root, "check");
     p.check.every_steps = c.integer("every_steps", p.check.every_steps);
     if (p.check.every_steps < 0) c.fail("every_steps", "must be >= 0 (0 turns the check off)");
+    if (c.has("tolerance_m")) p.check.tolerance_m = c.non_negative("tolerance_m", 0.0);
+    if (c.has("force_rel_tolerance"))
+      p.check.force_rel_tolerance = c.non_negative("force_rel_tolerance", 0.0);
     c.finish();
   }
   {

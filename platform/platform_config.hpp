@@ -1,6 +1,7 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <string>
 
 #include "hw/accelerator_config.hpp"
@@ -33,6 +34,11 @@ struct HostSettings {
 
 struct CheckSettings {
   std::int64_t every_steps = 1;  // compare with the golden model every k steps; 0: off
+  // Largest position difference [m] and force difference relative to the largest golden force
+  // a run may show. Unset: bit-exact where the golden summation order is used in float64, the
+  // number format's default otherwise (platform/numerics_limits.hpp).
+  std::optional<double> tolerance_m;
+  std::optional<double> force_rel_tolerance;
 };
 
 struct ResourceSettings {

@@ -8,6 +8,9 @@ namespace rheosim::app {
 inline constexpr int kExitOk = 0;
 inline constexpr int kExitRunFailed = 1;  // the simulation stopped (collapse, blow-up, bus error)
 inline constexpr int kExitBadInput = 2;   // configuration, file or command-line error
+// The accelerator's numbers left check.tolerance_m / check.force_rel_tolerance (or were not
+// bit-exact where that is expected).
+inline constexpr int kExitOutOfTolerance = 3;
 
 // Each command registers itself on the application and sets a callback that stores its exit
 // code in `exit_code`.
@@ -16,5 +19,6 @@ void add_run_command(CLI::App& app, int& exit_code);
 void add_sweep_command(CLI::App& app, int& exit_code);
 void add_feasibility_command(CLI::App& app, int& exit_code);
 void add_resources_command(CLI::App& app, int& exit_code);
+void add_regress_command(CLI::App& app, int& exit_code);
 
 }  // namespace rheosim::app

@@ -77,6 +77,9 @@ void print_report(const nlohmann::json& r, const std::string& out_dir, const std
         " relative force error %.3g\n",
         n["checks"].get<long long>(), verdict, num(n["max_abs_position_error_m"]),
         num(n["max_rel_force_error"]));
+    if (n.contains("tolerance"))
+      std::printf("  tolerance: %s: %s\n", n["tolerance"].value("basis", "").c_str(),
+                  n["within_tolerance"] == false ? "OUT OF TOLERANCE" : "within");
   } else {
     std::printf("  numerics: lock-step check off\n");
   }
@@ -133,6 +136,11 @@ int run(const RunArgs& args) {
   if (report["status"] != "ok") {
     std::cerr << "rheosim run: run stopped: " << report["error"].get<std::string>() << "\n";
     return kExitRunFailed;
+  }
+  if (report["numerics"]["within_tolerance"] == false) {
+    std::cerr << "rheosim run: numerics out of tolerance: "
+              << report["numerics"].value("tolerance_failure", std::string()) << "\n";
+    return kExitOutOfTolerance;
   }
   return kExitOk;
 }

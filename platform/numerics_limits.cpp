@@ -1,0 +1,79 @@
+#include "platform/numerics_limits.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+
+namespace rheosim::platform {
+
+namespace {
+
+std::string brief(double v) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.3g", v);
+  return text;
+}
+
+}  // namespace
+
+bool golden_summation_order(const PlatformConfig& config) {
+  const hw::AcceleratorConfig& a = config.accelerator;
+  return config.order == ElementOrder::input &&
+         (a.fabric == hw::Fabric::banked || a.adder_tree == hw::AdderTree::chain);
+}
+
+bool expects_bit_exact(const PlatformConfig& config) {
+  return golden_summation_order(config) &&
+         config.accelerator.number_format == hw::NumberFormat::float64;
+}
+
+double unit_roundoff(hw::NumberFormat format) {
+  return format == hw::NumberFormat::float32 ? std::numeric_limits<float>::epsilon() / 2.0
+                                             : std::numeric_limits<double>::epsilon() / 2.0;
+}
+
+double largest_coordinate_m(const Scenario& scenario) {
+  double largest = 0.0;
+  for (const Vec3& p : scenario.object.position)
+    for (int c = 0; c < 3; ++c)
+      largest = std::max(largest, std::abs(p[c]));
+  return largest;
+}
+
+std::size_t largest_point_degree(const Scenario& scenario) {
+  std::vector<std::size_t> degree(scenario.object.node_count(), 0);
+  for (const Element& e : scenario.object.elements) {
+    ++degree[e.start];
+    ++degree[e.end];
+  }
+  return degree.empty() ? 0 : *std::max_element(degree.begin(), degree.end());
+}
+
+NumericsLimits numerics_limits(const Scenario& scenario, const PlatformConfig& config) {
+  NumericsLimits limits;
+  const CheckSettings& check = config.check;
+  if (!check.tolerance_m && !check.force_rel_tolerance && expects_bit_exact(config)) {
+    limits.bit_exact = true;
+    limits.basis = "bit-exact (the golden summation order in float64)";
+    return limits;
+  }
+  const hw::NumberFormat format = config.accelerator.number_format;
+  const double u = unit_roundoff(format);
+  const double steps = static_cast<double>(std::max<std::int64_t>(1, scenario.time.steps()));
+  const double degree =
+      static_cast<double>(std::max<std::size_t>(1, largest_point_degree(scenario)));
+  limits.position_m =
+      check.tolerance_m ? *check.tolerance_m : 2.0 * steps * u * largest_coordinate_m(scenario);
+  limits.force_rel = check.force_rel_tolerance ? *check.force_rel_tolerance : steps * degree * u;
+  const std::string format_name = hw::to_string(format);
+  limits.basis = (check.tolerance_m ? "check.tolerance_m " : "tolerance_m 2 N u |x|max = ") +
+                 brief(limits.position_m) + " m, " +
+                 (check.force_rel_tolerance ? "check.force_rel_tolerance " : "force_rel N d u = ") +
+                 brief(limits.force_rel) + " (N " +
+                 std::to_string(static_cast<std::int64_t>(steps)) + " steps, d " +
+                 std::to_string(static_cast<std::int64_t>(degree)) + ", u of " + format_name + ")";
+  return limits;
+}
+
+}  // namespace rheosim::platform
