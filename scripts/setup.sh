@@ -12,6 +12,7 @@ packages=(
   libgtest-dev googletest libbenchmark-dev
   clang-format
   gnuplot-nox           # plots of design-space sweeps
+  libxml2-dev           # tests read the JUnit XML of regression suites back
 )
 
 missing=()

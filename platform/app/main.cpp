@@ -10,7 +10,7 @@ int main(int argc, char** argv) {
   CLI::App app{
       "rheosim: co-simulation of an FPGA accelerator for virtual rheological objects.\n"
       "Commands: golden (reference simulator), run (co-simulation), sweep (design space),\n"
-      "feasibility (deadlines), resources (FPGA estimate)."};
+      "feasibility (deadlines), resources (FPGA estimate), regress (regression suites)."};
   app.require_subcommand(1);
   int exit_code = rheosim::app::kExitOk;
   rheosim::app::add_golden_command(app, exit_code);
@@ -18,6 +18,7 @@ int main(int argc, char** argv) {
   rheosim::app::add_sweep_command(app, exit_code);
   rheosim::app::add_feasibility_command(app, exit_code);
   rheosim::app::add_resources_command(app, exit_code);
+  rheosim::app::add_regress_command(app, exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -55,13 +55,14 @@ inline CliRun run_rheosim(const std::string& command, const nlohmann::json& scen
 }
 
 // The scenario files in `dir`, sorted; sweep and feasibility files (which name a base
-// scenario instead of being one) left out.
+// scenario instead of being one) and regression suites (which list cases) left out.
 inline std::vector<std::string> shipped_scenarios(const std::string& dir) {
   std::vector<std::string> files;
   for (const auto& entry : std::filesystem::directory_iterator(dir)) {
     if (entry.path().extension() != ".json") continue;
     std::ifstream in(entry.path());
-    if (!nlohmann::json::parse(in).contains("base")) files.push_back(entry.path().string());
+    const nlohmann::json file = nlohmann::json::parse(in);
+    if (!file.contains("base") && !file.contains("cases")) files.push_back(entry.path().string());
   }
   std::sort(files.begin(), files.end());
   return files;

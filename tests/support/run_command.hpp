@@ -5,8 +5,10 @@
 #include <array>
 #include <cstdio>
 #include <string>
+#include <vector>
 
 #include <sys/wait.h>
+#include <unistd.h>
 
 namespace rheosim::testing {
 
@@ -24,6 +26,37 @@ inline CommandResult run_command(const std::string& command) {
   while ((n = std::fread(buffer.data(), 1, buffer.size(), pipe)) > 0)
     result.output.append(buffer.data(), n);
   const int status = pclose(pipe);
+  result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  return result;
+}
+
+// Runs `argv` (argv[0] the program) without a shell, so arguments may hold any character.
+inline CommandResult run_program(const std::vector<std::string>& argv) {
+  CommandResult result;
+  int fds[2];
+  if (pipe(fds) != 0) return result;
+  const pid_t pid = fork();
+  if (pid < 0) return result;
+  if (pid == 0) {
+    dup2(fds[1], STDOUT_FILENO);
+    dup2(fds[1], STDERR_FILENO);
+    close(fds[0]);
+    close(fds[1]);
+    std::vector<char*> args;
+    for (const std::string& a : argv)
+      args.push_back(const_cast<char*>(a.c_str()));
+    args.push_back(nullptr);
+    execv(args[0], args.data());
+    _exit(127);
+  }
+  close(fds[1]);
+  std::array<char, 4096> buffer{};
+  ssize_t n = 0;
+  while ((n = read(fds[0], buffer.data(), buffer.size())) > 0)
+    result.output.append(buffer.data(), static_cast<std::size_t>(n));
+  close(fds[0]);
+  int status = 0;
+  waitpid(pid, &status, 0);
   result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
   return result;
 }

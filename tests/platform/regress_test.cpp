@@ -1,0 +1,527 @@
+// Regression suites: tolerances that fail a run, baselines of the timing figures, JUnit XML,
+// resumption; through the real `rheosim run` and `rheosim regress`.
+
+#include <chrono>
+#include <cmath>
+#include <csignal>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <thread>
+
+#include <gtest/gtest.h>
+#include <libxml/parser.h>
+#include <libxml/tree.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include "platform/explore/plots.hpp"
+#include "platform/explore/regression_suite.hpp"
+#include "platform/lockstep_checker.hpp"
+#include "sw/golden/golden_model.hpp"
+#include "sw/scenario/config_object.hpp"
+#include "sw/scenario/scenario.hpp"
+#include "tests/support/rheosim_cli.hpp"
+
+namespace rheosim::testing {
+namespace {
+
+namespace fs = std::filesystem;
+
+const std::string kExe = RHEOSIM_EXE;
+
+// A 4x4x4 cube on a fixed base, pressed at the top: 200 steps, a fraction of a second.
+nlohmann::json small_scenario(double duration_s = 0.004) {
+  return {
+      {"name", "small_cube"},
+      {"object",
+       {{"lattice",
+         {{"nx", 4},
+          {"ny", 4},
+          {"nz", 4},
+          {"spacing_m", 0.011},
+          {"point_mass_kg", 1e-3},
+          {"material", {{"k1", 200.0}, {"c1", 2.0}, {"c2", 60.0}}}}}}},
+      {"fixed_nodes", {{"face", "z-"}}},
+      {"loads",
+       {{{"type", "indenter"}, {"nodes", {{"face", "z+"}}}, {"path", {{0, 0}, {0.004, 0.0005}}}}}},
+      {"time", {{"dt_s", 2e-5}, {"duration_s", duration_s}}}};
+}
+
+struct Case {
+  std::string name;
+  nlohmann::json set = nlohmann::json::object();
+  std::string command = "run";
+};
+
+// Writes the scenario and a suite naming it by a relative path, in a folder of their own.
+std::string write_suite(const std::string& folder, const std::vector<Case>& cases,
+                        const nlohmann::json& extra = nlohmann::json::object(),
+                        const std::string& suite_name = "small",
+                        const nlohmann::json& scenario = small_scenario()) {
+  const std::string dir = test_temp_dir() + "/" + folder;
+  fs::create_directories(dir);
+  std::ofstream(dir + "/scenario.json") << scenario.dump(2);
+  nlohmann::json suite = extra;
+  suite["name"] = suite_name;
+  for (const Case& c : cases)
+    suite["cases"].push_back(
+        {{"name", c.name}, {"scenario", "scenario.json"}, {"set", c.set}, {"command", c.command}});
+  std::ofstream(dir + "/suite.json") << suite.dump(2);
+  return dir + "/suite.json";
+}
+
+CommandResult regress(const std::string& suite, const std::string& out,
+                      const std::vector<std::string>& extra = {}) {
+  std::vector<std::string> argv = {kExe, "regress", suite, "--out", out};
+  argv.insert(argv.end(), extra.begin(), extra.end());
+  return run_program(argv);
+}
+
+nlohmann::json read_json(const std::string& file) {
+  std::ifstream in(file);
+  return nlohmann::json::parse(in, nullptr, false);
+}
+
+// summary.csv as rows keyed by case name.
+std::map<std::string, std::map<std::string, std::string>> summary_rows(const std::string& out) {
+  const auto rows = explore::read_csv_file(out + "/summary.csv");
+  std::map<std::string, std::map<std::string, std::string>> by_case;
+  for (std::size_t i = 1; i < rows.size(); ++i)
+    for (std::size_t c = 0; c < rows[0].size() && c < rows[i].size(); ++c)
+      by_case[rows[i][0]][rows[0][c]] = rows[i][c];
+  return by_case;
+}
+
+const std::vector<Case> kConfigurations = {
+    {"banked_colored"},
+    {"banked_input", {{"accelerator.order", "input"}}},
+    {"spatial_balanced", {{"accelerator.fabric", "spatial"}}},
+    {"sw_integrate", {{"partition", "sw-integrate"}}},
+    {"float32", {{"accelerator.number_format", "float32"}}},
+    {"golden", nlohmann::json::object(), "golden"},
+};
+
+TEST(Regress, SuitePassesAgainstItsFreshBaseline) {
+  const std::string suite = write_suite("fresh", kConfigurations);
+  const std::string base = test_temp_dir() + "/fresh_baseline";
+  const std::string first = test_temp_dir() + "/fresh_first";
+  const CommandResult update =
+      regress(suite, first, {"--baseline", base, "--update-baseline", "-j", "2"});
+  ASSERT_EQ(update.exit_code, 0) << update.output;
+  // One baseline per case, holding the case's report figures exactly.
+  for (const Case& c : kConfigurations) {
+    const nlohmann::json baseline = read_json(base + "/" + c.name + ".json");
+    ASSERT_TRUE(baseline.is_object()) << c.name;
+    EXPECT_EQ(baseline["case"], c.name);
+    const nlohmann::json& figures = baseline["figures"];
+    if (c.command == "golden") {
+      EXPECT_TRUE(figures.empty()) << "the golden model has no modelled timing";
+      continue;
+    }
+    const nlohmann::json report = read_json(first + "/cases/" + c.name + "/report.json");
+    ASSERT_TRUE(report.is_object()) << c.name;
+    for (const std::string& key : explore::baseline_figure_keys()) {
+      std::string pointer = "/" + key;
+      std::replace(pointer.begin(), pointer.end(), '.', '/');
+      ASSERT_TRUE(figures.contains(key)) << c.name << " " << key;
+      EXPECT_EQ(figures[key], report.at(nlohmann::json::json_pointer(pointer))) << key;
+    }
+    EXPECT_GT(figures["hw.cycles_per_step"].get<double>(), 0.0);
+  }
+  // Against that baseline, in a fresh directory, every case passes.
+  const std::string second = test_temp_dir() + "/fresh_second";
+  const CommandResult check = regress(suite, second, {"--baseline", base, "-j", "2"});
+  ASSERT_EQ(check.exit_code, 0) << check.output;
+  const auto rows = summary_rows(second);
+  ASSERT_EQ(rows.size(), kConfigurations.size());
+  for (const auto& [name, row] : rows) {
+    EXPECT_EQ(row.at("result"), "passed") << name << ": " << row.at("message");
+    EXPECT_EQ(row.at("reused"), "no") << "a fresh directory runs every case";
+  }
+}
+
+TEST(Regress, ChangingElementUnitsFailsExactlyThatCaseNamingTheFigure) {
+  const std::vector<Case> cases = {{"colored"},
+                                   {"input", {{"accelerator.order", "input"}}},
+                                   {"spatial", {{"accelerator.fabric", "spatial"}}}};
+  const std::string suite = write_suite("units", cases);
+  const std::string base = test_temp_dir() + "/units_baseline";
+  const CommandResult update = regress(suite, test_temp_dir() + "/units_first",
+                                       {"--baseline", base, "--update-baseline", "-j", "2"});
+  ASSERT_EQ(update.exit_code, 0) << update.output;
+
+  std::vector<Case> changed = cases;
+  changed[0].set["accelerator.element_units"] = 4;  // the default is 16
+  const std::string changed_suite = write_suite("units_changed", changed);
+  const std::string out = test_temp_dir() + "/units_second";
+  const CommandResult r = regress(changed_suite, out, {"--baseline", base, "-j", "2"});
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  const auto rows = summary_rows(out);
+  ASSERT_EQ(rows.size(), 3u);
+  EXPECT_EQ(rows.at("input").at("result"), "passed");
+  EXPECT_EQ(rows.at("spatial").at("result"), "passed");
+  const auto& failed = rows.at("colored");
+  EXPECT_EQ(failed.at("result"), "failed");
+  EXPECT_EQ(failed.at("failure_type"), "timing");
+  EXPECT_EQ(failed.at("exit_code"), "0") << "the numerics are still within tolerance";
+  // The figure, the baseline's value and the new one, as the two files hold them.
+  const double before =
+      read_json(base + "/colored.json")["figures"]["hw.cycles_per_step"].get<double>();
+  const double after =
+      read_json(out + "/cases/colored/report.json")["hw"]["cycles_per_step"].get<double>();
+  EXPECT_GT(after, before) << "a quarter of the element units takes longer per step";
+  const std::string expected =
+      "hw.cycles_per_step: baseline " + format_double(before) + ", now " + format_double(after);
+  EXPECT_NE(failed.at("message").find(expected), std::string::npos) << failed.at("message");
+  EXPECT_NE(r.output.find(expected), std::string::npos) << "printed too: " << r.output;
+}
+
+TEST(Regress, StatedTimingToleranceLetsASmallChangePass) {
+  const std::vector<Case> cases = {{"colored"}};
+  const std::string base = test_temp_dir() + "/tol_baseline";
+  ASSERT_EQ(regress(write_suite("tol", cases), test_temp_dir() + "/tol_first",
+                    {"--baseline", base, "--update-baseline"})
+                .exit_code,
+            0);
+  // 18 units instead of 16: about 11 % fewer element cycles.
+  std::vector<Case> changed = cases;
+  changed[0].set["accelerator.element_units"] = 18;
+  nlohmann::json loose = {{"timing_tolerance", nlohmann::json::object()}};
+  for (const std::string& key : explore::baseline_figure_keys())
+    loose["timing_tolerance"][key] = 0.5;
+  const CommandResult tolerated = regress(write_suite("tol_loose", changed, loose),
+                                          test_temp_dir() + "/tol_loose_out", {"--baseline", base});
+  EXPECT_EQ(tolerated.exit_code, 0) << tolerated.output;
+  const CommandResult exact = regress(write_suite("tol_exact", changed),
+                                      test_temp_dir() + "/tol_exact_out", {"--baseline", base});
+  EXPECT_EQ(exact.exit_code, 1) << exact.output;
+}
+
+TEST(CompareFigures, EqualUnlessATolerancePermits) {
+  const nlohmann::json base = {{"hw.cycles_per_step", 1000.0}, {"timing.step_latency_s", 5e-6}};
+  EXPECT_TRUE(explore::compare_figures(base, base, {}).empty());
+  nlohmann::json one_ulp = base;
+  one_ulp["timing.step_latency_s"] = std::nextafter(5e-6, 1.0);
+  const auto exact = explore::compare_figures(one_ulp, base, {});
+  ASSERT_EQ(exact.size(), 1u) << "deterministic models: one ulp is a difference";
+  EXPECT_EQ(exact[0].rfind("timing.step_latency_s: baseline 5.0000000000000004e-06, now ", 0), 0u)
+      << exact[0];
+  nlohmann::json moved = base;
+  moved["hw.cycles_per_step"] = 1005.0;
+  EXPECT_TRUE(explore::compare_figures(moved, base, {{"hw.cycles_per_step", 0.01}}).empty());
+  moved["hw.cycles_per_step"] = 1020.0;
+  const auto beyond = explore::compare_figures(moved, base, {{"hw.cycles_per_step", 0.01}});
+  ASSERT_EQ(beyond.size(), 1u);
+  EXPECT_NE(beyond[0].find("baseline 1000, now 1020 (+2 %), tolerance 0.01"), std::string::npos)
+      << beyond[0];
+  nlohmann::json missing = base;
+  missing.erase("hw.cycles_per_step");
+  const auto gone = explore::compare_figures(missing, base, {});
+  ASSERT_EQ(gone.size(), 1u);
+  EXPECT_NE(gone[0].find("hw.cycles_per_step: baseline 1000, missing"), std::string::npos);
+}
+
+// Point 1 of the lattice starts at x = 0.011 m, which float32 cannot hold: after the first
+// step its position differs from the golden model's by float32's rounding of 0.011, about
+// 6e-11 m. Point 0, at the origin, is exact in both.
+TEST(Tolerance, Float32BeyondATightToleranceExitsThreeNamingStepPointAndFigure) {
+  const std::string dir = test_temp_dir() + "/float32_tight";
+  const std::string scenario = test_temp_dir() + "/float32_tight.json";
+  std::ofstream(scenario) << small_scenario().dump(2);
+  const CommandResult r =
+      run_program({kExe, "run", scenario, "-q", "--out", dir, "--set",
+                   "accelerator.number_format=\"float32\"", "--set", "check.tolerance_m=1e-12"});
+  EXPECT_EQ(r.exit_code, 3) << r.output;
+  const std::string named = "numerics out of tolerance: step 1, point 1 position.x: accelerator ";
+  const std::size_t at = r.output.find(named);
+  ASSERT_NE(at, std::string::npos) << r.output;
+  const double device = std::stod(r.output.substr(at + named.size()));
+  const std::size_t golden_at = r.output.find("golden model ", at);
+  ASSERT_NE(golden_at, std::string::npos);
+  const double golden = std::stod(r.output.substr(golden_at + 13));
+  EXPECT_EQ(device, static_cast<double>(static_cast<float>(golden))) << "float32's own rounding";
+  EXPECT_GT(std::abs(device - golden), 1e-12);
+  const nlohmann::json report = read_json(dir + "/report.json");
+  ASSERT_TRUE(report.is_object()) << "the report is kept";
+  EXPECT_EQ(report["numerics"]["within_tolerance"], false);
+  EXPECT_EQ(report["numerics"]["tolerance"]["position_m"], 1e-12);
+
+  // The default tolerances let float32's rounding through.
+  const CommandResult plain = run_program({kExe, "run", scenario, "-q", "--out", dir + "_default",
+                                           "--set", "accelerator.number_format=\"float32\""});
+  EXPECT_EQ(plain.exit_code, 0) << plain.output;
+  EXPECT_EQ(read_json(dir + "_default/report.json")["numerics"]["within_tolerance"], true);
+
+  // And in a suite the case fails as a numerics failure, naming the same place.
+  const std::string suite = write_suite(
+      "tight", {{"plain"},
+                {"float32_tight",
+                 {{"accelerator.number_format", "float32"}, {"check.tolerance_m", 1e-12}}}});
+  const std::string out = test_temp_dir() + "/tight_out";
+  const CommandResult s = regress(suite, out);
+  EXPECT_EQ(s.exit_code, 1) << s.output;
+  const auto rows = summary_rows(out);
+  EXPECT_EQ(rows.at("plain").at("result"), "passed");
+  EXPECT_EQ(rows.at("float32_tight").at("result"), "failed");
+  EXPECT_EQ(rows.at("float32_tight").at("exit_code"), "3");
+  EXPECT_EQ(rows.at("float32_tight").at("failure_type"), "numerics");
+  EXPECT_NE(rows.at("float32_tight").at("message").find("step 1, point 1 position.x"),
+            std::string::npos);
+}
+
+TEST(Tolerance, ForceToleranceIsCheckedOnItsOwn) {
+  const std::string scenario = test_temp_dir() + "/force.json";
+  std::ofstream(scenario) << small_scenario().dump(2);
+  // Positions may differ by a metre; float32 forces still differ by far more than 1e-12.
+  const CommandResult r =
+      run_program({kExe, "run", scenario, "-q", "--set", "accelerator.number_format=\"float32\"",
+                   "--set", "check.tolerance_m=1", "--set", "check.force_rel_tolerance=1e-12"});
+  EXPECT_EQ(r.exit_code, 3) << r.output;
+  EXPECT_NE(r.output.find(" force."), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("> force_rel_tolerance 9.9999999999999998e-13"), std::string::npos)
+      << r.output;
+  // The golden order in double precision is bit-exact and passes with no tolerance at all.
+  const CommandResult exact =
+      run_program({kExe, "run", scenario, "-q", "--out", test_temp_dir() + "/exact", "--set",
+                   "accelerator.order=\"input\""});
+  EXPECT_EQ(exact.exit_code, 0) << exact.output;
+  const nlohmann::json report = read_json(test_temp_dir() + "/exact/report.json");
+  EXPECT_EQ(report["numerics"]["tolerance"]["bit_exact"], true);
+  EXPECT_EQ(report["numerics"]["within_tolerance"], true);
+}
+
+// Where bit-exactness is expected, one ulp anywhere fails the check, naming the value.
+TEST(Tolerance, BitExactCheckNamesTheFirstValueWhoseBitsDiffer) {
+  const nlohmann::json doc = small_scenario();
+  const ConfigObject root(doc, "");
+  const Scenario scenario = read_scenario(root);
+  platform::NumericsLimits exact;
+  exact.bit_exact = true;
+  platform::LockstepChecker checker(scenario, 1, exact);
+  GoldenModel golden(scenario);
+  for (std::int64_t step = 1; step <= 3; ++step) {
+    golden.step();
+    MotionState state = golden.state();
+    if (step == 2) state.v[7][1] = std::nextafter(state.v[7][1], 1.0);
+    checker.after_host_step(step, state, golden.rates());
+    EXPECT_EQ(checker.summary().within_tolerance, step < 2) << step;
+  }
+  const std::string& failure = checker.summary().tolerance_failure;
+  EXPECT_EQ(failure.rfind("step 2, point 7 velocity.y: accelerator ", 0), 0u) << failure;
+  EXPECT_NE(failure.find("bit-exact expected"), std::string::npos) << failure;
+  EXPECT_EQ(checker.summary().to_json()["within_tolerance"], false);
+}
+
+// Counts the elements called `name` under `node`.
+int count_elements(xmlNode* node, const char* name) {
+  int n = 0;
+  for (xmlNode* c = node; c; c = c->next) {
+    if (c->type == XML_ELEMENT_NODE && xmlStrcmp(c->name, BAD_CAST name) == 0) ++n;
+    n += count_elements(c->children, name);
+  }
+  return n;
+}
+
+std::string attribute(xmlNode* node, const char* name) {
+  xmlChar* v = xmlGetProp(node, BAD_CAST name);
+  std::string s = v ? reinterpret_cast<const char*>(v) : "";
+  xmlFree(v);
+  return s;
+}
+
+xmlNode* first_child(xmlNode* node, const char* name) {
+  for (xmlNode* c = node->children; c; c = c->next)
+    if (c->type == XML_ELEMENT_NODE && xmlStrcmp(c->name, BAD_CAST name) == 0) return c;
+  return nullptr;
+}
+
+TEST(Junit, ParsesAsXmlWithTheRightCountsAndEveryNameIntact) {
+  const std::string suite_name = "suite <&> \"quoted\" 'single' ]]>";
+  const std::string passing = "passes <1> & \"2\"";
+  const std::string failing = "fails 'float32' \xC3\xA9";  // é
+  const std::string control = std::string("bell\x07") + "here";
+  const std::string suite = write_suite(
+      "junit",
+      {{passing},
+       {failing, {{"accelerator.number_format", "float32"}, {"check.tolerance_m", 1e-12}}},
+       {control, nlohmann::json::object(), "golden"}},
+      nlohmann::json::object(), suite_name);
+  const std::string junit = test_temp_dir() + "/junit.xml";
+  const CommandResult r = regress(suite, test_temp_dir() + "/junit_out", {"--junit", junit});
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+
+  // libxml2 without recovery: any error and there is no document.
+  xmlDoc* doc = xmlReadFile(junit.c_str(), nullptr, XML_PARSE_NONET);
+  ASSERT_NE(doc, nullptr) << read_text(junit);
+  xmlNode* root = xmlDocGetRootElement(doc);
+  ASSERT_NE(root, nullptr);
+  EXPECT_EQ(std::string(reinterpret_cast<const char*>(root->name)), "testsuites");
+  EXPECT_EQ(attribute(root, "tests"), "3");
+  EXPECT_EQ(attribute(root, "failures"), "1");
+  xmlNode* testsuite = first_child(root, "testsuite");
+  ASSERT_NE(testsuite, nullptr);
+  EXPECT_EQ(attribute(testsuite, "name"), suite_name);
+  EXPECT_EQ(attribute(testsuite, "tests"), "3");
+  EXPECT_EQ(attribute(testsuite, "failures"), "1");
+  EXPECT_EQ(count_elements(root, "testcase"), 3);
+  EXPECT_EQ(count_elements(root, "failure"), 1);
+  std::map<std::string, xmlNode*> cases;
+  for (xmlNode* c = testsuite->children; c; c = c->next)
+    if (c->type == XML_ELEMENT_NODE) cases[attribute(c, "name")] = c;
+  ASSERT_EQ(cases.count(passing), 1u);
+  ASSERT_EQ(cases.count(failing), 1u);
+  // A control character is not allowed in XML 1.0, even as a reference: it becomes U+FFFD.
+  EXPECT_EQ(cases.count("bell\xEF\xBF\xBDhere"), 1u);
+  EXPECT_EQ(first_child(cases[passing], "failure"), nullptr);
+  xmlNode* failure = first_child(cases[failing], "failure");
+  ASSERT_NE(failure, nullptr);
+  EXPECT_EQ(attribute(failure, "type"), "numerics");
+  EXPECT_NE(attribute(failure, "message").find("step 1, point 1 position.x"), std::string::npos);
+  xmlFreeDoc(doc);
+}
+
+TEST(Junit, EscapingKeepsAnyBytesParseable) {
+  std::string nasty = "a<b>&c\"d'e\x01\x1F\x7F]]>";
+  nasty += "\xFF\xC3";                       // malformed UTF-8, a truncated sequence
+  nasty += "\xED\xA0\x80";                   // an encoded surrogate
+  nasty += "\xE2\x82\xAC \xF0\x9F\x98\x80";  // euro sign, an emoji: kept
+  const std::string xml =
+      "<r a=\"" + explore::xml_escape(nasty) + "\">" + explore::xml_escape(nasty) + "</r>";
+  xmlDoc* doc =
+      xmlReadMemory(xml.data(), static_cast<int>(xml.size()), "mem.xml", "UTF-8", XML_PARSE_NONET);
+  ASSERT_NE(doc, nullptr) << xml;
+  xmlNode* root = xmlDocGetRootElement(doc);
+  const std::string value = attribute(root, "a");
+  EXPECT_EQ(value.rfind("a<b>&c\"d'e", 0), 0u) << value;
+  EXPECT_NE(value.find("\xE2\x82\xAC \xF0\x9F\x98\x80"), std::string::npos);
+  xmlChar* text = xmlNodeGetContent(root);
+  EXPECT_EQ(std::string(reinterpret_cast<const char*>(text)), value);
+  xmlFree(text);
+  xmlFreeDoc(doc);
+}
+
+TEST(Regress, KilledRegressResumesWithoutRepeatingFinishedCases) {
+  std::vector<Case> cases;
+  for (int units = 1; units <= 8; ++units)
+    cases.push_back({"units_" + std::to_string(units), {{"accelerator.element_units", units}}});
+  const std::string suite =
+      write_suite("resume", cases, nlohmann::json::object(), "resume", small_scenario(0.05));
+  const std::string out = test_temp_dir() + "/resume_out";
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    execl(kExe.c_str(), kExe.c_str(), "regress", suite.c_str(), "-q", "--out", out.c_str(),
+          static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  // Kill it once at least two cases are in.
+  auto finished_cases = [&] {
+    std::map<std::string, fs::file_time_type> done;
+    for (const Case& c : cases) {
+      const std::string result = out + "/cases/" + c.name + "/result.json";
+      if (fs::exists(result))
+        done[c.name] = fs::last_write_time(out + "/cases/" + c.name + "/report.json");
+    }
+    return done;
+  };
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+  while (std::chrono::steady_clock::now() < deadline && finished_cases().size() < 2)
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  kill(pid, SIGKILL);
+  waitpid(pid, nullptr, 0);
+  const auto finished = finished_cases();
+  ASSERT_GE(finished.size(), 2u) << "no case finished before the kill";
+  ASSERT_LT(finished.size(), cases.size()) << "the suite finished before it could be killed";
+  std::this_thread::sleep_for(std::chrono::milliseconds(50));  // let orphans, if any, die
+
+  const CommandResult again = regress(suite, out);
+  ASSERT_EQ(again.exit_code, 0) << again.output;
+  EXPECT_NE(again.output.find("(" + std::to_string(finished.size()) + " from an earlier run)"),
+            std::string::npos)
+      << again.output;
+  const auto rows = summary_rows(out);
+  ASSERT_EQ(rows.size(), cases.size());
+  for (const auto& [name, row] : rows) {
+    EXPECT_EQ(row.at("result"), "passed") << name;
+    EXPECT_EQ(row.at("reused"), finished.count(name) ? "yes" : "no") << name;
+  }
+  for (const auto& [name, written] : finished)
+    EXPECT_EQ(fs::last_write_time(out + "/cases/" + name + "/report.json"), written)
+        << name << " ran again";
+
+  // A case whose inputs changed is run again, not reused.
+  std::vector<Case> edited = cases;
+  edited[0].set["accelerator.element_units"] = 9;
+  const std::string edited_suite =
+      write_suite("resume", edited, nlohmann::json::object(), "resume", small_scenario(0.05));
+  const CommandResult third = regress(edited_suite, out);
+  ASSERT_EQ(third.exit_code, 0) << third.output;
+  EXPECT_EQ(summary_rows(out).at("units_1").at("reused"), "no");
+  EXPECT_EQ(summary_rows(out).at("units_2").at("reused"), "yes");
+}
+
+TEST(Regress, BadSuiteOrInputExitsTwoNamingTheCulprit) {
+  struct Bad {
+    nlohmann::json suite;
+    std::string named;
+  };
+  const nlohmann::json good_case = {{"name", "c"}, {"scenario", "scenario.json"}};
+  std::vector<Bad> bad = {
+      {{{"cases", {{{"name", "c"}, {"scenario", "scenario.json"}, {"sett", {}}}}}},
+       "cases[0].sett"},
+      {{{"cases",
+         {{{"name", "typo"},
+           {"scenario", "scenario.json"},
+           {"set", {{"accelerator.element_unitz", 4}}}}}}},
+       "element_unitz"},
+      {{{"cases", {{{"name", "gone"}, {"scenario", "missing.json"}}}}}, "missing.json"},
+      {{{"cases", {good_case, good_case}}}, "'c' names two cases"},
+      {{{"cases", {good_case}}, {"timing_tolerance", {{"hw.cycles", 0.1}}}},
+       "timing_tolerance.hw.cycles: is not a timing figure"},
+      {{{"cases", nlohmann::json::array()}}, "cases"},
+  };
+  const std::string dir = test_temp_dir() + "/bad";
+  fs::create_directories(dir);
+  std::ofstream(dir + "/scenario.json") << small_scenario().dump(2);
+  for (std::size_t i = 0; i < bad.size(); ++i) {
+    const std::string file = dir + "/suite" + std::to_string(i) + ".json";
+    std::ofstream(file) << bad[i].suite.dump(2);
+    const CommandResult r = regress(file, dir + "/out" + std::to_string(i));
+    EXPECT_EQ(r.exit_code, 2) << bad[i].suite.dump() << "\n" << r.output;
+    EXPECT_NE(r.output.find(bad[i].named), std::string::npos) << r.output;
+  }
+  // A case with no baseline fails (the others may pass); it is not bad input.
+  const std::string file = dir + "/nobase.json";
+  std::ofstream(file) << nlohmann::json{{"cases", {good_case}}}.dump(2);
+  fs::create_directories(dir + "/empty_baseline");
+  const CommandResult r =
+      regress(file, dir + "/nobase_out", {"--baseline", dir + "/empty_baseline"});
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("no baseline"), std::string::npos) << r.output;
+  const CommandResult no_dir = regress(file, dir + "/nodir_out", {"--update-baseline"});
+  EXPECT_EQ(no_dir.exit_code, 2) << no_dir.output;
+  EXPECT_NE(no_dir.output.find("--baseline"), std::string::npos) << no_dir.output;
+}
+
+TEST(ShippedSuite, EveryCaseHasACommittedBaselineWithItsFigures) {
+  const std::string dir = std::string(RHEOSIM_SOURCE_DIR) + "/scenarios";
+  const explore::RegressionSuite suite =
+      explore::read_regression_suite(dir + "/regression_suite.json");
+  ASSERT_GE(suite.cases.size(), 8u);
+  std::size_t with_timing = 0;
+  for (const explore::RegressionCase& c : suite.cases) {
+    const nlohmann::json baseline =
+        read_json(dir + "/regression_baseline/" + c.file_stem + ".json");
+    ASSERT_TRUE(baseline.is_object()) << c.name;
+    EXPECT_EQ(baseline["case"], c.name);
+    if (c.command == "run") {
+      ++with_timing;
+      EXPECT_EQ(baseline["figures"].size(), explore::baseline_figure_keys().size()) << c.name;
+    }
+  }
+  EXPECT_GE(with_timing, 7u);
+}
+
+}  // namespace
+}  // namespace rheosim::testing
