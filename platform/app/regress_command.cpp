@@ -24,7 +24,7 @@ struct RegressArgs {
   bool quiet = false;
 };
 
-void print_table(const explore::RegressionSuite& suite, const explore::RegressSummary& s) {
+void print_table(const explore::RegressSummary& s) {
   std::size_t width = 4;
   for (const explore::CaseResult& r : s.cases)
     width = std::max(width, r.regression_case->name.size());
@@ -39,7 +39,6 @@ void print_table(const explore::RegressionSuite& suite, const explore::RegressSu
                 r.regression_case->name.c_str(), r.passed ? "passed" : "FAILED", r.seconds,
                 cycles.c_str(), r.reused ? "(earlier run) " : "", r.message.c_str());
   }
-  (void)suite;
 }
 
 int run(const RegressArgs& args) {
@@ -80,7 +79,7 @@ int run(const RegressArgs& args) {
                 summary.cases.size(), summary.passed, summary.failed);
     if (summary.reused > 0) std::printf(" (%zu from an earlier run)", summary.reused);
     std::printf(", %.1f s\n", summary.seconds);
-    print_table(suite, summary);
+    print_table(summary);
     std::printf("  summary in %s/summary.csv\n", args.out_dir.c_str());
     if (!args.junit.empty()) std::printf("  JUnit XML in %s\n", args.junit.c_str());
     if (args.update_baseline)

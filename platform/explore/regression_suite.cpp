@@ -274,6 +274,9 @@ void judge(CaseResult& r, const fs::path& dir, const RegressOptions& o) {
                                          ? report["error"].get<std::string>()
                                          : log_tail(log)));
       break;
+    case 2:  // the suite checked the scenario; the case's process still refused it
+      add_failure(r, "input", "bad input: " + log_tail(log));
+      break;
     default:
       add_failure(r, "crash",
                   "exited with code " + std::to_string(r.exit_code) + ": " + log_tail(log));
@@ -341,7 +344,7 @@ RegressSummary run_regression(const RegressionSuite& suite, const RegressOptions
     const nlohmann::json previous = read_json(dirs[i] / "result.json");
     if (previous.is_object() && previous.value("command", "") == rc.command &&
         previous.contains("document") && previous["document"] == rc.document &&
-        previous.contains("exit_code")) {
+        previous.contains("exit_code") && previous["exit_code"].is_number_integer()) {
       r.reused = true;
       r.exit_code = previous["exit_code"].get<int>();
       r.seconds = previous.value("seconds", 0.0);
@@ -391,7 +394,6 @@ RegressSummary run_regression(const RegressionSuite& suite, const RegressOptions
             std::fflush(stderr);
           }
         });
-    (void)rc;
   }
   pool.run();
   if (o.progress && !pending.empty()) std::fputc('\n', stderr);

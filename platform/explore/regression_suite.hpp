@@ -66,7 +66,7 @@ struct CaseResult {
   int exit_code = -1;
   double seconds = 0.0;
   bool passed = false;
-  std::string failure_type;  // numerics, timing, baseline, run, crash; empty when passed
+  std::string failure_type;  // numerics, timing, baseline, run, input, crash; empty: passed
   std::string message;       // why it failed, every reason
   nlohmann::json figures = nlohmann::json::object();
 };
