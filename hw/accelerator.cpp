@@ -114,10 +114,10 @@ void Accelerator::build_registers() {
   config("element_table", reg::kElementTable, 8);
   config("point_table", reg::kPointTable, 8);
   config("state_table", reg::kStateTable, 8);
-  config("voigt_table", reg::kVoigtTable, 8);
+  config("damper_table", reg::kDamperTable, 8);
   config("external_table", reg::kExternalTable, 8);
   config("force_table", reg::kForceTable, 8);
-  config("adot_table", reg::kAdotTable, 8);
+  config("damper_rate_table", reg::kDamperRateTable, 8);
   config("drive_table", reg::kDriveTable, 8);
   config("probe_list", reg::kProbeList, 8);
   config("probe_table", reg::kProbeTable, 8);
@@ -231,7 +231,7 @@ void Accelerator::load() {
   const unsigned rb = real_bytes(config_.number_format);
   // Every table is fetched before any is unpacked: a failed transfer leaves the local
   // memories as they were.
-  std::vector<std::uint8_t> element_bytes, material_bytes, point_bytes, state_bytes, voigt_bytes,
+  std::vector<std::uint8_t> element_bytes, material_bytes, point_bytes, state_bytes, damper_bytes,
       external_bytes, probe_bytes;
   dma_read("elements", reg("element_table"), elements * element_record_bytes(rb));
   element_bytes.swap(staging_);
@@ -241,8 +241,8 @@ void Accelerator::load() {
   point_bytes.swap(staging_);
   dma_read("state", reg("state_table"), points * state_record_bytes(rb));
   state_bytes.swap(staging_);
-  dma_read("voigt", reg("voigt_table"), elements * rb);
-  voigt_bytes.swap(staging_);
+  dma_read("damper", reg("damper_table"), elements * rb);
+  damper_bytes.swap(staging_);
   dma_read("external", reg("external_table"), points * 3 * rb);
   external_bytes.swap(staging_);
   dma_read("probe list", reg("probe_list"), probes * 4);
@@ -260,7 +260,7 @@ void Accelerator::load() {
   datapath_->load_elements(element_bytes, elements);
   datapath_->load_materials(material_bytes, materials);
   datapath_->load_state(state_bytes);
-  datapath_->load_voigt(voigt_bytes);
+  datapath_->load_damper(damper_bytes);
   datapath_->load_external(external_bytes);
   datapath_->load_probe_list(probe_bytes, probes);
   const double direction[3] = {bits_double(reg("drive_direction_x")),
@@ -328,9 +328,9 @@ void Accelerator::evaluate() {
   std::vector<std::uint8_t> state_bytes;
   dma_read("state", reg("state_table"), datapath_->points() * state_record_bytes(rb));
   state_bytes.swap(staging_);
-  dma_read("voigt", reg("voigt_table"), datapath_->elements() * rb);
+  dma_read("damper", reg("damper_table"), datapath_->elements() * rb);
   datapath_->load_state(state_bytes);
-  datapath_->load_voigt(staging_);
+  datapath_->load_damper(staging_);
   const ComputeStatus forces = datapath_->force_pass();
   if (!forces.ok()) throw CommandFailure{forces.code, forces.index};
   charge(timing_.elements_cycles, PhaseSpan::elements);
@@ -338,16 +338,16 @@ void Accelerator::evaluate() {
   account_force_passes(1, false);
   datapath_->store_forces(outgoing_);
   dma_write(reg("force_table"), outgoing_);
-  datapath_->store_adot(outgoing_);
-  dma_write(reg("adot_table"), outgoing_);
+  datapath_->store_damper_rate(outgoing_);
+  dma_write(reg("damper_rate_table"), outgoing_);
 }
 
 void Accelerator::store() {
   if (!loaded_) throw CommandFailure{ErrorCode::bad_command};
   datapath_->store_state(outgoing_);
   dma_write(reg("state_table"), outgoing_);
-  datapath_->store_voigt(outgoing_);
-  dma_write(reg("voigt_table"), outgoing_);
+  datapath_->store_damper(outgoing_);
+  dma_write(reg("damper_table"), outgoing_);
 }
 
 }  // namespace rheosim::hw

@@ -158,13 +158,15 @@ nlohmann::json run_cosim(const Scenario& scenario, const PlatformConfig& config,
   const std::vector<ElementRecord> topology = frames_every > 0
                                                   ? make_element_table(scenario.object).elements
                                                   : std::vector<ElementRecord>{};
-  if (frames_every > 0)
-    recorder.frame(0.0, topology, scenario.object.position, scenario.object.velocity,
-                   scenario.object.voigt_fraction);
+  if (frames_every > 0) {
+    const MotionState initial = StepRules(scenario).initial_state();
+    recorder.frame(0.0, topology, initial.x, initial.v, initial.damper_length);
+  }
   MotionState frame_state;
   auto device_frame = [&](std::int64_t steps_done, const hw::DatapathView& view) {
     const std::size_t n = scenario.object.node_count();
-    frame_state.x.resize(n), frame_state.v.resize(n), frame_state.a.resize(view.a->size());
+    frame_state.x.resize(n), frame_state.v.resize(n),
+        frame_state.damper_length.resize(view.damper_length->size());
     for (std::size_t i = 0; i < n; ++i)
       for (int c = 0; c < 3; ++c) {
         frame_state.x[i][c] = (*view.x)[3 * i + c];
@@ -172,9 +174,9 @@ nlohmann::json run_cosim(const Scenario& scenario, const PlatformConfig& config,
       }
     const std::vector<std::uint32_t>& order = driver.element_order();
     for (std::size_t pos = 0; pos < order.size(); ++pos)
-      frame_state.a[order[pos]] = (*view.a)[pos];
+      frame_state.damper_length[order[pos]] = (*view.damper_length)[pos];
     recorder.frame(scenario.time.time_of_step(steps_done), topology, frame_state.x, frame_state.v,
-                   frame_state.a);
+                   frame_state.damper_length);
   };
 
   soc.accelerator.set_step_observer([&](std::uint64_t counter, const hw::DatapathView& view) {
@@ -186,7 +188,7 @@ nlohmann::json run_cosim(const Scenario& scenario, const PlatformConfig& config,
   const HostStepObserver host_observer = [&](std::int64_t n, const MotionState& s, const Rates& r) {
     if (checker) checker->after_host_step(n, s, r);
     if (frames_every > 0 && n % frames_every == 0)
-      recorder.frame(scenario.time.time_of_step(n), topology, s.x, s.v, s.a);
+      recorder.frame(scenario.time.time_of_step(n), topology, s.x, s.v, s.damper_length);
     progress.update(n);
   };
   const HostProgramConfig host_config{config.partition, config.order, config.host.haptic_rate_hz};
@@ -383,9 +385,9 @@ nlohmann::json run_cosim(const Scenario& scenario, const PlatformConfig& config,
     const std::vector<ElementRecord> elements = make_element_table(scenario.object).elements;
     if (frames_every > 0 && result.steps_done % frames_every != 0)
       recorder.frame(scenario.time.time_of_step(result.steps_done), elements, result.final_state.x,
-                     result.final_state.v, result.final_state.a);
+                     result.final_state.v, result.final_state.damper_length);
     recorder.final_state(elements, result.final_state.x, result.final_state.v,
-                         result.final_state.a);
+                         result.final_state.damper_length);
   }
   recorder.report(report);
   if (options.vcd_path) write_vcd(*options.vcd_path, soc);

@@ -13,7 +13,7 @@ nlohmann::json NumericsSummary::to_json() const {
                       {"first_difference_step", first_difference_step},
                       {"max_abs_position_error_m", max_abs_position_error_m},
                       {"max_abs_velocity_error_m_per_s", max_abs_velocity_error_m_per_s},
-                      {"max_abs_voigt_error", max_abs_voigt_error},
+                      {"max_abs_damper_length_error_m", max_abs_damper_length_error_m},
                       {"max_abs_force_error_N", max_abs_force_error_N},
                       {"max_rel_force_error", max_rel_force_error}};
   if (!golden_error.empty()) j["golden_error"] = golden_error;
@@ -38,17 +38,17 @@ bool LockstepChecker::advance(std::int64_t steps_done) {
 }
 
 void LockstepChecker::compare(const double* x, const double* v, const double* force,
-                              const std::vector<double>& a, std::int64_t step) {
+                              const std::vector<double>& damper_length, std::int64_t step) {
   const std::size_t n3 = 3 * golden_.positions().size();
   const double* gx = golden_.positions().front().data();
   const double* gv = golden_.velocities().front().data();
   const double* gf = golden_.internal_forces().front().data();
-  const std::vector<double>& ga = golden_.voigt_fractions();
+  const std::vector<double>& gd = golden_.damper_lengths();
   // Vec3 arrays are contiguous triples of doubles, as the device's flat arrays are.
   const bool same = std::memcmp(x, gx, n3 * sizeof(double)) == 0 &&
                     std::memcmp(v, gv, n3 * sizeof(double)) == 0 &&
                     std::memcmp(force, gf, n3 * sizeof(double)) == 0 &&
-                    (a.empty() || std::memcmp(a.data(), ga.data(), a.size() * sizeof(double)) == 0);
+                    std::memcmp(damper_length.data(), gd.data(), gd.size() * sizeof(double)) == 0;
   ++summary_.checks;
   if (!same && summary_.bit_exact) {
     summary_.bit_exact = false;
@@ -65,8 +65,9 @@ void LockstepChecker::compare(const double* x, const double* v, const double* fo
         std::max(summary_.max_abs_velocity_error_m_per_s, std::abs(v[j] - gv[j]));
     force_error = std::max(force_error, std::abs(force[j] - gf[j]));
   }
-  for (std::size_t k = 0; k < a.size(); ++k)
-    summary_.max_abs_voigt_error = std::max(summary_.max_abs_voigt_error, std::abs(a[k] - ga[k]));
+  for (std::size_t k = 0; k < gd.size(); ++k)
+    summary_.max_abs_damper_length_error_m =
+        std::max(summary_.max_abs_damper_length_error_m, std::abs(damper_length[k] - gd[k]));
   summary_.max_abs_force_error_N = std::max(summary_.max_abs_force_error_N, force_error);
   if (force_scale_N_ > 0.0)
     summary_.max_rel_force_error =
@@ -76,17 +77,17 @@ void LockstepChecker::compare(const double* x, const double* v, const double* fo
 void LockstepChecker::after_device_step(std::int64_t steps_done, const hw::DatapathView& view,
                                         const std::vector<std::uint32_t>& order) {
   if (!advance(steps_done)) return;
-  a_scenario_order_.resize(order.size());
+  damper_scenario_order_.resize(order.size());
   for (std::size_t pos = 0; pos < order.size(); ++pos)
-    a_scenario_order_[order[pos]] = (*view.a)[pos];
-  compare(view.x->data(), view.v->data(), view.force->data(), a_scenario_order_, steps_done);
+    damper_scenario_order_[order[pos]] = (*view.damper_length)[pos];
+  compare(view.x->data(), view.v->data(), view.force->data(), damper_scenario_order_, steps_done);
 }
 
 void LockstepChecker::after_host_step(std::int64_t steps_done, const MotionState& state,
                                       const Rates& rates) {
   if (!advance(steps_done)) return;
-  compare(state.x.front().data(), state.v.front().data(), rates.force.front().data(), state.a,
-          steps_done);
+  compare(state.x.front().data(), state.v.front().data(), rates.force.front().data(),
+          state.damper_length, steps_done);
 }
 
 double measure_golden_seconds_per_step(const Scenario& scenario, std::int64_t max_steps) {

@@ -19,7 +19,7 @@ struct NumericsSummary {
   std::int64_t first_difference_step = -1;  // first check that was not bit-exact
   double max_abs_position_error_m = 0.0;
   double max_abs_velocity_error_m_per_s = 0.0;
-  double max_abs_voigt_error = 0.0;
+  double max_abs_damper_length_error_m = 0.0;
   // Largest force difference on any point [N], and that relative to the largest golden force
   // seen in the run so far (a run starting at rest has no force to be relative to).
   double max_abs_force_error_N = 0.0;
@@ -29,7 +29,7 @@ struct NumericsSummary {
 };
 
 // Runs the golden model in lock step with the co-simulation and compares states every k
-// steps: positions, velocities, Voigt fractions, and the internal forces of the step.
+// steps: positions, velocities, damper lengths, and the internal forces of the step.
 class LockstepChecker {
  public:
   LockstepChecker(const Scenario& scenario, std::int64_t every_steps);
@@ -47,15 +47,15 @@ class LockstepChecker {
 
  private:
   bool advance(std::int64_t steps_done);  // false when no comparison is due
-  void compare(const double* x, const double* v, const double* force, const std::vector<double>& a,
-               std::int64_t step);
+  void compare(const double* x, const double* v, const double* force,
+               const std::vector<double>& damper_length, std::int64_t step);
 
   GoldenModel golden_;
   std::int64_t every_;
   NumericsSummary summary_;
   double golden_seconds_ = 0.0;
   double force_scale_N_ = 0.0;  // largest golden force component so far
-  std::vector<double> a_scenario_order_;
+  std::vector<double> damper_scenario_order_;
 };
 
 // Wall time per step of the golden model on this scenario, from up to `max_steps` steps (at

@@ -43,10 +43,10 @@ void BM_ForcePass(benchmark::State& state) {
   const Scenario s = cube_scenario(static_cast<int>(state.range(0)));
   const auto table = make_element_table(s.object);
   std::vector<Vec3> v(s.object.node_count(), Vec3(1e-3, -2e-3, 5e-4)), force;
-  std::vector<double> adot;
+  std::vector<double> damper_rate;
   for (auto _ : state) {
-    benchmark::DoNotOptimize(accumulate_internal_forces(table, s.object.position, v,
-                                                        s.object.voigt_fraction, force, adot));
+    benchmark::DoNotOptimize(accumulate_internal_forces(
+        table, s.object.position, v, s.object.damper_length, force, damper_rate));
     benchmark::ClobberMemory();
   }
   const double k = static_cast<double>(table.size());

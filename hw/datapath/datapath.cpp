@@ -37,8 +37,8 @@ class LocalDatapath final : public Datapath {
       e.material = get_u32(p + 8);
       e.natural_length = real(p + 16);
     }
-    a_.assign(count, Real(0));
-    adot_.assign(count, Real(0));
+    damper_.assign(count, Real(0));
+    damper_rate_.assign(count, Real(0));
     build_incidence();
   }
 
@@ -79,7 +79,7 @@ class LocalDatapath final : public Datapath {
         v_[3 * i + c] = real(p + (3 + c) * kReal);
     }
   }
-  void load_voigt(const std::vector<std::uint8_t>& bytes) override { unpack(bytes, a_); }
+  void load_damper(const std::vector<std::uint8_t>& bytes) override { unpack(bytes, damper_); }
   void load_external(const std::vector<std::uint8_t>& bytes) override { unpack(bytes, ext_); }
   void load_probe_list(const std::vector<std::uint8_t>& bytes, std::size_t count) override {
     probe_points_.resize(count);
@@ -102,13 +102,13 @@ class LocalDatapath final : public Datapath {
 
   ComputeStatus force_pass() override {
     std::fill(force_.begin(), force_.end(), Real(0));
-    Real min_length = std::numeric_limits<Real>::infinity();
+    PassExtremesT<Real> seen;
     const std::size_t count = elements_.size();
     if (fabric_ == Fabric::banked || tree_ == AdderTree::chain) {
       // Each point's sum is built in table order from +0: the banked fabric's read-modify-
       // write adders (hazards only delay an update, never reorder it) and the spatial chain.
-      min_length = scatter_element_forces(elements_.data(), count, materials_.data(), x_.data(),
-                                          v_.data(), a_.data(), force_.data(), adot_.data());
+      seen = scatter_element_forces(elements_.data(), count, materials_.data(), x_.data(),
+                                    v_.data(), damper_.data(), force_.data(), damper_rate_.data());
     } else {
       // Spatial balanced trees: every circuit's output, then per point a pairwise tree over
       // its terms in table order.
@@ -117,12 +117,12 @@ class LocalDatapath final : public Datapath {
         const ElementEntry<Real>& e = elements_[k];
         const ElementOutputT<Real> out =
             evaluate_element(&x_[3 * e.start], &v_[3 * e.start], &x_[3 * e.end], &v_[3 * e.end],
-                             a_[k], e.natural_length, materials_[e.material]);
+                             damper_[k], e.natural_length, materials_[e.material]);
         terms_[3 * k] = out.fe_x;
         terms_[3 * k + 1] = out.fe_y;
         terms_[3 * k + 2] = out.fe_z;
-        adot_[k] = out.adot;
-        min_length = std::min(min_length, out.length);
+        damper_rate_[k] = out.damper_rate;
+        seen.note(out, damper_[k]);
       }
       for (std::size_t i = 0; i < points_; ++i) {
         const std::uint32_t begin = incidence_start_[i], end = incidence_start_[i + 1];
@@ -144,7 +144,7 @@ class LocalDatapath final : public Datapath {
         }
       }
     }
-    if (!(min_length >= min_length_)) {
+    if (!(seen.min_length >= min_length_) || !seen.damper_in_range()) {
       for (std::size_t k = 0; k < count; ++k) {
         const ElementEntry<Real>& e = elements_[k];
         Real d2 = 0;
@@ -152,8 +152,11 @@ class LocalDatapath final : public Datapath {
           const Real d = x_[3 * e.end + c] - x_[3 * e.start + c];
           d2 += d * d;
         }
-        if (!(std::sqrt(d2) >= min_length_))
+        const Real l = std::sqrt(d2);
+        if (!(l >= min_length_))
           return {ErrorCode::element_collapsed, static_cast<std::uint32_t>(k)};
+        if (!(damper_[k] > Real(0) && l - damper_[k] > Real(0)))
+          return {ErrorCode::damper_out_of_range, static_cast<std::uint32_t>(k)};
       }
     }
     return {};
@@ -185,24 +188,21 @@ class LocalDatapath final : public Datapath {
         }
       }
     }
-    Real min_a = std::numeric_limits<Real>::infinity();
-    for (std::size_t k = 0; k < a_.size(); ++k) {
-      a_[k] = a_[k] + dt_ * adot_[k];
-      check += adot_[k];
-      min_a = std::min(min_a, a_[k]);
+    // D += dt Ddot: the element circuit's state update needs no divide. Whether D stays in
+    // (0, l) is checked by the next force pass, which has l.
+    for (std::size_t k = 0; k < damper_.size(); ++k) {
+      damper_[k] = advance_damper_length(damper_[k], damper_rate_[k], dt_);
+      check += damper_[k];
     }
     if (!std::isfinite(check)) {
       for (std::size_t i = 0; i < points_; ++i)
         for (int c = 0; c < 3; ++c)
           if (!std::isfinite(x_[3 * i + c]) || !std::isfinite(v_[3 * i + c]))
             return {ErrorCode::non_finite, static_cast<std::uint32_t>(i)};
-      for (std::size_t k = 0; k < a_.size(); ++k)
-        if (!std::isfinite(a_[k]))
-          return {ErrorCode::voigt_depleted, static_cast<std::uint32_t>(k)};
+      for (std::size_t k = 0; k < damper_.size(); ++k)
+        if (!std::isfinite(damper_[k]))
+          return {ErrorCode::damper_out_of_range, static_cast<std::uint32_t>(k)};
     }
-    if (!(min_a > Real(0)))
-      for (std::size_t k = 0; k < a_.size(); ++k)
-        if (!(a_[k] > Real(0))) return {ErrorCode::voigt_depleted, static_cast<std::uint32_t>(k)};
     return {};
   }
 
@@ -215,9 +215,11 @@ class LocalDatapath final : public Datapath {
         put_real(bytes, v_[3 * i + c], kReal);
     }
   }
-  void store_voigt(std::vector<std::uint8_t>& bytes) const override { pack(a_, bytes); }
+  void store_damper(std::vector<std::uint8_t>& bytes) const override { pack(damper_, bytes); }
   void store_forces(std::vector<std::uint8_t>& bytes) const override { pack(force_, bytes); }
-  void store_adot(std::vector<std::uint8_t>& bytes) const override { pack(adot_, bytes); }
+  void store_damper_rate(std::vector<std::uint8_t>& bytes) const override {
+    pack(damper_rate_, bytes);
+  }
   void store_probe(std::vector<std::uint8_t>& bytes) const override {
     bytes.clear();
     for (std::size_t j = 0; j < probe_points_.size(); ++j) {
@@ -246,11 +248,11 @@ class LocalDatapath final : public Datapath {
 
   DatapathView view() override {
     if constexpr (std::is_same_v<Real, double>) {
-      return {&x_, &v_, &a_, &force_, &adot_};
+      return {&x_, &v_, &damper_, &force_, &damper_rate_};
     } else {
-      widen(x_, view_x_), widen(v_, view_v_), widen(a_, view_a_);
-      widen(force_, view_force_), widen(adot_, view_adot_);
-      return {&view_x_, &view_v_, &view_a_, &view_force_, &view_adot_};
+      widen(x_, view_x_), widen(v_, view_v_), widen(damper_, view_damper_);
+      widen(force_, view_force_), widen(damper_rate_, view_damper_rate_);
+      return {&view_x_, &view_v_, &view_damper_, &view_force_, &view_damper_rate_};
     }
   }
 
@@ -295,14 +297,14 @@ class LocalDatapath final : public Datapath {
   std::size_t points_ = 0;
   std::vector<ElementEntry<Real>> elements_;
   std::vector<MaterialParamsT<Real>> materials_;
-  std::vector<Real> x_, v_, x0_, mass_, ext_, force_, a_, adot_, drive_;
+  std::vector<Real> x_, v_, x0_, mass_, ext_, force_, damper_, damper_rate_, drive_;
   std::vector<PointMode> mode_;
   std::vector<std::uint32_t> probe_points_;
   std::vector<Real> probe_x_, probe_f_;
   Real dt_ = 0, min_length_ = 0, direction_[3] = {0, 0, 0};
   std::vector<std::uint32_t> incidence_start_, incidence_;
   std::vector<Real> terms_, level_;
-  std::vector<double> view_x_, view_v_, view_a_, view_force_, view_adot_;
+  std::vector<double> view_x_, view_v_, view_damper_, view_force_, view_damper_rate_;
 };
 
 }  // namespace

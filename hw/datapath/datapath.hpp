@@ -18,11 +18,11 @@ struct ComputeStatus {
 
 // A read-only look at the local memories in double precision, for verification harnesses.
 struct DatapathView {
-  const std::vector<double>* x = nullptr;      // 3N
-  const std::vector<double>* v = nullptr;      // 3N
-  const std::vector<double>* a = nullptr;      // K, table order
-  const std::vector<double>* force = nullptr;  // 3N, internal forces of the last force pass
-  const std::vector<double>* adot = nullptr;   // K, table order
+  const std::vector<double>* x = nullptr;              // 3N
+  const std::vector<double>* v = nullptr;              // 3N
+  const std::vector<double>* damper_length = nullptr;  // K, table order [m]
+  const std::vector<double>* force = nullptr;          // 3N, internal forces of the last force pass
+  const std::vector<double>* damper_rate = nullptr;    // K, table order [m/s]
 };
 
 // The accelerator's local memories and the arithmetic of its element circuits, accumulation
@@ -38,13 +38,14 @@ class Datapath {
   virtual void load_materials(const std::vector<std::uint8_t>& bytes, std::size_t count) = 0;
   virtual void load_points(const std::vector<std::uint8_t>& bytes, std::size_t count) = 0;
   virtual void load_state(const std::vector<std::uint8_t>& bytes) = 0;
-  virtual void load_voigt(const std::vector<std::uint8_t>& bytes) = 0;
+  virtual void load_damper(const std::vector<std::uint8_t>& bytes) = 0;
   virtual void load_external(const std::vector<std::uint8_t>& bytes) = 0;
   virtual void load_probe_list(const std::vector<std::uint8_t>& bytes, std::size_t count) = 0;
   virtual void load_drive(const std::vector<std::uint8_t>& bytes, std::size_t steps) = 0;
   virtual void set_constants(double dt_s, double min_length_m, const double direction[3]) = 0;
 
-  // One force pass over the state: element circuits and fabric. Stops at a collapsed element.
+  // One force pass over the state: element circuits and fabric. Fails on the first element (in
+  // table order) that collapsed or whose damper length left (0, l).
   virtual ComputeStatus force_pass() = 0;
   // Probe capture: positions and internal forces of the probe points, now.
   virtual void capture_probe() = 0;
@@ -52,9 +53,9 @@ class Datapath {
   virtual ComputeStatus node_update(std::size_t drive_step, bool driving) = 0;
 
   virtual void store_state(std::vector<std::uint8_t>& bytes) const = 0;
-  virtual void store_voigt(std::vector<std::uint8_t>& bytes) const = 0;
+  virtual void store_damper(std::vector<std::uint8_t>& bytes) const = 0;
   virtual void store_forces(std::vector<std::uint8_t>& bytes) const = 0;
-  virtual void store_adot(std::vector<std::uint8_t>& bytes) const = 0;
+  virtual void store_damper_rate(std::vector<std::uint8_t>& bytes) const = 0;
   virtual void store_probe(std::vector<std::uint8_t>& bytes) const = 0;
 
   // The element table's (start, end) pairs in table order, for the timing model.

@@ -130,15 +130,16 @@ CostTable CostTable::from_file(const std::string& path) {
 }
 
 OperatorCounts element_circuit_operators() {
-  // Counted from evaluate_element(): 6 differences, |d|^2 (3 mul, 2 add), sqrt, 1/l, d.dv
-  // (3 mul, 2 add) times 1/l, the spring term (2 mul, 1 sub), adot (5 mul, 4 add/sub),
-  // f (3 mul, 2 add/sub), f/l and f e (4 mul); one compare for the collapse check.
-  return {16, 21, 1, 1, 1};
+  // evaluate_element(): 6 differences, |d|^2 (3 mul, 2 add), sqrt, 1/l, d.dv (3 mul, 2 add)
+  // times 1/l, l - D, Ddot = (k1 (l - D - L) + c1 ldot) / (c1 + c2) (3 mul, 2 add/sub),
+  // f = -c2 Ddot (1 mul), f/l and f e (4 mul); the validity checks l >= l_min, D > 0 and
+  // l - D > 0 are three compares. (tests/hw/operator_count_test.cpp counts them.)
+  return {13, 15, 1, 1, 3};
 }
 
 OperatorCounts node_update_lane_operators() {
   // Per point 3 x (F_int + F_ext, / m, x dt, + v, x dt, + x): 9 add, 3 div, 6 mul; per element
-  // a + dt adot: 1 mul, 1 add; the finiteness check: 1 add.
+  // D + dt Ddot: 1 mul, 1 add; the finiteness check: 1 add.
   return {11, 7, 3, 0, 0};
 }
 
@@ -173,8 +174,8 @@ ResourceEstimate estimate_resources(const AcceleratorConfig& c, const ObjectSize
     e.memories.ff += N * 12.0 * w + K * 3.0 * w;
   } else {
     memory(K * (96.0 + w), 1, 2, 96.0 + w);             // element table
-    memory(K * w, 1, 2, w);                             // a
-    memory(K * w, 1, 2, w);                             // adot
+    memory(K * w, 1, 2, w);                             // D
+    memory(K * w, 1, 2, w);                             // dD/dt
     const double copies = std::ceil(read_ports / 2.0);  // dual-port blocks
     memory(N * 6.0 * w, copies, read_ports, 6.0 * w);   // x, v for the circuits
     const double banks = c.banks;

@@ -80,10 +80,10 @@ void AcceleratorDriver::load(const Scenario& scenario, const StepRules& rules, E
   layout_.materials = region(table.materials.size() * material_record_bytes(rb));
   layout_.points = region(points_ * point_record_bytes(rb));
   layout_.state = region(points_ * state_record_bytes(rb));
-  layout_.voigt = region(elements_ * rb);
+  layout_.damper = region(elements_ * rb);
   layout_.external = region(points_ * 3 * rb);
   layout_.forces = region(points_ * 3 * rb);
-  layout_.adot = region(elements_ * rb);
+  layout_.damper_rate = region(elements_ * rb);
   layout_.drive = region(static_cast<std::uint64_t>(max_run_steps_) * drive_record_bytes(rb));
   layout_.probe_list = region(probe_points_.size() * 4);
   layout_.probe = region(probe_points_.size() * probe_record_bytes(rb));
@@ -158,8 +158,8 @@ void AcceleratorDriver::load(const Scenario& scenario, const StepRules& rules, E
   const std::pair<std::uint64_t, std::uint64_t> addresses[] = {
       {reg::kElementTable, layout_.elements}, {reg::kMaterialTable, layout_.materials},
       {reg::kPointTable, layout_.points},     {reg::kStateTable, layout_.state},
-      {reg::kVoigtTable, layout_.voigt},      {reg::kExternalTable, layout_.external},
-      {reg::kForceTable, layout_.forces},     {reg::kAdotTable, layout_.adot},
+      {reg::kDamperTable, layout_.damper},    {reg::kExternalTable, layout_.external},
+      {reg::kForceTable, layout_.forces},     {reg::kDamperRateTable, layout_.damper_rate},
       {reg::kDriveTable, layout_.drive},      {reg::kProbeList, layout_.probe_list},
       {reg::kProbeTable, layout_.probe}};
   for (const auto& [offset, address] : addresses)
@@ -187,10 +187,10 @@ void AcceleratorDriver::write_state(const MotionState& state) {
   }
   bus_.compute(points_ * 6, buffer_.size());
   bus_.write_block(layout_.state, buffer_.data(), buffer_.size());
-  std::vector<double> a(elements_);
+  std::vector<double> damper(elements_);
   for (std::size_t pos = 0; pos < elements_; ++pos)
-    a[pos] = state.a[order_[pos]];
-  write_reals(layout_.voigt, a);
+    damper[pos] = state.damper_length[order_[pos]];
+  write_reals(layout_.damper, damper);
 }
 
 void AcceleratorDriver::write_external(const std::vector<Vec3>& external) {
@@ -264,10 +264,10 @@ void AcceleratorDriver::evaluate(const MotionState& state, Rates& rates) {
     for (int c = 0; c < 3; ++c)
       rates.force[i][c] = get_real(buffer_.data() + (3 * i + c) * rb, rb);
   buffer_.resize(elements_ * rb);
-  bus_.read_block(layout_.adot, buffer_.data(), buffer_.size());
-  rates.adot.resize(elements_);
+  bus_.read_block(layout_.damper_rate, buffer_.data(), buffer_.size());
+  rates.damper_rate.resize(elements_);
   for (std::size_t pos = 0; pos < elements_; ++pos)
-    rates.adot[order_[pos]] = get_real(buffer_.data() + pos * rb, rb);
+    rates.damper_rate[order_[pos]] = get_real(buffer_.data() + pos * rb, rb);
   bus_.compute(3 * points_ + elements_, (3 * points_ + elements_) * rb);
 }
 
@@ -277,7 +277,7 @@ MotionState AcceleratorDriver::store() {
   MotionState s;
   s.x.resize(points_);
   s.v.resize(points_);
-  s.a.resize(elements_);
+  s.damper_length.resize(elements_);
   buffer_.resize(points_ * state_record_bytes(rb));
   bus_.read_block(layout_.state, buffer_.data(), buffer_.size());
   for (std::size_t i = 0; i < points_; ++i) {
@@ -288,9 +288,9 @@ MotionState AcceleratorDriver::store() {
       s.v[i][c] = get_real(p + (3 + c) * rb, rb);
   }
   buffer_.resize(elements_ * rb);
-  bus_.read_block(layout_.voigt, buffer_.data(), buffer_.size());
+  bus_.read_block(layout_.damper, buffer_.data(), buffer_.size());
   for (std::size_t pos = 0; pos < elements_; ++pos)
-    s.a[order_[pos]] = get_real(buffer_.data() + pos * rb, rb);
+    s.damper_length[order_[pos]] = get_real(buffer_.data() + pos * rb, rb);
   return s;
 }
 
@@ -327,7 +327,7 @@ std::string AcceleratorDriver::describe_error(ErrorCode code, std::uint32_t inde
       message += " at address " + hex(address) + "; no data from the failed transfer was used";
       break;
     case ErrorCode::element_collapsed:
-    case ErrorCode::voigt_depleted:
+    case ErrorCode::damper_out_of_range:
       message += ": element " + std::to_string(index < order_.size() ? order_[index] : index) +
                  " (table position " + std::to_string(index) + ")";
       break;

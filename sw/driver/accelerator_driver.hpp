@@ -75,7 +75,7 @@ class AcceleratorDriver {
 
  private:
   struct Layout {
-    std::uint64_t elements, materials, points, state, voigt, external, forces, adot, drive,
+    std::uint64_t elements, materials, points, state, damper, external, forces, damper_rate, drive,
         probe_list, probe;
   };
   void execute(device::Command command, const char* what);

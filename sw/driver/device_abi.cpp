@@ -12,8 +12,8 @@ const char* to_string(ErrorCode code) {
       return "element collapsed";
     case ErrorCode::non_finite:
       return "non-finite state";
-    case ErrorCode::voigt_depleted:
-      return "Voigt fraction fell to 0 or stopped being finite";
+    case ErrorCode::damper_out_of_range:
+      return "damper length left (0, l) or stopped being finite";
     case ErrorCode::bad_configuration:
       return "bad configuration";
     case ErrorCode::bad_command:

@@ -43,17 +43,17 @@ inline constexpr std::uint64_t kMinLength = 0x068;           // RW  64-bit: coll
 inline constexpr std::uint64_t kDriveDirection = 0x070;      // RW  3 x 64-bit: unit vector
 inline constexpr std::uint64_t kMaterialCapacity = 0x090;    // RO  local memory size [materials]
 // DRAM addresses of the tables, 64-bit each.
-inline constexpr std::uint64_t kElementTable = 0x100;   // in:  K element records
-inline constexpr std::uint64_t kPointTable = 0x108;     // in:  N point records
-inline constexpr std::uint64_t kStateTable = 0x110;     // in/out: N state records
-inline constexpr std::uint64_t kVoigtTable = 0x118;     // in/out: K reals (a)
-inline constexpr std::uint64_t kExternalTable = 0x120;  // in:  N x 3 reals [N]
-inline constexpr std::uint64_t kForceTable = 0x128;     // out: N x 3 reals, internal forces [N]
-inline constexpr std::uint64_t kAdotTable = 0x130;      // out: K reals [1/s]
-inline constexpr std::uint64_t kDriveTable = 0x138;     // in:  steps x drive records
-inline constexpr std::uint64_t kProbeList = 0x140;      // in:  probe point ids (u32)
-inline constexpr std::uint64_t kProbeTable = 0x148;     // out: probe records
-inline constexpr std::uint64_t kMaterialTable = 0x150;  // in:  material records
+inline constexpr std::uint64_t kElementTable = 0x100;     // in:  K element records
+inline constexpr std::uint64_t kPointTable = 0x108;       // in:  N point records
+inline constexpr std::uint64_t kStateTable = 0x110;       // in/out: N state records
+inline constexpr std::uint64_t kDamperTable = 0x118;      // in/out: K reals, damper lengths D [m]
+inline constexpr std::uint64_t kExternalTable = 0x120;    // in:  N x 3 reals [N]
+inline constexpr std::uint64_t kForceTable = 0x128;       // out: N x 3 reals, internal forces [N]
+inline constexpr std::uint64_t kDamperRateTable = 0x130;  // out: K reals, dD/dt [m/s]
+inline constexpr std::uint64_t kDriveTable = 0x138;       // in:  steps x drive records
+inline constexpr std::uint64_t kProbeList = 0x140;        // in:  probe point ids (u32)
+inline constexpr std::uint64_t kProbeTable = 0x148;       // out: probe records
+inline constexpr std::uint64_t kMaterialTable = 0x150;    // in:  material records
 inline constexpr std::uint64_t kEnd = 0x158;
 }  // namespace reg
 
@@ -61,8 +61,8 @@ inline constexpr std::uint64_t kEnd = 0x158;
 enum class Command : std::uint32_t {
   load = 1,      // DMA all input tables into local memory; resets the step counter
   run = 2,       // run STEPS steps: forces, accumulation, node update; probe table out
-  evaluate = 3,  // one force pass on the state table: force and adot tables out
-  store = 4,     // state and Voigt tables out
+  evaluate = 3,  // one force pass on the state table: force and damper-rate tables out
+  store = 4,     // state and damper tables out
 };
 inline constexpr std::uint32_t kStart = 1u << 8;
 inline constexpr std::uint32_t kCommandMask = 0xFF;
@@ -82,11 +82,11 @@ inline constexpr std::uint32_t kExternalDirty = 1u << 1;  // RUN re-reads the ex
 
 enum class ErrorCode : std::uint32_t {
   none = 0,
-  bus_error = 1,          // a DMA transfer failed; ERROR_ADDRESS holds the address
-  element_collapsed = 2,  // ERROR_INDEX: the element (position in the element table)
-  non_finite = 3,         // ERROR_INDEX: the point
-  voigt_depleted = 4,     // ERROR_INDEX: the element whose a fell to 0
-  bad_configuration = 5,  // counts zero or beyond the local memories
+  bus_error = 1,            // a DMA transfer failed; ERROR_ADDRESS holds the address
+  element_collapsed = 2,    // ERROR_INDEX: the element (position in the element table)
+  non_finite = 3,           // ERROR_INDEX: the point
+  damper_out_of_range = 4,  // ERROR_INDEX: the element whose D left (0, l)
+  bad_configuration = 5,    // counts zero or beyond the local memories
   bad_command = 6,
 };
 

@@ -2,16 +2,18 @@
 
 namespace rheosim {
 
-ExternalForces::ExternalForces(const std::vector<Load>& loads, const std::vector<double>& mass_kg)
+ExternalForces::ExternalForces(const std::vector<Load>& loads, const std::vector<double>& mass_kg,
+                               const TimeSettings& time)
     : loads_(&loads),
       mass_kg_(&mass_kg),
+      time_(&time),
       active_(loads.size(), 0),
       forces_(mass_kg.size(), Vec3::Zero()) {}
 
-bool ExternalForces::update(double t_s) {
+bool ExternalForces::update(std::int64_t n) {
   bool changed = first_;
   for (std::size_t l = 0; l < loads_->size(); ++l) {
-    const char now = (*loads_)[l].active_at(t_s) ? 1 : 0;
+    const char now = (*loads_)[l].active_in_step(n, *time_) ? 1 : 0;
     if (now != active_[l]) changed = true;
     active_[l] = now;
   }

@@ -6,20 +6,22 @@
 
 namespace rheosim {
 
-// Per-point external force of a scenario's loads. The loads act with the step's start time;
-// the sum per point starts at +0 and adds the active loads in scenario order, so that host
+// Per-point external force of a scenario's loads. A load acts in whole steps (see Load); the
+// sum per point starts at +0 and adds the active loads in scenario order, so that host
 // software reproducing it gets the same bits.
 class ExternalForces {
  public:
-  ExternalForces(const std::vector<Load>& loads, const std::vector<double>& mass_kg);
+  ExternalForces(const std::vector<Load>& loads, const std::vector<double>& mass_kg,
+                 const TimeSettings& time);
 
-  // Brings forces() up to date for a step starting at t_s; true if they changed.
-  bool update(double t_s);
+  // Brings forces() up to date for step n; true if they changed.
+  bool update(std::int64_t n);
   const std::vector<Vec3>& forces() const { return forces_; }
 
  private:
   const std::vector<Load>* loads_;
   const std::vector<double>* mass_kg_;
+  const TimeSettings* time_;
   std::vector<char> active_;
   bool first_ = true;
   std::vector<Vec3> forces_;

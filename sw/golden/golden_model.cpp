@@ -24,13 +24,23 @@ GoldenModel::GoldenModel(const Scenario& scenario)
 }
 
 void GoldenModel::evaluate(const MotionState& s, Rates& r) {
-  const double min_length = accumulate_internal_forces(elements_, s.x, s.v, s.a, r.force, r.adot);
+  const PassExtremes seen =
+      accumulate_internal_forces(elements_, s.x, s.v, s.damper_length, r.force, r.damper_rate);
   evaluations_ += static_cast<std::int64_t>(elements_.size());
-  if (min_length >= min_allowed_length_) return;
+  if (seen.min_length >= min_allowed_length_ && seen.damper_in_range()) return;
   const double t = time_s();
   for (std::size_t k = 0; k < elements_.size(); ++k) {
     const ElementRecord& e = elements_.elements[k];
     const double l = (s.x[e.end] - s.x[e.start]).norm();
+    const double d = s.damper_length[k];
+    if (l >= min_allowed_length_ && !(d > 0.0 && l - d > 0.0))
+      throw SimulationError(
+          "element " + std::to_string(k) + " (points " + std::to_string(e.start) + " -> " +
+              std::to_string(e.end) + "): damper length D = " + format_double(d) +
+              " m left (0, l) with l = " + format_double(l) + " m (" +
+              (d > 0.0 ? "the Voigt part has no length left" : "the damper has no length left") +
+              ") at step " + std::to_string(step_) + " (t = " + format_double(t) + " s)",
+          step_, t);
     if (!(l >= min_allowed_length_))
       throw SimulationError(
           "element " + std::to_string(k) + " (points " + std::to_string(e.start) + " -> " +
@@ -62,14 +72,14 @@ void GoldenModel::step() {
 double mechanical_energy(const GoldenModel& model) {
   const auto& x = model.positions();
   const auto& v = model.velocities();
-  const auto& a = model.voigt_fractions();
+  const auto& d = model.damper_lengths();
   double kinetic = 0.0, elastic = 0.0;
   for (std::size_t i = 0; i < v.size(); ++i)
     kinetic += 0.5 * model.masses()[i] * v[i].squaredNorm();
   const auto& table = model.element_table();
   for (std::size_t k = 0; k < table.size(); ++k) {
     const ElementRecord& e = table.elements[k];
-    const double stretch = a[k] * (x[e.end] - x[e.start]).norm() - e.natural_length;
+    const double stretch = (x[e.end] - x[e.start]).norm() - d[k] - e.natural_length;
     elastic += 0.5 * table.materials[e.material].k1 * stretch * stretch;
   }
   return kinetic + elastic;

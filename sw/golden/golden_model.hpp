@@ -24,7 +24,11 @@ class GoldenModel {
   const MotionState& state() const { return state_; }
   const std::vector<Vec3>& positions() const { return state_.x; }
   const std::vector<Vec3>& velocities() const { return state_.v; }
-  const std::vector<double>& voigt_fractions() const { return state_.a; }
+  const std::vector<double>& damper_lengths() const { return state_.damper_length; }
+  // a = 1 - D / l, derived from the state.
+  std::vector<double> voigt_fractions() const {
+    return rheosim::voigt_fractions(elements_.elements, state_.x, state_.damper_length);
+  }
   const std::vector<Vec3>& initial_positions() const { return rules_.scenario().object.position; }
   const std::vector<PointKind>& point_kinds() const { return rules_.kinds(); }
   const ElementTable& element_table() const { return elements_; }
@@ -33,10 +37,11 @@ class GoldenModel {
   // The rates of the last evaluation: the start of the last step, or evaluate_rates().
   const Rates& rates() const { return rates_; }
   const std::vector<Vec3>& internal_forces() const { return rates_.force; }
-  const std::vector<double>& adot() const { return rates_.adot; }
+  const std::vector<double>& damper_rates() const { return rates_.damper_rate; }
   const std::vector<Vec3>& external_forces() const { return rules_.external_forces(); }
 
-  // Evaluates forces and adot at the current state without stepping (e.g. for a final probe).
+  // Evaluates forces and damper rates at the current state without stepping (e.g. for a final
+  // probe); like every force pass, it stops a run whose state has left the model's domain.
   void evaluate_rates();
 
   bool has_indenter() const { return rules_.scenario().indenter.has_value(); }
@@ -57,8 +62,8 @@ class GoldenModel {
   std::int64_t evaluations_ = 0;
 };
 
-// Mechanical energy: kinetic plus the springs' 1/2 k1 (a l - L)^2 [J]. The dampers only take
-// energy out, so without loads it can only fall.
+// Mechanical energy: kinetic plus the springs' 1/2 k1 (l - D - L)^2 [J]. The dampers only
+// take energy out, so without loads it can only fall.
 double mechanical_energy(const GoldenModel& model);
 
 // Total momentum sum m v [kg m/s].

@@ -39,7 +39,7 @@ nlohmann::json run_golden(const Scenario& scenario, const GoldenRunOptions& opti
     for (std::int64_t n = 0; n < steps; ++n) {
       if (frames_every > 0 && n % frames_every == 0)
         recorder.frame(model.time_s(), model.element_table().elements, model.positions(),
-                       model.velocities(), model.voigt_fractions());
+                       model.velocities(), model.damper_lengths());
       const bool probe = n % probe_every == 0;
       const double displacement = probe ? model.indenter_displacement_m() : 0.0;
       const double t = model.time_s();
@@ -53,9 +53,9 @@ nlohmann::json run_golden(const Scenario& scenario, const GoldenRunOptions& opti
     recorder.probe(model.time_s(), model.indenter_displacement_m(), model.indenter_reaction_N());
     if (frames_every > 0)
       recorder.frame(model.time_s(), model.element_table().elements, model.positions(),
-                     model.velocities(), model.voigt_fractions());
+                     model.velocities(), model.damper_lengths());
     recorder.final_state(model.element_table().elements, model.positions(), model.velocities(),
-                         model.voigt_fractions());
+                         model.damper_lengths());
     report["status"] = "ok";
   } catch (const SimulationError& e) {
     report["status"] = "error";

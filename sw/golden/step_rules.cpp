@@ -1,7 +1,6 @@
 #include "sw/golden/step_rules.hpp"
 
 #include <cmath>
-#include <limits>
 
 #include "sw/golden/force_pass.hpp"
 #include "sw/util/format.hpp"
@@ -23,7 +22,7 @@ bool finite(const Vec3& p) {
 StepRules::StepRules(const Scenario& scenario)
     : scenario_(&scenario),
       kind_(scenario.object.node_count(), PointKind::free),
-      external_(scenario.loads, scenario.object.mass_kg) {
+      external_(scenario.loads, scenario.object.mass_kg, scenario.time) {
   for (NodeId i : scenario.fixed_nodes)
     kind_[i] = PointKind::fixed;
   if (scenario.indenter)
@@ -33,43 +32,45 @@ StepRules::StepRules(const Scenario& scenario)
 
 MotionState StepRules::initial_state() const {
   MotionState s{scenario_->object.position, scenario_->object.velocity,
-                scenario_->object.voigt_fraction};
-  for (std::size_t i = 0; i < kind_.size(); ++i)
-    if (kind_[i] == PointKind::fixed) s.v[i] = Vec3::Zero();
+                scenario_->object.damper_length};
+  // The scenario's own positions for driven points, on the path if it starts displaced.
+  if (driving() && scenario_->indenter->driven_in_step(0, scenario_->time)) {
+    constrain(s, 0.0, false);
+  } else {
+    for (std::size_t i = 0; i < kind_.size(); ++i)
+      if (kind_[i] == PointKind::fixed) s.v[i] = Vec3::Zero();
+  }
   return s;
 }
 
 bool StepRules::begin_step(std::int64_t n) {
-  const double t = time_of_step(n);
-  if (driving() && !scenario_->indenter->driven_at(t)) {
+  if (driving() && !scenario_->indenter->driven_in_step(n, scenario_->time)) {
     for (NodeId i : scenario_->indenter->nodes)
       kind_[i] = PointKind::free;
     released_ = true;
   }
-  return external_.update(t);
+  return external_.update(n);
 }
 
 bool StepRules::same_conditions(std::int64_t n, std::int64_t m) const {
-  const double tn = time_of_step(n), tm = time_of_step(m);
+  const TimeSettings& time = scenario_->time;
   for (const Load& load : scenario_->loads)
-    if (load.active_at(tn) != load.active_at(tm)) return false;
-  return !scenario_->indenter ||
-         scenario_->indenter->driven_at(tn) == scenario_->indenter->driven_at(tm);
+    if (load.active_in_step(n, time) != load.active_in_step(m, time)) return false;
+  return !scenario_->indenter || scenario_->indenter->driven_in_step(n, time) ==
+                                     scenario_->indenter->driven_in_step(m, time);
 }
 
 DrivenMotion StepRules::driven_motion(std::int64_t n) const {
   if (!driving()) return {};
   const Indenter& ind = *scenario_->indenter;
-  const double d0 = ind.displacement_at(time_of_step(n));
-  const double d1 = ind.displacement_at(time_of_step(n + 1));
-  return {d1, (d1 - d0) / scenario_->time.dt_s};
+  const double t1 = time_of_step(n + 1);
+  return {ind.displacement_at(t1), ind.speed_at(t1, false)};
 }
 
-// Fixed points stay put at rest; driven points sit on the path at t_s moving at the step's
-// mean path speed.
-void StepRules::constrain(MotionState& s, double t_s, double speed) const {
+void StepRules::constrain(MotionState& s, double t_s, bool from_left) const {
   const bool drive = driving();
   const double d = drive ? scenario_->indenter->displacement_at(t_s) : 0.0;
+  const double speed = drive ? scenario_->indenter->speed_at(t_s, from_left) : 0.0;
   const Vec3 dir = drive ? scenario_->indenter->direction : Vec3::Zero();
   const std::vector<Vec3>& x0 = scenario_->object.position;
   for (std::size_t i = 0; i < kind_.size(); ++i) {
@@ -83,31 +84,20 @@ void StepRules::constrain(MotionState& s, double t_s, double speed) const {
   }
 }
 
-void StepRules::check(const MotionState& s, double finite_check, double min_a,
-                      std::int64_t n) const {
+void StepRules::check_finite(const MotionState& s, double finite_check, std::int64_t n) const {
+  if (std::isfinite(finite_check)) return;
   const double t = time_of_step(n);
-  if (!std::isfinite(finite_check)) {
-    for (std::size_t i = 0; i < s.x.size(); ++i)
-      if (!finite(s.x[i]) || !finite(s.v[i]))
-        throw SimulationError("point " + std::to_string(i) + " has a non-finite " +
-                                  (finite(s.v[i]) ? "position" : "velocity") + at_step(n, t) +
-                                  ": the run is unstable (reduce time.dt_s)",
-                              n, t);
-    for (std::size_t k = 0; k < s.a.size(); ++k)
-      if (!std::isfinite(s.a[k]))
-        throw SimulationError("element " + std::to_string(k) +
-                                  " has a non-finite Voigt fraction a" + at_step(n, t) +
-                                  ": the run is unstable (reduce time.dt_s)",
-                              n, t);
-  }
-  if (!(min_a > 0.0)) {
-    for (std::size_t k = 0; k < s.a.size(); ++k)
-      if (!(s.a[k] > 0.0))
-        throw SimulationError("element " + std::to_string(k) + ": the Voigt fraction a fell to " +
-                                  format_double(s.a[k]) + " (the Voigt part has no length left)" +
-                                  at_step(n, t),
-                              n, t);
-  }
+  for (std::size_t i = 0; i < s.x.size(); ++i)
+    if (!finite(s.x[i]) || !finite(s.v[i]))
+      throw SimulationError("point " + std::to_string(i) + " has a non-finite " +
+                                (finite(s.v[i]) ? "position" : "velocity") + at_step(n, t) +
+                                ": the run is unstable (reduce time.dt_s)",
+                            n, t);
+  for (std::size_t k = 0; k < s.damper_length.size(); ++k)
+    if (!std::isfinite(s.damper_length[k]))
+      throw SimulationError("element " + std::to_string(k) + " has a non-finite damper length" +
+                                at_step(n, t) + ": the run is unstable (reduce time.dt_s)",
+                            n, t);
 }
 
 void StepRules::semi_implicit_euler(MotionState& s, const Rates& r, std::int64_t n) const {
@@ -123,17 +113,12 @@ void StepRules::semi_implicit_euler(MotionState& s, const Rates& r, std::int64_t
     finite_check +=
         ((s.v[i].x() + s.v[i].y()) + s.v[i].z()) + ((s.x[i].x() + s.x[i].y()) + s.x[i].z());
   }
-  if (driving()) {
-    const DrivenMotion motion = driven_motion(n);
-    constrain(s, time_of_step(n + 1), motion.speed_m_per_s);
+  if (driving()) constrain(s, time_of_step(n + 1), false);
+  for (std::size_t k = 0; k < s.damper_length.size(); ++k) {
+    s.damper_length[k] = advance_damper_length(s.damper_length[k], r.damper_rate[k], dt);
+    finite_check += s.damper_length[k];
   }
-  double min_a = std::numeric_limits<double>::infinity();
-  for (std::size_t k = 0; k < s.a.size(); ++k) {
-    s.a[k] = s.a[k] + dt * r.adot[k];
-    finite_check += r.adot[k];
-    min_a = std::min(min_a, s.a[k]);
-  }
-  check(s, finite_check, min_a, n);
+  check_finite(s, finite_check, n);
 }
 
 void StepRules::rk4(MotionState& s, Rates& start, std::int64_t n, const Evaluate& evaluate) {
@@ -141,8 +126,7 @@ void StepRules::rk4(MotionState& s, Rates& start, std::int64_t n, const Evaluate
   const double t = time_of_step(n), t1 = time_of_step(n + 1);
   const std::vector<Vec3>& ext = external_.forces();
   const std::vector<double>& mass = masses();
-  const double speed = driven_motion(n).speed_m_per_s;
-  const std::size_t points = s.x.size(), elements = s.a.size();
+  const std::size_t points = s.x.size(), elements = s.damper_length.size();
   if (stage_state_.empty()) {
     stage_state_.resize(3, s);
     stage_rates_.resize(3, Rates{std::vector<Vec3>(points), std::vector<double>(elements)});
@@ -151,7 +135,9 @@ void StepRules::rk4(MotionState& s, Rates& start, std::int64_t n, const Evaluate
     return kind_[i] == PointKind::free ? Vec3((r.force[i] + ext[i]) / mass[i]) : Vec3::Zero();
   };
   evaluate(s, start);
-  // Stage j + 2 starts from y + h_j k_{j+1}; k_1 are the start rates.
+  // Stage j + 2 starts from y + h_j k_{j+1}; k_1 are the start rates. Driven points take the
+  // path at each stage's own time; the last stage, at the end of the step, the slope of the
+  // segment that ends there.
   const double half = 0.5 * dt;
   const double stage_t[3] = {t + half, t + half, t1};
   const double stage_h[3] = {half, half, dt};
@@ -164,8 +150,8 @@ void StepRules::rk4(MotionState& s, Rates& start, std::int64_t n, const Evaluate
       y.v[i] = s.v[i] + stage_h[j] * accel(kr, i);
     }
     for (std::size_t k = 0; k < elements; ++k)
-      y.a[k] = s.a[k] + stage_h[j] * kr.adot[k];
-    constrain(y, stage_t[j], speed);
+      y.damper_length[k] = s.damper_length[k] + stage_h[j] * kr.damper_rate[k];
+    constrain(y, stage_t[j], j == 2);
     evaluate(y, stage_rates_[j]);
   }
   const double sixth = dt / 6.0;
@@ -181,16 +167,14 @@ void StepRules::rk4(MotionState& s, Rates& start, std::int64_t n, const Evaluate
     finite_check +=
         ((s.v[i].x() + s.v[i].y()) + s.v[i].z()) + ((s.x[i].x() + s.x[i].y()) + s.x[i].z());
   }
-  double min_a = std::numeric_limits<double>::infinity();
   for (std::size_t k = 0; k < elements; ++k) {
-    const double da = start.adot[k] + 2.0 * stage_rates_[0].adot[k] +
-                      2.0 * stage_rates_[1].adot[k] + stage_rates_[2].adot[k];
-    s.a[k] += sixth * da;
-    finite_check += da;
-    min_a = std::min(min_a, s.a[k]);
+    const double dd = start.damper_rate[k] + 2.0 * stage_rates_[0].damper_rate[k] +
+                      2.0 * stage_rates_[1].damper_rate[k] + stage_rates_[2].damper_rate[k];
+    s.damper_length[k] += sixth * dd;
+    finite_check += s.damper_length[k];
   }
-  constrain(s, t1, speed);
-  check(s, finite_check, min_a, n);
+  constrain(s, t1, false);
+  check_finite(s, finite_check, n);
 }
 
 double StepRules::reaction_N(const Rates& rates) const {

@@ -22,19 +22,33 @@ struct SimulationError : std::runtime_error {
 
 enum class PointKind : std::uint8_t { free, fixed, driven };
 
-// The state the integrators advance: positions [m], velocities [m/s], Voigt fractions.
+// The state the integrators advance (model.md, "Time integration"): positions [m],
+// velocities [m/s] and each element's damper length D [m]. The Voigt fraction a = 1 - D / l
+// is derived where it is shown.
 struct MotionState {
   std::vector<Vec3> x, v;
-  std::vector<double> a;
+  std::vector<double> damper_length;
 };
 
-// What a force pass produces from a state: internal force per point [N] and adot per element.
+// What a force pass produces from a state: internal force per point [N] and dD/dt per
+// element [m/s].
 struct Rates {
   std::vector<Vec3> force;
-  std::vector<double> adot;
+  std::vector<double> damper_rate;
 };
 
-// How driven points move in one step: where they are at its end and at what speed.
+// a = 1 - D / l for every element, from positions and damper lengths (outputs and reports).
+template <class Record>
+std::vector<double> voigt_fractions(const std::vector<Record>& elements, const std::vector<Vec3>& x,
+                                    const std::vector<double>& damper_length) {
+  std::vector<double> a(elements.size());
+  for (std::size_t k = 0; k < elements.size(); ++k)
+    a[k] = 1.0 - damper_length[k] / (x[elements[k].end] - x[elements[k].start]).norm();
+  return a;
+}
+
+// Where driven points are at the end of a step and how fast they move then (the path's slope
+// from that instant on, which the next step starts with).
 struct DrivenMotion {
   double displacement_end_m = 0.0;
   double speed_m_per_s = 0.0;
@@ -46,7 +60,9 @@ struct DrivenMotion {
 //
 // Step n starts at t = n dt. begin_step(n) releases the indenter when due and brings the
 // external forces up to date; the caller then evaluates the rates at the start-of-step state
-// and hands them to semi_implicit_euler() (or lets rk4() evaluate its stages).
+// and hands them to semi_implicit_euler() (or lets rk4() evaluate its stages). Loads and the
+// release switch on step indices (Load, Indenter). A driven point's state at t is the path's
+// position and slope at t, in the initial state, after every step and in every RK4 stage.
 class StepRules {
  public:
   explicit StepRules(const Scenario& scenario);
@@ -68,8 +84,8 @@ class StepRules {
   DrivenMotion driven_motion(std::int64_t n) const;
 
   // v += dt (F / m), x += dt v for free points; prescribed motion for the others;
-  // a += dt adot. Throws SimulationError if the result is not finite or a Voigt fraction
-  // reaches 0.
+  // D += dt Ddot. Throws SimulationError if the result is not finite. (Whether D stays in
+  // (0, l) is checked by the force pass that next sees the state, which knows l.)
   void semi_implicit_euler(MotionState& state, const Rates& rates, std::int64_t n) const;
 
   // Classical RK4. `evaluate(state, rates)` computes the rates of a stage state; `start` gets
@@ -83,8 +99,10 @@ class StepRules {
   double displacement_m(const MotionState& state) const;
 
  private:
-  void constrain(MotionState& state, double t_s, double speed) const;
-  void check(const MotionState& state, double finite_check, double min_a, std::int64_t n) const;
+  // Fixed points at rest where they started; driven points on the path at t_s with its slope
+  // (`from_left`: the slope of the segment ending at t_s, see Indenter::speed_at).
+  void constrain(MotionState& state, double t_s, bool from_left) const;
+  void check_finite(const MotionState& state, double finite_check, std::int64_t n) const;
 
   const Scenario* scenario_;
   std::vector<PointKind> kind_;

@@ -26,18 +26,18 @@ void RunRecorder::probe(double t_s, double displacement_m, double reaction_N) {
 
 void RunRecorder::frame(double t_s, const std::vector<ElementRecord>& elements,
                         const std::vector<Vec3>& x, const std::vector<Vec3>& v,
-                        const std::vector<double>& a) {
+                        const std::vector<double>& damper_length) {
   if (!out_dir_) return;
   if (!frames_) frames_ = std::make_unique<VtkFrames>(*out_dir_ + "/frames");
-  frames_->write(t_s, elements, x, v, a);
+  frames_->write(t_s, elements, x, v, damper_length);
 }
 
 void RunRecorder::final_state(const std::vector<ElementRecord>& elements,
                               const std::vector<Vec3>& x, const std::vector<Vec3>& v,
-                              const std::vector<double>& a) {
+                              const std::vector<double>& damper_length) {
   if (!out_dir_) return;
   write_nodes_csv(*out_dir_ + "/nodes_final.csv", x, v);
-  write_elements_csv(*out_dir_ + "/elements_final.csv", elements, x, a);
+  write_elements_csv(*out_dir_ + "/elements_final.csv", elements, x, damper_length);
 }
 
 void RunRecorder::report(const nlohmann::json& report) {

@@ -23,9 +23,9 @@ class RunRecorder {
   // One probe sample: time, indenter displacement [m], reaction force [N].
   void probe(double t_s, double displacement_m, double reaction_N);
   void frame(double t_s, const std::vector<ElementRecord>& elements, const std::vector<Vec3>& x,
-             const std::vector<Vec3>& v, const std::vector<double>& a);
+             const std::vector<Vec3>& v, const std::vector<double>& damper_length);
   void final_state(const std::vector<ElementRecord>& elements, const std::vector<Vec3>& x,
-                   const std::vector<Vec3>& v, const std::vector<double>& a);
+                   const std::vector<Vec3>& v, const std::vector<double>& damper_length);
   // Flushes the probe rows and writes report.json.
   void report(const nlohmann::json& report);
 

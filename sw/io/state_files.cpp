@@ -22,13 +22,15 @@ void write_nodes_csv(const std::string& path, const std::vector<Vec3>& x,
 }
 
 void write_elements_csv(const std::string& path, const std::vector<ElementRecord>& elements,
-                        const std::vector<Vec3>& x, const std::vector<double>& a) {
-  std::string out = "element,a,length\n";
-  out.reserve(elements.size() * 48);
+                        const std::vector<Vec3>& x, const std::vector<double>& damper_length) {
+  std::string out = "element,a,damper_length,length\n";
+  out.reserve(elements.size() * 72);
   for (std::size_t k = 0; k < elements.size(); ++k) {
+    const double l = (x[elements[k].end] - x[elements[k].start]).norm();
     out += std::to_string(k);
-    out += ',', append_double(out, a[k]);
-    out += ',', append_double(out, (x[elements[k].end] - x[elements[k].start]).norm());
+    out += ',', append_double(out, 1.0 - damper_length[k] / l);
+    out += ',', append_double(out, damper_length[k]);
+    out += ',', append_double(out, l);
     out += '\n';
   }
   write_file_atomically(path, out);
@@ -40,7 +42,7 @@ VtkFrames::VtkFrames(std::string directory) : directory_(std::move(directory)) {
 
 void VtkFrames::write(double t_s, const std::vector<ElementRecord>& elements,
                       const std::vector<Vec3>& x, const std::vector<Vec3>& v,
-                      const std::vector<double>& a) {
+                      const std::vector<double>& damper_length) {
   const std::string name = "frame_" + std::to_string(frames_.size()) + ".vtk";
   std::string out = "# vtk DataFile Version 3.0\nrheosim t = ";
   append_double(out, t_s);
@@ -60,8 +62,12 @@ void VtkFrames::write(double t_s, const std::vector<ElementRecord>& elements,
     vec(p);
   out += "CELL_DATA " + std::to_string(elements.size()) +
          "\nSCALARS voigt_fraction double 1\nLOOKUP_TABLE default\n";
-  for (double ak : a)
-    append_double(out, ak), out += '\n';
+  for (std::size_t k = 0; k < elements.size(); ++k)
+    append_double(out, 1.0 - damper_length[k] / (x[elements[k].end] - x[elements[k].start]).norm()),
+        out += '\n';
+  out += "SCALARS damper_length double 1\nLOOKUP_TABLE default\n";
+  for (double d : damper_length)
+    append_double(out, d), out += '\n';
   write_file_atomically(directory_ + "/" + name, out);
 
   frames_.emplace_back(name, t_s);

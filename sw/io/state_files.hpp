@@ -12,17 +12,18 @@ namespace rheosim {
 void write_nodes_csv(const std::string& path, const std::vector<Vec3>& x,
                      const std::vector<Vec3>& v);
 
-// elements_final.csv: element,a,length.
+// elements_final.csv: element,a,damper_length,length, with the Voigt fraction a = 1 - D / l
+// derived from the state's damper length D [m].
 void write_elements_csv(const std::string& path, const std::vector<ElementRecord>& elements,
-                        const std::vector<Vec3>& x, const std::vector<double>& a);
+                        const std::vector<Vec3>& x, const std::vector<double>& damper_length);
 
-// Legacy VTK polydata frames (points, elements as lines, velocity and a) plus a
+// Legacy VTK polydata frames (points, elements as lines, velocity, a and D) plus a
 // "frames.vtk.series" index with their times, which ParaView opens as one time series.
 class VtkFrames {
  public:
   explicit VtkFrames(std::string directory);
   void write(double t_s, const std::vector<ElementRecord>& elements, const std::vector<Vec3>& x,
-             const std::vector<Vec3>& v, const std::vector<double>& a);
+             const std::vector<Vec3>& v, const std::vector<double>& damper_length);
 
  private:
   std::string directory_;

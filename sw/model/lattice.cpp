@@ -164,11 +164,12 @@ Object generate_lattice(const LatticeSpec& spec) {
     }
   }
 
-  obj.voigt_fraction.resize(obj.elements.size());
+  // At rest: the Voigt part at its natural length, the damper taking the rest.
+  obj.damper_length.resize(obj.elements.size());
   for (std::size_t e = 0; e < obj.elements.size(); ++e) {
     const double l0 = obj.initial_length(e);
     obj.elements[e].natural_length = (1.0 - share[e]) * l0;
-    obj.voigt_fraction[e] = obj.elements[e].natural_length / l0;
+    obj.damper_length[e] = l0 - obj.elements[e].natural_length;
   }
   validate(obj, "object");
   return obj;

@@ -32,7 +32,7 @@ void validate(const Object& object, const std::string& where) {
   if (n == 0) throw ObjectError(where + ": the object has no nodes");
   if (object.velocity.size() != n || object.mass_kg.size() != n)
     throw ObjectError(where + ": node arrays differ in length");
-  if (object.voigt_fraction.size() != object.element_count())
+  if (object.damper_length.size() != object.element_count())
     throw ObjectError(where + ": element arrays differ in length");
   for (std::size_t i = 0; i < n; ++i) {
     if (!finite3(object.position[i])) fail(where, "nodes", i, "position is not finite");
@@ -53,7 +53,7 @@ void validate(const Object& object, const std::string& where) {
                " nodes)");
     if (e.start == e.end)
       fail(where, "elements", k, "joins node " + std::to_string(e.start) + " to itself");
-    auto check = [&](const char* name, double v, bool ok, const char* rule) {
+    auto check = [&](const char* name, double v, bool ok, const std::string& rule) {
       if (!std::isfinite(v)) fail(where, "elements", k, std::string(name) + " is not finite");
       if (!ok)
         fail(where, "elements", k,
@@ -68,8 +68,10 @@ void validate(const Object& object, const std::string& where) {
       fail(where, "elements", k,
            "zero initial length: nodes " + std::to_string(e.start) + " and " +
                std::to_string(e.end) + " are at the same position");
-    const double a = object.voigt_fraction[k];
-    check("a", a, a > 0.0, "> 0 (the Voigt part needs a positive length a*l)");
+    const double d = object.damper_length[k];
+    check("damper length", d, d > 0.0 && d < l0,
+          "in (0, l(0) = " + format_double(l0) +
+              " m): both the damper and the Voigt part need a positive length (0 < a < 1)");
   }
 }
 

@@ -28,7 +28,7 @@ struct Object {
   std::vector<Vec3> velocity;   // v_i(0) [m/s]
   std::vector<double> mass_kg;  // m_i
   std::vector<Element> elements;
-  std::vector<double> voigt_fraction;  // a_k(0)
+  std::vector<double> damper_length;  // D_k(0) = (1 - a_k(0)) l_k(0) [m]
 
   std::size_t node_count() const { return position.size(); }
   std::size_t element_count() const { return elements.size(); }
@@ -41,8 +41,8 @@ struct ObjectError : std::runtime_error {
 };
 
 // Checks every precondition of model.md: finite values, m > 0, k1 > 0, c1 >= 0, c2 > 0, L > 0,
-// both ends exist and differ, non-zero initial length, 0 < a. `where` prefixes messages, e.g.
-// "object".
+// both ends exist and differ, non-zero initial length, 0 < D < l(0). `where` prefixes messages,
+// e.g. "object".
 void validate(const Object& object, const std::string& where = "object");
 
 // Number of elements incident on each node.

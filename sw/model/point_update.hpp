@@ -13,4 +13,11 @@ inline void semi_implicit_euler_point(Real* x, Real* v, const Real* internal, co
   }
 }
 
+// The element state's update D += dt Ddot (model.md, "Time integration"), shared with the
+// accelerator's element-state update.
+template <class Real>
+inline Real advance_damper_length(Real damper_length, Real damper_rate, Real dt) {
+  return damper_length + dt * damper_rate;
+}
+
 }  // namespace rheosim

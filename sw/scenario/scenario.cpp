@@ -17,6 +17,25 @@ std::int64_t TimeSettings::steps() const {
   return std::llround(duration_s / dt_s);
 }
 
+std::int64_t TimeSettings::step_at(double t_s) const {
+  const double steps = std::round(t_s / dt_s);
+  // 2^63 is exact in double; anything at or beyond it (or NaN) saturates.
+  constexpr double kLimit = 9223372036854775808.0;
+  if (!(steps < kLimit)) return std::numeric_limits<std::int64_t>::max();
+  if (steps <= -kLimit) return std::numeric_limits<std::int64_t>::min();
+  return static_cast<std::int64_t>(steps);
+}
+
+double Indenter::speed_at(double t_s, bool from_left) const {
+  for (std::size_t i = 1; i < path.size(); ++i) {
+    const PathPoint& p = path[i - 1];
+    const PathPoint& q = path[i];
+    const bool inside = from_left ? (p.t_s < t_s && t_s <= q.t_s) : (p.t_s <= t_s && t_s < q.t_s);
+    if (inside) return (q.displacement_m - p.displacement_m) / (q.t_s - p.t_s);
+  }
+  return 0.0;  // held before the first corner and after the last
+}
+
 double Indenter::displacement_at(double t_s) const {
   if (t_s <= path.front().t_s) return path.front().displacement_m;
   for (std::size_t i = 1; i < path.size(); ++i) {
@@ -164,7 +183,11 @@ Object read_explicit_object(const ConfigObject& c) {
     obj.mass_kg.push_back(n.number("mass"));
     n.finish();
   }
-  std::vector<std::optional<double>> given_a;
+  struct State {
+    double value;
+    bool is_damper_length;  // else the Voigt fraction a
+  };
+  std::vector<std::optional<State>> given_state;
   for (const ConfigObject& e : c.objects("elements")) {
     const nlohmann::json& ends = e.value("nodes");
     if (!ends.is_array() || ends.size() != 2)
@@ -186,20 +209,34 @@ Object read_explicit_object(const ConfigObject& c) {
       share = e.number("damper_share");
       if (!(share > 0.0 && share < 1.0)) e.fail("damper_share", "must be in (0, 1)");
     }
-    given_a.push_back(e.has("a") ? std::optional<double>(e.number("a")) : std::nullopt);
+    // The initial state: the damper length itself, or the paper's Voigt fraction a.
+    if (e.has("a") && e.has("damper_length")) e.fail("a", "give a or damper_length, not both");
+    if (e.has("a")) {
+      const double a = e.number("a");
+      if (!(a > 0.0 && a < 1.0))
+        e.fail("a", "must be in (0, 1): both the Voigt part and the damper need a length");
+      given_state.push_back(State{a, false});
+    } else if (e.has("damper_length")) {
+      given_state.push_back(State{e.number("damper_length"), true});
+    } else {
+      given_state.push_back(std::nullopt);
+    }
     e.finish();
     // The end points are checked before the length is taken.
     if (el.start < obj.node_count() && el.end < obj.node_count() && has_share)
       el.natural_length = (1.0 - share) * (obj.position[el.end] - obj.position[el.start]).norm();
     obj.elements.push_back(el);
   }
-  obj.voigt_fraction.resize(obj.elements.size());
+  obj.damper_length.resize(obj.elements.size());
   for (std::size_t k = 0; k < obj.elements.size(); ++k) {
     const Element& el = obj.elements[k];
-    if (given_a[k]) {
-      obj.voigt_fraction[k] = *given_a[k];
+    const std::optional<State>& given = given_state[k];
+    if (given && given->is_damper_length) {
+      obj.damper_length[k] = given->value;
     } else if (el.start < obj.node_count() && el.end < obj.node_count()) {
-      obj.voigt_fraction[k] = el.natural_length / obj.initial_length(k);  // at rest
+      const double l0 = obj.initial_length(k);
+      // D = (1 - a) l; at rest the Voigt part has its natural length: D = l - L.
+      obj.damper_length[k] = given ? (1.0 - given->value) * l0 : l0 - el.natural_length;
     }
   }
   c.finish();
@@ -306,11 +343,15 @@ Scenario read_scenario(const ConfigObject& root) {
   std::vector<bool> integrated(s.object.node_count());
   for (std::size_t i = 0; i < integrated.size(); ++i)
     integrated[i] = !fixed[i];
-  const StabilityEstimate estimate = estimate_stable_dt(s.object, integrated);
 
   const auto time = root.optional_object("time");
   const nlohmann::json empty = nlohmann::json::object();
   const ConfigObject t = time ? *time : ConfigObject(empty, "time");
+  s.time.integrator =
+      t.choice("integrator", {"semi-implicit-euler", "rk4"}, "semi-implicit-euler") == "rk4"
+          ? Integrator::rk4
+          : Integrator::semi_implicit_euler;
+  const StabilityEstimate estimate = estimate_stable_dt(s.object, integrated, s.time.integrator);
   // Without a dt, take the largest "round" step (1, 2 or 5 times a power of ten) at or below
   // half the stability estimate.
   double default_dt = 1e-5;
@@ -323,18 +364,14 @@ Scenario read_scenario(const ConfigObject& root) {
   }
   s.time.dt_s = t.positive("dt_s", default_dt);
   s.time.duration_s = t.non_negative("duration_s", 1.0);
-  s.time.integrator =
-      t.choice("integrator", {"semi-implicit-euler", "rk4"}, "semi-implicit-euler") == "rk4"
-          ? Integrator::rk4
-          : Integrator::semi_implicit_euler;
   s.time.allow_unstable_dt = t.boolean("allow_unstable_dt", false);
   if (s.time.duration_s / s.time.dt_s > 9e15) t.fail("duration_s", "needs too many steps");
   t.finish();
-  if (s.time.dt_s > estimate.max_dt_s && !s.time.allow_unstable_dt)
-    throw ConfigError("time.dt_s: " + format_double(s.time.dt_s) +
-                      " s exceeds the stability estimate " + format_double(estimate.max_dt_s) +
-                      " s (" + estimate.limit +
-                      "); use a smaller dt_s or set time.allow_unstable_dt = true");
+  if (!(s.time.dt_s < estimate.max_dt_s) && !s.time.allow_unstable_dt)
+    throw ConfigError("time.dt_s: " + format_double(s.time.dt_s) + " s is not below the " +
+                      to_string(s.time.integrator) + " stability bound " +
+                      format_double(estimate.max_dt_s) + " s of " + estimate.limit +
+                      "; use a smaller dt_s or set time.allow_unstable_dt = true");
 
   if (auto o = root.optional_object("output")) {
     s.output.probe_interval_s = o->positive("probe_interval_s", s.output.probe_interval_s);

@@ -6,14 +6,11 @@
 #include <string>
 #include <vector>
 
+#include "sw/model/integrator.hpp"
 #include "sw/model/object.hpp"
 #include "sw/scenario/config_object.hpp"
 
 namespace rheosim {
-
-enum class Integrator { semi_implicit_euler, rk4 };
-
-const char* to_string(Integrator integrator);
 
 struct TimeSettings {
   double dt_s = 0.0;
@@ -24,10 +21,14 @@ struct TimeSettings {
   // steps = round(duration_s / dt_s); step n starts at t = n * dt_s.
   std::int64_t steps() const;
   double time_of_step(std::int64_t n) const { return static_cast<double>(n) * dt_s; }
+  // The step that starts at t_s, round(t_s / dt_s), clamped to the int64 range (an infinite
+  // time is the largest step). Every switch time of a scenario goes through this once, so that
+  // no load is switched by comparing n * dt_s with a time in floating point.
+  std::int64_t step_at(double t_s) const;
 };
 
-// A force on every point of a set, or gravity (force m_i g) on a set, acting while
-// start_s <= t < end_s with t the time at the start of the step.
+// A force on every point of a set, or gravity (force m_i g) on a set, acting in the steps n
+// with round(start_s / dt) <= n < round(end_s / dt) (model.md, "Time integration").
 struct Load {
   enum class Kind { force, gravity };
   Kind kind = Kind::force;
@@ -36,7 +37,9 @@ struct Load {
   double start_s = 0.0;
   double end_s = std::numeric_limits<double>::infinity();
 
-  bool active_at(double t_s) const { return start_s <= t_s && t_s < end_s; }
+  bool active_in_step(std::int64_t n, const TimeSettings& time) const {
+    return time.step_at(start_s) <= n && n < time.step_at(end_s);
+  }
 };
 
 // One (time, displacement) corner of the indenter's piecewise-linear path.
@@ -46,7 +49,8 @@ struct PathPoint {
 };
 
 // A set of points driven along `direction` by a piecewise-linear displacement path (held at
-// its last value) until release_s, then set free. Its reaction force is probed.
+// its last value) in the steps before round(release_s / dt), then set free. Its reaction force
+// is probed.
 struct Indenter {
   std::vector<NodeId> nodes;
   Vec3 direction = Vec3(0, 0, -1);  // unit vector, the sense of pressing
@@ -54,7 +58,12 @@ struct Indenter {
   double release_s = 0.0;
 
   double displacement_at(double t_s) const;
-  bool driven_at(double t_s) const { return t_s < release_s; }
+  // The path's slope at t_s [m/s]. At a corner the path has two slopes: `from_left` takes the
+  // one of the segment ending there (the end of a step), else the one starting there.
+  double speed_at(double t_s, bool from_left) const;
+  bool driven_in_step(std::int64_t n, const TimeSettings& time) const {
+    return n < time.step_at(release_s);
+  }
 };
 
 struct OutputSettings {

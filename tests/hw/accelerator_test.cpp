@@ -195,7 +195,7 @@ TEST_F(AcceleratorTest, DmaBusErrorSetsTheErrorBitRaisesTheInterruptAndUsesNoDat
     // The device's own memories kept the last good state: STORE gives it back unchanged.
     const MotionState kept = d.store();
     EXPECT_EQ(kept.x, state.x) << "the failed transfer's data reached the local memories";
-    EXPECT_EQ(kept.a, state.a);
+    EXPECT_EQ(kept.damper_length, state.damper_length);
   });
   EXPECT_TRUE(status & kError);
   EXPECT_FALSE(status & kDone);

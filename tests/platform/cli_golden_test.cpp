@@ -76,7 +76,7 @@ TEST(CliGolden, FailedRunExitsWithOneAndSaysWhy) {
   const char* head_on =
       R"({"object": {"nodes": [{"x": [0,0,0], "v": [1,0,0], "mass": 1}, {"x": [0.1,0,0], "v": [-1,0,0], "mass": 1}],
     "elements": [{"nodes": [0,1], "k1": 0.001, "c1": 0.001, "c2": 0.001, "damper_share": 0.5}]},
-    "time": {"dt_s": 1e-4, "duration_s": 1}})";
+    "time": {"dt_s": 1e-4, "duration_s": 1}, "limits": {"min_length_ratio": 0.5}})";
   const auto r = run_command(kExe + " golden " + temp_file("head_on.json", head_on));
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.output.find("run stopped: element 0 (points 0 -> 1) collapsed"), std::string::npos)

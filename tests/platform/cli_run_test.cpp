@@ -169,7 +169,8 @@ TEST(CliRun, CollapseIsNamedByScenarioElementWhenTheTableIsReordered) {
   EXPECT_NE(r.output.find("element collapsed: element 2 (table position 1)"), std::string::npos)
       << r.output;
   // The report keeps what was done before the failure.
-  EXPECT_NEAR(r.report["steps_done"].get<double>(), 495.0, 3.0);
+  // The collapse (half the initial length, closing at 2 m/s) comes at t ~ 0.025 s.
+  EXPECT_NEAR(r.report["steps_done"].get<double>(), 250.0, 2.0);
 }
 
 TEST(CliRun, EveryShippedScenarioRunsOnTheAccelerator) {

@@ -54,7 +54,8 @@ inline nlohmann::json single_element(double k1, double c1, double c2, double nat
 }
 
 // Two points flying at each other at 1 m/s each, joined by a weak element 0.1 m long: the
-// element collapses after about 0.05 s.
+// element collapses (shorter than half its initial length) after about 0.025 s, while its
+// damper and Voigt part, each shrinking at about 1 m/s from 0.05 m, still have length left.
 inline nlohmann::json head_on() {
   return {
       {"object",
@@ -64,6 +65,7 @@ inline nlohmann::json head_on() {
         {"elements",
          {{{"nodes", {0, 1}}, {"k1", 1e-3}, {"c1", 1e-3}, {"c2", 1e-3}, {"damper_share", 0.5}}}}}},
       {"time", {{"dt_s", 1e-4}, {"duration_s", 1.0}}},
+      {"limits", {{"min_length_ratio", 0.5}}},
       {"output", {{"probe_interval_s", 1e-3}}}};
 }
 

@@ -28,8 +28,8 @@ Scenario irregular_lattice(std::uint64_t seed, int n = 5) {
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   for (Vec3& v : s.object.velocity)
     v = 0.05 * Vec3(u(rng), u(rng), u(rng));
-  for (double& a : s.object.voigt_fraction)
-    a *= 1.0 + 0.05 * u(rng);
+  for (double& d : s.object.damper_length)
+    d *= 1.0 + 0.05 * u(rng);
   return s;
 }
 
@@ -37,9 +37,9 @@ TEST(Conservation, InternalForcesCancelToRoundOff) {
   for (std::uint64_t seed : {1, 2, 3}) {
     const Scenario s = irregular_lattice(seed);
     std::vector<Vec3> force;
-    std::vector<double> adot;
+    std::vector<double> damper_rate;
     accumulate_internal_forces(make_element_table(s.object), s.object.position, s.object.velocity,
-                               s.object.voigt_fraction, force, adot);
+                               s.object.damper_length, force, damper_rate);
     Vec3 total = Vec3::Zero();
     double magnitude = 0.0;
     for (const Vec3& f : force)
@@ -109,17 +109,18 @@ TEST(Conservation, RotatingTheWholeObjectRotatesItsForces) {
     v_rot.push_back(R * v);
   const auto table = make_element_table(s.object);
   std::vector<Vec3> f1, f2;
-  std::vector<double> adot1, adot2;
-  accumulate_internal_forces(table, s.object.position, s.object.velocity, s.object.voigt_fraction,
-                             f1, adot1);
-  accumulate_internal_forces(table, x_rot, v_rot, s.object.voigt_fraction, f2, adot2);
+  std::vector<double> damper_rate1, damper_rate2;
+  accumulate_internal_forces(table, s.object.position, s.object.velocity, s.object.damper_length,
+                             f1, damper_rate1);
+  accumulate_internal_forces(table, x_rot, v_rot, s.object.damper_length, f2, damper_rate2);
   double scale = 0.0;
   for (const Vec3& f : f1)
     scale = std::max(scale, f.norm());
   for (std::size_t i = 0; i < f1.size(); ++i)
     ASSERT_TRUE(testing::vec3_near(f2[i], R * f1[i], 1e-12 * scale)) << "point " << i;
-  for (std::size_t k = 0; k < adot1.size(); ++k)
-    ASSERT_NEAR(adot2[k], adot1[k], 1e-12 * (std::abs(adot1[k]) + 1.0)) << "element " << k;
+  for (std::size_t k = 0; k < damper_rate1.size(); ++k)
+    ASSERT_NEAR(damper_rate2[k], damper_rate1[k], 1e-12 * (std::abs(damper_rate1[k]) + 1.0))
+        << "element " << k;
 }
 
 TEST(Conservation, TranslatingTheObjectChangesNothing) {
@@ -130,10 +131,11 @@ TEST(Conservation, TranslatingTheObjectChangesNothing) {
     shifted.push_back(p + Vec3(0.25, -0.5, 1.0));
   const auto table = make_element_table(s.object);
   std::vector<Vec3> f1, f2;
-  std::vector<double> adot1, adot2;
-  accumulate_internal_forces(table, s.object.position, s.object.velocity, s.object.voigt_fraction,
-                             f1, adot1);
-  accumulate_internal_forces(table, shifted, s.object.velocity, s.object.voigt_fraction, f2, adot2);
+  std::vector<double> damper_rate1, damper_rate2;
+  accumulate_internal_forces(table, s.object.position, s.object.velocity, s.object.damper_length,
+                             f1, damper_rate1);
+  accumulate_internal_forces(table, shifted, s.object.velocity, s.object.damper_length, f2,
+                             damper_rate2);
   double scale = 0.0;
   for (const Vec3& f : f1)
     scale = std::max(scale, f.norm());

@@ -37,7 +37,7 @@ std::vector<double> final_state(double dt, const char* integrator) {
     y.insert(y.end(), p.data(), p.data() + 3);
   for (const Vec3& v : m.velocities())
     y.insert(y.end(), v.data(), v.data() + 3);
-  y.insert(y.end(), m.voigt_fractions().begin(), m.voigt_fractions().end());
+  y.insert(y.end(), m.damper_lengths().begin(), m.damper_lengths().end());
   return y;
 }
 

@@ -69,12 +69,12 @@ TEST(Lattice, StartsAtRestWithTheGivenDamperShare) {
   const Object obj = generate_lattice(spec(3, 3, 3, Diagonals::face_and_body));
   for (std::size_t k = 0; k < obj.element_count(); ++k) {
     EXPECT_NEAR(obj.elements[k].natural_length, 0.75 * obj.initial_length(k), 1e-15);
-    EXPECT_NEAR(obj.voigt_fraction[k], 0.75, 1e-15);
+    EXPECT_NEAR(obj.damper_length[k], 0.25 * obj.initial_length(k), 1e-15);
   }
   std::vector<Vec3> force;
-  std::vector<double> adot;
-  accumulate_internal_forces(make_element_table(obj), obj.position, obj.velocity,
-                             obj.voigt_fraction, force, adot);
+  std::vector<double> damper_rate;
+  accumulate_internal_forces(make_element_table(obj), obj.position, obj.velocity, obj.damper_length,
+                             force, damper_rate);
   for (const Vec3& f : force)
     EXPECT_LT(f.norm(), 1e-12);
 }

@@ -72,9 +72,15 @@ TEST_F(Outputs, FinalStateIsWrittenAtFullPrecision) {
   }
   const auto elements = read_csv(dir_ + "/elements_final.csv");
   ASSERT_EQ(elements.size(), 1 + scenario_.object.element_count());
-  EXPECT_EQ(elements[0], (std::vector<std::string>{"element", "a", "length"}));
-  for (std::size_t k = 0; k < scenario_.object.element_count(); ++k)
-    EXPECT_EQ(std::strtod(elements[k + 1][1].c_str(), nullptr), m.voigt_fractions()[k]);
+  EXPECT_EQ(elements[0], (std::vector<std::string>{"element", "a", "damper_length", "length"}));
+  for (std::size_t k = 0; k < scenario_.object.element_count(); ++k) {
+    const ElementRecord& e = m.element_table().elements[k];
+    const double l = (m.positions()[e.end] - m.positions()[e.start]).norm();
+    const double d = m.damper_lengths()[k];
+    EXPECT_EQ(std::strtod(elements[k + 1][1].c_str(), nullptr), 1.0 - d / l) << "element " << k;
+    EXPECT_EQ(std::strtod(elements[k + 1][2].c_str(), nullptr), d) << "element " << k;
+    EXPECT_EQ(std::strtod(elements[k + 1][3].c_str(), nullptr), l) << "element " << k;
+  }
 }
 
 TEST_F(Outputs, ProbeHasOneRowPerIntervalAndTheEnd) {

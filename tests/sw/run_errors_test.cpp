@@ -22,6 +22,8 @@ std::size_t count_lines(const std::string& path) {
 }
 
 TEST(RunErrors, CollapsingElementStopsTheRunNamingElementStepAndTime) {
+  // head_on() collapses at half the initial length, long before either part runs out of
+  // length (each shrinks at about half the closing speed).
   const Scenario s = testing::scenario_from_json(testing::head_on());
   GoldenModel m(s);
   try {
@@ -29,9 +31,9 @@ TEST(RunErrors, CollapsingElementStopsTheRunNamingElementStepAndTime) {
       m.step();
     FAIL() << "the collapse went unnoticed";
   } catch (const SimulationError& e) {
-    // The length falls below 1 % of 0.1 m when 2 t (1 m/s) > 0.099 m: t ~ 0.0495 s, step ~495
+    // The length falls below 50 % of 0.1 m when 2 t (1 m/s) > 0.05 m: t ~ 0.025 s, step ~250
     // (the weak element barely slows them).
-    EXPECT_NEAR(static_cast<double>(e.step), 495.0, 3.0);
+    EXPECT_NEAR(static_cast<double>(e.step), 250.0, 2.0);
     EXPECT_DOUBLE_EQ(e.t_s, static_cast<double>(e.step) * 1e-4);
     const std::string what = e.what();
     EXPECT_NE(what.find("element 0"), std::string::npos) << what;
@@ -42,6 +44,42 @@ TEST(RunErrors, CollapsingElementStopsTheRunNamingElementStepAndTime) {
     EXPECT_TRUE(std::isfinite(m.positions()[0].x()));
     EXPECT_EQ(m.step_index(), e.step);
   }
+}
+
+// The head-on pair with a series damper c2: closing at ldot = -2 m/s against a negligible
+// spring, the damper shortens at Ddot = c1 ldot / (c1 + c2) and the Voigt part at
+// ldot - Ddot, from 0.05 m each.
+SimulationError head_on_error(double c2) {
+  nlohmann::json doc = testing::head_on();
+  doc["object"]["elements"][0]["c2"] = c2;
+  doc["limits"]["min_length_ratio"] = 0.01;  // the parts run out first
+  const Scenario s = testing::scenario_from_json(doc);
+  GoldenModel m(s);
+  try {
+    for (int n = 0; n < 10000; ++n)
+      m.step();
+  } catch (const SimulationError& e) {
+    return e;
+  }
+  ADD_FAILURE() << "c2 = " << c2 << ": the run did not stop";
+  return SimulationError("", 0, 0.0);
+}
+
+TEST(RunErrors, DamperLengthLeavingItsRangeStopsTheRun) {
+  // c2 = 1e-5: Ddot = -2 / 1.01 m/s, so D = 0 at t = 0.05 * 1.01 / 2 = 0.02525 s, step ~253.
+  const SimulationError weak = head_on_error(1e-5);
+  EXPECT_NEAR(static_cast<double>(weak.step), 253.0, 2.0);
+  const std::string what = weak.what();
+  EXPECT_NE(what.find("element 0 (points 0 -> 1)"), std::string::npos) << what;
+  EXPECT_NE(what.find("damper length D = -"), std::string::npos) << what;
+  EXPECT_NE(what.find("the damper has no length left"), std::string::npos) << what;
+  EXPECT_NE(what.find("at step " + std::to_string(weak.step)), std::string::npos) << what;
+  // c2 = 0.1: the damper barely moves and the Voigt part, shortening at 2 * 100 / 101 m/s,
+  // runs out at the same time.
+  const SimulationError stiff = head_on_error(0.1);
+  EXPECT_NEAR(static_cast<double>(stiff.step), 253.0, 2.0);
+  EXPECT_NE(std::string(stiff.what()).find("the Voigt part has no length left"), std::string::npos)
+      << stiff.what();
 }
 
 TEST(RunErrors, FailedRunKeepsItsProbeRowsAndReportsTheError) {
@@ -75,7 +113,7 @@ TEST(RunErrors, ForcedUnstableStepIsCaughtBeforeNaNFlowsOn) {
   const std::string what = report["error"];
   EXPECT_TRUE(what.find("collapsed") != std::string::npos ||
               what.find("non-finite") != std::string::npos ||
-              what.find("Voigt fraction") != std::string::npos)
+              what.find("left (0, l)") != std::string::npos)
       << what;
   EXPECT_NE(what.find("at step"), std::string::npos) << what;
   EXPECT_LT(report["steps_done"].get<std::int64_t>(), s.time.steps());

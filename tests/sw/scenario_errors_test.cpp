@@ -38,7 +38,8 @@ void expect_error(void (*mutate)(nlohmann::json&), std::initializer_list<const c
 TEST(ScenarioErrors, TheIssueExampleIsAccepted) {
   const Scenario s = testing::scenario_from_json(good());
   EXPECT_EQ(s.object.node_count(), 2u);
-  EXPECT_DOUBLE_EQ(s.object.voigt_fraction[0], 0.75 / 0.9);  // a defaults to L / l(0)
+  // At rest the Voigt part has its natural length: D = l(0) - L.
+  EXPECT_DOUBLE_EQ(s.object.damper_length[0], 0.9 - 0.75);
   EXPECT_EQ(s.time.steps(), 600000);
 }
 
@@ -111,17 +112,29 @@ TEST(ScenarioErrors, NonPhysicalValuesNameTheirPointOrElement) {
       },
       {"object.elements[0]", "zero initial length"});
   expect_error([](auto& d) { d["object"]["elements"][0]["a"] = -0.5; },
-               {"object.elements[0]", "a must be > 0"});
+               {"object.elements[0].a", "must be in (0, 1)"});
+  expect_error([](auto& d) { d["object"]["elements"][0]["a"] = 1.0; },
+               {"object.elements[0].a", "must be in (0, 1)"});
+  // D must leave the Voigt part a length: l(0) = 0.9.
+  expect_error([](auto& d) { d["object"]["elements"][0]["damper_length"] = 0.9; },
+               {"object.elements[0]", "damper length must be in (0, l(0) = 0.9"});
+  expect_error(
+      [](auto& d) {
+        d["object"]["elements"][0]["damper_length"] = 0.1;
+        d["object"]["elements"][0]["a"] = 0.5;
+      },
+      {"object.elements[0].a", "not both"});
 }
 
 TEST(ScenarioErrors, TimeStep) {
   expect_error([](auto& d) { d["time"]["dt_s"] = 0; }, {"time.dt_s", "must be > 0"});
   expect_error([](auto& d) { d["time"]["dt_s"] = -1e-6; }, {"time.dt_s", "must be > 0"});
   expect_error([](auto& d) { d["time"]["duration_s"] = -1; }, {"time.duration_s", "must be >= 0"});
-  // Damping bound for point 1: 2 m / (c1 c2 / (c1 + c2)) = 2 * 0.002 / (120 / 26) = 8.67e-4 s.
-  expect_error(
-      [](auto& d) { d["time"]["dt_s"] = 1e-3; },
-      {"time.dt_s", "exceeds the stability estimate", "damping", "node 1", "allow_unstable_dt"});
+  // Jury's bound for point 1 (model.md): a = k_eff / m = (40 * 20 / 26) / 0.002, b = 2 c_eff / m
+  // = 2 (120 / 26) / 0.002, dt < 8 / (b + sqrt(b^2 + 16 a)) = 8.64e-4 s.
+  expect_error([](auto& d) { d["time"]["dt_s"] = 1e-3; },
+               {"time.dt_s: 0.001 s", "is not below the semi-implicit-euler stability bound",
+                "0.000864", "point 1", "allow_unstable_dt"});
 }
 
 TEST(ScenarioErrors, NonFiniteNumbers) {

@@ -30,23 +30,23 @@ TEST(ScenarioSemantics, StepCountIsDurationOverDtRounded) {
   }
 }
 
-TEST(ScenarioSemantics, ForceActsOnStepsWhoseStartLiesInItsWindow) {
+TEST(ScenarioSemantics, ForceActsOnTheStepsItsRoundedWindowCovers) {
   const double dt = 1e-3, F = 0.75;
   nlohmann::json doc = free_points(dt, 0.012);
   doc["loads"] = {{{"type", "force"},
                    {"nodes", {0}},
                    {"force", {F, 0, 0}},
-                   {"start_s", 0.0035},
+                   {"start_s", 0.0036},
                    {"end_s", 0.0071}}};
   const Scenario s = testing::scenario_from_json(doc);
   GoldenModel m(s);
-  // The rule: step n starts at t = n dt; the load acts when start <= t < end; then
-  // v += dt F / m, x += dt v.
+  // The rule (model.md): the load acts in steps round(3.6) = 4 <= n < round(7.1) = 7; then
+  // v += dt F / m, x += dt v. (Comparing the step's start time with the window would also
+  // have taken step 7, which starts at 0.007 < 0.0071.)
   double v = 0.0, x = 0.0;
   int active = 0;
   for (std::int64_t n = 0; n < s.time.steps(); ++n) {
-    const double t = static_cast<double>(n) * dt;
-    const double f = (0.0035 <= t && t < 0.0071) ? F : 0.0;
+    const double f = (4 <= n && n < 7) ? F : 0.0;
     active += f != 0.0;
     v = v + dt * (f / 0.5);
     x = x + dt * v;
@@ -54,8 +54,46 @@ TEST(ScenarioSemantics, ForceActsOnStepsWhoseStartLiesInItsWindow) {
     ASSERT_EQ(m.velocities()[0].x(), v) << "step " << n;
     ASSERT_EQ(m.positions()[0].x(), x) << "step " << n;
   }
-  EXPECT_EQ(active, 4);  // steps 4, 5, 6, 7
+  EXPECT_EQ(active, 3);  // steps 4, 5, 6
   EXPECT_EQ(m.positions()[1], Vec3(1, 0, 0));
+}
+
+TEST(ScenarioSemantics, LoadEndingAtTheIssuesTimeActsForExactlyItsSteps) {
+  // A load over [0, 0.2 s) at dt = 2e-6 s covers 100000 steps. In floating point
+  // 100000 * 2e-6 < 0.2, so a comparison of times would switch it off one step late.
+  const double dt = 2e-6, F = 0.5, mass = 0.5;
+  ASSERT_LT(100000 * dt, 0.2) << "the case no longer shows the floating-point trap";
+  nlohmann::json doc = free_points(dt, 0.2 + 10 * dt);
+  doc["loads"] = {{{"type", "force"}, {"nodes", {0}}, {"force", {F, 0, 0}}, {"end_s", 0.2}}};
+  const Scenario s = testing::scenario_from_json(doc);
+  GoldenModel m(s);
+  double v = 0.0;
+  for (std::int64_t n = 0; n < s.time.steps(); ++n) {
+    v = v + dt * ((n < 100000 ? F : 0.0) / mass);
+    m.step();
+  }
+  EXPECT_EQ(s.time.steps(), 100010);
+  EXPECT_EQ(m.velocities()[0].x(), v);
+}
+
+TEST(ScenarioSemantics, IndenterReleasesAtTheRoundedStep) {
+  // release_s = 0.0024 s at dt = 1e-3 s: driven in steps n < round(2.4) = 2. (Step 2 starts
+  // at 0.002 s < release_s: a comparison of times would still drive it.)
+  nlohmann::json doc = free_points(1e-3, 0.006);
+  doc["loads"] = {{{"type", "indenter"},
+                   {"nodes", {0}},
+                   {"direction", {1, 0, 0}},
+                   {"path", {{0.0, 0.0}, {0.01, 0.01}}},
+                   {"release_s", 0.0024}}};
+  const Scenario s = testing::scenario_from_json(doc);
+  GoldenModel m(s);
+  for (int n = 0; n < 6; ++n) {
+    m.step();
+    // Driven along the path at 1 m/s, then coasting at the speed it had.
+    EXPECT_NEAR(m.positions()[0].x(), 1e-3 * (n + 1), 1e-15) << "after step " << n;
+    EXPECT_EQ(m.point_kinds()[0], n < 2 ? PointKind::driven : PointKind::free)
+        << "after step " << n;
+  }
 }
 
 TEST(ScenarioSemantics, GravityActsOnEveryPointInProportionToMass) {
@@ -171,13 +209,16 @@ TEST(ScenarioSemantics, MissingTimeStepDefaultsBelowTheStabilityEstimate) {
   std::vector<bool> integrated(s.object.node_count(), true);
   for (NodeId i : s.fixed_nodes)
     integrated[i] = false;
-  const double estimate = estimate_stable_dt(s.object, integrated).max_dt_s;
+  const double estimate =
+      estimate_stable_dt(s.object, integrated, Integrator::semi_implicit_euler).max_dt_s;
   EXPECT_LE(s.time.dt_s, 0.5 * estimate);
   EXPECT_GT(s.time.dt_s, 0.2 * estimate);  // rounded down to 1, 2 or 5 times a power of ten
   doc["time"] = {{"dt_s", 0.99 * estimate}};
   EXPECT_EQ(testing::scenario_error(doc), "");
   doc["time"] = {{"dt_s", 1.01 * estimate}};
-  EXPECT_NE(testing::scenario_error(doc).find("exceeds the stability estimate"), std::string::npos);
+  EXPECT_NE(
+      testing::scenario_error(doc).find("is not below the semi-implicit-euler stability bound"),
+      std::string::npos);
   doc["time"]["allow_unstable_dt"] = true;
   EXPECT_EQ(testing::scenario_error(doc), "");
 }
