@@ -3,6 +3,8 @@ rheosim_add_test_suite(test_sw
   creep_recovery_test.cpp
   conservation_test.cpp
   convergence_test.cpp
+  integration_order_test.cpp
+  energy_stability_test.cpp
   lattice_test.cpp
   scenario_semantics_test.cpp
   scenario_errors_test.cpp
