@@ -105,6 +105,33 @@ TEST(Sweep, CartesianProductAndListedPoints) {
                ConfigError);
 }
 
+TEST(Sweep, SetSectionReachesEveryPointsRun) {
+  // `set` changes the base for all points: every run's own report must show it.
+  const std::string file =
+      write_sweep("set", {{"base", small_base()},
+                          {"set", {{"accelerator.element_units", 3}, {"bus.width_bytes", 32}}},
+                          {"axes", {{{"key", "accelerator.banks"}, {"values", {8, 16}}}}}});
+  const std::string out = test_temp_dir() + "/set_out";
+  const CommandResult r = run_command(kExe + " sweep " + file + " -q -j 2 --out " + out);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto rows = rows_of(out + "/results.csv");
+  ASSERT_EQ(rows.size(), 3u);
+  auto column = [&](const std::string& name) {
+    const auto it = std::find(rows[0].begin(), rows[0].end(), name);
+    EXPECT_NE(it, rows[0].end()) << "no column " << name;
+    return static_cast<std::size_t>(it - rows[0].begin());
+  };
+  const std::size_t units = column("accelerator.element_units"), width = column("bus.width_bytes"),
+                    banks = column("accelerator.banks");
+  std::set<std::string> banks_seen;
+  for (std::size_t i = 1; i < rows.size(); ++i) {
+    EXPECT_EQ(rows[i][units], "3") << "point " << i;
+    EXPECT_EQ(rows[i][width], "32") << "point " << i;
+    banks_seen.insert(rows[i][banks]);
+  }
+  EXPECT_EQ(banks_seen, (std::set<std::string>{"8", "16"}));
+}
+
 TEST(Sweep, FailingPointIsRecordedAndTheRestComplete) {
   const std::string file = write_sweep(
       "failing", {{"base", small_base()},

@@ -106,29 +106,84 @@ TEST_F(Outputs, ReportHoldsSizesSpeedAndTheIndenterSummary) {
   EXPECT_EQ(r["steps"], 1000);
   EXPECT_GT(r["wall"]["seconds"].get<double>(), 0.0);
   EXPECT_GT(r["wall"]["element_evaluations_per_s"].get<double>(), 0.0);
+  // The summary against the probe file and an independent run: the largest displacement
+  // sampled, what remains at the end, and the difference.
+  const auto probe = read_csv(dir_ + "/probe.csv");
+  double max_sampled = 0.0;
+  for (std::size_t row = 1; row < probe.size(); ++row)
+    max_sampled = std::max(max_sampled, std::strtod(probe[row][1].c_str(), nullptr));
+  GoldenModel m(scenario_);
+  while (m.step_index() < scenario_.time.steps())
+    m.step();
   const auto& ind = r["indenter"];
-  EXPECT_NEAR(ind["max_displacement_m"].get<double>(), 0.001, 1e-12);
-  EXPECT_DOUBLE_EQ(
-      ind["return_displacement_m"].get<double>() + ind["residual_displacement_m"].get<double>(),
-      ind["max_displacement_m"].get<double>());
-  EXPECT_GT(ind["return_displacement_m"].get<double>(), 0.0);
-  EXPECT_GT(ind["residual_displacement_m"].get<double>(), 0.0);
+  const double max = ind["max_displacement_m"], residual = ind["residual_displacement_m"];
+  EXPECT_NEAR(max, 0.001, 1e-12);  // the path's deepest point, driven
+  EXPECT_EQ(max, max_sampled);
+  EXPECT_EQ(residual, m.indenter_displacement_m());
+  EXPECT_EQ(residual, std::strtod(probe.back()[1].c_str(), nullptr));
+  EXPECT_EQ(ind["return_displacement_m"].get<double>(), max - residual);
+  EXPECT_GT(residual, 0.0);
+  EXPECT_LT(residual, max);
   EXPECT_EQ(r["scenario_document"], pressed());
 }
 
-TEST_F(Outputs, VtkFramesFormATimeSeries) {
-  // Frames at steps 0, 300, 600, 900 and the end.
+// The numbers that follow `header` in a legacy VTK file, `count` of them.
+std::vector<double> vtk_block(const std::string& text, const std::string& header,
+                              std::size_t count) {
+  const std::size_t at = text.find(header + "\n");
+  EXPECT_NE(at, std::string::npos) << "no '" << header << "'";
+  std::vector<double> values;
+  if (at == std::string::npos) return values;
+  std::istringstream in(text.substr(at + header.size() + 1));
+  if (header.rfind("SCALARS", 0) == 0) {
+    std::string lookup, name;
+    in >> lookup >> name;  // LOOKUP_TABLE default
+  }
+  for (double v; values.size() < count && in >> v;)
+    values.push_back(v);
+  EXPECT_EQ(values.size(), count) << header;
+  return values;
+}
+
+TEST_F(Outputs, VtkFramesHoldTheStateAtTheirTimes) {
+  // Frames at steps 0, 300, 600, 900 and the end, each compared value by value with an
+  // independent run stopped at that step.
   std::ifstream series(dir_ + "/frames/frames.vtk.series");
   const nlohmann::json index = nlohmann::json::parse(series);
   ASSERT_EQ(index["files"].size(), 5u);
-  EXPECT_DOUBLE_EQ(index["files"][1]["time"].get<double>(), 300 * 2e-5);
-  for (const auto& f : index["files"]) {
-    std::ifstream frame(dir_ + "/frames/" + f["name"].get<std::string>());
-    std::string text((std::istreambuf_iterator<char>(frame)), std::istreambuf_iterator<char>());
-    EXPECT_NE(text.find("POINTS 27 double"), std::string::npos);
-    EXPECT_NE(text.find("LINES " + std::to_string(scenario_.object.element_count())),
-              std::string::npos);
-    EXPECT_NE(text.find("VECTORS velocity double"), std::string::npos);
+  const std::size_t n = scenario_.object.node_count(), k = scenario_.object.element_count();
+  GoldenModel m(scenario_);
+  const std::int64_t frame_steps[] = {0, 300, 600, 900, 1000};
+  for (std::size_t f = 0; f < 5; ++f) {
+    while (m.step_index() < frame_steps[f])
+      m.step();
+    EXPECT_DOUBLE_EQ(index["files"][f]["time"].get<double>(), frame_steps[f] * 2e-5);
+    std::ifstream frame(dir_ + "/frames/" + index["files"][f]["name"].get<std::string>());
+    const std::string text((std::istreambuf_iterator<char>(frame)),
+                           std::istreambuf_iterator<char>());
+    const auto x = vtk_block(text, "POINTS 27 double", 3 * n);
+    const auto v = vtk_block(text, "VECTORS velocity double", 3 * n);
+    const auto lines =
+        vtk_block(text, "LINES " + std::to_string(k) + " " + std::to_string(3 * k), 3 * k);
+    const auto a = vtk_block(text, "SCALARS voigt_fraction double 1", k);
+    const auto d = vtk_block(text, "SCALARS damper_length double 1", k);
+    if (x.size() < 3 * n || v.size() < 3 * n || lines.size() < 3 * k || a.size() < k ||
+        d.size() < k)
+      continue;
+    for (std::size_t i = 0; i < n; ++i)
+      for (int c = 0; c < 3; ++c) {
+        EXPECT_EQ(x[3 * i + c], m.positions()[i][c]) << "frame " << f << " point " << i;
+        EXPECT_EQ(v[3 * i + c], m.velocities()[i][c]) << "frame " << f << " point " << i;
+      }
+    const std::vector<double> a_model = m.voigt_fractions();
+    for (std::size_t e = 0; e < k; ++e) {
+      const ElementRecord& rec = m.element_table().elements[e];
+      EXPECT_EQ(lines[3 * e], 2.0);
+      EXPECT_EQ(lines[3 * e + 1], rec.start) << "element " << e;
+      EXPECT_EQ(lines[3 * e + 2], rec.end) << "element " << e;
+      EXPECT_EQ(a[e], a_model[e]) << "frame " << f << " element " << e;
+      EXPECT_EQ(d[e], m.damper_lengths()[e]) << "frame " << f << " element " << e;
+    }
   }
 }
 
