@@ -143,7 +143,8 @@ nlohmann::json run_cosim(const Scenario& scenario, const PlatformConfig& config,
                            DeviceMap{kAcceleratorBase, kDramBase, config.dram.size_bytes});
   RunRecorder recorder(options.out_dir);
   std::optional<LockstepChecker> checker;
-  if (config.check.every_steps > 0) checker.emplace(scenario, config.check.every_steps);
+  if (config.check.every_steps > 0)
+    checker.emplace(scenario, config.check.every_steps, options.threads);
   ProgressMeter progress("co-sim", steps, options.progress);
   if (options.vcd_path) {
     const double window = config.trace.window_s > 0
@@ -265,8 +266,8 @@ nlohmann::json run_cosim(const Scenario& scenario, const PlatformConfig& config,
                                : 0.0;
   if (!checker) {
     const auto g0 = std::chrono::steady_clock::now();
-    golden_per_step =
-        measure_golden_seconds_per_step(scenario, std::min<std::int64_t>(steps, 2000));
+    golden_per_step = measure_golden_seconds_per_step(scenario, std::min<std::int64_t>(steps, 2000),
+                                                      options.threads);
     golden_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - g0).count();
   }
   const double cosim_only = cosim_wall - (checker ? golden_seconds : 0.0);
@@ -351,6 +352,7 @@ nlohmann::json run_cosim(const Scenario& scenario, const PlatformConfig& config,
                            : nlohmann::json{{"checks", 0}, {"bit_exact", false}}},
       {"wall",
        {{"seconds", cosim_wall},
+        {"threads", options.threads},
         {"steps_per_s", cosim_wall > 0 ? done_steps / cosim_wall : 0.0},
         {"cosim_seconds_per_step", cosim_only / done_steps},
         {"golden_seconds", golden_seconds},

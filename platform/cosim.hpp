@@ -14,6 +14,7 @@ struct CosimOptions {
   std::optional<std::string> out_dir;   // golden-model style outputs plus report.json
   std::optional<std::string> vcd_path;  // GTKWave trace
   bool progress = false;
+  unsigned threads = 1;  // threads of the golden model and the datapath's force pass
 };
 
 // Elaborates the SoC, runs the scenario's host program on it with the golden model in lock

@@ -20,8 +20,9 @@ nlohmann::json NumericsSummary::to_json() const {
   return j;
 }
 
-LockstepChecker::LockstepChecker(const Scenario& scenario, std::int64_t every_steps)
-    : golden_(scenario), every_(every_steps) {}
+LockstepChecker::LockstepChecker(const Scenario& scenario, std::int64_t every_steps,
+                                 unsigned threads)
+    : golden_(scenario, {threads}), every_(every_steps) {}
 
 bool LockstepChecker::advance(std::int64_t steps_done) {
   if (!summary_.golden_error.empty()) return false;
@@ -90,8 +91,9 @@ void LockstepChecker::after_host_step(std::int64_t steps_done, const MotionState
           state.damper_length, steps_done);
 }
 
-double measure_golden_seconds_per_step(const Scenario& scenario, std::int64_t max_steps) {
-  GoldenModel golden(scenario);
+double measure_golden_seconds_per_step(const Scenario& scenario, std::int64_t max_steps,
+                                       unsigned threads) {
+  GoldenModel golden(scenario, {threads});
   const std::int64_t steps = std::max<std::int64_t>(1, std::min(max_steps, scenario.time.steps()));
   const auto start = std::chrono::steady_clock::now();
   try {

@@ -32,7 +32,7 @@ struct NumericsSummary {
 // steps: positions, velocities, damper lengths, and the internal forces of the step.
 class LockstepChecker {
  public:
-  LockstepChecker(const Scenario& scenario, std::int64_t every_steps);
+  LockstepChecker(const Scenario& scenario, std::int64_t every_steps, unsigned threads = 1);
 
   // After device step `steps_done` (hw-integrate): the device's local memories, elements in
   // table order, `order[position]` the scenario index.
@@ -60,6 +60,7 @@ class LockstepChecker {
 
 // Wall time per step of the golden model on this scenario, from up to `max_steps` steps (at
 // least one). For reports when no lock-step check ran.
-double measure_golden_seconds_per_step(const Scenario& scenario, std::int64_t max_steps);
+double measure_golden_seconds_per_step(const Scenario& scenario, std::int64_t max_steps,
+                                       unsigned threads = 1);
 
 }  // namespace rheosim::platform

@@ -5,12 +5,15 @@ add_library(rheosim_sw STATIC
   model/point_set.cpp
   model/lattice.cpp
   model/stability.cpp
+  model/point_order.cpp
   scenario/config_object.cpp
   scenario/overrides.cpp
   scenario/scenario.cpp
   scenario/scenario_file.cpp
   golden/element_table.cpp
   golden/force_pass.cpp
+  golden/force_engine.cpp
+  golden/force_engine_avx2.cpp
   golden/external_forces.cpp
   golden/step_rules.cpp
   golden/golden_model.cpp
@@ -19,10 +22,14 @@ add_library(rheosim_sw STATIC
   io/state_files.cpp
   io/run_recorder.cpp
   util/progress.cpp
+  util/thread_pool.cpp
   driver/device_abi.cpp
   driver/element_schedule.cpp
   driver/accelerator_driver.cpp
   driver/host_program.cpp
 )
 target_include_directories(rheosim_sw PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(rheosim_sw PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json)
+target_link_libraries(rheosim_sw PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json Threads::Threads)
+# The engine's AVX2 element pass is chosen at run time (ForceEngine), so the library still runs
+# on any x86-64; only this file may use AVX2 instructions. No -mfma: contraction stays off.
+set_source_files_properties(golden/force_engine_avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2")

@@ -8,6 +8,7 @@
 #include "sw/golden/golden_run.hpp"
 #include "sw/scenario/scenario.hpp"
 #include "sw/util/progress.hpp"
+#include "sw/util/thread_pool.hpp"
 
 namespace rheosim::app {
 
@@ -18,6 +19,7 @@ struct GoldenArgs {
   std::vector<std::string> overrides;
   std::string out_dir;
   bool quiet = false;
+  unsigned threads = 0;  // 0: all hardware threads
 };
 
 void print_summary(const nlohmann::json& r, const std::string& out_dir) {
@@ -29,9 +31,10 @@ void print_summary(const nlohmann::json& r, const std::string& out_dir) {
               r["steps"].get<long long>(), r["time"]["dt_s"].get<double>(),
               r["time"]["integrator"].get<std::string>().c_str());
   const auto& wall = r["wall"];
-  std::printf("  wall %.3f s: %.0f steps/s, %.1f M element evaluations/s\n",
+  std::printf("  wall %.3f s: %.0f steps/s, %.1f M element evaluations/s (%u threads, %s)\n",
               wall["seconds"].get<double>(), wall["steps_per_s"].get<double>(),
-              wall["element_evaluations_per_s"].get<double>() / 1e6);
+              wall["element_evaluations_per_s"].get<double>() / 1e6,
+              wall["threads"].get<unsigned>(), wall["simd"].get<std::string>().c_str());
   if (r.contains("indenter")) {
     const auto& ind = r["indenter"];
     std::printf(
@@ -53,6 +56,7 @@ int run(const GoldenArgs& args) {
   GoldenRunOptions options;
   if (!args.out_dir.empty()) options.out_dir = args.out_dir;
   options.progress = !args.quiet && ProgressMeter::stderr_is_terminal();
+  options.threads = args.threads ? args.threads : ThreadPool::hardware_threads();
   nlohmann::json report;
   try {
     report = run_golden(scenario, options, document);
@@ -78,6 +82,9 @@ void add_golden_command(CLI::App& app, int& exit_code) {
       ->type_name("KEY=VALUE");
   cmd->add_option("--out", args->out_dir, "Directory for CSV, VTK and report.json outputs");
   cmd->add_flag("--quiet,-q", args->quiet, "Print nothing but errors");
+  cmd->add_option("--threads", args->threads,
+                  "Force-pass threads (default: all hardware threads); results are identical")
+      ->check(CLI::Range(1u, 1024u));
   cmd->callback([args, &exit_code] { exit_code = run(*args); });
 }
 

@@ -10,6 +10,7 @@
 #include "platform/resource_report.hpp"
 #include "sw/scenario/scenario.hpp"
 #include "sw/util/progress.hpp"
+#include "sw/util/thread_pool.hpp"
 
 namespace rheosim::app {
 
@@ -21,6 +22,7 @@ struct RunArgs {
   std::string out_dir;
   std::string vcd;
   bool quiet = false;
+  unsigned threads = 0;  // 0: all hardware threads
 };
 
 double num(const nlohmann::json& j) {
@@ -122,6 +124,7 @@ int run(const RunArgs& args) {
   if (!args.out_dir.empty()) options.out_dir = args.out_dir;
   if (!args.vcd.empty()) options.vcd_path = args.vcd;
   options.progress = !args.quiet && ProgressMeter::stderr_is_terminal();
+  options.threads = args.threads ? args.threads : ThreadPool::hardware_threads();
   nlohmann::json report;
   try {
     report = platform::run_cosim(scenario, config, options, document);
@@ -150,6 +153,9 @@ void add_run_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--vcd", args->vcd,
                   "Write a waveform trace (GTKWave) of the first haptic periods");
   cmd->add_flag("--quiet,-q", args->quiet, "Print nothing but errors");
+  cmd->add_option("--threads", args->threads,
+                  "Threads of the golden model and the datapath (default: all hardware threads)")
+      ->check(CLI::Range(1u, 1024u));
   cmd->callback([args, &exit_code] { exit_code = run(*args); });
 }
 

@@ -8,8 +8,6 @@
 
 namespace rheosim {
 
-using PassExtremes = PassExtremesT<double>;
-
 // The golden model's accumulation order, which the accelerator reproduces when asked to be
 // bit-exact: every point's internal force starts at +0 and receives its elements' terms in
 // ascending element index, -f e for a start point and +f e for an end point.

@@ -5,14 +5,15 @@
 #include <limits>
 #include <string>
 
-#include "sw/golden/force_pass.hpp"
+#include "sw/golden/force_pass.hpp"  // Vec3 arrays as flat reals
 #include "sw/util/format.hpp"
 
 namespace rheosim {
 
-GoldenModel::GoldenModel(const Scenario& scenario)
+GoldenModel::GoldenModel(const Scenario& scenario, const GoldenModelOptions& options)
     : rules_(scenario),
       elements_(make_element_table(scenario.object)),
+      engine_(elements_, scenario.object.node_count(), {options.threads, options.allow_simd}),
       state_(rules_.initial_state()),
       rates_{std::vector<Vec3>(scenario.object.node_count(), Vec3::Zero()),
              std::vector<double>(scenario.object.element_count(), 0.0)} {
@@ -24,8 +25,11 @@ GoldenModel::GoldenModel(const Scenario& scenario)
 }
 
 void GoldenModel::evaluate(const MotionState& s, Rates& r) {
+  r.force.resize(s.x.size());
+  r.damper_rate.resize(elements_.size());
   const PassExtremes seen =
-      accumulate_internal_forces(elements_, s.x, s.v, s.damper_length, r.force, r.damper_rate);
+      engine_.evaluate(s.x.front().data(), s.v.front().data(), s.damper_length.data(),
+                       r.force.front().data(), r.damper_rate.data());
   evaluations_ += static_cast<std::int64_t>(elements_.size());
   if (seen.min_length >= min_allowed_length_ && seen.damper_in_range()) return;
   const double t = time_s();

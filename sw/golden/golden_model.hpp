@@ -4,17 +4,24 @@
 #include <vector>
 
 #include "sw/golden/element_table.hpp"
+#include "sw/golden/force_engine.hpp"
 #include "sw/golden/step_rules.hpp"
 #include "sw/scenario/scenario.hpp"
 
 namespace rheosim {
 
-// The reference simulator: double precision, plain loops, the oracle for everything else.
-// One step as model.md and the scenario semantics define it (see StepRules); the rates come
-// from this class's own force pass, which also stops a run whose element collapses.
+struct GoldenModelOptions {
+  unsigned threads = 1;    // force-pass threads; the results are the same bits for any number
+  bool allow_simd = true;  // AVX2 where the CPU has it; the same bits either way
+};
+
+// The reference simulator: double precision, the oracle for everything else. One step as
+// model.md and the scenario semantics define it (see StepRules); the rates come from this
+// class's own force pass (ForceEngine: the documented summation order, bit for bit, on any
+// number of threads), which also stops a run whose element collapses.
 class GoldenModel {
  public:
-  explicit GoldenModel(const Scenario& scenario);
+  explicit GoldenModel(const Scenario& scenario, const GoldenModelOptions& options = {});
 
   void step();
 
@@ -49,12 +56,14 @@ class GoldenModel {
   double indenter_reaction_N() const { return rules_.reaction_N(rates_); }  // of rates()
 
   std::int64_t element_evaluations() const { return evaluations_; }
+  const ForceEngine& engine() const { return engine_; }
 
  private:
   void evaluate(const MotionState& state, Rates& rates);
 
   StepRules rules_;
   ElementTable elements_;
+  ForceEngine engine_;
   double min_allowed_length_ = 0.0;
   MotionState state_;
   Rates rates_;

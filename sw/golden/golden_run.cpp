@@ -19,7 +19,7 @@ nlohmann::json lattice_summary(const Scenario& scenario) {
 
 nlohmann::json run_golden(const Scenario& scenario, const GoldenRunOptions& options,
                           const nlohmann::json& scenario_document) {
-  GoldenModel model(scenario);
+  GoldenModel model(scenario, {options.threads});
   RunRecorder recorder(options.out_dir);
   const std::int64_t steps = scenario.time.steps();
   const std::int64_t probe_every = scenario.probe_every_steps();
@@ -68,6 +68,8 @@ nlohmann::json run_golden(const Scenario& scenario, const GoldenRunOptions& opti
   const double done = static_cast<double>(model.step_index());
   report["steps_done"] = model.step_index();
   report["wall"] = {{"seconds", wall},
+                    {"threads", model.engine().threads()},
+                    {"simd", model.engine().uses_simd() ? "avx2" : "scalar"},
                     {"steps_per_s", wall > 0 ? done / wall : 0.0},
                     {"element_evaluations_per_s",
                      wall > 0 ? static_cast<double>(model.element_evaluations()) / wall : 0.0}};

@@ -12,6 +12,7 @@ namespace rheosim {
 struct GoldenRunOptions {
   std::optional<std::string> out_dir;
   bool progress = false;
+  unsigned threads = 1;  // force-pass threads (the results do not depend on it)
 };
 
 // Runs the golden model over the whole scenario, writing the outputs as it goes. A run that

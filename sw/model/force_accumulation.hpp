@@ -36,6 +36,8 @@ struct PassExtremesT {
   bool damper_in_range() const { return min_damper_length > Real(0) && min_voigt_length > Real(0); }
 };
 
+using PassExtremes = PassExtremesT<double>;
+
 // `elements[k]` has start, end, material and natural_length; x, v and force hold three
 // consecutive reals per point; `force` must hold the starting values (zeros). Writes the
 // damper rates.

@@ -43,19 +43,9 @@ CountingReal operator/(CountingReal a, CountingReal b) {
   ++counted.div;
   return a.value / b.value;
 }
-CountingReal& operator+=(CountingReal& a, CountingReal b) {
-  return a = a + b;
-}
-CountingReal& operator-=(CountingReal& a, CountingReal b) {
-  return a = a - b;
-}
 bool operator<(CountingReal a, CountingReal b) {
   ++counted.cmp;
   return a.value < b.value;
-}
-bool operator>(CountingReal a, CountingReal b) {
-  ++counted.cmp;
-  return a.value > b.value;
 }
 CountingReal sqrt(CountingReal a) {
   ++counted.sqrt;

@@ -5,6 +5,7 @@ rheosim_add_test_suite(test_sw
   convergence_test.cpp
   integration_order_test.cpp
   energy_stability_test.cpp
+  force_engine_test.cpp
   lattice_test.cpp
   scenario_semantics_test.cpp
   scenario_errors_test.cpp

@@ -157,7 +157,8 @@ TEST_F(Outputs, VtkFramesHoldTheStateAtTheirTimes) {
   for (std::size_t f = 0; f < 5; ++f) {
     while (m.step_index() < frame_steps[f])
       m.step();
-    EXPECT_DOUBLE_EQ(index["files"][f]["time"].get<double>(), frame_steps[f] * 2e-5);
+    EXPECT_DOUBLE_EQ(index["files"][f]["time"].get<double>(),
+                     static_cast<double>(frame_steps[f]) * 2e-5);
     std::ifstream frame(dir_ + "/frames/" + index["files"][f]["name"].get<std::string>());
     const std::string text((std::istreambuf_iterator<char>(frame)),
                            std::istreambuf_iterator<char>());

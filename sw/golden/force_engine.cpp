@@ -1,0 +1,291 @@
+#include "sw/golden/force_engine.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <numeric>
+
+#include "sw/golden/force_engine_tables.hpp"
+#include "sw/model/point_order.hpp"
+
+namespace rheosim {
+
+namespace {
+
+bool cpu_has_avx2() {
+#if defined(__x86_64__) || defined(__i386__)
+  return __builtin_cpu_supports("avx2");
+#else
+  return false;
+#endif
+}
+
+// The mean distance between an element's two ends in a point numbering (rank).
+double mean_span(const ElementTable& table, const std::vector<std::uint32_t>& rank) {
+  double span = 0.0;
+  for (const ElementRecord& e : table.elements)
+    span += std::abs(static_cast<double>(rank[e.start]) - static_cast<double>(rank[e.end]));
+  return table.size() ? span / static_cast<double>(table.size()) : 0.0;
+}
+
+}  // namespace
+
+ForceEngine::ForceEngine(const ElementTable& table, std::size_t points,
+                         const ForceEngineOptions& options)
+    : tables_(std::make_unique<Tables>()), order_(options.order) {
+  Tables& t = *tables_;
+  const std::size_t K = table.size();
+  t.points = points;
+  t.elements = K;
+  // Renumber the points only where that brings an element's ends markedly closer.
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> edges;
+  edges.reserve(K);
+  for (const ElementRecord& e : table.elements)
+    edges.emplace_back(e.start, e.end);
+  std::vector<std::uint32_t> identity(points);
+  std::iota(identity.begin(), identity.end(), 0u);
+  t.point_order = reverse_cuthill_mckee(points, edges);
+  std::vector<std::uint32_t> rank(points);
+  for (std::uint32_t r = 0; r < points; ++r)
+    rank[t.point_order[r]] = r;
+  t.points_in_place = 2.0 * mean_span(table, rank) > mean_span(table, identity);
+  if (t.points_in_place) t.point_order = rank = identity;
+
+  // Visit elements in the order of their lower internal point (then table order), so that
+  // consecutive elements read neighbouring points; in place, in table order.
+  std::vector<std::uint32_t> visit(K);
+  std::iota(visit.begin(), visit.end(), 0u);
+  auto lower = [&](std::uint32_t k) {
+    return std::min(rank[table.elements[k].start], rank[table.elements[k].end]);
+  };
+  std::stable_sort(visit.begin(), visit.end(),
+                   [&](std::uint32_t a, std::uint32_t b) { return lower(a) < lower(b); });
+  t.in_place = std::is_sorted(visit.begin(), visit.end());
+  t.start3.resize(K), t.end3.resize(K), t.element.resize(K), t.material4.resize(K);
+  t.natural_length.resize(K);
+  std::vector<std::uint32_t> position(K);
+  for (std::size_t q = 0; q < K; ++q) {
+    const ElementRecord& e = table.elements[visit[q]];
+    t.start3[q] = static_cast<std::int32_t>(3 * rank[e.start]);
+    t.end3[q] = static_cast<std::int32_t>(3 * rank[e.end]);
+    t.element[q] = static_cast<std::int32_t>(visit[q]);
+    t.material4[q] = static_cast<std::int32_t>(4 * e.material);
+    t.natural_length[q] = e.natural_length;
+    position[visit[q]] = static_cast<std::uint32_t>(q);
+  }
+  for (const MaterialParams& m : table.materials)
+    t.materials.insert(t.materials.end(), {m.k1, m.c1, m.c2, m.inv_c1_plus_c2});
+
+  // Incidence in ascending table index: filling it in table order keeps each list sorted.
+  t.incidence_start.assign(points + 1, 0);
+  for (const ElementRecord& e : table.elements)
+    ++t.incidence_start[rank[e.start] + 1], ++t.incidence_start[rank[e.end] + 1];
+  for (std::size_t i = 0; i < points; ++i)
+    t.incidence_start[i + 1] += t.incidence_start[i];
+  t.incidence.resize(t.incidence_start[points]);
+  std::vector<std::uint32_t> fill(t.incidence_start.begin(), t.incidence_start.end() - 1);
+  for (std::uint32_t k = 0; k < K; ++k) {
+    const ElementRecord& e = table.elements[k];
+    t.incidence[fill[rank[e.start]]++] = position[k] << 1;
+    t.incidence[fill[rank[e.end]]++] = (position[k] << 1) | 1u;
+  }
+  // The interleaved lists of the point groups.
+  constexpr std::size_t G = Tables::kGroup;
+  const std::size_t groups = (points + G - 1) / G;
+  t.group_start.assign(groups + 1, 0);
+  for (std::size_t g = 0; g < groups; ++g) {
+    std::uint32_t longest = 0;
+    for (std::size_t i = g * G; i < std::min(points, (g + 1) * G); ++i)
+      longest = std::max(longest, t.incidence_start[i + 1] - t.incidence_start[i]);
+    t.group_start[g + 1] = t.group_start[g] + static_cast<std::uint32_t>(longest * G);
+  }
+  t.group_entry.assign(t.group_start[groups], static_cast<std::uint32_t>(K) << 1);
+  t.group_last.assign(groups, 0);
+  std::vector<std::uint32_t> group_first(groups, static_cast<std::uint32_t>(K));
+  for (std::size_t i = 0; i < points; ++i) {
+    const std::size_t g = i / G, lane = i % G;
+    for (std::uint32_t j = t.incidence_start[i]; j < t.incidence_start[i + 1]; ++j) {
+      const std::size_t at = t.group_start[g] + (j - t.incidence_start[i]) * G + lane;
+      t.group_entry[at] = t.incidence[j];
+      t.group_last[g] = std::max(t.group_last[g], t.incidence[j] >> 1);
+      group_first[g] = std::min(group_first[g], t.incidence[j] >> 1);
+    }
+  }
+  if (!t.points_in_place) t.x_copy.resize(3 * points), t.v_copy.resize(3 * points);
+  t.term.assign(4 * (K + 1), 0.0);
+
+  simd_ = options.allow_simd && cpu_has_avx2();
+  if (options.threads > 1 && K >= options.min_parallel_elements)
+    pool_ = std::make_unique<ThreadPool>(options.threads);
+  const unsigned chunks = threads();
+  chunk_extremes_.resize(chunks);
+  t.chunk_groups.assign(chunks, {});
+  for (unsigned c = 0; c < chunks; ++c)
+    chunk_begin_.push_back(c == 0 ? 0 : (K * c / chunks) / 4 * 4);
+  chunk_begin_.push_back(K);
+  for (std::uint32_t g = 0; g < groups; ++g) {
+    // The chunk holding the group's first term; it must hold the last one too.
+    const std::size_t c = static_cast<std::size_t>(
+        std::upper_bound(chunk_begin_.begin(), chunk_begin_.end() - 1, group_first[g]) -
+        chunk_begin_.begin() - 1);
+    if (group_first[g] >= K || t.group_last[g] < chunk_begin_[c + 1])
+      t.chunk_groups[group_first[g] >= K ? 0 : c].push_back(g);
+    else
+      t.straddling_groups.push_back(g);
+  }
+  for (std::vector<std::uint32_t>& list : t.chunk_groups)
+    std::stable_sort(list.begin(), list.end(), [&](std::uint32_t a, std::uint32_t b) {
+      return t.group_last[a] < t.group_last[b];
+    });
+}
+
+ForceEngine::~ForceEngine() = default;
+
+void ForceEngine::element_pass(std::size_t begin, std::size_t end, const double* damper_length,
+                               double* damper_rate, PassExtremes& seen) const {
+  const Tables& t = *tables_;
+  std::size_t q = begin;
+  if (simd_) {
+    const std::size_t vector_end = begin + (end - begin) / 4 * 4;
+    element_pass_avx2(t, begin, vector_end, damper_length, damper_rate, seen);
+    q = vector_end;
+  }
+  for (; q < end; ++q) {
+    const double* xs = t.x + t.start3[q];
+    const double* xe = t.x + t.end3[q];
+    const double* vs = t.v + t.start3[q];
+    const double* ve = t.v + t.end3[q];
+    const double* m = &t.materials[t.material4[q]];
+    const MaterialParams params{m[0], m[1], m[2], m[3]};
+    const double d = damper_length[t.element[q]];
+    const ElementOutput out = evaluate_element(xs, vs, xe, ve, d, t.natural_length[q], params);
+    double* term = &t.term[4 * q];
+    term[0] = out.fe_x, term[1] = out.fe_y, term[2] = out.fe_z;
+    damper_rate[t.element[q]] = out.damper_rate;
+    seen.note(out, d);
+  }
+}
+
+void ForceEngine::gather_groups(const std::uint32_t* groups, std::size_t count,
+                                double* force) const {
+  const Tables& t = *tables_;
+  constexpr std::size_t G = Tables::kGroup;
+  // Exactly the serial scatter's operations on each point, +0 then -f e where it starts an
+  // element and +f e where it ends one (f + (-t) is f - t: the sign bit is flipped for a
+  // start), for a group of points at a time so that their independent chains overlap.
+  auto signed_term = [](double term, std::uint32_t entry) {
+    std::uint64_t bits;
+    std::memcpy(&bits, &term, sizeof bits);
+    bits ^= static_cast<std::uint64_t>(~entry & 1u) << 63;
+    std::memcpy(&term, &bits, sizeof bits);
+    return term;
+  };
+  for (std::size_t n = 0; n < count; ++n) {
+    const std::uint32_t g = groups[n];
+    double fx[G] = {}, fy[G] = {}, fz[G] = {};
+    for (std::uint32_t at = t.group_start[g]; at < t.group_start[g + 1]; at += G)
+      for (std::size_t l = 0; l < G; ++l) {
+        const std::uint32_t entry = t.group_entry[at + l];
+        const double* term = &t.term[4 * static_cast<std::size_t>(entry >> 1)];
+        fx[l] = fx[l] + signed_term(term[0], entry);
+        fy[l] = fy[l] + signed_term(term[1], entry);
+        fz[l] = fz[l] + signed_term(term[2], entry);
+      }
+    for (std::size_t l = 0; l < G; ++l) {
+      const std::size_t i = g * G + l;
+      if (i >= t.points) break;
+      double* f = force + 3 * static_cast<std::size_t>(t.point_order[i]);
+      f[0] = fx[l], f[1] = fy[l], f[2] = fz[l];
+    }
+  }
+}
+
+void ForceEngine::gather_tree(std::size_t begin, std::size_t end, double* force) const {
+  const Tables& t = *tables_;
+  std::vector<double> level;
+  for (std::size_t i = begin; i < end; ++i) {
+    double* f = force + 3 * static_cast<std::size_t>(t.point_order[i]);
+    const std::uint32_t* first = t.incidence.data() + t.incidence_start[i];
+    const std::uint32_t* last = t.incidence.data() + t.incidence_start[i + 1];
+    for (int c = 0; c < 3; ++c) {
+      level.clear();
+      for (const std::uint32_t* e = first; e != last; ++e) {
+        const double term = t.term[4 * static_cast<std::size_t>(*e >> 1) + c];
+        level.push_back((*e & 1u) ? term : -term);
+      }
+      while (level.size() > 1) {
+        std::size_t out = 0;
+        for (std::size_t j = 0; j + 1 < level.size(); j += 2)
+          level[out++] = level[j] + level[j + 1];
+        if (level.size() % 2) level[out++] = level.back();
+        level.resize(out);
+      }
+      f[c] = level.empty() ? 0.0 : level[0];
+    }
+  }
+}
+
+PassExtremes ForceEngine::evaluate(const double* x, const double* v, const double* damper_length,
+                                   double* force, double* damper_rate) {
+  Tables& t = *tables_;
+  const std::size_t N = t.points;
+  if (t.points_in_place) {
+    t.x = x, t.v = v;
+  } else {
+    for (std::size_t r = 0; r < N; ++r) {
+      const std::size_t from = 3 * static_cast<std::size_t>(t.point_order[r]);
+      for (int c = 0; c < 3; ++c)
+        t.x_copy[3 * r + c] = x[from + c], t.v_copy[3 * r + c] = v[from + c];
+    }
+    t.x = t.x_copy.data(), t.v = t.v_copy.data();
+  }
+  const unsigned chunks = threads();
+  for (PassExtremes& e : chunk_extremes_)
+    e = PassExtremes{};
+  // Each chunk of the element pass in blocks; after each block the chunk's groups whose last
+  // term it has written are summed, while those terms are still in cache.
+  constexpr std::size_t kBlock = 2048;  // elements: a multiple of the vector width
+  auto chunk = [&](std::size_t c) {
+    const std::vector<std::uint32_t>& groups = t.chunk_groups[c];
+    std::size_t next = 0;
+    for (std::size_t begin = chunk_begin_[c]; begin < chunk_begin_[c + 1]; begin += kBlock) {
+      const std::size_t end = std::min(begin + kBlock, chunk_begin_[c + 1]);
+      element_pass(begin, end, damper_length, damper_rate, chunk_extremes_[c]);
+      std::size_t ready = next;
+      while (ready < groups.size() && t.group_last[groups[ready]] < end)
+        ++ready;
+      if (order_ == PointSumOrder::ascending)
+        gather_groups(groups.data() + next, ready - next, force);
+      next = ready;
+    }
+    if (order_ == PointSumOrder::ascending)  // groups of points without elements
+      gather_groups(groups.data() + next, groups.size() - next, force);
+  };
+  const std::vector<std::uint32_t>& straddling = t.straddling_groups;
+  auto straddling_chunk = [&](std::size_t c) {
+    const std::size_t from = straddling.size() * c / chunks;
+    const std::size_t to = straddling.size() * (c + 1) / chunks;
+    gather_groups(straddling.data() + from, to - from, force);
+  };
+  auto tree_chunk = [&](std::size_t c) {
+    gather_tree(N * c / chunks, N * (c + 1) / chunks, force);
+  };
+  if (pool_) {
+    pool_->for_each(chunks, chunk);
+    pool_->for_each(chunks, order_ == PointSumOrder::ascending
+                                ? std::function<void(std::size_t)>(straddling_chunk)
+                                : std::function<void(std::size_t)>(tree_chunk));
+  } else {
+    chunk(0);
+    if (order_ == PointSumOrder::ascending)
+      straddling_chunk(0);
+    else
+      tree_chunk(0);
+  }
+  PassExtremes seen;
+  for (const PassExtremes& e : chunk_extremes_)
+    seen.merge(e);
+  return seen;
+}
+
+}  // namespace rheosim

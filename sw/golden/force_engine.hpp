@@ -1,0 +1,69 @@
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "sw/golden/element_table.hpp"
+#include "sw/model/force_accumulation.hpp"
+#include "sw/util/thread_pool.hpp"
+
+namespace rheosim {
+
+// How the gather forms each point's internal force from its elements' terms.
+enum class PointSumOrder {
+  ascending,  // from +0, in ascending element index: the golden model's documented order
+  balanced,   // pairwise tree over the terms in ascending element index (spatial fabric)
+};
+
+struct ForceEngineOptions {
+  unsigned threads = 1;    // 1: the calling thread only
+  bool allow_simd = true;  // AVX2 where the CPU has it; the scalar path gives the same bits
+  PointSumOrder order = PointSumOrder::ascending;
+  // Smaller tables run on the calling thread: their pass is over before threads would wake.
+  std::size_t min_parallel_elements = 16384;
+};
+
+// The force pass in two passes, giving exactly the bits of the serial definition
+// (scatter_element_forces) for any number of threads and either instruction set:
+// 1. the element pass evaluates every element on its own (vectorised, split over threads),
+//    writing its f e and Ddot;
+// 2. the gather sums, per point and in the documented order, the terms of its elements (split
+//    over threads by point): the per-point adder network of the paper's Fig. 4.
+// Points are stored internally in reverse Cuthill-McKee order and elements visited in the order
+// of their points, so a shuffled mesh reads memory as an ordered one does; every value comes
+// and goes in the caller's numbering.
+class ForceEngine {
+ public:
+  ForceEngine(const ElementTable& table, std::size_t points, const ForceEngineOptions& options);
+  ~ForceEngine();
+  ForceEngine(const ForceEngine&) = delete;
+  ForceEngine& operator=(const ForceEngine&) = delete;
+
+  // x, v, force: 3 reals per point in the caller's point numbering; damper_length and
+  // damper_rate: one per element in table order. Writes every point's force and every
+  // element's rate.
+  PassExtremes evaluate(const double* x, const double* v, const double* damper_length,
+                        double* force, double* damper_rate);
+
+  bool uses_simd() const { return simd_; }
+  unsigned threads() const { return pool_ ? pool_->threads() : 1; }
+
+  // The element pass over visit positions [begin, end), for the instruction-set variants.
+  struct Tables;
+
+ private:
+  void element_pass(std::size_t begin, std::size_t end, const double* damper_length,
+                    double* damper_rate, PassExtremes& seen) const;
+  void gather_groups(const std::uint32_t* groups, std::size_t count, double* force) const;
+  void gather_tree(std::size_t begin, std::size_t end, double* force) const;
+
+  std::unique_ptr<Tables> tables_;
+  std::unique_ptr<ThreadPool> pool_;
+  bool simd_ = false;
+  PointSumOrder order_;
+  std::vector<PassExtremes> chunk_extremes_;
+  std::vector<std::size_t> chunk_begin_;  // element-pass chunks, one per thread, and the end
+};
+
+}  // namespace rheosim

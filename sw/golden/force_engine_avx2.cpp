@@ -1,0 +1,130 @@
+// The engine's element pass, four elements at a time with AVX2. Compiled with -mavx2 (no FMA):
+// every operation is the IEEE add, multiply, divide or square root that evaluate_element()
+// performs, in the same order, so the results are bit-identical with the scalar path.
+
+#include <immintrin.h>
+
+#include "sw/golden/force_engine_tables.hpp"
+
+namespace rheosim {
+
+namespace {
+
+__m128i load4(const std::int32_t* p) {
+  return _mm_loadu_si128(reinterpret_cast<const __m128i*>(p));
+}
+
+// The masked form with a zero source: the same instruction as _mm256_i32gather_pd, without
+// GCC's false "uninitialized" warning for the unmasked intrinsic's undefined source.
+__m256d gather(const double* base, __m128i index) {
+  const __m256d all = _mm256_castsi256_pd(_mm256_set1_epi64x(-1));
+  return _mm256_mask_i32gather_pd(_mm256_setzero_pd(), base, index, all, 8);
+}
+
+// The three components of a point, as lanes 0-2 (lane 3 is zero; nothing past them is read).
+__m256d load3(const double* p) {
+  return _mm256_maskload_pd(p, _mm256_setr_epi64x(-1, -1, -1, 0));
+}
+
+// Rows r0..r3 of (x, y, z, 0) to the columns x, y and z across the four rows.
+void transpose(__m256d r0, __m256d r1, __m256d r2, __m256d r3, __m256d& x, __m256d& y, __m256d& z) {
+  const __m256d t0 = _mm256_unpacklo_pd(r0, r1), t1 = _mm256_unpackhi_pd(r0, r1);
+  const __m256d t2 = _mm256_unpacklo_pd(r2, r3), t3 = _mm256_unpackhi_pd(r2, r3);
+  x = _mm256_permute2f128_pd(t0, t2, 0x20);
+  y = _mm256_permute2f128_pd(t1, t3, 0x20);
+  z = _mm256_permute2f128_pd(t0, t2, 0x31);
+}
+
+}  // namespace
+
+void element_pass_avx2(const ForceEngine::Tables& t, std::size_t begin, std::size_t end,
+                       const double* damper_length, double* damper_rate, PassExtremes& seen) {
+  const double* x = t.x;
+  const double* v = t.v;
+  const double* materials = t.materials.data();
+  const __m128i one_i = _mm_set1_epi32(1), two_i = _mm_set1_epi32(2);
+  const __m128i three_i = _mm_set1_epi32(3);
+  const __m256d one = _mm256_set1_pd(1.0);
+  const __m256d sign = _mm256_set1_pd(-0.0);
+  __m256d min_length = _mm256_set1_pd(seen.min_length);
+  __m256d min_damper = _mm256_set1_pd(seen.min_damper_length);
+  __m256d min_voigt = _mm256_set1_pd(seen.min_voigt_length);
+  for (std::size_t q = begin; q < end; q += 4) {
+    // Per element the differences end - start of position and velocity, each as one vector of
+    // (x, y, z), then turned into vectors of four elements' x, y and z. (Gathers are slower.)
+    __m256d d[4], dv[4];
+    for (int j = 0; j < 4; ++j) {
+      const std::int32_t s = t.start3[q + j], e = t.end3[q + j];
+      d[j] = _mm256_sub_pd(load3(x + e), load3(x + s));
+      dv[j] = _mm256_sub_pd(load3(v + e), load3(v + s));
+    }
+    __m256d dx, dy, dz, dvx, dvy, dvz;
+    transpose(d[0], d[1], d[2], d[3], dx, dy, dz);
+    transpose(dv[0], dv[1], dv[2], dv[3], dvx, dvy, dvz);
+    // Most runs of four share a material: then its parameters are broadcast, not gathered.
+    const std::int32_t* mat = &t.material4[q];
+    __m256d k1, c1, c2, inv_c;
+    if (mat[0] == mat[1] && mat[0] == mat[2] && mat[0] == mat[3]) {
+      const double* p = materials + mat[0];
+      k1 = _mm256_set1_pd(p[0]), c1 = _mm256_set1_pd(p[1]);
+      c2 = _mm256_set1_pd(p[2]), inv_c = _mm256_set1_pd(p[3]);
+    } else {
+      const __m128i m = load4(mat);
+      k1 = gather(materials, m);
+      c1 = gather(materials, _mm_add_epi32(m, one_i));
+      c2 = gather(materials, _mm_add_epi32(m, two_i));
+      inv_c = gather(materials, _mm_add_epi32(m, three_i));
+    }
+    // In place, visit position and table index are one: plain loads and stores.
+    const __m256d damper = t.in_place ? _mm256_loadu_pd(damper_length + q)
+                                      : gather(damper_length, load4(&t.element[q]));
+    const __m256d natural = _mm256_loadu_pd(&t.natural_length[q]);
+
+    const __m256d l = _mm256_sqrt_pd(_mm256_add_pd(
+        _mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)), _mm256_mul_pd(dz, dz)));
+    const __m256d inv_l = _mm256_div_pd(one, l);
+    const __m256d ldot =
+        _mm256_mul_pd(_mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(dx, dvx), _mm256_mul_pd(dy, dvy)),
+                                    _mm256_mul_pd(dz, dvz)),
+                      inv_l);
+    const __m256d voigt = _mm256_sub_pd(l, damper);
+    const __m256d rate = _mm256_mul_pd(
+        _mm256_add_pd(_mm256_mul_pd(k1, _mm256_sub_pd(voigt, natural)), _mm256_mul_pd(c1, ldot)),
+        inv_c);
+    const __m256d f = _mm256_mul_pd(_mm256_xor_pd(c2, sign), rate);  // (-c2) Ddot
+    const __m256d f_over_l = _mm256_mul_pd(f, inv_l);
+    // Back to one (x, y, z, 0) record per element.
+    const __m256d fx = _mm256_mul_pd(f_over_l, dx), fy = _mm256_mul_pd(f_over_l, dy);
+    const __m256d fz = _mm256_mul_pd(f_over_l, dz), zero = _mm256_setzero_pd();
+    const __m256d xy_lo = _mm256_unpacklo_pd(fx, fy), xy_hi = _mm256_unpackhi_pd(fx, fy);
+    const __m256d z0_lo = _mm256_unpacklo_pd(fz, zero), z0_hi = _mm256_unpackhi_pd(fz, zero);
+    double* out = &t.term[4 * q];
+    _mm256_storeu_pd(out, _mm256_permute2f128_pd(xy_lo, z0_lo, 0x20));
+    _mm256_storeu_pd(out + 4, _mm256_permute2f128_pd(xy_hi, z0_hi, 0x20));
+    _mm256_storeu_pd(out + 8, _mm256_permute2f128_pd(xy_lo, z0_lo, 0x31));
+    _mm256_storeu_pd(out + 12, _mm256_permute2f128_pd(xy_hi, z0_hi, 0x31));
+    if (t.in_place) {
+      _mm256_storeu_pd(damper_rate + q, rate);
+    } else {
+      alignas(32) double rates[4];
+      _mm256_store_pd(rates, rate);
+      for (int j = 0; j < 4; ++j)
+        damper_rate[t.element[q + j]] = rates[j];
+    }
+    // min(x, m) is "x < m ? x : m", as PassExtremes::note's std::min(m, x).
+    min_length = _mm256_min_pd(l, min_length);
+    min_damper = _mm256_min_pd(damper, min_damper);
+    min_voigt = _mm256_min_pd(voigt, min_voigt);
+  }
+  alignas(32) double lanes[3][4];
+  _mm256_store_pd(lanes[0], min_length);
+  _mm256_store_pd(lanes[1], min_damper);
+  _mm256_store_pd(lanes[2], min_voigt);
+  for (int j = 0; j < 4; ++j) {
+    seen.min_length = std::min(seen.min_length, lanes[0][j]);
+    seen.min_damper_length = std::min(seen.min_damper_length, lanes[1][j]);
+    seen.min_voigt_length = std::min(seen.min_voigt_length, lanes[2][j]);
+  }
+}
+
+}  // namespace rheosim

@@ -1,0 +1,54 @@
+#pragma once
+
+// The engine's internal tables, shared by its scalar and AVX2 element passes.
+
+#include <cstdint>
+#include <vector>
+
+#include "sw/golden/force_engine.hpp"
+
+namespace rheosim {
+
+struct ForceEngine::Tables {
+  std::size_t points = 0, elements = 0;
+  // The caller's point numbering is kept where it is already local (a generated lattice's
+  // is); the elements stay in table order where that is already the visit order.
+  bool points_in_place = false;
+  bool in_place = false;                   // elements: visit position q is table index q
+  std::vector<std::uint32_t> point_order;  // internal position -> caller's point id
+  // Per visit position q, elements ordered by their lower internal point.
+  std::vector<std::int32_t> start3, end3;  // 3 * internal point index of each end
+  std::vector<std::int32_t> element;       // table index
+  std::vector<std::int32_t> material4;     // 4 * material index (4 reals a material)
+  std::vector<double> natural_length;
+  std::vector<double> materials;  // k1, c1, c2, 1 / (c1 + c2) per material
+  // Per internal point, its elements in ascending table index: (q << 1) | (1 if the end).
+  std::vector<std::uint32_t> incidence_start, incidence;
+  // The same lists for groups of kGroup consecutive internal points, interleaved so that the
+  // group's chains advance together: entry j of lane l at group_start[g] + j * kGroup + l.
+  // Shorter lists are padded with the zero term at position `elements`, taken as a start:
+  // f - (+0) = f for every f.
+  static constexpr std::size_t kGroup = 4;
+  std::vector<std::uint32_t> group_start, group_entry;
+  std::vector<std::uint32_t> group_last;  // the largest visit position a group reads
+  // Per chunk of the element pass (one per thread): the groups whose terms all come from it,
+  // by their last position, gathered while the chunk's terms are still in cache; then the
+  // groups that straddle chunks, gathered after all chunks.
+  std::vector<std::vector<std::uint32_t>> chunk_groups;
+  std::vector<std::uint32_t> straddling_groups;
+  // Positions and velocities in internal order (unless in place), each visit position's f e
+  // (one more, a zero, for the padding), and this evaluation's inputs.
+  mutable std::vector<double> x_copy, v_copy;
+  // f e of visit position q at term[4 q .. 4 q + 2] (the fourth real pads a record to 32
+  // bytes); separate x, y and z arrays made every store 4K-alias the others.
+  mutable std::vector<double> term;
+  mutable const double* x = nullptr;
+  mutable const double* v = nullptr;
+};
+
+// The AVX2 element pass over visit positions [begin, end) with begin and end multiples of 4
+// (force_engine_avx2.cpp, compiled for AVX2; call only where the CPU has it).
+void element_pass_avx2(const ForceEngine::Tables& t, std::size_t begin, std::size_t end,
+                       const double* damper_length, double* damper_rate, PassExtremes& seen);
+
+}  // namespace rheosim

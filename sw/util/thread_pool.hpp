@@ -1,0 +1,44 @@
+#pragma once
+
+#include <condition_variable>
+#include <cstddef>
+#include <functional>
+#include <mutex>
+#include <thread>
+#include <vector>
+
+namespace rheosim {
+
+// A fixed set of worker threads that run one parallel section at a time: for_each(n, task)
+// calls task(0) .. task(n - 1), each exactly once, spread over the workers and the calling
+// thread, and returns when all are done. Sections are short (one force pass), so the workers
+// wait on a condition variable between them rather than being created per section.
+class ThreadPool {
+ public:
+  // `threads` counts the caller: 1 runs everything on the caller, with no worker.
+  explicit ThreadPool(unsigned threads);
+  ~ThreadPool();
+  ThreadPool(const ThreadPool&) = delete;
+  ThreadPool& operator=(const ThreadPool&) = delete;
+
+  unsigned threads() const { return static_cast<unsigned>(workers_.size()) + 1; }
+  void for_each(std::size_t tasks, const std::function<void(std::size_t)>& task);
+
+  // All hardware threads, at least 1.
+  static unsigned hardware_threads();
+
+ private:
+  void work();
+  void run_tasks();
+
+  std::vector<std::thread> workers_;
+  std::mutex mutex_;
+  std::condition_variable start_, done_;
+  const std::function<void(std::size_t)>* task_ = nullptr;
+  std::size_t tasks_ = 0, next_ = 0, finished_ = 0;
+  std::size_t generation_ = 0;
+  unsigned busy_ = 0;
+  bool stop_ = false;
+};
+
+}  // namespace rheosim

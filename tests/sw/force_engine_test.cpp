@@ -1,0 +1,169 @@
+// The force engine gives exactly the bits of the serial definition (scatter_element_forces,
+// or a pairwise tree per point) for every number of threads and either instruction set, on
+// ordered, shuffled and random tables, with its internal renumbering in play.
+
+#include <cstring>
+#include <random>
+
+#include <gtest/gtest.h>
+
+#include "sw/golden/force_engine.hpp"
+#include "sw/golden/force_pass.hpp"
+#include "sw/model/lattice.hpp"
+
+namespace rheosim {
+namespace {
+
+struct Problem {
+  ElementTable table;
+  std::vector<Vec3> x, v;
+  std::vector<double> damper_length;
+};
+
+// A lattice, optionally shuffled, flipped and jittered, set moving with random velocities and
+// damper lengths off their rest values so that every term is non-trivial.
+Problem lattice_problem(int n, bool shuffled, std::uint64_t seed) {
+  LatticeSpec spec;
+  spec.nx = n, spec.ny = n + 1, spec.nz = n - 1;
+  spec.point_mass_kg = 1e-3;
+  spec.diagonals = Diagonals::face_and_body;
+  spec.material = {200.0, 2.0, 60.0, 0.5};
+  spec.regions = {{{Vec3(0, 0, 0), Vec3(0.02, 1, 1)}, Material{100.0, 1.0, 30.0, 0.4}, 2e-3}};
+  if (shuffled) {
+    LatticeRandomization r;
+    r.seed = seed, r.position_jitter = 0.1, r.flip_probability = 0.5, r.shuffle_elements = true;
+    spec.randomization = r;
+  }
+  const Object o = generate_lattice(spec);
+  Problem p{make_element_table(o), o.position, o.velocity, o.damper_length};
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (Vec3& vel : p.v)
+    vel = Vec3(u(rng), u(rng), u(rng));
+  for (double& d : p.damper_length)
+    d *= 1.0 + 0.1 * u(rng);
+  return p;
+}
+
+// Random points joined by random elements (repeats, isolated points, any degree).
+Problem random_problem(std::size_t points, std::size_t elements, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::uniform_int_distribution<std::uint32_t> pick(0, static_cast<std::uint32_t>(points - 1));
+  Problem p;
+  for (std::size_t i = 0; i < points; ++i)
+    p.x.emplace_back(u(rng), u(rng), u(rng)), p.v.emplace_back(u(rng), u(rng), u(rng));
+  p.table.materials = {make_material_params(10.0, 1.0, 5.0), make_material_params(3.0, 0.0, 2.0)};
+  while (p.table.elements.size() < elements) {
+    const std::uint32_t a = pick(rng), b = pick(rng);
+    if (a == b) continue;
+    const double l = (p.x[b] - p.x[a]).norm();
+    p.table.elements.push_back(
+        {a, b, static_cast<std::uint32_t>(p.table.elements.size() % 3 == 0), 0.4 * l});
+    p.damper_length.push_back(0.5 * l);
+  }
+  return p;
+}
+
+struct Result {
+  std::vector<Vec3> force;
+  std::vector<double> rate;
+  PassExtremes seen;
+};
+
+Result serial(const Problem& p) {
+  Result r;
+  r.seen = accumulate_internal_forces(p.table, p.x, p.v, p.damper_length, r.force, r.rate);
+  return r;
+}
+
+Result engine(const Problem& p, unsigned threads, bool simd, PointSumOrder order) {
+  ForceEngineOptions options;
+  options.threads = threads, options.allow_simd = simd, options.order = order;
+  options.min_parallel_elements = 0;
+  ForceEngine e(p.table, p.x.size(), options);
+  EXPECT_EQ(e.threads(), threads);
+  Result r;
+  r.force.assign(p.x.size(), Vec3(7, 7, 7));  // every point must be written
+  r.rate.assign(p.table.size(), 7.0);
+  for (int repeat = 0; repeat < 2; ++repeat)  // a second evaluation must not differ
+    r.seen = e.evaluate(p.x.front().data(), p.v.front().data(), p.damper_length.data(),
+                        r.force.front().data(), r.rate.data());
+  return r;
+}
+
+// Per point, the pairwise tree over its signed terms in ascending element index.
+std::vector<Vec3> balanced_reference(const Problem& p) {
+  std::vector<std::vector<Vec3>> terms(p.x.size());
+  for (std::size_t k = 0; k < p.table.size(); ++k) {
+    const ElementRecord& e = p.table.elements[k];
+    const ElementOutput out = evaluate_element(
+        p.x[e.start].data(), p.v[e.start].data(), p.x[e.end].data(), p.v[e.end].data(),
+        p.damper_length[k], e.natural_length, p.table.materials[e.material]);
+    const Vec3 fe(out.fe_x, out.fe_y, out.fe_z);
+    terms[e.start].push_back(-fe);
+    terms[e.end].push_back(fe);
+  }
+  std::vector<Vec3> force(p.x.size(), Vec3::Zero());
+  for (std::size_t i = 0; i < p.x.size(); ++i) {
+    std::vector<Vec3> level = terms[i];
+    while (level.size() > 1) {
+      std::vector<Vec3> next;
+      for (std::size_t j = 0; j + 1 < level.size(); j += 2)
+        next.push_back(level[j] + level[j + 1]);
+      if (level.size() % 2) next.push_back(level.back());
+      level.swap(next);
+    }
+    if (!level.empty()) force[i] = level[0];
+  }
+  return force;
+}
+
+template <class T>
+bool same_bits(const std::vector<T>& a, const std::vector<T>& b) {
+  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0;
+}
+
+void expect_same(const Result& got, const Result& want, const std::string& what) {
+  EXPECT_TRUE(same_bits(got.force, want.force)) << what << ": forces";
+  EXPECT_TRUE(same_bits(got.rate, want.rate)) << what << ": damper rates";
+  EXPECT_EQ(got.seen.min_length, want.seen.min_length) << what;
+  EXPECT_EQ(got.seen.min_damper_length, want.seen.min_damper_length) << what;
+  EXPECT_EQ(got.seen.min_voigt_length, want.seen.min_voigt_length) << what;
+}
+
+TEST(ForceEngine, EqualsTheSerialDefinitionBitForBit) {
+  std::vector<std::pair<std::string, Problem>> problems;
+  problems.emplace_back("ordered lattice", lattice_problem(6, false, 1));
+  problems.emplace_back("shuffled lattice", lattice_problem(7, true, 2));
+  problems.emplace_back("random table", random_problem(300, 1801, 3));
+  problems.emplace_back("tiny table", random_problem(5, 3, 4));
+  for (const auto& [name, p] : problems) {
+    const Result want = serial(p);
+    for (unsigned threads : {1u, 2u, 3u})
+      for (bool simd : {false, true})
+        expect_same(engine(p, threads, simd, PointSumOrder::ascending), want,
+                    name + ", " + std::to_string(threads) + " threads" + (simd ? ", simd" : ""));
+  }
+}
+
+TEST(ForceEngine, BalancedOrderEqualsPairwiseTreesBitForBit) {
+  for (const Problem& p : {lattice_problem(5, true, 5), random_problem(200, 999, 6)}) {
+    const std::vector<Vec3> want = balanced_reference(p);
+    for (unsigned threads : {1u, 3u}) {
+      const Result got = engine(p, threads, true, PointSumOrder::balanced);
+      EXPECT_TRUE(same_bits(got.force, want)) << threads << " threads";
+      EXPECT_TRUE(same_bits(got.rate, serial(p).rate));
+    }
+  }
+}
+
+TEST(ForceEngine, OrdersDifferWhereRoundingDoes) {
+  // Not a tautology: on a random table some point's sum must round differently in the two
+  // orders, or the balanced test above would not tell them apart.
+  const Problem p = random_problem(50, 600, 7);
+  EXPECT_FALSE(same_bits(engine(p, 1, true, PointSumOrder::balanced).force, serial(p).force));
+}
+
+}  // namespace
+}  // namespace rheosim
