@@ -9,3 +9,8 @@ target_compile_options(rheosim_textbook_force_pass PRIVATE -O3 -march=native -ff
 add_executable(bench_engine bench_engine.cpp)
 target_link_libraries(bench_engine PRIVATE rheosim_sw rheosim_textbook_force_pass
                       benchmark::benchmark)
+
+add_executable(bench_golden_run bench_golden_run.cpp)
+target_link_libraries(bench_golden_run PRIVATE rheosim_sw rheosim_textbook_force_pass)
+target_compile_definitions(bench_golden_run PRIVATE
+                           RHEOSIM_SCENARIOS_DIR="${PROJECT_SOURCE_DIR}/scenarios")

@@ -13,6 +13,19 @@ std::string at_step(std::int64_t step, double t_s) {
   return " at step " + std::to_string(step) + " (t = " + format_double(t_s) + " s)";
 }
 
+// The damper-length update and a sum that turns non-finite with any of its values, in four
+// partial sums: one chain of K dependent adds would take longer than the update itself.
+double advance_damper_lengths(std::vector<double>& damper_length,
+                              const std::vector<double>& damper_rate, double dt) {
+  double sums[4] = {0.0, 0.0, 0.0, 0.0};
+  const std::size_t K = damper_length.size();
+  for (std::size_t k = 0; k < K; ++k) {
+    damper_length[k] = advance_damper_length(damper_length[k], damper_rate[k], dt);
+    sums[k % 4] += damper_length[k];
+  }
+  return (sums[0] + sums[1]) + (sums[2] + sums[3]);
+}
+
 bool finite(const Vec3& p) {
   return std::isfinite(p.x()) && std::isfinite(p.y()) && std::isfinite(p.z());
 }
@@ -114,10 +127,7 @@ void StepRules::semi_implicit_euler(MotionState& s, const Rates& r, std::int64_t
         ((s.v[i].x() + s.v[i].y()) + s.v[i].z()) + ((s.x[i].x() + s.x[i].y()) + s.x[i].z());
   }
   if (driving()) constrain(s, time_of_step(n + 1), false);
-  for (std::size_t k = 0; k < s.damper_length.size(); ++k) {
-    s.damper_length[k] = advance_damper_length(s.damper_length[k], r.damper_rate[k], dt);
-    finite_check += s.damper_length[k];
-  }
+  finite_check += advance_damper_lengths(s.damper_length, r.damper_rate, dt);
   check_finite(s, finite_check, n);
 }
 
@@ -167,12 +177,14 @@ void StepRules::rk4(MotionState& s, Rates& start, std::int64_t n, const Evaluate
     finite_check +=
         ((s.v[i].x() + s.v[i].y()) + s.v[i].z()) + ((s.x[i].x() + s.x[i].y()) + s.x[i].z());
   }
+  double sums[4] = {0.0, 0.0, 0.0, 0.0};  // as in advance_damper_lengths
   for (std::size_t k = 0; k < elements; ++k) {
     const double dd = start.damper_rate[k] + 2.0 * stage_rates_[0].damper_rate[k] +
                       2.0 * stage_rates_[1].damper_rate[k] + stage_rates_[2].damper_rate[k];
     s.damper_length[k] += sixth * dd;
-    finite_check += s.damper_length[k];
+    sums[k % 4] += s.damper_length[k];
   }
+  finite_check += (sums[0] + sums[1]) + (sums[2] + sums[3]);
   constrain(s, t1, false);
   check_finite(s, finite_check, n);
 }

@@ -1,0 +1,85 @@
+// The whole golden run against the textbook force pass, measured side by side in one process:
+// the report's wall.element_evaluations_per_s (scenario loaded, every step, outputs written)
+// for a shuffled, jittered 20^3 lattice and the ordered 40^3 press_platen, on 1 and on all
+// threads, each divided by the textbook loop's rate on an ordered lattice of the same size
+// (bench/sw/textbook_force_pass.hpp), timed just before and after it.
+//
+//   bench_golden_run [SCENARIOS_DIR]
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <string>
+
+#include "bench/sw/textbook_force_pass.hpp"
+#include "sw/golden/golden_run.hpp"
+#include "sw/scenario/config_object.hpp"
+#include "sw/scenario/scenario_file.hpp"
+#include "sw/util/thread_pool.hpp"
+
+namespace {
+
+using namespace rheosim;
+
+double textbook_rate(int n) {
+  bench::TextbookLattice t = bench::make_textbook_lattice(n);
+  const auto start = std::chrono::steady_clock::now();
+  int passes = 0;
+  double seconds = 0.0;
+  while (seconds < 1.0) {
+    bench::textbook_force_pass(t);
+    ++passes;
+    seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  }
+  return static_cast<double>(passes) * static_cast<double>(t.elements.size()) / seconds;
+}
+
+double golden_rate(const std::string& scenario, const std::vector<std::string>& overrides,
+                   unsigned threads, const std::string& out) {
+  const nlohmann::json document = load_scenario_document(scenario, overrides);
+  const ConfigObject root(document, "");
+  const Scenario s = read_scenario(root);
+  GoldenRunOptions options;
+  options.threads = threads;
+  options.out_dir = out;
+  const nlohmann::json report = run_golden(s, options, document);
+  return report["wall"]["element_evaluations_per_s"].get<double>();
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const std::string dir = argc > 1 ? argv[1] : RHEOSIM_SCENARIOS_DIR;
+  const std::string platen = dir + "/press_platen.json";
+  const std::string out = (std::filesystem::temp_directory_path() / "rheosim_bench_run").string();
+  const unsigned all = ThreadPool::hardware_threads();
+  struct Case {
+    const char* name;
+    int n;
+    std::vector<std::string> overrides;
+  };
+  const Case cases[] = {
+      {"20^3 shuffled, jittered", 20,
+       {"object.lattice.nx=20", "object.lattice.ny=20", "object.lattice.nz=20",
+        "object.lattice.randomize={\"seed\": 3, \"position_jitter\": 0.1, "
+        "\"flip_probability\": 0.5, \"shuffle_elements\": true}",
+        "time.duration_s=0.02"}},
+      {"40^3 ordered press_platen", 40,
+       {"object.lattice.nx=40", "object.lattice.ny=40", "object.lattice.nz=40",
+        "time.duration_s=0.004"}},
+  };
+  std::printf("%-28s %8s %14s %14s %8s\n", "case", "threads", "golden [el/s]", "textbook",
+              "ratio");
+  for (const Case& c : cases) {
+    for (unsigned threads : {1u, all}) {
+      const double before = textbook_rate(c.n);
+      const double golden = golden_rate(platen, c.overrides, threads, out);
+      const double after = textbook_rate(c.n);
+      const double textbook = 0.5 * (before + after);
+      std::printf("%-28s %8u %14.4g %14.4g %8.2f\n", c.name, threads, golden, textbook,
+                  golden / textbook);
+    }
+  }
+  std::filesystem::remove_all(out);
+  return 0;
+}
