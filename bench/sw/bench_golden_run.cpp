@@ -59,17 +59,18 @@ int main(int argc, char** argv) {
     std::vector<std::string> overrides;
   };
   const Case cases[] = {
-      {"20^3 shuffled, jittered", 20,
+      {"20^3 shuffled, jittered",
+       20,
        {"object.lattice.nx=20", "object.lattice.ny=20", "object.lattice.nz=20",
         "object.lattice.randomize={\"seed\": 3, \"position_jitter\": 0.1, "
         "\"flip_probability\": 0.5, \"shuffle_elements\": true}",
         "time.duration_s=0.02"}},
-      {"40^3 ordered press_platen", 40,
+      {"40^3 ordered press_platen",
+       40,
        {"object.lattice.nx=40", "object.lattice.ny=40", "object.lattice.nz=40",
         "time.duration_s=0.004"}},
   };
-  std::printf("%-28s %8s %14s %14s %8s\n", "case", "threads", "golden [el/s]", "textbook",
-              "ratio");
+  std::printf("%-28s %8s %14s %14s %8s\n", "case", "threads", "golden [el/s]", "textbook", "ratio");
   for (const Case& c : cases) {
     for (unsigned threads : {1u, all}) {
       const double before = textbook_rate(c.n);

@@ -2,6 +2,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <future>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -93,28 +94,70 @@ TEST(CliGolden, EveryShippedScenarioIsAccepted) {
 }
 
 TEST(CliGolden, DefaultScenarioShowsReturnAndResidual) {
-  // The indenter summary of a shipped scenario, run as a user would.
+  // The indenter summary of a shipped scenario, run as a user would. The three runs are
+  // independent processes: they run side by side (one thread each), which halves the time
+  // this test takes on two cores without shortening any run.
   auto indenter_of = [](const std::string& name) {
     const std::string out = rheosim::testing::test_temp_dir() + "/cli_" + name;
-    const auto r =
-        run_command(kExe + " golden " + kScenarios + "/" + name + ".json -q --out " + out);
-    EXPECT_EQ(r.exit_code, 0) << r.output;
-    std::ifstream in(out + "/report.json");
-    return nlohmann::json::parse(in)["indenter"];
+    return std::async(std::launch::async, [name, out] {
+      const auto r = run_command(kExe + " golden " + kScenarios + "/" + name +
+                                 ".json -q --threads 1 --out " + out);
+      EXPECT_EQ(r.exit_code, 0) << r.output;
+      std::ifstream in(out + "/report.json");
+      return nlohmann::json::parse(in)["indenter"];
+    });
   };
-  const auto ind = indenter_of("push_release");
+  auto default_run = indenter_of("push_release");
+  auto viscoelastic_run = indenter_of("push_release_viscoelastic");
+  auto flowing_run = indenter_of("push_release_flowing");
+  const auto ind = default_run.get();
   const double press = ind["max_displacement_m"], ret = ind["return_displacement_m"],
                residual = ind["residual_displacement_m"];
   // Rheological: a real share of the dent comes back and a real share stays.
   EXPECT_GT(ret, 0.2 * press);
   EXPECT_GT(residual, 0.2 * press);
   // The companions show the limits.
-  const auto ve = indenter_of("push_release_viscoelastic");
+  const auto ve = viscoelastic_run.get();
   EXPECT_LT(ve["residual_displacement_m"].get<double>(),
             0.02 * ve["max_displacement_m"].get<double>());
-  const auto fl = indenter_of("push_release_flowing");
+  const auto fl = flowing_run.get();
   EXPECT_GT(fl["residual_displacement_m"].get<double>(),
             0.95 * fl["max_displacement_m"].get<double>());
+}
+
+}  // namespace
+
+namespace {
+
+std::string file_text(const std::string& path) {
+  std::ifstream in(path);
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+TEST(CliGolden, ThreadCountChangesNoBitOfTheOutputs) {
+  // 14^3 points give 23k elements, above the engine's threshold for threads; shuffled and
+  // jittered, so the engine renumbers and reorders.
+  const std::string common =
+      " golden " + kScenarios +
+      "/press_platen.json -q --set object.lattice.nx=14 --set object.lattice.ny=14"
+      " --set object.lattice.nz=14 --set time.duration_s=0.0006"
+      " --set 'object.lattice.randomize={\"seed\": 5, \"position_jitter\": 0.1,"
+      " \"shuffle_elements\": true}'";
+  std::string outputs[2];
+  for (unsigned threads : {1u, 2u}) {
+    const std::string out =
+        rheosim::testing::test_temp_dir() + "/threads_" + std::to_string(threads);
+    const auto r =
+        run_command(kExe + common + " --threads " + std::to_string(threads) + " --out " + out);
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    std::ifstream in(out + "/report.json");
+    const nlohmann::json report = nlohmann::json::parse(in);
+    EXPECT_EQ(report["wall"]["threads"], threads);
+    outputs[threads - 1] = file_text(out + "/nodes_final.csv") +
+                           file_text(out + "/elements_final.csv") + file_text(out + "/probe.csv");
+  }
+  EXPECT_GT(outputs[0].size(), 100000u);
+  EXPECT_TRUE(outputs[0] == outputs[1]) << "the outputs differ between 1 and 2 threads";
 }
 
 }  // namespace
