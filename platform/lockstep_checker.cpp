@@ -30,8 +30,8 @@ nlohmann::json NumericsSummary::to_json() const {
 }
 
 LockstepChecker::LockstepChecker(const Scenario& scenario, std::int64_t every_steps,
-                                 const NumericsLimits& limits)
-    : golden_(scenario), every_(every_steps) {
+                                 unsigned threads, const NumericsLimits& limits)
+    : golden_(scenario, {threads}), every_(every_steps) {
   summary_.limits = limits;
 }
 
@@ -167,8 +167,9 @@ void LockstepChecker::after_host_step(std::int64_t steps_done, const MotionState
           state.damper_length, steps_done);
 }
 
-double measure_golden_seconds_per_step(const Scenario& scenario, std::int64_t max_steps) {
-  GoldenModel golden(scenario);
+double measure_golden_seconds_per_step(const Scenario& scenario, std::int64_t max_steps,
+                                       unsigned threads) {
+  GoldenModel golden(scenario, {threads});
   const std::int64_t steps = std::max<std::int64_t>(1, std::min(max_steps, scenario.time.steps()));
   const auto start = std::chrono::steady_clock::now();
   try {

@@ -40,7 +40,7 @@ struct NumericsSummary {
 class LockstepChecker {
  public:
   // Without limits nothing is out of tolerance.
-  LockstepChecker(const Scenario& scenario, std::int64_t every_steps,
+  LockstepChecker(const Scenario& scenario, std::int64_t every_steps, unsigned threads = 1,
                   const NumericsLimits& limits = {false, std::numeric_limits<double>::infinity(),
                                                   std::numeric_limits<double>::infinity(), ""});
 
@@ -73,6 +73,7 @@ class LockstepChecker {
 
 // Wall time per step of the golden model on this scenario, from up to `max_steps` steps (at
 // least one). For reports when no lock-step check ran.
-double measure_golden_seconds_per_step(const Scenario& scenario, std::int64_t max_steps);
+double measure_golden_seconds_per_step(const Scenario& scenario, std::int64_t max_steps,
+                                       unsigned threads = 1);
 
 }  // namespace rheosim::platform

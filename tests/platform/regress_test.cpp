@@ -298,7 +298,7 @@ TEST(Tolerance, BitExactCheckNamesTheFirstValueWhoseBitsDiffer) {
   const Scenario scenario = read_scenario(root);
   platform::NumericsLimits exact;
   exact.bit_exact = true;
-  platform::LockstepChecker checker(scenario, 1, exact);
+  platform::LockstepChecker checker(scenario, 1, 1, exact);
   GoldenModel golden(scenario);
   for (std::int64_t step = 1; step <= 3; ++step) {
     golden.step();
