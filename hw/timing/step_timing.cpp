@@ -2,6 +2,8 @@
 
 #include <algorithm>
 
+#include "sw/driver/issue_rules.hpp"
+
 namespace rheosim::hw {
 
 std::uint64_t node_update_cycles(std::size_t points, const AcceleratorConfig& config) {
@@ -39,76 +41,50 @@ StepTiming banked_step_timing(const std::vector<std::pair<std::uint32_t, std::ui
   t.node_update_cycles = node_update_cycles(points, config);
   const std::size_t count = ends.size();
   if (count == 0) return t;
-  const std::uint64_t D = config.pipeline_depth_cycles, A = config.adder_latency_cycles;
+  const std::int64_t D = config.pipeline_depth_cycles;
   const std::uint64_t II = config.initiation_interval;
-  const std::uint32_t P = config.element_units, B = config.banks;
-  const std::uint32_t ports = config.effective_node_read_ports();
+  const std::uint32_t P = config.element_units;
 
-  // Cycle numbers are offset by 1 so that 0 can mean "never".
-  std::vector<std::uint64_t> point_free(points, 0);  // first cycle a new update may start
-  std::vector<std::uint64_t> bank_last(B, 0), bank_previous(B, 0);  // last two port claims
-  std::vector<std::uint64_t> unit_free(P, 0);
-  auto bank_free = [&](std::uint32_t b, std::uint64_t c) {
-    return bank_last[b] != c + 1 && bank_previous[b] != c + 1;
-  };
-  auto claim = [&](std::uint32_t b, std::uint64_t c) {
-    bank_previous[b] = bank_last[b];
-    bank_last[b] = c + 1;
-  };
+  // The shared issue rules (sw/driver/issue_rules.hpp), stepped cycle by cycle in order.
+  issue::UnitPool units(P, config.initiation_interval);
+  issue::ReadPorts ports(config.effective_node_read_ports());
+  issue::HazardScoreboard hazards(points, config.adder_latency_cycles, config.banks);
 
   std::size_t next = 0;
-  std::uint64_t cycle = 0, last_issue = 0, last_write = 0;
+  std::int64_t cycle = 0, last_issue = 0, last_write = 0;
   IssueTraceEvent previous{~0ull, ~0u, ~0u};
   while (next < count) {
-    std::uint32_t free_units = 0;
-    for (std::uint64_t f : unit_free)
-      free_units += f <= cycle;
-    std::uint32_t reads = 0, issued = 0, stall = 0;
+    std::uint32_t free_units = units.free_units(cycle);
+    ports.begin_cycle();
+    std::uint32_t issued = 0;
+    issue::Block stall = issue::Block::none;
     while (next < count && free_units > 0) {
       const auto [s, e] = ends[next];
-      const std::uint64_t u = cycle + D;  // update start cycle
-      const std::uint32_t bs = s % B, be = e % B;
-      const bool same_bank = bs == be;
-      if (reads + 2 > ports) {
-        stall = 1;
-      } else if (point_free[s] > u || point_free[e] > u + (same_bank ? 1 : 0)) {
-        // (Both ends in one bank: the end point's update starts a cycle late.)
-        stall = 2;
-      } else if (!bank_free(bs, u) || !bank_free(be, same_bank ? u + 1 : u)) {
-        stall = 3;
-      }
-      if (stall) break;
-      claim(bs, u);
-      claim(be, same_bank ? u + 1 : u);
-      point_free[s] = u + A;
-      point_free[e] = u + A + (same_bank ? 1 : 0);
-      last_write = std::max(last_write, point_free[e]);
-      last_write = std::max(last_write, point_free[s]);
-      for (std::uint64_t& f : unit_free)
-        if (f <= cycle) {
-          f = cycle + II;
-          break;
-        }
+      const std::int64_t u = cycle + D;  // start-point update cycle
+      stall = ports.fits(2) ? hazards.check(s, e, u) : issue::Block::memory_port;
+      if (stall != issue::Block::none) break;
+      last_write = std::max(last_write, hazards.claim(s, e, u));
+      ports.take(2);
+      units.take(cycle);
       --free_units;
-      reads += 2;
       ++issued;
       ++next;
       last_issue = cycle;
     }
-    // Reads are per cycle, so a port stall with a free unit still counts only when nothing
-    // else could go: every rule above is a stall of the in-order stream.
-    if (stall == 1) ++t.stalls.memory_port;
-    if (stall == 2) ++t.stalls.raw_hazard;
-    if (stall == 3) ++t.stalls.bank_conflict;
-    if (trace && (issued != previous.issued || stall != previous.stall)) {
-      previous = {cycle, issued, stall};
+    // A cycle with a free unit and a blocked head is a stall of the in-order stream.
+    if (stall == issue::Block::memory_port) ++t.stalls.memory_port;
+    if (stall == issue::Block::raw_hazard) ++t.stalls.raw_hazard;
+    if (stall == issue::Block::bank_conflict) ++t.stalls.bank_conflict;
+    const auto code = static_cast<std::uint32_t>(stall);
+    if (trace && (issued != previous.issued || code != previous.stall)) {
+      previous = {static_cast<std::uint64_t>(cycle), issued, code};
       trace->push_back(previous);
     }
-    if (stall == 0 && free_units == 0 && next < count) {
+    if (stall == issue::Block::none && free_units == 0 && next < count) {
       // Every unit busy: no stall, skip to the cycle the first one frees up.
-      const std::uint64_t soonest = *std::min_element(unit_free.begin(), unit_free.end());
+      const std::int64_t soonest = units.next_free();
       if (trace && soonest > cycle + 1) {
-        previous = {cycle + 1, 0, 0};
+        previous = {static_cast<std::uint64_t>(cycle + 1), 0, 0};
         trace->push_back(previous);
       }
       cycle = std::max(cycle + 1, soonest);
@@ -116,10 +92,11 @@ StepTiming banked_step_timing(const std::vector<std::pair<std::uint32_t, std::ui
       ++cycle;
     }
   }
-  if (trace) trace->push_back({cycle, 0, 0});
-  t.elements_cycles = last_issue + D;
-  t.accumulate_cycles = last_write > t.elements_cycles ? last_write - t.elements_cycles : 0;
-  t.issue_span_cycles = last_issue + II;
+  if (trace) trace->push_back({static_cast<std::uint64_t>(cycle), 0, 0});
+  t.elements_cycles = static_cast<std::uint64_t>(last_issue + D);
+  t.accumulate_cycles =
+      last_write > last_issue + D ? static_cast<std::uint64_t>(last_write) - t.elements_cycles : 0;
+  t.issue_span_cycles = static_cast<std::uint64_t>(last_issue) + II;
   t.unit_utilization = static_cast<double>(count) * static_cast<double>(II) /
                        (static_cast<double>(P) * static_cast<double>(t.issue_span_cycles));
   return t;

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <numeric>
 
+#include "sw/driver/issue_rules.hpp"
+
 namespace rheosim {
 
 namespace {
@@ -46,60 +48,36 @@ std::vector<std::uint32_t> colored_element_order(const std::vector<ElementRecord
   std::stable_sort(pending.begin(), pending.end(),
                    [&](std::uint32_t a, std::uint32_t b) { return color[a] < color[b]; });
 
-  const std::uint32_t units = std::max<std::uint32_t>(1, h.units);
-  const std::int64_t ii = std::max<std::uint32_t>(1, h.initiation_interval);
-  const std::int64_t adder = h.adder_latency_cycles;
-  const std::uint32_t banks = std::max<std::uint32_t>(1, h.banks);
   constexpr std::size_t kLookahead = 4096;
 
-  // All times are issue cycles; the constant pipeline depth D cancels out of every rule.
-  std::vector<std::int64_t> point_free(points, 0);     // first cycle a point may be used again
-  std::vector<std::int64_t> bank_last(banks, -1);      // the last two cycles each bank's port
-  std::vector<std::int64_t> bank_previous(banks, -1);  // was claimed for
-  std::vector<std::int64_t> unit_free(units, 0);
-  auto bank_free = [&](std::uint32_t b, std::int64_t c) {
-    return bank_last[b] != c && bank_previous[b] != c;
-  };
-  auto claim = [&](std::uint32_t b, std::int64_t c) {
-    bank_previous[b] = bank_last[b];
-    bank_last[b] = c;
-  };
+  // The accelerator's own issue rules (issue_rules.hpp); times are issue cycles, as the
+  // constant pipeline depth D cancels out of every rule.
+  issue::UnitPool units(h.units, h.initiation_interval);
+  issue::HazardScoreboard hazards(points, h.adder_latency_cycles, h.banks);
 
   std::vector<char> taken(count, 0);
   std::vector<std::uint32_t> order;
   order.reserve(count);
   std::size_t front = 0;  // first pending position not yet taken
   for (std::int64_t cycle = 0; order.size() < count;) {
-    std::uint32_t free_units = 0;
-    for (std::int64_t f : unit_free)
-      free_units += f <= cycle;
+    std::uint32_t free_units = units.free_units(cycle);
     std::size_t scanned = 0;
     for (std::size_t p = front; p < count && free_units > 0 && scanned < kLookahead; ++p) {
       if (taken[p]) continue;
       ++scanned;
       const ElementRecord& e = elements[pending[p]];
-      const std::uint32_t bs = e.start % banks, be = e.end % banks;
-      const bool same_bank = bs == be;
-      if (point_free[e.start] > cycle || point_free[e.end] > cycle + (same_bank ? 1 : 0)) continue;
-      if (!bank_free(bs, cycle) || !bank_free(be, same_bank ? cycle + 1 : cycle)) continue;
+      if (hazards.check(e.start, e.end, cycle) != issue::Block::none) continue;
       taken[p] = 1;
       order.push_back(pending[p]);
-      claim(bs, cycle);
-      claim(be, same_bank ? cycle + 1 : cycle);
-      point_free[e.start] = cycle + adder;
-      point_free[e.end] = cycle + adder + (same_bank ? 1 : 0);
-      for (std::int64_t& f : unit_free)
-        if (f <= cycle) {
-          f = cycle + ii;
-          break;
-        }
+      hazards.claim(e.start, e.end, cycle);
+      units.take(cycle);
       --free_units;
     }
     while (front < count && taken[front])
       ++front;
     // Next cycle in which a unit is free.
     std::int64_t next = cycle + 1;
-    if (free_units == 0) next = *std::min_element(unit_free.begin(), unit_free.end());
+    if (free_units == 0) next = units.next_free();
     cycle = std::max(next, cycle + 1);
   }
   return order;
