@@ -11,6 +11,7 @@ add_library(rheosim_hw STATIC
   timing/step_timing.cpp
   datapath/datapath.cpp
   accelerator.cpp
+  structural/structural_model.cpp
   resources/resource_model.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/default_cost_table.cpp
 )

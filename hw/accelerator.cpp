@@ -29,7 +29,10 @@ Accelerator::Accelerator(const sc_core::sc_module_name& name, const AcceleratorC
       out(dma_->out),
       irq("irq"),
       period_(sc_core::sc_time(1.0 / config.clock_hz, sc_core::SC_SEC)),
-      datapath_(make_datapath(config)) {
+      datapath_(make_datapath(config)),
+      compute_(config.model == TimingModel::structural
+                   ? std::make_unique<structural::ComputeEngine>("compute", config)
+                   : nullptr) {
   build_registers();
   SC_HAS_PROCESS(Accelerator);
   SC_THREAD(control_thread);
@@ -213,6 +216,44 @@ void Accelerator::account_force_passes(std::uint64_t passes, bool with_node_upda
   stats_.stalls.bank_conflict += passes * timing_.stalls.bank_conflict;
 }
 
+void Accelerator::account_measured_pass(const StepTiming& pass, bool with_node_update) {
+  stats_.force_passes += 1;
+  stats_.elements_cycles += pass.elements_cycles;
+  stats_.accumulate_cycles += pass.accumulate_cycles;
+  if (with_node_update) stats_.node_update_cycles += pass.node_update_cycles;
+  stats_.stalls.memory_port += pass.stalls.memory_port;
+  stats_.stalls.raw_hazard += pass.stalls.raw_hazard;
+  stats_.stalls.bank_conflict += pass.stalls.bank_conflict;
+}
+
+ComputeStatus Accelerator::structural_force_pass() {
+  // The numbers of the pass from the functional datapath (zero time), its time from the
+  // modules, which wait on the accelerator clock.
+  const ComputeStatus forces = datapath_->force_pass();
+  if (!forces.ok()) return forces;
+  const sc_core::sc_time start = sc_core::sc_time_stamp();
+  StepTiming pass = compute_->force_pass();
+  pass.node_update_cycles = timing_.node_update_cycles;
+  timing_ = pass;
+  account_measured_pass(pass, false);
+  if (start < trace_until_) {
+    const sc_core::sc_time split = start + static_cast<double>(pass.elements_cycles) * period_;
+    phases_.push_back({start, split, PhaseSpan::elements});
+    if (pass.accumulate_cycles > 0)
+      phases_.push_back({split, sc_core::sc_time_stamp(), PhaseSpan::accumulate});
+  }
+  return forces;
+}
+
+std::uint64_t Accelerator::structural_node_update() {
+  const sc_core::sc_time start = sc_core::sc_time_stamp();
+  const std::uint64_t cycles = compute_->node_update();
+  timing_.node_update_cycles = cycles;
+  if (start < trace_until_)
+    phases_.push_back({start, sc_core::sc_time_stamp(), PhaseSpan::node_update});
+  return cycles;
+}
+
 void Accelerator::charge(std::uint64_t cycles, PhaseSpan::Phase phase) {
   if (cycles == 0) return;
   const sc_core::sc_time start = dma_->current_time();
@@ -268,6 +309,15 @@ void Accelerator::load() {
                                bits_double(reg("drive_direction_z"))};
   datapath_->set_constants(bits_double(reg("dt")), bits_double(reg("min_length")), direction);
   issue_trace_.clear();
+  step_counter_ = 0;
+  loaded_ = true;
+  if (compute_) {
+    // The structural model measures each pass as it runs it.
+    compute_->load(datapath_->element_ends(), points);
+    timing_ = StepTiming{};
+    timing_.node_update_cycles = compute_->node_update_unit.cycles_for(points);
+    return;
+  }
   timing_ = config_.fabric == Fabric::spatial
                 ? spatial_step_timing(elements, points, datapath_->max_point_degree(), config_)
                 : banked_step_timing(datapath_->element_ends(), points, config_, &issue_trace_);
@@ -291,6 +341,24 @@ void Accelerator::run_steps() {
   if (driving) {
     dma_read("drive", reg("drive_table"), steps * drive_record_bytes(rb));
     datapath_->load_drive(staging_, steps);
+  }
+  if (compute_) {
+    // Structural: every step runs on the modules, in simulated time, after its numbers.
+    dma_->sync();
+    for (std::size_t j = 0; j < steps; ++j) {
+      const ComputeStatus forces = structural_force_pass();
+      if (!forces.ok()) throw CommandFailure{forces.code, forces.index};
+      if (j == 0) datapath_->capture_probe();
+      const ComputeStatus update = datapath_->node_update(j, driving);
+      if (!update.ok()) throw CommandFailure{update.code, update.index};
+      stats_.node_update_cycles += structural_node_update();
+      ++stats_.steps;
+      ++step_counter_;
+      if (observer_) observer_(step_counter_, datapath_->view());
+    }
+    datapath_->store_probe(outgoing_);
+    dma_write(reg("probe_table"), outgoing_);
+    return;
   }
   for (std::size_t j = 0; j < steps; ++j) {
     const ComputeStatus forces = datapath_->force_pass();
@@ -331,11 +399,17 @@ void Accelerator::evaluate() {
   dma_read("voigt", reg("voigt_table"), datapath_->elements() * rb);
   datapath_->load_state(state_bytes);
   datapath_->load_voigt(staging_);
-  const ComputeStatus forces = datapath_->force_pass();
-  if (!forces.ok()) throw CommandFailure{forces.code, forces.index};
-  charge(timing_.elements_cycles, PhaseSpan::elements);
-  charge(timing_.accumulate_cycles, PhaseSpan::accumulate);
-  account_force_passes(1, false);
+  if (compute_) {
+    dma_->sync();
+    const ComputeStatus forces = structural_force_pass();
+    if (!forces.ok()) throw CommandFailure{forces.code, forces.index};
+  } else {
+    const ComputeStatus forces = datapath_->force_pass();
+    if (!forces.ok()) throw CommandFailure{forces.code, forces.index};
+    charge(timing_.elements_cycles, PhaseSpan::elements);
+    charge(timing_.accumulate_cycles, PhaseSpan::accumulate);
+    account_force_passes(1, false);
+  }
   datapath_->store_forces(outgoing_);
   dma_write(reg("force_table"), outgoing_);
   datapath_->store_adot(outgoing_);

@@ -10,6 +10,7 @@
 
 #include "hw/accelerator_config.hpp"
 #include "hw/datapath/datapath.hpp"
+#include "hw/structural/structural_model.hpp"
 #include "hw/timing/step_timing.hpp"
 #include "tlm/initiator.hpp"
 #include "tlm/register_bank.hpp"
@@ -41,8 +42,10 @@ struct PhaseSpan {
 
 // The accelerator: control and status registers, a DMA engine, local memories and the
 // datapath (element circuits, accumulation fabric, node-update unit), and an interrupt line.
-// Commands and registers are defined in sw/driver/device_abi.hpp. Time is charged from the
-// issue-slot model of the loaded element table (hw/timing), not from a process per clock.
+// Commands and registers are defined in sw/driver/device_abi.hpp. With the analytic model
+// (the default) time is charged from the issue-slot model of the loaded element table
+// (hw/timing); with the structural model the compute modules of hw/structural run on the
+// accelerator clock. Either way the numbers come from the same functional datapath.
 class Accelerator : public sc_core::sc_module {
   // First, so that the socket references below can bind to the children.
   AcceleratorConfig config_;
@@ -58,13 +61,15 @@ class Accelerator : public sc_core::sc_module {
   Accelerator(const sc_core::sc_module_name& name, const AcceleratorConfig& config,
               const tlmlib::InitiatorConfig& dma_config);
   ~Accelerator() override;
+  const char* kind() const override { return "Accelerator"; }
 
   tlmlib::RegisterBank& registers() { return *registers_; }
   tlmlib::Initiator& dma() { return *dma_; }
 
   const AcceleratorConfig& config() const { return config_; }
   const AcceleratorStats& stats() const { return stats_; }
-  // The timing of one time step for the loaded table (valid after LOAD).
+  // The timing of one time step for the loaded table (valid after LOAD; with the structural
+  // model, after the first force pass).
   const StepTiming& step_timing() const { return timing_; }
   const std::vector<IssueTraceEvent>& issue_trace() const { return issue_trace_; }
   sc_core::sc_time clock_period() const { return period_; }
@@ -92,11 +97,15 @@ class Accelerator : public sc_core::sc_module {
   void dma_write(std::uint64_t address, const std::vector<std::uint8_t>& bytes);
   void charge(std::uint64_t cycles, PhaseSpan::Phase phase);
   void account_force_passes(std::uint64_t passes, bool with_node_update);
+  void account_measured_pass(const StepTiming& pass, bool with_node_update);
+  ComputeStatus structural_force_pass();
+  std::uint64_t structural_node_update();
   void note_phase(sc_core::sc_time start, PhaseSpan::Phase phase);
   std::uint64_t reg(const char* name) const;
 
   sc_core::sc_time period_;
   std::unique_ptr<Datapath> datapath_;
+  std::unique_ptr<structural::ComputeEngine> compute_;  // structural model only
   StepTiming timing_;
   std::vector<IssueTraceEvent> issue_trace_;
   AcceleratorStats stats_;

@@ -14,6 +14,9 @@ const char* to_string(AdderTree tree) {
 const char* to_string(NumberFormat format) {
   return format == NumberFormat::float32 ? "float32" : "float64";
 }
+const char* to_string(TimingModel model) {
+  return model == TimingModel::structural ? "structural" : "analytic";
+}
 unsigned real_bytes(NumberFormat format) {
   return format == NumberFormat::float32 ? 4 : 8;
 }
@@ -41,6 +44,15 @@ void AcceleratorConfig::validate() const {
   if (point_capacity < 1) bad("point_capacity", "must be >= 1");
   if (element_capacity < 1) bad("element_capacity", "must be >= 1");
   if (material_capacity < 1) bad("material_capacity", "must be >= 1");
+  if (model == TimingModel::structural && fabric == Fabric::banked) {
+    const std::string limit = std::to_string(kStructuralModuleLimit);
+    if (element_units > kStructuralModuleLimit)
+      bad("element_units",
+          "must be <= " + limit + " with accelerator.model = structural (a module per unit)");
+    if (banks > kStructuralModuleLimit)
+      bad("banks",
+          "must be <= " + limit + " with accelerator.model = structural (a module per bank)");
+  }
   if (dma_burst_bytes < 8 || dma_burst_bytes % 8 != 0)
     bad("dma_burst_bytes", "must be a multiple of 8, at least 8");
 }

@@ -20,13 +20,21 @@ enum class AdderTree {
 
 enum class NumberFormat { float64, float32 };
 
+// Which model keeps the accelerator's time; both compute with the same datapath.
+enum class TimingModel {
+  analytic,    // the issue-slot model, computed once per LOAD and charged per step
+  structural,  // SystemC modules (hw/structural) that block each other cycle by cycle
+};
+
 const char* to_string(Fabric fabric);
 const char* to_string(AdderTree tree);
 const char* to_string(NumberFormat format);
+const char* to_string(TimingModel model);
 unsigned real_bytes(NumberFormat format);
 
 // The micro-architecture. Every latency is in accelerator clock cycles.
 struct AcceleratorConfig {
+  TimingModel model = TimingModel::analytic;
   std::uint32_t element_units = 16;          // P (banked; spatial has one circuit per element)
   std::uint32_t pipeline_depth_cycles = 64;  // D: element circuit latency
   std::uint32_t initiation_interval = 1;     // II: cycles between elements into one unit
@@ -48,6 +56,8 @@ struct AcceleratorConfig {
   std::uint32_t effective_node_read_ports() const {
     return node_read_ports ? node_read_ports : 2 * element_units;
   }
+  // The structural model builds a module per unit and per bank.
+  static constexpr std::uint32_t kStructuralModuleLimit = 4096;
   // Throws std::invalid_argument naming the first bad value as "accelerator.<key>".
   void validate() const;
 };

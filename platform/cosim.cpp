@@ -116,7 +116,8 @@ struct Snapshot {
 
 nlohmann::json accelerator_settings(const PlatformConfig& c) {
   const hw::AcceleratorConfig& a = c.accelerator;
-  return {{"fabric", hw::to_string(a.fabric)},
+  return {{"model", hw::to_string(a.model)},
+          {"fabric", hw::to_string(a.fabric)},
           {"order", c.order == ElementOrder::colored ? "colored" : "input"},
           {"adder_tree", hw::to_string(a.adder_tree)},
           {"element_units", a.element_units},

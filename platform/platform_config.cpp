@@ -35,6 +35,9 @@ PlatformConfig read_platform_config(const ConfigObject& root) {
   {
     const ConfigObject c = section(root, "accelerator");
     hw::AcceleratorConfig& a = p.accelerator;
+    a.model = c.choice("model", {"analytic", "structural"}, "analytic") == "structural"
+                  ? hw::TimingModel::structural
+                  : hw::TimingModel::analytic;
     a.element_units = count(c, "element_units", a.element_units, 1);
     a.pipeline_depth_cycles = count(c, "pipeline_depth_cycles", a.pipeline_depth_cycles, 1);
     a.initiation_interval = count(c, "initiation_interval", a.initiation_interval, 1);

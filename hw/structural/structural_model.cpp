@@ -1,0 +1,341 @@
+#include "hw/structural/structural_model.hpp"
+
+#include <algorithm>
+#include <limits>
+#include <string>
+
+namespace rheosim::hw::structural {
+
+namespace {
+
+constexpr const char* kMsgType = "rheosim/structural";
+
+void collision(const std::string& what) {
+  SC_REPORT_ERROR(kMsgType, what.c_str());
+}
+
+}  // namespace
+
+// --- ClockDomain
+
+ClockDomain::ClockDomain(const sc_core::sc_module_name& name, double clock_hz)
+    : sc_module(name), period_(sc_core::sc_time(1.0 / clock_hz, sc_core::SC_SEC)) {}
+
+std::int64_t ClockDomain::cycle() const {
+  return static_cast<std::int64_t>((sc_core::sc_time_stamp() - origin_) / period_ + 0.5);
+}
+
+// --- PointMemory
+
+PointMemory::PointMemory(const sc_core::sc_module_name& name, std::uint32_t read_ports)
+    : sc_module(name), read("read"), ports_(read_ports) {
+  read.bind(*this);
+}
+
+bool PointMemory::read_pair(std::uint32_t, std::uint32_t) {
+  if (!ports_.fits(2)) return false;
+  ports_.take(2);
+  reads_ += 2;
+  return true;
+}
+
+// --- ElementUnit
+
+ElementUnit::ElementUnit(const sc_core::sc_module_name& name, std::uint32_t depth_cycles,
+                         std::uint32_t initiation_interval)
+    : sc_module(name), depth_(depth_cycles), ii_(initiation_interval) {}
+
+void ElementUnit::accept(std::uint32_t element, std::int64_t cycle) {
+  if (!ready(cycle)) collision(std::string(name()) + ": took an element while busy");
+  free_at_ = cycle + ii_;
+  pipeline_.emplace_back(cycle + depth_, element);
+  ++accepted_;
+}
+
+bool ElementUnit::leaving(std::int64_t cycle, std::uint32_t& element) {
+  if (pipeline_.empty() || pipeline_.front().first != cycle) return false;
+  element = pipeline_.front().second;
+  pipeline_.pop_front();
+  return true;
+}
+
+void ElementUnit::reset() {
+  free_at_ = 0;
+  pipeline_.clear();
+}
+
+// --- AccumulatorBank
+
+AccumulatorBank::AccumulatorBank(const sc_core::sc_module_name& name,
+                                 std::uint32_t adder_latency_cycles)
+    : sc_module(name), adder_(adder_latency_cycles) {}
+
+std::int64_t AccumulatorBank::start_update(std::uint32_t point, std::int64_t cycle) {
+  if (!port_.free(cycle))
+    collision(std::string(name()) + ": two updates on its port in cycle " + std::to_string(cycle) +
+              " (point " + std::to_string(point) + ")");
+  port_.claim(cycle);
+  ++updates_;
+  return cycle + adder_;
+}
+
+// --- AccumulationFabric
+
+AccumulationFabric::AccumulationFabric(const sc_core::sc_module_name& name,
+                                       const AcceleratorConfig& config, ClockDomain& clock,
+                                       sc_core::sc_vector<ElementUnit>& units)
+    : sc_module(name),
+      scoreboard("scoreboard"),
+      banks("bank", config.fabric == Fabric::banked ? config.banks : 0,
+            [&](const char* n, std::size_t) {
+              return new AccumulatorBank(n, config.adder_latency_cycles);
+            }),
+      config_(config),
+      clock_(clock),
+      units_(units),
+      results_("results") {
+  scoreboard.bind(*this);
+  SC_HAS_PROCESS(AccumulationFabric);
+  SC_METHOD(results_method);
+  sensitive << results_;
+  dont_initialize();
+}
+
+void AccumulationFabric::begin_pass(const ElementEnds& ends, std::size_t points) {
+  ends_ = &ends;
+  points_ = issue::PointScoreboard(points, config_.adder_latency_cycles);
+  reserved_ = issue::BankPorts(config_.banks);
+  point_retires_.assign(points, std::numeric_limits<std::int64_t>::min() / 4);
+  received_ = 0;
+  last_result_ = last_retire_ = 0;
+  // Cycles count from the pass's start: every module starts the pass empty.
+  for (ElementUnit& u : units_)
+    u.reset();
+  for (AccumulatorBank& b : banks)
+    b.reset();
+  if (ends.empty()) done_.notify(sc_core::SC_ZERO_TIME);
+}
+
+issue::Block AccumulationFabric::reserve(std::uint32_t start, std::uint32_t end,
+                                         std::int64_t cycle) {
+  const issue::UpdateCycles t = issue::update_cycles(start, end, config_.banks, cycle);
+  if (points_.blocked(start, end, t)) return issue::Block::raw_hazard;
+  if (reserved_.blocked(start, end, t)) return issue::Block::bank_conflict;
+  points_.claim(start, end, t);
+  reserved_.claim(start, end, t);
+
+  return issue::Block::none;
+}
+
+void AccumulationFabric::expect_results(std::int64_t delay_cycles) {
+  results_.notify(clock_.cycles(delay_cycles));
+}
+
+void AccumulationFabric::results_method() {
+  const std::int64_t now = clock_.cycle();
+  const std::uint32_t B = config_.banks;
+  // The units' output registers, in unit order: elements issued in one cycle went to the free
+  // units in index order, so this is issue order.
+  for (ElementUnit& unit : units_) {
+    std::uint32_t k = 0;
+    while (unit.leaving(now, k)) {
+      const auto [s, e] = (*ends_)[k];
+      const issue::UpdateCycles t = issue::update_cycles(s, e, B, now);
+      for (const auto& [point, cycle] : {std::pair{s, t.start_point}, std::pair{e, t.end_point}}) {
+        if (point_retires_[point] > cycle)
+          collision(std::string(name()) + ": point " + std::to_string(point) +
+                    " entered an adder while its previous update was in flight (cycle " +
+                    std::to_string(cycle) + ")");
+        point_retires_[point] = banks[issue::bank_of(point, B)].start_update(point, cycle);
+        last_retire_ = std::max(last_retire_, point_retires_[point]);
+      }
+      last_result_ = now;
+      ++received_;
+    }
+  }
+  if (received_ == ends_->size()) done_.notify(clock_.cycles(last_retire_ - now));
+}
+
+// --- IssueStage
+
+IssueStage::IssueStage(const sc_core::sc_module_name& name, const AcceleratorConfig& config,
+                       ClockDomain& clock, sc_core::sc_vector<ElementUnit>& units,
+                       AccumulationFabric& results)
+    : sc_module(name),
+      point_memory("point_memory"),
+      fabric("fabric"),
+      config_(config),
+      clock_(clock),
+      units_(units),
+      results_(results) {
+  SC_HAS_PROCESS(IssueStage);
+  SC_THREAD(issue_thread);
+}
+
+void IssueStage::start(const ElementEnds& ends) {
+  ends_ = &ends;
+  start_.notify(sc_core::SC_ZERO_TIME);
+}
+
+void IssueStage::issue_thread() {
+  const std::int64_t D = config_.pipeline_depth_cycles;
+  while (true) {
+    sc_core::wait(start_);
+    stalls_ = {};
+    last_issue_ = 0;
+    const ElementEnds& ends = *ends_;
+    std::size_t next = 0;
+    while (next < ends.size()) {
+      const std::int64_t cycle = clock_.cycle();
+      point_memory->begin_cycle();
+      issue::Block stall = issue::Block::none;
+      std::size_t unit = 0, issued = 0;
+      while (next < ends.size()) {
+        while (unit < units_.size() && !units_[unit].ready(cycle))
+          ++unit;
+        if (unit == units_.size()) break;  // every unit busy: not a stall
+        const auto [s, e] = ends[next];
+        // The element reads its points and the fabric reserves its adders and ports, or the
+        // first of them to refuse names the stall.
+        if (!point_memory->read_pair(s, e)) {
+          stall = issue::Block::memory_port;
+        } else {
+          stall = fabric->reserve(s, e, cycle + D);
+        }
+        if (stall != issue::Block::none) break;
+        units_[unit].accept(static_cast<std::uint32_t>(next), cycle);
+        ++issued;
+        ++next;
+        last_issue_ = cycle;
+      }
+      if (stall == issue::Block::memory_port) ++stalls_.memory_port;
+      if (stall == issue::Block::raw_hazard) ++stalls_.raw_hazard;
+      if (stall == issue::Block::bank_conflict) ++stalls_.bank_conflict;
+      if (issued > 0) results_.expect_results(D);
+      if (next == ends.size()) break;
+      std::int64_t wake = cycle + 1;
+      if (stall == issue::Block::none) {
+        // Every unit busy: sleep until the first one is free again.
+        std::int64_t soonest = std::numeric_limits<std::int64_t>::max();
+        for (const ElementUnit& u : units_)
+          soonest = std::min(soonest, u.free_at());
+        wake = std::max(cycle + 1, soonest);
+      }
+      sc_core::wait(clock_.cycles(wake - cycle));
+    }
+    done_.notify(sc_core::SC_ZERO_TIME);
+  }
+}
+
+// --- SpatialFabric
+
+SpatialFabric::SpatialFabric(const sc_core::sc_module_name& name, const AcceleratorConfig& config,
+                             ClockDomain& clock)
+    : sc_module(name), config_(config), clock_(clock) {}
+
+void SpatialFabric::load(const ElementEnds& ends, std::size_t points) {
+  elements_ = ends.size();
+  std::vector<std::uint32_t> degree(points, 0);
+  for (const auto& [s, e] : ends)
+    ++degree[s], ++degree[e];
+  deepest_network_levels_ = 0;
+  for (std::uint32_t d : degree)
+    deepest_network_levels_ =
+        std::max(deepest_network_levels_, adder_tree_depth(d, config_.adder_tree));
+}
+
+std::pair<std::uint64_t, std::uint64_t> SpatialFabric::run() {
+  if (elements_ == 0) return {0, 0};
+  // Every circuit takes its element in cycle 0 and delivers it D cycles later; each point's
+  // network then adds level by level, A cycles a level; the deepest finishes last.
+  const std::uint64_t circuits = config_.pipeline_depth_cycles;
+  const std::uint64_t networks =
+      std::uint64_t{deepest_network_levels_} * config_.adder_latency_cycles;
+  sc_core::wait(clock_.cycles(static_cast<std::int64_t>(circuits)));
+  if (networks > 0) sc_core::wait(clock_.cycles(static_cast<std::int64_t>(networks)));
+  return {circuits, networks};
+}
+
+// --- NodeUpdateUnit
+
+NodeUpdateUnit::NodeUpdateUnit(const sc_core::sc_module_name& name, const AcceleratorConfig& config,
+                               ClockDomain& clock)
+    : sc_module(name),
+      lanes_(config.node_update_lanes),
+      latency_(config.node_update_latency_cycles),
+      clock_(clock) {}
+
+std::uint64_t NodeUpdateUnit::cycles_for(std::size_t points) const {
+  if (points == 0) return 0;
+  // The last group of Q points enters in cycle ceil(N / Q) - 1 and leaves `latency` later.
+  const std::uint64_t last_enters = (points + lanes_ - 1) / lanes_ - 1;
+  return last_enters + latency_;
+}
+
+std::uint64_t NodeUpdateUnit::run(std::size_t points) {
+  const std::uint64_t cycles = cycles_for(points);
+  if (cycles > 0) sc_core::wait(clock_.cycles(static_cast<std::int64_t>(cycles)));
+  return cycles;
+}
+
+// --- ComputeEngine
+
+ComputeEngine::ComputeEngine(const sc_core::sc_module_name& name, const AcceleratorConfig& config)
+    : sc_module(name),
+      clock("clock", config.clock_hz),
+      point_memory("point_memory", config.effective_node_read_ports()),
+      units("unit", config.fabric == Fabric::banked ? config.element_units : 0,
+            [&](const char* n, std::size_t) {
+              return new ElementUnit(n, config.pipeline_depth_cycles, config.initiation_interval);
+            }),
+      fabric("fabric", config, clock, units),
+      issue("issue", config, clock, units, fabric),
+      spatial("spatial", config, clock),
+      node_update_unit("node_update", config, clock),
+      config_(config) {
+  issue.point_memory.bind(point_memory.read);
+  issue.fabric.bind(fabric.scoreboard);
+}
+
+void ComputeEngine::load(ElementEnds ends, std::size_t points) {
+  ends_ = std::move(ends);
+  points_ = points;
+  if (config_.fabric == Fabric::spatial) spatial.load(ends_, points_);
+}
+
+StepTiming ComputeEngine::force_pass() {
+  StepTiming t;
+  clock.set_origin();
+  const std::size_t K = ends_.size();
+  if (config_.fabric == Fabric::spatial) {
+    const auto [circuits, networks] = spatial.run();
+    t.elements_cycles = circuits;
+    t.accumulate_cycles = networks;
+    if (K > 0) {
+      t.issue_span_cycles = config_.initiation_interval;
+      t.unit_utilization = 1.0;
+    }
+    return t;
+  }
+  fabric.begin_pass(ends_, points_);
+  issue.start(ends_);
+  sc_core::wait(fabric.done());
+  if (K == 0) return t;
+  t.elements_cycles = static_cast<std::uint64_t>(fabric.last_result_cycle());
+  t.accumulate_cycles =
+      static_cast<std::uint64_t>(fabric.last_retire_cycle() - fabric.last_result_cycle());
+  t.issue_span_cycles =
+      static_cast<std::uint64_t>(issue.last_issue_cycle()) + config_.initiation_interval;
+  t.stalls = issue.stalls();
+  t.unit_utilization =
+      static_cast<double>(K) * static_cast<double>(config_.initiation_interval) /
+      (static_cast<double>(config_.element_units) * static_cast<double>(t.issue_span_cycles));
+  return t;
+}
+
+std::uint64_t ComputeEngine::node_update() {
+  clock.set_origin();
+  return node_update_unit.run(points_);
+}
+
+}  // namespace rheosim::hw::structural

@@ -1,0 +1,256 @@
+#pragma once
+
+// The structural timing model (accelerator.model = structural): the accelerator's compute
+// side as SystemC modules that block each other cycle by cycle.
+//
+//   IssueStage ──reads──> PointMemory (R read ports)
+//       │  asks ─────────> AccumulationFabric scoreboard (RAW per point, one port per bank)
+//       └─ dispatches ───> ElementUnit[P] (D-deep pipelines, one element every II cycles)
+//                             └─ results ──> AccumulationFabric: AccumulatorBank[B] (A-cycle
+//                                            read-modify-write pipelines, one port each)
+//   NodeUpdateUnit (Q lanes, its latency), after the last sum retires.
+//
+// Time is the accelerator clock (ClockDomain): every process waits whole cycles, and only a
+// module with work wakes (a process per unit per clock edge would be a thousand times
+// slower). Stalls are counted by the issue stage, with the cause named by the module that
+// refused: the point memory (ports) or the fabric (RAW, bank). The arithmetic is not here:
+// the accelerator's functional datapath computes the numbers, so they are the same whichever
+// model keeps time. The decisions use the shared issue rules (sw/driver/issue_rules.hpp);
+// the banks and the adders additionally check, where the work happens, that no two updates
+// ever collide, so a scoreboard that let a hazard through is reported as a SystemC error.
+
+#include <cstdint>
+#include <deque>
+#include <utility>
+#include <vector>
+
+#include <systemc>
+
+#include "hw/accelerator_config.hpp"
+#include "hw/timing/step_timing.hpp"
+#include "sw/driver/issue_rules.hpp"
+
+namespace rheosim::hw::structural {
+
+using ElementEnds = std::vector<std::pair<std::uint32_t, std::uint32_t>>;
+
+// The accelerator clock: cycles counted from the start of the current pass, and waits of whole
+// cycles. There is no toggling signal: nothing would be sensitive to it but idle processes.
+class ClockDomain : public sc_core::sc_module {
+ public:
+  ClockDomain(const sc_core::sc_module_name& name, double clock_hz);
+  const char* kind() const override { return "ClockDomain"; }
+
+  sc_core::sc_time period() const { return period_; }
+  void set_origin() { origin_ = sc_core::sc_time_stamp(); }
+  // Whole cycles since the origin.
+  std::int64_t cycle() const;
+  sc_core::sc_time cycles(std::int64_t n) const { return static_cast<double>(n) * period_; }
+
+ private:
+  sc_core::sc_time period_;
+  sc_core::sc_time origin_;
+};
+
+// Point memory as the issue stage sees it: R read ports a cycle.
+class PointReadIf : public virtual sc_core::sc_interface {
+ public:
+  virtual void begin_cycle() = 0;
+  // Reads an element's two points in this cycle, or refuses when the ports are taken.
+  virtual bool read_pair(std::uint32_t start, std::uint32_t end) = 0;
+};
+
+class PointMemory : public sc_core::sc_module, public PointReadIf {
+ public:
+  sc_core::sc_export<PointReadIf> read;
+  PointMemory(const sc_core::sc_module_name& name, std::uint32_t read_ports);
+  const char* kind() const override { return "PointMemory"; }
+  void begin_cycle() override { ports_.begin_cycle(); }
+  bool read_pair(std::uint32_t start, std::uint32_t end) override;
+  std::uint64_t reads() const { return reads_; }
+
+ private:
+  issue::ReadPorts ports_;
+  std::uint64_t reads_ = 0;
+};
+
+// One time-multiplexed element circuit: a D-stage pipeline that accepts an element every II
+// cycles. Its output register is read by the fabric in the cycle an element leaves.
+class ElementUnit : public sc_core::sc_module {
+ public:
+  ElementUnit(const sc_core::sc_module_name& name, std::uint32_t depth_cycles,
+              std::uint32_t initiation_interval);
+  const char* kind() const override { return "ElementUnit"; }
+
+  bool ready(std::int64_t cycle) const { return free_at_ <= cycle; }
+  void accept(std::uint32_t element, std::int64_t cycle);
+  // Pops the element that leaves the pipeline in `cycle`, if any (II >= 1: at most one).
+  bool leaving(std::int64_t cycle, std::uint32_t& element);
+  bool empty() const { return pipeline_.empty(); }
+  std::int64_t free_at() const { return free_at_; }
+  std::uint64_t accepted() const { return accepted_; }
+  void reset();
+
+ private:
+  std::int64_t depth_, ii_;
+  std::int64_t free_at_ = 0;
+  std::deque<std::pair<std::int64_t, std::uint32_t>> pipeline_;  // (leaves in cycle, element)
+  std::uint64_t accepted_ = 0;
+};
+
+// One accumulator bank: a read-modify-write pipeline of A cycles behind one port.
+class AccumulatorBank : public sc_core::sc_module {
+ public:
+  AccumulatorBank(const sc_core::sc_module_name& name, std::uint32_t adder_latency_cycles);
+  const char* kind() const override { return "AccumulatorBank"; }
+  // Starts an update of a point in `cycle`; returns the cycle it retires. A second update in
+  // one cycle is a collision the scoreboard should have prevented: reported as an error.
+  std::int64_t start_update(std::uint32_t point, std::int64_t cycle);
+  std::uint64_t updates() const { return updates_; }
+  void reset() { port_ = issue::BankPort{}; }
+
+ private:
+  std::int64_t adder_;
+  issue::BankPort port_;  // the port's actual use, as opposed to the scoreboard's reservations
+  std::uint64_t updates_ = 0;
+};
+
+// The issue stage's questions to the fabric: may an element whose start-point update begins
+// in `cycle` go, and if so reserve what it will use.
+class FabricScoreboardIf : public virtual sc_core::sc_interface {
+ public:
+  virtual issue::Block reserve(std::uint32_t start, std::uint32_t end, std::int64_t cycle) = 0;
+};
+
+class ElementUnits;
+
+// The banked accumulation fabric: the scoreboard the issue stage consults, B banks, and the
+// result path from the units' pipelines into the banks.
+class AccumulationFabric : public sc_core::sc_module, public FabricScoreboardIf {
+ public:
+  sc_core::sc_export<FabricScoreboardIf> scoreboard;
+  sc_core::sc_vector<AccumulatorBank> banks;
+
+  AccumulationFabric(const sc_core::sc_module_name& name, const AcceleratorConfig& config,
+                     ClockDomain& clock, sc_core::sc_vector<ElementUnit>& units);
+  const char* kind() const override { return "AccumulationFabric"; }
+
+  void begin_pass(const ElementEnds& ends, std::size_t points);
+  issue::Block reserve(std::uint32_t start, std::uint32_t end, std::int64_t cycle) override;
+  // An element leaves some unit's pipeline `delay_cycles` from now.
+  void expect_results(std::int64_t delay_cycles);
+  const sc_core::sc_event& done() const { return done_; }
+  std::int64_t last_result_cycle() const { return last_result_; }
+  std::int64_t last_retire_cycle() const { return last_retire_; }
+
+ private:
+  void results_method();
+
+  const AcceleratorConfig config_;
+  ClockDomain& clock_;
+  sc_core::sc_vector<ElementUnit>& units_;
+  const ElementEnds* ends_ = nullptr;
+  std::vector<std::int64_t> point_retires_;  // when each point's update in flight leaves
+  issue::PointScoreboard points_{0, 1};
+  issue::BankPorts reserved_{1};
+  sc_core::sc_event_queue results_;
+  sc_core::sc_event done_;
+  std::size_t received_ = 0;
+  std::int64_t last_result_ = 0, last_retire_ = 0;
+};
+
+// The issue stage: takes elements in table order, each cycle as many as it has free units,
+// read ports and a willing fabric; counts the cycles it could not, by cause.
+class IssueStage : public sc_core::sc_module {
+ public:
+  sc_core::sc_port<PointReadIf> point_memory;
+  sc_core::sc_port<FabricScoreboardIf> fabric;
+
+  IssueStage(const sc_core::sc_module_name& name, const AcceleratorConfig& config,
+             ClockDomain& clock, sc_core::sc_vector<ElementUnit>& units,
+             AccumulationFabric& results);
+  const char* kind() const override { return "IssueStage"; }
+
+  void start(const ElementEnds& ends);
+  const sc_core::sc_event& done() const { return done_; }
+  const StallCycles& stalls() const { return stalls_; }
+  std::int64_t last_issue_cycle() const { return last_issue_; }
+
+ private:
+  void issue_thread();
+
+  const AcceleratorConfig config_;
+  ClockDomain& clock_;
+  sc_core::sc_vector<ElementUnit>& units_;
+  AccumulationFabric& results_;
+  const ElementEnds* ends_ = nullptr;
+  sc_core::sc_event start_, done_;
+  StallCycles stalls_;
+  std::int64_t last_issue_ = 0;
+};
+
+// The spatial fabric (paper Fig. 4): a circuit per element, all starting together, and per
+// point an adder network (balanced or chain) whose depth follows the point's degree. The
+// number of circuits is the loaded table's, known only at LOAD, after elaboration: they are
+// one module here, not one each.
+class SpatialFabric : public sc_core::sc_module {
+ public:
+  SpatialFabric(const sc_core::sc_module_name& name, const AcceleratorConfig& config,
+                ClockDomain& clock);
+  const char* kind() const override { return "SpatialFabric"; }
+  void load(const ElementEnds& ends, std::size_t points);
+  // Runs a pass from a thread; returns (circuits' cycles, adder networks' cycles).
+  std::pair<std::uint64_t, std::uint64_t> run();
+
+ private:
+  const AcceleratorConfig config_;
+  ClockDomain& clock_;
+  std::size_t elements_ = 0;
+  std::uint32_t deepest_network_levels_ = 0;
+};
+
+// Q lanes: Q points enter per cycle, each leaves `latency` cycles later.
+class NodeUpdateUnit : public sc_core::sc_module {
+ public:
+  NodeUpdateUnit(const sc_core::sc_module_name& name, const AcceleratorConfig& config,
+                 ClockDomain& clock);
+  const char* kind() const override { return "NodeUpdateUnit"; }
+  // Integrates `points` from a thread; returns the cycles until the last one left.
+  std::uint64_t run(std::size_t points);
+  // What run() will take, for the report before the first step.
+  std::uint64_t cycles_for(std::size_t points) const;
+
+ private:
+  std::uint32_t lanes_, latency_;
+  ClockDomain& clock_;
+};
+
+// The compute side as a whole: what the controller starts and waits for.
+class ComputeEngine : public sc_core::sc_module {
+ public:
+  ClockDomain clock;
+  PointMemory point_memory;
+  sc_core::sc_vector<ElementUnit> units;
+  AccumulationFabric fabric;
+  IssueStage issue;
+  SpatialFabric spatial;
+  NodeUpdateUnit node_update_unit;
+
+  ComputeEngine(const sc_core::sc_module_name& name, const AcceleratorConfig& config);
+  const char* kind() const override { return "ComputeEngine"; }
+
+  // LOAD: the element table's ends as the issue stage's element memory holds them.
+  void load(ElementEnds ends, std::size_t points);
+  // From a thread: one force pass (elements and accumulation), then the node update. Both
+  // return the cycles they took; force_pass fills every field of StepTiming but the node
+  // update's.
+  StepTiming force_pass();
+  std::uint64_t node_update();
+
+ private:
+  const AcceleratorConfig config_;
+  ElementEnds ends_;
+  std::size_t points_ = 0;
+};
+
+}  // namespace rheosim::hw::structural
