@@ -358,7 +358,11 @@ nlohmann::json run_cosim(const Scenario& scenario, const PlatformConfig& config,
          golden_per_step > 0 ? cosim_only / done_steps / golden_per_step : 0.0},
         {"total_to_golden_ratio",
          golden_per_step > 0 ? cosim_wall / done_steps / golden_per_step : 0.0},
-        {"golden_in_lockstep", checker.has_value()}}},
+        {"golden_in_lockstep", checker.has_value()},
+        // Accelerator clock cycles of simulated time (the whole run, idle cycles included:
+        // the structural model skips them) per wall second of co-simulation, lock-step
+        // golden model excluded.
+        {"simulated_cycles_per_s", cosim_only > 0 ? at_end.t_s * clock / cosim_only : 0.0}}},
   };
   if (!checker) {
     report["numerics"]["max_abs_position_error_m"] = nullptr;

@@ -30,6 +30,7 @@ class HostCpu : public sc_core::sc_module, public DeviceBus {
   std::unique_ptr<tlmlib::Initiator> port_;
 
  public:
+  const char* kind() const override { return "HostCpu"; }
   tlm_utils::simple_initiator_socket<tlmlib::Initiator>& out;
   sc_core::sc_in<bool> irq;
 

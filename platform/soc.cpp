@@ -78,6 +78,27 @@ Soc::Soc(const sc_core::sc_module_name& name, const PlatformConfig& config)
   dont_initialize();
 }
 
+namespace {
+
+void describe(const sc_core::sc_object& object, std::string& out) {
+  out += object.name();
+  out += ' ';
+  out += object.kind();
+  out += '\n';
+  for (const sc_core::sc_object* child : object.get_child_objects())
+    describe(*child, out);
+}
+
+}  // namespace
+
+std::string object_hierarchy(const PlatformConfig& config) {
+  Soc soc("soc", config);
+  std::string out;
+  for (const sc_core::sc_object* top : sc_core::sc_get_top_level_objects())
+    describe(*top, out);
+  return out;
+}
+
 void Soc::record_until(sc_core::sc_time until) {
   trace_until_ = until;
   host_traffic.record_until(until);

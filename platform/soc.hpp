@@ -1,6 +1,7 @@
 #pragma once
 
 #include <memory>
+#include <string>
 
 #include <systemc>
 
@@ -28,6 +29,7 @@ inline constexpr std::size_t kAcceleratorPort = 1;
 // accelerator's registers as targets; the accelerator's interrupt wired to the host.
 class Soc : public sc_core::sc_module {
  public:
+  const char* kind() const override { return "Soc"; }
   Soc(const sc_core::sc_module_name& name, const PlatformConfig& config);
 
   HostCpu host;
@@ -47,5 +49,10 @@ class Soc : public sc_core::sc_module {
   sc_core::sc_time trace_until_ = sc_core::SC_ZERO_TIME;
   std::vector<std::pair<sc_core::sc_time, bool>> irq_changes_;
 };
+
+// The SystemC object tree of the SoC `config` describes, one line per object: its
+// hierarchical name, then its kind (the class name for the project's modules). Elaborates the
+// SoC, so call it once per process, instead of a run.
+std::string object_hierarchy(const PlatformConfig& config);
 
 }  // namespace rheosim::platform

@@ -14,6 +14,7 @@ namespace rheosim::platform {
 // and costs a comparison per transfer.
 class TrafficRecorder : public sc_core::sc_module {
  public:
+  const char* kind() const override { return "TrafficRecorder"; }
   struct Span {
     sc_core::sc_time start, end;
   };

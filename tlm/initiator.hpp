@@ -80,6 +80,7 @@ struct InitiatorCounters {
 
 class Initiator : public sc_core::sc_module {
  public:
+  const char* kind() const override { return "Initiator"; }
   tlm_utils::simple_initiator_socket<Initiator> out;
 
   // Throws std::invalid_argument for max_burst_bytes 0 or above 2^32 - 1.

@@ -45,6 +45,7 @@ struct InterconnectConfig {
 
 class Interconnect : public sc_core::sc_module {
  public:
+  const char* kind() const override { return "Interconnect"; }
   IndexedTargetSocket<Interconnect> in;                             // bind initiators here
   tlm_utils::multi_passthrough_initiator_socket<Interconnect> out;  // bind targets here
 

@@ -25,6 +25,7 @@ struct MemoryConfig {
 
 class Memory : public sc_core::sc_module {
  public:
+  const char* kind() const override { return "Memory"; }
   tlm_utils::simple_target_socket<Memory> in;
 
   // Throws std::invalid_argument for size_bytes 0 ("memory 'dram': size_bytes cannot be 0").

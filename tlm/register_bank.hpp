@@ -83,6 +83,7 @@ struct RegisterInfo {
 
 class RegisterBank : public sc_core::sc_module {
  public:
+  const char* kind() const override { return "RegisterBank"; }
   tlm_utils::simple_target_socket<RegisterBank> in;
 
   // Throws std::invalid_argument for a bad register (see add()).

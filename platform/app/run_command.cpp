@@ -8,6 +8,7 @@
 #include "platform/app/scenario_inputs.hpp"
 #include "platform/cosim.hpp"
 #include "platform/resource_report.hpp"
+#include "platform/soc.hpp"
 #include "sw/scenario/scenario.hpp"
 #include "sw/util/progress.hpp"
 
@@ -21,6 +22,7 @@ struct RunArgs {
   std::string out_dir;
   std::string vcd;
   bool quiet = false;
+  bool print_hierarchy = false;
 };
 
 double num(const nlohmann::json& j) {
@@ -118,6 +120,15 @@ int run(const RunArgs& args) {
                  "Euler; use partition sw-integrate (the host integrates) for rk4\n";
     return kExitBadInput;
   }
+  if (args.print_hierarchy) {
+    try {
+      std::fputs(platform::object_hierarchy(config).c_str(), stdout);
+    } catch (const std::exception& e) {
+      std::cerr << "rheosim run: " << args.scenario << ": " << e.what() << "\n";
+      return kExitBadInput;
+    }
+    return kExitOk;
+  }
   platform::CosimOptions options;
   if (!args.out_dir.empty()) options.out_dir = args.out_dir;
   if (!args.vcd.empty()) options.vcd_path = args.vcd;
@@ -150,6 +161,8 @@ void add_run_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--vcd", args->vcd,
                   "Write a waveform trace (GTKWave) of the first haptic periods");
   cmd->add_flag("--quiet,-q", args->quiet, "Print nothing but errors");
+  cmd->add_flag("--print-hierarchy", args->print_hierarchy,
+                "Print the SystemC object tree (name, then kind) and exit without simulating");
   cmd->callback([args, &exit_code] { exit_code = run(*args); });
 }
 

@@ -184,3 +184,72 @@ TEST(CliRun, EveryShippedScenarioRunsOnTheAccelerator) {
 
 }  // namespace
 }  // namespace rheosim::testing
+
+namespace rheosim::testing {
+namespace {
+
+// name -> kind, from --print-hierarchy's lines.
+std::vector<std::pair<std::string, std::string>> hierarchy_lines(const std::string& output) {
+  std::vector<std::pair<std::string, std::string>> lines;
+  std::istringstream in(output);
+  std::string name, kind;
+  while (in >> name >> kind)
+    lines.emplace_back(name, kind);
+  return lines;
+}
+
+std::size_t count_kind(const std::vector<std::pair<std::string, std::string>>& lines,
+                       const std::string& kind) {
+  return static_cast<std::size_t>(std::count_if(
+      lines.begin(), lines.end(), [&](const auto& line) { return line.second == kind; }));
+}
+
+TEST(CliRun, PrintHierarchyShowsTheStructuralModulesAndDoesNotSimulate) {
+  const std::string out = test_temp_dir() + "/hierarchy_out";
+  const CommandResult r =
+      run_command(std::string(RHEOSIM_EXE) + " run " + kScenarios +
+                  "/push_release.json --print-hierarchy --out " + out +
+                  " --set accelerator.model=structural --set accelerator.element_units=7"
+                  " --set accelerator.banks=9");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto lines = hierarchy_lines(r.output);
+  EXPECT_EQ(count_kind(lines, "ElementUnit"), 7u) << r.output;
+  EXPECT_EQ(count_kind(lines, "AccumulatorBank"), 9u) << r.output;
+  for (const char* kind : {"AccumulationFabric", "IssueStage", "PointMemory", "NodeUpdateUnit",
+                           "ClockDomain", "HostCpu", "Interconnect", "RegisterBank", "Accelerator"})
+    EXPECT_EQ(count_kind(lines, kind), 1u) << kind << "\n" << r.output;
+  // Hierarchical names: the units are inside the accelerator's compute engine, the bus and
+  // the host at the SoC's top.
+  const auto has = [&](const std::string& name, const std::string& kind) {
+    return std::find(lines.begin(), lines.end(), std::pair{name, kind}) != lines.end();
+  };
+  EXPECT_TRUE(has("soc.accelerator.compute.unit_6", "ElementUnit")) << r.output;
+  EXPECT_TRUE(has("soc.accelerator.compute.fabric.bank_8", "AccumulatorBank")) << r.output;
+  EXPECT_TRUE(has("soc.bus", "Interconnect")) << r.output;
+  EXPECT_TRUE(has("soc.host", "HostCpu")) << r.output;
+  // Nothing ran: no report, no outputs.
+  EXPECT_FALSE(std::filesystem::exists(out + "/report.json"));
+}
+
+TEST(CliRun, TheAnalyticModelHasNoComputeModules) {
+  const CommandResult r = run_command(std::string(RHEOSIM_EXE) + " run " + kScenarios +
+                                      "/push_release.json --print-hierarchy");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto lines = hierarchy_lines(r.output);
+  EXPECT_EQ(count_kind(lines, "ElementUnit"), 0u);
+  EXPECT_EQ(count_kind(lines, "Accelerator"), 1u);
+  EXPECT_EQ(count_kind(lines, "HostCpu"), 1u);
+}
+
+TEST(CliRun, StructuralModelRefusesMoreModulesThanItBuilds) {
+  const CommandResult r = run_command(std::string(RHEOSIM_EXE) + " run " + kScenarios +
+                                      "/push_release.json -q --set accelerator.model=structural"
+                                      " --set accelerator.banks=100000");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("accelerator.banks: must be <= 4096 with accelerator.model = structural"),
+            std::string::npos)
+      << r.output;
+}
+
+}  // namespace
+}  // namespace rheosim::testing

@@ -20,7 +20,7 @@ nlohmann::json run_report(const std::string& file, const std::string& name,
   const std::string out = test_temp_dir() + "/" + name;
   std::string cmd = std::string(RHEOSIM_EXE) + " run " + file + " -q --out " + out;
   for (const std::string& s : sets)
-    cmd += " --set " + s;
+    cmd += " --set " + s;  // the tests' own fixed strings, no quoting needed
   const CommandResult r = run_command(cmd);
   EXPECT_EQ(r.exit_code, 0) << cmd << "\n" << r.output;
   std::ifstream in(out + "/report.json");
