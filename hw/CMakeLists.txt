@@ -9,6 +9,7 @@ set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS resources/default
 add_library(rheosim_hw STATIC
   accelerator_config.cpp
   timing/step_timing.cpp
+  timing/streaming_timing.cpp
   datapath/datapath.cpp
   accelerator.cpp
   structural/structural_model.cpp

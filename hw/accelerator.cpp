@@ -214,6 +214,32 @@ void Accelerator::account_force_passes(std::uint64_t passes, bool with_node_upda
   stats_.stalls.memory_port += passes * timing_.stalls.memory_port;
   stats_.stalls.raw_hazard += passes * timing_.stalls.raw_hazard;
   stats_.stalls.bank_conflict += passes * timing_.stalls.bank_conflict;
+  stats_.stalls.operand_wait += passes * timing_.stalls.operand_wait;
+}
+
+void Accelerator::charge_streaming_run(std::size_t steps) {
+  if (steps == 0) return;
+  std::vector<StepTiming> timings;
+  const sc_core::sc_time start = dma_->current_time();
+  if (compute_) {
+    dma_->sync();
+    timings = compute_->run_streaming(steps);
+  } else {
+    for (std::size_t j = 0; j < steps; ++j)
+      timings.push_back(streaming_.step(j));
+    std::uint64_t cycles = 0;
+    for (const StepTiming& t : timings)
+      cycles += t.step_cycles();
+    dma_->inc(static_cast<double>(cycles) * period_);
+  }
+  for (const StepTiming& t : timings) {
+    account_measured_pass(t, true);
+    ++stats_.steps;
+  }
+  timing_ = timings.back();
+  // The trace shows the overlapped RUN as one span of the node-update phase's colour is
+  // misleading: it is marked as elements, the phase it starts with.
+  if (start < trace_until_) phases_.push_back({start, dma_->current_time(), PhaseSpan::elements});
 }
 
 void Accelerator::account_measured_pass(const StepTiming& pass, bool with_node_update) {
@@ -224,6 +250,7 @@ void Accelerator::account_measured_pass(const StepTiming& pass, bool with_node_u
   stats_.stalls.memory_port += pass.stalls.memory_port;
   stats_.stalls.raw_hazard += pass.stalls.raw_hazard;
   stats_.stalls.bank_conflict += pass.stalls.bank_conflict;
+  stats_.stalls.operand_wait += pass.stalls.operand_wait;
 }
 
 ComputeStatus Accelerator::structural_force_pass() {
@@ -233,7 +260,7 @@ ComputeStatus Accelerator::structural_force_pass() {
   if (!forces.ok()) return forces;
   const sc_core::sc_time start = sc_core::sc_time_stamp();
   StepTiming pass = compute_->force_pass();
-  pass.node_update_cycles = timing_.node_update_cycles;
+  pass.node_update_cycles = compute_->node_update_unit.cycles_for(datapath_->points());
   timing_ = pass;
   account_measured_pass(pass, false);
   if (start < trace_until_) {
@@ -318,9 +345,11 @@ void Accelerator::load() {
     timing_.node_update_cycles = compute_->node_update_unit.cycles_for(points);
     return;
   }
+  if (streaming()) streaming_ = StreamingTiming(datapath_->element_ends(), points, config_);
   timing_ = config_.fabric == Fabric::spatial
                 ? spatial_step_timing(elements, points, datapath_->max_point_degree(), config_)
                 : banked_step_timing(datapath_->element_ends(), points, config_, &issue_trace_);
+  pass_timing_ = timing_;
   step_counter_ = 0;
   loaded_ = true;
 }
@@ -341,6 +370,23 @@ void Accelerator::run_steps() {
   if (driving) {
     dma_read("drive", reg("drive_table"), steps * drive_record_bytes(rb));
     datapath_->load_drive(staging_, steps);
+  }
+  if (streaming()) {
+    // Overlapped steps: the numbers of every step (the data dependences the overlap keeps
+    // make them the same as one step after the other), then the RUN's time.
+    for (std::size_t j = 0; j < steps; ++j) {
+      const ComputeStatus forces = datapath_->force_pass();
+      if (!forces.ok()) throw CommandFailure{forces.code, forces.index};
+      if (j == 0) datapath_->capture_probe();
+      const ComputeStatus update = datapath_->node_update(j, driving);
+      if (!update.ok()) throw CommandFailure{update.code, update.index};
+      ++step_counter_;
+      if (observer_) observer_(step_counter_, datapath_->view());
+    }
+    charge_streaming_run(steps);
+    datapath_->store_probe(outgoing_);
+    dma_write(reg("probe_table"), outgoing_);
+    return;
   }
   if (compute_) {
     // Structural: every step runs on the modules, in simulated time, after its numbers.
@@ -406,6 +452,7 @@ void Accelerator::evaluate() {
   } else {
     const ComputeStatus forces = datapath_->force_pass();
     if (!forces.ok()) throw CommandFailure{forces.code, forces.index};
+    timing_ = pass_timing_;  // a RUN with overlap leaves its own step's timing
     charge(timing_.elements_cycles, PhaseSpan::elements);
     charge(timing_.accumulate_cycles, PhaseSpan::accumulate);
     account_force_passes(1, false);

@@ -12,6 +12,7 @@
 #include "hw/datapath/datapath.hpp"
 #include "hw/structural/structural_model.hpp"
 #include "hw/timing/step_timing.hpp"
+#include "hw/timing/streaming_timing.hpp"
 #include "tlm/initiator.hpp"
 #include "tlm/register_bank.hpp"
 
@@ -106,7 +107,11 @@ class Accelerator : public sc_core::sc_module {
   sc_core::sc_time period_;
   std::unique_ptr<Datapath> datapath_;
   std::unique_ptr<structural::ComputeEngine> compute_;  // structural model only
+  StreamingTiming streaming_;                           // analytic model, overlap = streaming
+  bool streaming() const { return config_.overlap == Overlap::streaming; }
+  void charge_streaming_run(std::size_t steps);
   StepTiming timing_;
+  StepTiming pass_timing_;  // analytic: one force pass without overlap, for EVALUATE
   std::vector<IssueTraceEvent> issue_trace_;
   AcceleratorStats stats_;
   StepObserver observer_;

@@ -17,6 +17,9 @@ const char* to_string(NumberFormat format) {
 const char* to_string(TimingModel model) {
   return model == TimingModel::structural ? "structural" : "analytic";
 }
+const char* to_string(Overlap overlap) {
+  return overlap == Overlap::streaming ? "streaming" : "none";
+}
 unsigned real_bytes(NumberFormat format) {
   return format == NumberFormat::float32 ? 4 : 8;
 }
@@ -44,6 +47,10 @@ void AcceleratorConfig::validate() const {
   if (point_capacity < 1) bad("point_capacity", "must be >= 1");
   if (element_capacity < 1) bad("element_capacity", "must be >= 1");
   if (material_capacity < 1) bad("material_capacity", "must be >= 1");
+  if (overlap == Overlap::streaming && fabric == Fabric::spatial)
+    bad("overlap",
+        "streaming is modelled for the banked fabric only (the spatial fabric's adder networks "
+        "finish together); use overlap = none with fabric = spatial");
   if (model == TimingModel::structural && fabric == Fabric::banked) {
     const std::string limit = std::to_string(kStructuralModuleLimit);
     if (element_units > kStructuralModuleLimit)

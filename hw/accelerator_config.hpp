@@ -26,15 +26,24 @@ enum class TimingModel {
   structural,  // SystemC modules (hw/structural) that block each other cycle by cycle
 };
 
+// Whether a RUN's steps overlap (banked fabric).
+enum class Overlap {
+  none,       // a step is elements, then accumulation, then node update
+  streaming,  // a point's node update starts when its last sum retires; the next step's
+              // elements issue once their points are updated
+};
+
 const char* to_string(Fabric fabric);
 const char* to_string(AdderTree tree);
 const char* to_string(NumberFormat format);
 const char* to_string(TimingModel model);
+const char* to_string(Overlap overlap);
 unsigned real_bytes(NumberFormat format);
 
 // The micro-architecture. Every latency is in accelerator clock cycles.
 struct AcceleratorConfig {
   TimingModel model = TimingModel::analytic;
+  Overlap overlap = Overlap::none;
   std::uint32_t element_units = 16;          // P (banked; spatial has one circuit per element)
   std::uint32_t pipeline_depth_cycles = 64;  // D: element circuit latency
   std::uint32_t initiation_interval = 1;     // II: cycles between elements into one unit

@@ -103,6 +103,7 @@ hw::AcceleratorStats since(const hw::AcceleratorStats& now, const hw::Accelerato
   d.stalls.memory_port -= then.stalls.memory_port;
   d.stalls.raw_hazard -= then.stalls.raw_hazard;
   d.stalls.bank_conflict -= then.stalls.bank_conflict;
+  d.stalls.operand_wait -= then.stalls.operand_wait;
   return d;
 }
 
@@ -117,6 +118,7 @@ struct Snapshot {
 nlohmann::json accelerator_settings(const PlatformConfig& c) {
   const hw::AcceleratorConfig& a = c.accelerator;
   return {{"model", hw::to_string(a.model)},
+          {"overlap", hw::to_string(a.overlap)},
           {"fabric", hw::to_string(a.fabric)},
           {"order", c.order == ElementOrder::colored ? "colored" : "input"},
           {"adder_tree", hw::to_string(a.adder_tree)},
@@ -307,6 +309,7 @@ nlohmann::json run_cosim(const Scenario& scenario, const PlatformConfig& config,
          {{"raw_hazard", static_cast<double>(st.stalls.raw_hazard) / done_steps},
           {"bank_conflict", static_cast<double>(st.stalls.bank_conflict) / done_steps},
           {"memory_port", static_cast<double>(st.stalls.memory_port) / done_steps},
+          {"operand_wait", static_cast<double>(st.stalls.operand_wait) / done_steps},
           {"bus", per_step_cycles(seconds(dma_port.waiting))}}},
         {"force_pass_timing",
          {{"elements_cycles", timing.elements_cycles},

@@ -38,6 +38,9 @@ PlatformConfig read_platform_config(const ConfigObject& root) {
     a.model = c.choice("model", {"analytic", "structural"}, "analytic") == "structural"
                   ? hw::TimingModel::structural
                   : hw::TimingModel::analytic;
+    a.overlap = c.choice("overlap", {"none", "streaming"}, "none") == "streaming"
+                    ? hw::Overlap::streaming
+                    : hw::Overlap::none;
     a.element_units = count(c, "element_units", a.element_units, 1);
     a.pipeline_depth_cycles = count(c, "pipeline_depth_cycles", a.pipeline_depth_cycles, 1);
     a.initiation_interval = count(c, "initiation_interval", a.initiation_interval, 1);

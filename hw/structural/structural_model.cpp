@@ -32,6 +32,22 @@ PointMemory::PointMemory(const sc_core::sc_module_name& name, std::uint32_t read
   read.bind(*this);
 }
 
+bool PointMemory::updated(std::uint32_t start, std::uint32_t end, std::size_t step,
+                          std::int64_t cycle) const {
+  // Step `step` needs update number `step` of both points (the first is the loaded state).
+  return updates_[start] >= step && updates_[end] >= step && !written_.blocked(start, end, cycle);
+}
+
+void PointMemory::write_point(std::uint32_t point, std::int64_t cycle) {
+  ++updates_[point];
+  written_.set(point, cycle);
+}
+
+void PointMemory::reset(std::size_t points) {
+  written_ = issue::OperandScoreboard(points);
+  updates_.assign(points, 0);
+}
+
 bool PointMemory::read_pair(std::uint32_t, std::uint32_t) {
   if (!ports_.fits(2)) return false;
   ports_.take(2);
@@ -45,16 +61,16 @@ ElementUnit::ElementUnit(const sc_core::sc_module_name& name, std::uint32_t dept
                          std::uint32_t initiation_interval)
     : sc_module(name), depth_(depth_cycles), ii_(initiation_interval) {}
 
-void ElementUnit::accept(std::uint32_t element, std::int64_t cycle) {
+void ElementUnit::accept(std::uint64_t position, std::int64_t cycle) {
   if (!ready(cycle)) collision(std::string(name()) + ": took an element while busy");
   free_at_ = cycle + ii_;
-  pipeline_.emplace_back(cycle + depth_, element);
+  pipeline_.emplace_back(cycle + depth_, position);
   ++accepted_;
 }
 
-bool ElementUnit::leaving(std::int64_t cycle, std::uint32_t& element) {
+bool ElementUnit::leaving(std::int64_t cycle, std::uint64_t& position) {
   if (pipeline_.empty() || pipeline_.front().first != cycle) return false;
-  element = pipeline_.front().second;
+  position = pipeline_.front().second;
   pipeline_.pop_front();
   return true;
 }
@@ -101,19 +117,29 @@ AccumulationFabric::AccumulationFabric(const sc_core::sc_module_name& name,
   dont_initialize();
 }
 
-void AccumulationFabric::begin_pass(const ElementEnds& ends, std::size_t points) {
+void AccumulationFabric::begin_pass(const ElementEnds& ends, std::size_t points, std::size_t steps,
+                                    NodeUpdateUnit* streaming) {
   ends_ = &ends;
+  streaming_ = streaming;
+  expected_ = ends.size() * steps;
+  last_result_.assign(steps, 0);
+  last_retire_.assign(steps, 0);
+  if (streaming) {
+    degree_.assign(points, 0);
+    for (const auto& [s, e] : ends)
+      ++degree_[s], ++degree_[e];
+    remaining_ = degree_;
+  }
   points_ = issue::PointScoreboard(points, config_.adder_latency_cycles);
   reserved_ = issue::BankPorts(config_.banks);
   point_retires_.assign(points, std::numeric_limits<std::int64_t>::min() / 4);
   received_ = 0;
-  last_result_ = last_retire_ = 0;
   // Cycles count from the pass's start: every module starts the pass empty.
   for (ElementUnit& u : units_)
     u.reset();
   for (AccumulatorBank& b : banks)
     b.reset();
-  if (ends.empty()) done_.notify(sc_core::SC_ZERO_TIME);
+  if (ends.empty() && !streaming) done_.notify(sc_core::SC_ZERO_TIME);
 }
 
 issue::Block AccumulationFabric::reserve(std::uint32_t start, std::uint32_t end,
@@ -136,10 +162,12 @@ void AccumulationFabric::results_method() {
   const std::uint32_t B = config_.banks;
   // The units' output registers, in unit order: elements issued in one cycle went to the free
   // units in index order, so this is issue order.
+  const std::size_t K = ends_->size();
   for (ElementUnit& unit : units_) {
-    std::uint32_t k = 0;
-    while (unit.leaving(now, k)) {
-      const auto [s, e] = (*ends_)[k];
+    std::uint64_t position = 0;
+    while (unit.leaving(now, position)) {
+      const std::size_t step = position / K;
+      const auto [s, e] = (*ends_)[position % K];
       const issue::UpdateCycles t = issue::update_cycles(s, e, B, now);
       for (const auto& [point, cycle] : {std::pair{s, t.start_point}, std::pair{e, t.end_point}}) {
         if (point_retires_[point] > cycle)
@@ -147,13 +175,18 @@ void AccumulationFabric::results_method() {
                     " entered an adder while its previous update was in flight (cycle " +
                     std::to_string(cycle) + ")");
         point_retires_[point] = banks[issue::bank_of(point, B)].start_update(point, cycle);
-        last_retire_ = std::max(last_retire_, point_retires_[point]);
+        last_retire_[step] = std::max(last_retire_[step], point_retires_[point]);
+        // Streaming: the point's sum is complete when its last update of the step retires.
+        if (streaming_ && --remaining_[point] == 0) {
+          remaining_[point] = degree_[point];
+          streaming_->sum_ready(point, point_retires_[point], step);
+        }
       }
-      last_result_ = now;
+      last_result_[step] = now;
       ++received_;
     }
   }
-  if (received_ == ends_->size()) done_.notify(clock_.cycles(last_retire_ - now));
+  if (received_ == expected_ && !streaming_) done_.notify(clock_.cycles(last_retire_[0] - now));
 }
 
 // --- IssueStage
@@ -172,8 +205,10 @@ IssueStage::IssueStage(const sc_core::sc_module_name& name, const AcceleratorCon
   SC_THREAD(issue_thread);
 }
 
-void IssueStage::start(const ElementEnds& ends) {
+void IssueStage::start(const ElementEnds& ends, std::size_t steps, bool streaming) {
   ends_ = &ends;
+  steps_ = steps;
+  streaming_ = streaming;
   start_.notify(sc_core::SC_ZERO_TIME);
 }
 
@@ -181,38 +216,48 @@ void IssueStage::issue_thread() {
   const std::int64_t D = config_.pipeline_depth_cycles;
   while (true) {
     sc_core::wait(start_);
-    stalls_ = {};
-    last_issue_ = 0;
+    stalls_.assign(steps_, StallCycles{});
+    first_issue_.assign(steps_, -1);
+    last_issue_.assign(steps_, 0);
     const ElementEnds& ends = *ends_;
+    const std::size_t K = ends.size(), total = K * steps_;
     std::size_t next = 0;
-    while (next < ends.size()) {
+    while (next < total) {
       const std::int64_t cycle = clock_.cycle();
       point_memory->begin_cycle();
       issue::Block stall = issue::Block::none;
       std::size_t unit = 0, issued = 0;
-      while (next < ends.size()) {
+      std::size_t step = next / K;
+      while (next < total) {
         while (unit < units_.size() && !units_[unit].ready(cycle))
           ++unit;
         if (unit == units_.size()) break;  // every unit busy: not a stall
-        const auto [s, e] = ends[next];
+        step = next / K;
+        const auto [s, e] = ends[next % K];
         // The element reads its points and the fabric reserves its adders and ports, or the
         // first of them to refuse names the stall.
-        if (!point_memory->read_pair(s, e)) {
+        if (streaming_ && !point_memory->updated(s, e, step, cycle)) {
+          stall = issue::Block::operand_wait;
+        } else if (!point_memory->read_pair(s, e)) {
           stall = issue::Block::memory_port;
         } else {
           stall = fabric->reserve(s, e, cycle + D);
         }
         if (stall != issue::Block::none) break;
-        units_[unit].accept(static_cast<std::uint32_t>(next), cycle);
+        units_[unit].accept(next, cycle);
         ++issued;
         ++next;
-        last_issue_ = cycle;
+        if (first_issue_[step] < 0) first_issue_[step] = cycle;
+        last_issue_[step] = cycle;
       }
-      if (stall == issue::Block::memory_port) ++stalls_.memory_port;
-      if (stall == issue::Block::raw_hazard) ++stalls_.raw_hazard;
-      if (stall == issue::Block::bank_conflict) ++stalls_.bank_conflict;
+      // A stall counts for the step of the element that waits.
+      StallCycles& stalls = stalls_[step];
+      if (stall == issue::Block::memory_port) ++stalls.memory_port;
+      if (stall == issue::Block::raw_hazard) ++stalls.raw_hazard;
+      if (stall == issue::Block::bank_conflict) ++stalls.bank_conflict;
+      if (stall == issue::Block::operand_wait) ++stalls.operand_wait;
       if (issued > 0) results_.expect_results(D);
-      if (next == ends.size()) break;
+      if (next == total) break;
       std::int64_t wake = cycle + 1;
       if (stall == issue::Block::none) {
         // Every unit busy: sleep until the first one is free again.
@@ -263,7 +308,12 @@ NodeUpdateUnit::NodeUpdateUnit(const sc_core::sc_module_name& name, const Accele
     : sc_module(name),
       lanes_(config.node_update_lanes),
       latency_(config.node_update_latency_cycles),
-      clock_(clock) {}
+      clock_(clock) {
+  SC_HAS_PROCESS(NodeUpdateUnit);
+  SC_METHOD(lanes_method);
+  sensitive << wake_;
+  dont_initialize();
+}
 
 std::uint64_t NodeUpdateUnit::cycles_for(std::size_t points) const {
   if (points == 0) return 0;
@@ -276,6 +326,63 @@ std::uint64_t NodeUpdateUnit::run(std::size_t points) {
   const std::uint64_t cycles = cycles_for(points);
   if (cycles > 0) sc_core::wait(clock_.cycles(static_cast<std::int64_t>(cycles)));
   return cycles;
+}
+
+void NodeUpdateUnit::begin_streaming(std::size_t steps, const std::vector<std::uint32_t>& degree,
+                                     PointMemory& memory) {
+  degree_ = &degree;
+  memory_ = &memory;
+  steps_ = steps;
+  step_ = entered_ = 0;
+  cycle_ = -1;
+  used_ = 0;
+  previous_step_last_entry_ = -1;
+  step_end_.assign(steps, 0);
+  waiting_.clear();
+  // Points without elements have nothing to wait for in the first step.
+  for (std::size_t p = 0; p < degree.size(); ++p)
+    if (degree[p] == 0) sum_ready(static_cast<std::uint32_t>(p), 0, 0);
+}
+
+void NodeUpdateUnit::wake_at(std::int64_t cycle) {
+  // An sc_event keeps the earliest of its pending notifications.
+  wake_.notify(clock_.cycles(std::max<std::int64_t>(0, cycle - clock_.cycle())));
+}
+
+void NodeUpdateUnit::sum_ready(std::uint32_t point, std::int64_t ready_cycle, std::size_t step) {
+  waiting_[step].emplace(ready_cycle, point);
+  if (step == step_) wake_at(ready_cycle);
+}
+
+void NodeUpdateUnit::lanes_method() {
+  if (step_ >= steps_) return;
+  const std::int64_t now = clock_.cycle();
+  if (now != cycle_) cycle_ = now, used_ = 0;
+  // A step's first point enters after the previous step's last.
+  if (now <= previous_step_last_entry_) return wake_at(previous_step_last_entry_ + 1);
+  const std::size_t points = degree_->size();
+  auto& queue = waiting_[step_];
+  while (used_ < lanes_ && !queue.empty() && queue.top().first <= now) {
+    const std::uint32_t p = queue.top().second;
+    queue.pop();
+    ++used_;
+    const std::int64_t written = now + latency_;
+    memory_->write_point(p, written);
+    // A point without elements is ready for its next step when this update is written.
+    if ((*degree_)[p] == 0 && step_ + 1 < steps_) waiting_[step_ + 1].emplace(written, p);
+    if (++entered_ < points) continue;
+    // The step's last point entered: it ends when that one is written.
+    step_end_[step_] = written;
+    previous_step_last_entry_ = now;
+    waiting_.erase(step_);
+    entered_ = 0;
+    if (++step_ == steps_) {
+      done_.notify(clock_.cycles(latency_));
+      return;
+    }
+    return wake_at(now + 1);
+  }
+  if (!queue.empty()) wake_at(std::max(now + 1, queue.top().first));
 }
 
 // --- ComputeEngine
@@ -300,6 +407,9 @@ ComputeEngine::ComputeEngine(const sc_core::sc_module_name& name, const Accelera
 void ComputeEngine::load(ElementEnds ends, std::size_t points) {
   ends_ = std::move(ends);
   points_ = points;
+  degree_.assign(points, 0);
+  for (const auto& [s, e] : ends_)
+    ++degree_[s], ++degree_[e];
   if (config_.fabric == Fabric::spatial) spatial.load(ends_, points_);
 }
 
@@ -331,6 +441,32 @@ StepTiming ComputeEngine::force_pass() {
       static_cast<double>(K) * static_cast<double>(config_.initiation_interval) /
       (static_cast<double>(config_.element_units) * static_cast<double>(t.issue_span_cycles));
   return t;
+}
+
+std::vector<StepTiming> ComputeEngine::run_streaming(std::size_t steps) {
+  std::vector<StepTiming> timings;
+  if (steps == 0) return timings;
+  clock.set_origin();
+  point_memory.reset(points_);
+  fabric.begin_pass(ends_, points_, steps, &node_update_unit);
+  node_update_unit.begin_streaming(steps, degree_, point_memory);
+  issue.start(ends_, steps, true);
+  sc_core::wait(node_update_unit.done());
+  const std::size_t K = ends_.size();
+  for (std::size_t j = 0; j < steps; ++j) {
+    StreamingStepEvents events;
+    events.start = j == 0 ? 0 : node_update_unit.step_end(j - 1);
+    events.end = node_update_unit.step_end(j);
+    if (K > 0) {
+      events.first_issue = issue.first_issue_cycle(j);
+      events.last_issue = issue.last_issue_cycle(j);
+      events.last_exit = fabric.last_result_cycle(j);
+      events.last_retire = fabric.last_retire_cycle(j);
+      events.stalls = issue.stalls(j);
+    }
+    timings.push_back(streaming_step_timing(events, K, config_));
+  }
+  return timings;
 }
 
 std::uint64_t ComputeEngine::node_update() {

@@ -21,6 +21,9 @@
 
 #include <cstdint>
 #include <deque>
+#include <functional>
+#include <map>
+#include <queue>
 #include <utility>
 #include <vector>
 
@@ -28,6 +31,7 @@
 
 #include "hw/accelerator_config.hpp"
 #include "hw/timing/step_timing.hpp"
+#include "hw/timing/streaming_timing.hpp"
 #include "sw/driver/issue_rules.hpp"
 
 namespace rheosim::hw::structural {
@@ -58,6 +62,9 @@ class PointReadIf : public virtual sc_core::sc_interface {
   virtual void begin_cycle() = 0;
   // Reads an element's two points in this cycle, or refuses when the ports are taken.
   virtual bool read_pair(std::uint32_t start, std::uint32_t end) = 0;
+  // Streaming overlap: both points hold their node update of step `step` - 1 by `cycle`.
+  virtual bool updated(std::uint32_t start, std::uint32_t end, std::size_t step,
+                       std::int64_t cycle) const = 0;
 };
 
 class PointMemory : public sc_core::sc_module, public PointReadIf {
@@ -67,10 +74,17 @@ class PointMemory : public sc_core::sc_module, public PointReadIf {
   const char* kind() const override { return "PointMemory"; }
   void begin_cycle() override { ports_.begin_cycle(); }
   bool read_pair(std::uint32_t start, std::uint32_t end) override;
+  bool updated(std::uint32_t start, std::uint32_t end, std::size_t step,
+               std::int64_t cycle) const override;
   std::uint64_t reads() const { return reads_; }
+  // The node-update unit writes a point: its update number `count` is there from `cycle`.
+  void write_point(std::uint32_t point, std::int64_t cycle);
+  void reset(std::size_t points);
 
  private:
   issue::ReadPorts ports_;
+  issue::OperandScoreboard written_{0};  // when each point's latest update is written
+  std::vector<std::size_t> updates_;     // node updates each point received this RUN
   std::uint64_t reads_ = 0;
 };
 
@@ -83,9 +97,10 @@ class ElementUnit : public sc_core::sc_module {
   const char* kind() const override { return "ElementUnit"; }
 
   bool ready(std::int64_t cycle) const { return free_at_ <= cycle; }
-  void accept(std::uint32_t element, std::int64_t cycle);
+  // `position` is the element's place in the issue stream (step x K + table position).
+  void accept(std::uint64_t position, std::int64_t cycle);
   // Pops the element that leaves the pipeline in `cycle`, if any (II >= 1: at most one).
-  bool leaving(std::int64_t cycle, std::uint32_t& element);
+  bool leaving(std::int64_t cycle, std::uint64_t& position);
   bool empty() const { return pipeline_.empty(); }
   std::int64_t free_at() const { return free_at_; }
   std::uint64_t accepted() const { return accepted_; }
@@ -94,7 +109,7 @@ class ElementUnit : public sc_core::sc_module {
  private:
   std::int64_t depth_, ii_;
   std::int64_t free_at_ = 0;
-  std::deque<std::pair<std::int64_t, std::uint32_t>> pipeline_;  // (leaves in cycle, element)
+  std::deque<std::pair<std::int64_t, std::uint64_t>> pipeline_;  // (leaves in cycle, position)
   std::uint64_t accepted_ = 0;
 };
 
@@ -122,7 +137,7 @@ class FabricScoreboardIf : public virtual sc_core::sc_interface {
   virtual issue::Block reserve(std::uint32_t start, std::uint32_t end, std::int64_t cycle) = 0;
 };
 
-class ElementUnits;
+class NodeUpdateUnit;
 
 // The banked accumulation fabric: the scoreboard the issue stage consults, B banks, and the
 // result path from the units' pipelines into the banks.
@@ -135,13 +150,16 @@ class AccumulationFabric : public sc_core::sc_module, public FabricScoreboardIf 
                      ClockDomain& clock, sc_core::sc_vector<ElementUnit>& units);
   const char* kind() const override { return "AccumulationFabric"; }
 
-  void begin_pass(const ElementEnds& ends, std::size_t points);
+  // A force pass, or with `streaming` a RUN of `steps` steps whose sums go to `node_update`
+  // point by point as they complete.
+  void begin_pass(const ElementEnds& ends, std::size_t points, std::size_t steps = 1,
+                  NodeUpdateUnit* streaming = nullptr);
   issue::Block reserve(std::uint32_t start, std::uint32_t end, std::int64_t cycle) override;
   // An element leaves some unit's pipeline `delay_cycles` from now.
   void expect_results(std::int64_t delay_cycles);
   const sc_core::sc_event& done() const { return done_; }
-  std::int64_t last_result_cycle() const { return last_result_; }
-  std::int64_t last_retire_cycle() const { return last_retire_; }
+  std::int64_t last_result_cycle(std::size_t step = 0) const { return last_result_[step]; }
+  std::int64_t last_retire_cycle(std::size_t step = 0) const { return last_retire_[step]; }
 
  private:
   void results_method();
@@ -155,8 +173,10 @@ class AccumulationFabric : public sc_core::sc_module, public FabricScoreboardIf 
   issue::BankPorts reserved_{1};
   sc_core::sc_event_queue results_;
   sc_core::sc_event done_;
-  std::size_t received_ = 0;
-  std::int64_t last_result_ = 0, last_retire_ = 0;
+  std::size_t received_ = 0, expected_ = 0;
+  std::vector<std::int64_t> last_result_, last_retire_;  // per step
+  NodeUpdateUnit* streaming_ = nullptr;
+  std::vector<std::uint32_t> degree_, remaining_;  // each point's updates left this step
 };
 
 // The issue stage: takes elements in table order, each cycle as many as it has free units,
@@ -171,10 +191,13 @@ class IssueStage : public sc_core::sc_module {
              AccumulationFabric& results);
   const char* kind() const override { return "IssueStage"; }
 
-  void start(const ElementEnds& ends);
+  // Issues `steps` x K elements; with `streaming` an element waits for its points' node update
+  // of the previous step.
+  void start(const ElementEnds& ends, std::size_t steps = 1, bool streaming = false);
   const sc_core::sc_event& done() const { return done_; }
-  const StallCycles& stalls() const { return stalls_; }
-  std::int64_t last_issue_cycle() const { return last_issue_; }
+  const StallCycles& stalls(std::size_t step = 0) const { return stalls_[step]; }
+  std::int64_t first_issue_cycle(std::size_t step = 0) const { return first_issue_[step]; }
+  std::int64_t last_issue_cycle(std::size_t step = 0) const { return last_issue_[step]; }
 
  private:
   void issue_thread();
@@ -185,8 +208,10 @@ class IssueStage : public sc_core::sc_module {
   AccumulationFabric& results_;
   const ElementEnds* ends_ = nullptr;
   sc_core::sc_event start_, done_;
-  StallCycles stalls_;
-  std::int64_t last_issue_ = 0;
+  std::size_t steps_ = 1;
+  bool streaming_ = false;
+  std::vector<StallCycles> stalls_;  // per step, counted for the step of the waiting element
+  std::vector<std::int64_t> first_issue_, last_issue_;
 };
 
 // The spatial fabric (paper Fig. 4): a circuit per element, all starting together, and per
@@ -220,9 +245,32 @@ class NodeUpdateUnit : public sc_core::sc_module {
   // What run() will take, for the report before the first step.
   std::uint64_t cycles_for(std::size_t points) const;
 
+  // Streaming overlap: a RUN of `steps` steps; points arrive through sum_ready() as their
+  // sums complete (points without elements when their previous update is written) and enter
+  // Q a cycle, the longest-waiting first, one step after the other.
+  void begin_streaming(std::size_t steps, const std::vector<std::uint32_t>& degree,
+                       PointMemory& memory);
+  void sum_ready(std::uint32_t point, std::int64_t ready_cycle, std::size_t step);
+  const sc_core::sc_event& done() const { return done_; }
+  std::int64_t step_end(std::size_t step) const { return step_end_[step]; }
+
  private:
+  void lanes_method();
+  void wake_at(std::int64_t cycle);
+
   std::uint32_t lanes_, latency_;
   ClockDomain& clock_;
+  // Streaming state.
+  using Waiting = std::pair<std::int64_t, std::uint32_t>;  // (ready cycle, point)
+  std::map<std::size_t, std::priority_queue<Waiting, std::vector<Waiting>, std::greater<>>>
+      waiting_;  // per step
+  const std::vector<std::uint32_t>* degree_ = nullptr;
+  PointMemory* memory_ = nullptr;
+  std::size_t steps_ = 0, step_ = 0, entered_ = 0;
+  std::int64_t cycle_ = -1, used_ = 0;          // lanes used in cycle_
+  std::int64_t previous_step_last_entry_ = -1;  // a step's first entry comes after it
+  std::vector<std::int64_t> step_end_;
+  sc_core::sc_event wake_, done_;
 };
 
 // The compute side as a whole: what the controller starts and waits for.
@@ -246,11 +294,15 @@ class ComputeEngine : public sc_core::sc_module {
   // update's.
   StepTiming force_pass();
   std::uint64_t node_update();
+  // From a thread, accelerator.overlap = streaming: a RUN of `steps` steps with the phases
+  // overlapped; each step's figures as streaming_step_timing() defines them.
+  std::vector<StepTiming> run_streaming(std::size_t steps);
 
  private:
   const AcceleratorConfig config_;
   ElementEnds ends_;
   std::size_t points_ = 0;
+  std::vector<std::uint32_t> degree_;
 };
 
 }  // namespace rheosim::hw::structural

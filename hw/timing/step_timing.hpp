@@ -15,7 +15,15 @@ struct StallCycles {
   std::uint64_t memory_port = 0;    // not enough point-memory read ports this cycle
   std::uint64_t raw_hazard = 0;     // a point still has an update in an adder
   std::uint64_t bank_conflict = 0;  // a bank's port is taken in the update cycle
-  std::uint64_t total() const { return memory_port + raw_hazard + bank_conflict; }
+  std::uint64_t operand_wait = 0;   // streaming: a point's previous node update not yet written
+  std::uint64_t total() const { return memory_port + raw_hazard + bank_conflict + operand_wait; }
+  StallCycles& operator+=(const StallCycles& o) {
+    memory_port += o.memory_port;
+    raw_hazard += o.raw_hazard;
+    bank_conflict += o.bank_conflict;
+    operand_wait += o.operand_wait;
+    return *this;
+  }
 };
 
 // The cycles of one time step on the critical path, phase by phase (they do not overlap:

@@ -27,7 +27,13 @@
 namespace rheosim::issue {
 
 // Why the next element in order could not issue; the first failing rule names the cause.
-enum class Block : std::uint8_t { none = 0, memory_port = 1, raw_hazard = 2, bank_conflict = 3 };
+enum class Block : std::uint8_t {
+  none = 0,
+  memory_port = 1,
+  raw_hazard = 2,
+  bank_conflict = 3,
+  operand_wait = 4,  // streaming overlap: a point's node update of the previous step not done
+};
 
 inline const char* to_string(Block block) {
   switch (block) {
@@ -37,6 +43,8 @@ inline const char* to_string(Block block) {
       return "raw_hazard";
     case Block::bank_conflict:
       return "bank_conflict";
+    case Block::operand_wait:
+      return "operand_wait";
     default:
       return "none";
   }
@@ -95,6 +103,7 @@ class ReadPorts {
   void begin_cycle() { used_ = 0; }
   bool fits(std::uint32_t reads) const { return ports_ == 0 || used_ + reads <= ports_; }
   void take(std::uint32_t reads) { used_ += reads; }
+  std::uint32_t used() const { return used_; }
 
  private:
   std::uint32_t ports_;
@@ -122,6 +131,22 @@ class PointScoreboard {
   static constexpr std::int64_t kNever = std::numeric_limits<std::int64_t>::min() / 4;
   std::vector<std::int64_t> free_at_;
   std::int64_t adder_;
+};
+
+// Streaming overlap: an element reads its points in its issue cycle, so with the next step's
+// elements issuing while the node-update unit still works, each point's latest node update
+// must have been written by then. Checked first: without its operands an element cannot read.
+class OperandScoreboard {
+ public:
+  explicit OperandScoreboard(std::size_t points) : updated_at_(points, 0) {}
+  bool blocked(std::uint32_t start, std::uint32_t end, std::int64_t cycle) const {
+    return updated_at_[start] > cycle || updated_at_[end] > cycle;
+  }
+  void set(std::uint32_t point, std::int64_t cycle) { updated_at_[point] = cycle; }
+  std::int64_t updated_at(std::uint32_t point) const { return updated_at_[point]; }
+
+ private:
+  std::vector<std::int64_t> updated_at_;
 };
 
 // One bank's port. Update cycles of successive elements never decrease, so a new claim can only
@@ -174,6 +199,8 @@ class HazardScoreboard {
     if (banks_.blocked(start, end, u)) return Block::bank_conflict;
     return Block::none;
   }
+  // The cycle the point's latest claimed update leaves the adder.
+  std::int64_t free_at(std::uint32_t point) const { return points_.free_at(point); }
   // Claims points and ports; returns the cycle the element's last update leaves the adder.
   std::int64_t claim(std::uint32_t start, std::uint32_t end, std::int64_t t) {
     const UpdateCycles u = updates(start, end, t);

@@ -54,6 +54,7 @@ void expect_equal(const StepTiming& s, const StepTiming& a, const std::string& w
   EXPECT_EQ(s.stalls.memory_port, a.stalls.memory_port) << what;
   EXPECT_EQ(s.stalls.raw_hazard, a.stalls.raw_hazard) << what;
   EXPECT_EQ(s.stalls.bank_conflict, a.stalls.bank_conflict) << what;
+  EXPECT_EQ(s.stalls.operand_wait, a.stalls.operand_wait) << what;
   EXPECT_DOUBLE_EQ(s.unit_utilization, a.unit_utilization) << what;
 }
 
@@ -112,6 +113,65 @@ TEST_F(StructuralModelTest, SpatialFabricEqualsTheAnalyticModelOnRandomTables) {
     expect_equal(measured[i].first, a, what);
     EXPECT_EQ(measured[i].node_update, a.node_update_cycles) << what;
   }
+}
+
+}  // namespace
+}  // namespace rheosim::hw
+
+namespace rheosim::hw {
+namespace {
+
+// Streaming overlap: a RUN of several steps on both models, step by step.
+TEST_F(StructuralModelTest, StreamingOverlapEqualsTheAnalyticModelOnRandomTables) {
+  std::mt19937 rng(77);
+  std::vector<Case> cases;
+  std::vector<std::size_t> run_steps;
+  for (int i = 0; i < 150; ++i) {
+    cases.push_back(testing::random_case(rng));
+    Case& c = cases.back();
+    c.config.model = TimingModel::structural;
+    c.config.overlap = Overlap::streaming;
+    c.config.node_update_lanes = 1 + static_cast<std::uint32_t>(rng() % 9);
+    c.config.node_update_latency_cycles = 1 + static_cast<std::uint32_t>(rng() % 60);
+    if (i % 10 == 0) c.points += 3;                         // points without elements
+    run_steps.push_back(i % 10 == 5 ? 40 : 1 + rng() % 6);  // some long RUNs: periodicity
+  }
+  std::vector<std::unique_ptr<structural::ComputeEngine>> engines;
+  for (std::size_t i = 0; i < cases.size(); ++i)
+    engines.push_back(std::make_unique<structural::ComputeEngine>(
+        ("engine_" + std::to_string(i)).c_str(), cases[i].config));
+  std::vector<std::vector<StepTiming>> measured(cases.size());
+  std::vector<sc_core::sc_time> run_time(cases.size());
+  test::run_in_thread([&] {
+    for (std::size_t i = 0; i < cases.size(); ++i) {
+      engines[i]->load(cases[i].ends, cases[i].points);
+      const sc_core::sc_time start = sc_core::sc_time_stamp();
+      measured[i] = engines[i]->run_streaming(run_steps[i]);
+      run_time[i] = sc_core::sc_time_stamp() - start;
+    }
+  });
+  StallCycles seen;
+  for (std::size_t i = 0; i < cases.size(); ++i) {
+    const Case& c = cases[i];
+    StreamingTiming analytic(c.ends, c.points, c.config);
+    const std::string what = "case " + std::to_string(i) + ": " + c.describe();
+    ASSERT_EQ(measured[i].size(), run_steps[i]) << what;
+    for (std::size_t j = 0; j < run_steps[i]; ++j) {
+      const StepTiming& a = analytic.step(j);
+      const StepTiming& s = measured[i][j];
+      const std::string at = what + " step " + std::to_string(j);
+      expect_equal(s, a, at);
+      EXPECT_EQ(s.node_update_cycles, a.node_update_cycles) << at;
+      EXPECT_EQ(s.stalls.operand_wait, a.stalls.operand_wait) << at;
+      seen += a.stalls;
+    }
+    EXPECT_EQ(run_time[i], static_cast<double>(analytic.run_cycles(run_steps[i])) *
+                               sc_core::sc_time(1.0 / c.config.clock_hz, sc_core::SC_SEC))
+        << what;
+  }
+  EXPECT_GT(seen.operand_wait, 500u);
+  EXPECT_GT(seen.raw_hazard, 500u);
+  EXPECT_GT(seen.bank_conflict, 500u);
 }
 
 }  // namespace

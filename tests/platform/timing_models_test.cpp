@@ -66,11 +66,73 @@ TEST(TimingModels, StructuralEqualsAnalyticInOtherFabricsOrdersAndPartitions) {
   expect_models_equal(file, "spatial_chain",
                       {"accelerator.fabric=spatial", "accelerator.adder_tree=chain"});
   expect_models_equal(file, "sw_integrate", {"partition=sw-integrate"});
+  expect_models_equal(file, "streaming", {"accelerator.overlap=streaming"});
+  expect_models_equal(file, "streaming_input",
+                      {"accelerator.overlap=streaming", "accelerator.order=input",
+                       "accelerator.banks=7", "time.duration_s=0.0004"});
   // Every stall cause at once: input order (RAW), few banks, odd read ports, II = 2.
   expect_models_equal(
       file, "stalls",
       {"accelerator.order=input", "accelerator.banks=5", "accelerator.node_read_ports=5",
        "accelerator.initiation_interval=2", "time.duration_s=0.0004"});
+}
+
+std::string file_bytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+TEST(TimingModels, StreamingOverlapShortensTheDefaultStepAndStaysBitExact) {
+  const std::string file = kScenarios + "/push_release.json";
+  const std::vector<std::string> shorter = {"time.duration_s=0.004"};
+  auto with = [&](std::vector<std::string> sets) {
+    sets.insert(sets.begin(), shorter.begin(), shorter.end());
+    return sets;
+  };
+  // The default configuration: overlap hides part of the node update and of the next step's
+  // issue under each other.
+  const nlohmann::json none = run_report(file, "overlap_none", with({}));
+  const nlohmann::json streaming =
+      run_report(file, "overlap_streaming", with({"accelerator.overlap=streaming"}));
+  ASSERT_TRUE(none.is_object() && streaming.is_object());
+  const double none_cycles = none["hw"]["cycles_per_step"].get<double>();
+  const double streaming_cycles = streaming["hw"]["cycles_per_step"].get<double>();
+  EXPECT_LT(streaming_cycles, 0.95 * none_cycles);
+  // Still no faster than the element units can issue: K / P cycles a step.
+  EXPECT_GE(streaming["hw"]["cycles_by_phase"]["elements"].get<double>() +
+                streaming["hw"]["cycles_by_phase"]["accumulate"].get<double>() +
+                streaming["hw"]["cycles_by_phase"]["node_update"].get<double>(),
+            streaming["lattice"]["elements"].get<double>() / 16.0);
+  EXPECT_GT(streaming["hw"]["stall_cycles"]["operand_wait"].get<double>(), 0.0);
+  EXPECT_EQ(none["hw"]["stall_cycles"]["operand_wait"].get<double>(), 0.0);
+  EXPECT_EQ(streaming["accelerator"]["overlap"], "streaming");
+
+  // In the golden model's order the numbers stay bit for bit the golden model's, and the
+  // same as without overlap, down to the output files.
+  const nlohmann::json exact_none =
+      run_report(file, "exact_none", with({"accelerator.order=input"}));
+  const nlohmann::json exact_streaming = run_report(
+      file, "exact_streaming", with({"accelerator.order=input", "accelerator.overlap=streaming"}));
+  EXPECT_EQ(exact_none["numerics"]["bit_exact"], true);
+  EXPECT_EQ(exact_streaming["numerics"]["bit_exact"], true);
+  EXPECT_LT(exact_streaming["hw"]["cycles_per_step"].get<double>(),
+            exact_none["hw"]["cycles_per_step"].get<double>());
+  const std::string dir = test_temp_dir();
+  for (const char* output : {"nodes_final.csv", "elements_final.csv", "probe.csv"}) {
+    const std::string a = file_bytes(dir + "/exact_none/" + output);
+    EXPECT_FALSE(a.empty()) << output;
+    EXPECT_EQ(a, file_bytes(dir + "/exact_streaming/" + output)) << output;
+  }
+}
+
+TEST(TimingModels, StreamingOnTheSpatialFabricIsRefused) {
+  const CommandResult r = run_command(std::string(RHEOSIM_EXE) + " run " + kScenarios +
+                                      "/push_release.json -q --set accelerator.overlap=streaming"
+                                      " --set accelerator.fabric=spatial");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("accelerator.overlap: streaming is modelled for the banked fabric"),
+            std::string::npos)
+      << r.output;
 }
 
 }  // namespace
