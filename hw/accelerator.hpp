@@ -81,7 +81,14 @@ class Accelerator : public sc_core::sc_module {
   void set_step_observer(StepObserver observer) { observer_ = std::move(observer); }
 
   // Keeps phase spans that start before `until` (for a trace); off by default.
-  void record_phases(sc_core::sc_time until) { trace_until_ = until; }
+  // With the structural model, also the compute modules' own signals.
+  void record_phases(sc_core::sc_time until) {
+    trace_until_ = until;
+    if (compute_) compute_->record_signals(until);
+  }
+  const structural::SignalRecorder* module_signals() const {
+    return compute_ ? compute_->signals() : nullptr;
+  }
   const std::vector<PhaseSpan>& phases() const { return phases_; }
 
  private:

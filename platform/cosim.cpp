@@ -73,6 +73,13 @@ void write_vcd(const std::string& path, const Soc& soc) {
       }
     }
   }
+  // The structural model's modules: each unit, bank, the issue stage, the node-update unit.
+  if (const hw::structural::SignalRecorder* modules = soc.accelerator.module_signals())
+    for (const hw::structural::RecordedSignal& s : modules->signals()) {
+      const int id = vcd.add_signal(s.scope, s.name, s.width);
+      for (const auto& [t, value] : s.changes)
+        vcd.change(ps(t), id, value);
+    }
   for (const auto& [t, level] : soc.irq_changes())
     vcd.change(ps(t), irq, level ? 1 : 0);
   for (const auto& s : soc.host_traffic.spans()) {

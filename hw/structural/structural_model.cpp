@@ -64,6 +64,7 @@ ElementUnit::ElementUnit(const sc_core::sc_module_name& name, std::uint32_t dept
 void ElementUnit::accept(std::uint64_t position, std::int64_t cycle) {
   if (!ready(cycle)) collision(std::string(name()) + ": took an element while busy");
   free_at_ = cycle + ii_;
+  if (busy_ && pipeline_.empty()) busy_->set(sc_core::sc_time_stamp(), 1);
   pipeline_.emplace_back(cycle + depth_, position);
   ++accepted_;
 }
@@ -72,6 +73,7 @@ bool ElementUnit::leaving(std::int64_t cycle, std::uint64_t& position) {
   if (pipeline_.empty() || pipeline_.front().first != cycle) return false;
   position = pipeline_.front().second;
   pipeline_.pop_front();
+  if (busy_ && pipeline_.empty()) busy_->set(sc_core::sc_time_stamp(), 0);
   return true;
 }
 
@@ -92,7 +94,19 @@ std::int64_t AccumulatorBank::start_update(std::uint32_t point, std::int64_t cyc
               " (point " + std::to_string(point) + ")");
   port_.claim(cycle);
   ++updates_;
+  if (busy_) {
+    if (cycle > busy_until_) {
+      if (busy_until_ >= 0) busy_->set(clock_->time_of(busy_until_), 0);
+      busy_->set(clock_->time_of(cycle), 1);
+    }
+    busy_until_ = std::max(busy_until_, cycle + adder_);
+  }
   return cycle + adder_;
+}
+
+void AccumulatorBank::flush() {
+  if (busy_ && busy_until_ >= 0) busy_->set(clock_->time_of(busy_until_), 0);
+  busy_until_ = -1;
 }
 
 // --- AccumulationFabric
@@ -257,7 +271,17 @@ void IssueStage::issue_thread() {
       if (stall == issue::Block::bank_conflict) ++stalls.bank_conflict;
       if (stall == issue::Block::operand_wait) ++stalls.operand_wait;
       if (issued > 0) results_.expect_results(D);
-      if (next == total) break;
+      if (stall_) {
+        issued_->set(sc_core::sc_time_stamp(), issued);
+        stall_->set(sc_core::sc_time_stamp(), static_cast<std::uint64_t>(stall));
+      }
+      if (next == total) {
+        if (stall_) {
+          issued_->set(clock_.time_of(cycle + 1), 0);
+          stall_->set(clock_.time_of(cycle + 1), 0);
+        }
+        break;
+      }
       std::int64_t wake = cycle + 1;
       if (stall == issue::Block::none) {
         // Every unit busy: sleep until the first one is free again.
@@ -266,6 +290,7 @@ void IssueStage::issue_thread() {
           soonest = std::min(soonest, u.free_at());
         wake = std::max(cycle + 1, soonest);
       }
+      if (stall_ && wake > cycle + 1) issued_->set(clock_.time_of(cycle + 1), 0);
       sc_core::wait(clock_.cycles(wake - cycle));
     }
     done_.notify(sc_core::SC_ZERO_TIME);
@@ -324,6 +349,10 @@ std::uint64_t NodeUpdateUnit::cycles_for(std::size_t points) const {
 
 std::uint64_t NodeUpdateUnit::run(std::size_t points) {
   const std::uint64_t cycles = cycles_for(points);
+  if (busy_ && cycles > 0) {
+    busy_->set(sc_core::sc_time_stamp(), 1);
+    busy_->set(sc_core::sc_time_stamp() + clock_.cycles(static_cast<std::int64_t>(cycles)), 0);
+  }
   if (cycles > 0) sc_core::wait(clock_.cycles(static_cast<std::int64_t>(cycles)));
   return cycles;
 }
@@ -362,6 +391,7 @@ void NodeUpdateUnit::lanes_method() {
   if (now <= previous_step_last_entry_) return wake_at(previous_step_last_entry_ + 1);
   const std::size_t points = degree_->size();
   auto& queue = waiting_[step_];
+  if (busy_) busy_->set(sc_core::sc_time_stamp(), 1);
   while (used_ < lanes_ && !queue.empty() && queue.top().first <= now) {
     const std::uint32_t p = queue.top().second;
     queue.pop();
@@ -377,6 +407,7 @@ void NodeUpdateUnit::lanes_method() {
     waiting_.erase(step_);
     entered_ = 0;
     if (++step_ == steps_) {
+      if (busy_) busy_->set(clock_.time_of(written), 0);
       done_.notify(clock_.cycles(latency_));
       return;
     }
@@ -467,6 +498,17 @@ std::vector<StepTiming> ComputeEngine::run_streaming(std::size_t steps) {
     timings.push_back(streaming_step_timing(events, K, config_));
   }
   return timings;
+}
+
+void ComputeEngine::record_signals(sc_core::sc_time until) {
+  recorder_ = std::make_unique<SignalRecorder>(until);
+  for (ElementUnit& u : units)
+    u.record(recorder_->add(u.name(), "busy", 1));
+  for (AccumulatorBank& b : fabric.banks)
+    b.record(recorder_->add(b.name(), "busy", 1), &clock);
+  issue.record(recorder_->add(issue.name(), "issued", 16),
+               recorder_->add(issue.name(), "stall_cause", 3));
+  node_update_unit.record(recorder_->add(node_update_unit.name(), "busy", 1));
 }
 
 std::uint64_t ComputeEngine::node_update() {

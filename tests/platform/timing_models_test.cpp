@@ -5,6 +5,8 @@
 // the models share the datapath and the issue rules, and differ in how time is kept.
 
 #include <fstream>
+#include <map>
+#include <sstream>
 
 #include <gtest/gtest.h>
 
@@ -133,6 +135,105 @@ TEST(TimingModels, StreamingOnTheSpatialFabricIsRefused) {
   EXPECT_NE(r.output.find("accelerator.overlap: streaming is modelled for the banked fabric"),
             std::string::npos)
       << r.output;
+}
+
+}  // namespace
+}  // namespace rheosim::testing
+
+namespace rheosim::testing {
+namespace {
+
+// A VCD file as signal name ("scope.name") -> changes (time in ps, value).
+std::map<std::string, std::vector<std::pair<std::uint64_t, std::uint64_t>>> read_vcd(
+    const std::string& path) {
+  std::ifstream in(path);
+  std::map<std::string, std::string> names;  // id -> scope.name
+  std::map<std::string, std::vector<std::pair<std::uint64_t, std::uint64_t>>> signals;
+  std::string line, scope;
+  std::uint64_t now = 0;
+  while (std::getline(in, line)) {
+    std::istringstream words(line);
+    std::string first;
+    words >> first;
+    if (first == "$scope") {
+      std::string kind;
+      words >> kind >> scope;
+    } else if (first == "$var") {
+      std::string type, width, id, name;
+      words >> type >> width >> id >> name;
+      names[id] = scope + "." + name;
+    } else if (!first.empty() && first[0] == '#') {
+      now = std::stoull(first.substr(1));
+    } else if (!first.empty() && first[0] == 'b') {
+      std::string id;
+      words >> id;
+      signals[names[id]].emplace_back(now, std::stoull(first.substr(1), nullptr, 2));
+    } else if (!first.empty() && (first[0] == '0' || first[0] == '1') &&
+               names.count(first.substr(1))) {
+      signals[names[first.substr(1)]].emplace_back(now, first[0] == '1' ? 1 : 0);
+    }
+  }
+  return signals;
+}
+
+TEST(TimingModels, StructuralTraceHoldsTheModulesSignals) {
+  const std::string dir = test_temp_dir();
+  const std::string vcd = dir + "/structural.vcd";
+  const std::string cmd = std::string(RHEOSIM_EXE) + " run " + kScenarios +
+                          "/push_release.json -q --out " + dir + "/structural_trace --vcd " + vcd +
+                          " --set accelerator.model=structural --set accelerator.banks=7"
+                          " --set accelerator.node_read_ports=9 --set time.duration_s=0.001"
+                          " --set trace.window_s=0.0005";
+  const CommandResult r = run_command(cmd);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  std::ifstream report_file(dir + "/structural_trace/report.json");
+  const nlohmann::json report = nlohmann::json::parse(report_file);
+  const auto signals = read_vcd(vcd);
+  // A busy signal per unit and per bank. Nine read ports feed four elements a cycle, which
+  // the first free units (in index order) take: units 0 to 3 work, the others never do.
+  std::size_t units = 0, banks = 0, working_units = 0;
+  for (const auto& [name, changes] : signals) {
+    const bool unit = name.find("soc.accelerator.compute.unit_") == 0;
+    const bool bank = name.find("soc.accelerator.compute.fabric.bank_") == 0;
+    units += unit;
+    banks += bank;
+    if (unit) working_units += changes.size() > 1;
+    if (bank) {
+      EXPECT_GT(changes.size(), 1u) << name;  // every bank takes updates
+    }
+  }
+  EXPECT_EQ(units, 16u);
+  EXPECT_EQ(banks, 7u);
+  EXPECT_GE(working_units, 1u);
+  EXPECT_LE(working_units, 4u);
+  EXPECT_GT(signals.at("soc.accelerator.compute.unit_0.busy").size(), 2u);
+  // By value: the stall-cause waveform of the first step, integrated over time, gives the
+  // report's stall cycles per step for each cause (every step has the same timing).
+  const auto& stall = signals.at("soc.accelerator.compute.issue.stall_cause");
+  const auto& node_update = signals.at("soc.accelerator.compute.node_update.busy");
+  ASSERT_FALSE(node_update.empty());
+  std::uint64_t first_node_update = 0;
+  for (const auto& [t, v] : node_update)
+    if (v == 1) {
+      first_node_update = t;
+      break;
+    }
+  const double period_ps = 1e12 / 2e8;
+  std::map<std::uint64_t, double> cycles_by_cause;
+  for (std::size_t i = 0; i + 1 < stall.size() && stall[i + 1].first <= first_node_update; ++i)
+    cycles_by_cause[stall[i].second] +=
+        static_cast<double>(stall[i + 1].first - stall[i].first) / period_ps;
+  const auto& expected = report["hw"]["stall_cycles"];
+  EXPECT_GT(expected["memory_port"].get<double>() + expected["bank_conflict"].get<double>(), 0.0);
+  EXPECT_DOUBLE_EQ(cycles_by_cause[1], expected["memory_port"].get<double>());
+  EXPECT_DOUBLE_EQ(cycles_by_cause[2], expected["raw_hazard"].get<double>());
+  EXPECT_DOUBLE_EQ(cycles_by_cause[3], expected["bank_conflict"].get<double>());
+  // The node update is busy for its cycles per step: the first pulse after the initial value.
+  ASSERT_GE(node_update.size(), 3u);
+  EXPECT_EQ(node_update[1].second, 1u);
+  EXPECT_EQ(node_update[2].second, 0u);
+  EXPECT_DOUBLE_EQ(static_cast<double>(node_update[2].first - node_update[1].first) / period_ps,
+                   report["hw"]["cycles_by_phase"]["node_update"].get<double>());
 }
 
 }  // namespace
