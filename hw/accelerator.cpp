@@ -42,10 +42,6 @@ Accelerator::Accelerator(const sc_core::sc_module_name& name, const AcceleratorC
 
 Accelerator::~Accelerator() = default;
 
-std::uint64_t Accelerator::reg(const char* name) const {
-  return registers_->reg(name).value();
-}
-
 std::optional<std::uint64_t> Accelerator::unless_busy(std::uint64_t,
                                                       std::uint64_t new_value) const {
   // Configuration cannot change under a running command: the write is refused with a TLM
@@ -61,74 +57,81 @@ void Accelerator::build_registers() {
     return &bank.add({name, offset, width, value, RegisterAccess::ro, nullptr, nullptr});
   };
   auto config = [&](const char* name, std::uint64_t offset, unsigned width) {
-    bank.add({name, offset, width, 0, RegisterAccess::rw, nullptr,
-              [this](std::uint64_t o, std::uint64_t n) { return unless_busy(o, n); }});
+    return &bank.add({name, offset, width, 0, RegisterAccess::rw, nullptr,
+                      [this](std::uint64_t o, std::uint64_t n) { return unless_busy(o, n); }});
   };
-  ro("id", reg::kId, kDeviceId);
-  ro("format", reg::kFormat, real_bytes(config_.number_format));
-  ro("element_units", reg::kElementUnits, config_.element_units);
-  ro("initiation_interval", reg::kInitiationInterval, config_.initiation_interval);
-  ro("adder_latency", reg::kAdderLatency, config_.adder_latency_cycles);
-  ro("banks", reg::kBanks, config_.banks);
-  ro("point_capacity", reg::kPointCapacity, config_.point_capacity);
-  ro("element_capacity", reg::kElementCapacity, config_.element_capacity);
-  ro("material_capacity", reg::kMaterialCapacity, config_.material_capacity);
-  bank.add({"control", reg::kControl, 4, 0, RegisterAccess::rw, nullptr,
-            [this](std::uint64_t, std::uint64_t value) -> std::optional<std::uint64_t> {
-              const std::uint64_t command = value & kCommandMask;
-              if (busy_ || command < 1 || command > 4) return std::nullopt;  // misuse: TLM error
-              if (value & kStart) {
-                busy_ = true;
-                done_ = failed_ = false;
-                start_event_.notify(sc_core::SC_ZERO_TIME);
-              }
-              return command;
-            }});
-  bank.add({"status", reg::kStatus, 4, 0, RegisterAccess::ro,
-            [this](std::uint64_t) -> std::uint64_t {
-              return (busy_ ? kBusy : 0u) | (done_ ? kDone : 0u) | (failed_ ? kError : 0u);
-            },
-            nullptr});
-  ro("error_code", reg::kErrorCode, 0);
-  ro("error_index", reg::kErrorIndex, 0);
-  bank.add({"irq_enable", reg::kIrqEnable, 4, 0, RegisterAccess::rw, nullptr,
-            [this](std::uint64_t, std::uint64_t value) -> std::optional<std::uint64_t> {
-              irq_event_.notify(sc_core::SC_ZERO_TIME);
-              return value & (kIrqDone | kIrqError);
-            }});
-  bank.add({"irq_status", reg::kIrqStatus, 4, 0, RegisterAccess::w1c, nullptr,
-            [this](std::uint64_t, std::uint64_t value) -> std::optional<std::uint64_t> {
-              irq_event_.notify(sc_core::SC_ZERO_TIME);
-              return value;
-            }});
-  config("steps", reg::kSteps, 4);
-  config("flags", reg::kFlags, 4);
-  config("point_count", reg::kPointCount, 4);
-  config("element_count", reg::kElementCount, 4);
-  config("probe_count", reg::kProbeCount, 4);
-  config("material_count", reg::kMaterialCount, 4);
-  ro("step_counter", reg::kStepCounter, 0, 8);
-  ro("error_address", reg::kErrorAddress, 0, 8);
-  config("dt", reg::kDt, 8);
-  config("min_length", reg::kMinLength, 8);
-  config("drive_direction_x", reg::kDriveDirection, 8);
-  config("drive_direction_y", reg::kDriveDirection + 8, 8);
-  config("drive_direction_z", reg::kDriveDirection + 16, 8);
-  config("element_table", reg::kElementTable, 8);
-  config("point_table", reg::kPointTable, 8);
-  config("state_table", reg::kStateTable, 8);
-  config("damper_table", reg::kDamperTable, 8);
-  config("external_table", reg::kExternalTable, 8);
-  config("force_table", reg::kForceTable, 8);
-  config("damper_rate_table", reg::kDamperRateTable, 8);
-  config("drive_table", reg::kDriveTable, 8);
-  config("probe_list", reg::kProbeList, 8);
-  config("probe_table", reg::kProbeTable, 8);
-  config("material_table", reg::kMaterialTable, 8);
+  regs_.id = ro("id", reg::kId, kDeviceId);
+  regs_.format = ro("format", reg::kFormat, real_bytes(config_.number_format));
+  regs_.element_units = ro("element_units", reg::kElementUnits, config_.element_units);
+  regs_.initiation_interval =
+      ro("initiation_interval", reg::kInitiationInterval, config_.initiation_interval);
+  regs_.adder_latency = ro("adder_latency", reg::kAdderLatency, config_.adder_latency_cycles);
+  regs_.banks = ro("banks", reg::kBanks, config_.banks);
+  regs_.point_capacity = ro("point_capacity", reg::kPointCapacity, config_.point_capacity);
+  regs_.element_capacity = ro("element_capacity", reg::kElementCapacity, config_.element_capacity);
+  regs_.material_capacity =
+      ro("material_capacity", reg::kMaterialCapacity, config_.material_capacity);
+  regs_.control =
+      &bank.add({"control", reg::kControl, 4, 0, RegisterAccess::rw, nullptr,
+                 [this](std::uint64_t, std::uint64_t value) -> std::optional<std::uint64_t> {
+                   const std::uint64_t command = value & kCommandMask;
+                   if (busy_ || command < 1 || command > 4)
+                     return std::nullopt;  // misuse: TLM error
+                   if (value & kStart) {
+                     busy_ = true;
+                     done_ = failed_ = false;
+                     start_event_.notify(sc_core::SC_ZERO_TIME);
+                   }
+                   return command;
+                 }});
+  regs_.status =
+      &bank.add({"status", reg::kStatus, 4, 0, RegisterAccess::ro,
+                 [this](std::uint64_t) -> std::uint64_t {
+                   return (busy_ ? kBusy : 0u) | (done_ ? kDone : 0u) | (failed_ ? kError : 0u);
+                 },
+                 nullptr});
+  regs_.error_code = ro("error_code", reg::kErrorCode, 0);
+  regs_.error_index = ro("error_index", reg::kErrorIndex, 0);
+  regs_.irq_enable =
+      &bank.add({"irq_enable", reg::kIrqEnable, 4, 0, RegisterAccess::rw, nullptr,
+                 [this](std::uint64_t, std::uint64_t value) -> std::optional<std::uint64_t> {
+                   irq_event_.notify(sc_core::SC_ZERO_TIME);
+                   return value & (kIrqDone | kIrqError);
+                 }});
+  regs_.irq_status =
+      &bank.add({"irq_status", reg::kIrqStatus, 4, 0, RegisterAccess::w1c, nullptr,
+                 [this](std::uint64_t, std::uint64_t value) -> std::optional<std::uint64_t> {
+                   irq_event_.notify(sc_core::SC_ZERO_TIME);
+                   return value;
+                 }});
+  regs_.steps = config("steps", reg::kSteps, 4);
+  regs_.flags = config("flags", reg::kFlags, 4);
+  regs_.point_count = config("point_count", reg::kPointCount, 4);
+  regs_.element_count = config("element_count", reg::kElementCount, 4);
+  regs_.probe_count = config("probe_count", reg::kProbeCount, 4);
+  regs_.material_count = config("material_count", reg::kMaterialCount, 4);
+  regs_.step_counter = ro("step_counter", reg::kStepCounter, 0, 8);
+  regs_.error_address = ro("error_address", reg::kErrorAddress, 0, 8);
+  regs_.dt = config("dt", reg::kDt, 8);
+  regs_.min_length = config("min_length", reg::kMinLength, 8);
+  regs_.drive_direction_x = config("drive_direction_x", reg::kDriveDirection, 8);
+  regs_.drive_direction_y = config("drive_direction_y", reg::kDriveDirection + 8, 8);
+  regs_.drive_direction_z = config("drive_direction_z", reg::kDriveDirection + 16, 8);
+  regs_.element_table = config("element_table", reg::kElementTable, 8);
+  regs_.point_table = config("point_table", reg::kPointTable, 8);
+  regs_.state_table = config("state_table", reg::kStateTable, 8);
+  regs_.damper_table = config("damper_table", reg::kDamperTable, 8);
+  regs_.external_table = config("external_table", reg::kExternalTable, 8);
+  regs_.force_table = config("force_table", reg::kForceTable, 8);
+  regs_.damper_rate_table = config("damper_rate_table", reg::kDamperRateTable, 8);
+  regs_.drive_table = config("drive_table", reg::kDriveTable, 8);
+  regs_.probe_list = config("probe_list", reg::kProbeList, 8);
+  regs_.probe_table = config("probe_table", reg::kProbeTable, 8);
+  regs_.material_table = config("material_table", reg::kMaterialTable, 8);
 }
 
 void Accelerator::irq_method() {
-  const std::uint64_t pending = reg("irq_status") & reg("irq_enable");
+  const std::uint64_t pending = regs_.irq_status->value() & regs_.irq_enable->value();
   irq.write(pending != 0);
 }
 
@@ -136,27 +139,27 @@ void Accelerator::control_thread() {
   while (true) {
     sc_core::wait(start_event_);
     const sc_core::sc_time start = sc_core::sc_time_stamp();
-    const auto command = static_cast<Command>(reg("control"));
+    const auto command = static_cast<Command>(regs_.control->value());
     bool ok = true;
     try {
       execute(command);
     } catch (const CommandFailure& f) {
       ok = false;
-      registers_->reg("error_code").set(static_cast<std::uint64_t>(f.code));
-      registers_->reg("error_index").set(f.index);
-      registers_->reg("error_address").set(f.address);
+      regs_.error_code->set(static_cast<std::uint64_t>(f.code));
+      regs_.error_index->set(f.index);
+      regs_.error_address->set(f.address);
     }
     dma_->sync();  // the command ends at the time it has been charged
     if (start < trace_until_)
       phases_.push_back({start, sc_core::sc_time_stamp(), PhaseSpan::command});
-    registers_->reg("step_counter").set(step_counter_);
+    regs_.step_counter->set(step_counter_);
     stats_.busy += sc_core::sc_time_stamp() - start;
     ++stats_.commands;
     busy_ = false;
     done_ = ok;
     failed_ = !ok;
-    if (ok) registers_->reg("error_code").set(0);
-    tlmlib::Register& status = registers_->reg("irq_status");
+    if (ok) regs_.error_code->set(0);
+    tlmlib::Register& status = *regs_.irq_status;
     status.set(status.value() | (ok ? kIrqDone : kIrqError));
     irq_event_.notify(sc_core::SC_ZERO_TIME);
   }
@@ -289,8 +292,8 @@ void Accelerator::charge(std::uint64_t cycles, PhaseSpan::Phase phase) {
 }
 
 void Accelerator::load() {
-  const std::size_t points = reg("point_count"), elements = reg("element_count");
-  const std::size_t probes = reg("probe_count"), materials = reg("material_count");
+  const std::size_t points = regs_.point_count->value(), elements = regs_.element_count->value();
+  const std::size_t probes = regs_.probe_count->value(), materials = regs_.material_count->value();
   if (points == 0 || points > config_.point_capacity)
     throw CommandFailure{ErrorCode::bad_configuration, static_cast<std::uint32_t>(points)};
   if (elements > config_.element_capacity || probes > points ||
@@ -301,19 +304,19 @@ void Accelerator::load() {
   // memories as they were.
   std::vector<std::uint8_t> element_bytes, material_bytes, point_bytes, state_bytes, damper_bytes,
       external_bytes, probe_bytes;
-  dma_read("elements", reg("element_table"), elements * element_record_bytes(rb));
+  dma_read("elements", regs_.element_table->value(), elements * element_record_bytes(rb));
   element_bytes.swap(staging_);
-  dma_read("materials", reg("material_table"), materials * material_record_bytes(rb));
+  dma_read("materials", regs_.material_table->value(), materials * material_record_bytes(rb));
   material_bytes.swap(staging_);
-  dma_read("points", reg("point_table"), points * point_record_bytes(rb));
+  dma_read("points", regs_.point_table->value(), points * point_record_bytes(rb));
   point_bytes.swap(staging_);
-  dma_read("state", reg("state_table"), points * state_record_bytes(rb));
+  dma_read("state", regs_.state_table->value(), points * state_record_bytes(rb));
   state_bytes.swap(staging_);
-  dma_read("damper", reg("damper_table"), elements * rb);
+  dma_read("damper", regs_.damper_table->value(), elements * rb);
   damper_bytes.swap(staging_);
-  dma_read("external", reg("external_table"), points * 3 * rb);
+  dma_read("external", regs_.external_table->value(), points * 3 * rb);
   external_bytes.swap(staging_);
-  dma_read("probe list", reg("probe_list"), probes * 4);
+  dma_read("probe list", regs_.probe_list->value(), probes * 4);
   probe_bytes.swap(staging_);
   for (std::size_t k = 0; k < elements; ++k) {
     const std::uint8_t* p = element_bytes.data() + k * element_record_bytes(rb);
@@ -331,10 +334,11 @@ void Accelerator::load() {
   datapath_->load_damper(damper_bytes);
   datapath_->load_external(external_bytes);
   datapath_->load_probe_list(probe_bytes, probes);
-  const double direction[3] = {bits_double(reg("drive_direction_x")),
-                               bits_double(reg("drive_direction_y")),
-                               bits_double(reg("drive_direction_z"))};
-  datapath_->set_constants(bits_double(reg("dt")), bits_double(reg("min_length")), direction);
+  const double direction[3] = {bits_double(regs_.drive_direction_x->value()),
+                               bits_double(regs_.drive_direction_y->value()),
+                               bits_double(regs_.drive_direction_z->value())};
+  datapath_->set_constants(bits_double(regs_.dt->value()), bits_double(regs_.min_length->value()),
+                           direction);
   issue_trace_.clear();
   step_counter_ = 0;
   loaded_ = true;
@@ -356,19 +360,19 @@ void Accelerator::load() {
 
 void Accelerator::run_steps() {
   if (!loaded_) throw CommandFailure{ErrorCode::bad_command};
-  const std::size_t steps = reg("steps");
-  const std::uint64_t flags = reg("flags");
+  const std::size_t steps = regs_.steps->value();
+  const std::uint64_t flags = regs_.flags->value();
   const bool driving = flags & kDriveEnable;
   const unsigned rb = real_bytes(config_.number_format);
   if (flags & kExternalDirty) {
-    dma_read("external", reg("external_table"), datapath_->points() * 3 * rb);
+    dma_read("external", regs_.external_table->value(), datapath_->points() * 3 * rb);
     datapath_->load_external(staging_);
-    registers_->reg("flags").set(flags & ~std::uint64_t{kExternalDirty});
+    regs_.flags->set(flags & ~std::uint64_t{kExternalDirty});
   }
   if (driving && steps > config_.drive_capacity_steps)
     throw CommandFailure{ErrorCode::bad_configuration, static_cast<std::uint32_t>(steps)};
   if (driving) {
-    dma_read("drive", reg("drive_table"), steps * drive_record_bytes(rb));
+    dma_read("drive", regs_.drive_table->value(), steps * drive_record_bytes(rb));
     datapath_->load_drive(staging_, steps);
   }
   if (streaming()) {
@@ -385,7 +389,7 @@ void Accelerator::run_steps() {
     }
     charge_streaming_run(steps);
     datapath_->store_probe(outgoing_);
-    dma_write(reg("probe_table"), outgoing_);
+    dma_write(regs_.probe_table->value(), outgoing_);
     return;
   }
   if (compute_) {
@@ -403,7 +407,7 @@ void Accelerator::run_steps() {
       if (observer_) observer_(step_counter_, datapath_->view());
     }
     datapath_->store_probe(outgoing_);
-    dma_write(reg("probe_table"), outgoing_);
+    dma_write(regs_.probe_table->value(), outgoing_);
     return;
   }
   for (std::size_t j = 0; j < steps; ++j) {
@@ -433,16 +437,16 @@ void Accelerator::run_steps() {
   stats_.steps += n;
   account_force_passes(n, true);
   datapath_->store_probe(outgoing_);
-  dma_write(reg("probe_table"), outgoing_);
+  dma_write(regs_.probe_table->value(), outgoing_);
 }
 
 void Accelerator::evaluate() {
   if (!loaded_) throw CommandFailure{ErrorCode::bad_command};
   const unsigned rb = real_bytes(config_.number_format);
   std::vector<std::uint8_t> state_bytes;
-  dma_read("state", reg("state_table"), datapath_->points() * state_record_bytes(rb));
+  dma_read("state", regs_.state_table->value(), datapath_->points() * state_record_bytes(rb));
   state_bytes.swap(staging_);
-  dma_read("damper", reg("damper_table"), datapath_->elements() * rb);
+  dma_read("damper", regs_.damper_table->value(), datapath_->elements() * rb);
   datapath_->load_state(state_bytes);
   datapath_->load_damper(staging_);
   if (compute_) {
@@ -458,17 +462,17 @@ void Accelerator::evaluate() {
     account_force_passes(1, false);
   }
   datapath_->store_forces(outgoing_);
-  dma_write(reg("force_table"), outgoing_);
+  dma_write(regs_.force_table->value(), outgoing_);
   datapath_->store_damper_rate(outgoing_);
-  dma_write(reg("damper_rate_table"), outgoing_);
+  dma_write(regs_.damper_rate_table->value(), outgoing_);
 }
 
 void Accelerator::store() {
   if (!loaded_) throw CommandFailure{ErrorCode::bad_command};
   datapath_->store_state(outgoing_);
-  dma_write(reg("state_table"), outgoing_);
+  dma_write(regs_.state_table->value(), outgoing_);
   datapath_->store_damper(outgoing_);
-  dma_write(reg("damper_table"), outgoing_);
+  dma_write(regs_.damper_table->value(), outgoing_);
 }
 
 }  // namespace rheosim::hw

@@ -92,7 +92,7 @@ class Accelerator : public sc_core::sc_module {
   const std::vector<PhaseSpan>& phases() const { return phases_; }
 
  private:
-  void build_registers();
+  void build_registers();  // fills regs_
   std::optional<std::uint64_t> unless_busy(std::uint64_t old_value, std::uint64_t new_value) const;
   void control_thread();
   void irq_method();
@@ -109,7 +109,51 @@ class Accelerator : public sc_core::sc_module {
   ComputeStatus structural_force_pass();
   std::uint64_t structural_node_update();
   void note_phase(sc_core::sc_time start, PhaseSpan::Phase phase);
-  std::uint64_t reg(const char* name) const;
+
+  // Every register, as the register block holds it (device_abi.hpp has the map): the model
+  // reads and sets them through these, never by name.
+  struct DeviceRegisters {
+    tlmlib::Register* id = nullptr;
+    tlmlib::Register* format = nullptr;
+    tlmlib::Register* element_units = nullptr;
+    tlmlib::Register* initiation_interval = nullptr;
+    tlmlib::Register* adder_latency = nullptr;
+    tlmlib::Register* banks = nullptr;
+    tlmlib::Register* point_capacity = nullptr;
+    tlmlib::Register* element_capacity = nullptr;
+    tlmlib::Register* material_capacity = nullptr;
+    tlmlib::Register* error_code = nullptr;
+    tlmlib::Register* error_index = nullptr;
+    tlmlib::Register* steps = nullptr;
+    tlmlib::Register* flags = nullptr;
+    tlmlib::Register* point_count = nullptr;
+    tlmlib::Register* element_count = nullptr;
+    tlmlib::Register* probe_count = nullptr;
+    tlmlib::Register* material_count = nullptr;
+    tlmlib::Register* step_counter = nullptr;
+    tlmlib::Register* error_address = nullptr;
+    tlmlib::Register* dt = nullptr;
+    tlmlib::Register* min_length = nullptr;
+    tlmlib::Register* drive_direction_x = nullptr;
+    tlmlib::Register* drive_direction_y = nullptr;
+    tlmlib::Register* drive_direction_z = nullptr;
+    tlmlib::Register* element_table = nullptr;
+    tlmlib::Register* point_table = nullptr;
+    tlmlib::Register* state_table = nullptr;
+    tlmlib::Register* damper_table = nullptr;
+    tlmlib::Register* external_table = nullptr;
+    tlmlib::Register* force_table = nullptr;
+    tlmlib::Register* damper_rate_table = nullptr;
+    tlmlib::Register* drive_table = nullptr;
+    tlmlib::Register* probe_list = nullptr;
+    tlmlib::Register* probe_table = nullptr;
+    tlmlib::Register* material_table = nullptr;
+    tlmlib::Register* control = nullptr;
+    tlmlib::Register* status = nullptr;
+    tlmlib::Register* irq_enable = nullptr;
+    tlmlib::Register* irq_status = nullptr;
+  };
+  DeviceRegisters regs_;
 
   sc_core::sc_time period_;
   std::unique_ptr<Datapath> datapath_;
