@@ -32,10 +32,10 @@ Accelerator::Accelerator(const sc_core::sc_module_name& name, const AcceleratorC
       datapath_(make_datapath(config)),
       compute_(config.model == TimingModel::structural
                    ? std::make_unique<structural::ComputeEngine>("compute", config)
-                   : nullptr) {
+                   : nullptr),
+      controller_("controller", [this] { control_thread(); }) {
   build_registers();
   SC_HAS_PROCESS(Accelerator);
-  SC_THREAD(control_thread);
   SC_METHOD(irq_method);
   sensitive << irq_event_;
 }

@@ -41,6 +41,22 @@ struct PhaseSpan {
   Phase phase;
 };
 
+// The controller: takes each command the registers start and sequences it through the DMA
+// engine and the compute side (the accelerator's command loop runs in its thread).
+class Controller : public sc_core::sc_module {
+ public:
+  Controller(const sc_core::sc_module_name& name, std::function<void()> command_loop)
+      : sc_module(name), command_loop_(std::move(command_loop)) {
+    SC_HAS_PROCESS(Controller);
+    SC_THREAD(run);
+  }
+  const char* kind() const override { return "Controller"; }
+
+ private:
+  void run() { command_loop_(); }
+  std::function<void()> command_loop_;
+};
+
 // The accelerator: control and status registers, a DMA engine, local memories and the
 // datapath (element circuits, accumulation fabric, node-update unit), and an interrupt line.
 // Commands and registers are defined in sw/driver/device_abi.hpp. With the analytic model
@@ -94,7 +110,7 @@ class Accelerator : public sc_core::sc_module {
  private:
   void build_registers();  // fills regs_
   std::optional<std::uint64_t> unless_busy(std::uint64_t old_value, std::uint64_t new_value) const;
-  void control_thread();
+  void control_thread();  // the controller's command loop
   void irq_method();
   void execute(device::Command command);
   void load();
@@ -158,7 +174,8 @@ class Accelerator : public sc_core::sc_module {
   sc_core::sc_time period_;
   std::unique_ptr<Datapath> datapath_;
   std::unique_ptr<structural::ComputeEngine> compute_;  // structural model only
-  StreamingTiming streaming_;                           // analytic model, overlap = streaming
+  Controller controller_;
+  StreamingTiming streaming_;  // analytic model, overlap = streaming
   bool streaming() const { return config_.overlap == Overlap::streaming; }
   void charge_streaming_run(std::size_t steps);
   StepTiming timing_;
