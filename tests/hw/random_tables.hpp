@@ -1,9 +1,12 @@
 #pragma once
 
-// Random element tables and accelerator configurations for the timing-model tests.
+// Random element tables and accelerator configurations for the timing-model tests, and a
+// brute-force reference of the issue rules.
 
+#include <algorithm>
 #include <cstdint>
 #include <random>
+#include <set>
 #include <sstream>
 #include <string>
 #include <utility>
@@ -14,6 +17,68 @@
 namespace rheosim::hw::testing {
 
 using Ends = std::vector<std::pair<std::uint32_t, std::uint32_t>>;
+
+// An independent brute-force reference of the banked fabric's issue rules (step_timing.hpp,
+// issue_rules.hpp), sharing no code with them: a plain cycle-by-cycle simulator that keeps
+// every bank-port claim ever made (a set per bank), looks at every unit every cycle and never
+// skips a cycle.
+struct Reference {
+  std::uint64_t elements_cycles = 0, accumulate_cycles = 0, issue_span_cycles = 0;
+  std::uint64_t memory_port = 0, raw_hazard = 0, bank_conflict = 0;
+};
+
+inline Reference brute_force(const Ends& ends, std::size_t points, const AcceleratorConfig& c) {
+  const std::uint64_t D = c.pipeline_depth_cycles, A = c.adder_latency_cycles;
+  const std::uint64_t II = c.initiation_interval;
+  const std::uint32_t B = c.banks;
+  const std::uint32_t read_ports = c.node_read_ports ? c.node_read_ports : 2 * c.element_units;
+  std::vector<std::uint64_t> unit_busy_until(c.element_units, 0);  // free when <= cycle
+  std::vector<std::uint64_t> point_last_done(points, 0);           // the last update's adder exit
+  std::vector<std::set<std::uint64_t>> port_claims(B);  // every cycle a bank's port was used
+  Reference r;
+  std::uint64_t last_issue = 0, last_done = 0;
+  std::size_t next = 0;
+  for (std::uint64_t cycle = 0; next < ends.size(); ++cycle) {
+    std::uint32_t reads = 0;
+    int cause = 0;
+    while (next < ends.size()) {
+      std::size_t unit = unit_busy_until.size();
+      for (std::size_t u = 0; u < unit_busy_until.size(); ++u)
+        if (unit_busy_until[u] <= cycle) {
+          unit = u;
+          break;
+        }
+      if (unit == unit_busy_until.size()) break;  // every unit busy: not a stall
+      const std::uint32_t s = ends[next].first, e = ends[next].second;
+      const std::uint64_t start_update = cycle + D;
+      const std::uint64_t end_update = start_update + (s % B == e % B ? 1 : 0);
+      if (reads + 2 > read_ports) {
+        cause = 1;
+      } else if (point_last_done[s] > start_update || point_last_done[e] > end_update) {
+        cause = 2;
+      } else if (port_claims[s % B].count(start_update) || port_claims[e % B].count(end_update)) {
+        cause = 3;
+      }
+      if (cause) break;
+      port_claims[s % B].insert(start_update);
+      port_claims[e % B].insert(end_update);
+      point_last_done[s] = start_update + A;
+      point_last_done[e] = end_update + A;
+      last_done = std::max({last_done, start_update + A, end_update + A});
+      unit_busy_until[unit] = cycle + II;
+      reads += 2;
+      last_issue = cycle;
+      ++next;
+    }
+    r.memory_port += cause == 1;
+    r.raw_hazard += cause == 2;
+    r.bank_conflict += cause == 3;
+  }
+  r.elements_cycles = last_issue + D;
+  r.accumulate_cycles = last_done - r.elements_cycles;
+  r.issue_span_cycles = last_issue + II;
+  return r;
+}
 
 // Random configurations and tables that provoke every cause: few points (RAW), few banks
 // (bank conflicts), ends a multiple of the bank count apart (both updates in one bank), odd

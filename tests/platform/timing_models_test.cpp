@@ -10,6 +10,11 @@
 
 #include <gtest/gtest.h>
 
+#include "sw/golden/element_table.hpp"
+#include "sw/scenario/config_object.hpp"
+#include "sw/scenario/scenario.hpp"
+#include "sw/scenario/scenario_file.hpp"
+#include "tests/hw/random_tables.hpp"
 #include "tests/support/rheosim_cli.hpp"
 
 namespace rheosim::testing {
@@ -124,6 +129,51 @@ TEST(TimingModels, StreamingOverlapShortensTheDefaultStepAndStaysBitExact) {
     const std::string a = file_bytes(dir + "/exact_none/" + output);
     EXPECT_FALSE(a.empty()) << output;
     EXPECT_EQ(a, file_bytes(dir + "/exact_streaming/" + output)) << output;
+  }
+}
+
+TEST(TimingModels, ReportedStallsAndPhasesEqualAnIndependentReference) {
+  // The default scenario in table order, with few banks, an odd number of read ports and
+  // II = 2: every cause of stall. The expected figures come from the brute-force reference
+  // simulator of the issue rules, run here on the same element table.
+  const std::string file = kScenarios + "/push_release.json";
+  const nlohmann::json doc = load_scenario_document(file, {});
+  const Scenario scenario = read_scenario(ConfigObject(doc, ""));
+  const ElementTable table = make_element_table(scenario.object);
+  hw::testing::Ends ends;
+  for (const ElementRecord& e : table.elements)
+    ends.emplace_back(e.start, e.end);
+  hw::AcceleratorConfig config;
+  config.banks = 5;
+  config.node_read_ports = 5;
+  config.initiation_interval = 2;
+  const std::size_t points = scenario.object.node_count();
+  const hw::testing::Reference expected = hw::testing::brute_force(ends, points, config);
+  ASSERT_GT(expected.memory_port, 0u);
+  ASSERT_GT(expected.raw_hazard, 0u);
+  ASSERT_GT(expected.bank_conflict, 0u);
+  for (const char* model : {"analytic", "structural"}) {
+    const nlohmann::json r =
+        run_report(file, std::string("reference_") + model,
+                   {"time.duration_s=0.0004", "accelerator.order=input", "accelerator.banks=5",
+                    "accelerator.node_read_ports=5", "accelerator.initiation_interval=2",
+                    std::string("accelerator.model=") + model});
+    ASSERT_TRUE(r.is_object()) << model;
+    const auto& stalls = r["hw"]["stall_cycles"];
+    const auto& phases = r["hw"]["cycles_by_phase"];
+    EXPECT_EQ(stalls["memory_port"].get<double>(), static_cast<double>(expected.memory_port))
+        << model;
+    EXPECT_EQ(stalls["raw_hazard"].get<double>(), static_cast<double>(expected.raw_hazard))
+        << model;
+    EXPECT_EQ(stalls["bank_conflict"].get<double>(), static_cast<double>(expected.bank_conflict))
+        << model;
+    EXPECT_EQ(phases["elements"].get<double>(), static_cast<double>(expected.elements_cycles))
+        << model;
+    EXPECT_EQ(phases["accumulate"].get<double>(), static_cast<double>(expected.accumulate_cycles))
+        << model;
+    // ceil(N / Q) - 1 + latency with the defaults Q = 4, latency 40.
+    EXPECT_EQ(phases["node_update"].get<double>(), static_cast<double>((points + 3) / 4 - 1 + 40))
+        << model;
   }
 }
 
