@@ -240,8 +240,8 @@ void Accelerator::charge_streaming_run(std::size_t steps) {
     ++stats_.steps;
   }
   timing_ = timings.back();
-  // The trace shows the overlapped RUN as one span of the node-update phase's colour is
-  // misleading: it is marked as elements, the phase it starts with.
+  // Overlapped phases cannot be drawn one after the other: the trace shows the RUN as one
+  // span, marked as the elements phase it starts with.
   if (start < trace_until_) phases_.push_back({start, dma_->current_time(), PhaseSpan::elements});
 }
 
