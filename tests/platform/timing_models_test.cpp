@@ -34,16 +34,18 @@ nlohmann::json run_report(const std::string& file, const std::string& name,
   return in ? nlohmann::json::parse(in, nullptr, false) : nlohmann::json();
 }
 
-// Runs `file` with both models and compares everything the accelerator's time decides.
-void expect_models_equal(const std::string& file, const std::string& name,
-                         std::vector<std::string> sets) {
+// Runs `file` with both models and compares everything the accelerator's time decides;
+// returns the structural model's report.
+nlohmann::json expect_models_equal(const std::string& file, const std::string& name,
+                                   std::vector<std::string> sets) {
   sets.insert(sets.begin(), "time.duration_s=0.002");  // a case may shorten it
   std::vector<std::string> analytic = sets, structural = sets;
   analytic.push_back("accelerator.model=analytic");
   structural.push_back("accelerator.model=structural");
   const nlohmann::json a = run_report(file, name + "_analytic", analytic);
   const nlohmann::json s = run_report(file, name + "_structural", structural);
-  ASSERT_TRUE(a.is_object() && s.is_object()) << name;
+  EXPECT_TRUE(a.is_object() && s.is_object()) << name;
+  if (!a.is_object() || !s.is_object()) return s;
   EXPECT_EQ(a["accelerator"]["model"], "analytic") << name;
   EXPECT_EQ(s["accelerator"]["model"], "structural") << name;
   EXPECT_EQ(a["steps_done"], s["steps_done"]) << name;
@@ -57,6 +59,7 @@ void expect_models_equal(const std::string& file, const std::string& name,
                           "accelerator_seconds_per_step", "meets_1khz"})
     EXPECT_EQ(a["timing"][key], s["timing"][key]) << name << " timing." << key;
   EXPECT_EQ(a["numerics"], s["numerics"]) << name;
+  return s;
 }
 
 TEST(TimingModels, StructuralEqualsAnalyticOnEveryShippedScenario) {
@@ -73,6 +76,16 @@ TEST(TimingModels, StructuralEqualsAnalyticInOtherFabricsOrdersAndPartitions) {
   expect_models_equal(file, "spatial_chain",
                       {"accelerator.fabric=spatial", "accelerator.adder_tree=chain"});
   expect_models_equal(file, "sw_integrate", {"partition=sw-integrate"});
+  // In the golden model's order the structural model's numbers are the golden model's bit for
+  // bit, in both partitions.
+  for (const char* partition : {"hw-integrate", "sw-integrate"}) {
+    const nlohmann::json s =
+        expect_models_equal(file, std::string("exact_") + partition,
+                            {std::string("partition=") + partition, "accelerator.order=input",
+                             "time.duration_s=0.0004"});
+    EXPECT_EQ(s["numerics"]["bit_exact"], true) << partition;
+    EXPECT_GT(s["numerics"]["checks"].get<double>(), 0.0) << partition;
+  }
   expect_models_equal(file, "streaming", {"accelerator.overlap=streaming"});
   expect_models_equal(file, "streaming_input",
                       {"accelerator.overlap=streaming", "accelerator.order=input",
