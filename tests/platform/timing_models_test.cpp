@@ -4,6 +4,7 @@
 // figures) and the numbers (lock-step comparison with the golden model) must be identical:
 // the models share the datapath and the issue rules, and differ in how time is kept.
 
+#include <cmath>
 #include <fstream>
 #include <map>
 #include <sstream>
@@ -187,6 +188,31 @@ TEST(TimingModels, ReportedStallsAndPhasesEqualAnIndependentReference) {
     // ceil(N / Q) - 1 + latency with the defaults Q = 4, latency 40.
     EXPECT_EQ(phases["node_update"].get<double>(), static_cast<double>((points + 3) / 4 - 1 + 40))
         << model;
+  }
+}
+
+TEST(TimingModels, SwIntegrateDmaOutTimeFollowsFromTheBytesAndTheBus) {
+  // sw-integrate: each step the accelerator writes the force table (3 N reals) and the
+  // damper-rate table (K reals) to DRAM, in bursts of at most 4096 bytes. Each burst costs the
+  // bus's fixed latency plus one beat per 16 bytes at 250 MHz, and DRAM's write latency; the
+  // host waits meanwhile, so nothing else is on the bus.
+  const std::string file = kScenarios + "/push_release.json";
+  for (const char* model : {"analytic", "structural"}) {
+    const nlohmann::json r =
+        run_report(file, std::string("dma_out_") + model,
+                   {"time.duration_s=0.0004", "partition=sw-integrate", "bus.width_bytes=16",
+                    "bus.clock_hz=2.5e8", "bus.latency_cycles=8", "dram.write_latency_ns=20",
+                    "accelerator.dma_burst_bytes=4096", "accelerator.clock_hz=2e8",
+                    std::string("accelerator.model=") + model});
+    ASSERT_TRUE(r.is_object()) << model;
+    const double points = r["lattice"]["nodes"].get<double>();
+    const double elements = r["lattice"]["elements"].get<double>();
+    double seconds = 0.0;
+    for (const double bytes : {3.0 * points * 8.0, elements * 8.0}) {
+      const double bursts = std::ceil(bytes / 4096.0);
+      seconds += (bursts * 8.0 + bytes / 16.0) / 2.5e8 + bursts * 20e-9;
+    }
+    EXPECT_NEAR(r["hw"]["cycles_by_phase"]["dma_out"].get<double>(), seconds * 2e8, 1e-6) << model;
   }
 }
 
