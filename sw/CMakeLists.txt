@@ -12,8 +12,8 @@ add_library(rheosim_sw STATIC
   scenario/scenario_file.cpp
   golden/element_table.cpp
   golden/force_pass.cpp
-  golden/force_engine.cpp
-  golden/force_engine_avx2.cpp
+  model/force_engine.cpp
+  model/force_engine_avx2.cpp
   golden/external_forces.cpp
   golden/step_rules.cpp
   golden/golden_model.cpp
@@ -32,4 +32,4 @@ target_include_directories(rheosim_sw PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(rheosim_sw PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json Threads::Threads)
 # The engine's AVX2 element pass is chosen at run time (ForceEngine), so the library still runs
 # on any x86-64; only this file may use AVX2 instructions. No -mfma: contraction stays off.
-set_source_files_properties(golden/force_engine_avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2")
+set_source_files_properties(model/force_engine_avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2")

@@ -6,8 +6,8 @@
 #include <benchmark/benchmark.h>
 
 #include "bench/sw/textbook_force_pass.hpp"
-#include "sw/golden/force_engine.hpp"
 #include "sw/golden/force_pass.hpp"
+#include "sw/model/force_engine.hpp"
 #include "sw/model/lattice.hpp"
 
 namespace {

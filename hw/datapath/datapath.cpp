@@ -6,6 +6,7 @@
 
 #include "sw/model/element_kernel.hpp"
 #include "sw/model/force_accumulation.hpp"
+#include "sw/model/force_engine.hpp"
 #include "sw/model/point_update.hpp"
 
 namespace rheosim::hw {
@@ -27,6 +28,7 @@ class LocalDatapath final : public Datapath {
       : fabric_(config.fabric), tree_(config.adder_tree) {}
 
   void load_elements(const std::vector<std::uint8_t>& bytes, std::size_t count) override {
+    engine_.reset();
     elements_.resize(count);
     const std::size_t rec = element_record_bytes(kReal);
     for (std::size_t k = 0; k < count; ++k) {
@@ -43,6 +45,7 @@ class LocalDatapath final : public Datapath {
   }
 
   void load_materials(const std::vector<std::uint8_t>& bytes, std::size_t count) override {
+    engine_.reset();
     materials_.resize(count);
     for (std::size_t m = 0; m < count; ++m) {
       const std::uint8_t* p = bytes.data() + m * material_record_bytes(kReal);
@@ -51,6 +54,7 @@ class LocalDatapath final : public Datapath {
   }
 
   void load_points(const std::vector<std::uint8_t>& bytes, std::size_t count) override {
+    engine_.reset();
     points_ = count;
     mass_.resize(count);
     x0_.resize(3 * count);
@@ -104,7 +108,13 @@ class LocalDatapath final : public Datapath {
     std::fill(force_.begin(), force_.end(), Real(0));
     PassExtremesT<Real> seen;
     const std::size_t count = elements_.size();
-    if (fabric_ == Fabric::banked || tree_ == AdderTree::chain) {
+    if constexpr (std::is_same_v<Real, double>) {
+      // In double precision the golden model's engine computes the element circuits and the
+      // fabric's per-point sums: the same bits as the loops below, in a fraction of the time.
+      if (!engine_) engine_ = make_engine();
+      seen = engine_->evaluate(x_.data(), v_.data(), damper_.data(), force_.data(),
+                               damper_rate_.data());
+    } else if (fabric_ == Fabric::banked || tree_ == AdderTree::chain) {
       // Each point's sum is built in table order from +0: the banked fabric's read-modify-
       // write adders (hazards only delay an update, never reorder it) and the spatial chain.
       seen = scatter_element_forces(elements_.data(), count, materials_.data(), x_.data(),
@@ -272,6 +282,20 @@ class LocalDatapath final : public Datapath {
     to.assign(from.begin(), from.end());
   }
 
+  // The fabric's order: per point from +0 in table order (banked, chain), or a pairwise
+  // tree over the terms in table order (spatial, balanced).
+  std::unique_ptr<ForceEngine> make_engine() const {
+    ElementTable table;
+    for (const ElementEntry<Real>& e : elements_)
+      table.elements.push_back({e.start, e.end, e.material, e.natural_length});
+    table.materials.assign(materials_.begin(), materials_.end());
+    ForceEngineOptions options;
+    options.order = fabric_ == Fabric::banked || tree_ == AdderTree::chain
+                        ? PointSumOrder::ascending
+                        : PointSumOrder::balanced;
+    return std::make_unique<ForceEngine>(table, points_, options);
+  }
+
   // The spatial fabric's wiring: for each point, its elements in table order, each entry
   // (position << 1) | (1 if the point is the element's end).
   void build_incidence() {
@@ -303,6 +327,7 @@ class LocalDatapath final : public Datapath {
   std::vector<Real> probe_x_, probe_f_;
   Real dt_ = 0, min_length_ = 0, direction_[3] = {0, 0, 0};
   std::vector<std::uint32_t> incidence_start_, incidence_;
+  std::unique_ptr<ForceEngine> engine_;  // double precision; built on the first force pass
   std::vector<Real> terms_, level_;
   std::vector<double> view_x_, view_v_, view_damper_, view_force_, view_damper_rate_;
 };

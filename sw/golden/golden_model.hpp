@@ -4,8 +4,8 @@
 #include <vector>
 
 #include "sw/golden/element_table.hpp"
-#include "sw/golden/force_engine.hpp"
 #include "sw/golden/step_rules.hpp"
+#include "sw/model/force_engine.hpp"
 #include "sw/scenario/scenario.hpp"
 
 namespace rheosim {

@@ -7,8 +7,8 @@
 
 #include <gtest/gtest.h>
 
-#include "sw/golden/force_engine.hpp"
 #include "sw/golden/force_pass.hpp"
+#include "sw/model/force_engine.hpp"
 #include "sw/model/lattice.hpp"
 
 namespace rheosim {

@@ -1,11 +1,11 @@
-#include "sw/golden/force_engine.hpp"
+#include "sw/model/force_engine.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <numeric>
 
-#include "sw/golden/force_engine_tables.hpp"
+#include "sw/model/force_engine_tables.hpp"
 #include "sw/model/point_order.hpp"
 
 namespace rheosim {

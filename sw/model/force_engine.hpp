@@ -4,7 +4,7 @@
 #include <memory>
 #include <vector>
 
-#include "sw/golden/element_table.hpp"
+#include "sw/model/element_table.hpp"
 #include "sw/model/force_accumulation.hpp"
 #include "sw/util/thread_pool.hpp"
 

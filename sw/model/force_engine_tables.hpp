@@ -5,7 +5,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "sw/golden/force_engine.hpp"
+#include "sw/model/force_engine.hpp"
 
 namespace rheosim {
 

@@ -4,7 +4,7 @@
 
 #include <immintrin.h>
 
-#include "sw/golden/force_engine_tables.hpp"
+#include "sw/model/force_engine_tables.hpp"
 
 namespace rheosim {
 
