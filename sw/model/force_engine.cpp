@@ -52,7 +52,8 @@ ForceEngine::ForceEngine(const ElementTable& table, std::size_t points,
   if (t.points_in_place) t.point_order = rank = identity;
 
   // Visit elements in the order of their lower internal point (then table order), so that
-  // consecutive elements read neighbouring points; in place, in table order.
+  // consecutive elements read neighbouring points and each point's terms are complete soon
+  // after its first one (a generated lattice lists all edges before the diagonals).
   std::vector<std::uint32_t> visit(K);
   std::iota(visit.begin(), visit.end(), 0u);
   auto lower = [&](std::uint32_t k) {
