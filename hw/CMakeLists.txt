@@ -12,6 +12,7 @@ add_library(rheosim_hw STATIC
   datapath/datapath.cpp
   accelerator.cpp
   resources/resource_model.cpp
+  numerics/fixed_point.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/default_cost_table.cpp
 )
 target_include_directories(rheosim_hw PUBLIC ${PROJECT_SOURCE_DIR})

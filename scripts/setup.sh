@@ -10,6 +10,7 @@ packages=(
   nlohmann-json3-dev    # scenario files and reports
   libcli11-dev          # command line
   libgtest-dev googletest libbenchmark-dev
+  libgmp-dev            # exact integers: the oracle of the fixed-point type's divide and root
   clang-format
   gnuplot-nox           # plots of design-space sweeps
 )

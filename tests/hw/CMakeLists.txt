@@ -6,3 +6,10 @@ target_link_libraries(test_hw_accelerator PRIVATE rheosim_platform rheosim_tlm_t
 
 rheosim_add_test_suite(test_hw_operator_counts operator_count_test.cpp)
 target_link_libraries(test_hw_operator_counts PRIVATE rheosim_hw rheosim_sc_main_stub)
+
+# SystemC's fixed-point types (SC_INCLUDE_FX) and GMP are the oracles of our own type.
+find_library(GMPXX_LIBRARY gmpxx REQUIRED)
+find_library(GMP_LIBRARY gmp REQUIRED)
+rheosim_add_test_suite(test_hw_fixed_point fixed_point_test.cpp)
+target_link_libraries(test_hw_fixed_point PRIVATE rheosim_hw rheosim_sc_main_stub ${GMPXX_LIBRARY}
+                      ${GMP_LIBRARY})
