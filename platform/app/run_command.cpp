@@ -11,6 +11,7 @@
 #include "platform/soc.hpp"
 #include "sw/scenario/scenario.hpp"
 #include "sw/util/progress.hpp"
+#include "sw/util/thread_pool.hpp"
 
 namespace rheosim::app {
 
@@ -23,6 +24,7 @@ struct RunArgs {
   std::string vcd;
   bool quiet = false;
   bool print_hierarchy = false;
+  unsigned threads = 0;  // 0: all hardware threads
 };
 
 double num(const nlohmann::json& j) {
@@ -133,6 +135,7 @@ int run(const RunArgs& args) {
   if (!args.out_dir.empty()) options.out_dir = args.out_dir;
   if (!args.vcd.empty()) options.vcd_path = args.vcd;
   options.progress = !args.quiet && ProgressMeter::stderr_is_terminal();
+  options.threads = args.threads ? args.threads : ThreadPool::hardware_threads();
   nlohmann::json report;
   try {
     report = platform::run_cosim(scenario, config, options, document);
@@ -163,6 +166,9 @@ void add_run_command(CLI::App& app, int& exit_code) {
   cmd->add_flag("--quiet,-q", args->quiet, "Print nothing but errors");
   cmd->add_flag("--print-hierarchy", args->print_hierarchy,
                 "Print the SystemC object tree (name, then kind) and exit without simulating");
+  cmd->add_option("--threads", args->threads,
+                  "Threads of the golden model and the datapath (default: all hardware threads)")
+      ->check(CLI::Range(1u, 1024u));
   cmd->callback([args, &exit_code] { exit_code = run(*args); });
 }
 
