@@ -9,8 +9,10 @@ set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS resources/default
 add_library(rheosim_hw STATIC
   accelerator_config.cpp
   timing/step_timing.cpp
+  timing/streaming_timing.cpp
   datapath/datapath.cpp
   accelerator.cpp
+  structural/structural_model.cpp
   resources/resource_model.cpp
   numerics/fixed_point.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/default_cost_table.cpp

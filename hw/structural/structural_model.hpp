@@ -1,0 +1,360 @@
+#pragma once
+
+// The structural timing model (accelerator.model = structural): the accelerator's compute
+// side as SystemC modules that block each other cycle by cycle.
+//
+//   IssueStage ──reads──> PointMemory (R read ports)
+//       │  asks ─────────> AccumulationFabric scoreboard (RAW per point, one port per bank)
+//       └─ dispatches ───> ElementUnit[P] (D-deep pipelines, one element every II cycles)
+//                             └─ results ──> AccumulationFabric: AccumulatorBank[B] (A-cycle
+//                                            read-modify-write pipelines, one port each)
+//   NodeUpdateUnit (Q lanes, its latency), after the last sum retires.
+//
+// Time is the accelerator clock (ClockDomain): every process waits whole cycles, and only a
+// module with work wakes (a process per unit per clock edge would be a thousand times
+// slower). Stalls are counted by the issue stage, with the cause named by the module that
+// refused: the point memory (ports) or the fabric (RAW, bank). The arithmetic is not here:
+// the accelerator's functional datapath computes the numbers, so they are the same whichever
+// model keeps time. The decisions use the shared issue rules (sw/driver/issue_rules.hpp);
+// the banks and the adders additionally check, where the work happens, that no two updates
+// ever collide, so a scoreboard that let a hazard through is reported as a SystemC error.
+
+#include <cstdint>
+#include <deque>
+#include <functional>
+#include <map>
+#include <memory>
+#include <queue>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <systemc>
+
+#include "hw/accelerator_config.hpp"
+#include "hw/timing/step_timing.hpp"
+#include "hw/timing/streaming_timing.hpp"
+#include "sw/driver/issue_rules.hpp"
+
+namespace rheosim::hw::structural {
+
+using ElementEnds = std::vector<std::pair<std::uint32_t, std::uint32_t>>;
+
+// Waveforms of the modules' own state for the trace (--vcd): each module with a recorder
+// notes its signals' changes as they happen, within the trace window. Recording is off
+// unless asked for, so it costs nothing in ordinary runs.
+struct RecordedSignal {
+  std::string scope, name;
+  unsigned width = 1;
+  sc_core::sc_time until;  // the end of the trace window
+  std::vector<std::pair<sc_core::sc_time, std::uint64_t>> changes;
+  void set(const sc_core::sc_time& t, std::uint64_t value) {
+    if (t >= until || (!changes.empty() && changes.back().second == value)) return;
+    changes.emplace_back(t, value);
+  }
+};
+
+class SignalRecorder {
+ public:
+  explicit SignalRecorder(sc_core::sc_time until) : until_(until) {}
+  RecordedSignal* add(const std::string& scope, const std::string& name, unsigned width) {
+    signals_.push_back({scope, name, width, until_, {}});
+    return &signals_.back();
+  }
+  const std::deque<RecordedSignal>& signals() const { return signals_; }
+
+ private:
+  sc_core::sc_time until_;
+  std::deque<RecordedSignal> signals_;  // stable addresses
+};
+
+// The accelerator clock: cycles counted from the start of the current pass, and waits of whole
+// cycles. There is no toggling signal: nothing would be sensitive to it but idle processes.
+class ClockDomain : public sc_core::sc_module {
+ public:
+  ClockDomain(const sc_core::sc_module_name& name, double clock_hz);
+  const char* kind() const override { return "ClockDomain"; }
+
+  sc_core::sc_time period() const { return period_; }
+  void set_origin() { origin_ = sc_core::sc_time_stamp(); }
+  // Whole cycles since the origin.
+  std::int64_t cycle() const;
+  sc_core::sc_time cycles(std::int64_t n) const { return static_cast<double>(n) * period_; }
+  // The time of cycle `n` of the current pass.
+  sc_core::sc_time time_of(std::int64_t n) const { return origin_ + cycles(n); }
+
+ private:
+  sc_core::sc_time period_;
+  sc_core::sc_time origin_;
+};
+
+// Point memory as the issue stage sees it: R read ports a cycle.
+class PointReadIf : public virtual sc_core::sc_interface {
+ public:
+  virtual void begin_cycle() = 0;
+  // Reads an element's two points in this cycle, or refuses when the ports are taken.
+  virtual bool read_pair(std::uint32_t start, std::uint32_t end) = 0;
+  // Streaming overlap: both points hold their node update of step `step` - 1 by `cycle`.
+  virtual bool updated(std::uint32_t start, std::uint32_t end, std::size_t step,
+                       std::int64_t cycle) const = 0;
+};
+
+class PointMemory : public sc_core::sc_module, public PointReadIf {
+ public:
+  sc_core::sc_export<PointReadIf> read;
+  PointMemory(const sc_core::sc_module_name& name, std::uint32_t read_ports);
+  const char* kind() const override { return "PointMemory"; }
+  void begin_cycle() override { ports_.begin_cycle(); }
+  bool read_pair(std::uint32_t start, std::uint32_t end) override;
+  bool updated(std::uint32_t start, std::uint32_t end, std::size_t step,
+               std::int64_t cycle) const override;
+  std::uint64_t reads() const { return reads_; }
+  // The node-update unit writes a point: its update number `count` is there from `cycle`.
+  void write_point(std::uint32_t point, std::int64_t cycle);
+  void reset(std::size_t points);
+
+ private:
+  issue::ReadPorts ports_;
+  issue::OperandScoreboard written_{0};  // when each point's latest update is written
+  std::vector<std::size_t> updates_;     // node updates each point received this RUN
+  std::uint64_t reads_ = 0;
+};
+
+// One time-multiplexed element circuit: a D-stage pipeline that accepts an element every II
+// cycles. Its output register is read by the fabric in the cycle an element leaves.
+class ElementUnit : public sc_core::sc_module {
+ public:
+  ElementUnit(const sc_core::sc_module_name& name, std::uint32_t depth_cycles,
+              std::uint32_t initiation_interval);
+  const char* kind() const override { return "ElementUnit"; }
+
+  bool ready(std::int64_t cycle) const { return free_at_ <= cycle; }
+  // `position` is the element's place in the issue stream (step x K + table position).
+  void accept(std::uint64_t position, std::int64_t cycle);
+  // Pops the element that leaves the pipeline in `cycle`, if any (II >= 1: at most one).
+  bool leaving(std::int64_t cycle, std::uint64_t& position);
+  bool empty() const { return pipeline_.empty(); }
+  std::int64_t free_at() const { return free_at_; }
+  void record(RecordedSignal* busy) { busy_ = busy; }
+  std::uint64_t accepted() const { return accepted_; }
+  void reset();
+
+ private:
+  std::int64_t depth_, ii_;
+  std::int64_t free_at_ = 0;
+  std::deque<std::pair<std::int64_t, std::uint64_t>> pipeline_;  // (leaves in cycle, position)
+  std::uint64_t accepted_ = 0;
+  RecordedSignal* busy_ = nullptr;  // an element in the pipeline
+};
+
+// One accumulator bank: a read-modify-write pipeline of A cycles behind one port.
+class AccumulatorBank : public sc_core::sc_module {
+ public:
+  AccumulatorBank(const sc_core::sc_module_name& name, std::uint32_t adder_latency_cycles);
+  const char* kind() const override { return "AccumulatorBank"; }
+  // Starts an update of a point in `cycle`; returns the cycle it retires. A second update in
+  // one cycle is a collision the scoreboard should have prevented: reported as an error.
+  std::int64_t start_update(std::uint32_t point, std::int64_t cycle);
+  std::uint64_t updates() const { return updates_; }
+  void reset() { port_ = issue::BankPort{}; }
+  // Tracing: busy while a read-modify-write is in flight; `flush` ends the last interval.
+  void record(RecordedSignal* busy, const ClockDomain* clock) { busy_ = busy, clock_ = clock; }
+  void flush();
+
+ private:
+  std::int64_t adder_;
+  RecordedSignal* busy_ = nullptr;
+  const ClockDomain* clock_ = nullptr;
+  std::int64_t busy_until_ = -1;
+  issue::BankPort port_;  // the port's actual use, as opposed to the scoreboard's reservations
+  std::uint64_t updates_ = 0;
+};
+
+// The issue stage's questions to the fabric: may an element whose start-point update begins
+// in `cycle` go, and if so reserve what it will use.
+class FabricScoreboardIf : public virtual sc_core::sc_interface {
+ public:
+  virtual issue::Block reserve(std::uint32_t start, std::uint32_t end, std::int64_t cycle) = 0;
+};
+
+class NodeUpdateUnit;
+
+// The banked accumulation fabric: the scoreboard the issue stage consults, B banks, and the
+// result path from the units' pipelines into the banks.
+class AccumulationFabric : public sc_core::sc_module, public FabricScoreboardIf {
+ public:
+  sc_core::sc_export<FabricScoreboardIf> scoreboard;
+  sc_core::sc_vector<AccumulatorBank> banks;
+
+  AccumulationFabric(const sc_core::sc_module_name& name, const AcceleratorConfig& config,
+                     ClockDomain& clock, sc_core::sc_vector<ElementUnit>& units);
+  const char* kind() const override { return "AccumulationFabric"; }
+
+  // A force pass, or with `streaming` a RUN of `steps` steps whose sums go to `node_update`
+  // point by point as they complete.
+  void begin_pass(const ElementEnds& ends, std::size_t points, std::size_t steps = 1,
+                  NodeUpdateUnit* streaming = nullptr);
+  issue::Block reserve(std::uint32_t start, std::uint32_t end, std::int64_t cycle) override;
+  // An element leaves some unit's pipeline `delay_cycles` from now.
+  void expect_results(std::int64_t delay_cycles);
+  const sc_core::sc_event& done() const { return done_; }
+  std::int64_t last_result_cycle(std::size_t step = 0) const { return last_result_[step]; }
+  std::int64_t last_retire_cycle(std::size_t step = 0) const { return last_retire_[step]; }
+
+ private:
+  void results_method();
+
+  const AcceleratorConfig config_;
+  ClockDomain& clock_;
+  sc_core::sc_vector<ElementUnit>& units_;
+  const ElementEnds* ends_ = nullptr;
+  std::vector<std::int64_t> point_retires_;  // when each point's update in flight leaves
+  issue::PointScoreboard points_{0, 1};
+  issue::BankPorts reserved_{1};
+  sc_core::sc_event_queue results_;
+  sc_core::sc_event done_;
+  std::size_t received_ = 0, expected_ = 0;
+  std::vector<std::int64_t> last_result_, last_retire_;  // per step
+  NodeUpdateUnit* streaming_ = nullptr;
+  std::vector<std::uint32_t> degree_, remaining_;  // each point's updates left this step
+};
+
+// The issue stage: takes elements in table order, each cycle as many as it has free units,
+// read ports and a willing fabric; counts the cycles it could not, by cause.
+class IssueStage : public sc_core::sc_module {
+ public:
+  sc_core::sc_port<PointReadIf> point_memory;
+  sc_core::sc_port<FabricScoreboardIf> fabric;
+
+  IssueStage(const sc_core::sc_module_name& name, const AcceleratorConfig& config,
+             ClockDomain& clock, sc_core::sc_vector<ElementUnit>& units,
+             AccumulationFabric& results);
+  const char* kind() const override { return "IssueStage"; }
+
+  // Issues `steps` x K elements; with `streaming` an element waits for its points' node update
+  // of the previous step.
+  void start(const ElementEnds& ends, std::size_t steps = 1, bool streaming = false);
+  const sc_core::sc_event& done() const { return done_; }
+  void record(RecordedSignal* issued, RecordedSignal* stall) { issued_ = issued, stall_ = stall; }
+  const StallCycles& stalls(std::size_t step = 0) const { return stalls_[step]; }
+  std::int64_t first_issue_cycle(std::size_t step = 0) const { return first_issue_[step]; }
+  std::int64_t last_issue_cycle(std::size_t step = 0) const { return last_issue_[step]; }
+
+ private:
+  void issue_thread();
+
+  const AcceleratorConfig config_;
+  ClockDomain& clock_;
+  sc_core::sc_vector<ElementUnit>& units_;
+  AccumulationFabric& results_;
+  const ElementEnds* ends_ = nullptr;
+  sc_core::sc_event start_, done_;
+  std::size_t steps_ = 1;
+  bool streaming_ = false;
+  std::vector<StallCycles> stalls_;  // per step, counted for the step of the waiting element
+  std::vector<std::int64_t> first_issue_, last_issue_;
+  RecordedSignal* issued_ = nullptr;  // elements issued in the cycle
+  RecordedSignal* stall_ = nullptr;   // the cycle's stall cause (issue::Block)
+};
+
+// The spatial fabric (paper Fig. 4): a circuit per element, all starting together, and per
+// point an adder network (balanced or chain) whose depth follows the point's degree. The
+// number of circuits is the loaded table's, known only at LOAD, after elaboration: they are
+// one module here, not one each.
+class SpatialFabric : public sc_core::sc_module {
+ public:
+  SpatialFabric(const sc_core::sc_module_name& name, const AcceleratorConfig& config,
+                ClockDomain& clock);
+  const char* kind() const override { return "SpatialFabric"; }
+  void load(const ElementEnds& ends, std::size_t points);
+  // Runs a pass from a thread; returns (circuits' cycles, adder networks' cycles).
+  std::pair<std::uint64_t, std::uint64_t> run();
+
+ private:
+  const AcceleratorConfig config_;
+  ClockDomain& clock_;
+  std::size_t elements_ = 0;
+  std::uint32_t deepest_network_levels_ = 0;
+};
+
+// Q lanes: Q points enter per cycle, each leaves `latency` cycles later.
+class NodeUpdateUnit : public sc_core::sc_module {
+ public:
+  NodeUpdateUnit(const sc_core::sc_module_name& name, const AcceleratorConfig& config,
+                 ClockDomain& clock);
+  const char* kind() const override { return "NodeUpdateUnit"; }
+  // Integrates `points` from a thread; returns the cycles until the last one left.
+  std::uint64_t run(std::size_t points);
+  void record(RecordedSignal* busy) { busy_ = busy; }
+  // What run() will take, for the report before the first step.
+  std::uint64_t cycles_for(std::size_t points) const;
+
+  // Streaming overlap: a RUN of `steps` steps; points arrive through sum_ready() as their
+  // sums complete (points without elements when their previous update is written) and enter
+  // Q a cycle, the longest-waiting first, one step after the other.
+  void begin_streaming(std::size_t steps, const std::vector<std::uint32_t>& degree,
+                       PointMemory& memory);
+  void sum_ready(std::uint32_t point, std::int64_t ready_cycle, std::size_t step);
+  const sc_core::sc_event& done() const { return done_; }
+  std::int64_t step_end(std::size_t step) const { return step_end_[step]; }
+
+ private:
+  void lanes_method();
+  void wake_at(std::int64_t cycle);
+
+  std::uint32_t lanes_, latency_;
+  ClockDomain& clock_;
+  // Streaming state.
+  using Waiting = std::pair<std::int64_t, std::uint32_t>;  // (ready cycle, point)
+  std::map<std::size_t, std::priority_queue<Waiting, std::vector<Waiting>, std::greater<>>>
+      waiting_;  // per step
+  const std::vector<std::uint32_t>* degree_ = nullptr;
+  PointMemory* memory_ = nullptr;
+  std::size_t steps_ = 0, step_ = 0, entered_ = 0;
+  std::int64_t cycle_ = -1, used_ = 0;          // lanes used in cycle_
+  std::int64_t previous_step_last_entry_ = -1;  // a step's first entry comes after it
+  std::vector<std::int64_t> step_end_;
+  sc_core::sc_event wake_, done_;
+  RecordedSignal* busy_ = nullptr;
+};
+
+// The compute side as a whole: what the controller starts and waits for.
+class ComputeEngine : public sc_core::sc_module {
+ public:
+  ClockDomain clock;
+  PointMemory point_memory;
+  sc_core::sc_vector<ElementUnit> units;
+  AccumulationFabric fabric;
+  IssueStage issue;
+  SpatialFabric spatial;
+  NodeUpdateUnit node_update_unit;
+
+  ComputeEngine(const sc_core::sc_module_name& name, const AcceleratorConfig& config);
+  const char* kind() const override { return "ComputeEngine"; }
+
+  // LOAD: the element table's ends as the issue stage's element memory holds them.
+  void load(ElementEnds ends, std::size_t points);
+  // From a thread: one force pass (elements and accumulation), then the node update. Both
+  // return the cycles they took; force_pass fills every field of StepTiming but the node
+  // update's.
+  StepTiming force_pass();
+  std::uint64_t node_update();
+  // From a thread, accelerator.overlap = streaming: a RUN of `steps` steps with the phases
+  // overlapped; each step's figures as streaming_step_timing() defines them.
+  std::vector<StepTiming> run_streaming(std::size_t steps);
+
+ private:
+  const AcceleratorConfig config_;
+  ElementEnds ends_;
+  std::size_t points_ = 0;
+  std::vector<std::uint32_t> degree_;
+  std::unique_ptr<SignalRecorder> recorder_;
+  RecordedSignal* node_update_busy_ = nullptr;
+
+ public:
+  // Records the units', banks', issue stage's and node-update unit's signals before `until`.
+  void record_signals(sc_core::sc_time until);
+  const SignalRecorder* signals() const { return recorder_.get(); }
+};
+
+}  // namespace rheosim::hw::structural

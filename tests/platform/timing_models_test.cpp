@@ -1,0 +1,329 @@
+// The two timing models of one accelerator held equal on whole co-simulations: every shipped
+// run scenario, and the default one in other fabrics, orders and partitions, run once with
+// each model. The modelled time (cycles per step, every phase, every stall cause, bus
+// figures) and the numbers (lock-step comparison with the golden model) must be identical:
+// the models share the datapath and the issue rules, and differ in how time is kept.
+
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include <gtest/gtest.h>
+
+#include "sw/golden/element_table.hpp"
+#include "sw/scenario/config_object.hpp"
+#include "sw/scenario/scenario.hpp"
+#include "sw/scenario/scenario_file.hpp"
+#include "tests/hw/random_tables.hpp"
+#include "tests/support/rheosim_cli.hpp"
+
+namespace rheosim::testing {
+namespace {
+
+const std::string kScenarios = std::string(RHEOSIM_SOURCE_DIR) + "/scenarios";
+
+nlohmann::json run_report(const std::string& file, const std::string& name,
+                          const std::vector<std::string>& sets) {
+  const std::string out = test_temp_dir() + "/" + name;
+  std::string cmd = std::string(RHEOSIM_EXE) + " run " + file + " -q --out " + out;
+  for (const std::string& s : sets)
+    cmd += " --set " + s;  // the tests' own fixed strings, no quoting needed
+  const CommandResult r = run_command(cmd);
+  EXPECT_EQ(r.exit_code, 0) << cmd << "\n" << r.output;
+  std::ifstream in(out + "/report.json");
+  return in ? nlohmann::json::parse(in, nullptr, false) : nlohmann::json();
+}
+
+// Runs `file` with both models and compares everything the accelerator's time decides;
+// returns the structural model's report.
+nlohmann::json expect_models_equal(const std::string& file, const std::string& name,
+                                   std::vector<std::string> sets) {
+  sets.insert(sets.begin(), "time.duration_s=0.002");  // a case may shorten it
+  std::vector<std::string> analytic = sets, structural = sets;
+  analytic.push_back("accelerator.model=analytic");
+  structural.push_back("accelerator.model=structural");
+  const nlohmann::json a = run_report(file, name + "_analytic", analytic);
+  const nlohmann::json s = run_report(file, name + "_structural", structural);
+  EXPECT_TRUE(a.is_object() && s.is_object()) << name;
+  if (!a.is_object() || !s.is_object()) return s;
+  EXPECT_EQ(a["accelerator"]["model"], "analytic") << name;
+  EXPECT_EQ(s["accelerator"]["model"], "structural") << name;
+  EXPECT_EQ(a["steps_done"], s["steps_done"]) << name;
+  EXPECT_GT(a["steps_done"].get<double>(), 0.0) << name;
+  // Every figure of the hw section: cycles per step, each phase, each stall cause, the
+  // force-pass timing, utilisation.
+  EXPECT_EQ(a["hw"], s["hw"]) << name << "\nanalytic " << a["hw"].dump() << "\nstructural "
+                              << s["hw"].dump();
+  EXPECT_EQ(a["bus"], s["bus"]) << name;
+  for (const char* key : {"step_latency_s", "max_haptic_rate_hz", "simulated_s", "stepping_s",
+                          "accelerator_seconds_per_step", "meets_1khz"})
+    EXPECT_EQ(a["timing"][key], s["timing"][key]) << name << " timing." << key;
+  EXPECT_EQ(a["numerics"], s["numerics"]) << name;
+  return s;
+}
+
+TEST(TimingModels, StructuralEqualsAnalyticOnEveryShippedScenario) {
+  const std::vector<std::string> scenarios = shipped_scenarios(kScenarios);
+  ASSERT_GE(scenarios.size(), 4u);
+  for (const std::string& file : scenarios) {
+    const std::string name = std::filesystem::path(file).stem().string();
+    expect_models_equal(file, name, {});
+  }
+}
+
+TEST(TimingModels, StructuralEqualsAnalyticInOtherFabricsOrdersAndPartitions) {
+  const std::string file = kScenarios + "/push_release.json";
+  expect_models_equal(file, "spatial_chain",
+                      {"accelerator.fabric=spatial", "accelerator.adder_tree=chain"});
+  expect_models_equal(file, "sw_integrate", {"partition=sw-integrate"});
+  // In the golden model's order the structural model's numbers are the golden model's bit for
+  // bit, in both partitions.
+  for (const char* partition : {"hw-integrate", "sw-integrate"}) {
+    const nlohmann::json s =
+        expect_models_equal(file, std::string("exact_") + partition,
+                            {std::string("partition=") + partition, "accelerator.order=input",
+                             "time.duration_s=0.0004"});
+    EXPECT_EQ(s["numerics"]["bit_exact"], true) << partition;
+    EXPECT_GT(s["numerics"]["checks"].get<double>(), 0.0) << partition;
+  }
+  expect_models_equal(file, "streaming", {"accelerator.overlap=streaming"});
+  expect_models_equal(file, "streaming_input",
+                      {"accelerator.overlap=streaming", "accelerator.order=input",
+                       "accelerator.banks=7", "time.duration_s=0.0004"});
+  // Every stall cause at once: input order (RAW), few banks, odd read ports, II = 2.
+  expect_models_equal(
+      file, "stalls",
+      {"accelerator.order=input", "accelerator.banks=5", "accelerator.node_read_ports=5",
+       "accelerator.initiation_interval=2", "time.duration_s=0.0004"});
+}
+
+std::string file_bytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+TEST(TimingModels, StreamingOverlapShortensTheDefaultStepAndStaysBitExact) {
+  const std::string file = kScenarios + "/push_release.json";
+  const std::vector<std::string> shorter = {"time.duration_s=0.004"};
+  auto with = [&](std::vector<std::string> sets) {
+    sets.insert(sets.begin(), shorter.begin(), shorter.end());
+    return sets;
+  };
+  // The default configuration: overlap hides part of the node update and of the next step's
+  // issue under each other.
+  const nlohmann::json none = run_report(file, "overlap_none", with({}));
+  const nlohmann::json streaming =
+      run_report(file, "overlap_streaming", with({"accelerator.overlap=streaming"}));
+  ASSERT_TRUE(none.is_object() && streaming.is_object());
+  const double none_cycles = none["hw"]["cycles_per_step"].get<double>();
+  const double streaming_cycles = streaming["hw"]["cycles_per_step"].get<double>();
+  EXPECT_LT(streaming_cycles, 0.95 * none_cycles);
+  // Still no faster than the element units can issue: K / P cycles a step.
+  EXPECT_GE(streaming["hw"]["cycles_by_phase"]["elements"].get<double>() +
+                streaming["hw"]["cycles_by_phase"]["accumulate"].get<double>() +
+                streaming["hw"]["cycles_by_phase"]["node_update"].get<double>(),
+            streaming["lattice"]["elements"].get<double>() / 16.0);
+  EXPECT_GT(streaming["hw"]["stall_cycles"]["operand_wait"].get<double>(), 0.0);
+  EXPECT_EQ(none["hw"]["stall_cycles"]["operand_wait"].get<double>(), 0.0);
+  EXPECT_EQ(streaming["accelerator"]["overlap"], "streaming");
+
+  // In the golden model's order the numbers stay bit for bit the golden model's, and the
+  // same as without overlap, down to the output files.
+  const nlohmann::json exact_none =
+      run_report(file, "exact_none", with({"accelerator.order=input"}));
+  const nlohmann::json exact_streaming = run_report(
+      file, "exact_streaming", with({"accelerator.order=input", "accelerator.overlap=streaming"}));
+  EXPECT_EQ(exact_none["numerics"]["bit_exact"], true);
+  EXPECT_EQ(exact_streaming["numerics"]["bit_exact"], true);
+  EXPECT_LT(exact_streaming["hw"]["cycles_per_step"].get<double>(),
+            exact_none["hw"]["cycles_per_step"].get<double>());
+  const std::string dir = test_temp_dir();
+  for (const char* output : {"nodes_final.csv", "elements_final.csv", "probe.csv"}) {
+    const std::string a = file_bytes(dir + "/exact_none/" + output);
+    EXPECT_FALSE(a.empty()) << output;
+    EXPECT_EQ(a, file_bytes(dir + "/exact_streaming/" + output)) << output;
+  }
+}
+
+TEST(TimingModels, ReportedStallsAndPhasesEqualAnIndependentReference) {
+  // The default scenario in table order, with few banks, an odd number of read ports and
+  // II = 2: every cause of stall. The expected figures come from the brute-force reference
+  // simulator of the issue rules, run here on the same element table.
+  const std::string file = kScenarios + "/push_release.json";
+  const nlohmann::json doc = load_scenario_document(file, {});
+  const Scenario scenario = read_scenario(ConfigObject(doc, ""));
+  const ElementTable table = make_element_table(scenario.object);
+  hw::testing::Ends ends;
+  for (const ElementRecord& e : table.elements)
+    ends.emplace_back(e.start, e.end);
+  hw::AcceleratorConfig config;
+  config.banks = 5;
+  config.node_read_ports = 5;
+  config.initiation_interval = 2;
+  const std::size_t points = scenario.object.node_count();
+  const hw::testing::Reference expected = hw::testing::brute_force(ends, points, config);
+  ASSERT_GT(expected.memory_port, 0u);
+  ASSERT_GT(expected.raw_hazard, 0u);
+  ASSERT_GT(expected.bank_conflict, 0u);
+  for (const char* model : {"analytic", "structural"}) {
+    const nlohmann::json r =
+        run_report(file, std::string("reference_") + model,
+                   {"time.duration_s=0.0004", "accelerator.order=input", "accelerator.banks=5",
+                    "accelerator.node_read_ports=5", "accelerator.initiation_interval=2",
+                    std::string("accelerator.model=") + model});
+    ASSERT_TRUE(r.is_object()) << model;
+    const auto& stalls = r["hw"]["stall_cycles"];
+    const auto& phases = r["hw"]["cycles_by_phase"];
+    EXPECT_EQ(stalls["memory_port"].get<double>(), static_cast<double>(expected.memory_port))
+        << model;
+    EXPECT_EQ(stalls["raw_hazard"].get<double>(), static_cast<double>(expected.raw_hazard))
+        << model;
+    EXPECT_EQ(stalls["bank_conflict"].get<double>(), static_cast<double>(expected.bank_conflict))
+        << model;
+    EXPECT_EQ(phases["elements"].get<double>(), static_cast<double>(expected.elements_cycles))
+        << model;
+    EXPECT_EQ(phases["accumulate"].get<double>(), static_cast<double>(expected.accumulate_cycles))
+        << model;
+    // ceil(N / Q) - 1 + latency with the defaults Q = 4, latency 40.
+    EXPECT_EQ(phases["node_update"].get<double>(), static_cast<double>((points + 3) / 4 - 1 + 40))
+        << model;
+  }
+}
+
+TEST(TimingModels, SwIntegrateDmaOutTimeFollowsFromTheBytesAndTheBus) {
+  // sw-integrate: each step the accelerator writes the force table (3 N reals) and the
+  // damper-rate table (K reals) to DRAM, in bursts of at most 4096 bytes. Each burst costs the
+  // bus's fixed latency plus one beat per 16 bytes at 250 MHz, and DRAM's write latency; the
+  // host waits meanwhile, so nothing else is on the bus.
+  const std::string file = kScenarios + "/push_release.json";
+  for (const char* model : {"analytic", "structural"}) {
+    const nlohmann::json r =
+        run_report(file, std::string("dma_out_") + model,
+                   {"time.duration_s=0.0004", "partition=sw-integrate", "bus.width_bytes=16",
+                    "bus.clock_hz=2.5e8", "bus.latency_cycles=8", "dram.write_latency_ns=20",
+                    "accelerator.dma_burst_bytes=4096", "accelerator.clock_hz=2e8",
+                    std::string("accelerator.model=") + model});
+    ASSERT_TRUE(r.is_object()) << model;
+    const double points = r["lattice"]["nodes"].get<double>();
+    const double elements = r["lattice"]["elements"].get<double>();
+    double seconds = 0.0;
+    for (const double bytes : {3.0 * points * 8.0, elements * 8.0}) {
+      const double bursts = std::ceil(bytes / 4096.0);
+      seconds += (bursts * 8.0 + bytes / 16.0) / 2.5e8 + bursts * 20e-9;
+    }
+    EXPECT_NEAR(r["hw"]["cycles_by_phase"]["dma_out"].get<double>(), seconds * 2e8, 1e-6) << model;
+  }
+}
+
+TEST(TimingModels, StreamingOnTheSpatialFabricIsRefused) {
+  const CommandResult r = run_command(std::string(RHEOSIM_EXE) + " run " + kScenarios +
+                                      "/push_release.json -q --set accelerator.overlap=streaming"
+                                      " --set accelerator.fabric=spatial");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("accelerator.overlap: streaming is modelled for the banked fabric"),
+            std::string::npos)
+      << r.output;
+}
+
+}  // namespace
+}  // namespace rheosim::testing
+
+namespace rheosim::testing {
+namespace {
+
+// A VCD file as signal name ("scope.name") -> changes (time in ps, value).
+std::map<std::string, std::vector<std::pair<std::uint64_t, std::uint64_t>>> read_vcd(
+    const std::string& path) {
+  std::ifstream in(path);
+  std::map<std::string, std::string> names;  // id -> scope.name
+  std::map<std::string, std::vector<std::pair<std::uint64_t, std::uint64_t>>> signals;
+  std::string line, scope;
+  std::uint64_t now = 0;
+  while (std::getline(in, line)) {
+    std::istringstream words(line);
+    std::string first;
+    words >> first;
+    if (first == "$scope") {
+      std::string kind;
+      words >> kind >> scope;
+    } else if (first == "$var") {
+      std::string type, width, id, name;
+      words >> type >> width >> id >> name;
+      names[id] = scope + "." + name;
+    } else if (!first.empty() && first[0] == '#') {
+      now = std::stoull(first.substr(1));
+    } else if (!first.empty() && first[0] == 'b') {
+      std::string id;
+      words >> id;
+      signals[names[id]].emplace_back(now, std::stoull(first.substr(1), nullptr, 2));
+    } else if (!first.empty() && (first[0] == '0' || first[0] == '1') &&
+               names.count(first.substr(1))) {
+      signals[names[first.substr(1)]].emplace_back(now, first[0] == '1' ? 1 : 0);
+    }
+  }
+  return signals;
+}
+
+TEST(TimingModels, StructuralTraceHoldsTheModulesSignals) {
+  const std::string dir = test_temp_dir();
+  const std::string vcd = dir + "/structural.vcd";
+  const std::string cmd = std::string(RHEOSIM_EXE) + " run " + kScenarios +
+                          "/push_release.json -q --out " + dir + "/structural_trace --vcd " + vcd +
+                          " --set accelerator.model=structural --set accelerator.banks=7"
+                          " --set accelerator.node_read_ports=9 --set time.duration_s=0.001"
+                          " --set trace.window_s=0.0005";
+  const CommandResult r = run_command(cmd);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  std::ifstream report_file(dir + "/structural_trace/report.json");
+  const nlohmann::json report = nlohmann::json::parse(report_file);
+  const auto signals = read_vcd(vcd);
+  // A busy signal per unit and per bank. Nine read ports feed four elements a cycle, which
+  // the first free units (in index order) take: units 0 to 3 work, the others never do.
+  std::size_t units = 0, banks = 0, working_units = 0;
+  for (const auto& [name, changes] : signals) {
+    const bool unit = name.find("soc.accelerator.compute.unit_") == 0;
+    const bool bank = name.find("soc.accelerator.compute.fabric.bank_") == 0;
+    units += unit;
+    banks += bank;
+    if (unit) working_units += changes.size() > 1;
+    if (bank) {
+      EXPECT_GT(changes.size(), 1u) << name;  // every bank takes updates
+    }
+  }
+  EXPECT_EQ(units, 16u);
+  EXPECT_EQ(banks, 7u);
+  EXPECT_GE(working_units, 1u);
+  EXPECT_LE(working_units, 4u);
+  EXPECT_GT(signals.at("soc.accelerator.compute.unit_0.busy").size(), 2u);
+  // By value: the stall-cause waveform of the first step, integrated over time, gives the
+  // report's stall cycles per step for each cause (every step has the same timing).
+  const auto& stall = signals.at("soc.accelerator.compute.issue.stall_cause");
+  const auto& node_update = signals.at("soc.accelerator.compute.node_update.busy");
+  ASSERT_FALSE(node_update.empty());
+  std::uint64_t first_node_update = 0;
+  for (const auto& [t, v] : node_update)
+    if (v == 1) {
+      first_node_update = t;
+      break;
+    }
+  const double period_ps = 1e12 / 2e8;
+  std::map<std::uint64_t, double> cycles_by_cause;
+  for (std::size_t i = 0; i + 1 < stall.size() && stall[i + 1].first <= first_node_update; ++i)
+    cycles_by_cause[stall[i].second] +=
+        static_cast<double>(stall[i + 1].first - stall[i].first) / period_ps;
+  const auto& expected = report["hw"]["stall_cycles"];
+  EXPECT_GT(expected["memory_port"].get<double>() + expected["bank_conflict"].get<double>(), 0.0);
+  EXPECT_DOUBLE_EQ(cycles_by_cause[1], expected["memory_port"].get<double>());
+  EXPECT_DOUBLE_EQ(cycles_by_cause[2], expected["raw_hazard"].get<double>());
+  EXPECT_DOUBLE_EQ(cycles_by_cause[3], expected["bank_conflict"].get<double>());
+  // The node update is busy for its cycles per step: the first pulse after the initial value.
+  ASSERT_GE(node_update.size(), 3u);
+  EXPECT_EQ(node_update[1].second, 1u);
+  EXPECT_EQ(node_update[2].second, 0u);
+  EXPECT_DOUBLE_EQ(static_cast<double>(node_update[2].first - node_update[1].first) / period_ps,
+                   report["hw"]["cycles_by_phase"]["node_update"].get<double>());
+}
+
+}  // namespace
+}  // namespace rheosim::testing
