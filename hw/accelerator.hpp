@@ -10,7 +10,9 @@
 
 #include "hw/accelerator_config.hpp"
 #include "hw/datapath/datapath.hpp"
+#include "hw/structural/structural_model.hpp"
 #include "hw/timing/step_timing.hpp"
+#include "hw/timing/streaming_timing.hpp"
 #include "tlm/initiator.hpp"
 #include "tlm/register_bank.hpp"
 
@@ -39,10 +41,28 @@ struct PhaseSpan {
   Phase phase;
 };
 
+// The controller: takes each command the registers start and sequences it through the DMA
+// engine and the compute side (the accelerator's command loop runs in its thread).
+class Controller : public sc_core::sc_module {
+ public:
+  Controller(const sc_core::sc_module_name& name, std::function<void()> command_loop)
+      : sc_module(name), command_loop_(std::move(command_loop)) {
+    SC_HAS_PROCESS(Controller);
+    SC_THREAD(run);
+  }
+  const char* kind() const override { return "Controller"; }
+
+ private:
+  void run() { command_loop_(); }
+  std::function<void()> command_loop_;
+};
+
 // The accelerator: control and status registers, a DMA engine, local memories and the
 // datapath (element circuits, accumulation fabric, node-update unit), and an interrupt line.
-// Commands and registers are defined in sw/driver/device_abi.hpp. Time is charged from the
-// issue-slot model of the loaded element table (hw/timing), not from a process per clock.
+// Commands and registers are defined in sw/driver/device_abi.hpp. With the analytic model
+// (the default) time is charged from the issue-slot model of the loaded element table
+// (hw/timing); with the structural model the compute modules of hw/structural run on the
+// accelerator clock. Either way the numbers come from the same functional datapath.
 class Accelerator : public sc_core::sc_module {
   // First, so that the socket references below can bind to the children.
   AcceleratorConfig config_;
@@ -58,13 +78,15 @@ class Accelerator : public sc_core::sc_module {
   Accelerator(const sc_core::sc_module_name& name, const AcceleratorConfig& config,
               const tlmlib::InitiatorConfig& dma_config);
   ~Accelerator() override;
+  const char* kind() const override { return "Accelerator"; }
 
   tlmlib::RegisterBank& registers() { return *registers_; }
   tlmlib::Initiator& dma() { return *dma_; }
 
   const AcceleratorConfig& config() const { return config_; }
   const AcceleratorStats& stats() const { return stats_; }
-  // The timing of one time step for the loaded table (valid after LOAD).
+  // The timing of one time step for the loaded table (valid after LOAD; with the structural
+  // model, after the first force pass).
   const StepTiming& step_timing() const { return timing_; }
   const std::vector<IssueTraceEvent>& issue_trace() const { return issue_trace_; }
   sc_core::sc_time clock_period() const { return period_; }
@@ -75,13 +97,20 @@ class Accelerator : public sc_core::sc_module {
   void set_step_observer(StepObserver observer) { observer_ = std::move(observer); }
 
   // Keeps phase spans that start before `until` (for a trace); off by default.
-  void record_phases(sc_core::sc_time until) { trace_until_ = until; }
+  // With the structural model, also the compute modules' own signals.
+  void record_phases(sc_core::sc_time until) {
+    trace_until_ = until;
+    if (compute_) compute_->record_signals(until);
+  }
+  const structural::SignalRecorder* module_signals() const {
+    return compute_ ? compute_->signals() : nullptr;
+  }
   const std::vector<PhaseSpan>& phases() const { return phases_; }
 
  private:
-  void build_registers();
+  void build_registers();  // fills regs_
   std::optional<std::uint64_t> unless_busy(std::uint64_t old_value, std::uint64_t new_value) const;
-  void control_thread();
+  void control_thread();  // the controller's command loop
   void irq_method();
   void execute(device::Command command);
   void load();
@@ -92,12 +121,65 @@ class Accelerator : public sc_core::sc_module {
   void dma_write(std::uint64_t address, const std::vector<std::uint8_t>& bytes);
   void charge(std::uint64_t cycles, PhaseSpan::Phase phase);
   void account_force_passes(std::uint64_t passes, bool with_node_update);
+  void account_measured_pass(const StepTiming& pass, bool with_node_update);
+  ComputeStatus structural_force_pass();
+  std::uint64_t structural_node_update();
   void note_phase(sc_core::sc_time start, PhaseSpan::Phase phase);
-  std::uint64_t reg(const char* name) const;
+
+  // Every register, as the register block holds it (device_abi.hpp has the map): the model
+  // reads and sets them through these, never by name.
+  struct DeviceRegisters {
+    tlmlib::Register* id = nullptr;
+    tlmlib::Register* format = nullptr;
+    tlmlib::Register* element_units = nullptr;
+    tlmlib::Register* initiation_interval = nullptr;
+    tlmlib::Register* adder_latency = nullptr;
+    tlmlib::Register* banks = nullptr;
+    tlmlib::Register* point_capacity = nullptr;
+    tlmlib::Register* element_capacity = nullptr;
+    tlmlib::Register* material_capacity = nullptr;
+    tlmlib::Register* error_code = nullptr;
+    tlmlib::Register* error_index = nullptr;
+    tlmlib::Register* steps = nullptr;
+    tlmlib::Register* flags = nullptr;
+    tlmlib::Register* point_count = nullptr;
+    tlmlib::Register* element_count = nullptr;
+    tlmlib::Register* probe_count = nullptr;
+    tlmlib::Register* material_count = nullptr;
+    tlmlib::Register* step_counter = nullptr;
+    tlmlib::Register* error_address = nullptr;
+    tlmlib::Register* dt = nullptr;
+    tlmlib::Register* min_length = nullptr;
+    tlmlib::Register* drive_direction_x = nullptr;
+    tlmlib::Register* drive_direction_y = nullptr;
+    tlmlib::Register* drive_direction_z = nullptr;
+    tlmlib::Register* element_table = nullptr;
+    tlmlib::Register* point_table = nullptr;
+    tlmlib::Register* state_table = nullptr;
+    tlmlib::Register* damper_table = nullptr;
+    tlmlib::Register* external_table = nullptr;
+    tlmlib::Register* force_table = nullptr;
+    tlmlib::Register* damper_rate_table = nullptr;
+    tlmlib::Register* drive_table = nullptr;
+    tlmlib::Register* probe_list = nullptr;
+    tlmlib::Register* probe_table = nullptr;
+    tlmlib::Register* material_table = nullptr;
+    tlmlib::Register* control = nullptr;
+    tlmlib::Register* status = nullptr;
+    tlmlib::Register* irq_enable = nullptr;
+    tlmlib::Register* irq_status = nullptr;
+  };
+  DeviceRegisters regs_;
 
   sc_core::sc_time period_;
   std::unique_ptr<Datapath> datapath_;
+  std::unique_ptr<structural::ComputeEngine> compute_;  // structural model only
+  Controller controller_;
+  StreamingTiming streaming_;  // analytic model, overlap = streaming
+  bool streaming() const { return config_.overlap == Overlap::streaming; }
+  void charge_streaming_run(std::size_t steps);
   StepTiming timing_;
+  StepTiming pass_timing_;  // analytic: one force pass without overlap, for EVALUATE
   std::vector<IssueTraceEvent> issue_trace_;
   AcceleratorStats stats_;
   StepObserver observer_;

@@ -74,6 +74,13 @@ void write_vcd(const std::string& path, const Soc& soc) {
       }
     }
   }
+  // The structural model's modules: each unit, bank, the issue stage, the node-update unit.
+  if (const hw::structural::SignalRecorder* modules = soc.accelerator.module_signals())
+    for (const hw::structural::RecordedSignal& s : modules->signals()) {
+      const int id = vcd.add_signal(s.scope, s.name, s.width);
+      for (const auto& [t, value] : s.changes)
+        vcd.change(ps(t), id, value);
+    }
   for (const auto& [t, level] : soc.irq_changes())
     vcd.change(ps(t), irq, level ? 1 : 0);
   for (const auto& s : soc.host_traffic.spans()) {
@@ -104,6 +111,7 @@ hw::AcceleratorStats since(const hw::AcceleratorStats& now, const hw::Accelerato
   d.stalls.memory_port -= then.stalls.memory_port;
   d.stalls.raw_hazard -= then.stalls.raw_hazard;
   d.stalls.bank_conflict -= then.stalls.bank_conflict;
+  d.stalls.operand_wait -= then.stalls.operand_wait;
   return d;
 }
 
@@ -117,7 +125,9 @@ struct Snapshot {
 
 nlohmann::json accelerator_settings(const PlatformConfig& c) {
   const hw::AcceleratorConfig& a = c.accelerator;
-  return {{"fabric", hw::to_string(a.fabric)},
+  return {{"model", hw::to_string(a.model)},
+          {"overlap", hw::to_string(a.overlap)},
+          {"fabric", hw::to_string(a.fabric)},
           {"order", c.order == ElementOrder::colored ? "colored" : "input"},
           {"adder_tree", hw::to_string(a.adder_tree)},
           {"element_units", a.element_units},
@@ -311,6 +321,7 @@ nlohmann::json run_cosim(const Scenario& scenario, const PlatformConfig& config,
          {{"raw_hazard", static_cast<double>(st.stalls.raw_hazard) / done_steps},
           {"bank_conflict", static_cast<double>(st.stalls.bank_conflict) / done_steps},
           {"memory_port", static_cast<double>(st.stalls.memory_port) / done_steps},
+          {"operand_wait", static_cast<double>(st.stalls.operand_wait) / done_steps},
           {"bus", per_step_cycles(seconds(dma_port.waiting))}}},
         {"force_pass_timing",
          {{"elements_cycles", timing.elements_cycles},
@@ -363,7 +374,11 @@ nlohmann::json run_cosim(const Scenario& scenario, const PlatformConfig& config,
          golden_per_step > 0 ? cosim_only / done_steps / golden_per_step : 0.0},
         {"total_to_golden_ratio",
          golden_per_step > 0 ? cosim_wall / done_steps / golden_per_step : 0.0},
-        {"golden_in_lockstep", checker.has_value()}}},
+        {"golden_in_lockstep", checker.has_value()},
+        // Accelerator clock cycles of simulated time (the whole run, idle cycles included:
+        // the structural model skips them) per wall second of co-simulation, lock-step
+        // golden model excluded.
+        {"simulated_cycles_per_s", cosim_only > 0 ? at_end.t_s * clock / cosim_only : 0.0}}},
   };
   if (!checker) {
     report["numerics"]["max_abs_position_error_m"] = nullptr;

@@ -8,6 +8,7 @@
 #include "platform/app/scenario_inputs.hpp"
 #include "platform/cosim.hpp"
 #include "platform/resource_report.hpp"
+#include "platform/soc.hpp"
 #include "sw/scenario/scenario.hpp"
 #include "sw/util/progress.hpp"
 #include "sw/util/thread_pool.hpp"
@@ -22,6 +23,7 @@ struct RunArgs {
   std::string out_dir;
   std::string vcd;
   bool quiet = false;
+  bool print_hierarchy = false;
   unsigned threads = 0;  // 0: all hardware threads
 };
 
@@ -123,6 +125,15 @@ int run(const RunArgs& args) {
                  "Euler; use partition sw-integrate (the host integrates) for rk4\n";
     return kExitBadInput;
   }
+  if (args.print_hierarchy) {
+    try {
+      std::fputs(platform::object_hierarchy(config).c_str(), stdout);
+    } catch (const std::exception& e) {
+      std::cerr << "rheosim run: " << args.scenario << ": " << e.what() << "\n";
+      return kExitBadInput;
+    }
+    return kExitOk;
+  }
   platform::CosimOptions options;
   if (!args.out_dir.empty()) options.out_dir = args.out_dir;
   if (!args.vcd.empty()) options.vcd_path = args.vcd;
@@ -161,6 +172,8 @@ void add_run_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--vcd", args->vcd,
                   "Write a waveform trace (GTKWave) of the first haptic periods");
   cmd->add_flag("--quiet,-q", args->quiet, "Print nothing but errors");
+  cmd->add_flag("--print-hierarchy", args->print_hierarchy,
+                "Print the SystemC object tree (name, then kind) and exit without simulating");
   cmd->add_option("--threads", args->threads,
                   "Threads of the golden model and the datapath (default: all hardware threads)")
       ->check(CLI::Range(1u, 1024u));
