@@ -9,6 +9,7 @@ add_library(rheosim_sw STATIC
   scenario/overrides.cpp
   scenario/scenario.cpp
   scenario/scenario_file.cpp
+  scenario/memory_budget.cpp
   golden/element_table.cpp
   golden/force_pass.cpp
   golden/external_forces.cpp

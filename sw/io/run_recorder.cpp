@@ -41,7 +41,7 @@ void RunRecorder::final_state(const std::vector<ElementRecord>& elements,
 }
 
 void RunRecorder::report(const nlohmann::json& report) {
-  if (probe_) probe_->flush();
+  if (probe_) probe_->commit();
   if (out_dir_) write_file_atomically(*out_dir_ + "/report.json", report.dump(2) + "\n");
 }
 

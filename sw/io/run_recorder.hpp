@@ -26,7 +26,7 @@ class RunRecorder {
              const std::vector<Vec3>& v, const std::vector<double>& a);
   void final_state(const std::vector<ElementRecord>& elements, const std::vector<Vec3>& x,
                    const std::vector<Vec3>& v, const std::vector<double>& a);
-  // Flushes the probe rows and writes report.json.
+  // Commits probe.csv (written as probe.csv.partial until then) and writes report.json.
   void report(const nlohmann::json& report);
 
   // Largest displacement, what remains at the last sample, and the difference.

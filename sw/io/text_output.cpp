@@ -1,31 +1,61 @@
 #include "sw/io/text_output.hpp"
 
+#include <atomic>
 #include <cerrno>
 #include <cstring>
-#include <fstream>
 #include <stdexcept>
 
+#include <fcntl.h>
 #include <unistd.h>
 
 namespace rheosim {
 
-void write_file_atomically(const std::string& path, const std::string& content) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw std::runtime_error("cannot write '" + tmp + "': " + std::strerror(errno));
-    out.write(content.data(), static_cast<std::streamsize>(content.size()));
-    out.flush();
-    if (!out) throw std::runtime_error("cannot write '" + tmp + "': " + std::strerror(errno));
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0)
-    throw std::runtime_error("cannot rename '" + tmp + "' to '" + path +
-                             "': " + std::strerror(errno));
+namespace {
+
+std::runtime_error write_error(const std::string& path, int error) {
+  return std::runtime_error("cannot write '" + path + "': " + std::strerror(error));
 }
 
-CsvStream::CsvStream(const std::string& path, const std::string& header) : path_(path) {
-  file_ = std::fopen(path.c_str(), "w");
-  if (!file_) throw std::runtime_error("cannot write '" + path + "': " + std::strerror(errno));
+}  // namespace
+
+void write_file_atomically(const std::string& path, const std::string& content) {
+  // A name of this process and call: two writers of one file never share a temporary file.
+  static std::atomic<unsigned> serial{0};
+  const std::string tmp =
+      path + ".tmp." + std::to_string(::getpid()) + "." + std::to_string(serial++);
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
+  if (fd < 0) throw write_error(path, errno);
+  int error = 0;
+  for (std::size_t done = 0; done < content.size() && !error;) {
+    const ssize_t n = ::write(fd, content.data() + done, content.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0)
+      error = n < 0 ? errno : ENOSPC;
+    else
+      done += static_cast<std::size_t>(n);
+  }
+  if (::close(fd) != 0 && !error) error = errno;  // NFS and quotas report late
+  if (!error && std::rename(tmp.c_str(), path.c_str()) != 0) error = errno;
+  if (error) {
+    ::unlink(tmp.c_str());
+    throw write_error(path, error);
+  }
+}
+
+std::string csv_field(const std::string& text) {
+  if (text.find_first_of(",\"\n\r") == std::string::npos) return text;
+  std::string q = "\"";
+  for (char c : text) {
+    if (c == '"') q += '"';
+    q += c;
+  }
+  return q + "\"";
+}
+
+CsvStream::CsvStream(const std::string& path, const std::string& header)
+    : path_(path), partial_(path + ".partial") {
+  file_ = std::fopen(partial_.c_str(), "w");
+  if (!file_) throw write_error(path_, errno);
   buffer_ = header + "\n";
   flush();
 }
@@ -33,11 +63,10 @@ CsvStream::CsvStream(const std::string& path, const std::string& header) : path_
 CsvStream::~CsvStream() {
   if (!file_) return;
   try {
-    flush();
+    commit();
   } catch (...) {
-    // A destructor must not throw; the error was reported by the explicit flush, if any.
+    // A destructor must not throw; commit() removed the partial file.
   }
-  std::fclose(file_);
 }
 
 void CsvStream::row(std::initializer_list<double> values) {
@@ -51,12 +80,39 @@ void CsvStream::row(std::initializer_list<double> values) {
   if (buffer_.size() > (1u << 16)) flush();
 }
 
+void CsvStream::fail(int error) {
+  if (file_) std::fclose(file_);
+  file_ = nullptr;
+  ::unlink(partial_.c_str());
+  throw write_error(path_, error);
+}
+
 void CsvStream::flush() {
+  if (!file_) throw std::runtime_error("cannot write '" + path_ + "': an earlier write failed");
   if (buffer_.empty()) return;
+  errno = 0;
   const std::size_t written = std::fwrite(buffer_.data(), 1, buffer_.size(), file_);
+  const bool short_write = written != buffer_.size();
   buffer_.clear();
-  if (written == 0 || std::fflush(file_) != 0)
-    throw std::runtime_error("cannot write '" + path_ + "': " + std::strerror(errno));
+  if (short_write || std::fflush(file_) != 0) fail(errno ? errno : ENOSPC);
+}
+
+void CsvStream::commit() {
+  if (!file_) return;
+  flush();
+  errno = 0;
+  const int closed = std::fclose(file_);
+  file_ = nullptr;
+  if (closed != 0) {
+    const int error = errno ? errno : EIO;
+    ::unlink(partial_.c_str());
+    throw write_error(path_, error);
+  }
+  if (std::rename(partial_.c_str(), path_.c_str()) != 0) {
+    const int error = errno;
+    ::unlink(partial_.c_str());
+    throw write_error(path_, error);
+  }
 }
 
 }  // namespace rheosim

@@ -13,12 +13,22 @@ inline void append_double(std::string& out, double v) {
   out.append(buf, result.ptr);
 }
 
-// Writes `content` to `path` through a temporary file and a rename, so that a reader never
-// sees a half-written file and an earlier complete one survives a failed write.
+// Writes `content` to `path` through a temporary file of its own (PATH.tmp.PID.N in the same
+// directory) and a rename, so that a reader never sees a half-written file and an earlier
+// complete one survives a failed write. Every write, the flush and the close are checked; on
+// failure the temporary file is removed and std::runtime_error names `path` and the reason
+// (e.g. "No space left on device").
 void write_file_atomically(const std::string& path, const std::string& content);
 
-// A CSV file written row by row and flushed now and then, so that rows written before a
-// failure survive it.
+// One CSV field: as it is when it holds no comma, quote, newline or carriage return; else
+// double-quoted with quotes doubled (RFC 4180). Every CSV file the program writes goes
+// through this.
+std::string csv_field(const std::string& text);
+
+// A CSV file written row by row into PATH.partial, flushed now and then and checked; commit()
+// renames it to PATH. A write that fails removes the partial file and throws, naming PATH;
+// a stream that is destroyed without a failure commits the complete rows it has (a run that
+// stopped early keeps its samples).
 class CsvStream {
  public:
   CsvStream(const std::string& path, const std::string& header);
@@ -28,9 +38,12 @@ class CsvStream {
 
   void row(std::initializer_list<double> values);
   void flush();
+  void commit();
 
  private:
-  std::string path_;
+  void fail(int error);
+
+  std::string path_, partial_;
   std::FILE* file_ = nullptr;
   std::string buffer_;
 };

@@ -1,11 +1,14 @@
 #include "sw/scenario/config_object.hpp"
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <cstring>
-#include <fstream>
 #include <limits>
-#include <sstream>
+
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 namespace rheosim {
 
@@ -36,7 +39,56 @@ const char* type_name(const nlohmann::json& v) {
   return "null";
 }
 
+// Line and column (from 1) of byte `at` of `text`.
+std::string position_of(const std::string& text, std::size_t at) {
+  const auto line =
+      1 + std::count(text.begin(), text.begin() + static_cast<std::ptrdiff_t>(at), '\n');
+  const auto line_start = text.rfind('\n', at);
+  const auto column = at - (line_start == std::string::npos ? 0 : line_start + 1) + 1;
+  return "line " + std::to_string(line) + ", column " + std::to_string(column);
+}
+
+// The offset of the first '[' or '{' nested deeper than `limit` (outside strings), or npos.
+// The parser itself is iterative, but dumping, comparing and copying a value recurse: a file
+// of 70,000 '[' would overflow the stack long after it was read.
+std::size_t too_deep_at(const std::string& text, int limit) {
+  int depth = 0;
+  bool in_string = false;
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    if (in_string) {
+      if (c == '\\')
+        ++i;
+      else if (c == '"')
+        in_string = false;
+    } else if (c == '"') {
+      in_string = true;
+    } else if (c == '[' || c == '{') {
+      if (++depth > limit) return i;
+    } else if (c == ']' || c == '}') {
+      --depth;
+    }
+  }
+  return std::string::npos;
+}
+
+// A parser's message may quote the token it choked on, which may be huge.
+std::string summarize_long(const std::string& message) {
+  if (message.size() <= 300) return message;
+  return message.substr(0, 200) + "... (" + std::to_string(message.size()) + " bytes)";
+}
+
 }  // namespace
+
+std::string summarize_text(const std::string& text, std::size_t shown) {
+  std::string out;
+  for (std::size_t i = 0; i < text.size() && i < shown; ++i) {
+    const auto c = static_cast<unsigned char>(text[i]);
+    out += c < 0x20 || c == 0x7f ? '?' : text[i];
+  }
+  if (text.size() > shown) out += "... (" + std::to_string(text.size()) + " bytes)";
+  return out;
+}
 
 std::string describe_json(const nlohmann::json& v) {
   std::string text = v.dump();
@@ -133,7 +185,7 @@ std::string ConfigObject::choice(const std::string& key, std::initializer_list<c
   std::string list;
   for (const char* o : options)
     list += std::string(list.empty() ? "" : ", ") + "'" + o + "'";
-  fail(key, "'" + s + "' is not one of " + list);
+  fail(key, "'" + summarize_text(s) + "' is not one of " + list);
 }
 
 Vec3 ConfigObject::vec3(const std::string& key) const {
@@ -199,7 +251,7 @@ void ConfigObject::finish() const {
     std::string hint;
     if (!best.empty() && best_distance <= std::max<std::size_t>(2, best.size() / 3))
       hint = " (did you mean '" + best + "'?)";
-    throw ConfigError(key_path(it.key()) + ": unknown key" + hint);
+    throw ConfigError(key_path(summarize_text(it.key())) + ": unknown key" + hint);
   }
 }
 
@@ -220,12 +272,49 @@ double ConfigObject::non_negative(const std::string& key, double fallback) const
   return v;
 }
 
-nlohmann::json read_json_file(const std::string& file) {
-  std::ifstream in(file, std::ios::binary);
-  if (!in) throw ConfigError("cannot read '" + file + "': " + std::strerror(errno));
-  std::ostringstream buffer;
-  buffer << in.rdbuf();
-  const std::string text = buffer.str();
+std::string read_config_text(const std::string& file, std::size_t max_bytes) {
+  // O_NONBLOCK: opening a FIFO must not wait for a writer; the checks below refuse it.
+  const int fd = ::open(file.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+  if (fd < 0) throw ConfigError("cannot read '" + file + "': " + std::strerror(errno));
+  struct FdCloser {
+    int fd;
+    ~FdCloser() { ::close(fd); }
+  } closer{fd};
+  struct stat st {};
+  if (::fstat(fd, &st) != 0)
+    throw ConfigError("cannot read '" + file + "': " + std::strerror(errno));
+  if (S_ISDIR(st.st_mode)) throw ConfigError("'" + file + "' is a directory, not a JSON file");
+  if (!S_ISREG(st.st_mode))
+    throw ConfigError("'" + file +
+                      "' is not a regular file (a FIFO, device or socket); give a JSON file");
+  const std::string limit = std::to_string(max_bytes >> 20) + " MiB";
+  if (static_cast<std::uint64_t>(st.st_size) > max_bytes)
+    throw ConfigError("'" + file + "' is " + std::to_string(st.st_size) +
+                      " bytes, more than a configuration file may hold (" + limit + ")");
+  std::string text;
+  text.reserve(static_cast<std::size_t>(st.st_size));
+  char buffer[1 << 16];
+  while (true) {
+    const ssize_t n = ::read(fd, buffer, sizeof buffer);
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) throw ConfigError("cannot read '" + file + "': " + std::strerror(errno));
+    if (n == 0) break;
+    text.append(buffer, static_cast<std::size_t>(n));
+    // The file may grow while it is read.
+    if (text.size() > max_bytes)
+      throw ConfigError("'" + file + "' holds more than a configuration file may (" + limit + ")");
+  }
+  return text;
+}
+
+nlohmann::json parse_json_text(const std::string& text, const std::string& source) {
+  if (kMaxJsonDepth > 0) {
+    const std::size_t at = too_deep_at(text, kMaxJsonDepth);
+    if (at != std::string::npos)
+      throw ConfigError(source + " is not accepted: " + position_of(text, at) +
+                        ": arrays and objects nested deeper than " + std::to_string(kMaxJsonDepth) +
+                        " levels");
+  }
   try {
     return nlohmann::json::parse(text);
   } catch (const nlohmann::json::parse_error& e) {
@@ -233,7 +322,7 @@ nlohmann::json read_json_file(const std::string& file) {
         e.what();  // "[json.exception.parse_error.101] parse error at line L, column C: ..."
     const auto tag = what.find("] ");
     if (tag != std::string::npos) what = what.substr(tag + 2);
-    throw ConfigError("'" + file + "' is not valid JSON: " + what);
+    throw ConfigError(source + " is not valid JSON: " + summarize_long(what));
   } catch (const nlohmann::json::exception& e) {
     // A number too large for a double carries no position: find its text to give one.
     std::string what = e.what();
@@ -243,16 +332,14 @@ nlohmann::json read_json_file(const std::string& file) {
     const auto q1 = what.find('\''), q2 = what.rfind('\'');
     if (q1 != std::string::npos && q2 > q1) {
       const auto at = text.find(what.substr(q1 + 1, q2 - q1 - 1));
-      if (at != std::string::npos) {
-        const auto line =
-            1 + std::count(text.begin(), text.begin() + static_cast<std::ptrdiff_t>(at), '\n');
-        const auto line_start = text.rfind('\n', at);
-        const auto column = at - (line_start == std::string::npos ? 0 : line_start + 1) + 1;
-        where = "line " + std::to_string(line) + ", column " + std::to_string(column) + ": ";
-      }
+      if (at != std::string::npos) where = position_of(text, at) + ": ";
     }
-    throw ConfigError("'" + file + "' is not valid JSON: " + where + what);
+    throw ConfigError(source + " is not valid JSON: " + where + summarize_long(what));
   }
+}
+
+nlohmann::json read_json_file(const std::string& file) {
+  return parse_json_text(read_config_text(file), "'" + file + "'");
 }
 
 }  // namespace rheosim

@@ -73,7 +73,30 @@ class ConfigObject {
 // Renders a JSON value briefly for error messages.
 std::string describe_json(const nlohmann::json& v);
 
+// A user's text as it may appear in a message: at most `shown` characters, control characters
+// shown as '?', and the size said when cut ("abc... (200000 bytes)").
+std::string summarize_text(const std::string& text, std::size_t shown = 60);
+
+// Limits on what a configuration file may hold, so that hostile or careless input is refused
+// within moments instead of exhausting the stack, memory or time (docs/scenarios.md).
+inline constexpr std::size_t kMaxConfigFileBytes = std::size_t{64} << 20;  // 64 MiB
+#ifndef RHEOSIM_MAX_JSON_DEPTH
+#define RHEOSIM_MAX_JSON_DEPTH 64
+#endif
+// Arrays and objects nested deeper than this are refused (0: no limit, for the fuzz harness's
+// demonstration that the limit is what stops the recursive crash).
+inline constexpr int kMaxJsonDepth = RHEOSIM_MAX_JSON_DEPTH;
+
+// Parses JSON text from `source` (a file name, or "--set 'key=...'" for a value); errors name
+// the source and the line and column of a syntax error or of the first level too deep.
+nlohmann::json parse_json_text(const std::string& text, const std::string& source);
+
 // Reads and parses a JSON file; errors name the file and the line and column of a syntax error.
+// Directories, FIFOs, devices and files over kMaxConfigFileBytes are refused before reading.
 nlohmann::json read_json_file(const std::string& file);
+
+// Reads a whole regular file of at most `max_bytes`, with the same refusals; throws
+// ConfigError naming the file.
+std::string read_config_text(const std::string& file, std::size_t max_bytes = kMaxConfigFileBytes);
 
 }  // namespace rheosim

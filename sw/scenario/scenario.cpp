@@ -6,6 +6,7 @@
 #include "sw/model/lattice.hpp"
 #include "sw/model/point_set.hpp"
 #include "sw/model/stability.hpp"
+#include "sw/scenario/memory_budget.hpp"
 
 namespace rheosim {
 
@@ -153,6 +154,14 @@ Object read_lattice(const ConfigObject& c) {
     spec.randomization = rnd;
   }
   c.finish();
+  // Before anything is allocated: a lattice too large for this machine is refused at once.
+  // (Beyond 1e9 points the element count could overflow; the generator refuses those.)
+  const double points = static_cast<double>(spec.nx) * spec.ny * spec.nz;
+  if (spec.nx >= 1 && spec.ny >= 1 && spec.nz >= 1 && points <= 1e9)
+    check_memory(
+        points,
+        static_cast<double>(lattice_element_count(spec.nx, spec.ny, spec.nz, spec.diagonals)),
+        c.path());
   return generate_lattice(spec);
 }
 
@@ -338,6 +347,10 @@ Scenario read_scenario(const ConfigObject& root) {
 
   if (auto o = root.optional_object("output")) {
     s.output.probe_interval_s = o->positive("probe_interval_s", s.output.probe_interval_s);
+    // probe_every_steps() rounds interval / dt to an integer: it must fit one.
+    if (s.output.probe_interval_s / s.time.dt_s > 9e15)
+      o->fail("probe_interval_s", "is more than 9e15 steps of " + format_double(s.time.dt_s) +
+                                      " s, got " + format_double(s.output.probe_interval_s));
     s.output.frames_every_steps = o->integer("frames_every_steps", 0);
     if (s.output.frames_every_steps < 0) o->fail("frames_every_steps", "must be >= 0");
     o->finish();
