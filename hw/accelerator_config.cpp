@@ -1,7 +1,9 @@
 #include "hw/accelerator_config.hpp"
 
 #include <cmath>
+#include <cstdio>
 #include <stdexcept>
+#include <string>
 
 namespace rheosim::hw {
 
@@ -18,31 +20,43 @@ unsigned real_bytes(NumberFormat format) {
   return format == NumberFormat::float32 ? 4 : 8;
 }
 
+// The plausible range of every setting (docs/cosimulation.md). Beyond them a design is not
+// one an FPGA holds, and the timing model's work, which grows with the latencies, stays
+// bounded: no setting makes a run take hours or its figures overflow.
 void AcceleratorConfig::validate() const {
   auto bad = [](const std::string& key, const std::string& rule) {
     throw std::invalid_argument("accelerator." + key + ": " + rule);
   };
-  if (element_units < 1 || element_units > 65536) bad("element_units", "must be in [1, 65536]");
-  if (pipeline_depth_cycles < 1) bad("pipeline_depth_cycles", "must be >= 1");
-  if (initiation_interval < 1) bad("initiation_interval", "must be >= 1");
+  auto range = [&](const char* key, std::uint64_t v, std::uint64_t lo, std::uint64_t hi) {
+    if (v < lo || v > hi)
+      bad(key, "must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], got " +
+                   std::to_string(v));
+  };
+  range("element_units", element_units, 1, kMaxElementUnits);
+  range("pipeline_depth_cycles", pipeline_depth_cycles, 1, kMaxLatencyCycles);
+  range("initiation_interval", initiation_interval, 1, kMaxLatencyCycles);
   if (initiation_interval > pipeline_depth_cycles)
     bad("initiation_interval",
         "must not exceed pipeline_depth_cycles (a unit holds an element "
         "at most as long as it takes to compute it)");
-  if (adder_latency_cycles < 1) bad("adder_latency_cycles", "must be >= 1");
-  if (banks < 1 || banks > (1u << 20)) bad("banks", "must be in [1, 2^20]");
-  if (node_update_lanes > 65536) bad("node_update_lanes", "must be <= 65536");
-  if (drive_capacity_steps < 1) bad("drive_capacity_steps", "must be >= 1");
+  range("adder_latency_cycles", adder_latency_cycles, 1, kMaxLatencyCycles);
+  range("banks", banks, 1, 1u << 20);
   if (node_read_ports == 1)
     bad("node_read_ports", "must be 0 (2 per unit) or >= 2: an element reads two points");
-  if (node_update_lanes < 1) bad("node_update_lanes", "must be >= 1");
-  if (node_update_latency_cycles < 1) bad("node_update_latency_cycles", "must be >= 1");
-  if (!(clock_hz > 0.0) || !std::isfinite(clock_hz)) bad("clock_hz", "must be a finite number > 0");
-  if (point_capacity < 1) bad("point_capacity", "must be >= 1");
-  if (element_capacity < 1) bad("element_capacity", "must be >= 1");
-  if (material_capacity < 1) bad("material_capacity", "must be >= 1");
-  if (dma_burst_bytes < 8 || dma_burst_bytes % 8 != 0)
-    bad("dma_burst_bytes", "must be a multiple of 8, at least 8");
+  range("node_read_ports", node_read_ports, 0, 2 * kMaxElementUnits);
+  range("node_update_lanes", node_update_lanes, 1, kMaxElementUnits);
+  range("node_update_latency_cycles", node_update_latency_cycles, 1, kMaxLatencyCycles);
+  if (!(clock_hz >= kMinClockHz && clock_hz <= kMaxClockHz)) {
+    char got[32];
+    std::snprintf(got, sizeof got, "%.6g", clock_hz);
+    bad("clock_hz", std::string("must be in [1e6, 2e9] Hz, got ") + got);
+  }
+  range("point_capacity", point_capacity, 1, 1u << 30);
+  range("element_capacity", element_capacity, 1, 1u << 30);
+  range("material_capacity", material_capacity, 1, 1u << 24);
+  range("drive_capacity_steps", drive_capacity_steps, 1, 1u << 30);
+  range("dma_burst_bytes", dma_burst_bytes, 8, 1u << 20);
+  if (dma_burst_bytes % 8 != 0) bad("dma_burst_bytes", "must be a multiple of 8, at least 8");
 }
 
 }  // namespace rheosim::hw

@@ -25,6 +25,11 @@ const char* to_string(AdderTree tree);
 const char* to_string(NumberFormat format);
 unsigned real_bytes(NumberFormat format);
 
+// Upper ends of the plausible ranges that validate() enforces.
+inline constexpr std::uint32_t kMaxElementUnits = 65536;
+inline constexpr std::uint32_t kMaxLatencyCycles = 1024;  // any pipeline or adder latency
+inline constexpr double kMinClockHz = 1e6, kMaxClockHz = 2e9;
+
 // The micro-architecture. Every latency is in accelerator clock cycles.
 struct AcceleratorConfig {
   std::uint32_t element_units = 16;          // P (banked; spatial has one circuit per element)
@@ -48,7 +53,8 @@ struct AcceleratorConfig {
   std::uint32_t effective_node_read_ports() const {
     return node_read_ports ? node_read_ports : 2 * element_units;
   }
-  // Throws std::invalid_argument naming the first bad value as "accelerator.<key>".
+  // Throws std::invalid_argument naming the first bad value as "accelerator.<key>": every
+  // setting must lie in its plausible range (docs/cosimulation.md).
   void validate() const;
 };
 

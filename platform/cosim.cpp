@@ -33,7 +33,10 @@ double max_haptic_rate(double dt, double t_step, double t_exchange) {
   return std::min(limit, (1.0 - t_step / dt) / t_exchange);
 }
 
+// A rate above max_haptic_rate()'s 1 / dt is never met: a period shorter than one step would
+// get no new state (rounding its steps up to one would call a 200 kHz loop met at dt = 20 us).
 bool meets_rate(double rate_hz, double dt, double t_step, double t_exchange) {
+  if (rate_hz * dt > 1.0 + 1e-12) return false;
   const double steps = std::max(1.0, std::round(1.0 / (rate_hz * dt)));
   return steps * t_step + t_exchange <= 1.0 / rate_hz;
 }

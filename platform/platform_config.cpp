@@ -4,6 +4,8 @@
 #include <limits>
 #include <stdexcept>
 
+#include "sw/util/format.hpp"
+
 namespace rheosim::platform {
 
 namespace {
@@ -20,12 +22,24 @@ ConfigObject section(const ConfigObject& root, const char* key) {
 }
 
 std::uint32_t count(const ConfigObject& c, const char* key, std::uint32_t fallback,
-                    std::int64_t min_value) {
+                    std::int64_t min_value,
+                    std::int64_t max_value = std::numeric_limits<std::uint32_t>::max()) {
   const std::int64_t v = c.integer(key, fallback);
-  if (v < min_value)
-    c.fail(key, "must be >= " + std::to_string(min_value) + ", got " + std::to_string(v));
-  if (v > std::numeric_limits<std::uint32_t>::max()) c.fail(key, "is too large");
+  if (v < min_value || v > max_value)
+    c.fail(key, "must be in [" + std::to_string(min_value) + ", " + std::to_string(max_value) +
+                    "], got " + std::to_string(v));
   return static_cast<std::uint32_t>(v);
+}
+
+// A number in its plausible range [lo, hi] (docs/cosimulation.md): beyond it the figures
+// (utilisations, times in SystemC's 64-bit picoseconds) stop meaning anything.
+double in_range(const ConfigObject& c, const char* key, double fallback, double lo, double hi,
+                const char* unit) {
+  const double v = c.number(key, fallback);
+  if (!(v >= lo && v <= hi))
+    c.fail(key, "must be in [" + format_double(lo) + ", " + format_double(hi) + "] " + unit +
+                    ", got " + format_double(v));
+  return v;
 }
 
 }  // namespace
@@ -70,9 +84,9 @@ PlatformConfig read_platform_config(const ConfigObject& root) {
   }
   {
     const ConfigObject c = section(root, "bus");
-    p.bus.width_bytes = count(c, "width_bytes", p.bus.width_bytes, 1);
-    p.bus.clock_hz = c.positive("clock_hz", p.bus.clock_hz);
-    p.bus.latency_cycles = count(c, "latency_cycles", p.bus.latency_cycles, 0);
+    p.bus.width_bytes = count(c, "width_bytes", p.bus.width_bytes, 1, 4096);
+    p.bus.clock_hz = in_range(c, "clock_hz", p.bus.clock_hz, 1e6, 2e9, "Hz");
+    p.bus.latency_cycles = count(c, "latency_cycles", p.bus.latency_cycles, 0, 1024);
     p.bus.round_robin =
         c.choice("arbitration", {"first-come", "round-robin"}, "first-come") == "round-robin";
     c.finish();
@@ -82,18 +96,20 @@ PlatformConfig read_platform_config(const ConfigObject& root) {
     const double size = c.positive("size_bytes", static_cast<double>(p.dram.size_bytes));
     if (size > 1e12) c.fail("size_bytes", "is beyond what this model holds (1e12)");
     p.dram.size_bytes = static_cast<std::uint64_t>(size);
-    p.dram.read_latency_ns = c.non_negative("read_latency_ns", p.dram.read_latency_ns);
-    p.dram.write_latency_ns = c.non_negative("write_latency_ns", p.dram.write_latency_ns);
+    p.dram.read_latency_ns = in_range(c, "read_latency_ns", p.dram.read_latency_ns, 0, 1e4, "ns");
+    p.dram.write_latency_ns =
+        in_range(c, "write_latency_ns", p.dram.write_latency_ns, 0, 1e4, "ns");
     c.finish();
   }
   {
     const ConfigObject c = section(root, "host");
-    p.host.clock_hz = c.positive("clock_hz", p.host.clock_hz);
-    p.host.cycles_per_op = c.non_negative("cycles_per_op", p.host.cycles_per_op);
-    p.host.cycles_per_byte = c.non_negative("cycles_per_byte", p.host.cycles_per_byte);
-    p.host.burst_bytes = count(c, "burst_bytes", p.host.burst_bytes, 4);
-    p.host.haptic_rate_hz = c.positive("haptic_rate_hz", p.host.haptic_rate_hz);
-    p.host.quantum_s = c.non_negative("quantum_s", p.host.quantum_s);
+    p.host.clock_hz = in_range(c, "clock_hz", p.host.clock_hz, 1e6, 1e10, "Hz");
+    p.host.cycles_per_op = in_range(c, "cycles_per_op", p.host.cycles_per_op, 0, 1e4, "cycles");
+    p.host.cycles_per_byte =
+        in_range(c, "cycles_per_byte", p.host.cycles_per_byte, 0, 1e4, "cycles");
+    p.host.burst_bytes = count(c, "burst_bytes", p.host.burst_bytes, 4, 1 << 20);
+    p.host.haptic_rate_hz = in_range(c, "haptic_rate_hz", p.host.haptic_rate_hz, 1, 1e6, "Hz");
+    p.host.quantum_s = in_range(c, "quantum_s", p.host.quantum_s, 0, 1e-2, "s");
     c.finish();
   }
   p.partition =
@@ -111,10 +127,20 @@ PlatformConfig read_platform_config(const ConfigObject& root) {
     p.resources.device = c.string("device", p.resources.device);
     p.resources.cost_table = c.string("cost_table", "");
     c.finish();
+    // The resource model reads the table itself; this refuses FIFOs, huge files and deep
+    // nesting before it does.
+    if (!p.resources.cost_table.empty()) {
+      try {
+        parse_json_text(read_config_text(p.resources.cost_table),
+                        "'" + p.resources.cost_table + "'");
+      } catch (const ConfigError& e) {
+        c.fail("cost_table", e.what());
+      }
+    }
   }
   {
     const ConfigObject c = section(root, "trace");
-    p.trace.window_s = c.non_negative("window_s", p.trace.window_s);
+    p.trace.window_s = in_range(c, "window_s", p.trace.window_s, 0, 1e6, "s");
     c.finish();
   }
   return p;

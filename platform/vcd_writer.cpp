@@ -3,9 +3,11 @@
 #include <algorithm>
 #include <cerrno>
 #include <cstring>
-#include <fstream>
 #include <map>
+#include <sstream>
 #include <stdexcept>
+
+#include "sw/io/text_output.hpp"
 
 namespace rheosim::platform {
 
@@ -23,8 +25,8 @@ void VcdWriter::change(std::uint64_t time_ps, int signal, std::uint64_t value) {
 }
 
 void VcdWriter::write(const std::string& path) const {
-  std::ofstream out(path);
-  if (!out) throw std::runtime_error("cannot write '" + path + "': " + std::strerror(errno));
+  // Built in memory and written through a rename: a full disk leaves no cut trace behind.
+  std::ostringstream out;
   out << "$date rheosim $end\n$version rheosim co-simulation trace $end\n$timescale 1ps $end\n";
   std::map<std::string, std::vector<const Signal*>> scopes;
   for (const Signal& s : signals_)
@@ -66,7 +68,7 @@ void VcdWriter::write(const std::string& path) const {
     }
     emit(signals_[static_cast<std::size_t>(c.signal)], c.value);
   }
-  if (!out) throw std::runtime_error("cannot write '" + path + "'");
+  write_file_atomically(path, out.str());
 }
 
 }  // namespace rheosim::platform

@@ -1,3 +1,4 @@
+#include <cstdint>
 #include <cstdio>
 #include <iostream>
 #include <memory>
@@ -5,8 +6,10 @@
 
 #include "platform/app/commands.hpp"
 #include "platform/app/executable_path.hpp"
+#include "platform/app/scenario_inputs.hpp"
 #include "platform/explore/feasibility.hpp"
 #include "sw/scenario/config_object.hpp"
+#include "sw/scenario/memory_budget.hpp"
 
 namespace rheosim::app {
 
@@ -17,6 +20,7 @@ struct FeasibilityArgs {
   std::string out_dir;
   int jobs = 1;
   bool quiet = false;
+  std::uint64_t max_points = 10000;
 };
 
 std::string describe(const nlohmann::json& configuration) {
@@ -26,7 +30,7 @@ std::string describe(const nlohmann::json& configuration) {
     s += (s.empty() ? "" : ", ") + key + "=" +
          (it.value().is_string() ? it.value().get<std::string>() : it.value().dump());
   }
-  return s.empty() ? "(base)" : s;
+  return s.empty() ? "(base)" : summarize_text(s);
 }
 
 int run(const FeasibilityArgs& args) {
@@ -37,7 +41,16 @@ int run(const FeasibilityArgs& args) {
     std::cerr << "rheosim feasibility: " << args.file << ": " << e.what() << "\n";
     return kExitBadInput;
   }
-  explore::FeasibilityOptions options{args.out_dir, args.jobs, false, executable_path()};
+  if (!prepare_output_dir("feasibility", args.out_dir)) return kExitBadInput;
+  explore::FeasibilityOptions options;
+  options.out_dir = args.out_dir;
+  options.jobs = args.jobs;
+  options.executable = executable_path();
+  options.max_points = args.max_points;
+  set_memory_budget(make_memory_budget(kCosimMemoryCost, std::nullopt));
+  options.validate_point = [](const nlohmann::json& document) {
+    check_run_inputs(check_scenario_document(document));
+  };
   nlohmann::json result;
   try {
     result = explore::run_feasibility(spec, options);
@@ -48,7 +61,15 @@ int run(const FeasibilityArgs& args) {
     std::cerr << "rheosim feasibility: " << e.what() << "\n";
     return kExitRunFailed;
   }
-  if (args.quiet) return kExitOk;
+  // Runs that all failed are no verdict on any deadline.
+  const std::size_t evaluations = result["evaluations"].get<std::size_t>();
+  const std::size_t failed = result["failed_evaluations"].get<std::size_t>();
+  const bool all_failed = evaluations > 0 && failed == evaluations;
+  if (all_failed)
+    std::cerr << "rheosim feasibility: every one of the " << evaluations
+              << " runs failed, so no deadline was judged; see the notes in " << args.out_dir
+              << "/feasibility.csv and the logs in " << args.out_dir << "/evaluations\n";
+  if (args.quiet) return all_failed ? kExitRunFailed : kExitOk;
   std::printf("rheosim feasibility: %zu co-simulation runs (runs already in %s reused)\n",
               result["runs"].get<std::size_t>(), args.out_dir.c_str());
   std::printf("  largest cubic lattice n x n x n whose haptic period meets the deadline:\n");
@@ -77,7 +98,7 @@ int run(const FeasibilityArgs& args) {
   }
   std::printf("  tables in %s/feasibility.csv and %s/cheapest.csv\n", args.out_dir.c_str(),
               args.out_dir.c_str());
-  return kExitOk;
+  return all_failed ? kExitRunFailed : kExitOk;
 }
 
 }  // namespace
@@ -90,6 +111,9 @@ void add_feasibility_command(CLI::App& app, int& exit_code) {
   cmd->add_option("file", args->file, "Feasibility file (JSON)")->required();
   cmd->add_option("--out", args->out_dir, "Directory for the runs and the tables")->required();
   cmd->add_option("-j,--jobs", args->jobs, "Runs at once")->check(CLI::Range(1, 1024));
+  cmd->add_option("--max-points", args->max_points,
+                  "Refuse searches of more configurations than this (default 10000)")
+      ->check(CLI::PositiveNumber);
   cmd->add_flag("--quiet,-q", args->quiet, "Print nothing but errors");
   cmd->callback([args, &exit_code] { exit_code = run(*args); });
 }

@@ -6,6 +6,7 @@
 #include "platform/app/commands.hpp"
 #include "platform/app/scenario_inputs.hpp"
 #include "sw/golden/golden_run.hpp"
+#include "sw/scenario/memory_budget.hpp"
 #include "sw/scenario/scenario.hpp"
 #include "sw/util/progress.hpp"
 
@@ -18,6 +19,7 @@ struct GoldenArgs {
   std::vector<std::string> overrides;
   std::string out_dir;
   bool quiet = false;
+  std::optional<double> max_memory_mb;
 };
 
 void print_summary(const nlohmann::json& r, const std::string& out_dir) {
@@ -46,8 +48,10 @@ void print_summary(const nlohmann::json& r, const std::string& out_dir) {
 }
 
 int run(const GoldenArgs& args) {
+  set_memory_budget(make_memory_budget(kGoldenMemoryCost, args.max_memory_mb));
   std::optional<ScenarioInputs> in = read_scenario_inputs("golden", args.scenario, args.overrides);
   if (!in) return kExitBadInput;
+  if (!args.out_dir.empty() && !prepare_output_dir("golden", args.out_dir)) return kExitBadInput;
   const Scenario& scenario = in->scenario;
   const nlohmann::json& document = in->document;
   GoldenRunOptions options;
@@ -77,6 +81,7 @@ void add_golden_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--set", args->overrides, "Override a scenario value: dotted.key=value")
       ->type_name("KEY=VALUE");
   cmd->add_option("--out", args->out_dir, "Directory for CSV, VTK and report.json outputs");
+  add_memory_option(cmd, args->max_memory_mb);
   cmd->add_flag("--quiet,-q", args->quiet, "Print nothing but errors");
   cmd->callback([args, &exit_code] { exit_code = run(*args); });
 }

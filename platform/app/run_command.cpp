@@ -8,6 +8,7 @@
 #include "platform/app/scenario_inputs.hpp"
 #include "platform/cosim.hpp"
 #include "platform/resource_report.hpp"
+#include "sw/scenario/memory_budget.hpp"
 #include "sw/scenario/scenario.hpp"
 #include "sw/util/progress.hpp"
 
@@ -21,6 +22,7 @@ struct RunArgs {
   std::string out_dir;
   std::string vcd;
   bool quiet = false;
+  std::optional<double> max_memory_mb;
 };
 
 double num(const nlohmann::json& j) {
@@ -101,21 +103,17 @@ void print_report(const nlohmann::json& r, const std::string& out_dir, const std
 }
 
 int run(const RunArgs& args) {
+  set_memory_budget(make_memory_budget(kCosimMemoryCost, args.max_memory_mb));
   std::optional<ScenarioInputs> in = read_scenario_inputs("run", args.scenario, args.overrides);
   if (!in) return kExitBadInput;
+  if (!args.out_dir.empty() && !prepare_output_dir("run", args.out_dir)) return kExitBadInput;
   const Scenario& scenario = in->scenario;
   const platform::PlatformConfig& config = in->config;
   const nlohmann::json& document = in->document;
   try {
-    platform::resource_report(scenario, config);  // an unknown device or a bad cost table
-  } catch (const std::exception& e) {
+    check_run_inputs(*in);
+  } catch (const ConfigError& e) {
     std::cerr << "rheosim run: " << args.scenario << ": " << e.what() << "\n";
-    return kExitBadInput;
-  }
-  if (config.partition == Partition::hw_integrate && scenario.time.integrator == Integrator::rk4) {
-    std::cerr << "rheosim run: " << args.scenario
-              << ": time.integrator: the accelerator's node-update unit integrates semi-implicit "
-                 "Euler; use partition sw-integrate (the host integrates) for rk4\n";
     return kExitBadInput;
   }
   platform::CosimOptions options;
@@ -149,6 +147,7 @@ void add_run_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--out", args->out_dir, "Directory for CSV, VTK and report.json outputs");
   cmd->add_option("--vcd", args->vcd,
                   "Write a waveform trace (GTKWave) of the first haptic periods");
+  add_memory_option(cmd, args->max_memory_mb);
   cmd->add_flag("--quiet,-q", args->quiet, "Print nothing but errors");
   cmd->callback([args, &exit_code] { exit_code = run(*args); });
 }

@@ -1,31 +1,116 @@
 #include "platform/app/scenario_inputs.hpp"
 
+#include <cerrno>
+#include <cstring>
+#include <filesystem>
 #include <iostream>
 
+#include <fcntl.h>
+#include <unistd.h>
+
+#include "platform/resource_report.hpp"
 #include "sw/scenario/config_object.hpp"
 #include "sw/scenario/scenario_file.hpp"
 
 namespace rheosim::app {
 
-std::optional<ScenarioInputs> read_scenario_inputs(const char* command, const std::string& file,
-                                                   const std::vector<std::string>& overrides) {
+namespace {
+
+// Counts that are rounded to 64-bit integers, and times that become SystemC times (64-bit
+// picoseconds, about 1.8e7 s), must fit.
+void check_run_lengths(const Scenario& scenario, const platform::PlatformConfig& config) {
+  const double steps_per_period = 1.0 / (config.host.haptic_rate_hz * scenario.time.dt_s);
+  if (!(steps_per_period <= 9e15))
+    throw ConfigError("host.haptic_rate_hz: a haptic period of " +
+                      format_double(1.0 / config.host.haptic_rate_hz) + " s is more than 9e15 " +
+                      "steps of " + format_double(scenario.time.dt_s) + " s");
+  if (scenario.time.duration_s > 1e6)
+    throw ConfigError(
+        "time.duration_s: at most 1e6 s can be simulated (SystemC's time range), "
+        "got " +
+        format_double(scenario.time.duration_s));
+}
+
+}  // namespace
+
+ScenarioInputs check_scenario_document(nlohmann::json document) {
   ScenarioInputs in;
-  try {
-    in.document = load_scenario_document(file, overrides);
-  } catch (const ConfigError& e) {  // the message names the file or the --set
-    std::cerr << "rheosim " << command << ": " << e.what() << "\n";
-    return std::nullopt;
-  }
+  in.document = std::move(document);
   try {
     const ConfigObject root(in.document, "");
     in.scenario = read_scenario(root);
     in.config = platform::read_platform_config(root);
     root.finish();
-  } catch (const std::exception& e) {  // ConfigError, ObjectError: they name the key
+    check_run_lengths(in.scenario, in.config);
+  } catch (const ConfigError&) {
+    throw;
+  } catch (const std::exception& e) {  // ObjectError: it names the node or element
+    throw ConfigError(e.what());
+  }
+  return in;
+}
+
+void check_run_inputs(const ScenarioInputs& in) {
+  try {
+    platform::resource_report(in.scenario, in.config);  // an unknown device or a bad cost table
+  } catch (const ConfigError&) {
+    throw;
+  } catch (const std::exception& e) {
+    throw ConfigError(e.what());
+  }
+  if (in.config.partition == Partition::hw_integrate &&
+      in.scenario.time.integrator == Integrator::rk4)
+    throw ConfigError(
+        "time.integrator: the accelerator's node-update unit integrates semi-implicit "
+        "Euler; use partition sw-integrate (the host integrates) for rk4");
+}
+
+std::optional<ScenarioInputs> read_scenario_inputs(const char* command, const std::string& file,
+                                                   const std::vector<std::string>& overrides) {
+  nlohmann::json document;
+  try {
+    document = load_scenario_document(file, overrides);
+  } catch (const ConfigError& e) {  // the message names the file or the --set
+    std::cerr << "rheosim " << command << ": " << e.what() << "\n";
+    return std::nullopt;
+  }
+  try {
+    return check_scenario_document(std::move(document));
+  } catch (const ConfigError& e) {  // it names the key
     std::cerr << "rheosim " << command << ": " << file << ": " << e.what() << "\n";
     return std::nullopt;
   }
-  return in;
+}
+
+}  // namespace rheosim::app
+
+namespace rheosim::app {
+
+bool prepare_output_dir(const char* command, const std::string& out_dir) {
+  std::error_code ec;
+  std::filesystem::create_directories(out_dir, ec);
+  std::string why = ec ? ec.message() : "";
+  if (why.empty()) {
+    std::string probe = out_dir + "/.rheosim-write-check-XXXXXX";
+    const int fd = ::mkstemp(probe.data());
+    if (fd < 0) {
+      why = std::string("cannot create a file in it: ") + std::strerror(errno);
+    } else {
+      ::close(fd);
+      ::unlink(probe.c_str());
+    }
+  }
+  if (why.empty()) return true;
+  std::cerr << "rheosim " << command << ": --out '" << summarize_text(out_dir, 4096) << "': " << why
+            << "\n";
+  return false;
+}
+
+void add_memory_option(CLI::App* cmd, std::optional<double>& limit_mb) {
+  cmd->add_option("--max-memory-mb", limit_mb,
+                  "Refuse lattices estimated to need more memory than this [MiB] (default: the "
+                  "memory available now)")
+      ->check(CLI::PositiveNumber);
 }
 
 }  // namespace rheosim::app

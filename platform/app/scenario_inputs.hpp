@@ -4,6 +4,7 @@
 #include <string>
 #include <vector>
 
+#include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
 #include "platform/platform_config.hpp"
@@ -20,9 +21,25 @@ struct ScenarioInputs {
   platform::PlatformConfig config;
 };
 
+// Checks a scenario document (overrides applied) as every command does; throws ConfigError
+// naming the key.
+ScenarioInputs check_scenario_document(nlohmann::json document);
+
+// What `rheosim run` checks beyond that: the resource model's device and cost table, and a
+// partition that can run the integrator. Throws ConfigError naming the key.
+void check_run_inputs(const ScenarioInputs& in);
+
 // Reads and checks `file` with `overrides`. On bad input prints "rheosim COMMAND: ..." naming
 // the file (and the key) on standard error and returns nothing.
 std::optional<ScenarioInputs> read_scenario_inputs(const char* command, const std::string& file,
                                                    const std::vector<std::string>& overrides);
+
+// Creates `out_dir` (with its parents) and checks that a file can be created in it, before any
+// work starts: an --out that cannot be written is bad input, not a failed run. On failure
+// prints "rheosim COMMAND: --out 'DIR': why" and returns false.
+bool prepare_output_dir(const char* command, const std::string& out_dir);
+
+// Registers --max-memory-mb on `cmd`: the memory a lattice may be planned to need.
+void add_memory_option(CLI::App* cmd, std::optional<double>& limit_mb);
 
 }  // namespace rheosim::app

@@ -1,3 +1,4 @@
+#include <cstdint>
 #include <cstdio>
 #include <iostream>
 #include <memory>
@@ -7,8 +8,10 @@
 
 #include "platform/app/commands.hpp"
 #include "platform/app/executable_path.hpp"
+#include "platform/app/scenario_inputs.hpp"
 #include "platform/explore/sweep_runner.hpp"
 #include "sw/scenario/config_object.hpp"
+#include "sw/scenario/memory_budget.hpp"
 #include "sw/util/progress.hpp"
 
 namespace rheosim::app {
@@ -30,6 +33,7 @@ struct SweepArgs {
   std::string emit_jobs;
   bool retry_failed = false;
   bool quiet = false;
+  std::uint64_t max_points = explore::SweepOptions::kDefaultMaxPoints;
 };
 
 int run(const SweepArgs& args) {
@@ -40,7 +44,17 @@ int run(const SweepArgs& args) {
     std::cerr << "rheosim sweep: " << args.sweep << ": " << e.what() << "\n";
     return kExitBadInput;
   }
+  if (!prepare_output_dir("sweep", args.out_dir)) return kExitBadInput;
   explore::SweepOptions options;
+  options.max_points = args.max_points;
+  // Each point is checked as its own process will check it, with its memory estimate.
+  const bool run_points = spec.command == "run";
+  set_memory_budget(
+      make_memory_budget(run_points ? kCosimMemoryCost : kGoldenMemoryCost, std::nullopt));
+  options.validate_point = [run_points](const nlohmann::json& document) {
+    const ScenarioInputs in = check_scenario_document(document);
+    if (run_points) check_run_inputs(in);
+  };
   options.out_dir = args.out_dir;
   options.jobs = args.jobs;
   options.retry_failed = args.retry_failed;
@@ -97,6 +111,9 @@ void add_sweep_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--emit-jobs", args->emit_jobs,
                   "Write one command per pending point to this file instead of running them");
   cmd->add_flag("--retry-failed", args->retry_failed, "Run points that failed before again");
+  cmd->add_option("--max-points", args->max_points,
+                  "Refuse sweeps of more points than this (default 10000)")
+      ->check(CLI::PositiveNumber);
   cmd->add_flag("--quiet,-q", args->quiet, "Print nothing but errors");
   cmd->callback([args, &exit_code] { exit_code = run(*args); });
 }

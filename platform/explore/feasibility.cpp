@@ -1,6 +1,7 @@
 #include "platform/explore/feasibility.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -11,11 +12,18 @@
 #include "platform/explore/process_pool.hpp"
 #include "platform/explore/sweep_runner.hpp"
 #include "sw/io/text_output.hpp"
+#include "sw/model/lattice.hpp"
 #include "sw/scenario/config_object.hpp"
+#include "sw/scenario/memory_budget.hpp"
+#include "sw/scenario/overrides.hpp"
 
 namespace rheosim::explore {
 
 namespace fs = std::filesystem;
+
+namespace {
+constexpr std::int64_t kMaxLatticeN = 200;  // the largest cubic lattice searched
+}  // namespace
 
 FeasibilitySpec read_feasibility(const std::string& path) {
   const nlohmann::json doc = read_json_file(path);
@@ -30,13 +38,20 @@ FeasibilitySpec read_feasibility(const std::string& path) {
   }
   if (spec.deadlines_hz.empty()) root.fail("deadlines_hz", "give at least one rate");
   if (auto n = root.optional_object("lattice_n")) {
-    spec.min_n = static_cast<int>(n->integer("min", spec.min_n));
-    spec.max_n = static_cast<int>(n->integer("max", spec.max_n));
+    const std::int64_t min_n = n->integer("min", spec.min_n);
+    const std::int64_t max_n = n->integer("max", spec.max_n);
     n->finish();
-    if (spec.min_n < 2 || spec.max_n < spec.min_n || spec.max_n > 200)
+    if (min_n < 2 || max_n < min_n || max_n > kMaxLatticeN)
       root.fail("lattice_n", "needs 2 <= min <= max <= 200");
+    spec.min_n = static_cast<int>(min_n);
+    spec.max_n = static_cast<int>(max_n);
   }
-  spec.cheapest_at_n = static_cast<int>(root.integer("cheapest_at_n", 0));
+  // 0: the base's own size, checked below like a given one.
+  const std::int64_t cheapest_at_n = root.integer("cheapest_at_n", 0);
+  if (cheapest_at_n != 0 && (cheapest_at_n < 2 || cheapest_at_n > kMaxLatticeN))
+    root.fail("cheapest_at_n", "must be in [2, 200] (a cubic lattice n x n x n), got " +
+                                   std::to_string(cheapest_at_n));
+  spec.cheapest_at_n = static_cast<int>(cheapest_at_n);
   spec.cost =
       root.choice("cost", {"device_fraction", "dsp", "lut", "ff", "block_ram_bits"}, spec.cost);
   spec.periods = root.positive("periods", spec.periods);
@@ -56,7 +71,13 @@ FeasibilitySpec read_feasibility(const std::string& path) {
     lattice["point_mass_kg"] = lattice["total_mass_kg"].get<double>() / points;
     lattice.erase("total_mass_kg");
   }
-  if (spec.cheapest_at_n == 0) spec.cheapest_at_n = lattice.value("nx", 10);
+  if (spec.cheapest_at_n == 0) {
+    const double nx = lattice.value("nx", 10.0);
+    if (!(nx >= 2 && nx <= kMaxLatticeN && nx == std::floor(nx)))
+      throw ConfigError("cheapest_at_n: not given, and the base's object.lattice.nx (" +
+                        format_double(nx) + ") is not a size in [2, 200]");
+    spec.cheapest_at_n = static_cast<int>(nx);
+  }
   return spec;
 }
 
@@ -103,23 +124,30 @@ double cost_of(const nlohmann::json& report, const std::string& cost) {
 
 std::string csv(const nlohmann::json& v) {
   if (v.is_null()) return "";
-  if (v.is_string()) {
-    const std::string s = v.get<std::string>();
-    return s.find_first_of(",\"") == std::string::npos ? s : "\"" + s + "\"";
-  }
-  if (v.is_number_float()) {
-    std::string out;
-    append_double(out, v.get<double>());
-    return out;
-  }
-  return v.dump();
+  std::string text;
+  if (v.is_string())
+    text = v.get<std::string>();
+  else if (v.is_number_float())
+    append_double(text, v.get<double>());
+  else
+    text = v.dump();
+  return csv_field(text);
 }
 
 }  // namespace
 
 nlohmann::json run_feasibility(const FeasibilitySpec& spec, const FeasibilityOptions& o) {
+  const std::uint64_t count = count_points(spec.configurations);
+  if (count > o.max_points)
+    throw ConfigError("the search has " + std::to_string(count) + " configurations, more than " +
+                      std::to_string(o.max_points) +
+                      " (raise the cap with --max-points if that is meant)");
   const fs::path out = fs::absolute(o.out_dir);
-  fs::create_directories(out / "evaluations");
+  std::error_code ec;
+  fs::create_directories(out / "evaluations", ec);
+  if (ec) throw ConfigError("--out '" + summarize_text(o.out_dir, 4096) + "': " + ec.message());
+  const DirectoryLock lock(
+      out.string(), "rheosim feasibility " + summarize_text(spec.configurations.source, 300));
   const fs::path base_file = out / "base.json";
   {
     std::ifstream in(base_file);
@@ -164,12 +192,15 @@ nlohmann::json run_feasibility(const FeasibilitySpec& spec, const FeasibilityOpt
         // Whoever asks while the run is queued or running waits for the same run.
         e.waiting.push_back(std::move(then));
         if (e.waiting.size() > 1) return;
-        auto finish = [&e, dir](int code) {
+        auto finish = [&e, dir, f](int code) {
           e.done = true;
           std::ifstream in(dir / "report.json");
           e.report = in ? nlohmann::json::parse(in, nullptr, false) : nlohmann::json();
           if (e.report.is_object() && e.report.value("status", "") == "ok") {
-            e.meets = e.report["timing"]["meets_haptic_rate"].get<bool>();
+            // Met only when the run says so and the rate is within the report's own maximum.
+            const nlohmann::json& timing = e.report["timing"];
+            e.meets = timing["meets_haptic_rate"].get<bool>() &&
+                      f <= timing["max_haptic_rate_hz"].get<double>() * (1.0 + 1e-9);
           } else {
             e.meets = false;
             e.note = e.report.is_object() ? e.report.value("error", "run failed")
@@ -190,6 +221,37 @@ nlohmann::json run_feasibility(const FeasibilitySpec& spec, const FeasibilityOpt
         ++runs;
         pool.submit(args, (dir / "log.txt").string(), [finish](int code, double) { finish(code); });
       };
+
+  // Every configuration checked before anything runs, at the smallest size and every deadline
+  // (a typo is one refusal, not a table of failed runs), and the largest size against memory.
+  for (const SweepPoint& c : configs) {
+    std::string shown;
+    for (const auto& [key, value] : c.columns)
+      shown += (shown.empty() ? "" : ", ") + key + "=" + value.dump();
+    const std::string where = "configuration (" + summarize_text(shown) + ")";
+    try {
+      for (double f : spec.deadlines_hz) {
+        nlohmann::json document = spec.configurations.base;
+        for (const auto& [key, value] : settings_of(c, spec.min_n, f).first)
+          apply_override(document, key + "=" + value.dump());
+        if (o.validate_point) o.validate_point(document);
+      }
+    } catch (const ConfigError& e) {
+      throw ConfigError(where + ": " + e.what());
+    }
+  }
+  {
+    const nlohmann::json& lattice = spec.configurations.base["object"]["lattice"];
+    const std::string diagonals = lattice.value("diagonals", "face");
+    const int n = std::max(spec.max_n, spec.cheapest_at_n);
+    check_memory(static_cast<double>(n) * n * n,
+                 static_cast<double>(lattice_element_count(n, n, n,
+                                                           diagonals == "none" ? Diagonals::none
+                                                           : diagonals == "face"
+                                                               ? Diagonals::face
+                                                               : Diagonals::face_and_body)),
+                 "lattice_n.max (n = " + std::to_string(n) + ")");
+  }
 
   // Searches for the largest lattice, one per configuration and deadline.
   std::vector<Search> searches;
@@ -298,7 +360,12 @@ nlohmann::json run_feasibility(const FeasibilitySpec& spec, const FeasibilityOpt
     }
   }
 
+  std::size_t evaluations = 0, failed = 0;
+  for (const auto& [_, e] : cache)
+    if (e.done) ++evaluations, failed += !e.note.empty();
   nlohmann::json result = {{"deadlines_hz", spec.deadlines_hz},
+                           {"evaluations", evaluations},
+                           {"failed_evaluations", failed},
                            {"lattice_n", {{"min", spec.min_n}, {"max", spec.max_n}}},
                            {"cheapest_at_n", spec.cheapest_at_n},
                            {"cost", spec.cost},
@@ -315,7 +382,7 @@ nlohmann::json run_feasibility(const FeasibilitySpec& spec, const FeasibilityOpt
       if (std::find(keys.begin(), keys.end(), k) == keys.end()) keys.push_back(k);
   std::string t = "";
   for (const auto& k : keys)
-    t += k + ",";
+    t += csv_field(k) + ",";
   t += "deadline_hz,largest_n,largest_points,largest_elements,step_latency_s,max_haptic_rate_hz,"
        "next_n,next_meets,note\n";
   for (const auto& row : largest) {
@@ -328,7 +395,7 @@ nlohmann::json run_feasibility(const FeasibilitySpec& spec, const FeasibilityOpt
   write_file_atomically((out / "feasibility.csv").string(), t);
   t = "deadline_hz,rank,";
   for (const auto& k : keys)
-    t += k + ",";
+    t += csv_field(k) + ",";
   t += "meets,fits,cost,step_latency_s,max_haptic_rate_hz,note\n";
   for (const auto& row : cheapest) {
     t += csv(row["deadline_hz"]) + "," + csv(row["rank"]) + ",";

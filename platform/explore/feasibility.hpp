@@ -1,5 +1,7 @@
 #pragma once
 
+#include <cstdint>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -29,6 +31,9 @@ struct FeasibilityOptions {
   int jobs = 1;
   bool progress = false;
   std::string executable;
+  std::uint64_t max_points = 10000;  // configurations, as a sweep's points
+  // Checks one run's scenario document as `rheosim run` will (throws ConfigError).
+  std::function<void(const nlohmann::json& document)> validate_point;
 };
 
 // For each configuration and deadline: the largest n whose haptic period (its steps plus the
@@ -36,7 +41,10 @@ struct FeasibilityOptions {
 // the run of n + 1 that does not. For the given lattice and each deadline: every
 // configuration ranked by cost, the cheapest that meets the deadline and fits the device
 // first. Runs are cached in DIR/evaluations, so a second call reuses them. Writes
-// DIR/feasibility.csv, DIR/cheapest.csv and DIR/feasibility.json, and returns the latter.
+// DIR/feasibility.csv, DIR/cheapest.csv and DIR/feasibility.json, and returns the latter
+// (with "evaluations" and "failed_evaluations": runs that gave no timing verdict). Before any
+// run: the configurations are capped and validated and DIR is locked, as for a sweep; those
+// refusals throw ConfigError.
 nlohmann::json run_feasibility(const FeasibilitySpec& spec, const FeasibilityOptions& options);
 
 }  // namespace rheosim::explore

@@ -9,6 +9,9 @@
 #include <map>
 #include <sstream>
 
+#include <unistd.h>
+
+#include "platform/explore/process_pool.hpp"
 #include "sw/io/text_output.hpp"
 #include "sw/util/format.hpp"
 
@@ -17,30 +20,37 @@ namespace rheosim::explore {
 namespace fs = std::filesystem;
 
 std::vector<std::vector<std::string>> read_csv_file(const std::string& path) {
-  std::ifstream in(path);
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream buffer;
+  buffer << in.rdbuf();
+  const std::string text = buffer.str();
+  // RFC 4180, as csv_field writes it: a quoted field may hold commas, quotes and newlines.
   std::vector<std::vector<std::string>> rows;
-  for (std::string line; std::getline(in, line);) {
-    std::vector<std::string> cells(1);
-    bool quoted = false;
-    for (std::size_t i = 0; i < line.size(); ++i) {
-      const char c = line[i];
-      if (quoted) {
-        if (c == '"' && i + 1 < line.size() && line[i + 1] == '"')
-          cells.back() += '"', ++i;
-        else if (c == '"')
-          quoted = false;
-        else
-          cells.back() += c;
-      } else if (c == '"') {
-        quoted = true;
-      } else if (c == ',') {
-        cells.emplace_back();
-      } else {
+  std::vector<std::string> cells(1);
+  bool quoted = false, any = false;
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    any = true;
+    if (quoted) {
+      if (c == '"' && i + 1 < text.size() && text[i + 1] == '"')
+        cells.back() += '"', ++i;
+      else if (c == '"')
+        quoted = false;
+      else
         cells.back() += c;
-      }
+    } else if (c == '"') {
+      quoted = true;
+    } else if (c == ',') {
+      cells.emplace_back();
+    } else if (c == '\n') {
+      rows.push_back(std::move(cells));
+      cells.assign(1, std::string());
+      any = false;
+    } else if (c != '\r') {
+      cells.back() += c;
     }
-    rows.push_back(std::move(cells));
   }
+  if (any) rows.push_back(std::move(cells));
   return rows;
 }
 
@@ -62,12 +72,25 @@ std::string number(double v) {
   return s;
 }
 
-std::string gp_string(const std::string& s) {  // a gnuplot double-quoted string
-  std::string q = "\"";
+// A gnuplot string constant holding `s` as plain text. Single quotes, because gnuplot runs
+// `backquoted` commands inside double quotes (and titles come from shared sweep files); a
+// single quote is written twice; control characters, which would end the command, become
+// spaces.
+std::string gp_string(const std::string& s) {
+  std::string q = "'";
   for (char c : s) {
-    if (c == '"' || c == '\\') q += '\\';
-    q += c;
+    if (c == '\'') q += '\'';
+    q += static_cast<unsigned char>(c) < 0x20 || c == 0x7f ? ' ' : c;
   }
+  return q + "'";
+}
+
+// A text field of a gnuplot data file: double-quoted (data files are not commands, so nothing
+// in them is run), with the characters that would end it replaced.
+std::string gp_data_string(const std::string& s) {
+  std::string q = "\"";
+  for (char c : s)
+    q += c == '"' ? '\'' : static_cast<unsigned char>(c) < 0x20 || c == 0x7f ? ' ' : c;
   return q + "\"";
 }
 
@@ -79,7 +102,11 @@ bool numeric(const std::string& s, double& v) {
 }
 
 bool have_gnuplot() {
-  return std::system("command -v gnuplot > /dev/null 2>&1") == 0;
+  const char* path = std::getenv("PATH");
+  std::stringstream dirs(path ? path : "/usr/bin:/bin");
+  for (std::string dir; std::getline(dirs, dir, ':');)
+    if (!dir.empty() && ::access((dir + "/gnuplot").c_str(), X_OK) == 0) return true;
+  return false;
 }
 
 struct Row {
@@ -160,7 +187,7 @@ std::vector<std::string> draw_plots(const std::vector<PlotSpec>& plots,
         std::sort(rows.begin(), rows.end(), [](const Row& a, const Row& b) { return a.x < b.x; });
       data += "# " + (key.empty() ? plot.y.front() : key) + "\n";
       for (const Row& row : rows) {
-        data += categorical ? gp_string(row.x_text) : number(row.x);
+        data += categorical ? gp_data_string(row.x_text) : number(row.x);
         for (double v : row.y)
           data += " " + number(v);
         data += "\n";
@@ -229,12 +256,11 @@ std::vector<std::string> draw_plots(const std::vector<PlotSpec>& plots,
         "set terminal svg size 1000,620 noenhanced font 'Sans,10'\nset output " +
         gp_string(plot.name + ".svg") + "\nreplot\n";
     write_file_atomically(base + ".gp", script);
-    // gnuplot's own remarks (e.g. about a flat range) go to a log beside the plot.
-    const std::string command = "cd " + gp_string(out_dir) + " && gnuplot " +
-                                gp_string(plot.name + ".gp") + " > " +
-                                gp_string(plot.name + ".log") + " 2>&1";
-    if (std::system(command.c_str()) != 0) {
-      std::fprintf(stderr, "sweep: gnuplot failed on %s.gp\n", base.c_str());
+    // gnuplot runs in the plot directory with the script as its argument: no shell, so no
+    // directory name can be taken for a command. Its remarks go to a log beside the plot.
+    if (run_process({"gnuplot", plot.name + ".gp"}, out_dir, base + ".log") != 0) {
+      std::fprintf(stderr, "sweep: gnuplot failed on %s.gp (see %s.log)\n", base.c_str(),
+                   base.c_str());
       continue;
     }
     written.push_back(base + ".png");

@@ -1,7 +1,9 @@
 #include "platform/explore/process_pool.hpp"
 
+#include <cerrno>
 #include <csignal>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <stdexcept>
 
@@ -14,31 +16,49 @@ namespace rheosim::explore {
 
 namespace {
 
-pid_t spawn(const std::vector<std::string>& args, const std::string& log) {
+pid_t spawn(const std::vector<std::string>& args, const std::string& log,
+            const std::string& cwd = "") {
+  // Everything the child needs is prepared before fork: after it, only async-signal-safe calls.
+  std::vector<char*> argv;
+  for (const std::string& a : args)
+    argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
   const pid_t parent = getpid();
   const pid_t pid = fork();
   if (pid != 0) return pid;
   prctl(PR_SET_PDEATHSIG, SIGTERM);
   if (getppid() != parent) _exit(127);  // the parent died before prctl
-  const int fd = open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  const int fd = open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd >= 0) {
     dup2(fd, STDOUT_FILENO);
     dup2(fd, STDERR_FILENO);
     close(fd);
   }
-  std::vector<char*> argv;
-  for (const std::string& a : args)
-    argv.push_back(const_cast<char*>(a.c_str()));
-  argv.push_back(nullptr);
-  execv(argv[0], argv.data());
-  std::fprintf(stderr, "cannot start %s\n", argv[0]);
+  if (!cwd.empty() && chdir(cwd.c_str()) != 0) {
+    const char* why = std::strerror(errno);
+    (void)!write(STDERR_FILENO, "cannot enter the directory: ", 28);
+    (void)!write(STDERR_FILENO, why, std::strlen(why));
+    _exit(127);
+  }
+  if (std::strchr(argv[0], '/'))
+    execv(argv[0], argv.data());
+  else
+    execvp(argv[0], argv.data());
+  // Say why (e.g. "Argument list too long" for a huge setting), never a bare "cannot start".
+  const char* why = std::strerror(errno);
+  (void)!write(STDERR_FILENO, "cannot start ", 13);
+  (void)!write(STDERR_FILENO, argv[0], std::strlen(argv[0]));
+  (void)!write(STDERR_FILENO, ": ", 2);
+  (void)!write(STDERR_FILENO, why, std::strlen(why));
+  (void)!write(STDERR_FILENO, "\n", 1);
   _exit(127);
 }
 
 }  // namespace
 
-void ProcessPool::submit(std::vector<std::string> args, std::string log, Done done) {
-  queue_.push_back({std::move(args), std::move(log), std::move(done), {}});
+void ProcessPool::submit(std::vector<std::string> args, std::string log, Done done,
+                         std::function<void()> start) {
+  queue_.push_back({std::move(args), std::move(log), std::move(done), std::move(start), {}});
 }
 
 void ProcessPool::run() {
@@ -46,6 +66,7 @@ void ProcessPool::run() {
   while (next < queue_.size() || !running_.empty()) {
     while (next < queue_.size() && static_cast<int>(running_.size()) < jobs_) {
       Job job = std::move(queue_[next++]);
+      if (job.start) job.start();
       job.started = std::chrono::steady_clock::now();
       const pid_t pid = spawn(job.args, job.log);
       if (pid < 0) throw std::runtime_error("cannot fork a process for " + job.args.front());
@@ -63,6 +84,16 @@ void ProcessPool::run() {
     job.done(WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status), seconds);
   }
   queue_.clear();
+}
+
+int run_process(const std::vector<std::string>& args, const std::string& cwd,
+                const std::string& log) {
+  const pid_t pid = spawn(args, log, cwd);
+  if (pid < 0) return 127;
+  int status = 0;
+  while (waitpid(pid, &status, 0) < 0)
+    if (errno != EINTR) return 127;
+  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
 }
 
 std::string log_tail(const std::string& log, int count) {

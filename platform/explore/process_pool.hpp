@@ -19,8 +19,10 @@ class ProcessPool {
 
   explicit ProcessPool(int jobs) : jobs_(jobs < 1 ? 1 : jobs) {}
 
-  // Queues `args` (argv, args[0] the program) with output to `log`.
-  void submit(std::vector<std::string> args, std::string log, Done done);
+  // Queues `args` (argv, args[0] the program) with output to `log`; `start`, if given, runs
+  // just before the process starts (e.g. to create the directory of its log).
+  void submit(std::vector<std::string> args, std::string log, Done done,
+              std::function<void()> start = {});
   // Runs until every job, including those submitted by callbacks, has ended.
   void run();
   std::size_t running() const { return running_.size(); }
@@ -31,12 +33,19 @@ class ProcessPool {
     std::vector<std::string> args;
     std::string log;
     Done done;
+    std::function<void()> start;
     std::chrono::steady_clock::time_point started;
   };
   int jobs_;
   std::vector<Job> queue_;
   std::map<pid_t, Job> running_;
 };
+
+// Runs `args` (argv; args[0] looked up in PATH when it has no '/') in directory `cwd` with its
+// output to `log`, never through a shell, and waits for it. Returns its exit code, 128 +
+// signal, or 127 when it could not be started (the reason then in the log).
+int run_process(const std::vector<std::string>& args, const std::string& cwd,
+                const std::string& log);
 
 // The last lines of a log file, joined, for error messages.
 std::string log_tail(const std::string& log, int lines = 3);

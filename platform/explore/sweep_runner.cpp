@@ -1,8 +1,10 @@
 #include "platform/explore/sweep_runner.hpp"
 
 #include <algorithm>
+#include <cerrno>
 #include <chrono>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -10,10 +12,15 @@
 #include <set>
 #include <sstream>
 
+#include <fcntl.h>
+#include <sys/file.h>
+#include <unistd.h>
+
 #include "platform/explore/plots.hpp"
 #include "platform/explore/process_pool.hpp"
 #include "sw/io/text_output.hpp"
 #include "sw/scenario/config_object.hpp"
+#include "sw/scenario/overrides.hpp"
 
 namespace rheosim::explore {
 
@@ -25,10 +32,64 @@ std::string shell_quote(const std::string& word) {
            std::string("/._-=:+,").find(c) != std::string::npos;
   });
   if (safe) return word;
-  std::string q = "'";
-  for (char c : word)
-    q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
+  const bool control = std::any_of(word.begin(), word.end(), [](char c) {
+    return static_cast<unsigned char>(c) < 0x20 || c == 0x7f;
+  });
+  if (!control) {
+    std::string q = "'";
+    for (char c : word)
+      q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+    return q + "'";
+  }
+  if (word.back() == '\n' || word.back() == '\r')
+    throw ConfigError("cannot write '" + summarize_text(word) +
+                      "' as one line of a job file: it ends in a line break");
+  // printf's %b reads \0NNN as an octal byte and \\ as a backslash; the rest is literal.
+  std::string q = "\"$(printf '%b' '";
+  for (char c : word) {
+    const auto u = static_cast<unsigned char>(c);
+    if (c == '\'') {
+      q += "'\\''";
+    } else if (c == '\\') {
+      q += "\\\\";
+    } else if (u < 0x20 || u == 0x7f) {
+      char octal[8];
+      std::snprintf(octal, sizeof octal, "\\0%03o", u);
+      q += octal;
+    } else {
+      q += c;
+    }
+  }
+  return q + "')\"";
+}
+
+DirectoryLock::DirectoryLock(const std::string& dir, const std::string& what) {
+  const std::string file = dir + "/.lock";
+  fd_ = ::open(file.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  if (fd_ < 0)
+    throw ConfigError("cannot lock '" + summarize_text(dir, 4096) + "': " + std::strerror(errno));
+  if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+    char holder[512] = {0};
+    const ssize_t n = ::pread(fd_, holder, sizeof holder - 1, 0);
+    std::string who = n > 0 ? std::string(holder, static_cast<std::size_t>(n)) : "";
+    while (!who.empty() && (who.back() == '\n' || who.back() == ' '))
+      who.pop_back();
+    ::close(fd_);
+    fd_ = -1;
+    throw ConfigError("'" + summarize_text(dir, 4096) + "' is in use by " +
+                      (who.empty() ? std::string("another process") : summarize_text(who, 400)) +
+                      "; wait for it to finish or use another --out");
+  }
+  char host[256] = "unknown host";
+  ::gethostname(host, sizeof host - 1);
+  const std::string holder = what + " (pid " + std::to_string(::getpid()) + " on " + host + ")\n";
+  if (::ftruncate(fd_, 0) != 0 || ::pwrite(fd_, holder.data(), holder.size(), 0) < 0) {
+    // The lock holds without the note; a second sweep then names "another process".
+  }
+}
+
+DirectoryLock::~DirectoryLock() {
+  if (fd_ >= 0) ::close(fd_);  // releases the lock; the file stays for the next holder
 }
 
 void flatten_report(const nlohmann::json& report, const std::string& prefix,
@@ -55,11 +116,7 @@ std::string csv_cell(const nlohmann::json& v) {
     append_double(text, v.get<double>());
   else
     text = v.dump();
-  if (text.find_first_of(",\"\n") == std::string::npos) return text;
-  std::string q = "\"";
-  for (char c : text)
-    q += c == '"' ? std::string("\"\"") : std::string(1, c == '\n' ? ' ' : c);
-  return q + "\"";
+  return csv_field(text);
 }
 
 struct PointState {
@@ -71,10 +128,15 @@ struct PointState {
   std::vector<std::pair<std::string, nlohmann::json>> figures;
 };
 
+// Our own files (report.json, failure.json, base.json); unreadable or damaged ones read as null.
 nlohmann::json read_json(const fs::path& file) {
-  std::ifstream in(file);
-  if (!in) return nullptr;
-  return nlohmann::json::parse(in, nullptr, false);
+  std::error_code ec;
+  if (!fs::is_regular_file(file, ec)) return nullptr;
+  try {
+    return read_json_file(file.string());
+  } catch (const ConfigError&) {
+    return nullptr;
+  }
 }
 
 // A point is finished when its report (written last, through a rename) or our failure record
@@ -154,11 +216,64 @@ void progress_line(std::size_t done, std::size_t total, std::size_t failed, std:
   std::fflush(stderr);
 }
 
+// Every point's settings checked before any runs, as its command will check them: one bad key
+// or value is one clear refusal up front, not a sweep of failed points.
+void validate_points(const SweepSpec& spec, const std::vector<PointState>& states,
+                     const SweepOptions& o) {
+  // A point's settings become arguments of its process: each must fit Linux's limit on one
+  // argument (128 KiB) with room to spare.
+  constexpr std::size_t kMaxSettingBytes = 65536;
+  for (const PointState& s : states) {
+    std::string where = "point " + s.point->id;
+    std::string shown;
+    for (const auto& [key, value] : s.point->columns)
+      shown += (shown.empty() ? "" : ", ") + key + "=" + value.dump();
+    where += " (" + summarize_text(shown) + ")";
+    for (const auto& [key, value] : s.point->settings) {
+      const std::string text = value.dump();
+      if (key.size() + text.size() > kMaxSettingBytes)
+        throw ConfigError(where + ": setting '" + summarize_text(key) + "' is " +
+                          std::to_string(key.size() + text.size()) +
+                          " bytes long, more than a setting may be (" +
+                          std::to_string(kMaxSettingBytes) + "): " + summarize_text(text));
+    }
+    if (!o.validate_point) continue;
+    nlohmann::json document = spec.base;
+    try {
+      for (const auto& [key, value] : s.point->settings)
+        apply_override(document, key + "=" + value.dump());
+      o.validate_point(document);
+    } catch (const ConfigError& e) {
+      throw ConfigError(where + ": " + e.what());
+    }
+  }
+}
+
 }  // namespace
 
 SweepSummary run_sweep(const SweepSpec& spec, const SweepOptions& o) {
+  const std::uint64_t count = count_points(spec);
+  if (count > o.max_points)
+    throw ConfigError("the sweep has " + std::to_string(count) + " points, more than " +
+                      std::to_string(o.max_points) +
+                      " (raise the cap with --max-points if that is meant)");
+  const std::vector<SweepPoint> points = expand_points(spec);
+  std::vector<PointState> states;
+  std::set<std::string> ids;
   const fs::path out = fs::absolute(o.out_dir);
-  fs::create_directories(out / "points");
+  for (const SweepPoint& p : points)
+    if (ids.insert(p.id).second) {
+      PointState state;
+      state.point = &p;
+      state.dir = out / "points" / p.id;
+      states.push_back(std::move(state));
+    }
+  validate_points(spec, states, o);
+
+  std::error_code ec;
+  fs::create_directories(out / "points", ec);
+  if (ec) throw ConfigError("--out '" + summarize_text(o.out_dir, 4096) + "': " + ec.message());
+  const DirectoryLock lock(out.string(), "rheosim sweep " + summarize_text(spec.source, 300));
   // The base scenario is written once; a directory holding another base is not mixed in.
   const fs::path base = out / "base.json";
   const nlohmann::json previous = read_json(base);
@@ -167,29 +282,14 @@ SweepSummary run_sweep(const SweepSpec& spec, const SweepOptions& o) {
                       "' holds a sweep of a different base scenario: use another --out");
   if (!previous.is_object()) write_file_atomically(base.string(), spec.base.dump(2) + "\n");
 
-  const std::vector<SweepPoint> points = expand_points(spec);
-  std::vector<PointState> states;
-  std::set<std::string> ids;
-  for (const SweepPoint& p : points)
-    if (ids.insert(p.id).second) {
-      PointState state;
-      state.point = &p;
-      state.dir = out / "points" / p.id;
-      states.push_back(std::move(state));
-    }
   SweepSummary summary;
   summary.points = states.size();
   std::vector<std::size_t> pending;
   for (std::size_t i = 0; i < states.size(); ++i) {
     PointState& s = states[i];
-    fs::create_directories(s.dir);
-    nlohmann::json settings = nlohmann::json::object();
-    for (const auto& [k, v] : s.point->settings)
-      settings[k] = v;
-    write_file_atomically((s.dir / "point.json").string(), settings.dump(2) + "\n");
-    load_result(s);
+    if (fs::exists(s.dir, ec)) load_result(s);  // folders exist only for points once started
     if (s.finished && s.status == "failed" && o.retry_failed) {
-      fs::remove(s.dir / "failure.json");
+      fs::remove(s.dir / "failure.json", ec);
       s.finished = false;
     }
     if (s.finished)
@@ -197,6 +297,14 @@ SweepSummary run_sweep(const SweepSpec& spec, const SweepOptions& o) {
     else
       pending.push_back(i);
   }
+  // A point's folder and its settings, when it is about to run (or be handed out as a job).
+  auto prepare = [&](const PointState& s) {
+    fs::create_directories(s.dir);
+    nlohmann::json settings = nlohmann::json::object();
+    for (const auto& [k, v] : s.point->settings)
+      settings[k] = v;
+    write_file_atomically((s.dir / "point.json").string(), settings.dump(2) + "\n");
+  };
 
   if (o.emit_jobs) {
     std::string jobs;
@@ -206,6 +314,8 @@ SweepSummary run_sweep(const SweepSpec& spec, const SweepOptions& o) {
         line += (line.empty() ? "" : " ") + shell_quote(a);
       jobs += line + " > " + shell_quote((states[i].dir / "log.txt").string()) + " 2>&1\n";
     }
+    for (std::size_t i : pending)
+      prepare(states[i]);
     write_file_atomically(*o.emit_jobs, jobs);
     return summary;
   }
@@ -219,7 +329,6 @@ SweepSummary run_sweep(const SweepSpec& spec, const SweepOptions& o) {
   double busy_seconds = 0.0;
   for (std::size_t index : pending) {
     PointState& s = states[index];
-    fs::remove(s.dir / "report.json");
     pool.submit(
         point_arguments(spec, o, s, base), (s.dir / "log.txt").string(),
         [&, index](int code, double seconds) {
@@ -247,6 +356,11 @@ SweepSummary run_sweep(const SweepSpec& spec, const SweepOptions& o) {
             progress_line(done, states.size(), failed, pool.running(), elapsed,
                           busy_seconds / static_cast<double>(finished_now), jobs);
           }
+        },
+        [&, index] {
+          prepare(states[index]);
+          std::error_code gone;
+          fs::remove(states[index].dir / "report.json", gone);
         });
   }
   pool.run();

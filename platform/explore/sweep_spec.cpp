@@ -1,5 +1,8 @@
 #include "platform/explore/sweep_spec.hpp"
 
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <filesystem>
 
@@ -37,7 +40,28 @@ std::string hash_id(const std::string& text) {
   return buf;
 }
 
+// 4.0 is the same setting as 4: a whole number is written as an integer, so that both give one
+// point (one id, one row), as the scenario reader reads them alike.
+nlohmann::json canonical_value(const nlohmann::json& v) {
+  if (v.is_number_float()) {
+    const double d = v.get<double>();
+    if (std::isfinite(d) && d == std::floor(d) && std::abs(d) <= 9007199254740992.0)
+      return static_cast<std::int64_t>(d);
+  }
+  return v;
+}
+
 }  // namespace
+
+std::uint64_t count_points(const SweepSpec& spec) {
+  // Saturating: a product of axes may be far beyond any integer.
+  constexpr std::uint64_t kMany = std::uint64_t{1} << 62;
+  std::uint64_t n = std::max<std::uint64_t>(1, spec.listed.size());
+  for (const Axis& a : spec.axes)
+    n = a.values.empty() || n > kMany / a.values.size() ? (a.values.empty() ? 0 : kMany)
+                                                        : n * a.values.size();
+  return n;
+}
 
 SweepSpec read_sweep(const std::string& path) {
   const nlohmann::json doc = read_json_file(path);
@@ -96,7 +120,7 @@ SweepSpec read_sweep_parts(const ConfigObject& root, const std::string& path) {
       try {
         apply_override(spec.base, assignment(it.key(), it.value()));
       } catch (const ConfigError& e) {
-        throw ConfigError("set." + it.key() + ": " + e.what());
+        throw ConfigError("set." + summarize_text(it.key()) + ": " + e.what());
       }
     }
   }
@@ -105,7 +129,8 @@ SweepSpec read_sweep_parts(const ConfigObject& root, const std::string& path) {
     if (axes.is_object()) {  // {"key": [values]}: keys in alphabetical order
       for (auto it = axes.begin(); it != axes.end(); ++it) {
         if (!it.value().is_array() || it.value().empty())
-          throw ConfigError("axes." + it.key() + ": expected a non-empty list of values");
+          throw ConfigError("axes." + summarize_text(it.key()) +
+                            ": expected a non-empty list of values");
         spec.axes.push_back({it.key(),
                              {it.key()},
                              std::vector<nlohmann::json>(it.value().begin(), it.value().end())});
@@ -148,11 +173,11 @@ std::vector<SweepPoint> expand_points(const SweepSpec& spec) {
     while (true) {
       SweepPoint p;
       for (auto it = item.begin(); it != item.end(); ++it) {
-        p.settings.emplace_back(it.key(), it.value());
-        p.columns.emplace_back(it.key(), it.value());
+        p.settings.emplace_back(it.key(), canonical_value(it.value()));
+        p.columns.emplace_back(it.key(), canonical_value(it.value()));
       }
       for (std::size_t a = 0; a < spec.axes.size(); ++a) {
-        const nlohmann::json& v = spec.axes[a].values[index[a]];
+        const nlohmann::json v = canonical_value(spec.axes[a].values[index[a]]);
         for (const std::string& key : spec.axes[a].keys)
           p.settings.emplace_back(key, v);
         p.columns.emplace_back(spec.axes[a].name, v);

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <vector>
@@ -58,6 +59,12 @@ SweepSpec read_sweep(const std::string& path);
 // read from `root` without rejecting other keys: the caller reads its own and finishes root.
 SweepSpec read_sweep_parts(const ConfigObject& root, const std::string& path);
 
+// Every point, in order (listed points crossed with the product, the last axis fastest). A
+// whole number given as 4.0 is the setting 4: both name one point.
 std::vector<SweepPoint> expand_points(const SweepSpec& spec);
+
+// How many points expand_points() gives (before points with equal settings are merged),
+// saturating at 2^62: cheap, so that a huge product is refused before it is expanded.
+std::uint64_t count_points(const SweepSpec& spec);
 
 }  // namespace rheosim::explore
