@@ -14,3 +14,8 @@ rheosim_add_test_suite(test_explore explore_test.cpp)
 target_link_libraries(test_explore PRIVATE rheosim_platform rheosim_sc_main_stub)
 add_dependencies(test_explore rheosim)
 target_compile_definitions(test_explore PRIVATE RHEOSIM_EXE="$<TARGET_FILE:rheosim>")
+
+rheosim_add_test_suite(test_hostile hostile_input_test.cpp)
+target_link_libraries(test_hostile PRIVATE rheosim_platform rheosim_sc_main_stub)
+add_dependencies(test_hostile rheosim)
+target_compile_definitions(test_hostile PRIVATE RHEOSIM_EXE="$<TARGET_FILE:rheosim>")

@@ -106,9 +106,15 @@ TEST(Sweep, CartesianProductAndListedPoints) {
 }
 
 TEST(Sweep, FailingPointIsRecordedAndTheRestComplete) {
+  // The middle point passes every check up front and stops while it runs: pressed ten times
+  // the cube's height, its elements collapse.
   const std::string file = write_sweep(
-      "failing", {{"base", small_base()},
-                  {"axes", {{{"key", "accelerator.element_units"}, {"values", {2, 0, 8}}}}}});
+      "failing",
+      {{"base", small_base()},
+       {"axes",
+        {{{"key", "loads.0.path"},
+          {"values",
+           {{{0, 0}, {0.002, 0.0005}}, {{0, 0}, {0.001, 0.5}}, {{0, 0}, {0.002, 0.001}}}}}}}});
   const std::string out = test_temp_dir() + "/failing_out";
   const CommandResult r = run_command(kExe + " sweep " + file + " -q -j 2 --out " + out);
   EXPECT_EQ(r.exit_code, 1) << r.output;
@@ -118,10 +124,9 @@ TEST(Sweep, FailingPointIsRecordedAndTheRestComplete) {
   int ok = 0, failed = 0;
   for (std::size_t i = 1; i < rows.size(); ++i) {
     if (rows[i][1] == "ok") ++ok;
-    if (rows[i][1] == "failed") {
+    if (rows[i][1] == "error") {
       ++failed;
-      EXPECT_NE(rows[i][2].find("accelerator.element_units: must be >= 1"), std::string::npos)
-          << rows[i][2];
+      EXPECT_NE(rows[i][2].find("element"), std::string::npos) << rows[i][2];
     }
   }
   EXPECT_EQ(ok, 2);
