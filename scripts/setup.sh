@@ -12,6 +12,7 @@ packages=(
   libgtest-dev googletest libbenchmark-dev
   clang-format
   gnuplot-nox           # plots of design-space sweeps
+  clang-14 libclang-rt-14-dev python3  # the readers' libFuzzer harness (tests/fuzz) in CI
 )
 
 missing=()

@@ -64,7 +64,10 @@ std::uint64_t count_points(const SweepSpec& spec) {
 }
 
 SweepSpec read_sweep(const std::string& path) {
-  const nlohmann::json doc = read_json_file(path);
+  return read_sweep_document(read_json_file(path), path);
+}
+
+SweepSpec read_sweep_document(const nlohmann::json& doc, const std::string& path) {
   const ConfigObject root(doc, "");
   SweepSpec spec = read_sweep_parts(root, path);
   if (root.has("plots")) {

@@ -54,6 +54,8 @@ struct SweepPoint {
 // Reads a sweep file; errors (ConfigError) name the key. A relative base path is relative
 // to the sweep file.
 SweepSpec read_sweep(const std::string& path);
+// The same for a document already read from `path`.
+SweepSpec read_sweep_document(const nlohmann::json& doc, const std::string& path);
 
 // The parts every exploration file shares (description, command, base, set, axes, points),
 // read from `root` without rejecting other keys: the caller reads its own and finishes root.

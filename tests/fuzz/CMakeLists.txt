@@ -1,0 +1,48 @@
+# A libFuzzer harness over the scenario, override and sweep readers. A project of its own, built
+# with clang (libFuzzer is clang's), so the normal gcc build is unaffected:
+#
+#   CXX=clang++-14 cmake -S tests/fuzz -B build-fuzz -G Ninja && cmake --build build-fuzz
+#   tests/fuzz/run.sh 60            # or: build-fuzz/fuzz_readers CORPUS_DIR -max_total_time=60
+#
+# -DRHEOSIM_FUZZ_JSON_DEPTH=0 builds the readers without their nesting limit, to show that the
+# limit is what stops the crash (tests/fuzz/README.md).
+cmake_minimum_required(VERSION 3.20)
+project(rheosim_fuzz LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo)
+endif()
+if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  message(FATAL_ERROR "the fuzz harness needs clang (libFuzzer): CXX=clang++-14 cmake ...")
+endif()
+
+set(RHEOSIM_FUZZ_JSON_DEPTH 64 CACHE STRING "JSON nesting limit of the readers (0: none)")
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(nlohmann_json 3.2 REQUIRED)
+
+get_filename_component(ROOT "${CMAKE_CURRENT_SOURCE_DIR}/../.." ABSOLUTE)
+add_executable(fuzz_readers
+  fuzz_readers.cpp
+  ${ROOT}/sw/scenario/config_object.cpp
+  ${ROOT}/sw/scenario/overrides.cpp
+  ${ROOT}/sw/scenario/scenario.cpp
+  ${ROOT}/sw/scenario/scenario_file.cpp
+  ${ROOT}/sw/scenario/memory_budget.cpp
+  ${ROOT}/sw/model/object.cpp
+  ${ROOT}/sw/model/point_set.cpp
+  ${ROOT}/sw/model/lattice.cpp
+  ${ROOT}/sw/model/stability.cpp
+  ${ROOT}/hw/accelerator_config.cpp
+  ${ROOT}/platform/platform_config.cpp
+  ${ROOT}/platform/explore/sweep_spec.cpp
+)
+target_include_directories(fuzz_readers PRIVATE ${ROOT})
+target_compile_definitions(fuzz_readers PRIVATE RHEOSIM_MAX_JSON_DEPTH=${RHEOSIM_FUZZ_JSON_DEPTH})
+target_compile_options(fuzz_readers PRIVATE -fsanitize=fuzzer,address,undefined
+                       -fno-sanitize-recover=undefined -fno-omit-frame-pointer -ffp-contract=off)
+target_link_options(fuzz_readers PRIVATE -fsanitize=fuzzer,address,undefined)
+target_link_libraries(fuzz_readers PRIVATE Eigen3::Eigen nlohmann_json::nlohmann_json)
