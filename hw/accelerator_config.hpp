@@ -40,6 +40,11 @@ const char* to_string(TimingModel model);
 const char* to_string(Overlap overlap);
 unsigned real_bytes(NumberFormat format);
 
+// Upper ends of the plausible ranges that validate() enforces.
+inline constexpr std::uint32_t kMaxElementUnits = 65536;
+inline constexpr std::uint32_t kMaxLatencyCycles = 1024;  // any pipeline or adder latency
+inline constexpr double kMinClockHz = 1e6, kMaxClockHz = 2e9;
+
 // The micro-architecture. Every latency is in accelerator clock cycles.
 struct AcceleratorConfig {
   TimingModel model = TimingModel::analytic;
@@ -67,7 +72,8 @@ struct AcceleratorConfig {
   }
   // The structural model builds a module per unit and per bank.
   static constexpr std::uint32_t kStructuralModuleLimit = 4096;
-  // Throws std::invalid_argument naming the first bad value as "accelerator.<key>".
+  // Throws std::invalid_argument naming the first bad value as "accelerator.<key>": every
+  // setting must lie in its plausible range (docs/cosimulation.md).
   void validate() const;
 };
 

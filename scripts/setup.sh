@@ -13,6 +13,7 @@ packages=(
   libgmp-dev            # exact integers: the oracle of the fixed-point type's divide and root
   clang-format
   gnuplot-nox           # plots of design-space sweeps
+  clang-14 libclang-rt-14-dev python3  # the readers' libFuzzer harness (tests/fuzz) in CI
 )
 
 missing=()
