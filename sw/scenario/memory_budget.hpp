@@ -7,9 +7,9 @@
 namespace rheosim {
 
 // What one lattice point and one element cost in memory while a command runs: the growth of
-// the peak resident set from a 30^3 to a 60^3 face-diagonal lattice (139 bytes per element
-// for the golden model, 378 for the co-simulation, points included; docs/scenarios.md), with
-// about a third more as a margin.
+// the peak resident set between face-diagonal lattices (183 bytes per element for the golden
+// model from 30^3 to 60^3, 492 for the co-simulation from 20^3 to 40^3, points included, with
+// the force engine's tables; docs/scenarios.md), with about a third more as a margin.
 struct MemoryCost {
   double bytes_per_node = 0.0;
   double bytes_per_element = 0.0;
@@ -17,10 +17,10 @@ struct MemoryCost {
 };
 
 // `rheosim golden` (the model, its outputs and VTK frames).
-inline constexpr MemoryCost kGoldenMemoryCost{300.0, 180.0, "the golden model"};
+inline constexpr MemoryCost kGoldenMemoryCost{300.0, 250.0, "the golden model"};
 // `rheosim run`: the golden model in lock step plus the accelerator's tables, its local
 // memories and the modelled DRAM's pages.
-inline constexpr MemoryCost kCosimMemoryCost{1000.0, 500.0, "the co-simulation"};
+inline constexpr MemoryCost kCosimMemoryCost{1000.0, 650.0, "the co-simulation"};
 
 // The memory a command may plan to use: the limit given on the command line (--max-memory-mb)
 // or else what the machine has available now (MemAvailable, lowered by a cgroup limit).
