@@ -14,6 +14,7 @@ packages=(
   clang-format
   gnuplot-nox           # plots of design-space sweeps
   libxml2-dev           # tests read the JUnit XML of regression suites back
+  clang-14 libclang-rt-14-dev python3  # the readers' libFuzzer harness (tests/fuzz) in CI
 )
 
 missing=()
