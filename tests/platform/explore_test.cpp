@@ -17,6 +17,7 @@
 #include "platform/explore/plots.hpp"
 #include "platform/explore/sweep_spec.hpp"
 #include "tests/support/rheosim_cli.hpp"
+#include "tests/support/scenario_builder.hpp"
 
 namespace rheosim::testing {
 namespace {
@@ -27,20 +28,9 @@ const std::string kExe = RHEOSIM_EXE;
 
 // A small, fast base: a 4x4x4 cube pressed at the top for a few milliseconds.
 nlohmann::json small_base() {
-  return {
-      {"object",
-       {{"lattice",
-         {{"nx", 4},
-          {"ny", 4},
-          {"nz", 4},
-          {"spacing_m", 0.011},
-          {"point_mass_kg", 1e-3},
-          {"material", {{"k1", 200.0}, {"c1", 2.0}, {"c2", 60.0}}}}}}},
-      {"fixed_nodes", {{"face", "z-"}}},
-      {"loads",
-       {{{"type", "indenter"}, {"nodes", {{"face", "z+"}}}, {"path", {{0, 0}, {0.002, 0.0005}}}}}},
-      {"time", {{"dt_s", 2e-5}, {"duration_s", 0.002}}},
-      {"check", {{"every_steps", 0}}}};
+  nlohmann::json doc = small_pressed_cube(0.002, 0.002);
+  doc["check"] = {{"every_steps", 0}};
+  return doc;
 }
 
 std::string write_sweep(const std::string& name, const nlohmann::json& sweep) {

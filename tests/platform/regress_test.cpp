@@ -22,6 +22,7 @@
 #include "sw/scenario/config_object.hpp"
 #include "sw/scenario/scenario.hpp"
 #include "tests/support/rheosim_cli.hpp"
+#include "tests/support/scenario_builder.hpp"
 
 namespace rheosim::testing {
 namespace {
@@ -32,20 +33,9 @@ const std::string kExe = RHEOSIM_EXE;
 
 // A 4x4x4 cube on a fixed base, pressed at the top: 200 steps, a fraction of a second.
 nlohmann::json small_scenario(double duration_s = 0.004) {
-  return {
-      {"name", "small_cube"},
-      {"object",
-       {{"lattice",
-         {{"nx", 4},
-          {"ny", 4},
-          {"nz", 4},
-          {"spacing_m", 0.011},
-          {"point_mass_kg", 1e-3},
-          {"material", {{"k1", 200.0}, {"c1", 2.0}, {"c2", 60.0}}}}}}},
-      {"fixed_nodes", {{"face", "z-"}}},
-      {"loads",
-       {{{"type", "indenter"}, {"nodes", {{"face", "z+"}}}, {"path", {{0, 0}, {0.004, 0.0005}}}}}},
-      {"time", {{"dt_s", 2e-5}, {"duration_s", duration_s}}}};
+  nlohmann::json doc = small_pressed_cube(0.004, duration_s);
+  doc["name"] = "small_cube";
+  return doc;
 }
 
 struct Case {

@@ -30,45 +30,6 @@ inline CommandResult run_command(const std::string& command) {
   return result;
 }
 
-// Runs `argv` (argv[0] the program) without a shell, so arguments may hold any character.
-inline CommandResult run_program(const std::vector<std::string>& argv) {
-  CommandResult result;
-  int fds[2];
-  if (pipe(fds) != 0) return result;
-  const pid_t pid = fork();
-  if (pid < 0) return result;
-  if (pid == 0) {
-    dup2(fds[1], STDOUT_FILENO);
-    dup2(fds[1], STDERR_FILENO);
-    close(fds[0]);
-    close(fds[1]);
-    std::vector<char*> args;
-    for (const std::string& a : argv)
-      args.push_back(const_cast<char*>(a.c_str()));
-    args.push_back(nullptr);
-    execv(args[0], args.data());
-    _exit(127);
-  }
-  close(fds[1]);
-  std::array<char, 4096> buffer{};
-  ssize_t n = 0;
-  while ((n = read(fds[0], buffer.data(), buffer.size())) > 0)
-    result.output.append(buffer.data(), static_cast<std::size_t>(n));
-  close(fds[0]);
-  int status = 0;
-  waitpid(pid, &status, 0);
-  result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-  return result;
-}
-
-}  // namespace rheosim::testing
-
-#include <unistd.h>
-
-#include <vector>
-
-namespace rheosim::testing {
-
 // Runs argv (args[0] a path) without a shell, with standard output and error captured, and
 // optionally in a directory of its own: for arguments that a shell must never see.
 inline CommandResult run_argv(const std::vector<std::string>& args, const std::string& cwd = "") {
@@ -80,6 +41,11 @@ inline CommandResult run_argv(const std::vector<std::string>& args, const std::s
     argv.push_back(const_cast<char*>(a.c_str()));
   argv.push_back(nullptr);
   const pid_t pid = fork();
+  if (pid < 0) {
+    close(fds[0]);
+    close(fds[1]);
+    return result;
+  }
   if (pid == 0) {
     dup2(fds[1], STDOUT_FILENO);
     dup2(fds[1], STDERR_FILENO);
@@ -99,6 +65,11 @@ inline CommandResult run_argv(const std::vector<std::string>& args, const std::s
   waitpid(pid, &status, 0);
   result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
   return result;
+}
+
+// The same, in the current directory.
+inline CommandResult run_program(const std::vector<std::string>& argv) {
+  return run_argv(argv);
 }
 
 }  // namespace rheosim::testing

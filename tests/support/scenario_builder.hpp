@@ -82,4 +82,23 @@ inline nlohmann::json cube(int n, double spacing, double point_mass, double k1, 
               {"material", {{"k1", k1}, {"c1", c1}, {"c2", c2}, {"damper_share", 0.4}}}}}}}};
 }
 
+// A 4x4x4 cube on a fixed base, pressed at the top by 0.5 mm over press_s: a whole-program
+// run of a fraction of a second.
+inline nlohmann::json small_pressed_cube(double press_s, double duration_s) {
+  return {{"object",
+           {{"lattice",
+             {{"nx", 4},
+              {"ny", 4},
+              {"nz", 4},
+              {"spacing_m", 0.011},
+              {"point_mass_kg", 1e-3},
+              {"material", {{"k1", 200.0}, {"c1", 2.0}, {"c2", 60.0}}}}}}},
+          {"fixed_nodes", {{"face", "z-"}}},
+          {"loads",
+           {{{"type", "indenter"},
+             {"nodes", {{"face", "z+"}}},
+             {"path", {{0, 0}, {press_s, 0.0005}}}}}},
+          {"time", {{"dt_s", 2e-5}, {"duration_s", duration_s}}}};
+}
+
 }  // namespace rheosim::testing
