@@ -9,6 +9,11 @@ namespace {
 
 using i128 = FixedWide;
 
+// v 2^k for k in [0, 126]: a product, since shifting a negative value left is undefined.
+i128 scale(i128 v, int k) {
+  return v * (i128(1) << k);
+}
+
 // floor(n / d) for d > 0.
 i128 floor_div(i128 n, i128 d) {
   i128 q = n / d;
@@ -126,14 +131,14 @@ double fixed_to_double(std::int64_t raw, const FixedFormat& format) {
 FixedResult fixed_add(std::int64_t a, const FixedFormat& fa, std::int64_t b, const FixedFormat& fb,
                       const FixedFormat& to, const FixedMode& mode) {
   const int f = std::max(fa.fraction_bits, fb.fraction_bits);
-  const i128 sum = (i128(a) << (f - fa.fraction_bits)) + (i128(b) << (f - fb.fraction_bits));
+  const i128 sum = scale(a, f - fa.fraction_bits) + scale(b, f - fb.fraction_bits);
   return fixed_round(sum, f, to, mode);
 }
 
 FixedResult fixed_sub(std::int64_t a, const FixedFormat& fa, std::int64_t b, const FixedFormat& fb,
                       const FixedFormat& to, const FixedMode& mode) {
   const int f = std::max(fa.fraction_bits, fb.fraction_bits);
-  const i128 difference = (i128(a) << (f - fa.fraction_bits)) - (i128(b) << (f - fb.fraction_bits));
+  const i128 difference = scale(a, f - fa.fraction_bits) - scale(b, f - fb.fraction_bits);
   return fixed_round(difference, f, to, mode);
 }
 
@@ -151,8 +156,8 @@ FixedResult fixed_div(std::int64_t a, const FixedFormat& fa, std::int64_t b, con
   if ((k >= 0 ? bit_length(a) + k : bit_length(b) - k) > 125)
     throw std::invalid_argument("fixed-point division " + fa.to_string() + " / " + fb.to_string() +
                                 " -> " + to.to_string() + " needs more than 128-bit intermediates");
-  i128 n = k >= 0 ? i128(a) << k : i128(a);
-  i128 d = k >= 0 ? i128(b) : i128(b) << -k;
+  i128 n = k >= 0 ? scale(a, k) : i128(a);
+  i128 d = k >= 0 ? i128(b) : scale(b, -k);
   if (d < 0) n = -n, d = -d;
   const i128 q =
       mode.rounding == Rounding::truncate ? floor_div(n, d) : floor_div(2 * n + d, 2 * d);
@@ -174,7 +179,7 @@ FixedResult fixed_sqrt(std::int64_t a, const FixedFormat& fa, const FixedFormat&
   if (bit_length(a) + k + 2 * j > 126)
     throw std::invalid_argument("fixed-point square root " + fa.to_string() + " -> " +
                                 to.to_string() + " needs more than 128-bit intermediates");
-  const i128 m = i128(a) << (k + 2 * j);
+  const i128 m = scale(a, k + 2 * j);
   const i128 root = isqrt(m);  // floor(sqrt(a 2^k) 2^j)
   i128 q;
   if (mode.rounding == Rounding::truncate) {
