@@ -27,7 +27,7 @@ std::vector<std::string> strings(const ConfigObject& c, const std::string& key) 
 }
 
 std::string assignment(const std::string& key, const nlohmann::json& value) {
-  return key + "=" + value.dump();
+  return key + "=" + value.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
 }
 
 // FNV-1a, 64 bits: a short, stable name for a point's settings.
@@ -188,7 +188,8 @@ std::vector<SweepPoint> expand_points(const SweepSpec& spec) {
       nlohmann::json canonical = nlohmann::json::object();
       for (const auto& [k, v] : p.settings)
         canonical[k] = v;
-      p.id = hash_id(spec.command + canonical.dump());
+      p.id = hash_id(spec.command +
+                     canonical.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace));
       points.push_back(std::move(p));
       // Odometer over the axes, the last one fastest.
       std::size_t a = spec.axes.size();

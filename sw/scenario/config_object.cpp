@@ -91,7 +91,9 @@ std::string summarize_text(const std::string& text, std::size_t shown) {
 }
 
 std::string describe_json(const nlohmann::json& v) {
-  std::string text = v.dump();
+  // A string that came in as raw bytes (an override that is not JSON) need not be UTF-8; it
+  // is shown with replacement characters rather than thrown over (found by the fuzzer).
+  std::string text = v.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
   if (text.size() > 60) text = text.substr(0, 57) + "...";
   return std::string(type_name(v)) + " (" + text + ")";
 }
