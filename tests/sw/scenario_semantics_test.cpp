@@ -196,7 +196,9 @@ TEST(ScenarioSemantics, OverridesReachAnyValue) {
   EXPECT_THROW(apply_override(doc, "loads.3.release_s=1"), ConfigError);
   EXPECT_THROW(apply_override(doc, "time.dt_s.x=1"), ConfigError);
   EXPECT_THROW(apply_override(doc, "noequals"), ConfigError);
-  apply_override(doc, "time.dt_s=\xA3fast");  // not UTF-8 either: the fuzzer's crash
+  apply_override(doc,
+                 "time.dt_s=\xA3"
+                 "fast");  // not UTF-8 either: the fuzzer's crash
   EXPECT_NE(testing::scenario_error(doc).find("time.dt_s: expected a number"), std::string::npos);
   apply_override(doc, "time.dt_s=fast");  // not JSON: kept as a string, rejected by the reader
   EXPECT_NE(testing::scenario_error(doc).find("time.dt_s: expected a number"), std::string::npos);
