@@ -122,18 +122,6 @@ double cost_of(const nlohmann::json& report, const std::string& cost) {
   return r[cost].get<double>();
 }
 
-std::string csv(const nlohmann::json& v) {
-  if (v.is_null()) return "";
-  std::string text;
-  if (v.is_string())
-    text = v.get<std::string>();
-  else if (v.is_number_float())
-    append_double(text, v.get<double>());
-  else
-    text = v.dump();
-  return csv_field(text);
-}
-
 }  // namespace
 
 nlohmann::json run_feasibility(const FeasibilitySpec& spec, const FeasibilityOptions& o) {
@@ -387,10 +375,10 @@ nlohmann::json run_feasibility(const FeasibilitySpec& spec, const FeasibilityOpt
        "next_n,next_meets,note\n";
   for (const auto& row : largest) {
     for (const auto& k : keys)
-      t += csv(row["configuration"].value(k, nlohmann::json())) + ",";
+      t += csv_cell(row["configuration"].value(k, nlohmann::json())) + ",";
     for (const char* f : {"deadline_hz", "largest_n", "largest_points", "largest_elements",
                           "step_latency_s", "max_haptic_rate_hz", "next_n", "next_meets", "note"})
-      t += csv(row.value(f, nlohmann::json())) + (std::string(f) == "note" ? "\n" : ",");
+      t += csv_cell(row.value(f, nlohmann::json())) + (std::string(f) == "note" ? "\n" : ",");
   }
   write_file_atomically((out / "feasibility.csv").string(), t);
   t = "deadline_hz,rank,";
@@ -398,11 +386,11 @@ nlohmann::json run_feasibility(const FeasibilitySpec& spec, const FeasibilityOpt
     t += csv_field(k) + ",";
   t += "meets,fits,cost,step_latency_s,max_haptic_rate_hz,note\n";
   for (const auto& row : cheapest) {
-    t += csv(row["deadline_hz"]) + "," + csv(row["rank"]) + ",";
+    t += csv_cell(row["deadline_hz"]) + "," + csv_cell(row["rank"]) + ",";
     for (const auto& k : keys)
-      t += csv(row["configuration"].value(k, nlohmann::json())) + ",";
+      t += csv_cell(row["configuration"].value(k, nlohmann::json())) + ",";
     for (const char* f : {"meets", "fits", "cost", "step_latency_s", "max_haptic_rate_hz", "note"})
-      t += csv(row.value(f, nlohmann::json())) + (std::string(f) == "note" ? "\n" : ",");
+      t += csv_cell(row.value(f, nlohmann::json())) + (std::string(f) == "note" ? "\n" : ",");
   }
   write_file_atomically((out / "cheapest.csv").string(), t);
   return result;

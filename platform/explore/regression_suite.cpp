@@ -200,14 +200,6 @@ nlohmann::json read_json(const fs::path& file) {
   return nlohmann::json::parse(in, nullptr, false);
 }
 
-std::string csv_field(const std::string& text) {
-  if (text.find_first_of(",\"\r\n") == std::string::npos) return text;
-  std::string quoted = "\"";
-  for (char c : text)
-    quoted += c == '"' ? std::string("\"\"") : std::string(1, c);
-  return quoted + "\"";
-}
-
 std::string seconds_text(double s) {
   char text[32];
   std::snprintf(text, sizeof text, "%.3f", s);

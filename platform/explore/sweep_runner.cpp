@@ -105,8 +105,6 @@ void flatten_report(const nlohmann::json& report, const std::string& prefix,
   }
 }
 
-namespace {
-
 std::string csv_cell(const nlohmann::json& v) {
   std::string text;
   if (v.is_null()) return "";
@@ -118,6 +116,8 @@ std::string csv_cell(const nlohmann::json& v) {
     text = v.dump();
   return csv_field(text);
 }
+
+namespace {
 
 struct PointState {
   const SweepPoint* point = nullptr;

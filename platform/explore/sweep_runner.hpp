@@ -49,6 +49,10 @@ SweepSummary run_sweep(const SweepSpec& spec, const SweepOptions& options);
 void flatten_report(const nlohmann::json& report, const std::string& prefix,
                     std::vector<std::pair<std::string, nlohmann::json>>& out);
 
+// One CSV field for a report value: empty for null, a string as it is, a double in its
+// shortest exact form, anything else as JSON; quoted by csv_field.
+std::string csv_cell(const nlohmann::json& value);
+
 // A POSIX sh word that stays on one line: as it is when plainly safe, else single-quoted; a
 // word holding control characters (a newline would split the command) is written as
 // "$(printf '%b' '...')" with them as octal escapes. Throws ConfigError for a word that ends
