@@ -358,6 +358,15 @@ void Accelerator::load() {
   loaded_ = true;
 }
 
+// The numbers of step j of a RUN once its force pass is done: the probe at the first step,
+// then the node update; a failure of either ends the command.
+void Accelerator::step_numbers(std::size_t j, bool driving, const ComputeStatus& forces) {
+  if (!forces.ok()) throw CommandFailure{forces.code, forces.index};
+  if (j == 0) datapath_->capture_probe();
+  const ComputeStatus update = datapath_->node_update(j, driving);
+  if (!update.ok()) throw CommandFailure{update.code, update.index};
+}
+
 void Accelerator::run_steps() {
   if (!loaded_) throw CommandFailure{ErrorCode::bad_command};
   const std::size_t steps = regs_.steps->value();
@@ -379,11 +388,7 @@ void Accelerator::run_steps() {
     // Overlapped steps: the numbers of every step (the data dependences the overlap keeps
     // make them the same as one step after the other), then the RUN's time.
     for (std::size_t j = 0; j < steps; ++j) {
-      const ComputeStatus forces = datapath_->force_pass();
-      if (!forces.ok()) throw CommandFailure{forces.code, forces.index};
-      if (j == 0) datapath_->capture_probe();
-      const ComputeStatus update = datapath_->node_update(j, driving);
-      if (!update.ok()) throw CommandFailure{update.code, update.index};
+      step_numbers(j, driving, datapath_->force_pass());
       ++step_counter_;
       if (observer_) observer_(step_counter_, datapath_->view());
     }
@@ -396,11 +401,7 @@ void Accelerator::run_steps() {
     // Structural: every step runs on the modules, in simulated time, after its numbers.
     dma_->sync();
     for (std::size_t j = 0; j < steps; ++j) {
-      const ComputeStatus forces = structural_force_pass();
-      if (!forces.ok()) throw CommandFailure{forces.code, forces.index};
-      if (j == 0) datapath_->capture_probe();
-      const ComputeStatus update = datapath_->node_update(j, driving);
-      if (!update.ok()) throw CommandFailure{update.code, update.index};
+      step_numbers(j, driving, structural_force_pass());
       stats_.node_update_cycles += structural_node_update();
       ++stats_.steps;
       ++step_counter_;
@@ -411,11 +412,7 @@ void Accelerator::run_steps() {
     return;
   }
   for (std::size_t j = 0; j < steps; ++j) {
-    const ComputeStatus forces = datapath_->force_pass();
-    if (!forces.ok()) throw CommandFailure{forces.code, forces.index};
-    if (j == 0) datapath_->capture_probe();
-    const ComputeStatus update = datapath_->node_update(j, driving);
-    if (!update.ok()) throw CommandFailure{update.code, update.index};
+    step_numbers(j, driving, datapath_->force_pass());
     ++step_counter_;
     if (observer_) observer_(step_counter_, datapath_->view());
   }

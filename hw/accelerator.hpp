@@ -123,6 +123,7 @@ class Accelerator : public sc_core::sc_module {
   void account_force_passes(std::uint64_t passes, bool with_node_update);
   void account_measured_pass(const StepTiming& pass, bool with_node_update);
   ComputeStatus structural_force_pass();
+  void step_numbers(std::size_t j, bool driving, const ComputeStatus& forces);
   std::uint64_t structural_node_update();
   void note_phase(sc_core::sc_time start, PhaseSpan::Phase phase);
 
