@@ -14,7 +14,26 @@ const char* to_string(AdderTree tree) {
   return tree == AdderTree::chain ? "chain" : "balanced";
 }
 const char* to_string(NumberFormat format) {
-  return format == NumberFormat::float32 ? "float32" : "float64";
+  switch (format) {
+    case NumberFormat::float32:
+      return "float32";
+    case NumberFormat::fixed:
+      return "fixed";
+    case NumberFormat::float64:
+      break;
+  }
+  return "float64";
+}
+const char* to_string(FixedSignal signal) {
+  static const char* const names[kFixedSignalCount] = {
+      "position", "velocity", "damper_length", "force", "accumulator", "material", "intermediate"};
+  return names[static_cast<int>(signal)];
+}
+int FixedPointConfig::total_bits() const {
+  int bits = 0;
+  for (const FixedFormat& f : formats)
+    bits += f.width();
+  return bits;
 }
 const char* to_string(TimingModel model) {
   return model == TimingModel::structural ? "structural" : "analytic";
@@ -22,6 +41,8 @@ const char* to_string(TimingModel model) {
 const char* to_string(Overlap overlap) {
   return overlap == Overlap::streaming ? "streaming" : "none";
 }
+// A fixed-point device takes and gives float64 words on the bus: its DMA ingress rounds each
+// into the signal's format and its egress converts back (docs/numerics.md).
 unsigned real_bytes(NumberFormat format) {
   return format == NumberFormat::float32 ? 4 : 8;
 }

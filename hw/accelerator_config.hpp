@@ -3,6 +3,8 @@
 #include <cstdint>
 #include <string>
 
+#include "hw/numerics/fixed_point.hpp"
+
 namespace rheosim::hw {
 
 // How element results are summed per point.
@@ -18,7 +20,39 @@ enum class AdderTree {
              // golden model's summation order
 };
 
-enum class NumberFormat { float64, float32 };
+enum class NumberFormat { float64, float32, fixed };
+
+// The signal classes of the fixed-point datapath, each with its own Qm.n format.
+enum class FixedSignal {
+  position,       // x [m], and the drive table's displacements
+  velocity,       // v [m/s], and the drive table's speeds
+  damper_length,  // D [m], and the natural lengths L
+  force,          // an element circuit's output f e [N]
+  accumulator,    // the fabric's per-point sums and the external forces [N]
+  material,       // k1, c1, c2, 1/(c1 + c2), dt, dt/m, the drive direction
+  intermediate,   // the element circuit's internal values (differences, products, l, 1/l, ...)
+};
+inline constexpr int kFixedSignalCount = 7;
+const char* to_string(FixedSignal signal);
+
+// accelerator.fixed_point: a format per signal class, one rounding and one overflow mode.
+// The defaults hold every shipped scenario with room to spare (docs/numerics.md); the
+// word-length search (rheosim wordlength) finds the narrowest formats for an error budget.
+struct FixedPointConfig {
+  FixedFormat formats[kFixedSignalCount] = {
+      {8, 52},   // position: +-128 m in steps of 2e-16 m
+      {8, 52},   // velocity: +-128 m/s
+      {8, 52},   // damper_length
+      {20, 44},  // force: +-5e5 N
+      {20, 44},  // accumulator
+      {24, 40},  // material: up to 8e6 (N/m, N s/m) in steps of 9e-13
+      {24, 40},  // intermediate
+  };
+  FixedMode mode;
+  const FixedFormat& format(FixedSignal s) const { return formats[static_cast<int>(s)]; }
+  FixedFormat& format(FixedSignal s) { return formats[static_cast<int>(s)]; }
+  int total_bits() const;  // the sum of the classes' widths, the search's cost axis
+};
 
 // Which model keeps the accelerator's time; both compute with the same datapath.
 enum class TimingModel {
@@ -61,6 +95,7 @@ struct AcceleratorConfig {
   std::uint32_t node_update_latency_cycles = 40;
   double clock_hz = 200e6;
   NumberFormat number_format = NumberFormat::float64;
+  FixedPointConfig fixed_point;             // used when number_format = fixed
   std::uint32_t point_capacity = 1u << 20;  // local memory sizes
   std::uint32_t element_capacity = 1u << 23;
   std::uint32_t material_capacity = 1u << 16;

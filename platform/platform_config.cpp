@@ -42,6 +42,27 @@ double in_range(const ConfigObject& c, const char* key, double fallback, double 
   return v;
 }
 
+// accelerator.fixed_point: "Qm.n" per signal class, the rounding and the overflow mode.
+void read_fixed_point(const ConfigObject& c, hw::FixedPointConfig& fixed) {
+  for (int s = 0; s < hw::kFixedSignalCount; ++s) {
+    const char* key = hw::to_string(static_cast<hw::FixedSignal>(s));
+    if (!c.has(key)) continue;
+    const std::string text = c.string(key);
+    try {
+      fixed.formats[s] = hw::FixedFormat::parse(text);
+    } catch (const std::invalid_argument& e) {
+      c.fail(key, e.what());
+    }
+  }
+  fixed.mode.rounding = c.choice("rounding", {"nearest", "truncate"}, "nearest") == "truncate"
+                            ? hw::Rounding::truncate
+                            : hw::Rounding::nearest;
+  fixed.mode.overflow = c.choice("overflow", {"saturate", "error"}, "saturate") == "error"
+                            ? hw::Overflow::error
+                            : hw::Overflow::saturate;
+  c.finish();
+}
+
 }  // namespace
 
 PlatformConfig read_platform_config(const ConfigObject& root) {
@@ -73,9 +94,17 @@ PlatformConfig read_platform_config(const ConfigObject& root) {
     a.node_update_latency_cycles =
         count(c, "node_update_latency_cycles", a.node_update_latency_cycles, 1);
     a.clock_hz = c.positive("clock_hz", a.clock_hz);
-    a.number_format = c.choice("number_format", {"float64", "float32"}, "float64") == "float32"
-                          ? hw::NumberFormat::float32
-                          : hw::NumberFormat::float64;
+    const std::string format =
+        c.choice("number_format", {"float64", "float32", "fixed"}, "float64");
+    a.number_format = format == "float32" ? hw::NumberFormat::float32
+                      : format == "fixed" ? hw::NumberFormat::fixed
+                                          : hw::NumberFormat::float64;
+    if (auto fixed = c.optional_object("fixed_point")) {
+      if (a.number_format != hw::NumberFormat::fixed)
+        c.fail("fixed_point",
+               "applies only with number_format = \"fixed\" (it is \"" + format + "\")");
+      read_fixed_point(*fixed, a.fixed_point);
+    }
     a.point_capacity = count(c, "point_capacity", a.point_capacity, 1);
     a.element_capacity = count(c, "element_capacity", a.element_capacity, 1);
     a.material_capacity = count(c, "material_capacity", a.material_capacity, 1);

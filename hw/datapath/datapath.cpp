@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
 
 #include "sw/model/element_kernel.hpp"
 #include "sw/model/force_accumulation.hpp"
@@ -335,6 +336,9 @@ class LocalDatapath final : public Datapath {
 }  // namespace
 
 std::unique_ptr<Datapath> make_datapath(const AcceleratorConfig& config) {
+  if (config.number_format == NumberFormat::fixed)
+    throw std::invalid_argument(
+        "accelerator.number_format = fixed: the fixed-point datapath is not built yet");
   if (config.number_format == NumberFormat::float32)
     return std::make_unique<LocalDatapath<float>>(config);
   return std::make_unique<LocalDatapath<double>>(config);

@@ -56,6 +56,13 @@ i128 isqrt(i128 m) {
 
 }  // namespace
 
+const char* to_string(Rounding rounding) {
+  return rounding == Rounding::truncate ? "truncate" : "nearest";
+}
+const char* to_string(Overflow overflow) {
+  return overflow == Overflow::error ? "error" : "saturate";
+}
+
 FixedFormat FixedFormat::parse(const std::string& text) {
   auto fail = [&](const std::string& why) {
     throw std::invalid_argument("'" + text + "': " + why);

@@ -23,6 +23,8 @@ __extension__ typedef __int128 FixedWide;
 
 enum class Rounding { nearest, truncate };
 enum class Overflow { saturate, error };
+const char* to_string(Rounding rounding);
+const char* to_string(Overflow overflow);
 
 struct FixedFormat {
   int integer_bits = 32;   // m, the sign bit included: >= 1
