@@ -11,10 +11,12 @@ add_library(rheosim_hw STATIC
   timing/step_timing.cpp
   timing/streaming_timing.cpp
   datapath/datapath.cpp
+  datapath/fixed_datapath.cpp
   accelerator.cpp
   structural/structural_model.cpp
   resources/resource_model.cpp
   numerics/fixed_point.cpp
+  numerics/fixed_kernels.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/default_cost_table.cpp
 )
 target_include_directories(rheosim_hw PUBLIC ${PROJECT_SOURCE_DIR})

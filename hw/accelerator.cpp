@@ -15,7 +15,13 @@ struct CommandFailure {
   ErrorCode code;
   std::uint32_t index = 0;
   std::uint64_t address = 0;
+  std::uint32_t detail = 0;  // ERROR_DETAIL
 };
+
+// Ends the command when a compute phase or the DMA ingress failed.
+void fail_unless_ok(const ComputeStatus& status) {
+  if (!status.ok()) throw CommandFailure{status.code, status.index, 0, status.detail};
+}
 
 }  // namespace
 
@@ -92,6 +98,7 @@ void Accelerator::build_registers() {
                  nullptr});
   regs_.error_code = ro("error_code", reg::kErrorCode, 0);
   regs_.error_index = ro("error_index", reg::kErrorIndex, 0);
+  regs_.error_detail = ro("error_detail", reg::kErrorDetail, 0);
   regs_.irq_enable =
       &bank.add({"irq_enable", reg::kIrqEnable, 4, 0, RegisterAccess::rw, nullptr,
                  [this](std::uint64_t, std::uint64_t value) -> std::optional<std::uint64_t> {
@@ -148,6 +155,7 @@ void Accelerator::control_thread() {
       regs_.error_code->set(static_cast<std::uint64_t>(f.code));
       regs_.error_index->set(f.index);
       regs_.error_address->set(f.address);
+      regs_.error_detail->set(f.detail);
     }
     dma_->sync();  // the command ends at the time it has been charged
     if (start < trace_until_)
@@ -339,6 +347,7 @@ void Accelerator::load() {
                                bits_double(regs_.drive_direction_z->value())};
   datapath_->set_constants(bits_double(regs_.dt->value()), bits_double(regs_.min_length->value()),
                            direction);
+  fail_unless_ok(datapath_->take_ingress_status());
   issue_trace_.clear();
   step_counter_ = 0;
   loaded_ = true;
@@ -361,10 +370,9 @@ void Accelerator::load() {
 // The numbers of step j of a RUN once its force pass is done: the probe at the first step,
 // then the node update; a failure of either ends the command.
 void Accelerator::step_numbers(std::size_t j, bool driving, const ComputeStatus& forces) {
-  if (!forces.ok()) throw CommandFailure{forces.code, forces.index};
+  fail_unless_ok(forces);
   if (j == 0) datapath_->capture_probe();
-  const ComputeStatus update = datapath_->node_update(j, driving);
-  if (!update.ok()) throw CommandFailure{update.code, update.index};
+  fail_unless_ok(datapath_->node_update(j, driving));
 }
 
 void Accelerator::run_steps() {
@@ -376,6 +384,7 @@ void Accelerator::run_steps() {
   if (flags & kExternalDirty) {
     dma_read("external", regs_.external_table->value(), datapath_->points() * 3 * rb);
     datapath_->load_external(staging_);
+    fail_unless_ok(datapath_->take_ingress_status());
     regs_.flags->set(flags & ~std::uint64_t{kExternalDirty});
   }
   if (driving && steps > config_.drive_capacity_steps)
@@ -383,6 +392,7 @@ void Accelerator::run_steps() {
   if (driving) {
     dma_read("drive", regs_.drive_table->value(), steps * drive_record_bytes(rb));
     datapath_->load_drive(staging_, steps);
+    fail_unless_ok(datapath_->take_ingress_status());
   }
   if (streaming()) {
     // Overlapped steps: the numbers of every step (the data dependences the overlap keeps
@@ -446,13 +456,12 @@ void Accelerator::evaluate() {
   dma_read("damper", regs_.damper_table->value(), datapath_->elements() * rb);
   datapath_->load_state(state_bytes);
   datapath_->load_damper(staging_);
+  fail_unless_ok(datapath_->take_ingress_status());
   if (compute_) {
     dma_->sync();
-    const ComputeStatus forces = structural_force_pass();
-    if (!forces.ok()) throw CommandFailure{forces.code, forces.index};
+    fail_unless_ok(structural_force_pass());
   } else {
-    const ComputeStatus forces = datapath_->force_pass();
-    if (!forces.ok()) throw CommandFailure{forces.code, forces.index};
+    fail_unless_ok(datapath_->force_pass());
     timing_ = pass_timing_;  // a RUN with overlap leaves its own step's timing
     charge(timing_.elements_cycles, PhaseSpan::elements);
     charge(timing_.accumulate_cycles, PhaseSpan::accumulate);

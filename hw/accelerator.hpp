@@ -85,6 +85,8 @@ class Accelerator : public sc_core::sc_module {
 
   const AcceleratorConfig& config() const { return config_; }
   const AcceleratorStats& stats() const { return stats_; }
+  // Fixed point: saturated results so far, per signal class (zero for float formats).
+  FixedOverflowCounts fixed_overflows() const { return datapath_->overflows(); }
   // The timing of one time step for the loaded table (valid after LOAD; with the structural
   // model, after the first force pass).
   const StepTiming& step_timing() const { return timing_; }
@@ -141,6 +143,7 @@ class Accelerator : public sc_core::sc_module {
     tlmlib::Register* material_capacity = nullptr;
     tlmlib::Register* error_code = nullptr;
     tlmlib::Register* error_index = nullptr;
+    tlmlib::Register* error_detail = nullptr;
     tlmlib::Register* steps = nullptr;
     tlmlib::Register* flags = nullptr;
     tlmlib::Register* point_count = nullptr;

@@ -24,11 +24,6 @@ const char* to_string(NumberFormat format) {
   }
   return "float64";
 }
-const char* to_string(FixedSignal signal) {
-  static const char* const names[kFixedSignalCount] = {
-      "position", "velocity", "damper_length", "force", "accumulator", "material", "intermediate"};
-  return names[static_cast<int>(signal)];
-}
 int FixedPointConfig::total_bits() const {
   int bits = 0;
   for (const FixedFormat& f : formats)

@@ -4,6 +4,7 @@
 #include <string>
 
 #include "hw/numerics/fixed_point.hpp"
+#include "sw/driver/device_abi.hpp"
 
 namespace rheosim::hw {
 
@@ -22,18 +23,9 @@ enum class AdderTree {
 
 enum class NumberFormat { float64, float32, fixed };
 
-// The signal classes of the fixed-point datapath, each with its own Qm.n format.
-enum class FixedSignal {
-  position,       // x [m], and the drive table's displacements
-  velocity,       // v [m/s], and the drive table's speeds
-  damper_length,  // D [m], and the natural lengths L
-  force,          // an element circuit's output f e [N]
-  accumulator,    // the fabric's per-point sums and the external forces [N]
-  material,       // k1, c1, c2, 1/(c1 + c2), dt, dt/m, the drive direction
-  intermediate,   // the element circuit's internal values (differences, products, l, 1/l, ...)
-};
-inline constexpr int kFixedSignalCount = 7;
-const char* to_string(FixedSignal signal);
+// The signal classes of the fixed-point datapath are part of the device ABI (error details).
+using device::FixedSignal;
+using device::kFixedSignalCount;
 
 // accelerator.fixed_point: a format per signal class, one rounding and one overflow mode.
 // The defaults hold every shipped scenario with room to spare (docs/numerics.md); the
@@ -101,6 +93,8 @@ struct AcceleratorConfig {
   std::uint32_t material_capacity = 1u << 16;
   std::uint32_t drive_capacity_steps = 1u << 20;  // drive-table memory [steps of one RUN]
   std::uint32_t dma_burst_bytes = 4096;           // largest DMA burst
+  // Not hardware: how many host threads simulate the element circuits (--threads).
+  unsigned simulation_threads = 1;
 
   std::uint32_t effective_node_read_ports() const {
     return node_read_ports ? node_read_ports : 2 * element_units;

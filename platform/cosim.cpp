@@ -143,6 +143,34 @@ nlohmann::json accelerator_settings(const PlatformConfig& c) {
           {"number_format", hw::to_string(a.number_format)}};
 }
 
+// The number format as the numerics section states it: a name, or for fixed point the format
+// of every signal class with the rounding and overflow modes.
+nlohmann::json number_format_summary(const hw::AcceleratorConfig& a) {
+  if (a.number_format != hw::NumberFormat::fixed) return hw::to_string(a.number_format);
+  nlohmann::json formats = nlohmann::json::object();
+  for (int s = 0; s < hw::kFixedSignalCount; ++s)
+    formats[device::to_string(static_cast<hw::FixedSignal>(s))] =
+        a.fixed_point.formats[s].to_string();
+  return {{"number_format", "fixed"},
+          {"formats", formats},
+          {"rounding", hw::to_string(a.fixed_point.mode.rounding)},
+          {"overflow", hw::to_string(a.fixed_point.mode.overflow)},
+          {"total_bits", a.fixed_point.total_bits()}};
+}
+
+// Saturated fixed-point results by signal class (none can happen in a float format, whose
+// overflow is a non-finite value and stops the run).
+nlohmann::json overflow_summary(const hw::AcceleratorConfig& a,
+                                const hw::FixedOverflowCounts& counts) {
+  nlohmann::json out = {{"total", counts.total()}};
+  if (a.number_format != hw::NumberFormat::fixed) return out;
+  nlohmann::json by_signal = nlohmann::json::object();
+  for (int s = 0; s < hw::kFixedSignalCount; ++s)
+    by_signal[device::to_string(static_cast<hw::FixedSignal>(s))] = counts.by_signal[s];
+  out["by_signal"] = by_signal;
+  return out;
+}
+
 }  // namespace
 
 nlohmann::json run_cosim(const Scenario& scenario, const PlatformConfig& config,
@@ -152,7 +180,9 @@ nlohmann::json run_cosim(const Scenario& scenario, const PlatformConfig& config,
   const double dt = scenario.time.dt_s;
   const std::int64_t period = steps_per_haptic_period(scenario, config.host.haptic_rate_hz);
 
-  Soc soc("soc", config);
+  PlatformConfig simulated = config;
+  simulated.accelerator.simulation_threads = std::max(1u, options.threads);
+  Soc soc("soc", simulated);
   AcceleratorDriver driver(soc.host,
                            DeviceMap{kAcceleratorBase, kDramBase, config.dram.size_bytes});
   RunRecorder recorder(options.out_dir);
@@ -388,6 +418,15 @@ nlohmann::json run_cosim(const Scenario& scenario, const PlatformConfig& config,
     report["numerics"]["max_rel_force_error"] = nullptr;
     report["numerics"]["within_tolerance"] = nullptr;  // nothing compared
   }
+  report["numerics"]["format"] = number_format_summary(config.accelerator);
+  report["numerics"]["overflows"] =
+      overflow_summary(config.accelerator, soc.accelerator.fixed_overflows());
+  // The indenter's residual dent against the golden model's, where both reached the run's end.
+  report["numerics"]["residual_error_m"] = nullptr;
+  if (checker && scenario.indenter && checker->golden_steps() == result.steps_done)
+    report["numerics"]["residual_error_m"] =
+        std::abs(recorder.indenter_summary()["residual_displacement_m"].get<double>() -
+                 checker->golden_indenter_displacement_m());
   // Bit-exactness is expected exactly when the accelerator sums in the golden model's order
   // in double precision; anything else then is a regression.
   report["numerics"]["golden_order"] = golden_summation_order(config);

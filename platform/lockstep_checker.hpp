@@ -54,6 +54,8 @@ class LockstepChecker {
   const NumericsSummary& summary() const { return summary_; }
   double golden_seconds() const { return golden_seconds_; }
   std::int64_t golden_steps() const { return golden_.step_index(); }
+  // Where the golden model's indenter is now [m] (its residual dent at the run's end).
+  double golden_indenter_displacement_m() const { return golden_.indenter_displacement_m(); }
 
  private:
   bool advance(std::int64_t steps_done);  // false when no comparison is due

@@ -29,6 +29,7 @@ bool expects_bit_exact(const PlatformConfig& config) {
 }
 
 double unit_roundoff(hw::NumberFormat format) {
+  if (format == hw::NumberFormat::fixed) return 0.0;  // not relative: see numerics_limits
   return format == hw::NumberFormat::float32 ? std::numeric_limits<float>::epsilon() / 2.0
                                              : std::numeric_limits<double>::epsilon() / 2.0;
 }
@@ -59,19 +60,36 @@ NumericsLimits numerics_limits(const Scenario& scenario, const PlatformConfig& c
     return limits;
   }
   const hw::NumberFormat format = config.accelerator.number_format;
+  if (format == hw::NumberFormat::fixed && !check.tolerance_m && !check.force_rel_tolerance) {
+    // A fixed-point format's error is whatever its fraction bits make it: there is no unit
+    // roundoff to derive a default from, so only a budget the user gives is a verdict.
+    limits.position_m = limits.force_rel = std::numeric_limits<double>::infinity();
+    limits.basis =
+        "none for fixed point: give check.tolerance_m (rheosim wordlength finds formats for it)";
+    return limits;
+  }
   const double u = unit_roundoff(format);
   const double steps = static_cast<double>(std::max<std::int64_t>(1, scenario.time.steps()));
   const double degree =
       static_cast<double>(std::max<std::size_t>(1, largest_point_degree(scenario)));
-  limits.position_m =
-      check.tolerance_m ? *check.tolerance_m : 2.0 * steps * u * largest_coordinate_m(scenario);
-  limits.force_rel = check.force_rel_tolerance ? *check.force_rel_tolerance : steps * degree * u;
+  // Fixed point has no default for the limit the user left out (u is 0 there): no limit.
+  const double unlimited = std::numeric_limits<double>::infinity();
+  const bool fixed = format == hw::NumberFormat::fixed;
+  limits.position_m = check.tolerance_m ? *check.tolerance_m
+                      : fixed           ? unlimited
+                                        : 2.0 * steps * u * largest_coordinate_m(scenario);
+  limits.force_rel = check.force_rel_tolerance ? *check.force_rel_tolerance
+                     : fixed                   ? unlimited
+                                               : steps * degree * u;
   const std::string format_name = hw::to_string(format);
-  limits.basis = (check.tolerance_m ? "check.tolerance_m " : "tolerance_m 2 N u |x|max = ") +
-                 brief(limits.position_m) + " m, " +
-                 (check.force_rel_tolerance ? "check.force_rel_tolerance " : "force_rel N d u = ") +
-                 brief(limits.force_rel) + " (N " +
-                 std::to_string(static_cast<std::int64_t>(steps)) + " steps, d " +
+  limits.basis = (check.tolerance_m ? "check.tolerance_m " + brief(limits.position_m)
+                  : fixed           ? std::string("no position limit")
+                                    : "tolerance_m 2 N u |x|max = " + brief(limits.position_m)) +
+                 " m, " +
+                 (check.force_rel_tolerance ? "check.force_rel_tolerance " + brief(limits.force_rel)
+                  : fixed                   ? std::string("no force limit")
+                                            : "force_rel N d u = " + brief(limits.force_rel)) +
+                 " (N " + std::to_string(static_cast<std::int64_t>(steps)) + " steps, d " +
                  std::to_string(static_cast<std::int64_t>(degree)) + ", u of " + format_name + ")";
   return limits;
 }

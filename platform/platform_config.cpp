@@ -45,7 +45,7 @@ double in_range(const ConfigObject& c, const char* key, double fallback, double 
 // accelerator.fixed_point: "Qm.n" per signal class, the rounding and the overflow mode.
 void read_fixed_point(const ConfigObject& c, hw::FixedPointConfig& fixed) {
   for (int s = 0; s < hw::kFixedSignalCount; ++s) {
-    const char* key = hw::to_string(static_cast<hw::FixedSignal>(s));
+    const char* key = device::to_string(static_cast<device::FixedSignal>(s));
     if (!c.has(key)) continue;
     const std::string text = c.string(key);
     try {

@@ -5,6 +5,7 @@
 #include <limits>
 #include <stdexcept>
 
+#include "hw/datapath/point_incidence.hpp"
 #include "sw/model/element_kernel.hpp"
 #include "sw/model/force_accumulation.hpp"
 #include "sw/model/force_engine.hpp"
@@ -26,7 +27,7 @@ template <class Real>
 class LocalDatapath final : public Datapath {
  public:
   explicit LocalDatapath(const AcceleratorConfig& config)
-      : fabric_(config.fabric), tree_(config.adder_tree) {}
+      : fabric_(config.fabric), tree_(config.adder_tree), threads_(config.simulation_threads) {}
 
   void load_elements(const std::vector<std::uint8_t>& bytes, std::size_t count) override {
     engine_.reset();
@@ -136,11 +137,11 @@ class LocalDatapath final : public Datapath {
         seen.note(out, damper_[k]);
       }
       for (std::size_t i = 0; i < points_; ++i) {
-        const std::uint32_t begin = incidence_start_[i], end = incidence_start_[i + 1];
+        const std::uint32_t begin = incidence_.start[i], end = incidence_.start[i + 1];
         for (int c = 0; c < 3; ++c) {
           level_.clear();
           for (std::uint32_t j = begin; j < end; ++j) {
-            const std::uint32_t entry = incidence_[j];
+            const std::uint32_t entry = incidence_.entries[j];
             const Real term = terms_[3 * (entry >> 1) + c];
             level_.push_back((entry & 1) ? term : -term);  // bit 0: the point is the end
           }
@@ -248,12 +249,7 @@ class LocalDatapath final : public Datapath {
       ends.emplace_back(e.start, e.end);
     return ends;
   }
-  std::uint32_t max_point_degree() const override {
-    std::uint32_t best = 0;
-    for (std::size_t i = 0; i + 1 < incidence_start_.size(); ++i)
-      best = std::max(best, incidence_start_[i + 1] - incidence_start_[i]);
-    return best;
-  }
+  std::uint32_t max_point_degree() const override { return incidence_.max_degree(); }
   std::size_t points() const override { return points_; }
   std::size_t elements() const override { return elements_.size(); }
 
@@ -291,34 +287,18 @@ class LocalDatapath final : public Datapath {
       table.elements.push_back({e.start, e.end, e.material, e.natural_length});
     table.materials.assign(materials_.begin(), materials_.end());
     ForceEngineOptions options;
+    options.threads = threads_;
     options.order = fabric_ == Fabric::banked || tree_ == AdderTree::chain
                         ? PointSumOrder::ascending
                         : PointSumOrder::balanced;
     return std::make_unique<ForceEngine>(table, points_, options);
   }
 
-  // The spatial fabric's wiring: for each point, its elements in table order, each entry
-  // (position << 1) | (1 if the point is the element's end).
-  void build_incidence() {
-    if (points_ == 0) return;
-    incidence_start_.assign(points_ + 1, 0);
-    for (const auto& e : elements_) {
-      if (e.start >= points_ || e.end >= points_) return;  // checked before use by the device
-      ++incidence_start_[e.start + 1];
-      ++incidence_start_[e.end + 1];
-    }
-    for (std::size_t i = 0; i < points_; ++i)
-      incidence_start_[i + 1] += incidence_start_[i];
-    incidence_.assign(incidence_start_[points_], 0);
-    std::vector<std::uint32_t> fill(incidence_start_.begin(), incidence_start_.end() - 1);
-    for (std::uint32_t k = 0; k < elements_.size(); ++k) {
-      incidence_[fill[elements_[k].start]++] = k << 1;
-      incidence_[fill[elements_[k].end]++] = (k << 1) | 1;
-    }
-  }
+  void build_incidence() { incidence_ = build_point_incidence(element_ends(), points_); }
 
   Fabric fabric_;
   AdderTree tree_;
+  unsigned threads_;
   std::size_t points_ = 0;
   std::vector<ElementEntry<Real>> elements_;
   std::vector<MaterialParamsT<Real>> materials_;
@@ -327,7 +307,7 @@ class LocalDatapath final : public Datapath {
   std::vector<std::uint32_t> probe_points_;
   std::vector<Real> probe_x_, probe_f_;
   Real dt_ = 0, min_length_ = 0, direction_[3] = {0, 0, 0};
-  std::vector<std::uint32_t> incidence_start_, incidence_;
+  PointIncidence incidence_;
   std::unique_ptr<ForceEngine> engine_;  // double precision; built on the first force pass
   std::vector<Real> terms_, level_;
   std::vector<double> view_x_, view_v_, view_damper_, view_force_, view_damper_rate_;
@@ -336,9 +316,7 @@ class LocalDatapath final : public Datapath {
 }  // namespace
 
 std::unique_ptr<Datapath> make_datapath(const AcceleratorConfig& config) {
-  if (config.number_format == NumberFormat::fixed)
-    throw std::invalid_argument(
-        "accelerator.number_format = fixed: the fixed-point datapath is not built yet");
+  if (config.number_format == NumberFormat::fixed) return make_fixed_datapath(config);
   if (config.number_format == NumberFormat::float32)
     return std::make_unique<LocalDatapath<float>>(config);
   return std::make_unique<LocalDatapath<double>>(config);

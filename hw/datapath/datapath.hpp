@@ -1,5 +1,6 @@
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <memory>
 #include <vector>
@@ -12,8 +13,20 @@ namespace rheosim::hw {
 // The outcome of a compute phase: ok, or the error the status registers will show.
 struct ComputeStatus {
   device::ErrorCode code = device::ErrorCode::none;
-  std::uint32_t index = 0;  // element table position or point
+  std::uint32_t index = 0;   // element table position or point
+  std::uint32_t detail = 0;  // fixed_overflow: device::error_detail(signal, subject)
   bool ok() const { return code == device::ErrorCode::none; }
+};
+
+// Saturated results per fixed-point signal class (device::FixedSignal order).
+struct FixedOverflowCounts {
+  std::array<std::uint64_t, device::kFixedSignalCount> by_signal{};
+  std::uint64_t total() const {
+    std::uint64_t sum = 0;
+    for (std::uint64_t n : by_signal)
+      sum += n;
+    return sum;
+  }
 };
 
 // A read-only look at the local memories in double precision, for verification harnesses.
@@ -66,8 +79,16 @@ class Datapath {
 
   // Double-precision copies for verification; refreshed by this call.
   virtual DatapathView view() = 0;
+
+  // Fixed point only. The first value the DMA ingress could not hold in its format since the
+  // last call, with overflow = error (with saturate it is counted and clipped instead).
+  virtual ComputeStatus take_ingress_status() { return {}; }
+  // Saturations so far, by signal class, ingress included.
+  virtual FixedOverflowCounts overflows() const { return {}; }
 };
 
 std::unique_ptr<Datapath> make_datapath(const AcceleratorConfig& config);
+// The fixed-point datapath (number_format = fixed), hw/datapath/fixed_datapath.cpp.
+std::unique_ptr<Datapath> make_fixed_datapath(const AcceleratorConfig& config);
 
 }  // namespace rheosim::hw

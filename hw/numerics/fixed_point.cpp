@@ -30,27 +30,19 @@ FixedResult fit(i128 raw, const FixedFormat& to) {
 
 // Bits of |v| (0 for 0).
 int bit_length(std::int64_t v) {
-  std::uint64_t u = v < 0 ? 0 - static_cast<std::uint64_t>(v) : static_cast<std::uint64_t>(v);
-  int bits = 0;
-  while (u != 0)
-    ++bits, u >>= 1;
-  return bits;
+  const std::uint64_t u = v < 0 ? 0 - static_cast<std::uint64_t>(v) : static_cast<std::uint64_t>(v);
+  return u == 0 ? 0 : 64 - __builtin_clzll(u);
 }
 
-// floor(sqrt(m)) for m >= 0, digit by digit.
+// floor(sqrt(m)) for 0 <= m < 2^127: long double's square root (64-bit significand) is within
+// a unit or two of it, and exact integer comparisons settle the last digit.
 i128 isqrt(i128 m) {
-  i128 root = 0, bit = i128(1) << 126;
-  while (bit > m)
-    bit >>= 2;
-  while (bit != 0) {
-    if (m >= root + bit) {
-      m -= root + bit;
-      root = (root >> 1) + bit;
-    } else {
-      root >>= 1;
-    }
-    bit >>= 2;
-  }
+  if (m <= 0) return 0;
+  i128 root = static_cast<i128>(std::sqrt(static_cast<long double>(m)));
+  while (root * root > m)
+    --root;
+  while ((root + 1) * (root + 1) <= m)
+    ++root;
   return root;
 }
 

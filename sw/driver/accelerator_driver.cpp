@@ -1,5 +1,7 @@
 #include "sw/driver/accelerator_driver.hpp"
 
+#include <cstdio>
+
 #include <numeric>
 #include <sstream>
 
@@ -146,6 +148,7 @@ void AcceleratorDriver::load(const Scenario& scenario, const StepRules& rules, E
   bus_.write32(r + reg::kProbeCount, static_cast<std::uint32_t>(probe_points_.size()));
   bus_.write32(r + reg::kMaterialCount, static_cast<std::uint32_t>(table.materials.size()));
   bus_.write64(r + reg::kDt, double_bits(scenario.time.dt_s));
+  dt_s_ = scenario.time.dt_s;
   double shortest = 0.0;
   for (std::size_t k = 0; k < elements_; ++k) {
     const double l = scenario.object.initial_length(k);
@@ -314,23 +317,44 @@ void AcceleratorDriver::execute(Command command, const char* what) {
     const auto code = static_cast<ErrorCode>(bus_.read32(r + reg::kErrorCode));
     const std::uint32_t index = bus_.read32(r + reg::kErrorIndex);
     const std::uint64_t address = bus_.read64(r + reg::kErrorAddress);
+    const std::uint32_t detail = bus_.read32(r + reg::kErrorDetail);
     const auto steps = static_cast<std::int64_t>(bus_.read64(r + reg::kStepCounter));
-    throw DriverError(describe_error(code, index, address, what), code, steps);
+    throw DriverError(describe_error(code, index, address, detail, steps, what), code, steps);
   }
 }
 
 std::string AcceleratorDriver::describe_error(ErrorCode code, std::uint32_t index,
-                                              std::uint64_t address, const char* what) const {
+                                              std::uint64_t address, std::uint32_t detail,
+                                              std::int64_t steps, const char* what) const {
   std::string message = std::string("accelerator ") + what + " failed: " + to_string(code);
+  auto element = [&] {
+    return "element " + std::to_string(index < order_.size() ? order_[index] : index) +
+           " (table position " + std::to_string(index) + ")";
+  };
   switch (code) {
     case ErrorCode::bus_error:
       message += " at address " + hex(address) + "; no data from the failed transfer was used";
       break;
     case ErrorCode::element_collapsed:
     case ErrorCode::damper_out_of_range:
-      message += ": element " + std::to_string(index < order_.size() ? order_[index] : index) +
-                 " (table position " + std::to_string(index) + ")";
+      message += ": " + element();
       break;
+    case ErrorCode::fixed_overflow: {
+      // The step counter counts the steps done since LOAD: the failing one is the next.
+      const auto signal = static_cast<FixedSignal>(detail & 0xFF);
+      const auto subject = static_cast<ErrorSubject>((detail >> 8) & 0xFF);
+      message += std::string(" of signal '") + to_string(signal) + "' (accelerator.fixed_point." +
+                 to_string(signal) + ") at ";
+      message += subject == ErrorSubject::element
+                     ? element()
+                     : std::string(to_string(subject)) + " " + std::to_string(index);
+      char when[64];
+      std::snprintf(when, sizeof when, ", in step %lld (t = %.9g s)", static_cast<long long>(steps),
+                    static_cast<double>(steps) * dt_s_);
+      message += when;
+      message += "; widen that format or use overflow = saturate";
+      break;
+    }
     case ErrorCode::non_finite:
       message += ": point " + std::to_string(index);
       break;

@@ -83,7 +83,7 @@ class AcceleratorDriver {
   void write_state(const MotionState& state);
   void write_external(const std::vector<Vec3>& external);
   std::string describe_error(device::ErrorCode code, std::uint32_t index, std::uint64_t address,
-                             const char* what) const;
+                             std::uint32_t detail, std::int64_t steps, const char* what) const;
 
   DeviceBus& bus_;
   DeviceMap map_;
@@ -96,6 +96,7 @@ class AcceleratorDriver {
   std::size_t points_ = 0, elements_ = 0;
   std::int64_t max_run_steps_ = 0;
   std::uint32_t flags_ = 0;
+  double dt_s_ = 0.0;                 // the loaded scenario's step, to name the time of a failure
   std::vector<std::uint8_t> buffer_;  // packing scratch, reused
 };
 

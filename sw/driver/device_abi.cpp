@@ -18,8 +18,29 @@ const char* to_string(ErrorCode code) {
       return "bad configuration";
     case ErrorCode::bad_command:
       return "bad command";
+    case ErrorCode::fixed_overflow:
+      return "fixed-point overflow";
   }
   return "unknown error";
+}
+
+const char* to_string(FixedSignal signal) {
+  static const char* const names[kFixedSignalCount] = {
+      "position", "velocity", "damper_length", "force", "accumulator", "material", "intermediate"};
+  const auto s = static_cast<std::uint32_t>(signal);
+  return s < kFixedSignalCount ? names[s] : "unknown signal";
+}
+
+const char* to_string(ErrorSubject subject) {
+  switch (subject) {
+    case ErrorSubject::point:
+      return "point";
+    case ErrorSubject::element:
+      return "element";
+    case ErrorSubject::material:
+      return "material";
+  }
+  return "unknown";
 }
 
 }  // namespace rheosim::device

@@ -4,7 +4,7 @@
 // status and error codes, and the byte layout of the tables it reads from and writes to
 // DRAM. The driver is written against this header only; the hardware model implements it.
 // All multi-byte values are little-endian; "real" is a float64 or float32 word, as the
-// FORMAT register says.
+// FORMAT register says (a fixed-point device takes and gives float64 words: its DMA converts).
 
 #include <cstdint>
 #include <cstring>
@@ -42,6 +42,7 @@ inline constexpr std::uint64_t kDt = 0x060;                  // RW  64-bit: dt [
 inline constexpr std::uint64_t kMinLength = 0x068;           // RW  64-bit: collapse length [m]
 inline constexpr std::uint64_t kDriveDirection = 0x070;      // RW  3 x 64-bit: unit vector
 inline constexpr std::uint64_t kMaterialCapacity = 0x090;    // RO  local memory size [materials]
+inline constexpr std::uint64_t kErrorDetail = 0x094;         // RO  fixed_overflow: see below
 // DRAM addresses of the tables, 64-bit each.
 inline constexpr std::uint64_t kElementTable = 0x100;     // in:  K element records
 inline constexpr std::uint64_t kPointTable = 0x108;       // in:  N point records
@@ -88,9 +89,32 @@ enum class ErrorCode : std::uint32_t {
   damper_out_of_range = 4,  // ERROR_INDEX: the element whose D left (0, l)
   bad_configuration = 5,    // counts zero or beyond the local memories
   bad_command = 6,
+  fixed_overflow = 7,  // a fixed-point result beyond its format; ERROR_DETAIL says which
 };
 
 const char* to_string(ErrorCode code);
+
+// The signal classes of a fixed-point device, each with its own format (docs/numerics.md).
+enum class FixedSignal : std::uint32_t {
+  position = 0,       // x [m], and the drive table's displacements
+  velocity = 1,       // v [m/s], and the drive table's speeds
+  damper_length = 2,  // D [m], and the natural lengths L
+  force = 3,          // an element circuit's output f e [N]
+  accumulator = 4,    // the fabric's per-point sums and the external forces [N]
+  material = 5,       // k1, c1, c2, 1/(c1 + c2), dt, dt/m, the drive direction
+  intermediate = 6,   // the element circuit's internal values (differences, products, l, 1/l)
+};
+inline constexpr int kFixedSignalCount = 7;
+const char* to_string(FixedSignal signal);
+
+// What ERROR_INDEX counts when ERROR_CODE is fixed_overflow.
+enum class ErrorSubject : std::uint32_t { point = 0, element = 1, material = 2 };
+const char* to_string(ErrorSubject subject);
+
+// ERROR_DETAIL of a fixed_overflow: bits 0-7 the FixedSignal, bits 8-15 the ErrorSubject.
+constexpr std::uint32_t error_detail(FixedSignal signal, ErrorSubject subject) {
+  return static_cast<std::uint32_t>(signal) | static_cast<std::uint32_t>(subject) << 8;
+}
 
 // Point kinds in the point table.
 enum class PointMode : std::uint32_t { free = 0, fixed = 1, driven = 2 };

@@ -1,0 +1,488 @@
+// The fixed-point datapath: the element circuit, the accumulation fabric and the node-update
+// unit with every operation rounded into its signal class's Qm.n format (docs/numerics.md has
+// the operation list and each result's format). The bus carries float64 words: the DMA ingress
+// rounds each into its signal's format, the egress converts back.
+
+#include <algorithm>
+#include <cmath>
+
+#include "hw/datapath/datapath.hpp"
+#include "hw/datapath/point_incidence.hpp"
+#include "hw/numerics/fixed_kernels.hpp"
+#include "sw/util/thread_pool.hpp"
+
+namespace rheosim::hw {
+
+using namespace device;
+
+namespace {
+
+using Raw = std::int64_t;
+
+struct FixedElement {
+  std::uint32_t start, end, material;
+  Raw natural_length;  // damper_length format
+};
+
+struct FixedMaterial {
+  Raw k1, c1, c2, inv_c1_plus_c2;  // material format
+};
+
+// Which signal classes saturated during one element's or one point's operations, a bit each.
+using SignalMask = unsigned;
+constexpr SignalMask bit(FixedSignal s) {
+  return 1u << static_cast<unsigned>(s);
+}
+
+class FixedDatapath final : public Datapath {
+ public:
+  explicit FixedDatapath(const AcceleratorConfig& config)
+      : fabric_(config.fabric), tree_(config.adder_tree), fixed_(config.fixed_point) {
+    if (config.simulation_threads > 1)
+      pool_ = std::make_unique<ThreadPool>(config.simulation_threads);
+    const FixedFormat& P = format(FixedSignal::position);
+    const FixedFormat& V = format(FixedSignal::velocity);
+    const FixedFormat& Dl = format(FixedSignal::damper_length);
+    const FixedFormat& F = format(FixedSignal::force);
+    const FixedFormat& A = format(FixedSignal::accumulator);
+    const FixedFormat& M = format(FixedSignal::material);
+    const FixedFormat& I = format(FixedSignal::intermediate);
+    const Rounding r = fixed_.mode.rounding;
+    position_difference_ = FixedAdder(P, P, I, r);
+    velocity_difference_ = FixedAdder(V, V, I, r);
+    intermediate_product_ = FixedMultiplier(I, I, I, r);
+    intermediate_sum_ = FixedAdder(I, I, I, r);
+    length_difference_ = FixedAdder(I, Dl, I, r);
+    material_product_ = FixedMultiplier(M, I, I, r);
+    force_output_ = FixedMultiplier(I, I, F, r);
+    accumulate_ = FixedAdder(A, F, A, r);
+    term_to_accumulator_ = FixedRounder(F.fraction_bits, A, r);
+    accumulator_sum_ = FixedAdder(A, A, A, r);
+    velocity_increment_ = FixedMultiplier(A, M, V, r);
+    velocity_sum_ = FixedAdder(V, V, V, r);
+    position_increment_ = FixedMultiplier(V, M, P, r);
+    position_sum_ = FixedAdder(P, P, P, r);
+    drive_offset_ = FixedMultiplier(P, M, P, r);
+    drive_velocity_ = FixedMultiplier(V, M, V, r);
+    damper_increment_ = FixedMultiplier(I, M, Dl, r);
+    damper_sum_ = FixedAdder(Dl, Dl, Dl, r);
+    for (int c = 0; c < kFixedSignalCount; ++c)
+      resolution_[c] = fixed_.formats[c].resolution();
+    square_root_ = FixedSquareRoot(I, I, fixed_.mode);
+    reciprocal_ = FixedReciprocal(I, I, fixed_.mode);
+  }
+
+  void load_elements(const std::vector<std::uint8_t>& bytes, std::size_t count) override {
+    elements_.resize(count);
+    for (std::size_t k = 0; k < count; ++k) {
+      const std::uint8_t* p = bytes.data() + k * element_record_bytes(8);
+      FixedElement& e = elements_[k];
+      e.start = get_u32(p);
+      e.end = get_u32(p + 4);
+      e.material = get_u32(p + 8);
+      e.natural_length =
+          ingress(get_real(p + 16, 8), FixedSignal::damper_length, ErrorSubject::element, k);
+    }
+    damper_.assign(count, 0);
+    damper_rate_.assign(count, 0);
+    terms_.assign(3 * count, 0);
+    incidence_ = build_point_incidence(element_ends(), points_);
+  }
+
+  void load_materials(const std::vector<std::uint8_t>& bytes, std::size_t count) override {
+    materials_.resize(count);
+    for (std::size_t m = 0; m < count; ++m) {
+      const std::uint8_t* p = bytes.data() + m * material_record_bytes(8);
+      auto constant = [&](int field) {
+        return ingress(get_real(p + 8 * field, 8), FixedSignal::material, ErrorSubject::material,
+                       m);
+      };
+      materials_[m] = {constant(0), constant(1), constant(2), constant(3)};
+    }
+  }
+
+  void load_points(const std::vector<std::uint8_t>& bytes, std::size_t count) override {
+    points_ = count;
+    mass_kg_.resize(count);
+    x0_.resize(3 * count);
+    mode_.resize(count);
+    for (std::size_t i = 0; i < count; ++i) {
+      const std::uint8_t* p = bytes.data() + i * point_record_bytes(8);
+      mass_kg_[i] = get_real(p, 8);
+      for (int c = 0; c < 3; ++c)
+        x0_[3 * i + c] =
+            ingress(get_real(p + 8 * (1 + c), 8), FixedSignal::position, ErrorSubject::point, i);
+      mode_[i] = static_cast<PointMode>(get_u32(p + 32));
+    }
+    x_.assign(3 * count, 0);
+    v_.assign(3 * count, 0);
+    ext_.assign(3 * count, 0);
+    force_.assign(3 * count, 0);
+    incidence_ = build_point_incidence(element_ends(), points_);
+    derive_point_constants();
+  }
+
+  void load_state(const std::vector<std::uint8_t>& bytes) override {
+    for (std::size_t i = 0; i < points_; ++i) {
+      const std::uint8_t* p = bytes.data() + i * state_record_bytes(8);
+      for (int c = 0; c < 3; ++c) {
+        x_[3 * i + c] =
+            ingress(get_real(p + 8 * c, 8), FixedSignal::position, ErrorSubject::point, i);
+        v_[3 * i + c] =
+            ingress(get_real(p + 8 * (3 + c), 8), FixedSignal::velocity, ErrorSubject::point, i);
+      }
+    }
+  }
+  void load_damper(const std::vector<std::uint8_t>& bytes) override {
+    for (std::size_t k = 0; k < damper_.size(); ++k)
+      damper_[k] = ingress(get_real(bytes.data() + 8 * k, 8), FixedSignal::damper_length,
+                           ErrorSubject::element, k);
+  }
+  void load_external(const std::vector<std::uint8_t>& bytes) override {
+    for (std::size_t j = 0; j < ext_.size(); ++j)
+      ext_[j] = ingress(get_real(bytes.data() + 8 * j, 8), FixedSignal::accumulator,
+                        ErrorSubject::point, j / 3);
+  }
+  void load_probe_list(const std::vector<std::uint8_t>& bytes, std::size_t count) override {
+    probe_points_.resize(count);
+    for (std::size_t j = 0; j < count; ++j)
+      probe_points_[j] = get_u32(bytes.data() + 4 * j);
+    probe_x_.assign(3 * count, 0);
+    probe_f_.assign(3 * count, 0);
+  }
+  void load_drive(const std::vector<std::uint8_t>& bytes, std::size_t steps) override {
+    drive_.resize(2 * steps);
+    for (std::size_t j = 0; j < steps; ++j) {
+      drive_[2 * j] = ingress(get_real(bytes.data() + 16 * j, 8), FixedSignal::position,
+                              ErrorSubject::point, 0);
+      drive_[2 * j + 1] = ingress(get_real(bytes.data() + 16 * j + 8, 8), FixedSignal::velocity,
+                                  ErrorSubject::point, 0);
+    }
+  }
+  void set_constants(double dt_s, double min_length_m, const double direction[3]) override {
+    dt_s_ = dt_s;
+    dt_ = ingress(dt_s, FixedSignal::material, ErrorSubject::material, 0);
+    min_length_ = ingress(min_length_m, FixedSignal::intermediate, ErrorSubject::element, 0);
+    for (int c = 0; c < 3; ++c)
+      direction_[c] = ingress(direction[c], FixedSignal::material, ErrorSubject::material, 0);
+    derive_point_constants();
+  }
+
+  ComputeStatus force_pass() override {
+    // The element circuits work independently: chunks of the table run on the pool's threads,
+    // each stopping at its first failure. Chunks after the first failing one are discarded,
+    // so the outcome and the saturation counts are those of one circuit after the other.
+    const std::size_t count = elements_.size();
+    const std::size_t chunks = pool_ && count >= kParallelElements ? 4 * pool_->threads() : 1;
+    chunk_results_.assign(chunks, ChunkResult{});
+    auto run_chunk = [&](std::size_t c) {
+      ChunkResult& result = chunk_results_[c];
+      for (std::size_t k = count * c / chunks, end = count * (c + 1) / chunks; k < end; ++k) {
+        result.status = element_circuit(k, result.overflows);
+        if (!result.status.ok()) return;
+      }
+    };
+    if (chunks > 1)
+      pool_->for_each(chunks, run_chunk);
+    else
+      run_chunk(0);
+    for (const ChunkResult& result : chunk_results_) {
+      for (int s = 0; s < kFixedSignalCount; ++s)
+        overflows_.by_signal[s] += result.overflows.by_signal[s];
+      if (!result.status.ok()) return result.status;
+    }
+    return accumulate();
+  }
+
+  void capture_probe() override {
+    for (std::size_t j = 0; j < probe_points_.size(); ++j)
+      for (int c = 0; c < 3; ++c) {
+        probe_x_[3 * j + c] = x_[3 * probe_points_[j] + c];
+        probe_f_[3 * j + c] = force_[3 * probe_points_[j] + c];
+      }
+  }
+
+  ComputeStatus node_update(std::size_t drive_step, bool driving) override {
+    const Raw d = driving ? drive_[2 * drive_step] : 0;
+    const Raw speed = driving ? drive_[2 * drive_step + 1] : 0;
+    for (std::size_t i = 0; i < points_; ++i) {
+      const PointMode mode = mode_[i];
+      bool of_v = false, of_x = false, of_a = false;
+      Raw* x = &x_[3 * i];
+      Raw* v = &v_[3 * i];
+      if (mode == PointMode::free || (mode == PointMode::driven && !driving)) {
+        // v += (dt/m) (F + F_ext); x += dt v, with the new v.
+        for (int c = 0; c < 3; ++c) {
+          const Raw total = accumulator_sum_.add(force_[3 * i + c], ext_[3 * i + c], of_a);
+          v[c] = velocity_sum_.add(v[c], velocity_increment_(total, dt_over_m_[i], of_v), of_v);
+          x[c] = position_sum_.add(x[c], position_increment_(v[c], dt_, of_x), of_x);
+        }
+      } else if (mode == PointMode::driven) {
+        for (int c = 0; c < 3; ++c) {
+          x[c] = position_sum_.add(x0_[3 * i + c], drive_offset_(d, direction_[c], of_x), of_x);
+          v[c] = drive_velocity_(speed, direction_[c], of_v);
+        }
+      }
+      const SignalMask saturated = (of_v ? bit(FixedSignal::velocity) : 0) |
+                                   (of_x ? bit(FixedSignal::position) : 0) |
+                                   (of_a ? bit(FixedSignal::accumulator) : 0);
+      if (saturated) {
+        if (const ComputeStatus s = note(saturated, ErrorSubject::point, i); !s.ok()) return s;
+      }
+    }
+    // D += dt Ddot, the element circuit's state update.
+    for (std::size_t k = 0; k < damper_.size(); ++k) {
+      bool of = false;
+      damper_[k] = damper_sum_.add(damper_[k], damper_increment_(damper_rate_[k], dt_, of), of);
+      if (of) {
+        const ComputeStatus s = note(bit(FixedSignal::damper_length), ErrorSubject::element, k);
+        if (!s.ok()) return s;
+      }
+    }
+    return {};
+  }
+
+  void store_state(std::vector<std::uint8_t>& bytes) const override {
+    bytes.clear();
+    for (std::size_t i = 0; i < points_; ++i) {
+      for (int c = 0; c < 3; ++c)
+        put_real(bytes, to_double(x_[3 * i + c], FixedSignal::position), 8);
+      for (int c = 0; c < 3; ++c)
+        put_real(bytes, to_double(v_[3 * i + c], FixedSignal::velocity), 8);
+    }
+  }
+  void store_damper(std::vector<std::uint8_t>& bytes) const override {
+    egress(damper_, FixedSignal::damper_length, bytes);
+  }
+  void store_forces(std::vector<std::uint8_t>& bytes) const override {
+    egress(force_, FixedSignal::accumulator, bytes);
+  }
+  void store_damper_rate(std::vector<std::uint8_t>& bytes) const override {
+    egress(damper_rate_, FixedSignal::intermediate, bytes);
+  }
+  void store_probe(std::vector<std::uint8_t>& bytes) const override {
+    bytes.clear();
+    for (std::size_t j = 0; j < probe_points_.size(); ++j) {
+      for (int c = 0; c < 3; ++c)
+        put_real(bytes, to_double(probe_x_[3 * j + c], FixedSignal::position), 8);
+      for (int c = 0; c < 3; ++c)
+        put_real(bytes, to_double(probe_f_[3 * j + c], FixedSignal::accumulator), 8);
+    }
+  }
+
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> element_ends() const override {
+    std::vector<std::pair<std::uint32_t, std::uint32_t>> ends;
+    ends.reserve(elements_.size());
+    for (const auto& e : elements_)
+      ends.emplace_back(e.start, e.end);
+    return ends;
+  }
+  std::uint32_t max_point_degree() const override { return incidence_.max_degree(); }
+  std::size_t points() const override { return points_; }
+  std::size_t elements() const override { return elements_.size(); }
+
+  DatapathView view() override {
+    widen(x_, FixedSignal::position, view_x_);
+    widen(v_, FixedSignal::velocity, view_v_);
+    widen(damper_, FixedSignal::damper_length, view_damper_);
+    widen(force_, FixedSignal::accumulator, view_force_);
+    widen(damper_rate_, FixedSignal::intermediate, view_damper_rate_);
+    return {&view_x_, &view_v_, &view_damper_, &view_force_, &view_damper_rate_};
+  }
+
+  ComputeStatus take_ingress_status() override {
+    const ComputeStatus s = ingress_status_;
+    ingress_status_ = {};
+    return s;
+  }
+  FixedOverflowCounts overflows() const override { return overflows_; }
+
+ private:
+  const FixedFormat& format(FixedSignal s) const { return fixed_.format(s); }
+  // fixed_to_double's value: raw rounded to a double, times 2^-n exactly.
+  double to_double(Raw raw, FixedSignal s) const {
+    return static_cast<double>(raw) * resolution_[static_cast<int>(s)];
+  }
+
+  // A float64 word from the bus into signal class `s`: rounded, and counted (saturate) or
+  // kept as the command's failure (error) when it does not fit.
+  Raw ingress(double value, FixedSignal s, ErrorSubject subject, std::size_t index) {
+    const FixedResult r = fixed_from_double(value, format(s), fixed_.mode);
+    if (r.overflowed) {
+      ++overflows_.by_signal[static_cast<int>(s)];
+      if (fixed_.mode.overflow == Overflow::error && ingress_status_.ok())
+        ingress_status_ = {ErrorCode::fixed_overflow, static_cast<std::uint32_t>(index),
+                           error_detail(s, subject)};
+    }
+    return r.raw;
+  }
+  void egress(const std::vector<Raw>& values, FixedSignal s,
+              std::vector<std::uint8_t>& bytes) const {
+    bytes.clear();
+    for (Raw v : values)
+      put_real(bytes, to_double(v, s), 8);
+  }
+  void widen(const std::vector<Raw>& from, FixedSignal s, std::vector<double>& to) const {
+    to.resize(from.size());
+    for (std::size_t j = 0; j < from.size(); ++j)
+      to[j] = to_double(from[j], s);
+  }
+
+  // dt/m per point, a host-side constant like 1/(c1 + c2): rounded once from float64.
+  void derive_point_constants() {
+    dt_over_m_.resize(points_);
+    for (std::size_t i = 0; i < points_; ++i)
+      dt_over_m_[i] = mass_kg_[i] > 0 ? ingress(dt_s_ / mass_kg_[i], FixedSignal::material,
+                                                ErrorSubject::point, i)
+                                      : 0;
+  }
+
+  // Counts saturations; with overflow = error the first one fails the command, naming the
+  // lowest signal class that saturated and the element or point.
+  ComputeStatus note(SignalMask saturated, ErrorSubject subject, std::size_t index) {
+    return note(saturated, subject, index, overflows_);
+  }
+  ComputeStatus note(SignalMask saturated, ErrorSubject subject, std::size_t index,
+                     FixedOverflowCounts& overflows) const {
+    for (int s = 0; s < kFixedSignalCount; ++s)
+      if (saturated & (1u << s)) ++overflows.by_signal[s];
+    if (fixed_.mode.overflow != Overflow::error) return {};
+    int first = 0;
+    while (!(saturated & (1u << first)))
+      ++first;
+    return {ErrorCode::fixed_overflow, static_cast<std::uint32_t>(index),
+            error_detail(static_cast<FixedSignal>(first), subject)};
+  }
+
+  // One element circuit (sw/model/element_kernel.hpp's sequence, each result in its format):
+  // writes the element's force terms and damper rate, counts its saturations, and fails on an
+  // overflow (overflow = error), a collapse (l below the collapse length) or D outside (0, l).
+  ComputeStatus element_circuit(std::size_t k, FixedOverflowCounts& overflows) {
+    const FixedElement& e = elements_[k];
+    const FixedMaterial& p = materials_[e.material];
+    const Raw* xi = &x_[3 * e.start];
+    const Raw* xj = &x_[3 * e.end];
+    const Raw* vi = &v_[3 * e.start];
+    const Raw* vj = &v_[3 * e.end];
+    bool of_i = false, of_f = false;
+    Raw d[3], dv[3];
+    for (int c = 0; c < 3; ++c) {
+      d[c] = position_difference_.sub(xj[c], xi[c], of_i);
+      dv[c] = velocity_difference_.sub(vj[c], vi[c], of_i);
+    }
+    const FixedMultiplier& mul = intermediate_product_;
+    const Raw squared = intermediate_sum_.add3(mul(d[0], d[0], of_i), mul(d[1], d[1], of_i),
+                                               mul(d[2], d[2], of_i), of_i);  // (3)
+    const Raw l = square_root_(squared, of_i);
+    const Raw inv_l = reciprocal_(l, of_i);
+    const Raw closing = intermediate_sum_.add3(mul(d[0], dv[0], of_i), mul(d[1], dv[1], of_i),
+                                               mul(d[2], dv[2], of_i), of_i);
+    const Raw ldot = mul(closing, inv_l, of_i);  // (4)
+    const Raw voigt_length = length_difference_.sub(l, damper_[k], of_i);
+    const Raw stretch = length_difference_.sub(voigt_length, e.natural_length, of_i);
+    const Raw drive = intermediate_sum_.add(material_product_(p.k1, stretch, of_i),
+                                            material_product_(p.c1, ldot, of_i), of_i);
+    const Raw damper_rate = material_product_(p.inv_c1_plus_c2, drive, of_i);
+    const Raw f = material_product_.negated(p.c2, damper_rate, of_i);  // f = -c2 Ddot
+    const Raw f_over_l = mul(f, inv_l, of_i);                          // (5)
+    for (int c = 0; c < 3; ++c)
+      terms_[3 * k + c] = force_output_(f_over_l, d[c], of_f);
+    damper_rate_[k] = damper_rate;
+    if (of_i | of_f) {
+      const SignalMask saturated =
+          (of_i ? bit(FixedSignal::intermediate) : 0) | (of_f ? bit(FixedSignal::force) : 0);
+      const ComputeStatus s = note(saturated, ErrorSubject::element, k, overflows);
+      if (!s.ok()) return s;
+    }
+    if (l < min_length_) return {ErrorCode::element_collapsed, static_cast<std::uint32_t>(k)};
+    if (!(damper_[k] > 0 && voigt_length > 0))
+      return {ErrorCode::damper_out_of_range, static_cast<std::uint32_t>(k)};
+    return {};
+  }
+
+  // The fabric: each point's terms in table order from 0 (banked read-modify-write, spatial
+  // chain), or a pairwise tree over them (spatial balanced). Adds of one format are exact
+  // unless they saturate, so the orders differ only where the accumulator overflows.
+  ComputeStatus accumulate() {
+    const bool tree = fabric_ == Fabric::spatial && tree_ == AdderTree::balanced;
+    for (std::size_t i = 0; i < points_; ++i) {
+      const std::uint32_t begin = incidence_.start[i], end = incidence_.start[i + 1];
+      bool of = false;
+      for (int c = 0; c < 3; ++c) {
+        Raw sum = 0;
+        if (!tree) {
+          for (std::uint32_t j = begin; j < end; ++j) {
+            const std::uint32_t entry = incidence_.entries[j];
+            const Raw term = terms_[3 * (entry >> 1) + c];
+            sum = (entry & 1) ? accumulate_.add(sum, term, of) : accumulate_.sub(sum, term, of);
+          }
+        } else {
+          level_.clear();
+          for (std::uint32_t j = begin; j < end; ++j) {
+            const std::uint32_t entry = incidence_.entries[j];
+            const FixedWide term = terms_[3 * (entry >> 1) + c];
+            level_.push_back(term_to_accumulator_((entry & 1) ? term : -term, of));
+          }
+          while (level_.size() > 1) {
+            std::size_t out = 0;
+            for (std::size_t j = 0; j + 1 < level_.size(); j += 2)
+              level_[out++] = accumulator_sum_.add(level_[j], level_[j + 1], of);
+            if (level_.size() % 2) level_[out++] = level_.back();
+            level_.resize(out);
+          }
+          sum = level_.empty() ? 0 : level_[0];
+        }
+        force_[3 * i + c] = sum;
+      }
+      if (of) {
+        const ComputeStatus s = note(bit(FixedSignal::accumulator), ErrorSubject::point, i);
+        if (!s.ok()) return s;
+      }
+    }
+    return {};
+  }
+
+  Fabric fabric_;
+  AdderTree tree_;
+  FixedPointConfig fixed_;
+  double resolution_[kFixedSignalCount];
+  FixedAdder position_difference_, velocity_difference_, intermediate_sum_, length_difference_,
+      accumulate_, accumulator_sum_, velocity_sum_, position_sum_, damper_sum_;
+  FixedMultiplier intermediate_product_, material_product_, force_output_, velocity_increment_,
+      position_increment_, drive_offset_, drive_velocity_, damper_increment_;
+  FixedRounder term_to_accumulator_;
+  FixedSquareRoot square_root_;
+  FixedReciprocal reciprocal_;
+
+  std::size_t points_ = 0;
+  std::vector<FixedElement> elements_;
+  std::vector<FixedMaterial> materials_;
+  std::vector<double> mass_kg_;
+  std::vector<Raw> x_, v_, x0_, ext_, force_, damper_, damper_rate_, terms_, drive_, dt_over_m_;
+  std::vector<PointMode> mode_;
+  std::vector<std::uint32_t> probe_points_;
+  std::vector<Raw> probe_x_, probe_f_, level_;
+  double dt_s_ = 0;
+  Raw dt_ = 0, min_length_ = 0, direction_[3] = {0, 0, 0};
+  // The element pass's threads (none for one thread) and what each chunk of it found.
+  struct ChunkResult {
+    ComputeStatus status;
+    FixedOverflowCounts overflows;
+  };
+  static constexpr std::size_t kParallelElements =
+      4096;  // below: the pass ends before threads wake
+  std::unique_ptr<ThreadPool> pool_;
+  std::vector<ChunkResult> chunk_results_;
+  PointIncidence incidence_;
+  ComputeStatus ingress_status_;
+  FixedOverflowCounts overflows_;
+  std::vector<double> view_x_, view_v_, view_damper_, view_force_, view_damper_rate_;
+};
+
+}  // namespace
+
+std::unique_ptr<Datapath> make_fixed_datapath(const AcceleratorConfig& config) {
+  return std::make_unique<FixedDatapath>(config);
+}
+
+}  // namespace rheosim::hw

@@ -1,0 +1,168 @@
+#pragma once
+
+// The fixed-point operations of the datapath with their formats fixed when the datapath is
+// configured, so that a step costs integer multiplies, adds and shifts only. Each kernel gives
+// the same raw result and overflow flag as the general operation in fixed_point.hpp with the
+// same formats and mode (tests/hw/fixed_kernels_test.cpp checks them against each other on
+// random operands; fixed_point_test.cpp checks the general ones against SystemC's sc_fix).
+
+#include <cmath>
+#include <cstdint>
+
+#include "hw/numerics/fixed_point.hpp"
+
+namespace rheosim::hw {
+
+// Rounds an exact value with `from` fraction bits (0..126) into a destination format.
+class FixedRounder {
+ public:
+  FixedRounder() = default;
+  FixedRounder(int from_fraction_bits, const FixedFormat& to, Rounding rounding)
+      : shift_(from_fraction_bits - to.fraction_bits), max_(to.max_raw()), min_(to.min_raw()) {
+    if (shift_ > 0) {
+      half_ = rounding == Rounding::nearest ? FixedWide(1) << (shift_ - 1) : 0;
+    } else if (shift_ < 0) {
+      // Exact values beyond [lo, hi] saturate before the scaling could overflow.
+      const int up = -shift_;
+      scale_ = up >= 64 ? 0 : FixedWide(1) << up;
+      hi_ = up >= 64 ? 0 : FixedWide(max_) >> up;
+      lo_ = up >= 64 ? 0 : -((-FixedWide(min_)) >> up);
+    }
+  }
+
+  std::int64_t operator()(FixedWide exact, bool& overflowed) const {
+    if (__builtin_expect(shift_ > 0, 1)) {
+      exact = (exact + half_) >> shift_;  // >> of a negative value is floor
+    } else if (shift_ < 0) {
+      if (exact > hi_) return overflowed = true, max_;
+      if (exact < lo_) return overflowed = true, min_;
+      exact *= scale_;
+    }
+    if (exact > max_) return overflowed = true, max_;
+    if (exact < min_) return overflowed = true, min_;
+    return static_cast<std::int64_t>(exact);
+  }
+
+ private:
+  int shift_ = 0;
+  FixedWide half_ = 0, scale_ = 1, hi_ = 0, lo_ = 0;
+  std::int64_t max_ = 0, min_ = 0;
+};
+
+// a * b, a in `fa`, b in `fb`, into `to`.
+class FixedMultiplier {
+ public:
+  FixedMultiplier() = default;
+  FixedMultiplier(const FixedFormat& fa, const FixedFormat& fb, const FixedFormat& to,
+                  Rounding rounding)
+      : round_(fa.fraction_bits + fb.fraction_bits, to, rounding) {}
+  std::int64_t operator()(std::int64_t a, std::int64_t b, bool& overflowed) const {
+    return round_(FixedWide(a) * b, overflowed);
+  }
+  // -(a * b), rounded once: a product whose constant is stored negated.
+  std::int64_t negated(std::int64_t a, std::int64_t b, bool& overflowed) const {
+    return round_(-(FixedWide(a) * b), overflowed);
+  }
+
+ private:
+  FixedRounder round_;
+};
+
+// a + b and a - b, a in `fa`, b in `fb`, into `to`: both aligned to the finer operand. Where
+// the operands share their fraction bits and the destination has no more, the exact sum is an
+// int64 and is rounded in int64 (the common case, and several times faster); an int64 overflow
+// on the way falls back to the 128-bit path, which gives the same result.
+class FixedAdder {
+ public:
+  FixedAdder() = default;
+  FixedAdder(const FixedFormat& fa, const FixedFormat& fb, const FixedFormat& to, Rounding rounding)
+      : scale_a_(FixedWide(1) << (fine(fa, fb) - fa.fraction_bits)),
+        scale_b_(FixedWide(1) << (fine(fa, fb) - fb.fraction_bits)),
+        round_(fine(fa, fb), to, rounding),
+        narrow_(fa.fraction_bits == fb.fraction_bits && to.fraction_bits <= fa.fraction_bits),
+        shift_(fa.fraction_bits - to.fraction_bits),
+        half_(shift_ > 0 && rounding == Rounding::nearest ? std::int64_t(1) << (shift_ - 1) : 0),
+        max_(to.max_raw()),
+        min_(to.min_raw()) {}
+
+  std::int64_t add(std::int64_t a, std::int64_t b, bool& overflowed) const {
+    std::int64_t sum;
+    if (narrow_ && !__builtin_add_overflow(a, b, &sum)) return finish(sum, overflowed);
+    return round_(a * scale_a_ + b * scale_b_, overflowed);
+  }
+  std::int64_t sub(std::int64_t a, std::int64_t b, bool& overflowed) const {
+    std::int64_t difference;
+    if (narrow_ && !__builtin_sub_overflow(a, b, &difference))
+      return finish(difference, overflowed);
+    return round_(a * scale_a_ - b * scale_b_, overflowed);
+  }
+  // a + b + c, all three in `fa` (= `fb`), rounded once: an adder tree that keeps its carries.
+  std::int64_t add3(std::int64_t a, std::int64_t b, std::int64_t c, bool& overflowed) const {
+    std::int64_t ab, abc;
+    if (narrow_ && !__builtin_add_overflow(a, b, &ab) && !__builtin_add_overflow(ab, c, &abc))
+      return finish(abc, overflowed);
+    return round_((FixedWide(a) + b + c) * scale_a_, overflowed);
+  }
+
+ private:
+  static int fine(const FixedFormat& fa, const FixedFormat& fb) {
+    return fa.fraction_bits > fb.fraction_bits ? fa.fraction_bits : fb.fraction_bits;
+  }
+  // An exact int64 value with the operands' fraction bits into the destination.
+  std::int64_t finish(std::int64_t exact, bool& overflowed) const {
+    if (shift_ > 0) {
+      std::int64_t biased;
+      if (__builtin_add_overflow(exact, half_, &biased)) return round_(exact, overflowed);
+      exact = biased >> shift_;  // >> of a negative value is floor
+    }
+    if (exact > max_) return overflowed = true, max_;
+    if (exact < min_) return overflowed = true, min_;
+    return exact;
+  }
+
+  FixedWide scale_a_ = 1, scale_b_ = 1;
+  FixedRounder round_;
+  bool narrow_ = false;
+  int shift_ = 0;
+  std::int64_t half_ = 0, max_ = 0, min_ = 0;
+};
+
+// sqrt(a), a in `fa`, into `to`: fixed_sqrt's exactly rounded result. The root of the scaled
+// radicand comes from a double (or long double) candidate, corrected by exact integer
+// comparisons; the hardware it stands for is a digit-by-digit unit (docs/numerics.md).
+class FixedSquareRoot {
+ public:
+  FixedSquareRoot() = default;
+  // Throws std::invalid_argument where fixed_sqrt would (intermediates beyond 128 bits).
+  FixedSquareRoot(const FixedFormat& fa, const FixedFormat& to, const FixedMode& mode);
+  std::int64_t operator()(std::int64_t a, bool& overflowed) const;
+
+ private:
+  FixedFormat fa_, to_;
+  FixedMode mode_;
+  std::int64_t max_ = 0;
+  int extra_bits_ = 0;   // the root carries this many more bits, rounded off at the end
+  FixedWide scale_ = 1;  // the radicand is a scale_
+  double scale_double_ = 1;
+};
+
+// 1 / b, b in `fb`, into `to`: fixed_reciprocal's exactly rounded result, from a double
+// candidate quotient corrected with the exact remainder (a digit-recurrence divider with a
+// sticky bit in hardware). Operands whose quotient a double cannot place within a unit take
+// the general path.
+class FixedReciprocal {
+ public:
+  FixedReciprocal() = default;
+  FixedReciprocal(const FixedFormat& fb, const FixedFormat& to, const FixedMode& mode);
+  std::int64_t operator()(std::int64_t b, bool& overflowed) const;
+
+ private:
+  FixedFormat fb_, to_;
+  FixedMode mode_;
+  std::int64_t max_ = 0;
+  int k_ = 0;  // the quotient is 2^k / b
+  double numerator_ = 0;
+  FixedWide numerator_exact_ = 1;
+};
+
+}  // namespace rheosim::hw
