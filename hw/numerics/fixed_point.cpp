@@ -62,16 +62,19 @@ FixedFormat FixedFormat::parse(const std::string& text) {
   if (text.size() < 4 || text[0] != 'Q') fail("expected \"Qm.n\", e.g. \"Q16.32\"");
   const std::size_t dot = text.find('.');
   if (dot == std::string::npos) fail("expected \"Qm.n\", e.g. \"Q16.32\"");
-  auto number = [&](const std::string& digits) {
-    if (digits.empty() || digits.size() > 3 ||
-        digits.find_first_not_of("0123456789") != std::string::npos)
-      fail("expected \"Qm.n\" with whole numbers m and n");
-    return std::stoi(digits);
+  auto number = [&](const std::string& digits, bool may_be_negative) {
+    const bool negative = may_be_negative && !digits.empty() && digits[0] == '-';
+    const std::string magnitude = negative ? digits.substr(1) : digits;
+    if (magnitude.empty() || magnitude.size() > 3 ||
+        magnitude.find_first_not_of("0123456789") != std::string::npos)
+      fail("expected \"Qm.n\" with whole numbers m and n (m may be negative)");
+    return negative ? -std::stoi(magnitude) : std::stoi(magnitude);
   };
   FixedFormat f;
-  f.integer_bits = number(text.substr(1, dot - 1));
-  f.fraction_bits = number(text.substr(dot + 1));
-  if (f.integer_bits < 1) fail("m counts the sign bit: it must be at least 1");
+  f.integer_bits = number(text.substr(1, dot - 1), true);
+  f.fraction_bits = number(text.substr(dot + 1), false);
+  if (f.fraction_bits > 63) fail("n must be at most 63 fraction bits");
+  if (f.width() < 2) fail("m + n must be at least 2 bits (a sign and one more)");
   if (f.width() > 64) fail("m + n must be at most 64 bits");
   return f;
 }

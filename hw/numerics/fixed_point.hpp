@@ -1,10 +1,12 @@
 #pragma once
 
 // Fixed-point arithmetic for the datapath's number formats, in plain integers: a value of
-// format Qm.n is a two's-complement integer `raw` of m + n <= 64 bits standing for
-// raw * 2^-n (m integer bits, the sign among them). Each operation computes the exact result
-// (in 128 bits) and then rounds it to the destination format and handles overflow, as
-// SystemC's sc_fix does with the matching modes, which the tests use as the oracle:
+// format Qm.n is a two's-complement integer `raw` of 2 <= m + n <= 64 bits standing for
+// raw * 2^-n (m integer bits, the sign among them; n <= 63). As in sc_fix, m may be zero or
+// negative: holds [-1/16, 1/16) in 37 bits, for signals that never reach a unit. Each
+// operation computes the exact result (in 128 bits) and then rounds it to the destination format
+// and handles overflow, as SystemC's sc_fix does with the matching modes, which the tests use as
+// the oracle:
 //   Rounding::nearest   SC_RND  round to nearest, ties toward +infinity (add half an LSB, floor)
 //   Rounding::truncate  SC_TRN  toward -infinity (drop the bits)
 //   Overflow::saturate  SC_SAT  to the largest or smallest value of the format
@@ -27,8 +29,8 @@ const char* to_string(Rounding rounding);
 const char* to_string(Overflow overflow);
 
 struct FixedFormat {
-  int integer_bits = 32;   // m, the sign bit included: >= 1
-  int fraction_bits = 32;  // n: >= 0, m + n <= 64
+  int integer_bits = 32;   // m, the sign bit included (may be zero or negative)
+  int fraction_bits = 32;  // n: 0 <= n <= 63, 2 <= m + n <= 64
 
   // "Qm.n"; throws std::invalid_argument naming the text and the rule it breaks.
   static FixedFormat parse(const std::string& text);

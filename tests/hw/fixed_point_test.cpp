@@ -1,6 +1,7 @@
 // The datapath's fixed-point type against SystemC's sc_fix (add, subtract, multiply, conversion
 // from double, every rounding and overflow mode) and against exact GMP integer arithmetic
-// (divide, reciprocal, square root), on random formats and operands.
+// (divide, reciprocal, square root), on random formats and operands; and the datapath's
+// precomputed kernels (fixed_kernels.hpp) against those general operations.
 
 #define SC_INCLUDE_FX
 #include <gmpxx.h>
@@ -10,6 +11,7 @@
 
 #include <gtest/gtest.h>
 
+#include "hw/numerics/fixed_kernels.hpp"
 #include "hw/numerics/fixed_point.hpp"
 
 namespace rheosim::hw {
@@ -56,9 +58,11 @@ Oracle oracle(const sc_dt::sc_fxval& exact, const FixedFormat& to, Rounding r) {
 struct Random {
   std::mt19937_64 rng{2026};
   FixedFormat format() {
-    std::uniform_int_distribution<int> m(1, 24), n(0, 40);
+    // Negative integer bits too: formats narrower than a unit.
+    std::uniform_int_distribution<int> m(-8, 24), n(0, 40);
     FixedFormat f{m(rng), n(rng)};
     if (f.width() > 64) f.fraction_bits = 64 - f.integer_bits;
+    if (f.width() < 2) f.fraction_bits = 2 - f.integer_bits;
     return f;
   }
   std::int64_t raw(const FixedFormat& f) {
@@ -203,13 +207,127 @@ TEST(FixedPoint, SquareRootIsExactlyRounded) {
 TEST(FixedPoint, FormatsParseAndNameTheirErrors) {
   EXPECT_EQ(FixedFormat::parse("Q16.32"), (FixedFormat{16, 32}));
   EXPECT_EQ(FixedFormat::parse("Q1.63").width(), 64);
-  for (const char* bad : {"Q0.8", "Q40.40", "16.32", "Q16", "Qa.b", "Q16.-2", ""}) {
+  EXPECT_EQ(FixedFormat::parse("Q-3.40"), (FixedFormat{-3, 40}));
+  EXPECT_EQ(FixedFormat::parse("Q0.8").width(), 8);
+  for (const char* bad :
+       {"Q-8.8", "Q1.0", "Q40.40", "Q-1.64", "16.32", "Q16", "Qa.b", "Q16.-2", "Q--1.8", ""}) {
     try {
       FixedFormat::parse(bad);
       ADD_FAILURE() << bad << " was accepted";
     } catch (const std::invalid_argument& e) {
       EXPECT_NE(std::string(e.what()).find(std::string("'") + bad + "'"), std::string::npos)
           << e.what();
+    }
+  }
+}
+
+// A result of a kernel against the general operation's.
+void expect_same(std::int64_t raw, bool overflowed, const FixedResult& want,
+                 const std::string& what) {
+  EXPECT_EQ(raw, want.raw) << what;
+  EXPECT_EQ(overflowed, want.overflowed) << what;
+}
+
+TEST(FixedKernels, AddersAndMultipliersEqualTheGeneralOperations) {
+  Random r;
+  for (int trial = 0; trial < 20000; ++trial) {
+    // Half the trials share the operands' fraction bits and narrow the result: the adders'
+    // int64 path. Extreme operands make that path overflow int64 and fall back.
+    FixedFormat fa = r.format(), fb = r.format(), to = r.format();
+    if (trial % 2 == 0) {
+      fb = fa;
+      to.fraction_bits = std::min(to.fraction_bits, fa.fraction_bits);
+      if (to.width() < 2) to.integer_bits = 2 - to.fraction_bits;
+    }
+    const bool extreme = trial % 7 == 0;
+    const std::int64_t a = extreme ? fa.max_raw() : r.raw(fa);
+    const std::int64_t b = extreme ? (trial % 2 ? fb.min_raw() : fb.max_raw()) : r.raw(fb);
+    const std::int64_t c = extreme ? fb.max_raw() : r.raw(fb);
+    for (Rounding rounding : {Rounding::nearest, Rounding::truncate}) {
+      const FixedMode mode{rounding, Overflow::saturate};
+      const std::string what = fa.to_string() + " " + std::to_string(a) + ", " + fb.to_string() +
+                               " " + std::to_string(b) + " -> " + to.to_string() +
+                               (rounding == Rounding::nearest ? " nearest" : " truncate");
+      const FixedAdder adder(fa, fb, to, rounding);
+      const FixedMultiplier multiplier(fa, fb, to, rounding);
+      bool of = false;
+      std::int64_t got = adder.add(a, b, of);
+      expect_same(got, of, fixed_add(a, fa, b, fb, to, mode), "add " + what);
+      of = false;
+      got = adder.sub(a, b, of);
+      expect_same(got, of, fixed_sub(a, fa, b, fb, to, mode), "sub " + what);
+      of = false;
+      got = multiplier(a, b, of);
+      expect_same(got, of, fixed_mul(a, fa, b, fb, to, mode), "mul " + what);
+      of = false;
+      got = multiplier.negated(a, b, of);
+      expect_same(got, of, fixed_mul(-a, fa, b, fb, to, mode), "negated mul " + what);
+      if (fb == fa && fa.width() <= 62) {
+        // a + b + c rounded once: the exact sum of three in 128 bits, as the general add
+        // of (a + b) held exactly in a wide enough format and then c.
+        const FixedFormat wide{fa.integer_bits + 2, fa.fraction_bits};
+        of = false;
+        got = adder.add3(a, b, c, of);
+        const FixedResult ab = fixed_add(a, fa, b, fb, wide, mode);
+        ASSERT_FALSE(ab.overflowed);
+        expect_same(got, of, fixed_add(ab.raw, wide, c, fb, to, mode), "add3 " + what);
+      }
+      if (HasFailure()) return;
+    }
+  }
+}
+
+// Perfect squares and their neighbours, beyond a double's 53 bits: the candidate root is then
+// off by one either way and only the exact correction gives the right one.
+TEST(FixedKernels, SquareRootIsExactOnPerfectSquaresBeyondDoublePrecision) {
+  const FixedFormat integer{64, 0}, root_format{40, 0};
+  const FixedSquareRoot nearest(integer, root_format, {Rounding::nearest, Overflow::saturate});
+  const FixedSquareRoot truncate(integer, root_format, {Rounding::truncate, Overflow::saturate});
+  std::mt19937_64 rng(7);
+  for (int trial = 0; trial < 20000; ++trial) {
+    const std::int64_t r = std::uniform_int_distribution<std::int64_t>(1 << 27, 3037000499)(rng);
+    bool of = false;
+    EXPECT_EQ(nearest(r * r, of), r);
+    EXPECT_EQ(truncate(r * r, of), r);
+    EXPECT_EQ(truncate(r * r - 1, of), r - 1);  // sqrt(r^2 - 1) = r - 1/(2r) - ...
+    EXPECT_EQ(nearest(r * r - 1, of), r);
+    EXPECT_EQ(truncate(r * r + 2 * r, of), r);  // below (r + 1)^2
+    EXPECT_FALSE(of);
+    if (HasFailure()) return;
+  }
+}
+
+TEST(FixedKernels, SquareRootAndReciprocalEqualTheGeneralOperations) {
+  Random r;
+  for (int trial = 0; trial < 20000; ++trial) {
+    const FixedFormat fa = r.format(), to = r.format();
+    // Operands from 1 to the format's largest, each size equally likely.
+    const int bits = std::uniform_int_distribution<int>(1, fa.width() - 1)(r.rng);
+    const std::int64_t a = std::uniform_int_distribution<std::int64_t>(
+        1, fa.max_raw() >> (fa.width() - 1 - bits))(r.rng);
+    for (Rounding rounding : {Rounding::nearest, Rounding::truncate}) {
+      const FixedMode mode{rounding, Overflow::saturate};
+      const std::string what = fa.to_string() + " " + std::to_string(a) + " -> " + to.to_string() +
+                               (rounding == Rounding::nearest ? " nearest" : " truncate");
+      bool of = false;
+      try {
+        const FixedSquareRoot root(fa, to, mode);
+        const std::int64_t got = root(a, of);
+        expect_same(got, of, fixed_sqrt(a, fa, to, mode), "sqrt " + what);
+      } catch (const std::invalid_argument&) {
+        EXPECT_THROW(fixed_sqrt(fa.max_raw(), fa, to, mode), std::invalid_argument) << what;
+      }
+      try {
+        const FixedReciprocal reciprocal(fa, to, mode);
+        for (const std::int64_t b : {a, -a}) {
+          of = false;
+          const std::int64_t got = reciprocal(b, of);
+          expect_same(got, of, fixed_reciprocal(b, fa, to, mode), "reciprocal " + what);
+        }
+      } catch (const std::invalid_argument&) {
+        EXPECT_THROW(fixed_reciprocal(1, fa, to, mode), std::invalid_argument) << what;
+      }
+      if (HasFailure()) return;
     }
   }
 }

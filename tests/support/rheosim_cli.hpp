@@ -32,6 +32,11 @@ inline std::string read_text(const std::string& path) {
   return ss.str();
 }
 
+inline nlohmann::json read_json_file(const std::string& path) {
+  std::ifstream in(path);
+  return nlohmann::json::parse(in);
+}
+
 // `command` is "golden" or "run"; `name` keeps the files of several runs apart.
 inline CliRun run_rheosim(const std::string& command, const nlohmann::json& scenario,
                           const std::string& name, const std::vector<std::string>& sets = {},

@@ -1,0 +1,143 @@
+// The fixed-point datapath through the real `rheosim run`: its error against the golden model
+// as the fraction bits grow, overflow in both modes, and the default formats on the shipped
+// scenarios.
+
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "tests/platform/cosim_scenarios.hpp"
+#include "tests/support/rheosim_cli.hpp"
+
+namespace rheosim::testing {
+namespace {
+
+// Every signal class with `fraction` + its offset fraction bits; the integer bits hold the
+// random lattice's values (positions < 0.05 m, speeds < 1 m/s, k1 = 200 N/m, 1/l < 200 1/m).
+std::vector<std::string> fixed_formats(int fraction) {
+  auto q = [&](int m, int offset) {
+    return "Q" + std::to_string(m) + "." + std::to_string(fraction + offset);
+  };
+  return {"accelerator.number_format=fixed", "accelerator.fixed_point.position=" + q(2, 0),
+          "accelerator.fixed_point.velocity=" + q(4, 0),
+          "accelerator.fixed_point.damper_length=" + q(2, 0),
+          "accelerator.fixed_point.force=" + q(8, 0),
+          "accelerator.fixed_point.accumulator=" + q(10, 0),
+          // dt = 2e-5 s is a material-format constant: a few more bits keep its own rounding
+          // from dominating.
+          "accelerator.fixed_point.material=" + q(12, 8),
+          "accelerator.fixed_point.intermediate=" + q(16, 0)};
+}
+
+double position_error(const CliRun& r) {
+  return r.report["numerics"]["max_abs_position_error_m"].get<double>();
+}
+
+TEST(FixedPoint, PositionErrorHalvesWithEveryFractionBit) {
+  // Rounding errors are uniform in an LSB, so each added fraction bit halves them, until the
+  // golden model's own rounding (1e-17 m here) is reached, far below these formats.
+  const nlohmann::json doc = random_lattice(3, 4, 4, 4, 0.01);
+  std::vector<double> errors;
+  for (int fraction = 22; fraction <= 34; fraction += 6) {
+    const CliRun r =
+        run_rheosim("run", doc, "bits_" + std::to_string(fraction), fixed_formats(fraction));
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    EXPECT_EQ(r.report["numerics"]["overflows"]["total"], 0) << r.output;
+    errors.push_back(position_error(r));
+  }
+  for (std::size_t j = 0; j + 1 < errors.size(); ++j) {
+    // Six bits apart: 64x, with the spread of a maximum over a few thousand values and of the
+    // rounding of constants (dt, 1/(c1 + c2)), which is fixed rather than uniform.
+    const double per_bit = std::pow(errors[j] / errors[j + 1], 1.0 / 6.0);
+    EXPECT_GT(per_bit, 1.6) << "from " << errors[j] << " to " << errors[j + 1];
+    EXPECT_LT(per_bit, 2.8) << "from " << errors[j] << " to " << errors[j + 1];
+  }
+  EXPECT_GT(errors.back(), 1e-15);  // still above the golden model's rounding
+}
+
+TEST(FixedPoint, PositionsBeyondTheFormatStopTheLoadNamingSignalAndPoint) {
+  // The default scenario's points reach 0.099 m; holds only |x| < 1/16 m.
+  const CliRun r = run_rheosim(
+      "run", read_json_file(std::string(RHEOSIM_SOURCE_DIR) + "/scenarios/push_release.json"),
+      "narrow_position",
+      {"accelerator.number_format=fixed", "accelerator.fixed_point.position=Q-3.52",
+       "accelerator.fixed_point.overflow=error", "time.duration_s=0.001"});
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("fixed-point overflow of signal 'position' "
+                          "(accelerator.fixed_point.position) at point "),
+            std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find("in step 0 (t = 0 s)"), std::string::npos) << r.output;
+  EXPECT_EQ(r.report["status"], "error");
+}
+
+// A force format that holds the lattice at rest (|f| < 1/8 N) but not once the indenter moves:
+// the elements at its points then carry c1 c2 / (c1 + c2) ldot = 0.19 N at 0.1 m/s. The
+// indenter waits 4 ms (step 200) first.
+const std::vector<std::string> kNarrowForce = {"accelerator.number_format=fixed",
+                                               "accelerator.fixed_point.force=Q-2.50"};
+
+nlohmann::json late_press() {
+  nlohmann::json doc = random_lattice(5, 4, 4, 4, 0.01);
+  doc["loads"][2]["path"] = {{0.0, 0.0}, {0.004, 0.0}, {0.014, 0.001}, {0.02, 0.001}};
+  return doc;
+}
+
+TEST(FixedPoint, AForceBeyondItsFormatStopsTheRunNamingElementStepAndTime) {
+  std::vector<std::string> sets = kNarrowForce;
+  sets.push_back("accelerator.fixed_point.overflow=error");
+  const CliRun r = run_rheosim("run", late_press(), "force_error", sets);
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("fixed-point overflow of signal 'force' "
+                          "(accelerator.fixed_point.force) at element "),
+            std::string::npos)
+      << r.output;
+  // The step is named and is one the run reached: between its first and its last.
+  const std::size_t at = r.output.find(", in step ");
+  ASSERT_NE(at, std::string::npos) << r.output;
+  const long step = std::stol(r.output.substr(at + 10));
+  EXPECT_GE(step, 199) << r.output;  // the indenter's first moving step, give or take one
+  EXPECT_LE(step, 201) << r.output;
+  char when[64];
+  std::snprintf(when, sizeof when, "(t = %.9g s)", step * 2e-5);
+  EXPECT_NE(r.output.find(when), std::string::npos) << r.output;
+  EXPECT_EQ(r.report["status"], "error");
+}
+
+TEST(FixedPoint, SaturationIsCountedPerSignalAndTheRunGoesOn) {
+  const CliRun narrow =
+      run_rheosim("run", random_lattice(5, 4, 4, 4, 0.01), "force_sat", kNarrowForce);
+  const CliRun wide = run_rheosim("run", random_lattice(5, 4, 4, 4, 0.01), "force_wide",
+                                  {"accelerator.number_format=fixed"});
+  ASSERT_EQ(narrow.exit_code, 0) << narrow.output;
+  ASSERT_EQ(wide.exit_code, 0) << wide.output;
+  const nlohmann::json& counts = narrow.report["numerics"]["overflows"];
+  EXPECT_GT(counts["by_signal"]["force"].get<long>(), 0);
+  long sum = 0;
+  for (const auto& [signal, n] : counts["by_signal"].items())
+    sum += n.get<long>();
+  EXPECT_EQ(counts["total"].get<long>(), sum);
+  EXPECT_EQ(narrow.report["numerics"]["format"]["formats"]["force"], "Q-2.50");
+  // Clipped forces move the points differently: far more error than the default formats.
+  EXPECT_EQ(wide.report["numerics"]["overflows"]["total"], 0);
+  EXPECT_GT(position_error(narrow), 100 * position_error(wide));
+}
+
+TEST(FixedPoint, DefaultFormatsHoldEveryShippedScenario) {
+  // The first part of each scenario (its loads start within it): nothing saturates and the
+  // error stays at the formats' resolution, far below a micrometre.
+  for (const std::string& file :
+       shipped_scenarios(std::string(RHEOSIM_SOURCE_DIR) + "/scenarios")) {
+    const std::string name = std::filesystem::path(file).stem().string();
+    const CliRun r = run_rheosim("run", read_json_file(file), "default_" + name,
+                                 {"accelerator.number_format=fixed", "time.duration_s=0.01"});
+    ASSERT_EQ(r.exit_code, 0) << name << ": " << r.output;
+    EXPECT_EQ(r.report["numerics"]["overflows"]["total"], 0) << name;
+    EXPECT_LT(position_error(r), 1e-9) << name;
+  }
+}
+
+}  // namespace
+}  // namespace rheosim::testing
