@@ -31,7 +31,20 @@ class FixedRounder {
   }
 
   std::int64_t operator()(FixedWide exact, bool& overflowed) const {
-    if (__builtin_expect(shift_ > 0, 1)) {
+    if (__builtin_expect(shift_ > 0 && shift_ < 64, 1)) {
+      // The 128-bit shift in two 64-bit halves: the low word of the result, and what is left
+      // above it, which must be its sign extension for the result to fit in 64 bits.
+      const FixedWide biased = exact + half_;
+      const auto low = static_cast<std::uint64_t>(biased);
+      const auto high = static_cast<std::int64_t>(biased >> 64);
+      const auto result = static_cast<std::int64_t>(
+          (low >> shift_) | (static_cast<std::uint64_t>(high) << (64 - shift_)));
+      if ((high >> shift_) != (result >> 63)) return overflowed = true, high < 0 ? min_ : max_;
+      if (result > max_) return overflowed = true, max_;
+      if (result < min_) return overflowed = true, min_;
+      return result;
+    }
+    if (shift_ > 0) {
       exact = (exact + half_) >> shift_;  // >> of a negative value is floor
     } else if (shift_ < 0) {
       if (exact > hi_) return overflowed = true, max_;
@@ -68,9 +81,9 @@ class FixedMultiplier {
   FixedRounder round_;
 };
 
-// a + b and a - b, a in `fa`, b in `fb`, into `to`: both aligned to the finer operand. Where
-// the operands share their fraction bits and the destination has no more, the exact sum is an
-// int64 and is rounded in int64 (the common case, and several times faster); an int64 overflow
+// a + b and a - b, a in `fa`, b in `fb`, into `to`: both aligned to the finer operand. While
+// the aligned operands and their sum fit in int64 and the destination has no more fraction
+// bits, everything is done in int64 (the common case, several times faster); an int64 overflow
 // on the way falls back to the 128-bit path, which gives the same result.
 class FixedAdder {
  public:
@@ -79,27 +92,34 @@ class FixedAdder {
       : scale_a_(FixedWide(1) << (fine(fa, fb) - fa.fraction_bits)),
         scale_b_(FixedWide(1) << (fine(fa, fb) - fb.fraction_bits)),
         round_(fine(fa, fb), to, rounding),
-        narrow_(fa.fraction_bits == fb.fraction_bits && to.fraction_bits <= fa.fraction_bits),
-        shift_(fa.fraction_bits - to.fraction_bits),
+        narrow_(to.fraction_bits <= fine(fa, fb) && fine(fa, fb) - fa.fraction_bits < 63 &&
+                fine(fa, fb) - fb.fraction_bits < 63),
+        scale_a64_(narrow_ ? static_cast<std::int64_t>(scale_a_) : 1),
+        scale_b64_(narrow_ ? static_cast<std::int64_t>(scale_b_) : 1),
+        shift_(fine(fa, fb) - to.fraction_bits),
         half_(shift_ > 0 && rounding == Rounding::nearest ? std::int64_t(1) << (shift_ - 1) : 0),
         max_(to.max_raw()),
         min_(to.min_raw()) {}
 
   std::int64_t add(std::int64_t a, std::int64_t b, bool& overflowed) const {
-    std::int64_t sum;
-    if (narrow_ && !__builtin_add_overflow(a, b, &sum)) return finish(sum, overflowed);
+    std::int64_t sa, sb, sum;
+    if (narrow_ && !__builtin_mul_overflow(a, scale_a64_, &sa) &&
+        !__builtin_mul_overflow(b, scale_b64_, &sb) && !__builtin_add_overflow(sa, sb, &sum))
+      return finish(sum, overflowed);
     return round_(a * scale_a_ + b * scale_b_, overflowed);
   }
   std::int64_t sub(std::int64_t a, std::int64_t b, bool& overflowed) const {
-    std::int64_t difference;
-    if (narrow_ && !__builtin_sub_overflow(a, b, &difference))
+    std::int64_t sa, sb, difference;
+    if (narrow_ && !__builtin_mul_overflow(a, scale_a64_, &sa) &&
+        !__builtin_mul_overflow(b, scale_b64_, &sb) && !__builtin_sub_overflow(sa, sb, &difference))
       return finish(difference, overflowed);
     return round_(a * scale_a_ - b * scale_b_, overflowed);
   }
   // a + b + c, all three in `fa` (= `fb`), rounded once: an adder tree that keeps its carries.
   std::int64_t add3(std::int64_t a, std::int64_t b, std::int64_t c, bool& overflowed) const {
     std::int64_t ab, abc;
-    if (narrow_ && !__builtin_add_overflow(a, b, &ab) && !__builtin_add_overflow(ab, c, &abc))
+    if (narrow_ && scale_a64_ == 1 && !__builtin_add_overflow(a, b, &ab) &&
+        !__builtin_add_overflow(ab, c, &abc))
       return finish(abc, overflowed);
     return round_((FixedWide(a) + b + c) * scale_a_, overflowed);
   }
@@ -108,7 +128,7 @@ class FixedAdder {
   static int fine(const FixedFormat& fa, const FixedFormat& fb) {
     return fa.fraction_bits > fb.fraction_bits ? fa.fraction_bits : fb.fraction_bits;
   }
-  // An exact int64 value with the operands' fraction bits into the destination.
+  // An exact int64 value with the finer operand's fraction bits into the destination.
   std::int64_t finish(std::int64_t exact, bool& overflowed) const {
     if (shift_ > 0) {
       std::int64_t biased;
@@ -123,6 +143,7 @@ class FixedAdder {
   FixedWide scale_a_ = 1, scale_b_ = 1;
   FixedRounder round_;
   bool narrow_ = false;
+  std::int64_t scale_a64_ = 1, scale_b64_ = 1;
   int shift_ = 0;
   std::int64_t half_ = 0, max_ = 0, min_ = 0;
 };
