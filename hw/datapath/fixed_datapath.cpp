@@ -28,6 +28,13 @@ struct FixedMaterial {
   Raw k1, c1, c2, inv_c1_plus_c2;  // material format
 };
 
+// What one chunk of a parallel pass found, and its scratch space.
+struct ChunkResult {
+  ComputeStatus status;
+  FixedOverflowCounts overflows;
+  std::vector<std::int64_t> level;  // the balanced adder tree's current level
+};
+
 // Which signal classes saturated during one element's or one point's operations, a bit each.
 using SignalMask = unsigned;
 constexpr SignalMask bit(FixedSignal s) {
@@ -169,29 +176,12 @@ class FixedDatapath final : public Datapath {
   }
 
   ComputeStatus force_pass() override {
-    // The element circuits work independently: chunks of the table run on the pool's threads,
-    // each stopping at its first failure. Chunks after the first failing one are discarded,
-    // so the outcome and the saturation counts are those of one circuit after the other.
-    const std::size_t count = elements_.size();
-    const std::size_t chunks = pool_ && count >= kParallelElements ? 4 * pool_->threads() : 1;
-    chunk_results_.assign(chunks, ChunkResult{});
-    auto run_chunk = [&](std::size_t c) {
-      ChunkResult& result = chunk_results_[c];
-      for (std::size_t k = count * c / chunks, end = count * (c + 1) / chunks; k < end; ++k) {
-        result.status = element_circuit(k, result.overflows);
-        if (!result.status.ok()) return;
-      }
-    };
-    if (chunks > 1)
-      pool_->for_each(chunks, run_chunk);
-    else
-      run_chunk(0);
-    for (const ChunkResult& result : chunk_results_) {
-      for (int s = 0; s < kFixedSignalCount; ++s)
-        overflows_.by_signal[s] += result.overflows.by_signal[s];
-      if (!result.status.ok()) return result.status;
-    }
-    return accumulate();
+    const ComputeStatus circuits = in_chunks(
+        elements_.size(),
+        [&](std::size_t k, ChunkResult& chunk) { return element_circuit(k, chunk.overflows); });
+    if (!circuits.ok()) return circuits;
+    return in_chunks(points_,
+                     [&](std::size_t i, ChunkResult& chunk) { return accumulate(i, chunk); });
   }
 
   void capture_probe() override {
@@ -205,7 +195,7 @@ class FixedDatapath final : public Datapath {
   ComputeStatus node_update(std::size_t drive_step, bool driving) override {
     const Raw d = driving ? drive_[2 * drive_step] : 0;
     const Raw speed = driving ? drive_[2 * drive_step + 1] : 0;
-    for (std::size_t i = 0; i < points_; ++i) {
+    const ComputeStatus points = in_chunks(points_, [&](std::size_t i, ChunkResult& chunk) {
       const PointMode mode = mode_[i];
       bool of_v = false, of_x = false, of_a = false;
       Raw* x = &x_[3 * i];
@@ -226,20 +216,16 @@ class FixedDatapath final : public Datapath {
       const SignalMask saturated = (of_v ? bit(FixedSignal::velocity) : 0) |
                                    (of_x ? bit(FixedSignal::position) : 0) |
                                    (of_a ? bit(FixedSignal::accumulator) : 0);
-      if (saturated) {
-        if (const ComputeStatus s = note(saturated, ErrorSubject::point, i); !s.ok()) return s;
-      }
-    }
+      return saturated ? note(saturated, ErrorSubject::point, i, chunk.overflows) : ComputeStatus{};
+    });
+    if (!points.ok()) return points;
     // D += dt Ddot, the element circuit's state update.
-    for (std::size_t k = 0; k < damper_.size(); ++k) {
+    return in_chunks(damper_.size(), [&](std::size_t k, ChunkResult& chunk) {
       bool of = false;
       damper_[k] = damper_sum_.add(damper_[k], damper_increment_(damper_rate_[k], dt_, of), of);
-      if (of) {
-        const ComputeStatus s = note(bit(FixedSignal::damper_length), ErrorSubject::element, k);
-        if (!s.ok()) return s;
-      }
-    }
-    return {};
+      return of ? note(bit(FixedSignal::damper_length), ErrorSubject::element, k, chunk.overflows)
+                : ComputeStatus{};
+    });
   }
 
   void store_state(std::vector<std::uint8_t>& bytes) const override {
@@ -339,9 +325,6 @@ class FixedDatapath final : public Datapath {
 
   // Counts saturations; with overflow = error the first one fails the command, naming the
   // lowest signal class that saturated and the element or point.
-  ComputeStatus note(SignalMask saturated, ErrorSubject subject, std::size_t index) {
-    return note(saturated, subject, index, overflows_);
-  }
   ComputeStatus note(SignalMask saturated, ErrorSubject subject, std::size_t index,
                      FixedOverflowCounts& overflows) const {
     for (int s = 0; s < kFixedSignalCount; ++s)
@@ -400,44 +383,70 @@ class FixedDatapath final : public Datapath {
     return {};
   }
 
-  // The fabric: each point's terms in table order from 0 (banked read-modify-write, spatial
+  // The fabric for point i: its terms in table order from 0 (banked read-modify-write, spatial
   // chain), or a pairwise tree over them (spatial balanced). Adds of one format are exact
   // unless they saturate, so the orders differ only where the accumulator overflows.
-  ComputeStatus accumulate() {
+  ComputeStatus accumulate(std::size_t i, ChunkResult& chunk) {
     const bool tree = fabric_ == Fabric::spatial && tree_ == AdderTree::balanced;
-    for (std::size_t i = 0; i < points_; ++i) {
-      const std::uint32_t begin = incidence_.start[i], end = incidence_.start[i + 1];
-      bool of = false;
-      for (int c = 0; c < 3; ++c) {
-        Raw sum = 0;
-        if (!tree) {
-          for (std::uint32_t j = begin; j < end; ++j) {
-            const std::uint32_t entry = incidence_.entries[j];
-            const Raw term = terms_[3 * (entry >> 1) + c];
-            sum = (entry & 1) ? accumulate_.add(sum, term, of) : accumulate_.sub(sum, term, of);
-          }
-        } else {
-          level_.clear();
-          for (std::uint32_t j = begin; j < end; ++j) {
-            const std::uint32_t entry = incidence_.entries[j];
-            const FixedWide term = terms_[3 * (entry >> 1) + c];
-            level_.push_back(term_to_accumulator_((entry & 1) ? term : -term, of));
-          }
-          while (level_.size() > 1) {
-            std::size_t out = 0;
-            for (std::size_t j = 0; j + 1 < level_.size(); j += 2)
-              level_[out++] = accumulator_sum_.add(level_[j], level_[j + 1], of);
-            if (level_.size() % 2) level_[out++] = level_.back();
-            level_.resize(out);
-          }
-          sum = level_.empty() ? 0 : level_[0];
+    const std::uint32_t begin = incidence_.start[i], end = incidence_.start[i + 1];
+    bool of = false;
+    for (int c = 0; c < 3; ++c) {
+      Raw sum = 0;
+      if (!tree) {
+        for (std::uint32_t j = begin; j < end; ++j) {
+          const std::uint32_t entry = incidence_.entries[j];
+          const Raw term = terms_[3 * (entry >> 1) + c];
+          sum = (entry & 1) ? accumulate_.add(sum, term, of) : accumulate_.sub(sum, term, of);
         }
-        force_[3 * i + c] = sum;
+      } else {
+        std::vector<Raw>& level = chunk.level;
+        level.clear();
+        for (std::uint32_t j = begin; j < end; ++j) {
+          const std::uint32_t entry = incidence_.entries[j];
+          const FixedWide term = terms_[3 * (entry >> 1) + c];
+          level.push_back(term_to_accumulator_((entry & 1) ? term : -term, of));
+        }
+        while (level.size() > 1) {
+          std::size_t out = 0;
+          for (std::size_t j = 0; j + 1 < level.size(); j += 2)
+            level[out++] = accumulator_sum_.add(level[j], level[j + 1], of);
+          if (level.size() % 2) level[out++] = level.back();
+          level.resize(out);
+        }
+        sum = level.empty() ? 0 : level[0];
       }
-      if (of) {
-        const ComputeStatus s = note(bit(FixedSignal::accumulator), ErrorSubject::point, i);
-        if (!s.ok()) return s;
+      force_[3 * i + c] = sum;
+    }
+    return of ? note(bit(FixedSignal::accumulator), ErrorSubject::point, i, chunk.overflows)
+              : ComputeStatus{};
+  }
+
+  // body(j, chunk) for j in [0, count): independent units (element circuits, points) in chunks
+  // on the pool's threads, each chunk stopping at its first failure. Chunks after the first
+  // failing one are discarded, so the outcome and the saturation counts are those of one
+  // unit after the other.
+  template <class Body>
+  ComputeStatus in_chunks(std::size_t count, const Body& body) {
+    const std::size_t chunks = pool_ && count >= kParallelUnits ? 4 * pool_->threads() : 1;
+    if (chunk_results_.size() < chunks) chunk_results_.resize(chunks);
+    auto run_chunk = [&](std::size_t c) {
+      ChunkResult& chunk = chunk_results_[c];
+      chunk.status = {};
+      chunk.overflows = {};
+      for (std::size_t j = count * c / chunks, end = count * (c + 1) / chunks; j < end; ++j) {
+        chunk.status = body(j, chunk);
+        if (!chunk.status.ok()) return;
       }
+    };
+    if (chunks > 1)
+      pool_->for_each(chunks, run_chunk);
+    else
+      run_chunk(0);
+    for (std::size_t c = 0; c < chunks; ++c) {
+      const ChunkResult& chunk = chunk_results_[c];
+      for (int s = 0; s < kFixedSignalCount; ++s)
+        overflows_.by_signal[s] += chunk.overflows.by_signal[s];
+      if (!chunk.status.ok()) return chunk.status;
     }
     return {};
   }
@@ -461,16 +470,12 @@ class FixedDatapath final : public Datapath {
   std::vector<Raw> x_, v_, x0_, ext_, force_, damper_, damper_rate_, terms_, drive_, dt_over_m_;
   std::vector<PointMode> mode_;
   std::vector<std::uint32_t> probe_points_;
-  std::vector<Raw> probe_x_, probe_f_, level_;
+  std::vector<Raw> probe_x_, probe_f_;
   double dt_s_ = 0;
   Raw dt_ = 0, min_length_ = 0, direction_[3] = {0, 0, 0};
-  // The element pass's threads (none for one thread) and what each chunk of it found.
-  struct ChunkResult {
-    ComputeStatus status;
-    FixedOverflowCounts overflows;
-  };
-  static constexpr std::size_t kParallelElements =
-      4096;  // below: the pass ends before threads wake
+  // The passes' threads (none for one thread) and what each chunk of a pass found. Below
+  // kParallelUnits units a pass ends before the threads would wake.
+  static constexpr std::size_t kParallelUnits = 2048;
   std::unique_ptr<ThreadPool> pool_;
   std::vector<ChunkResult> chunk_results_;
   PointIncidence incidence_;

@@ -125,6 +125,33 @@ TEST(FixedPoint, SaturationIsCountedPerSignalAndTheRunGoesOn) {
   EXPECT_GT(position_error(narrow), 100 * position_error(wide));
 }
 
+TEST(FixedPoint, ThreadsChangeNoBitAndNoCount) {
+  // Large enough (4312 elements) for the passes to be split over threads; saturating forces
+  // make the counts part of the comparison.
+  nlohmann::json doc = late_press();
+  doc["object"]["lattice"]["nx"] = doc["object"]["lattice"]["ny"] = doc["object"]["lattice"]["nz"] =
+      8;
+  doc["time"]["duration_s"] = 0.006;
+  std::vector<std::string> sets = kNarrowForce;
+  sets.push_back("check.every_steps=0");
+  std::string first_nodes;
+  nlohmann::json first_counts;
+  for (const char* threads : {"1", "2", "3"}) {
+    const CliRun r = run_rheosim("run", doc, std::string("threads_") + threads, sets,
+                                 std::string("--threads ") + threads);
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    const std::string nodes = read_text(r.out_dir + "/nodes_final.csv");
+    const nlohmann::json counts = r.report["numerics"]["overflows"];
+    ASSERT_GT(counts["total"].get<long>(), 0);
+    if (first_nodes.empty()) {
+      first_nodes = nodes, first_counts = counts;
+      continue;
+    }
+    EXPECT_EQ(nodes, first_nodes) << threads << " threads";
+    EXPECT_EQ(counts, first_counts) << threads << " threads";
+  }
+}
+
 TEST(FixedPoint, DefaultFormatsHoldEveryShippedScenario) {
   // The first part of each scenario (its loads start within it): nothing saturates and the
   // error stays at the formats' resolution, far below a micrometre.
