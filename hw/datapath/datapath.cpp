@@ -243,11 +243,7 @@ class LocalDatapath final : public Datapath {
   }
 
   std::vector<std::pair<std::uint32_t, std::uint32_t>> element_ends() const override {
-    std::vector<std::pair<std::uint32_t, std::uint32_t>> ends;
-    ends.reserve(elements_.size());
-    for (const auto& e : elements_)
-      ends.emplace_back(e.start, e.end);
-    return ends;
+    return element_ends_of(elements_);
   }
   std::uint32_t max_point_degree() const override { return incidence_.max_degree(); }
   std::size_t points() const override { return points_; }

@@ -21,6 +21,16 @@ struct PointIncidence {
   }
 };
 
+// The (start, end) pairs of a table of element records, in table order.
+template <class Elements>
+std::vector<std::pair<std::uint32_t, std::uint32_t>> element_ends_of(const Elements& elements) {
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> ends;
+  ends.reserve(elements.size());
+  for (const auto& e : elements)
+    ends.emplace_back(e.start, e.end);
+  return ends;
+}
+
 // Empty when an end lies beyond `points` (the device checks the table before it is used).
 inline PointIncidence build_point_incidence(
     const std::vector<std::pair<std::uint32_t, std::uint32_t>>& ends, std::size_t points) {
