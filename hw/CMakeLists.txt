@@ -15,6 +15,8 @@ add_library(rheosim_hw STATIC
   structural/structural_model.cpp
   resources/resource_model.cpp
   numerics/fixed_point.cpp
+  numerics/fixed_circuit.cpp
+  timing/format_timing.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/default_cost_table.cpp
 )
 target_include_directories(rheosim_hw PUBLIC ${PROJECT_SOURCE_DIR})

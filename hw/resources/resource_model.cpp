@@ -1,5 +1,8 @@
 #include "hw/resources/resource_model.hpp"
 
+#include "hw/timing/format_timing.hpp"
+
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <stdexcept>
@@ -40,6 +43,30 @@ Resources read_resources(const nlohmann::json& j, const std::string& where, Reso
   return r;
 }
 
+void read_fixed_point_costs(FixedPointCosts& f, const nlohmann::json& j, const std::string& where) {
+  for (auto it = j.begin(); it != j.end(); ++it) {
+    const std::string key = where + "." + it.key();
+    if (it.key() == "about") continue;
+    if (!it.value().is_number()) throw std::invalid_argument(key + ": expected a number");
+    const double v = it.value().get<double>();
+    if (it.key() == "dsp_a_bits" || it.key() == "dsp_b_bits") {
+      if (!(v >= 1 && v <= 64 && v == std::floor(v)))
+        throw std::invalid_argument(key + ": expected a whole number of bits in [1, 64]");
+      (it.key() == "dsp_a_bits" ? f.dsp_shape.a_bits : f.dsp_shape.b_bits) = static_cast<int>(v);
+    } else if (it.key() == "adder_lut_per_bit" || it.key() == "adder_ff_per_bit" ||
+               it.key() == "register_ff_per_bit") {
+      if (!(v >= 0)) throw std::invalid_argument(key + ": expected a number >= 0");
+      (it.key() == "adder_lut_per_bit"  ? f.adder_lut_per_bit
+       : it.key() == "adder_ff_per_bit" ? f.adder_ff_per_bit
+                                        : f.register_ff_per_bit) = v;
+    } else {
+      throw std::invalid_argument(key +
+                                  ": unknown key (dsp_a_bits, dsp_b_bits, adder_lut_per_bit, "
+                                  "adder_ff_per_bit, register_ff_per_bit)");
+    }
+  }
+}
+
 void merge(CostTable& t, const nlohmann::json& j, const std::string& where) {
   if (!j.is_object()) throw std::invalid_argument(where + ": a cost table is a JSON object");
   for (auto it = j.begin(); it != j.end(); ++it) {
@@ -72,6 +99,8 @@ void merge(CostTable& t, const nlohmann::json& j, const std::string& where) {
       }
       if (!(t.block_bits > 0))
         throw std::invalid_argument(where + ".memory.block_bits: must be > 0");
+    } else if (key == "fixed_point") {
+      read_fixed_point_costs(t.fixed_point, v, where + ".fixed_point");
     } else if (key == "fixed") {
       t.fixed = read_resources(v, where + ".fixed", t.fixed);
     } else if (key == "devices") {
@@ -86,7 +115,7 @@ void merge(CostTable& t, const nlohmann::json& j, const std::string& where) {
       }
     } else {
       throw std::invalid_argument(where + "." + key +
-                                  ": unknown key (operators, memory, fixed, devices)");
+                                  ": unknown key (operators, fixed_point, memory, fixed, devices)");
     }
   }
 }
@@ -143,24 +172,123 @@ OperatorCounts node_update_lane_operators() {
   return {11, 7, 3, 0, 0};
 }
 
+Resources fixed_operator_cost(const FixedOp& op, const FixedPointConfig& formats,
+                              const FixedPointCosts& costs) {
+  const FixedOpWidths w = fixed_op_widths(op, formats);
+  Resources r;
+  switch (op.kind) {
+    case FixedOpKind::add:
+      r.lut = w.a_bits * costs.adder_lut_per_bit;
+      r.ff = w.a_bits * costs.adder_ff_per_bit;
+      break;
+    case FixedOpKind::compare:  // a subtractor's carry chain; its sign is the one result bit
+      r.lut = w.a_bits * costs.adder_lut_per_bit;
+      r.ff = costs.adder_ff_per_bit;
+      break;
+    case FixedOpKind::mul: {
+      // The tiles' partial products are summed by tiles - 1 adders of the product's width,
+      // each registered, as is the product itself.
+      const double tiles = static_cast<double>(dsp_tiles(w.a_bits, w.b_bits, costs.dsp_shape));
+      const double product_bits = w.a_bits + w.b_bits;
+      r.dsp = tiles;
+      r.lut = (tiles - 1) * product_bits * costs.adder_lut_per_bit;
+      r.ff = tiles * product_bits * costs.adder_ff_per_bit;
+      break;
+    }
+    case FixedOpKind::sqrt:
+    case FixedOpKind::reciprocal:
+      // A stage per result bit: a carry-save adder of the stage's width, and its partial
+      // remainder (sum and carry vectors) registered for the next stage.
+      r.lut = static_cast<double>(w.stages) * w.stage_bits * costs.adder_lut_per_bit;
+      r.ff = 2.0 * w.stages * w.stage_bits * costs.adder_ff_per_bit;
+      break;
+  }
+  return r;
+}
+
+namespace {
+
+// Adds `ops` (count times each) into `total` and, grouped by kind and operand classes, into
+// the estimate's operator list.
+void add_fixed_operators(ResourceEstimate& e, const char* part, const std::vector<FixedOp>& ops,
+                         std::uint64_t count, const FixedPointConfig& formats,
+                         const FixedPointCosts& costs, Resources& total) {
+  const std::vector<std::uint32_t> latency = fixed_operator_latencies(ops, formats);
+  for (std::size_t i = 0; i < ops.size(); ++i) {
+    const FixedOp& op = ops[i];
+    const Resources each = fixed_operator_cost(op, formats, costs);
+    total += each * static_cast<double>(count);
+    auto same = [&](const FixedOperatorGroup& g) {
+      return g.part == part && g.op.kind == op.kind && g.op.a == op.a && g.op.b == op.b &&
+             g.op.result == op.result;
+    };
+    auto g = std::find_if(e.fixed_operators.begin(), e.fixed_operators.end(), same);
+    if (g == e.fixed_operators.end()) {
+      FixedOperatorGroup group;
+      group.part = part;
+      group.op = {op.kind, op.a, op.b, op.result, -1, -1};
+      group.widths = fixed_op_widths(op, formats);
+      group.each = each;
+      group.latency_cycles = latency[i];
+      e.fixed_operators.push_back(group);
+      g = e.fixed_operators.end() - 1;
+    }
+    g->count += count;
+  }
+}
+
+// The bits of each kind of word the memories hold.
+struct WordBits {
+  double position, velocity, damper_length, damper_rate, force_sum, constant;
+};
+
+}  // namespace
+
 ResourceEstimate estimate_resources(const AcceleratorConfig& c, const ObjectSize& n,
                                     const CostTable& t) {
   ResourceEstimate e;
-  const std::string format = to_string(c.number_format);
-  const double w = real_bytes(c.number_format) * 8.0;
+  const bool fixed = c.number_format == NumberFormat::fixed;
   const bool spatial = c.fabric == Fabric::spatial;
   e.element_circuit_count = spatial ? n.elements : c.element_units;
-  e.element_circuits = operators_cost(t, format, element_circuit_operators()) *
-                       static_cast<double>(e.element_circuit_count);
-  const Resources adder = cost(t, format, "add");
-  if (spatial) {
-    e.accumulation = adder * (3.0 * static_cast<double>(n.adder_tree_adders));
+  const double adders = spatial ? 3.0 * static_cast<double>(n.adder_tree_adders)
+                                : 6.0 * c.element_units;  // two read-modify-write ports a unit
+  WordBits word{};
+  if (fixed) {
+    const FixedPointConfig& f = c.fixed_point;
+    e.fixed_point = true;
+    e.formats = f;
+    // One accumulator adder: a force into a running sum.
+    const FixedOp accumulate{FixedOpKind::add,
+                             FixedSignal::accumulator,
+                             FixedSignal::force,
+                             FixedSignal::accumulator,
+                             -1,
+                             -1};
+    add_fixed_operators(e, "element_circuit", fixed_element_circuit(), 1, f, t.fixed_point,
+                        e.element_circuits);
+    e.element_circuits = e.element_circuits * static_cast<double>(e.element_circuit_count);
+    for (FixedOperatorGroup& g : e.fixed_operators)
+      g.count *= e.element_circuit_count;
+    add_fixed_operators(e, "accumulation", {accumulate}, static_cast<std::uint64_t>(adders), f,
+                        t.fixed_point, e.accumulation);
+    add_fixed_operators(e, "node_update", fixed_node_update_lane(), c.node_update_lanes, f,
+                        t.fixed_point, e.node_update);
+    auto bits = [&](FixedSignal s) { return static_cast<double>(f.format(s).width()); };
+    word = {bits(FixedSignal::position),      bits(FixedSignal::velocity),
+            bits(FixedSignal::damper_length), bits(FixedSignal::velocity),
+            bits(FixedSignal::accumulator),   bits(FixedSignal::material)};
   } else {
-    e.accumulation = adder * (6.0 * c.element_units);  // two read-modify-write ports per unit
+    const std::string format = to_string(c.number_format);
+    const double w = real_bytes(c.number_format) * 8.0;
+    e.element_circuits = operators_cost(t, format, element_circuit_operators()) *
+                         static_cast<double>(e.element_circuit_count);
+    e.accumulation = cost(t, format, "add") * adders;
+    e.node_update = operators_cost(t, format, node_update_lane_operators()) * c.node_update_lanes;
+    word = {w, w, w, w, w, w};
   }
-  e.node_update = operators_cost(t, format, node_update_lane_operators()) * c.node_update_lanes;
 
-  // Memories, rounded up to whole blocks; each bank or copy is a memory of its own.
+  // Memories, rounded up to whole blocks; each bank or copy is a memory of its own. Every
+  // word is as wide as its fields' formats.
   auto blocks = [&](double bits) { return bits > 0 ? std::ceil(bits / t.block_bits) : 0.0; };
   const double N = static_cast<double>(n.points), K = static_cast<double>(n.elements);
   double block_count = 0, port_bits = 0;
@@ -169,22 +297,30 @@ ResourceEstimate estimate_resources(const AcceleratorConfig& c, const ObjectSize
     port_bits += ports * word_bits;
   };
   const double read_ports = c.effective_node_read_ports();
+  const double state_bits = 3.0 * word.position + 3.0 * word.velocity;  // x, v of a point
   if (spatial) {
-    // Every circuit wired to its points: state lives in registers.
-    e.memories.ff += N * 12.0 * w + K * 3.0 * w;
+    // Every circuit wired to its points: state lives in registers (x, v, x0, external force
+    // per point; D, dD/dt, L per element).
+    const double point_bits = state_bits + 3.0 * word.position + 3.0 * word.force_sum;
+    const double element_bits = 2.0 * word.damper_length + word.damper_rate;
+    e.memories.ff +=
+        (N * point_bits + K * element_bits) * (fixed ? t.fixed_point.register_ff_per_bit : 1.0);
   } else {
-    memory(K * (96.0 + w), 1, 2, 96.0 + w);             // element table
-    memory(K * w, 1, 2, w);                             // D
-    memory(K * w, 1, 2, w);                             // dD/dt
-    const double copies = std::ceil(read_ports / 2.0);  // dual-port blocks
-    memory(N * 6.0 * w, copies, read_ports, 6.0 * w);   // x, v for the circuits
+    const double element_word = 96.0 + word.damper_length;     // start, end, material, L
+    memory(K * element_word, 1, 2, element_word);              // element table
+    memory(K * word.damper_length, 1, 2, word.damper_length);  // D
+    memory(K * word.damper_rate, 1, 2, word.damper_rate);      // dD/dt
+    const double copies = std::ceil(read_ports / 2.0);         // dual-port blocks
+    memory(N * state_bits, copies, read_ports, state_bits);    // x, v for the circuits
     const double banks = c.banks;
     for (std::uint32_t b = 0; b < c.banks; ++b)
-      memory(std::ceil(N / banks) * 3.0 * w, 1, 2, 3.0 * w);
+      memory(std::ceil(N / banks) * 3.0 * word.force_sum, 1, 2, 3.0 * word.force_sum);
   }
-  memory(static_cast<double>(n.materials) * 4.0 * w, 1, 1, 4.0 * w);  // material table
-  memory(N * (4.0 * w + 2.0), 1, 1, 4.0 * w);                         // x0, mass, mode
-  memory(N * 3.0 * w, 1, 1, 3.0 * w);                                 // external forces
+  const double material_word = 4.0 * word.constant;  // k1, c1, c2, 1/(c1 + c2)
+  memory(static_cast<double>(n.materials) * material_word, 1, 1, material_word);
+  const double point_word = 3.0 * word.position + word.constant;  // x0, mass (fixed: dt/m)
+  memory(N * (point_word + 2.0), 1, 1, point_word);               // and the mode
+  memory(N * 3.0 * word.force_sum, 1, 1, 3.0 * word.force_sum);   // external forces
   e.memory_blocks = static_cast<std::uint64_t>(block_count);
   e.memories.block_ram_bits += block_count * t.block_bits;
   e.memories.lut += port_bits * t.port_lut_per_bit;
@@ -203,18 +339,50 @@ nlohmann::json ResourceEstimate::to_json() const {
     return nlohmann::json{
         {"dsp", r.dsp}, {"lut", r.lut}, {"ff", r.ff}, {"block_ram_bits", r.block_ram_bits}};
   };
-  return {{"dsp", total.dsp},
-          {"lut", total.lut},
-          {"ff", total.ff},
-          {"block_ram_bits", total.block_ram_bits},
-          {"memory_blocks", memory_blocks},
-          {"element_circuits", element_circuit_count},
-          {"breakdown",
-           {{"element_circuits", j(element_circuits)},
-            {"accumulation", j(accumulation)},
-            {"node_update", j(node_update)},
-            {"memories", j(memories)},
-            {"fixed", j(fixed)}}}};
+  nlohmann::json out = {{"dsp", total.dsp},
+                        {"lut", total.lut},
+                        {"ff", total.ff},
+                        {"block_ram_bits", total.block_ram_bits},
+                        {"memory_blocks", memory_blocks},
+                        {"element_circuits", element_circuit_count},
+                        {"breakdown",
+                         {{"element_circuits", j(element_circuits)},
+                          {"accumulation", j(accumulation)},
+                          {"node_update", j(node_update)},
+                          {"memories", j(memories)},
+                          {"fixed", j(fixed)}}}};
+  if (fixed_point) {
+    nlohmann::json classes = nlohmann::json::object();
+    for (int s = 0; s < kFixedSignalCount; ++s)
+      classes[to_string(static_cast<FixedSignal>(s))] = formats.formats[s].to_string();
+    nlohmann::json ops = nlohmann::json::array();
+    for (const FixedOperatorGroup& g : fixed_operators)
+      ops.push_back(g.to_json());
+    out["fixed_point"] = {
+        {"formats", classes}, {"total_bits", formats.total_bits()}, {"operators", ops}};
+  }
+  return out;
+}
+
+nlohmann::json FixedOperatorGroup::to_json() const {
+  const bool unary = op.kind == FixedOpKind::sqrt || op.kind == FixedOpKind::reciprocal;
+  const std::string operands =
+      unary ? to_string(op.a) : std::string(to_string(op.a)) + " x " + to_string(op.b);
+  // A multiplier's two operand widths; the aligned width of an adder or comparator; the
+  // operand of a square root or reciprocal.
+  const std::string bits = op.kind == FixedOpKind::mul
+                               ? std::to_string(widths.a_bits) + "x" + std::to_string(widths.b_bits)
+                               : std::to_string(widths.a_bits);
+  nlohmann::json j = {{"part", part},
+                      {"kind", to_string(op.kind)},
+                      {"operands", operands},
+                      {"result", to_string(op.result)},
+                      {"bits", bits},
+                      {"count", count},
+                      {"latency_cycles", latency_cycles},
+                      {"each", {{"dsp", each.dsp}, {"lut", each.lut}, {"ff", each.ff}}}};
+  if (unary) j["stages"] = widths.stages;
+  return j;
 }
 
 DeviceFit fit_device(const Resources& total, const CostTable& costs, const std::string& device) {

@@ -3,10 +3,12 @@
 #include <cstdint>
 #include <map>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
 #include "hw/accelerator_config.hpp"
+#include "hw/numerics/fixed_circuit.hpp"
 
 namespace rheosim::hw {
 
@@ -17,10 +19,23 @@ struct Resources {
   Resources operator*(double n) const;
 };
 
-// The editable cost table (default_cost_table.json): per operator and number format, per
-// memory bit and port, a fixed part (DMA, registers, control), and devices' capacities.
+// The fixed-point datapath's costs by word length (docs/numerics.md, "Resources by word
+// length"): multipliers in DSP blocks of `dsp_shape` tiled to their operands' widths (LUTs
+// and FFs for the adders summing the tiles' partial products), adders and comparators by
+// bits, digit-recurrence units (square root, reciprocal) by stages times stage width.
+struct FixedPointCosts {
+  DspShape dsp_shape;
+  double adder_lut_per_bit = 1.0;    // a LUT and a carry-chain bit per bit
+  double adder_ff_per_bit = 1.0;     // the adder's output register
+  double register_ff_per_bit = 1.0;  // state held in registers (the spatial fabric's)
+};
+
+// The editable cost table (default_cost_table.json): per operator and number format (float)
+// or per bit (fixed point), per memory bit and port, a fixed part (DMA, registers, control),
+// and devices' capacities.
 struct CostTable {
   std::map<std::string, std::map<std::string, Resources>> operators;  // format -> op -> cost
+  FixedPointCosts fixed_point;
   double block_bits = 36864;    // bits per block RAM (rounding unit)
   double port_lut_per_bit = 0;  // cost of one memory port, per bit of its word
   double port_ff_per_bit = 0;
@@ -33,13 +48,33 @@ struct CostTable {
   static CostTable from_file(const std::string& path);
 };
 
+// Fixed point: the operators of one kind and operand classes in one part of the design,
+// with the widths, cost and latency of each.
+struct FixedOperatorGroup {
+  std::string part;  // "element_circuit", "accumulation", "node_update_lane"
+  FixedOp op;        // kind and operand classes (inputs unused)
+  FixedOpWidths widths;
+  std::uint64_t count = 0;  // in the whole design
+  Resources each;
+  std::uint32_t latency_cycles = 0;
+  nlohmann::json to_json() const;
+};
+
 // What the estimate is made of, for the report.
 struct ResourceEstimate {
   Resources element_circuits, accumulation, node_update, memories, fixed, total;
   std::uint64_t element_circuit_count = 0;
   std::uint64_t memory_blocks = 0;
+  // number_format = fixed: the formats and the operators they size.
+  bool fixed_point = false;
+  FixedPointConfig formats;
+  std::vector<FixedOperatorGroup> fixed_operators;
   nlohmann::json to_json() const;
 };
+
+// One fixed-point operator's cost at its widths under `costs`.
+Resources fixed_operator_cost(const FixedOp& op, const FixedPointConfig& formats,
+                              const FixedPointCosts& costs);
 
 // The sizes the estimate depends on.
 struct ObjectSize {

@@ -43,6 +43,24 @@ int run(const ResourcesArgs& args) {
     std::printf("  %-17s %9.0f DSP %11.0f LUT %11.0f FF %13.0f bits\n", part.c_str(),
                 r["dsp"].get<double>(), r["lut"].get<double>(), r["ff"].get<double>(),
                 r["block_ram_bits"].get<double>());
+  if (report.contains("fixed_point")) {
+    // The word lengths behind the figures: the formats, then each kind of operator with its
+    // widths, how many there are, the cost and latency of one.
+    const auto& fp = report["fixed_point"];
+    std::string formats;
+    for (const auto& [signal, format] : fp["formats"].items())
+      formats += (formats.empty() ? "" : ", ") + signal + " " + format.get<std::string>();
+    std::printf("  fixed point (%d bits in all): %s\n", fp["total_bits"].get<int>(),
+                formats.c_str());
+    for (const auto& op : fp["operators"])
+      std::printf(
+          "    %-15s %-10s %-45s %6s bits: %6llu x (%3.0f DSP %5.0f LUT %5.0f FF), %3u cycles\n",
+          op["part"].get<std::string>().c_str(), op["kind"].get<std::string>().c_str(),
+          (op["operands"].get<std::string>() + " -> " + op["result"].get<std::string>()).c_str(),
+          op["bits"].get<std::string>().c_str(), op["count"].get<unsigned long long>(),
+          op["each"]["dsp"].get<double>(), op["each"]["lut"].get<double>(),
+          op["each"]["ff"].get<double>(), op["latency_cycles"].get<unsigned>());
+  }
   const auto& u = fit["utilization"];
   std::printf("  on %s: %s; DSP %.1f%%, LUT %.1f%%, FF %.1f%%, block RAM %.1f%% (limiting: %s)\n",
               fit["device"].get<std::string>().c_str(),

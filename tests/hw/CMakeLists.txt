@@ -16,3 +16,6 @@ find_library(GMP_LIBRARY gmp REQUIRED)
 rheosim_add_test_suite(test_hw_fixed_point fixed_point_test.cpp)
 target_link_libraries(test_hw_fixed_point PRIVATE rheosim_hw rheosim_sc_main_stub ${GMPXX_LIBRARY}
                       ${GMP_LIBRARY})
+
+rheosim_add_test_suite(test_hw_word_length word_length_test.cpp)
+target_link_libraries(test_hw_word_length PRIVATE rheosim_hw rheosim_sc_main_stub)
