@@ -4,6 +4,7 @@
 #include <limits>
 #include <stdexcept>
 
+#include "hw/timing/format_timing.hpp"
 #include "sw/util/format.hpp"
 
 namespace rheosim::platform {
@@ -77,7 +78,6 @@ PlatformConfig read_platform_config(const ConfigObject& root) {
                     ? hw::Overlap::streaming
                     : hw::Overlap::none;
     a.element_units = count(c, "element_units", a.element_units, 1);
-    a.pipeline_depth_cycles = count(c, "pipeline_depth_cycles", a.pipeline_depth_cycles, 1);
     a.initiation_interval = count(c, "initiation_interval", a.initiation_interval, 1);
     a.fabric = c.choice("fabric", {"banked", "spatial"}, "banked") == "spatial"
                    ? hw::Fabric::spatial
@@ -87,7 +87,6 @@ PlatformConfig read_platform_config(const ConfigObject& root) {
                        : hw::AdderTree::balanced;
     p.order = c.choice("order", {"colored", "input"}, "colored") == "input" ? ElementOrder::input
                                                                             : ElementOrder::colored;
-    a.adder_latency_cycles = count(c, "adder_latency_cycles", a.adder_latency_cycles, 1);
     a.banks = count(c, "banks", a.banks, 1);
     a.node_read_ports = count(c, "node_read_ports", a.node_read_ports, 0);
     a.node_update_lanes = count(c, "node_update_lanes", a.node_update_lanes, 1);
@@ -105,6 +104,10 @@ PlatformConfig read_platform_config(const ConfigObject& root) {
                "applies only with number_format = \"fixed\" (it is \"" + format + "\")");
       read_fixed_point(*fixed, a.fixed_point);
     }
+    // The format's defaults (hw/timing/format_timing.hpp) for D and A; set, they win.
+    const hw::FormatTiming timing = hw::default_format_timing(a.number_format, a.fixed_point);
+    a.pipeline_depth_cycles = count(c, "pipeline_depth_cycles", timing.pipeline_depth_cycles, 1);
+    a.adder_latency_cycles = count(c, "adder_latency_cycles", timing.adder_latency_cycles, 1);
     a.point_capacity = count(c, "point_capacity", a.point_capacity, 1);
     a.element_capacity = count(c, "element_capacity", a.element_capacity, 1);
     a.material_capacity = count(c, "material_capacity", a.material_capacity, 1);

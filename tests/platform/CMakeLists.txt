@@ -26,3 +26,9 @@ rheosim_add_test_suite(test_hostile hostile_input_test.cpp)
 target_link_libraries(test_hostile PRIVATE rheosim_platform rheosim_sc_main_stub)
 add_dependencies(test_hostile rheosim)
 target_compile_definitions(test_hostile PRIVATE RHEOSIM_EXE="$<TARGET_FILE:rheosim>")
+
+rheosim_add_test_suite(test_format_timing format_timing_test.cpp)
+target_link_libraries(test_format_timing PRIVATE rheosim_platform rheosim_sc_main_stub)
+add_dependencies(test_format_timing rheosim)
+target_compile_definitions(test_format_timing PRIVATE RHEOSIM_EXE="$<TARGET_FILE:rheosim>"
+                                                     RHEOSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -1,0 +1,165 @@
+// Timing and resources by number format through the scenario reader and the command line:
+// the per-format defaults of D and A apply only where a scenario leaves them out, the RAW
+// hazards of the default scenario fall with fixed point's short adders (the issue-slot model
+// itself decides), and `rheosim resources` shows the word lengths.
+
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "hw/timing/format_timing.hpp"
+#include "hw/timing/step_timing.hpp"
+#include "platform/platform_config.hpp"
+#include "platform/resource_report.hpp"
+#include "sw/driver/element_schedule.hpp"
+#include "sw/golden/element_table.hpp"
+#include "sw/scenario/config_object.hpp"
+#include "sw/scenario/scenario.hpp"
+#include "sw/scenario/scenario_file.hpp"
+#include "tests/support/run_command.hpp"
+
+namespace rheosim::testing {
+namespace {
+
+const std::string kDefaultScenario =
+    std::string(RHEOSIM_SOURCE_DIR) + "/scenarios/push_release.json";
+
+hw::AcceleratorConfig accelerator(const nlohmann::json& section) {
+  const nlohmann::json root = {{"accelerator", section}};
+  return platform::read_platform_config(ConfigObject(root, "")).accelerator;
+}
+
+TEST(FormatTiming, DefaultsApplyOnlyWhereTheScenarioIsSilent) {
+  const hw::AcceleratorConfig shipped;
+  const hw::AcceleratorConfig f64 = accelerator(nlohmann::json::object());
+  EXPECT_EQ(f64.pipeline_depth_cycles, shipped.pipeline_depth_cycles);
+  EXPECT_EQ(f64.adder_latency_cycles, shipped.adder_latency_cycles);
+
+  const hw::FixedPointConfig default_formats;
+  for (const char* format : {"float32", "fixed"}) {
+    const hw::FormatTiming expected = hw::default_format_timing(
+        std::string(format) == "fixed" ? hw::NumberFormat::fixed : hw::NumberFormat::float32,
+        default_formats);
+    const hw::AcceleratorConfig silent = accelerator({{"number_format", format}});
+    EXPECT_EQ(silent.pipeline_depth_cycles, expected.pipeline_depth_cycles) << format;
+    EXPECT_EQ(silent.adder_latency_cycles, expected.adder_latency_cycles) << format;
+    EXPECT_LT(silent.adder_latency_cycles, shipped.adder_latency_cycles) << format;
+    // Each key set wins on its own, whichever side of number_format it is written on.
+    const hw::AcceleratorConfig a_set =
+        accelerator({{"adder_latency_cycles", 14}, {"number_format", format}});
+    EXPECT_EQ(a_set.adder_latency_cycles, 14u) << format;
+    EXPECT_EQ(a_set.pipeline_depth_cycles, expected.pipeline_depth_cycles) << format;
+    const hw::AcceleratorConfig d_set =
+        accelerator({{"number_format", format}, {"pipeline_depth_cycles", 64}});
+    EXPECT_EQ(d_set.pipeline_depth_cycles, 64u) << format;
+    EXPECT_EQ(d_set.adder_latency_cycles, expected.adder_latency_cycles) << format;
+  }
+  // In float64 too, a set key is taken as it is.
+  EXPECT_EQ(accelerator({{"adder_latency_cycles", 3}}).adder_latency_cycles, 3u);
+  EXPECT_EQ(accelerator({{"adder_latency_cycles", 3}}).pipeline_depth_cycles, 64u);
+
+  // The fixed-point defaults follow the formats read: a 48-bit accumulator adds in a cycle.
+  const hw::AcceleratorConfig narrow =
+      accelerator({{"number_format", "fixed"},
+                   {"fixed_point",
+                    {{"accumulator", "Q16.32"}, {"force", "Q16.32"}, {"intermediate", "Q16.32"}}}});
+  EXPECT_EQ(narrow.adder_latency_cycles, 1u);
+  EXPECT_LT(
+      narrow.pipeline_depth_cycles,
+      hw::default_format_timing(hw::NumberFormat::fixed, default_formats).pipeline_depth_cycles);
+}
+
+struct DefaultScenario {
+  Scenario scenario;
+  ElementTable table;
+  std::size_t points = 0;
+};
+
+const DefaultScenario& default_scenario() {
+  static const DefaultScenario s = [] {
+    const nlohmann::json doc = load_scenario_document(kDefaultScenario, {});
+    DefaultScenario d{read_scenario(ConfigObject(doc, "")), {}, 0};
+    d.table = make_element_table(d.scenario.object);
+    d.points = d.scenario.object.node_count();
+    return d;
+  }();
+  return s;
+}
+
+// One force pass of the default scenario's object on `config`, in the input order or the
+// host's colored order for this accelerator's hazards.
+hw::StepTiming pass(const hw::AcceleratorConfig& config, bool colored) {
+  const DefaultScenario& s = default_scenario();
+  std::vector<std::uint32_t> order(s.table.elements.size());
+  for (std::uint32_t k = 0; k < order.size(); ++k)
+    order[k] = k;
+  if (colored)
+    order = colored_element_order(s.table.elements, s.points,
+                                  {config.element_units, config.initiation_interval,
+                                   config.adder_latency_cycles, config.banks});
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> ends;
+  for (std::uint32_t k : order)
+    ends.emplace_back(s.table.elements[k].start, s.table.elements[k].end);
+  return hw::banked_step_timing(ends, s.points, config);
+}
+
+TEST(FormatTiming, FixedPointsShortAddersRemoveRawHazards) {
+  const hw::AcceleratorConfig f64 = accelerator(nlohmann::json::object());
+  const hw::AcceleratorConfig f32 = accelerator({{"number_format", "float32"}});
+  const hw::AcceleratorConfig fixed = accelerator({{"number_format", "fixed"}});
+  ASSERT_LT(fixed.adder_latency_cycles, f32.adder_latency_cycles);
+  ASSERT_LT(f32.adder_latency_cycles, f64.adder_latency_cycles);
+  // In the input order every element waits for its neighbours' sums: the stalls shrink with A.
+  const hw::StepTiming input64 = pass(f64, false), input32 = pass(f32, false),
+                       input_fixed = pass(fixed, false);
+  EXPECT_GT(input64.stalls.raw_hazard, 0u);
+  EXPECT_LT(input32.stalls.raw_hazard, input64.stalls.raw_hazard);
+  EXPECT_LT(input_fixed.stalls.raw_hazard, input32.stalls.raw_hazard);
+  EXPECT_LT(input_fixed.issue_span_cycles, input64.issue_span_cycles);
+  EXPECT_GT(input_fixed.unit_utilization, input64.unit_utilization);
+  // The colored order hides them in every format; never more stalls with shorter adders.
+  const hw::StepTiming colored64 = pass(f64, true), colored_fixed = pass(fixed, true);
+  EXPECT_LE(colored_fixed.stalls.raw_hazard + colored_fixed.stalls.bank_conflict,
+            colored64.stalls.raw_hazard + colored64.stalls.bank_conflict);
+  EXPECT_LE(colored_fixed.issue_span_cycles, colored64.issue_span_cycles);
+}
+
+TEST(FormatTiming, ResourcesCommandShowsTheWordLengths) {
+  const CommandResult r = run_command(std::string(RHEOSIM_EXE) + " resources " + kDefaultScenario +
+                                      " --json --set accelerator.number_format=fixed");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const nlohmann::json j = nlohmann::json::parse(r.output, nullptr, false);
+  ASSERT_TRUE(j.is_object()) << r.output;
+  ASSERT_TRUE(j.contains("fixed_point")) << r.output;
+  EXPECT_EQ(j["fixed_point"]["formats"]["intermediate"], "Q24.40");
+  // 16 element circuits of 11 intermediate x intermediate multipliers, 64 x 64 bits: 12 blocks
+  // of 27 x 18 each (3 x 4 tiles).
+  // (Eight of them give an intermediate, the three of f e a force.)
+  std::uint64_t count = 0;
+  for (const auto& op : j["fixed_point"]["operators"]) {
+    if (op["part"] != "element_circuit" || op["kind"] != "mul" ||
+        op["operands"] != "intermediate x intermediate")
+      continue;
+    count += op["count"].get<std::uint64_t>();
+    EXPECT_EQ(op["bits"], "64x64");
+    EXPECT_EQ(op["each"]["dsp"].get<double>(), 12.0);
+  }
+  EXPECT_EQ(count, 16u * 11) << r.output;
+  // Narrower intermediates: 32 x 32 bits, 2 x 2 blocks.
+  const CommandResult narrow = run_command(
+      std::string(RHEOSIM_EXE) + " resources " + kDefaultScenario +
+      " --set accelerator.number_format=fixed --set accelerator.fixed_point.intermediate=Q12.20");
+  ASSERT_EQ(narrow.exit_code, 0) << narrow.output;
+  EXPECT_NE(narrow.output.find("intermediate Q12.20"), std::string::npos) << narrow.output;
+  EXPECT_NE(narrow.output.find("32x32"), std::string::npos) << narrow.output;
+  // A float format reports no word lengths.
+  const CommandResult f64 =
+      run_command(std::string(RHEOSIM_EXE) + " resources " + kDefaultScenario + " --json");
+  ASSERT_EQ(f64.exit_code, 0) << f64.output;
+  EXPECT_FALSE(nlohmann::json::parse(f64.output, nullptr, false).contains("fixed_point"));
+}
+
+}  // namespace
+}  // namespace rheosim::testing
