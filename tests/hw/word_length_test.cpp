@@ -198,6 +198,7 @@ TEST(WordLength, MoreFractionBitsNeverCostLess) {
       FixedPointConfig f = c.fixed_point;
       Resources before = estimate_resources(c, size, costs).total;
       FormatTiming timing_before = default_format_timing(NumberFormat::fixed, f);
+      FixedPointConfig narrower = f;
       bool grew = false;
       for (int n = 5; 12 + n <= 64; ++n) {
         f.format(signal).fraction_bits = n;
@@ -212,6 +213,24 @@ TEST(WordLength, MoreFractionBitsNeverCostLess) {
         EXPECT_GE(after.block_ram_bits, before.block_ram_bits) << at;
         EXPECT_GE(timing.pipeline_depth_cycles, timing_before.pipeline_depth_cycles) << at;
         EXPECT_GE(timing.adder_latency_cycles, timing_before.adder_latency_cycles) << at;
+        // And so does every single operator, in cost and in latency.
+        for (const std::vector<FixedOp>* ops :
+             {&fixed_element_circuit(), &fixed_node_update_lane()}) {
+          const std::vector<std::uint32_t> latency = fixed_operator_latencies(*ops, f);
+          const std::vector<std::uint32_t> latency_before =
+              fixed_operator_latencies(*ops, narrower);
+          for (std::size_t i = 0; i < ops->size(); ++i) {
+            const Resources op = fixed_operator_cost((*ops)[i], f, costs.fixed_point);
+            const Resources op_before = fixed_operator_cost((*ops)[i], narrower, costs.fixed_point);
+            const std::string which =
+                at + ", operator " + std::to_string(i) + " (" + to_string((*ops)[i].kind) + ")";
+            EXPECT_GE(op.dsp, op_before.dsp) << which;
+            EXPECT_GE(op.lut, op_before.lut) << which;
+            EXPECT_GE(op.ff, op_before.ff) << which;
+            EXPECT_GE(latency[i], latency_before[i]) << which;
+          }
+        }
+        narrower = f;
         grew = grew || after.lut > before.lut || after.ff > before.ff;
         before = after;
         timing_before = timing;

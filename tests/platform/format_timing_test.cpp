@@ -148,12 +148,27 @@ TEST(FormatTiming, ResourcesCommandShowsTheWordLengths) {
   }
   EXPECT_EQ(count, 16u * 11) << r.output;
   // Narrower intermediates: 32 x 32 bits, 2 x 2 blocks.
-  const CommandResult narrow = run_command(
+  const std::string narrow_command =
       std::string(RHEOSIM_EXE) + " resources " + kDefaultScenario +
-      " --set accelerator.number_format=fixed --set accelerator.fixed_point.intermediate=Q12.20");
+      " --set accelerator.number_format=fixed --set accelerator.fixed_point.intermediate=Q12.20";
+  const CommandResult narrow = run_command(narrow_command);
   ASSERT_EQ(narrow.exit_code, 0) << narrow.output;
   EXPECT_NE(narrow.output.find("intermediate Q12.20"), std::string::npos) << narrow.output;
   EXPECT_NE(narrow.output.find("32x32"), std::string::npos) << narrow.output;
+  // A material constant (Q24.40, 64 bits) times an intermediate (32 bits): 3 x 2 blocks of
+  // 27 x 18 (turned, 2 x 4 would be more).
+  const CommandResult narrow_json = run_command(narrow_command + " --json");
+  ASSERT_EQ(narrow_json.exit_code, 0) << narrow_json.output;
+  const nlohmann::json narrow_report = nlohmann::json::parse(narrow_json.output, nullptr, false);
+  ASSERT_TRUE(narrow_report.contains("fixed_point")) << narrow_json.output;
+  std::uint64_t mixed = 0;
+  for (const auto& op : narrow_report["fixed_point"]["operators"]) {
+    if (op["kind"] != "mul" || op["operands"] != "material x intermediate") continue;
+    EXPECT_EQ(op["bits"], "64x32");
+    EXPECT_EQ(op["each"]["dsp"].get<double>(), 6.0);
+    mixed += op["count"].get<std::uint64_t>();
+  }
+  EXPECT_EQ(mixed, 16u * 3) << "k1 (..), c1 ldot and c2 Ddot in each of 16 circuits";
   // A float format reports no word lengths.
   const CommandResult f64 =
       run_command(std::string(RHEOSIM_EXE) + " resources " + kDefaultScenario + " --json");
