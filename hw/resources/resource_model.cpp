@@ -257,6 +257,9 @@ ResourceEstimate estimate_resources(const AcceleratorConfig& c, const ObjectSize
     const FixedPointConfig& f = c.fixed_point;
     e.fixed_point = true;
     e.formats = f;
+    const FormatTiming timing = default_format_timing(NumberFormat::fixed, f);
+    e.default_pipeline_depth_cycles = timing.pipeline_depth_cycles;
+    e.default_adder_latency_cycles = timing.adder_latency_cycles;
     // One accumulator adder: a force into a running sum.
     const FixedOp accumulate{FixedOpKind::add,
                              FixedSignal::accumulator,
@@ -358,8 +361,11 @@ nlohmann::json ResourceEstimate::to_json() const {
     nlohmann::json ops = nlohmann::json::array();
     for (const FixedOperatorGroup& g : fixed_operators)
       ops.push_back(g.to_json());
-    out["fixed_point"] = {
-        {"formats", classes}, {"total_bits", formats.total_bits()}, {"operators", ops}};
+    out["fixed_point"] = {{"formats", classes},
+                          {"total_bits", formats.total_bits()},
+                          {"default_pipeline_depth_cycles", default_pipeline_depth_cycles},
+                          {"default_adder_latency_cycles", default_adder_latency_cycles},
+                          {"operators", ops}};
   }
   return out;
 }

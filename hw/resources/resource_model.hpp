@@ -69,6 +69,8 @@ struct ResourceEstimate {
   bool fixed_point = false;
   FixedPointConfig formats;
   std::vector<FixedOperatorGroup> fixed_operators;
+  // The formats' default D and A (hw/timing/format_timing.hpp), which a scenario may override.
+  std::uint32_t default_pipeline_depth_cycles = 0, default_adder_latency_cycles = 0;
   nlohmann::json to_json() const;
 };
 

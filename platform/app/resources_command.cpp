@@ -52,6 +52,9 @@ int run(const ResourcesArgs& args) {
       formats += (formats.empty() ? "" : ", ") + signal + " " + format.get<std::string>();
     std::printf("  fixed point (%d bits in all): %s\n", fp["total_bits"].get<int>(),
                 formats.c_str());
+    std::printf("  its default timing: element circuit D = %u cycles, accumulator adder A = %u\n",
+                fp["default_pipeline_depth_cycles"].get<unsigned>(),
+                fp["default_adder_latency_cycles"].get<unsigned>());
     for (const auto& op : fp["operators"])
       std::printf(
           "    %-15s %-10s %-45s %6s bits: %6llu x (%3.0f DSP %5.0f LUT %5.0f FF), %3u cycles\n",

@@ -134,6 +134,10 @@ TEST(FormatTiming, ResourcesCommandShowsTheWordLengths) {
   ASSERT_TRUE(j.is_object()) << r.output;
   ASSERT_TRUE(j.contains("fixed_point")) << r.output;
   EXPECT_EQ(j["fixed_point"]["formats"]["intermediate"], "Q24.40");
+  // The timing defaults it shows are those a run of the same scenario takes.
+  const hw::AcceleratorConfig run = accelerator({{"number_format", "fixed"}});
+  EXPECT_EQ(j["fixed_point"]["default_pipeline_depth_cycles"], run.pipeline_depth_cycles);
+  EXPECT_EQ(j["fixed_point"]["default_adder_latency_cycles"], run.adder_latency_cycles);
   // 16 element circuits of 11 intermediate x intermediate multipliers, 64 x 64 bits: 12 blocks
   // of 27 x 18 each (3 x 4 tiles).
   // (Eight of them give an intermediate, the three of f e a force.)
