@@ -84,7 +84,6 @@ std::vector<FixedOp> trace_element_circuit() {
   g_trace = nullptr;
   for (const R* f : {&out.fe_x, &out.fe_y, &out.fe_z})
     ops.at(static_cast<std::size_t>(f->op)).result = FixedSignal::force;
-  ops.at(static_cast<std::size_t>(out.damper_rate.op)).result = FixedSignal::velocity;
   return ops;
 }
 
@@ -99,10 +98,10 @@ std::vector<FixedOp> node_update_lane() {
     const int force = op(FixedOpKind::add, S::accumulator, S::accumulator, S::accumulator, -1, -1);
     const int dv = op(FixedOpKind::mul, S::accumulator, S::material, S::velocity, force, -1);
     const int v = op(FixedOpKind::add, S::velocity, S::velocity, S::velocity, dv, -1);
-    const int dx = op(FixedOpKind::mul, S::material, S::velocity, S::position, -1, v);
+    const int dx = op(FixedOpKind::mul, S::velocity, S::material, S::position, v, -1);
     op(FixedOpKind::add, S::position, S::position, S::position, dx, -1);
   }
-  const int dd = op(FixedOpKind::mul, S::material, S::velocity, S::damper_length, -1, -1);
+  const int dd = op(FixedOpKind::mul, S::intermediate, S::material, S::damper_length, -1, -1);
   op(FixedOpKind::add, S::damper_length, S::damper_length, S::damper_length, dd, -1);
   return ops;
 }

@@ -27,17 +27,17 @@ struct FixedOp {
 // that records every operation, so it is the kernel's own operation list (13 adders and
 // subtractors, 15 multipliers, 1 reciprocal, 1 square root, 3 comparators: the counts of
 // element_circuit_operators()). Differences, products, l and 1/l are `intermediate`; the
-// material constants `material`; D and L `damper_length`; the outputs f e are `force`, the
-// damper rate `velocity`. Negation is a sign flip folded into the next operator, as in the
-// float datapath's count.
+// material constants `material`; D and L `damper_length`; the outputs f e are `force` (the
+// damper rate stays an `intermediate`), as hw/datapath/fixed_datapath.cpp rounds them. Negation is
+// a sign flip folded into the next operator, as in the float datapath's count.
 const std::vector<FixedOp>& fixed_element_circuit();
 
 // One node-update lane in fixed point, per point 3 x (F_int + F_ext in the accumulator,
 // times the material-format constant dt/m into velocity, + v, times dt into position, + x),
-// per element D + dt Ddot. Against the float lane (node_update_lane_operators()) the three
-// dividers by m are gone (dt/m is a per-point constant: the same 7 multipliers do it) and so
-// is the finiteness adder (fixed-point values are always finite; overflow is flagged per
-// operator instead): 10 adders, 7 multipliers.
+// per element D + dt Ddot (an intermediate times dt into damper_length). Against the float lane
+// (node_update_lane_operators()) the three dividers by m are gone (dt/m is a per-point constant:
+// the same 7 multipliers do it) and so is the finiteness adder (fixed-point values are always
+// finite; overflow is flagged per operator instead): 10 adders, 7 multipliers.
 const std::vector<FixedOp>& fixed_node_update_lane();
 
 // The width in bits of an adder or comparator aligning its two operands: the larger integer

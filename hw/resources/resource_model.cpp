@@ -76,6 +76,10 @@ void merge(CostTable& t, const nlohmann::json& j, const std::string& where) {
     if (!v.is_object()) throw std::invalid_argument(where + "." + key + ": expected an object");
     if (key == "operators") {
       for (auto f = v.begin(); f != v.end(); ++f) {
+        if (f.key() == "fixed")
+          throw std::invalid_argument(where +
+                                      ".operators.fixed: fixed point is charged by word length; "
+                                      "set its costs under fixed_point");
         if (!f.value().is_object())
           throw std::invalid_argument(where + ".operators." + f.key() + ": expected an object");
         for (auto op = f.value().begin(); op != f.value().end(); ++op)
@@ -278,7 +282,7 @@ ResourceEstimate estimate_resources(const AcceleratorConfig& c, const ObjectSize
                         t.fixed_point, e.node_update);
     auto bits = [&](FixedSignal s) { return static_cast<double>(f.format(s).width()); };
     word = {bits(FixedSignal::position),      bits(FixedSignal::velocity),
-            bits(FixedSignal::damper_length), bits(FixedSignal::velocity),
+            bits(FixedSignal::damper_length), bits(FixedSignal::intermediate),
             bits(FixedSignal::accumulator),   bits(FixedSignal::material)};
   } else {
     const std::string format = to_string(c.number_format);

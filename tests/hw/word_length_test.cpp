@@ -59,14 +59,16 @@ TEST(WordLength, CostTableHoldsTheBlockShapeAndRejectsBadOnes) {
        {std::pair<const char*, const char*>{R"({"fixed_point": {"dsp_a_bits": 0}})", "dsp_a_bits"},
         {R"({"fixed_point": {"dsp_b_bits": 17.5}})", "dsp_b_bits"},
         {R"({"fixed_point": {"adder_lut_per_bit": -1}})", "adder_lut_per_bit"},
-        {R"({"fixed_point": {"dsp_bits": 27}})", "dsp_bits"}}) {
+        {R"({"fixed_point": {"dsp_bits": 27}})", "dsp_bits"},
+        {R"({"operators": {"fixed": {"mul": {"dsp": 9}}}})", ""}}) {
     std::ofstream(path) << bad;
     try {
       CostTable::from_file(path);
       ADD_FAILURE() << "accepted " << bad;
     } catch (const std::invalid_argument& e) {
-      EXPECT_NE(std::string(e.what()).find(std::string(".fixed_point.") + key), std::string::npos)
-          << e.what();
+      // A per-operator price for fixed point would be ignored: refused, pointing at fixed_point.
+      const std::string named = *key ? std::string(".fixed_point.") + key : ".operators.fixed";
+      EXPECT_NE(std::string(e.what()).find(named), std::string::npos) << e.what();
     }
   }
 }
