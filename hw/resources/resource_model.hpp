@@ -51,7 +51,7 @@ struct CostTable {
 // Fixed point: the operators of one kind and operand classes in one part of the design,
 // with the widths, cost and latency of each.
 struct FixedOperatorGroup {
-  std::string part;  // "element_circuit", "accumulation", "node_update_lane"
+  std::string part;  // "element_circuit", "accumulation", "node_update"
   FixedOp op;        // kind and operand classes (inputs unused)
   FixedOpWidths widths;
   std::uint64_t count = 0;  // in the whole design
