@@ -6,6 +6,7 @@ add_library(rheosim_platform STATIC
   soc.cpp
   lockstep_checker.cpp
   numerics_limits.cpp
+  numerics_ranges.cpp
   vcd_writer.cpp
   cosim.cpp
   resource_report.cpp

@@ -7,6 +7,7 @@
 
 #include "platform/lockstep_checker.hpp"
 #include "platform/numerics_limits.hpp"
+#include "platform/numerics_ranges.hpp"
 #include "platform/resource_report.hpp"
 #include "platform/soc.hpp"
 #include "platform/vcd_writer.hpp"
@@ -190,6 +191,8 @@ nlohmann::json run_cosim(const Scenario& scenario, const PlatformConfig& config,
   if (config.check.every_steps > 0)
     checker.emplace(scenario, config.check.every_steps, options.threads,
                     numerics_limits(scenario, config));
+  std::optional<RangeTracker> ranges;
+  if (options.ranges) ranges.emplace(scenario);
   ProgressMeter progress("co-sim", steps, options.progress);
   if (options.vcd_path) {
     const double window = config.trace.window_s > 0
@@ -228,11 +231,13 @@ nlohmann::json run_cosim(const Scenario& scenario, const PlatformConfig& config,
   soc.accelerator.set_step_observer([&](std::uint64_t counter, const hw::DatapathView& view) {
     const auto steps_done = static_cast<std::int64_t>(counter);
     if (checker) checker->after_device_step(steps_done, view, driver.element_order());
+    if (ranges) ranges->after_device_step(steps_done, view, driver.element_order());
     if (frames_every > 0 && steps_done % frames_every == 0) device_frame(steps_done, view);
     progress.update(steps_done);
   });
   const HostStepObserver host_observer = [&](std::int64_t n, const MotionState& s, const Rates& r) {
     if (checker) checker->after_host_step(n, s, r);
+    if (ranges) ranges->after_host_step(n, s);
     if (frames_every > 0 && n % frames_every == 0)
       recorder.frame(scenario.time.time_of_step(n), topology, s.x, s.v, s.damper_length);
     progress.update(n);
@@ -429,6 +434,7 @@ nlohmann::json run_cosim(const Scenario& scenario, const PlatformConfig& config,
                  checker->golden_indenter_displacement_m());
   // Bit-exactness is expected exactly when the accelerator sums in the golden model's order
   // in double precision; anything else then is a regression.
+  if (ranges) report["numerics"]["ranges"] = ranges->to_json();
   report["numerics"]["golden_order"] = golden_summation_order(config);
   report["numerics"]["expect_bit_exact"] = expects_bit_exact(config);
   if (!failure.empty()) {

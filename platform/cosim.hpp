@@ -15,6 +15,9 @@ struct CosimOptions {
   std::optional<std::string> vcd_path;  // GTKWave trace
   bool progress = false;
   unsigned threads = 1;  // threads of the golden model and the datapath's force pass
+  // numerics.ranges: the largest magnitude per fixed-point signal class (RangeTracker), for
+  // `rheosim wordlength`. Off by default: it re-evaluates every element after every step.
+  bool ranges = false;
 };
 
 // Elaborates the SoC, runs the scenario's host program on it with the golden model in lock

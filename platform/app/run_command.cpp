@@ -25,6 +25,7 @@ struct RunArgs {
   std::string vcd;
   bool quiet = false;
   bool print_hierarchy = false;
+  bool ranges = false;
   unsigned threads = 0;  // 0: all hardware threads
   std::optional<double> max_memory_mb;
 };
@@ -137,6 +138,7 @@ int run(const RunArgs& args) {
   if (!args.vcd.empty()) options.vcd_path = args.vcd;
   options.progress = !args.quiet && ProgressMeter::stderr_is_terminal();
   options.threads = args.threads ? args.threads : ThreadPool::hardware_threads();
+  options.ranges = args.ranges;
   nlohmann::json report;
   try {
     report = platform::run_cosim(scenario, config, options, document);
@@ -173,6 +175,9 @@ void add_run_command(CLI::App& app, int& exit_code) {
   cmd->add_flag("--quiet,-q", args->quiet, "Print nothing but errors");
   cmd->add_flag("--print-hierarchy", args->print_hierarchy,
                 "Print the SystemC object tree (name, then kind) and exit without simulating");
+  cmd->add_flag("--ranges", args->ranges,
+                "Record the largest magnitude per fixed-point signal class in report.json "
+                "(numerics.ranges; re-evaluates every element after every step)");
   cmd->add_option("--threads", args->threads,
                   "Threads of the golden model and the datapath (default: all hardware threads)")
       ->check(CLI::Range(1u, 1024u));
