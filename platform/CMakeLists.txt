@@ -15,6 +15,7 @@ add_library(rheosim_platform STATIC
   explore/plots.cpp
   explore/process_pool.cpp
   explore/feasibility.cpp
+  explore/evaluation_cache.cpp
   explore/regression_suite.cpp
 )
 target_include_directories(rheosim_platform PUBLIC ${PROJECT_SOURCE_DIR})

@@ -9,6 +9,7 @@
 #include <map>
 #include <memory>
 
+#include "platform/explore/evaluation_cache.hpp"
 #include "platform/explore/process_pool.hpp"
 #include "platform/explore/sweep_runner.hpp"
 #include "sw/io/text_output.hpp"
@@ -83,13 +84,26 @@ FeasibilitySpec read_feasibility(const std::string& path) {
 
 namespace {
 
-struct Evaluation {
-  bool done = false;
+// An evaluation's timing verdict.
+struct Verdict {
   bool meets = false;
   std::string note;  // why a run failed
-  nlohmann::json report;
-  std::vector<std::function<void(const Evaluation&)>> waiting;  // callers of a pending run
+  const nlohmann::json* report = nullptr;
 };
+
+// Met only when the run says so and the rate is within the report's own maximum.
+Verdict verdict_of(const Evaluation& e, double f) {
+  Verdict v;
+  v.report = &e.report;
+  if (e.ok()) {
+    const nlohmann::json& timing = e.report["timing"];
+    v.meets = timing["meets_haptic_rate"].get<bool>() &&
+              f <= timing["max_haptic_rate_hz"].get<double>() * (1.0 + 1e-9);
+  } else {
+    v.note = e.error;
+  }
+  return v;
+}
 
 // One bisection: the largest n in [min, max] that meets, assuming larger lattices are slower.
 struct Search {
@@ -149,66 +163,24 @@ nlohmann::json run_feasibility(const FeasibilitySpec& spec, const FeasibilityOpt
   }
   const std::vector<SweepPoint> configs = expand_points(spec.configurations);
 
-  std::map<std::string, Evaluation> cache;
-  ProcessPool pool(o.jobs);
-  std::size_t runs = 0;
-  // The settings of `config` at lattice n and rate f, and the directory of that run.
+  EvaluationCache cache((out / "evaluations").string(), {o.executable, "run", base_file.string()},
+                        o.jobs);
+  // The settings of `config` at lattice n and rate f.
   auto settings_of = [&](const SweepPoint& config, int n, double f) {
-    SweepPoint point = config;
+    Settings settings = config.settings;
     for (const char* axis : {"object.lattice.nx", "object.lattice.ny", "object.lattice.nz"})
-      point.settings.emplace_back(axis, n);
-    point.settings.emplace_back("host.haptic_rate_hz", f);
-    point.settings.emplace_back("time.duration_s", spec.periods / f);
-    point.settings.emplace_back("check.every_steps", 0);
-    nlohmann::json canonical = nlohmann::json::object();
-    for (const auto& [k, v] : point.settings)
-      canonical[k] = v;
-    std::uint64_t h = 1469598103934665603ull;
-    for (unsigned char c : canonical.dump())
-      h = (h ^ c) * 1099511628211ull;
-    char id[24];
-    std::snprintf(id, sizeof id, "e%016llx", static_cast<unsigned long long>(h));
-    return std::make_pair(point.settings, out / "evaluations" / id);
+      settings.emplace_back(axis, n);
+    settings.emplace_back("host.haptic_rate_hz", f);
+    settings.emplace_back("time.duration_s", spec.periods / f);
+    settings.emplace_back("check.every_steps", 0);
+    return settings;
   };
   // Runs (or reuses) the evaluation of `config` at lattice n and rate f; then calls `then`.
-  std::function<void(const SweepPoint&, int, double, std::function<void(const Evaluation&)>)>
-      evaluate = [&](const SweepPoint& config, int n, double f,
-                     std::function<void(const Evaluation&)> then) {
-        const auto [settings, dir] = settings_of(config, n, f);
-        Evaluation& e = cache[dir.string()];
-        if (e.done) return then(e);
-        // Whoever asks while the run is queued or running waits for the same run.
-        e.waiting.push_back(std::move(then));
-        if (e.waiting.size() > 1) return;
-        auto finish = [&e, dir, f](int code) {
-          e.done = true;
-          std::ifstream in(dir / "report.json");
-          e.report = in ? nlohmann::json::parse(in, nullptr, false) : nlohmann::json();
-          if (e.report.is_object() && e.report.value("status", "") == "ok") {
-            // Met only when the run says so and the rate is within the report's own maximum.
-            const nlohmann::json& timing = e.report["timing"];
-            e.meets = timing["meets_haptic_rate"].get<bool>() &&
-                      f <= timing["max_haptic_rate_hz"].get<double>() * (1.0 + 1e-9);
-          } else {
-            e.meets = false;
-            e.note = e.report.is_object() ? e.report.value("error", "run failed")
-                                          : "run failed (exit code " + std::to_string(code) +
-                                                "): " + log_tail((dir / "log.txt").string());
-          }
-          std::vector<std::function<void(const Evaluation&)>> waiting;
-          waiting.swap(e.waiting);
-          for (auto& w : waiting)
-            w(e);
-        };
-        if (fs::exists(dir / "report.json")) return finish(0);
-        fs::create_directories(dir);
-        std::vector<std::string> args = {o.executable, "run",   base_file.string(),
-                                         "-q",         "--out", dir.string()};
-        for (const auto& [k, v] : settings)
-          args.push_back("--set"), args.push_back(k + "=" + v.dump());
-        ++runs;
-        pool.submit(args, (dir / "log.txt").string(), [finish](int code, double) { finish(code); });
-      };
+  auto evaluate = [&](const SweepPoint& config, int n, double f,
+                      std::function<void(const Verdict&)> then) {
+    cache.evaluate(settings_of(config, n, f),
+                   [f, then](const Evaluation& e) { then(verdict_of(e, f)); });
+  };
 
   // Every configuration checked before anything runs, at the smallest size and every deadline
   // (a typo is one refusal, not a table of failed runs), and the largest size against memory.
@@ -220,7 +192,7 @@ nlohmann::json run_feasibility(const FeasibilitySpec& spec, const FeasibilityOpt
     try {
       for (double f : spec.deadlines_hz) {
         nlohmann::json document = spec.configurations.base;
-        for (const auto& [key, value] : settings_of(c, spec.min_n, f).first)
+        for (const auto& [key, value] : settings_of(c, spec.min_n, f))
           apply_override(document, key + "=" + value.dump());
         if (o.validate_point) o.validate_point(document);
       }
@@ -253,7 +225,7 @@ nlohmann::json run_feasibility(const FeasibilitySpec& spec, const FeasibilityOpt
       // Make sure the first size that misses was run too (it is, unless the range ended).
       return;
     }
-    evaluate(*s.config, *n, s.deadline, [&, n, sp = &s](const Evaluation& e) {
+    evaluate(*s.config, *n, s.deadline, [&, n, sp = &s](const Verdict& e) {
       sp->record(*n, e.meets);
       advance(*sp);
     });
@@ -265,14 +237,18 @@ nlohmann::json run_feasibility(const FeasibilitySpec& spec, const FeasibilityOpt
   for (const SweepPoint& c : configs)
     for (double f : spec.deadlines_hz) {
       cheapest_jobs.emplace_back(&c, f);
-      evaluate(c, spec.cheapest_at_n, f, [](const Evaluation&) {});
+      evaluate(c, spec.cheapest_at_n, f, [](const Verdict&) {});
     }
-  pool.run();
+  cache.run();
 
-  static const Evaluation missing{true, false, "not evaluated", nlohmann::json(), {}};
-  auto lookup = [&](const SweepPoint& c, int n, double f) -> const Evaluation* {
-    const auto it = cache.find(settings_of(c, n, f).second.string());
-    return it == cache.end() || !it->second.done ? &missing : &it->second;
+  static const nlohmann::json no_report;
+  // Verdicts are kept by value; a search asks for each at most a few times.
+  std::vector<std::unique_ptr<Verdict>> verdicts;
+  auto lookup = [&](const SweepPoint& c, int n, double f) -> const Verdict* {
+    const Evaluation* e = cache.find(settings_of(c, n, f));
+    verdicts.push_back(std::make_unique<Verdict>(e ? verdict_of(*e, f)
+                                                   : Verdict{false, "not evaluated", &no_report}));
+    return verdicts.back().get();
   };
   auto columns = [](const SweepPoint& c) {
     nlohmann::json j = nlohmann::json::object();
@@ -285,24 +261,24 @@ nlohmann::json run_feasibility(const FeasibilitySpec& spec, const FeasibilityOpt
   for (const Search& s : searches) {
     nlohmann::json row = {{"configuration", columns(*s.config)}, {"deadline_hz", s.deadline}};
     if (s.good) {
-      const Evaluation* e = lookup(*s.config, *s.good, s.deadline);
+      const Verdict* e = lookup(*s.config, *s.good, s.deadline);
       row["largest_n"] = *s.good;
-      row["largest_points"] = e->report["lattice"]["nodes"];
-      row["largest_elements"] = e->report["lattice"]["elements"];
-      row["step_latency_s"] = e->report["timing"]["step_latency_s"];
-      row["max_haptic_rate_hz"] = e->report["timing"]["max_haptic_rate_hz"];
+      row["largest_points"] = (*e->report)["lattice"]["nodes"];
+      row["largest_elements"] = (*e->report)["lattice"]["elements"];
+      row["step_latency_s"] = (*e->report)["timing"]["step_latency_s"];
+      row["max_haptic_rate_hz"] = (*e->report)["timing"]["max_haptic_rate_hz"];
     } else {
       row["largest_n"] = nullptr;
       row["note"] = "even n = " + std::to_string(spec.min_n) + " misses the deadline";
-      const Evaluation* e = lookup(*s.config, spec.min_n, s.deadline);
+      const Verdict* e = lookup(*s.config, spec.min_n, s.deadline);
       if (e && !e->note.empty()) row["note"] = e->note;
     }
     if (s.bad) {
       row["next_n"] = *s.bad;
       row["next_meets"] = false;
-      const Evaluation* e = lookup(*s.config, *s.bad, s.deadline);
-      if (e->report.is_object() && e->report.contains("timing"))
-        row["next_max_haptic_rate_hz"] = e->report["timing"]["max_haptic_rate_hz"];
+      const Verdict* e = lookup(*s.config, *s.bad, s.deadline);
+      if (e->report->is_object() && e->report->contains("timing"))
+        row["next_max_haptic_rate_hz"] = (*e->report)["timing"]["max_haptic_rate_hz"];
       // A run that failed is no timing verdict: say why it failed.
       if (!e->note.empty()) row["note"] = "n = " + std::to_string(*s.bad) + ": " + e->note;
     } else if (s.good) {
@@ -316,13 +292,13 @@ nlohmann::json run_feasibility(const FeasibilitySpec& spec, const FeasibilityOpt
   for (double f : spec.deadlines_hz) {
     std::vector<nlohmann::json> ranked;
     for (const SweepPoint& c : configs) {
-      const Evaluation* e = lookup(c, spec.cheapest_at_n, f);
+      const Verdict* e = lookup(c, spec.cheapest_at_n, f);
       nlohmann::json row = {{"deadline_hz", f}, {"configuration", columns(c)}, {"meets", e->meets}};
-      if (e->report.is_object() && e->report.contains("resources")) {
-        row["fits"] = e->report["resources"]["fit"]["fits"];
-        row["cost"] = cost_of(e->report, spec.cost);
-        row["step_latency_s"] = e->report["timing"]["step_latency_s"];
-        row["max_haptic_rate_hz"] = e->report["timing"]["max_haptic_rate_hz"];
+      if (e->report->is_object() && e->report->contains("resources")) {
+        row["fits"] = (*e->report)["resources"]["fit"]["fits"];
+        row["cost"] = cost_of(*e->report, spec.cost);
+        row["step_latency_s"] = (*e->report)["timing"]["step_latency_s"];
+        row["max_haptic_rate_hz"] = (*e->report)["timing"]["max_haptic_rate_hz"];
       } else {
         row["fits"] = false;
         row["cost"] = nullptr;
@@ -349,15 +325,15 @@ nlohmann::json run_feasibility(const FeasibilitySpec& spec, const FeasibilityOpt
   }
 
   std::size_t evaluations = 0, failed = 0;
-  for (const auto& [_, e] : cache)
-    if (e.done) ++evaluations, failed += !e.note.empty();
+  for (const auto& [_, e] : cache.evaluations())
+    if (e.done) ++evaluations, failed += !e.ok();
   nlohmann::json result = {{"deadlines_hz", spec.deadlines_hz},
                            {"evaluations", evaluations},
                            {"failed_evaluations", failed},
                            {"lattice_n", {{"min", spec.min_n}, {"max", spec.max_n}}},
                            {"cheapest_at_n", spec.cheapest_at_n},
                            {"cost", spec.cost},
-                           {"runs", runs},
+                           {"runs", cache.runs()},
                            {"largest", largest},
                            {"cheapest", cheapest}};
   write_file_atomically((out / "feasibility.json").string(), result.dump(2) + "\n");
