@@ -16,6 +16,7 @@ add_library(rheosim_platform STATIC
   explore/process_pool.cpp
   explore/feasibility.cpp
   explore/evaluation_cache.cpp
+  explore/wordlength.cpp
   explore/regression_suite.cpp
 )
 target_include_directories(rheosim_platform PUBLIC ${PROJECT_SOURCE_DIR})
@@ -23,6 +24,7 @@ target_link_libraries(rheosim_platform PUBLIC rheosim_hw rheosim_tlm rheosim_sw)
 
 add_executable(rheosim app/main.cpp app/golden_command.cpp app/run_command.cpp app/sweep_command.cpp
                        app/feasibility_command.cpp app/resources_command.cpp app/regress_command.cpp
-                       app/scenario_inputs.cpp app/sc_main.cpp)
+                       app/scenario_inputs.cpp app/sc_main.cpp
+                       app/wordlength_command.cpp)
 target_include_directories(rheosim PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(rheosim PRIVATE rheosim_platform CLI11::CLI11)

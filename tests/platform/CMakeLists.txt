@@ -26,3 +26,8 @@ rheosim_add_test_suite(test_hostile hostile_input_test.cpp)
 target_link_libraries(test_hostile PRIVATE rheosim_platform rheosim_sc_main_stub)
 add_dependencies(test_hostile rheosim)
 target_compile_definitions(test_hostile PRIVATE RHEOSIM_EXE="$<TARGET_FILE:rheosim>")
+
+rheosim_add_test_suite(test_wordlength wordlength_test.cpp)
+target_link_libraries(test_wordlength PRIVATE rheosim_platform rheosim_sc_main_stub)
+add_dependencies(test_wordlength rheosim)
+target_compile_definitions(test_wordlength PRIVATE RHEOSIM_EXE="$<TARGET_FILE:rheosim>")

@@ -1,0 +1,341 @@
+#include "platform/explore/wordlength.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <optional>
+#include <stdexcept>
+
+#include "platform/explore/evaluation_cache.hpp"
+#include "platform/explore/plots.hpp"
+#include "platform/explore/sweep_runner.hpp"
+#include "sw/driver/device_abi.hpp"
+#include "sw/io/text_output.hpp"
+#include "sw/scenario/config_object.hpp"
+#include "sw/scenario/overrides.hpp"
+#include "sw/util/format.hpp"
+
+namespace rheosim::explore {
+
+namespace fs = std::filesystem;
+
+int integer_bits_for(double largest, double margin) {
+  const double limit = std::abs(largest) * margin;
+  int bits = 0;
+  while (bits < 64 && std::ldexp(1.0, bits) <= limit)
+    ++bits;
+  return bits + 1;
+}
+
+namespace {
+
+constexpr int kClasses = device::kFixedSignalCount;
+constexpr int kMaxWidth = 64;  // m + n of one format
+
+std::string class_name(int c) {
+  return device::to_string(static_cast<device::FixedSignal>(c));
+}
+
+std::string q_format(int m, int n) {
+  return "Q" + std::to_string(m) + "." + std::to_string(n);
+}
+
+struct Formats {
+  int m[kClasses];
+  int n[kClasses];
+  int total_bits() const {
+    int t = 0;
+    for (int c = 0; c < kClasses; ++c)
+      t += m[c] + n[c];
+    return t;
+  }
+};
+
+Settings fixed_settings(const Formats& f) {
+  Settings s = {{"accelerator.number_format", "fixed"},
+                {"accelerator.fixed_point.overflow", "saturate"}};
+  for (int c = 0; c < kClasses; ++c)
+    s.emplace_back("accelerator.fixed_point." + class_name(c), q_format(f.m[c], f.n[c]));
+  return s;
+}
+
+// Evaluations run one thread each: N of them at once share the machine's cores.
+const std::vector<std::string> kFixedArgs = {"--threads", "1"};
+const std::vector<std::string> kRangeArgs = {"--ranges", "--threads", "1"};
+
+const nlohmann::json& at(const nlohmann::json& j, const char* a, const char* b) {
+  static const nlohmann::json null;
+  if (!j.is_object() || !j.contains(a) || !j[a].is_object() || !j[a].contains(b)) return null;
+  return j[a][b];
+}
+
+double position_error(const Evaluation& e) {
+  const nlohmann::json& v = at(e.report, "numerics", "max_abs_position_error_m");
+  return v.is_number() ? v.get<double>() : std::nan("");
+}
+
+std::uint64_t overflows(const Evaluation& e) {
+  const nlohmann::json& v = at(e.report, "numerics", "overflows");
+  return v.is_object() && v["total"].is_number() ? v["total"].get<std::uint64_t>() : 0;
+}
+
+// A run meets the budget when it finished, compared with the golden model, saturated nowhere
+// and stayed within the budget.
+bool meets(const Evaluation& e, double budget_m) {
+  const double err = position_error(e);
+  return e.ok() && overflows(e) == 0 && err <= budget_m;
+}
+
+// Why an evaluation missed, for the CSV and messages.
+std::string miss_reason(const Evaluation& e, double budget_m) {
+  if (!e.ok()) return e.error;
+  if (overflows(e) > 0) return std::to_string(overflows(e)) + " saturated results";
+  const double err = position_error(e);
+  if (std::isnan(err)) return "no position error in the report (check.every_steps = 0?)";
+  if (err > budget_m) return "position error " + format_double(err) + " m > budget";
+  return "";
+}
+
+struct Row {
+  std::string role;
+  Settings settings;
+  std::vector<std::string> extra;
+  std::optional<Formats> formats;  // none: the float64 range run
+};
+
+// One bisection over a class's fraction bits, the others at the start: the fewest that meet.
+struct ClassSearch {
+  int cls = 0;
+  int good = 0;  // fewest known to meet
+  int bad = -1;  // most known to miss (-1: none yet; 0 bits is the floor)
+  std::optional<int> next() const {
+    if (good - bad <= 1) return std::nullopt;
+    return bad + (good - bad) / 2;
+  }
+};
+
+}  // namespace
+
+nlohmann::json run_wordlength(const WordLengthSpec& spec, const WordLengthOptions& o) {
+  if (!(spec.budget_m > 0) || !std::isfinite(spec.budget_m))
+    throw ConfigError("--budget-m: must be a finite length > 0 m, got " +
+                      format_double(spec.budget_m));
+  // Every kind of run checked before anything is written: the float64 range run and a fixed one.
+  auto document_of = [&](const Settings& settings) {
+    nlohmann::json document = spec.base;
+    for (const auto& [key, value] : settings)
+      apply_override(document, key + "=" + value.dump());
+    return document;
+  };
+  const Settings range_settings = {{"accelerator.number_format", "float64"}};
+  Formats probe{};
+  for (int c = 0; c < kClasses; ++c)
+    probe.m[c] = 16, probe.n[c] = 16;
+  if (o.validate_point) {
+    o.validate_point(document_of(range_settings));
+    o.validate_point(document_of(fixed_settings(probe)));
+  }
+
+  const fs::path out = fs::absolute(o.out_dir);
+  std::error_code ec;
+  fs::create_directories(out / "evaluations", ec);
+  if (ec) throw ConfigError("--out '" + summarize_text(o.out_dir, 4096) + "': " + ec.message());
+  const DirectoryLock lock(out.string(), "rheosim wordlength " + summarize_text(spec.source, 300));
+  const fs::path base_file = out / "base.json";
+  {
+    std::ifstream in(base_file);
+    const nlohmann::json previous =
+        in ? nlohmann::json::parse(in, nullptr, false) : nlohmann::json();
+    if (previous.is_object() && previous != spec.base)
+      throw ConfigError("'" + o.out_dir +
+                        "' holds a search of a different scenario (or --set): use another --out");
+    if (!previous.is_object()) write_file_atomically(base_file.string(), spec.base.dump(2) + "\n");
+  }
+  EvaluationCache cache((out / "evaluations").string(), {o.executable, "run", base_file.string()},
+                        o.jobs, 'w');
+  std::vector<Row> rows;  // every evaluation asked for, in order
+  const auto start_time = std::chrono::steady_clock::now();
+  std::size_t ran = 0;
+  cache.on_ran([&](const Evaluation&, double) {
+    ++ran;
+    if (!o.progress) return;
+    const double elapsed =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start_time).count();
+    std::fprintf(stderr, "\rwordlength: %zu runs done, %zu running, %zu queued, %.0f s elapsed   ",
+                 ran, cache.running(), cache.queued(), elapsed);
+    std::fflush(stderr);
+  });
+  auto ask = [&](const std::string& role, const Formats* f, EvaluationCache::Then then) {
+    Row row{role, f ? fixed_settings(*f) : range_settings, f ? kFixedArgs : kRangeArgs, {}};
+    if (f) row.formats = *f;
+    rows.push_back(row);
+    cache.evaluate(row.settings, std::move(then), row.extra);
+  };
+  auto result_of = [&](const Formats& f) { return cache.find(fixed_settings(f), kFixedArgs); };
+
+  auto write_results = [&] {
+    std::string t = "evaluation,role,status,meets_budget,max_abs_position_error_m,overflows";
+    for (int c = 0; c < kClasses; ++c)
+      t += "," + class_name(c);
+    t += ",total_bits,dsp,lut,note\n";
+    std::map<std::string, bool> written;
+    for (const Row& r : rows) {
+      const Evaluation* e = cache.find(r.settings, r.extra);
+      if (!e || written[e->dir]) continue;
+      written[e->dir] = true;
+      const nlohmann::json& resources = e->report.is_object() && e->report.contains("resources")
+                                            ? e->report["resources"]
+                                            : nlohmann::json();
+      const double err = position_error(*e);
+      t += csv_cell(fs::path(e->dir).filename().string()) + "," + csv_cell(r.role) + "," +
+           (e->ok() ? "ok" : "error") + "," + (meets(*e, spec.budget_m) ? "true" : "false") + "," +
+           (std::isnan(err) ? "" : csv_cell(err)) + "," + std::to_string(overflows(*e));
+      for (int c = 0; c < kClasses; ++c)
+        t += "," + (r.formats ? q_format(r.formats->m[c], r.formats->n[c]) : "float64");
+      // The float64 run holds every class in a 64-bit word.
+      t += "," + std::to_string(r.formats ? r.formats->total_bits() : kClasses * 64);
+      t += "," + (resources.is_object() ? csv_cell(resources["dsp"]) : "");
+      t += "," + (resources.is_object() ? csv_cell(resources["lut"]) : "");
+      t += "," + csv_cell(r.formats ? miss_reason(*e, spec.budget_m) : e->error) + "\n";
+    }
+    write_file_atomically((out / "results.csv").string(), t);
+  };
+
+  // 1. Range analysis.
+  nlohmann::json ranges;
+  ask("range (float64)", nullptr, [&](const Evaluation& e) {
+    if (e.ok()) ranges = at(e.report, "numerics", "ranges");
+  });
+  cache.run();
+  write_results();
+  if (!ranges.is_object() || !ranges["max_abs"].is_object()) {
+    const Evaluation* e = cache.find(range_settings, kRangeArgs);
+    throw std::runtime_error("the float64 range run of " + spec.source +
+                             " failed: " + (e ? e->error : std::string("not run")) + " (see " +
+                             (e ? e->dir : out.string()) + "/log.txt)");
+  }
+  Formats start{};
+  nlohmann::json integer_bits = nlohmann::json::object();
+  for (int c = 0; c < kClasses; ++c) {
+    const nlohmann::json& largest = ranges["max_abs"][class_name(c)];
+    start.m[c] = std::min(kMaxWidth, integer_bits_for(largest.get<double>(), spec.integer_margin));
+    start.n[c] = std::max(0, std::min(spec.start_fraction_bits, kMaxWidth - start.m[c]));
+    integer_bits[class_name(c)] = start.m[c];
+  }
+
+  // 2. The start must meet the budget, or nothing below it will.
+  ask("start", &start, [](const Evaluation&) {});
+  cache.run();
+  write_results();
+  const Evaluation* at_start = result_of(start);
+  if (!meets(*at_start, spec.budget_m))
+    throw std::runtime_error(
+        "even the start formats (" + std::to_string(spec.start_fraction_bits) +
+        " fraction bits where they fit) miss the budget of " + format_double(spec.budget_m) +
+        " m: " + miss_reason(*at_start, spec.budget_m) + " (see " + at_start->dir + ")");
+
+  // 3. One bisection per class, the others held at the start; they run side by side.
+  std::vector<ClassSearch> searches(kClasses);
+  std::function<void(ClassSearch&)> advance = [&](ClassSearch& s) {
+    const std::optional<int> n = s.next();
+    if (!n) return;
+    Formats f = start;
+    f.n[s.cls] = *n;
+    ask("bisect " + class_name(s.cls), &f, [&, n, sp = &s](const Evaluation& e) {
+      if (meets(e, spec.budget_m))
+        sp->good = *n;
+      else
+        sp->bad = *n;
+      advance(*sp);
+    });
+  };
+  for (int c = 0; c < kClasses; ++c) {
+    searches[c].cls = c;
+    searches[c].good = start.n[c];
+    advance(searches[c]);
+  }
+  cache.run();
+  write_results();
+
+  // 4. The combination, tightened a bit in every class while it misses.
+  Formats answer = start;
+  nlohmann::json alone = nlohmann::json::object();
+  for (int c = 0; c < kClasses; ++c) {
+    answer.n[c] = searches[c].good;
+    alone[class_name(c)] = searches[c].good;
+  }
+  int tightened = 0;
+  while (true) {
+    ask(tightened == 0 ? "joint" : "joint +" + std::to_string(tightened), &answer,
+        [](const Evaluation&) {});
+    cache.run();
+    if (meets(*result_of(answer), spec.budget_m)) break;
+    bool widened = false;
+    for (int c = 0; c < kClasses; ++c)
+      if (answer.n[c] < start.n[c]) ++answer.n[c], widened = true;
+    if (!widened) break;  // back at the start, which met: not reached
+    ++tightened;
+  }
+  write_results();
+  if (o.progress) std::fputc('\n', stderr);
+
+  const Evaluation* final_run = result_of(answer);
+  nlohmann::json formats = nlohmann::json::object();
+  for (int c = 0; c < kClasses; ++c)
+    formats[class_name(c)] = q_format(answer.m[c], answer.n[c]);
+  const nlohmann::json& format = at(final_run->report, "numerics", "format");
+  std::size_t evaluations = 0, reused = 0;
+  for (const auto& [_, e] : cache.evaluations())
+    if (e.done) ++evaluations, reused += !e.ran;
+  nlohmann::json result = {
+      {"scenario", spec.source},
+      {"budget_m", spec.budget_m},
+      {"formats", formats},
+      {"rounding", format.is_object() ? format["rounding"] : nlohmann::json()},
+      {"overflow", "saturate"},
+      {"total_bits", answer.total_bits()},
+      {"max_abs_position_error_m", position_error(*final_run)},
+      {"max_rel_force_error", at(final_run->report, "numerics", "max_rel_force_error")},
+      {"overflows", overflows(*final_run)},
+      {"resources", final_run->report["resources"]},
+      {"evaluation", fs::path(final_run->dir).filename().string()},
+      {"integer_margin", spec.integer_margin},
+      {"integer_bits", integer_bits},
+      {"ranges", ranges},
+      {"start_fraction_bits", spec.start_fraction_bits},
+      {"fewest_fraction_bits_alone", alone},
+      {"joint_tightening_bits", tightened},
+      {"evaluations", evaluations},
+      {"runs", cache.runs()},
+      {"reused", reused}};
+  write_file_atomically((out / "wordlength.json").string(), result.dump(2) + "\n");
+
+  std::vector<PlotSpec> plots(2);
+  for (PlotSpec& p : plots) {
+    p.y = {"max_abs_position_error_m"};
+    p.series = {"meets_budget"};
+    p.logy = true;
+    p.ylabel = "largest |x - x_golden| [m]";
+    p.reference_y = spec.budget_m;
+    p.reference_label = "budget " + format_double(spec.budget_m) + " m";
+  }
+  plots[0].name = "error_vs_total_bits";
+  plots[0].title = "Word-length search: position error against total bits";
+  plots[0].x = "total_bits";
+  plots[0].xlabel = "total bits (sum of the seven signal classes' widths)";
+  plots[1].name = "error_vs_dsp";
+  plots[1].title = "Word-length search: position error against DSP blocks";
+  plots[1].x = "dsp";
+  plots[1].xlabel = "DSP blocks (resource estimate)";
+  const std::vector<std::string> drawn =
+      draw_plots(plots, (out / "results.csv").string(), (out / "plots").string());
+  result["plots"] = drawn;
+  write_file_atomically((out / "wordlength.json").string(), result.dump(2) + "\n");
+  return result;
+}
+
+}  // namespace rheosim::explore

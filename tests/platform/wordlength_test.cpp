@@ -1,0 +1,204 @@
+// The word-length search (`rheosim wordlength`) and the range figures it starts from
+// (`rheosim run --ranges`): the answer meets its budget on a fresh run while three fewer
+// fraction bits everywhere miss it, a rerun reuses every evaluation, and bad input is refused.
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <regex>
+
+#include <gtest/gtest.h>
+
+#include "platform/explore/plots.hpp"
+#include "platform/explore/wordlength.hpp"
+#include "tests/support/rheosim_cli.hpp"
+#include "tests/support/scenario_builder.hpp"
+
+namespace rheosim::testing {
+namespace {
+
+namespace fs = std::filesystem;
+
+const std::string kExe = RHEOSIM_EXE;
+const char* const kClasses[] = {"position",    "velocity", "damper_length", "force",
+                                "accumulator", "material", "intermediate"};
+
+// A 3x3x3 cube pressed 0.5 mm in 2 ms, 100 steps: each fixed-point run takes well under a
+// second.
+nlohmann::json tiny_scenario() {
+  nlohmann::json doc = small_pressed_cube(0.002, 0.002);
+  for (const char* n : {"nx", "ny", "nz"})
+    doc["object"]["lattice"][n] = 3;
+  return doc;
+}
+
+std::string write_scenario(const std::string& name, const nlohmann::json& doc) {
+  const std::string path = test_temp_dir() + "/" + name + ".json";
+  std::ofstream(path) << doc.dump(2);
+  return path;
+}
+
+nlohmann::json read_json(const std::string& path) {
+  std::ifstream in(path);
+  return in ? nlohmann::json::parse(in, nullptr, false) : nlohmann::json();
+}
+
+// "Qm.n" -> (m, n)
+std::pair<int, int> parse_q(const std::string& q) {
+  std::smatch m;
+  EXPECT_TRUE(std::regex_match(q, m, std::regex("Q([0-9]+)\\.([0-9]+)"))) << q;
+  return {std::stoi(m[1]), std::stoi(m[2])};
+}
+
+// A fresh co-simulation with the given formats (saturate, as the search ran).
+nlohmann::json fixed_run(const std::string& scenario, const nlohmann::json& formats,
+                         const std::string& name, int fewer_fraction_bits = 0) {
+  std::vector<std::string> sets = {"accelerator.number_format=\"fixed\"",
+                                   "accelerator.fixed_point.overflow=\"saturate\""};
+  for (const char* c : kClasses) {
+    auto [m, n] = parse_q(formats[c].get<std::string>());
+    n = std::max(0, n - fewer_fraction_bits);
+    sets.push_back(std::string("accelerator.fixed_point.") + c + "=\"Q" + std::to_string(m) + "." +
+                   std::to_string(n) + "\"");
+  }
+  const CliRun r = run_rheosim("run", read_json(scenario), name, sets);
+  EXPECT_TRUE(r.report.is_object()) << r.output;
+  return r.report;
+}
+
+TEST(WordLength, IntegerBitsHoldTheLargestMagnitudeWithTheMargin) {
+  // Qm.n holds [-2^(m-1), 2^(m-1)): m - 1 bits above the point must exceed largest * margin.
+  EXPECT_EQ(explore::integer_bits_for(0.3, 2.0), 1);    // 0.6 < 1 = 2^0
+  EXPECT_EQ(explore::integer_bits_for(0.5, 2.0), 2);    // 1.0 needs 2^1
+  EXPECT_EQ(explore::integer_bits_for(100.0, 2.0), 9);  // 200 < 256 = 2^8
+  EXPECT_EQ(explore::integer_bits_for(100.0, 1.0), 8);  // 100 < 128 = 2^7
+  EXPECT_EQ(explore::integer_bits_for(0.0, 2.0), 1);    // the sign bit alone
+}
+
+TEST(WordLength, RangesOfAFloatRunCoverTheState) {
+  const nlohmann::json doc = tiny_scenario();
+  const CliRun r = run_rheosim("run", doc, "ranges", {}, "--ranges");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const nlohmann::json& ranges = r.report["numerics"]["ranges"];
+  ASSERT_TRUE(ranges.is_object()) << r.report["numerics"].dump();
+  const nlohmann::json& max = ranges["max_abs"];
+  const double spacing = 0.011;
+  // The lattice spans 2 spacings from the origin: its far corner is a position.
+  EXPECT_GE(max["position"].get<double>(), 2 * spacing * (1 - 1e-9));
+  // The indenter drives its points at 0.5 mm / 2 ms = 0.25 m/s.
+  EXPECT_GE(max["velocity"].get<double>(), 0.25 * (1 - 1e-9));
+  // Materials: the largest of k1 = 200, c1, c2, 1/(c1 + c2), dt and dt/m = 0.02 s/kg.
+  EXPECT_DOUBLE_EQ(max["material"].get<double>(), 200.0);
+  EXPECT_DOUBLE_EQ(ranges["figures"]["max_dt_over_mass_s_per_kg"].get<double>(), 2e-5 / 1e-3);
+  // 1/l of the shortest element, about 1/spacing (the press shortens it a little), is among
+  // the intermediates.
+  const double min_l = ranges["figures"]["min_element_length_m"].get<double>();
+  EXPECT_GT(min_l, 0.9 * spacing);
+  EXPECT_LE(min_l, spacing);
+  EXPECT_DOUBLE_EQ(ranges["figures"]["max_inverse_length_per_m"].get<double>(), 1.0 / min_l);
+  EXPECT_GE(max["intermediate"].get<double>(), 1.0 / min_l);
+  // A point's sum of element forces is at most the sum of its elements' terms; and every
+  // element was pressed, so forces are not zero.
+  EXPECT_GT(max["force"].get<double>(), 0.0);
+  EXPECT_GE(max["accumulator"].get<double>(), ranges["figures"]["max_internal_point_force_N"]);
+  EXPECT_EQ(ranges["steps_observed"].get<int>(), r.report["steps_done"].get<int>());
+  // Without --ranges the report has no such section.
+  const CliRun plain = run_rheosim("run", doc, "plain");
+  EXPECT_FALSE(plain.report["numerics"].contains("ranges"));
+}
+
+TEST(WordLength, AnswerMeetsTheBudgetAndThreeFewerBitsMissIt) {
+  const std::string scenario = write_scenario("tiny", tiny_scenario());
+  const std::string out = test_temp_dir() + "/search";
+  const double budget_m = 1e-9;
+  const std::string command = kExe + " wordlength " + scenario +
+                              " --budget-m 1e-9 --start-fraction-bits 40 -j 2 -q --out " + out;
+  const CommandResult first = run_command(command);
+  ASSERT_EQ(first.exit_code, 0) << first.output;
+  const nlohmann::json result = read_json(out + "/wordlength.json");
+  ASSERT_TRUE(result.is_object());
+  EXPECT_EQ(result["budget_m"].get<double>(), budget_m);
+  EXPECT_LE(result["max_abs_position_error_m"].get<double>(), budget_m);
+  EXPECT_TRUE(result["resources"].contains("dsp"));
+
+  // Every class's integer bits hold the float64 run's largest magnitude.
+  for (const char* c : kClasses) {
+    const auto [m, n] = parse_q(result["formats"][c].get<std::string>());
+    EXPECT_GT(std::ldexp(1.0, m - 1), result["ranges"]["max_abs"][c].get<double>()) << c;
+    EXPECT_LE(m + n, 64) << c;
+  }
+
+  // A fresh run with the answer meets the budget without saturating ...
+  const nlohmann::json fresh = fixed_run(scenario, result["formats"], "answer");
+  EXPECT_EQ(fresh["status"], "ok");
+  EXPECT_LE(fresh["numerics"]["max_abs_position_error_m"].get<double>(), budget_m);
+  EXPECT_EQ(fresh["numerics"]["overflows"]["total"].get<int>(), 0);
+  // ... and three fewer fraction bits in every class miss it (or saturate).
+  const nlohmann::json narrower = fixed_run(scenario, result["formats"], "narrower", 3);
+  const bool missed = narrower["status"] != "ok" ||
+                      narrower["numerics"]["overflows"]["total"].get<int>() > 0 ||
+                      narrower["numerics"]["max_abs_position_error_m"].get<double>() > budget_m;
+  EXPECT_TRUE(missed) << narrower["numerics"].dump();
+
+  // results.csv has one row per evaluation, the answer's among them, and a plot was drawn
+  // when gnuplot is there.
+  const auto table = explore::read_csv_file(out + "/results.csv");
+  ASSERT_GE(table.size(), 2u);
+  EXPECT_EQ(table.size() - 1, result["evaluations"].get<std::size_t>());
+  const auto& header = table.front();
+  const auto col = [&](const std::string& name) {
+    return static_cast<std::size_t>(std::find(header.begin(), header.end(), name) - header.begin());
+  };
+  ASSERT_LT(col("total_bits"), header.size());
+  ASSERT_LT(col("max_abs_position_error_m"), header.size());
+  ASSERT_LT(col("dsp"), header.size());
+  bool answer_row = false;
+  for (std::size_t r = 1; r < table.size(); ++r)
+    answer_row = answer_row || table[r][col("evaluation")] == result["evaluation"];
+  EXPECT_TRUE(answer_row);
+  if (run_command("command -v gnuplot").exit_code == 0)
+    EXPECT_TRUE(fs::exists(out + "/plots/error_vs_total_bits.png"));
+
+  // The same command again reuses every evaluation and gives the same answer.
+  const CommandResult second = run_command(command);
+  ASSERT_EQ(second.exit_code, 0) << second.output;
+  const nlohmann::json again = read_json(out + "/wordlength.json");
+  EXPECT_EQ(again["runs"].get<int>(), 0);
+  EXPECT_EQ(again["reused"], result["evaluations"]);
+  EXPECT_EQ(again["formats"], result["formats"]);
+}
+
+TEST(WordLength, BadInputIsRefusedNamingTheCulprit) {
+  const std::string scenario = write_scenario("tiny", tiny_scenario());
+  const std::string out = test_temp_dir() + "/refused";
+  for (const char* budget : {"0", "-1e-6", "nan", "inf"}) {
+    const CommandResult r =
+        run_command(kExe + " wordlength " + scenario + " --budget-m " + budget + " --out " + out);
+    EXPECT_EQ(r.exit_code, 2) << budget << ": " << r.output;
+    EXPECT_NE(r.output.find("--budget-m"), std::string::npos) << r.output;
+  }
+  EXPECT_FALSE(fs::exists(out + "/evaluations")) << "nothing ran";
+  // An unknown key, a key the search chooses, a missing file.
+  CommandResult r = run_command(kExe + " wordlength " + scenario +
+                                " --budget-m 1e-6 --set accelerator.no_such_key=1 --out " + out);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("no_such_key"), std::string::npos) << r.output;
+  r = run_command(kExe + " wordlength " + scenario +
+                  " --budget-m 1e-6 --set accelerator.fixed_point.force='\"Q8.8\"' --out " + out);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("accelerator.fixed_point.force"), std::string::npos) << r.output;
+  r = run_command(kExe + " wordlength " + test_temp_dir() + "/missing.json --budget-m 1e-6 --out " +
+                  out);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("missing.json"), std::string::npos) << r.output;
+  // Without the lock-step golden model there is no position error to search on.
+  r = run_command(kExe + " wordlength " + scenario +
+                  " --budget-m 1e-6 --set check.every_steps=0 --out " + out);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("check.every_steps"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(out + "/wordlength.json"));
+}
+
+}  // namespace
+}  // namespace rheosim::testing
