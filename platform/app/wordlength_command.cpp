@@ -43,11 +43,6 @@ std::string searched_key(const std::string& override_text) {
 }
 
 int run(const WordLengthArgs& args) {
-  if (!(args.budget_m > 0) || !std::isfinite(args.budget_m)) {
-    std::cerr << "rheosim wordlength: --budget-m: must be a finite length > 0 m, got "
-              << format_double(args.budget_m) << "\n";
-    return kExitBadInput;
-  }
   if (!(args.integer_margin >= 1) || !std::isfinite(args.integer_margin)) {
     std::cerr << "rheosim wordlength: --integer-margin: must be a finite factor >= 1, got "
               << format_double(args.integer_margin) << "\n";
@@ -88,20 +83,22 @@ int run(const WordLengthArgs& args) {
   try {
     result = explore::run_wordlength(spec, options);
   } catch (const ConfigError& e) {
-    std::cerr << "rheosim wordlength: " << args.scenario << ": " << e.what() << "\n";
+    // An option (--budget-m, --out) is named as it is; a scenario key after its file.
+    const std::string why = e.what();
+    std::cerr << "rheosim wordlength: " << (why.rfind("--", 0) == 0 ? "" : args.scenario + ": ")
+              << why << "\n";
     return kExitBadInput;
   } catch (const std::exception& e) {
     std::cerr << "rheosim wordlength: " << e.what() << "\n";
     return kExitRunFailed;
   }
   if (!args.quiet) {
-    std::printf("rheosim wordlength: %s, budget %s m: %s bits in all\n", args.scenario.c_str(),
-                format_double(args.budget_m).c_str(),
-                std::to_string(result["total_bits"].get<int>()).c_str());
+    std::printf("rheosim wordlength: %s, budget %g m: %d bits in all\n", args.scenario.c_str(),
+                args.budget_m, result["total_bits"].get<int>());
     for (auto it = result["formats"].begin(); it != result["formats"].end(); ++it)
       std::printf("  %-14s %s\n", it.key().c_str(), it.value().get<std::string>().c_str());
-    std::printf("  largest position error %s m; %zu evaluations (%zu run now, %zu reused)\n",
-                format_double(result["max_abs_position_error_m"].get<double>()).c_str(),
+    std::printf("  largest position error %.3g m; %zu evaluations (%zu run now, %zu reused)\n",
+                result["max_abs_position_error_m"].get<double>(),
                 result["evaluations"].get<std::size_t>(), result["runs"].get<std::size_t>(),
                 result["reused"].get<std::size_t>());
     std::printf("  results in %s/wordlength.json and %s/results.csv\n", args.out_dir.c_str(),

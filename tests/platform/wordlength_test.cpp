@@ -103,6 +103,13 @@ TEST(WordLength, RangesOfAFloatRunCoverTheState) {
   EXPECT_GT(max["force"].get<double>(), 0.0);
   EXPECT_GE(max["accumulator"].get<double>(), ranges["figures"]["max_internal_point_force_N"]);
   EXPECT_EQ(ranges["steps_observed"].get<int>(), r.report["steps_done"].get<int>());
+  // The element circuit's internals are measured, not just 1/l: on a lattice of 2 m spacing
+  // the squared length of a face diagonal, 2 s^2 = 8 m^2, precedes its square root.
+  const CliRun wide = run_rheosim("run", doc, "wide", {"object.lattice.spacing_m=2"}, "--ranges");
+  ASSERT_EQ(wide.exit_code, 0) << wide.output;
+  const nlohmann::json& wide_ranges = wide.report["numerics"]["ranges"];
+  EXPECT_GE(wide_ranges["max_abs"]["intermediate"].get<double>(), 8.0 * (1 - 1e-6));
+  EXPECT_LT(wide_ranges["figures"]["max_inverse_length_per_m"].get<double>(), 1.0);
   // Without --ranges the report has no such section.
   const CliRun plain = run_rheosim("run", doc, "plain");
   EXPECT_FALSE(plain.report["numerics"].contains("ranges"));
