@@ -284,9 +284,11 @@ nlohmann::json run_wordlength(const WordLengthSpec& spec, const WordLengthOption
   if (o.progress) std::fputc('\n', stderr);
 
   const Evaluation* final_run = result_of(answer);
-  nlohmann::json formats = nlohmann::json::object();
-  for (int c = 0; c < kClasses; ++c)
+  nlohmann::json formats = nlohmann::json::object(), start_formats = nlohmann::json::object();
+  for (int c = 0; c < kClasses; ++c) {
     formats[class_name(c)] = q_format(answer.m[c], answer.n[c]);
+    start_formats[class_name(c)] = q_format(start.m[c], start.n[c]);
+  }
   const nlohmann::json& format = at(final_run->report, "numerics", "format");
   std::size_t evaluations = 0, reused = 0;
   for (const auto& [_, e] : cache.evaluations())
@@ -307,6 +309,7 @@ nlohmann::json run_wordlength(const WordLengthSpec& spec, const WordLengthOption
       {"integer_bits", integer_bits},
       {"ranges", ranges},
       {"start_fraction_bits", spec.start_fraction_bits},
+      {"start_formats", start_formats},
       {"fewest_fraction_bits_alone", alone},
       {"joint_tightening_bits", tightened},
       {"evaluations", evaluations},

@@ -67,6 +67,12 @@ nlohmann::json fixed_run(const std::string& scenario, const nlohmann::json& form
   return r.report;
 }
 
+// Finished, saturated nowhere and within the budget.
+bool meets(const nlohmann::json& report, double budget_m) {
+  return report["status"] == "ok" && report["numerics"]["overflows"]["total"].get<int>() == 0 &&
+         report["numerics"]["max_abs_position_error_m"].get<double>() <= budget_m;
+}
+
 TEST(WordLength, IntegerBitsHoldTheLargestMagnitudeWithTheMargin) {
   // Qm.n holds [-2^(m-1), 2^(m-1)): m - 1 bits above the point must exceed largest * margin.
   EXPECT_EQ(explore::integer_bits_for(0.3, 2.0), 1);    // 0.6 < 1 = 2^0
@@ -129,10 +135,15 @@ TEST(WordLength, AnswerMeetsTheBudgetAndThreeFewerBitsMissIt) {
   EXPECT_LE(result["max_abs_position_error_m"].get<double>(), budget_m);
   EXPECT_TRUE(result["resources"].contains("dsp"));
 
-  // Every class's integer bits hold the float64 run's largest magnitude.
+  // Every class's integer bits hold the float64 run's largest magnitude times the stated
+  // margin (2), with a sign bit, and are the fewest that do.
+  const double margin = result["integer_margin"].get<double>();
+  EXPECT_EQ(margin, 2.0);
   for (const char* c : kClasses) {
     const auto [m, n] = parse_q(result["formats"][c].get<std::string>());
-    EXPECT_GT(std::ldexp(1.0, m - 1), result["ranges"]["max_abs"][c].get<double>()) << c;
+    const double held = margin * result["ranges"]["max_abs"][c].get<double>();
+    EXPECT_GT(std::ldexp(1.0, m - 1), held) << c;
+    if (m > 1) EXPECT_LE(std::ldexp(1.0, m - 2), held) << c;
     EXPECT_LE(m + n, 64) << c;
   }
 
@@ -143,10 +154,24 @@ TEST(WordLength, AnswerMeetsTheBudgetAndThreeFewerBitsMissIt) {
   EXPECT_EQ(fresh["numerics"]["overflows"]["total"].get<int>(), 0);
   // ... and three fewer fraction bits in every class miss it (or saturate).
   const nlohmann::json narrower = fixed_run(scenario, result["formats"], "narrower", 3);
-  const bool missed = narrower["status"] != "ok" ||
-                      narrower["numerics"]["overflows"]["total"].get<int>() > 0 ||
-                      narrower["numerics"]["max_abs_position_error_m"].get<double>() > budget_m;
-  EXPECT_TRUE(missed) << narrower["numerics"].dump();
+  EXPECT_FALSE(meets(narrower, budget_m)) << narrower["numerics"].dump();
+
+  // Each class's bisection found the fewest bits with the others at the start: one fewer
+  // misses on a fresh run (or saturates), and the answer adds no more than the joint check's
+  // tightening to it.
+  const int tightening = result["joint_tightening_bits"].get<int>();
+  for (const char* c : kClasses) {
+    const int alone = result["fewest_fraction_bits_alone"][c].get<int>();
+    EXPECT_LE(parse_q(result["formats"][c].get<std::string>()).second, alone + tightening) << c;
+    nlohmann::json formats = result["start_formats"];
+    const int m = parse_q(formats[c].get<std::string>()).first;
+    formats[c] = "Q" + std::to_string(m) + "." + std::to_string(alone);
+    EXPECT_TRUE(meets(fixed_run(scenario, formats, std::string("alone_") + c), budget_m)) << c;
+    if (alone == 0) continue;
+    formats[c] = "Q" + std::to_string(m) + "." + std::to_string(alone - 1);
+    const nlohmann::json fewer = fixed_run(scenario, formats, std::string("fewer_") + c);
+    EXPECT_FALSE(meets(fewer, budget_m)) << c << ": " << fewer["numerics"].dump();
+  }
 
   // results.csv has one row per evaluation, the answer's among them, and a plot was drawn
   // when gnuplot is there.
