@@ -32,3 +32,8 @@ target_link_libraries(test_format_timing PRIVATE rheosim_platform rheosim_sc_mai
 add_dependencies(test_format_timing rheosim)
 target_compile_definitions(test_format_timing PRIVATE RHEOSIM_EXE="$<TARGET_FILE:rheosim>"
                                                      RHEOSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+rheosim_add_test_suite(test_wordlength wordlength_test.cpp)
+target_link_libraries(test_wordlength PRIVATE rheosim_platform rheosim_sc_main_stub)
+add_dependencies(test_wordlength rheosim)
+target_compile_definitions(test_wordlength PRIVATE RHEOSIM_EXE="$<TARGET_FILE:rheosim>")
