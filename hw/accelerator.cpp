@@ -135,10 +135,17 @@ void Accelerator::irq_method() {
   irq.write(pending != 0);
 }
 
+void Accelerator::trace(tlmlib::TraceSchedule& schedule) {
+  trace_ = &schedule;
+  schedule.trace(busy, busy.name(), 1);
+  if (compute_) compute_->trace(schedule);
+}
+
 void Accelerator::control_thread() {
   while (true) {
     sc_core::wait(start_event_);
     const sc_core::sc_time start = sc_core::sc_time_stamp();
+    if (trace_) trace_->set(busy, start, 1);
     const auto command = static_cast<Command>(regs_.control->value());
     bool ok = true;
     try {
@@ -152,6 +159,7 @@ void Accelerator::control_thread() {
     dma_->sync();  // the command ends at the time it has been charged
     if (start < trace_until_)
       phases_.push_back({start, sc_core::sc_time_stamp(), PhaseSpan::command});
+    if (trace_) trace_->set(busy, sc_core::sc_time_stamp(), 0);
     regs_.step_counter->set(step_counter_);
     stats_.busy += sc_core::sc_time_stamp() - start;
     ++stats_.commands;

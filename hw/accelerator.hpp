@@ -96,16 +96,14 @@ class Accelerator : public sc_core::sc_module {
   using StepObserver = std::function<void(std::uint64_t, const DatapathView&)>;
   void set_step_observer(StepObserver observer) { observer_ = std::move(observer); }
 
-  // Keeps phase spans that start before `until` (for a trace); off by default.
-  // With the structural model, also the compute modules' own signals.
-  void record_phases(sc_core::sc_time until) {
-    trace_until_ = until;
-    if (compute_) compute_->record_signals(until);
-  }
-  const structural::SignalRecorder* module_signals() const {
-    return compute_ ? compute_->signals() : nullptr;
-  }
+  // Keeps phase spans that start before `until` (for the analytic model's trace); off by
+  // default.
+  void record_phases(sc_core::sc_time until) { trace_until_ = until; }
   const std::vector<PhaseSpan>& phases() const { return phases_; }
+  // The structural model's trace: real signals (sc_trace), the accelerator's busy (a command
+  // runs) and the compute modules' own.
+  void trace(tlmlib::TraceSchedule& schedule);
+  tlmlib::TraceSignal busy{"busy"};
 
  private:
   void build_registers();  // fills regs_
@@ -197,6 +195,7 @@ class Accelerator : public sc_core::sc_module {
 
   sc_core::sc_time trace_until_ = sc_core::SC_ZERO_TIME;
   std::vector<PhaseSpan> phases_;
+  tlmlib::TraceSchedule* trace_ = nullptr;
 };
 
 }  // namespace rheosim::hw

@@ -77,13 +77,6 @@ void write_vcd(const std::string& path, const Soc& soc) {
       }
     }
   }
-  // The structural model's modules: each unit, bank, the issue stage, the node-update unit.
-  if (const hw::structural::SignalRecorder* modules = soc.accelerator.module_signals())
-    for (const hw::structural::RecordedSignal& s : modules->signals()) {
-      const int id = vcd.add_signal(s.scope, s.name, s.width);
-      for (const auto& [t, value] : s.changes)
-        vcd.change(ps(t), id, value);
-    }
   for (const auto& [t, level] : soc.irq_changes())
     vcd.change(ps(t), irq, level ? 1 : 0);
   for (const auto& s : soc.host_traffic.spans()) {
@@ -165,7 +158,12 @@ nlohmann::json run_cosim(const Scenario& scenario, const PlatformConfig& config,
     const double window = config.trace.window_s > 0
                               ? config.trace.window_s
                               : 10.0 * static_cast<double>(period) * dt + 2e-3;
-    soc.record_until(sc_time(window, sc_core::SC_SEC));
+    // The structural model's modules trace their own signals as they run; the analytic
+    // model's trace is drawn afterwards from what it charged.
+    if (config.accelerator.model == hw::TimingModel::structural)
+      soc.trace_to(*options.vcd_path, sc_time(window, sc_core::SC_SEC));
+    else
+      soc.record_until(sc_time(window, sc_core::SC_SEC));
   }
 
   // VTK frames, as the golden model writes them: the initial state, every M steps, the end.
@@ -408,7 +406,12 @@ nlohmann::json run_cosim(const Scenario& scenario, const PlatformConfig& config,
                          result.final_state.damper_length);
   }
   recorder.report(report);
-  if (options.vcd_path) write_vcd(*options.vcd_path, soc);
+  if (options.vcd_path) {
+    if (config.accelerator.model == hw::TimingModel::structural)
+      soc.finish_trace();
+    else
+      write_vcd(*options.vcd_path, soc);
+  }
   return report;
 }
 

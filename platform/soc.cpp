@@ -106,6 +106,14 @@ void Soc::record_until(sc_core::sc_time until) {
   accelerator.record_phases(until);
 }
 
+void Soc::trace_to(const std::string& path, sc_core::sc_time until) {
+  trace_ = std::make_unique<tlmlib::TraceSchedule>("trace", path, until);
+  trace_->trace(irq, irq.name());
+  host_traffic.trace(*trace_);
+  dma_traffic.trace(*trace_);
+  accelerator.trace(*trace_);
+}
+
 void Soc::watch_irq() {
   if (sc_core::sc_time_stamp() < trace_until_)
     irq_changes_.emplace_back(sc_core::sc_time_stamp(), irq.read());

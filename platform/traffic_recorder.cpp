@@ -14,6 +14,7 @@ void TrafficRecorder::b_transport(tlm::tlm_generic_payload& trans, sc_core::sc_t
   const sc_core::sc_time start = sc_core::sc_time_stamp() + delay;
   out->b_transport(trans, delay);
   if (start < until_) spans_.push_back({start, sc_core::sc_time_stamp() + delay});
+  if (trace_) trace_->pulse(transfer, start, sc_core::sc_time_stamp() + delay);
 }
 
 bool TrafficRecorder::get_direct_mem_ptr(tlm::tlm_generic_payload& trans, tlm::tlm_dmi& dmi) {

@@ -2,6 +2,8 @@
 
 #include <vector>
 
+#include "tlm/trace_schedule.hpp"
+
 #include <tlm_utils/simple_initiator_socket.h>
 #include <tlm_utils/simple_target_socket.h>
 #include <systemc>
@@ -26,6 +28,13 @@ class TrafficRecorder : public sc_core::sc_module {
 
   void record_until(sc_core::sc_time until) { until_ = until; }
   const std::vector<Span>& spans() const { return spans_; }
+  // The structural model's trace: `transfer` is 1 while one of the initiator's transfers is on
+  // the bus.
+  void trace(tlmlib::TraceSchedule& schedule) {
+    trace_ = &schedule;
+    schedule.trace(transfer, transfer.name(), 1);
+  }
+  tlmlib::TraceSignal transfer{"transfer", tlmlib::TraceSignal::Shows::any};
 
  private:
   void b_transport(tlm::tlm_generic_payload& trans, sc_core::sc_time& delay);
@@ -35,6 +44,7 @@ class TrafficRecorder : public sc_core::sc_module {
 
   sc_core::sc_time until_ = sc_core::SC_ZERO_TIME;
   std::vector<Span> spans_;
+  tlmlib::TraceSchedule* trace_ = nullptr;
 };
 
 }  // namespace rheosim::platform

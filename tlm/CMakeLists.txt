@@ -6,6 +6,7 @@ add_library(rheosim_tlm STATIC
   memory.cpp
   payload_text.cpp
   register_bank.cpp
+  trace_schedule.cpp
   initiator.cpp)
 target_include_directories(rheosim_tlm PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(rheosim_tlm PUBLIC PkgConfig::SYSTEMC)

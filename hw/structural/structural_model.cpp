@@ -64,17 +64,25 @@ ElementUnit::ElementUnit(const sc_core::sc_module_name& name, std::uint32_t dept
 void ElementUnit::accept(std::uint64_t position, std::int64_t cycle) {
   if (!ready(cycle)) collision(std::string(name()) + ": took an element while busy");
   free_at_ = cycle + ii_;
-  if (busy_ && pipeline_.empty()) busy_->set(sc_core::sc_time_stamp(), 1);
   pipeline_.emplace_back(cycle + depth_, position);
   ++accepted_;
+  if (trace_) {
+    trace_->pulse(busy, clock_->from_now(cycle), clock_->from_now(cycle + ii_));
+    trace_->add(in_flight, clock_->from_now(cycle), 1);
+  }
 }
 
 bool ElementUnit::leaving(std::int64_t cycle, std::uint64_t& position) {
   if (pipeline_.empty() || pipeline_.front().first != cycle) return false;
   position = pipeline_.front().second;
   pipeline_.pop_front();
-  if (busy_ && pipeline_.empty()) busy_->set(sc_core::sc_time_stamp(), 0);
+  if (trace_) trace_->add(in_flight, clock_->from_now(cycle), -1);
   return true;
+}
+
+void ElementUnit::trace(tlmlib::TraceSchedule& schedule, const ClockDomain& clock) {
+  trace_ = &schedule;
+  clock_ = &clock;
 }
 
 void ElementUnit::reset() {
@@ -94,19 +102,13 @@ std::int64_t AccumulatorBank::start_update(std::uint32_t point, std::int64_t cyc
               " (point " + std::to_string(point) + ")");
   port_.claim(cycle);
   ++updates_;
-  if (busy_) {
-    if (cycle > busy_until_) {
-      if (busy_until_ >= 0) busy_->set(clock_->time_of(busy_until_), 0);
-      busy_->set(clock_->time_of(cycle), 1);
-    }
-    busy_until_ = std::max(busy_until_, cycle + adder_);
-  }
+  if (trace_) trace_->pulse(busy, clock_->from_now(cycle), clock_->from_now(cycle + adder_));
   return cycle + adder_;
 }
 
-void AccumulatorBank::flush() {
-  if (busy_ && busy_until_ >= 0) busy_->set(clock_->time_of(busy_until_), 0);
-  busy_until_ = -1;
+void AccumulatorBank::trace(tlmlib::TraceSchedule& schedule, const ClockDomain& clock) {
+  trace_ = &schedule;
+  clock_ = &clock;
 }
 
 // --- AccumulationFabric
@@ -240,7 +242,7 @@ void IssueStage::issue_thread() {
       const std::int64_t cycle = clock_.cycle();
       point_memory->begin_cycle();
       issue::Block stall = issue::Block::none;
-      std::size_t unit = 0, issued = 0;
+      std::size_t unit = 0, taken = 0;
       std::size_t step = next / K;
       while (next < total) {
         while (unit < units_.size() && !units_[unit].ready(cycle))
@@ -259,7 +261,7 @@ void IssueStage::issue_thread() {
         }
         if (stall != issue::Block::none) break;
         units_[unit].accept(next, cycle);
-        ++issued;
+        ++taken;
         ++next;
         if (first_issue_[step] < 0) first_issue_[step] = cycle;
         last_issue_[step] = cycle;
@@ -270,15 +272,15 @@ void IssueStage::issue_thread() {
       if (stall == issue::Block::raw_hazard) ++stalls.raw_hazard;
       if (stall == issue::Block::bank_conflict) ++stalls.bank_conflict;
       if (stall == issue::Block::operand_wait) ++stalls.operand_wait;
-      if (issued > 0) results_.expect_results(D);
-      if (stall_) {
-        issued_->set(sc_core::sc_time_stamp(), issued);
-        stall_->set(sc_core::sc_time_stamp(), static_cast<std::uint64_t>(stall));
+      if (taken > 0) results_.expect_results(D);
+      if (trace_) {
+        trace_->set(issued, clock_.from_now(cycle), taken);
+        trace_->set(stall_cause, clock_.from_now(cycle), static_cast<std::uint64_t>(stall));
       }
       if (next == total) {
-        if (stall_) {
-          issued_->set(clock_.time_of(cycle + 1), 0);
-          stall_->set(clock_.time_of(cycle + 1), 0);
+        if (trace_) {
+          trace_->set(issued, clock_.from_now(cycle + 1), 0);
+          trace_->set(stall_cause, clock_.from_now(cycle + 1), 0);
         }
         break;
       }
@@ -290,7 +292,7 @@ void IssueStage::issue_thread() {
           soonest = std::min(soonest, u.free_at());
         wake = std::max(cycle + 1, soonest);
       }
-      if (stall_ && wake > cycle + 1) issued_->set(clock_.time_of(cycle + 1), 0);
+      if (trace_ && wake > cycle + 1) trace_->set(issued, clock_.from_now(cycle + 1), 0);
       sc_core::wait(clock_.cycles(wake - cycle));
     }
     done_.notify(sc_core::SC_ZERO_TIME);
@@ -349,10 +351,9 @@ std::uint64_t NodeUpdateUnit::cycles_for(std::size_t points) const {
 
 std::uint64_t NodeUpdateUnit::run(std::size_t points) {
   const std::uint64_t cycles = cycles_for(points);
-  if (busy_ && cycles > 0) {
-    busy_->set(sc_core::sc_time_stamp(), 1);
-    busy_->set(sc_core::sc_time_stamp() + clock_.cycles(static_cast<std::int64_t>(cycles)), 0);
-  }
+  if (trace_ && cycles > 0)
+    trace_->pulse(busy, sc_core::sc_time_stamp(),
+                  sc_core::sc_time_stamp() + clock_.cycles(static_cast<std::int64_t>(cycles)));
   if (cycles > 0) sc_core::wait(clock_.cycles(static_cast<std::int64_t>(cycles)));
   return cycles;
 }
@@ -391,13 +392,13 @@ void NodeUpdateUnit::lanes_method() {
   if (now <= previous_step_last_entry_) return wake_at(previous_step_last_entry_ + 1);
   const std::size_t points = degree_->size();
   auto& queue = waiting_[step_];
-  if (busy_) busy_->set(sc_core::sc_time_stamp(), 1);
   while (used_ < lanes_ && !queue.empty() && queue.top().first <= now) {
     const std::uint32_t p = queue.top().second;
     queue.pop();
     ++used_;
     const std::int64_t written = now + latency_;
     memory_->write_point(p, written);
+    if (trace_) trace_->pulse(busy, clock_.from_now(now), clock_.from_now(written));
     // A point without elements is ready for its next step when this update is written.
     if ((*degree_)[p] == 0 && step_ + 1 < steps_) waiting_[step_ + 1].emplace(written, p);
     if (++entered_ < points) continue;
@@ -407,7 +408,6 @@ void NodeUpdateUnit::lanes_method() {
     waiting_.erase(step_);
     entered_ = 0;
     if (++step_ == steps_) {
-      if (busy_) busy_->set(clock_.time_of(written), 0);
       done_.notify(clock_.cycles(latency_));
       return;
     }
@@ -500,15 +500,22 @@ std::vector<StepTiming> ComputeEngine::run_streaming(std::size_t steps) {
   return timings;
 }
 
-void ComputeEngine::record_signals(sc_core::sc_time until) {
-  recorder_ = std::make_unique<SignalRecorder>(until);
-  for (ElementUnit& u : units)
-    u.record(recorder_->add(u.name(), "busy", 1));
-  for (AccumulatorBank& b : fabric.banks)
-    b.record(recorder_->add(b.name(), "busy", 1), &clock);
-  issue.record(recorder_->add(issue.name(), "issued", 16),
-               recorder_->add(issue.name(), "stall_cause", 3));
-  node_update_unit.record(recorder_->add(node_update_unit.name(), "busy", 1));
+void ComputeEngine::trace(tlmlib::TraceSchedule& schedule) {
+  // Widths: P units issue at most 4096 a cycle, a pipeline holds at most D <= 1024 elements.
+  for (ElementUnit& u : units) {
+    u.trace(schedule, clock);
+    schedule.trace(u.busy, u.busy.name(), 1);
+    schedule.trace(u.in_flight, u.in_flight.name(), 11);
+  }
+  for (AccumulatorBank& b : fabric.banks) {
+    b.trace(schedule, clock);
+    schedule.trace(b.busy, b.busy.name(), 1);
+  }
+  issue.trace(schedule);
+  schedule.trace(issue.issued, issue.issued.name(), 13);
+  schedule.trace(issue.stall_cause, issue.stall_cause.name(), 3);
+  node_update_unit.trace(schedule);
+  schedule.trace(node_update_unit.busy, node_update_unit.busy.name(), 1);
 }
 
 std::uint64_t ComputeEngine::node_update() {

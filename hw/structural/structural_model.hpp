@@ -12,7 +12,9 @@
 //
 // Time is the accelerator clock (ClockDomain): every process waits whole cycles, and only a
 // module with work wakes (a process per unit per clock edge would be a thousand times
-// slower). Stalls are counted by the issue stage, with the cause named by the module that
+// slower). Each module's signals for the trace (--vcd) are sc_signals it announces the changes
+// of to a TraceSchedule when a trace is asked for (tlm/trace_schedule.hpp); without one they
+// are never written. Stalls are counted by the issue stage, with the cause named by the module that
 // refused: the point memory (ports) or the fabric (RAW, bank). The arithmetic is not here:
 // the accelerator's functional datapath computes the numbers, so they are the same whichever
 // model keeps time. The decisions use the shared issue rules (sw/driver/issue_rules.hpp);
@@ -35,38 +37,11 @@
 #include "hw/timing/step_timing.hpp"
 #include "hw/timing/streaming_timing.hpp"
 #include "sw/driver/issue_rules.hpp"
+#include "tlm/trace_schedule.hpp"
 
 namespace rheosim::hw::structural {
 
 using ElementEnds = std::vector<std::pair<std::uint32_t, std::uint32_t>>;
-
-// Waveforms of the modules' own state for the trace (--vcd): each module with a recorder
-// notes its signals' changes as they happen, within the trace window. Recording is off
-// unless asked for, so it costs nothing in ordinary runs.
-struct RecordedSignal {
-  std::string scope, name;
-  unsigned width = 1;
-  sc_core::sc_time until;  // the end of the trace window
-  std::vector<std::pair<sc_core::sc_time, std::uint64_t>> changes;
-  void set(const sc_core::sc_time& t, std::uint64_t value) {
-    if (t >= until || (!changes.empty() && changes.back().second == value)) return;
-    changes.emplace_back(t, value);
-  }
-};
-
-class SignalRecorder {
- public:
-  explicit SignalRecorder(sc_core::sc_time until) : until_(until) {}
-  RecordedSignal* add(const std::string& scope, const std::string& name, unsigned width) {
-    signals_.push_back({scope, name, width, until_, {}});
-    return &signals_.back();
-  }
-  const std::deque<RecordedSignal>& signals() const { return signals_; }
-
- private:
-  sc_core::sc_time until_;
-  std::deque<RecordedSignal> signals_;  // stable addresses
-};
 
 // The accelerator clock: cycles counted from the start of the current pass, and waits of whole
 // cycles. There is no toggling signal: nothing would be sensitive to it but idle processes.
@@ -82,6 +57,11 @@ class ClockDomain : public sc_core::sc_module {
   sc_core::sc_time cycles(std::int64_t n) const { return static_cast<double>(n) * period_; }
   // The time of cycle `n` of the current pass.
   sc_core::sc_time time_of(std::int64_t n) const { return origin_ + cycles(n); }
+  // The time of cycle `n` of the current pass counted from now (equal to time_of() but for
+  // the rounding of a period that is not a whole number of time resolution units).
+  sc_core::sc_time from_now(std::int64_t n) const {
+    return sc_core::sc_time_stamp() + cycles(n - cycle());
+  }
 
  private:
   sc_core::sc_time period_;
@@ -135,16 +115,22 @@ class ElementUnit : public sc_core::sc_module {
   bool leaving(std::int64_t cycle, std::uint64_t& position);
   bool empty() const { return pipeline_.empty(); }
   std::int64_t free_at() const { return free_at_; }
-  void record(RecordedSignal* busy) { busy_ = busy; }
   std::uint64_t accepted() const { return accepted_; }
   void reset();
+  void trace(tlmlib::TraceSchedule& schedule, const ClockDomain& clock);
+
+  // Trace: the unit's input stage is taken (II cycles per element), and the elements in its
+  // pipeline.
+  tlmlib::TraceSignal busy{"busy", tlmlib::TraceSignal::Shows::any};
+  tlmlib::TraceSignal in_flight{"in_flight"};
 
  private:
   std::int64_t depth_, ii_;
   std::int64_t free_at_ = 0;
   std::deque<std::pair<std::int64_t, std::uint64_t>> pipeline_;  // (leaves in cycle, position)
   std::uint64_t accepted_ = 0;
-  RecordedSignal* busy_ = nullptr;  // an element in the pipeline
+  tlmlib::TraceSchedule* trace_ = nullptr;
+  const ClockDomain* clock_ = nullptr;
 };
 
 // One accumulator bank: a read-modify-write pipeline of A cycles behind one port.
@@ -157,15 +143,15 @@ class AccumulatorBank : public sc_core::sc_module {
   std::int64_t start_update(std::uint32_t point, std::int64_t cycle);
   std::uint64_t updates() const { return updates_; }
   void reset() { port_ = issue::BankPort{}; }
-  // Tracing: busy while a read-modify-write is in flight; `flush` ends the last interval.
-  void record(RecordedSignal* busy, const ClockDomain* clock) { busy_ = busy, clock_ = clock; }
-  void flush();
+  void trace(tlmlib::TraceSchedule& schedule, const ClockDomain& clock);
+
+  // Trace: a read-modify-write is in the bank's adder pipeline.
+  tlmlib::TraceSignal busy{"busy", tlmlib::TraceSignal::Shows::any};
 
  private:
   std::int64_t adder_;
-  RecordedSignal* busy_ = nullptr;
+  tlmlib::TraceSchedule* trace_ = nullptr;
   const ClockDomain* clock_ = nullptr;
-  std::int64_t busy_until_ = -1;
   issue::BankPort port_;  // the port's actual use, as opposed to the scoreboard's reservations
   std::uint64_t updates_ = 0;
 };
@@ -235,7 +221,7 @@ class IssueStage : public sc_core::sc_module {
   // of the previous step.
   void start(const ElementEnds& ends, std::size_t steps = 1, bool streaming = false);
   const sc_core::sc_event& done() const { return done_; }
-  void record(RecordedSignal* issued, RecordedSignal* stall) { issued_ = issued, stall_ = stall; }
+  void trace(tlmlib::TraceSchedule& schedule) { trace_ = &schedule; }
   const StallCycles& stalls(std::size_t step = 0) const { return stalls_[step]; }
   std::int64_t first_issue_cycle(std::size_t step = 0) const { return first_issue_[step]; }
   std::int64_t last_issue_cycle(std::size_t step = 0) const { return last_issue_[step]; }
@@ -253,8 +239,12 @@ class IssueStage : public sc_core::sc_module {
   bool streaming_ = false;
   std::vector<StallCycles> stalls_;  // per step, counted for the step of the waiting element
   std::vector<std::int64_t> first_issue_, last_issue_;
-  RecordedSignal* issued_ = nullptr;  // elements issued in the cycle
-  RecordedSignal* stall_ = nullptr;   // the cycle's stall cause (issue::Block)
+  tlmlib::TraceSchedule* trace_ = nullptr;
+
+ public:
+  // Trace: elements issued in the cycle, and the cycle's stall cause (issue::Block's code).
+  tlmlib::TraceSignal issued{"issued"};
+  tlmlib::TraceSignal stall_cause{"stall_cause"};
 };
 
 // The spatial fabric (paper Fig. 4): a circuit per element, all starting together, and per
@@ -285,7 +275,9 @@ class NodeUpdateUnit : public sc_core::sc_module {
   const char* kind() const override { return "NodeUpdateUnit"; }
   // Integrates `points` from a thread; returns the cycles until the last one left.
   std::uint64_t run(std::size_t points);
-  void record(RecordedSignal* busy) { busy_ = busy; }
+  void trace(tlmlib::TraceSchedule& schedule) { trace_ = &schedule; }
+  // Trace: a point is in the unit's lanes.
+  tlmlib::TraceSignal busy{"busy", tlmlib::TraceSignal::Shows::any};
   // What run() will take, for the report before the first step.
   std::uint64_t cycles_for(std::size_t points) const;
 
@@ -315,7 +307,7 @@ class NodeUpdateUnit : public sc_core::sc_module {
   std::int64_t previous_step_last_entry_ = -1;  // a step's first entry comes after it
   std::vector<std::int64_t> step_end_;
   sc_core::sc_event wake_, done_;
-  RecordedSignal* busy_ = nullptr;
+  tlmlib::TraceSchedule* trace_ = nullptr;
 };
 
 // The compute side as a whole: what the controller starts and waits for.
@@ -348,13 +340,10 @@ class ComputeEngine : public sc_core::sc_module {
   ElementEnds ends_;
   std::size_t points_ = 0;
   std::vector<std::uint32_t> degree_;
-  std::unique_ptr<SignalRecorder> recorder_;
-  RecordedSignal* node_update_busy_ = nullptr;
 
  public:
-  // Records the units', banks', issue stage's and node-update unit's signals before `until`.
-  void record_signals(sc_core::sc_time until);
-  const SignalRecorder* signals() const { return recorder_.get(); }
+  // Traces the units', banks', issue stage's and node-update unit's signals.
+  void trace(tlmlib::TraceSchedule& schedule);
 };
 
 }  // namespace rheosim::hw::structural

@@ -25,6 +25,9 @@ using Ends = std::vector<std::pair<std::uint32_t, std::uint32_t>>;
 struct Reference {
   std::uint64_t elements_cycles = 0, accumulate_cycles = 0, issue_span_cycles = 0;
   std::uint64_t memory_port = 0, raw_hazard = 0, bank_conflict = 0;
+  std::vector<std::uint64_t> unit_elements;          // elements each unit took
+  std::vector<std::set<std::uint64_t>> port_claims;  // cycles each bank's port started an update
+  std::vector<int> stall_cause;                      // per cycle: 0 none, 1 port, 2 RAW, 3 bank
 };
 
 inline Reference brute_force(const Ends& ends, std::size_t points, const AcceleratorConfig& c) {
@@ -36,6 +39,7 @@ inline Reference brute_force(const Ends& ends, std::size_t points, const Acceler
   std::vector<std::uint64_t> point_last_done(points, 0);           // the last update's adder exit
   std::vector<std::set<std::uint64_t>> port_claims(B);  // every cycle a bank's port was used
   Reference r;
+  r.unit_elements.assign(c.element_units, 0);
   std::uint64_t last_issue = 0, last_done = 0;
   std::size_t next = 0;
   for (std::uint64_t cycle = 0; next < ends.size(); ++cycle) {
@@ -66,6 +70,7 @@ inline Reference brute_force(const Ends& ends, std::size_t points, const Acceler
       point_last_done[e] = end_update + A;
       last_done = std::max({last_done, start_update + A, end_update + A});
       unit_busy_until[unit] = cycle + II;
+      ++r.unit_elements[unit];
       reads += 2;
       last_issue = cycle;
       ++next;
@@ -73,7 +78,9 @@ inline Reference brute_force(const Ends& ends, std::size_t points, const Acceler
     r.memory_port += cause == 1;
     r.raw_hazard += cause == 2;
     r.bank_conflict += cause == 3;
+    r.stall_cause.push_back(cause);
   }
+  r.port_claims = std::move(port_claims);
   r.elements_cycles = last_issue + D;
   r.accumulate_cycles = last_done - r.elements_cycles;
   r.issue_span_cycles = last_issue + II;

@@ -17,6 +17,7 @@
 #include "sw/scenario/scenario_file.hpp"
 #include "tests/hw/random_tables.hpp"
 #include "tests/support/rheosim_cli.hpp"
+#include "tests/support/vcd_reader.hpp"
 
 namespace rheosim::testing {
 namespace {
@@ -232,58 +233,28 @@ TEST(TimingModels, StreamingOnTheSpatialFabricIsRefused) {
 namespace rheosim::testing {
 namespace {
 
-// A VCD file as signal name ("scope.name") -> changes (time in ps, value).
-std::map<std::string, std::vector<std::pair<std::uint64_t, std::uint64_t>>> read_vcd(
-    const std::string& path) {
-  std::ifstream in(path);
-  std::map<std::string, std::string> names;  // id -> scope.name
-  std::map<std::string, std::vector<std::pair<std::uint64_t, std::uint64_t>>> signals;
-  std::string line, scope;
-  std::uint64_t now = 0;
-  while (std::getline(in, line)) {
-    std::istringstream words(line);
-    std::string first;
-    words >> first;
-    if (first == "$scope") {
-      std::string kind;
-      words >> kind >> scope;
-    } else if (first == "$var") {
-      std::string type, width, id, name;
-      words >> type >> width >> id >> name;
-      names[id] = scope + "." + name;
-    } else if (!first.empty() && first[0] == '#') {
-      now = std::stoull(first.substr(1));
-    } else if (!first.empty() && first[0] == 'b') {
-      std::string id;
-      words >> id;
-      signals[names[id]].emplace_back(now, std::stoull(first.substr(1), nullptr, 2));
-    } else if (!first.empty() && (first[0] == '0' || first[0] == '1') &&
-               names.count(first.substr(1))) {
-      signals[names[first.substr(1)]].emplace_back(now, first[0] == '1' ? 1 : 0);
-    }
-  }
-  return signals;
-}
-
 TEST(TimingModels, StructuralTraceHoldsTheModulesSignals) {
   const std::string dir = test_temp_dir();
   const std::string vcd = dir + "/structural.vcd";
   const std::string cmd = std::string(RHEOSIM_EXE) + " run " + kScenarios +
                           "/push_release.json -q --out " + dir + "/structural_trace --vcd " + vcd +
                           " --set accelerator.model=structural --set accelerator.banks=7"
-                          " --set accelerator.node_read_ports=9 --set time.duration_s=0.001"
-                          " --set trace.window_s=0.0005";
+                          " --set accelerator.node_read_ports=9"
+                          " --set accelerator.initiation_interval=2 --set time.duration_s=0.005"
+                          " --set trace.window_s=0.01";
   const CommandResult r = run_command(cmd);
   ASSERT_EQ(r.exit_code, 0) << r.output;
   std::ifstream report_file(dir + "/structural_trace/report.json");
   const nlohmann::json report = nlohmann::json::parse(report_file);
-  const auto signals = read_vcd(vcd);
+  const VcdSignals signals = read_vcd(vcd);
   // A busy signal per unit and per bank. Nine read ports feed four elements a cycle, which
-  // the first free units (in index order) take: units 0 to 3 work, the others never do.
+  // the first free units (in index order) take: with II = 2, units 0 to 7 work, the others
+  // never do.
   std::size_t units = 0, banks = 0, working_units = 0;
   for (const auto& [name, changes] : signals) {
-    const bool unit = name.find("soc.accelerator.compute.unit_") == 0;
-    const bool bank = name.find("soc.accelerator.compute.fabric.bank_") == 0;
+    const bool unit = name.rfind("soc.accelerator.compute.unit_", 0) == 0 &&
+                      name.find(".busy") != std::string::npos;
+    const bool bank = name.rfind("soc.accelerator.compute.fabric.bank_", 0) == 0;
     units += unit;
     banks += bank;
     if (unit) working_units += changes.size() > 1;
@@ -294,35 +265,61 @@ TEST(TimingModels, StructuralTraceHoldsTheModulesSignals) {
   EXPECT_EQ(units, 16u);
   EXPECT_EQ(banks, 7u);
   EXPECT_GE(working_units, 1u);
-  EXPECT_LE(working_units, 4u);
-  EXPECT_GT(signals.at("soc.accelerator.compute.unit_0.busy").size(), 2u);
+  EXPECT_LE(working_units, 8u);
+  // The first step's force pass: from the first unit taking an element to the node update.
+  const auto& node_update = signals.at("soc.accelerator.compute.node_update.busy");
+  const std::vector<std::uint64_t> node_update_starts = vcd_rises(node_update);
+  ASSERT_FALSE(node_update_starts.empty());
+  const std::uint64_t pass_end = node_update_starts.front();
+  std::uint64_t pass_start = pass_end;
+  for (const auto& [name, changes] : signals)
+    if (name.rfind("soc.accelerator.compute.unit_", 0) == 0 &&
+        name.find(".busy") != std::string::npos)
+      for (std::uint64_t t : vcd_rises(changes))
+        pass_start = std::min(pass_start, t);
+  const std::uint64_t period_ps = 5000;  // 2e8 Hz
+  // Every element occupies a unit for II cycles.
+  std::uint64_t unit_busy_ps = 0;
+  for (std::size_t u = 0; u < 16; ++u)
+    unit_busy_ps +=
+        vcd_integral(signals.at("soc.accelerator.compute.unit_" + std::to_string(u) + ".busy"),
+                     pass_start, pass_end);
+  EXPECT_EQ(unit_busy_ps, report["lattice"]["elements"].get<std::uint64_t>() * 2 * period_ps);
   // By value: the stall-cause waveform of the first step, integrated over time, gives the
   // report's stall cycles per step for each cause (every step has the same timing).
   const auto& stall = signals.at("soc.accelerator.compute.issue.stall_cause");
-  const auto& node_update = signals.at("soc.accelerator.compute.node_update.busy");
-  ASSERT_FALSE(node_update.empty());
-  std::uint64_t first_node_update = 0;
-  for (const auto& [t, v] : node_update)
-    if (v == 1) {
-      first_node_update = t;
-      break;
-    }
-  const double period_ps = 1e12 / 2e8;
-  std::map<std::uint64_t, double> cycles_by_cause;
-  for (std::size_t i = 0; i + 1 < stall.size() && stall[i + 1].first <= first_node_update; ++i)
-    cycles_by_cause[stall[i].second] +=
-        static_cast<double>(stall[i + 1].first - stall[i].first) / period_ps;
+  std::map<std::uint64_t, std::uint64_t> cycles_by_cause;
+  for (std::size_t i = 0; i + 1 < stall.size() && stall[i + 1].first <= pass_end; ++i)
+    cycles_by_cause[stall[i].second] += (stall[i + 1].first - stall[i].first) / period_ps;
   const auto& expected = report["hw"]["stall_cycles"];
   EXPECT_GT(expected["memory_port"].get<double>() + expected["bank_conflict"].get<double>(), 0.0);
-  EXPECT_DOUBLE_EQ(cycles_by_cause[1], expected["memory_port"].get<double>());
-  EXPECT_DOUBLE_EQ(cycles_by_cause[2], expected["raw_hazard"].get<double>());
-  EXPECT_DOUBLE_EQ(cycles_by_cause[3], expected["bank_conflict"].get<double>());
+  EXPECT_EQ(cycles_by_cause[1], expected["memory_port"].get<std::uint64_t>());
+  EXPECT_EQ(cycles_by_cause[2], expected["raw_hazard"].get<std::uint64_t>());
+  EXPECT_EQ(cycles_by_cause[3], expected["bank_conflict"].get<std::uint64_t>());
   // The node update is busy for its cycles per step: the first pulse after the initial value.
   ASSERT_GE(node_update.size(), 3u);
   EXPECT_EQ(node_update[1].second, 1u);
   EXPECT_EQ(node_update[2].second, 0u);
-  EXPECT_DOUBLE_EQ(static_cast<double>(node_update[2].first - node_update[1].first) / period_ps,
+  EXPECT_DOUBLE_EQ(static_cast<double>(node_update[2].first - node_update[1].first) /
+                       static_cast<double>(period_ps),
                    report["hw"]["cycles_by_phase"]["node_update"].get<double>());
+  // The interrupt rises once per command, when the command ends; the whole run is in the
+  // window: a LOAD, then at least a RUN per haptic period (1 kHz for 5 ms).
+  const auto& busy = signals.at("soc.accelerator.busy");
+  const std::vector<std::uint64_t> irq_rises = vcd_rises(signals.at("soc.irq"));
+  std::vector<std::uint64_t> command_ends;
+  for (std::size_t i = 1; i < busy.size(); ++i)
+    if (busy[i].second == 0 && busy[i - 1].second == 1) command_ends.push_back(busy[i].first);
+  EXPECT_EQ(vcd_rises(busy).size(), command_ends.size());
+  EXPECT_GE(command_ends.size(), 6u);
+  EXPECT_EQ(irq_rises, command_ends);
+  // The DMA is on the bus only while a command runs; the host is on it too.
+  const auto& dma = signals.at("soc.dma_traffic.transfer");
+  const std::vector<std::uint64_t> dma_starts = vcd_rises(dma);
+  EXPECT_GE(dma_starts.size(), command_ends.size());
+  for (std::uint64_t t : dma_starts)
+    EXPECT_EQ(vcd_value_at(busy, t), 1u) << "DMA transfer at " << t << " ps outside a command";
+  EXPECT_GT(vcd_rises(signals.at("soc.host_traffic.transfer")).size(), command_ends.size());
 }
 
 }  // namespace

@@ -1,0 +1,90 @@
+#pragma once
+
+// Waveform traces of real signals (sc_trace, VCD for GTKWave) from models that know their
+// changes ahead of simulated time.
+//
+// A loosely timed model often decides now what happens later: an element unit that takes an
+// element in cycle c is busy until c + II, a bus transfer of an initiator that runs ahead of
+// the kernel (temporal decoupling) occupies the bus from t0 to t1. Such a model announces the
+// change instead of waking for it; a TraceSchedule writes the signal at that time from its one
+// process, so SystemC's trace writer sees the signal change when it does. Nothing of this
+// exists unless a trace is asked for: the models hold a null schedule and pay one comparison.
+
+#include <cstdint>
+#include <memory>
+#include <queue>
+#include <string>
+#include <vector>
+
+#include <systemc>
+
+namespace rheosim::tlmlib {
+
+// A traced signal. With `Shows::value` it holds what set() and add() make it; with
+// `Shows::any` it is 1 while at least one pulse() covers the time (overlapping pulses of a
+// pipeline count once).
+class TraceSignal : public sc_core::sc_signal<sc_dt::uint64> {
+ public:
+  enum class Shows { value, any };
+  explicit TraceSignal(const char* name, Shows shows = Shows::value)
+      : sc_signal(name), shows_(shows) {}
+  const char* kind() const override { return "TraceSignal"; }
+
+ private:
+  friend class TraceSchedule;
+  Shows shows_;
+  std::int64_t level_ = 0;  // the value being built, or the pulses covering the time
+};
+
+class TraceSchedule : public sc_core::sc_module {
+ public:
+  // The trace goes to `path` (written as the simulation runs, under a temporary name renamed
+  // to `path` by close()); changes at or after `until` are not recorded, and the file is
+  // closed at the first one, so the rest of the run costs nothing. Throws std::runtime_error
+  // naming the file if it cannot be created.
+  TraceSchedule(const sc_core::sc_module_name& name, const std::string& path,
+                sc_core::sc_time until);
+  ~TraceSchedule() override;
+  const char* kind() const override { return "TraceSchedule"; }
+
+  // Declares a signal under its dotted hierarchical name, `width` bits wide (before the
+  // simulation starts).
+  void trace(const TraceSignal& signal, const std::string& name, unsigned width);
+  // A signal someone else writes (an interrupt line), traced as it is.
+  void trace(const sc_core::sc_signal_in_if<bool>& signal, const std::string& name);
+
+  // Changes at time `at` (now or later; of changes for one time, the last announced is the
+  // final value).
+  void set(TraceSignal& signal, const sc_core::sc_time& at, std::uint64_t value);
+  void add(TraceSignal& signal, const sc_core::sc_time& at, std::int64_t delta);
+  void pulse(TraceSignal& signal, const sc_core::sc_time& from, const sc_core::sc_time& to) {
+    add(signal, from, 1);
+    add(signal, to, -1);
+  }
+  const sc_core::sc_time& until() const { return until_; }
+
+  // Ends the trace: closes the file and gives it its name. Throws std::runtime_error naming
+  // the file if the rename fails. Called again, does nothing.
+  void close();
+
+ private:
+  struct Change {
+    sc_core::sc_time at;
+    std::uint64_t order;
+    TraceSignal* signal;
+    std::int64_t value;
+    bool relative;
+    bool operator>(const Change& o) const { return at != o.at ? at > o.at : order > o.order; }
+  };
+  void schedule(TraceSignal& signal, const sc_core::sc_time& at, std::int64_t value, bool relative);
+  void apply_method();
+
+  std::string path_, partial_;  // partial_ + ".vcd" is the file SystemC writes
+  sc_core::sc_time until_;
+  sc_core::sc_trace_file* file_ = nullptr;
+  std::priority_queue<Change, std::vector<Change>, std::greater<>> changes_;
+  std::uint64_t order_ = 0;
+  sc_core::sc_event wake_;
+};
+
+}  // namespace rheosim::tlmlib
