@@ -226,6 +226,7 @@ void Accelerator::account_force_passes(std::uint64_t passes, bool with_node_upda
   stats_.stalls.raw_hazard += passes * timing_.stalls.raw_hazard;
   stats_.stalls.bank_conflict += passes * timing_.stalls.bank_conflict;
   stats_.stalls.operand_wait += passes * timing_.stalls.operand_wait;
+  stats_.stalls.backpressure += passes * timing_.stalls.backpressure;
 }
 
 void Accelerator::charge_streaming_run(std::size_t steps) {
@@ -262,6 +263,7 @@ void Accelerator::account_measured_pass(const StepTiming& pass, bool with_node_u
   stats_.stalls.raw_hazard += pass.stalls.raw_hazard;
   stats_.stalls.bank_conflict += pass.stalls.bank_conflict;
   stats_.stalls.operand_wait += pass.stalls.operand_wait;
+  stats_.stalls.backpressure += pass.stalls.backpressure;
 }
 
 ComputeStatus Accelerator::structural_force_pass() {

@@ -84,6 +84,15 @@ void AcceleratorConfig::validate() const {
   range("drive_capacity_steps", drive_capacity_steps, 1, 1u << 30);
   range("dma_burst_bytes", dma_burst_bytes, 8, 1u << 20);
   if (dma_burst_bytes % 8 != 0) bad("dma_burst_bytes", "must be a multiple of 8, at least 8");
+  range("result_fifo_depth", result_fifo_depth, 0, kMaxResultFifoDepth);
+  if (result_fifo_depth > 0 && model != TimingModel::structural)
+    bad("result_fifo_depth",
+        "a finite result FIFO (and its backpressure) is modelled by accelerator.model = "
+        "structural only; use it, or result_fifo_depth = 0 (unbounded)");
+  if (result_fifo_depth > 0 && fabric == Fabric::spatial)
+    bad("result_fifo_depth",
+        "the result FIFO feeds the banked fabric (the spatial fabric has an adder network per "
+        "point); use result_fifo_depth = 0 with fabric = spatial");
   if (overlap == Overlap::streaming && fabric == Fabric::spatial)
     bad("overlap",
         "streaming is modelled for the banked fabric only (the spatial fabric's adder networks "

@@ -108,6 +108,7 @@ hw::AcceleratorStats since(const hw::AcceleratorStats& now, const hw::Accelerato
   d.stalls.raw_hazard -= then.stalls.raw_hazard;
   d.stalls.bank_conflict -= then.stalls.bank_conflict;
   d.stalls.operand_wait -= then.stalls.operand_wait;
+  d.stalls.backpressure -= then.stalls.backpressure;
   return d;
 }
 
@@ -131,6 +132,7 @@ nlohmann::json accelerator_settings(const PlatformConfig& c) {
           {"initiation_interval", a.initiation_interval},
           {"adder_latency_cycles", a.adder_latency_cycles},
           {"banks", a.banks},
+          {"result_fifo_depth", a.result_fifo_depth},
           {"node_update_lanes", a.node_update_lanes},
           {"clock_hz", a.clock_hz},
           {"number_format", hw::to_string(a.number_format)}};
@@ -323,6 +325,7 @@ nlohmann::json run_cosim(const Scenario& scenario, const PlatformConfig& config,
           {"bank_conflict", static_cast<double>(st.stalls.bank_conflict) / done_steps},
           {"memory_port", static_cast<double>(st.stalls.memory_port) / done_steps},
           {"operand_wait", static_cast<double>(st.stalls.operand_wait) / done_steps},
+          {"backpressure", static_cast<double>(st.stalls.backpressure) / done_steps},
           {"bus", per_step_cycles(seconds(dma_port.waiting))}}},
         {"force_pass_timing",
          {{"elements_cycles", timing.elements_cycles},

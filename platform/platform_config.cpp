@@ -90,6 +90,7 @@ PlatformConfig read_platform_config(const ConfigObject& root) {
     a.adder_latency_cycles = count(c, "adder_latency_cycles", a.adder_latency_cycles, 1);
     a.banks = count(c, "banks", a.banks, 1);
     a.node_read_ports = count(c, "node_read_ports", a.node_read_ports, 0);
+    a.result_fifo_depth = count(c, "result_fifo_depth", a.result_fifo_depth, 0);
     a.node_update_lanes = count(c, "node_update_lanes", a.node_update_lanes, 1);
     a.node_update_latency_cycles =
         count(c, "node_update_latency_cycles", a.node_update_latency_cycles, 1);

@@ -111,6 +111,42 @@ void AccumulatorBank::trace(tlmlib::TraceSchedule& schedule, const ClockDomain& 
   clock_ = &clock;
 }
 
+// --- ResultFifo
+
+ResultFifo::ResultFifo(const sc_core::sc_module_name& name, std::uint32_t depth)
+    : sc_module(name), depth_(depth) {}
+
+bool ResultFifo::full_at(std::int64_t enter) {
+  if (depth_ == 0) return false;
+  while (!reserved_.empty() && reserved_.top() <= enter)
+    reserved_.pop();
+  return reserved_.size() >= depth_;
+}
+
+void ResultFifo::enter(std::int64_t cycle, std::int64_t leave) {
+  if (trace_) {
+    trace_->add(fill, clock_->from_now(cycle), 1);
+    trace_->add(fill, clock_->from_now(leave), -1);
+  }
+  if (depth_ == 0) return;
+  while (!held_.empty() && held_.top() <= cycle)
+    held_.pop();
+  if (held_.size() >= depth_)
+    collision(std::string(name()) + ": a result arrived in cycle " + std::to_string(cycle) +
+              " with all " + std::to_string(depth_) + " entries taken");
+  held_.push(leave);
+}
+
+void ResultFifo::reset() {
+  reserved_ = Leaving();
+  held_ = Leaving();
+}
+
+void ResultFifo::trace(tlmlib::TraceSchedule& schedule, const ClockDomain& clock) {
+  trace_ = &schedule;
+  clock_ = &clock;
+}
+
 // --- AccumulationFabric
 
 AccumulationFabric::AccumulationFabric(const sc_core::sc_module_name& name,
@@ -118,6 +154,7 @@ AccumulationFabric::AccumulationFabric(const sc_core::sc_module_name& name,
                                        sc_core::sc_vector<ElementUnit>& units)
     : sc_module(name),
       scoreboard("scoreboard"),
+      fifo("fifo", config.result_fifo_depth),
       banks("bank", config.fabric == Fabric::banked ? config.banks : 0,
             [&](const char* n, std::size_t) {
               return new AccumulatorBank(n, config.adder_latency_cycles);
@@ -155,6 +192,7 @@ void AccumulationFabric::begin_pass(const ElementEnds& ends, std::size_t points,
     u.reset();
   for (AccumulatorBank& b : banks)
     b.reset();
+  fifo.reset();
   if (ends.empty() && !streaming) done_.notify(sc_core::SC_ZERO_TIME);
 }
 
@@ -163,8 +201,10 @@ issue::Block AccumulationFabric::reserve(std::uint32_t start, std::uint32_t end,
   const issue::UpdateCycles t = issue::update_cycles(start, end, config_.banks, cycle);
   if (points_.blocked(start, end, t)) return issue::Block::raw_hazard;
   if (reserved_.blocked(start, end, t)) return issue::Block::bank_conflict;
+  if (fifo.full_at(t.start_point)) return issue::Block::backpressure;
   points_.claim(start, end, t);
   reserved_.claim(start, end, t);
+  fifo.reserve(t.end_point + config_.adder_latency_cycles);
 
   return issue::Block::none;
 }
@@ -185,6 +225,8 @@ void AccumulationFabric::results_method() {
       const std::size_t step = position / K;
       const auto [s, e] = (*ends_)[position % K];
       const issue::UpdateCycles t = issue::update_cycles(s, e, B, now);
+      // The result waits in the FIFO until its last update is written back.
+      fifo.enter(now, t.end_point + config_.adder_latency_cycles);
       for (const auto& [point, cycle] : {std::pair{s, t.start_point}, std::pair{e, t.end_point}}) {
         if (point_retires_[point] > cycle)
           collision(std::string(name()) + ": point " + std::to_string(point) +
@@ -272,6 +314,7 @@ void IssueStage::issue_thread() {
       if (stall == issue::Block::raw_hazard) ++stalls.raw_hazard;
       if (stall == issue::Block::bank_conflict) ++stalls.bank_conflict;
       if (stall == issue::Block::operand_wait) ++stalls.operand_wait;
+      if (stall == issue::Block::backpressure) ++stalls.backpressure;
       if (taken > 0) results_.expect_results(D);
       if (trace_) {
         trace_->set(issued, clock_.from_now(cycle), taken);
@@ -510,6 +553,11 @@ void ComputeEngine::trace(tlmlib::TraceSchedule& schedule) {
   for (AccumulatorBank& b : fabric.banks) {
     b.trace(schedule, clock);
     schedule.trace(b.busy, b.busy.name(), 1);
+  }
+  if (config_.fabric == Fabric::banked) {
+    // At most every result of a pass: 2^23 elements.
+    fabric.fifo.trace(schedule, clock);
+    schedule.trace(fabric.fifo.fill, fabric.fifo.fill.name(), 24);
   }
   issue.trace(schedule);
   schedule.trace(issue.issued, issue.issued.name(), 13);

@@ -6,7 +6,8 @@
 //   IssueStage ──reads──> PointMemory (R read ports)
 //       │  asks ─────────> AccumulationFabric scoreboard (RAW per point, one port per bank)
 //       └─ dispatches ───> ElementUnit[P] (D-deep pipelines, one element every II cycles)
-//                             └─ results ──> AccumulationFabric: AccumulatorBank[B] (A-cycle
+//                             └─ results ──> AccumulationFabric: ResultFifo (F entries, or
+//                                            unbounded) -> AccumulatorBank[B] (A-cycle
 //                                            read-modify-write pipelines, one port each)
 //   NodeUpdateUnit (Q lanes, its latency), after the last sum retires.
 //
@@ -156,6 +157,39 @@ class AccumulatorBank : public sc_core::sc_module {
   std::uint64_t updates_ = 0;
 };
 
+// The FIFO between the element units and the banks (accelerator.result_fifo_depth entries;
+// 0: unbounded). A result takes an entry when it leaves its unit's pipeline and holds it until
+// both of its read-modify-writes are written back (the adders read their operand from it).
+// The issue stage reserves the entry when it issues the element, as it reserves the bank
+// ports, so a result never finds the FIFO full: the element waits instead, and the units with
+// it (stall cause backpressure). Where the results arrive, the FIFO checks that it never holds
+// more than its depth.
+class ResultFifo : public sc_core::sc_module {
+ public:
+  ResultFifo(const sc_core::sc_module_name& name, std::uint32_t depth);
+  const char* kind() const override { return "ResultFifo"; }
+  // Scoreboard: would a result that enters in cycle `enter` find the FIFO full? Calls come in
+  // issue order, so `enter` never decreases.
+  bool full_at(std::int64_t enter);
+  void reserve(std::int64_t leave) {
+    if (depth_ > 0) reserved_.push(leave);
+  }
+  // A result enters in `cycle` and leaves in `leave`.
+  void enter(std::int64_t cycle, std::int64_t leave);
+  void reset();
+  void trace(tlmlib::TraceSchedule& schedule, const ClockDomain& clock);
+
+  // Trace: results in the FIFO.
+  tlmlib::TraceSignal fill{"fill"};
+
+ private:
+  using Leaving = std::priority_queue<std::int64_t, std::vector<std::int64_t>, std::greater<>>;
+  std::uint32_t depth_;
+  Leaving reserved_, held_;  // when each reserved entry, each held result, leaves
+  tlmlib::TraceSchedule* trace_ = nullptr;
+  const ClockDomain* clock_ = nullptr;
+};
+
 // The issue stage's questions to the fabric: may an element whose start-point update begins
 // in `cycle` go, and if so reserve what it will use.
 class FabricScoreboardIf : public virtual sc_core::sc_interface {
@@ -170,6 +204,7 @@ class NodeUpdateUnit;
 class AccumulationFabric : public sc_core::sc_module, public FabricScoreboardIf {
  public:
   sc_core::sc_export<FabricScoreboardIf> scoreboard;
+  ResultFifo fifo;
   sc_core::sc_vector<AccumulatorBank> banks;
 
   AccumulationFabric(const sc_core::sc_module_name& name, const AcceleratorConfig& config,

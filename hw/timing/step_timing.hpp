@@ -16,12 +16,16 @@ struct StallCycles {
   std::uint64_t raw_hazard = 0;     // a point still has an update in an adder
   std::uint64_t bank_conflict = 0;  // a bank's port is taken in the update cycle
   std::uint64_t operand_wait = 0;   // streaming: a point's previous node update not yet written
-  std::uint64_t total() const { return memory_port + raw_hazard + bank_conflict + operand_wait; }
+  std::uint64_t backpressure = 0;   // structural: the result FIFO would be full (fifo depth > 0)
+  std::uint64_t total() const {
+    return memory_port + raw_hazard + bank_conflict + operand_wait + backpressure;
+  }
   StallCycles& operator+=(const StallCycles& o) {
     memory_port += o.memory_port;
     raw_hazard += o.raw_hazard;
     bank_conflict += o.bank_conflict;
     operand_wait += o.operand_wait;
+    backpressure += o.backpressure;
     return *this;
   }
 };

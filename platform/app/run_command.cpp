@@ -61,9 +61,13 @@ void print_report(const nlohmann::json& r, const std::string& out_dir, const std
   const auto& stalls = hw["stall_cycles"];
   std::printf(
       "  element units: utilisation %.3f; stall cycles per step: RAW %.0f, bank %.0f, port %.0f, "
-      "bus %.0f\n",
+      "bus %.0f",
       num(hw["element_unit_utilization"]), num(stalls["raw_hazard"]), num(stalls["bank_conflict"]),
       num(stalls["memory_port"]), num(stalls["bus"]));
+  // Only a finite result FIFO (structural model) holds the units back.
+  if (num(stalls["backpressure"]) > 0)
+    std::printf(", backpressure %.0f", num(stalls["backpressure"]));
+  std::printf("\n");
   std::printf("  bus: %.0f bytes per step, utilisation %.3f\n", num(bus["bytes_per_step"]),
               num(bus["utilization"]));
   std::printf(

@@ -33,6 +33,7 @@ enum class Block : std::uint8_t {
   raw_hazard = 2,
   bank_conflict = 3,
   operand_wait = 4,  // streaming overlap: a point's node update of the previous step not done
+  backpressure = 5,  // structural model: the result FIFO would be full when the result leaves
 };
 
 inline const char* to_string(Block block) {
@@ -45,6 +46,8 @@ inline const char* to_string(Block block) {
       return "bank_conflict";
     case Block::operand_wait:
       return "operand_wait";
+    case Block::backpressure:
+      return "backpressure";
     default:
       return "none";
   }

@@ -24,10 +24,10 @@ using Ends = std::vector<std::pair<std::uint32_t, std::uint32_t>>;
 // skips a cycle.
 struct Reference {
   std::uint64_t elements_cycles = 0, accumulate_cycles = 0, issue_span_cycles = 0;
-  std::uint64_t memory_port = 0, raw_hazard = 0, bank_conflict = 0;
+  std::uint64_t memory_port = 0, raw_hazard = 0, bank_conflict = 0, backpressure = 0;
   std::vector<std::uint64_t> unit_elements;          // elements each unit took
   std::vector<std::set<std::uint64_t>> port_claims;  // cycles each bank's port started an update
-  std::vector<int> stall_cause;                      // per cycle: 0 none, 1 port, 2 RAW, 3 bank
+  std::vector<int> stall_cause;  // per cycle: 0 none, 1 port, 2 RAW, 3 bank, 5 result FIFO
 };
 
 inline Reference brute_force(const Ends& ends, std::size_t points, const AcceleratorConfig& c) {
@@ -38,6 +38,10 @@ inline Reference brute_force(const Ends& ends, std::size_t points, const Acceler
   std::vector<std::uint64_t> unit_busy_until(c.element_units, 0);  // free when <= cycle
   std::vector<std::uint64_t> point_last_done(points, 0);           // the last update's adder exit
   std::vector<std::set<std::uint64_t>> port_claims(B);  // every cycle a bank's port was used
+  // The result FIFO (depth F, 0 unbounded): every result's (enter, leave) cycles; a result
+  // holds its entry from leaving the pipeline until its last update is written back.
+  const std::uint64_t F = c.result_fifo_depth;
+  std::vector<std::pair<std::uint64_t, std::uint64_t>> fifo_entries;
   Reference r;
   r.unit_elements.assign(c.element_units, 0);
   std::uint64_t last_issue = 0, last_done = 0;
@@ -62,10 +66,16 @@ inline Reference brute_force(const Ends& ends, std::size_t points, const Acceler
         cause = 2;
       } else if (port_claims[s % B].count(start_update) || port_claims[e % B].count(end_update)) {
         cause = 3;
+      } else if (F > 0 && static_cast<std::uint64_t>(std::count_if(
+                              fifo_entries.begin(), fifo_entries.end(), [&](const auto& entry) {
+                                return entry.first <= start_update && start_update < entry.second;
+                              })) >= F) {
+        cause = 5;
       }
       if (cause) break;
       port_claims[s % B].insert(start_update);
       port_claims[e % B].insert(end_update);
+      fifo_entries.emplace_back(start_update, end_update + A);
       point_last_done[s] = start_update + A;
       point_last_done[e] = end_update + A;
       last_done = std::max({last_done, start_update + A, end_update + A});
@@ -78,6 +88,7 @@ inline Reference brute_force(const Ends& ends, std::size_t points, const Acceler
     r.memory_port += cause == 1;
     r.raw_hazard += cause == 2;
     r.bank_conflict += cause == 3;
+    r.backpressure += cause == 5;
     r.stall_cause.push_back(cause);
   }
   r.port_claims = std::move(port_claims);

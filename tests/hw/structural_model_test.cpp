@@ -176,3 +176,166 @@ TEST_F(StructuralModelTest, StreamingOverlapEqualsTheAnalyticModelOnRandomTables
 
 }  // namespace
 }  // namespace rheosim::hw
+
+namespace rheosim::hw {
+namespace {
+
+// accelerator.result_fifo_depth: a result holds a FIFO entry from leaving its pipeline until
+// its last update is written back; an element whose result would find the FIFO full waits.
+TEST_F(StructuralModelTest, ResultFifoBackpressureAsReasonedByHand) {
+  // One unit (II = 1, D = 1), A = 10, distinct points in distinct banks: the only hazard is
+  // the FIFO. Element k issued in cycle c holds an entry over [c + 1, c + 11). With F entries,
+  // F elements go back to back, then the next waits until the first of them has left: each
+  // group of F costs A cycles, A - F of them stalls, after the first element's group.
+  struct Expect {
+    std::uint32_t depth;
+    std::uint64_t backpressure, last_issue;
+  };
+  constexpr std::uint32_t K = 7, A = 10;
+  // F = 2: issues at 0, 1 | 10, 11 | 20, 21 | 30: 3 x 8 stalls. F = 1: issues every 10
+  // cycles: 6 x 9. F = A: an entry is free in every cycle.
+  const std::vector<Expect> expect = {{2, 3 * 8, 30}, {1, 6 * 9, 60}, {A, 0, 6}, {0, 0, 6}};
+  std::vector<Case> cases;
+  for (const Expect& x : expect) {
+    Case c;
+    c.points = 2 * K;
+    for (std::uint32_t k = 0; k < K; ++k)
+      c.ends.emplace_back(2 * k, 2 * k + 1);
+    c.config.model = TimingModel::structural;
+    c.config.element_units = 1;
+    c.config.initiation_interval = 1;
+    c.config.pipeline_depth_cycles = 1;
+    c.config.adder_latency_cycles = A;
+    c.config.banks = 64;
+    c.config.result_fifo_depth = x.depth;
+    cases.push_back(c);
+  }
+  const std::vector<Measured> measured = run_engines(cases);
+  for (std::size_t i = 0; i < cases.size(); ++i) {
+    const Expect& x = expect[i];
+    const StepTiming& t = measured[i].first;
+    const std::string what = "depth " + std::to_string(x.depth);
+    EXPECT_EQ(t.stalls.backpressure, x.backpressure) << what;
+    EXPECT_EQ(t.stalls.total(), x.backpressure) << what;
+    EXPECT_EQ(t.issue_span_cycles, x.last_issue + 1) << what;
+    EXPECT_EQ(t.elements_cycles, x.last_issue + 1) << what;  // + D
+    EXPECT_EQ(t.accumulate_cycles, A) << what;
+    expect_equal(measured[i].second, t, what + " (second pass)");
+  }
+}
+
+TEST_F(StructuralModelTest, ResultFifoAsDeepAsTheTableIsUnbounded) {
+  std::mt19937 rng(31337);
+  std::vector<Case> cases;
+  for (int i = 0; i < 100; ++i) {
+    cases.push_back(testing::random_case(rng));
+    Case& c = cases.back();
+    c.config.model = TimingModel::structural;
+    // No more results than elements can be in the FIFO.
+    c.config.result_fifo_depth = static_cast<std::uint32_t>(c.ends.size());
+  }
+  const std::vector<Measured> measured = run_engines(cases);
+  for (std::size_t i = 0; i < cases.size(); ++i) {
+    const Case& c = cases[i];
+    AcceleratorConfig unbounded = c.config;
+    unbounded.result_fifo_depth = 0;
+    unbounded.model = TimingModel::analytic;
+    const std::string what = "case " + std::to_string(i) + ": " + c.describe();
+    expect_equal(measured[i].first, banked_step_timing(c.ends, c.points, unbounded), what);
+    EXPECT_EQ(measured[i].first.stalls.backpressure, 0u) << what;
+  }
+}
+
+TEST_F(StructuralModelTest, SmallResultFifoEqualsTheBruteForceReference) {
+  std::mt19937 rng(4711);
+  std::vector<Case> cases;
+  for (int i = 0; i < 200; ++i) {
+    cases.push_back(testing::random_case(rng));
+    Case& c = cases.back();
+    c.config.model = TimingModel::structural;
+    c.config.result_fifo_depth = 1 + static_cast<std::uint32_t>(rng() % 12);
+    if (i % 2) c.config.adder_latency_cycles += 20;  // a slow fabric: results held longer
+  }
+  const std::vector<Measured> measured = run_engines(cases);
+  StallCycles seen;
+  for (std::size_t i = 0; i < cases.size(); ++i) {
+    const Case& c = cases[i];
+    const testing::Reference r = testing::brute_force(c.ends, c.points, c.config);
+    const StepTiming& s = measured[i].first;
+    const std::string what = "case " + std::to_string(i) + ": " + c.describe() +
+                             " fifo=" + std::to_string(c.config.result_fifo_depth);
+    EXPECT_EQ(s.elements_cycles, r.elements_cycles) << what;
+    EXPECT_EQ(s.accumulate_cycles, r.accumulate_cycles) << what;
+    EXPECT_EQ(s.issue_span_cycles, r.issue_span_cycles) << what;
+    EXPECT_EQ(s.stalls.memory_port, r.memory_port) << what;
+    EXPECT_EQ(s.stalls.raw_hazard, r.raw_hazard) << what;
+    EXPECT_EQ(s.stalls.bank_conflict, r.bank_conflict) << what;
+    EXPECT_EQ(s.stalls.backpressure, r.backpressure) << what;
+    expect_equal(measured[i].second, s, what + " (second pass)");
+    seen += s.stalls;
+  }
+  EXPECT_GT(seen.backpressure, 1000u);
+  EXPECT_GT(seen.raw_hazard, 100u);
+  EXPECT_GT(seen.bank_conflict, 100u);
+  EXPECT_GT(seen.memory_port, 100u);
+}
+
+}  // namespace
+}  // namespace rheosim::hw
+
+namespace rheosim::hw {
+namespace {
+
+// Streaming overlap through the result FIFO: one that holds every result of a RUN is
+// unbounded (the analytic model's steps exactly); a small one holds the units back, and the
+// FIFO's own check (never more than its depth where the results arrive) and the banks' keep
+// every hazard out.
+TEST_F(StructuralModelTest, StreamingThroughTheResultFifo) {
+  std::mt19937 rng(99);
+  std::vector<Case> cases;
+  std::vector<std::size_t> run_steps;
+  for (int i = 0; i < 60; ++i) {
+    cases.push_back(testing::random_case(rng));
+    Case& c = cases.back();
+    c.config.model = TimingModel::structural;
+    c.config.overlap = Overlap::streaming;
+    run_steps.push_back(1 + rng() % 5);
+    c.config.result_fifo_depth = i % 2
+                                     ? 1 + static_cast<std::uint32_t>(rng() % 8)
+                                     : static_cast<std::uint32_t>(c.ends.size() * run_steps.back());
+  }
+  std::vector<std::unique_ptr<structural::ComputeEngine>> engines;
+  for (std::size_t i = 0; i < cases.size(); ++i)
+    engines.push_back(std::make_unique<structural::ComputeEngine>(
+        ("engine_" + std::to_string(i)).c_str(), cases[i].config));
+  std::vector<std::vector<StepTiming>> measured(cases.size());
+  test::run_in_thread([&] {
+    for (std::size_t i = 0; i < cases.size(); ++i) {
+      engines[i]->load(cases[i].ends, cases[i].points);
+      measured[i] = engines[i]->run_streaming(run_steps[i]);
+    }
+  });
+  std::uint64_t backpressure = 0;
+  for (std::size_t i = 0; i < cases.size(); ++i) {
+    const Case& c = cases[i];
+    const std::string what = "case " + std::to_string(i) + ": " + c.describe() +
+                             " fifo=" + std::to_string(c.config.result_fifo_depth);
+    ASSERT_EQ(measured[i].size(), run_steps[i]) << what;
+    if (i % 2) {
+      for (const StepTiming& s : measured[i])
+        backpressure += s.stalls.backpressure;
+      continue;
+    }
+    AcceleratorConfig unbounded = c.config;
+    unbounded.result_fifo_depth = 0;
+    StreamingTiming analytic(c.ends, c.points, unbounded);
+    for (std::size_t j = 0; j < run_steps[i]; ++j) {
+      expect_equal(measured[i][j], analytic.step(j), what + " step " + std::to_string(j));
+      EXPECT_EQ(measured[i][j].node_update_cycles, analytic.step(j).node_update_cycles) << what;
+    }
+  }
+  EXPECT_GT(backpressure, 500u);
+}
+
+}  // namespace
+}  // namespace rheosim::hw

@@ -1,7 +1,7 @@
 // The structural model's trace (--vcd): real signals (sc_trace) read back from the VCD file
 // and checked by value against a separately written brute-force simulator of the issue rules
 // (tests/hw/random_tables.hpp): how long each unit and bank is busy, the stall cause of every
-// cycle, the elements issued, the node update's busy time.
+// cycle, the elements issued, the result FIFO's fill, the node update's busy time.
 
 #include <memory>
 #include <random>
@@ -39,6 +39,7 @@ TEST_F(StructuralTraceTest, SignalsMatchTheBruteForceIssueRules) {
   for (int i = 0; i < 24; ++i) {
     cases.push_back(testing::random_case(rng));
     cases.back().config.model = TimingModel::structural;
+    if (i % 2) cases.back().config.result_fifo_depth = 1 + static_cast<std::uint32_t>(rng() % 6);
   }
   const std::string path = rheosim::testing::test_temp_dir() + "/engines.vcd";
   std::vector<std::unique_ptr<structural::ComputeEngine>> engines;
@@ -105,18 +106,31 @@ TEST_F(StructuralTraceTest, SignalsMatchTheBruteForceIssueRules) {
     }
     EXPECT_EQ(rheosim::testing::vcd_value_at(stall, from + r.stall_cause.size() * period_ps), 0u)
         << what;
+    // Every result holds a FIFO entry from leaving its pipeline until its last update is
+    // written back: A cycles, one more when both ends share a bank. Never more than the depth.
+    std::uint64_t held_cycles = 0;
+    for (const auto& [s, e] : c.ends)
+      held_cycles += c.config.adder_latency_cycles + (s % c.config.banks == e % c.config.banks);
+    EXPECT_EQ(cycles_high("fabric.fifo.fill"), held_cycles) << what;
+    if (c.config.result_fifo_depth > 0) {
+      for (const auto& [t, fill] : signals.at(engine + ".fabric.fifo.fill")) {
+        EXPECT_LE(fill, c.config.result_fifo_depth) << "at " << t << " ps " << what;
+      }
+    }
     // The node-update unit is busy for its cycles, after the force pass.
     EXPECT_EQ(cycles_high("node_update.busy"), node_update[i]) << what;
     EXPECT_EQ(node_update[i], node_update_cycles(c.points, c.config)) << what;
     seen.memory_port += r.memory_port;
     seen.raw_hazard += r.raw_hazard;
     seen.bank_conflict += r.bank_conflict;
+    seen.backpressure += r.backpressure;
     high_ii += c.config.initiation_interval > 1;
   }
   // The cases cover every cause and II > 1.
   EXPECT_GT(seen.memory_port, 20u);
   EXPECT_GT(seen.raw_hazard, 20u);
   EXPECT_GT(seen.bank_conflict, 20u);
+  EXPECT_GT(seen.backpressure, 20u);
   EXPECT_GT(high_ii, 5u);
 }
 

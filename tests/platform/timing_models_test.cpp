@@ -11,6 +11,7 @@
 
 #include <gtest/gtest.h>
 
+#include "sw/driver/element_schedule.hpp"
 #include "sw/golden/element_table.hpp"
 #include "sw/scenario/config_object.hpp"
 #include "sw/scenario/scenario.hpp"
@@ -189,6 +190,80 @@ TEST(TimingModels, ReportedStallsAndPhasesEqualAnIndependentReference) {
     // ceil(N / Q) - 1 + latency with the defaults Q = 4, latency 40.
     EXPECT_EQ(phases["node_update"].get<double>(), static_cast<double>((points + 3) / 4 - 1 + 40))
         << model;
+  }
+}
+
+TEST(TimingModels, ResultFifoBackpressureEqualsAnIndependentReference) {
+  // The default scenario in the host's colored order (about nine elements a cycle) with a
+  // slow fabric (A = 30) behind a 48-entry result FIFO: results are held 30 cycles, so the
+  // units wait for it. The figures come from the brute-force reference on the same table.
+  const std::string file = kScenarios + "/push_release.json";
+  const nlohmann::json doc = load_scenario_document(file, {});
+  const Scenario scenario = read_scenario(ConfigObject(doc, ""));
+  const ElementTable table = make_element_table(scenario.object);
+  const std::size_t points = scenario.object.node_count();
+  hw::AcceleratorConfig config;
+  config.adder_latency_cycles = 30;
+  config.result_fifo_depth = 48;
+  const std::vector<std::uint32_t> order =
+      colored_element_order(table.elements, points,
+                            {config.element_units, config.initiation_interval,
+                             config.adder_latency_cycles, config.banks});
+  hw::testing::Ends ends;
+  for (std::uint32_t k : order)
+    ends.emplace_back(table.elements[k].start, table.elements[k].end);
+  const hw::testing::Reference expected = hw::testing::brute_force(ends, points, config);
+  ASSERT_GT(expected.backpressure, 100u);
+  const std::vector<std::string> sets = {"time.duration_s=0.0004",
+                                         "accelerator.adder_latency_cycles=30",
+                                         "accelerator.model=structural"};
+  std::vector<std::string> small = sets, deep = sets;
+  small.push_back("accelerator.result_fifo_depth=48");
+  deep.push_back("accelerator.result_fifo_depth=65536");  // more than the 7560 elements
+  const nlohmann::json r = run_report(file, "fifo_small", small);
+  ASSERT_TRUE(r.is_object());
+  const auto& stalls = r["hw"]["stall_cycles"];
+  EXPECT_EQ(stalls["backpressure"].get<double>(), static_cast<double>(expected.backpressure));
+  EXPECT_EQ(stalls["raw_hazard"].get<double>(), static_cast<double>(expected.raw_hazard));
+  EXPECT_EQ(stalls["bank_conflict"].get<double>(), static_cast<double>(expected.bank_conflict));
+  EXPECT_EQ(stalls["memory_port"].get<double>(), static_cast<double>(expected.memory_port));
+  EXPECT_EQ(r["hw"]["cycles_by_phase"]["elements"].get<double>(),
+            static_cast<double>(expected.elements_cycles));
+  EXPECT_EQ(r["hw"]["cycles_by_phase"]["accumulate"].get<double>(),
+            static_cast<double>(expected.accumulate_cycles));
+  // A FIFO that can hold every result is unbounded: the analytic model's figures exactly.
+  std::vector<std::string> analytic = sets;
+  analytic.back() = "accelerator.model=analytic";
+  const nlohmann::json d = run_report(file, "fifo_deep", deep);
+  const nlohmann::json a = run_report(file, "fifo_analytic", analytic);
+  ASSERT_TRUE(d.is_object() && a.is_object());
+  EXPECT_EQ(d["hw"], a["hw"]) << "deep " << d["hw"].dump() << "\nanalytic " << a["hw"].dump();
+  EXPECT_EQ(d["hw"]["stall_cycles"]["backpressure"].get<double>(), 0.0);
+  // The FIFO changes time only: the numbers of every step are those of the unbounded FIFO.
+  EXPECT_EQ(r["numerics"], d["numerics"]);
+  EXPECT_EQ(r["numerics"], a["numerics"]);
+}
+
+TEST(TimingModels, ResultFifoIsRefusedWhereItIsNotModelled) {
+  const std::string base =
+      std::string(RHEOSIM_EXE) + " run " + kScenarios + "/push_release.json -q";
+  const struct {
+    const char* sets;
+    const char* message;
+  } cases[] = {
+      {" --set accelerator.result_fifo_depth=4",
+       "accelerator.result_fifo_depth: a finite result FIFO (and its backpressure) is modelled "
+       "by accelerator.model = structural only"},
+      {" --set accelerator.result_fifo_depth=4 --set accelerator.model=structural"
+       " --set accelerator.fabric=spatial",
+       "accelerator.result_fifo_depth: the result FIFO feeds the banked fabric"},
+      {" --set accelerator.result_fifo_depth=70000 --set accelerator.model=structural",
+       "accelerator.result_fifo_depth: must be in [0, 65536], got 70000"},
+  };
+  for (const auto& c : cases) {
+    const CommandResult r = run_command(base + c.sets);
+    EXPECT_EQ(r.exit_code, 2) << c.sets << "\n" << r.output;
+    EXPECT_NE(r.output.find(c.message), std::string::npos) << c.sets << "\n" << r.output;
   }
 }
 
