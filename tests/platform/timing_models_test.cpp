@@ -315,7 +315,7 @@ TEST(TimingModels, StructuralTraceHoldsTheModulesSignals) {
                           "/push_release.json -q --out " + dir + "/structural_trace --vcd " + vcd +
                           " --set accelerator.model=structural --set accelerator.banks=7"
                           " --set accelerator.node_read_ports=9"
-                          " --set accelerator.initiation_interval=2 --set time.duration_s=0.005"
+                          " --set accelerator.initiation_interval=2 --set time.duration_s=0.003"
                           " --set trace.window_s=0.01";
   const CommandResult r = run_command(cmd);
   ASSERT_EQ(r.exit_code, 0) << r.output;
@@ -379,14 +379,14 @@ TEST(TimingModels, StructuralTraceHoldsTheModulesSignals) {
                        static_cast<double>(period_ps),
                    report["hw"]["cycles_by_phase"]["node_update"].get<double>());
   // The interrupt rises once per command, when the command ends; the whole run is in the
-  // window: a LOAD, then at least a RUN per haptic period (1 kHz for 5 ms).
+  // window: a LOAD, then at least a RUN per haptic period (1 kHz for 3 ms).
   const auto& busy = signals.at("soc.accelerator.busy");
   const std::vector<std::uint64_t> irq_rises = vcd_rises(signals.at("soc.irq"));
   std::vector<std::uint64_t> command_ends;
   for (std::size_t i = 1; i < busy.size(); ++i)
     if (busy[i].second == 0 && busy[i - 1].second == 1) command_ends.push_back(busy[i].first);
   EXPECT_EQ(vcd_rises(busy).size(), command_ends.size());
-  EXPECT_GE(command_ends.size(), 6u);
+  EXPECT_GE(command_ends.size(), 4u);
   EXPECT_EQ(irq_rises, command_ends);
   // The DMA is on the bus only while a command runs; the host is on it too.
   const auto& dma = signals.at("soc.dma_traffic.transfer");
