@@ -6,21 +6,22 @@
 //   IssueStage ──reads──> PointMemory (R read ports)
 //       │  asks ─────────> AccumulationFabric scoreboard (RAW per point, one port per bank)
 //       └─ dispatches ───> ElementUnit[P] (D-deep pipelines, one element every II cycles)
-//                             └─ results ──> AccumulationFabric: ResultFifo (F entries, or
-//                                            unbounded) -> AccumulatorBank[B] (A-cycle
+//                             └─ results ──> AccumulationFabric: ResultFifo (F entries or
+//                                            unbounded), AccumulatorBank[B] (A-cycle
 //                                            read-modify-write pipelines, one port each)
 //   NodeUpdateUnit (Q lanes, its latency), after the last sum retires.
 //
 // Time is the accelerator clock (ClockDomain): every process waits whole cycles, and only a
 // module with work wakes (a process per unit per clock edge would be a thousand times
-// slower). Each module's signals for the trace (--vcd) are sc_signals it announces the changes
-// of to a TraceSchedule when a trace is asked for (tlm/trace_schedule.hpp); without one they
-// are never written. Stalls are counted by the issue stage, with the cause named by the module that
-// refused: the point memory (ports) or the fabric (RAW, bank). The arithmetic is not here:
-// the accelerator's functional datapath computes the numbers, so they are the same whichever
-// model keeps time. The decisions use the shared issue rules (sw/driver/issue_rules.hpp);
-// the banks and the adders additionally check, where the work happens, that no two updates
-// ever collide, so a scoreboard that let a hazard through is reported as a SystemC error.
+// slower). Each module's signals for the trace (--vcd) are sc_signals whose changes it
+// announces to a TraceSchedule when a trace is asked for (tlm/trace_schedule.hpp); without
+// one they are never written. Stalls are counted by the issue stage, with the cause named by
+// the module that refused: the point memory (ports) or the fabric (RAW, bank, result FIFO).
+// The arithmetic is not here: the accelerator's functional datapath computes the numbers, so
+// they are the same whichever model keeps time. The decisions use the shared issue rules
+// (sw/driver/issue_rules.hpp); the banks, the adders and the result FIFO additionally check,
+// where the work happens, that no two updates ever collide and no result overflows, so a
+// scoreboard that let a hazard through is reported as a SystemC error.
 
 #include <cstdint>
 #include <deque>
