@@ -224,15 +224,19 @@ TEST_F(StructuralModelTest, ResultFifoBackpressureAsReasonedByHand) {
   }
 }
 
-TEST_F(StructuralModelTest, ResultFifoAsDeepAsTheTableIsUnbounded) {
+TEST_F(StructuralModelTest, ResultFifoAsDeepAsItCanFillIsUnbounded) {
   std::mt19937 rng(31337);
   std::vector<Case> cases;
   for (int i = 0; i < 100; ++i) {
     cases.push_back(testing::random_case(rng));
     Case& c = cases.back();
     c.config.model = TimingModel::structural;
-    // No more results than elements can be in the FIFO.
-    c.config.result_fifo_depth = static_cast<std::uint32_t>(c.ends.size());
+    // No more results than elements can be in the FIFO, nor more than enter it in the A + 1
+    // cycles a result holds its entry at most: P units, one element per II cycles each.
+    const std::uint32_t A = c.config.adder_latency_cycles, II = c.config.initiation_interval;
+    const std::uint32_t in_window = c.config.element_units * ((A + 1 + II - 1) / II);
+    c.config.result_fifo_depth =
+        i % 2 ? static_cast<std::uint32_t>(c.ends.size()) : std::max(1u, in_window);
   }
   const std::vector<Measured> measured = run_engines(cases);
   for (std::size_t i = 0; i < cases.size(); ++i) {
