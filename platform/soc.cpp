@@ -115,6 +115,7 @@ void Soc::trace_to(const std::string& path, sc_core::sc_time until) {
 }
 
 void Soc::watch_irq() {
+  if (trace_) trace_->end_if_past_window();  // before SystemC samples the line's change
   if (sc_core::sc_time_stamp() < trace_until_)
     irq_changes_.emplace_back(sc_core::sc_time_stamp(), irq.read());
 }

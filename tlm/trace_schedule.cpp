@@ -68,15 +68,9 @@ void TraceSchedule::add(TraceSignal& signal, const sc_core::sc_time& at, std::in
 
 void TraceSchedule::schedule(TraceSignal& signal, const sc_core::sc_time& at, std::int64_t value,
                              bool relative) {
-  if (!file_) return;
+  end_if_past_window();
+  if (!file_ || at >= until_) return;
   const sc_core::sc_time now = sc_core::sc_time_stamp();
-  if (now >= until_) {
-    // The window is over: the file is complete, and closing it stops SystemC sampling it.
-    sc_core::sc_close_vcd_trace_file(file_);
-    file_ = nullptr;
-    return;
-  }
-  if (at >= until_) return;
   if (at < now) {
     SC_REPORT_ERROR(kMsgType, (std::string(signal.name()) + ": a change announced for " +
                                at.to_string() + ", in the past at " + now.to_string())
@@ -85,6 +79,14 @@ void TraceSchedule::schedule(TraceSignal& signal, const sc_core::sc_time& at, st
   }
   changes_.push({at, order_++, &signal, value, relative});
   wake_.notify(at - now);  // an sc_event keeps the earliest pending notification
+}
+
+void TraceSchedule::end_if_past_window() {
+  // The file is complete, and closing it stops SystemC sampling it at every time step.
+  if (file_ && sc_core::sc_time_stamp() >= until_) {
+    sc_core::sc_close_vcd_trace_file(file_);
+    file_ = nullptr;
+  }
 }
 
 void TraceSchedule::apply_method() {

@@ -62,6 +62,9 @@ class TraceSchedule : public sc_core::sc_module {
     add(signal, to, -1);
   }
   const sc_core::sc_time& until() const { return until_; }
+  // Closes the file once the window is over. A model that writes a traced signal itself (an
+  // interrupt line) calls it when the signal changes, so no change after the window is kept.
+  void end_if_past_window();
 
   // Ends the trace: closes the file and gives it its name. Throws std::runtime_error naming
   // the file if the rename fails. Called again, does nothing.

@@ -397,5 +397,25 @@ TEST(TimingModels, StructuralTraceHoldsTheModulesSignals) {
   EXPECT_GT(vcd_rises(signals.at("soc.host_traffic.transfer")).size(), command_ends.size());
 }
 
+TEST(TimingModels, StructuralTraceEndsWithItsWindow) {
+  const std::string dir = test_temp_dir();
+  const std::string vcd = dir + "/window.vcd";
+  const CommandResult r = run_command(std::string(RHEOSIM_EXE) + " run " + kScenarios +
+                                      "/push_release.json -q --vcd " + vcd +
+                                      " --set accelerator.model=structural"
+                                      " --set time.duration_s=0.003 --set trace.window_s=1e-3");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const std::uint64_t window_ps = 1'000'000'000;
+  std::size_t changes = 0, irq_changes = 0;
+  for (const auto& [name, list] : read_vcd(vcd))
+    for (const auto& [t, value] : list) {
+      EXPECT_LT(t, window_ps) << name << " = " << value;
+      changes += t > 0;
+      irq_changes += t > 0 && name == "soc.irq";
+    }
+  EXPECT_GT(changes, 1000u);
+  EXPECT_GT(irq_changes, 0u);  // the first commands are inside the window
+}
+
 }  // namespace
 }  // namespace rheosim::testing
