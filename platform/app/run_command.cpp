@@ -1,4 +1,9 @@
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <iostream>
 #include <memory>
 #include <string>
@@ -9,6 +14,7 @@
 #include "platform/cosim.hpp"
 #include "platform/resource_report.hpp"
 #include "platform/soc.hpp"
+#include "sw/scenario/config_object.hpp"
 #include "sw/scenario/memory_budget.hpp"
 #include "sw/scenario/scenario.hpp"
 #include "sw/util/progress.hpp"
@@ -113,11 +119,27 @@ void print_report(const nlohmann::json& r, const std::string& out_dir, const std
   if (!vcd.empty()) std::printf("  trace in %s\n", vcd.c_str());
 }
 
+// The trace is written at the end of the run (analytic model) or as it goes (structural):
+// a file that cannot be created is refused before anything runs, as an --out.
+bool trace_file_writable(const std::string& path) {
+  const std::string probe = path + ".write-check-" + std::to_string(::getpid());
+  const int fd = ::open(probe.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
+  if (fd < 0) {
+    std::cerr << "rheosim run: --vcd '" << summarize_text(path, 4096)
+              << "': cannot create a file there: " << std::strerror(errno) << "\n";
+    return false;
+  }
+  ::close(fd);
+  ::unlink(probe.c_str());
+  return true;
+}
+
 int run(const RunArgs& args) {
   set_memory_budget(make_memory_budget(kCosimMemoryCost, args.max_memory_mb));
   std::optional<ScenarioInputs> in = read_scenario_inputs("run", args.scenario, args.overrides);
   if (!in) return kExitBadInput;
   if (!args.out_dir.empty() && !prepare_output_dir("run", args.out_dir)) return kExitBadInput;
+  if (!args.vcd.empty() && !trace_file_writable(args.vcd)) return kExitBadInput;
   const Scenario& scenario = in->scenario;
   const platform::PlatformConfig& config = in->config;
   const nlohmann::json& document = in->document;

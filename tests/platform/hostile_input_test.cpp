@@ -584,6 +584,19 @@ TEST(Outputs, FullDiskLeavesNoPartialFileAndNamesIt) {
   }
 }
 
+TEST(Outputs, UnwritableTraceIsBadInputBeforeAnythingRuns) {
+  const std::string blocker = write_text("trace_blocker", "not a directory");
+  const std::string vcd = blocker + "/trace.vcd";
+  const std::string base = write_json("trace_base", small_base());
+  for (const char* model : {"analytic", "structural"}) {
+    const Timed t = rheosim(
+        {"run", base, "-q", "--vcd", vcd, "--set", std::string("accelerator.model=") + model});
+    EXPECT_EQ(t.result.exit_code, 2) << model << ": " << t.result.output;
+    EXPECT_TRUE(contains(t.result.output, "--vcd '" + vcd + "'")) << t.result.output;
+    EXPECT_TRUE(contains(t.result.output, "Not a directory")) << t.result.output;
+  }
+}
+
 TEST(Outputs, UnwritableOutIsBadInputBeforeAnythingRuns) {
   const std::string blocker = write_text("a_file", "not a directory");
   const std::string out = blocker + "/out";
