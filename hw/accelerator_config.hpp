@@ -91,6 +91,10 @@ struct AcceleratorConfig {
   std::uint32_t adder_latency_cycles = 14;  // A: accumulator adder latency
   std::uint32_t banks = 64;                 // accumulator banks, point i in bank i mod banks
   std::uint32_t node_read_ports = 0;        // point-memory reads per cycle; 0: 2 per unit
+  // Entries of the FIFO between the element units and the banked fabric (structural model);
+  // 0: unbounded, the units never wait for it.
+  std::uint32_t result_fifo_depth = 0;
+  static constexpr std::uint32_t kMaxResultFifoDepth = 1u << 16;
   std::uint32_t node_update_lanes = 4;      // Q: points integrated per cycle
   std::uint32_t node_update_latency_cycles = 40;
   double clock_hz = 200e6;
@@ -101,10 +105,6 @@ struct AcceleratorConfig {
   std::uint32_t material_capacity = 1u << 16;
   std::uint32_t drive_capacity_steps = 1u << 20;  // drive-table memory [steps of one RUN]
   std::uint32_t dma_burst_bytes = 4096;           // largest DMA burst
-  // Entries of the FIFO between the element units and the banked fabric (structural model);
-  // 0: unbounded, the units never wait for it.
-  std::uint32_t result_fifo_depth = 0;
-  static constexpr std::uint32_t kMaxResultFifoDepth = 1u << 16;
 
   std::uint32_t effective_node_read_ports() const {
     return node_read_ports ? node_read_ports : 2 * element_units;
