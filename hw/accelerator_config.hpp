@@ -95,7 +95,7 @@ struct AcceleratorConfig {
   // 0: unbounded, the units never wait for it.
   std::uint32_t result_fifo_depth = 0;
   static constexpr std::uint32_t kMaxResultFifoDepth = 1u << 16;
-  std::uint32_t node_update_lanes = 4;      // Q: points integrated per cycle
+  std::uint32_t node_update_lanes = 4;  // Q: points integrated per cycle
   std::uint32_t node_update_latency_cycles = 40;
   double clock_hz = 200e6;
   NumberFormat number_format = NumberFormat::float64;
