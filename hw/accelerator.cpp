@@ -142,10 +142,17 @@ void Accelerator::irq_method() {
   irq.write(pending != 0);
 }
 
+void Accelerator::trace(tlmlib::TraceSchedule& schedule) {
+  trace_ = &schedule;
+  schedule.trace(busy, busy.name(), 1);
+  if (compute_) compute_->trace(schedule);
+}
+
 void Accelerator::control_thread() {
   while (true) {
     sc_core::wait(start_event_);
     const sc_core::sc_time start = sc_core::sc_time_stamp();
+    if (trace_) trace_->set(busy, start, 1);
     const auto command = static_cast<Command>(regs_.control->value());
     bool ok = true;
     try {
@@ -160,6 +167,7 @@ void Accelerator::control_thread() {
     dma_->sync();  // the command ends at the time it has been charged
     if (start < trace_until_)
       phases_.push_back({start, sc_core::sc_time_stamp(), PhaseSpan::command});
+    if (trace_) trace_->set(busy, sc_core::sc_time_stamp(), 0);
     regs_.step_counter->set(step_counter_);
     stats_.busy += sc_core::sc_time_stamp() - start;
     ++stats_.commands;
@@ -226,6 +234,7 @@ void Accelerator::account_force_passes(std::uint64_t passes, bool with_node_upda
   stats_.stalls.raw_hazard += passes * timing_.stalls.raw_hazard;
   stats_.stalls.bank_conflict += passes * timing_.stalls.bank_conflict;
   stats_.stalls.operand_wait += passes * timing_.stalls.operand_wait;
+  stats_.stalls.backpressure += passes * timing_.stalls.backpressure;
 }
 
 void Accelerator::charge_streaming_run(std::size_t steps) {
@@ -262,6 +271,7 @@ void Accelerator::account_measured_pass(const StepTiming& pass, bool with_node_u
   stats_.stalls.raw_hazard += pass.stalls.raw_hazard;
   stats_.stalls.bank_conflict += pass.stalls.bank_conflict;
   stats_.stalls.operand_wait += pass.stalls.operand_wait;
+  stats_.stalls.backpressure += pass.stalls.backpressure;
 }
 
 ComputeStatus Accelerator::structural_force_pass() {

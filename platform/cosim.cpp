@@ -78,13 +78,6 @@ void write_vcd(const std::string& path, const Soc& soc) {
       }
     }
   }
-  // The structural model's modules: each unit, bank, the issue stage, the node-update unit.
-  if (const hw::structural::SignalRecorder* modules = soc.accelerator.module_signals())
-    for (const hw::structural::RecordedSignal& s : modules->signals()) {
-      const int id = vcd.add_signal(s.scope, s.name, s.width);
-      for (const auto& [t, value] : s.changes)
-        vcd.change(ps(t), id, value);
-    }
   for (const auto& [t, level] : soc.irq_changes())
     vcd.change(ps(t), irq, level ? 1 : 0);
   for (const auto& s : soc.host_traffic.spans()) {
@@ -116,6 +109,7 @@ hw::AcceleratorStats since(const hw::AcceleratorStats& now, const hw::Accelerato
   d.stalls.raw_hazard -= then.stalls.raw_hazard;
   d.stalls.bank_conflict -= then.stalls.bank_conflict;
   d.stalls.operand_wait -= then.stalls.operand_wait;
+  d.stalls.backpressure -= then.stalls.backpressure;
   return d;
 }
 
@@ -139,6 +133,7 @@ nlohmann::json accelerator_settings(const PlatformConfig& c) {
           {"initiation_interval", a.initiation_interval},
           {"adder_latency_cycles", a.adder_latency_cycles},
           {"banks", a.banks},
+          {"result_fifo_depth", a.result_fifo_depth},
           {"node_update_lanes", a.node_update_lanes},
           {"clock_hz", a.clock_hz},
           {"number_format", hw::to_string(a.number_format)}};
@@ -198,7 +193,12 @@ nlohmann::json run_cosim(const Scenario& scenario, const PlatformConfig& config,
     const double window = config.trace.window_s > 0
                               ? config.trace.window_s
                               : 10.0 * static_cast<double>(period) * dt + 2e-3;
-    soc.record_until(sc_time(window, sc_core::SC_SEC));
+    // The structural model's modules trace their own signals as they run; the analytic
+    // model's trace is drawn afterwards from what it charged.
+    if (config.accelerator.model == hw::TimingModel::structural)
+      soc.trace_to(*options.vcd_path, sc_time(window, sc_core::SC_SEC));
+    else
+      soc.record_until(sc_time(window, sc_core::SC_SEC));
   }
 
   // VTK frames, as the golden model writes them: the initial state, every M steps, the end.
@@ -360,6 +360,7 @@ nlohmann::json run_cosim(const Scenario& scenario, const PlatformConfig& config,
           {"bank_conflict", static_cast<double>(st.stalls.bank_conflict) / done_steps},
           {"memory_port", static_cast<double>(st.stalls.memory_port) / done_steps},
           {"operand_wait", static_cast<double>(st.stalls.operand_wait) / done_steps},
+          {"backpressure", static_cast<double>(st.stalls.backpressure) / done_steps},
           {"bus", per_step_cycles(seconds(dma_port.waiting))}}},
         {"force_pass_timing",
          {{"elements_cycles", timing.elements_cycles},
@@ -453,7 +454,12 @@ nlohmann::json run_cosim(const Scenario& scenario, const PlatformConfig& config,
                          result.final_state.damper_length);
   }
   recorder.report(report);
-  if (options.vcd_path) write_vcd(*options.vcd_path, soc);
+  if (options.vcd_path) {
+    if (config.accelerator.model == hw::TimingModel::structural)
+      soc.finish_trace();
+    else
+      write_vcd(*options.vcd_path, soc);
+  }
   return report;
 }
 
