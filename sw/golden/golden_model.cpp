@@ -65,10 +65,12 @@ void GoldenModel::evaluate_rates() {
 void GoldenModel::step() {
   rules_.begin_step(step_);
   if (rules_.scenario().time.integrator == Integrator::rk4) {
-    rules_.rk4(state_, rates_, step_, [this](const MotionState& s, Rates& r) { evaluate(s, r); });
+    rules_.rk4(
+        state_, rates_, step_, [this](const MotionState& s, Rates& r) { evaluate(s, r); },
+        engine_.pool());
   } else {
     evaluate(state_, rates_);
-    rules_.semi_implicit_euler(state_, rates_, step_);
+    rules_.semi_implicit_euler(state_, rates_, step_, engine_.pool());
   }
   ++step_;
 }

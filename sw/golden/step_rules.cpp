@@ -13,17 +13,41 @@ std::string at_step(std::int64_t step, double t_s) {
   return " at step " + std::to_string(step) + " (t = " + format_double(t_s) + " s)";
 }
 
-// The damper-length update and a sum that turns non-finite with any of its values, in four
-// partial sums: one chain of K dependent adds would take longer than the update itself.
-double advance_damper_lengths(std::vector<double>& damper_length,
-                              const std::vector<double>& damper_rate, double dt) {
+// The damper-length update of elements [begin, end) and a sum that turns non-finite with any
+// of its values, in four partial sums: one chain of dependent adds would take longer than the
+// update itself.
+double advance_damper_lengths(double* damper_length, const double* damper_rate, double dt,
+                              std::size_t begin, std::size_t end) {
   double sums[4] = {0.0, 0.0, 0.0, 0.0};
-  const std::size_t K = damper_length.size();
-  for (std::size_t k = 0; k < K; ++k) {
+  for (std::size_t k = begin; k < end; ++k) {
     damper_length[k] = advance_damper_length(damper_length[k], damper_rate[k], dt);
     sums[k % 4] += damper_length[k];
   }
   return (sums[0] + sums[1]) + (sums[2] + sums[3]);
+}
+
+// Runs body(chunk, points [p0, p1), elements [k0, k1)) over the pool's threads, one chunk
+// each (or once on the caller without a pool), and returns the sum of the chunks' results.
+// The updates it is used for treat every point and element on its own, so the split changes
+// no bit of them; only the finite-check sums are added in another order, and those are only
+// asked whether they are finite.
+template <class Body>
+double in_chunks(ThreadPool* pool, std::size_t points, std::size_t elements, const Body& body) {
+  const std::size_t chunks = pool ? pool->threads() : 1;
+  if (chunks == 1) return body(std::size_t{0}, points, std::size_t{0}, elements);
+  // Plain doubles apart by a cache line, so that the chunks' results share none.
+  constexpr std::size_t kStride = 8;
+  std::vector<double> result(chunks * kStride, 0.0);
+  pool->for_each(chunks, [&](std::size_t c) {
+    // Element chunks start on multiples of 4, where the partial sums' lanes start.
+    result[c * kStride] =
+        body(points * c / chunks, points * (c + 1) / chunks, elements * c / chunks / 4 * 4,
+             c + 1 == chunks ? elements : elements * (c + 1) / chunks / 4 * 4);
+  });
+  double sum = 0.0;
+  for (std::size_t c = 0; c < chunks; ++c)
+    sum += result[c * kStride];
+  return sum;
 }
 
 bool finite(const Vec3& p) {
@@ -113,36 +137,49 @@ void StepRules::check_finite(const MotionState& s, double finite_check, std::int
                             n, t);
 }
 
-void StepRules::semi_implicit_euler(MotionState& s, const Rates& r, std::int64_t n) const {
+void StepRules::semi_implicit_euler(MotionState& s, const Rates& r, std::int64_t n,
+                                    ThreadPool* pool) const {
   const double dt = scenario_->time.dt_s;
-  const std::vector<Vec3>& ext = external_.forces();
-  const std::vector<double>& mass = masses();
-  double finite_check = 0.0;
-  for (std::size_t i = 0; i < s.x.size(); ++i) {
-    if (kind_[i] != PointKind::free) continue;
-    semi_implicit_euler_point(s.x[i].data(), s.v[i].data(), r.force[i].data(), ext[i].data(),
-                              mass[i], dt);
-    // Infinity or NaN anywhere makes the sum non-finite; positions can overflow on their own.
-    finite_check +=
-        ((s.v[i].x() + s.v[i].y()) + s.v[i].z()) + ((s.x[i].x() + s.x[i].y()) + s.x[i].z());
-  }
+  const Vec3* ext = external_.forces().data();
+  const double* mass = masses().data();
+  const PointKind* kind = kind_.data();
+  Vec3* x = s.x.data();
+  Vec3* v = s.v.data();
+  const Vec3* force = r.force.data();
+  double* damper_length = s.damper_length.data();
+  const double* damper_rate = r.damper_rate.data();
+  double finite_check =
+      in_chunks(pool, s.x.size(), s.damper_length.size(),
+                [&](std::size_t p0, std::size_t p1, std::size_t k0, std::size_t k1) {
+                  double sum = 0.0;
+                  for (std::size_t i = p0; i < p1; ++i) {
+                    if (kind[i] != PointKind::free) continue;
+                    semi_implicit_euler_point(x[i].data(), v[i].data(), force[i].data(),
+                                              ext[i].data(), mass[i], dt);
+                    // Infinity or NaN anywhere makes the sum non-finite; positions can overflow
+                    // alone.
+                    sum += ((v[i].x() + v[i].y()) + v[i].z()) + ((x[i].x() + x[i].y()) + x[i].z());
+                  }
+                  return sum + advance_damper_lengths(damper_length, damper_rate, dt, k0, k1);
+                });
   if (driving()) constrain(s, time_of_step(n + 1), false);
-  finite_check += advance_damper_lengths(s.damper_length, r.damper_rate, dt);
   check_finite(s, finite_check, n);
 }
 
-void StepRules::rk4(MotionState& s, Rates& start, std::int64_t n, const Evaluate& evaluate) {
+void StepRules::rk4(MotionState& s, Rates& start, std::int64_t n, const Evaluate& evaluate,
+                    ThreadPool* pool) {
   const double dt = scenario_->time.dt_s;
   const double t = time_of_step(n), t1 = time_of_step(n + 1);
-  const std::vector<Vec3>& ext = external_.forces();
-  const std::vector<double>& mass = masses();
+  const Vec3* ext = external_.forces().data();
+  const double* mass = masses().data();
+  const PointKind* kind = kind_.data();
   const std::size_t points = s.x.size(), elements = s.damper_length.size();
   if (stage_state_.empty()) {
     stage_state_.resize(3, s);
     stage_rates_.resize(3, Rates{std::vector<Vec3>(points), std::vector<double>(elements)});
   }
   auto accel = [&](const Rates& r, std::size_t i) -> Vec3 {
-    return kind_[i] == PointKind::free ? Vec3((r.force[i] + ext[i]) / mass[i]) : Vec3::Zero();
+    return kind[i] == PointKind::free ? Vec3((r.force[i] + ext[i]) / mass[i]) : Vec3::Zero();
   };
   evaluate(s, start);
   // Stage j + 2 starts from y + h_j k_{j+1}; k_1 are the start rates. Driven points take the
@@ -155,36 +192,44 @@ void StepRules::rk4(MotionState& s, Rates& start, std::int64_t n, const Evaluate
     MotionState& y = stage_state_[j];
     const std::vector<Vec3>& kx = j == 0 ? s.v : stage_state_[j - 1].v;
     const Rates& kr = j == 0 ? start : stage_rates_[j - 1];
-    for (std::size_t i = 0; i < points; ++i) {
-      y.x[i] = s.x[i] + stage_h[j] * kx[i];
-      y.v[i] = s.v[i] + stage_h[j] * accel(kr, i);
-    }
-    for (std::size_t k = 0; k < elements; ++k)
-      y.damper_length[k] = s.damper_length[k] + stage_h[j] * kr.damper_rate[k];
+    const double h = stage_h[j];
+    in_chunks(pool, points, elements,
+              [&](std::size_t p0, std::size_t p1, std::size_t k0, std::size_t k1) {
+                for (std::size_t i = p0; i < p1; ++i) {
+                  y.x[i] = s.x[i] + h * kx[i];
+                  y.v[i] = s.v[i] + h * accel(kr, i);
+                }
+                for (std::size_t k = k0; k < k1; ++k)
+                  y.damper_length[k] = s.damper_length[k] + h * kr.damper_rate[k];
+                return 0.0;
+              });
     constrain(y, stage_t[j], j == 2);
     evaluate(y, stage_rates_[j]);
   }
   const double sixth = dt / 6.0;
-  double finite_check = 0.0;
-  for (std::size_t i = 0; i < points; ++i) {
-    const Vec3 dx =
-        s.v[i] + 2.0 * stage_state_[0].v[i] + 2.0 * stage_state_[1].v[i] + stage_state_[2].v[i];
-    const Vec3 dv = accel(start, i) + 2.0 * accel(stage_rates_[0], i) +
-                    2.0 * accel(stage_rates_[1], i) + accel(stage_rates_[2], i);
-    s.x[i] += sixth * dx;
-    s.v[i] += sixth * dv;
-    // Infinity or NaN anywhere makes the sum non-finite; positions can overflow on their own.
-    finite_check +=
-        ((s.v[i].x() + s.v[i].y()) + s.v[i].z()) + ((s.x[i].x() + s.x[i].y()) + s.x[i].z());
-  }
-  double sums[4] = {0.0, 0.0, 0.0, 0.0};  // as in advance_damper_lengths
-  for (std::size_t k = 0; k < elements; ++k) {
-    const double dd = start.damper_rate[k] + 2.0 * stage_rates_[0].damper_rate[k] +
-                      2.0 * stage_rates_[1].damper_rate[k] + stage_rates_[2].damper_rate[k];
-    s.damper_length[k] += sixth * dd;
-    sums[k % 4] += s.damper_length[k];
-  }
-  finite_check += (sums[0] + sums[1]) + (sums[2] + sums[3]);
+  const double finite_check = in_chunks(
+      pool, points, elements, [&](std::size_t p0, std::size_t p1, std::size_t k0, std::size_t k1) {
+        double sum = 0.0;
+        for (std::size_t i = p0; i < p1; ++i) {
+          const Vec3 dx = s.v[i] + 2.0 * stage_state_[0].v[i] + 2.0 * stage_state_[1].v[i] +
+                          stage_state_[2].v[i];
+          const Vec3 dv = accel(start, i) + 2.0 * accel(stage_rates_[0], i) +
+                          2.0 * accel(stage_rates_[1], i) + accel(stage_rates_[2], i);
+          s.x[i] += sixth * dx;
+          s.v[i] += sixth * dv;
+          // Infinity or NaN anywhere makes the sum non-finite; positions can overflow alone.
+          sum +=
+              ((s.v[i].x() + s.v[i].y()) + s.v[i].z()) + ((s.x[i].x() + s.x[i].y()) + s.x[i].z());
+        }
+        double sums[4] = {0.0, 0.0, 0.0, 0.0};  // as in advance_damper_lengths
+        for (std::size_t k = k0; k < k1; ++k) {
+          const double dd = start.damper_rate[k] + 2.0 * stage_rates_[0].damper_rate[k] +
+                            2.0 * stage_rates_[1].damper_rate[k] + stage_rates_[2].damper_rate[k];
+          s.damper_length[k] += sixth * dd;
+          sums[k % 4] += s.damper_length[k];
+        }
+        return sum + ((sums[0] + sums[1]) + (sums[2] + sums[3]));
+      });
   constrain(s, t1, false);
   check_finite(s, finite_check, n);
 }

@@ -8,6 +8,7 @@
 
 #include "sw/golden/external_forces.hpp"
 #include "sw/scenario/scenario.hpp"
+#include "sw/util/thread_pool.hpp"
 
 namespace rheosim {
 
@@ -86,12 +87,17 @@ class StepRules {
   // v += dt (F / m), x += dt v for free points; prescribed motion for the others;
   // D += dt Ddot. Throws SimulationError if the result is not finite. (Whether D stays in
   // (0, l) is checked by the force pass that next sees the state, which knows l.)
-  void semi_implicit_euler(MotionState& state, const Rates& rates, std::int64_t n) const;
+  // With a pool, points and elements are split over its threads: every point and element is
+  // updated on its own, so the result is the same bits for any number of threads.
+  void semi_implicit_euler(MotionState& state, const Rates& rates, std::int64_t n,
+                           ThreadPool* pool = nullptr) const;
 
   // Classical RK4. `evaluate(state, rates)` computes the rates of a stage state; `start` gets
-  // the rates at the start of the step (the ones probes report).
+  // the rates at the start of the step (the ones probes report). A pool splits the stage and
+  // final updates as in semi_implicit_euler, with the same bits.
   using Evaluate = std::function<void(const MotionState&, Rates&)>;
-  void rk4(MotionState& state, Rates& start, std::int64_t n, const Evaluate& evaluate);
+  void rk4(MotionState& state, Rates& start, std::int64_t n, const Evaluate& evaluate,
+           ThreadPool* pool = nullptr);
 
   // Indenter probe: reaction from start-of-step internal forces (0 once released), and the
   // mean displacement along the press direction.

@@ -48,6 +48,9 @@ class ForceEngine {
 
   bool uses_simd() const { return simd_; }
   unsigned threads() const { return pool_ ? pool_->threads() : 1; }
+  // The engine's threads, for the caller's own per-point and per-element work between passes
+  // (nullptr where the engine runs on the calling thread alone).
+  ThreadPool* pool() const { return pool_.get(); }
 
   // The element pass over visit positions [begin, end), for the instruction-set variants.
   struct Tables;

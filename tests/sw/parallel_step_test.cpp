@@ -1,0 +1,179 @@
+// The per-point and per-element updates between force passes, split over threads, give exactly
+// the bits of the serial updates (StepRules without a pool), in both integrators, with fixed,
+// driven and loaded points; a non-finite value in any thread's share still stops the run and
+// is named. And the whole golden model gives the same bits for 1, 2 and 3 threads, with and
+// without SIMD.
+
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <random>
+
+#include <gtest/gtest.h>
+
+#include "sw/golden/force_pass.hpp"
+#include "sw/golden/golden_model.hpp"
+#include "sw/golden/step_rules.hpp"
+#include "tests/support/scenario_builder.hpp"
+
+namespace rheosim {
+namespace {
+
+// A jittered, shuffled lattice on a fixed base, pressed by an indenter at the top and pulled
+// by gravity and a point force, with random velocities and damper lengths away from rest.
+// The sizes are odd so that no thread's share is a round number of points or elements.
+Scenario loaded_lattice(int n, std::uint64_t seed, Integrator integrator) {
+  nlohmann::json doc = testing::cube(n, 0.01, 1e-3, 100.0, 0.5, 5.0);
+  doc["object"]["lattice"]["ny"] = n + 2;
+  doc["object"]["lattice"]["nz"] = n + 1;
+  doc["object"]["lattice"]["diagonals"] = "face+body";
+  doc["object"]["lattice"]["randomize"] = {{"seed", seed},
+                                           {"position_jitter", 0.2},
+                                           {"flip_probability", 0.5},
+                                           {"shuffle_elements", true}};
+  doc["fixed_nodes"] = {{"face", "z-"}};
+  doc["loads"] = {
+      {{"type", "indenter"}, {"nodes", {{"face", "z+"}}}, {"path", {{0, 0}, {1e-3, 1e-5}}}},
+      {{"type", "gravity"}, {"acceleration", {0, 0, -9.81}}},
+      {{"type", "force"}, {"nodes", {3}}, {"force", {0.01, 0, 0}}}};
+  doc["time"] = {{"dt_s", 1e-5},
+                 {"duration_s", 1e-3},
+                 {"integrator", integrator == Integrator::rk4 ? "rk4" : "semi-implicit-euler"}};
+  Scenario s = testing::scenario_from_json(doc);
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (Vec3& v : s.object.velocity)
+    v = 0.05 * Vec3(u(rng), u(rng), u(rng));
+  for (double& d : s.object.damper_length)
+    d *= 1.0 + 0.05 * u(rng);
+  return s;
+}
+
+template <class T>
+bool same_bits(const std::vector<T>& a, const std::vector<T>& b) {
+  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0;
+}
+
+void expect_same_state(const MotionState& got, const MotionState& want, const std::string& what) {
+  EXPECT_TRUE(same_bits(got.x, want.x)) << what << ": positions";
+  EXPECT_TRUE(same_bits(got.v, want.v)) << what << ": velocities";
+  EXPECT_TRUE(same_bits(got.damper_length, want.damper_length)) << what << ": damper lengths";
+}
+
+// `steps` steps of StepRules with the serial force pass, the updates on `threads` threads
+// (0: no pool at all).
+MotionState run_rules(const Scenario& s, unsigned threads, int steps) {
+  const ElementTable table = make_element_table(s.object);
+  ThreadPool pool(threads ? threads : 1);
+  ThreadPool* use = threads ? &pool : nullptr;
+  StepRules rules(s);
+  MotionState state = rules.initial_state();
+  Rates rates;
+  auto evaluate = [&](const MotionState& y, Rates& r) {
+    accumulate_internal_forces(table, y.x, y.v, y.damper_length, r.force, r.damper_rate);
+  };
+  for (std::int64_t n = 0; n < steps; ++n) {
+    rules.begin_step(n);
+    if (s.time.integrator == Integrator::rk4) {
+      rules.rk4(state, rates, n, evaluate, use);
+    } else {
+      evaluate(state, rates);
+      rules.semi_implicit_euler(state, rates, n, use);
+    }
+  }
+  return state;
+}
+
+TEST(ParallelStep, UpdatesOnAnyNumberOfThreadsEqualTheSerialOnes) {
+  for (Integrator integrator : {Integrator::semi_implicit_euler, Integrator::rk4}) {
+    const Scenario s = loaded_lattice(5, 11, integrator);
+    const std::string name = integrator == Integrator::rk4 ? "rk4" : "euler";
+    const MotionState want = run_rules(s, 0, 4);
+    // Not a tautology: the steps moved every kind of state.
+    const MotionState start = StepRules(s).initial_state();
+    ASSERT_FALSE(same_bits(want.x, start.x));
+    ASSERT_FALSE(same_bits(want.damper_length, start.damper_length));
+    for (unsigned threads : {1u, 2u, 3u, 7u})
+      expect_same_state(run_rules(s, threads, 4), want,
+                        name + ", " + std::to_string(threads) + " threads");
+  }
+}
+
+// The rates of the start state with one value replaced by NaN.
+Rates poisoned_rates(const Scenario& s, const MotionState& state, std::size_t point,
+                     std::size_t element) {
+  Rates r;
+  accumulate_internal_forces(make_element_table(s.object), state.x, state.v, state.damper_length,
+                             r.force, r.damper_rate);
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  if (point < r.force.size()) r.force[point].y() = nan;
+  if (element < r.damper_rate.size()) r.damper_rate[element] = nan;
+  return r;
+}
+
+TEST(ParallelStep, ANonFiniteValueInAnyThreadsShareStopsTheRun) {
+  const Scenario s = loaded_lattice(5, 12, Integrator::semi_implicit_euler);
+  const std::size_t points = s.object.node_count(), elements = s.object.element_count();
+  const std::size_t none = std::numeric_limits<std::size_t>::max();
+  StepRules probe(s);
+  // A free point near the end, in the last thread's share (point 3 is free and loaded).
+  std::size_t point = points - 1;
+  while (probe.kinds()[point] != PointKind::free)
+    --point;
+  ThreadPool pool(3);
+  for (std::size_t p : {std::size_t{3}, point}) {
+    StepRules rules(s);
+    MotionState state = rules.initial_state();
+    rules.begin_step(0);
+    try {
+      rules.semi_implicit_euler(state, poisoned_rates(s, state, p, none), 0, &pool);
+      ADD_FAILURE() << "a NaN force on point " << p << " was not noticed";
+    } catch (const SimulationError& e) {
+      EXPECT_NE(std::string(e.what()).find("point " + std::to_string(p) + " has a non-finite"),
+                std::string::npos)
+          << e.what();
+    }
+  }
+  for (std::size_t k : {std::size_t{0}, elements / 2, elements - 1}) {
+    StepRules rules(s);
+    MotionState state = rules.initial_state();
+    rules.begin_step(0);
+    try {
+      rules.semi_implicit_euler(state, poisoned_rates(s, state, none, k), 0, &pool);
+      ADD_FAILURE() << "a NaN damper rate of element " << k << " was not noticed";
+    } catch (const SimulationError& e) {
+      EXPECT_NE(std::string(e.what()).find("element " + std::to_string(k) + " has a non-finite"),
+                std::string::npos)
+          << e.what();
+    }
+  }
+}
+
+TEST(ParallelStep, GoldenModelGivesTheSameBitsOnAnyNumberOfThreads) {
+  // 12 x 14 x 13 points with face and body diagonals: about 29k elements, above the engine's
+  // threshold for threads, so that the passes and the updates are really split.
+  for (Integrator integrator : {Integrator::semi_implicit_euler, Integrator::rk4}) {
+    const Scenario s = loaded_lattice(12, 13, integrator);
+    ASSERT_GT(s.object.element_count(), ForceEngineOptions{}.min_parallel_elements);
+    const std::string name = integrator == Integrator::rk4 ? "rk4" : "euler";
+    MotionState want;
+    for (unsigned threads : {1u, 2u, 3u})
+      for (bool simd : {false, true}) {
+        GoldenModel model(s, {threads, simd});
+        EXPECT_EQ(model.engine().threads(), threads);
+        for (int n = 0; n < 3; ++n)
+          model.step();
+        if (want.x.empty()) {
+          want = model.state();
+          ASSERT_FALSE(same_bits(want.v, StepRules(s).initial_state().v));
+          continue;
+        }
+        expect_same_state(
+            model.state(), want,
+            name + ", " + std::to_string(threads) + " threads" + (simd ? ", simd" : ""));
+      }
+  }
+}
+
+}  // namespace
+}  // namespace rheosim
