@@ -1,6 +1,39 @@
 #include "sw/util/thread_pool.hpp"
 
+#include <chrono>
+
+#if defined(__x86_64__) || defined(__i386__)
+#include <immintrin.h>
+#endif
+
 namespace rheosim {
+
+namespace {
+
+// How long a thread polls before it blocks: longer than the gap between a step's sections,
+// short enough that an idle pool gives its cores back at once.
+constexpr std::chrono::microseconds kSpin{50};
+
+void relax() {
+#if defined(__x86_64__) || defined(__i386__)
+  _mm_pause();
+#else
+  std::this_thread::yield();
+#endif
+}
+
+// Polls `done` until it holds or kSpin has passed; true if it holds.
+template <class Done>
+bool spin_until(const Done& done) {
+  const auto until = std::chrono::steady_clock::now() + kSpin;
+  for (int i = 0;; ++i) {
+    if (done()) return true;
+    relax();
+    if (i % 64 == 63 && std::chrono::steady_clock::now() > until) return done();
+  }
+}
+
+}  // namespace
 
 ThreadPool::ThreadPool(unsigned threads) {
   for (unsigned t = 1; t < threads; ++t)
@@ -40,6 +73,7 @@ void ThreadPool::run_tasks() {
 void ThreadPool::work() {
   std::size_t seen = 0;
   for (;;) {
+    spin_until([&] { return stop_.load() || generation_.load() != seen; });
     {
       std::unique_lock<std::mutex> lock(mutex_);
       start_.wait(lock, [&] { return stop_ || generation_ != seen; });
@@ -70,6 +104,7 @@ void ThreadPool::for_each(std::size_t tasks, const std::function<void(std::size_
   run_tasks();
   // Wait until every task has finished and every worker has left this section, so that the
   // next section's counters are not touched by a late worker of this one.
+  spin_until([&] { return finished_.load() == tasks && busy_.load() == 0; });
   std::unique_lock<std::mutex> lock(mutex_);
   done_.wait(lock, [&] { return finished_ == tasks_ && busy_ == 0; });
   task_ = nullptr;

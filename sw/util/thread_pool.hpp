@@ -1,5 +1,6 @@
 #pragma once
 
+#include <atomic>
 #include <condition_variable>
 #include <cstddef>
 #include <functional>
@@ -11,8 +12,10 @@ namespace rheosim {
 
 // A fixed set of worker threads that run one parallel section at a time: for_each(n, task)
 // calls task(0) .. task(n - 1), each exactly once, spread over the workers and the calling
-// thread, and returns when all are done. Sections are short (one force pass), so the workers
-// wait on a condition variable between them rather than being created per section.
+// thread, and returns when all are done. Sections are short (one force pass) and follow each
+// other closely, so the workers are not created per section: between sections they spin for a
+// few tens of microseconds, then wait on a condition variable (a wake-up through it takes as
+// long as a small section).
 class ThreadPool {
  public:
   // `threads` counts the caller: 1 runs everything on the caller, with no worker.
@@ -35,10 +38,12 @@ class ThreadPool {
   std::mutex mutex_;
   std::condition_variable start_, done_;
   const std::function<void(std::size_t)>* task_ = nullptr;
-  std::size_t tasks_ = 0, next_ = 0, finished_ = 0;
-  std::size_t generation_ = 0;
-  unsigned busy_ = 0;
-  bool stop_ = false;
+  // Changed under the mutex only; atomic so that the spinning can read them without it.
+  std::size_t tasks_ = 0, next_ = 0;
+  std::atomic<std::size_t> finished_{0};
+  std::atomic<std::size_t> generation_{0};
+  std::atomic<unsigned> busy_{0};
+  std::atomic<bool> stop_{false};
 };
 
 }  // namespace rheosim

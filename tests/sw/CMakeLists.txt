@@ -12,5 +12,6 @@ rheosim_add_test_suite(test_sw
   run_errors_test.cpp
   outputs_test.cpp
   parallel_step_test.cpp
+  thread_pool_test.cpp
 )
 target_link_libraries(test_sw PRIVATE rheosim_sw)
