@@ -24,12 +24,12 @@ GoldenModel::GoldenModel(const Scenario& scenario, const GoldenModelOptions& opt
       elements_.elements.empty() ? 0.0 : scenario.limits.min_length_ratio * shortest;
 }
 
-void GoldenModel::evaluate(const MotionState& s, Rates& r) {
+void GoldenModel::evaluate(const MotionState& s, Rates& r, ForceEngine::DamperAdvance* advance) {
   r.force.resize(s.x.size());
   r.damper_rate.resize(elements_.size());
   const PassExtremes seen =
       engine_.evaluate(s.x.front().data(), s.v.front().data(), s.damper_length.data(),
-                       r.force.front().data(), r.damper_rate.data());
+                       r.force.front().data(), r.damper_rate.data(), advance);
   evaluations_ += static_cast<std::int64_t>(elements_.size());
   if (seen.min_length >= min_allowed_length_ && seen.damper_in_range()) return;
   const double t = time_s();
@@ -69,8 +69,13 @@ void GoldenModel::step() {
         state_, rates_, step_, [this](const MotionState& s, Rates& r) { evaluate(s, r); },
         engine_.pool());
   } else {
-    evaluate(state_, rates_);
-    rules_.semi_implicit_euler(state_, rates_, step_, engine_.pool());
+    // D + dt Ddot is formed in the force pass, into a second array that becomes the state's
+    // once the step is through: a run stopped by the pass keeps the state it saw.
+    next_damper_length_.resize(elements_.size());
+    ForceEngine::DamperAdvance advance{rules_.scenario().time.dt_s, next_damper_length_.data()};
+    evaluate(state_, rates_, &advance);
+    rules_.semi_implicit_euler(state_, rates_, step_, engine_.pool(), &next_damper_length_,
+                               advance.sum);
   }
   ++step_;
 }

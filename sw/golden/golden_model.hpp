@@ -59,7 +59,8 @@ class GoldenModel {
   const ForceEngine& engine() const { return engine_; }
 
  private:
-  void evaluate(const MotionState& state, Rates& rates);
+  void evaluate(const MotionState& state, Rates& rates,
+                ForceEngine::DamperAdvance* advance = nullptr);
 
   StepRules rules_;
   ElementTable elements_;
@@ -67,6 +68,7 @@ class GoldenModel {
   double min_allowed_length_ = 0.0;
   MotionState state_;
   Rates rates_;
+  std::vector<double> next_damper_length_;  // the fused update's output, swapped into state_
   std::int64_t step_ = 0;
   std::int64_t evaluations_ = 0;
 };

@@ -4,6 +4,7 @@
 
 #include "sw/golden/force_pass.hpp"
 #include "sw/util/format.hpp"
+#include "sw/util/thread_pool.hpp"
 
 namespace rheosim {
 
@@ -138,7 +139,8 @@ void StepRules::check_finite(const MotionState& s, double finite_check, std::int
 }
 
 void StepRules::semi_implicit_euler(MotionState& s, const Rates& r, std::int64_t n,
-                                    ThreadPool* pool) const {
+                                    ThreadPool* pool, std::vector<double>* advanced,
+                                    double advanced_sum) const {
   const double dt = scenario_->time.dt_s;
   const Vec3* ext = external_.forces().data();
   const double* mass = masses().data();
@@ -148,8 +150,9 @@ void StepRules::semi_implicit_euler(MotionState& s, const Rates& r, std::int64_t
   const Vec3* force = r.force.data();
   double* damper_length = s.damper_length.data();
   const double* damper_rate = r.damper_rate.data();
+  const std::size_t elements = advanced ? 0 : s.damper_length.size();
   double finite_check =
-      in_chunks(pool, s.x.size(), s.damper_length.size(),
+      in_chunks(pool, s.x.size(), elements,
                 [&](std::size_t p0, std::size_t p1, std::size_t k0, std::size_t k1) {
                   double sum = 0.0;
                   for (std::size_t i = p0; i < p1; ++i) {
@@ -163,6 +166,10 @@ void StepRules::semi_implicit_euler(MotionState& s, const Rates& r, std::int64_t
                   return sum + advance_damper_lengths(damper_length, damper_rate, dt, k0, k1);
                 });
   if (driving()) constrain(s, time_of_step(n + 1), false);
+  if (advanced) {
+    s.damper_length.swap(*advanced);
+    finite_check += advanced_sum;
+  }
   check_finite(s, finite_check, n);
 }
 

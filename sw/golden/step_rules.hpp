@@ -8,9 +8,10 @@
 
 #include "sw/golden/external_forces.hpp"
 #include "sw/scenario/scenario.hpp"
-#include "sw/util/thread_pool.hpp"
 
 namespace rheosim {
+
+class ThreadPool;
 
 // A run that cannot go on: an element collapsed or the state stopped being finite. The
 // message names the element or point, the step and the time.
@@ -89,8 +90,12 @@ class StepRules {
   // (0, l) is checked by the force pass that next sees the state, which knows l.)
   // With a pool, points and elements are split over its threads: every point and element is
   // updated on its own, so the result is the same bits for any number of threads.
+  // `advanced`: the new damper lengths, already computed by the caller (the force engine's
+  // fused update, the same operation), swapped into the state instead of computing them here;
+  // `advanced_sum` their sum, which must be non-finite when one of them is.
   void semi_implicit_euler(MotionState& state, const Rates& rates, std::int64_t n,
-                           ThreadPool* pool = nullptr) const;
+                           ThreadPool* pool = nullptr, std::vector<double>* advanced = nullptr,
+                           double advanced_sum = 0.0) const;
 
   // Classical RK4. `evaluate(state, rates)` computes the rates of a stage state; `start` gets
   // the rates at the start of the step (the ones probes report). A pool splits the stage and

@@ -7,6 +7,7 @@
 
 #include "sw/model/force_engine_tables.hpp"
 #include "sw/model/point_order.hpp"
+#include "sw/model/point_update.hpp"
 
 namespace rheosim {
 
@@ -143,14 +144,15 @@ ForceEngine::ForceEngine(const ElementTable& table, std::size_t points,
 ForceEngine::~ForceEngine() = default;
 
 void ForceEngine::element_pass(std::size_t begin, std::size_t end, const double* damper_length,
-                               double* damper_rate, PassExtremes& seen) const {
+                               double* damper_rate, PassExtremes& seen, double& next_sum) const {
   const Tables& t = *tables_;
   std::size_t q = begin;
   if (simd_) {
     const std::size_t vector_end = begin + (end - begin) / 4 * 4;
-    element_pass_avx2(t, begin, vector_end, damper_length, damper_rate, seen);
+    element_pass_avx2(t, begin, vector_end, damper_length, damper_rate, seen, next_sum);
     q = vector_end;
   }
+  double* next = t.next_damper_length;
   for (; q < end; ++q) {
     const double* xs = t.x + t.start3[q];
     const double* xe = t.x + t.end3[q];
@@ -163,6 +165,11 @@ void ForceEngine::element_pass(std::size_t begin, std::size_t end, const double*
     double* term = &t.term[4 * q];
     term[0] = out.fe_x, term[1] = out.fe_y, term[2] = out.fe_z;
     damper_rate[t.element[q]] = out.damper_rate;
+    if (next) {
+      const double advanced = advance_damper_length(d, out.damper_rate, t.dt_s);
+      next[t.element[q]] = advanced;
+      next_sum += advanced;
+    }
     seen.note(out, d);
   }
 }
@@ -227,8 +234,10 @@ void ForceEngine::gather_tree(std::size_t begin, std::size_t end, double* force)
 }
 
 PassExtremes ForceEngine::evaluate(const double* x, const double* v, const double* damper_length,
-                                   double* force, double* damper_rate) {
+                                   double* force, double* damper_rate, DamperAdvance* advance) {
   Tables& t = *tables_;
+  t.next_damper_length = advance ? advance->next : nullptr;
+  t.dt_s = advance ? advance->dt_s : 0.0;
   const std::size_t N = t.points;
   if (t.points_in_place) {
     t.x = x, t.v = v;
@@ -243,6 +252,8 @@ PassExtremes ForceEngine::evaluate(const double* x, const double* v, const doubl
   const unsigned chunks = threads();
   for (PassExtremes& e : chunk_extremes_)
     e = PassExtremes{};
+  constexpr std::size_t kStride = 8;  // reals: a cache line per chunk's sum
+  chunk_next_sum_.assign(kStride * chunks, 0.0);
   // Each chunk of the element pass in blocks; after each block the chunk's groups whose last
   // term it has written are summed, while those terms are still in cache.
   constexpr std::size_t kBlock = 2048;  // elements: a multiple of the vector width
@@ -251,7 +262,8 @@ PassExtremes ForceEngine::evaluate(const double* x, const double* v, const doubl
     std::size_t next = 0;
     for (std::size_t begin = chunk_begin_[c]; begin < chunk_begin_[c + 1]; begin += kBlock) {
       const std::size_t end = std::min(begin + kBlock, chunk_begin_[c + 1]);
-      element_pass(begin, end, damper_length, damper_rate, chunk_extremes_[c]);
+      element_pass(begin, end, damper_length, damper_rate, chunk_extremes_[c],
+                   chunk_next_sum_[kStride * c]);
       std::size_t ready = next;
       while (ready < groups.size() && t.group_last[groups[ready]] < end)
         ++ready;
@@ -286,6 +298,12 @@ PassExtremes ForceEngine::evaluate(const double* x, const double* v, const doubl
   PassExtremes seen;
   for (const PassExtremes& e : chunk_extremes_)
     seen.merge(e);
+  if (advance) {
+    advance->sum = 0.0;
+    for (unsigned c = 0; c < chunks; ++c)
+      advance->sum += chunk_next_sum_[kStride * c];
+  }
+  t.next_damper_length = nullptr;
   return seen;
 }
 

@@ -40,11 +40,21 @@ class ForceEngine {
   ForceEngine(const ForceEngine&) = delete;
   ForceEngine& operator=(const ForceEngine&) = delete;
 
+  // The semi-implicit Euler step's D + dt Ddot (advance_damper_length), fused into the element
+  // pass: it saves a pass over the elements' arrays. `next` gets one value per element in table
+  // order; `sum` is set to a sum of them (in no fixed order: it only tells whether all are
+  // finite).
+  struct DamperAdvance {
+    double dt_s = 0.0;
+    double* next = nullptr;
+    double sum = 0.0;
+  };
+
   // x, v, force: 3 reals per point in the caller's point numbering; damper_length and
   // damper_rate: one per element in table order. Writes every point's force and every
-  // element's rate.
+  // element's rate (and advance->next where given).
   PassExtremes evaluate(const double* x, const double* v, const double* damper_length,
-                        double* force, double* damper_rate);
+                        double* force, double* damper_rate, DamperAdvance* advance = nullptr);
 
   bool uses_simd() const { return simd_; }
   unsigned threads() const { return pool_ ? pool_->threads() : 1; }
@@ -57,7 +67,7 @@ class ForceEngine {
 
  private:
   void element_pass(std::size_t begin, std::size_t end, const double* damper_length,
-                    double* damper_rate, PassExtremes& seen) const;
+                    double* damper_rate, PassExtremes& seen, double& next_sum) const;
   void gather_groups(const std::uint32_t* groups, std::size_t count, double* force) const;
   void gather_tree(std::size_t begin, std::size_t end, double* force) const;
 
@@ -66,6 +76,7 @@ class ForceEngine {
   bool simd_ = false;
   PointSumOrder order_;
   std::vector<PassExtremes> chunk_extremes_;
+  std::vector<double> chunk_next_sum_;    // a cache line (8 reals) per chunk
   std::vector<std::size_t> chunk_begin_;  // element-pass chunks, one per thread, and the end
 };
 

@@ -38,7 +38,8 @@ void transpose(__m256d r0, __m256d r1, __m256d r2, __m256d r3, __m256d& x, __m25
 }  // namespace
 
 void element_pass_avx2(const ForceEngine::Tables& t, std::size_t begin, std::size_t end,
-                       const double* damper_length, double* damper_rate, PassExtremes& seen) {
+                       const double* damper_length, double* damper_rate, PassExtremes& seen,
+                       double& next_sum) {
   const double* x = t.x;
   const double* v = t.v;
   const double* materials = t.materials.data();
@@ -49,6 +50,9 @@ void element_pass_avx2(const ForceEngine::Tables& t, std::size_t begin, std::siz
   __m256d min_length = _mm256_set1_pd(seen.min_length);
   __m256d min_damper = _mm256_set1_pd(seen.min_damper_length);
   __m256d min_voigt = _mm256_set1_pd(seen.min_voigt_length);
+  double* next = t.next_damper_length;
+  const __m256d dt = _mm256_set1_pd(t.dt_s);
+  __m256d next_sums = _mm256_setzero_pd();
   for (std::size_t q = begin; q < end; q += 4) {
     // Per element the differences end - start of position and velocity, each as one vector of
     // (x, y, z), then turned into vectors of four elements' x, y and z. (Gathers are slower.)
@@ -103,23 +107,34 @@ void element_pass_avx2(const ForceEngine::Tables& t, std::size_t begin, std::siz
     _mm256_storeu_pd(out + 4, _mm256_permute2f128_pd(xy_hi, z0_hi, 0x20));
     _mm256_storeu_pd(out + 8, _mm256_permute2f128_pd(xy_lo, z0_lo, 0x31));
     _mm256_storeu_pd(out + 12, _mm256_permute2f128_pd(xy_hi, z0_hi, 0x31));
+    // advance_damper_length: D + dt Ddot, a multiply and then an add, as the scalar code.
+    const __m256d advanced = _mm256_add_pd(damper, _mm256_mul_pd(dt, rate));
+    if (next) next_sums = _mm256_add_pd(next_sums, advanced);
     if (t.in_place) {
       _mm256_storeu_pd(damper_rate + q, rate);
+      if (next) _mm256_storeu_pd(next + q, advanced);
     } else {
-      alignas(32) double rates[4];
+      alignas(32) double rates[4], nexts[4];
       _mm256_store_pd(rates, rate);
       for (int j = 0; j < 4; ++j)
         damper_rate[t.element[q + j]] = rates[j];
+      if (next) {
+        _mm256_store_pd(nexts, advanced);
+        for (int j = 0; j < 4; ++j)
+          next[t.element[q + j]] = nexts[j];
+      }
     }
     // min(x, m) is "x < m ? x : m", as PassExtremes::note's std::min(m, x).
     min_length = _mm256_min_pd(l, min_length);
     min_damper = _mm256_min_pd(damper, min_damper);
     min_voigt = _mm256_min_pd(voigt, min_voigt);
   }
-  alignas(32) double lanes[3][4];
+  alignas(32) double lanes[4][4];
   _mm256_store_pd(lanes[0], min_length);
   _mm256_store_pd(lanes[1], min_damper);
   _mm256_store_pd(lanes[2], min_voigt);
+  _mm256_store_pd(lanes[3], next_sums);
+  next_sum += (lanes[3][0] + lanes[3][1]) + (lanes[3][2] + lanes[3][3]);
   for (int j = 0; j < 4; ++j) {
     seen.min_length = std::min(seen.min_length, lanes[0][j]);
     seen.min_damper_length = std::min(seen.min_damper_length, lanes[1][j]);

@@ -44,11 +44,16 @@ struct ForceEngine::Tables {
   mutable std::vector<double> term;
   mutable const double* x = nullptr;
   mutable const double* v = nullptr;
+  // The fused D + dt Ddot of this evaluation, per table index (none where null).
+  mutable double* next_damper_length = nullptr;
+  mutable double dt_s = 0.0;
 };
 
 // The AVX2 element pass over visit positions [begin, end) with begin and end multiples of 4
 // (force_engine_avx2.cpp, compiled for AVX2; call only where the CPU has it).
+// Adds the new damper lengths (if any) to next_sum.
 void element_pass_avx2(const ForceEngine::Tables& t, std::size_t begin, std::size_t end,
-                       const double* damper_length, double* damper_rate, PassExtremes& seen);
+                       const double* damper_length, double* damper_rate, PassExtremes& seen,
+                       double& next_sum);
 
 }  // namespace rheosim

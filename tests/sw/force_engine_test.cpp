@@ -2,6 +2,7 @@
 // or a pairwise tree per point) for every number of threads and either instruction set, on
 // ordered, shuffled and random tables, with its internal renumbering in play.
 
+#include <cmath>
 #include <cstring>
 #include <random>
 
@@ -69,7 +70,17 @@ struct Result {
   std::vector<Vec3> force;
   std::vector<double> rate;
   PassExtremes seen;
+  std::vector<double> advanced;  // D + dt Ddot
+  double advanced_sum = 0.0;
 };
+
+// A step large enough that D + dt Ddot differs from D in every element.
+constexpr double kDt = 1e-3;
+
+template <class T>
+bool same_bits(const std::vector<T>& a, const std::vector<T>& b) {
+  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0;
+}
 
 Result serial(const Problem& p) {
   Result r;
@@ -89,7 +100,30 @@ Result engine(const Problem& p, unsigned threads, bool simd, PointSumOrder order
   for (int repeat = 0; repeat < 2; ++repeat)  // a second evaluation must not differ
     r.seen = e.evaluate(p.x.front().data(), p.v.front().data(), p.damper_length.data(),
                         r.force.front().data(), r.rate.data());
+  // The same once more with the fused damper-length update: no bit of the rest may change.
+  std::vector<Vec3> force(p.x.size(), Vec3(7, 7, 7));
+  std::vector<double> rate(p.table.size(), 7.0);
+  r.advanced.assign(p.table.size(), 7.0);
+  ForceEngine::DamperAdvance advance{kDt, r.advanced.data()};
+  const PassExtremes seen =
+      e.evaluate(p.x.front().data(), p.v.front().data(), p.damper_length.data(),
+                 force.front().data(), rate.data(), &advance);
+  r.advanced_sum = advance.sum;
+  EXPECT_TRUE(same_bits(force, r.force) && same_bits(rate, r.rate) &&
+              seen.min_length == r.seen.min_length)
+      << "the fused update changed the pass";
   return r;
+}
+
+// The serial update D + dt Ddot of every element and the exact sum of the results.
+void advance_serially(const Problem& p, Result& r) {
+  r.advanced.resize(p.table.size());
+  long double sum = 0.0L;
+  for (std::size_t k = 0; k < p.table.size(); ++k) {
+    r.advanced[k] = advance_damper_length(p.damper_length[k], r.rate[k], kDt);
+    sum += r.advanced[k];
+  }
+  r.advanced_sum = static_cast<double>(sum);
 }
 
 // Per point, the pairwise tree over its signed terms in ascending element index.
@@ -119,17 +153,16 @@ std::vector<Vec3> balanced_reference(const Problem& p) {
   return force;
 }
 
-template <class T>
-bool same_bits(const std::vector<T>& a, const std::vector<T>& b) {
-  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0;
-}
-
 void expect_same(const Result& got, const Result& want, const std::string& what) {
   EXPECT_TRUE(same_bits(got.force, want.force)) << what << ": forces";
   EXPECT_TRUE(same_bits(got.rate, want.rate)) << what << ": damper rates";
   EXPECT_EQ(got.seen.min_length, want.seen.min_length) << what;
   EXPECT_EQ(got.seen.min_damper_length, want.seen.min_damper_length) << what;
   EXPECT_EQ(got.seen.min_voigt_length, want.seen.min_voigt_length) << what;
+  if (want.advanced.empty()) return;
+  EXPECT_TRUE(same_bits(got.advanced, want.advanced)) << what << ": advanced damper lengths";
+  // The sum's order is free; it must be the sum up to its rounding.
+  EXPECT_NEAR(got.advanced_sum, want.advanced_sum, 1e-12 * std::abs(want.advanced_sum)) << what;
 }
 
 TEST(ForceEngine, EqualsTheSerialDefinitionBitForBit) {
@@ -139,7 +172,9 @@ TEST(ForceEngine, EqualsTheSerialDefinitionBitForBit) {
   problems.emplace_back("random table", random_problem(300, 1801, 3));
   problems.emplace_back("tiny table", random_problem(5, 3, 4));
   for (const auto& [name, p] : problems) {
-    const Result want = serial(p);
+    Result want = serial(p);
+    advance_serially(p, want);
+    ASSERT_FALSE(same_bits(want.advanced, p.damper_length)) << name;
     for (unsigned threads : {1u, 2u, 3u})
       for (bool simd : {false, true})
         expect_same(engine(p, threads, simd, PointSumOrder::ascending), want,

@@ -1,8 +1,8 @@
 // The per-point and per-element updates between force passes, split over threads, give exactly
 // the bits of the serial updates (StepRules without a pool), in both integrators, with fixed,
 // driven and loaded points; a non-finite value in any thread's share still stops the run and
-// is named. And the whole golden model gives the same bits for 1, 2 and 3 threads, with and
-// without SIMD.
+// is named. And the whole golden model (force engine, fused damper-length update) gives the
+// bits of the serial definition for 1, 2 and 3 threads, with and without SIMD.
 
 #include <cmath>
 #include <cstring>
@@ -156,18 +156,15 @@ TEST(ParallelStep, GoldenModelGivesTheSameBitsOnAnyNumberOfThreads) {
     const Scenario s = loaded_lattice(12, 13, integrator);
     ASSERT_GT(s.object.element_count(), ForceEngineOptions{}.min_parallel_elements);
     const std::string name = integrator == Integrator::rk4 ? "rk4" : "euler";
-    MotionState want;
+    // The serial definition: StepRules without threads, the serial force pass.
+    const MotionState want = run_rules(s, 0, 3);
+    ASSERT_FALSE(same_bits(want.v, StepRules(s).initial_state().v));
     for (unsigned threads : {1u, 2u, 3u})
       for (bool simd : {false, true}) {
         GoldenModel model(s, {threads, simd});
         EXPECT_EQ(model.engine().threads(), threads);
         for (int n = 0; n < 3; ++n)
           model.step();
-        if (want.x.empty()) {
-          want = model.state();
-          ASSERT_FALSE(same_bits(want.v, StepRules(s).initial_state().v));
-          continue;
-        }
         expect_same_state(
             model.state(), want,
             name + ", " + std::to_string(threads) + " threads" + (simd ? ", simd" : ""));
