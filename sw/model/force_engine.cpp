@@ -63,6 +63,20 @@ ForceEngine::ForceEngine(const ElementTable& table, std::size_t points,
   std::stable_sort(visit.begin(), visit.end(),
                    [&](std::uint32_t a, std::uint32_t b) { return lower(a) < lower(b); });
   t.in_place = std::is_sorted(visit.begin(), visit.end());
+  // Cache lines of table-order arrays that blocks of the visit order write, per element: about
+  // 1/8 where they are written in order, about 1 in a shuffled table.
+  std::size_t lines = 0;
+  constexpr std::size_t kLocalityBlock = 2048;
+  for (std::size_t begin = 0; begin < K; begin += kLocalityBlock) {
+    std::vector<std::uint32_t> line(
+        visit.begin() + static_cast<std::ptrdiff_t>(begin),
+        visit.begin() + static_cast<std::ptrdiff_t>(std::min(K, begin + kLocalityBlock)));
+    for (std::uint32_t& k : line)
+      k /= 8;
+    std::sort(line.begin(), line.end());
+    lines += static_cast<std::size_t>(std::unique(line.begin(), line.end()) - line.begin());
+  }
+  t.fuse_advance = t.in_place || 2 * lines < K;
   t.start3.resize(K), t.end3.resize(K), t.element.resize(K), t.material4.resize(K);
   t.natural_length.resize(K);
   std::vector<std::uint32_t> position(K);
@@ -236,7 +250,7 @@ void ForceEngine::gather_tree(std::size_t begin, std::size_t end, double* force)
 PassExtremes ForceEngine::evaluate(const double* x, const double* v, const double* damper_length,
                                    double* force, double* damper_rate, DamperAdvance* advance) {
   Tables& t = *tables_;
-  t.next_damper_length = advance ? advance->next : nullptr;
+  t.next_damper_length = advance && t.fuse_advance ? advance->next : nullptr;
   t.dt_s = advance ? advance->dt_s : 0.0;
   const std::size_t N = t.points;
   if (t.points_in_place) {
@@ -283,17 +297,31 @@ PassExtremes ForceEngine::evaluate(const double* x, const double* v, const doubl
   auto tree_chunk = [&](std::size_t c) {
     gather_tree(N * c / chunks, N * (c + 1) / chunks, force);
   };
+  // D + dt Ddot where the element pass did not form it: in table order, once every rate is
+  // written, the table split into chunks as the element pass is.
+  auto separate_advance = [&](std::size_t c) {
+    if (!advance || t.fuse_advance) return;
+    const std::size_t begin = chunk_begin_[c], end = chunk_begin_[c + 1];
+    double sums[4] = {0.0, 0.0, 0.0, 0.0};
+    for (std::size_t k = begin; k < end; ++k) {
+      advance->next[k] = advance_damper_length(damper_length[k], damper_rate[k], advance->dt_s);
+      sums[k % 4] += advance->next[k];
+    }
+    chunk_next_sum_[kStride * c] += (sums[0] + sums[1]) + (sums[2] + sums[3]);
+  };
+  auto second = [&](std::size_t c) {
+    if (order_ == PointSumOrder::ascending)
+      straddling_chunk(c);
+    else
+      tree_chunk(c);
+    separate_advance(c);
+  };
   if (pool_) {
     pool_->for_each(chunks, chunk);
-    pool_->for_each(chunks, order_ == PointSumOrder::ascending
-                                ? std::function<void(std::size_t)>(straddling_chunk)
-                                : std::function<void(std::size_t)>(tree_chunk));
+    pool_->for_each(chunks, second);
   } else {
     chunk(0);
-    if (order_ == PointSumOrder::ascending)
-      straddling_chunk(0);
-    else
-      tree_chunk(0);
+    second(0);
   }
   PassExtremes seen;
   for (const PassExtremes& e : chunk_extremes_)

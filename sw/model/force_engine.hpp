@@ -40,10 +40,11 @@ class ForceEngine {
   ForceEngine(const ForceEngine&) = delete;
   ForceEngine& operator=(const ForceEngine&) = delete;
 
-  // The semi-implicit Euler step's D + dt Ddot (advance_damper_length), fused into the element
-  // pass: it saves a pass over the elements' arrays. `next` gets one value per element in table
-  // order; `sum` is set to a sum of them (in no fixed order: it only tells whether all are
-  // finite).
+  // The semi-implicit Euler step's D + dt Ddot (advance_damper_length), formed by the engine's
+  // threads: in the element pass where its stores fall in order (saving a pass over the
+  // elements' arrays), else in table order right after it. `next` gets one value per element
+  // in table order; `sum` is set to a sum of them (in no fixed order: it only tells whether all
+  // are finite).
   struct DamperAdvance {
     double dt_s = 0.0;
     double* next = nullptr;

@@ -47,6 +47,10 @@ struct ForceEngine::Tables {
   // The fused D + dt Ddot of this evaluation, per table index (none where null).
   mutable double* next_damper_length = nullptr;
   mutable double dt_s = 0.0;
+  // Whether the element pass forms D + dt Ddot itself: only where its stores by table index
+  // fall on few cache lines. In a shuffled table each would be a cache miss of its own, and a
+  // separate pass in table order after the element pass is faster.
+  bool fuse_advance = true;
 };
 
 // The AVX2 element pass over visit positions [begin, end) with begin and end multiples of 4

@@ -171,6 +171,9 @@ TEST(ForceEngine, EqualsTheSerialDefinitionBitForBit) {
   problems.emplace_back("shuffled lattice", lattice_problem(7, true, 2));
   problems.emplace_back("random table", random_problem(300, 1801, 3));
   problems.emplace_back("tiny table", random_problem(5, 3, 4));
+  // Large and shuffled enough that the engine forms D + dt Ddot after the element pass rather
+  // than in it (the small tables above take the fused path).
+  problems.emplace_back("large random table", random_problem(6000, 40001, 8));
   for (const auto& [name, p] : problems) {
     Result want = serial(p);
     advance_serially(p, want);
