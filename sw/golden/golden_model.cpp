@@ -62,6 +62,15 @@ void GoldenModel::evaluate_rates() {
   evaluate(state_, rates_);
 }
 
+namespace {
+
+// Fewer points are updated on the calling thread: their semi-implicit Euler update takes less
+// time than handing it to the other threads and waiting for them (the force engine already
+// forms the damper lengths in its own parallel sections).
+constexpr std::size_t kMinParallelPoints = 16384;
+
+}  // namespace
+
 void GoldenModel::step() {
   rules_.begin_step(step_);
   if (rules_.scenario().time.integrator == Integrator::rk4) {
@@ -74,8 +83,8 @@ void GoldenModel::step() {
     next_damper_length_.resize(elements_.size());
     ForceEngine::DamperAdvance advance{rules_.scenario().time.dt_s, next_damper_length_.data()};
     evaluate(state_, rates_, &advance);
-    rules_.semi_implicit_euler(state_, rates_, step_, engine_.pool(), &next_damper_length_,
-                               advance.sum);
+    ThreadPool* pool = state_.x.size() >= kMinParallelPoints ? engine_.pool() : nullptr;
+    rules_.semi_implicit_euler(state_, rates_, step_, pool, &next_damper_length_, advance.sum);
   }
   ++step_;
 }

@@ -12,7 +12,7 @@ namespace {
 
 // How long a thread polls before it blocks: longer than the gap between a step's sections,
 // short enough that an idle pool gives its cores back at once.
-constexpr std::chrono::microseconds kSpin{50};
+constexpr std::chrono::microseconds kSpin{20};
 
 void relax() {
 #if defined(__x86_64__) || defined(__i386__)
