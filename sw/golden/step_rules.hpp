@@ -11,6 +11,8 @@
 
 namespace rheosim {
 
+class ThreadPool;
+
 // A run that cannot go on: an element collapsed or the state stopped being finite. The
 // message names the element or point, the step and the time.
 struct SimulationError : std::runtime_error {
@@ -86,12 +88,21 @@ class StepRules {
   // v += dt (F / m), x += dt v for free points; prescribed motion for the others;
   // D += dt Ddot. Throws SimulationError if the result is not finite. (Whether D stays in
   // (0, l) is checked by the force pass that next sees the state, which knows l.)
-  void semi_implicit_euler(MotionState& state, const Rates& rates, std::int64_t n) const;
+  // With a pool, points and elements are split over its threads: every point and element is
+  // updated on its own, so the result is the same bits for any number of threads.
+  // `advanced`: the new damper lengths, already computed by the caller (the force engine's
+  // fused update, the same operation), swapped into the state instead of computing them here;
+  // `advanced_sum` their sum, which must be non-finite when one of them is.
+  void semi_implicit_euler(MotionState& state, const Rates& rates, std::int64_t n,
+                           ThreadPool* pool = nullptr, std::vector<double>* advanced = nullptr,
+                           double advanced_sum = 0.0) const;
 
   // Classical RK4. `evaluate(state, rates)` computes the rates of a stage state; `start` gets
-  // the rates at the start of the step (the ones probes report).
+  // the rates at the start of the step (the ones probes report). A pool splits the stage and
+  // final updates as in semi_implicit_euler, with the same bits.
   using Evaluate = std::function<void(const MotionState&, Rates&)>;
-  void rk4(MotionState& state, Rates& start, std::int64_t n, const Evaluate& evaluate);
+  void rk4(MotionState& state, Rates& start, std::int64_t n, const Evaluate& evaluate,
+           ThreadPool* pool = nullptr);
 
   // Indenter probe: reaction from start-of-step internal forces (0 once released), and the
   // mean displacement along the press direction.

@@ -7,6 +7,7 @@
 
 #include "sw/model/force_engine_tables.hpp"
 #include "sw/model/point_order.hpp"
+#include "sw/model/point_update.hpp"
 
 namespace rheosim {
 
@@ -62,6 +63,20 @@ ForceEngine::ForceEngine(const ElementTable& table, std::size_t points,
   std::stable_sort(visit.begin(), visit.end(),
                    [&](std::uint32_t a, std::uint32_t b) { return lower(a) < lower(b); });
   t.in_place = std::is_sorted(visit.begin(), visit.end());
+  // Cache lines of table-order arrays that blocks of the visit order write, per element: about
+  // 1/8 where they are written in order, about 1 in a shuffled table.
+  std::size_t lines = 0;
+  constexpr std::size_t kLocalityBlock = 2048;
+  for (std::size_t begin = 0; begin < K; begin += kLocalityBlock) {
+    std::vector<std::uint32_t> line(
+        visit.begin() + static_cast<std::ptrdiff_t>(begin),
+        visit.begin() + static_cast<std::ptrdiff_t>(std::min(K, begin + kLocalityBlock)));
+    for (std::uint32_t& k : line)
+      k /= 8;
+    std::sort(line.begin(), line.end());
+    lines += static_cast<std::size_t>(std::unique(line.begin(), line.end()) - line.begin());
+  }
+  t.fuse_advance = t.in_place || 2 * lines < K;
   t.start3.resize(K), t.end3.resize(K), t.element.resize(K), t.material4.resize(K);
   t.natural_length.resize(K);
   std::vector<std::uint32_t> position(K);
@@ -143,14 +158,15 @@ ForceEngine::ForceEngine(const ElementTable& table, std::size_t points,
 ForceEngine::~ForceEngine() = default;
 
 void ForceEngine::element_pass(std::size_t begin, std::size_t end, const double* damper_length,
-                               double* damper_rate, PassExtremes& seen) const {
+                               double* damper_rate, PassExtremes& seen, double& next_sum) const {
   const Tables& t = *tables_;
   std::size_t q = begin;
   if (simd_) {
     const std::size_t vector_end = begin + (end - begin) / 4 * 4;
-    element_pass_avx2(t, begin, vector_end, damper_length, damper_rate, seen);
+    element_pass_avx2(t, begin, vector_end, damper_length, damper_rate, seen, next_sum);
     q = vector_end;
   }
+  double* next = t.next_damper_length;
   for (; q < end; ++q) {
     const double* xs = t.x + t.start3[q];
     const double* xe = t.x + t.end3[q];
@@ -163,6 +179,11 @@ void ForceEngine::element_pass(std::size_t begin, std::size_t end, const double*
     double* term = &t.term[4 * q];
     term[0] = out.fe_x, term[1] = out.fe_y, term[2] = out.fe_z;
     damper_rate[t.element[q]] = out.damper_rate;
+    if (next) {
+      const double advanced = advance_damper_length(d, out.damper_rate, t.dt_s);
+      next[t.element[q]] = advanced;
+      next_sum += advanced;
+    }
     seen.note(out, d);
   }
 }
@@ -227,8 +248,10 @@ void ForceEngine::gather_tree(std::size_t begin, std::size_t end, double* force)
 }
 
 PassExtremes ForceEngine::evaluate(const double* x, const double* v, const double* damper_length,
-                                   double* force, double* damper_rate) {
+                                   double* force, double* damper_rate, DamperAdvance* advance) {
   Tables& t = *tables_;
+  t.next_damper_length = advance && t.fuse_advance ? advance->next : nullptr;
+  t.dt_s = advance ? advance->dt_s : 0.0;
   const std::size_t N = t.points;
   if (t.points_in_place) {
     t.x = x, t.v = v;
@@ -243,6 +266,8 @@ PassExtremes ForceEngine::evaluate(const double* x, const double* v, const doubl
   const unsigned chunks = threads();
   for (PassExtremes& e : chunk_extremes_)
     e = PassExtremes{};
+  constexpr std::size_t kStride = 8;  // reals: a cache line per chunk's sum
+  chunk_next_sum_.assign(kStride * chunks, 0.0);
   // Each chunk of the element pass in blocks; after each block the chunk's groups whose last
   // term it has written are summed, while those terms are still in cache.
   constexpr std::size_t kBlock = 2048;  // elements: a multiple of the vector width
@@ -251,7 +276,8 @@ PassExtremes ForceEngine::evaluate(const double* x, const double* v, const doubl
     std::size_t next = 0;
     for (std::size_t begin = chunk_begin_[c]; begin < chunk_begin_[c + 1]; begin += kBlock) {
       const std::size_t end = std::min(begin + kBlock, chunk_begin_[c + 1]);
-      element_pass(begin, end, damper_length, damper_rate, chunk_extremes_[c]);
+      element_pass(begin, end, damper_length, damper_rate, chunk_extremes_[c],
+                   chunk_next_sum_[kStride * c]);
       std::size_t ready = next;
       while (ready < groups.size() && t.group_last[groups[ready]] < end)
         ++ready;
@@ -271,21 +297,41 @@ PassExtremes ForceEngine::evaluate(const double* x, const double* v, const doubl
   auto tree_chunk = [&](std::size_t c) {
     gather_tree(N * c / chunks, N * (c + 1) / chunks, force);
   };
+  // D + dt Ddot where the element pass did not form it: in table order, once every rate is
+  // written, the table split into chunks as the element pass is.
+  auto separate_advance = [&](std::size_t c) {
+    if (!advance || t.fuse_advance) return;
+    const std::size_t begin = chunk_begin_[c], end = chunk_begin_[c + 1];
+    double sums[4] = {0.0, 0.0, 0.0, 0.0};
+    for (std::size_t k = begin; k < end; ++k) {
+      advance->next[k] = advance_damper_length(damper_length[k], damper_rate[k], advance->dt_s);
+      sums[k % 4] += advance->next[k];
+    }
+    chunk_next_sum_[kStride * c] += (sums[0] + sums[1]) + (sums[2] + sums[3]);
+  };
+  auto second = [&](std::size_t c) {
+    if (order_ == PointSumOrder::ascending)
+      straddling_chunk(c);
+    else
+      tree_chunk(c);
+    separate_advance(c);
+  };
   if (pool_) {
     pool_->for_each(chunks, chunk);
-    pool_->for_each(chunks, order_ == PointSumOrder::ascending
-                                ? std::function<void(std::size_t)>(straddling_chunk)
-                                : std::function<void(std::size_t)>(tree_chunk));
+    pool_->for_each(chunks, second);
   } else {
     chunk(0);
-    if (order_ == PointSumOrder::ascending)
-      straddling_chunk(0);
-    else
-      tree_chunk(0);
+    second(0);
   }
   PassExtremes seen;
   for (const PassExtremes& e : chunk_extremes_)
     seen.merge(e);
+  if (advance) {
+    advance->sum = 0.0;
+    for (unsigned c = 0; c < chunks; ++c)
+      advance->sum += chunk_next_sum_[kStride * c];
+  }
+  t.next_damper_length = nullptr;
   return seen;
 }
 
