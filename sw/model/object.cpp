@@ -53,7 +53,8 @@ void validate(const Object& object, const std::string& where) {
                " nodes)");
     if (e.start == e.end)
       fail(where, "elements", k, "joins node " + std::to_string(e.start) + " to itself");
-    auto check = [&](const char* name, double v, bool ok, const std::string& rule) {
+    // The rule is text only a failure needs: built then, not for every valid element.
+    auto check = [&](const char* name, double v, bool ok, const char* rule) {
       if (!std::isfinite(v)) fail(where, "elements", k, std::string(name) + " is not finite");
       if (!ok)
         fail(where, "elements", k,
@@ -69,9 +70,13 @@ void validate(const Object& object, const std::string& where) {
            "zero initial length: nodes " + std::to_string(e.start) + " and " +
                std::to_string(e.end) + " are at the same position");
     const double d = object.damper_length[k];
-    check("damper length", d, d > 0.0 && d < l0,
-          "in (0, l(0) = " + format_double(l0) +
-              " m): both the damper and the Voigt part need a positive length (0 < a < 1)");
+    if (!std::isfinite(d)) fail(where, "elements", k, "damper length is not finite");
+    if (!(d > 0.0 && d < l0))
+      fail(where, "elements", k,
+           "damper length must be in (0, l(0) = " + format_double(l0) +
+               " m): both the damper and the Voigt part need a positive length (0 < a < 1), "
+               "got " +
+               format_double(d));
   }
 }
 

@@ -187,8 +187,16 @@ TEST(Sweep, KilledSweepResumesWithoutLosingOrRepeatingPoints) {
   std::this_thread::sleep_for(std::chrono::milliseconds(50));  // let orphans, if any, die
   const CommandResult again = run_command(kExe + " sweep " + file + " --out " + out);
   ASSERT_EQ(again.exit_code, 0) << again.output;
-  EXPECT_NE(again.output.find(std::to_string(finished.size()) + " already done"), std::string::npos)
-      << again.output;
+  // A point whose run was already under way when the sweep was killed may finish on its own
+  // (its process is not the sweep's to take down) and is then done too: at least the rows
+  // written, and every point either reused or run, none twice.
+  const std::size_t done_at = again.output.find(" already done, ");
+  ASSERT_NE(done_at, std::string::npos) << again.output;
+  const std::size_t number_at = again.output.rfind(' ', done_at - 1) + 1;
+  const std::size_t already = std::stoul(again.output.substr(number_at, done_at - number_at));
+  const std::size_t ran = std::stoul(again.output.substr(done_at + 15));
+  EXPECT_GE(already, finished.size()) << again.output;
+  EXPECT_EQ(already + ran, 8u) << again.output;
   const auto all = rows_of(out + "/results.csv");
   ASSERT_EQ(all.size(), 9u);
   std::set<std::string> ids;
