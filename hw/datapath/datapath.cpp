@@ -175,11 +175,7 @@ class LocalDatapath final : public Datapath {
   }
 
   void capture_probe() override {
-    for (std::size_t j = 0; j < probe_points_.size(); ++j)
-      for (int c = 0; c < 3; ++c) {
-        probe_x_[3 * j + c] = x_[3 * probe_points_[j] + c];
-        probe_f_[3 * j + c] = force_[3 * probe_points_[j] + c];
-      }
+    capture_probe_points(probe_points_, x_, force_, probe_x_, probe_f_);
   }
 
   ComputeStatus node_update(std::size_t drive_step, bool driving) override {

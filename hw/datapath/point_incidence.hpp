@@ -1,5 +1,8 @@
 #pragma once
 
+// What both datapaths (float and fixed point) need of their tables alike: the element ends,
+// the spatial fabric's wiring and the probe capture.
+
 #include <cstdint>
 #include <utility>
 #include <vector>
@@ -29,6 +32,19 @@ std::vector<std::pair<std::uint32_t, std::uint32_t>> element_ends_of(const Eleme
   for (const auto& e : elements)
     ends.emplace_back(e.start, e.end);
   return ends;
+}
+
+// The probe capture of a datapath, in its own number type: the positions and internal forces
+// of the probe points, three components each.
+template <class Value>
+void capture_probe_points(const std::vector<std::uint32_t>& probe_points,
+                          const std::vector<Value>& x, const std::vector<Value>& force,
+                          std::vector<Value>& probe_x, std::vector<Value>& probe_force) {
+  for (std::size_t j = 0; j < probe_points.size(); ++j)
+    for (int c = 0; c < 3; ++c) {
+      probe_x[3 * j + c] = x[3 * probe_points[j] + c];
+      probe_force[3 * j + c] = force[3 * probe_points[j] + c];
+    }
 }
 
 // Empty when an end lies beyond `points` (the device checks the table before it is used).

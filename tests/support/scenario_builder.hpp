@@ -2,6 +2,7 @@
 
 // Helpers for tests that build scenarios from JSON text, the way users write them.
 
+#include <random>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -20,6 +21,17 @@ inline Scenario scenario_from_json(const nlohmann::json& document) {
 }
 
 // The error message read_scenario gives for `document`, or "" if it is accepted.
+// Random velocities of up to 0.05 m/s and damper lengths within 5 % of their rest values: a
+// state away from rest, so that every term of a step is exercised.
+inline void stir_state(Scenario& s, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (Vec3& v : s.object.velocity)
+    v = 0.05 * Vec3(u(rng), u(rng), u(rng));
+  for (double& d : s.object.damper_length)
+    d *= 1.0 + 0.05 * u(rng);
+}
+
 inline std::string scenario_error(const nlohmann::json& document) {
   try {
     scenario_from_json(document);

@@ -40,12 +40,7 @@ Scenario loaded_lattice(int n, std::uint64_t seed, Integrator integrator) {
                  {"duration_s", 1e-3},
                  {"integrator", integrator == Integrator::rk4 ? "rk4" : "semi-implicit-euler"}};
   Scenario s = testing::scenario_from_json(doc);
-  std::mt19937_64 rng(seed);
-  std::uniform_real_distribution<double> u(-1.0, 1.0);
-  for (Vec3& v : s.object.velocity)
-    v = 0.05 * Vec3(u(rng), u(rng), u(rng));
-  for (double& d : s.object.damper_length)
-    d *= 1.0 + 0.05 * u(rng);
+  testing::stir_state(s, seed);
   return s;
 }
 
