@@ -25,6 +25,11 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3.2 REQUIRED)
 
 get_filename_component(ROOT "${CMAKE_CURRENT_SOURCE_DIR}/../.." ABSOLUTE)
+# The timing defaults of a fixed-point format read the built-in cost table's DSP shape, compiled
+# in as hw/CMakeLists.txt does.
+file(READ ${ROOT}/hw/resources/default_cost_table.json RHEOSIM_COST_TABLE)
+file(CONFIGURE OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/default_cost_table.cpp CONTENT
+  "namespace rheosim::hw {\nextern const char* const kDefaultCostTable;\nconst char* const kDefaultCostTable = R\"json(@RHEOSIM_COST_TABLE@)json\";\n}\n" @ONLY)
 add_executable(fuzz_readers
   fuzz_readers.cpp
   ${ROOT}/sw/scenario/config_object.cpp
@@ -37,6 +42,12 @@ add_executable(fuzz_readers
   ${ROOT}/sw/model/lattice.cpp
   ${ROOT}/sw/model/stability.cpp
   ${ROOT}/hw/accelerator_config.cpp
+  ${ROOT}/hw/numerics/fixed_point.cpp
+  ${ROOT}/hw/numerics/fixed_circuit.cpp
+  ${ROOT}/hw/timing/format_timing.cpp
+  ${ROOT}/hw/resources/resource_model.cpp
+  ${CMAKE_CURRENT_BINARY_DIR}/default_cost_table.cpp
+  ${ROOT}/sw/driver/device_abi.cpp
   ${ROOT}/platform/platform_config.cpp
   ${ROOT}/platform/explore/sweep_spec.cpp
 )
