@@ -126,7 +126,6 @@ class FixedDatapath final : public Datapath {
     ext_.assign(3 * count, 0);
     force_.assign(3 * count, 0);
     incidence_ = build_point_incidence(element_ends(), points_);
-    derive_point_constants();
   }
 
   void load_state(const std::vector<std::uint8_t>& bytes) override {
@@ -306,7 +305,8 @@ class FixedDatapath final : public Datapath {
       to[j] = to_double(from[j], s);
   }
 
-  // dt/m per point, a host-side constant like 1/(c1 + c2): rounded once from float64.
+  // dt/m per point, a host-side constant like 1/(c1 + c2): rounded once from float64. LOAD
+  // sets the constants after the point table, so dt and the masses are both this LOAD's.
   void derive_point_constants() {
     dt_over_m_.resize(points_);
     for (std::size_t i = 0; i < points_; ++i)
