@@ -1,0 +1,520 @@
+// The fixed-point datapath (element circuits, fabric, node update) against a reference written
+// here from the general operations of fixed_point.hpp, which fixed_point_test.cpp checks
+// against SystemC's sc_fix: the sequence of docs/numerics.md's operation table, one general
+// operation per row, on a random object, for several steps. The datapath's own kernels and its
+// fast paths must give the same raw values, the same saturation counts and the same first
+// failure; formats narrow enough to saturate take its slow paths.
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+
+#include <gtest/gtest.h>
+
+#include "hw/datapath/datapath.hpp"
+#include "hw/datapath/point_incidence.hpp"
+#include "hw/numerics/fixed_point.hpp"
+
+namespace rheosim::hw {
+namespace {
+
+using namespace device;
+using Raw = std::int64_t;
+
+struct Tables {
+  std::size_t points = 0;
+  std::vector<std::uint32_t> start, end, material;
+  std::vector<double> natural_length;
+  std::vector<double> k1, c1, c2;
+  std::vector<double> mass, x0, x, v, damper, ext;
+  std::vector<PointMode> mode;
+  std::vector<double> drive_d, drive_speed;
+  double dt = 1e-4, min_length = 1e-4;
+  double direction[3] = {0.0, 0.0, -1.0};
+};
+
+// A jittered n x n x n lattice with its edges and face diagonals, three materials, fixed points
+// at the bottom, driven ones on top, random velocities, damper lengths and external forces.
+Tables random_object(int n, std::uint64_t seed, double velocity_scale) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  Tables t;
+  const double h = 0.01;
+  t.points = static_cast<std::size_t>(n) * n * n;
+  auto id = [n](int i, int j, int k) { return static_cast<std::uint32_t>((k * n + j) * n + i); };
+  for (int k = 0; k < n; ++k)
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < n; ++i) {
+        const double p[3] = {i * h, j * h, k * h};
+        for (int c = 0; c < 3; ++c) {
+          t.x0.push_back(p[c]);
+          t.x.push_back(p[c] + 0.15 * h * u(rng));
+          t.v.push_back(velocity_scale * u(rng));
+          t.ext.push_back(0.01 * u(rng));
+        }
+        t.mass.push_back(1e-3 * (1.0 + 0.5 * u(rng)));
+        t.mode.push_back(k == 0       ? PointMode::fixed
+                         : k == n - 1 ? PointMode::driven
+                                      : PointMode::free);
+      }
+  auto add = [&](std::uint32_t a, std::uint32_t b) {
+    // Either orientation, and the table shuffled below: ends of both kinds at every point.
+    if (rng() & 1) std::swap(a, b);
+    t.start.push_back(a);
+    t.end.push_back(b);
+  };
+  for (int k = 0; k < n; ++k)
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < n; ++i) {
+        if (i + 1 < n) add(id(i, j, k), id(i + 1, j, k));
+        if (j + 1 < n) add(id(i, j, k), id(i, j + 1, k));
+        if (k + 1 < n) add(id(i, j, k), id(i, j, k + 1));
+        if (i + 1 < n && j + 1 < n) add(id(i, j, k), id(i + 1, j + 1, k));
+        if (j + 1 < n && k + 1 < n) add(id(i, j + 1, k), id(i, j, k + 1));
+      }
+  std::vector<std::size_t> order(t.start.size());
+  for (std::size_t e = 0; e < order.size(); ++e)
+    order[e] = e;
+  std::shuffle(order.begin(), order.end(), rng);
+  std::vector<std::uint32_t> start, end;
+  for (std::size_t e : order) {
+    start.push_back(t.start[e]);
+    end.push_back(t.end[e]);
+  }
+  t.start = start;
+  t.end = end;
+  const double k1[3] = {200.0, 80.0, 150.0}, c1[3] = {2.0, 0.7, 1.2}, c2[3] = {20.0, 5.0, 9.0};
+  for (int m = 0; m < 3; ++m) {
+    t.k1.push_back(k1[m]);
+    t.c1.push_back(c1[m]);
+    t.c2.push_back(c2[m]);
+  }
+  for (std::size_t e = 0; e < t.start.size(); ++e) {
+    t.material.push_back(static_cast<std::uint32_t>(rng() % 3));
+    double l = 0;
+    for (int c = 0; c < 3; ++c)
+      l += std::pow(t.x[3 * t.end[e] + c] - t.x[3 * t.start[e] + c], 2);
+    l = std::sqrt(l);
+    const double share = 0.3 + 0.4 * (0.5 + 0.5 * u(rng));  // D / l
+    t.damper.push_back(share * l);
+    t.natural_length.push_back((1.0 - share) * l * (1.0 + 0.1 * u(rng)));
+  }
+  for (int s = 0; s < 8; ++s) {
+    t.drive_d.push_back(-1e-4 * s);
+    t.drive_speed.push_back(-1e-4 / t.dt);
+  }
+  return t;
+}
+
+// What the datapath and the reference report after each step.
+struct Snapshot {
+  std::vector<double> state, damper, forces, damper_rate;
+  FixedOverflowCounts overflows;
+  ComputeStatus status;
+};
+
+std::vector<std::uint8_t> reals(const std::vector<double>& values) {
+  std::vector<std::uint8_t> bytes;
+  for (double v : values)
+    put_real(bytes, v, 8);
+  return bytes;
+}
+
+// What a store command puts on the bus, as doubles.
+std::vector<double> stored(const Datapath& dp,
+                           void (Datapath::*store)(std::vector<std::uint8_t>&) const) {
+  std::vector<std::uint8_t> bytes;
+  (dp.*store)(bytes);
+  std::vector<double> values(bytes.size() / 8);
+  for (std::size_t j = 0; j < values.size(); ++j)
+    values[j] = get_real(bytes.data() + 8 * j, 8);
+  return values;
+}
+
+// Steps the datapath under test through its byte interface, as the accelerator does.
+std::vector<Snapshot> run_datapath(const Tables& t, const AcceleratorConfig& config, int steps) {
+  std::unique_ptr<Datapath> dp = make_fixed_datapath(config);
+  std::vector<std::uint8_t> bytes;
+  for (std::size_t e = 0; e < t.start.size(); ++e) {
+    put_u32(bytes, t.start[e]);
+    put_u32(bytes, t.end[e]);
+    put_u32(bytes, t.material[e]);
+    put_u32(bytes, 0);
+    put_real(bytes, t.natural_length[e], 8);
+  }
+  dp->load_elements(bytes, t.start.size());
+  bytes.clear();
+  for (std::size_t m = 0; m < t.k1.size(); ++m)
+    for (double value : {t.k1[m], t.c1[m], t.c2[m], 1.0 / (t.c1[m] + t.c2[m])})
+      put_real(bytes, value, 8);
+  dp->load_materials(bytes, t.k1.size());
+  bytes.clear();
+  for (std::size_t i = 0; i < t.points; ++i) {
+    put_real(bytes, t.mass[i], 8);
+    for (int c = 0; c < 3; ++c)
+      put_real(bytes, t.x0[3 * i + c], 8);
+    put_u32(bytes, static_cast<std::uint32_t>(t.mode[i]));
+    put_u32(bytes, 0);
+  }
+  dp->load_points(bytes, t.points);
+  bytes.clear();
+  for (std::size_t i = 0; i < t.points; ++i) {
+    for (int c = 0; c < 3; ++c)
+      put_real(bytes, t.x[3 * i + c], 8);
+    for (int c = 0; c < 3; ++c)
+      put_real(bytes, t.v[3 * i + c], 8);
+  }
+  dp->load_state(bytes);
+  dp->load_damper(reals(t.damper));
+  dp->load_external(reals(t.ext));
+  bytes.clear();
+  for (std::size_t s = 0; s < t.drive_d.size(); ++s) {
+    put_real(bytes, t.drive_d[s], 8);
+    put_real(bytes, t.drive_speed[s], 8);
+  }
+  dp->load_drive(bytes, t.drive_d.size());
+  dp->set_constants(t.dt, t.min_length, t.direction);
+  EXPECT_TRUE(dp->take_ingress_status().ok());
+
+  std::vector<Snapshot> out;
+  for (int s = 0; s < steps; ++s) {
+    Snapshot snap;
+    snap.status = dp->force_pass();
+    if (snap.status.ok()) snap.status = dp->node_update(s, s < 4);
+    snap.state = stored(*dp, &Datapath::store_state);
+    snap.damper = stored(*dp, &Datapath::store_damper);
+    snap.forces = stored(*dp, &Datapath::store_forces);
+    snap.damper_rate = stored(*dp, &Datapath::store_damper_rate);
+    snap.overflows = dp->overflows();
+    out.push_back(snap);
+    if (!snap.status.ok()) break;
+  }
+  return out;
+}
+
+// The reference: the same hardware, one general fixed-point operation after the other.
+class Reference {
+ public:
+  Reference(const Tables& t, const AcceleratorConfig& config)
+      : t_(t), config_(config), fx_(config.fixed_point), mode_(fx_.mode) {
+    x_ = in(t.x, FixedSignal::position);
+    v_ = in(t.v, FixedSignal::velocity);
+    x0_ = in(t.x0, FixedSignal::position);
+    damper_ = in(t.damper, FixedSignal::damper_length);
+    L_ = in(t.natural_length, FixedSignal::damper_length);
+    ext_ = in(t.ext, FixedSignal::accumulator);
+    for (std::size_t m = 0; m < t.k1.size(); ++m) {
+      k1_.push_back(in(t.k1[m], FixedSignal::material));
+      c1_.push_back(in(t.c1[m], FixedSignal::material));
+      c2_.push_back(in(t.c2[m], FixedSignal::material));
+      inv_.push_back(in(1.0 / (t.c1[m] + t.c2[m]), FixedSignal::material));
+    }
+    for (std::size_t i = 0; i < t.points; ++i)
+      dt_over_m_.push_back(in(t.dt / t.mass[i], FixedSignal::material));
+    dt_ = in(t.dt, FixedSignal::material);
+    min_length_ = in(t.min_length, FixedSignal::intermediate);
+    for (int c = 0; c < 3; ++c)
+      direction_[c] = in(t.direction[c], FixedSignal::material);
+    for (std::size_t s = 0; s < t.drive_d.size(); ++s) {
+      drive_d_.push_back(in(t.drive_d[s], FixedSignal::position));
+      drive_speed_.push_back(in(t.drive_speed[s], FixedSignal::velocity));
+    }
+    terms_.assign(3 * t.start.size(), 0);
+    rate_.assign(t.start.size(), 0);
+    force_.assign(3 * t.points, 0);
+    ends_.resize(t.start.size());
+    for (std::size_t e = 0; e < t.start.size(); ++e)
+      ends_[e] = {t.start[e], t.end[e]};
+    incidence_ = build_point_incidence(ends_, t.points);
+  }
+
+  std::vector<Snapshot> run(int steps) {
+    std::vector<Snapshot> out;
+    for (int s = 0; s < steps; ++s) {
+      Snapshot snap;
+      snap.status = force_pass();
+      if (snap.status.ok()) snap.status = node_update(s, s < 4);
+      for (std::size_t i = 0; i < t_.points; ++i) {
+        for (int c = 0; c < 3; ++c)
+          snap.state.push_back(out_value(x_[3 * i + c], FixedSignal::position));
+        for (int c = 0; c < 3; ++c)
+          snap.state.push_back(out_value(v_[3 * i + c], FixedSignal::velocity));
+      }
+      for (Raw d : damper_)
+        snap.damper.push_back(out_value(d, FixedSignal::damper_length));
+      for (Raw f : force_)
+        snap.forces.push_back(out_value(f, FixedSignal::accumulator));
+      for (Raw r : rate_)
+        snap.damper_rate.push_back(out_value(r, FixedSignal::intermediate));
+      snap.overflows = counts_;
+      out.push_back(snap);
+      if (!snap.status.ok()) break;
+    }
+    return out;
+  }
+
+ private:
+  const FixedFormat& f(FixedSignal s) const { return fx_.format(s); }
+  Raw in(double value, FixedSignal s) const { return fixed_from_double(value, f(s), mode_).raw; }
+  std::vector<Raw> in(const std::vector<double>& values, FixedSignal s) const {
+    std::vector<Raw> raws;
+    for (double value : values)
+      raws.push_back(in(value, s));
+    return raws;
+  }
+  double out_value(Raw raw, FixedSignal s) const {
+    return static_cast<double>(raw) * f(s).resolution();
+  }
+  // One operation's result; a saturation marks its signal class for this element or point.
+  Raw take(const FixedResult& r, FixedSignal s) {
+    if (r.overflowed) saturated_ |= 1u << static_cast<unsigned>(s);
+    return r.raw;
+  }
+  // The classes marked since the last call, counted once each; the first failure with
+  // overflow = error names the lowest class.
+  ComputeStatus settle(ErrorSubject subject, std::size_t index) {
+    const unsigned marked = saturated_;
+    saturated_ = 0;
+    if (!marked) return {};
+    for (int s = 0; s < kFixedSignalCount; ++s)
+      if (marked & (1u << s)) ++counts_.by_signal[s];
+    if (mode_.overflow != Overflow::error) return {};
+    int first = 0;
+    while (!(marked & (1u << first)))
+      ++first;
+    return {ErrorCode::fixed_overflow, static_cast<std::uint32_t>(index),
+            error_detail(static_cast<FixedSignal>(first), subject)};
+  }
+
+  ComputeStatus force_pass() {
+    const FixedFormat &P = f(FixedSignal::position), &V = f(FixedSignal::velocity),
+                      &Dl = f(FixedSignal::damper_length), &F = f(FixedSignal::force),
+                      &M = f(FixedSignal::material), &I = f(FixedSignal::intermediate);
+    const FixedSignal is = FixedSignal::intermediate;
+    for (std::size_t k = 0; k < t_.start.size(); ++k) {
+      const std::uint32_t a = t_.start[k], b = t_.end[k], m = t_.material[k];
+      Raw d[3], dv[3];
+      for (int c = 0; c < 3; ++c) {
+        d[c] = take(fixed_sub(x_[3 * b + c], P, x_[3 * a + c], P, I, mode_), is);
+        dv[c] = take(fixed_sub(v_[3 * b + c], V, v_[3 * a + c], V, I, mode_), is);
+      }
+      // The sums of three products: an adder tree that keeps its carries, rounded once.
+      FixedWide squares = 0, closing_exact = 0;
+      for (int c = 0; c < 3; ++c) {
+        squares += take(fixed_mul(d[c], I, d[c], I, I, mode_), is);
+        closing_exact += take(fixed_mul(d[c], I, dv[c], I, I, mode_), is);
+      }
+      const Raw squared = take(fixed_round(squares, I.fraction_bits, I, mode_), is);
+      const Raw l = take(fixed_sqrt(squared, I, I, mode_), is);
+      const Raw inv_l = take(fixed_reciprocal(l, I, I, mode_), is);
+      const Raw closing = take(fixed_round(closing_exact, I.fraction_bits, I, mode_), is);
+      const Raw ldot = take(fixed_mul(closing, I, inv_l, I, I, mode_), is);
+      const Raw voigt = take(fixed_sub(l, I, damper_[k], Dl, I, mode_), is);
+      const Raw stretch = take(fixed_sub(voigt, I, L_[k], Dl, I, mode_), is);
+      const Raw spring = take(fixed_mul(k1_[m], M, stretch, I, I, mode_), is);
+      const Raw viscous = take(fixed_mul(c1_[m], M, ldot, I, I, mode_), is);
+      const Raw drive = take(fixed_add(spring, I, viscous, I, I, mode_), is);
+      const Raw rate = take(fixed_mul(inv_[m], M, drive, I, I, mode_), is);
+      // f = -c2 Ddot, the product negated before its one rounding.
+      const Raw force = take(
+          fixed_round(-(FixedWide(c2_[m]) * rate), M.fraction_bits + I.fraction_bits, I, mode_),
+          is);
+      const Raw f_over_l = take(fixed_mul(force, I, inv_l, I, I, mode_), is);
+      for (int c = 0; c < 3; ++c)
+        terms_[3 * k + c] = take(fixed_mul(f_over_l, I, d[c], I, F, mode_), FixedSignal::force);
+      rate_[k] = rate;
+      const ComputeStatus s = settle(ErrorSubject::element, k);
+      if (!s.ok()) return s;
+      if (l < min_length_) return {ErrorCode::element_collapsed, static_cast<std::uint32_t>(k)};
+      if (!(damper_[k] > 0 && voigt > 0))
+        return {ErrorCode::damper_out_of_range, static_cast<std::uint32_t>(k)};
+    }
+    const FixedFormat& A = f(FixedSignal::accumulator);
+    const FixedSignal as = FixedSignal::accumulator;
+    const bool tree =
+        config_.fabric == Fabric::spatial && config_.adder_tree == AdderTree::balanced;
+    for (std::size_t i = 0; i < t_.points; ++i) {
+      for (int c = 0; c < 3; ++c) {
+        std::vector<Raw> level;
+        Raw sum = 0;
+        for (std::uint32_t j = incidence_.start[i]; j < incidence_.start[i + 1]; ++j) {
+          const std::uint32_t entry = incidence_.entries[j];
+          const Raw term = terms_[3 * (entry >> 1) + c];
+          const bool plus = entry & 1;  // the point is the element's end
+          if (tree)
+            level.push_back(take(
+                fixed_round(plus ? FixedWide(term) : -FixedWide(term), F.fraction_bits, A, mode_),
+                as));
+          else
+            sum = take(
+                plus ? fixed_add(sum, A, term, F, A, mode_) : fixed_sub(sum, A, term, F, A, mode_),
+                as);
+        }
+        if (tree) {
+          while (level.size() > 1) {
+            std::vector<Raw> next;
+            for (std::size_t j = 0; j + 1 < level.size(); j += 2)
+              next.push_back(take(fixed_add(level[j], A, level[j + 1], A, A, mode_), as));
+            if (level.size() % 2) next.push_back(level.back());
+            level = next;
+          }
+          sum = level.empty() ? 0 : level[0];
+        }
+        force_[3 * i + c] = sum;
+      }
+      const ComputeStatus s = settle(ErrorSubject::point, i);
+      if (!s.ok()) return s;
+    }
+    return {};
+  }
+
+  ComputeStatus node_update(std::size_t step, bool driving) {
+    const FixedFormat &P = f(FixedSignal::position), &V = f(FixedSignal::velocity),
+                      &Dl = f(FixedSignal::damper_length), &A = f(FixedSignal::accumulator),
+                      &M = f(FixedSignal::material), &I = f(FixedSignal::intermediate);
+    const FixedSignal ps = FixedSignal::position, vs = FixedSignal::velocity;
+    for (std::size_t i = 0; i < t_.points; ++i) {
+      Raw* x = &x_[3 * i];
+      Raw* v = &v_[3 * i];
+      const PointMode mode = t_.mode[i];
+      if (mode == PointMode::free || (mode == PointMode::driven && !driving)) {
+        for (int c = 0; c < 3; ++c) {
+          const Raw total = take(fixed_add(force_[3 * i + c], A, ext_[3 * i + c], A, A, mode_),
+                                 FixedSignal::accumulator);
+          const Raw dv = take(fixed_mul(total, A, dt_over_m_[i], M, V, mode_), vs);
+          v[c] = take(fixed_add(v[c], V, dv, V, V, mode_), vs);
+          const Raw dx = take(fixed_mul(v[c], V, dt_, M, P, mode_), ps);
+          x[c] = take(fixed_add(x[c], P, dx, P, P, mode_), ps);
+        }
+      } else if (mode == PointMode::driven) {
+        for (int c = 0; c < 3; ++c) {
+          const Raw offset = take(fixed_mul(drive_d_[step], P, direction_[c], M, P, mode_), ps);
+          x[c] = take(fixed_add(x0_[3 * i + c], P, offset, P, P, mode_), ps);
+          v[c] = take(fixed_mul(drive_speed_[step], V, direction_[c], M, V, mode_), vs);
+        }
+      }
+      const ComputeStatus s = settle(ErrorSubject::point, i);
+      if (!s.ok()) return s;
+    }
+    for (std::size_t k = 0; k < damper_.size(); ++k) {
+      const FixedSignal ds = FixedSignal::damper_length;
+      const Raw increment = take(fixed_mul(rate_[k], I, dt_, M, Dl, mode_), ds);
+      damper_[k] = take(fixed_add(damper_[k], Dl, increment, Dl, Dl, mode_), ds);
+      const ComputeStatus s = settle(ErrorSubject::element, k);
+      if (!s.ok()) return s;
+    }
+    return {};
+  }
+
+  const Tables& t_;
+  AcceleratorConfig config_;
+  FixedPointConfig fx_;
+  FixedMode mode_;
+  std::vector<Raw> x_, v_, x0_, damper_, L_, ext_, k1_, c1_, c2_, inv_, dt_over_m_, drive_d_,
+      drive_speed_, terms_, rate_, force_;
+  Raw dt_ = 0, min_length_ = 0, direction_[3] = {0, 0, 0};
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> ends_;
+  PointIncidence incidence_;
+  unsigned saturated_ = 0;
+  FixedOverflowCounts counts_;
+};
+
+AcceleratorConfig fixed_config(const std::vector<std::string>& formats) {
+  AcceleratorConfig config;
+  config.number_format = NumberFormat::fixed;
+  for (int s = 0; s < kFixedSignalCount && s < static_cast<int>(formats.size()); ++s)
+    config.fixed_point.formats[s] = FixedFormat::parse(formats[s]);
+  return config;
+}
+
+// Formats at most 53 bits wide, so that the egress's doubles hold every raw bit.
+const std::vector<std::string> kExactFormats = {"Q4.44",  "Q4.44",  "Q4.44", "Q12.36",
+                                                "Q12.36", "Q16.32", "Q16.32"};
+
+void expect_same_runs(const Tables& t, const AcceleratorConfig& config, int steps) {
+  const std::vector<Snapshot> want = Reference(t, config).run(steps);
+  const std::vector<Snapshot> got = run_datapath(t, config, steps);
+  ASSERT_EQ(got.size(), want.size());
+  for (std::size_t s = 0; s < want.size(); ++s) {
+    SCOPED_TRACE("step " + std::to_string(s));
+    EXPECT_EQ(got[s].status.code, want[s].status.code);
+    EXPECT_EQ(got[s].status.index, want[s].status.index);
+    EXPECT_EQ(got[s].status.detail, want[s].status.detail);
+    EXPECT_EQ(got[s].overflows.by_signal, want[s].overflows.by_signal);
+    // Which element or point first differs, rather than a wall of numbers.
+    auto first_difference = [](const std::vector<double>& a, const std::vector<double>& b) {
+      if (a.size() != b.size()) return std::string("sizes differ");
+      for (std::size_t j = 0; j < a.size(); ++j)
+        if (!(a[j] == b[j]))
+          return "entry " + std::to_string(j) + ": " + std::to_string(a[j]) + " vs " +
+                 std::to_string(b[j]);
+      return std::string();
+    };
+    EXPECT_EQ(first_difference(got[s].state, want[s].state), "") << "state";
+    EXPECT_EQ(first_difference(got[s].damper, want[s].damper), "") << "damper lengths";
+    EXPECT_EQ(first_difference(got[s].forces, want[s].forces), "") << "point forces";
+    EXPECT_EQ(first_difference(got[s].damper_rate, want[s].damper_rate), "") << "damper rates";
+  }
+}
+
+std::uint64_t total_saturations(const Tables& t, const AcceleratorConfig& config, int steps) {
+  return Reference(t, config).run(steps).back().overflows.total();
+}
+
+TEST(FixedDatapath, DefaultFormatsEqualTheGeneralOperations) {
+  const Tables t = random_object(6, 1, 0.05);
+  const AcceleratorConfig config = fixed_config({});
+  ASSERT_EQ(total_saturations(t, config, 6), 0u);  // nothing saturates: the fast paths
+  expect_same_runs(t, config, 6);
+}
+
+TEST(FixedDatapath, NarrowFormatsEqualTheGeneralOperationsBitForBit) {
+  const Tables t = random_object(6, 2, 0.05);
+  for (const Rounding rounding : {Rounding::nearest, Rounding::truncate}) {
+    SCOPED_TRACE(to_string(rounding));
+    AcceleratorConfig config = fixed_config(kExactFormats);
+    config.fixed_point.mode.rounding = rounding;
+    ASSERT_EQ(total_saturations(t, config, 6), 0u);
+    expect_same_runs(t, config, 6);
+  }
+}
+
+TEST(FixedDatapath, SaturatingFormatsCountAndClipAsTheGeneralOperations) {
+  // Fast velocities and a narrow intermediate, force and accumulator: products and sums
+  // saturate in many elements and points, which take the exact slow paths.
+  const Tables t = random_object(6, 3, 0.5);
+  for (const Fabric fabric : {Fabric::banked, Fabric::spatial}) {
+    SCOPED_TRACE(fabric == Fabric::banked ? "banked" : "spatial");
+    AcceleratorConfig config =
+        fixed_config({"Q4.44", "Q1.44", "Q4.44", "Q-1.40", "Q0.40", "Q16.32", "Q8.32"});
+    config.fabric = fabric;
+    const FixedOverflowCounts counts = Reference(t, config).run(4).back().overflows;
+    ASSERT_GT(counts.by_signal[static_cast<int>(FixedSignal::intermediate)], 0u);
+    ASSERT_GT(counts.by_signal[static_cast<int>(FixedSignal::force)], 0u);
+    ASSERT_GT(counts.by_signal[static_cast<int>(FixedSignal::accumulator)], 0u);
+    expect_same_runs(t, config, 4);
+  }
+}
+
+TEST(FixedDatapath, TheFirstOverflowStopsThePassAsInTheReference) {
+  const Tables t = random_object(6, 4, 0.5);
+  AcceleratorConfig config =
+      fixed_config({"Q4.44", "Q1.44", "Q4.44", "Q-1.40", "Q0.40", "Q16.32", "Q8.32"});
+  config.fixed_point.mode.overflow = Overflow::error;
+  const std::vector<Snapshot> want = Reference(t, config).run(4);
+  ASSERT_EQ(want.back().status.code, ErrorCode::fixed_overflow);
+  expect_same_runs(t, config, 4);
+}
+
+TEST(FixedDatapath, BalancedSpatialTreeAndThreadsEqualTheGeneralOperations) {
+  // 12^3 points: about 8000 elements, enough for the passes to run on the threads.
+  const Tables t = random_object(12, 5, 0.05);
+  AcceleratorConfig config = fixed_config(kExactFormats);
+  config.fabric = Fabric::spatial;
+  config.adder_tree = AdderTree::balanced;
+  config.simulation_threads = 2;
+  expect_same_runs(t, config, 3);
+}
+
+}  // namespace
+}  // namespace rheosim::hw
