@@ -77,6 +77,14 @@ class FixedDatapath final : public Datapath {
       resolution_[c] = fixed_.formats[c].resolution();
     square_root_ = FixedSquareRoot(I, I, fixed_.mode);
     reciprocal_ = FixedReciprocal(I, I, fixed_.mode);
+
+    // Terms into sums exactly (the accumulator has at least the force's fraction bits): a
+    // point whose terms' magnitudes add up within the accumulator's range saturates in no
+    // order of addition, and its sum is the exact one.
+    term_scale_bits_ = A.fraction_bits - F.fraction_bits;
+    fast_sums_ = term_scale_bits_ >= 0 && term_scale_bits_ <= 62;
+    if (fast_sums_)
+      term_magnitude_limit_ = static_cast<std::uint64_t>(A.max_raw()) >> term_scale_bits_;
   }
 
   void load_elements(const std::vector<std::uint8_t>& bytes, std::size_t count) override {
@@ -179,8 +187,10 @@ class FixedDatapath final : public Datapath {
         elements_.size(),
         [&](std::size_t k, ChunkResult& chunk) { return element_circuit(k, chunk.overflows); });
     if (!circuits.ok()) return circuits;
-    return in_chunks(points_,
-                     [&](std::size_t i, ChunkResult& chunk) { return accumulate(i, chunk); });
+    return in_chunks(points_, [&](std::size_t i, ChunkResult& chunk) {
+      if (fast_sums_ && quick_accumulate(i)) return ComputeStatus{};
+      return accumulate(i, chunk);
+    });
   }
 
   void capture_probe() override {
@@ -329,6 +339,32 @@ class FixedDatapath final : public Datapath {
             error_detail(static_cast<FixedSignal>(first), subject)};
   }
 
+  // Point i's sums on the fast path, exact while the magnitudes of its terms add up within
+  // the accumulator's range (then no partial sum in any order saturates); false, with nothing
+  // written, otherwise. The sums wrap in uint64 on the way and are exact at the end.
+  bool quick_accumulate(std::size_t i) {
+    std::uint64_t sum[3] = {0, 0, 0}, magnitude[3] = {0, 0, 0};
+    bool misfit = false;
+    for (std::uint32_t j = incidence_.start[i], end = incidence_.start[i + 1]; j < end; ++j) {
+      const std::uint32_t entry = incidence_.entries[j];
+      const Raw* term = &terms_[3 * (entry >> 1)];
+      // +term where the point is the element's end, -term where it is its start.
+      const std::uint64_t negate = (entry & 1) - std::uint64_t{1};
+      for (int c = 0; c < 3; ++c) {
+        const auto t = static_cast<std::uint64_t>(term[c]);
+        const std::uint64_t sign = static_cast<std::uint64_t>(term[c] >> 63);
+        sum[c] += (t ^ negate) - negate;
+        misfit |= __builtin_add_overflow(magnitude[c], (t ^ sign) - sign, &magnitude[c]);
+      }
+    }
+    for (int c = 0; c < 3; ++c)
+      misfit |= magnitude[c] > term_magnitude_limit_;
+    if (misfit) return false;
+    for (int c = 0; c < 3; ++c)
+      force_[3 * i + c] = static_cast<Raw>(sum[c] << term_scale_bits_);
+    return true;
+  }
+
   // One element circuit (sw/model/element_kernel.hpp's sequence, each result in its format):
   // writes the element's force terms and damper rate, counts its saturations, and fails on an
   // overflow (overflow = error), a collapse (l below the collapse length) or D outside (0, l).
@@ -452,6 +488,9 @@ class FixedDatapath final : public Datapath {
   FixedMultiplier intermediate_product_, material_product_, force_output_, velocity_increment_,
       position_increment_, drive_offset_, drive_velocity_, damper_increment_;
   FixedRounder term_to_accumulator_;
+  bool fast_sums_ = false;
+  int term_scale_bits_ = 0;  // accumulator fraction bits - force fraction bits
+  std::uint64_t term_magnitude_limit_ = 0;
   FixedSquareRoot square_root_;
   FixedReciprocal reciprocal_;
 

@@ -156,14 +156,43 @@ class FixedSquareRoot {
   FixedSquareRoot() = default;
   // Throws std::invalid_argument where fixed_sqrt would (intermediates beyond 128 bits).
   FixedSquareRoot(const FixedFormat& fa, const FixedFormat& to, const FixedMode& mode);
-  std::int64_t operator()(std::int64_t a, bool& overflowed) const;
+  std::int64_t operator()(std::int64_t a, bool& overflowed) const {
+    if (a <= 0) return a < 0 ? (overflowed = true, 0) : 0;
+    // A double's root of a 2^shift is within a unit of the true one while it stays below
+    // 2^50 (larger roots take a long double's); exact comparisons settle the last unit.
+    const double approx = std::sqrt(static_cast<double>(a) * scale_double_);
+    if (__builtin_expect(!(approx < 0x1p50), 0)) return wide_root(a, overflowed);
+    const FixedWide m = FixedWide(a) << shift_;
+    auto root = static_cast<std::int64_t>(approx);
+    FixedWide square = FixedWide(root) * root;
+    while (square > m)
+      square -= 2 * FixedWide(root) - 1, --root;  // (r - 1)^2 = r^2 - 2r + 1
+    while (square + 2 * FixedWide(root) + 1 <= m)
+      square += 2 * FixedWide(root) + 1, ++root;
+    return finish(root, m - square, overflowed);
+  }
 
  private:
+  // root = floor(sqrt(m)), rest = m - root^2: the result rounded, in range.
+  std::int64_t finish(std::int64_t root, FixedWide rest, bool& overflowed) const {
+    const int j = extra_bits_;
+    std::int64_t q;
+    if (mode_.rounding == Rounding::truncate)
+      q = root >> j;
+    else if (j == 0)
+      q = rest > root ? root + 1 : root;  // sqrt(m) >= root + 1/2 exactly when m > root^2 + root
+    else
+      q = (root + (std::int64_t(1) << (j - 1))) >> j;
+    if (q > max_) return overflowed = true, max_;
+    return q;
+  }
+  std::int64_t wide_root(std::int64_t a, bool& overflowed) const;
+
   FixedFormat fa_, to_;
   FixedMode mode_;
   std::int64_t max_ = 0;
-  int extra_bits_ = 0;   // the root carries this many more bits, rounded off at the end
-  FixedWide scale_ = 1;  // the radicand is a scale_
+  int extra_bits_ = 0;  // the root carries this many more bits, rounded off at the end
+  int shift_ = 0;       // the radicand is a 2^shift_
   double scale_double_ = 1;
 };
 
@@ -175,9 +204,24 @@ class FixedReciprocal {
  public:
   FixedReciprocal() = default;
   FixedReciprocal(const FixedFormat& fb, const FixedFormat& to, const FixedMode& mode);
-  std::int64_t operator()(std::int64_t b, bool& overflowed) const;
+  std::int64_t operator()(std::int64_t b, bool& overflowed) const {
+    // 2^k / b for b > 0 with a quotient a double holds to within a unit; else the general path.
+    const double estimate = b > 0 ? numerator_ / static_cast<double>(b) : 0.0;
+    if (__builtin_expect(!(estimate >= 1.0 && estimate < 0x1p50), 0)) return general(b, overflowed);
+    auto q = static_cast<std::int64_t>(estimate);
+    FixedWide rest = numerator_exact_ - FixedWide(q) * b;  // floor division: 0 <= rest < b
+    while (rest < 0)
+      --q, rest += b;
+    while (rest >= b)
+      ++q, rest -= b;
+    if (mode_.rounding == Rounding::nearest && 2 * rest >= b) ++q;  // ties toward +infinity
+    if (q > max_) return overflowed = true, max_;
+    return q;
+  }
 
  private:
+  std::int64_t general(std::int64_t b, bool& overflowed) const;
+
   FixedFormat fb_, to_;
   FixedMode mode_;
   std::int64_t max_ = 0;

@@ -479,6 +479,22 @@ TEST(FixedDatapath, NarrowFormatsEqualTheGeneralOperationsBitForBit) {
   }
 }
 
+TEST(FixedDatapath, SumsOfTermsFinerOrCoarserThanTheAccumulatorEqualTheGeneralOperations) {
+  // A finer accumulator holds every term exactly (scaled up); a coarser one rounds each
+  // partial sum, in the fabric's order.
+  const Tables t = random_object(6, 6, 0.05);
+  for (const char* accumulator : {"Q14.38", "Q14.30"}) {
+    for (const Fabric fabric : {Fabric::banked, Fabric::spatial}) {
+      SCOPED_TRACE(std::string(accumulator) + (fabric == Fabric::banked ? " banked" : " spatial"));
+      AcceleratorConfig config =
+          fixed_config({"Q4.44", "Q4.44", "Q4.44", "Q12.34", accumulator, "Q16.32", "Q16.32"});
+      config.fabric = fabric;
+      ASSERT_EQ(total_saturations(t, config, 4), 0u);
+      expect_same_runs(t, config, 4);
+    }
+  }
+}
+
 TEST(FixedDatapath, SaturatingFormatsCountAndClipAsTheGeneralOperations) {
   // Fast velocities and a narrow intermediate, force and accumulator: products and sums
   // saturate in many elements and points, which take the exact slow paths.
