@@ -2,7 +2,7 @@
 
 #include <algorithm>
 
-#include "sw/driver/device_abi.hpp"
+#include "sw/device/device_abi.hpp"
 
 namespace rheosim::hw {
 
@@ -337,9 +337,8 @@ void Accelerator::load() {
   dma_read("probe list", regs_.probe_list->value(), probes * 4);
   probe_bytes.swap(staging_);
   for (std::size_t k = 0; k < elements; ++k) {
-    const std::uint8_t* p = element_bytes.data() + k * element_record_bytes(rb);
-    if (get_u32(p) >= points || get_u32(p + 4) >= points || get_u32(p) == get_u32(p + 4) ||
-        get_u32(p + 8) >= materials)
+    const auto e = decode<ElementTableRecord>(element_bytes.data(), k, rb);
+    if (e.start >= points || e.end >= points || e.start == e.end || e.material >= materials)
       throw CommandFailure{ErrorCode::bad_configuration, static_cast<std::uint32_t>(k)};
   }
   for (std::size_t j = 0; j < probes; ++j)

@@ -59,7 +59,7 @@ class Controller : public sc_core::sc_module {
 
 // The accelerator: control and status registers, a DMA engine, local memories and the
 // datapath (element circuits, accumulation fabric, node-update unit), and an interrupt line.
-// Commands and registers are defined in sw/driver/device_abi.hpp. With the analytic model
+// Commands and registers are defined in sw/device/device_abi.hpp. With the analytic model
 // (the default) time is charged from the issue-slot model of the loaded element table
 // (hw/timing); with the structural model the compute modules of hw/structural run on the
 // accelerator clock. Either way the numbers come from the same functional datapath.

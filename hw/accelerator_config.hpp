@@ -4,7 +4,7 @@
 #include <string>
 
 #include "hw/numerics/fixed_point.hpp"
-#include "sw/driver/device_abi.hpp"
+#include "sw/device/device_abi.hpp"
 
 namespace rheosim::hw {
 

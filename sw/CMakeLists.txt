@@ -1,3 +1,8 @@
+# The device ABI: the accelerator's register map and table records, the one contract between
+# the host software (driver) and the hardware model (hw/), which share nothing else.
+add_library(rheosim_device_abi STATIC device/device_abi.cpp)
+target_include_directories(rheosim_device_abi PUBLIC ${PROJECT_SOURCE_DIR})
+
 # sw: plain C++17, no SystemC. The golden model, scenarios and their loaders, output writers,
 # and (later) the host software.
 add_library(rheosim_sw STATIC
@@ -24,13 +29,12 @@ add_library(rheosim_sw STATIC
   io/run_recorder.cpp
   util/progress.cpp
   util/thread_pool.cpp
-  driver/device_abi.cpp
   driver/element_schedule.cpp
   driver/accelerator_driver.cpp
   driver/host_program.cpp
 )
 target_include_directories(rheosim_sw PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(rheosim_sw PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json Threads::Threads)
+target_link_libraries(rheosim_sw PUBLIC rheosim_device_abi Eigen3::Eigen nlohmann_json::nlohmann_json Threads::Threads)
 # The engine's AVX2 element pass is chosen at run time (ForceEngine), so the library still runs
 # on any x86-64; only this file may use AVX2 instructions. No -mfma: contraction stays off.
 set_source_files_properties(model/force_engine_avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2")

@@ -32,14 +32,9 @@ class LocalDatapath final : public Datapath {
   void load_elements(const std::vector<std::uint8_t>& bytes, std::size_t count) override {
     engine_.reset();
     elements_.resize(count);
-    const std::size_t rec = element_record_bytes(kReal);
     for (std::size_t k = 0; k < count; ++k) {
-      const std::uint8_t* p = bytes.data() + k * rec;
-      ElementEntry<Real>& e = elements_[k];
-      e.start = get_u32(p);
-      e.end = get_u32(p + 4);
-      e.material = get_u32(p + 8);
-      e.natural_length = real(p + 16);
+      const auto r = decode<ElementTableRecord>(bytes.data(), k, kReal);
+      elements_[k] = {r.start, r.end, r.material, static_cast<Real>(r.natural_length_m)};
     }
     damper_.assign(count, Real(0));
     damper_rate_.assign(count, Real(0));
@@ -50,8 +45,9 @@ class LocalDatapath final : public Datapath {
     engine_.reset();
     materials_.resize(count);
     for (std::size_t m = 0; m < count; ++m) {
-      const std::uint8_t* p = bytes.data() + m * material_record_bytes(kReal);
-      materials_[m] = {real(p), real(p + kReal), real(p + 2 * kReal), real(p + 3 * kReal)};
+      const auto r = decode<MaterialTableRecord>(bytes.data(), m, kReal);
+      materials_[m] = {static_cast<Real>(r.k1), static_cast<Real>(r.c1), static_cast<Real>(r.c2),
+                       static_cast<Real>(r.inv_c1_plus_c2)};
     }
   }
 
@@ -61,13 +57,12 @@ class LocalDatapath final : public Datapath {
     mass_.resize(count);
     x0_.resize(3 * count);
     mode_.resize(count);
-    const std::size_t rec = point_record_bytes(kReal);
     for (std::size_t i = 0; i < count; ++i) {
-      const std::uint8_t* p = bytes.data() + i * rec;
-      mass_[i] = real(p);
+      const auto r = decode<PointTableRecord>(bytes.data(), i, kReal);
+      mass_[i] = static_cast<Real>(r.mass_kg);
       for (int c = 0; c < 3; ++c)
-        x0_[3 * i + c] = real(p + (1 + c) * kReal);
-      mode_[i] = static_cast<PointMode>(get_u32(p + 4 * kReal));
+        x0_[3 * i + c] = static_cast<Real>(r.x0[c]);
+      mode_[i] = r.mode;
     }
     x_.assign(3 * count, Real(0));
     v_.assign(3 * count, Real(0));
@@ -78,11 +73,11 @@ class LocalDatapath final : public Datapath {
 
   void load_state(const std::vector<std::uint8_t>& bytes) override {
     for (std::size_t i = 0; i < points_; ++i) {
-      const std::uint8_t* p = bytes.data() + i * state_record_bytes(kReal);
-      for (int c = 0; c < 3; ++c)
-        x_[3 * i + c] = real(p + c * kReal);
-      for (int c = 0; c < 3; ++c)
-        v_[3 * i + c] = real(p + (3 + c) * kReal);
+      const auto r = decode<StateRecord>(bytes.data(), i, kReal);
+      for (int c = 0; c < 3; ++c) {
+        x_[3 * i + c] = static_cast<Real>(r.x[c]);
+        v_[3 * i + c] = static_cast<Real>(r.v[c]);
+      }
     }
   }
   void load_damper(const std::vector<std::uint8_t>& bytes) override { unpack(bytes, damper_); }
@@ -96,8 +91,11 @@ class LocalDatapath final : public Datapath {
   }
   void load_drive(const std::vector<std::uint8_t>& bytes, std::size_t steps) override {
     drive_.resize(2 * steps);
-    for (std::size_t j = 0; j < 2 * steps; ++j)
-      drive_[j] = real(bytes.data() + j * kReal);
+    for (std::size_t j = 0; j < steps; ++j) {
+      const auto r = decode<DriveRecord>(bytes.data(), j, kReal);
+      drive_[2 * j] = static_cast<Real>(r.displacement_m);
+      drive_[2 * j + 1] = static_cast<Real>(r.speed_m_s);
+    }
   }
   void set_constants(double dt_s, double min_length_m, const double direction[3]) override {
     dt_ = static_cast<Real>(dt_s);
@@ -217,10 +215,12 @@ class LocalDatapath final : public Datapath {
   void store_state(std::vector<std::uint8_t>& bytes) const override {
     bytes.clear();
     for (std::size_t i = 0; i < points_; ++i) {
-      for (int c = 0; c < 3; ++c)
-        put_real(bytes, x_[3 * i + c], kReal);
-      for (int c = 0; c < 3; ++c)
-        put_real(bytes, v_[3 * i + c], kReal);
+      StateRecord r;
+      for (int c = 0; c < 3; ++c) {
+        r.x[c] = x_[3 * i + c];
+        r.v[c] = v_[3 * i + c];
+      }
+      encode(r, kReal, bytes);
     }
   }
   void store_damper(std::vector<std::uint8_t>& bytes) const override { pack(damper_, bytes); }
@@ -231,10 +231,12 @@ class LocalDatapath final : public Datapath {
   void store_probe(std::vector<std::uint8_t>& bytes) const override {
     bytes.clear();
     for (std::size_t j = 0; j < probe_points_.size(); ++j) {
-      for (int c = 0; c < 3; ++c)
-        put_real(bytes, probe_x_[3 * j + c], kReal);
-      for (int c = 0; c < 3; ++c)
-        put_real(bytes, probe_f_[3 * j + c], kReal);
+      ProbeRecord r;
+      for (int c = 0; c < 3; ++c) {
+        r.x[c] = probe_x_[3 * j + c];
+        r.force[c] = probe_f_[3 * j + c];
+      }
+      encode(r, kReal, bytes);
     }
   }
 

@@ -6,7 +6,7 @@
 #include <vector>
 
 #include "hw/accelerator_config.hpp"
-#include "sw/driver/device_abi.hpp"
+#include "sw/device/device_abi.hpp"
 
 namespace rheosim::hw {
 

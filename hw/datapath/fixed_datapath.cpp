@@ -90,13 +90,10 @@ class FixedDatapath final : public Datapath {
   void load_elements(const std::vector<std::uint8_t>& bytes, std::size_t count) override {
     elements_.resize(count);
     for (std::size_t k = 0; k < count; ++k) {
-      const std::uint8_t* p = bytes.data() + k * element_record_bytes(8);
-      FixedElement& e = elements_[k];
-      e.start = get_u32(p);
-      e.end = get_u32(p + 4);
-      e.material = get_u32(p + 8);
-      e.natural_length =
-          ingress(get_real(p + 16, 8), FixedSignal::damper_length, ErrorSubject::element, k);
+      const auto r = decode<ElementTableRecord>(bytes.data(), k, 8);
+      elements_[k] = {
+          r.start, r.end, r.material,
+          ingress(r.natural_length_m, FixedSignal::damper_length, ErrorSubject::element, k)};
     }
     damper_.assign(count, 0);
     damper_rate_.assign(count, 0);
@@ -107,12 +104,11 @@ class FixedDatapath final : public Datapath {
   void load_materials(const std::vector<std::uint8_t>& bytes, std::size_t count) override {
     materials_.resize(count);
     for (std::size_t m = 0; m < count; ++m) {
-      const std::uint8_t* p = bytes.data() + m * material_record_bytes(8);
-      auto constant = [&](int field) {
-        return ingress(get_real(p + 8 * field, 8), FixedSignal::material, ErrorSubject::material,
-                       m);
+      const auto r = decode<MaterialTableRecord>(bytes.data(), m, 8);
+      auto constant = [&](double value) {
+        return ingress(value, FixedSignal::material, ErrorSubject::material, m);
       };
-      materials_[m] = {constant(0), constant(1), constant(2), constant(3)};
+      materials_[m] = {constant(r.k1), constant(r.c1), constant(r.c2), constant(r.inv_c1_plus_c2)};
     }
   }
 
@@ -122,12 +118,11 @@ class FixedDatapath final : public Datapath {
     x0_.resize(3 * count);
     mode_.resize(count);
     for (std::size_t i = 0; i < count; ++i) {
-      const std::uint8_t* p = bytes.data() + i * point_record_bytes(8);
-      mass_kg_[i] = get_real(p, 8);
+      const auto r = decode<PointTableRecord>(bytes.data(), i, 8);
+      mass_kg_[i] = r.mass_kg;
       for (int c = 0; c < 3; ++c)
-        x0_[3 * i + c] =
-            ingress(get_real(p + 8 * (1 + c), 8), FixedSignal::position, ErrorSubject::point, i);
-      mode_[i] = static_cast<PointMode>(get_u32(p + 32));
+        x0_[3 * i + c] = ingress(r.x0[c], FixedSignal::position, ErrorSubject::point, i);
+      mode_[i] = r.mode;
     }
     x_.assign(3 * count, 0);
     v_.assign(3 * count, 0);
@@ -138,12 +133,10 @@ class FixedDatapath final : public Datapath {
 
   void load_state(const std::vector<std::uint8_t>& bytes) override {
     for (std::size_t i = 0; i < points_; ++i) {
-      const std::uint8_t* p = bytes.data() + i * state_record_bytes(8);
+      const auto r = decode<StateRecord>(bytes.data(), i, 8);
       for (int c = 0; c < 3; ++c) {
-        x_[3 * i + c] =
-            ingress(get_real(p + 8 * c, 8), FixedSignal::position, ErrorSubject::point, i);
-        v_[3 * i + c] =
-            ingress(get_real(p + 8 * (3 + c), 8), FixedSignal::velocity, ErrorSubject::point, i);
+        x_[3 * i + c] = ingress(r.x[c], FixedSignal::position, ErrorSubject::point, i);
+        v_[3 * i + c] = ingress(r.v[c], FixedSignal::velocity, ErrorSubject::point, i);
       }
     }
   }
@@ -167,10 +160,9 @@ class FixedDatapath final : public Datapath {
   void load_drive(const std::vector<std::uint8_t>& bytes, std::size_t steps) override {
     drive_.resize(2 * steps);
     for (std::size_t j = 0; j < steps; ++j) {
-      drive_[2 * j] = ingress(get_real(bytes.data() + 16 * j, 8), FixedSignal::position,
-                              ErrorSubject::point, 0);
-      drive_[2 * j + 1] = ingress(get_real(bytes.data() + 16 * j + 8, 8), FixedSignal::velocity,
-                                  ErrorSubject::point, 0);
+      const auto r = decode<DriveRecord>(bytes.data(), j, 8);
+      drive_[2 * j] = ingress(r.displacement_m, FixedSignal::position, ErrorSubject::point, 0);
+      drive_[2 * j + 1] = ingress(r.speed_m_s, FixedSignal::velocity, ErrorSubject::point, 0);
     }
   }
   void set_constants(double dt_s, double min_length_m, const double direction[3]) override {
@@ -236,10 +228,12 @@ class FixedDatapath final : public Datapath {
   void store_state(std::vector<std::uint8_t>& bytes) const override {
     bytes.clear();
     for (std::size_t i = 0; i < points_; ++i) {
-      for (int c = 0; c < 3; ++c)
-        put_real(bytes, to_double(x_[3 * i + c], FixedSignal::position), 8);
-      for (int c = 0; c < 3; ++c)
-        put_real(bytes, to_double(v_[3 * i + c], FixedSignal::velocity), 8);
+      StateRecord r;
+      for (int c = 0; c < 3; ++c) {
+        r.x[c] = to_double(x_[3 * i + c], FixedSignal::position);
+        r.v[c] = to_double(v_[3 * i + c], FixedSignal::velocity);
+      }
+      encode(r, 8, bytes);
     }
   }
   void store_damper(std::vector<std::uint8_t>& bytes) const override {
@@ -254,10 +248,12 @@ class FixedDatapath final : public Datapath {
   void store_probe(std::vector<std::uint8_t>& bytes) const override {
     bytes.clear();
     for (std::size_t j = 0; j < probe_points_.size(); ++j) {
-      for (int c = 0; c < 3; ++c)
-        put_real(bytes, to_double(probe_x_[3 * j + c], FixedSignal::position), 8);
-      for (int c = 0; c < 3; ++c)
-        put_real(bytes, to_double(probe_f_[3 * j + c], FixedSignal::accumulator), 8);
+      ProbeRecord r;
+      for (int c = 0; c < 3; ++c) {
+        r.x[c] = to_double(probe_x_[3 * j + c], FixedSignal::position);
+        r.force[c] = to_double(probe_f_[3 * j + c], FixedSignal::accumulator);
+      }
+      encode(r, 8, bytes);
     }
   }
 

@@ -10,7 +10,7 @@
 #include "platform/app/executable_path.hpp"
 #include "platform/app/scenario_inputs.hpp"
 #include "platform/explore/wordlength.hpp"
-#include "sw/driver/device_abi.hpp"
+#include "sw/device/device_abi.hpp"
 #include "sw/scenario/config_object.hpp"
 #include "sw/scenario/memory_budget.hpp"
 #include "sw/util/format.hpp"

@@ -13,7 +13,7 @@
 #include "platform/explore/evaluation_cache.hpp"
 #include "platform/explore/plots.hpp"
 #include "platform/explore/sweep_runner.hpp"
-#include "sw/driver/device_abi.hpp"
+#include "sw/device/device_abi.hpp"
 #include "sw/io/text_output.hpp"
 #include "sw/scenario/config_object.hpp"
 #include "sw/scenario/overrides.hpp"

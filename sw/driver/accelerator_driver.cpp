@@ -105,31 +105,27 @@ void AcceleratorDriver::load(const Scenario& scenario, const StepRules& rules, E
   buffer_.clear();
   for (std::uint32_t k : order_) {
     const ElementRecord& e = table.elements[k];
-    put_u32(buffer_, e.start);
-    put_u32(buffer_, e.end);
-    put_u32(buffer_, e.material);
-    put_u32(buffer_, 0);
-    put_real(buffer_, e.natural_length, rb);
+    encode(ElementTableRecord{e.start, e.end, e.material, e.natural_length}, rb, buffer_);
   }
   bus_.compute(elements_ * 5, buffer_.size());
   bus_.write_block(layout_.elements, buffer_.data(), buffer_.size());
 
   buffer_.clear();
   for (const MaterialParams& m : table.materials)
-    for (double p : {m.k1, m.c1, m.c2, m.inv_c1_plus_c2})
-      put_real(buffer_, p, rb);
+    encode(MaterialTableRecord{m.k1, m.c1, m.c2, m.inv_c1_plus_c2}, rb, buffer_);
   bus_.write_block(layout_.materials, buffer_.data(), buffer_.size());
 
   buffer_.clear();
   for (std::size_t i = 0; i < points_; ++i) {
-    put_real(buffer_, scenario.object.mass_kg[i], rb);
+    PointTableRecord record;
+    record.mass_kg = scenario.object.mass_kg[i];
     for (int c = 0; c < 3; ++c)
-      put_real(buffer_, scenario.object.position[i][c], rb);
+      record.x0[c] = scenario.object.position[i][c];
     const PointKind kind = rules.kinds()[i];
-    put_u32(buffer_, static_cast<std::uint32_t>(kind == PointKind::fixed    ? PointMode::fixed
-                                                : kind == PointKind::driven ? PointMode::driven
-                                                                            : PointMode::free));
-    put_u32(buffer_, 0);
+    record.mode = kind == PointKind::fixed    ? PointMode::fixed
+                  : kind == PointKind::driven ? PointMode::driven
+                                              : PointMode::free;
+    encode(record, rb, buffer_);
   }
   bus_.compute(points_ * 6, buffer_.size());
   bus_.write_block(layout_.points, buffer_.data(), buffer_.size());
@@ -183,10 +179,12 @@ void AcceleratorDriver::write_state(const MotionState& state) {
   const unsigned rb = info_.real_bytes;
   buffer_.clear();
   for (std::size_t i = 0; i < points_; ++i) {
-    for (int c = 0; c < 3; ++c)
-      put_real(buffer_, state.x[i][c], rb);
-    for (int c = 0; c < 3; ++c)
-      put_real(buffer_, state.v[i][c], rb);
+    StateRecord record;
+    for (int c = 0; c < 3; ++c) {
+      record.x[c] = state.x[i][c];
+      record.v[c] = state.v[i][c];
+    }
+    encode(record, rb, buffer_);
   }
   bus_.compute(points_ * 6, buffer_.size());
   bus_.write_block(layout_.state, buffer_.data(), buffer_.size());
@@ -225,10 +223,8 @@ void AcceleratorDriver::run(std::int64_t steps, const std::vector<DrivenMotion>*
   }
   if (driving) {
     buffer_.clear();
-    for (const DrivenMotion& m : *drive) {
-      put_real(buffer_, m.displacement_end_m, info_.real_bytes);
-      put_real(buffer_, m.speed_m_per_s, info_.real_bytes);
-    }
+    for (const DrivenMotion& m : *drive)
+      encode(DriveRecord{m.displacement_end_m, m.speed_m_per_s}, info_.real_bytes, buffer_);
     bus_.write_block(layout_.drive, buffer_.data(), buffer_.size());
   }
   // The device clears kExternalDirty once it has read the table.
@@ -247,11 +243,11 @@ void AcceleratorDriver::read_probe(std::vector<Vec3>& positions, std::vector<Vec
   if (n == 0) return;
   bus_.read_block(layout_.probe, buffer_.data(), buffer_.size());
   for (std::size_t j = 0; j < n; ++j) {
-    const std::uint8_t* p = buffer_.data() + j * probe_record_bytes(rb);
-    for (int c = 0; c < 3; ++c)
-      positions[j][c] = get_real(p + c * rb, rb);
-    for (int c = 0; c < 3; ++c)
-      forces[j][c] = get_real(p + (3 + c) * rb, rb);
+    const auto record = decode<ProbeRecord>(buffer_.data(), j, rb);
+    for (int c = 0; c < 3; ++c) {
+      positions[j][c] = record.x[c];
+      forces[j][c] = record.force[c];
+    }
   }
   bus_.compute(6 * n, buffer_.size());
 }
@@ -284,11 +280,11 @@ MotionState AcceleratorDriver::store() {
   buffer_.resize(points_ * state_record_bytes(rb));
   bus_.read_block(layout_.state, buffer_.data(), buffer_.size());
   for (std::size_t i = 0; i < points_; ++i) {
-    const std::uint8_t* p = buffer_.data() + i * state_record_bytes(rb);
-    for (int c = 0; c < 3; ++c)
-      s.x[i][c] = get_real(p + c * rb, rb);
-    for (int c = 0; c < 3; ++c)
-      s.v[i][c] = get_real(p + (3 + c) * rb, rb);
+    const auto record = decode<StateRecord>(buffer_.data(), i, rb);
+    for (int c = 0; c < 3; ++c) {
+      s.x[i][c] = record.x[c];
+      s.v[i][c] = record.v[c];
+    }
   }
   buffer_.resize(elements_ * rb);
   bus_.read_block(layout_.damper, buffer_.data(), buffer_.size());

@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "sw/driver/device_abi.hpp"
+#include "sw/device/device_abi.hpp"
 #include "sw/driver/device_bus.hpp"
 #include "sw/driver/element_schedule.hpp"
 #include "sw/golden/step_rules.hpp"

@@ -47,7 +47,7 @@ add_executable(fuzz_readers
   ${ROOT}/hw/timing/format_timing.cpp
   ${ROOT}/hw/resources/resource_model.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/default_cost_table.cpp
-  ${ROOT}/sw/driver/device_abi.cpp
+  ${ROOT}/sw/device/device_abi.cpp
   ${ROOT}/platform/platform_config.cpp
   ${ROOT}/platform/explore/sweep_spec.cpp
 )

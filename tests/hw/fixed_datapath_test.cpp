@@ -135,43 +135,29 @@ std::vector<double> stored(const Datapath& dp,
 std::vector<Snapshot> run_datapath(const Tables& t, const AcceleratorConfig& config, int steps) {
   std::unique_ptr<Datapath> dp = make_fixed_datapath(config);
   std::vector<std::uint8_t> bytes;
-  for (std::size_t e = 0; e < t.start.size(); ++e) {
-    put_u32(bytes, t.start[e]);
-    put_u32(bytes, t.end[e]);
-    put_u32(bytes, t.material[e]);
-    put_u32(bytes, 0);
-    put_real(bytes, t.natural_length[e], 8);
-  }
+  for (std::size_t e = 0; e < t.start.size(); ++e)
+    encode(ElementTableRecord{t.start[e], t.end[e], t.material[e], t.natural_length[e]}, 8, bytes);
   dp->load_elements(bytes, t.start.size());
   bytes.clear();
   for (std::size_t m = 0; m < t.k1.size(); ++m)
-    for (double value : {t.k1[m], t.c1[m], t.c2[m], 1.0 / (t.c1[m] + t.c2[m])})
-      put_real(bytes, value, 8);
+    encode(MaterialTableRecord{t.k1[m], t.c1[m], t.c2[m], 1.0 / (t.c1[m] + t.c2[m])}, 8, bytes);
   dp->load_materials(bytes, t.k1.size());
   bytes.clear();
-  for (std::size_t i = 0; i < t.points; ++i) {
-    put_real(bytes, t.mass[i], 8);
-    for (int c = 0; c < 3; ++c)
-      put_real(bytes, t.x0[3 * i + c], 8);
-    put_u32(bytes, static_cast<std::uint32_t>(t.mode[i]));
-    put_u32(bytes, 0);
-  }
+  for (std::size_t i = 0; i < t.points; ++i)
+    encode(PointTableRecord{t.mass[i], {t.x0[3 * i], t.x0[3 * i + 1], t.x0[3 * i + 2]}, t.mode[i]},
+           8, bytes);
   dp->load_points(bytes, t.points);
   bytes.clear();
-  for (std::size_t i = 0; i < t.points; ++i) {
-    for (int c = 0; c < 3; ++c)
-      put_real(bytes, t.x[3 * i + c], 8);
-    for (int c = 0; c < 3; ++c)
-      put_real(bytes, t.v[3 * i + c], 8);
-  }
+  for (std::size_t i = 0; i < t.points; ++i)
+    encode(StateRecord{{t.x[3 * i], t.x[3 * i + 1], t.x[3 * i + 2]},
+                       {t.v[3 * i], t.v[3 * i + 1], t.v[3 * i + 2]}},
+           8, bytes);
   dp->load_state(bytes);
   dp->load_damper(reals(t.damper));
   dp->load_external(reals(t.ext));
   bytes.clear();
-  for (std::size_t s = 0; s < t.drive_d.size(); ++s) {
-    put_real(bytes, t.drive_d[s], 8);
-    put_real(bytes, t.drive_speed[s], 8);
-  }
+  for (std::size_t s = 0; s < t.drive_d.size(); ++s)
+    encode(DriveRecord{t.drive_d[s], t.drive_speed[s]}, 8, bytes);
   dp->load_drive(bytes, t.drive_d.size());
   dp->set_constants(t.dt, t.min_length, t.direction);
   EXPECT_TRUE(dp->take_ingress_status().ok());

@@ -4,7 +4,7 @@
 
 #include <gtest/gtest.h>
 
-#include "sw/driver/device_abi.hpp"
+#include "sw/device/device_abi.hpp"
 #include "tests/platform/cosim_scenarios.hpp"
 #include "tests/support/rheosim_cli.hpp"
 

@@ -1,4 +1,4 @@
-#include "sw/driver/device_abi.hpp"
+#include "sw/device/device_abi.hpp"
 
 namespace rheosim::device {
 

@@ -6,6 +6,7 @@
 // All multi-byte values are little-endian; "real" is a float64 or float32 word, as the
 // FORMAT register says (a fixed-point device takes and gives float64 words: its DMA converts).
 
+#include <cstddef>
 #include <cstdint>
 #include <cstring>
 #include <vector>
@@ -119,32 +120,6 @@ constexpr std::uint32_t error_detail(FixedSignal signal, ErrorSubject subject) {
 // Point kinds in the point table.
 enum class PointMode : std::uint32_t { free = 0, fixed = 1, driven = 2 };
 
-// Table record sizes for a real of `real_bytes` (8 or 4).
-//   element:  u32 start, u32 end, u32 material, u32 reserved, real natural_length
-//   material: real k1, c1, c2, 1/(c1 + c2)
-//   point:    real mass, real x0[3], u32 mode, u32 reserved
-//   state:   real x[3], real v[3]
-//   drive:   real displacement at the step's end [m], real speed [m/s]
-//   probe:   real x[3] (start of the run's first step), real internal force[3] (that step)
-constexpr std::size_t element_record_bytes(unsigned real_bytes) {
-  return 16 + real_bytes;
-}
-constexpr std::size_t material_record_bytes(unsigned real_bytes) {
-  return 4 * real_bytes;
-}
-constexpr std::size_t point_record_bytes(unsigned real_bytes) {
-  return 4 * real_bytes + 8;
-}
-constexpr std::size_t state_record_bytes(unsigned real_bytes) {
-  return 6 * real_bytes;
-}
-constexpr std::size_t drive_record_bytes(unsigned real_bytes) {
-  return 2 * real_bytes;
-}
-constexpr std::size_t probe_record_bytes(unsigned real_bytes) {
-  return 6 * real_bytes;
-}
-
 // Little-endian packing of table fields.
 inline void put_u32(std::vector<std::uint8_t>& out, std::uint32_t v) {
   for (int b = 0; b < 4; ++b)
@@ -188,6 +163,163 @@ inline double get_real(const std::uint8_t* p, unsigned real_bytes) {
   float f;
   std::memcpy(&f, &bits, sizeof f);
   return f;
+}
+
+// The table records. Each lists its fields once, in bus order, in `fields`; the codec below
+// derives a record's size, its encoder and its decoder from that list, so the driver and the
+// hardware model cannot disagree on a layout. "real" fields take the device's real size.
+//   element:  u32 start, u32 end, u32 material, u32 reserved, real natural_length
+//   material: real k1, c1, c2, 1/(c1 + c2)
+//   point:    real mass, real x0[3], u32 mode, u32 reserved
+//   state:    real x[3], real v[3]
+//   drive:    real displacement at the step's end [m], real speed [m/s]
+//   probe:    real x[3] (start of the run's first step), real internal force[3] (that step)
+// The damper, damper-rate, external-force and force tables are plain arrays of reals.
+struct ElementTableRecord {
+  std::uint32_t start = 0, end = 0, material = 0;
+  double natural_length_m = 0;
+  template <class Fields, class Self>
+  static constexpr void fields(Fields& f, Self& r) {
+    f.u32(r.start);
+    f.u32(r.end);
+    f.u32(r.material);
+    f.reserved_u32();
+    f.real(r.natural_length_m);
+  }
+};
+
+struct MaterialTableRecord {
+  double k1 = 0, c1 = 0, c2 = 0, inv_c1_plus_c2 = 0;  // [N/m], [N s/m], [N s/m], [m/(N s)]
+  template <class Fields, class Self>
+  static constexpr void fields(Fields& f, Self& r) {
+    f.real(r.k1);
+    f.real(r.c1);
+    f.real(r.c2);
+    f.real(r.inv_c1_plus_c2);
+  }
+};
+
+struct PointTableRecord {
+  double mass_kg = 0;
+  double x0[3] = {0, 0, 0};  // [m]
+  PointMode mode = PointMode::free;
+  template <class Fields, class Self>
+  static constexpr void fields(Fields& f, Self& r) {
+    f.real(r.mass_kg);
+    for (auto& x : r.x0)
+      f.real(x);
+    f.mode(r.mode);
+    f.reserved_u32();
+  }
+};
+
+struct StateRecord {
+  double x[3] = {0, 0, 0};  // [m]
+  double v[3] = {0, 0, 0};  // [m/s]
+  template <class Fields, class Self>
+  static constexpr void fields(Fields& f, Self& r) {
+    for (auto& x : r.x)
+      f.real(x);
+    for (auto& v : r.v)
+      f.real(v);
+  }
+};
+
+struct DriveRecord {
+  double displacement_m = 0, speed_m_s = 0;
+  template <class Fields, class Self>
+  static constexpr void fields(Fields& f, Self& r) {
+    f.real(r.displacement_m);
+    f.real(r.speed_m_s);
+  }
+};
+
+struct ProbeRecord {
+  double x[3] = {0, 0, 0};      // [m]
+  double force[3] = {0, 0, 0};  // [N]
+  template <class Fields, class Self>
+  static constexpr void fields(Fields& f, Self& r) {
+    for (auto& x : r.x)
+      f.real(x);
+    for (auto& force : r.force)
+      f.real(force);
+  }
+};
+
+namespace codec {
+
+struct Sizer {
+  unsigned real_bytes;
+  std::size_t bytes = 0;
+  constexpr void u32(const std::uint32_t&) { bytes += 4; }
+  constexpr void reserved_u32() { bytes += 4; }
+  constexpr void mode(const PointMode&) { bytes += 4; }
+  constexpr void real(const double&) { bytes += real_bytes; }
+};
+
+struct Writer {
+  unsigned real_bytes;
+  std::vector<std::uint8_t>& out;
+  void u32(std::uint32_t v) { put_u32(out, v); }
+  void reserved_u32() { put_u32(out, 0); }
+  void mode(PointMode m) { put_u32(out, static_cast<std::uint32_t>(m)); }
+  void real(double v) { put_real(out, v, real_bytes); }
+};
+
+struct Reader {
+  unsigned real_bytes;
+  const std::uint8_t* at;
+  void u32(std::uint32_t& v) { v = get_u32(at), at += 4; }
+  void reserved_u32() { at += 4; }
+  // Any word: the device checks a mode against the enumerators where it uses one.
+  void mode(PointMode& m) { m = static_cast<PointMode>(get_u32(at)), at += 4; }
+  void real(double& v) { v = get_real(at, real_bytes), at += real_bytes; }
+};
+
+}  // namespace codec
+
+// Bytes of one record for a real of `real_bytes` (8 or 4).
+template <class Record>
+constexpr std::size_t record_bytes(unsigned real_bytes) {
+  codec::Sizer sizer{real_bytes};
+  const Record record{};
+  Record::fields(sizer, record);
+  return sizer.bytes;
+}
+
+// Appends a record's bytes to `out`.
+template <class Record>
+void encode(const Record& record, unsigned real_bytes, std::vector<std::uint8_t>& out) {
+  codec::Writer writer{real_bytes, out};
+  Record::fields(writer, record);
+}
+
+// Record `index` of a table of such records.
+template <class Record>
+Record decode(const std::uint8_t* table, std::size_t index, unsigned real_bytes) {
+  Record record;
+  codec::Reader reader{real_bytes, table + index * record_bytes<Record>(real_bytes)};
+  Record::fields(reader, record);
+  return record;
+}
+
+constexpr std::size_t element_record_bytes(unsigned real_bytes) {
+  return record_bytes<ElementTableRecord>(real_bytes);
+}
+constexpr std::size_t material_record_bytes(unsigned real_bytes) {
+  return record_bytes<MaterialTableRecord>(real_bytes);
+}
+constexpr std::size_t point_record_bytes(unsigned real_bytes) {
+  return record_bytes<PointTableRecord>(real_bytes);
+}
+constexpr std::size_t state_record_bytes(unsigned real_bytes) {
+  return record_bytes<StateRecord>(real_bytes);
+}
+constexpr std::size_t drive_record_bytes(unsigned real_bytes) {
+  return record_bytes<DriveRecord>(real_bytes);
+}
+constexpr std::size_t probe_record_bytes(unsigned real_bytes) {
+  return record_bytes<ProbeRecord>(real_bytes);
 }
 
 }  // namespace rheosim::device
