@@ -167,300 +167,417 @@ nlohmann::json overflow_summary(const hw::AcceleratorConfig& a,
   return out;
 }
 
-}  // namespace
+// The SoC and everything that watches it run: the driver, the outputs, the lock-step
+// checker, the range tracker, progress, VTK frames and the phase snapshots.
+class CosimHarness {
+ public:
+  CosimHarness(const Scenario& scenario, const PlatformConfig& config, const CosimOptions& options)
+      : scenario_(scenario),
+        config_(config),
+        options_(options),
+        soc_("soc", simulated(config, options)),
+        driver_(soc_.host, DeviceMap{kAcceleratorBase, kDramBase, config.dram.size_bytes}),
+        recorder_(options.out_dir),
+        progress_("co-sim", scenario.time.steps(), options.progress),
+        frames_every_(scenario.output.frames_every_steps) {
+    if (config.check.every_steps > 0)
+      checker_.emplace(scenario, config.check.every_steps, options.threads,
+                       numerics_limits(scenario, config));
+    if (options.ranges) ranges_.emplace(scenario);
+    start_trace();
+    // VTK frames, as the golden model writes them: the initial state, every M steps, the end.
+    // They are read from the state the host or the device holds, outside modelled time.
+    if (frames_every_ > 0) {
+      topology_ = make_element_table(scenario.object).elements;
+      const MotionState initial = StepRules(scenario).initial_state();
+      recorder_.frame(0.0, topology_, initial.x, initial.v, initial.damper_length);
+    }
+    observe();
+  }
 
-nlohmann::json run_cosim(const Scenario& scenario, const PlatformConfig& config,
-                         const CosimOptions& options, const nlohmann::json& scenario_document) {
-  const auto wall_start = std::chrono::steady_clock::now();
-  const std::int64_t steps = scenario.time.steps();
-  const double dt = scenario.time.dt_s;
-  const std::int64_t period = steps_per_haptic_period(scenario, config.host.haptic_rate_hz);
+  // Runs the host program to its end (or the first failure): the wall time it took, and why
+  // it stopped early (empty when it did not).
+  std::string run() {
+    std::string failure;
+    try {
+      sc_core::sc_start();
+    } catch (const std::exception& e) {
+      failure = std::string("simulation stopped: ") + e.what();
+    }
+    if (failure.empty() && !soc_.host.finished())
+      failure = "the host program did not finish: it waits for an interrupt that never came";
+    if (failure.empty() && !result_.ok) failure = result_.error;
+    progress_.finish(result_.steps_done);
+    wall_s_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start_).count();
+    return failure;
+  }
 
-  PlatformConfig simulated = config;
-  simulated.accelerator.simulation_threads = std::max(1u, options.threads);
-  Soc soc("soc", simulated);
-  AcceleratorDriver driver(soc.host,
-                           DeviceMap{kAcceleratorBase, kDramBase, config.dram.size_bytes});
-  RunRecorder recorder(options.out_dir);
-  std::optional<LockstepChecker> checker;
-  if (config.check.every_steps > 0)
-    checker.emplace(scenario, config.check.every_steps, options.threads,
-                    numerics_limits(scenario, config));
-  std::optional<RangeTracker> ranges;
-  if (options.ranges) ranges.emplace(scenario);
-  ProgressMeter progress("co-sim", steps, options.progress);
-  if (options.vcd_path) {
-    const double window = config.trace.window_s > 0
-                              ? config.trace.window_s
-                              : 10.0 * static_cast<double>(period) * dt + 2e-3;
+  CosimResult report(const std::string& failure, const nlohmann::json& scenario_document);
+
+ private:
+  static PlatformConfig simulated(const PlatformConfig& config, const CosimOptions& options) {
+    PlatformConfig c = config;
+    c.accelerator.simulation_threads = std::max(1u, options.threads);
+    return c;
+  }
+
+  void start_trace() {
+    if (!options_.vcd_path) return;
+    const std::int64_t period = steps_per_haptic_period(scenario_, config_.host.haptic_rate_hz);
+    const double window = config_.trace.window_s > 0
+                              ? config_.trace.window_s
+                              : 10.0 * static_cast<double>(period) * scenario_.time.dt_s + 2e-3;
     // The structural model's modules trace their own signals as they run; the analytic
     // model's trace is drawn afterwards from what it charged.
-    if (config.accelerator.model == hw::TimingModel::structural)
-      soc.trace_to(*options.vcd_path, sc_time(window, sc_core::SC_SEC));
+    if (config_.accelerator.model == hw::TimingModel::structural)
+      soc_.trace_to(*options_.vcd_path, sc_time(window, sc_core::SC_SEC));
     else
-      soc.record_until(sc_time(window, sc_core::SC_SEC));
+      soc_.record_until(sc_time(window, sc_core::SC_SEC));
   }
 
-  // VTK frames, as the golden model writes them: the initial state, every M steps, the end.
-  // They are read from the state the host or the device holds, outside modelled time.
-  const std::int64_t frames_every = scenario.output.frames_every_steps;
-  const std::vector<ElementRecord> topology = frames_every > 0
-                                                  ? make_element_table(scenario.object).elements
-                                                  : std::vector<ElementRecord>{};
-  if (frames_every > 0) {
-    const MotionState initial = StepRules(scenario).initial_state();
-    recorder.frame(0.0, topology, initial.x, initial.v, initial.damper_length);
+  void finish_trace() {
+    if (!options_.vcd_path) return;
+    if (config_.accelerator.model == hw::TimingModel::structural)
+      soc_.finish_trace();
+    else
+      write_vcd(*options_.vcd_path, soc_);
   }
-  MotionState frame_state;
-  auto device_frame = [&](std::int64_t steps_done, const hw::DatapathView& view) {
-    const std::size_t n = scenario.object.node_count();
-    frame_state.x.resize(n), frame_state.v.resize(n),
-        frame_state.damper_length.resize(view.damper_length->size());
+
+  void device_frame(std::int64_t steps_done, const hw::DatapathView& view) {
+    const std::size_t n = scenario_.object.node_count();
+    frame_state_.x.resize(n), frame_state_.v.resize(n),
+        frame_state_.damper_length.resize(view.damper_length->size());
     for (std::size_t i = 0; i < n; ++i)
       for (int c = 0; c < 3; ++c) {
-        frame_state.x[i][c] = (*view.x)[3 * i + c];
-        frame_state.v[i][c] = (*view.v)[3 * i + c];
+        frame_state_.x[i][c] = (*view.x)[3 * i + c];
+        frame_state_.v[i][c] = (*view.v)[3 * i + c];
       }
-    const std::vector<std::uint32_t>& order = driver.element_order();
+    const std::vector<std::uint32_t>& order = driver_.element_order();
     for (std::size_t pos = 0; pos < order.size(); ++pos)
-      frame_state.damper_length[order[pos]] = (*view.damper_length)[pos];
-    recorder.frame(scenario.time.time_of_step(steps_done), topology, frame_state.x, frame_state.v,
-                   frame_state.damper_length);
-  };
-
-  soc.accelerator.set_step_observer([&](std::uint64_t counter, const hw::DatapathView& view) {
-    const auto steps_done = static_cast<std::int64_t>(counter);
-    if (checker) checker->after_device_step(steps_done, view, driver.element_order());
-    if (ranges) ranges->after_device_step(steps_done, view, driver.element_order());
-    if (frames_every > 0 && steps_done % frames_every == 0) device_frame(steps_done, view);
-    progress.update(steps_done);
-  });
-  const HostStepObserver host_observer = [&](std::int64_t n, const MotionState& s, const Rates& r) {
-    if (checker) checker->after_host_step(n, s, r);
-    if (ranges) ranges->after_host_step(n, s);
-    if (frames_every > 0 && n % frames_every == 0)
-      recorder.frame(scenario.time.time_of_step(n), topology, s.x, s.v, s.damper_length);
-    progress.update(n);
-  };
-  const HostProgramConfig host_config{config.partition, config.order, config.host.haptic_rate_hz};
-  // The figures per step cover the stepping only: set-up (tables to DRAM, LOAD) before the
-  // "steps" mark and read-back after "finish" are reported apart.
-  Snapshot at_steps, at_finish;
-  soc.host.set_phase_observer([&](const std::string& phase) {
-    Snapshot s{true, sc_core::sc_time_stamp().to_seconds(), soc.accelerator.stats(),
-               soc.bus.stats()};
-    if (phase == "steps") at_steps = s;
-    if (phase == "finish") at_finish = s;
-  });
-  HostRunResult result;
-  soc.host.set_program([&](DeviceBus& bus) {
-    result = run_host_program(scenario, driver, bus, host_config, recorder, host_observer);
-  });
-
-  std::string failure;
-  try {
-    sc_core::sc_start();
-  } catch (const std::exception& e) {
-    failure = std::string("simulation stopped: ") + e.what();
+      frame_state_.damper_length[order[pos]] = (*view.damper_length)[pos];
+    recorder_.frame(scenario_.time.time_of_step(steps_done), topology_, frame_state_.x,
+                    frame_state_.v, frame_state_.damper_length);
   }
-  if (failure.empty() && !soc.host.finished())
-    failure = "the host program did not finish: it waits for an interrupt that never came";
-  if (failure.empty() && !result.ok) failure = result.error;
-  progress.finish(result.steps_done);
-  const double cosim_wall =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+
+  // The observers on the device's steps, the host's steps and the host program's phases,
+  // and the host program itself.
+  void observe() {
+    soc_.accelerator.set_step_observer([this](std::uint64_t counter, const hw::DatapathView& view) {
+      const auto steps_done = static_cast<std::int64_t>(counter);
+      if (checker_) checker_->after_device_step(steps_done, view, driver_.element_order());
+      if (ranges_) ranges_->after_device_step(steps_done, view, driver_.element_order());
+      if (frames_every_ > 0 && steps_done % frames_every_ == 0) device_frame(steps_done, view);
+      progress_.update(steps_done);
+    });
+    host_observer_ = [this](std::int64_t n, const MotionState& s, const Rates& r) {
+      if (checker_) checker_->after_host_step(n, s, r);
+      if (ranges_) ranges_->after_host_step(n, s);
+      if (frames_every_ > 0 && n % frames_every_ == 0)
+        recorder_.frame(scenario_.time.time_of_step(n), topology_, s.x, s.v, s.damper_length);
+      progress_.update(n);
+    };
+    // The figures per step cover the stepping only: set-up (tables to DRAM, LOAD) before the
+    // "steps" mark and read-back after "finish" are reported apart.
+    soc_.host.set_phase_observer([this](const std::string& phase) {
+      Snapshot s{true, sc_core::sc_time_stamp().to_seconds(), soc_.accelerator.stats(),
+                 soc_.bus.stats()};
+      if (phase == "steps") at_steps_ = s;
+      if (phase == "finish") at_finish_ = s;
+    });
+    soc_.host.set_program([this](DeviceBus& bus) {
+      const HostProgramConfig host{config_.partition, config_.order, config_.host.haptic_rate_hz};
+      result_ = run_host_program(scenario_, driver_, bus, host, recorder_, host_observer_);
+    });
+  }
+
+  HardwareFigures hardware_figures(const hw::AcceleratorStats& st, double done_steps, double host_s,
+                                   double bus_wait_s) const;
+
+  // First: the wall time counts elaboration too.
+  std::chrono::steady_clock::time_point wall_start_ = std::chrono::steady_clock::now();
+  const Scenario& scenario_;
+  const PlatformConfig& config_;
+  const CosimOptions& options_;
+  Soc soc_;
+  AcceleratorDriver driver_;
+  RunRecorder recorder_;
+  std::optional<LockstepChecker> checker_;
+  std::optional<RangeTracker> ranges_;
+  ProgressMeter progress_;
+  std::int64_t frames_every_;
+  std::vector<ElementRecord> topology_;
+  MotionState frame_state_;
+  HostStepObserver host_observer_;
+  Snapshot at_steps_, at_finish_;
+  HostRunResult result_;
+  double wall_s_ = 0.0;
+};
+
+HardwareFigures CosimHarness::hardware_figures(const hw::AcceleratorStats& st, double done_steps,
+                                               double host_s, double bus_wait_s) const {
+  const double clock = config_.accelerator.clock_hz;
+  auto per_step_cycles = [&](double s) { return s * clock / done_steps; };
+  HardwareFigures f;
+  f.cycles = {per_step_cycles(seconds(st.dma_in)),
+              static_cast<double>(st.elements_cycles) / done_steps,
+              static_cast<double>(st.accumulate_cycles) / done_steps,
+              static_cast<double>(st.node_update_cycles) / done_steps,
+              per_step_cycles(seconds(st.dma_out)),
+              per_step_cycles(host_s)};
+  f.stalls = {static_cast<double>(st.stalls.raw_hazard) / done_steps,
+              static_cast<double>(st.stalls.bank_conflict) / done_steps,
+              static_cast<double>(st.stalls.memory_port) / done_steps,
+              static_cast<double>(st.stalls.operand_wait) / done_steps,
+              static_cast<double>(st.stalls.backpressure) / done_steps,
+              per_step_cycles(bus_wait_s)};
+  f.force_passes_per_step = static_cast<double>(st.force_passes) / done_steps;
+  f.force_pass = soc_.accelerator.step_timing();
+  f.element_unit_utilization = f.force_pass.unit_utilization;
+  const double cycles_per_step = f.cycles.total();
+  const hw::AcceleratorConfig& a = config_.accelerator;
+  const double units = static_cast<double>(
+      a.fabric == hw::Fabric::spatial ? std::max<std::size_t>(1, scenario_.object.element_count())
+                                      : a.element_units);
+  f.element_unit_busy_fraction = cycles_per_step > 0
+                                     ? f.force_passes_per_step *
+                                           static_cast<double>(scenario_.object.element_count()) *
+                                           a.initiation_interval / (units * cycles_per_step)
+                                     : 0.0;
+  return f;
+}
+
+nlohmann::json to_json(const HardwareFigures& f) {
+  const PhaseCycles& c = f.cycles;
+  const StallCycles& s = f.stalls;
+  return {{"cycles_per_step", c.total()},
+          {"compute_cycles_per_step", c.compute()},
+          {"data_movement_cycles_per_step", c.movement()},
+          {"bound", c.compute() >= c.movement() ? "compute" : "data movement"},
+          {"cycles_by_phase",
+           {{"dma_in", c.dma_in},
+            {"elements", c.elements},
+            {"accumulate", c.accumulate},
+            {"node_update", c.node_update},
+            {"dma_out", c.dma_out},
+            {"host", c.host}}},
+          {"force_passes_per_step", f.force_passes_per_step},
+          {"element_unit_utilization", f.element_unit_utilization},
+          {"element_unit_busy_fraction", f.element_unit_busy_fraction},
+          {"stall_cycles",
+           {{"raw_hazard", s.raw_hazard},
+            {"bank_conflict", s.bank_conflict},
+            {"memory_port", s.memory_port},
+            {"operand_wait", s.operand_wait},
+            {"backpressure", s.backpressure},
+            {"bus", s.bus}}},
+          {"force_pass_timing",
+           {{"elements_cycles", f.force_pass.elements_cycles},
+            {"accumulate_cycles", f.force_pass.accumulate_cycles},
+            {"node_update_cycles", f.force_pass.node_update_cycles},
+            {"issue_span_cycles", f.force_pass.issue_span_cycles},
+            {"stall_cycles", f.force_pass.stalls.total()}}}};
+}
+
+nlohmann::json to_json(const BusFigures& b, const PlatformConfig& config) {
+  return {{"bytes_per_step", b.bytes_per_step},
+          {"utilization", b.utilization},
+          {"setup_bytes", b.setup_bytes},
+          {"transfers", b.transfers},
+          {"host_bytes", b.host_bytes},
+          {"dma_bytes", b.dma_bytes},
+          {"width_bytes", config.bus.width_bytes},
+          {"clock_hz", config.bus.clock_hz}};
+}
+
+nlohmann::json to_json(const TimingFigures& t, double dt, double haptic_rate_hz) {
+  return {{"step_latency_s", t.step_latency_s},
+          {"steps_per_s", t.step_latency_s > 0 ? 1.0 / t.step_latency_s : 0.0},
+          {"realtime_factor", t.step_latency_s > 0 ? dt / t.step_latency_s : 0.0},
+          {"accelerator_seconds_per_step", t.accelerator_seconds_per_step},
+          {"host_seconds_per_exchange", t.host_seconds_per_exchange},
+          {"max_haptic_rate_hz", t.max_haptic_rate_hz},
+          {"haptic_rate_hz", haptic_rate_hz},
+          {"meets_haptic_rate", t.meets_haptic_rate},
+          {"meets_1khz", t.meets_1khz},
+          {"meets_2_5khz", t.meets_2_5khz},
+          {"speedup_vs_golden_cpu", t.speedup_vs_golden_cpu},
+          {"simulated_s", t.simulated_s},
+          {"stepping_s", t.stepping_s},
+          {"setup_s", t.setup_s},
+          {"finish_s", t.finish_s}};
+}
+
+nlohmann::json to_json(const WallFigures& w) {
+  return {{"seconds", w.seconds},
+          {"threads", w.threads},
+          {"steps_per_s", w.steps_per_s},
+          {"cosim_seconds_per_step", w.cosim_seconds_per_step},
+          {"golden_seconds", w.golden_seconds},
+          {"golden_seconds_per_step", w.golden_seconds_per_step},
+          {"cosim_to_golden_ratio", w.cosim_to_golden_ratio},
+          {"total_to_golden_ratio", w.total_to_golden_ratio},
+          {"golden_in_lockstep", w.golden_in_lockstep},
+          // Accelerator clock cycles of simulated time (the whole run, idle cycles included:
+          // the structural model skips them) per wall second of co-simulation, lock-step
+          // golden model excluded.
+          {"simulated_cycles_per_s", w.simulated_cycles_per_s}};
+}
+
+CosimResult CosimHarness::report(const std::string& failure,
+                                 const nlohmann::json& scenario_document) {
+  const Scenario& scenario = scenario_;
+  const PlatformConfig& config = config_;
+  const double dt = scenario.time.dt_s;
+  CosimResult out;
+  out.scenario = scenario.name;
+  out.points = scenario.object.node_count();
+  out.elements = scenario.object.element_count();
+  out.steps = scenario.time.steps();
+  out.steps_done = result_.steps_done;
+  out.dt_s = dt;
+  out.error = failure;
+  out.error_step = result_.error_step;
 
   // --- timing from the modelled run, over the stepping window
-  const Snapshot at_end{true, sc_core::sc_time_stamp().to_seconds(), soc.accelerator.stats(),
-                        soc.bus.stats()};
-  if (!at_finish.taken) at_finish = at_end;  // the run stopped early
-  const Snapshot at_start = at_steps.taken ? at_steps : Snapshot{true, 0.0, {}, {}};
+  const Snapshot at_end{true, sc_core::sc_time_stamp().to_seconds(), soc_.accelerator.stats(),
+                        soc_.bus.stats()};
+  const Snapshot at_finish = at_finish_.taken ? at_finish_ : at_end;  // stopped early
+  const Snapshot at_start = at_steps_.taken ? at_steps_ : Snapshot{true, 0.0, {}, {}};
   const hw::AcceleratorStats st = since(at_finish.accelerator, at_start.accelerator);
-  const hw::StepTiming& timing = soc.accelerator.step_timing();
   const double clock = config.accelerator.clock_hz;
-  const double done_steps = static_cast<double>(std::max<std::int64_t>(1, result.steps_done));
+  const double done_steps = static_cast<double>(std::max<std::int64_t>(1, result_.steps_done));
   const double total_s = at_finish.t_s - at_start.t_s;
   const double busy_s = seconds(st.busy);
   const double host_s = std::max(0.0, total_s - busy_s);
-  auto per_step_cycles = [&](double s) { return s * clock / done_steps; };
   const tlmlib::InterconnectStats bus =
-      at_steps.taken ? at_finish.bus.since(at_start.bus) : at_finish.bus;
+      at_steps_.taken ? at_finish.bus.since(at_start.bus) : at_finish.bus;
   const tlmlib::PortCounters& dma_port = bus.initiators.at(kDmaPort);
-  const double phases[6] = {per_step_cycles(seconds(st.dma_in)),
-                            static_cast<double>(st.elements_cycles) / done_steps,
-                            static_cast<double>(st.accumulate_cycles) / done_steps,
-                            static_cast<double>(st.node_update_cycles) / done_steps,
-                            per_step_cycles(seconds(st.dma_out)),
-                            per_step_cycles(host_s)};
-  double cycles_per_step = 0.0;
-  for (double p : phases)
-    cycles_per_step += p;
+  out.hw = hardware_figures(st, done_steps, host_s, seconds(dma_port.waiting));
+
   // The host's per-period exchange only exists when the accelerator integrates.
-  const double step_latency = cycles_per_step / clock;
-  const double exchanges = static_cast<double>(std::max<std::int64_t>(1, result.haptic_periods));
+  TimingFigures& t = out.timing;
+  t.step_latency_s = out.hw.cycles.total() / clock;
+  const double exchanges = static_cast<double>(std::max<std::int64_t>(1, result_.haptic_periods));
   const bool hw_integrate = config.partition == Partition::hw_integrate;
-  const double t_step = hw_integrate ? (busy_s / done_steps) : step_latency;
-  const double t_exchange = hw_integrate ? host_s / exchanges : 0.0;
-  const double passes_per_step = static_cast<double>(st.force_passes) / done_steps;
-  // Compute (element circuits, fabric, node update) against data movement (DMA and host).
-  const double compute_cycles = phases[1] + phases[2] + phases[3];
-  const double movement_cycles = phases[0] + phases[4] + phases[5];
+  const double t_step = hw_integrate ? (busy_s / done_steps) : t.step_latency_s;
+  t.accelerator_seconds_per_step = busy_s / done_steps;
+  t.host_seconds_per_exchange = hw_integrate ? host_s / exchanges : 0.0;
+  const double t_exchange = t.host_seconds_per_exchange;
+  t.max_haptic_rate_hz = max_haptic_rate(dt, t_step, t_exchange);
+  t.meets_haptic_rate = meets_rate(config.host.haptic_rate_hz, dt, t_step, t_exchange);
+  t.meets_1khz = meets_rate(1000.0, dt, t_step, t_exchange);
+  t.meets_2_5khz = meets_rate(2500.0, dt, t_step, t_exchange);
+  t.simulated_s = at_end.t_s;
+  t.stepping_s = total_s;
+  t.setup_s = at_start.t_s;
+  t.finish_s = at_end.t_s - at_finish.t_s;
+
+  BusFigures& b = out.bus;
   double bytes = 0.0;
-  for (const auto& p : bus.initiators)
-    bytes += static_cast<double>(p.bytes_read + p.bytes_written);
+  for (const auto& port : bus.initiators)
+    bytes += static_cast<double>(port.bytes_read + port.bytes_written);
+  b.bytes_per_step = bytes / done_steps;
+  b.utilization = bus.utilisation();
+  for (const auto& port : at_start.bus.initiators)
+    b.setup_bytes += static_cast<double>(port.bytes_read + port.bytes_written);
+  b.transfers = bus.transfers;
+  b.host_bytes =
+      bus.initiators.at(kHostPort).bytes_read + bus.initiators.at(kHostPort).bytes_written;
+  b.dma_bytes = dma_port.bytes_read + dma_port.bytes_written;
 
   // --- golden model speed on this machine, in this run
-  double golden_seconds = checker ? checker->golden_seconds() : 0.0;
-  double golden_per_step = checker && checker->golden_steps() > 0
-                               ? golden_seconds / static_cast<double>(checker->golden_steps())
-                               : 0.0;
-  if (!checker) {
+  WallFigures& w = out.wall;
+  w.seconds = wall_s_;
+  w.threads = options_.threads;
+  w.golden_in_lockstep = checker_.has_value();
+  w.golden_seconds = checker_ ? checker_->golden_seconds() : 0.0;
+  w.golden_seconds_per_step = checker_ && checker_->golden_steps() > 0
+                                  ? w.golden_seconds / static_cast<double>(checker_->golden_steps())
+                                  : 0.0;
+  if (!checker_) {
     const auto g0 = std::chrono::steady_clock::now();
-    golden_per_step = measure_golden_seconds_per_step(scenario, std::min<std::int64_t>(steps, 2000),
-                                                      options.threads);
-    golden_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - g0).count();
+    w.golden_seconds_per_step = measure_golden_seconds_per_step(
+        scenario, std::min<std::int64_t>(out.steps, 2000), options_.threads);
+    w.golden_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - g0).count();
   }
-  const double cosim_only = cosim_wall - (checker ? golden_seconds : 0.0);
+  const double cosim_only = wall_s_ - (checker_ ? w.golden_seconds : 0.0);
+  w.steps_per_s = wall_s_ > 0 ? done_steps / wall_s_ : 0.0;
+  w.cosim_seconds_per_step = cosim_only / done_steps;
+  w.cosim_to_golden_ratio =
+      w.golden_seconds_per_step > 0 ? cosim_only / done_steps / w.golden_seconds_per_step : 0.0;
+  w.total_to_golden_ratio =
+      w.golden_seconds_per_step > 0 ? wall_s_ / done_steps / w.golden_seconds_per_step : 0.0;
+  w.simulated_cycles_per_s = cosim_only > 0 ? at_end.t_s * clock / cosim_only : 0.0;
+  t.speedup_vs_golden_cpu =
+      t.step_latency_s > 0 ? w.golden_seconds_per_step / t.step_latency_s : 0.0;
+
+  if (checker_) out.numerics = checker_->summary();
+  out.expect_bit_exact = expects_bit_exact(config);
+  if (scenario.indenter) out.indenter = recorder_.indenter();
 
   nlohmann::json report = {
       {"tool", "rheosim run"},
       {"scenario", scenario.name},
       {"status", failure.empty() ? "ok" : "error"},
       {"lattice", lattice_summary(scenario)},
-      {"steps", steps},
-      {"steps_done", result.steps_done},
+      {"steps", out.steps},
+      {"steps_done", out.steps_done},
       {"partition", to_string(config.partition)},
       {"accelerator", accelerator_settings(config)},
-      {"hw",
-       {{"cycles_per_step", cycles_per_step},
-        {"compute_cycles_per_step", compute_cycles},
-        {"data_movement_cycles_per_step", movement_cycles},
-        {"bound", compute_cycles >= movement_cycles ? "compute" : "data movement"},
-        {"cycles_by_phase",
-         {{"dma_in", phases[0]},
-          {"elements", phases[1]},
-          {"accumulate", phases[2]},
-          {"node_update", phases[3]},
-          {"dma_out", phases[4]},
-          {"host", phases[5]}}},
-        {"force_passes_per_step", passes_per_step},
-        {"element_unit_utilization", timing.unit_utilization},
-        {"element_unit_busy_fraction",
-         cycles_per_step > 0
-             ? passes_per_step * static_cast<double>(scenario.object.element_count()) *
-                   config.accelerator.initiation_interval /
-                   (static_cast<double>(
-                        config.accelerator.fabric == hw::Fabric::spatial
-                            ? std::max<std::size_t>(1, scenario.object.element_count())
-                            : config.accelerator.element_units) *
-                    cycles_per_step)
-             : 0.0},
-        {"stall_cycles",
-         {{"raw_hazard", static_cast<double>(st.stalls.raw_hazard) / done_steps},
-          {"bank_conflict", static_cast<double>(st.stalls.bank_conflict) / done_steps},
-          {"memory_port", static_cast<double>(st.stalls.memory_port) / done_steps},
-          {"operand_wait", static_cast<double>(st.stalls.operand_wait) / done_steps},
-          {"backpressure", static_cast<double>(st.stalls.backpressure) / done_steps},
-          {"bus", per_step_cycles(seconds(dma_port.waiting))}}},
-        {"force_pass_timing",
-         {{"elements_cycles", timing.elements_cycles},
-          {"accumulate_cycles", timing.accumulate_cycles},
-          {"node_update_cycles", timing.node_update_cycles},
-          {"issue_span_cycles", timing.issue_span_cycles},
-          {"stall_cycles", timing.stalls.total()}}}}},
-      {"bus",
-       {{"bytes_per_step", bytes / done_steps},
-        {"utilization", bus.utilisation()},
-        {"setup_bytes",
-         [&] {
-           double b = 0;
-           for (const auto& port : at_start.bus.initiators)
-             b += static_cast<double>(port.bytes_read + port.bytes_written);
-           return b;
-         }()},
-        {"transfers", bus.transfers},
-        {"host_bytes",
-         bus.initiators.at(kHostPort).bytes_read + bus.initiators.at(kHostPort).bytes_written},
-        {"dma_bytes", dma_port.bytes_read + dma_port.bytes_written},
-        {"width_bytes", config.bus.width_bytes},
-        {"clock_hz", config.bus.clock_hz}}},
-      {"timing",
-       {{"step_latency_s", step_latency},
-        {"steps_per_s", step_latency > 0 ? 1.0 / step_latency : 0.0},
-        {"realtime_factor", step_latency > 0 ? dt / step_latency : 0.0},
-        {"accelerator_seconds_per_step", busy_s / done_steps},
-        {"host_seconds_per_exchange", t_exchange},
-        {"max_haptic_rate_hz", max_haptic_rate(dt, t_step, t_exchange)},
-        {"haptic_rate_hz", config.host.haptic_rate_hz},
-        {"meets_haptic_rate", meets_rate(config.host.haptic_rate_hz, dt, t_step, t_exchange)},
-        {"meets_1khz", meets_rate(1000.0, dt, t_step, t_exchange)},
-        {"meets_2_5khz", meets_rate(2500.0, dt, t_step, t_exchange)},
-        {"speedup_vs_golden_cpu", step_latency > 0 ? golden_per_step / step_latency : 0.0},
-        {"simulated_s", at_end.t_s},
-        {"stepping_s", total_s},
-        {"setup_s", at_start.t_s},
-        {"finish_s", at_end.t_s - at_finish.t_s}}},
-      {"numerics", checker ? checker->summary().to_json()
-                           : nlohmann::json{{"checks", 0}, {"bit_exact", false}}},
-      {"wall",
-       {{"seconds", cosim_wall},
-        {"threads", options.threads},
-        {"steps_per_s", cosim_wall > 0 ? done_steps / cosim_wall : 0.0},
-        {"cosim_seconds_per_step", cosim_only / done_steps},
-        {"golden_seconds", golden_seconds},
-        {"golden_seconds_per_step", golden_per_step},
-        {"cosim_to_golden_ratio",
-         golden_per_step > 0 ? cosim_only / done_steps / golden_per_step : 0.0},
-        {"total_to_golden_ratio",
-         golden_per_step > 0 ? cosim_wall / done_steps / golden_per_step : 0.0},
-        {"golden_in_lockstep", checker.has_value()},
-        // Accelerator clock cycles of simulated time (the whole run, idle cycles included:
-        // the structural model skips them) per wall second of co-simulation, lock-step
-        // golden model excluded.
-        {"simulated_cycles_per_s", cosim_only > 0 ? at_end.t_s * clock / cosim_only : 0.0}}},
+      {"hw", to_json(out.hw)},
+      {"bus", to_json(out.bus, config)},
+      {"timing", to_json(out.timing, dt, config.host.haptic_rate_hz)},
+      {"numerics", out.numerics ? out.numerics->to_json()
+                                : nlohmann::json{{"checks", 0}, {"bit_exact", false}}},
+      {"wall", to_json(out.wall)},
   };
-  if (!checker) {
-    report["numerics"]["max_abs_position_error_m"] = nullptr;
-    report["numerics"]["max_rel_force_error"] = nullptr;
-    report["numerics"]["within_tolerance"] = nullptr;  // nothing compared
+  nlohmann::json& numerics = report["numerics"];
+  if (!out.numerics) {
+    numerics["max_abs_position_error_m"] = nullptr;
+    numerics["max_rel_force_error"] = nullptr;
+    numerics["within_tolerance"] = nullptr;  // nothing compared
   }
-  report["numerics"]["format"] = number_format_summary(config.accelerator);
-  report["numerics"]["overflows"] =
-      overflow_summary(config.accelerator, soc.accelerator.fixed_overflows());
+  numerics["format"] = number_format_summary(config.accelerator);
+  numerics["overflows"] = overflow_summary(config.accelerator, soc_.accelerator.fixed_overflows());
   // The indenter's residual dent against the golden model's, where both reached the run's end.
-  report["numerics"]["residual_error_m"] = nullptr;
-  if (checker && scenario.indenter && checker->golden_steps() == result.steps_done)
-    report["numerics"]["residual_error_m"] =
-        std::abs(recorder.indenter_summary()["residual_displacement_m"].get<double>() -
-                 checker->golden_indenter_displacement_m());
+  numerics["residual_error_m"] = nullptr;
+  if (checker_ && out.indenter && checker_->golden_steps() == result_.steps_done)
+    numerics["residual_error_m"] = std::abs(out.indenter->residual_displacement_m -
+                                            checker_->golden_indenter_displacement_m());
+  if (ranges_) numerics["ranges"] = ranges_->to_json();
   // Bit-exactness is expected exactly when the accelerator sums in the golden model's order
   // in double precision; anything else then is a regression.
-  if (ranges) report["numerics"]["ranges"] = ranges->to_json();
-  report["numerics"]["golden_order"] = golden_summation_order(config);
-  report["numerics"]["expect_bit_exact"] = expects_bit_exact(config);
+  numerics["golden_order"] = golden_summation_order(config);
+  numerics["expect_bit_exact"] = out.expect_bit_exact;
   if (!failure.empty()) {
     report["error"] = failure;
-    report["error_step"] = result.error_step;
+    report["error_step"] = result_.error_step;
   }
-  if (scenario.indenter) report["indenter"] = recorder.indenter_summary();
-  report["resources"] = resource_report(scenario, config);
+  if (out.indenter) report["indenter"] = out.indenter->to_json();
+  out.resources = resource_figures(scenario, config);
+  report["resources"] = out.resources.to_json();
   report["scenario_document"] = scenario_document;
   if (failure.empty()) {
     const std::vector<ElementRecord> elements = make_element_table(scenario.object).elements;
-    if (frames_every > 0 && result.steps_done % frames_every != 0)
-      recorder.frame(scenario.time.time_of_step(result.steps_done), elements, result.final_state.x,
-                     result.final_state.v, result.final_state.damper_length);
-    recorder.final_state(elements, result.final_state.x, result.final_state.v,
-                         result.final_state.damper_length);
+    const MotionState& final_state = result_.final_state;
+    if (frames_every_ > 0 && result_.steps_done % frames_every_ != 0)
+      recorder_.frame(scenario.time.time_of_step(result_.steps_done), elements, final_state.x,
+                      final_state.v, final_state.damper_length);
+    recorder_.final_state(elements, final_state.x, final_state.v, final_state.damper_length);
   }
-  recorder.report(report);
-  if (options.vcd_path) {
-    if (config.accelerator.model == hw::TimingModel::structural)
-      soc.finish_trace();
-    else
-      write_vcd(*options.vcd_path, soc);
-  }
-  return report;
+  recorder_.report(report);
+  finish_trace();
+  out.report = std::move(report);
+  return out;
+}
+
+}  // namespace
+
+CosimResult run_cosim(const Scenario& scenario, const PlatformConfig& config,
+                      const CosimOptions& options, const nlohmann::json& scenario_document) {
+  CosimHarness harness(scenario, config, options);
+  const std::string failure = harness.run();
+  return harness.report(failure, scenario_document);
 }
 
 }  // namespace rheosim::platform

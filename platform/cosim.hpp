@@ -5,7 +5,11 @@
 
 #include <nlohmann/json.hpp>
 
+#include "hw/timing/step_timing.hpp"
+#include "platform/lockstep_checker.hpp"
 #include "platform/platform_config.hpp"
+#include "platform/resource_report.hpp"
+#include "sw/io/run_recorder.hpp"
 #include "sw/scenario/scenario.hpp"
 
 namespace rheosim::platform {
@@ -20,11 +24,79 @@ struct CosimOptions {
   bool ranges = false;
 };
 
+// Accelerator cycles of one step, by phase, over the stepping window (set-up and read-back
+// excluded).
+struct PhaseCycles {
+  double dma_in = 0, elements = 0, accumulate = 0, node_update = 0, dma_out = 0, host = 0;
+  double total() const { return dma_in + elements + accumulate + node_update + dma_out + host; }
+  double compute() const { return elements + accumulate + node_update; }
+  double movement() const { return dma_in + dma_out + host; }
+};
+
+// Stall cycles per step by cause, where they happen.
+struct StallCycles {
+  double raw_hazard = 0, bank_conflict = 0, memory_port = 0, operand_wait = 0, backpressure = 0;
+  double bus = 0;  // the DMA waiting for the bus
+};
+
+struct HardwareFigures {
+  PhaseCycles cycles;
+  StallCycles stalls;
+  double force_passes_per_step = 0;
+  double element_unit_utilization = 0;  // the timing model's issue-slot figure
+  double element_unit_busy_fraction = 0;
+  hw::StepTiming force_pass;  // one force pass as the timing model sees it
+};
+
+struct BusFigures {
+  double bytes_per_step = 0, utilization = 0, setup_bytes = 0;
+  std::uint64_t transfers = 0, host_bytes = 0, dma_bytes = 0;
+};
+
+struct TimingFigures {
+  double step_latency_s = 0;
+  double accelerator_seconds_per_step = 0, host_seconds_per_exchange = 0;
+  double max_haptic_rate_hz = 0;
+  bool meets_haptic_rate = false, meets_1khz = false, meets_2_5khz = false;
+  double speedup_vs_golden_cpu = 0;
+  double simulated_s = 0, stepping_s = 0, setup_s = 0, finish_s = 0;
+};
+
+struct WallFigures {
+  double seconds = 0;
+  unsigned threads = 1;
+  double steps_per_s = 0, cosim_seconds_per_step = 0;
+  double golden_seconds = 0, golden_seconds_per_step = 0;
+  double cosim_to_golden_ratio = 0, total_to_golden_ratio = 0;
+  bool golden_in_lockstep = false;
+  double simulated_cycles_per_s = 0;
+};
+
+// What a co-simulation found, as figures; `report` is the same as report.json (with the
+// resource estimate and the scenario document besides).
+struct CosimResult {
+  std::string scenario;
+  std::size_t points = 0, elements = 0;
+  std::int64_t steps = 0, steps_done = 0;
+  double dt_s = 0;
+  std::string error;  // empty when the run finished
+  std::int64_t error_step = -1;
+  HardwareFigures hw;
+  BusFigures bus;
+  TimingFigures timing;
+  WallFigures wall;
+  std::optional<NumericsSummary> numerics;  // with the lock-step check on
+  bool expect_bit_exact = false;
+  std::optional<IndenterSummary> indenter;
+  ResourceFigures resources;
+  nlohmann::json report;
+};
+
 // Elaborates the SoC, runs the scenario's host program on it with the golden model in lock
-// step, and returns the report (also written to out_dir). SystemC elaborates once per
-// process: call this once. A run that fails part way returns "status": "error" and keeps the
-// outputs produced so far.
-nlohmann::json run_cosim(const Scenario& scenario, const PlatformConfig& config,
-                         const CosimOptions& options, const nlohmann::json& scenario_document);
+// step, and returns its figures and report (the report also written to out_dir). SystemC
+// elaborates once per process: call this once. A run that fails part way reports "status":
+// "error" and keeps the outputs produced so far.
+CosimResult run_cosim(const Scenario& scenario, const PlatformConfig& config,
+                      const CosimOptions& options, const nlohmann::json& scenario_document);
 
 }  // namespace rheosim::platform

@@ -20,16 +20,22 @@ hw::ObjectSize object_size(const Scenario& scenario, hw::AdderTree tree) {
   return size;
 }
 
-nlohmann::json resource_report(const Scenario& scenario, const PlatformConfig& config) {
+nlohmann::json ResourceFigures::to_json() const {
+  nlohmann::json report = estimate.to_json();
+  report["fit"] = fit.to_json();
+  return report;
+}
+
+ResourceFigures resource_figures(const Scenario& scenario, const PlatformConfig& config) {
   try {
     const hw::CostTable costs = config.resources.cost_table.empty()
                                     ? hw::CostTable::builtin()
                                     : hw::CostTable::from_file(config.resources.cost_table);
-    const hw::ResourceEstimate estimate = estimate_resources(
+    ResourceFigures figures;
+    figures.estimate = estimate_resources(
         config.accelerator, object_size(scenario, config.accelerator.adder_tree), costs);
-    nlohmann::json report = estimate.to_json();
-    report["fit"] = fit_device(estimate.total, costs, config.resources.device).to_json();
-    return report;
+    figures.fit = fit_device(figures.estimate.total, costs, config.resources.device);
+    return figures;
   } catch (const std::invalid_argument& e) {
     throw ConfigError(e.what());
   }

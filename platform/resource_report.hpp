@@ -12,8 +12,16 @@ namespace rheosim::platform {
 hw::ObjectSize object_size(const Scenario& scenario, hw::AdderTree tree);
 
 // The resource estimate of the configured accelerator for the scenario, held against the
-// configured device: {"dsp", "lut", "ff", "block_ram_bits", ..., "fit": {...}}. Throws
-// ConfigError for an unknown device or a bad cost table.
-nlohmann::json resource_report(const Scenario& scenario, const PlatformConfig& config);
+// configured device. Throws ConfigError for an unknown device or a bad cost table.
+struct ResourceFigures {
+  hw::ResourceEstimate estimate;
+  hw::DeviceFit fit;
+  // {"dsp", "lut", "ff", "block_ram_bits", ..., "fit": {...}}
+  nlohmann::json to_json() const;
+};
+ResourceFigures resource_figures(const Scenario& scenario, const PlatformConfig& config);
+inline nlohmann::json resource_report(const Scenario& scenario, const PlatformConfig& config) {
+  return resource_figures(scenario, config).to_json();
+}
 
 }  // namespace rheosim::platform

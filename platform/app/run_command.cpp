@@ -36,86 +36,68 @@ struct RunArgs {
   std::optional<double> max_memory_mb;
 };
 
-double num(const nlohmann::json& j) {
-  return j.is_number() ? j.get<double>() : 0.0;
-}
-
-void print_report(const nlohmann::json& r, const std::string& out_dir, const std::string& vcd) {
-  const auto& lat = r["lattice"];
-  const auto& acc = r["accelerator"];
-  const auto& hw = r["hw"];
-  const auto& ph = hw["cycles_by_phase"];
-  const auto& t = r["timing"];
-  const auto& bus = r["bus"];
-  const auto& n = r["numerics"];
-  const auto& w = r["wall"];
-  std::printf("rheosim run: %s (%d points, %d elements), %s, %lld of %lld steps\n",
-              r["scenario"].get<std::string>().c_str(), lat["nodes"].get<int>(),
-              lat["elements"].get<int>(), r["partition"].get<std::string>().c_str(),
-              r["steps_done"].get<long long>(), r["steps"].get<long long>());
+void print_report(const platform::CosimResult& r, const platform::PlatformConfig& config,
+                  const std::string& out_dir, const std::string& vcd) {
+  const hw::AcceleratorConfig& acc = config.accelerator;
+  std::printf("rheosim run: %s (%zu points, %zu elements), %s, %lld of %lld steps\n",
+              r.scenario.c_str(), r.points, r.elements, to_string(config.partition),
+              static_cast<long long>(r.steps_done), static_cast<long long>(r.steps));
   std::printf(
       "  accelerator: %s fabric, %s order, %u units, D=%u II=%u A=%u, %u banks, %s, %.0f MHz\n",
-      acc["fabric"].get<std::string>().c_str(), acc["order"].get<std::string>().c_str(),
-      acc["element_units"].get<unsigned>(), acc["pipeline_depth_cycles"].get<unsigned>(),
-      acc["initiation_interval"].get<unsigned>(), acc["adder_latency_cycles"].get<unsigned>(),
-      acc["banks"].get<unsigned>(), acc["number_format"].get<std::string>().c_str(),
-      num(acc["clock_hz"]) / 1e6);
+      hw::to_string(acc.fabric), config.order == ElementOrder::colored ? "colored" : "input",
+      acc.element_units, acc.pipeline_depth_cycles, acc.initiation_interval,
+      acc.adder_latency_cycles, acc.banks, hw::to_string(acc.number_format), acc.clock_hz / 1e6);
+  const platform::PhaseCycles& ph = r.hw.cycles;
   std::printf(
       "  cycles per step %.0f = dma_in %.0f + elements %.0f + accumulate %.0f + node_update %.0f"
       " + dma_out %.0f + host %.0f\n",
-      num(hw["cycles_per_step"]), num(ph["dma_in"]), num(ph["elements"]), num(ph["accumulate"]),
-      num(ph["node_update"]), num(ph["dma_out"]), num(ph["host"]));
-  const auto& stalls = hw["stall_cycles"];
+      ph.total(), ph.dma_in, ph.elements, ph.accumulate, ph.node_update, ph.dma_out, ph.host);
+  const platform::StallCycles& stalls = r.hw.stalls;
   std::printf(
       "  element units: utilisation %.3f; stall cycles per step: RAW %.0f, bank %.0f, port %.0f, "
       "bus %.0f",
-      num(hw["element_unit_utilization"]), num(stalls["raw_hazard"]), num(stalls["bank_conflict"]),
-      num(stalls["memory_port"]), num(stalls["bus"]));
+      r.hw.element_unit_utilization, stalls.raw_hazard, stalls.bank_conflict, stalls.memory_port,
+      stalls.bus);
   // Only a finite result FIFO (structural model) holds the units back.
-  if (num(stalls["backpressure"]) > 0)
-    std::printf(", backpressure %.0f", num(stalls["backpressure"]));
+  if (stalls.backpressure > 0) std::printf(", backpressure %.0f", stalls.backpressure);
   std::printf("\n");
-  std::printf("  bus: %.0f bytes per step, utilisation %.3f\n", num(bus["bytes_per_step"]),
-              num(bus["utilization"]));
+  std::printf("  bus: %.0f bytes per step, utilisation %.3f\n", r.bus.bytes_per_step,
+              r.bus.utilization);
+  const platform::TimingFigures& t = r.timing;
+  const double steps_per_s = t.step_latency_s > 0 ? 1.0 / t.step_latency_s : 0.0;
   std::printf(
       "  step latency %.3g s (%.0f steps/s, %.2fx real time); max haptic rate %.0f Hz; 1 kHz %s;"
       " %.1fx the golden model on this CPU\n",
-      num(t["step_latency_s"]), num(t["steps_per_s"]), num(t["realtime_factor"]),
-      num(t["max_haptic_rate_hz"]), t["meets_1khz"].get<bool>() ? "met" : "NOT met",
-      num(t["speedup_vs_golden_cpu"]));
-  if (n["checks"].get<long long>() > 0) {
-    const bool exact = n["bit_exact"].get<bool>(), expected = n["expect_bit_exact"].get<bool>();
-    const char* verdict = exact ? "bit-exact"
-                          : expected
+      t.step_latency_s, steps_per_s, t.step_latency_s > 0 ? r.dt_s / t.step_latency_s : 0.0,
+      t.max_haptic_rate_hz, t.meets_1khz ? "met" : "NOT met", t.speedup_vs_golden_cpu);
+  if (r.numerics && r.numerics->checks > 0) {
+    const platform::NumericsSummary& n = *r.numerics;
+    const char* verdict = n.bit_exact ? "bit-exact"
+                          : r.expect_bit_exact
                               ? "NOT bit-exact although the golden summation order is used"
                               : "not bit-exact, as expected (another summation order or format)";
     std::printf(
         "  numerics: %lld checks against the golden model, %s; max position error %.3g m, max"
         " relative force error %.3g\n",
-        n["checks"].get<long long>(), verdict, num(n["max_abs_position_error_m"]),
-        num(n["max_rel_force_error"]));
-    if (n.contains("tolerance"))
-      std::printf("  tolerance: %s: %s\n", n["tolerance"].value("basis", "").c_str(),
-                  n["within_tolerance"] == false ? "OUT OF TOLERANCE" : "within");
+        static_cast<long long>(n.checks), verdict, n.max_abs_position_error_m,
+        n.max_rel_force_error);
+    std::printf("  tolerance: %s: %s\n", n.limits.basis.c_str(),
+                n.within_tolerance ? "within" : "OUT OF TOLERANCE");
   } else {
     std::printf("  numerics: lock-step check off\n");
   }
-  if (r.contains("indenter")) {
-    const auto& ind = r["indenter"];
+  if (r.indenter)
     std::printf("  indenter: max displacement %.4g mm, return %.4g mm, residual %.4g mm\n",
-                1e3 * num(ind["max_displacement_m"]), 1e3 * num(ind["return_displacement_m"]),
-                1e3 * num(ind["residual_displacement_m"]));
-  }
-  const auto& res = r["resources"];
-  const auto& fit = res["fit"];
+                1e3 * r.indenter->max_displacement_m, 1e3 * r.indenter->return_displacement_m,
+                1e3 * r.indenter->residual_displacement_m);
+  const hw::Resources& res = r.resources.estimate.total;
+  const hw::DeviceFit& fit = r.resources.fit;
   std::printf(
       "  resources: %.0f DSP, %.0fk LUT, %.0fk FF, %.1f Mb block RAM; on %s: %s (%s at %.0f%%)\n",
-      num(res["dsp"]), num(res["lut"]) / 1e3, num(res["ff"]) / 1e3,
-      num(res["block_ram_bits"]) / 1e6, fit["device"].get<std::string>().c_str(),
-      fit["fits"].get<bool>() ? "fits" : "does NOT fit", fit["limiting"].get<std::string>().c_str(),
-      100.0 * num(fit["worst_utilization"]));
+      res.dsp, res.lut / 1e3, res.ff / 1e3, res.block_ram_bits / 1e6, fit.device.c_str(),
+      fit.fits ? "fits" : "does NOT fit", fit.limiting.c_str(), 100.0 * fit.worst);
   std::printf("  wall %.2f s (%.0f steps/s); co-simulation %.2fx the golden model per step\n",
-              num(w["seconds"]), num(w["steps_per_s"]), num(w["cosim_to_golden_ratio"]));
+              r.wall.seconds, r.wall.steps_per_s, r.wall.cosim_to_golden_ratio);
   if (!out_dir.empty()) std::printf("  outputs in %s\n", out_dir.c_str());
   if (!vcd.empty()) std::printf("  trace in %s\n", vcd.c_str());
 }
@@ -165,21 +147,21 @@ int run(const RunArgs& args) {
   options.progress = !args.quiet && ProgressMeter::stderr_is_terminal();
   options.threads = args.threads ? args.threads : ThreadPool::hardware_threads();
   options.ranges = args.ranges;
-  nlohmann::json report;
+  platform::CosimResult result;
   try {
-    report = platform::run_cosim(scenario, config, options, document);
+    result = platform::run_cosim(scenario, config, options, document);
   } catch (const std::exception& e) {
     std::cerr << "rheosim run: " << e.what() << "\n";
     return kExitRunFailed;
   }
-  if (!args.quiet) print_report(report, args.out_dir, args.vcd);
-  if (report["status"] != "ok") {
-    std::cerr << "rheosim run: run stopped: " << report["error"].get<std::string>() << "\n";
+  if (!args.quiet) print_report(result, config, args.out_dir, args.vcd);
+  if (!result.error.empty()) {
+    std::cerr << "rheosim run: run stopped: " << result.error << "\n";
     return kExitRunFailed;
   }
-  if (report["numerics"]["within_tolerance"] == false) {
-    std::cerr << "rheosim run: numerics out of tolerance: "
-              << report["numerics"].value("tolerance_failure", std::string()) << "\n";
+  if (result.numerics && !result.numerics->within_tolerance) {
+    std::cerr << "rheosim run: numerics out of tolerance: " << result.numerics->tolerance_failure
+              << "\n";
     return kExitOutOfTolerance;
   }
   return kExitOk;

@@ -45,11 +45,16 @@ void RunRecorder::report(const nlohmann::json& report) {
   if (out_dir_) write_file_atomically(*out_dir_ + "/report.json", report.dump(2) + "\n");
 }
 
-nlohmann::json RunRecorder::indenter_summary() const {
-  return {{"max_displacement_m", max_displacement_m_},
-          {"residual_displacement_m", last_displacement_m_},
-          {"return_displacement_m", max_displacement_m_ - last_displacement_m_},
-          {"max_reaction_force_N", max_reaction_N_}};
+nlohmann::json IndenterSummary::to_json() const {
+  return {{"max_displacement_m", max_displacement_m},
+          {"residual_displacement_m", residual_displacement_m},
+          {"return_displacement_m", return_displacement_m},
+          {"max_reaction_force_N", max_reaction_force_N}};
+}
+
+IndenterSummary RunRecorder::indenter() const {
+  return {max_displacement_m_, last_displacement_m_, max_displacement_m_ - last_displacement_m_,
+          max_reaction_N_};
 }
 
 }  // namespace rheosim

@@ -13,6 +13,14 @@
 
 namespace rheosim {
 
+// The indenter's dent over a run: deepest, at the end (residual), and how much came back [m],
+// and the largest reaction force [N].
+struct IndenterSummary {
+  double max_displacement_m = 0, residual_displacement_m = 0, return_displacement_m = 0;
+  double max_reaction_force_N = 0;
+  nlohmann::json to_json() const;
+};
+
 // What a run leaves in its output directory, whoever computed it (golden model or
 // co-simulation): probe.csv streamed as it goes, VTK frames when asked, the final state, and
 // report.json. Without a directory it only keeps the indenter summary.
@@ -30,7 +38,8 @@ class RunRecorder {
   void report(const nlohmann::json& report);
 
   // Largest displacement, what remains at the last sample, and the difference.
-  nlohmann::json indenter_summary() const;
+  IndenterSummary indenter() const;
+  nlohmann::json indenter_summary() const { return indenter().to_json(); }
   bool has_samples() const { return samples_ > 0; }
   const std::optional<std::string>& out_dir() const { return out_dir_; }
 
