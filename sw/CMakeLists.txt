@@ -6,6 +6,8 @@ add_library(rheosim_sw STATIC
   model/lattice.cpp
   model/stability.cpp
   model/point_order.cpp
+  mesh/gmsh_reader.cpp
+  mesh/mesh_object.cpp
   scenario/config_object.cpp
   scenario/overrides.cpp
   scenario/scenario.cpp

@@ -112,6 +112,7 @@ SweepSpec read_sweep_parts(const ConfigObject& root, const std::string& path) {
     spec.base = base;
     if (!spec.base.contains("name"))
       spec.base["name"] = std::filesystem::path(path).stem().string();
+    resolve_scenario_paths(spec.base, path);
   } else {
     root.fail("base",
               "expected a scenario file name or a scenario object, got " + describe_json(base));
@@ -126,6 +127,8 @@ SweepSpec read_sweep_parts(const ConfigObject& root, const std::string& path) {
         throw ConfigError("set." + summarize_text(it.key()) + ": " + e.what());
       }
     }
+    // A mesh file named in `set` is beside the sweep file.
+    resolve_scenario_paths(spec.base, path);
   }
   if (root.has("axes")) {
     const nlohmann::json& axes = root.value("axes");

@@ -1,6 +1,7 @@
 #pragma once
 
 #include <cstdint>
+#include <map>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -29,6 +30,8 @@ struct Object {
   std::vector<double> mass_kg;  // m_i
   std::vector<Element> elements;
   std::vector<double> damper_length;  // D_k(0) = (1 - a_k(0)) l_k(0) [m]
+  // A mesh's physical groups: name -> sorted node ids (empty for lattices and node lists).
+  std::map<std::string, std::vector<NodeId>> point_groups;
 
   std::size_t node_count() const { return position.size(); }
   std::size_t element_count() const { return elements.size(); }

@@ -18,6 +18,21 @@ std::vector<NodeId> select_points(const Object& object, const PointSelector& sel
                                   const std::string& where) {
   const std::size_t n = object.node_count();
   std::vector<NodeId> chosen;
+  std::vector<bool> in_group;
+  if (selector.group) {
+    const auto it = object.point_groups.find(*selector.group);
+    if (it == object.point_groups.end()) {
+      std::string known;
+      for (const auto& [name, members] : object.point_groups)
+        known += (known.empty() ? "" : ", ") + name;
+      throw ObjectError(where + ": there is no physical group '" + *selector.group + "'; " +
+                        (known.empty() ? "this object has none (only a mesh object has groups)"
+                                       : "the mesh's groups: " + known));
+    }
+    in_group.assign(n, false);
+    for (NodeId id : it->second)
+      if (id < n) in_group[id] = true;
+  }
   if (!selector.ids.empty()) {
     for (NodeId id : selector.ids) {
       if (id >= n)
@@ -25,7 +40,8 @@ std::vector<NodeId> select_points(const Object& object, const PointSelector& sel
                           std::to_string(n) + " nodes)");
     }
     chosen = selector.ids;
-  } else if (selector.all || selector.face || selector.box || selector.relative_box) {
+  } else if (selector.all || selector.group || selector.face || selector.box ||
+             selector.relative_box) {
     Vec3 bb_min = object.position[0], bb_max = object.position[0];
     for (const Vec3& p : object.position)
       bb_min = bb_min.cwiseMin(p), bb_max = bb_max.cwiseMax(p);
@@ -52,8 +68,8 @@ std::vector<NodeId> select_points(const Object& object, const PointSelector& sel
     }
     for (std::size_t i = 0; i < n; ++i) {
       const Vec3& p = object.position[i];
-      bool in = true;
-      if (selector.face) {
+      bool in = in_group.empty() || in_group[i];
+      if (in && selector.face) {
         const double target = selector.face->side < 0 ? lo : hi;
         in = std::abs(p[selector.face->axis] - target) <= tol;
       }

@@ -20,19 +20,21 @@ struct Face {
   int side = 1;
 };
 
-// Which points a load or constraint applies to: an explicit id list, or every point on a face
-// and/or inside a box (all given: the intersection), always by initial position. A relative
-// box is given in fractions of the object's bounding box, so it scales with the object.
+// Which points a load or constraint applies to: an explicit id list, or every point of a mesh's
+// physical group, on a face and/or inside a box (all given: the intersection), always by
+// initial position. A relative box is given in fractions of the object's bounding box, so it
+// scales with the object.
 struct PointSelector {
   std::vector<NodeId> ids;
-  bool all = false;  // every point (when no ids, face or box narrow it)
+  bool all = false;                  // every point (when no ids, group, face or box narrow it)
+  std::optional<std::string> group;  // a physical group of a mesh (Object::point_groups)
   std::optional<Face> face;
   std::optional<Box> box;
   std::optional<Box> relative_box;
 };
 
 // Resolves a selector to sorted, unique node ids. Throws ObjectError naming `where` when the
-// selection names a missing node or selects nothing.
+// selection names a missing node or group (listing the groups there are) or selects nothing.
 std::vector<NodeId> select_points(const Object& object, const PointSelector& selector,
                                   const std::string& where);
 

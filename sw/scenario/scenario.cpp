@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "sw/mesh/gmsh_reader.hpp"
+#include "sw/mesh/mesh_object.hpp"
 #include "sw/model/lattice.hpp"
 #include "sw/model/point_set.hpp"
 #include "sw/model/stability.hpp"
@@ -78,7 +80,8 @@ Box read_box(const ConfigObject& c) {
   return b;
 }
 
-// A point set: [ids...], "all", or {"face": "z+", "box": {"min": [...], "max": [...]}}.
+// A point set: [ids...], "all", or {"group": "base", "face": "z+", "box": {"min": [...],
+// "max": [...]}} (a mesh's physical group; what is given narrows the set).
 std::vector<NodeId> read_points(const ConfigObject& parent, const std::string& key,
                                 const Object& object) {
   const nlohmann::json& v = parent.value(key);
@@ -92,6 +95,7 @@ std::vector<NodeId> read_points(const ConfigObject& parent, const std::string& k
     selector.all = true;
   } else if (v.is_object()) {
     ConfigObject c(v, where);
+    if (c.has("group")) selector.group = c.string("group");
     if (c.has("face")) {
       const std::string face = c.string("face");
       selector.face = parse_face(face);
@@ -109,8 +113,9 @@ std::vector<NodeId> read_points(const ConfigObject& parent, const std::string& k
     }
     selector.all = c.boolean("all", false);
     c.finish();
-    if (!selector.face && !selector.box && !selector.relative_box && !selector.all)
-      throw ConfigError(where + ": give 'face', 'box', 'box_fraction' or 'all'");
+    if (!selector.group && !selector.face && !selector.box && !selector.relative_box &&
+        !selector.all)
+      throw ConfigError(where + ": give 'group', 'face', 'box', 'box_fraction' or 'all'");
   } else {
     throw ConfigError(where + ": expected a list of node ids, \"all\" or a selector object, got " +
                       describe_json(v));
@@ -184,6 +189,39 @@ Object read_lattice(const ConfigObject& c) {
   return generate_lattice(spec);
 }
 
+// object.mesh: a Gmsh .msh 4.1 file (its path already resolved against the scenario file's
+// directory by load_scenario_document) and what to make of it.
+MeshObject read_mesh(const ConfigObject& c) {
+  MeshObjectSpec spec;
+  const std::string file = c.string("file");
+  spec.elements = c.choice("elements", {"edges", "edges+diagonals"}, "edges") == "edges"
+                      ? MeshElements::edges
+                      : MeshElements::edges_and_diagonals;
+  spec.density_kg_m3 = c.positive("density_kg_m3");
+  spec.scale_m = c.positive("scale_m", 1.0);
+  const ConfigObject materials = c.object("materials");
+  const nlohmann::json& names = c.value("materials");
+  if (names.empty()) c.fail("materials", "give at least one physical group's material");
+  for (auto it = names.begin(); it != names.end(); ++it)
+    spec.materials[it.key()] = read_material(materials.object(it.key()), nullptr);
+  c.finish();
+  GmshMesh mesh;
+  try {
+    mesh = read_gmsh_file(file);
+  } catch (const MeshFormatError& e) {
+    throw ConfigError(c.key_path("file") + ": " + e.what());
+  }
+  // The object's size is known once the file is read: refuse one too large for this machine
+  // before its elements are built (at most 12 + 12 per hexahedron, 6 per tetrahedron).
+  double element_bound = 0.0;
+  for (const GmshElement& e : mesh.elements)
+    element_bound += e.type == 5   ? (spec.elements == MeshElements::edges ? 12.0 : 24.0)
+                     : e.type == 4 ? 6.0
+                                   : 0.0;
+  check_memory(static_cast<double>(mesh.nodes.size()), element_bound, c.path());
+  return build_mesh_object(mesh, spec, c.path());
+}
+
 Object read_explicit_object(const ConfigObject& c) {
   Object obj;
   for (const ConfigObject& n : c.objects("nodes")) {
@@ -252,14 +290,27 @@ Object read_explicit_object(const ConfigObject& c) {
   return obj;
 }
 
-Object read_object(const ConfigObject& c) {
+Object read_object(const ConfigObject& c, std::optional<MeshStats>& mesh_stats) {
   const bool lattice = c.has("lattice");
+  const bool mesh = c.has("mesh");
   const bool lists = c.has("nodes") || c.has("elements");
-  if (lattice && lists) c.fail("lattice", "give either a lattice or nodes and elements, not both");
-  if (!lattice && !lists)
-    throw ConfigError(c.path() + ": give a 'lattice' or 'nodes' and 'elements'");
-  Object obj = lattice ? read_lattice(c.object("lattice")) : read_explicit_object(c);
-  if (lattice) c.finish();
+  if (lattice + mesh + lists > 1)
+    c.fail(lattice ? "lattice" : "mesh",
+           "give one of a lattice, a mesh, or nodes and elements, not several");
+  if (!lattice && !mesh && !lists)
+    throw ConfigError(c.path() + ": give a 'lattice', a 'mesh' or 'nodes' and 'elements'");
+  Object obj;
+  if (lattice) {
+    obj = read_lattice(c.object("lattice"));
+    c.finish();
+  } else if (mesh) {
+    MeshObject built = read_mesh(c.object("mesh"));
+    c.finish();
+    obj = std::move(built.object);
+    mesh_stats = std::move(built.stats);
+  } else {
+    obj = read_explicit_object(c);
+  }
   validate(obj, c.path());
   return obj;
 }
@@ -299,7 +350,7 @@ Scenario read_scenario(const ConfigObject& root) {
   s.name = root.string("name", "scenario");
   s.description = root.string("description", "");
   try {
-    s.object = read_object(root.object("object"));
+    s.object = read_object(root.object("object"), s.mesh);
   } catch (const ObjectError& e) {
     throw ConfigError(e.what());
   }

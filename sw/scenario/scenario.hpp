@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "sw/mesh/mesh_object.hpp"
 #include "sw/model/integrator.hpp"
 #include "sw/model/object.hpp"
 #include "sw/scenario/config_object.hpp"
@@ -80,6 +81,7 @@ struct Scenario {
   std::string name;
   std::string description;
   Object object;
+  std::optional<MeshStats> mesh;  // when the object was made from a mesh file
   std::vector<NodeId> fixed_nodes;
   std::vector<Load> loads;
   std::optional<Indenter> indenter;

@@ -41,6 +41,8 @@ add_executable(fuzz_readers
   ${ROOT}/sw/model/point_set.cpp
   ${ROOT}/sw/model/lattice.cpp
   ${ROOT}/sw/model/stability.cpp
+  ${ROOT}/sw/mesh/gmsh_reader.cpp
+  ${ROOT}/sw/mesh/mesh_object.cpp
   ${ROOT}/hw/accelerator_config.cpp
   ${ROOT}/hw/numerics/fixed_point.cpp
   ${ROOT}/hw/numerics/fixed_circuit.cpp
