@@ -72,7 +72,9 @@ int run(const FeasibilityArgs& args) {
   if (args.quiet) return all_failed ? kExitRunFailed : kExitOk;
   std::printf("rheosim feasibility: %zu co-simulation runs (runs already in %s reused)\n",
               result["runs"].get<std::size_t>(), args.out_dir.c_str());
-  std::printf("  largest cubic lattice n x n x n whose haptic period meets the deadline:\n");
+  const bool mesh = result.value("object", "lattice") == "mesh";
+  if (!mesh)
+    std::printf("  largest cubic lattice n x n x n whose haptic period meets the deadline:\n");
   for (const auto& row : result["largest"]) {
     const std::string n =
         row["largest_n"].is_null() ? "none" : std::to_string(row["largest_n"].get<int>());
@@ -84,8 +86,12 @@ int run(const FeasibilityArgs& args) {
     if (row.contains("note")) std::printf("  [%s]", row["note"].get<std::string>().c_str());
     std::printf("\n");
   }
-  std::printf("  cheapest configuration (%s) for n = %d:\n",
-              result["cost"].get<std::string>().c_str(), result["cheapest_at_n"].get<int>());
+  if (mesh)
+    std::printf("  cheapest configuration (%s) for the base's mesh (its size is fixed):\n",
+                result["cost"].get<std::string>().c_str());
+  else
+    std::printf("  cheapest configuration (%s) for n = %d:\n",
+                result["cost"].get<std::string>().c_str(), result["cheapest_at_n"].get<int>());
   for (double f : result["deadlines_hz"]) {
     const nlohmann::json* best = nullptr;
     for (const auto& row : result["cheapest"])

@@ -29,6 +29,8 @@ void print_summary(const nlohmann::json& r, const std::string& out_dir) {
   std::printf("rheosim golden: %s (%d nodes, %d elements, max degree %d)\n",
               r["scenario"].get<std::string>().c_str(), lat["nodes"].get<int>(),
               lat["elements"].get<int>(), lat["max_degree"].get<int>());
+  std::printf("  object: %s; point degrees %s\n", r["object"]["kind"].get<std::string>().c_str(),
+              degree_histogram_text(r["object"]["degree_histogram"]).c_str());
   std::printf("  %lld of %lld steps of %g s (%s)\n", r["steps_done"].get<long long>(),
               r["steps"].get<long long>(), r["time"]["dt_s"].get<double>(),
               r["time"]["integrator"].get<std::string>().c_str());

@@ -14,6 +14,7 @@
 #include "platform/cosim.hpp"
 #include "platform/resource_report.hpp"
 #include "platform/soc.hpp"
+#include "sw/golden/golden_run.hpp"
 #include "sw/scenario/config_object.hpp"
 #include "sw/scenario/memory_budget.hpp"
 #include "sw/scenario/scenario.hpp"
@@ -40,6 +41,20 @@ double num(const nlohmann::json& j) {
   return j.is_number() ? j.get<double>() : 0.0;
 }
 
+// The object's kind and point degrees (degree: points), and a mesh's cells.
+void print_object(const nlohmann::json& o) {
+  if (!o.is_object()) return;
+  std::printf("  object: %s; point degrees %s\n", o.value("kind", "?").c_str(),
+              degree_histogram_text(o["degree_histogram"]).c_str());
+  if (o.contains("mesh")) {
+    const auto& m = o["mesh"];
+    std::printf("  mesh: %s, %llu tetrahedra, %llu hexahedra, %.4g m^3, %.4g kg\n",
+                m["file"].get<std::string>().c_str(), m["tetrahedra"].get<unsigned long long>(),
+                m["hexahedra"].get<unsigned long long>(), m["volume_m3"].get<double>(),
+                m["mass_kg"].get<double>());
+  }
+}
+
 void print_report(const nlohmann::json& r, const std::string& out_dir, const std::string& vcd) {
   const auto& lat = r["lattice"];
   const auto& acc = r["accelerator"];
@@ -53,6 +68,7 @@ void print_report(const nlohmann::json& r, const std::string& out_dir, const std
               r["scenario"].get<std::string>().c_str(), lat["nodes"].get<int>(),
               lat["elements"].get<int>(), r["partition"].get<std::string>().c_str(),
               r["steps_done"].get<long long>(), r["steps"].get<long long>());
+  print_object(r["object"]);
   std::printf(
       "  accelerator: %s fabric, %s order, %u units, D=%u II=%u A=%u, %u banks, %s, %.0f MHz\n",
       acc["fabric"].get<std::string>().c_str(), acc["order"].get<std::string>().c_str(),

@@ -57,10 +57,18 @@ FeasibilitySpec read_feasibility(const std::string& path) {
       root.choice("cost", {"device_fraction", "dsp", "lut", "ff", "block_ram_bits"}, spec.cost);
   spec.periods = root.positive("periods", spec.periods);
   root.finish();
-  // The lattice must stay a lattice of the same material and point mass as it grows.
   nlohmann::json& base = spec.configurations.base;
+  // A mesh cannot grow: the configurations are ranked at the mesh itself.
+  if (base.contains("object") && base["object"].is_object() && base["object"].contains("mesh")) {
+    if (root.has("lattice_n") || cheapest_at_n != 0)
+      root.fail(root.has("lattice_n") ? "lattice_n" : "cheapest_at_n",
+                "the base's object is a mesh, whose size is fixed: leave lattice sizes out");
+    spec.fixed_object = true;
+    return spec;
+  }
+  // The lattice must stay a lattice of the same material and point mass as it grows.
   if (!base.contains("object") || !base["object"].contains("lattice"))
-    throw ConfigError("base: feasibility needs a scenario whose object is a lattice");
+    throw ConfigError("base: feasibility needs a scenario whose object is a lattice or a mesh");
   nlohmann::json& lattice = base["object"]["lattice"];
   for (const char* key : {"nx", "ny", "nz", "total_mass_kg"})
     if (lattice.contains(key) && !lattice[key].is_number())
@@ -168,8 +176,9 @@ nlohmann::json run_feasibility(const FeasibilitySpec& spec, const FeasibilityOpt
   // The settings of `config` at lattice n and rate f.
   auto settings_of = [&](const SweepPoint& config, int n, double f) {
     Settings settings = config.settings;
-    for (const char* axis : {"object.lattice.nx", "object.lattice.ny", "object.lattice.nz"})
-      settings.emplace_back(axis, n);
+    if (!spec.fixed_object)
+      for (const char* axis : {"object.lattice.nx", "object.lattice.ny", "object.lattice.nz"})
+        settings.emplace_back(axis, n);
     settings.emplace_back("host.haptic_rate_hz", f);
     settings.emplace_back("time.duration_s", spec.periods / f);
     settings.emplace_back("check.every_steps", 0);
@@ -200,7 +209,7 @@ nlohmann::json run_feasibility(const FeasibilitySpec& spec, const FeasibilityOpt
       throw ConfigError(where + ": " + e.what());
     }
   }
-  {
+  if (!spec.fixed_object) {
     const nlohmann::json& lattice = spec.configurations.base["object"]["lattice"];
     const std::string diagonals = lattice.value("diagonals", "face");
     const int n = std::max(spec.max_n, spec.cheapest_at_n);
@@ -215,9 +224,10 @@ nlohmann::json run_feasibility(const FeasibilitySpec& spec, const FeasibilityOpt
 
   // Searches for the largest lattice, one per configuration and deadline.
   std::vector<Search> searches;
-  for (const SweepPoint& c : configs)
-    for (double f : spec.deadlines_hz)
-      searches.push_back({&c, f, spec.min_n, spec.max_n, {}, {}, false});
+  if (!spec.fixed_object)
+    for (const SweepPoint& c : configs)
+      for (double f : spec.deadlines_hz)
+        searches.push_back({&c, f, spec.min_n, spec.max_n, {}, {}, false});
   std::function<void(Search&)> advance = [&](Search& s) {
     const std::optional<int> n = s.next();
     if (!n) {
@@ -299,6 +309,7 @@ nlohmann::json run_feasibility(const FeasibilitySpec& spec, const FeasibilityOpt
         row["cost"] = cost_of(*e->report, spec.cost);
         row["step_latency_s"] = (*e->report)["timing"]["step_latency_s"];
         row["max_haptic_rate_hz"] = (*e->report)["timing"]["max_haptic_rate_hz"];
+        row["points"] = (*e->report)["lattice"]["nodes"];
       } else {
         row["fits"] = false;
         row["cost"] = nullptr;
@@ -327,15 +338,18 @@ nlohmann::json run_feasibility(const FeasibilitySpec& spec, const FeasibilityOpt
   std::size_t evaluations = 0, failed = 0;
   for (const auto& [_, e] : cache.evaluations())
     if (e.done) ++evaluations, failed += !e.ok();
-  nlohmann::json result = {{"deadlines_hz", spec.deadlines_hz},
-                           {"evaluations", evaluations},
-                           {"failed_evaluations", failed},
-                           {"lattice_n", {{"min", spec.min_n}, {"max", spec.max_n}}},
-                           {"cheapest_at_n", spec.cheapest_at_n},
-                           {"cost", spec.cost},
-                           {"runs", cache.runs()},
-                           {"largest", largest},
-                           {"cheapest", cheapest}};
+  nlohmann::json result = {
+      {"deadlines_hz", spec.deadlines_hz},
+      {"evaluations", evaluations},
+      {"failed_evaluations", failed},
+      {"object", spec.fixed_object ? "mesh" : "lattice"},
+      {"lattice_n", spec.fixed_object ? nlohmann::json()
+                                      : nlohmann::json{{"min", spec.min_n}, {"max", spec.max_n}}},
+      {"cheapest_at_n", spec.fixed_object ? nlohmann::json() : nlohmann::json(spec.cheapest_at_n)},
+      {"cost", spec.cost},
+      {"runs", cache.runs()},
+      {"largest", largest},
+      {"cheapest", cheapest}};
   write_file_atomically((out / "feasibility.json").string(), result.dump(2) + "\n");
 
   // The same as CSV tables.

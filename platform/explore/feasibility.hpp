@@ -22,6 +22,9 @@ struct FeasibilitySpec {
   int cheapest_at_n = 0;                 // 0: the base scenario's own size (nx)
   std::string cost = "device_fraction";  // or dsp, lut, ff, block_ram_bits
   double periods = 3;                    // haptic periods simulated per evaluation
+  // The base's object is a mesh: its size is fixed, so there is no size to search; only the
+  // ranking of configurations (at the mesh) is made.
+  bool fixed_object = false;
 };
 
 FeasibilitySpec read_feasibility(const std::string& path);

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdlib>
+#include <map>
 
 #include "sw/golden/golden_model.hpp"
 #include "sw/io/run_recorder.hpp"
@@ -17,6 +19,39 @@ nlohmann::json lattice_summary(const Scenario& scenario) {
           {"fixed_nodes", scenario.fixed_nodes.size()}};
 }
 
+nlohmann::json object_summary(const Scenario& scenario) {
+  std::map<std::uint32_t, std::size_t> counts;
+  for (std::uint32_t d : node_degrees(scenario.object))
+    ++counts[d];
+  nlohmann::json histogram = nlohmann::json::object();
+  for (const auto& [degree, count] : counts)
+    histogram[std::to_string(degree)] = count;
+  nlohmann::json summary = {{"kind", scenario.object_kind}, {"degree_histogram", histogram}};
+  if (scenario.mesh) {
+    nlohmann::json groups = nlohmann::json::object();
+    for (const auto& [name, members] : scenario.object.point_groups)
+      groups[name] = members.size();
+    summary["mesh"] = {
+        {"file", scenario.mesh->file},           {"tetrahedra", scenario.mesh->tetrahedra},
+        {"hexahedra", scenario.mesh->hexahedra}, {"volume_m3", scenario.mesh->volume_m3},
+        {"mass_kg", scenario.mesh->mass_kg},     {"group_points", groups}};
+  }
+  return summary;
+}
+
+std::string degree_histogram_text(const nlohmann::json& histogram) {
+  std::vector<std::pair<long, std::string>> rows;
+  if (histogram.is_object())
+    for (auto it = histogram.begin(); it != histogram.end(); ++it)
+      rows.emplace_back(std::strtol(it.key().c_str(), nullptr, 10),
+                        it.key() + ": " + it.value().dump());
+  std::sort(rows.begin(), rows.end());
+  std::string text;
+  for (const auto& [degree, row] : rows)
+    text += (text.empty() ? "" : ", ") + row;
+  return text;
+}
+
 nlohmann::json run_golden(const Scenario& scenario, const GoldenRunOptions& options,
                           const nlohmann::json& scenario_document) {
   GoldenModel model(scenario, {options.threads});
@@ -29,6 +64,7 @@ nlohmann::json run_golden(const Scenario& scenario, const GoldenRunOptions& opti
   nlohmann::json report = {{"tool", "rheosim golden"},
                            {"scenario", scenario.name},
                            {"lattice", lattice_summary(scenario)},
+                           {"object", object_summary(scenario)},
                            {"steps", steps},
                            {"time",
                             {{"dt_s", scenario.time.dt_s},

@@ -24,4 +24,12 @@ nlohmann::json run_golden(const Scenario& scenario, const GoldenRunOptions& opti
 // The sizes of an object for reports: nodes, elements, largest point degree.
 nlohmann::json lattice_summary(const Scenario& scenario);
 
+// What the object is, for reports: "kind" (lattice, mesh or lists), "degree_histogram" (point
+// degree -> number of points of that degree; degrees as decimal strings, JSON keys being
+// strings), and for a mesh "mesh" (file, cells, volume, mass, physical groups' sizes).
+nlohmann::json object_summary(const Scenario& scenario);
+
+// "3: 8, 4: 12, ..." in increasing degree, from object_summary's histogram.
+std::string degree_histogram_text(const nlohmann::json& histogram);
+
 }  // namespace rheosim

@@ -5,6 +5,7 @@
 #include <charconv>
 #include <cmath>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <limits>
 
@@ -487,6 +488,13 @@ GmshMesh parse_gmsh(std::string_view bytes, const std::string& file) {
 }
 
 GmshMesh read_gmsh_file(const std::string& path, std::uint64_t max_bytes) {
+  // Only a regular file: a FIFO or a device (/dev/stdin) would block or never end.
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) {
+    if (!std::filesystem::exists(path, ec))
+      throw MeshFormatError("'" + path + "': cannot open the mesh file: no such file");
+    throw MeshFormatError("'" + path + "': is not a regular file");
+  }
   std::ifstream in(path, std::ios::binary);
   if (!in)
     throw MeshFormatError("'" + path + "': cannot open the mesh file: " + std::strerror(errno));

@@ -141,10 +141,10 @@ MeshObject build_mesh_object(const GmshMesh& mesh, const MeshObjectSpec& spec,
                         "' is a physical group of dimension " + std::to_string(it->second) +
                         ", not a volume; materials go on volume groups: " + join(volume_groups));
   }
-  for (const auto& [name, m] : spec.materials) {
-    auto bad = [&](const char* what) {
-      throw ObjectError(where + ".materials." + name + ": " + what);
-    };
+  for (const auto& entry : spec.materials) {
+    const Material& m = entry.second;
+    const std::string key = where + ".materials." + entry.first;
+    auto bad = [&key](const char* what) { throw ObjectError(key + ": " + what); };
     if (!(m.k1 > 0.0) || !std::isfinite(m.k1)) bad("k1 must be a finite number > 0");
     if (!(m.c1 >= 0.0) || !std::isfinite(m.c1)) bad("c1 must be a finite number >= 0");
     if (!(m.c2 > 0.0) || !std::isfinite(m.c2)) bad("c2 must be a finite number > 0");

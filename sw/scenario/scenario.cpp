@@ -290,7 +290,7 @@ Object read_explicit_object(const ConfigObject& c) {
   return obj;
 }
 
-Object read_object(const ConfigObject& c, std::optional<MeshStats>& mesh_stats) {
+Object read_object(const ConfigObject& c, std::optional<MeshStats>& mesh_stats, std::string& kind) {
   const bool lattice = c.has("lattice");
   const bool mesh = c.has("mesh");
   const bool lists = c.has("nodes") || c.has("elements");
@@ -300,6 +300,7 @@ Object read_object(const ConfigObject& c, std::optional<MeshStats>& mesh_stats) 
   if (!lattice && !mesh && !lists)
     throw ConfigError(c.path() + ": give a 'lattice', a 'mesh' or 'nodes' and 'elements'");
   Object obj;
+  kind = lattice ? "lattice" : mesh ? "mesh" : "lists";
   if (lattice) {
     obj = read_lattice(c.object("lattice"));
     c.finish();
@@ -350,7 +351,7 @@ Scenario read_scenario(const ConfigObject& root) {
   s.name = root.string("name", "scenario");
   s.description = root.string("description", "");
   try {
-    s.object = read_object(root.object("object"), s.mesh);
+    s.object = read_object(root.object("object"), s.mesh, s.object_kind);
   } catch (const ObjectError& e) {
     throw ConfigError(e.what());
   }

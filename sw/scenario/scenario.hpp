@@ -81,6 +81,7 @@ struct Scenario {
   std::string name;
   std::string description;
   Object object;
+  std::string object_kind;        // "lattice", "mesh" or "lists" (explicit nodes and elements)
   std::optional<MeshStats> mesh;  // when the object was made from a mesh file
   std::vector<NodeId> fixed_nodes;
   std::vector<Load> loads;

@@ -59,3 +59,17 @@ target_compile_options(fuzz_readers PRIVATE -fsanitize=fuzzer,address,undefined
                        -fno-sanitize-recover=undefined -fno-omit-frame-pointer -ffp-contract=off)
 target_link_options(fuzz_readers PRIVATE -fsanitize=fuzzer,address,undefined)
 target_link_libraries(fuzz_readers PRIVATE Eigen3::Eigen nlohmann_json::nlohmann_json)
+
+# The Gmsh .msh reader and the mesh object builder (tests/fuzz/README.md).
+add_executable(fuzz_mesh
+  fuzz_mesh.cpp
+  ${ROOT}/sw/mesh/gmsh_reader.cpp
+  ${ROOT}/sw/mesh/mesh_object.cpp
+  ${ROOT}/sw/model/object.cpp
+  ${ROOT}/sw/model/point_set.cpp
+)
+target_include_directories(fuzz_mesh PRIVATE ${ROOT})
+target_compile_options(fuzz_mesh PRIVATE -fsanitize=fuzzer,address,undefined
+                       -fno-sanitize-recover=undefined -fno-omit-frame-pointer -ffp-contract=off)
+target_link_options(fuzz_mesh PRIVATE -fsanitize=fuzzer,address,undefined)
+target_link_libraries(fuzz_mesh PRIVATE Eigen3::Eigen)

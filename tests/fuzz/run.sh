@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# Builds the reader fuzz harness with clang and runs it for a bounded time over the seed
-# corpus. Usage: tests/fuzz/run.sh [SECONDS (60)] [BUILD_DIR (build-fuzz)] [cmake -D options...]
+# Builds the reader fuzz harnesses with clang and runs each for a bounded time over its seed
+# corpus (fuzz_readers: scenario, sweep and override text; fuzz_mesh: Gmsh .msh files). Usage: tests/fuzz/run.sh [SECONDS (60)] [BUILD_DIR (build-fuzz)] [cmake -D options...]
 # Exit status: 0 when nothing was found, non-zero with libFuzzer's report (and the crashing
 # input, written as BUILD_DIR/crash-*) otherwise.
 set -euo pipefail
@@ -30,3 +30,15 @@ mkdir -p "$corpus"
 ASAN_OPTIONS=detect_leaks=0:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
   "$build_dir/fuzz_readers" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \
   -max_len=300000 -artifact_prefix="$build_dir/" -print_final_stats=1 "$corpus" "$seeds"
+
+# The mesh reader, as long again: seeded with the Gmsh files of the tests and the shipped
+# example (ASCII, binary, parametric, cut short). Inputs up to 300 KB, as above.
+mesh_seeds="$build_dir/mesh_seeds"
+mesh_corpus="$build_dir/mesh_corpus"
+rm -rf "$mesh_seeds"
+mkdir -p "$mesh_seeds" "$mesh_corpus"
+cp tests/sw/meshes/*.msh scenarios/*.msh "$mesh_seeds/"
+ASAN_OPTIONS=detect_leaks=0:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+  "$build_dir/fuzz_mesh" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \
+  -max_len=300000 -artifact_prefix="$build_dir/mesh-" -print_final_stats=1 "$mesh_corpus" \
+  "$mesh_seeds"

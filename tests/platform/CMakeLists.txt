@@ -14,7 +14,8 @@ target_compile_definitions(test_cosim PRIVATE RHEOSIM_EXE="$<TARGET_FILE:rheosim
 rheosim_add_test_suite(test_explore explore_test.cpp)
 target_link_libraries(test_explore PRIVATE rheosim_platform rheosim_sc_main_stub)
 add_dependencies(test_explore rheosim)
-target_compile_definitions(test_explore PRIVATE RHEOSIM_EXE="$<TARGET_FILE:rheosim>")
+target_compile_definitions(test_explore PRIVATE RHEOSIM_EXE="$<TARGET_FILE:rheosim>"
+                                               RHEOSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 find_package(LibXml2 REQUIRED)  # a real XML parser reads the JUnit files back
 rheosim_add_test_suite(test_regress regress_test.cpp)

@@ -8,6 +8,7 @@
 
 #include <gtest/gtest.h>
 
+#include "sw/scenario/scenario_file.hpp"
 #include "tests/platform/cosim_scenarios.hpp"
 #include "tests/support/rheosim_cli.hpp"
 
@@ -158,7 +159,8 @@ TEST(FixedPoint, DefaultFormatsHoldEveryShippedScenario) {
   for (const std::string& file :
        shipped_scenarios(std::string(RHEOSIM_SOURCE_DIR) + "/scenarios")) {
     const std::string name = std::filesystem::path(file).stem().string();
-    const CliRun r = run_rheosim("run", read_json_file(file), "default_" + name,
+    // Loaded as the program loads it, so that a mesh file is found from the copy.
+    const CliRun r = run_rheosim("run", load_scenario_document(file, {}), "default_" + name,
                                  {"accelerator.number_format=fixed", "time.duration_s=0.01"});
     ASSERT_EQ(r.exit_code, 0) << name << ": " << r.output;
     EXPECT_EQ(r.report["numerics"]["overflows"]["total"], 0) << name;

@@ -16,6 +16,7 @@
 #include "hw/resources/resource_model.hpp"
 #include "platform/explore/plots.hpp"
 #include "platform/explore/sweep_spec.hpp"
+#include "sw/scenario/scenario_file.hpp"
 #include "tests/support/rheosim_cli.hpp"
 #include "tests/support/scenario_builder.hpp"
 
@@ -320,6 +321,82 @@ TEST(Feasibility, ListedConfigurationsMayDifferInTheirSettings) {
   EXPECT_EQ(table[1][0], "2");
   EXPECT_EQ(table[2][1], "float32");
   EXPECT_EQ(table[2][0], "") << "a setting a configuration does not have stays empty";
+}
+
+TEST(Feasibility, AMeshBaseRanksConfigurationsAtTheMesh) {
+  // A mesh has a fixed size: no size search, every configuration judged at the mesh. Each
+  // verdict is checked against a fresh run of that configuration at the deadline.
+  const std::string bean = std::string(RHEOSIM_SOURCE_DIR) + "/scenarios/press_bean.json";
+  const nlohmann::json spec = {
+      {"base", bean},
+      {"points", {{{"accelerator.element_units", 1}}, {{"accelerator.element_units", 16}}}},
+      {"deadlines_hz", {50000}},
+      {"periods", 2}};
+  const std::string out = test_temp_dir() + "/mesh_feasibility_out";
+  const CommandResult r = run_command(kExe + " feasibility " +
+                                      write_sweep("mesh_feasibility", spec) + " -j 2 --out " + out);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("for the base's mesh"), std::string::npos) << r.output;
+  std::ifstream in(out + "/feasibility.json");
+  const nlohmann::json result = nlohmann::json::parse(in);
+  EXPECT_EQ(result["object"], "mesh");
+  EXPECT_TRUE(result["largest"].empty());
+  EXPECT_TRUE(result["lattice_n"].is_null());
+  ASSERT_EQ(result["cheapest"].size(), 2u);
+  int met = 0;
+  for (const auto& row : result["cheapest"]) {
+    EXPECT_EQ(row["points"], 545);
+    const nlohmann::json& c = row["configuration"];
+    std::vector<std::string> sets = {"host.haptic_rate_hz=50000", "time.duration_s=4e-05",
+                                     "check.every_steps=0"};
+    for (auto it = c.begin(); it != c.end(); ++it)
+      sets.push_back(it.key() + "=" + it.value().dump());
+    const auto again = run_rheosim("run", load_scenario_document(bean, {}),
+                                   "again" + std::to_string(row["rank"].get<int>()), sets);
+    ASSERT_EQ(again.exit_code, 0) << again.output;
+    EXPECT_EQ(row["meets"], again.report["timing"]["meets_haptic_rate"]) << c.dump();
+    met += row["meets"].get<bool>();
+  }
+  // A 50 kHz deadline is one step of dt = 20 us per period. One unit spends 2965 cycles
+  // (15 us at 200 MHz) on the elements alone, and the node update and the host's exchange
+  // come on top: it misses. 16 units take a sixteenth of that: they meet it, and fit the device.
+  EXPECT_EQ(met, 1);
+  EXPECT_EQ(result["cheapest"][0]["configuration"]["accelerator.element_units"], 16);
+  EXPECT_TRUE(result["cheapest"][0]["fits"].get<bool>());
+  // A size range makes no sense for a mesh.
+  nlohmann::json sized = spec;
+  sized["lattice_n"] = {{"min", 3}, {"max", 5}};
+  const CommandResult refused = run_command(
+      kExe + " feasibility " + write_sweep("mesh_sized", sized) + " --out " + out + "2");
+  EXPECT_EQ(refused.exit_code, 2) << refused.output;
+  EXPECT_NE(refused.output.find("lattice_n: the base's object is a mesh"), std::string::npos)
+      << refused.output;
+}
+
+TEST(Sweep, TheMeshAgainstLatticeSweepComparesBothObjects) {
+  const std::string out = test_temp_dir() + "/mesh_vs_lattice";
+  const CommandResult r = run_command(kExe + " sweep " + std::string(RHEOSIM_SOURCE_DIR) +
+                                      "/scenarios/sweep_mesh_vs_lattice.json -q -j 2 --out " + out);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto table = rows_of(out + "/results.csv");
+  ASSERT_EQ(table.size(), 13u);
+  const auto column = [&](const std::string& name) {
+    const auto it = std::find(table[0].begin(), table[0].end(), name);
+    EXPECT_NE(it, table[0].end()) << name;
+    return static_cast<std::size_t>(it - table[0].begin());
+  };
+  std::map<std::string, int> kinds;
+  for (std::size_t i = 1; i < table.size(); ++i) {
+    EXPECT_EQ(table[i][column("status")], "ok");
+    const std::string kind = table[i][column("object.kind")];
+    ++kinds[kind];
+    // About the same point count: 545 mesh nodes, 13 x 7 x 6 lattice points.
+    EXPECT_EQ(table[i][column("lattice.nodes")], kind == "mesh" ? "545" : "546");
+  }
+  EXPECT_EQ(kinds, (std::map<std::string, int>{{"lattice", 6}, {"mesh", 6}}));
+  // The mesh's spread of degrees reaches 22; the lattice's stops at 18.
+  column("object.degree_histogram.22");
+  column("object.degree_histogram.18");
 }
 
 TEST(Resources, EstimateGrowsWithUnitsAndWordLength) {

@@ -11,6 +11,7 @@
 
 #include <gtest/gtest.h>
 
+#include "sw/golden/golden_run.hpp"
 #include "sw/mesh/mesh_object.hpp"
 #include "sw/model/lattice.hpp"
 #include "sw/model/point_set.hpp"
@@ -499,6 +500,68 @@ TEST(MeshScenario, TheFileIsFoundBesideTheScenario) {
       load_scenario_document(dir + "/scenario.json", {"object.mesh.file=\"other.msh\""});
   EXPECT_EQ(other["object"]["mesh"]["file"],
             std::filesystem::absolute(dir + "/other.msh").string());
+}
+
+}  // namespace
+}  // namespace rheosim
+
+namespace rheosim {
+namespace {
+
+TEST(ObjectSummary, DegreeHistogramsOfALatticeAndAMesh) {
+  // A 3 x 3 x 3 lattice with face diagonals: 8 corners of degree 3 + 3, 12 edge midpoints of
+  // 4 + 5, 6 face centres of 5 + 8, and the centre of 6 + 12.
+  const Scenario lattice = testing::scenario_from_json(nlohmann::json::parse(R"({
+    "object": {"lattice": {"nx": 3, "ny": 3, "nz": 3, "spacing_m": 0.01, "total_mass_kg": 0.027,
+               "material": {"k1": 10, "c1": 1, "c2": 5}}}, "time": {"dt_s": 1e-5}})"));
+  const nlohmann::json l = object_summary(lattice);
+  EXPECT_EQ(l["kind"], "lattice");
+  EXPECT_EQ(l["degree_histogram"], nlohmann::json({{"6", 8}, {"9", 12}, {"13", 6}, {"18", 1}}));
+  EXPECT_FALSE(l.contains("mesh"));
+  EXPECT_EQ(degree_histogram_text(l["degree_histogram"]), "6: 8, 9: 12, 13: 6, 18: 1");
+  // The two tetrahedra: tags 1 and 5 meet 3 edges, tags 2, 3, 4 meet 4.
+  const std::string file = write_temp("two.msh", kTwoTets);
+  const Scenario mesh = testing::scenario_from_json(mesh_scenario(file));
+  const nlohmann::json m = object_summary(mesh);
+  EXPECT_EQ(m["kind"], "mesh");
+  EXPECT_EQ(m["degree_histogram"], nlohmann::json({{"3", 2}, {"4", 3}}));
+  EXPECT_EQ(m["mesh"]["tetrahedra"], 2);
+  EXPECT_NEAR(m["mesh"]["volume_m3"].get<double>(), 0.5, 1e-15);
+  EXPECT_EQ(m["mesh"]["group_points"], nlohmann::json({{"base", 3}, {"hard", 4}, {"soft", 4}}));
+}
+
+TEST(MeshScenario, TheShippedBean) {
+  // scenarios/press_bean.json: the ellipsoid x^2/15^2 + y^2/10^2 + z^2/8^2 <= 1 mm cut to
+  // |z| <= 5 mm has volume pi 15 10 (10 - 2 5^3 / (3 8^2)) mm^3 = 4.099e-6 m^3; the mesh's
+  // flat-faced cells lie inside the curved surface, a little less.
+  const nlohmann::json doc =
+      load_scenario_document(std::string(RHEOSIM_SOURCE_DIR) + "/scenarios/press_bean.json", {});
+  const Scenario s = testing::scenario_from_json(doc);
+  const double pi = std::acos(-1.0);
+  const double exact = pi * 15.0 * 10.0 * (10.0 - 2.0 * 125.0 / (3.0 * 64.0)) * 1e-9;
+  ASSERT_TRUE(s.mesh);
+  EXPECT_LT(s.mesh->volume_m3, exact);
+  EXPECT_GT(s.mesh->volume_m3, 0.97 * exact);
+  double mass = 0.0;
+  for (double m : s.object.mass_kg)
+    mass += m;
+  EXPECT_NEAR(mass, 1100.0 * s.mesh->volume_m3, 1e-12 * mass);
+  // Fixed: the flat base at z = -5 mm; driven: the flat top at z = +5 mm; every point there.
+  std::size_t on_base = 0, on_top = 0;
+  for (const Vec3& p : s.object.position) {
+    on_base += std::abs(p.z() + 0.005) < 1e-9;
+    on_top += std::abs(p.z() - 0.005) < 1e-9;
+  }
+  EXPECT_EQ(s.fixed_nodes.size(), on_base);
+  ASSERT_TRUE(s.indenter);
+  EXPECT_EQ(s.indenter->nodes.size(), on_top);
+  EXPECT_GT(on_top, 20u);
+  for (NodeId i : s.fixed_nodes)
+    EXPECT_NEAR(s.object.position[i].z(), -0.005, 1e-9);
+  for (NodeId i : s.indenter->nodes)
+    EXPECT_NEAR(s.object.position[i].z(), 0.005, 1e-9);
+  EXPECT_GE(s.object.node_count(), 300u);
+  EXPECT_LE(s.object.node_count(), 2000u);
 }
 
 }  // namespace
