@@ -357,9 +357,9 @@ TEST(Feasibility, AMeshBaseRanksConfigurationsAtTheMesh) {
     EXPECT_EQ(row["meets"], again.report["timing"]["meets_haptic_rate"]) << c.dump();
     met += row["meets"].get<bool>();
   }
-  // A 50 kHz deadline is one step of dt = 20 us per period. One unit spends 2965 cycles
-  // (15 us at 200 MHz) on the elements alone, and the node update and the host's exchange
-  // come on top: it misses. 16 units take a sixteenth of that: they meet it, and fit the device.
+  // A 50 kHz deadline is a 20 us period: four steps of the bean's dt = 5 us. One unit spends
+  // 2965 cycles (15 us at 200 MHz) per step on the elements alone: it misses. 16 units take a
+  // sixteenth of that per step: they meet it, and fit the device.
   EXPECT_EQ(met, 1);
   EXPECT_EQ(result["cheapest"][0]["configuration"]["accelerator.element_units"], 16);
   EXPECT_TRUE(result["cheapest"][0]["fits"].get<bool>());

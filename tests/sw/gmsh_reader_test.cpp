@@ -2,6 +2,12 @@
 // commands in their .geo files), against a hand-written file, against binary files written
 // here in both byte orders and both size_t widths, and against cut and damaged copies.
 
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <sstream>
@@ -9,7 +15,10 @@
 #include <gtest/gtest.h>
 
 #include "sw/mesh/gmsh_reader.hpp"
+#include "tests/support/temp_dir.hpp"
 #include "tests/sw/mesh_fixtures.hpp"
+
+extern char** environ;
 
 namespace rheosim {
 namespace {
@@ -314,6 +323,53 @@ TEST(GmshReader, TypeTable) {
   EXPECT_EQ(gmsh_element_type_name(11), "10-node tetrahedron");
   EXPECT_EQ(gmsh_element_dimension(15), 0);
   EXPECT_EQ(gmsh_element_dimension(3), 2);
+}
+
+}  // namespace
+}  // namespace rheosim
+
+namespace rheosim {
+namespace {
+
+// The gmsh executable on PATH, or "" (CI installs only what scripts/setup.sh installs).
+std::string find_gmsh() {
+  const char* path = std::getenv("PATH");
+  std::stringstream dirs(path ? path : "");
+  std::string dir;
+  while (std::getline(dirs, dir, ':')) {
+    const std::string candidate = (dir.empty() ? "." : dir) + "/gmsh";
+    if (::access(candidate.c_str(), X_OK) == 0) return candidate;
+  }
+  return "";
+}
+
+TEST(GmshReader, RegeneratedFixtureMatchesTheCommittedOne) {
+  // The structured hexahedral box, meshed again by the gmsh found on PATH (started directly,
+  // no shell), reads as the committed file does: the fixtures are what their .geo says.
+  const std::string gmsh = find_gmsh();
+  if (gmsh.empty()) GTEST_SKIP() << "gmsh is not on PATH";
+  for (const char* format : {"ascii", "binary"}) {
+    const std::string out = testing::test_temp_dir() + "/box_hex_" + format + ".msh";
+    std::vector<std::string> args = {gmsh, "-3", mesh_fixture("box_hex.geo"), "-format", "msh41",
+                                     "-o", out};
+    if (std::string(format) == "binary") args.push_back("-bin");
+    std::vector<char*> argv;
+    for (std::string& a : args)
+      argv.push_back(a.data());
+    argv.push_back(nullptr);
+    posix_spawn_file_actions_t actions;
+    posix_spawn_file_actions_init(&actions);
+    posix_spawn_file_actions_addopen(&actions, 1, "/dev/null", O_WRONLY, 0);
+    pid_t pid = 0;
+    ASSERT_EQ(posix_spawn(&pid, gmsh.c_str(), &actions, nullptr, argv.data(), environ), 0);
+    posix_spawn_file_actions_destroy(&actions);
+    int status = 0;
+    ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+    ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << gmsh << " failed";
+    const GmshMesh fresh = read_gmsh_file(out);
+    EXPECT_EQ(fresh.binary, std::string(format) == "binary");
+    expect_same_mesh(read_gmsh_file(mesh_fixture("box_hex.msh")), fresh, 0.0);
+  }
 }
 
 }  // namespace
