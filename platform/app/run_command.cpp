@@ -14,6 +14,7 @@
 #include "platform/cosim.hpp"
 #include "platform/resource_report.hpp"
 #include "platform/soc.hpp"
+#include "sw/golden/golden_run.hpp"
 #include "sw/scenario/config_object.hpp"
 #include "sw/scenario/memory_budget.hpp"
 #include "sw/scenario/scenario.hpp"
@@ -36,12 +37,27 @@ struct RunArgs {
   std::optional<double> max_memory_mb;
 };
 
+// The object's kind and point degrees (degree: points), and a mesh's cells.
+void print_object(const nlohmann::json& o) {
+  if (!o.is_object()) return;
+  std::printf("  object: %s; point degrees %s\n", o.value("kind", "?").c_str(),
+              degree_histogram_text(o["degree_histogram"]).c_str());
+  if (o.contains("mesh")) {
+    const auto& m = o["mesh"];
+    std::printf("  mesh: %s, %llu tetrahedra, %llu hexahedra, %.4g m^3, %.4g kg\n",
+                m["file"].get<std::string>().c_str(), m["tetrahedra"].get<unsigned long long>(),
+                m["hexahedra"].get<unsigned long long>(), m["volume_m3"].get<double>(),
+                m["mass_kg"].get<double>());
+  }
+}
+
 void print_report(const platform::CosimResult& r, const platform::PlatformConfig& config,
                   const std::string& out_dir, const std::string& vcd) {
   const hw::AcceleratorConfig& acc = config.accelerator;
   std::printf("rheosim run: %s (%zu points, %zu elements), %s, %lld of %lld steps\n",
               r.scenario.c_str(), r.points, r.elements, to_string(config.partition),
               static_cast<long long>(r.steps_done), static_cast<long long>(r.steps));
+  print_object(r.report["object"]);
   std::printf(
       "  accelerator: %s fabric, %s order, %u units, D=%u II=%u A=%u, %u banks, %s, %.0f MHz\n",
       hw::to_string(acc.fabric), config.order == ElementOrder::colored ? "colored" : "input",
