@@ -22,6 +22,12 @@ add_library(rheosim_sw STATIC
   io/text_output.cpp
   io/state_files.cpp
   io/run_recorder.cpp
+  io/csv_reader.cpp
+  fit/measured_curve.cpp
+  fit/three_element.cpp
+  fit/least_squares.cpp
+  fit/three_element_fit.cpp
+  fit/indentation_fit.cpp
   util/progress.cpp
   util/thread_pool.cpp
   driver/device_abi.cpp

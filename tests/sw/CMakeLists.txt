@@ -13,5 +13,6 @@ rheosim_add_test_suite(test_sw
   outputs_test.cpp
   parallel_step_test.cpp
   thread_pool_test.cpp
+  fit_test.cpp
 )
 target_link_libraries(test_sw PRIVATE rheosim_sw)

@@ -1,0 +1,145 @@
+#include "sw/fit/indentation_fit.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "sw/golden/golden_model.hpp"
+#include "sw/model/lattice.hpp"
+#include "sw/scenario/config_object.hpp"
+#include "sw/scenario/scenario.hpp"
+
+namespace rheosim {
+
+namespace {
+
+const char* const kMaterialPath = "object.lattice.material";
+
+const nlohmann::json& lattice_material(const nlohmann::json& document) {
+  const nlohmann::json* node = &document;
+  for (const char* key : {"object", "lattice", "material"}) {
+    if (!node->is_object() || !node->contains(key))
+      throw ConfigError(std::string(kMaterialPath) +
+                        ": missing; an indentation fit fits the material of a lattice scenario");
+    node = &(*node)[key];
+  }
+  if (!node->is_object()) throw ConfigError(std::string(kMaterialPath) + ": must be an object");
+  return *node;
+}
+
+Scenario scenario_with(const nlohmann::json& document, const ThreeElementParams& p) {
+  nlohmann::json trial = document;
+  nlohmann::json& material = trial["object"]["lattice"]["material"];
+  material["k1"] = p.k1;
+  material["c1"] = p.c1;
+  material["c2"] = p.c2;
+  // Only the physical sections matter here; the caller has checked the whole document.
+  return read_scenario(ConfigObject(trial, ""));
+}
+
+}  // namespace
+
+std::vector<double> simulate_indenter_force(const nlohmann::json& document,
+                                            const ThreeElementParams& p,
+                                            const std::vector<double>& t_s) {
+  const Scenario scenario = scenario_with(document, p);
+  GoldenModel model(scenario);
+  const std::int64_t steps = scenario.time.steps();
+  std::vector<double> times, forces;
+  times.reserve(static_cast<std::size_t>(steps) + 1);
+  forces.reserve(static_cast<std::size_t>(steps) + 1);
+  for (std::int64_t n = 0; n < steps; ++n) {
+    times.push_back(model.time_s());
+    model.step();  // its rates are those at the step's start, as a probe reports them
+    forces.push_back(model.indenter_reaction_N());
+  }
+  model.evaluate_rates();
+  times.push_back(model.time_s());
+  forces.push_back(model.indenter_reaction_N());
+  std::vector<double> out;
+  out.reserve(t_s.size());
+  for (double t : t_s) {
+    const auto it = std::upper_bound(times.begin(), times.end(), t);
+    if (it == times.begin()) {
+      out.push_back(forces.front());
+    } else if (it == times.end()) {
+      out.push_back(forces.back());
+    } else {
+      const std::size_t j = static_cast<std::size_t>(it - times.begin());
+      const double w = (t - times[j - 1]) / (times[j] - times[j - 1]);
+      out.push_back(forces[j - 1] + w * (forces[j] - forces[j - 1]));
+    }
+  }
+  return out;
+}
+
+IndentationFit fit_indentation(const nlohmann::json& document, const MeasuredCurve& curve) {
+  const nlohmann::json& material = lattice_material(document);
+  const Scenario base = read_scenario(ConfigObject(document, ""));
+  if (!base.indenter)
+    throw ConfigError(
+        "loads: the scenario has no indenter; an indentation curve is the force "
+        "on one");
+  IndentationFit result;
+  result.damper_share = material.value("damper_share", Material{}.damper_share);
+  const double end_s = base.time.duration_s;
+  MeasuredCurve used = curve;
+  used.t_s.clear(), used.force_N.clear(), used.displacement_m.clear(), used.line.clear();
+  for (std::size_t i = 0; i < curve.size(); ++i) {
+    if (curve.t_s[i] > end_s) {
+      ++result.samples_beyond;
+      continue;
+    }
+    used.t_s.push_back(curve.t_s[i]);
+    used.force_N.push_back(curve.force_N[i]);
+    used.displacement_m.push_back(curve.displacement_m[i]);
+    used.line.push_back(curve.line[i]);
+    if (curve.t_s[i] < base.indenter->release_s)
+      result.max_displacement_mismatch_m = std::max(
+          result.max_displacement_mismatch_m,
+          std::abs(curve.displacement_m[i] - base.indenter->displacement_at(curve.t_s[i])));
+  }
+  for (const PathPoint& point : base.indenter->path)
+    result.path_max_m = std::max(result.path_max_m, std::abs(point.displacement_m));
+  result.samples_used = used.size();
+  if (used.size() < 6)
+    throw CurveError(
+        curve.source + ": " + std::to_string(used.size()) +
+        " sample(s) lie within the scenario's time.duration_s = " + format_double(end_s) +
+        " s; the fit needs at least 6 (lengthen the run "
+        "with --set time.duration_s=...)");
+
+  const ThreeElementParams start{material.value("k1", 1.0), material.value("c1", 1.0),
+                                 material.value("c2", 1.0)};
+  PositiveFitProblem problem;
+  problem.names = {"k1", "c1", "c2"};
+  problem.units = {"N/m", "N s/m", "N s/m"};
+  problem.measured = Eigen::Map<const Eigen::VectorXd>(used.force_N.data(),
+                                                       static_cast<Eigen::Index>(used.size()));
+  std::size_t simulations = 0;
+  problem.model = [&](const Eigen::VectorXd& p) {
+    ++simulations;
+    const std::vector<double> f = simulate_indenter_force(document, {p[0], p[1], p[2]}, used.t_s);
+    return Eigen::VectorXd(
+        Eigen::Map<const Eigen::VectorXd>(f.data(), static_cast<Eigen::Index>(f.size())));
+  };
+  // Every golden run costs a whole simulation: two starts, and a modest evaluation limit.
+  problem.max_evaluations = 120;
+  problem.difference_step = 1e-4;
+  Eigen::VectorXd s0(3);
+  s0 << start.k1, start.c1, start.c2;
+  problem.starts.push_back(s0);
+  // Forces scale with the material when the motion is imposed: scaling k1, c1, c2 together by
+  // the ratio of the peaks is a second start close to the right magnitude.
+  const Eigen::VectorXd simulated = problem.model(s0);
+  const double measured_peak = problem.measured.cwiseAbs().maxCoeff();
+  const double simulated_peak = simulated.cwiseAbs().maxCoeff();
+  if (measured_peak > 0 && simulated_peak > 0) {
+    const double ratio = measured_peak / simulated_peak;
+    if (std::abs(std::log(ratio)) > 0.05) problem.starts.push_back(s0 * ratio);
+  }
+  result.fit = fit_positive_parameters(problem);
+  result.simulations = simulations;
+  return result;
+}
+
+}  // namespace rheosim
