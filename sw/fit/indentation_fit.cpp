@@ -81,7 +81,8 @@ IndentationFit fit_indentation(const nlohmann::json& document, const MeasuredCur
         "on one");
   IndentationFit result;
   result.damper_share = material.value("damper_share", Material{}.damper_share);
-  const double end_s = base.time.duration_s;
+  // The run's last sample is at steps * dt, which may differ from duration_s in the last bits.
+  const double end_s = base.time.time_of_step(base.time.steps()) + 0.5 * base.time.dt_s;
   MeasuredCurve used = curve;
   used.t_s.clear(), used.force_N.clear(), used.displacement_m.clear(), used.line.clear();
   for (std::size_t i = 0; i < curve.size(); ++i) {
@@ -102,11 +103,11 @@ IndentationFit fit_indentation(const nlohmann::json& document, const MeasuredCur
     result.path_max_m = std::max(result.path_max_m, std::abs(point.displacement_m));
   result.samples_used = used.size();
   if (used.size() < 6)
-    throw CurveError(
-        curve.source + ": " + std::to_string(used.size()) +
-        " sample(s) lie within the scenario's time.duration_s = " + format_double(end_s) +
-        " s; the fit needs at least 6 (lengthen the run "
-        "with --set time.duration_s=...)");
+    throw CurveError(curve.source + ": " + std::to_string(used.size()) +
+                     " sample(s) lie within the scenario's time.duration_s = " +
+                     format_double(base.time.duration_s) +
+                     " s; the fit needs at least 6 (lengthen the run "
+                     "with --set time.duration_s=...)");
 
   const ThreeElementParams start{material.value("k1", 1.0), material.value("c1", 1.0),
                                  material.value("c2", 1.0)};

@@ -107,10 +107,12 @@ std::vector<Eigen::VectorXd> relaxation_starts(const MeasuredCurve& c) {
 }  // namespace
 
 CurveTest guess_test(const MeasuredCurve& c) {
+  // The spread over the second half relative to the largest magnitude: near 0 for the held
+  // column (a held force varies by the load cell's noise, a held displacement not at all).
   const std::size_t half = c.size() / 2;
   auto held_share = [&](const std::vector<double>& v) {
-    const double whole = spread(v, 0, c.size());
-    return whole > 0 ? spread(v, half, c.size()) / whole : 0.0;
+    const double largest = max_abs(v);
+    return largest > 0 ? spread(v, half, c.size()) / largest : 0.0;
   };
   return held_share(c.force_N) <= held_share(c.displacement_m) ? CurveTest::creep
                                                                : CurveTest::relaxation;

@@ -30,7 +30,7 @@ std::vector<double> predict_three_element(CurveTest test, const MeasuredCurve& c
                                           const ThreeElementParams& p);
 
 // Which test a curve looks like: the column that varies least over the second half of the
-// record (relative to its own range over the whole) is the one the tester held.
+// record, relative to its largest magnitude, is the one the tester held.
 CurveTest guess_test(const MeasuredCurve& curve);
 
 // k1, c1, c2 from a fit's parameters (named so).
