@@ -25,6 +25,6 @@ target_link_libraries(rheosim_platform PUBLIC rheosim_hw rheosim_tlm rheosim_sw)
 add_executable(rheosim app/main.cpp app/golden_command.cpp app/run_command.cpp app/sweep_command.cpp
                        app/feasibility_command.cpp app/resources_command.cpp app/regress_command.cpp
                        app/scenario_inputs.cpp app/sc_main.cpp
-                       app/wordlength_command.cpp)
+                       app/wordlength_command.cpp app/fit_command.cpp)
 target_include_directories(rheosim PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(rheosim PRIVATE rheosim_platform CLI11::CLI11)

@@ -11,7 +11,8 @@ int main(int argc, char** argv) {
       "rheosim: co-simulation of an FPGA accelerator for virtual rheological objects.\n"
       "Commands: golden (reference simulator), run (co-simulation), sweep (design space),\n"
       "feasibility (deadlines), resources (FPGA estimate), regress (regression suites),\n"
-      "wordlength (fixed-point formats for a position error budget)."};
+      "wordlength (fixed-point formats for a position error budget),\n"
+      "fit (a material fitted to a measured creep, relaxation or indentation curve)."};
   app.require_subcommand(1);
   int exit_code = rheosim::app::kExitOk;
   rheosim::app::add_golden_command(app, exit_code);
@@ -21,6 +22,7 @@ int main(int argc, char** argv) {
   rheosim::app::add_resources_command(app, exit_code);
   rheosim::app::add_regress_command(app, exit_code);
   rheosim::app::add_wordlength_command(app, exit_code);
+  rheosim::app::add_fit_command(app, exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

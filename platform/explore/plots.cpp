@@ -12,6 +12,7 @@
 #include <unistd.h>
 
 #include "platform/explore/process_pool.hpp"
+#include "sw/io/csv_reader.hpp"
 #include "sw/io/text_output.hpp"
 #include "sw/util/format.hpp"
 
@@ -20,37 +21,13 @@ namespace rheosim::explore {
 namespace fs = std::filesystem;
 
 std::vector<std::vector<std::string>> read_csv_file(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream buffer;
-  buffer << in.rdbuf();
-  const std::string text = buffer.str();
-  // RFC 4180, as csv_field writes it: a quoted field may hold commas, quotes and newlines.
   std::vector<std::vector<std::string>> rows;
-  std::vector<std::string> cells(1);
-  bool quoted = false, any = false;
-  for (std::size_t i = 0; i < text.size(); ++i) {
-    const char c = text[i];
-    any = true;
-    if (quoted) {
-      if (c == '"' && i + 1 < text.size() && text[i + 1] == '"')
-        cells.back() += '"', ++i;
-      else if (c == '"')
-        quoted = false;
-      else
-        cells.back() += c;
-    } else if (c == '"') {
-      quoted = true;
-    } else if (c == ',') {
-      cells.emplace_back();
-    } else if (c == '\n') {
-      rows.push_back(std::move(cells));
-      cells.assign(1, std::string());
-      any = false;
-    } else if (c != '\r') {
-      cells.back() += c;
-    }
+  try {
+    for (CsvRecord& record : parse_csv(read_text_file(path)))
+      rows.push_back(std::move(record.cells));
+  } catch (const std::runtime_error&) {
+    // An unreadable file is an empty table: callers check the rows they need.
   }
-  if (any) rows.push_back(std::move(cells));
   return rows;
 }
 
@@ -266,6 +243,48 @@ std::vector<std::string> draw_plots(const std::vector<PlotSpec>& plots,
     written.push_back(base + ".png");
     written.push_back(base + ".svg");
   }
+  return written;
+}
+
+std::vector<std::string> draw_fit_plot(const std::string& out_dir, const std::string& name,
+                                       const std::string& title, const std::string& ylabel,
+                                       const std::vector<double>& t_s,
+                                       const std::vector<double>& measured,
+                                       const std::vector<double>& fitted) {
+  std::vector<std::string> written;
+  if (!have_gnuplot()) {
+    std::fprintf(stderr,
+                 "fit: gnuplot is not installed (Debian package gnuplot-nox); no plot drawn\n");
+    return written;
+  }
+  std::string data = "# t_s measured fitted residual\n";
+  for (std::size_t i = 0; i < t_s.size(); ++i)
+    data += number(t_s[i]) + " " + number(measured[i]) + " " + number(fitted[i]) + " " +
+            number(fitted[i] - measured[i]) + "\n";
+  const std::string base = (fs::path(out_dir) / name).string();
+  write_file_atomically(base + ".dat", data);
+  const std::string dat = gp_string(name + ".dat");
+  const std::string body =
+      "set multiplot title " + gp_string(title) +
+      "\nset grid\nset key top left\nset xlabel 't [s]'\nset ylabel " + gp_string(ylabel) +
+      "\nset size 1,0.68\nset origin 0,0.3\nplot " + dat +
+      " using 1:2 with points pt 7 ps 0.5 lc rgb 'gray40' title 'measured', \\\n     " + dat +
+      " using 1:3 with lines lw 2 lc rgb 'red' title 'fitted'\nset size 1,0.3\nset origin "
+      "0,0\nset ylabel 'residual'\nunset key\nplot " +
+      dat + " using 1:4 with impulses lc rgb 'blue'\nunset multiplot\n";
+  const std::string script =
+      "set terminal pngcairo size 1000,700 noenhanced font 'Sans,10'\nset output " +
+      gp_string(name + ".png") + "\n" + body +
+      "set terminal svg size 1000,700 noenhanced font 'Sans,10'\nset output " +
+      gp_string(name + ".svg") + "\n" + body;
+  write_file_atomically(base + ".gp", script);
+  // As for the sweep plots: gnuplot runs in the directory with argv, no shell.
+  if (run_process({"gnuplot", name + ".gp"}, out_dir, base + ".log") != 0) {
+    std::fprintf(stderr, "fit: gnuplot failed on %s.gp (see %s.log)\n", base.c_str(), base.c_str());
+    return written;
+  }
+  written.push_back(base + ".png");
+  written.push_back(base + ".svg");
   return written;
 }
 

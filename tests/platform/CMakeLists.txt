@@ -37,3 +37,9 @@ rheosim_add_test_suite(test_wordlength wordlength_test.cpp)
 target_link_libraries(test_wordlength PRIVATE rheosim_platform rheosim_sc_main_stub)
 add_dependencies(test_wordlength rheosim)
 target_compile_definitions(test_wordlength PRIVATE RHEOSIM_EXE="$<TARGET_FILE:rheosim>")
+
+rheosim_add_test_suite(test_fit_cli fit_command_test.cpp)
+target_link_libraries(test_fit_cli PRIVATE nlohmann_json::nlohmann_json)
+add_dependencies(test_fit_cli rheosim)
+target_compile_definitions(test_fit_cli PRIVATE RHEOSIM_EXE="$<TARGET_FILE:rheosim>"
+                                                RHEOSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
