@@ -328,7 +328,23 @@ TEST(ThreeElementFit, NoFlowLeavesC2NotIdentifiable) {
   EXPECT_NEAR(fit.parameters[0].value, 100.0, 5.0);
   EXPECT_TRUE(fit.parameters[1].identifiable);
   EXPECT_FALSE(fit.parameters[2].identifiable) << fit.parameters[2].value;
-  EXPECT_FALSE(fit.parameters[2].note.empty());
+  EXPECT_NE(fit.parameters[2].note.find("acts as infinite"), std::string::npos)
+      << fit.parameters[2].note;
+}
+
+TEST(ThreeElementFit, BarelyFlowingCreepGivesC2AnIntervalTooWideToUse) {
+  // c2 = 6e4 N s/m: 2 s of 1 N flow 3.3e-5 m, a third of the noise. The optimum is finite but
+  // the data allow c2 over more than a factor 10 either way: flagged, not printed as a value.
+  MeasuredCurve c = creep_curve({100.0, 10.0, 6e4}, 1.0, 2.0, 401);
+  add_noise(c.displacement_m, 0.01, 7);
+  const FitResult fit = fit_three_element(CurveTest::creep, c);
+  EXPECT_TRUE(fit.parameters[0].identifiable);
+  EXPECT_TRUE(fit.parameters[1].identifiable);
+  const ParameterEstimate& c2 = fit.parameters[2];
+  EXPECT_FALSE(c2.at_bound);
+  EXPECT_FALSE(c2.identifiable);
+  EXPECT_GT(c2.ci_high / c2.ci_low, 100.0);
+  EXPECT_NE(c2.note.find("more than a factor 10"), std::string::npos) << c2.note;
 }
 
 TEST(ThreeElementFit, ForceThatRisesThenFallsUnderSteadyPushIsAPoorFit) {
