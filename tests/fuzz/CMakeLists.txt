@@ -50,6 +50,9 @@ add_executable(fuzz_readers
   ${ROOT}/sw/driver/device_abi.cpp
   ${ROOT}/platform/platform_config.cpp
   ${ROOT}/platform/explore/sweep_spec.cpp
+  ${ROOT}/sw/io/csv_reader.cpp
+  ${ROOT}/sw/io/text_output.cpp
+  ${ROOT}/sw/fit/measured_curve.cpp
 )
 target_include_directories(fuzz_readers PRIVATE ${ROOT})
 target_compile_definitions(fuzz_readers PRIVATE RHEOSIM_MAX_JSON_DEPTH=${RHEOSIM_FUZZ_JSON_DEPTH})

@@ -1,7 +1,8 @@
-// libFuzzer harness: every input is given to the three readers a user's text reaches, as a
-// scenario document, as a sweep document, and line by line as --set assignments on a small
-// valid scenario. Bad input must end in ConfigError (or ObjectError), never in a crash, a
-// sanitizer report, a hang or unbounded memory.
+// libFuzzer harness: every input is given to the four readers a user's text reaches, as a
+// scenario document, as a sweep document, line by line as --set assignments on a small valid
+// scenario, and as a measured curve for `rheosim fit`. Bad input must end in ConfigError (or
+// ObjectError, or CurveError for the curve), never in a crash, a sanitizer report, a hang or
+// unbounded memory.
 
 #include <cstddef>
 #include <cstdint>
@@ -9,6 +10,7 @@
 
 #include "platform/explore/sweep_spec.hpp"
 #include "platform/platform_config.hpp"
+#include "sw/fit/measured_curve.hpp"
 #include "sw/scenario/config_object.hpp"
 #include "sw/scenario/memory_budget.hpp"
 #include "sw/scenario/overrides.hpp"
@@ -79,6 +81,14 @@ void as_overrides(const std::string& text) {
   }
 }
 
+// A measured curve must end in CurveError, naming the line, or be read.
+void as_measured_curve(const std::string& text) {
+  try {
+    rheosim::parse_measured_curve(text, "fuzz input", 6);
+  } catch (const rheosim::CurveError&) {
+  }
+}
+
 }  // namespace
 
 extern "C" int LLVMFuzzerInitialize(int*, char***) {
@@ -92,5 +102,6 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   as_scenario(text);
   as_sweep(text);
   as_overrides(text);
+  as_measured_curve(text);
   return 0;
 }

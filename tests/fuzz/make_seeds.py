@@ -9,7 +9,7 @@ import sys
 out = pathlib.Path(sys.argv[1])
 root = pathlib.Path(__file__).resolve().parents[2]
 out.mkdir(parents=True, exist_ok=True)
-for f in sorted((root / "scenarios").glob("*.json")):
+for f in sorted((root / "scenarios").glob("*.json")) + sorted((root / "scenarios").glob("*.csv")):
     (out / f.name).write_bytes(f.read_bytes())
 
 base = {
