@@ -266,8 +266,8 @@ std::vector<std::string> draw_fit_plot(const std::string& out_dir, const std::st
   const std::string dat = gp_string(name + ".dat");
   const std::string body =
       "set multiplot title " + gp_string(title) +
-      "\nset grid\nset key top left\nset xlabel 't [s]'\nset ylabel " + gp_string(ylabel) +
-      "\nset size 1,0.68\nset origin 0,0.3\nplot " + dat +
+      "\nset grid\nset lmargin 12\nset key top left\nset xlabel 't [s]'\nset ylabel " +
+      gp_string(ylabel) + "\nset size 1,0.68\nset origin 0,0.3\nplot " + dat +
       " using 1:2 with points pt 7 ps 0.5 lc rgb 'gray40' title 'measured', \\\n     " + dat +
       " using 1:3 with lines lw 2 lc rgb 'red' title 'fitted'\nset size 1,0.3\nset origin "
       "0,0\nset ylabel 'residual'\nunset key\nplot " +

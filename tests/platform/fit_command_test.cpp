@@ -168,6 +168,19 @@ TEST(FitCommand, BadCsvIsRefusedNamingTheLineAndWritesNothing) {
   EXPECT_NE(absent.output.find("no_such.csv: cannot be read"), std::string::npos) << absent.output;
 }
 
+TEST(FitCommand, PlotTitleFromAHostileFileNameRunsNothing) {
+  // The title names the data file; gnuplot would run `backquotes` inside double quotes.
+  if (!have_gnuplot()) GTEST_SKIP() << "gnuplot not installed";
+  const std::string name = "it's `touch pwned_by_title` \"x\".csv";
+  const std::string csv = temp_file(name, read_text(kSource + "/scenarios/measured_creep.csv"));
+  const std::string out = test_temp_dir() + "/hostile";
+  const CommandResult r = fit(csv, out);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_TRUE(std::filesystem::exists(out + "/fit.png")) << read_text(out + "/fit.log");
+  EXPECT_FALSE(std::filesystem::exists(out + "/pwned_by_title"));
+  EXPECT_NE(read_text(out + "/fit.gp").find("it''s"), std::string::npos);
+}
+
 TEST(FitCommand, RefusesOptionMixes) {
   const std::string csv = kSource + "/scenarios/measured_creep.csv";
   const std::string scenario = kSource + "/scenarios/push_release.json";
