@@ -2,14 +2,22 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <stdexcept>
+#include <string>
 
 #include <unsupported/Eigen/LevenbergMarquardt>
 
 namespace rheosim {
 
 namespace {
+
+std::string shortest(double v) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.3g", v);
+  return text;
+}
 
 // The objective in log parameters, residuals divided by the data's range (so the optimizer's
 // tolerances mean the same for metres and newtons). Log parameters outside the box around the
@@ -223,9 +231,12 @@ FitResult fit_positive_parameters(const PositiveFitProblem& problem) {
     } else if (!std::isfinite(e.sigma_log)) {
       e.identifiable = false;
       e.note = "the data do not change with it (flat direction of the sum of squares)";
-    } else if (1.96 * e.sigma_log > std::log(kIdentifiableFactor)) {
+    } else if (e.sigma_log >= kMaxIdentifiableSigmaLog) {
       e.identifiable = false;
-      e.note = "its 95 % interval spans more than a factor 10 either side";
+      e.note = "relative standard error " + std::to_string(static_cast<int>(100 * e.sigma_log)) +
+               " % (51 % or more): the data exclude neither 0 nor infinity; 95 % interval in log "
+               "space [" +
+               shortest(e.ci_low) + ", " + shortest(e.ci_high) + "]";
     }
     result.parameters.push_back(e);
   }

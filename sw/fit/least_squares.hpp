@@ -60,8 +60,10 @@ struct FitResult {
 inline constexpr double kMinRSquared = 0.99;
 inline constexpr double kMaxNormalizedRms = 0.05;
 inline constexpr double kStructuredNormalizedRms = 0.01;
-// A parameter whose 95 % interval spans more than this factor either side is not identifiable.
-inline constexpr double kIdentifiableFactor = 10.0;
+// A parameter is not identifiable when 1.96 sigma_log reaches 1: its linearised 95 % interval,
+// p (1 -/+ 1.96 sigma_log), reaches 0, and so does that of 1/p (c2's fluidity). The data then
+// exclude neither p = 0 nor p = infinity (a relative standard error of 51 % or more).
+inline constexpr double kMaxIdentifiableSigmaLog = 1.0 / 1.96;
 
 FitResult fit_positive_parameters(const PositiveFitProblem& problem);
 

@@ -332,10 +332,11 @@ TEST(ThreeElementFit, NoFlowLeavesC2NotIdentifiable) {
       << fit.parameters[2].note;
 }
 
-TEST(ThreeElementFit, BarelyFlowingCreepGivesC2AnIntervalTooWideToUse) {
-  // c2 = 6e4 N s/m: 2 s of 1 N flow 3.3e-5 m, a third of the noise. The optimum is finite but
-  // the data allow c2 over more than a factor 10 either way: flagged, not printed as a value.
-  MeasuredCurve c = creep_curve({100.0, 10.0, 6e4}, 1.0, 2.0, 401);
+TEST(ThreeElementFit, BarelyFlowingCreepLeavesC2NotIdentifiable) {
+  // c2 = 4e4 N s/m: 2 s of 1 N flow 5e-5 m, half the noise. The optimum is finite (its log
+  // interval spans a factor of only about 5 either way) but the data do not exclude
+  // c2 = infinity: flagged, not printed as a value.
+  MeasuredCurve c = creep_curve({100.0, 10.0, 4e4}, 1.0, 2.0, 401);
   add_noise(c.displacement_m, 0.01, 7);
   const FitResult fit = fit_three_element(CurveTest::creep, c);
   EXPECT_TRUE(fit.parameters[0].identifiable);
@@ -343,8 +344,9 @@ TEST(ThreeElementFit, BarelyFlowingCreepGivesC2AnIntervalTooWideToUse) {
   const ParameterEstimate& c2 = fit.parameters[2];
   EXPECT_FALSE(c2.at_bound);
   EXPECT_FALSE(c2.identifiable);
-  EXPECT_GT(c2.ci_high / c2.ci_low, 100.0);
-  EXPECT_NE(c2.note.find("more than a factor 10"), std::string::npos) << c2.note;
+  EXPECT_GE(1.96 * c2.sigma_log, 1.0);
+  EXPECT_LT(1.96 * c2.sigma_log, std::log(10.0));  // a width rule of a factor 10 would pass it
+  EXPECT_NE(c2.note.find("exclude neither 0 nor infinity"), std::string::npos) << c2.note;
 }
 
 TEST(ThreeElementFit, ForceThatRisesThenFallsUnderSteadyPushIsAPoorFit) {
