@@ -75,6 +75,9 @@ void print_summary(const FitArgs& args, CurveTest test, const FitResult& fit,
   std::printf("  RMS residual %.3g %s (%.2f %% of the range), R^2 %.6f, runs z %.2f%s\n", fit.rms,
               unit.c_str(), 100 * fit.normalized_rms, fit.r_squared, fit.runs_z,
               fit.structured ? " (structured)" : "");
+  // An optimizer that stopped short may still be near the optimum; the user should know.
+  if (fit.optimizer_status.rfind("stopped", 0) == 0)
+    std::printf("  optimizer %s\n", fit.optimizer_status.c_str());
 }
 
 int run(const FitArgs& args) {
