@@ -146,6 +146,18 @@ TEST(MeasuredCurveCsv, RefusesAnEmptyFile) {
   EXPECT_NE(refusal("\n\n").find("empty file"), std::string::npos);
 }
 
+TEST(MeasuredCurveCsv, RefusesADirectoryAndAMissingFile) {
+  const std::string dir = ::testing::TempDir();
+  for (const std::string& path : {dir, dir + "/no_such_curve.csv"}) {
+    try {
+      read_measured_curve(path, 6);
+      ADD_FAILURE() << path << " accepted";
+    } catch (const CurveError& e) {
+      EXPECT_EQ(std::string(e.what()).rfind(path + ": cannot be read", 0), 0u) << e.what();
+    }
+  }
+}
+
 TEST(MeasuredCurveCsv, RefusesMissingColumnsListingNeededAndFound) {
   const std::string why = refusal("t_s,force,displacement_m\n0,1,0\n");
   EXPECT_NE(why.find("line 1"), std::string::npos) << why;
