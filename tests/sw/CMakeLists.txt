@@ -14,6 +14,7 @@ rheosim_add_test_suite(test_sw
   parallel_step_test.cpp
   thread_pool_test.cpp
   device_records_test.cpp
+  fit_test.cpp
 )
 target_link_libraries(test_sw PRIVATE rheosim_sw)
 
