@@ -27,6 +27,7 @@ struct FitArgs {
   std::string model;
   std::string test;  // "" : inferred
   std::string scenario;
+  std::string material_group;  // a mesh scenario's material fitted (indentation)
   std::vector<std::string> overrides;
   std::string out_dir;
   bool quiet = false;
@@ -96,6 +97,10 @@ int run(const FitArgs& args) {
                  "--test "
               << args.test << " fits one element\n";
     return kExitBadInput;
+  } else if (!args.material_group.empty()) {
+    std::cerr << "rheosim fit: --material-group: names a material of a --scenario's mesh, and "
+                 "no scenario is given\n";
+    return kExitBadInput;
   } else if (!args.overrides.empty()) {
     std::cerr << "rheosim fit: --set: overrides apply to a --scenario, and none is given\n";
     return kExitBadInput;
@@ -123,19 +128,22 @@ int run(const FitArgs& args) {
   FitResult fit;
   std::vector<double> t_used, measured;
   nlohmann::json material;
+  // Where the snippet goes: a lattice's material for creep and relaxation fits too.
+  std::string material_key = "object.lattice.material";
   nlohmann::json report = {{"tool", "rheosim fit"},
                            {"model", args.model},
                            {"test", to_string(test)},
                            {"test_inferred", inferred}};
   try {
     if (test == CurveTest::indentation) {
-      const IndentationFit r = fit_indentation(in->document, curve);
+      const IndentationFit r = fit_indentation(in->document, curve, args.material_group);
+      material_key = r.material_key;
       fit = r.fit;
       for (std::size_t i = 0; i < curve.size() && t_used.size() < r.samples_used; ++i)
         t_used.push_back(curve.t_s[i]), measured.push_back(curve.force_N[i]);
       report["indentation"] = {{"scenario", args.scenario},
                                {"overrides", args.overrides},
-                               {"material_key", "object.lattice.material"},
+                               {"material_key", r.material_key},
                                {"samples_used", r.samples_used},
                                {"samples_after_duration", r.samples_beyond},
                                {"max_displacement_mismatch_m", r.max_displacement_mismatch_m},
@@ -231,7 +239,7 @@ int run(const FitArgs& args) {
     if (inferred)
       std::printf("  (test inferred from the curve: the %s is held; give --test to choose)\n",
                   test == CurveTest::creep ? "force" : "displacement");
-    std::printf("  scenario snippet for object.lattice.material: %s/material.json\n",
+    std::printf("  scenario snippet for %s: %s/material.json\n", material_key.c_str(),
                 args.out_dir.c_str());
     std::printf("  results in %s/fit.json, fit.csv and fit.png\n", args.out_dir.c_str());
   }
@@ -256,6 +264,9 @@ void add_fit_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--scenario", args->scenario,
                   "Scenario the indentation curve was measured on; its object.lattice.material "
                   "is fitted");
+  cmd->add_option("--material-group", args->material_group,
+                  "The mesh material group an indentation fit fits (object.mesh.materials."
+                  "<group>); needed when the mesh has several");
   cmd->add_option("--set", args->overrides,
                   "Override a value of the --scenario: dotted.key=value (e.g. time.duration_s)")
       ->type_name("KEY=VALUE");

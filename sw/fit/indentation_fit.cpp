@@ -12,23 +12,70 @@ namespace rheosim {
 
 namespace {
 
-const char* const kMaterialPath = "object.lattice.material";
+const nlohmann::json* child(const nlohmann::json& node, const std::string& key) {
+  return node.is_object() && node.contains(key) ? &node[key] : nullptr;
+}
 
-const nlohmann::json& lattice_material(const nlohmann::json& document) {
+std::string dotted(const std::vector<std::string>& path) {
+  std::string s;
+  for (const std::string& key : path)
+    s += (s.empty() ? "" : ".") + key;
+  return s;
+}
+
+const nlohmann::json& at(const nlohmann::json& document, const std::vector<std::string>& path) {
   const nlohmann::json* node = &document;
-  for (const char* key : {"object", "lattice", "material"}) {
-    if (!node->is_object() || !node->contains(key))
-      throw ConfigError(std::string(kMaterialPath) +
-                        ": missing; an indentation fit fits the material of a lattice scenario");
+  for (const std::string& key : path)
     node = &(*node)[key];
-  }
-  if (!node->is_object()) throw ConfigError(std::string(kMaterialPath) + ": must be an object");
   return *node;
 }
 
-Scenario scenario_with(const nlohmann::json& document, const ThreeElementParams& p) {
+}  // namespace
+
+std::vector<std::string> fitted_material_path(const nlohmann::json& document,
+                                              const std::string& group) {
+  const nlohmann::json* object = child(document, "object");
+  const nlohmann::json* lattice = object ? child(*object, "lattice") : nullptr;
+  const nlohmann::json* mesh = object ? child(*object, "mesh") : nullptr;
+  if (lattice) {
+    if (!group.empty())
+      throw ConfigError("--material-group '" + group +
+                        "': the scenario's object is a lattice, whose one material is fitted");
+    const nlohmann::json* material = child(*lattice, "material");
+    if (!material || !material->is_object())
+      throw ConfigError("object.lattice.material: missing or not an object");
+    return {"object", "lattice", "material"};
+  }
+  const nlohmann::json* materials = mesh ? child(*mesh, "materials") : nullptr;
+  if (!materials || !materials->is_object() || materials->empty())
+    throw ConfigError(
+        "object: an indentation fit fits object.lattice.material or one entry of "
+        "object.mesh.materials; the scenario has neither");
+  std::string names;
+  for (const auto& [name, value] : materials->items())
+    names += (names.empty() ? "" : ", ") + name;
+  if (group.empty()) {
+    if (materials->size() > 1)
+      throw ConfigError("object.mesh.materials: the mesh has " + std::to_string(materials->size()) +
+                        " materials (" + names +
+                        "); an indentation fit fits one: choose it with --material-group");
+    return {"object", "mesh", "materials", materials->begin().key()};
+  }
+  if (!materials->contains(group))
+    throw ConfigError("--material-group '" + group + "': not in object.mesh.materials (" + names +
+                      ")");
+  return {"object", "mesh", "materials", group};
+}
+
+namespace {
+
+Scenario scenario_with(const nlohmann::json& document, const std::vector<std::string>& path,
+                       const ThreeElementParams& p) {
   nlohmann::json trial = document;
-  nlohmann::json& material = trial["object"]["lattice"]["material"];
+  nlohmann::json* node = &trial;
+  for (const std::string& key : path)
+    node = &(*node)[key];
+  nlohmann::json& material = *node;
   material["k1"] = p.k1;
   material["c1"] = p.c1;
   material["c2"] = p.c2;
@@ -40,8 +87,10 @@ Scenario scenario_with(const nlohmann::json& document, const ThreeElementParams&
 
 std::vector<double> simulate_indenter_force(const nlohmann::json& document,
                                             const ThreeElementParams& p,
-                                            const std::vector<double>& t_s) {
-  const Scenario scenario = scenario_with(document, p);
+                                            const std::vector<double>& t_s,
+                                            const std::string& material_group) {
+  const Scenario scenario =
+      scenario_with(document, fitted_material_path(document, material_group), p);
   GoldenModel model(scenario);
   const std::int64_t steps = scenario.time.steps();
   std::vector<double> times, forces;
@@ -72,14 +121,17 @@ std::vector<double> simulate_indenter_force(const nlohmann::json& document,
   return out;
 }
 
-IndentationFit fit_indentation(const nlohmann::json& document, const MeasuredCurve& curve) {
-  const nlohmann::json& material = lattice_material(document);
+IndentationFit fit_indentation(const nlohmann::json& document, const MeasuredCurve& curve,
+                               const std::string& material_group) {
+  const std::vector<std::string> path = fitted_material_path(document, material_group);
+  const nlohmann::json& material = at(document, path);
   const Scenario base = read_scenario(ConfigObject(document, ""));
   if (!base.indenter)
     throw ConfigError(
         "loads: the scenario has no indenter; an indentation curve is the force "
         "on one");
   IndentationFit result;
+  result.material_key = dotted(path);
   result.damper_share = material.value("damper_share", Material{}.damper_share);
   // The run's last sample is at steps * dt, which may differ from duration_s in the last bits.
   const double end_s = base.time.time_of_step(base.time.steps()) + 0.5 * base.time.dt_s;
@@ -119,7 +171,8 @@ IndentationFit fit_indentation(const nlohmann::json& document, const MeasuredCur
   std::size_t simulations = 0;
   problem.model = [&](const Eigen::VectorXd& p) {
     ++simulations;
-    const std::vector<double> f = simulate_indenter_force(document, {p[0], p[1], p[2]}, used.t_s);
+    const std::vector<double> f =
+        simulate_indenter_force(document, {p[0], p[1], p[2]}, used.t_s, material_group);
     return Eigen::VectorXd(
         Eigen::Map<const Eigen::VectorXd>(f.data(), static_cast<Eigen::Index>(f.size())));
   };

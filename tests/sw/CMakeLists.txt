@@ -17,6 +17,7 @@ rheosim_add_test_suite(test_sw
   fit_test.cpp
 )
 target_link_libraries(test_sw PRIVATE rheosim_sw)
+target_compile_definitions(test_sw PRIVATE RHEOSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 rheosim_add_test_suite(test_sw_mesh gmsh_reader_test.cpp mesh_object_test.cpp)
 target_link_libraries(test_sw_mesh PRIVATE rheosim_sw)

@@ -433,6 +433,53 @@ TEST(IndentationFit, RecoversTheScenarioMaterialFromAStartTwiceOff) {
   expect_recovered(r.fit, truth, 0.05);
 }
 
+// The 2 x 1 x 1 box of tests/sw/meshes (groups "soft" and "hard", "base" and "top"), 2 cm a
+// unit, pressed 1 mm from the top; `soft` is the material of the soft half.
+nlohmann::json mesh_indentation_scenario(const ThreeElementParams& soft) {
+  nlohmann::json s = nlohmann::json::parse(R"({
+    "name": "small_mesh_press",
+    "object": {"mesh": {"file": "", "scale_m": 0.02, "elements": "edges", "density_kg_m3": 1e5,
+                        "materials": {"soft": {"k1": 1, "c1": 1, "c2": 1, "damper_share": 0.5},
+                                      "hard": {"k1": 400, "c1": 4, "c2": 100,
+                                               "damper_share": 0.5}}}},
+    "fixed_nodes": {"group": "base"},
+    "loads": [{"type": "indenter", "nodes": {"group": "top"}, "direction": [0, 0, -1],
+               "path": [[0.0, 0.0], [0.02, 0.001], [0.12, 0.001]], "release_s": 0.12}],
+    "time": {"dt_s": 2e-5, "duration_s": 0.12}
+  })");
+  s["object"]["mesh"]["file"] = std::string(RHEOSIM_SOURCE_DIR) + "/tests/sw/meshes/box_tet.msh";
+  nlohmann::json& m = s["object"]["mesh"]["materials"]["soft"];
+  m["k1"] = soft.k1, m["c1"] = soft.c1, m["c2"] = soft.c2;
+  return s;
+}
+
+TEST(IndentationFit, RecoversOneMaterialGroupOfAMesh) {
+  // A hold of about one flow time constant (c1 + c2) / k1 = 0.11 s: c2 shows.
+  const ThreeElementParams truth{200.0, 2.0, 20.0};
+  MeasuredCurve c;
+  c.source = "golden";
+  c.force_column = "reaction_force_N";
+  c.t_s = grid(0.12, 121);
+  c.force_N = simulate_indenter_force(mesh_indentation_scenario(truth), truth, c.t_s, "soft");
+  for (double t : c.t_s)
+    c.displacement_m.push_back(0.001 * std::min(t, 0.02) / 0.02);
+  c.line.assign(c.t_s.size(), 0);
+  add_noise(c.force_N, 0.01, 11);
+  const nlohmann::json start =
+      mesh_indentation_scenario({2 * truth.k1, 0.5 * truth.c1, 2 * truth.c2});
+  const IndentationFit r = fit_indentation(start, c, "soft");
+  EXPECT_EQ(r.material_key, "object.mesh.materials.soft");
+  expect_recovered(r.fit, truth, 0.05);
+  // Two materials and none named: refused, naming both.
+  try {
+    fit_indentation(start, c);
+    FAIL() << "accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("hard, soft"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(fit_indentation(start, c, "firm"), ConfigError);
+}
+
 TEST(IndentationFit, RefusesAScenarioWithoutIndenter) {
   nlohmann::json s = small_indentation_scenario(200, 2, 60);
   s["loads"] = nlohmann::json::array();
