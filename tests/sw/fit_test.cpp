@@ -411,18 +411,29 @@ nlohmann::json small_indentation_scenario(double k1, double c1, double c2) {
   return s;
 }
 
-TEST(IndentationFit, RecoversTheScenarioMaterialFromAStartTwiceOff) {
-  const ThreeElementParams truth{200.0, 2.0, 60.0};
+// The "measured" curve of an indentation: the golden model's indenter force on the scenario
+// at the true material (group `group` of a mesh), with 1 % noise, and the indenter's path (a
+// ramp to `press_m` over 20 ms, then held).
+MeasuredCurve golden_indentation_curve(const nlohmann::json& at_truth,
+                                       const ThreeElementParams& truth, double end_s, int samples,
+                                       double press_m, std::uint64_t seed,
+                                       const std::string& group = "") {
   MeasuredCurve c;
   c.source = "golden";
   c.force_column = "reaction_force_N";
-  c.t_s = grid(0.08, 161);
-  const nlohmann::json at_truth = small_indentation_scenario(truth.k1, truth.c1, truth.c2);
-  c.force_N = simulate_indenter_force(at_truth, truth, c.t_s);
+  c.t_s = grid(end_s, samples);
+  c.force_N = simulate_indenter_force(at_truth, truth, c.t_s, group);
   for (double t : c.t_s)
-    c.displacement_m.push_back(0.002 * std::min(t, 0.02) / 0.02);
+    c.displacement_m.push_back(press_m * std::min(t, 0.02) / 0.02);
   c.line.assign(c.t_s.size(), 0);
-  add_noise(c.force_N, 0.01, 10);
+  add_noise(c.force_N, 0.01, seed);
+  return c;
+}
+
+TEST(IndentationFit, RecoversTheScenarioMaterialFromAStartTwiceOff) {
+  const ThreeElementParams truth{200.0, 2.0, 60.0};
+  const MeasuredCurve c = golden_indentation_curve(
+      small_indentation_scenario(truth.k1, truth.c1, truth.c2), truth, 0.08, 161, 0.002, 10);
   const nlohmann::json start =
       small_indentation_scenario(2 * truth.k1, 0.5 * truth.c1, 2 * truth.c2);
   const IndentationFit r = fit_indentation(start, c);
@@ -456,15 +467,8 @@ nlohmann::json mesh_indentation_scenario(const ThreeElementParams& soft) {
 TEST(IndentationFit, RecoversOneMaterialGroupOfAMesh) {
   // A hold of about one flow time constant (c1 + c2) / k1 = 0.11 s: c2 shows.
   const ThreeElementParams truth{200.0, 2.0, 20.0};
-  MeasuredCurve c;
-  c.source = "golden";
-  c.force_column = "reaction_force_N";
-  c.t_s = grid(0.12, 121);
-  c.force_N = simulate_indenter_force(mesh_indentation_scenario(truth), truth, c.t_s, "soft");
-  for (double t : c.t_s)
-    c.displacement_m.push_back(0.001 * std::min(t, 0.02) / 0.02);
-  c.line.assign(c.t_s.size(), 0);
-  add_noise(c.force_N, 0.01, 11);
+  const MeasuredCurve c = golden_indentation_curve(mesh_indentation_scenario(truth), truth, 0.12,
+                                                   121, 0.001, 11, "soft");
   const nlohmann::json start =
       mesh_indentation_scenario({2 * truth.k1, 0.5 * truth.c1, 2 * truth.c2});
   const IndentationFit r = fit_indentation(start, c, "soft");
