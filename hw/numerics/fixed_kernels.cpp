@@ -6,7 +6,7 @@ namespace rheosim::hw {
 
 FixedSquareRoot::FixedSquareRoot(const FixedFormat& fa, const FixedFormat& to,
                                  const FixedMode& mode)
-    : fa_(fa), to_(to), mode_(mode), max_(to.max_raw()) {
+    : mode_(mode), max_(to.max_raw()) {
   // The same scaling as fixed_sqrt: the root of a 2^k, with j extra bits when k < 0.
   const int k = 2 * to.fraction_bits - fa.fraction_bits;
   extra_bits_ = k >= 0 ? 0 : (1 - k) / 2;
@@ -28,9 +28,10 @@ std::int64_t FixedSquareRoot::wide_root(std::int64_t a, bool& overflowed) const 
 
 FixedReciprocal::FixedReciprocal(const FixedFormat& fb, const FixedFormat& to,
                                  const FixedMode& mode)
-    : fb_(fb), to_(to), mode_(mode), max_(to.max_raw()), k_(fb.fraction_bits + to.fraction_bits) {
-  numerator_ = std::ldexp(1.0, k_);
-  numerator_exact_ = FixedWide(1) << k_;
+    : fb_(fb), to_(to), mode_(mode), max_(to.max_raw()) {
+  const int k = fb.fraction_bits + to.fraction_bits;
+  numerator_ = std::ldexp(1.0, k);
+  numerator_exact_ = FixedWide(1) << k;
   fixed_reciprocal(1, fb, to, mode);  // throws where the general operation would
 }
 

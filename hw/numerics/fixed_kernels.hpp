@@ -188,7 +188,6 @@ class FixedSquareRoot {
   }
   std::int64_t wide_root(std::int64_t a, bool& overflowed) const;
 
-  FixedFormat fa_, to_;
   FixedMode mode_;
   std::int64_t max_ = 0;
   int extra_bits_ = 0;  // the root carries this many more bits, rounded off at the end
@@ -225,8 +224,7 @@ class FixedReciprocal {
   FixedFormat fb_, to_;
   FixedMode mode_;
   std::int64_t max_ = 0;
-  int k_ = 0;  // the quotient is 2^k / b
-  double numerator_ = 0;
+  double numerator_ = 0;  // the quotient is 2^k / b, k = n(b) + n(to)
   FixedWide numerator_exact_ = 1;
 };
 
