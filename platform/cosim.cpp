@@ -391,8 +391,8 @@ nlohmann::json to_json(const BusFigures& b, const PlatformConfig& config) {
 
 nlohmann::json to_json(const TimingFigures& t, double dt, double haptic_rate_hz) {
   return {{"step_latency_s", t.step_latency_s},
-          {"steps_per_s", t.step_latency_s > 0 ? 1.0 / t.step_latency_s : 0.0},
-          {"realtime_factor", t.step_latency_s > 0 ? dt / t.step_latency_s : 0.0},
+          {"steps_per_s", t.steps_per_s()},
+          {"realtime_factor", t.realtime_factor(dt)},
           {"accelerator_seconds_per_step", t.accelerator_seconds_per_step},
           {"host_seconds_per_exchange", t.host_seconds_per_exchange},
           {"max_haptic_rate_hz", t.max_haptic_rate_hz},

@@ -60,6 +60,11 @@ struct TimingFigures {
   bool meets_haptic_rate = false, meets_1khz = false, meets_2_5khz = false;
   double speedup_vs_golden_cpu = 0;
   double simulated_s = 0, stepping_s = 0, setup_s = 0, finish_s = 0;
+  double steps_per_s() const { return step_latency_s > 0 ? 1.0 / step_latency_s : 0.0; }
+  // Seconds of the object's time per second of the modelled accelerator's.
+  double realtime_factor(double dt_s) const {
+    return step_latency_s > 0 ? dt_s / step_latency_s : 0.0;
+  }
 };
 
 struct WallFigures {

@@ -80,12 +80,11 @@ void print_report(const platform::CosimResult& r, const platform::PlatformConfig
   std::printf("  bus: %.0f bytes per step, utilisation %.3f\n", r.bus.bytes_per_step,
               r.bus.utilization);
   const platform::TimingFigures& t = r.timing;
-  const double steps_per_s = t.step_latency_s > 0 ? 1.0 / t.step_latency_s : 0.0;
   std::printf(
       "  step latency %.3g s (%.0f steps/s, %.2fx real time); max haptic rate %.0f Hz; 1 kHz %s;"
       " %.1fx the golden model on this CPU\n",
-      t.step_latency_s, steps_per_s, t.step_latency_s > 0 ? r.dt_s / t.step_latency_s : 0.0,
-      t.max_haptic_rate_hz, t.meets_1khz ? "met" : "NOT met", t.speedup_vs_golden_cpu);
+      t.step_latency_s, t.steps_per_s(), t.realtime_factor(r.dt_s), t.max_haptic_rate_hz,
+      t.meets_1khz ? "met" : "NOT met", t.speedup_vs_golden_cpu);
   if (r.numerics && r.numerics->checks > 0) {
     const platform::NumericsSummary& n = *r.numerics;
     const char* verdict = n.bit_exact ? "bit-exact"
