@@ -25,6 +25,15 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3.2 REQUIRED)
 
 get_filename_component(ROOT "${CMAKE_CURRENT_SOURCE_DIR}/../.." ABSOLUTE)
+# What every harness shares: libFuzzer with ASan and UBSan (a UB report stops the run), the
+# project's include root and no floating-point contraction, as the project is built.
+function(rheosim_fuzz_target target)
+  target_include_directories(${target} PRIVATE ${ROOT})
+  target_compile_options(${target} PRIVATE -fsanitize=fuzzer,address,undefined
+                         -fno-sanitize-recover=undefined -fno-omit-frame-pointer -ffp-contract=off)
+  target_link_options(${target} PRIVATE -fsanitize=fuzzer,address,undefined)
+  target_link_libraries(${target} PRIVATE Eigen3::Eigen)
+endfunction()
 # The timing defaults of a fixed-point format read the built-in cost table's DSP shape, compiled
 # in as hw/CMakeLists.txt does.
 file(READ ${ROOT}/hw/resources/default_cost_table.json RHEOSIM_COST_TABLE)
@@ -56,12 +65,9 @@ add_executable(fuzz_readers
   ${ROOT}/sw/io/text_output.cpp
   ${ROOT}/sw/fit/measured_curve.cpp
 )
-target_include_directories(fuzz_readers PRIVATE ${ROOT})
+rheosim_fuzz_target(fuzz_readers)
 target_compile_definitions(fuzz_readers PRIVATE RHEOSIM_MAX_JSON_DEPTH=${RHEOSIM_FUZZ_JSON_DEPTH})
-target_compile_options(fuzz_readers PRIVATE -fsanitize=fuzzer,address,undefined
-                       -fno-sanitize-recover=undefined -fno-omit-frame-pointer -ffp-contract=off)
-target_link_options(fuzz_readers PRIVATE -fsanitize=fuzzer,address,undefined)
-target_link_libraries(fuzz_readers PRIVATE Eigen3::Eigen nlohmann_json::nlohmann_json)
+target_link_libraries(fuzz_readers PRIVATE nlohmann_json::nlohmann_json)
 
 # The Gmsh .msh reader and the mesh object builder (tests/fuzz/README.md).
 add_executable(fuzz_mesh
@@ -71,8 +77,4 @@ add_executable(fuzz_mesh
   ${ROOT}/sw/model/object.cpp
   ${ROOT}/sw/model/point_set.cpp
 )
-target_include_directories(fuzz_mesh PRIVATE ${ROOT})
-target_compile_options(fuzz_mesh PRIVATE -fsanitize=fuzzer,address,undefined
-                       -fno-sanitize-recover=undefined -fno-omit-frame-pointer -ffp-contract=off)
-target_link_options(fuzz_mesh PRIVATE -fsanitize=fuzzer,address,undefined)
-target_link_libraries(fuzz_mesh PRIVATE Eigen3::Eigen)
+rheosim_fuzz_target(fuzz_mesh)
