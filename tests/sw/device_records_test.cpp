@@ -13,19 +13,12 @@ namespace {
 using Bytes = std::vector<std::uint8_t>;
 
 // Little-endian bytes of a float64 or float32.
-Bytes le(double v) {
-  std::uint64_t bits;
-  std::memcpy(&bits, &v, 8);
+template <class Float>
+Bytes le(Float v) {
+  std::uint64_t bits = 0;
+  std::memcpy(&bits, &v, sizeof v);
   Bytes b;
-  for (int i = 0; i < 8; ++i)
-    b.push_back(static_cast<std::uint8_t>(bits >> (8 * i)));
-  return b;
-}
-Bytes le(float v) {
-  std::uint32_t bits;
-  std::memcpy(&bits, &v, 4);
-  Bytes b;
-  for (int i = 0; i < 4; ++i)
+  for (std::size_t i = 0; i < sizeof v; ++i)
     b.push_back(static_cast<std::uint8_t>(bits >> (8 * i)));
   return b;
 }
@@ -73,6 +66,21 @@ TEST(DeviceRecords, APointRecordInFloat32IsItsDocumentedBytes) {
   const auto back = decode<PointTableRecord>(out.data(), 0, 4);
   EXPECT_EQ(back.x0[2], static_cast<double>(0.1f));
   EXPECT_EQ(back.mode, PointMode::driven);
+}
+
+TEST(DeviceRecords, MaterialStateDriveAndProbeRecordsAreTheirDocumentedBytes) {
+  Bytes out;
+  encode(MaterialTableRecord{1.0, 2.0, 3.0, 0.2}, 8, out);
+  EXPECT_EQ(out, cat({le(1.0), le(2.0), le(3.0), le(0.2)}));
+  out.clear();
+  encode(StateRecord{{1, 2, 3}, {-1, -2, -3}}, 8, out);
+  EXPECT_EQ(out, cat({le(1.0), le(2.0), le(3.0), le(-1.0), le(-2.0), le(-3.0)}));
+  out.clear();
+  encode(DriveRecord{-0.001, 0.5}, 4, out);  // displacement, then speed
+  EXPECT_EQ(out, cat({le(-0.001f), le(0.5f)}));
+  out.clear();
+  encode(ProbeRecord{{1, 2, 3}, {4, 5, 6}}, 4, out);  // positions, then forces
+  EXPECT_EQ(out, cat({le(1.0f), le(2.0f), le(3.0f), le(4.0f), le(5.0f), le(6.0f)}));
 }
 
 TEST(DeviceRecords, RecordsOfATableRoundTripInOrder) {
