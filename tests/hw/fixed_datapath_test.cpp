@@ -498,6 +498,17 @@ TEST(FixedDatapath, SaturatingFormatsCountAndClipAsTheGeneralOperations) {
   }
 }
 
+TEST(FixedDatapath, PointsMovingOutOfThePositionFormatSaturateAsInTheReference) {
+  // Points up to 6.15 cm out in a format that holds 6.25 cm, moving at up to 5 m/s: within
+  // four steps some leave it, in the node update (none at the DMA ingress).
+  const Tables t = random_object(7, 7, 5.0);
+  AcceleratorConfig config =
+      fixed_config({"Q-3.44", "Q4.44", "Q4.44", "Q12.36", "Q12.36", "Q16.32", "Q16.32"});
+  const FixedOverflowCounts counts = Reference(t, config).run(4).back().overflows;
+  ASSERT_GT(counts.by_signal[static_cast<int>(FixedSignal::position)], 0u);
+  expect_same_runs(t, config, 4);
+}
+
 TEST(FixedDatapath, TheFirstOverflowStopsThePassAsInTheReference) {
   const Tables t = random_object(6, 4, 0.5);
   AcceleratorConfig config =
