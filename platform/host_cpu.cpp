@@ -74,8 +74,18 @@ void HostCpu::write_block(std::uint64_t address, const void* data, std::size_t b
 void HostCpu::wait_for_interrupt() {
   port_->sync();
   const sc_core::sc_time start = sc_core::sc_time_stamp();
-  while (!irq.read())
-    sc_core::wait(irq.value_changed_event());
+  if (config_.poll_interval_s > 0) {
+    const sc_core::sc_time interval(config_.poll_interval_s, sc_core::SC_SEC);
+    while (true) {
+      ++polls_;
+      if (read32(config_.poll_address) & config_.poll_mask) break;
+      port_->inc(interval);
+      port_->sync();
+    }
+  } else {
+    while (!irq.read())
+      sc_core::wait(irq.value_changed_event());
+  }
   wait_time_ += sc_core::sc_time_stamp() - start;
   ++interrupts_;
 }

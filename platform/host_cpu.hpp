@@ -22,6 +22,12 @@ struct HostCpuConfig {
   // synchronises before them so that commands start at the right modelled time.
   std::uint64_t device_base = 0;
   std::uint64_t device_size = 0;
+  // Completion by polling instead of the interrupt (poll_interval_s > 0): wait_for_interrupt()
+  // reads poll_address over the bus every poll_interval_s until a poll_mask bit is set. The
+  // reads occupy the bus as a real driver's do, competing with the device's DMA.
+  double poll_interval_s = 0.0;
+  std::uint64_t poll_address = 0;
+  std::uint32_t poll_mask = 0;
 };
 
 // The host CPU: a TLM initiator thread that runs host software written against DeviceBus
@@ -45,6 +51,7 @@ class HostCpu : public sc_core::sc_module, public DeviceBus {
   sc_core::sc_time compute_time() const { return compute_time_; }
   sc_core::sc_time interrupt_wait_time() const { return wait_time_; }
   std::uint64_t interrupts() const { return interrupts_; }
+  std::uint64_t polls() const { return polls_; }
 
   // DeviceBus
   std::uint32_t read32(std::uint64_t address) override;
@@ -76,6 +83,7 @@ class HostCpu : public sc_core::sc_module, public DeviceBus {
   bool finished_ = false;
   sc_core::sc_time compute_time_, wait_time_;
   std::uint64_t interrupts_ = 0;
+  std::uint64_t polls_ = 0;
 };
 
 }  // namespace rheosim::platform

@@ -149,6 +149,9 @@ PlatformConfig read_platform_config(const ConfigObject& root) {
     p.host.burst_bytes = count(c, "burst_bytes", p.host.burst_bytes, 4, 1 << 20);
     p.host.haptic_rate_hz = in_range(c, "haptic_rate_hz", p.host.haptic_rate_hz, 1, 1e6, "Hz");
     p.host.quantum_s = in_range(c, "quantum_s", p.host.quantum_s, 0, 1e-2, "s");
+    p.host.poll = c.choice("completion", {"interrupt", "poll"}, "interrupt") == "poll";
+    p.host.poll_interval_s =
+        in_range(c, "poll_interval_s", p.host.poll_interval_s, 1e-9, 1e-2, "s");
     c.finish();
   }
   p.partition =

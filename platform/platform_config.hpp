@@ -30,6 +30,10 @@ struct HostSettings {
   std::uint32_t burst_bytes = 256;
   double haptic_rate_hz = 1000.0;
   double quantum_s = 1e-6;  // temporal decoupling of host and DMA
+  // How the driver learns that a command ended: the interrupt, or by reading the device's
+  // IRQ_STATUS register every poll_interval_s (bus traffic that competes with the DMA).
+  bool poll = false;
+  double poll_interval_s = 1e-6;
 };
 
 struct CheckSettings {

@@ -1,5 +1,7 @@
 #include "platform/soc.hpp"
 
+#include "sw/device/device_abi.hpp"
+
 namespace rheosim::platform {
 
 namespace {
@@ -17,6 +19,11 @@ HostCpuConfig host_config(const PlatformConfig& c) {
   h.quantum_s = c.host.quantum_s;
   h.device_base = kAcceleratorBase;
   h.device_size = kAcceleratorSize;
+  if (c.host.poll) {
+    h.poll_interval_s = c.host.poll_interval_s;
+    h.poll_address = kAcceleratorBase + device::reg::kIrqStatus;
+    h.poll_mask = device::kIrqDone | device::kIrqError;
+  }
   return h;
 }
 
