@@ -225,6 +225,35 @@ void Accelerator::dma_write(std::uint64_t address, const std::vector<std::uint8_
   stats_.dma_bytes_out += bytes.size();
 }
 
+// An element table beyond local memory stays in DRAM: before each force pass the DMA
+// engine reads its records (and, in a RUN, the damper lengths D, which live beside them) over
+// the bus, competing with whatever else is on it, and after the step writes D back. The
+// transfers are the real bytes, so their time is the bus's. The datapath keeps its own copy
+// of the table for the numbers: the records do not change during a command, and D read back
+// is what the previous step wrote.
+void Accelerator::stream_elements_in(bool with_damper) {
+  if (!streamed_) return;
+  const unsigned rb = real_bytes(config_.number_format);
+  const std::size_t elements = datapath_->elements();
+  const sc_core::sc_time start = dma_->current_time();
+  const std::uint64_t bytes_before = stats_.dma_bytes_in;
+  dma_read("elements", regs_.element_table->value(), elements * element_record_bytes(rb));
+  if (with_damper) dma_read("damper", regs_.damper_table->value(), elements * rb);
+  stats_.stream_in += dma_->current_time() - start;
+  stats_.stream_bytes_in += stats_.dma_bytes_in - bytes_before;
+  ++stats_.streamed_passes;
+}
+
+void Accelerator::stream_damper_out() {
+  if (!streamed_) return;
+  const sc_core::sc_time start = dma_->current_time();
+  const std::uint64_t bytes_before = stats_.dma_bytes_out;
+  datapath_->store_damper(outgoing_);
+  dma_write(regs_.damper_table->value(), outgoing_);
+  stats_.stream_out += dma_->current_time() - start;
+  stats_.stream_bytes_out += stats_.dma_bytes_out - bytes_before;
+}
+
 void Accelerator::account_force_passes(std::uint64_t passes, bool with_node_update) {
   stats_.force_passes += passes;
   stats_.elements_cycles += passes * timing_.elements_cycles;
@@ -314,7 +343,11 @@ void Accelerator::load() {
   const std::size_t probes = regs_.probe_count->value(), materials = regs_.material_count->value();
   if (points == 0 || points > config_.point_capacity)
     throw CommandFailure{ErrorCode::bad_configuration, static_cast<std::uint32_t>(points)};
-  if (elements > config_.element_capacity || probes > points ||
+  // A table beyond local memory is streamed, except where nothing could hold it between
+  // passes: the spatial fabric wires a circuit per element, and streaming overlap issues the
+  // next step's elements while this step's are still in flight.
+  const bool streamed = elements > config_.element_capacity;
+  if ((streamed && (streaming() || config_.fabric == Fabric::spatial)) || probes > points ||
       materials > config_.material_capacity || (elements > 0 && materials == 0))
     throw CommandFailure{ErrorCode::bad_configuration, static_cast<std::uint32_t>(elements)};
   const unsigned rb = real_bytes(config_.number_format);
@@ -360,6 +393,7 @@ void Accelerator::load() {
   issue_trace_.clear();
   step_counter_ = 0;
   loaded_ = true;
+  streamed_ = streamed;
   if (compute_) {
     // The structural model measures each pass as it runs it.
     compute_->load(datapath_->element_ends(), points);
@@ -420,9 +454,32 @@ void Accelerator::run_steps() {
     // Structural: every step runs on the modules, in simulated time, after its numbers.
     dma_->sync();
     for (std::size_t j = 0; j < steps; ++j) {
+      if (streamed_) {
+        stream_elements_in(true);
+        dma_->sync();
+      }
       step_numbers(j, driving, structural_force_pass());
       stats_.node_update_cycles += structural_node_update();
+      stream_damper_out();
       ++stats_.steps;
+      ++step_counter_;
+      if (observer_) observer_(step_counter_, datapath_->view());
+    }
+    datapath_->store_probe(outgoing_);
+    dma_write(regs_.probe_table->value(), outgoing_);
+    return;
+  }
+  if (streamed_) {
+    // Each step's stream in and out lies between its phases on the bus.
+    for (std::size_t j = 0; j < steps; ++j) {
+      stream_elements_in(true);
+      step_numbers(j, driving, datapath_->force_pass());
+      charge(timing_.elements_cycles, PhaseSpan::elements);
+      charge(timing_.accumulate_cycles, PhaseSpan::accumulate);
+      charge(timing_.node_update_cycles, PhaseSpan::node_update);
+      stream_damper_out();
+      ++stats_.steps;
+      account_force_passes(1, true);
       ++step_counter_;
       if (observer_) observer_(step_counter_, datapath_->view());
     }
@@ -466,6 +523,7 @@ void Accelerator::evaluate() {
   datapath_->load_state(state_bytes);
   datapath_->load_damper(staging_);
   fail_unless_ok(datapath_->take_ingress_status());
+  stream_elements_in(false);  // D came with the state
   if (compute_) {
     dma_->sync();
     fail_unless_ok(structural_force_pass());

@@ -28,6 +28,13 @@ struct AcceleratorStats {
   sc_core::sc_time dma_out;        // DMA writes
   std::uint64_t dma_bytes_in = 0;
   std::uint64_t dma_bytes_out = 0;
+  // Of the DMA above: an element table larger than local memory, streamed from DRAM every
+  // force pass (its records and D in, D back out), and the passes that streamed it.
+  sc_core::sc_time stream_in;
+  sc_core::sc_time stream_out;
+  std::uint64_t stream_bytes_in = 0;
+  std::uint64_t stream_bytes_out = 0;
+  std::uint64_t streamed_passes = 0;
   std::uint64_t elements_cycles = 0;  // sums over force passes of the step timing's phases
   std::uint64_t accumulate_cycles = 0;
   std::uint64_t node_update_cycles = 0;
@@ -85,6 +92,8 @@ class Accelerator : public sc_core::sc_module {
 
   const AcceleratorConfig& config() const { return config_; }
   const AcceleratorStats& stats() const { return stats_; }
+  // The loaded element table did not fit local memory and is streamed from DRAM each pass.
+  bool element_table_streamed() const { return streamed_; }
   // Fixed point: saturated results so far, per signal class (zero for float formats).
   FixedOverflowCounts fixed_overflows() const { return datapath_->overflows(); }
   // The timing of one time step for the loaded table (valid after LOAD; with the structural
@@ -119,6 +128,8 @@ class Accelerator : public sc_core::sc_module {
   void store();
   void dma_read(const char* table, std::uint64_t address, std::size_t bytes);
   void dma_write(std::uint64_t address, const std::vector<std::uint8_t>& bytes);
+  void stream_elements_in(bool with_damper);
+  void stream_damper_out();
   void charge(std::uint64_t cycles, PhaseSpan::Phase phase);
   void account_force_passes(std::uint64_t passes, bool with_node_update);
   void account_measured_pass(const StepTiming& pass, bool with_node_update);
@@ -192,6 +203,9 @@ class Accelerator : public sc_core::sc_module {
   bool done_ = false;
   bool failed_ = false;
   bool loaded_ = false;
+  // The loaded element table exceeds element_capacity: it stays in DRAM and every force pass
+  // streams it through the DMA engine.
+  bool streamed_ = false;
   std::uint64_t step_counter_ = 0;
   std::vector<std::uint8_t> staging_;  // DMA buffer: data is used only after a good transfer
   std::vector<std::uint8_t> outgoing_;

@@ -102,6 +102,11 @@ hw::AcceleratorStats since(const hw::AcceleratorStats& now, const hw::Accelerato
   d.dma_out -= then.dma_out;
   d.dma_bytes_in -= then.dma_bytes_in;
   d.dma_bytes_out -= then.dma_bytes_out;
+  d.stream_in -= then.stream_in;
+  d.stream_out -= then.stream_out;
+  d.stream_bytes_in -= then.stream_bytes_in;
+  d.stream_bytes_out -= then.stream_bytes_out;
+  d.streamed_passes -= then.streamed_passes;
   d.elements_cycles -= then.elements_cycles;
   d.accumulate_cycles -= then.accumulate_cycles;
   d.node_update_cycles -= then.node_update_cycles;
@@ -330,6 +335,12 @@ HardwareFigures CosimHarness::hardware_figures(const hw::AcceleratorStats& st, d
               static_cast<double>(st.stalls.operand_wait) / done_steps,
               static_cast<double>(st.stalls.backpressure) / done_steps,
               per_step_cycles(bus_wait_s)};
+  f.element_stream.streamed = soc_.accelerator.element_table_streamed();
+  f.element_stream.local_capacity_elements = config_.accelerator.element_capacity;
+  f.element_stream.bytes_in_per_step = static_cast<double>(st.stream_bytes_in) / done_steps;
+  f.element_stream.bytes_out_per_step = static_cast<double>(st.stream_bytes_out) / done_steps;
+  f.element_stream.cycles_in_per_step = per_step_cycles(seconds(st.stream_in));
+  f.element_stream.cycles_out_per_step = per_step_cycles(seconds(st.stream_out));
   f.force_passes_per_step = static_cast<double>(st.force_passes) / done_steps;
   f.force_pass = soc_.accelerator.step_timing();
   f.element_unit_utilization = f.force_pass.unit_utilization;
@@ -360,6 +371,13 @@ nlohmann::json to_json(const HardwareFigures& f) {
             {"node_update", c.node_update},
             {"dma_out", c.dma_out},
             {"host", c.host}}},
+          {"element_stream",
+           {{"streamed", f.element_stream.streamed},
+            {"local_capacity_elements", f.element_stream.local_capacity_elements},
+            {"bytes_in_per_step", f.element_stream.bytes_in_per_step},
+            {"bytes_out_per_step", f.element_stream.bytes_out_per_step},
+            {"cycles_in_per_step", f.element_stream.cycles_in_per_step},
+            {"cycles_out_per_step", f.element_stream.cycles_out_per_step}}},
           {"force_passes_per_step", f.force_passes_per_step},
           {"element_unit_utilization", f.element_unit_utilization},
           {"element_unit_busy_fraction", f.element_unit_busy_fraction},

@@ -39,8 +39,18 @@ struct StallCycles {
   double bus = 0;  // the DMA waiting for the bus
 };
 
+// An element table beyond local memory, streamed from DRAM each force pass: what that
+// costs per step (its share of the DMA phases above).
+struct ElementStreamFigures {
+  bool streamed = false;
+  std::uint64_t local_capacity_elements = 0;
+  double bytes_in_per_step = 0, bytes_out_per_step = 0;
+  double cycles_in_per_step = 0, cycles_out_per_step = 0;
+};
+
 struct HardwareFigures {
   PhaseCycles cycles;
+  ElementStreamFigures element_stream;
   StallCycles stalls;
   double force_passes_per_step = 0;
   double element_unit_utilization = 0;  // the timing model's issue-slot figure

@@ -79,6 +79,13 @@ void print_report(const platform::CosimResult& r, const platform::PlatformConfig
   std::printf("\n");
   std::printf("  bus: %.0f bytes per step, utilisation %.3f\n", r.bus.bytes_per_step,
               r.bus.utilization);
+  const platform::ElementStreamFigures& es = r.hw.element_stream;
+  if (es.streamed)
+    std::printf(
+        "  element table streamed from DRAM (%zu elements, local memory %llu): %.0f bytes in"
+        " + %.0f out per step, %.0f + %.0f cycles of the DMA phases\n",
+        r.elements, static_cast<unsigned long long>(es.local_capacity_elements),
+        es.bytes_in_per_step, es.bytes_out_per_step, es.cycles_in_per_step, es.cycles_out_per_step);
   const platform::TimingFigures& t = r.timing;
   std::printf(
       "  step latency %.3g s (%.0f steps/s, %.2fx real time); max haptic rate %.0f Hz; 1 kHz %s;"

@@ -63,6 +63,23 @@ void check_run_inputs(const ScenarioInputs& in) {
     throw ConfigError(
         "time.integrator: the accelerator's node-update unit integrates semi-implicit "
         "Euler; use partition sw-integrate (the host integrates) for rk4");
+  // An element table beyond local memory is streamed from DRAM each pass, where something
+  // can hold it between passes (the device refuses the rest too, less helpfully).
+  const hw::AcceleratorConfig& a = in.config.accelerator;
+  const std::size_t elements = in.scenario.object.element_count();
+  if (elements > a.element_capacity) {
+    const std::string beyond = "the object's " + std::to_string(elements) +
+                               " elements exceed accelerator.element_capacity (" +
+                               std::to_string(a.element_capacity) + ")";
+    if (a.fabric == hw::Fabric::spatial)
+      throw ConfigError("accelerator.element_capacity: " + beyond +
+                        ", and the spatial fabric has a circuit per element: its table cannot "
+                        "be streamed from DRAM");
+    if (a.overlap == hw::Overlap::streaming)
+      throw ConfigError("accelerator.overlap: " + beyond +
+                        "; streaming overlap needs the whole table in local memory (a streamed "
+                        "table is modelled with overlap none)");
+  }
 }
 
 std::optional<ScenarioInputs> read_scenario_inputs(const char* command, const std::string& file,

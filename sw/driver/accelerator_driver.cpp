@@ -56,12 +56,12 @@ void AcceleratorDriver::load(const Scenario& scenario, const StepRules& rules, E
   points_ = scenario.object.node_count();
   elements_ = scenario.object.element_count();
   max_run_steps_ = std::max<std::int64_t>(1, max_run_steps);
-  if (points_ > info_.point_capacity || elements_ > info_.element_capacity)
-    throw DriverError("the object (" + std::to_string(points_) + " points, " +
-                          std::to_string(elements_) +
-                          " elements) does not fit the accelerator's local memories (" +
-                          std::to_string(info_.point_capacity) + " points, " +
-                          std::to_string(info_.element_capacity) + " elements)",
+  // Points must fit; an element table beyond local memory is streamed from DRAM by the
+  // device each force pass (it sits in DRAM anyway).
+  if (points_ > info_.point_capacity)
+    throw DriverError("the object's " + std::to_string(points_) +
+                          " points do not fit the accelerator's point memory (" +
+                          std::to_string(info_.point_capacity) + " points)",
                       ErrorCode::bad_configuration, -1);
   probe_points_ = scenario.indenter ? scenario.indenter->nodes : std::vector<NodeId>{};
   const ElementTable table = make_element_table(scenario.object);

@@ -226,7 +226,7 @@ TEST_F(AcceleratorTest, RunBeforeLoadIsABadCommand) {
   EXPECT_EQ(code, static_cast<std::uint32_t>(ErrorCode::bad_command));
 }
 
-TEST_F(AcceleratorTest, ObjectLargerThanTheLocalMemoriesIsRefusedByTheDriver) {
+TEST_F(AcceleratorTest, ObjectWithMorePointsThanPointMemoryIsRefusedByTheDriver) {
   AcceleratorConfig small;
   small.point_capacity = 10;
   Bench bench("bench", small);
@@ -241,7 +241,7 @@ TEST_F(AcceleratorTest, ObjectLargerThanTheLocalMemoriesIsRefusedByTheDriver) {
       message = e.what();
     }
   });
-  EXPECT_NE(message.find("does not fit the accelerator's local memories (10 points"),
+  EXPECT_NE(message.find("27 points do not fit the accelerator's point memory (10 points)"),
             std::string::npos)
       << message;
 }

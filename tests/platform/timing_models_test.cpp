@@ -11,6 +11,7 @@
 
 #include <gtest/gtest.h>
 
+#include "sw/device/device_abi.hpp"
 #include "sw/driver/element_schedule.hpp"
 #include "sw/golden/element_table.hpp"
 #include "sw/scenario/config_object.hpp"
@@ -289,6 +290,121 @@ TEST(TimingModels, SwIntegrateDmaOutTimeFollowsFromTheBytesAndTheBus) {
       seconds += (bursts * 8.0 + bytes / 16.0) / 2.5e8 + bursts * 20e-9;
     }
     EXPECT_NEAR(r["hw"]["cycles_by_phase"]["dma_out"].get<double>(), seconds * 2e8, 1e-6) << model;
+  }
+}
+
+// The bus's cost of reading (or writing) `bytes` from DRAM in DMA bursts of at most 4096
+// bytes: per burst the fixed latency of 8 cycles, a beat per 16 bytes started, at 250 MHz,
+// and DRAM's latency (docs/tlm.md), in accelerator cycles at 200 MHz.
+double dma_cycles(double bytes, double dram_latency_s) {
+  double seconds = 0.0;
+  for (double left = bytes; left > 0; left -= 4096.0) {
+    const double chunk = std::min(left, 4096.0);
+    seconds += (8.0 + std::ceil(chunk / 16.0)) / 2.5e8 + dram_latency_s;
+  }
+  return seconds * 2e8;
+}
+
+const std::vector<std::string> kBusSettings = {
+    "time.duration_s=0.0004",   "bus.width_bytes=16",
+    "bus.clock_hz=2.5e8",       "bus.latency_cycles=8",
+    "dram.read_latency_ns=50",  "dram.write_latency_ns=20",
+    "accelerator.clock_hz=2e8", "accelerator.dma_burst_bytes=4096"};
+
+double phase(const nlohmann::json& r, const char* name) {
+  return r["hw"]["cycles_by_phase"][name].get<double>();
+}
+
+TEST(TimingModels, ElementTableBeyondLocalMemoryIsStreamedAtTheBusCost) {
+  // With local memory for 100 of the default object's elements, every step reads the element
+  // records and the damper lengths from DRAM and writes the damper lengths back (sw-integrate:
+  // the records alone, D comes with the state). The compute phases and the numbers stay as
+  // they were; the DMA phases grow by exactly the transfers' bus time (the host waits for the
+  // interrupt meanwhile, so nothing competes with them).
+  const std::string file = kScenarios + "/push_release.json";
+  const double record = static_cast<double>(device::element_record_bytes(8));
+  for (const char* partition : {"hw-integrate", "sw-integrate"}) {
+    for (const char* model : {"analytic", "structural"}) {
+      const std::string name = std::string(partition) + "_" + model;
+      std::vector<std::string> sets = kBusSettings;
+      sets.push_back(std::string("partition=") + partition);
+      sets.push_back(std::string("accelerator.model=") + model);
+      const nlohmann::json local = run_report(file, "local_" + name, sets);
+      sets.push_back("accelerator.element_capacity=100");
+      const nlohmann::json streamed = run_report(file, "streamed_" + name, sets);
+      ASSERT_TRUE(local.is_object() && streamed.is_object()) << name;
+      const double k = streamed["lattice"]["elements"].get<double>();
+      ASSERT_GT(k, 100.0);
+      const bool hw = std::string(partition) == "hw-integrate";
+      const nlohmann::json& es = streamed["hw"]["element_stream"];
+      EXPECT_EQ(es["streamed"], true) << name;
+      EXPECT_EQ(local["hw"]["element_stream"]["streamed"], false) << name;
+      EXPECT_EQ(es["local_capacity_elements"], 100) << name;
+      EXPECT_DOUBLE_EQ(es["bytes_in_per_step"].get<double>(), k * (record + (hw ? 8.0 : 0.0)))
+          << name;
+      EXPECT_DOUBLE_EQ(es["bytes_out_per_step"].get<double>(), hw ? k * 8.0 : 0.0) << name;
+      const double in = dma_cycles(k * record, 50e-9) + (hw ? dma_cycles(k * 8.0, 50e-9) : 0.0);
+      const double out = hw ? dma_cycles(k * 8.0, 20e-9) : 0.0;
+      EXPECT_NEAR(es["cycles_in_per_step"].get<double>(), in, 1e-6) << name;
+      EXPECT_NEAR(es["cycles_out_per_step"].get<double>(), out, 1e-6) << name;
+      EXPECT_NEAR(phase(streamed, "dma_in") - phase(local, "dma_in"), in, 1e-6) << name;
+      EXPECT_NEAR(phase(streamed, "dma_out") - phase(local, "dma_out"), out, 1e-6) << name;
+      for (const char* p : {"elements", "accumulate", "node_update"})
+        EXPECT_EQ(phase(streamed, p), phase(local, p)) << name << " " << p;
+      EXPECT_EQ(streamed["hw"]["stall_cycles"]["bus"], local["hw"]["stall_cycles"]["bus"]) << name;
+      EXPECT_EQ(streamed["numerics"], local["numerics"]) << name;
+      EXPECT_EQ(streamed["indenter"], local["indenter"]) << name;
+    }
+  }
+  // And the two models agree on the whole report's timing.
+  std::vector<std::string> sets = kBusSettings;
+  sets.push_back("accelerator.element_capacity=100");
+  expect_models_equal(file, "streamed_models", sets);
+}
+
+TEST(TimingModels, APollingHostCompetesWithTheStreamedTableForTheBus) {
+  // A driver that polls IRQ_STATUS every 100 ns puts a register read on the bus while the DMA
+  // streams the table: the DMA waits for the bus (stall cycles), and the step grows by that
+  // wait. Round-robin arbitration is exact, so both models see the same waits.
+  const std::string file = kScenarios + "/push_release.json";
+  std::vector<std::string> sets = kBusSettings;
+  sets.insert(sets.end(), {"accelerator.element_capacity=100", "bus.arbitration=round-robin"});
+  const nlohmann::json quiet = run_report(file, "poll_quiet", sets);
+  sets.insert(sets.end(), {"host.completion=poll", "host.poll_interval_s=1e-7"});
+  const nlohmann::json polled = expect_models_equal(file, "poll_streamed", sets);
+  ASSERT_TRUE(quiet.is_object() && polled.is_object());
+  // Without polling the DMA waits only where the host exchanges loads and readings at the
+  // haptic period's end.
+  const double waits = polled["hw"]["stall_cycles"]["bus"].get<double>();
+  const double quiet_waits = quiet["hw"]["stall_cycles"]["bus"].get<double>();
+  EXPECT_GT(waits, 10.0 * quiet_waits + 1.0);
+  // The wait lands in the DMA phases (a transfer takes its bus time plus its wait), and the
+  // compute phases are untouched.
+  const double dma = phase(polled, "dma_in") + phase(polled, "dma_out");
+  const double dma_quiet = phase(quiet, "dma_in") + phase(quiet, "dma_out");
+  EXPECT_NEAR(dma - dma_quiet, waits - quiet_waits, 1e-6 * dma);
+  EXPECT_EQ(phase(polled, "elements"), phase(quiet, "elements"));
+  EXPECT_EQ(polled["numerics"], quiet["numerics"]);
+}
+
+TEST(TimingModels, AStreamedTableIsRefusedWhereNothingCouldHoldIt) {
+  const std::string base = std::string(RHEOSIM_EXE) + " run " + kScenarios +
+                           "/push_release.json -q --set accelerator.element_capacity=100";
+  const struct {
+    const char* sets;
+    const char* message;
+  } cases[] = {
+      {" --set accelerator.fabric=spatial",
+       "accelerator.element_capacity: the object's 7560 elements exceed "
+       "accelerator.element_capacity (100), and the spatial fabric has a circuit per element"},
+      {" --set accelerator.overlap=streaming",
+       "accelerator.overlap: the object's 7560 elements exceed accelerator.element_capacity "
+       "(100); streaming overlap needs the whole table in local memory"},
+  };
+  for (const auto& c : cases) {
+    const CommandResult r = run_command(base + c.sets);
+    EXPECT_EQ(r.exit_code, 2) << c.sets << "\n" << r.output;
+    EXPECT_NE(r.output.find(c.message), std::string::npos) << c.sets << "\n" << r.output;
   }
 }
 
