@@ -13,6 +13,7 @@ add_library(rheosim_hw STATIC
   datapath/datapath.cpp
   datapath/fixed_datapath.cpp
   accelerator.cpp
+  control/register_block.cpp
   structural/structural_model.cpp
   resources/resource_model.cpp
   numerics/fixed_point.cpp

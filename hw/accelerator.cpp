@@ -29,8 +29,15 @@ Accelerator::Accelerator(const sc_core::sc_module_name& name, const AcceleratorC
                          const tlmlib::InitiatorConfig& dma_config)
     : sc_module(name),
       config_((config.validate(), config)),
-      registers_(std::make_unique<tlmlib::RegisterBank>("registers", tlmlib::RegisterBankConfig{})),
-      dma_(std::make_unique<tlmlib::Initiator>("dma", dma_config)),
+      registers_(std::make_unique<RegisterBlock>(
+          "registers", config_,
+          RegisterBlockHooks{[this] { return busy_; }, [this] { start_command(); },
+                             [this]() -> std::uint64_t {
+                               return (busy_ ? kBusy : 0u) | (done_ ? kDone : 0u) |
+                                      (failed_ ? kError : 0u);
+                             },
+                             [this] { irq_event_.notify(sc_core::SC_ZERO_TIME); }})),
+      dma_(std::make_unique<DmaEngine>("dma", dma_config)),
       in(registers_->in),
       out(dma_->out),
       irq("irq"),
@@ -40,7 +47,6 @@ Accelerator::Accelerator(const sc_core::sc_module_name& name, const AcceleratorC
                    ? std::make_unique<structural::ComputeEngine>("compute", config)
                    : nullptr),
       controller_("controller", [this] { control_thread(); }) {
-  build_registers();
   SC_HAS_PROCESS(Accelerator);
   SC_METHOD(irq_method);
   sensitive << irq_event_;
@@ -48,97 +54,24 @@ Accelerator::Accelerator(const sc_core::sc_module_name& name, const AcceleratorC
 
 Accelerator::~Accelerator() = default;
 
-std::optional<std::uint64_t> Accelerator::unless_busy(std::uint64_t,
-                                                      std::uint64_t new_value) const {
-  // Configuration cannot change under a running command: the write is refused with a TLM
-  // command error.
-  if (busy_) return std::nullopt;
-  return new_value;
+void Accelerator::start_command() {
+  busy_ = true;
+  done_ = failed_ = false;
+  start_event_.notify(sc_core::SC_ZERO_TIME);
 }
 
-void Accelerator::build_registers() {
-  using tlmlib::RegisterAccess;
-  tlmlib::RegisterBank& bank = *registers_;
-  auto ro = [&](const char* name, std::uint64_t offset, std::uint64_t value, unsigned width = 4) {
-    return &bank.add({name, offset, width, value, RegisterAccess::ro, nullptr, nullptr});
-  };
-  auto config = [&](const char* name, std::uint64_t offset, unsigned width) {
-    return &bank.add({name, offset, width, 0, RegisterAccess::rw, nullptr,
-                      [this](std::uint64_t o, std::uint64_t n) { return unless_busy(o, n); }});
-  };
-  regs_.id = ro("id", reg::kId, kDeviceId);
-  regs_.format = ro("format", reg::kFormat, real_bytes(config_.number_format));
-  regs_.element_units = ro("element_units", reg::kElementUnits, config_.element_units);
-  regs_.initiation_interval =
-      ro("initiation_interval", reg::kInitiationInterval, config_.initiation_interval);
-  regs_.adder_latency = ro("adder_latency", reg::kAdderLatency, config_.adder_latency_cycles);
-  regs_.banks = ro("banks", reg::kBanks, config_.banks);
-  regs_.point_capacity = ro("point_capacity", reg::kPointCapacity, config_.point_capacity);
-  regs_.element_capacity = ro("element_capacity", reg::kElementCapacity, config_.element_capacity);
-  regs_.material_capacity =
-      ro("material_capacity", reg::kMaterialCapacity, config_.material_capacity);
-  regs_.control =
-      &bank.add({"control", reg::kControl, 4, 0, RegisterAccess::rw, nullptr,
-                 [this](std::uint64_t, std::uint64_t value) -> std::optional<std::uint64_t> {
-                   const std::uint64_t command = value & kCommandMask;
-                   if (busy_ || command < 1 || command > 4)
-                     return std::nullopt;  // misuse: TLM error
-                   if (value & kStart) {
-                     busy_ = true;
-                     done_ = failed_ = false;
-                     start_event_.notify(sc_core::SC_ZERO_TIME);
-                   }
-                   return command;
-                 }});
-  regs_.status =
-      &bank.add({"status", reg::kStatus, 4, 0, RegisterAccess::ro,
-                 [this](std::uint64_t) -> std::uint64_t {
-                   return (busy_ ? kBusy : 0u) | (done_ ? kDone : 0u) | (failed_ ? kError : 0u);
-                 },
-                 nullptr});
-  regs_.error_code = ro("error_code", reg::kErrorCode, 0);
-  regs_.error_index = ro("error_index", reg::kErrorIndex, 0);
-  regs_.error_detail = ro("error_detail", reg::kErrorDetail, 0);
-  regs_.irq_enable =
-      &bank.add({"irq_enable", reg::kIrqEnable, 4, 0, RegisterAccess::rw, nullptr,
-                 [this](std::uint64_t, std::uint64_t value) -> std::optional<std::uint64_t> {
-                   irq_event_.notify(sc_core::SC_ZERO_TIME);
-                   return value & (kIrqDone | kIrqError);
-                 }});
-  regs_.irq_status =
-      &bank.add({"irq_status", reg::kIrqStatus, 4, 0, RegisterAccess::w1c, nullptr,
-                 [this](std::uint64_t, std::uint64_t value) -> std::optional<std::uint64_t> {
-                   irq_event_.notify(sc_core::SC_ZERO_TIME);
-                   return value;
-                 }});
-  regs_.steps = config("steps", reg::kSteps, 4);
-  regs_.flags = config("flags", reg::kFlags, 4);
-  regs_.point_count = config("point_count", reg::kPointCount, 4);
-  regs_.element_count = config("element_count", reg::kElementCount, 4);
-  regs_.probe_count = config("probe_count", reg::kProbeCount, 4);
-  regs_.material_count = config("material_count", reg::kMaterialCount, 4);
-  regs_.step_counter = ro("step_counter", reg::kStepCounter, 0, 8);
-  regs_.error_address = ro("error_address", reg::kErrorAddress, 0, 8);
-  regs_.dt = config("dt", reg::kDt, 8);
-  regs_.min_length = config("min_length", reg::kMinLength, 8);
-  regs_.drive_direction_x = config("drive_direction_x", reg::kDriveDirection, 8);
-  regs_.drive_direction_y = config("drive_direction_y", reg::kDriveDirection + 8, 8);
-  regs_.drive_direction_z = config("drive_direction_z", reg::kDriveDirection + 16, 8);
-  regs_.element_table = config("element_table", reg::kElementTable, 8);
-  regs_.point_table = config("point_table", reg::kPointTable, 8);
-  regs_.state_table = config("state_table", reg::kStateTable, 8);
-  regs_.damper_table = config("damper_table", reg::kDamperTable, 8);
-  regs_.external_table = config("external_table", reg::kExternalTable, 8);
-  regs_.force_table = config("force_table", reg::kForceTable, 8);
-  regs_.damper_rate_table = config("damper_rate_table", reg::kDamperRateTable, 8);
-  regs_.drive_table = config("drive_table", reg::kDriveTable, 8);
-  regs_.probe_list = config("probe_list", reg::kProbeList, 8);
-  regs_.probe_table = config("probe_table", reg::kProbeTable, 8);
-  regs_.material_table = config("material_table", reg::kMaterialTable, 8);
+AcceleratorStats Accelerator::stats() const {
+  AcceleratorStats s = stats_;
+  const DmaEngine::Counters& dma = dma_->counters();
+  s.dma_in = dma.time_in;
+  s.dma_out = dma.time_out;
+  s.dma_bytes_in = dma.bytes_in;
+  s.dma_bytes_out = dma.bytes_out;
+  return s;
 }
 
 void Accelerator::irq_method() {
-  const std::uint64_t pending = regs_.irq_status->value() & regs_.irq_enable->value();
+  const std::uint64_t pending = registers_->irq_status->value() & registers_->irq_enable->value();
   irq.write(pending != 0);
 }
 
@@ -153,29 +86,29 @@ void Accelerator::control_thread() {
     sc_core::wait(start_event_);
     const sc_core::sc_time start = sc_core::sc_time_stamp();
     if (trace_) trace_->set(busy, start, 1);
-    const auto command = static_cast<Command>(regs_.control->value());
+    const auto command = static_cast<Command>(registers_->control->value());
     bool ok = true;
     try {
       execute(command);
     } catch (const CommandFailure& f) {
       ok = false;
-      regs_.error_code->set(static_cast<std::uint64_t>(f.code));
-      regs_.error_index->set(f.index);
-      regs_.error_address->set(f.address);
-      regs_.error_detail->set(f.detail);
+      registers_->error_code->set(static_cast<std::uint64_t>(f.code));
+      registers_->error_index->set(f.index);
+      registers_->error_address->set(f.address);
+      registers_->error_detail->set(f.detail);
     }
     dma_->sync();  // the command ends at the time it has been charged
     if (start < trace_until_)
       phases_.push_back({start, sc_core::sc_time_stamp(), PhaseSpan::command});
     if (trace_) trace_->set(busy, sc_core::sc_time_stamp(), 0);
-    regs_.step_counter->set(step_counter_);
+    registers_->step_counter->set(step_counter_);
     stats_.busy += sc_core::sc_time_stamp() - start;
     ++stats_.commands;
     busy_ = false;
     done_ = ok;
     failed_ = !ok;
-    if (ok) regs_.error_code->set(0);
-    tlmlib::Register& status = *regs_.irq_status;
+    if (ok) registers_->error_code->set(0);
+    tlmlib::Register& status = *registers_->irq_status;
     status.set(status.value() | (ok ? kIrqDone : kIrqError));
     irq_event_.notify(sc_core::SC_ZERO_TIME);
   }
@@ -205,24 +138,17 @@ void Accelerator::note_phase(sc_core::sc_time start, PhaseSpan::Phase phase) {
 }
 
 void Accelerator::dma_read(const char*, std::uint64_t address, std::size_t bytes) {
-  staging_.resize(bytes);
-  if (bytes == 0) return;
   const sc_core::sc_time start = dma_->current_time();
-  const tlmlib::BusResult result = dma_->try_burst_read(address, staging_.data(), bytes);
-  stats_.dma_in += dma_->current_time() - start;
-  note_phase(start, PhaseSpan::dma_in);
+  const tlmlib::BusResult result = dma_->fetch(address, bytes, staging_);
+  if (bytes > 0) note_phase(start, PhaseSpan::dma_in);
   if (!result.ok()) throw CommandFailure{ErrorCode::bus_error, 0, result.address};
-  stats_.dma_bytes_in += bytes;
 }
 
 void Accelerator::dma_write(std::uint64_t address, const std::vector<std::uint8_t>& bytes) {
-  if (bytes.empty()) return;
   const sc_core::sc_time start = dma_->current_time();
-  const tlmlib::BusResult result = dma_->try_burst_write(address, bytes.data(), bytes.size());
-  stats_.dma_out += dma_->current_time() - start;
-  note_phase(start, PhaseSpan::dma_out);
+  const tlmlib::BusResult result = dma_->send(address, bytes);
+  if (!bytes.empty()) note_phase(start, PhaseSpan::dma_out);
   if (!result.ok()) throw CommandFailure{ErrorCode::bus_error, 0, result.address};
-  stats_.dma_bytes_out += bytes.size();
 }
 
 // An element table beyond local memory stays in DRAM: before each force pass the DMA
@@ -236,22 +162,22 @@ void Accelerator::stream_elements_in(bool with_damper) {
   const unsigned rb = real_bytes(config_.number_format);
   const std::size_t elements = datapath_->elements();
   const sc_core::sc_time start = dma_->current_time();
-  const std::uint64_t bytes_before = stats_.dma_bytes_in;
-  dma_read("elements", regs_.element_table->value(), elements * element_record_bytes(rb));
-  if (with_damper) dma_read("damper", regs_.damper_table->value(), elements * rb);
+  const std::uint64_t bytes_before = dma_->counters().bytes_in;
+  dma_read("elements", registers_->element_table->value(), elements * element_record_bytes(rb));
+  if (with_damper) dma_read("damper", registers_->damper_table->value(), elements * rb);
   stats_.stream_in += dma_->current_time() - start;
-  stats_.stream_bytes_in += stats_.dma_bytes_in - bytes_before;
+  stats_.stream_bytes_in += dma_->counters().bytes_in - bytes_before;
   ++stats_.streamed_passes;
 }
 
 void Accelerator::stream_damper_out() {
   if (!streamed_) return;
   const sc_core::sc_time start = dma_->current_time();
-  const std::uint64_t bytes_before = stats_.dma_bytes_out;
+  const std::uint64_t bytes_before = dma_->counters().bytes_out;
   datapath_->store_damper(outgoing_);
-  dma_write(regs_.damper_table->value(), outgoing_);
+  dma_write(registers_->damper_table->value(), outgoing_);
   stats_.stream_out += dma_->current_time() - start;
-  stats_.stream_bytes_out += stats_.dma_bytes_out - bytes_before;
+  stats_.stream_bytes_out += dma_->counters().bytes_out - bytes_before;
 }
 
 void Accelerator::account_force_passes(std::uint64_t passes, bool with_node_update) {
@@ -339,8 +265,10 @@ void Accelerator::charge(std::uint64_t cycles, PhaseSpan::Phase phase) {
 }
 
 void Accelerator::load() {
-  const std::size_t points = regs_.point_count->value(), elements = regs_.element_count->value();
-  const std::size_t probes = regs_.probe_count->value(), materials = regs_.material_count->value();
+  const std::size_t points = registers_->point_count->value(),
+                    elements = registers_->element_count->value();
+  const std::size_t probes = registers_->probe_count->value(),
+                    materials = registers_->material_count->value();
   if (points == 0 || points > config_.point_capacity)
     throw CommandFailure{ErrorCode::bad_configuration, static_cast<std::uint32_t>(points)};
   // A table beyond local memory is streamed, except where nothing could hold it between
@@ -355,19 +283,19 @@ void Accelerator::load() {
   // memories as they were.
   std::vector<std::uint8_t> element_bytes, material_bytes, point_bytes, state_bytes, damper_bytes,
       external_bytes, probe_bytes;
-  dma_read("elements", regs_.element_table->value(), elements * element_record_bytes(rb));
+  dma_read("elements", registers_->element_table->value(), elements * element_record_bytes(rb));
   element_bytes.swap(staging_);
-  dma_read("materials", regs_.material_table->value(), materials * material_record_bytes(rb));
+  dma_read("materials", registers_->material_table->value(), materials * material_record_bytes(rb));
   material_bytes.swap(staging_);
-  dma_read("points", regs_.point_table->value(), points * point_record_bytes(rb));
+  dma_read("points", registers_->point_table->value(), points * point_record_bytes(rb));
   point_bytes.swap(staging_);
-  dma_read("state", regs_.state_table->value(), points * state_record_bytes(rb));
+  dma_read("state", registers_->state_table->value(), points * state_record_bytes(rb));
   state_bytes.swap(staging_);
-  dma_read("damper", regs_.damper_table->value(), elements * rb);
+  dma_read("damper", registers_->damper_table->value(), elements * rb);
   damper_bytes.swap(staging_);
-  dma_read("external", regs_.external_table->value(), points * 3 * rb);
+  dma_read("external", registers_->external_table->value(), points * 3 * rb);
   external_bytes.swap(staging_);
-  dma_read("probe list", regs_.probe_list->value(), probes * 4);
+  dma_read("probe list", registers_->probe_list->value(), probes * 4);
   probe_bytes.swap(staging_);
   for (std::size_t k = 0; k < elements; ++k) {
     const auto e = decode<ElementTableRecord>(element_bytes.data(), k, rb);
@@ -384,11 +312,11 @@ void Accelerator::load() {
   datapath_->load_damper(damper_bytes);
   datapath_->load_external(external_bytes);
   datapath_->load_probe_list(probe_bytes, probes);
-  const double direction[3] = {bits_double(regs_.drive_direction_x->value()),
-                               bits_double(regs_.drive_direction_y->value()),
-                               bits_double(regs_.drive_direction_z->value())};
-  datapath_->set_constants(bits_double(regs_.dt->value()), bits_double(regs_.min_length->value()),
-                           direction);
+  const double direction[3] = {bits_double(registers_->drive_direction_x->value()),
+                               bits_double(registers_->drive_direction_y->value()),
+                               bits_double(registers_->drive_direction_z->value())};
+  datapath_->set_constants(bits_double(registers_->dt->value()),
+                           bits_double(registers_->min_length->value()), direction);
   fail_unless_ok(datapath_->take_ingress_status());
   issue_trace_.clear();
   step_counter_ = 0;
@@ -420,20 +348,20 @@ void Accelerator::step_numbers(std::size_t j, bool driving, const ComputeStatus&
 
 void Accelerator::run_steps() {
   if (!loaded_) throw CommandFailure{ErrorCode::bad_command};
-  const std::size_t steps = regs_.steps->value();
-  const std::uint64_t flags = regs_.flags->value();
+  const std::size_t steps = registers_->steps->value();
+  const std::uint64_t flags = registers_->flags->value();
   const bool driving = flags & kDriveEnable;
   const unsigned rb = real_bytes(config_.number_format);
   if (flags & kExternalDirty) {
-    dma_read("external", regs_.external_table->value(), datapath_->points() * 3 * rb);
+    dma_read("external", registers_->external_table->value(), datapath_->points() * 3 * rb);
     datapath_->load_external(staging_);
     fail_unless_ok(datapath_->take_ingress_status());
-    regs_.flags->set(flags & ~std::uint64_t{kExternalDirty});
+    registers_->flags->set(flags & ~std::uint64_t{kExternalDirty});
   }
   if (driving && steps > config_.drive_capacity_steps)
     throw CommandFailure{ErrorCode::bad_configuration, static_cast<std::uint32_t>(steps)};
   if (driving) {
-    dma_read("drive", regs_.drive_table->value(), steps * drive_record_bytes(rb));
+    dma_read("drive", registers_->drive_table->value(), steps * drive_record_bytes(rb));
     datapath_->load_drive(staging_, steps);
     fail_unless_ok(datapath_->take_ingress_status());
   }
@@ -447,7 +375,7 @@ void Accelerator::run_steps() {
     }
     charge_streaming_run(steps);
     datapath_->store_probe(outgoing_);
-    dma_write(regs_.probe_table->value(), outgoing_);
+    dma_write(registers_->probe_table->value(), outgoing_);
     return;
   }
   if (compute_) {
@@ -466,7 +394,7 @@ void Accelerator::run_steps() {
       if (observer_) observer_(step_counter_, datapath_->view());
     }
     datapath_->store_probe(outgoing_);
-    dma_write(regs_.probe_table->value(), outgoing_);
+    dma_write(registers_->probe_table->value(), outgoing_);
     return;
   }
   if (streamed_) {
@@ -484,7 +412,7 @@ void Accelerator::run_steps() {
       if (observer_) observer_(step_counter_, datapath_->view());
     }
     datapath_->store_probe(outgoing_);
-    dma_write(regs_.probe_table->value(), outgoing_);
+    dma_write(registers_->probe_table->value(), outgoing_);
     return;
   }
   for (std::size_t j = 0; j < steps; ++j) {
@@ -510,16 +438,16 @@ void Accelerator::run_steps() {
   stats_.steps += n;
   account_force_passes(n, true);
   datapath_->store_probe(outgoing_);
-  dma_write(regs_.probe_table->value(), outgoing_);
+  dma_write(registers_->probe_table->value(), outgoing_);
 }
 
 void Accelerator::evaluate() {
   if (!loaded_) throw CommandFailure{ErrorCode::bad_command};
   const unsigned rb = real_bytes(config_.number_format);
   std::vector<std::uint8_t> state_bytes;
-  dma_read("state", regs_.state_table->value(), datapath_->points() * state_record_bytes(rb));
+  dma_read("state", registers_->state_table->value(), datapath_->points() * state_record_bytes(rb));
   state_bytes.swap(staging_);
-  dma_read("damper", regs_.damper_table->value(), datapath_->elements() * rb);
+  dma_read("damper", registers_->damper_table->value(), datapath_->elements() * rb);
   datapath_->load_state(state_bytes);
   datapath_->load_damper(staging_);
   fail_unless_ok(datapath_->take_ingress_status());
@@ -535,17 +463,17 @@ void Accelerator::evaluate() {
     account_force_passes(1, false);
   }
   datapath_->store_forces(outgoing_);
-  dma_write(regs_.force_table->value(), outgoing_);
+  dma_write(registers_->force_table->value(), outgoing_);
   datapath_->store_damper_rate(outgoing_);
-  dma_write(regs_.damper_rate_table->value(), outgoing_);
+  dma_write(registers_->damper_rate_table->value(), outgoing_);
 }
 
 void Accelerator::store() {
   if (!loaded_) throw CommandFailure{ErrorCode::bad_command};
   datapath_->store_state(outgoing_);
-  dma_write(regs_.state_table->value(), outgoing_);
+  dma_write(registers_->state_table->value(), outgoing_);
   datapath_->store_damper(outgoing_);
-  dma_write(regs_.damper_table->value(), outgoing_);
+  dma_write(registers_->damper_table->value(), outgoing_);
 }
 
 }  // namespace rheosim::hw

@@ -9,12 +9,13 @@
 #include <systemc>
 
 #include "hw/accelerator_config.hpp"
+#include "hw/control/controller.hpp"
+#include "hw/control/dma_engine.hpp"
+#include "hw/control/register_block.hpp"
 #include "hw/datapath/datapath.hpp"
 #include "hw/structural/structural_model.hpp"
 #include "hw/timing/step_timing.hpp"
 #include "hw/timing/streaming_timing.hpp"
-#include "tlm/initiator.hpp"
-#include "tlm/register_bank.hpp"
 
 namespace rheosim::hw {
 
@@ -48,22 +49,6 @@ struct PhaseSpan {
   Phase phase;
 };
 
-// The controller: takes each command the registers start and sequences it through the DMA
-// engine and the compute side (the accelerator's command loop runs in its thread).
-class Controller : public sc_core::sc_module {
- public:
-  Controller(const sc_core::sc_module_name& name, std::function<void()> command_loop)
-      : sc_module(name), command_loop_(std::move(command_loop)) {
-    SC_HAS_PROCESS(Controller);
-    SC_THREAD(run);
-  }
-  const char* kind() const override { return "Controller"; }
-
- private:
-  void run() { command_loop_(); }
-  std::function<void()> command_loop_;
-};
-
 // The accelerator: control and status registers, a DMA engine, local memories and the
 // datapath (element circuits, accumulation fabric, node-update unit), and an interrupt line.
 // Commands and registers are defined in sw/device/device_abi.hpp. With the analytic model
@@ -73,8 +58,8 @@ class Controller : public sc_core::sc_module {
 class Accelerator : public sc_core::sc_module {
   // First, so that the socket references below can bind to the children.
   AcceleratorConfig config_;
-  std::unique_ptr<tlmlib::RegisterBank> registers_;
-  std::unique_ptr<tlmlib::Initiator> dma_;
+  std::unique_ptr<RegisterBlock> registers_;
+  std::unique_ptr<DmaEngine> dma_;
 
  public:
   // The register target socket, the DMA master socket and the interrupt line.
@@ -87,11 +72,11 @@ class Accelerator : public sc_core::sc_module {
   ~Accelerator() override;
   const char* kind() const override { return "Accelerator"; }
 
-  tlmlib::RegisterBank& registers() { return *registers_; }
-  tlmlib::Initiator& dma() { return *dma_; }
+  RegisterBlock& registers() { return *registers_; }
+  DmaEngine& dma() { return *dma_; }
 
   const AcceleratorConfig& config() const { return config_; }
-  const AcceleratorStats& stats() const { return stats_; }
+  AcceleratorStats stats() const;
   // The loaded element table did not fit local memory and is streamed from DRAM each pass.
   bool element_table_streamed() const { return streamed_; }
   // Fixed point: saturated results so far, per signal class (zero for float formats).
@@ -117,9 +102,8 @@ class Accelerator : public sc_core::sc_module {
   tlmlib::TraceSignal busy{"busy"};
 
  private:
-  void build_registers();  // fills regs_
-  std::optional<std::uint64_t> unless_busy(std::uint64_t old_value, std::uint64_t new_value) const;
   void control_thread();  // the controller's command loop
+  void start_command();   // CONTROL written with START: the controller takes the command
   void irq_method();
   void execute(device::Command command);
   void load();
@@ -137,52 +121,6 @@ class Accelerator : public sc_core::sc_module {
   void step_numbers(std::size_t j, bool driving, const ComputeStatus& forces);
   std::uint64_t structural_node_update();
   void note_phase(sc_core::sc_time start, PhaseSpan::Phase phase);
-
-  // Every register, as the register block holds it (device_abi.hpp has the map): the model
-  // reads and sets them through these, never by name.
-  struct DeviceRegisters {
-    tlmlib::Register* id = nullptr;
-    tlmlib::Register* format = nullptr;
-    tlmlib::Register* element_units = nullptr;
-    tlmlib::Register* initiation_interval = nullptr;
-    tlmlib::Register* adder_latency = nullptr;
-    tlmlib::Register* banks = nullptr;
-    tlmlib::Register* point_capacity = nullptr;
-    tlmlib::Register* element_capacity = nullptr;
-    tlmlib::Register* material_capacity = nullptr;
-    tlmlib::Register* error_code = nullptr;
-    tlmlib::Register* error_index = nullptr;
-    tlmlib::Register* error_detail = nullptr;
-    tlmlib::Register* steps = nullptr;
-    tlmlib::Register* flags = nullptr;
-    tlmlib::Register* point_count = nullptr;
-    tlmlib::Register* element_count = nullptr;
-    tlmlib::Register* probe_count = nullptr;
-    tlmlib::Register* material_count = nullptr;
-    tlmlib::Register* step_counter = nullptr;
-    tlmlib::Register* error_address = nullptr;
-    tlmlib::Register* dt = nullptr;
-    tlmlib::Register* min_length = nullptr;
-    tlmlib::Register* drive_direction_x = nullptr;
-    tlmlib::Register* drive_direction_y = nullptr;
-    tlmlib::Register* drive_direction_z = nullptr;
-    tlmlib::Register* element_table = nullptr;
-    tlmlib::Register* point_table = nullptr;
-    tlmlib::Register* state_table = nullptr;
-    tlmlib::Register* damper_table = nullptr;
-    tlmlib::Register* external_table = nullptr;
-    tlmlib::Register* force_table = nullptr;
-    tlmlib::Register* damper_rate_table = nullptr;
-    tlmlib::Register* drive_table = nullptr;
-    tlmlib::Register* probe_list = nullptr;
-    tlmlib::Register* probe_table = nullptr;
-    tlmlib::Register* material_table = nullptr;
-    tlmlib::Register* control = nullptr;
-    tlmlib::Register* status = nullptr;
-    tlmlib::Register* irq_enable = nullptr;
-    tlmlib::Register* irq_status = nullptr;
-  };
-  DeviceRegisters regs_;
 
   sc_core::sc_time period_;
   std::unique_ptr<Datapath> datapath_;

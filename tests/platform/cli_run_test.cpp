@@ -218,7 +218,7 @@ TEST(CliRun, PrintHierarchyShowsTheStructuralModulesAndDoesNotSimulate) {
   EXPECT_EQ(count_kind(lines, "AccumulatorBank"), 9u) << r.output;
   for (const char* kind :
        {"AccumulationFabric", "IssueStage", "PointMemory", "NodeUpdateUnit", "ClockDomain",
-        "HostCpu", "Interconnect", "RegisterBank", "Accelerator", "Controller"})
+        "HostCpu", "Interconnect", "RegisterBlock", "DmaEngine", "Accelerator", "Controller"})
     EXPECT_EQ(count_kind(lines, kind), 1u) << kind << "\n" << r.output;
   // Hierarchical names: the units are inside the accelerator's compute engine, the bus and
   // the host at the SoC's top.
@@ -230,8 +230,8 @@ TEST(CliRun, PrintHierarchyShowsTheStructuralModulesAndDoesNotSimulate) {
   EXPECT_TRUE(has("soc.bus", "Interconnect")) << r.output;
   EXPECT_TRUE(has("soc.host", "HostCpu")) << r.output;
   EXPECT_TRUE(has("soc.accelerator.controller", "Controller")) << r.output;
-  EXPECT_TRUE(has("soc.accelerator.dma", "Initiator")) << r.output;
-  EXPECT_TRUE(has("soc.accelerator.registers", "RegisterBank")) << r.output;
+  EXPECT_TRUE(has("soc.accelerator.dma", "DmaEngine")) << r.output;
+  EXPECT_TRUE(has("soc.accelerator.registers", "RegisterBlock")) << r.output;
   // Nothing ran: no report, no outputs.
   EXPECT_FALSE(std::filesystem::exists(out + "/report.json"));
 }

@@ -1,0 +1,53 @@
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include <systemc>
+
+#include "tlm/initiator.hpp"
+
+namespace rheosim::hw {
+
+// The accelerator's DMA engine: the bus master that moves tables between DRAM and the local
+// memories in bursts of at most accelerator.dma_burst_bytes, on the accelerator's side of the
+// temporal decoupling, counting the time and the bytes of each direction.
+class DmaEngine : public tlmlib::Initiator {
+ public:
+  DmaEngine(const sc_core::sc_module_name& name, const tlmlib::InitiatorConfig& config)
+      : Initiator(name, config) {}
+  const char* kind() const override { return "DmaEngine"; }
+
+  struct Counters {
+    sc_core::sc_time time_in, time_out;  // bus and DRAM time, waits for the bus included
+    std::uint64_t bytes_in = 0, bytes_out = 0;
+  };
+
+  // Reads `bytes` at `address` into `into` (resized). A failed transfer names its chunk, and
+  // what `into` holds then must not be used; its bytes are not counted.
+  tlmlib::BusResult fetch(std::uint64_t address, std::size_t bytes,
+                          std::vector<std::uint8_t>& into) {
+    into.resize(bytes);
+    if (bytes == 0) return {};
+    const sc_core::sc_time start = current_time();
+    const tlmlib::BusResult result = try_burst_read(address, into.data(), bytes);
+    counters_.time_in += current_time() - start;
+    if (result.ok()) counters_.bytes_in += bytes;
+    return result;
+  }
+  tlmlib::BusResult send(std::uint64_t address, const std::vector<std::uint8_t>& bytes) {
+    if (bytes.empty()) return {};
+    const sc_core::sc_time start = current_time();
+    const tlmlib::BusResult result = try_burst_write(address, bytes.data(), bytes.size());
+    counters_.time_out += current_time() - start;
+    if (result.ok()) counters_.bytes_out += bytes.size();
+    return result;
+  }
+  const Counters& counters() const { return counters_; }
+
+ private:
+  Counters counters_;
+};
+
+}  // namespace rheosim::hw
