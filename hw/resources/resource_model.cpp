@@ -313,12 +313,14 @@ ResourceEstimate estimate_resources(const AcceleratorConfig& c, const ObjectSize
     e.memories.ff +=
         (N * point_bits + K * element_bits) * (fixed ? t.fixed_point.register_ff_per_bit : 1.0);
   } else {
-    const double element_word = 96.0 + word.damper_length;     // start, end, material, L
-    memory(K * element_word, 1, 2, element_word);              // element table
-    memory(K * word.damper_length, 1, 2, word.damper_length);  // D
-    memory(K * word.damper_rate, 1, 2, word.damper_rate);      // dD/dt
-    const double copies = std::ceil(read_ports / 2.0);         // dual-port blocks
-    memory(N * state_bits, copies, read_ports, state_bits);    // x, v for the circuits
+    // A table beyond element_capacity is streamed from DRAM: local memory holds the capacity.
+    const double local_k = std::min(K, static_cast<double>(c.element_capacity));
+    const double element_word = 96.0 + word.damper_length;           // start, end, material, L
+    memory(local_k * element_word, 1, 2, element_word);              // element table
+    memory(local_k * word.damper_length, 1, 2, word.damper_length);  // D
+    memory(local_k * word.damper_rate, 1, 2, word.damper_rate);      // dD/dt
+    const double copies = std::ceil(read_ports / 2.0);               // dual-port blocks
+    memory(N * state_bits, copies, read_ports, state_bits);          // x, v for the circuits
     const double banks = c.banks;
     for (std::uint32_t b = 0; b < c.banks; ++b)
       memory(std::ceil(N / banks) * 3.0 * word.force_sum, 1, 2, 3.0 * word.force_sum);

@@ -2,6 +2,7 @@
 // plots, the feasibility search, and the resource estimate.
 
 #include <chrono>
+#include <cmath>
 #include <csignal>
 #include <filesystem>
 #include <fstream>
@@ -397,6 +398,30 @@ TEST(Sweep, TheMeshAgainstLatticeSweepComparesBothObjects) {
   // The mesh's spread of degrees reaches 22; the lattice's stops at 18.
   column("object.degree_histogram.22");
   column("object.degree_histogram.18");
+}
+
+TEST(Resources, AStreamedElementTableChargesOnlyTheLocalCapacity) {
+  // Beyond element_capacity the table is streamed from DRAM each pass: its three local
+  // memories (records of start, end, material and L; D; dD/dt, float64 words of 160, 64 and
+  // 64 bits) hold the capacity, so they shrink by the blocks of the difference and nothing
+  // else changes.
+  const hw::CostTable costs = hw::CostTable::builtin();
+  const hw::ObjectSize size{8000, 66120, 1, 18, 0};
+  hw::AcceleratorConfig c;
+  const hw::ResourceEstimate whole = hw::estimate_resources(c, size, costs);
+  c.element_capacity = 1000;
+  const hw::ResourceEstimate streamed = hw::estimate_resources(c, size, costs);
+  const double b = costs.block_bits;
+  auto blocks = [&](double elements) {
+    return std::ceil(elements * 160 / b) + 2 * std::ceil(elements * 64 / b);
+  };
+  EXPECT_DOUBLE_EQ(whole.memories.block_ram_bits - streamed.memories.block_ram_bits,
+                   (blocks(66120) - blocks(1000)) * b);
+  EXPECT_EQ(whole.total.dsp, streamed.total.dsp);
+  // A capacity above the table's size changes nothing.
+  c.element_capacity = 70000;
+  EXPECT_EQ(hw::estimate_resources(c, size, costs).memories.block_ram_bits,
+            whole.memories.block_ram_bits);
 }
 
 TEST(Resources, EstimateGrowsWithUnitsAndWordLength) {
