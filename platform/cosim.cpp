@@ -124,6 +124,9 @@ struct Snapshot {
   double t_s = 0.0;
   hw::AcceleratorStats accelerator;
   tlmlib::InterconnectStats bus;
+  // Wall clock, and the lock-step golden model's share of it so far.
+  std::chrono::steady_clock::time_point wall{};
+  double golden_s = 0.0;
 };
 
 nlohmann::json accelerator_settings(const PlatformConfig& c) {
@@ -213,7 +216,8 @@ class CosimHarness {
       failure = "the host program did not finish: it waits for an interrupt that never came";
     if (failure.empty() && !result_.ok) failure = result_.error;
     progress_.finish(result_.steps_done);
-    wall_s_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start_).count();
+    wall_end_ = std::chrono::steady_clock::now();
+    wall_s_ = std::chrono::duration<double>(wall_end_ - wall_start_).count();
     return failure;
   }
 
@@ -284,8 +288,12 @@ class CosimHarness {
     // The figures per step cover the stepping only: set-up (tables to DRAM, LOAD) before the
     // "steps" mark and read-back after "finish" are reported apart.
     soc_.host.set_phase_observer([this](const std::string& phase) {
-      Snapshot s{true, sc_core::sc_time_stamp().to_seconds(), soc_.accelerator.stats(),
-                 soc_.bus.stats()};
+      Snapshot s{true,
+                 sc_core::sc_time_stamp().to_seconds(),
+                 soc_.accelerator.stats(),
+                 soc_.bus.stats(),
+                 std::chrono::steady_clock::now(),
+                 checker_ ? checker_->golden_seconds() : 0.0};
       if (phase == "steps") at_steps_ = s;
       if (phase == "finish") at_finish_ = s;
     });
@@ -315,6 +323,7 @@ class CosimHarness {
   HostStepObserver host_observer_;
   Snapshot at_steps_, at_finish_;
   HostRunResult result_;
+  std::chrono::steady_clock::time_point wall_end_;
   double wall_s_ = 0.0;
 };
 
@@ -430,6 +439,7 @@ nlohmann::json to_json(const WallFigures& w) {
           {"threads", w.threads},
           {"steps_per_s", w.steps_per_s},
           {"cosim_seconds_per_step", w.cosim_seconds_per_step},
+          {"setup_seconds", w.setup_seconds},
           {"golden_seconds", w.golden_seconds},
           {"golden_seconds_per_step", w.golden_seconds_per_step},
           {"cosim_to_golden_ratio", w.cosim_to_golden_ratio},
@@ -457,10 +467,15 @@ CosimResult CosimHarness::report(const std::string& failure,
   out.error_step = result_.error_step;
 
   // --- timing from the modelled run, over the stepping window
-  const Snapshot at_end{true, sc_core::sc_time_stamp().to_seconds(), soc_.accelerator.stats(),
-                        soc_.bus.stats()};
+  const Snapshot at_end{true,
+                        sc_core::sc_time_stamp().to_seconds(),
+                        soc_.accelerator.stats(),
+                        soc_.bus.stats(),
+                        wall_end_,
+                        checker_ ? checker_->golden_seconds() : 0.0};
   const Snapshot at_finish = at_finish_.taken ? at_finish_ : at_end;  // stopped early
-  const Snapshot at_start = at_steps_.taken ? at_steps_ : Snapshot{true, 0.0, {}, {}};
+  const Snapshot at_start =
+      at_steps_.taken ? at_steps_ : Snapshot{true, 0.0, {}, {}, wall_start_, 0.0};
   const hw::AcceleratorStats st = since(at_finish.accelerator, at_start.accelerator);
   const double clock = config.accelerator.clock_hz;
   const double done_steps = static_cast<double>(std::max<std::int64_t>(1, result_.steps_done));
@@ -520,11 +535,18 @@ CosimResult CosimHarness::report(const std::string& failure,
   }
   const double cosim_only = wall_s_ - (checker_ ? w.golden_seconds : 0.0);
   w.steps_per_s = wall_s_ > 0 ? done_steps / wall_s_ : 0.0;
-  w.cosim_seconds_per_step = cosim_only / done_steps;
+  // Per step, over the stepping window alone, as the golden model's figure is: set-up
+  // (elaboration, the host's schedule, the tables, LOAD) and read-back are a fixed cost apart.
+  const double stepping_wall_s =
+      std::chrono::duration<double>(at_finish.wall - at_start.wall).count();
+  const double stepping_golden_s = at_finish.golden_s - at_start.golden_s;
+  w.setup_seconds = std::max(0.0, wall_s_ - stepping_wall_s);
+  w.cosim_seconds_per_step = std::max(0.0, stepping_wall_s - stepping_golden_s) / done_steps;
   w.cosim_to_golden_ratio =
-      w.golden_seconds_per_step > 0 ? cosim_only / done_steps / w.golden_seconds_per_step : 0.0;
-  w.total_to_golden_ratio =
-      w.golden_seconds_per_step > 0 ? wall_s_ / done_steps / w.golden_seconds_per_step : 0.0;
+      w.golden_seconds_per_step > 0 ? w.cosim_seconds_per_step / w.golden_seconds_per_step : 0.0;
+  w.total_to_golden_ratio = w.golden_seconds_per_step > 0
+                                ? stepping_wall_s / done_steps / w.golden_seconds_per_step
+                                : 0.0;
   w.simulated_cycles_per_s = cosim_only > 0 ? at_end.t_s * clock / cosim_only : 0.0;
   t.speedup_vs_golden_cpu =
       t.step_latency_s > 0 ? w.golden_seconds_per_step / t.step_latency_s : 0.0;

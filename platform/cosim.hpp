@@ -81,6 +81,7 @@ struct WallFigures {
   double seconds = 0;
   unsigned threads = 1;
   double steps_per_s = 0, cosim_seconds_per_step = 0;
+  double setup_seconds = 0;  // outside the stepping window: elaboration, set-up, read-back
   double golden_seconds = 0, golden_seconds_per_step = 0;
   double cosim_to_golden_ratio = 0, total_to_golden_ratio = 0;
   bool golden_in_lockstep = false;
