@@ -50,41 +50,77 @@ bool LockstepChecker::advance(std::int64_t steps_done) {
 }
 
 void LockstepChecker::compare(const double* x, const double* v, const double* force,
-                              const std::vector<double>& damper_length, std::int64_t step) {
+                              const double* damper_length, const std::uint32_t* order,
+                              std::int64_t step) {
   const std::size_t n3 = 3 * golden_.positions().size();
   const double* gx = golden_.positions().front().data();
   const double* gv = golden_.velocities().front().data();
   const double* gf = golden_.internal_forces().front().data();
   const std::vector<double>& gd = golden_.damper_lengths();
-  // Vec3 arrays are contiguous triples of doubles, as the device's flat arrays are.
-  const bool same = std::memcmp(x, gx, n3 * sizeof(double)) == 0 &&
-                    std::memcmp(v, gv, n3 * sizeof(double)) == 0 &&
-                    std::memcmp(force, gf, n3 * sizeof(double)) == 0 &&
-                    std::memcmp(damper_length.data(), gd.data(), gd.size() * sizeof(double)) == 0;
+  const std::size_t elements = gd.size();
   ++summary_.checks;
+  // This step's golden forces count in the scale their errors are judged by.
+  double force_scale_N = force_scale_N_;  // a local: the loop keeps it in a register
+  for (std::size_t j = 0; j < n3; ++j)
+    force_scale_N = std::max(force_scale_N, std::abs(gf[j]));
+  force_scale_N_ = force_scale_N;
+  // One pass over the points and one over the elements, every check a step: the largest
+  // errors, whether any bits differ, and whether any value is beyond the limits (which
+  // check_limits() then names).
+  const NumericsLimits& limits = summary_.limits;
+  double position_error = 0.0, velocity_error = 0.0, force_error = 0.0, damper_error = 0.0;
+  bool beyond = false;
+  const bool points_same = std::memcmp(x, gx, n3 * sizeof(double)) == 0 &&
+                           std::memcmp(v, gv, n3 * sizeof(double)) == 0 &&
+                           std::memcmp(force, gf, n3 * sizeof(double)) == 0;
+  if (!points_same) {
+    for (std::size_t j = 0; j < n3; ++j) {
+      const double dx = std::abs(x[j] - gx[j]), dv = std::abs(v[j] - gv[j]);
+      const double df = std::abs(force[j] - gf[j]);
+      position_error = std::max(position_error, dx);
+      velocity_error = std::max(velocity_error, dv);
+      force_error = std::max(force_error, df);
+      // Exactly as check_limits() judges (a NaN is beyond).
+      beyond |= !(dx <= limits.position_m) ||
+                (force_scale_N_ > 0.0 && !(df / force_scale_N_ <= limits.force_rel));
+    }
+  }
+  // Any bit that differs stays set in damper_bits.
+  std::uint64_t damper_bits = 0;
+  for (std::size_t pos = 0; pos < elements; ++pos) {
+    const double device = damper_length[pos], golden = gd[order ? order[pos] : pos];
+    std::uint64_t a, b;
+    std::memcpy(&a, &device, sizeof a);
+    std::memcpy(&b, &golden, sizeof b);
+    damper_bits |= a ^ b;
+    damper_error = std::max(damper_error, std::abs(device - golden));
+  }
+  const bool same = points_same && damper_bits == 0;
   if (!same && summary_.bit_exact) {
     summary_.bit_exact = false;
     summary_.first_difference_step = step;
   }
-  for (std::size_t j = 0; j < n3; ++j)
-    force_scale_N_ = std::max(force_scale_N_, std::abs(gf[j]));
   if (same) return;
-  double force_error = 0.0;
-  for (std::size_t j = 0; j < n3; ++j) {
-    summary_.max_abs_position_error_m =
-        std::max(summary_.max_abs_position_error_m, std::abs(x[j] - gx[j]));
-    summary_.max_abs_velocity_error_m_per_s =
-        std::max(summary_.max_abs_velocity_error_m_per_s, std::abs(v[j] - gv[j]));
-    force_error = std::max(force_error, std::abs(force[j] - gf[j]));
-  }
-  for (std::size_t k = 0; k < gd.size(); ++k)
-    summary_.max_abs_damper_length_error_m =
-        std::max(summary_.max_abs_damper_length_error_m, std::abs(damper_length[k] - gd[k]));
+  beyond |= limits.bit_exact;
+  summary_.max_abs_position_error_m = std::max(summary_.max_abs_position_error_m, position_error);
+  summary_.max_abs_velocity_error_m_per_s =
+      std::max(summary_.max_abs_velocity_error_m_per_s, velocity_error);
+  summary_.max_abs_damper_length_error_m =
+      std::max(summary_.max_abs_damper_length_error_m, damper_error);
   summary_.max_abs_force_error_N = std::max(summary_.max_abs_force_error_N, force_error);
   if (force_scale_N_ > 0.0)
     summary_.max_rel_force_error =
         std::max(summary_.max_rel_force_error, force_error / force_scale_N_);
-  if (summary_.within_tolerance) check_limits(x, v, force, damper_length, step);
+  if (!summary_.within_tolerance || !beyond) return;
+  // Rare (once a run at most): the values in the scenario's numbering, to name the first.
+  if (order) {
+    damper_scenario_order_.resize(elements);
+    for (std::size_t pos = 0; pos < elements; ++pos)
+      damper_scenario_order_[order[pos]] = damper_length[pos];
+  } else {
+    damper_scenario_order_.assign(damper_length, damper_length + elements);
+  }
+  check_limits(x, v, force, damper_scenario_order_, step);
 }
 
 namespace {
@@ -154,17 +190,15 @@ void LockstepChecker::check_limits(const double* x, const double* v, const doubl
 void LockstepChecker::after_device_step(std::int64_t steps_done, const hw::DatapathView& view,
                                         const std::vector<std::uint32_t>& order) {
   if (!advance(steps_done)) return;
-  damper_scenario_order_.resize(order.size());
-  for (std::size_t pos = 0; pos < order.size(); ++pos)
-    damper_scenario_order_[order[pos]] = (*view.damper_length)[pos];
-  compare(view.x->data(), view.v->data(), view.force->data(), damper_scenario_order_, steps_done);
+  compare(view.x->data(), view.v->data(), view.force->data(), view.damper_length->data(),
+          order.data(), steps_done);
 }
 
 void LockstepChecker::after_host_step(std::int64_t steps_done, const MotionState& state,
                                       const Rates& rates) {
   if (!advance(steps_done)) return;
   compare(state.x.front().data(), state.v.front().data(), rates.force.front().data(),
-          state.damper_length, steps_done);
+          state.damper_length.data(), nullptr, steps_done);
 }
 
 double measure_golden_seconds_per_step(const Scenario& scenario, std::int64_t max_steps,

@@ -59,8 +59,9 @@ class LockstepChecker {
 
  private:
   bool advance(std::int64_t steps_done);  // false when no comparison is due
-  void compare(const double* x, const double* v, const double* force,
-               const std::vector<double>& damper_length, std::int64_t step);
+  // damper_length[pos] is element order[pos]'s (order nullptr: the scenario's numbering).
+  void compare(const double* x, const double* v, const double* force, const double* damper_length,
+               const std::uint32_t* order, std::int64_t step);
   // Records the first value of this check beyond the limits, if there is one.
   void check_limits(const double* x, const double* v, const double* force,
                     const std::vector<double>& damper_length, std::int64_t step);

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <numeric>
 #include <thread>
 
 #include <gtest/gtest.h>
@@ -15,6 +16,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include "hw/datapath/datapath.hpp"
 #include "platform/explore/plots.hpp"
 #include "platform/explore/regression_suite.hpp"
 #include "platform/lockstep_checker.hpp"
@@ -324,6 +326,60 @@ xmlNode* first_child(xmlNode* node, const char* name) {
   for (xmlNode* c = node->children; c; c = c->next)
     if (c->type == XML_ELEMENT_NODE && xmlStrcmp(c->name, BAD_CAST name) == 0) return c;
   return nullptr;
+}
+
+// The device's damper lengths arrive in its table order, not the scenario's: each is compared
+// with the golden model's same element. One ulp in one element's D fails a bit-exact check
+// naming that element; an offset is the reported largest D error, exactly.
+TEST(Tolerance, DamperLengthsAreComparedElementByElementInTheDevicesOrder) {
+  const nlohmann::json doc = small_scenario();
+  const ConfigObject root(doc, "");
+  const Scenario scenario = read_scenario(root);
+  const std::size_t elements = scenario.object.element_count();
+  ASSERT_GT(elements, 10u);
+  std::vector<std::uint32_t> order(elements);  // table position -> scenario element
+  for (std::size_t p = 0; p < elements; ++p)
+    order[p] = static_cast<std::uint32_t>((p * 7 + 3) % elements);
+  ASSERT_EQ(std::gcd(std::size_t{7}, elements), 1u) << "order must be a permutation";
+  const std::uint32_t changed = 5;
+  const std::size_t changed_at =
+      static_cast<std::size_t>(std::find(order.begin(), order.end(), changed) - order.begin());
+  for (const bool bit_exact : {true, false}) {
+    platform::NumericsLimits limits;
+    limits.bit_exact = bit_exact;
+    limits.position_m = 1.0, limits.force_rel = 1.0;
+    platform::LockstepChecker checker(scenario, 1, 1, limits);
+    GoldenModel golden(scenario);
+    double offset_m = 0.0;
+    for (std::int64_t step = 1; step <= 3; ++step) {
+      golden.step();
+      const MotionState& state = golden.state();
+      std::vector<double> x, v, force, damper(elements), rate(elements, 0.0);
+      for (std::size_t i = 0; i < state.x.size(); ++i)
+        for (int c = 0; c < 3; ++c) {
+          x.push_back(state.x[i][c]);
+          v.push_back(state.v[i][c]);
+          force.push_back(golden.rates().force[i][c]);
+        }
+      for (std::size_t p = 0; p < elements; ++p)
+        damper[p] = state.damper_length[order[p]];
+      if (step == 2) {
+        const double d = damper[changed_at];
+        damper[changed_at] = bit_exact ? std::nextafter(d, 1.0) : d + 1e-9;
+        offset_m = std::abs(damper[changed_at] - d);
+      }
+      checker.after_device_step(step, hw::DatapathView{&x, &v, &damper, &force, &rate}, order);
+      EXPECT_EQ(checker.summary().within_tolerance, !bit_exact || step < 2) << step;
+      EXPECT_EQ(checker.summary().bit_exact, step < 2) << step;
+    }
+    const platform::NumericsSummary& summary = checker.summary();
+    EXPECT_EQ(summary.max_abs_damper_length_error_m, offset_m) << bit_exact;
+    EXPECT_EQ(summary.max_abs_position_error_m, 0.0) << bit_exact;
+    if (bit_exact)
+      EXPECT_EQ(summary.tolerance_failure.rfind("step 2, element 5 damper_length: accelerator ", 0),
+                0u)
+          << summary.tolerance_failure;
+  }
 }
 
 TEST(Junit, ParsesAsXmlWithTheRightCountsAndEveryNameIntact) {
