@@ -31,6 +31,7 @@ class LocalDatapath final : public Datapath {
 
   void load_elements(const std::vector<std::uint8_t>& bytes, std::size_t count) override {
     engine_.reset();
+    advanced_ = false;
     elements_.resize(count);
     for (std::size_t k = 0; k < count; ++k) {
       const auto r = decode<ElementTableRecord>(bytes.data(), k, kReal);
@@ -72,6 +73,7 @@ class LocalDatapath final : public Datapath {
   }
 
   void load_state(const std::vector<std::uint8_t>& bytes) override {
+    advanced_ = false;
     for (std::size_t i = 0; i < points_; ++i) {
       const auto r = decode<StateRecord>(bytes.data(), i, kReal);
       for (int c = 0; c < 3; ++c) {
@@ -80,7 +82,10 @@ class LocalDatapath final : public Datapath {
       }
     }
   }
-  void load_damper(const std::vector<std::uint8_t>& bytes) override { unpack(bytes, damper_); }
+  void load_damper(const std::vector<std::uint8_t>& bytes) override {
+    unpack(bytes, damper_);
+    advanced_ = false;
+  }
   void load_external(const std::vector<std::uint8_t>& bytes) override { unpack(bytes, ext_); }
   void load_probe_list(const std::vector<std::uint8_t>& bytes, std::size_t count) override {
     probe_points_.resize(count);
@@ -98,6 +103,7 @@ class LocalDatapath final : public Datapath {
     }
   }
   void set_constants(double dt_s, double min_length_m, const double direction[3]) override {
+    advanced_ = false;
     dt_ = static_cast<Real>(dt_s);
     min_length_ = static_cast<Real>(min_length_m);
     for (int c = 0; c < 3; ++c)
@@ -105,16 +111,23 @@ class LocalDatapath final : public Datapath {
   }
 
   ComputeStatus force_pass() override {
-    std::fill(force_.begin(), force_.end(), Real(0));
     PassExtremesT<Real> seen;
     const std::size_t count = elements_.size();
+    advanced_ = false;
     if constexpr (std::is_same_v<Real, double>) {
       // In double precision the golden model's engine computes the element circuits and the
-      // fabric's per-point sums: the same bits as the loops below, in a fraction of the time.
+      // fabric's per-point sums (every point's): the same bits as the loops below, in a
+      // fraction of the time. It also forms D + dt Ddot on its threads, for the node update
+      // that follows a RUN's pass (EVALUATE leaves it unused).
       if (!engine_) engine_ = make_engine();
+      damper_next_.resize(count);
+      ForceEngine::DamperAdvance advance{dt_, damper_next_.data(), 0.0};
       seen = engine_->evaluate(x_.data(), v_.data(), damper_.data(), force_.data(),
-                               damper_rate_.data());
+                               damper_rate_.data(), &advance);
+      advanced_ = true;
+      advanced_sum_ = advance.sum;
     } else if (fabric_ == Fabric::banked || tree_ == AdderTree::chain) {
+      std::fill(force_.begin(), force_.end(), Real(0));
       // Each point's sum is built in table order from +0: the banked fabric's read-modify-
       // write adders (hazards only delay an update, never reorder it) and the spatial chain.
       seen = scatter_element_forces(elements_.data(), count, materials_.data(), x_.data(),
@@ -122,6 +135,7 @@ class LocalDatapath final : public Datapath {
     } else {
       // Spatial balanced trees: every circuit's output, then per point a pairwise tree over
       // its terms in table order.
+      std::fill(force_.begin(), force_.end(), Real(0));
       terms_.resize(3 * count);
       for (std::size_t k = 0; k < count; ++k) {
         const ElementEntry<Real>& e = elements_[k];
@@ -176,11 +190,10 @@ class LocalDatapath final : public Datapath {
     capture_probe_points(probe_points_, x_, force_, probe_x_, probe_f_);
   }
 
-  ComputeStatus node_update(std::size_t drive_step, bool driving) override {
+  // The points [begin, end) of a node update; returns a sum that is finite when they all are.
+  Real update_points(std::size_t begin, std::size_t end, Real d, Real speed, bool driving) {
     Real check = 0;
-    const Real d = driving ? drive_[2 * drive_step] : Real(0);
-    const Real speed = driving ? drive_[2 * drive_step + 1] : Real(0);
-    for (std::size_t i = 0; i < points_; ++i) {
+    for (std::size_t i = begin; i < end; ++i) {
       const PointMode mode = mode_[i];
       if (mode == PointMode::free || (mode == PointMode::driven && !driving)) {
         semi_implicit_euler_point(&x_[3 * i], &v_[3 * i], &force_[3 * i], &ext_[3 * i], mass_[i],
@@ -194,11 +207,40 @@ class LocalDatapath final : public Datapath {
         }
       }
     }
+    return check;
+  }
+
+  ComputeStatus node_update(std::size_t drive_step, bool driving) override {
+    const Real d = driving ? drive_[2 * drive_step] : Real(0);
+    const Real speed = driving ? drive_[2 * drive_step + 1] : Real(0);
+    // Every point on its own: on the engine's threads where it has them (the sum below only
+    // tells whether all are finite, so its order does not matter).
+    ThreadPool* pool = engine_ ? engine_->pool() : nullptr;
+    Real check = 0;
+    if (pool && points_ >= kParallelPoints) {
+      const std::size_t chunks = pool->threads();
+      std::vector<Real> sums(chunks, Real(0));
+      pool->for_each(chunks, [&](std::size_t c) {
+        sums[c] =
+            update_points(points_ * c / chunks, points_ * (c + 1) / chunks, d, speed, driving);
+      });
+      for (const Real sum : sums)
+        check += sum;
+    } else {
+      check = update_points(0, points_, d, speed, driving);
+    }
     // D += dt Ddot: the element circuit's state update needs no divide. Whether D stays in
-    // (0, l) is checked by the next force pass, which has l.
-    for (std::size_t k = 0; k < damper_.size(); ++k) {
-      damper_[k] = advance_damper_length(damper_[k], damper_rate_[k], dt_);
-      check += damper_[k];
+    // (0, l) is checked by the next force pass, which has l. The engine formed it with the
+    // pass (the same operation on the same values).
+    if (advanced_) {
+      damper_.swap(damper_next_);
+      check += static_cast<Real>(advanced_sum_);
+      advanced_ = false;
+    } else {
+      for (std::size_t k = 0; k < damper_.size(); ++k) {
+        damper_[k] = advance_damper_length(damper_[k], damper_rate_[k], dt_);
+        check += damper_[k];
+      }
     }
     if (!std::isfinite(check)) {
       for (std::size_t i = 0; i < points_; ++i)
@@ -303,6 +345,11 @@ class LocalDatapath final : public Datapath {
   Real dt_ = 0, min_length_ = 0, direction_[3] = {0, 0, 0};
   PointIncidence incidence_;
   std::unique_ptr<ForceEngine> engine_;  // double precision; built on the first force pass
+  // D + dt Ddot from the last force pass, while nothing since has changed D or dt.
+  std::vector<Real> damper_next_;
+  bool advanced_ = false;
+  double advanced_sum_ = 0.0;
+  static constexpr std::size_t kParallelPoints = 4096;  // fewer: over before threads wake
   std::vector<Real> terms_, level_;
   std::vector<double> view_x_, view_v_, view_damper_, view_force_, view_damper_rate_;
 };

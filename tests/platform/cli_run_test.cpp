@@ -205,6 +205,31 @@ std::size_t count_kind(const std::vector<std::pair<std::string, std::string>>& l
       lines.begin(), lines.end(), [&](const auto& line) { return line.second == kind; }));
 }
 
+TEST(CliRun, ThreadCountChangesNoBitOfTheCoSimulation) {
+  // 16^3 points (at least 4096: the node update splits over threads) and 18k elements (the
+  // engine's threshold) in the golden model's order: bit-exact with the golden model, and
+  // the same bits with one thread or two.
+  std::string outputs[2];
+  for (unsigned threads : {1u, 2u}) {
+    const std::string out = test_temp_dir() + "/cosim_threads_" + std::to_string(threads);
+    const CommandResult r =
+        run_command(std::string(RHEOSIM_EXE) + " run " + kScenarios +
+                    "/press_platen.json -q --set object.lattice.nx=16 --set object.lattice.ny=16"
+                    " --set object.lattice.nz=16 --set time.duration_s=0.0006"
+                    " --set accelerator.order=input --threads " +
+                    std::to_string(threads) + " --out " + out);
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    const nlohmann::json report = read_json_file(out + "/report.json");
+    ASSERT_GE(report["lattice"]["elements"].get<double>(), 16384.0);
+    EXPECT_EQ(report["wall"]["threads"], threads);
+    EXPECT_EQ(report["numerics"]["bit_exact"], true) << threads << " threads";
+    outputs[threads - 1] = read_text(out + "/nodes_final.csv") +
+                           read_text(out + "/elements_final.csv") + read_text(out + "/probe.csv");
+  }
+  EXPECT_GT(outputs[0].size(), 100000u);
+  EXPECT_TRUE(outputs[0] == outputs[1]) << "the outputs differ between 1 and 2 threads";
+}
+
 TEST(CliRun, PrintHierarchyShowsTheStructuralModulesAndDoesNotSimulate) {
   const std::string out = test_temp_dir() + "/hierarchy_out";
   const CommandResult r =
