@@ -244,6 +244,7 @@ void add_fixed_operators(ResourceEstimate& e, const char* part, const std::vecto
 // The bits of each kind of word the memories hold.
 struct WordBits {
   double position, velocity, damper_length, damper_rate, force_sum, constant;
+  double element_force;  // an element circuit's f e component
 };
 
 }  // namespace
@@ -283,7 +284,8 @@ ResourceEstimate estimate_resources(const AcceleratorConfig& c, const ObjectSize
     auto bits = [&](FixedSignal s) { return static_cast<double>(f.format(s).width()); };
     word = {bits(FixedSignal::position),      bits(FixedSignal::velocity),
             bits(FixedSignal::damper_length), bits(FixedSignal::intermediate),
-            bits(FixedSignal::accumulator),   bits(FixedSignal::material)};
+            bits(FixedSignal::accumulator),   bits(FixedSignal::material),
+            bits(FixedSignal::force)};
   } else {
     const std::string format = to_string(c.number_format);
     const double w = real_bytes(c.number_format) * 8.0;
@@ -291,7 +293,7 @@ ResourceEstimate estimate_resources(const AcceleratorConfig& c, const ObjectSize
                          static_cast<double>(e.element_circuit_count);
     e.accumulation = cost(t, format, "add") * adders;
     e.node_update = operators_cost(t, format, node_update_lane_operators()) * c.node_update_lanes;
-    word = {w, w, w, w, w, w};
+    word = {w, w, w, w, w, w, w};
   }
 
   // Memories, rounded up to whole blocks; each bank or copy is a memory of its own. Every
@@ -324,6 +326,11 @@ ResourceEstimate estimate_resources(const AcceleratorConfig& c, const ObjectSize
     const double banks = c.banks;
     for (std::uint32_t b = 0; b < c.banks; ++b)
       memory(std::ceil(N / banks) * 3.0 * word.force_sum, 1, 2, 3.0 * word.force_sum);
+    // A finite result FIFO: per entry an element's f e and both its point indices (0 is the
+    // unbounded FIFO of the model, which no design builds: nothing is charged).
+    const double result_word = 3.0 * word.element_force + 64.0;
+    if (c.result_fifo_depth > 0)
+      memory(static_cast<double>(c.result_fifo_depth) * result_word, 1, 2, result_word);
   }
   const double material_word = 4.0 * word.constant;  // k1, c1, c2, 1/(c1 + c2)
   memory(static_cast<double>(n.materials) * material_word, 1, 1, material_word);

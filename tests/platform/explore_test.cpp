@@ -424,6 +424,18 @@ TEST(Resources, AStreamedElementTableChargesOnlyTheLocalCapacity) {
             whole.memories.block_ram_bits);
 }
 
+TEST(Resources, AFiniteResultFifoIsChargedItsBlocks) {
+  // F entries of an element's f e (three float64 words) and its two 32-bit point indices.
+  const hw::CostTable costs = hw::CostTable::builtin();
+  const hw::ObjectSize size{8000, 66120, 1, 18, 0};
+  hw::AcceleratorConfig c;
+  const double none = hw::estimate_resources(c, size, costs).memories.block_ram_bits;
+  c.result_fifo_depth = 4096;
+  const double deep = hw::estimate_resources(c, size, costs).memories.block_ram_bits;
+  const double b = costs.block_bits;
+  EXPECT_DOUBLE_EQ(deep - none, std::ceil(4096.0 * (3 * 64 + 64) / b) * b);
+}
+
 TEST(Resources, EstimateGrowsWithUnitsAndWordLength) {
   const hw::CostTable costs = hw::CostTable::builtin();
   const hw::ObjectSize size{8000, 66120, 1, 18, 0};
