@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstring>
 
+#include "sw/model/element_kernel.hpp"
 #include "sw/util/format.hpp"
 
 namespace rheosim::platform {
@@ -17,7 +18,8 @@ nlohmann::json NumericsSummary::to_json() const {
                       {"max_abs_velocity_error_m_per_s", max_abs_velocity_error_m_per_s},
                       {"max_abs_damper_length_error_m", max_abs_damper_length_error_m},
                       {"max_abs_force_error_N", max_abs_force_error_N},
-                      {"max_rel_force_error", max_rel_force_error}};
+                      {"max_rel_force_error", max_rel_force_error},
+                      {"force_scale_N", force_scale_N}};
   if (!golden_error.empty()) j["golden_error"] = golden_error;
   j["tolerance"] = {{"bit_exact", limits.bit_exact},
                     {"position_m", limits.position_m},
@@ -31,7 +33,7 @@ nlohmann::json NumericsSummary::to_json() const {
 
 LockstepChecker::LockstepChecker(const Scenario& scenario, std::int64_t every_steps,
                                  unsigned threads, const NumericsLimits& limits)
-    : golden_(scenario, {threads}), every_(every_steps) {
+    : golden_(scenario, {threads}), scenario_(scenario), every_(every_steps) {
   summary_.limits = limits;
 }
 
@@ -47,6 +49,34 @@ bool LockstepChecker::advance(std::int64_t steps_done) {
   golden_seconds_ +=
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return summary_.golden_error.empty() && every_ > 0 && steps_done % every_ == 0;
+}
+
+double LockstepChecker::element_force_magnitude_sum_N() {
+  if (elements_.elements.empty()) elements_ = make_element_table(scenario_.object);
+  const double* x = golden_.positions().front().data();
+  const double* v = golden_.velocities().front().data();
+  const std::vector<double>& d = golden_.damper_lengths();
+  magnitude_sums_.assign(3 * golden_.positions().size(), 0.0);
+  for (std::size_t k = 0; k < elements_.elements.size(); ++k) {
+    const ElementRecord& e = elements_.elements[k];
+    const ElementOutput out =
+        evaluate_element(x + 3 * e.start, v + 3 * e.start, x + 3 * e.end, v + 3 * e.end, d[k],
+                         e.natural_length, elements_.materials[e.material]);
+    const double magnitude[3] = {std::abs(out.fe_x), std::abs(out.fe_y), std::abs(out.fe_z)};
+    for (int c = 0; c < 3; ++c) {
+      magnitude_sums_[3 * e.start + c] += magnitude[c];
+      magnitude_sums_[3 * e.end + c] += magnitude[c];
+    }
+  }
+  double largest = 0.0;
+  for (const double m : magnitude_sums_)
+    largest = std::max(largest, m);
+  return largest;
+}
+
+bool LockstepChecker::force_beyond(double difference_N) const {
+  const double scale = std::max(force_scale_N_, element_sum_scale_N_);
+  return scale > 0.0 && !(difference_N / scale <= summary_.limits.force_rel);
 }
 
 void LockstepChecker::compare(const double* x, const double* v, const double* force,
@@ -81,9 +111,18 @@ void LockstepChecker::compare(const double* x, const double* v, const double* fo
       velocity_error = std::max(velocity_error, dv);
       force_error = std::max(force_error, df);
       // Exactly as check_limits() judges (a NaN is beyond).
-      beyond |= !(dx <= limits.position_m) ||
-                (force_scale_N_ > 0.0 && !(df / force_scale_N_ <= limits.force_rel));
+      beyond |= !(dx <= limits.position_m) || force_beyond(df);
     }
+  }
+  // A force beyond the net-force scale may still be within what reordering the sums can do:
+  // judge again against the element forces' magnitudes (rare: at most until that scale has
+  // grown to cover the run).
+  if (beyond && !limits.bit_exact && summary_.within_tolerance) {
+    element_sum_scale_N_ = std::max(element_sum_scale_N_, element_force_magnitude_sum_N());
+    beyond = false;
+    for (std::size_t j = 0; j < n3 && !beyond; ++j)
+      beyond = !(std::abs(x[j] - gx[j]) <= limits.position_m) ||
+               force_beyond(std::abs(force[j] - gf[j]));
   }
   // Any bit that differs stays set in damper_bits.
   std::uint64_t damper_bits = 0;
@@ -111,6 +150,7 @@ void LockstepChecker::compare(const double* x, const double* v, const double* fo
   if (force_scale_N_ > 0.0)
     summary_.max_rel_force_error =
         std::max(summary_.max_rel_force_error, force_error / force_scale_N_);
+  summary_.force_scale_N = std::max(force_scale_N_, element_sum_scale_N_);
   if (!summary_.within_tolerance || !beyond) return;
   // Rare (once a run at most): the values in the scenario's numbering, to name the first.
   if (order) {
@@ -173,15 +213,17 @@ void LockstepChecker::check_limits(const double* x, const double* v, const doubl
   } else {
     for (std::size_t j = 0; j < n3 && failure.empty(); ++j) {
       const double position_error = std::abs(x[j] - gx[j]);
-      const double force_rel_error =
-          force_scale_N_ > 0.0 ? std::abs(force[j] - gf[j]) / force_scale_N_ : 0.0;
+      const double scale = std::max(force_scale_N_, element_sum_scale_N_);
+      const double force_error = std::abs(force[j] - gf[j]);
       if (!(position_error <= limits.position_m))
         failure = point_value(step, j, "position", "m", x[j], gx[j]) + ", difference " +
                   full(position_error) + " m > tolerance_m " + full(limits.position_m) + " m";
-      else if (!(force_rel_error <= limits.force_rel))
+      else if (force_beyond(force_error))
         failure = point_value(step, j, "force", "N", force[j], gf[j]) + ", difference " +
-                  full(force_rel_error) + " of the largest golden force " + full(force_scale_N_) +
-                  " N > force_rel_tolerance " + full(limits.force_rel);
+                  full(force_error / scale) + " of the force scale " + full(scale) +
+                  " N (the larger of the largest golden force and the largest sum of element "
+                  "force magnitudes at a point) > force_rel_tolerance " +
+                  full(limits.force_rel);
     }
   }
   if (!failure.empty()) summary_.within_tolerance = false;

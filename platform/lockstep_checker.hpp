@@ -10,6 +10,7 @@
 
 #include "hw/datapath/datapath.hpp"
 #include "platform/numerics_limits.hpp"
+#include "sw/golden/element_table.hpp"
 #include "sw/golden/golden_model.hpp"
 
 namespace rheosim::platform {
@@ -26,6 +27,12 @@ struct NumericsSummary {
   // seen in the run so far (a run starting at rest has no force to be relative to).
   double max_abs_force_error_N = 0.0;
   double max_rel_force_error = 0.0;
+  // What force differences are judged against (check.force_rel_tolerance): the largest golden
+  // force so far, or, once a difference was beyond that, the largest golden per-point sum of
+  // its elements' force magnitudes so far [N]. Reordering a point's sum of d terms can move it
+  // by up to about d u times that sum, which can far exceed the net forces where the element
+  // forces nearly cancel (a mesh at rest under load).
+  double force_scale_N = 0.0;
   std::string golden_error;  // the golden model stopped (its message)
   // Against `limits`: false from the first compared value beyond them, which
   // `tolerance_failure` names (step, point or element, figure, both values, the limit).
@@ -66,7 +73,16 @@ class LockstepChecker {
   void check_limits(const double* x, const double* v, const double* force,
                     const std::vector<double>& damper_length, std::int64_t step);
 
+  // The largest per-point, per-component sum of |f e| over the golden model's elements in its
+  // current state [N].
+  double element_force_magnitude_sum_N();
+  bool force_beyond(double difference_N) const;
+
   GoldenModel golden_;
+  const Scenario& scenario_;
+  ElementTable elements_;  // built the first time it is needed
+  std::vector<double> magnitude_sums_;
+  double element_sum_scale_N_ = 0.0;  // largest element_force_magnitude_sum_N() so far
   std::int64_t every_;
   NumericsSummary summary_;
   double golden_seconds_ = 0.0;

@@ -6,6 +6,7 @@
 #include <csignal>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <numeric>
 #include <thread>
@@ -380,6 +381,50 @@ TEST(Tolerance, DamperLengthsAreComparedElementByElementInTheDevicesOrder) {
                 0u)
           << summary.tolerance_failure;
   }
+}
+
+// A point's internal force is a sum of element forces that may nearly cancel; reordering it
+// moves it by up to about d u times the sum of their magnitudes. Here point 1 sits between two
+// stretched elements whose ends are fixed: its net force is zero, each end's is one element's
+// f, and point 1's sum of magnitudes is 2 f. A force difference of 1.5 f times the tolerance
+// passes (beyond it relative to the largest net force, within it relative to 2 f); one of 3 f
+// times it fails.
+TEST(Tolerance, ForceDifferencesAreJudgedAgainstTheElementForcesAtAPoint) {
+  const nlohmann::json doc = nlohmann::json::parse(R"({
+    "object": {"nodes": [{"x": [0, 0, 0], "mass": 0.01}, {"x": [0.1, 0, 0], "mass": 0.01},
+                         {"x": [0.2, 0, 0], "mass": 0.01}],
+               "elements": [{"nodes": [0, 1], "k1": 40, "c1": 6, "c2": 20, "natural_length": 0.08,
+                             "damper_length": 0.01},
+                            {"nodes": [1, 2], "k1": 40, "c1": 6, "c2": 20, "natural_length": 0.08,
+                             "damper_length": 0.01}]},
+    "fixed_nodes": [0, 2],
+    "time": {"dt_s": 1e-5, "duration_s": 0.001}})");
+  const ConfigObject root(doc, "");
+  const Scenario scenario = read_scenario(root);
+  platform::NumericsLimits limits;
+  limits.position_m = std::numeric_limits<double>::infinity();
+  limits.force_rel = 1e-6;
+  platform::LockstepChecker checker(scenario, 1, 1, limits);
+  GoldenModel golden(scenario);
+  for (std::int64_t step = 1; step <= 3; ++step) {
+    golden.step();
+    Rates rates = golden.rates();
+    const double f_N = std::abs(rates.force[0][0]);  // the end's net force: one element's f
+    ASSERT_GT(f_N, 0.0);
+    ASSERT_EQ(rates.force[1][0], 0.0) << "the middle point's forces cancel exactly";
+    if (step == 2) rates.force[1][0] += 1.5e-6 * f_N;
+    if (step == 3) rates.force[1][0] += 3e-6 * f_N;
+    checker.after_host_step(step, golden.state(), rates);
+    const platform::NumericsSummary& summary = checker.summary();
+    EXPECT_EQ(summary.within_tolerance, step < 3) << step << " " << summary.tolerance_failure;
+    if (step == 2) {
+      EXPECT_GT(summary.max_rel_force_error, limits.force_rel);
+      // The scale is taken at the golden model's state after the step: close to 2 f.
+      EXPECT_NEAR(summary.force_scale_N, 2.0 * f_N, 1e-3 * f_N);
+    }
+  }
+  EXPECT_EQ(checker.summary().tolerance_failure.rfind("step 3, point 1 force.x: ", 0), 0u)
+      << checker.summary().tolerance_failure;
 }
 
 TEST(Junit, ParsesAsXmlWithTheRightCountsAndEveryNameIntact) {
