@@ -163,11 +163,10 @@ void Accelerator::stream_elements_in(bool with_damper) {
   const std::size_t elements = datapath_->elements();
   const sc_core::sc_time start = dma_->current_time();
   const std::uint64_t bytes_before = dma_->counters().bytes_in;
-  dma_read("elements", registers_->element_table->value(), elements * element_record_bytes(rb));
-  if (with_damper) dma_read("damper", registers_->damper_table->value(), elements * rb);
+  dma_read("elements", stream_addresses_.elements, elements * element_record_bytes(rb));
+  if (with_damper) dma_read("damper", stream_addresses_.damper, elements * rb);
   stats_.stream_in += dma_->current_time() - start;
   stats_.stream_bytes_in += dma_->counters().bytes_in - bytes_before;
-  ++stats_.streamed_passes;
 }
 
 void Accelerator::stream_damper_out() {
@@ -175,7 +174,7 @@ void Accelerator::stream_damper_out() {
   const sc_core::sc_time start = dma_->current_time();
   const std::uint64_t bytes_before = dma_->counters().bytes_out;
   datapath_->store_damper(outgoing_);
-  dma_write(registers_->damper_table->value(), outgoing_);
+  dma_write(stream_addresses_.damper, outgoing_);
   stats_.stream_out += dma_->current_time() - start;
   stats_.stream_bytes_out += dma_->counters().bytes_out - bytes_before;
 }
@@ -322,6 +321,8 @@ void Accelerator::load() {
   step_counter_ = 0;
   loaded_ = true;
   streamed_ = streamed;
+  // The tables the LOAD read are the ones streamed, whatever the registers say later.
+  stream_addresses_ = {registers_->element_table->value(), registers_->damper_table->value()};
   if (compute_) {
     // The structural model measures each pass as it runs it.
     compute_->load(datapath_->element_ends(), points);
@@ -388,10 +389,10 @@ void Accelerator::run_steps() {
       }
       step_numbers(j, driving, structural_force_pass());
       stats_.node_update_cycles += structural_node_update();
-      stream_damper_out();
       ++stats_.steps;
       ++step_counter_;
       if (observer_) observer_(step_counter_, datapath_->view());
+      stream_damper_out();  // after the step is counted: a failed write-back ends a done step
     }
     datapath_->store_probe(outgoing_);
     dma_write(registers_->probe_table->value(), outgoing_);
@@ -405,11 +406,11 @@ void Accelerator::run_steps() {
       charge(timing_.elements_cycles, PhaseSpan::elements);
       charge(timing_.accumulate_cycles, PhaseSpan::accumulate);
       charge(timing_.node_update_cycles, PhaseSpan::node_update);
-      stream_damper_out();
       ++stats_.steps;
       account_force_passes(1, true);
       ++step_counter_;
       if (observer_) observer_(step_counter_, datapath_->view());
+      stream_damper_out();  // after the step is counted: a failed write-back ends a done step
     }
     datapath_->store_probe(outgoing_);
     dma_write(registers_->probe_table->value(), outgoing_);

@@ -30,12 +30,11 @@ struct AcceleratorStats {
   std::uint64_t dma_bytes_in = 0;
   std::uint64_t dma_bytes_out = 0;
   // Of the DMA above: an element table larger than local memory, streamed from DRAM every
-  // force pass (its records and D in, D back out), and the passes that streamed it.
+  // force pass (its records and D in, D back out).
   sc_core::sc_time stream_in;
   sc_core::sc_time stream_out;
   std::uint64_t stream_bytes_in = 0;
   std::uint64_t stream_bytes_out = 0;
-  std::uint64_t streamed_passes = 0;
   std::uint64_t elements_cycles = 0;  // sums over force passes of the step timing's phases
   std::uint64_t accumulate_cycles = 0;
   std::uint64_t node_update_cycles = 0;
@@ -144,6 +143,9 @@ class Accelerator : public sc_core::sc_module {
   // The loaded element table exceeds element_capacity: it stays in DRAM and every force pass
   // streams it through the DMA engine.
   bool streamed_ = false;
+  struct StreamAddresses {
+    std::uint64_t elements = 0, damper = 0;
+  } stream_addresses_;
   std::uint64_t step_counter_ = 0;
   std::vector<std::uint8_t> staging_;  // DMA buffer: data is used only after a good transfer
   std::vector<std::uint8_t> outgoing_;

@@ -106,7 +106,6 @@ hw::AcceleratorStats since(const hw::AcceleratorStats& now, const hw::Accelerato
   d.stream_out -= then.stream_out;
   d.stream_bytes_in -= then.stream_bytes_in;
   d.stream_bytes_out -= then.stream_bytes_out;
-  d.streamed_passes -= then.streamed_passes;
   d.elements_cycles -= then.elements_cycles;
   d.accumulate_cycles -= then.accumulate_cycles;
   d.node_update_cycles -= then.node_update_cycles;

@@ -210,6 +210,53 @@ TEST_F(AcceleratorTest, DmaBusErrorSetsTheErrorBitRaisesTheInterruptAndUsesNoDat
   EXPECT_EQ(forces_before, forces_after) << "no force table was written from stale state";
 }
 
+// A table beyond local memory is streamed each step; when the write-back of step 3's damper
+// lengths fails, the command ends with a bus error naming the address, after that step: the
+// step counter says 3 and STORE gives the state a fault-free device has after 3 steps.
+TEST_F(AcceleratorTest, AFailedStreamWriteBackEndsTheRunAfterItsStep) {
+  AcceleratorConfig small;
+  small.element_capacity = 10;
+  Bench bench("bench", small);
+  const Scenario s = small_scenario();
+  ASSERT_GT(s.object.element_count(), 10u);
+  std::string message;
+  std::int64_t steps = -1;
+  std::uint64_t damper_table = 0, address = 0;
+  MotionState kept, expected;
+  test::run_in_thread([&] {
+    StepRules rules(s);
+    rules.begin_step(0);
+    const MotionState state = rules.initial_state();
+    AcceleratorDriver d(bench.host, {kRegs, kDram, kDramSize});
+    d.load(s, rules, ElementOrder::input, state, 10);  // a fault-free run first
+    d.run(3, nullptr, nullptr);
+    expected = d.store();
+    d.load(s, rules, ElementOrder::input, state, 10);
+    damper_table = bench.host.read64(kRegs + reg::kDamperTable);
+    FaultRule rule;
+    rule.first = damper_table - kDram;
+    rule.last = damper_table - kDram + 7;
+    rule.command = tlm::TLM_WRITE_COMMAND;
+    rule.status = tlm::TLM_GENERIC_ERROR_RESPONSE;
+    rule.nth = 3;  // the third write-back
+    bench.faults.add_rule(rule);
+    try {
+      d.run(5, nullptr, nullptr);
+      ADD_FAILURE() << "the failed write-back went unnoticed";
+    } catch (const DriverError& e) {
+      message = e.what();
+      EXPECT_EQ(e.code, ErrorCode::bus_error);
+    }
+    steps = d.device_steps();
+    address = bench.host.read64(kRegs + reg::kErrorAddress);
+    kept = d.store();  // the fourth write of the table: it goes through
+  });
+  EXPECT_EQ(steps, 3) << message;
+  EXPECT_EQ(address, damper_table) << message;
+  EXPECT_EQ(kept.x, expected.x);
+  EXPECT_EQ(kept.damper_length, expected.damper_length);
+}
+
 TEST_F(AcceleratorTest, RunBeforeLoadIsABadCommand) {
   Bench bench("bench");
   std::uint32_t status = 0, code = 0;

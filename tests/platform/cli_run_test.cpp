@@ -206,8 +206,8 @@ std::size_t count_kind(const std::vector<std::pair<std::string, std::string>>& l
 }
 
 TEST(CliRun, ThreadCountChangesNoBitOfTheCoSimulation) {
-  // 16^3 points (at least 4096: the node update splits over threads) and 18k elements (the
-  // engine's threshold) in the golden model's order: bit-exact with the golden model, and
+  // 16^3 points (at least 4096: the node update splits over threads) and more than the
+  // engine's 16384 elements, in the golden model's order: bit-exact with the golden model, and
   // the same bits with one thread or two.
   std::string outputs[2];
   for (unsigned threads : {1u, 2u}) {
@@ -221,6 +221,7 @@ TEST(CliRun, ThreadCountChangesNoBitOfTheCoSimulation) {
     ASSERT_EQ(r.exit_code, 0) << r.output;
     const nlohmann::json report = read_json_file(out + "/report.json");
     ASSERT_GE(report["lattice"]["elements"].get<double>(), 16384.0);
+    ASSERT_GE(report["lattice"]["nodes"].get<double>(), 4096.0);
     EXPECT_EQ(report["wall"]["threads"], threads);
     EXPECT_EQ(report["numerics"]["bit_exact"], true) << threads << " threads";
     outputs[threads - 1] = read_text(out + "/nodes_final.csv") +
