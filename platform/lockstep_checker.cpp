@@ -74,6 +74,35 @@ double LockstepChecker::element_force_magnitude_sum_N() {
   return largest;
 }
 
+namespace {
+
+// The largest of the values noted, as a serial std::max from 0 gives it (a NaN is passed
+// over), kept in four lanes: four short dependency chains instead of one long one, which is
+// what a check over every point and element each step is bound by.
+class Largest {
+ public:
+  void note(int lane, double value) { lane_[lane] = std::max(lane_[lane], value); }
+  double value() const {
+    return std::max(std::max(lane_[0], lane_[1]), std::max(lane_[2], lane_[3]));
+  }
+
+ private:
+  double lane_[4] = {0.0, 0.0, 0.0, 0.0};
+};
+
+// Calls visit(j, lane) for j in [0, count), four at a time with the lanes unrolled.
+template <class Visit>
+void in_lanes(std::size_t count, Visit&& visit) {
+  std::size_t j = 0;
+  for (; j + 4 <= count; j += 4)
+    for (int lane = 0; lane < 4; ++lane)
+      visit(j + static_cast<std::size_t>(lane), lane);
+  for (; j < count; ++j)
+    visit(j, 0);
+}
+
+}  // namespace
+
 bool LockstepChecker::force_beyond(double difference_N) const {
   const double scale = std::max(force_scale_N_, element_sum_scale_N_);
   return scale > 0.0 && !(difference_N / scale <= summary_.limits.force_rel);
@@ -90,10 +119,9 @@ void LockstepChecker::compare(const double* x, const double* v, const double* fo
   const std::size_t elements = gd.size();
   ++summary_.checks;
   // This step's golden forces count in the scale their errors are judged by.
-  double force_scale_N = force_scale_N_;  // a local: the loop keeps it in a register
-  for (std::size_t j = 0; j < n3; ++j)
-    force_scale_N = std::max(force_scale_N, std::abs(gf[j]));
-  force_scale_N_ = force_scale_N;
+  Largest golden_force;
+  in_lanes(n3, [&](std::size_t j, int lane) { golden_force.note(lane, std::abs(gf[j])); });
+  force_scale_N_ = std::max(force_scale_N_, golden_force.value());
   // One pass over the points and one over the elements, every check a step: the largest
   // errors, whether any bits differ, and whether any value is beyond the limits (which
   // check_limits() then names).
@@ -104,15 +132,21 @@ void LockstepChecker::compare(const double* x, const double* v, const double* fo
                            std::memcmp(v, gv, n3 * sizeof(double)) == 0 &&
                            std::memcmp(force, gf, n3 * sizeof(double)) == 0;
   if (!points_same) {
-    for (std::size_t j = 0; j < n3; ++j) {
+    Largest dx_max, dv_max, df_max;
+    bool not_a_number = false;
+    in_lanes(n3, [&](std::size_t j, int lane) {
       const double dx = std::abs(x[j] - gx[j]), dv = std::abs(v[j] - gv[j]);
       const double df = std::abs(force[j] - gf[j]);
-      position_error = std::max(position_error, dx);
-      velocity_error = std::max(velocity_error, dv);
-      force_error = std::max(force_error, df);
-      // Exactly as check_limits() judges (a NaN is beyond).
-      beyond |= !(dx <= limits.position_m) || force_beyond(df);
-    }
+      dx_max.note(lane, dx);
+      dv_max.note(lane, dv);
+      df_max.note(lane, df);
+      not_a_number |= std::isnan(dx) | std::isnan(df);
+    });
+    position_error = dx_max.value(), velocity_error = dv_max.value();
+    force_error = df_max.value();
+    // As check_limits() judges value by value: a NaN is beyond, and the largest difference
+    // is beyond exactly when one is (dividing by the scale keeps their order).
+    beyond = not_a_number || !(position_error <= limits.position_m) || force_beyond(force_error);
   }
   // A force beyond the net-force scale may still be within what reordering the sums can do:
   // judge again against the element forces' magnitudes (rare: at most until that scale has
@@ -122,18 +156,20 @@ void LockstepChecker::compare(const double* x, const double* v, const double* fo
     beyond = false;
     for (std::size_t j = 0; j < n3 && !beyond; ++j)
       beyond = !(std::abs(x[j] - gx[j]) <= limits.position_m) ||
-               force_beyond(std::abs(force[j] - gf[j]));
+               force_beyond(std::abs(force[j] - gf[j]));  // rare: value by value
   }
   // Any bit that differs stays set in damper_bits.
   std::uint64_t damper_bits = 0;
-  for (std::size_t pos = 0; pos < elements; ++pos) {
+  Largest dd_max;
+  in_lanes(elements, [&](std::size_t pos, int lane) {
     const double device = damper_length[pos], golden = gd[order ? order[pos] : pos];
     std::uint64_t a, b;
     std::memcpy(&a, &device, sizeof a);
     std::memcpy(&b, &golden, sizeof b);
     damper_bits |= a ^ b;
-    damper_error = std::max(damper_error, std::abs(device - golden));
-  }
+    dd_max.note(lane, std::abs(device - golden));
+  });
+  damper_error = dd_max.value();
   const bool same = points_same && damper_bits == 0;
   if (!same && summary_.bit_exact) {
     summary_.bit_exact = false;
