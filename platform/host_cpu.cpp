@@ -1,5 +1,8 @@
 #include "platform/host_cpu.hpp"
 
+#include <cstdio>
+#include <string>
+
 namespace rheosim::platform {
 
 namespace {
@@ -76,9 +79,17 @@ void HostCpu::wait_for_interrupt() {
   const sc_core::sc_time start = sc_core::sc_time_stamp();
   if (config_.poll_interval_s > 0) {
     const sc_core::sc_time interval(config_.poll_interval_s, sc_core::SC_SEC);
+    const sc_core::sc_time timeout(config_.poll_timeout_s, sc_core::SC_SEC);
     while (true) {
       ++polls_;
       if (read32(config_.poll_address) & config_.poll_mask) break;
+      if (sc_core::sc_time_stamp() - start > timeout) {
+        char limit[32];
+        std::snprintf(limit, sizeof limit, "%g", config_.poll_timeout_s);
+        throw DeviceBusError(
+            std::string("the device did not complete its command within host.poll_timeout_s (") +
+            limit + " s of polling)");
+      }
       port_->inc(interval);
       port_->sync();
     }

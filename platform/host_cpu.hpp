@@ -28,6 +28,9 @@ struct HostCpuConfig {
   double poll_interval_s = 0.0;
   std::uint64_t poll_address = 0;
   std::uint32_t poll_mask = 0;
+  // A command still not complete after this much polling is a device that never finishes:
+  // the wait fails instead of polling for ever (the interrupt's wait ends the simulation).
+  double poll_timeout_s = 60.0;
 };
 
 // The host CPU: a TLM initiator thread that runs host software written against DeviceBus

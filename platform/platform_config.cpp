@@ -152,6 +152,7 @@ PlatformConfig read_platform_config(const ConfigObject& root) {
     p.host.poll = c.choice("completion", {"interrupt", "poll"}, "interrupt") == "poll";
     p.host.poll_interval_s =
         in_range(c, "poll_interval_s", p.host.poll_interval_s, 1e-9, 1e-2, "s");
+    p.host.poll_timeout_s = in_range(c, "poll_timeout_s", p.host.poll_timeout_s, 1e-6, 1e6, "s");
     c.finish();
   }
   p.partition =

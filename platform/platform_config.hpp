@@ -34,6 +34,7 @@ struct HostSettings {
   // IRQ_STATUS register every poll_interval_s (bus traffic that competes with the DMA).
   bool poll = false;
   double poll_interval_s = 1e-6;
+  double poll_timeout_s = 60.0;  // a command polled for longer fails
 };
 
 struct CheckSettings {

@@ -21,6 +21,7 @@ HostCpuConfig host_config(const PlatformConfig& c) {
   h.device_size = kAcceleratorSize;
   if (c.host.poll) {
     h.poll_interval_s = c.host.poll_interval_s;
+    h.poll_timeout_s = c.host.poll_timeout_s;
     h.poll_address = kAcceleratorBase + device::reg::kIrqStatus;
     h.poll_mask = device::kIrqDone | device::kIrqError;
   }

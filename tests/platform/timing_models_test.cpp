@@ -387,6 +387,22 @@ TEST(TimingModels, APollingHostCompetesWithTheStreamedTableForTheBus) {
   EXPECT_EQ(polled["numerics"], quiet["numerics"]);
 }
 
+TEST(TimingModels, APollingHostGivesUpOnACommandPastItsTimeout) {
+  // LOAD alone takes longer than a microsecond: the run fails naming the setting, and keeps
+  // its report.
+  const std::string out = test_temp_dir() + "/poll_timeout";
+  const CommandResult r = run_command(std::string(RHEOSIM_EXE) + " run " + kScenarios +
+                                      "/push_release.json -q --set host.completion=poll"
+                                      " --set host.poll_timeout_s=1e-6 --out " +
+                                      out);
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("the device did not complete its command within "
+                          "host.poll_timeout_s (1e-06 s of polling)"),
+            std::string::npos)
+      << r.output;
+  EXPECT_TRUE(std::filesystem::exists(out + "/report.json"));
+}
+
 TEST(TimingModels, AStreamedTableIsRefusedWhereNothingCouldHoldIt) {
   const std::string base = std::string(RHEOSIM_EXE) + " run " + kScenarios +
                            "/push_release.json -q --set accelerator.element_capacity=100";
