@@ -12,6 +12,7 @@ add_library(rheosim_hw STATIC
   timing/streaming_timing.cpp
   datapath/datapath.cpp
   datapath/fixed_datapath.cpp
+  datapath/fixed_element_batch_avx512.cpp
   accelerator.cpp
   structural/structural_model.cpp
   resources/resource_model.cpp
@@ -23,3 +24,7 @@ add_library(rheosim_hw STATIC
 )
 target_include_directories(rheosim_hw PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(rheosim_hw PUBLIC rheosim_tlm rheosim_sw)
+# The fixed-point element batch is chosen at run time (FixedDatapath), so the library still
+# runs on any x86-64; only this file may use AVX-512 instructions.
+set_source_files_properties(datapath/fixed_element_batch_avx512.cpp PROPERTIES
+  COMPILE_OPTIONS "-mavx512f;-mavx512dq")

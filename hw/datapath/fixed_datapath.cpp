@@ -7,6 +7,7 @@
 #include <cmath>
 
 #include "hw/datapath/datapath.hpp"
+#include "hw/datapath/fixed_element_batch.hpp"
 #include "hw/datapath/point_incidence.hpp"
 #include "hw/numerics/fixed_kernels.hpp"
 #include "sw/util/thread_pool.hpp"
@@ -34,6 +35,34 @@ struct ChunkResult {
   FixedOverflowCounts overflows;
   std::vector<std::int64_t> level;  // the balanced adder tree's current level
 };
+
+// An adder or multiplier of the element batch (fixed_element_batch.hpp) for the same formats as
+// FixedAdder or FixedMultiplier; clears `usable` where the batch does not handle the formats
+// (a destination finer than the operands, a product that needs no shift or more than 63 bits).
+FixedBatchAdder batch_adder(const FixedFormat& fa, const FixedFormat& fb, const FixedFormat& to,
+                            Rounding rounding, bool& usable) {
+  const int fine = std::max(fa.fraction_bits, fb.fraction_bits);
+  FixedBatchAdder a;
+  a.scale_a = fine - fa.fraction_bits;
+  a.scale_b = fine - fb.fraction_bits;
+  a.shift = fine - to.fraction_bits;
+  usable &= a.scale_a <= 62 && a.scale_b <= 62 && a.shift >= 0 && a.shift <= 63;
+  a.half = a.shift > 0 && rounding == Rounding::nearest ? std::int64_t(1) << (a.shift - 1) : 0;
+  a.max = to.max_raw();
+  a.min = to.min_raw();
+  return a;
+}
+FixedBatchMultiplier batch_multiplier(const FixedFormat& fa, const FixedFormat& fb,
+                                      const FixedFormat& to, Rounding rounding, bool& usable) {
+  FixedBatchMultiplier m;
+  m.shift = fa.fraction_bits + fb.fraction_bits - to.fraction_bits;
+  usable &= m.shift >= 1 && m.shift <= 63;
+  if (m.shift < 1 || m.shift > 63) m.shift = 1;
+  m.half = rounding == Rounding::nearest ? std::int64_t(1) << (m.shift - 1) : 0;
+  m.max = to.max_raw();
+  m.min = to.min_raw();
+  return m;
+}
 
 // Which signal classes saturated during one element's or one point's operations, a bit each.
 using SignalMask = unsigned;
@@ -77,6 +106,8 @@ class FixedDatapath final : public Datapath {
       resolution_[c] = fixed_.formats[c].resolution();
     square_root_ = FixedSquareRoot(I, I, fixed_.mode);
     reciprocal_ = FixedReciprocal(I, I, fixed_.mode);
+    plan_ = make_fixed_element_batch_plan(fixed_);
+    batch_ = plan_.usable && fixed_element_batch_available();
 
     // Terms into sums exactly (the accumulator has at least the force's fraction bits): a
     // point whose terms' magnitudes add up within the accumulator's range saturates in no
@@ -89,11 +120,24 @@ class FixedDatapath final : public Datapath {
 
   void load_elements(const std::vector<std::uint8_t>& bytes, std::size_t count) override {
     elements_.resize(count);
+    start3_.resize(count);
+    end3_.resize(count);
+    material4_.resize(count);
+    natural_length_.resize(count);
+    batch_indices_ok_ = true;
     for (std::size_t k = 0; k < count; ++k) {
       const auto r = decode<ElementTableRecord>(bytes.data(), k, 8);
       elements_[k] = {
           r.start, r.end, r.material,
           ingress(r.natural_length_m, FixedSignal::damper_length, ErrorSubject::element, k)};
+      // The batch's gather offsets are 32-bit; the tables' bounds keep them far below 2^31.
+      start3_[k] = static_cast<std::int32_t>(3 * std::min<std::uint32_t>(r.start, kMaxBatchIndex));
+      end3_[k] = static_cast<std::int32_t>(3 * std::min<std::uint32_t>(r.end, kMaxBatchIndex));
+      material4_[k] =
+          static_cast<std::int32_t>(4 * std::min<std::uint32_t>(r.material, kMaxBatchIndex));
+      natural_length_[k] = elements_[k].natural_length;
+      batch_indices_ok_ &=
+          r.start < kMaxBatchIndex && r.end < kMaxBatchIndex && r.material < kMaxBatchIndex;
     }
     damper_.assign(count, 0);
     damper_rate_.assign(count, 0);
@@ -169,15 +213,48 @@ class FixedDatapath final : public Datapath {
     dt_s_ = dt_s;
     dt_ = ingress(dt_s, FixedSignal::material, ErrorSubject::material, 0);
     min_length_ = ingress(min_length_m, FixedSignal::intermediate, ErrorSubject::element, 0);
+    plan_.min_length = min_length_;
     for (int c = 0; c < 3; ++c)
       direction_[c] = ingress(direction[c], FixedSignal::material, ErrorSubject::material, 0);
     derive_point_constants();
   }
 
   ComputeStatus force_pass() override {
-    const ComputeStatus circuits = in_chunks(
+    const bool batch = batch_ && batch_indices_ok_;
+    const FixedElementBatchData data = {x_.data(),
+                                        v_.data(),
+                                        start3_.data(),
+                                        end3_.data(),
+                                        material4_.data(),
+                                        reinterpret_cast<const Raw*>(materials_.data()),
+                                        natural_length_.data(),
+                                        damper_.data()};
+    const ComputeStatus circuits = in_chunk_ranges(
         elements_.size(),
-        [&](std::size_t k, ChunkResult& chunk) { return element_circuit(k, chunk.overflows); });
+        [&](std::size_t begin, std::size_t end, ChunkResult& chunk) -> ComputeStatus {
+          std::size_t k = begin;
+          // Eight at a time; a group with any lane the batch cannot finish is evaluated again,
+          // element by element, by the scalar circuit, which counts and fails in order.
+          if (batch) {
+            for (; k + 8 <= end; k += 8) {
+              Raw terms[24], rate[8];
+              if (fixed_element_batch_avx512(plan_, data, k, terms, rate) == 0) {
+                std::copy(terms, terms + 24, &terms_[3 * k]);
+                std::copy(rate, rate + 8, &damper_rate_[k]);
+                continue;
+              }
+              for (std::size_t e = k; e < k + 8; ++e) {
+                const ComputeStatus s = element_circuit(e, chunk.overflows);
+                if (!s.ok()) return s;
+              }
+            }
+          }
+          for (; k < end; ++k) {
+            const ComputeStatus s = element_circuit(k, chunk.overflows);
+            if (!s.ok()) return s;
+          }
+          return {};
+        });
     if (!circuits.ok()) return circuits;
     return in_chunks(points_, [&](std::size_t i, ChunkResult& chunk) {
       if (fast_sums_ && quick_accumulate(i)) return ComputeStatus{};
@@ -451,16 +528,24 @@ class FixedDatapath final : public Datapath {
   // unit after the other.
   template <class Body>
   ComputeStatus in_chunks(std::size_t count, const Body& body) {
+    return in_chunk_ranges(count, [&](std::size_t begin, std::size_t end, ChunkResult& chunk) {
+      for (std::size_t j = begin; j < end; ++j) {
+        const ComputeStatus s = body(j, chunk);
+        if (!s.ok()) return s;
+      }
+      return ComputeStatus{};
+    });
+  }
+  // The same with body(begin, end, chunk) for a chunk's whole range, returning its first
+  // failure.
+  template <class RangeBody>
+  ComputeStatus in_chunk_ranges(std::size_t count, const RangeBody& body) {
     const std::size_t chunks = pool_ && count >= kParallelUnits ? 4 * pool_->threads() : 1;
     if (chunk_results_.size() < chunks) chunk_results_.resize(chunks);
     auto run_chunk = [&](std::size_t c) {
       ChunkResult& chunk = chunk_results_[c];
-      chunk.status = {};
       chunk.overflows = {};
-      for (std::size_t j = count * c / chunks, end = count * (c + 1) / chunks; j < end; ++j) {
-        chunk.status = body(j, chunk);
-        if (!chunk.status.ok()) return;
-      }
+      chunk.status = body(count * c / chunks, count * (c + 1) / chunks, chunk);
     };
     if (chunks > 1)
       pool_->for_each(chunks, run_chunk);
@@ -490,6 +575,14 @@ class FixedDatapath final : public Datapath {
   FixedSquareRoot square_root_;
   FixedReciprocal reciprocal_;
 
+  FixedElementBatchPlan plan_;
+  bool batch_ = false;
+  // The element table as the batch gathers it; an index beyond kMaxBatchIndex turns it off.
+  static constexpr std::uint32_t kMaxBatchIndex = 1u << 28;
+  bool batch_indices_ok_ = true;
+  std::vector<std::int32_t> start3_, end3_, material4_;
+  std::vector<Raw> natural_length_;
+
   std::size_t points_ = 0;
   std::vector<FixedElement> elements_;
   std::vector<FixedMaterial> materials_;
@@ -512,6 +605,47 @@ class FixedDatapath final : public Datapath {
 };
 
 }  // namespace
+
+FixedElementBatchPlan make_fixed_element_batch_plan(const FixedPointConfig& fixed) {
+  const FixedFormat& P = fixed.format(FixedSignal::position);
+  const FixedFormat& V = fixed.format(FixedSignal::velocity);
+  const FixedFormat& Dl = fixed.format(FixedSignal::damper_length);
+  const FixedFormat& F = fixed.format(FixedSignal::force);
+  const FixedFormat& M = fixed.format(FixedSignal::material);
+  const FixedFormat& I = fixed.format(FixedSignal::intermediate);
+  const Rounding r = fixed.mode.rounding;
+  FixedElementBatchPlan plan;
+  bool usable = true;
+  plan.nearest = r == Rounding::nearest;
+  plan.position_difference = batch_adder(P, P, I, r, usable);
+  plan.velocity_difference = batch_adder(V, V, I, r, usable);
+  plan.intermediate_sum = batch_adder(I, I, I, r, usable);
+  plan.length_difference = batch_adder(I, Dl, I, r, usable);
+  plan.intermediate_product = batch_multiplier(I, I, I, r, usable);
+  plan.material_product = batch_multiplier(M, I, I, r, usable);
+  plan.force_output = batch_multiplier(I, I, F, r, usable);
+  // FixedSquareRoot's scaling where it needs no extra bits: the root of l^2 2^(2 n - n).
+  plan.root_shift = 2 * I.fraction_bits - I.fraction_bits;
+  usable &= plan.root_shift >= 0 && plan.root_shift <= 63;
+  plan.root_scale = std::ldexp(1.0, plan.root_shift);
+  plan.root_max = I.max_raw();
+  const int k = 2 * I.fraction_bits;  // 1/l = 2^k / l, FixedReciprocal's numerator
+  usable &= k <= 126;
+  plan.reciprocal_numerator = std::ldexp(1.0, k);
+  plan.reciprocal_numerator_hi = k >= 64 ? std::int64_t(1) << (k - 64) : 0;
+  plan.reciprocal_numerator_lo = k >= 64 ? 0 : static_cast<std::int64_t>(std::uint64_t{1} << k);
+  plan.reciprocal_max = I.max_raw();
+  plan.usable = usable;
+  return plan;
+}
+
+bool fixed_element_batch_available() {
+#if defined(__x86_64__)
+  return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq");
+#else
+  return false;
+#endif
+}
 
 std::unique_ptr<Datapath> make_fixed_datapath(const AcceleratorConfig& config) {
   return std::make_unique<FixedDatapath>(config);

@@ -20,5 +20,5 @@ target_link_libraries(test_hw_fixed_point PRIVATE rheosim_hw rheosim_sc_main_stu
 rheosim_add_test_suite(test_hw_word_length word_length_test.cpp)
 target_link_libraries(test_hw_word_length PRIVATE rheosim_hw rheosim_sc_main_stub)
 
-rheosim_add_test_suite(test_hw_fixed_datapath fixed_datapath_test.cpp)
+rheosim_add_test_suite(test_hw_fixed_datapath fixed_datapath_test.cpp fixed_element_batch_test.cpp)
 target_link_libraries(test_hw_fixed_datapath PRIVATE rheosim_hw rheosim_sc_main_stub)

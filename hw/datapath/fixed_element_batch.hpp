@@ -1,0 +1,88 @@
+#pragma once
+
+// The fixed-point element circuit, eight elements at a time with AVX-512 (F and DQ), for the
+// common case: no operation saturates and no check fails. Each lane computes the exact value
+// of every operation (128-bit products, int64 sums) and rounds it as the scalar kernels of
+// hw/numerics/fixed_kernels.hpp do; anything those kernels would saturate, send to a 128-bit
+// or general path, or report (a collapse, D outside (0, l)) marks the lane instead. The caller
+// then evaluates the whole group again with the scalar circuit, which gives the saturation counts
+// and the failure in element order, so the outcome is that of the scalar circuit bit for bit.
+//
+// Only plain data crosses this header: the AVX-512 translation unit includes nothing with
+// inline functions that other units could share (their copies compiled for AVX-512 could be
+// the ones the linker keeps).
+
+#include <cstddef>
+#include <cstdint>
+
+namespace rheosim::hw {
+
+// a 2^scale_a +- b 2^scale_b (exact in int64), then + half, >> shift (>= 0), into [min, max].
+struct FixedBatchAdder {
+  int scale_a = 0, scale_b = 0, shift = 0;
+  std::int64_t half = 0, max = 0, min = 0;
+};
+
+// The exact 128-bit a b, + half, >> shift (1..63), into [min, max].
+struct FixedBatchMultiplier {
+  int shift = 1;
+  std::int64_t half = 0, max = 0, min = 0;
+};
+
+// The formats of one datapath configuration as the batch needs them; `usable` is false where
+// a format falls outside what the batch handles (then the scalar circuit does everything).
+struct FixedElementBatchPlan {
+  bool usable = false;
+  bool nearest = true;  // rounding: nearest (ties up) or truncate
+  FixedBatchAdder position_difference, velocity_difference, intermediate_sum, length_difference;
+  FixedBatchMultiplier intermediate_product, material_product, force_output;
+  // sqrt(a): floor(sqrt(a 2^root_shift)) (0 <= root_shift <= 63), rounded, at most root_max.
+  int root_shift = 0;
+  double root_scale = 1;  // 2^root_shift
+  std::int64_t root_max = 0;
+  // 1 / b: 2^k / b (0 <= k <= 126), rounded, at most reciprocal_max.
+  double reciprocal_numerator = 1;  // 2^k
+  std::int64_t reciprocal_numerator_hi = 0, reciprocal_numerator_lo = 0;
+  std::int64_t reciprocal_max = 0;
+  std::int64_t min_length = 0;  // intermediate format: l below it is a collapse
+};
+
+struct FixedPointConfig;
+// The plan for a configuration's formats and rounding (min_length is the caller's: 0 here).
+FixedElementBatchPlan make_fixed_element_batch_plan(const FixedPointConfig& fixed);
+
+// The datapath's tables as the batch reads and writes them: per element the offsets 3 start,
+// 3 end of its points' first components and 4 material of its material's first constant
+// (k1, c1, c2, 1/(c1 + c2) follow), its natural length and damper length.
+// terms and its damper rate go to the caller's arrays.
+struct FixedElementBatchData {
+  const std::int64_t* x = nullptr;
+  const std::int64_t* v = nullptr;
+  const std::int32_t* start3 = nullptr;
+  const std::int32_t* end3 = nullptr;
+  const std::int32_t* material4 = nullptr;
+  const std::int64_t* materials = nullptr;
+  const std::int64_t* natural_length = nullptr;
+  const std::int64_t* damper = nullptr;
+};
+
+// Whether this processor runs fixed_element_batch_avx512 (AVX-512 F and DQ).
+bool fixed_element_batch_available();
+
+// Elements k .. k + 7: their force terms into terms[3 e + c] and damper rates into rate[e]
+// (e = 0..7), and a bit for each lane that needs the scalar circuit (whose outputs are then not
+// the circuit's); 0 when all eight are done. The caller keeps the outputs only then, so that a
+// group the scalar circuit stops in leaves the elements after the failure as they were.
+unsigned fixed_element_batch_avx512(const FixedElementBatchPlan& plan,
+                                    const FixedElementBatchData& data, std::size_t k,
+                                    std::int64_t terms[24], std::int64_t rate[8]);
+
+// The batch's square root and reciprocal of the intermediate format alone, for tests that aim
+// at their boundaries (roots halfway between units, exact quotients): out[e] for lane e, and a
+// bit for each lane that needs the scalar kernel.
+unsigned fixed_batch_square_root_avx512(const FixedElementBatchPlan& plan, const std::int64_t a[8],
+                                        std::int64_t out[8]);
+unsigned fixed_batch_reciprocal_avx512(const FixedElementBatchPlan& plan, const std::int64_t b[8],
+                                       std::int64_t out[8]);
+
+}  // namespace rheosim::hw

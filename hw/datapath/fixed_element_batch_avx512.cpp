@@ -1,0 +1,308 @@
+// The fixed-point element circuit, eight elements at a time (fixed_element_batch.hpp). Compiled
+// with -mavx512f -mavx512dq; called only where the processor has both. The exact values are the
+// scalar kernels' (fixed_kernels.hpp): products in 128 bits as four 32 x 32-bit partial
+// products, sums in int64 with their overflow tested; every condition under which a scalar
+// kernel would saturate or leave its int64 path marks the lane.
+
+// GCC 12 reports the intrinsics' own _mm512_undefined_epi32() sources as uninitialised where
+// they are inlined; the instructions never read them.
+#pragma GCC diagnostic ignored "-Wuninitialized"
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+
+#include <immintrin.h>
+
+#include "hw/datapath/fixed_element_batch.hpp"
+
+namespace rheosim::hw {
+
+namespace {
+
+using V = __m512i;
+using Mask = __mmask8;
+
+// A 128-bit value per lane, two's complement in hi:lo.
+struct Wide {
+  V hi, lo;
+};
+
+V all(std::int64_t x) {
+  return _mm512_set1_epi64(x);
+}
+__m128i count(int bits) {
+  return _mm_cvtsi32_si128(bits);
+}
+// The lanes whose sign bit is set.
+Mask negative(V x) {
+  return _mm512_movepi64_mask(x);
+}
+
+// The unsigned 128-bit product of a and b.
+Wide multiply_unsigned(V a, V b) {
+  const V low32 = all(0xffffffff);
+  const V ah = _mm512_srli_epi64(a, 32), bh = _mm512_srli_epi64(b, 32);
+  const V p00 = _mm512_mul_epu32(a, b), p01 = _mm512_mul_epu32(a, bh);
+  const V p10 = _mm512_mul_epu32(ah, b), p11 = _mm512_mul_epu32(ah, bh);
+  // Bits 32..95 gathered below 2^34: no carry is lost.
+  const V middle =
+      _mm512_add_epi64(_mm512_add_epi64(_mm512_srli_epi64(p00, 32), _mm512_and_si512(p01, low32)),
+                       _mm512_and_si512(p10, low32));
+  Wide w;
+  w.lo = _mm512_or_si512(_mm512_slli_epi64(middle, 32), _mm512_and_si512(p00, low32));
+  w.hi =
+      _mm512_add_epi64(_mm512_add_epi64(p11, _mm512_srli_epi64(p01, 32)),
+                       _mm512_add_epi64(_mm512_srli_epi64(p10, 32), _mm512_srli_epi64(middle, 32)));
+  return w;
+}
+
+// The signed product: the unsigned one less 2^64 b where a < 0 and 2^64 a where b < 0.
+Wide multiply(V a, V b) {
+  Wide w = multiply_unsigned(a, b);
+  const V fix = _mm512_add_epi64(_mm512_and_si512(_mm512_srai_epi64(a, 63), b),
+                                 _mm512_and_si512(_mm512_srai_epi64(b, 63), a));
+  w.hi = _mm512_sub_epi64(w.hi, fix);
+  return w;
+}
+
+Wide negate(Wide w) {
+  const V zero = _mm512_setzero_si512();
+  const Mask borrow = _mm512_test_epi64_mask(w.lo, w.lo);
+  Wide r;
+  r.lo = _mm512_sub_epi64(zero, w.lo);
+  r.hi = _mm512_mask_sub_epi64(_mm512_sub_epi64(zero, w.hi), borrow, _mm512_sub_epi64(zero, w.hi),
+                               all(1));
+  return r;
+}
+
+// w + x (w - x) for a 64-bit x >= 0 in the lanes of `where`.
+Wide add_small(Wide w, V x, Mask where) {
+  Wide r;
+  r.lo = _mm512_mask_add_epi64(w.lo, where, w.lo, x);
+  const Mask carry = where & _mm512_cmplt_epu64_mask(r.lo, w.lo);
+  r.hi = _mm512_mask_add_epi64(w.hi, carry, w.hi, all(1));
+  return r;
+}
+Wide sub_small(Wide w, V x, Mask where) {
+  Wide r;
+  r.lo = _mm512_mask_sub_epi64(w.lo, where, w.lo, x);
+  const Mask borrow = where & _mm512_cmplt_epu64_mask(w.lo, x);
+  r.hi = _mm512_mask_sub_epi64(w.hi, borrow, w.hi, all(1));
+  return r;
+}
+
+Mask out_of_range(V r, std::int64_t min, std::int64_t max) {
+  return static_cast<Mask>(_mm512_cmpgt_epi64_mask(r, all(max)) |
+                           _mm512_cmplt_epi64_mask(r, all(min)));
+}
+
+// FixedRounder's 64-bit-shift path: (p + half) >> shift, which must fit in 64 bits and in
+// [min, max].
+V round_product(Wide p, const FixedBatchMultiplier& k, Mask& marked) {
+  const V lo = _mm512_add_epi64(p.lo, all(k.half));
+  const Mask carry = _mm512_cmplt_epu64_mask(lo, p.lo);
+  const V hi = _mm512_mask_add_epi64(p.hi, carry, p.hi, all(1));
+  const V r = _mm512_or_si512(_mm512_srl_epi64(lo, count(k.shift)),
+                              _mm512_sll_epi64(hi, count(64 - k.shift)));
+  marked |=
+      _mm512_cmpneq_epi64_mask(_mm512_sra_epi64(hi, count(k.shift)), _mm512_srai_epi64(r, 63));
+  marked |= out_of_range(r, k.min, k.max);
+  return r;
+}
+
+V mul(V a, V b, const FixedBatchMultiplier& k, Mask& marked) {
+  return round_product(multiply(a, b), k, marked);
+}
+
+// x 2^s, marked where it leaves int64 (FixedAdder's int64 path then falls back).
+V scale(V x, int s, Mask& marked) {
+  if (s == 0) return x;
+  const V y = _mm512_sll_epi64(x, count(s));
+  marked |= _mm512_cmpneq_epi64_mask(_mm512_sra_epi64(y, count(s)), x);
+  return y;
+}
+
+// FixedAdder::finish: an exact int64 value rounded by `shift` bits into [min, max].
+V finish(V exact, const FixedBatchAdder& k, Mask& marked) {
+  if (k.shift > 0) {
+    const V biased = _mm512_add_epi64(exact, all(k.half));
+    marked |= negative(_mm512_andnot_si512(exact, biased));  // half >= 0: overflow only upward
+    exact = _mm512_sra_epi64(biased, count(k.shift));
+  }
+  marked |= out_of_range(exact, k.min, k.max);
+  return exact;
+}
+
+V add(V a, V b, const FixedBatchAdder& k, Mask& marked) {
+  const V x = scale(a, k.scale_a, marked), y = scale(b, k.scale_b, marked);
+  const V s = _mm512_add_epi64(x, y);
+  marked |= negative(_mm512_and_si512(_mm512_xor_si512(x, s), _mm512_xor_si512(y, s)));
+  return finish(s, k, marked);
+}
+
+V sub(V a, V b, const FixedBatchAdder& k, Mask& marked) {
+  const V x = scale(a, k.scale_a, marked), y = scale(b, k.scale_b, marked);
+  const V d = _mm512_sub_epi64(x, y);
+  marked |= negative(_mm512_and_si512(_mm512_xor_si512(x, y), _mm512_xor_si512(x, d)));
+  return finish(d, k, marked);
+}
+
+// FixedAdder::add3 for operands of one format (no scaling): a + b + c, rounded once.
+V add3(V a, V b, V c, const FixedBatchAdder& k, Mask& marked) {
+  const V ab = _mm512_add_epi64(a, b);
+  marked |= negative(_mm512_and_si512(_mm512_xor_si512(a, ab), _mm512_xor_si512(b, ab)));
+  const V abc = _mm512_add_epi64(ab, c);
+  marked |= negative(_mm512_and_si512(_mm512_xor_si512(ab, abc), _mm512_xor_si512(c, abc)));
+  return finish(abc, k, marked);
+}
+
+// FixedSquareRoot for radicands whose root a double places within a unit: the candidate
+// corrected once either way, then required to be floor(sqrt(m)) (0 <= m - r^2 <= 2 r).
+V square_root(V a, const FixedElementBatchPlan& p, Mask& marked) {
+  const V zero = _mm512_setzero_si512();
+  marked |= _mm512_cmple_epi64_mask(a, zero);  // 0 and below: the scalar kernel's own cases
+  const __m512d approx =
+      _mm512_sqrt_pd(_mm512_mul_pd(_mm512_cvtepi64_pd(a), _mm512_set1_pd(p.root_scale)));
+  marked |= static_cast<Mask>(~_mm512_cmp_pd_mask(approx, _mm512_set1_pd(0x1p50), _CMP_LT_OQ));
+  V r = _mm512_cvttpd_epi64(approx);
+  // m = a 2^shift (a > 0 in the lanes that count); a shift by 64 gives 0 in AVX-512.
+  const Wide m = {_mm512_srl_epi64(a, count(64 - p.root_shift)),
+                  _mm512_sll_epi64(a, count(p.root_shift))};
+  const Wide square = multiply_unsigned(r, r);
+  Wide rest;
+  rest.lo = _mm512_sub_epi64(m.lo, square.lo);
+  const Mask borrow = _mm512_cmplt_epu64_mask(m.lo, square.lo);
+  rest.hi = _mm512_mask_sub_epi64(_mm512_sub_epi64(m.hi, square.hi), borrow,
+                                  _mm512_sub_epi64(m.hi, square.hi), all(1));
+  // Below: (r - 1)^2 = r^2 - 2r + 1, so rest grows by 2r - 1.
+  const Mask below = negative(rest.hi);
+  rest = add_small(rest, _mm512_sub_epi64(_mm512_add_epi64(r, r), all(1)), below);
+  r = _mm512_mask_sub_epi64(r, below, r, all(1));
+  // Above: rest > 2r, (r + 1)^2 = r^2 + 2r + 1.
+  const V two_r = _mm512_add_epi64(r, r);
+  const Mask above = static_cast<Mask>(
+      _mm512_cmpgt_epi64_mask(rest.hi, zero) |
+      (_mm512_cmpeq_epi64_mask(rest.hi, zero) & _mm512_cmpgt_epu64_mask(rest.lo, two_r)));
+  rest = sub_small(rest, _mm512_add_epi64(two_r, all(1)), above);
+  r = _mm512_mask_add_epi64(r, above, r, all(1));
+  marked |= _mm512_cmpneq_epi64_mask(rest.hi, zero);
+  marked |= _mm512_cmpgt_epu64_mask(rest.lo, _mm512_add_epi64(r, r));
+  // Nearest: sqrt(m) >= r + 1/2 exactly when m > r^2 + r.
+  if (p.nearest) {
+    const Mask up = _mm512_cmpgt_epu64_mask(rest.lo, r);
+    r = _mm512_mask_add_epi64(r, up, r, all(1));
+  }
+  marked |= _mm512_cmpgt_epi64_mask(r, all(p.root_max));
+  return r;
+}
+
+// FixedReciprocal for quotients a double places within a unit: q = floor(2^k / b) once
+// corrected either way (0 <= 2^k - q b < b), then rounded.
+V reciprocal(V b, const FixedElementBatchPlan& p, Mask& marked) {
+  const V zero = _mm512_setzero_si512();
+  marked |= _mm512_cmple_epi64_mask(b, zero);
+  const __m512d estimate =
+      _mm512_div_pd(_mm512_set1_pd(p.reciprocal_numerator), _mm512_cvtepi64_pd(b));
+  marked |= static_cast<Mask>(~(_mm512_cmp_pd_mask(estimate, _mm512_set1_pd(1.0), _CMP_GE_OQ) &
+                                _mm512_cmp_pd_mask(estimate, _mm512_set1_pd(0x1p50), _CMP_LT_OQ)));
+  V q = _mm512_cvttpd_epi64(estimate);
+  const Wide product = multiply_unsigned(q, b);
+  Wide rest;
+  const V n_lo = all(p.reciprocal_numerator_lo), n_hi = all(p.reciprocal_numerator_hi);
+  rest.lo = _mm512_sub_epi64(n_lo, product.lo);
+  const Mask borrow = _mm512_cmplt_epu64_mask(n_lo, product.lo);
+  rest.hi = _mm512_mask_sub_epi64(_mm512_sub_epi64(n_hi, product.hi), borrow,
+                                  _mm512_sub_epi64(n_hi, product.hi), all(1));
+  const Mask below = negative(rest.hi);
+  rest = add_small(rest, b, below);
+  q = _mm512_mask_sub_epi64(q, below, q, all(1));
+  const Mask above = static_cast<Mask>(
+      _mm512_cmpgt_epi64_mask(rest.hi, zero) |
+      (_mm512_cmpeq_epi64_mask(rest.hi, zero) & _mm512_cmpge_epu64_mask(rest.lo, b)));
+  rest = sub_small(rest, b, above);
+  q = _mm512_mask_add_epi64(q, above, q, all(1));
+  marked |= _mm512_cmpneq_epi64_mask(rest.hi, zero);
+  marked |= _mm512_cmpge_epu64_mask(rest.lo, b);
+  // Nearest, ties toward +infinity: 2 rest >= b (rest < b < 2^63: no overflow).
+  if (p.nearest) {
+    const Mask up = _mm512_cmpge_epu64_mask(_mm512_add_epi64(rest.lo, rest.lo), b);
+    q = _mm512_mask_add_epi64(q, up, q, all(1));
+  }
+  marked |= _mm512_cmpgt_epi64_mask(q, all(p.reciprocal_max));
+  return q;
+}
+
+V gather(const std::int64_t* base, __m256i index) {
+  return _mm512_mask_i32gather_epi64(_mm512_setzero_si512(), static_cast<Mask>(0xff), index, base,
+                                     8);
+}
+
+}  // namespace
+
+// The sequence of FixedDatapath::element_circuit, operation for operation.
+unsigned fixed_element_batch_avx512(const FixedElementBatchPlan& p, const FixedElementBatchData& t,
+                                    std::size_t k, std::int64_t terms[24], std::int64_t rate[8]) {
+  Mask marked = 0;
+  const __m256i start = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(t.start3 + k));
+  const __m256i end = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(t.end3 + k));
+  V d[3], dv[3];
+  for (int c = 0; c < 3; ++c) {
+    const __m256i offset = _mm256_set1_epi32(c);
+    const __m256i i = _mm256_add_epi32(start, offset), j = _mm256_add_epi32(end, offset);
+    d[c] = sub(gather(t.x, j), gather(t.x, i), p.position_difference, marked);
+    dv[c] = sub(gather(t.v, j), gather(t.v, i), p.velocity_difference, marked);
+  }
+  const FixedBatchMultiplier& product = p.intermediate_product;
+  const V squared = add3(mul(d[0], d[0], product, marked), mul(d[1], d[1], product, marked),
+                         mul(d[2], d[2], product, marked), p.intermediate_sum, marked);
+  const V l = square_root(squared, p, marked);
+  const V inv_l = reciprocal(l, p, marked);
+  const V closing = add3(mul(d[0], dv[0], product, marked), mul(d[1], dv[1], product, marked),
+                         mul(d[2], dv[2], product, marked), p.intermediate_sum, marked);
+  const V ldot = mul(closing, inv_l, product, marked);
+  const V damper = _mm512_loadu_si512(t.damper + k);
+  const V voigt_length = sub(l, damper, p.length_difference, marked);
+  const V stretch =
+      sub(voigt_length, _mm512_loadu_si512(t.natural_length + k), p.length_difference, marked);
+  const __m256i material = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(t.material4 + k));
+  const V k1 = gather(t.materials, material);
+  const V c1 = gather(t.materials, _mm256_add_epi32(material, _mm256_set1_epi32(1)));
+  const V c2 = gather(t.materials, _mm256_add_epi32(material, _mm256_set1_epi32(2)));
+  const V inv = gather(t.materials, _mm256_add_epi32(material, _mm256_set1_epi32(3)));
+  const FixedBatchMultiplier& m = p.material_product;
+  const V drive =
+      add(mul(k1, stretch, m, marked), mul(c1, ldot, m, marked), p.intermediate_sum, marked);
+  const V damper_rate = mul(inv, drive, m, marked);
+  const V f = round_product(negate(multiply(c2, damper_rate)), m, marked);  // f = -c2 Ddot
+  const V f_over_l = mul(f, inv_l, product, marked);
+  V term[3];
+  for (int c = 0; c < 3; ++c)
+    term[c] = mul(f_over_l, d[c], p.force_output, marked);
+  // The scalar circuit's checks: a collapse, and D outside (0, l).
+  const V zero = _mm512_setzero_si512();
+  marked |= _mm512_cmplt_epi64_mask(l, all(p.min_length));
+  marked |= _mm512_cmple_epi64_mask(damper, zero);
+  marked |= _mm512_cmple_epi64_mask(voigt_length, zero);
+  alignas(64) std::int64_t lanes[3][8];
+  for (int c = 0; c < 3; ++c)
+    _mm512_store_si512(lanes[c], term[c]);
+  for (int e = 0; e < 8; ++e)
+    for (int c = 0; c < 3; ++c)
+      terms[3 * e + c] = lanes[c][e];
+  _mm512_storeu_si512(rate, damper_rate);
+  return marked;
+}
+
+unsigned fixed_batch_square_root_avx512(const FixedElementBatchPlan& p, const std::int64_t a[8],
+                                        std::int64_t out[8]) {
+  Mask marked = 0;
+  _mm512_storeu_si512(out, square_root(_mm512_loadu_si512(a), p, marked));
+  return marked;
+}
+
+unsigned fixed_batch_reciprocal_avx512(const FixedElementBatchPlan& p, const std::int64_t b[8],
+                                       std::int64_t out[8]) {
+  Mask marked = 0;
+  _mm512_storeu_si512(out, reciprocal(_mm512_loadu_si512(b), p, marked));
+  return marked;
+}
+
+}  // namespace rheosim::hw

@@ -1,0 +1,270 @@
+// The AVX-512 element batch (hw/datapath/fixed_element_batch.hpp) lane by lane against the
+// element circuit written here from the general operations of fixed_point.hpp (which
+// fixed_point_test.cpp checks against sc_fix), on random elements from the ordinary to the
+// degenerate: a lane the batch does not mark must be one the general operations finish without
+// a saturation or a failure, with the same raw terms and damper rate; and ordinary lanes must
+// mostly be finished by the batch, so that the fast path is the one tested.
+
+#include <cmath>
+#include <random>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "hw/accelerator_config.hpp"
+#include "hw/datapath/fixed_element_batch.hpp"
+#include "hw/numerics/fixed_point.hpp"
+
+namespace rheosim::hw {
+namespace {
+
+using Raw = std::int64_t;
+
+struct Lane {
+  Raw xi[3], xj[3], vi[3], vj[3], damper, natural_length, k1, c1, c2, inv;
+};
+
+struct Outcome {
+  bool clean = true;  // nothing saturated, no collapse, D within (0, l)
+  Raw terms[3] = {0, 0, 0};
+  Raw rate = 0;
+};
+
+// The circuit of fixed_datapath_test.cpp's reference, for one element.
+Outcome general_circuit(const Lane& e, const FixedPointConfig& fx, Raw min_length) {
+  const FixedMode mode = fx.mode;
+  const FixedFormat &P = fx.format(FixedSignal::position), &V = fx.format(FixedSignal::velocity),
+                    &Dl = fx.format(FixedSignal::damper_length), &F = fx.format(FixedSignal::force),
+                    &M = fx.format(FixedSignal::material),
+                    &I = fx.format(FixedSignal::intermediate);
+  Outcome o;
+  auto take = [&](const FixedResult& r) {
+    o.clean &= !r.overflowed;
+    return r.raw;
+  };
+  Raw d[3], dv[3];
+  FixedWide squares = 0, closing_exact = 0;
+  for (int c = 0; c < 3; ++c) {
+    d[c] = take(fixed_sub(e.xj[c], P, e.xi[c], P, I, mode));
+    dv[c] = take(fixed_sub(e.vj[c], V, e.vi[c], V, I, mode));
+  }
+  for (int c = 0; c < 3; ++c) {
+    squares += take(fixed_mul(d[c], I, d[c], I, I, mode));
+    closing_exact += take(fixed_mul(d[c], I, dv[c], I, I, mode));
+  }
+  const Raw squared = take(fixed_round(squares, I.fraction_bits, I, mode));
+  const Raw l = take(fixed_sqrt(squared, I, I, mode));
+  const Raw inv_l = take(fixed_reciprocal(l, I, I, mode));
+  const Raw closing = take(fixed_round(closing_exact, I.fraction_bits, I, mode));
+  const Raw ldot = take(fixed_mul(closing, I, inv_l, I, I, mode));
+  const Raw voigt = take(fixed_sub(l, I, e.damper, Dl, I, mode));
+  const Raw stretch = take(fixed_sub(voigt, I, e.natural_length, Dl, I, mode));
+  const Raw spring = take(fixed_mul(e.k1, M, stretch, I, I, mode));
+  const Raw viscous = take(fixed_mul(e.c1, M, ldot, I, I, mode));
+  const Raw drive = take(fixed_add(spring, I, viscous, I, I, mode));
+  o.rate = take(fixed_mul(e.inv, M, drive, I, I, mode));
+  const Raw force =
+      take(fixed_round(-(FixedWide(e.c2) * o.rate), M.fraction_bits + I.fraction_bits, I, mode));
+  const Raw f_over_l = take(fixed_mul(force, I, inv_l, I, I, mode));
+  for (int c = 0; c < 3; ++c)
+    o.terms[c] = take(fixed_mul(f_over_l, I, d[c], I, F, mode));
+  o.clean &= !(l < min_length) && e.damper > 0 && voigt > 0;
+  return o;
+}
+
+FixedPointConfig formats(const std::vector<std::string>& names, Rounding rounding) {
+  FixedPointConfig fx;
+  for (int s = 0; s < kFixedSignalCount && s < static_cast<int>(names.size()); ++s)
+    fx.formats[s] = FixedFormat::parse(names[s]);
+  fx.mode.rounding = rounding;
+  return fx;
+}
+
+// A random element: the ends `spread` apart (log-uniform), velocities up to `speed` m/s, the
+// damper and natural lengths shares of l that are now and then out of (0, l).
+Lane random_lane(std::mt19937_64& rng, const FixedPointConfig& fx, double spread, double decades,
+                 double speed) {
+  std::uniform_real_distribution<double> u(-1.0, 1.0), unit(0.0, 1.0);
+  auto in = [&](double value, FixedSignal s) {
+    return fixed_from_double(value, fx.format(s), fx.mode).raw;
+  };
+  Lane e;
+  const double length = spread * std::pow(10.0, -decades * unit(rng));
+  double l2 = 0;
+  for (int c = 0; c < 3; ++c) {
+    const double base = 0.05 * u(rng), offset = length * u(rng);
+    l2 += offset * offset;
+    e.xi[c] = in(base, FixedSignal::position);
+    e.xj[c] = in(base + offset, FixedSignal::position);
+    e.vi[c] = in(speed * u(rng) * std::pow(10.0, -3.0 * unit(rng)), FixedSignal::velocity);
+    e.vj[c] = in(speed * u(rng) * std::pow(10.0, -3.0 * unit(rng)), FixedSignal::velocity);
+  }
+  const double l = std::sqrt(l2);
+  e.damper = in(l * (-0.05 + 1.0 * unit(rng)), FixedSignal::damper_length);
+  e.natural_length = in(l * (0.2 + 0.8 * unit(rng)), FixedSignal::damper_length);
+  const double k1 = std::pow(10.0, 4.0 * unit(rng)), c1 = std::pow(10.0, -2.0 + 3.0 * unit(rng));
+  const double c2 = std::pow(10.0, -1.0 + 3.0 * unit(rng));
+  e.k1 = in(k1, FixedSignal::material);
+  e.c1 = in(c1, FixedSignal::material);
+  e.c2 = in(c2, FixedSignal::material);
+  e.inv = in(1.0 / (c1 + c2), FixedSignal::material);
+  return e;
+}
+
+struct Counts {
+  int lanes = 0, clean = 0, finished = 0;
+};
+
+// Groups of eight random lanes through the batch; every unmarked lane checked.
+Counts check_batches(const FixedPointConfig& fx, double spread, double decades, double speed,
+                     int groups, std::uint64_t seed) {
+  FixedElementBatchPlan plan = make_fixed_element_batch_plan(fx);
+  EXPECT_TRUE(plan.usable);
+  const Raw min_length = fixed_from_double(1e-4, fx.format(FixedSignal::intermediate), fx.mode).raw;
+  plan.min_length = min_length;
+  std::mt19937_64 rng(seed);
+  Counts n;
+  for (int g = 0; g < groups; ++g) {
+    std::vector<Raw> x(48), v(48), materials(32), natural(8), damper(8), terms(24), rate(8);
+    std::vector<std::int32_t> start3(8), end3(8), material4(8);
+    Lane lanes[8];
+    for (int e = 0; e < 8; ++e) {
+      const Lane& a = lanes[e] = random_lane(rng, fx, spread, decades, speed);
+      start3[e] = 6 * e;
+      end3[e] = 6 * e + 3;
+      material4[e] = 4 * (7 - e);  // the gathers' indices in another order than the lanes'
+      for (int c = 0; c < 3; ++c) {
+        x[6 * e + c] = a.xi[c];
+        x[6 * e + 3 + c] = a.xj[c];
+        v[6 * e + c] = a.vi[c];
+        v[6 * e + 3 + c] = a.vj[c];
+      }
+      const Raw constants[4] = {a.k1, a.c1, a.c2, a.inv};
+      for (int j = 0; j < 4; ++j)
+        materials[4 * (7 - e) + j] = constants[j];
+      natural[e] = a.natural_length;
+      damper[e] = a.damper;
+    }
+    const FixedElementBatchData data = {x.data(),       v.data(),         start3.data(),
+                                        end3.data(),    material4.data(), materials.data(),
+                                        natural.data(), damper.data()};
+    const unsigned marked = fixed_element_batch_avx512(plan, data, 0, terms.data(), rate.data());
+    for (int e = 0; e < 8; ++e) {
+      const Outcome want = general_circuit(lanes[e], fx, min_length);
+      ++n.lanes;
+      n.clean += want.clean;
+      if (marked & (1u << e)) continue;
+      ++n.finished;
+      SCOPED_TRACE("group " + std::to_string(g) + " lane " + std::to_string(e));
+      EXPECT_TRUE(want.clean) << "the batch finished a lane that saturates or fails";
+      if (!want.clean) continue;
+      EXPECT_EQ(rate[e], want.rate);
+      for (int c = 0; c < 3; ++c)
+        EXPECT_EQ(terms[3 * e + c], want.terms[c]) << "component " << c;
+    }
+  }
+  return n;
+}
+
+const std::vector<std::vector<std::string>> kFormatSets = {
+    {},  // the defaults: Q8.52 x, v, D; Q20.44 force, accumulator; Q24.40 material, intermediate
+    {"Q4.44", "Q4.44", "Q4.44", "Q12.36", "Q12.36", "Q16.32", "Q16.32"},
+    {"Q4.28", "Q4.28", "Q4.28", "Q16.16", "Q16.16", "Q16.16", "Q16.16"},
+    {"Q8.19", "Q8.19", "Q8.19", "Q8.19", "Q8.19", "Q8.19", "Q8.19"},
+    {"Q4.44", "Q1.44", "Q4.44", "Q-1.40", "Q0.40", "Q16.32", "Q8.32"},  // saturates often
+};
+
+TEST(FixedElementBatch, UnmarkedLanesEqualTheGeneralOperations) {
+  if (!fixed_element_batch_available()) GTEST_SKIP() << "no AVX-512 F and DQ here";
+  std::uint64_t seed = 1;
+  for (const auto& names : kFormatSets)
+    for (const Rounding rounding : {Rounding::nearest, Rounding::truncate}) {
+      const FixedPointConfig fx = formats(names, rounding);
+      SCOPED_TRACE(fx.format(FixedSignal::intermediate).to_string() + " " + to_string(rounding));
+      // Lattice-like elements, then lengths and speeds over many decades (collapses,
+      // saturating products, reciprocals beyond the format).
+      const Counts ordinary = check_batches(fx, 0.02, 1.0, 0.05, 400, seed++);
+      const Counts wild = check_batches(fx, 5.0, 6.0, 50.0, 400, seed++);
+      // The fast path carries ordinary elements: nearly all the lanes the general operations
+      // finish cleanly.
+      EXPECT_GE(ordinary.finished, ordinary.clean * 9 / 10);
+      EXPECT_GT(ordinary.clean, ordinary.lanes / 10);
+      EXPECT_GT(wild.lanes, wild.finished);  // and the unusual ones are marked, not finished
+    }
+}
+
+// Radicands and divisors at the rounding boundaries: m = r^2 + r (the root just below a half
+// unit), r^2 + r + 1 (just above), perfect squares and their neighbours, and divisors of the
+// numerator, in every planned intermediate format and both roundings.
+TEST(FixedElementBatch, SquareRootAndReciprocalEqualTheGeneralOperationsAtTheirBoundaries) {
+  if (!fixed_element_batch_available()) GTEST_SKIP() << "no AVX-512 F and DQ here";
+  std::mt19937_64 rng(99);
+  for (const auto& names : kFormatSets)
+    for (const Rounding rounding : {Rounding::nearest, Rounding::truncate}) {
+      const FixedPointConfig fx = formats(names, rounding);
+      const FixedFormat& I = fx.format(FixedSignal::intermediate);
+      SCOPED_TRACE(I.to_string() + " " + to_string(rounding));
+      const FixedElementBatchPlan plan = make_fixed_element_batch_plan(fx);
+      const int shift = plan.root_shift;
+      std::vector<Raw> radicands, divisors;
+      for (int n = 0; n < 4000; ++n) {
+        // Radicands a (m = a 2^shift) about m = r^2 + r, where the root is just below r + 1/2
+        // (r = t 2^shift - 1), and about perfect squares (r = t 2^ceil(shift / 2)), r < 2^50.
+        auto push = [&](FixedWide a) {
+          for (FixedWide near : {a - 1, a, a + 1})
+            if (near > 0 && near <= I.max_raw()) radicands.push_back(static_cast<Raw>(near));
+        };
+        if (shift < 50) {
+          const FixedWide t =
+              1 + static_cast<FixedWide>(rng() % (std::uint64_t{1} << (49 - shift)));
+          push(((t << shift) - 1) * t);
+        }
+        const int half = (shift + 1) / 2;
+        const FixedWide t = 1 + static_cast<FixedWide>(rng() % (std::uint64_t{1} << (49 - half)));
+        push((t * t) << (2 * half - shift));
+        push(static_cast<Raw>(rng() >> (1 + rng() % 63)));
+        const auto b = static_cast<Raw>(rng() >> (1 + rng() % 63));
+        if (b > 0 && b <= I.max_raw()) {
+          divisors.push_back(b);
+          if (b > 1) divisors.push_back(b - 1);
+        }
+      }
+      for (int k = 0; k < 63 && k < I.width() - 1; ++k)
+        divisors.push_back(Raw{1} << k);  // exact quotients
+      auto check = [&](const std::vector<Raw>& operands, bool root) {
+        int finished = 0;
+        for (std::size_t g = 0; g + 8 <= operands.size(); g += 8) {
+          Raw out[8];
+          const unsigned marked = root ? fixed_batch_square_root_avx512(plan, &operands[g], out)
+                                       : fixed_batch_reciprocal_avx512(plan, &operands[g], out);
+          for (int e = 0; e < 8; ++e) {
+            if (marked & (1u << e)) continue;
+            const Raw a = operands[g + e];
+            const FixedResult want =
+                root ? fixed_sqrt(a, I, I, fx.mode) : fixed_reciprocal(a, I, I, fx.mode);
+            EXPECT_FALSE(want.overflowed) << (root ? "sqrt " : "1/") << a;
+            EXPECT_EQ(out[e], want.raw) << (root ? "sqrt " : "1/") << a;
+            ++finished;
+          }
+        }
+        EXPECT_GT(finished, static_cast<int>(operands.size()) / 4);
+      };
+      check(radicands, true);
+      check(divisors, false);
+    }
+}
+
+TEST(FixedElementBatch, DefaultAndCommonFormatsArePlanned) {
+  for (const auto& names : kFormatSets)
+    EXPECT_TRUE(make_fixed_element_batch_plan(formats(names, Rounding::nearest)).usable);
+  // A destination finer than its operands (I with more fraction bits than P) is left to the
+  // scalar circuit.
+  EXPECT_FALSE(make_fixed_element_batch_plan(
+                   formats({"Q8.30", "Q8.30", "Q8.30", "Q20.44", "Q20.44", "Q24.40", "Q24.40"},
+                           Rounding::nearest))
+                   .usable);
+}
+
+}  // namespace
+}  // namespace rheosim::hw
