@@ -108,6 +108,8 @@ class FixedDatapath final : public Datapath {
     reciprocal_ = FixedReciprocal(I, I, fixed_.mode);
     plan_ = make_fixed_element_batch_plan(fixed_);
     batch_ = plan_.usable && fixed_element_batch_available();
+    node_plan_ = make_fixed_node_batch_plan(fixed_);
+    node_batch_ = node_plan_.usable && fixed_element_batch_available();
 
     // Terms into sums exactly (the accumulator has at least the force's fraction bits): a
     // point whose terms' magnitudes add up within the accumulator's range saturates in no
@@ -269,37 +271,62 @@ class FixedDatapath final : public Datapath {
   ComputeStatus node_update(std::size_t drive_step, bool driving) override {
     const Raw d = driving ? drive_[2 * drive_step] : 0;
     const Raw speed = driving ? drive_[2 * drive_step + 1] : 0;
-    const ComputeStatus points = in_chunks(points_, [&](std::size_t i, ChunkResult& chunk) {
-      const PointMode mode = mode_[i];
-      bool of_v = false, of_x = false, of_a = false;
-      Raw* x = &x_[3 * i];
-      Raw* v = &v_[3 * i];
-      if (mode == PointMode::free || (mode == PointMode::driven && !driving)) {
-        // v += (dt/m) (F + F_ext); x += dt v, with the new v.
-        for (int c = 0; c < 3; ++c) {
-          const Raw total = accumulator_sum_.add(force_[3 * i + c], ext_[3 * i + c], of_a);
-          v[c] = velocity_sum_.add(v[c], velocity_increment_(total, dt_over_m_[i], of_v), of_v);
-          x[c] = position_sum_.add(x[c], position_increment_(v[c], dt_, of_x), of_x);
-        }
-      } else if (mode == PointMode::driven) {
-        for (int c = 0; c < 3; ++c) {
-          x[c] = position_sum_.add(x0_[3 * i + c], drive_offset_(d, direction_[c], of_x), of_x);
-          v[c] = drive_velocity_(speed, direction_[c], of_v);
-        }
-      }
-      const SignalMask saturated = (of_v ? bit(FixedSignal::velocity) : 0) |
-                                   (of_x ? bit(FixedSignal::position) : 0) |
-                                   (of_a ? bit(FixedSignal::accumulator) : 0);
-      return saturated ? note(saturated, ErrorSubject::point, i, chunk.overflows) : ComputeStatus{};
-    });
+    auto point = [&](std::size_t i, ChunkResult& chunk) {
+      return point_update(i, d, speed, driving, chunk);
+    };
+    const ComputeStatus points = in_chunk_ranges(
+        points_, [&](std::size_t begin, std::size_t end, ChunkResult& chunk) -> ComputeStatus {
+          std::size_t i = begin;
+          // Eight points at a time where none of them is being driven (those take the drive
+          // table); a group in which something would saturate is done again point by point.
+          if (node_batch_ && dt_over_m3_.size() == 3 * points_) {
+            for (; i + 8 <= end; i += 8) {
+              const bool drives = driving && driven_before_[i + 8] != driven_before_[i];
+              if (!drives && fixed_point_update_batch_avx512(
+                                 node_plan_, x_.data(), v_.data(), force_.data(), ext_.data(),
+                                 dt_over_m3_.data(), moves_.data(), dt_, i) == 0)
+                continue;
+              for (std::size_t e = i; e < i + 8; ++e) {
+                const ComputeStatus s = point(e, chunk);
+                if (!s.ok()) return s;
+              }
+            }
+          }
+          for (; i < end; ++i) {
+            const ComputeStatus s = point(i, chunk);
+            if (!s.ok()) return s;
+          }
+          return {};
+        });
     if (!points.ok()) return points;
     // D += dt Ddot, the element circuit's state update.
-    return in_chunks(damper_.size(), [&](std::size_t k, ChunkResult& chunk) {
+    auto element = [&](std::size_t k, ChunkResult& chunk) {
       bool of = false;
       damper_[k] = damper_sum_.add(damper_[k], damper_increment_(damper_rate_[k], dt_, of), of);
       return of ? note(bit(FixedSignal::damper_length), ErrorSubject::element, k, chunk.overflows)
                 : ComputeStatus{};
-    });
+    };
+    return in_chunk_ranges(
+        damper_.size(),
+        [&](std::size_t begin, std::size_t end, ChunkResult& chunk) -> ComputeStatus {
+          std::size_t k = begin;
+          if (node_batch_) {
+            for (; k + 8 <= end; k += 8) {
+              if (fixed_damper_update_batch_avx512(node_plan_, damper_.data(), damper_rate_.data(),
+                                                   dt_, k) == 0)
+                continue;
+              for (std::size_t e = k; e < k + 8; ++e) {
+                const ComputeStatus s = element(e, chunk);
+                if (!s.ok()) return s;
+              }
+            }
+          }
+          for (; k < end; ++k) {
+            const ComputeStatus s = element(k, chunk);
+            if (!s.ok()) return s;
+          }
+          return {};
+        });
   }
 
   void store_state(std::vector<std::uint8_t>& bytes) const override {
@@ -388,6 +415,32 @@ class FixedDatapath final : public Datapath {
       to[j] = to_double(from[j], s);
   }
 
+  // Point i's node update: v += (dt/m) (F + F_ext), x += dt v (free, or driven between drive
+  // steps); x = x0 + d e, v = speed e (driven); nothing (fixed).
+  ComputeStatus point_update(std::size_t i, Raw d, Raw speed, bool driving, ChunkResult& chunk) {
+    const PointMode mode = mode_[i];
+    bool of_v = false, of_x = false, of_a = false;
+    Raw* x = &x_[3 * i];
+    Raw* v = &v_[3 * i];
+    if (mode == PointMode::free || (mode == PointMode::driven && !driving)) {
+      // v += (dt/m) (F + F_ext); x += dt v, with the new v.
+      for (int c = 0; c < 3; ++c) {
+        const Raw total = accumulator_sum_.add(force_[3 * i + c], ext_[3 * i + c], of_a);
+        v[c] = velocity_sum_.add(v[c], velocity_increment_(total, dt_over_m_[i], of_v), of_v);
+        x[c] = position_sum_.add(x[c], position_increment_(v[c], dt_, of_x), of_x);
+      }
+    } else if (mode == PointMode::driven) {
+      for (int c = 0; c < 3; ++c) {
+        x[c] = position_sum_.add(x0_[3 * i + c], drive_offset_(d, direction_[c], of_x), of_x);
+        v[c] = drive_velocity_(speed, direction_[c], of_v);
+      }
+    }
+    const SignalMask saturated = (of_v ? bit(FixedSignal::velocity) : 0) |
+                                 (of_x ? bit(FixedSignal::position) : 0) |
+                                 (of_a ? bit(FixedSignal::accumulator) : 0);
+    return saturated ? note(saturated, ErrorSubject::point, i, chunk.overflows) : ComputeStatus{};
+  }
+
   // dt/m per point, a host-side constant like 1/(c1 + c2): rounded once from float64. LOAD
   // sets the constants after the point table, so dt and the masses are both this LOAD's.
   void derive_point_constants() {
@@ -396,6 +449,17 @@ class FixedDatapath final : public Datapath {
       dt_over_m_[i] = mass_kg_[i] > 0 ? ingress(dt_s_ / mass_kg_[i], FixedSignal::material,
                                                 ErrorSubject::point, i)
                                       : 0;
+    // The node batch's per-component view of dt/m and of which points move on their own.
+    dt_over_m3_.resize(3 * points_);
+    moves_.resize(3 * points_);
+    driven_before_.assign(points_ + 1, 0);
+    for (std::size_t i = 0; i < points_; ++i) {
+      for (int c = 0; c < 3; ++c) {
+        dt_over_m3_[3 * i + c] = dt_over_m_[i];
+        moves_[3 * i + c] = mode_[i] == PointMode::fixed ? 0 : 1;
+      }
+      driven_before_[i + 1] = driven_before_[i] + (mode_[i] == PointMode::driven ? 1 : 0);
+    }
   }
 
   // Counts saturations; with overflow = error the first one fails the command, naming the
@@ -577,6 +641,10 @@ class FixedDatapath final : public Datapath {
 
   FixedElementBatchPlan plan_;
   bool batch_ = false;
+  FixedNodeBatchPlan node_plan_;
+  bool node_batch_ = false;
+  std::vector<Raw> dt_over_m3_, moves_;       // per component: dt/m, 1 where the point is not fixed
+  std::vector<std::uint32_t> driven_before_;  // driven points below each index
   // The element table as the batch gathers it; an index beyond kMaxBatchIndex turns it off.
   static constexpr std::uint32_t kMaxBatchIndex = 1u << 28;
   bool batch_indices_ok_ = true;
@@ -635,6 +703,27 @@ FixedElementBatchPlan make_fixed_element_batch_plan(const FixedPointConfig& fixe
   plan.reciprocal_numerator_hi = k >= 64 ? std::int64_t(1) << (k - 64) : 0;
   plan.reciprocal_numerator_lo = k >= 64 ? 0 : static_cast<std::int64_t>(std::uint64_t{1} << k);
   plan.reciprocal_max = I.max_raw();
+  plan.usable = usable;
+  return plan;
+}
+
+FixedNodeBatchPlan make_fixed_node_batch_plan(const FixedPointConfig& fixed) {
+  const FixedFormat& P = fixed.format(FixedSignal::position);
+  const FixedFormat& V = fixed.format(FixedSignal::velocity);
+  const FixedFormat& Dl = fixed.format(FixedSignal::damper_length);
+  const FixedFormat& A = fixed.format(FixedSignal::accumulator);
+  const FixedFormat& M = fixed.format(FixedSignal::material);
+  const FixedFormat& I = fixed.format(FixedSignal::intermediate);
+  const Rounding r = fixed.mode.rounding;
+  FixedNodeBatchPlan plan;
+  bool usable = true;
+  plan.accumulator_sum = batch_adder(A, A, A, r, usable);
+  plan.velocity_sum = batch_adder(V, V, V, r, usable);
+  plan.position_sum = batch_adder(P, P, P, r, usable);
+  plan.damper_sum = batch_adder(Dl, Dl, Dl, r, usable);
+  plan.velocity_increment = batch_multiplier(A, M, V, r, usable);
+  plan.position_increment = batch_multiplier(V, M, P, r, usable);
+  plan.damper_increment = batch_multiplier(I, M, Dl, r, usable);
   plan.usable = usable;
   return plan;
 }

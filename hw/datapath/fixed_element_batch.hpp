@@ -77,6 +77,28 @@ unsigned fixed_element_batch_avx512(const FixedElementBatchPlan& plan,
                                     const FixedElementBatchData& data, std::size_t k,
                                     std::int64_t terms[24], std::int64_t rate[8]);
 
+// The node update's operators (FixedDatapath::node_update) for the batch below.
+struct FixedNodeBatchPlan {
+  bool usable = false;
+  FixedBatchAdder accumulator_sum, velocity_sum, position_sum, damper_sum;
+  FixedBatchMultiplier velocity_increment, position_increment, damper_increment;
+};
+FixedNodeBatchPlan make_fixed_node_batch_plan(const FixedPointConfig& fixed);
+
+// The free points' update for points i .. i + 7 (components 3 i .. 3 i + 23): where moves[j]
+// is 1, v += (dt/m) (F + F_ext) and x += dt v with the new v; where it is 0 (fixed points)
+// nothing changes. 0 when done; otherwise a bit for each of the three vectors of eight
+// components in which something would saturate, and x and v are left as they were.
+unsigned fixed_point_update_batch_avx512(const FixedNodeBatchPlan& plan, std::int64_t* x,
+                                         std::int64_t* v, const std::int64_t* force,
+                                         const std::int64_t* external,
+                                         const std::int64_t* dt_over_m, const std::int64_t* moves,
+                                         std::int64_t dt, std::size_t i);
+// D += dt Ddot for elements k .. k + 7; 0 when done, otherwise D is left as it was.
+unsigned fixed_damper_update_batch_avx512(const FixedNodeBatchPlan& plan, std::int64_t* damper,
+                                          const std::int64_t* damper_rate, std::int64_t dt,
+                                          std::size_t k);
+
 // The batch's square root and reciprocal of the intermediate format alone, for tests that aim
 // at their boundaries (roots halfway between units, exact quotients): out[e] for lane e, and a
 // bit for each lane that needs the scalar kernel.

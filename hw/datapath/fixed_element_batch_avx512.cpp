@@ -291,6 +291,49 @@ unsigned fixed_element_batch_avx512(const FixedElementBatchPlan& p, const FixedE
   return marked;
 }
 
+unsigned fixed_point_update_batch_avx512(const FixedNodeBatchPlan& p, std::int64_t* x,
+                                         std::int64_t* v, const std::int64_t* force,
+                                         const std::int64_t* external,
+                                         const std::int64_t* dt_over_m, const std::int64_t* moves,
+                                         std::int64_t dt, std::size_t i) {
+  const std::size_t j = 3 * i;
+  V new_x[3], new_v[3];
+  Mask update[3];
+  unsigned marked = 0;
+  for (int g = 0; g < 3; ++g) {
+    const std::size_t o = j + 8 * static_cast<std::size_t>(g);
+    Mask m = 0;
+    const V total =
+        add(_mm512_loadu_si512(force + o), _mm512_loadu_si512(external + o), p.accumulator_sum, m);
+    new_v[g] = add(_mm512_loadu_si512(v + o),
+                   mul(total, _mm512_loadu_si512(dt_over_m + o), p.velocity_increment, m),
+                   p.velocity_sum, m);
+    new_x[g] = add(_mm512_loadu_si512(x + o), mul(new_v[g], all(dt), p.position_increment, m),
+                   p.position_sum, m);
+    update[g] = _mm512_test_epi64_mask(_mm512_loadu_si512(moves + o), all(1));
+    if (m & update[g]) marked |= 1u << g;  // saturations in fixed points' lanes do not count
+  }
+  if (marked) return marked;
+  for (int g = 0; g < 3; ++g) {
+    const std::size_t o = j + 8 * static_cast<std::size_t>(g);
+    _mm512_mask_storeu_epi64(v + o, update[g], new_v[g]);
+    _mm512_mask_storeu_epi64(x + o, update[g], new_x[g]);
+  }
+  return 0;
+}
+
+unsigned fixed_damper_update_batch_avx512(const FixedNodeBatchPlan& p, std::int64_t* damper,
+                                          const std::int64_t* damper_rate, std::int64_t dt,
+                                          std::size_t k) {
+  Mask marked = 0;
+  const V d = add(_mm512_loadu_si512(damper + k),
+                  mul(_mm512_loadu_si512(damper_rate + k), all(dt), p.damper_increment, marked),
+                  p.damper_sum, marked);
+  if (marked) return marked;
+  _mm512_storeu_si512(damper + k, d);
+  return 0;
+}
+
 unsigned fixed_batch_square_root_avx512(const FixedElementBatchPlan& p, const std::int64_t a[8],
                                         std::int64_t out[8]) {
   Mask marked = 0;

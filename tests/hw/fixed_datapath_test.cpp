@@ -509,6 +509,30 @@ TEST(FixedDatapath, PointsMovingOutOfThePositionFormatSaturateAsInTheReference) 
   expect_same_runs(t, config, 4);
 }
 
+TEST(FixedDatapath, DamperLengthsLeavingTheirFormatSaturateAsInTheReference) {
+  // The object at 1.2 cm spacing; its longest elements' D set just below Q-5.44's limit of
+  // 1/64 m with a short L, so that their springs stretch and their dampers lengthen past the
+  // limit in the node update (none at the DMA ingress, and D stays below l).
+  Tables t = random_object(6, 8, 0.05);
+  for (std::vector<double>* values : {&t.x0, &t.x, &t.damper, &t.natural_length})
+    for (double& value : *values)
+      value *= 1.2;
+  for (std::size_t e = 0; e < t.start.size(); ++e) {
+    double l = 0;
+    for (int c = 0; c < 3; ++c)
+      l += std::pow(t.x[3 * t.end[e] + c] - t.x[3 * t.start[e] + c], 2);
+    if (std::sqrt(l) > 0.0162) {
+      t.damper[e] = 1.0 / 64 - 2e-6;
+      t.natural_length[e] = 1e-4;
+    }
+  }
+  const AcceleratorConfig config =
+      fixed_config({"Q4.44", "Q4.44", "Q-5.44", "Q12.36", "Q12.36", "Q16.32", "Q16.32"});
+  const FixedOverflowCounts counts = Reference(t, config).run(4).back().overflows;
+  ASSERT_GT(counts.by_signal[static_cast<int>(FixedSignal::damper_length)], 0u);
+  expect_same_runs(t, config, 4);
+}
+
 TEST(FixedDatapath, TheFirstOverflowStopsThePassAsInTheReference) {
   const Tables t = random_object(6, 4, 0.5);
   AcceleratorConfig config =
