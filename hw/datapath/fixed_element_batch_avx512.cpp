@@ -17,6 +17,9 @@ namespace rheosim::hw {
 
 namespace {
 
+// Every helper inlined: a call would pass its vectors through the stack.
+#define RHEOSIM_INLINE inline __attribute__((always_inline))
+
 using V = __m512i;
 using Mask = __mmask8;
 
@@ -25,19 +28,19 @@ struct Wide {
   V hi, lo;
 };
 
-V all(std::int64_t x) {
+RHEOSIM_INLINE V all(std::int64_t x) {
   return _mm512_set1_epi64(x);
 }
-__m128i count(int bits) {
+RHEOSIM_INLINE __m128i count(int bits) {
   return _mm_cvtsi32_si128(bits);
 }
 // The lanes whose sign bit is set.
-Mask negative(V x) {
+RHEOSIM_INLINE Mask negative(V x) {
   return _mm512_movepi64_mask(x);
 }
 
 // The unsigned 128-bit product of a and b.
-Wide multiply_unsigned(V a, V b) {
+RHEOSIM_INLINE Wide multiply_unsigned(V a, V b) {
   const V low32 = all(0xffffffff);
   const V ah = _mm512_srli_epi64(a, 32), bh = _mm512_srli_epi64(b, 32);
   const V p00 = _mm512_mul_epu32(a, b), p01 = _mm512_mul_epu32(a, bh);
@@ -55,7 +58,7 @@ Wide multiply_unsigned(V a, V b) {
 }
 
 // The signed product: the unsigned one less 2^64 b where a < 0 and 2^64 a where b < 0.
-Wide multiply(V a, V b) {
+RHEOSIM_INLINE Wide multiply(V a, V b) {
   Wide w = multiply_unsigned(a, b);
   const V fix = _mm512_add_epi64(_mm512_and_si512(_mm512_srai_epi64(a, 63), b),
                                  _mm512_and_si512(_mm512_srai_epi64(b, 63), a));
@@ -63,7 +66,7 @@ Wide multiply(V a, V b) {
   return w;
 }
 
-Wide negate(Wide w) {
+RHEOSIM_INLINE Wide negate(Wide w) {
   const V zero = _mm512_setzero_si512();
   const Mask borrow = _mm512_test_epi64_mask(w.lo, w.lo);
   Wide r;
@@ -74,14 +77,14 @@ Wide negate(Wide w) {
 }
 
 // w + x (w - x) for a 64-bit x >= 0 in the lanes of `where`.
-Wide add_small(Wide w, V x, Mask where) {
+RHEOSIM_INLINE Wide add_small(Wide w, V x, Mask where) {
   Wide r;
   r.lo = _mm512_mask_add_epi64(w.lo, where, w.lo, x);
   const Mask carry = where & _mm512_cmplt_epu64_mask(r.lo, w.lo);
   r.hi = _mm512_mask_add_epi64(w.hi, carry, w.hi, all(1));
   return r;
 }
-Wide sub_small(Wide w, V x, Mask where) {
+RHEOSIM_INLINE Wide sub_small(Wide w, V x, Mask where) {
   Wide r;
   r.lo = _mm512_mask_sub_epi64(w.lo, where, w.lo, x);
   const Mask borrow = where & _mm512_cmplt_epu64_mask(w.lo, x);
@@ -89,14 +92,14 @@ Wide sub_small(Wide w, V x, Mask where) {
   return r;
 }
 
-Mask out_of_range(V r, std::int64_t min, std::int64_t max) {
+RHEOSIM_INLINE Mask out_of_range(V r, std::int64_t min, std::int64_t max) {
   return static_cast<Mask>(_mm512_cmpgt_epi64_mask(r, all(max)) |
                            _mm512_cmplt_epi64_mask(r, all(min)));
 }
 
 // FixedRounder's 64-bit-shift path: (p + half) >> shift, which must fit in 64 bits and in
 // [min, max].
-V round_product(Wide p, const FixedBatchMultiplier& k, Mask& marked) {
+RHEOSIM_INLINE V round_product(Wide p, const FixedBatchMultiplier& k, Mask& marked) {
   const V lo = _mm512_add_epi64(p.lo, all(k.half));
   const Mask carry = _mm512_cmplt_epu64_mask(lo, p.lo);
   const V hi = _mm512_mask_add_epi64(p.hi, carry, p.hi, all(1));
@@ -108,12 +111,12 @@ V round_product(Wide p, const FixedBatchMultiplier& k, Mask& marked) {
   return r;
 }
 
-V mul(V a, V b, const FixedBatchMultiplier& k, Mask& marked) {
+RHEOSIM_INLINE V mul(V a, V b, const FixedBatchMultiplier& k, Mask& marked) {
   return round_product(multiply(a, b), k, marked);
 }
 
 // x 2^s, marked where it leaves int64 (FixedAdder's int64 path then falls back).
-V scale(V x, int s, Mask& marked) {
+RHEOSIM_INLINE V scale(V x, int s, Mask& marked) {
   if (s == 0) return x;
   const V y = _mm512_sll_epi64(x, count(s));
   marked |= _mm512_cmpneq_epi64_mask(_mm512_sra_epi64(y, count(s)), x);
@@ -121,7 +124,7 @@ V scale(V x, int s, Mask& marked) {
 }
 
 // FixedAdder::finish: an exact int64 value rounded by `shift` bits into [min, max].
-V finish(V exact, const FixedBatchAdder& k, Mask& marked) {
+RHEOSIM_INLINE V finish(V exact, const FixedBatchAdder& k, Mask& marked) {
   if (k.shift > 0) {
     const V biased = _mm512_add_epi64(exact, all(k.half));
     marked |= negative(_mm512_andnot_si512(exact, biased));  // half >= 0: overflow only upward
@@ -131,14 +134,14 @@ V finish(V exact, const FixedBatchAdder& k, Mask& marked) {
   return exact;
 }
 
-V add(V a, V b, const FixedBatchAdder& k, Mask& marked) {
+RHEOSIM_INLINE V add(V a, V b, const FixedBatchAdder& k, Mask& marked) {
   const V x = scale(a, k.scale_a, marked), y = scale(b, k.scale_b, marked);
   const V s = _mm512_add_epi64(x, y);
   marked |= negative(_mm512_and_si512(_mm512_xor_si512(x, s), _mm512_xor_si512(y, s)));
   return finish(s, k, marked);
 }
 
-V sub(V a, V b, const FixedBatchAdder& k, Mask& marked) {
+RHEOSIM_INLINE V sub(V a, V b, const FixedBatchAdder& k, Mask& marked) {
   const V x = scale(a, k.scale_a, marked), y = scale(b, k.scale_b, marked);
   const V d = _mm512_sub_epi64(x, y);
   marked |= negative(_mm512_and_si512(_mm512_xor_si512(x, y), _mm512_xor_si512(x, d)));
@@ -156,7 +159,7 @@ V add3(V a, V b, V c, const FixedBatchAdder& k, Mask& marked) {
 
 // FixedSquareRoot for radicands whose root a double places within a unit: the candidate
 // corrected once either way, then required to be floor(sqrt(m)) (0 <= m - r^2 <= 2 r).
-V square_root(V a, const FixedElementBatchPlan& p, Mask& marked) {
+RHEOSIM_INLINE V square_root(V a, const FixedElementBatchPlan& p, Mask& marked) {
   const V zero = _mm512_setzero_si512();
   marked |= _mm512_cmple_epi64_mask(a, zero);  // 0 and below: the scalar kernel's own cases
   const __m512d approx =
@@ -196,7 +199,7 @@ V square_root(V a, const FixedElementBatchPlan& p, Mask& marked) {
 
 // FixedReciprocal for quotients a double places within a unit: q = floor(2^k / b) once
 // corrected either way (0 <= 2^k - q b < b), then rounded.
-V reciprocal(V b, const FixedElementBatchPlan& p, Mask& marked) {
+RHEOSIM_INLINE V reciprocal(V b, const FixedElementBatchPlan& p, Mask& marked) {
   const V zero = _mm512_setzero_si512();
   marked |= _mm512_cmple_epi64_mask(b, zero);
   const __m512d estimate =
@@ -230,7 +233,7 @@ V reciprocal(V b, const FixedElementBatchPlan& p, Mask& marked) {
   return q;
 }
 
-V gather(const std::int64_t* base, __m256i index) {
+RHEOSIM_INLINE V gather(const std::int64_t* base, __m256i index) {
   return _mm512_mask_i32gather_epi64(_mm512_setzero_si512(), static_cast<Mask>(0xff), index, base,
                                      8);
 }
