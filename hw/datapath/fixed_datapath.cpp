@@ -258,7 +258,9 @@ class FixedDatapath final : public Datapath {
           return {};
         });
     if (!circuits.ok()) return circuits;
+    const bool bounded = fast_sums_ && all_sums_fit();
     return in_chunks(points_, [&](std::size_t i, ChunkResult& chunk) {
+      if (bounded) return exact_sum(i), ComputeStatus{};
       if (fast_sums_ && quick_accumulate(i)) return ComputeStatus{};
       return accumulate(i, chunk);
     });
@@ -474,6 +476,38 @@ class FixedDatapath final : public Datapath {
       ++first;
     return {ErrorCode::fixed_overflow, static_cast<std::uint32_t>(index),
             error_detail(static_cast<FixedSignal>(first), subject)};
+  }
+
+  // Whether every point's terms have magnitudes adding up within the accumulator's range, from
+  // the largest term times the largest number of terms at a point: then quick_accumulate's
+  // test passes at every point, and exact_sum gives its sums without making it.
+  bool all_sums_fit() const {
+    std::uint64_t largest = 0;
+    if (batch_) {
+      largest = fixed_max_magnitude_avx512(terms_.data(), terms_.size());
+    } else {
+      for (Raw t : terms_) {
+        const auto u = static_cast<std::uint64_t>(t);
+        largest = std::max(largest, t < 0 ? 0 - u : u);
+      }
+    }
+    std::uint64_t bound = 0;
+    return !__builtin_mul_overflow(largest, std::uint64_t{incidence_.max_degree()}, &bound) &&
+           bound <= term_magnitude_limit_;
+  }
+
+  // quick_accumulate's sums where all_sums_fit has shown them exact.
+  void exact_sum(std::size_t i) {
+    std::uint64_t sum[3] = {0, 0, 0};
+    for (std::uint32_t j = incidence_.start[i], end = incidence_.start[i + 1]; j < end; ++j) {
+      const std::uint32_t entry = incidence_.entries[j];
+      const Raw* term = &terms_[3 * (entry >> 1)];
+      const std::uint64_t negate = (entry & 1) - std::uint64_t{1};
+      for (int c = 0; c < 3; ++c)
+        sum[c] += (static_cast<std::uint64_t>(term[c]) ^ negate) - negate;
+    }
+    for (int c = 0; c < 3; ++c)
+      force_[3 * i + c] = static_cast<Raw>(sum[c] << term_scale_bits_);
   }
 
   // Point i's sums on the fast path, exact while the magnitudes of its terms add up within

@@ -99,6 +99,9 @@ unsigned fixed_damper_update_batch_avx512(const FixedNodeBatchPlan& plan, std::i
                                           const std::int64_t* damper_rate, std::int64_t dt,
                                           std::size_t k);
 
+// The largest |values[j]| (as an unsigned magnitude: 2^63 for INT64_MIN) over j < count.
+std::uint64_t fixed_max_magnitude_avx512(const std::int64_t* values, std::size_t count);
+
 // The batch's square root and reciprocal of the intermediate format alone, for tests that aim
 // at their boundaries (roots halfway between units, exact quotients): out[e] for lane e, and a
 // bit for each lane that needs the scalar kernel.

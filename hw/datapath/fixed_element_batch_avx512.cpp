@@ -92,7 +92,9 @@ RHEOSIM_INLINE Wide sub_small(Wide w, V x, Mask where) {
   return r;
 }
 
+// Lanes outside [min, max]; none for a 64-bit format, whose range is every int64.
 RHEOSIM_INLINE Mask out_of_range(V r, std::int64_t min, std::int64_t max) {
+  if (max == INT64_MAX && min == INT64_MIN) return 0;
   return static_cast<Mask>(_mm512_cmpgt_epi64_mask(r, all(max)) |
                            _mm512_cmplt_epi64_mask(r, all(min)));
 }
@@ -335,6 +337,16 @@ unsigned fixed_damper_update_batch_avx512(const FixedNodeBatchPlan& p, std::int6
   if (marked) return marked;
   _mm512_storeu_si512(damper + k, d);
   return 0;
+}
+
+std::uint64_t fixed_max_magnitude_avx512(const std::int64_t* values, std::size_t count) {
+  V largest = _mm512_setzero_si512();
+  std::size_t j = 0;
+  for (; j + 8 <= count; j += 8)
+    largest = _mm512_max_epu64(largest, _mm512_abs_epi64(_mm512_loadu_si512(values + j)));
+  const Mask rest = static_cast<Mask>((1u << (count - j)) - 1);
+  largest = _mm512_max_epu64(largest, _mm512_abs_epi64(_mm512_maskz_loadu_epi64(rest, values + j)));
+  return _mm512_reduce_max_epu64(largest);
 }
 
 unsigned fixed_batch_square_root_avx512(const FixedElementBatchPlan& p, const std::int64_t a[8],
