@@ -13,6 +13,7 @@ add_library(rheosim_hw STATIC
   datapath/datapath.cpp
   datapath/fixed_datapath.cpp
   datapath/fixed_element_batch_avx512.cpp
+  datapath/fixed_element_batch_ifma.cpp
   accelerator.cpp
   structural/structural_model.cpp
   resources/resource_model.cpp
@@ -28,3 +29,5 @@ target_link_libraries(rheosim_hw PUBLIC rheosim_tlm rheosim_sw)
 # runs on any x86-64; only this file may use AVX-512 instructions.
 set_source_files_properties(datapath/fixed_element_batch_avx512.cpp PROPERTIES
   COMPILE_OPTIONS "-mavx512f;-mavx512dq")
+set_source_files_properties(datapath/fixed_element_batch_ifma.cpp PROPERTIES
+  COMPILE_OPTIONS "-mavx512f;-mavx512dq;-mavx512ifma")

@@ -61,6 +61,8 @@ FixedBatchMultiplier batch_multiplier(const FixedFormat& fa, const FixedFormat& 
   m.half = rounding == Rounding::nearest ? std::int64_t(1) << (m.shift - 1) : 0;
   m.max = to.max_raw();
   m.min = to.min_raw();
+  m.half_negative = static_cast<std::int64_t>((std::uint64_t{1} << m.shift) - 1 - m.half);
+  m.magnitude_of_min = static_cast<std::int64_t>(0 - static_cast<std::uint64_t>(m.min));
   return m;
 }
 
@@ -108,6 +110,9 @@ class FixedDatapath final : public Datapath {
     reciprocal_ = FixedReciprocal(I, I, fixed_.mode);
     plan_ = make_fixed_element_batch_plan(fixed_);
     batch_ = plan_.usable && fixed_element_batch_available();
+    const bool ifma = fixed_element_batch_ifma_available();
+    element_batch_ = ifma ? fixed_element_batch_avx512_ifma : fixed_element_batch_avx512;
+    element_pair_ = ifma ? fixed_element_batch_pair_avx512_ifma : fixed_element_batch_pair_avx512;
     node_plan_ = make_fixed_node_batch_plan(fixed_);
     node_batch_ = node_plan_.usable && fixed_element_batch_available();
 
@@ -237,18 +242,35 @@ class FixedDatapath final : public Datapath {
           std::size_t k = begin;
           // Eight at a time; a group with any lane the batch cannot finish is evaluated again,
           // element by element, by the scalar circuit, which counts and fails in order.
+          // Keeps a group's outputs or evaluates it again with the scalar circuit.
+          auto settle = [&](std::size_t first, unsigned marked, const Raw* terms,
+                            const Raw* rate) -> ComputeStatus {
+            if (marked == 0) {
+              std::copy(terms, terms + 24, &terms_[3 * first]);
+              std::copy(rate, rate + 8, &damper_rate_[first]);
+              return {};
+            }
+            for (std::size_t e = first; e < first + 8; ++e) {
+              const ComputeStatus s = element_circuit(e, chunk.overflows);
+              if (!s.ok()) return s;
+            }
+            return {};
+          };
           if (batch) {
-            for (; k + 8 <= end; k += 8) {
-              Raw terms[24], rate[8];
-              if (fixed_element_batch_avx512(plan_, data, k, terms, rate) == 0) {
-                std::copy(terms, terms + 24, &terms_[3 * k]);
-                std::copy(rate, rate + 8, &damper_rate_[k]);
-                continue;
-              }
-              for (std::size_t e = k; e < k + 8; ++e) {
-                const ComputeStatus s = element_circuit(e, chunk.overflows);
+            for (; k + 16 <= end; k += 16) {
+              Raw terms[48], rate[16];
+              const unsigned marked = element_pair_(plan_, data, k, terms, rate);
+              for (std::size_t g = 0; g < 2; ++g) {
+                const ComputeStatus s =
+                    settle(k + 8 * g, (marked >> (8 * g)) & 0xffu, terms + 24 * g, rate + 8 * g);
                 if (!s.ok()) return s;
               }
+            }
+            for (; k + 8 <= end; k += 8) {
+              Raw terms[24], rate[8];
+              const ComputeStatus s =
+                  settle(k, element_batch_(plan_, data, k, terms, rate), terms, rate);
+              if (!s.ok()) return s;
             }
           }
           for (; k < end; ++k) {
@@ -675,6 +697,10 @@ class FixedDatapath final : public Datapath {
 
   FixedElementBatchPlan plan_;
   bool batch_ = false;
+  unsigned (*element_batch_)(const FixedElementBatchPlan&, const FixedElementBatchData&,
+                             std::size_t, Raw*, Raw*) = nullptr;
+  unsigned (*element_pair_)(const FixedElementBatchPlan&, const FixedElementBatchData&, std::size_t,
+                            Raw*, Raw*) = nullptr;
   FixedNodeBatchPlan node_plan_;
   bool node_batch_ = false;
   std::vector<Raw> dt_over_m3_, moves_;       // per component: dt/m, 1 where the point is not fixed
@@ -741,6 +767,12 @@ FixedElementBatchPlan make_fixed_element_batch_plan(const FixedPointConfig& fixe
   return plan;
 }
 
+FixedBatchMultiplier make_fixed_batch_multiplier(const FixedFormat& fa, const FixedFormat& fb,
+                                                 const FixedFormat& to, Rounding rounding,
+                                                 bool& usable) {
+  return batch_multiplier(fa, fb, to, rounding, usable);
+}
+
 FixedNodeBatchPlan make_fixed_node_batch_plan(const FixedPointConfig& fixed) {
   const FixedFormat& P = fixed.format(FixedSignal::position);
   const FixedFormat& V = fixed.format(FixedSignal::velocity);
@@ -765,6 +797,13 @@ FixedNodeBatchPlan make_fixed_node_batch_plan(const FixedPointConfig& fixed) {
 bool fixed_element_batch_available() {
 #if defined(__x86_64__)
   return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq");
+#else
+  return false;
+#endif
+}
+bool fixed_element_batch_ifma_available() {
+#if defined(__x86_64__)
+  return fixed_element_batch_available() && __builtin_cpu_supports("avx512ifma");
 #else
   return false;
 #endif

@@ -27,6 +27,8 @@ struct FixedBatchAdder {
 struct FixedBatchMultiplier {
   int shift = 1;
   std::int64_t half = 0, max = 0, min = 0;
+  // For the IFMA form, which rounds magnitudes: 2^shift - 1 - half, and |min| (2^63 wraps).
+  std::int64_t half_negative = 0, magnitude_of_min = 0;
 };
 
 // The formats of one datapath configuration as the batch needs them; `usable` is false where
@@ -66,8 +68,10 @@ struct FixedElementBatchData {
   const std::int64_t* damper = nullptr;
 };
 
-// Whether this processor runs fixed_element_batch_avx512 (AVX-512 F and DQ).
+// Whether this processor runs fixed_element_batch_avx512 (AVX-512 F and DQ), and
+// fixed_element_batch_avx512_ifma (and IFMA).
 bool fixed_element_batch_available();
+bool fixed_element_batch_ifma_available();
 
 // Elements k .. k + 7: their force terms into terms[3 e + c] and damper rates into rate[e]
 // (e = 0..7), and a bit for each lane that needs the scalar circuit (whose outputs are then not
@@ -76,6 +80,19 @@ bool fixed_element_batch_available();
 unsigned fixed_element_batch_avx512(const FixedElementBatchPlan& plan,
                                     const FixedElementBatchData& data, std::size_t k,
                                     std::int64_t terms[24], std::int64_t rate[8]);
+// The same results, its products of operands below 2^52 from AVX-512 IFMA's 52-bit
+// multiply-adds (about half the instructions of four 32-bit partial products).
+unsigned fixed_element_batch_avx512_ifma(const FixedElementBatchPlan& plan,
+                                         const FixedElementBatchData& data, std::size_t k,
+                                         std::int64_t terms[24], std::int64_t rate[8]);
+// Elements k .. k + 15 as two groups of eight evaluated side by side (their dependency chains
+// overlap): terms[24 g + 3 e + c], rate[8 g + e], and the marks of group g in bits 8 g ...
+unsigned fixed_element_batch_pair_avx512(const FixedElementBatchPlan& plan,
+                                         const FixedElementBatchData& data, std::size_t k,
+                                         std::int64_t terms[48], std::int64_t rate[16]);
+unsigned fixed_element_batch_pair_avx512_ifma(const FixedElementBatchPlan& plan,
+                                              const FixedElementBatchData& data, std::size_t k,
+                                              std::int64_t terms[48], std::int64_t rate[16]);
 
 // The node update's operators (FixedDatapath::node_update) for the batch below.
 struct FixedNodeBatchPlan {
@@ -105,6 +122,17 @@ std::uint64_t fixed_max_magnitude_avx512(const std::int64_t* values, std::size_t
 // The batch's square root and reciprocal of the intermediate format alone, for tests that aim
 // at their boundaries (roots halfway between units, exact quotients): out[e] for lane e, and a
 // bit for each lane that needs the scalar kernel.
+// a b from `fa` and `fb` into `to` as the batch computes it; clears `usable` where it cannot.
+struct FixedFormat;
+enum class Rounding;
+FixedBatchMultiplier make_fixed_batch_multiplier(const FixedFormat& fa, const FixedFormat& fb,
+                                                 const FixedFormat& to, Rounding rounding,
+                                                 bool& usable);
+// The batch's multiplier alone (both builds), for tests of every shift and operand size.
+unsigned fixed_batch_multiply_avx512(const FixedBatchMultiplier& k, const std::int64_t a[8],
+                                     const std::int64_t b[8], std::int64_t out[8]);
+unsigned fixed_batch_multiply_avx512_ifma(const FixedBatchMultiplier& k, const std::int64_t a[8],
+                                          const std::int64_t b[8], std::int64_t out[8]);
 unsigned fixed_batch_square_root_avx512(const FixedElementBatchPlan& plan, const std::int64_t a[8],
                                         std::int64_t out[8]);
 unsigned fixed_batch_reciprocal_avx512(const FixedElementBatchPlan& plan, const std::int64_t b[8],

@@ -66,16 +66,6 @@ RHEOSIM_INLINE Wide multiply(V a, V b) {
   return w;
 }
 
-RHEOSIM_INLINE Wide negate(Wide w) {
-  const V zero = _mm512_setzero_si512();
-  const Mask borrow = _mm512_test_epi64_mask(w.lo, w.lo);
-  Wide r;
-  r.lo = _mm512_sub_epi64(zero, w.lo);
-  r.hi = _mm512_mask_sub_epi64(_mm512_sub_epi64(zero, w.hi), borrow, _mm512_sub_epi64(zero, w.hi),
-                               all(1));
-  return r;
-}
-
 // w + x (w - x) for a 64-bit x >= 0 in the lanes of `where`.
 RHEOSIM_INLINE Wide add_small(Wide w, V x, Mask where) {
   Wide r;
@@ -114,6 +104,30 @@ RHEOSIM_INLINE V round_product(Wide p, const FixedBatchMultiplier& k, Mask& mark
 }
 
 RHEOSIM_INLINE V mul(V a, V b, const FixedBatchMultiplier& k, Mask& marked) {
+#if defined(__AVX512IFMA__)
+  // Operands below 2^52 in magnitude (all lanes, else the general product): the magnitude's
+  // 104-bit product from two 52-bit multiply-adds. Truncating |p| + half gives the floor of
+  // p + half for p >= 0; for p < 0, -(|p| + 2^s - 1 - half) >> s is that floor.
+  const V ma = _mm512_abs_epi64(a), mb = _mm512_abs_epi64(b);
+  if (_mm512_test_epi64_mask(_mm512_or_si512(ma, mb), all(-(std::int64_t(1) << 52))) == 0) {
+    const V zero = _mm512_setzero_si512();
+    const V lo52 = _mm512_madd52lo_epu64(zero, ma, mb);
+    const V hi52 = _mm512_madd52hi_epu64(zero, ma, mb);
+    const Mask minus = negative(_mm512_xor_si512(a, b));  // a zero product: either way 0
+    const V lo = _mm512_or_si512(lo52, _mm512_slli_epi64(hi52, 52));
+    const V biased =
+        _mm512_add_epi64(lo, _mm512_mask_blend_epi64(minus, all(k.half), all(k.half_negative)));
+    const Mask carry = _mm512_cmplt_epu64_mask(biased, lo);
+    const V hi = _mm512_mask_add_epi64(_mm512_srli_epi64(hi52, 12), carry,
+                                       _mm512_srli_epi64(hi52, 12), all(1));
+    const V q = _mm512_or_si512(_mm512_srl_epi64(biased, count(k.shift)),
+                                _mm512_sll_epi64(hi, count(64 - k.shift)));
+    marked |= _mm512_test_epi64_mask(_mm512_srl_epi64(hi, count(k.shift)), all(-1));
+    marked |= _mm512_cmpgt_epu64_mask(
+        q, _mm512_mask_blend_epi64(minus, all(k.max), all(k.magnitude_of_min)));
+    return _mm512_mask_sub_epi64(q, minus, zero, q);
+  }
+#endif
   return round_product(multiply(a, b), k, marked);
 }
 
@@ -240,62 +254,110 @@ RHEOSIM_INLINE V gather(const std::int64_t* base, __m256i index) {
                                      8);
 }
 
+#if defined(__AVX512IFMA__)
+#define RHEOSIM_ELEMENT_BATCH fixed_element_batch_avx512_ifma
+#define RHEOSIM_ELEMENT_BATCH_PAIR fixed_element_batch_pair_avx512_ifma
+#define RHEOSIM_BATCH_MULTIPLY fixed_batch_multiply_avx512_ifma
+#else
+#define RHEOSIM_ELEMENT_BATCH fixed_element_batch_avx512
+#define RHEOSIM_ELEMENT_BATCH_PAIR fixed_element_batch_pair_avx512
+#define RHEOSIM_BATCH_MULTIPLY fixed_batch_multiply_avx512
+#endif
+// G groups of eight elements k + 8 g .. k + 8 g + 7 side by side, each step for all of them,
+// so that one group's long chain (root, reciprocal, products) overlaps the others'.
+template <int G>
+RHEOSIM_INLINE unsigned element_groups(const FixedElementBatchPlan& p,
+                                       const FixedElementBatchData& t, std::size_t k,
+                                       std::int64_t* terms, std::int64_t* rate) {
+  Mask marked[G] = {};
+  V d[G][3], dv[G][3], l[G], inv_l[G], damper[G], voigt_length[G], damper_rate[G], term[G][3];
+  for (int g = 0; g < G; ++g) {
+    const std::size_t e = k + 8 * static_cast<std::size_t>(g);
+    const __m256i start = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(t.start3 + e));
+    const __m256i end = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(t.end3 + e));
+    for (int c = 0; c < 3; ++c) {
+      const __m256i offset = _mm256_set1_epi32(c);
+      const __m256i i = _mm256_add_epi32(start, offset), j = _mm256_add_epi32(end, offset);
+      d[g][c] = sub(gather(t.x, j), gather(t.x, i), p.position_difference, marked[g]);
+      dv[g][c] = sub(gather(t.v, j), gather(t.v, i), p.velocity_difference, marked[g]);
+    }
+  }
+  const FixedBatchMultiplier& product = p.intermediate_product;
+  for (int g = 0; g < G; ++g) {
+    Mask& m = marked[g];
+    const V squared = add3(mul(d[g][0], d[g][0], product, m), mul(d[g][1], d[g][1], product, m),
+                           mul(d[g][2], d[g][2], product, m), p.intermediate_sum, m);
+    l[g] = square_root(squared, p, m);
+  }
+  for (int g = 0; g < G; ++g)
+    inv_l[g] = reciprocal(l[g], p, marked[g]);
+  const FixedBatchMultiplier& material_product = p.material_product;
+  for (int g = 0; g < G; ++g) {
+    Mask& m = marked[g];
+    const std::size_t e = k + 8 * static_cast<std::size_t>(g);
+    const V closing = add3(mul(d[g][0], dv[g][0], product, m), mul(d[g][1], dv[g][1], product, m),
+                           mul(d[g][2], dv[g][2], product, m), p.intermediate_sum, m);
+    const V ldot = mul(closing, inv_l[g], product, m);
+    damper[g] = _mm512_loadu_si512(t.damper + e);
+    voigt_length[g] = sub(l[g], damper[g], p.length_difference, m);
+    const V stretch =
+        sub(voigt_length[g], _mm512_loadu_si512(t.natural_length + e), p.length_difference, m);
+    const __m256i material = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(t.material4 + e));
+    const V k1 = gather(t.materials, material);
+    const V c1 = gather(t.materials, _mm256_add_epi32(material, _mm256_set1_epi32(1)));
+    const V c2 = gather(t.materials, _mm256_add_epi32(material, _mm256_set1_epi32(2)));
+    const V inv = gather(t.materials, _mm256_add_epi32(material, _mm256_set1_epi32(3)));
+    const V drive = add(mul(k1, stretch, material_product, m), mul(c1, ldot, material_product, m),
+                        p.intermediate_sum, m);
+    damper_rate[g] = mul(inv, drive, material_product, m);
+    // f = -c2 Ddot as (-c2) Ddot, the same exact product; -c2 wraps only for INT64_MIN.
+    m |= _mm512_cmpeq_epi64_mask(c2, all(INT64_MIN));
+    const V f =
+        mul(_mm512_sub_epi64(_mm512_setzero_si512(), c2), damper_rate[g], material_product, m);
+    const V f_over_l = mul(f, inv_l[g], product, m);
+    for (int c = 0; c < 3; ++c)
+      term[g][c] = mul(f_over_l, d[g][c], p.force_output, m);
+  }
+  unsigned all_marked = 0;
+  for (int g = 0; g < G; ++g) {
+    Mask& m = marked[g];
+    // The scalar circuit's checks: a collapse, and D outside (0, l).
+    const V zero = _mm512_setzero_si512();
+    m |= _mm512_cmplt_epi64_mask(l[g], all(p.min_length));
+    m |= _mm512_cmple_epi64_mask(damper[g], zero);
+    m |= _mm512_cmple_epi64_mask(voigt_length[g], zero);
+    alignas(64) std::int64_t lanes[3][8];
+    for (int c = 0; c < 3; ++c)
+      _mm512_store_si512(lanes[c], term[g][c]);
+    for (int e = 0; e < 8; ++e)
+      for (int c = 0; c < 3; ++c)
+        terms[24 * g + 3 * e + c] = lanes[c][e];
+    _mm512_storeu_si512(rate + 8 * g, damper_rate[g]);
+    all_marked |= static_cast<unsigned>(m) << (8 * g);
+  }
+  return all_marked;
+}
+
 }  // namespace
 
 // The sequence of FixedDatapath::element_circuit, operation for operation.
-unsigned fixed_element_batch_avx512(const FixedElementBatchPlan& p, const FixedElementBatchData& t,
-                                    std::size_t k, std::int64_t terms[24], std::int64_t rate[8]) {
+unsigned RHEOSIM_ELEMENT_BATCH(const FixedElementBatchPlan& p, const FixedElementBatchData& t,
+                               std::size_t k, std::int64_t terms[24], std::int64_t rate[8]) {
+  return element_groups<1>(p, t, k, terms, rate);
+}
+unsigned RHEOSIM_BATCH_MULTIPLY(const FixedBatchMultiplier& k, const std::int64_t a[8],
+                                const std::int64_t b[8], std::int64_t out[8]) {
   Mask marked = 0;
-  const __m256i start = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(t.start3 + k));
-  const __m256i end = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(t.end3 + k));
-  V d[3], dv[3];
-  for (int c = 0; c < 3; ++c) {
-    const __m256i offset = _mm256_set1_epi32(c);
-    const __m256i i = _mm256_add_epi32(start, offset), j = _mm256_add_epi32(end, offset);
-    d[c] = sub(gather(t.x, j), gather(t.x, i), p.position_difference, marked);
-    dv[c] = sub(gather(t.v, j), gather(t.v, i), p.velocity_difference, marked);
-  }
-  const FixedBatchMultiplier& product = p.intermediate_product;
-  const V squared = add3(mul(d[0], d[0], product, marked), mul(d[1], d[1], product, marked),
-                         mul(d[2], d[2], product, marked), p.intermediate_sum, marked);
-  const V l = square_root(squared, p, marked);
-  const V inv_l = reciprocal(l, p, marked);
-  const V closing = add3(mul(d[0], dv[0], product, marked), mul(d[1], dv[1], product, marked),
-                         mul(d[2], dv[2], product, marked), p.intermediate_sum, marked);
-  const V ldot = mul(closing, inv_l, product, marked);
-  const V damper = _mm512_loadu_si512(t.damper + k);
-  const V voigt_length = sub(l, damper, p.length_difference, marked);
-  const V stretch =
-      sub(voigt_length, _mm512_loadu_si512(t.natural_length + k), p.length_difference, marked);
-  const __m256i material = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(t.material4 + k));
-  const V k1 = gather(t.materials, material);
-  const V c1 = gather(t.materials, _mm256_add_epi32(material, _mm256_set1_epi32(1)));
-  const V c2 = gather(t.materials, _mm256_add_epi32(material, _mm256_set1_epi32(2)));
-  const V inv = gather(t.materials, _mm256_add_epi32(material, _mm256_set1_epi32(3)));
-  const FixedBatchMultiplier& m = p.material_product;
-  const V drive =
-      add(mul(k1, stretch, m, marked), mul(c1, ldot, m, marked), p.intermediate_sum, marked);
-  const V damper_rate = mul(inv, drive, m, marked);
-  const V f = round_product(negate(multiply(c2, damper_rate)), m, marked);  // f = -c2 Ddot
-  const V f_over_l = mul(f, inv_l, product, marked);
-  V term[3];
-  for (int c = 0; c < 3; ++c)
-    term[c] = mul(f_over_l, d[c], p.force_output, marked);
-  // The scalar circuit's checks: a collapse, and D outside (0, l).
-  const V zero = _mm512_setzero_si512();
-  marked |= _mm512_cmplt_epi64_mask(l, all(p.min_length));
-  marked |= _mm512_cmple_epi64_mask(damper, zero);
-  marked |= _mm512_cmple_epi64_mask(voigt_length, zero);
-  alignas(64) std::int64_t lanes[3][8];
-  for (int c = 0; c < 3; ++c)
-    _mm512_store_si512(lanes[c], term[c]);
-  for (int e = 0; e < 8; ++e)
-    for (int c = 0; c < 3; ++c)
-      terms[3 * e + c] = lanes[c][e];
-  _mm512_storeu_si512(rate, damper_rate);
+  _mm512_storeu_si512(out, mul(_mm512_loadu_si512(a), _mm512_loadu_si512(b), k, marked));
   return marked;
 }
+unsigned RHEOSIM_ELEMENT_BATCH_PAIR(const FixedElementBatchPlan& p, const FixedElementBatchData& t,
+                                    std::size_t k, std::int64_t terms[48], std::int64_t rate[16]) {
+  return element_groups<2>(p, t, k, terms, rate);
+}
 
+// The rest once, in the build without IFMA.
+#if !defined(__AVX512IFMA__)
 unsigned fixed_point_update_batch_avx512(const FixedNodeBatchPlan& p, std::int64_t* x,
                                          std::int64_t* v, const std::int64_t* force,
                                          const std::int64_t* external,
@@ -362,5 +424,7 @@ unsigned fixed_batch_reciprocal_avx512(const FixedElementBatchPlan& p, const std
   _mm512_storeu_si512(out, reciprocal(_mm512_loadu_si512(b), p, marked));
   return marked;
 }
+
+#endif
 
 }  // namespace rheosim::hw

@@ -5,6 +5,7 @@
 // a saturation or a failure, with the same raw terms and damper rate; and ordinary lanes must
 // mostly be finished by the batch, so that the fast path is the one tested.
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 #include <string>
@@ -117,23 +118,37 @@ struct Counts {
 };
 
 // Groups of eight random lanes through the batch; every unmarked lane checked.
-Counts check_batches(const FixedPointConfig& fx, double spread, double decades, double speed,
-                     int groups, std::uint64_t seed) {
+using Batch = unsigned (*)(const FixedElementBatchPlan&, const FixedElementBatchData&, std::size_t,
+                           std::int64_t*, std::int64_t*);
+
+// A batch of sixteen lanes: one call of a pair, or two of a single group.
+struct BatchKind {
+  const char* name;
+  Batch batch;
+  bool pair;
+};
+
+// Groups of sixteen random lanes through the batch; every unmarked lane checked.
+Counts check_batches(const BatchKind& kind, const FixedPointConfig& fx, double spread,
+                     double decades, double speed, int groups, std::uint64_t seed) {
   FixedElementBatchPlan plan = make_fixed_element_batch_plan(fx);
   EXPECT_TRUE(plan.usable);
   const Raw min_length = fixed_from_double(1e-4, fx.format(FixedSignal::intermediate), fx.mode).raw;
   plan.min_length = min_length;
   std::mt19937_64 rng(seed);
   Counts n;
+  constexpr int kLanes = 16;
   for (int g = 0; g < groups; ++g) {
-    std::vector<Raw> x(48), v(48), materials(32), natural(8), damper(8), terms(24), rate(8);
-    std::vector<std::int32_t> start3(8), end3(8), material4(8);
-    Lane lanes[8];
-    for (int e = 0; e < 8; ++e) {
+    std::vector<Raw> x(6 * kLanes), v(6 * kLanes), materials(4 * kLanes), natural(kLanes),
+        damper(kLanes), terms(3 * kLanes), rate(kLanes);
+    std::vector<std::int32_t> start3(kLanes), end3(kLanes), material4(kLanes);
+    Lane lanes[kLanes];
+    for (int e = 0; e < kLanes; ++e) {
       const Lane& a = lanes[e] = random_lane(rng, fx, spread, decades, speed);
       start3[e] = 6 * e;
       end3[e] = 6 * e + 3;
-      material4[e] = 4 * (7 - e);  // the gathers' indices in another order than the lanes'
+      const int m = kLanes - 1 - e;  // the gathers' indices in another order than the lanes'
+      material4[e] = 4 * m;
       for (int c = 0; c < 3; ++c) {
         x[6 * e + c] = a.xi[c];
         x[6 * e + 3 + c] = a.xj[c];
@@ -142,15 +157,18 @@ Counts check_batches(const FixedPointConfig& fx, double spread, double decades, 
       }
       const Raw constants[4] = {a.k1, a.c1, a.c2, a.inv};
       for (int j = 0; j < 4; ++j)
-        materials[4 * (7 - e) + j] = constants[j];
+        materials[4 * m + j] = constants[j];
       natural[e] = a.natural_length;
       damper[e] = a.damper;
     }
     const FixedElementBatchData data = {x.data(),       v.data(),         start3.data(),
                                         end3.data(),    material4.data(), materials.data(),
                                         natural.data(), damper.data()};
-    const unsigned marked = fixed_element_batch_avx512(plan, data, 0, terms.data(), rate.data());
-    for (int e = 0; e < 8; ++e) {
+    const unsigned marked =
+        kind.pair ? kind.batch(plan, data, 0, terms.data(), rate.data())
+                  : kind.batch(plan, data, 0, terms.data(), rate.data()) |
+                        kind.batch(plan, data, 8, terms.data() + 24, rate.data() + 8) << 8;
+    for (int e = 0; e < kLanes; ++e) {
       const Outcome want = general_circuit(lanes[e], fx, min_length);
       ++n.lanes;
       n.clean += want.clean;
@@ -175,23 +193,41 @@ const std::vector<std::vector<std::string>> kFormatSets = {
     {"Q4.44", "Q1.44", "Q4.44", "Q-1.40", "Q0.40", "Q16.32", "Q8.32"},  // saturates often
 };
 
+// Both builds of the batch (AVX-512 F and DQ, and with IFMA's products where there is IFMA),
+// one group and a pair of groups side by side.
+std::vector<BatchKind> batches() {
+  std::vector<BatchKind> out;
+  if (fixed_element_batch_available()) {
+    out.push_back({"avx512", fixed_element_batch_avx512, false});
+    out.push_back({"avx512 pair", fixed_element_batch_pair_avx512, true});
+  }
+  if (fixed_element_batch_ifma_available()) {
+    out.push_back({"avx512 ifma", fixed_element_batch_avx512_ifma, false});
+    out.push_back({"avx512 ifma pair", fixed_element_batch_pair_avx512_ifma, true});
+  }
+  return out;
+}
+
 TEST(FixedElementBatch, UnmarkedLanesEqualTheGeneralOperations) {
   if (!fixed_element_batch_available()) GTEST_SKIP() << "no AVX-512 F and DQ here";
-  std::uint64_t seed = 1;
-  for (const auto& names : kFormatSets)
-    for (const Rounding rounding : {Rounding::nearest, Rounding::truncate}) {
-      const FixedPointConfig fx = formats(names, rounding);
-      SCOPED_TRACE(fx.format(FixedSignal::intermediate).to_string() + " " + to_string(rounding));
-      // Lattice-like elements, then lengths and speeds over many decades (collapses,
-      // saturating products, reciprocals beyond the format).
-      const Counts ordinary = check_batches(fx, 0.02, 1.0, 0.05, 400, seed++);
-      const Counts wild = check_batches(fx, 5.0, 6.0, 50.0, 400, seed++);
-      // The fast path carries ordinary elements: nearly all the lanes the general operations
-      // finish cleanly.
-      EXPECT_GE(ordinary.finished, ordinary.clean * 9 / 10);
-      EXPECT_GT(ordinary.clean, ordinary.lanes / 10);
-      EXPECT_GT(wild.lanes, wild.finished);  // and the unusual ones are marked, not finished
-    }
+  for (const BatchKind& kind : batches()) {
+    std::uint64_t seed = 1;
+    for (const auto& names : kFormatSets)
+      for (const Rounding rounding : {Rounding::nearest, Rounding::truncate}) {
+        const FixedPointConfig fx = formats(names, rounding);
+        SCOPED_TRACE(std::string(kind.name) + " " +
+                     fx.format(FixedSignal::intermediate).to_string() + " " + to_string(rounding));
+        // Lattice-like elements, then lengths and speeds over many decades (collapses,
+        // saturating products, reciprocals beyond the format, operands beyond 2^52).
+        const Counts ordinary = check_batches(kind, fx, 0.02, 1.0, 0.05, 400, seed++);
+        const Counts wild = check_batches(kind, fx, 5.0, 6.0, 50.0, 400, seed++);
+        // The fast path carries ordinary elements: nearly all the lanes the general
+        // operations finish cleanly.
+        EXPECT_GE(ordinary.finished, ordinary.clean * 9 / 10);
+        EXPECT_GT(ordinary.clean, ordinary.lanes / 10);
+        EXPECT_GT(wild.lanes, wild.finished);  // and the unusual ones are marked, not finished
+      }
+  }
 }
 
 // Radicands and divisors at the rounding boundaries: m = r^2 + r (the root just below a half
@@ -253,6 +289,70 @@ TEST(FixedElementBatch, SquareRootAndReciprocalEqualTheGeneralOperationsAtTheirB
       check(radicands, true);
       check(divisors, false);
     }
+}
+
+// Products of every shift (1..63) into formats of every width, with operands from a few bits
+// to the full 64 (on both sides of IFMA's 2^52), against fixed_mul.
+TEST(FixedElementBatch, ProductsEqualTheGeneralOperationAtEveryShift) {
+  if (!fixed_element_batch_available()) GTEST_SKIP() << "no AVX-512 F and DQ here";
+  using Multiply = unsigned (*)(const FixedBatchMultiplier&, const std::int64_t*,
+                                const std::int64_t*, std::int64_t*);
+  std::vector<std::pair<const char*, Multiply>> multipliers = {
+      {"avx512", fixed_batch_multiply_avx512}};
+  if (fixed_element_batch_ifma_available())
+    multipliers.push_back({"avx512 ifma", fixed_batch_multiply_avx512_ifma});
+  std::mt19937_64 rng(7);
+  auto operand = [&](const FixedFormat& f) {
+    const int bits = 1 + static_cast<int>(rng() % static_cast<std::uint64_t>(f.width()));
+    Raw r = static_cast<Raw>(rng() >> (64 - bits));
+    if (rng() & 1) r = -r;
+    return std::clamp(r, f.min_raw(), f.max_raw());
+  };
+  for (const auto& [name, multiply] : multipliers)
+    for (const Rounding rounding : {Rounding::nearest, Rounding::truncate})
+      for (int trial = 0; trial < 3000; ++trial) {
+        // Operand and destination formats of 2..64 bits, the product's shift in 1..63.
+        FixedFormat a_format;
+        a_format.fraction_bits = static_cast<int>(rng() % 40);
+        a_format.integer_bits = 2 + static_cast<int>(rng() % (63 - a_format.fraction_bits));
+        FixedFormat b_format;
+        b_format.fraction_bits = static_cast<int>(rng() % 40);
+        b_format.integer_bits = 2 + static_cast<int>(rng() % (63 - b_format.fraction_bits));
+        if (a_format.fraction_bits + b_format.fraction_bits == 0) continue;  // no shift
+        FixedFormat to;
+        to.fraction_bits = static_cast<int>(
+            rng() % static_cast<std::uint64_t>(a_format.fraction_bits + b_format.fraction_bits));
+        to.integer_bits = 2 + static_cast<int>(rng() % (63 - std::min(to.fraction_bits, 61)));
+        if (to.width() > 64) to.integer_bits = 64 - to.fraction_bits;
+        bool usable = true;
+        const FixedBatchMultiplier k =
+            make_fixed_batch_multiplier(a_format, b_format, to, rounding, usable);
+        if (!usable) continue;
+        Raw a[8], b[8], out[8];
+        for (int e = 0; e < 8; ++e) {
+          a[e] = operand(a_format);
+          b[e] = operand(b_format);
+          // Now and then -2^i 2^j landing on the destination's most negative value, or one
+          // unit beyond: its magnitude is one more than the largest positive value's.
+          const int eb = static_cast<int>(rng() % static_cast<std::uint64_t>(b_format.width() - 1));
+          const int ea = to.width() - 1 + k.shift - eb + static_cast<int>(rng() % 2);
+          if (e % 2 == 0 && ea >= 0 && ea <= a_format.width() - 1) {
+            a[e] = static_cast<Raw>(0 - (std::uint64_t{1} << ea));
+            b[e] = Raw{1} << eb;
+          }
+        }
+        const unsigned marked = multiply(k, a, b, out);
+        for (int e = 0; e < 8; ++e) {
+          const FixedResult want = fixed_mul(a[e], a_format, b[e], b_format, to, {rounding});
+          SCOPED_TRACE(std::string(name) + " " + a_format.to_string() + " x " +
+                       b_format.to_string() + " -> " + to.to_string() + ": " +
+                       std::to_string(a[e]) + " x " + std::to_string(b[e]));
+          EXPECT_EQ((marked >> e) & 1u, want.overflowed ? 1u : 0u);
+          if (!want.overflowed) {
+            EXPECT_EQ(out[e], want.raw);
+          }
+        }
+      }
 }
 
 TEST(FixedElementBatch, DefaultAndCommonFormatsArePlanned) {
