@@ -129,7 +129,6 @@ class FixedDatapath final : public Datapath {
     elements_.resize(count);
     start3_.resize(count);
     end3_.resize(count);
-    material4_.resize(count);
     natural_length_.resize(count);
     batch_indices_ok_ = true;
     for (std::size_t k = 0; k < count; ++k) {
@@ -140,12 +139,10 @@ class FixedDatapath final : public Datapath {
       // The batch's gather offsets are 32-bit; the tables' bounds keep them far below 2^31.
       start3_[k] = static_cast<std::int32_t>(3 * std::min<std::uint32_t>(r.start, kMaxBatchIndex));
       end3_[k] = static_cast<std::int32_t>(3 * std::min<std::uint32_t>(r.end, kMaxBatchIndex));
-      material4_[k] =
-          static_cast<std::int32_t>(4 * std::min<std::uint32_t>(r.material, kMaxBatchIndex));
       natural_length_[k] = elements_[k].natural_length;
-      batch_indices_ok_ &=
-          r.start < kMaxBatchIndex && r.end < kMaxBatchIndex && r.material < kMaxBatchIndex;
+      batch_indices_ok_ &= r.start < kMaxBatchIndex && r.end < kMaxBatchIndex;
     }
+    element_materials_stale_ = true;
     damper_.assign(count, 0);
     damper_rate_.assign(count, 0);
     terms_.assign(3 * count, 0);
@@ -161,6 +158,7 @@ class FixedDatapath final : public Datapath {
       };
       materials_[m] = {constant(r.k1), constant(r.c1), constant(r.c2), constant(r.inv_c1_plus_c2)};
     }
+    element_materials_stale_ = true;
   }
 
   void load_points(const std::vector<std::uint8_t>& bytes, std::size_t count) override {
@@ -227,15 +225,13 @@ class FixedDatapath final : public Datapath {
   }
 
   ComputeStatus force_pass() override {
-    const bool batch = batch_ && batch_indices_ok_;
-    const FixedElementBatchData data = {x_.data(),
-                                        v_.data(),
-                                        start3_.data(),
-                                        end3_.data(),
-                                        material4_.data(),
-                                        reinterpret_cast<const Raw*>(materials_.data()),
-                                        natural_length_.data(),
-                                        damper_.data()};
+    if (batch_ && element_materials_stale_) copy_element_materials();
+    const bool batch = batch_ && batch_indices_ok_ && batch_materials_ok_;
+    const FixedElementBatchData data = {
+        x_.data(),          v_.data(),           start3_.data(),
+        end3_.data(),       element_k1_.data(),  element_c1_.data(),
+        element_c2_.data(), element_inv_.data(), natural_length_.data(),
+        damper_.data()};
     const ComputeStatus circuits = in_chunk_ranges(
         elements_.size(),
         [&](std::size_t begin, std::size_t end, ChunkResult& chunk) -> ComputeStatus {
@@ -500,6 +496,29 @@ class FixedDatapath final : public Datapath {
             error_detail(static_cast<FixedSignal>(first), subject)};
   }
 
+  // Each element's material constants for the batch, after a LOAD of either table; an element
+  // naming no loaded material keeps the batch off (the scalar circuit reads what it reads).
+  void copy_element_materials() {
+    const std::size_t n = elements_.size();
+    element_k1_.resize(n);
+    element_c1_.resize(n);
+    element_c2_.resize(n);
+    element_inv_.resize(n);
+    batch_materials_ok_ = true;
+    for (std::size_t k = 0; k < n; ++k) {
+      if (elements_[k].material >= materials_.size()) {
+        batch_materials_ok_ = false;
+        continue;
+      }
+      const FixedMaterial& m = materials_[elements_[k].material];
+      element_k1_[k] = m.k1;
+      element_c1_[k] = m.c1;
+      element_c2_[k] = m.c2;
+      element_inv_[k] = m.inv_c1_plus_c2;
+    }
+    element_materials_stale_ = false;
+  }
+
   // Whether every point's terms have magnitudes adding up within the accumulator's range, from
   // the largest term times the largest number of terms at a point: then quick_accumulate's
   // test passes at every point, and exact_sum gives its sums without making it.
@@ -708,7 +727,9 @@ class FixedDatapath final : public Datapath {
   // The element table as the batch gathers it; an index beyond kMaxBatchIndex turns it off.
   static constexpr std::uint32_t kMaxBatchIndex = 1u << 28;
   bool batch_indices_ok_ = true;
-  std::vector<std::int32_t> start3_, end3_, material4_;
+  std::vector<std::int32_t> start3_, end3_;
+  std::vector<Raw> element_k1_, element_c1_, element_c2_, element_inv_;
+  bool element_materials_stale_ = true, batch_materials_ok_ = false;
   std::vector<Raw> natural_length_;
 
   std::size_t points_ = 0;

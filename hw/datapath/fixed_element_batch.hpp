@@ -53,17 +53,18 @@ struct FixedPointConfig;
 // The plan for a configuration's formats and rounding (min_length is the caller's: 0 here).
 FixedElementBatchPlan make_fixed_element_batch_plan(const FixedPointConfig& fixed);
 
-// The datapath's tables as the batch reads and writes them: per element the offsets 3 start,
-// 3 end of its points' first components and 4 material of its material's first constant
-// (k1, c1, c2, 1/(c1 + c2) follow), its natural length and damper length.
-// terms and its damper rate go to the caller's arrays.
+// The datapath's tables as the batch reads them: per element the offsets 3 start and 3 end of
+// its points' first components, its material's constants (copied per element, so that they
+// are loaded rather than gathered), its natural length and its damper length.
 struct FixedElementBatchData {
   const std::int64_t* x = nullptr;
   const std::int64_t* v = nullptr;
   const std::int32_t* start3 = nullptr;
   const std::int32_t* end3 = nullptr;
-  const std::int32_t* material4 = nullptr;
-  const std::int64_t* materials = nullptr;
+  const std::int64_t* k1 = nullptr;
+  const std::int64_t* c1 = nullptr;
+  const std::int64_t* c2 = nullptr;
+  const std::int64_t* inv_c1_plus_c2 = nullptr;
   const std::int64_t* natural_length = nullptr;
   const std::int64_t* damper = nullptr;
 };

@@ -302,11 +302,8 @@ RHEOSIM_INLINE unsigned element_groups(const FixedElementBatchPlan& p,
     voigt_length[g] = sub(l[g], damper[g], p.length_difference, m);
     const V stretch =
         sub(voigt_length[g], _mm512_loadu_si512(t.natural_length + e), p.length_difference, m);
-    const __m256i material = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(t.material4 + e));
-    const V k1 = gather(t.materials, material);
-    const V c1 = gather(t.materials, _mm256_add_epi32(material, _mm256_set1_epi32(1)));
-    const V c2 = gather(t.materials, _mm256_add_epi32(material, _mm256_set1_epi32(2)));
-    const V inv = gather(t.materials, _mm256_add_epi32(material, _mm256_set1_epi32(3)));
+    const V k1 = _mm512_loadu_si512(t.k1 + e), c1 = _mm512_loadu_si512(t.c1 + e);
+    const V c2 = _mm512_loadu_si512(t.c2 + e), inv = _mm512_loadu_si512(t.inv_c1_plus_c2 + e);
     const V drive = add(mul(k1, stretch, material_product, m), mul(c1, ldot, material_product, m),
                         p.intermediate_sum, m);
     damper_rate[g] = mul(inv, drive, material_product, m);

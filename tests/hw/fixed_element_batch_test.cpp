@@ -139,30 +139,29 @@ Counts check_batches(const BatchKind& kind, const FixedPointConfig& fx, double s
   Counts n;
   constexpr int kLanes = 16;
   for (int g = 0; g < groups; ++g) {
-    std::vector<Raw> x(6 * kLanes), v(6 * kLanes), materials(4 * kLanes), natural(kLanes),
-        damper(kLanes), terms(3 * kLanes), rate(kLanes);
-    std::vector<std::int32_t> start3(kLanes), end3(kLanes), material4(kLanes);
+    std::vector<Raw> x(6 * kLanes), v(6 * kLanes), k1(kLanes), c1(kLanes), c2(kLanes), inv(kLanes),
+        natural(kLanes), damper(kLanes), terms(3 * kLanes), rate(kLanes);
+    std::vector<std::int32_t> start3(kLanes), end3(kLanes);
     Lane lanes[kLanes];
     for (int e = 0; e < kLanes; ++e) {
       const Lane& a = lanes[e] = random_lane(rng, fx, spread, decades, speed);
       start3[e] = 6 * e;
       end3[e] = 6 * e + 3;
-      const int m = kLanes - 1 - e;  // the gathers' indices in another order than the lanes'
-      material4[e] = 4 * m;
       for (int c = 0; c < 3; ++c) {
         x[6 * e + c] = a.xi[c];
         x[6 * e + 3 + c] = a.xj[c];
         v[6 * e + c] = a.vi[c];
         v[6 * e + 3 + c] = a.vj[c];
       }
-      const Raw constants[4] = {a.k1, a.c1, a.c2, a.inv};
-      for (int j = 0; j < 4; ++j)
-        materials[4 * m + j] = constants[j];
+      k1[e] = a.k1;
+      c1[e] = a.c1;
+      c2[e] = a.c2;
+      inv[e] = a.inv;
       natural[e] = a.natural_length;
       damper[e] = a.damper;
     }
-    const FixedElementBatchData data = {x.data(),       v.data(),         start3.data(),
-                                        end3.data(),    material4.data(), materials.data(),
+    const FixedElementBatchData data = {x.data(),       v.data(),     start3.data(), end3.data(),
+                                        k1.data(),      c1.data(),    c2.data(),     inv.data(),
                                         natural.data(), damper.data()};
     const unsigned marked =
         kind.pair ? kind.batch(plan, data, 0, terms.data(), rate.data())
