@@ -109,7 +109,8 @@ class FixedDatapath final : public Datapath {
     square_root_ = FixedSquareRoot(I, I, fixed_.mode);
     reciprocal_ = FixedReciprocal(I, I, fixed_.mode);
     plan_ = make_fixed_element_batch_plan(fixed_);
-    batch_ = plan_.usable && fixed_element_batch_available();
+    avx512_ = fixed_element_batch_available();
+    batch_ = plan_.usable && avx512_;
     const bool ifma = fixed_element_batch_ifma_available();
     element_batch_ = ifma ? fixed_element_batch_avx512_ifma : fixed_element_batch_avx512;
     element_pair_ = ifma ? fixed_element_batch_pair_avx512_ifma : fixed_element_batch_pair_avx512;
@@ -431,6 +432,10 @@ class FixedDatapath final : public Datapath {
   }
   void widen(const std::vector<Raw>& from, FixedSignal s, std::vector<double>& to) const {
     to.resize(from.size());
+    if (avx512_) {  // every step, for the lock-step checker: eight at a time where there is AVX-512
+      fixed_widen_avx512(from.data(), from.size(), resolution_[static_cast<int>(s)], to.data());
+      return;
+    }
     for (std::size_t j = 0; j < from.size(); ++j)
       to[j] = to_double(from[j], s);
   }
@@ -524,7 +529,7 @@ class FixedDatapath final : public Datapath {
   // test passes at every point, and exact_sum gives its sums without making it.
   bool all_sums_fit() const {
     std::uint64_t largest = 0;
-    if (batch_) {
+    if (avx512_) {
       largest = fixed_max_magnitude_avx512(terms_.data(), terms_.size());
     } else {
       for (Raw t : terms_) {
@@ -715,6 +720,7 @@ class FixedDatapath final : public Datapath {
   FixedReciprocal reciprocal_;
 
   FixedElementBatchPlan plan_;
+  bool avx512_ = false;  // the processor runs the batches and the other AVX-512 helpers
   bool batch_ = false;
   unsigned (*element_batch_)(const FixedElementBatchPlan&, const FixedElementBatchData&,
                              std::size_t, Raw*, Raw*) = nullptr;

@@ -117,6 +117,10 @@ unsigned fixed_damper_update_batch_avx512(const FixedNodeBatchPlan& plan, std::i
                                           const std::int64_t* damper_rate, std::int64_t dt,
                                           std::size_t k);
 
+// to[j] = double(from[j]) * resolution for j < count: the datapath's view for the lock-step
+// checker, the same two IEEE operations per value as the scalar loop (round to nearest).
+void fixed_widen_avx512(const std::int64_t* from, std::size_t count, double resolution, double* to);
+
 // The largest |values[j]| (as an unsigned magnitude: 2^63 for INT64_MIN) over j < count.
 std::uint64_t fixed_max_magnitude_avx512(const std::int64_t* values, std::size_t count);
 

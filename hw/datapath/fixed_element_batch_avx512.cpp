@@ -398,6 +398,19 @@ unsigned fixed_damper_update_batch_avx512(const FixedNodeBatchPlan& p, std::int6
   return 0;
 }
 
+void fixed_widen_avx512(const std::int64_t* from, std::size_t count, double resolution,
+                        double* to) {
+  const __m512d scale = _mm512_set1_pd(resolution);
+  std::size_t j = 0;
+  for (; j + 8 <= count; j += 8)
+    _mm512_storeu_pd(to + j,
+                     _mm512_mul_pd(_mm512_cvtepi64_pd(_mm512_loadu_si512(from + j)), scale));
+  const Mask rest = static_cast<Mask>((1u << (count - j)) - 1);
+  _mm512_mask_storeu_pd(
+      to + j, rest,
+      _mm512_mul_pd(_mm512_cvtepi64_pd(_mm512_maskz_loadu_epi64(rest, from + j)), scale));
+}
+
 std::uint64_t fixed_max_magnitude_avx512(const std::int64_t* values, std::size_t count) {
   V largest = _mm512_setzero_si512();
   std::size_t j = 0;

@@ -354,6 +354,32 @@ TEST(FixedElementBatch, ProductsEqualTheGeneralOperationAtEveryShift) {
       }
 }
 
+// The view's widening and the fabric's bound: raw values of every size (beyond 2^53 they
+// round), counts that leave a partial vector, against the scalar loops they replace.
+TEST(FixedElementBatch, WideningAndLargestMagnitudeEqualTheScalarLoops) {
+  if (!fixed_element_batch_available()) GTEST_SKIP() << "no AVX-512 F and DQ here";
+  std::mt19937_64 rng(11);
+  for (std::size_t count : {0, 1, 7, 8, 9, 23, 100}) {
+    std::vector<Raw> raw(count);
+    for (Raw& r : raw)
+      r = static_cast<Raw>(rng()) >> (rng() % 64);
+    if (count > 3) raw[3] = INT64_MIN;
+    for (int n : {0, 40, 52, 63}) {
+      const double resolution = std::ldexp(1.0, -n);
+      std::vector<double> got(count + 1, -1.0), want(count + 1, -1.0);
+      fixed_widen_avx512(raw.data(), count, resolution, got.data());
+      for (std::size_t j = 0; j < count; ++j)
+        want[j] = static_cast<double>(raw[j]) * resolution;
+      EXPECT_EQ(got, want) << count << " values, 2^-" << n;  // and nothing past the end
+    }
+    std::uint64_t largest = 0;
+    for (Raw r : raw)
+      largest = std::max(largest,
+                         r < 0 ? 0 - static_cast<std::uint64_t>(r) : static_cast<std::uint64_t>(r));
+    EXPECT_EQ(fixed_max_magnitude_avx512(raw.data(), count), largest) << count << " values";
+  }
+}
+
 TEST(FixedElementBatch, DefaultAndCommonFormatsArePlanned) {
   for (const auto& names : kFormatSets)
     EXPECT_TRUE(make_fixed_element_batch_plan(formats(names, Rounding::nearest)).usable);
