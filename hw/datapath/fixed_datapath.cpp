@@ -347,7 +347,9 @@ class FixedDatapath final : public Datapath {
             if (!s.ok()) return s;
           }
           return {};
-        });
+        },
+        // Batched, D += dt Ddot takes a few microseconds: less than a wake-up of the pool.
+        !node_batch_);
   }
 
   void store_state(std::vector<std::uint8_t>& bytes) const override {
@@ -682,9 +684,11 @@ class FixedDatapath final : public Datapath {
   }
   // The same with body(begin, end, chunk) for a chunk's whole range, returning its first
   // failure.
+  // `parallel` false keeps a pass on the calling thread: one cheaper than waking the workers.
   template <class RangeBody>
-  ComputeStatus in_chunk_ranges(std::size_t count, const RangeBody& body) {
-    const std::size_t chunks = pool_ && count >= kParallelUnits ? 4 * pool_->threads() : 1;
+  ComputeStatus in_chunk_ranges(std::size_t count, const RangeBody& body, bool parallel = true) {
+    const std::size_t chunks =
+        parallel && pool_ && count >= kParallelUnits ? 4 * pool_->threads() : 1;
     if (chunk_results_.size() < chunks) chunk_results_.resize(chunks);
     auto run_chunk = [&](std::size_t c) {
       ChunkResult& chunk = chunk_results_[c];
