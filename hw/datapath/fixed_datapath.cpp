@@ -50,6 +50,10 @@ FixedBatchAdder batch_adder(const FixedFormat& fa, const FixedFormat& fb, const 
   a.half = a.shift > 0 && rounding == Rounding::nearest ? std::int64_t(1) << (a.shift - 1) : 0;
   a.max = to.max_raw();
   a.min = to.min_raw();
+  // |raw| <= 2^(width - 1): scaled, both at most 2^60, their sum or difference at most 2^61,
+  // and half at most 2^62.
+  a.cannot_overflow =
+      fa.width() - 1 + a.scale_a <= 60 && fb.width() - 1 + a.scale_b <= 60 && a.shift <= 63;
   return a;
 }
 FixedBatchMultiplier batch_multiplier(const FixedFormat& fa, const FixedFormat& fb,

@@ -21,6 +21,8 @@ namespace rheosim::hw {
 struct FixedBatchAdder {
   int scale_a = 0, scale_b = 0, shift = 0;
   std::int64_t half = 0, max = 0, min = 0;
+  // Both scaled operands below 2^60 by their formats: neither the sum nor + half leaves int64.
+  bool cannot_overflow = false;
 };
 
 // The exact 128-bit a b, + half, >> shift (1..63), into [min, max].
@@ -142,5 +144,9 @@ unsigned fixed_batch_square_root_avx512(const FixedElementBatchPlan& plan, const
                                         std::int64_t out[8]);
 unsigned fixed_batch_reciprocal_avx512(const FixedElementBatchPlan& plan, const std::int64_t b[8],
                                        std::int64_t out[8]);
+unsigned fixed_batch_square_root_avx512_ifma(const FixedElementBatchPlan& plan,
+                                             const std::int64_t a[8], std::int64_t out[8]);
+unsigned fixed_batch_reciprocal_avx512_ifma(const FixedElementBatchPlan& plan,
+                                            const std::int64_t b[8], std::int64_t out[8]);
 
 }  // namespace rheosim::hw

@@ -57,6 +57,18 @@ RHEOSIM_INLINE Wide multiply_unsigned(V a, V b) {
   return w;
 }
 
+// The unsigned product of a < 2^52 and b < 2^52: with IFMA two 52-bit multiply-adds, else
+// the four partial products.
+RHEOSIM_INLINE Wide multiply_small(V a, V b) {
+#if defined(__AVX512IFMA__)
+  const V zero = _mm512_setzero_si512();
+  const V lo52 = _mm512_madd52lo_epu64(zero, a, b), hi52 = _mm512_madd52hi_epu64(zero, a, b);
+  return {_mm512_srli_epi64(hi52, 12), _mm512_or_si512(lo52, _mm512_slli_epi64(hi52, 52))};
+#else
+  return multiply_unsigned(a, b);
+#endif
+}
+
 // The signed product: the unsigned one less 2^64 b where a < 0 and 2^64 a where b < 0.
 RHEOSIM_INLINE Wide multiply(V a, V b) {
   Wide w = multiply_unsigned(a, b);
@@ -143,7 +155,8 @@ RHEOSIM_INLINE V scale(V x, int s, Mask& marked) {
 RHEOSIM_INLINE V finish(V exact, const FixedBatchAdder& k, Mask& marked) {
   if (k.shift > 0) {
     const V biased = _mm512_add_epi64(exact, all(k.half));
-    marked |= negative(_mm512_andnot_si512(exact, biased));  // half >= 0: overflow only upward
+    if (!k.cannot_overflow)
+      marked |= negative(_mm512_andnot_si512(exact, biased));  // half >= 0: overflow only upward
     exact = _mm512_sra_epi64(biased, count(k.shift));
   }
   marked |= out_of_range(exact, k.min, k.max);
@@ -153,14 +166,16 @@ RHEOSIM_INLINE V finish(V exact, const FixedBatchAdder& k, Mask& marked) {
 RHEOSIM_INLINE V add(V a, V b, const FixedBatchAdder& k, Mask& marked) {
   const V x = scale(a, k.scale_a, marked), y = scale(b, k.scale_b, marked);
   const V s = _mm512_add_epi64(x, y);
-  marked |= negative(_mm512_and_si512(_mm512_xor_si512(x, s), _mm512_xor_si512(y, s)));
+  if (!k.cannot_overflow)
+    marked |= negative(_mm512_and_si512(_mm512_xor_si512(x, s), _mm512_xor_si512(y, s)));
   return finish(s, k, marked);
 }
 
 RHEOSIM_INLINE V sub(V a, V b, const FixedBatchAdder& k, Mask& marked) {
   const V x = scale(a, k.scale_a, marked), y = scale(b, k.scale_b, marked);
   const V d = _mm512_sub_epi64(x, y);
-  marked |= negative(_mm512_and_si512(_mm512_xor_si512(x, y), _mm512_xor_si512(x, d)));
+  if (!k.cannot_overflow)
+    marked |= negative(_mm512_and_si512(_mm512_xor_si512(x, y), _mm512_xor_si512(x, d)));
   return finish(d, k, marked);
 }
 
@@ -185,7 +200,8 @@ RHEOSIM_INLINE V square_root(V a, const FixedElementBatchPlan& p, Mask& marked) 
   // m = a 2^shift (a > 0 in the lanes that count); a shift by 64 gives 0 in AVX-512.
   const Wide m = {_mm512_srl_epi64(a, count(64 - p.root_shift)),
                   _mm512_sll_epi64(a, count(p.root_shift))};
-  const Wide square = multiply_unsigned(r, r);
+  // r < 2^50 in every lane that is not marked: the small product is exact there.
+  const Wide square = multiply_small(r, r);
   Wide rest;
   rest.lo = _mm512_sub_epi64(m.lo, square.lo);
   const Mask borrow = _mm512_cmplt_epu64_mask(m.lo, square.lo);
@@ -223,7 +239,10 @@ RHEOSIM_INLINE V reciprocal(V b, const FixedElementBatchPlan& p, Mask& marked) {
   marked |= static_cast<Mask>(~(_mm512_cmp_pd_mask(estimate, _mm512_set1_pd(1.0), _CMP_GE_OQ) &
                                 _mm512_cmp_pd_mask(estimate, _mm512_set1_pd(0x1p50), _CMP_LT_OQ)));
   V q = _mm512_cvttpd_epi64(estimate);
-  const Wide product = multiply_unsigned(q, b);
+  // q < 2^50 in every lane that is not marked; b (l) below 2^52 in all lanes, as it mostly is,
+  // allows the small product.
+  const bool small = _mm512_test_epi64_mask(b, all(-(std::int64_t(1) << 52))) == 0;
+  const Wide product = small ? multiply_small(q, b) : multiply_unsigned(q, b);
   Wide rest;
   const V n_lo = all(p.reciprocal_numerator_lo), n_hi = all(p.reciprocal_numerator_hi);
   rest.lo = _mm512_sub_epi64(n_lo, product.lo);
@@ -258,10 +277,14 @@ RHEOSIM_INLINE V gather(const std::int64_t* base, __m256i index) {
 #define RHEOSIM_ELEMENT_BATCH fixed_element_batch_avx512_ifma
 #define RHEOSIM_ELEMENT_BATCH_PAIR fixed_element_batch_pair_avx512_ifma
 #define RHEOSIM_BATCH_MULTIPLY fixed_batch_multiply_avx512_ifma
+#define RHEOSIM_BATCH_SQUARE_ROOT fixed_batch_square_root_avx512_ifma
+#define RHEOSIM_BATCH_RECIPROCAL fixed_batch_reciprocal_avx512_ifma
 #else
 #define RHEOSIM_ELEMENT_BATCH fixed_element_batch_avx512
 #define RHEOSIM_ELEMENT_BATCH_PAIR fixed_element_batch_pair_avx512
 #define RHEOSIM_BATCH_MULTIPLY fixed_batch_multiply_avx512
+#define RHEOSIM_BATCH_SQUARE_ROOT fixed_batch_square_root_avx512
+#define RHEOSIM_BATCH_RECIPROCAL fixed_batch_reciprocal_avx512
 #endif
 // G groups of eight elements k + 8 g .. k + 8 g + 7 side by side, each step for all of them,
 // so that one group's long chain (root, reciprocal, products) overlaps the others'.
@@ -348,6 +371,20 @@ unsigned RHEOSIM_BATCH_MULTIPLY(const FixedBatchMultiplier& k, const std::int64_
   _mm512_storeu_si512(out, mul(_mm512_loadu_si512(a), _mm512_loadu_si512(b), k, marked));
   return marked;
 }
+unsigned RHEOSIM_BATCH_SQUARE_ROOT(const FixedElementBatchPlan& p, const std::int64_t a[8],
+                                   std::int64_t out[8]) {
+  Mask marked = 0;
+  _mm512_storeu_si512(out, square_root(_mm512_loadu_si512(a), p, marked));
+  return marked;
+}
+
+unsigned RHEOSIM_BATCH_RECIPROCAL(const FixedElementBatchPlan& p, const std::int64_t b[8],
+                                  std::int64_t out[8]) {
+  Mask marked = 0;
+  _mm512_storeu_si512(out, reciprocal(_mm512_loadu_si512(b), p, marked));
+  return marked;
+}
+
 unsigned RHEOSIM_ELEMENT_BATCH_PAIR(const FixedElementBatchPlan& p, const FixedElementBatchData& t,
                                     std::size_t k, std::int64_t terms[48], std::int64_t rate[16]) {
   return element_groups<2>(p, t, k, terms, rate);
@@ -419,20 +456,6 @@ std::uint64_t fixed_max_magnitude_avx512(const std::int64_t* values, std::size_t
   const Mask rest = static_cast<Mask>((1u << (count - j)) - 1);
   largest = _mm512_max_epu64(largest, _mm512_abs_epi64(_mm512_maskz_loadu_epi64(rest, values + j)));
   return _mm512_reduce_max_epu64(largest);
-}
-
-unsigned fixed_batch_square_root_avx512(const FixedElementBatchPlan& p, const std::int64_t a[8],
-                                        std::int64_t out[8]) {
-  Mask marked = 0;
-  _mm512_storeu_si512(out, square_root(_mm512_loadu_si512(a), p, marked));
-  return marked;
-}
-
-unsigned fixed_batch_reciprocal_avx512(const FixedElementBatchPlan& p, const std::int64_t b[8],
-                                       std::int64_t out[8]) {
-  Mask marked = 0;
-  _mm512_storeu_si512(out, reciprocal(_mm512_loadu_si512(b), p, marked));
-  return marked;
 }
 
 #endif

@@ -190,6 +190,9 @@ const std::vector<std::vector<std::string>> kFormatSets = {
     {"Q4.28", "Q4.28", "Q4.28", "Q16.16", "Q16.16", "Q16.16", "Q16.16"},
     {"Q8.19", "Q8.19", "Q8.19", "Q8.19", "Q8.19", "Q8.19", "Q8.19"},
     {"Q4.44", "Q1.44", "Q4.44", "Q-1.40", "Q0.40", "Q16.32", "Q8.32"},  // saturates often
+    // 64-bit positions: differences of far-apart points leave int64 and take FixedAdder's
+    // 128-bit path, though they fit the intermediate format.
+    {"Q1.63", "Q8.52", "Q8.52", "Q20.44", "Q20.44", "Q24.40", "Q24.40"},
 };
 
 // Both builds of the batch (AVX-512 F and DQ, and with IFMA's products where there is IFMA),
@@ -267,12 +270,15 @@ TEST(FixedElementBatch, SquareRootAndReciprocalEqualTheGeneralOperationsAtTheirB
       }
       for (int k = 0; k < 63 && k < I.width() - 1; ++k)
         divisors.push_back(Raw{1} << k);  // exact quotients
-      auto check = [&](const std::vector<Raw>& operands, bool root) {
+      auto check = [&](const std::vector<Raw>& operands, bool root, bool ifma) {
         int finished = 0;
         for (std::size_t g = 0; g + 8 <= operands.size(); g += 8) {
           Raw out[8];
-          const unsigned marked = root ? fixed_batch_square_root_avx512(plan, &operands[g], out)
-                                       : fixed_batch_reciprocal_avx512(plan, &operands[g], out);
+          const Raw* in = &operands[g];
+          const unsigned marked = root ? (ifma ? fixed_batch_square_root_avx512_ifma(plan, in, out)
+                                               : fixed_batch_square_root_avx512(plan, in, out))
+                                       : (ifma ? fixed_batch_reciprocal_avx512_ifma(plan, in, out)
+                                               : fixed_batch_reciprocal_avx512(plan, in, out));
           for (int e = 0; e < 8; ++e) {
             if (marked & (1u << e)) continue;
             const Raw a = operands[g + e];
@@ -285,8 +291,12 @@ TEST(FixedElementBatch, SquareRootAndReciprocalEqualTheGeneralOperationsAtTheirB
         }
         EXPECT_GT(finished, static_cast<int>(operands.size()) / 4);
       };
-      check(radicands, true);
-      check(divisors, false);
+      for (const bool ifma : {false, true}) {
+        if (ifma && !fixed_element_batch_ifma_available()) continue;
+        SCOPED_TRACE(ifma ? "avx512 ifma" : "avx512");
+        check(radicands, true, ifma);
+        check(divisors, false, ifma);
+      }
     }
 }
 
