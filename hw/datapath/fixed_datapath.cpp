@@ -7,6 +7,7 @@
 #include <cmath>
 
 #include "hw/datapath/datapath.hpp"
+#include "hw/datapath/fixed_element_batch.hpp"
 #include "hw/datapath/point_incidence.hpp"
 #include "hw/numerics/fixed_kernels.hpp"
 #include "sw/util/thread_pool.hpp"
@@ -34,6 +35,40 @@ struct ChunkResult {
   FixedOverflowCounts overflows;
   std::vector<std::int64_t> level;  // the balanced adder tree's current level
 };
+
+// An adder or multiplier of the element batch (fixed_element_batch.hpp) for the same formats as
+// FixedAdder or FixedMultiplier; clears `usable` where the batch does not handle the formats
+// (a destination finer than the operands, a product that needs no shift or more than 63 bits).
+FixedBatchAdder batch_adder(const FixedFormat& fa, const FixedFormat& fb, const FixedFormat& to,
+                            Rounding rounding, bool& usable) {
+  const int fine = std::max(fa.fraction_bits, fb.fraction_bits);
+  FixedBatchAdder a;
+  a.scale_a = fine - fa.fraction_bits;
+  a.scale_b = fine - fb.fraction_bits;
+  a.shift = fine - to.fraction_bits;
+  usable &= a.scale_a <= 62 && a.scale_b <= 62 && a.shift >= 0 && a.shift <= 63;
+  a.half = a.shift > 0 && rounding == Rounding::nearest ? std::int64_t(1) << (a.shift - 1) : 0;
+  a.max = to.max_raw();
+  a.min = to.min_raw();
+  // |raw| <= 2^(width - 1): scaled, both at most 2^60, their sum or difference at most 2^61,
+  // and half at most 2^62.
+  a.cannot_overflow =
+      fa.width() - 1 + a.scale_a <= 60 && fb.width() - 1 + a.scale_b <= 60 && a.shift <= 63;
+  return a;
+}
+FixedBatchMultiplier batch_multiplier(const FixedFormat& fa, const FixedFormat& fb,
+                                      const FixedFormat& to, Rounding rounding, bool& usable) {
+  FixedBatchMultiplier m;
+  m.shift = fa.fraction_bits + fb.fraction_bits - to.fraction_bits;
+  usable &= m.shift >= 1 && m.shift <= 63;
+  if (m.shift < 1 || m.shift > 63) m.shift = 1;
+  m.half = rounding == Rounding::nearest ? std::int64_t(1) << (m.shift - 1) : 0;
+  m.max = to.max_raw();
+  m.min = to.min_raw();
+  m.half_negative = static_cast<std::int64_t>((std::uint64_t{1} << m.shift) - 1 - m.half);
+  m.magnitude_of_min = static_cast<std::int64_t>(0 - static_cast<std::uint64_t>(m.min));
+  return m;
+}
 
 // Which signal classes saturated during one element's or one point's operations, a bit each.
 using SignalMask = unsigned;
@@ -77,6 +112,14 @@ class FixedDatapath final : public Datapath {
       resolution_[c] = fixed_.formats[c].resolution();
     square_root_ = FixedSquareRoot(I, I, fixed_.mode);
     reciprocal_ = FixedReciprocal(I, I, fixed_.mode);
+    plan_ = make_fixed_element_batch_plan(fixed_);
+    avx512_ = fixed_element_batch_available();
+    batch_ = plan_.usable && avx512_;
+    const bool ifma = fixed_element_batch_ifma_available();
+    element_batch_ = ifma ? fixed_element_batch_avx512_ifma : fixed_element_batch_avx512;
+    element_pair_ = ifma ? fixed_element_batch_pair_avx512_ifma : fixed_element_batch_pair_avx512;
+    node_plan_ = make_fixed_node_batch_plan(fixed_);
+    node_batch_ = node_plan_.usable && fixed_element_batch_available();
 
     // Terms into sums exactly (the accumulator has at least the force's fraction bits): a
     // point whose terms' magnitudes add up within the accumulator's range saturates in no
@@ -89,12 +132,22 @@ class FixedDatapath final : public Datapath {
 
   void load_elements(const std::vector<std::uint8_t>& bytes, std::size_t count) override {
     elements_.resize(count);
+    start3_.resize(count);
+    end3_.resize(count);
+    natural_length_.resize(count);
+    batch_indices_ok_ = true;
     for (std::size_t k = 0; k < count; ++k) {
       const auto r = decode<ElementTableRecord>(bytes.data(), k, 8);
       elements_[k] = {
           r.start, r.end, r.material,
           ingress(r.natural_length_m, FixedSignal::damper_length, ErrorSubject::element, k)};
+      // The batch's gather offsets are 32-bit; the tables' bounds keep them far below 2^31.
+      start3_[k] = static_cast<std::int32_t>(3 * std::min<std::uint32_t>(r.start, kMaxBatchIndex));
+      end3_[k] = static_cast<std::int32_t>(3 * std::min<std::uint32_t>(r.end, kMaxBatchIndex));
+      natural_length_[k] = elements_[k].natural_length;
+      batch_indices_ok_ &= r.start < kMaxBatchIndex && r.end < kMaxBatchIndex;
     }
+    element_materials_stale_ = true;
     damper_.assign(count, 0);
     damper_rate_.assign(count, 0);
     terms_.assign(3 * count, 0);
@@ -110,6 +163,7 @@ class FixedDatapath final : public Datapath {
       };
       materials_[m] = {constant(r.k1), constant(r.c1), constant(r.c2), constant(r.inv_c1_plus_c2)};
     }
+    element_materials_stale_ = true;
   }
 
   void load_points(const std::vector<std::uint8_t>& bytes, std::size_t count) override {
@@ -169,17 +223,67 @@ class FixedDatapath final : public Datapath {
     dt_s_ = dt_s;
     dt_ = ingress(dt_s, FixedSignal::material, ErrorSubject::material, 0);
     min_length_ = ingress(min_length_m, FixedSignal::intermediate, ErrorSubject::element, 0);
+    plan_.min_length = min_length_;
     for (int c = 0; c < 3; ++c)
       direction_[c] = ingress(direction[c], FixedSignal::material, ErrorSubject::material, 0);
     derive_point_constants();
   }
 
   ComputeStatus force_pass() override {
-    const ComputeStatus circuits = in_chunks(
+    if (batch_ && element_materials_stale_) copy_element_materials();
+    const bool batch = batch_ && batch_indices_ok_ && batch_materials_ok_;
+    const FixedElementBatchData data = {
+        x_.data(),          v_.data(),           start3_.data(),
+        end3_.data(),       element_k1_.data(),  element_c1_.data(),
+        element_c2_.data(), element_inv_.data(), natural_length_.data(),
+        damper_.data()};
+    const ComputeStatus circuits = in_chunk_ranges(
         elements_.size(),
-        [&](std::size_t k, ChunkResult& chunk) { return element_circuit(k, chunk.overflows); });
+        [&](std::size_t begin, std::size_t end, ChunkResult& chunk) -> ComputeStatus {
+          std::size_t k = begin;
+          // Eight at a time; a group with any lane the batch cannot finish is evaluated again,
+          // element by element, by the scalar circuit, which counts and fails in order.
+          // Keeps a group's outputs or evaluates it again with the scalar circuit.
+          auto settle = [&](std::size_t first, unsigned marked, const Raw* terms,
+                            const Raw* rate) -> ComputeStatus {
+            if (marked == 0) {
+              std::copy(terms, terms + 24, &terms_[3 * first]);
+              std::copy(rate, rate + 8, &damper_rate_[first]);
+              return {};
+            }
+            for (std::size_t e = first; e < first + 8; ++e) {
+              const ComputeStatus s = element_circuit(e, chunk.overflows);
+              if (!s.ok()) return s;
+            }
+            return {};
+          };
+          if (batch) {
+            for (; k + 16 <= end; k += 16) {
+              Raw terms[48], rate[16];
+              const unsigned marked = element_pair_(plan_, data, k, terms, rate);
+              for (std::size_t g = 0; g < 2; ++g) {
+                const ComputeStatus s =
+                    settle(k + 8 * g, (marked >> (8 * g)) & 0xffu, terms + 24 * g, rate + 8 * g);
+                if (!s.ok()) return s;
+              }
+            }
+            for (; k + 8 <= end; k += 8) {
+              Raw terms[24], rate[8];
+              const ComputeStatus s =
+                  settle(k, element_batch_(plan_, data, k, terms, rate), terms, rate);
+              if (!s.ok()) return s;
+            }
+          }
+          for (; k < end; ++k) {
+            const ComputeStatus s = element_circuit(k, chunk.overflows);
+            if (!s.ok()) return s;
+          }
+          return {};
+        });
     if (!circuits.ok()) return circuits;
+    const bool bounded = fast_sums_ && all_sums_fit();
     return in_chunks(points_, [&](std::size_t i, ChunkResult& chunk) {
+      if (bounded) return exact_sum(i), ComputeStatus{};
       if (fast_sums_ && quick_accumulate(i)) return ComputeStatus{};
       return accumulate(i, chunk);
     });
@@ -192,37 +296,64 @@ class FixedDatapath final : public Datapath {
   ComputeStatus node_update(std::size_t drive_step, bool driving) override {
     const Raw d = driving ? drive_[2 * drive_step] : 0;
     const Raw speed = driving ? drive_[2 * drive_step + 1] : 0;
-    const ComputeStatus points = in_chunks(points_, [&](std::size_t i, ChunkResult& chunk) {
-      const PointMode mode = mode_[i];
-      bool of_v = false, of_x = false, of_a = false;
-      Raw* x = &x_[3 * i];
-      Raw* v = &v_[3 * i];
-      if (mode == PointMode::free || (mode == PointMode::driven && !driving)) {
-        // v += (dt/m) (F + F_ext); x += dt v, with the new v.
-        for (int c = 0; c < 3; ++c) {
-          const Raw total = accumulator_sum_.add(force_[3 * i + c], ext_[3 * i + c], of_a);
-          v[c] = velocity_sum_.add(v[c], velocity_increment_(total, dt_over_m_[i], of_v), of_v);
-          x[c] = position_sum_.add(x[c], position_increment_(v[c], dt_, of_x), of_x);
-        }
-      } else if (mode == PointMode::driven) {
-        for (int c = 0; c < 3; ++c) {
-          x[c] = position_sum_.add(x0_[3 * i + c], drive_offset_(d, direction_[c], of_x), of_x);
-          v[c] = drive_velocity_(speed, direction_[c], of_v);
-        }
-      }
-      const SignalMask saturated = (of_v ? bit(FixedSignal::velocity) : 0) |
-                                   (of_x ? bit(FixedSignal::position) : 0) |
-                                   (of_a ? bit(FixedSignal::accumulator) : 0);
-      return saturated ? note(saturated, ErrorSubject::point, i, chunk.overflows) : ComputeStatus{};
-    });
+    auto point = [&](std::size_t i, ChunkResult& chunk) {
+      return point_update(i, d, speed, driving, chunk);
+    };
+    const ComputeStatus points = in_chunk_ranges(
+        points_, [&](std::size_t begin, std::size_t end, ChunkResult& chunk) -> ComputeStatus {
+          std::size_t i = begin;
+          // Eight points at a time where none of them is being driven (those take the drive
+          // table); a group in which something would saturate is done again point by point.
+          if (node_batch_ && dt_over_m3_.size() == 3 * points_) {
+            for (; i + 8 <= end; i += 8) {
+              const bool drives = driving && driven_before_[i + 8] != driven_before_[i];
+              if (!drives && fixed_point_update_batch_avx512(
+                                 node_plan_, x_.data(), v_.data(), force_.data(), ext_.data(),
+                                 dt_over_m3_.data(), moves_.data(), dt_, i) == 0)
+                continue;
+              for (std::size_t e = i; e < i + 8; ++e) {
+                const ComputeStatus s = point(e, chunk);
+                if (!s.ok()) return s;
+              }
+            }
+          }
+          for (; i < end; ++i) {
+            const ComputeStatus s = point(i, chunk);
+            if (!s.ok()) return s;
+          }
+          return {};
+        });
     if (!points.ok()) return points;
     // D += dt Ddot, the element circuit's state update.
-    return in_chunks(damper_.size(), [&](std::size_t k, ChunkResult& chunk) {
+    auto element = [&](std::size_t k, ChunkResult& chunk) {
       bool of = false;
       damper_[k] = damper_sum_.add(damper_[k], damper_increment_(damper_rate_[k], dt_, of), of);
       return of ? note(bit(FixedSignal::damper_length), ErrorSubject::element, k, chunk.overflows)
                 : ComputeStatus{};
-    });
+    };
+    return in_chunk_ranges(
+        damper_.size(),
+        [&](std::size_t begin, std::size_t end, ChunkResult& chunk) -> ComputeStatus {
+          std::size_t k = begin;
+          if (node_batch_) {
+            for (; k + 8 <= end; k += 8) {
+              if (fixed_damper_update_batch_avx512(node_plan_, damper_.data(), damper_rate_.data(),
+                                                   dt_, k) == 0)
+                continue;
+              for (std::size_t e = k; e < k + 8; ++e) {
+                const ComputeStatus s = element(e, chunk);
+                if (!s.ok()) return s;
+              }
+            }
+          }
+          for (; k < end; ++k) {
+            const ComputeStatus s = element(k, chunk);
+            if (!s.ok()) return s;
+          }
+          return {};
+        },
+        // Batched, D += dt Ddot takes a few microseconds: less than a wake-up of the pool.
+        !node_batch_);
   }
 
   void store_state(std::vector<std::uint8_t>& bytes) const override {
@@ -307,8 +438,38 @@ class FixedDatapath final : public Datapath {
   }
   void widen(const std::vector<Raw>& from, FixedSignal s, std::vector<double>& to) const {
     to.resize(from.size());
+    if (avx512_) {  // every step, for the lock-step checker: eight at a time where there is AVX-512
+      fixed_widen_avx512(from.data(), from.size(), resolution_[static_cast<int>(s)], to.data());
+      return;
+    }
     for (std::size_t j = 0; j < from.size(); ++j)
       to[j] = to_double(from[j], s);
+  }
+
+  // Point i's node update: v += (dt/m) (F + F_ext), x += dt v (free, or driven between drive
+  // steps); x = x0 + d e, v = speed e (driven); nothing (fixed).
+  ComputeStatus point_update(std::size_t i, Raw d, Raw speed, bool driving, ChunkResult& chunk) {
+    const PointMode mode = mode_[i];
+    bool of_v = false, of_x = false, of_a = false;
+    Raw* x = &x_[3 * i];
+    Raw* v = &v_[3 * i];
+    if (mode == PointMode::free || (mode == PointMode::driven && !driving)) {
+      // v += (dt/m) (F + F_ext); x += dt v, with the new v.
+      for (int c = 0; c < 3; ++c) {
+        const Raw total = accumulator_sum_.add(force_[3 * i + c], ext_[3 * i + c], of_a);
+        v[c] = velocity_sum_.add(v[c], velocity_increment_(total, dt_over_m_[i], of_v), of_v);
+        x[c] = position_sum_.add(x[c], position_increment_(v[c], dt_, of_x), of_x);
+      }
+    } else if (mode == PointMode::driven) {
+      for (int c = 0; c < 3; ++c) {
+        x[c] = position_sum_.add(x0_[3 * i + c], drive_offset_(d, direction_[c], of_x), of_x);
+        v[c] = drive_velocity_(speed, direction_[c], of_v);
+      }
+    }
+    const SignalMask saturated = (of_v ? bit(FixedSignal::velocity) : 0) |
+                                 (of_x ? bit(FixedSignal::position) : 0) |
+                                 (of_a ? bit(FixedSignal::accumulator) : 0);
+    return saturated ? note(saturated, ErrorSubject::point, i, chunk.overflows) : ComputeStatus{};
   }
 
   // dt/m per point, a host-side constant like 1/(c1 + c2): rounded once from float64. LOAD
@@ -319,6 +480,17 @@ class FixedDatapath final : public Datapath {
       dt_over_m_[i] = mass_kg_[i] > 0 ? ingress(dt_s_ / mass_kg_[i], FixedSignal::material,
                                                 ErrorSubject::point, i)
                                       : 0;
+    // The node batch's per-component view of dt/m and of which points move on their own.
+    dt_over_m3_.resize(3 * points_);
+    moves_.resize(3 * points_);
+    driven_before_.assign(points_ + 1, 0);
+    for (std::size_t i = 0; i < points_; ++i) {
+      for (int c = 0; c < 3; ++c) {
+        dt_over_m3_[3 * i + c] = dt_over_m_[i];
+        moves_[3 * i + c] = mode_[i] == PointMode::fixed ? 0 : 1;
+      }
+      driven_before_[i + 1] = driven_before_[i] + (mode_[i] == PointMode::driven ? 1 : 0);
+    }
   }
 
   // Counts saturations; with overflow = error the first one fails the command, naming the
@@ -333,6 +505,61 @@ class FixedDatapath final : public Datapath {
       ++first;
     return {ErrorCode::fixed_overflow, static_cast<std::uint32_t>(index),
             error_detail(static_cast<FixedSignal>(first), subject)};
+  }
+
+  // Each element's material constants for the batch, after a LOAD of either table; an element
+  // naming no loaded material keeps the batch off (the scalar circuit reads what it reads).
+  void copy_element_materials() {
+    const std::size_t n = elements_.size();
+    element_k1_.resize(n);
+    element_c1_.resize(n);
+    element_c2_.resize(n);
+    element_inv_.resize(n);
+    batch_materials_ok_ = true;
+    for (std::size_t k = 0; k < n; ++k) {
+      if (elements_[k].material >= materials_.size()) {
+        batch_materials_ok_ = false;
+        continue;
+      }
+      const FixedMaterial& m = materials_[elements_[k].material];
+      element_k1_[k] = m.k1;
+      element_c1_[k] = m.c1;
+      element_c2_[k] = m.c2;
+      element_inv_[k] = m.inv_c1_plus_c2;
+    }
+    element_materials_stale_ = false;
+  }
+
+  // Whether every point's terms have magnitudes adding up within the accumulator's range, from
+  // the largest term times the largest number of terms at a point: then quick_accumulate's
+  // test passes at every point, and exact_sum gives its sums without making it.
+  bool all_sums_fit() const {
+    std::uint64_t largest = 0;
+    if (avx512_) {
+      largest = fixed_max_magnitude_avx512(terms_.data(), terms_.size());
+    } else {
+      for (Raw t : terms_) {
+        const auto u = static_cast<std::uint64_t>(t);
+        largest = std::max(largest, t < 0 ? 0 - u : u);
+      }
+    }
+    std::uint64_t bound = 0;
+    return !__builtin_mul_overflow(largest, std::uint64_t{incidence_.max_degree()}, &bound) &&
+           bound <= term_magnitude_limit_;
+  }
+
+  // quick_accumulate's sums where all_sums_fit has shown them exact.
+  void exact_sum(std::size_t i) {
+    std::uint64_t sum[3] = {0, 0, 0};
+    for (std::uint32_t j = incidence_.start[i], end = incidence_.start[i + 1]; j < end; ++j) {
+      const std::uint32_t entry = incidence_.entries[j];
+      const Raw* term = &terms_[3 * (entry >> 1)];
+      const std::uint64_t negate = (entry & 1) - std::uint64_t{1};
+      for (int c = 0; c < 3; ++c)
+        sum[c] += (static_cast<std::uint64_t>(term[c]) ^ negate) - negate;
+    }
+    for (int c = 0; c < 3; ++c)
+      force_[3 * i + c] = static_cast<Raw>(sum[c] << term_scale_bits_);
   }
 
   // Point i's sums on the fast path, exact while the magnitudes of its terms add up within
@@ -451,16 +678,26 @@ class FixedDatapath final : public Datapath {
   // unit after the other.
   template <class Body>
   ComputeStatus in_chunks(std::size_t count, const Body& body) {
-    const std::size_t chunks = pool_ && count >= kParallelUnits ? 4 * pool_->threads() : 1;
+    return in_chunk_ranges(count, [&](std::size_t begin, std::size_t end, ChunkResult& chunk) {
+      for (std::size_t j = begin; j < end; ++j) {
+        const ComputeStatus s = body(j, chunk);
+        if (!s.ok()) return s;
+      }
+      return ComputeStatus{};
+    });
+  }
+  // The same with body(begin, end, chunk) for a chunk's whole range, returning its first
+  // failure.
+  // `parallel` false keeps a pass on the calling thread: one cheaper than waking the workers.
+  template <class RangeBody>
+  ComputeStatus in_chunk_ranges(std::size_t count, const RangeBody& body, bool parallel = true) {
+    const std::size_t chunks =
+        parallel && pool_ && count >= kParallelUnits ? 4 * pool_->threads() : 1;
     if (chunk_results_.size() < chunks) chunk_results_.resize(chunks);
     auto run_chunk = [&](std::size_t c) {
       ChunkResult& chunk = chunk_results_[c];
-      chunk.status = {};
       chunk.overflows = {};
-      for (std::size_t j = count * c / chunks, end = count * (c + 1) / chunks; j < end; ++j) {
-        chunk.status = body(j, chunk);
-        if (!chunk.status.ok()) return;
-      }
+      chunk.status = body(count * c / chunks, count * (c + 1) / chunks, chunk);
     };
     if (chunks > 1)
       pool_->for_each(chunks, run_chunk);
@@ -490,6 +727,25 @@ class FixedDatapath final : public Datapath {
   FixedSquareRoot square_root_;
   FixedReciprocal reciprocal_;
 
+  FixedElementBatchPlan plan_;
+  bool avx512_ = false;  // the processor runs the batches and the other AVX-512 helpers
+  bool batch_ = false;
+  unsigned (*element_batch_)(const FixedElementBatchPlan&, const FixedElementBatchData&,
+                             std::size_t, Raw*, Raw*) = nullptr;
+  unsigned (*element_pair_)(const FixedElementBatchPlan&, const FixedElementBatchData&, std::size_t,
+                            Raw*, Raw*) = nullptr;
+  FixedNodeBatchPlan node_plan_;
+  bool node_batch_ = false;
+  std::vector<Raw> dt_over_m3_, moves_;       // per component: dt/m, 1 where the point is not fixed
+  std::vector<std::uint32_t> driven_before_;  // driven points below each index
+  // The element table as the batch gathers it; an index beyond kMaxBatchIndex turns it off.
+  static constexpr std::uint32_t kMaxBatchIndex = 1u << 28;
+  bool batch_indices_ok_ = true;
+  std::vector<std::int32_t> start3_, end3_;
+  std::vector<Raw> element_k1_, element_c1_, element_c2_, element_inv_;
+  bool element_materials_stale_ = true, batch_materials_ok_ = false;
+  std::vector<Raw> natural_length_;
+
   std::size_t points_ = 0;
   std::vector<FixedElement> elements_;
   std::vector<FixedMaterial> materials_;
@@ -512,6 +768,81 @@ class FixedDatapath final : public Datapath {
 };
 
 }  // namespace
+
+FixedElementBatchPlan make_fixed_element_batch_plan(const FixedPointConfig& fixed) {
+  const FixedFormat& P = fixed.format(FixedSignal::position);
+  const FixedFormat& V = fixed.format(FixedSignal::velocity);
+  const FixedFormat& Dl = fixed.format(FixedSignal::damper_length);
+  const FixedFormat& F = fixed.format(FixedSignal::force);
+  const FixedFormat& M = fixed.format(FixedSignal::material);
+  const FixedFormat& I = fixed.format(FixedSignal::intermediate);
+  const Rounding r = fixed.mode.rounding;
+  FixedElementBatchPlan plan;
+  bool usable = true;
+  plan.nearest = r == Rounding::nearest;
+  plan.position_difference = batch_adder(P, P, I, r, usable);
+  plan.velocity_difference = batch_adder(V, V, I, r, usable);
+  plan.intermediate_sum = batch_adder(I, I, I, r, usable);
+  plan.length_difference = batch_adder(I, Dl, I, r, usable);
+  plan.intermediate_product = batch_multiplier(I, I, I, r, usable);
+  plan.material_product = batch_multiplier(M, I, I, r, usable);
+  plan.force_output = batch_multiplier(I, I, F, r, usable);
+  // FixedSquareRoot's scaling where it needs no extra bits: the root of l^2 2^(2 n - n).
+  plan.root_shift = 2 * I.fraction_bits - I.fraction_bits;
+  usable &= plan.root_shift >= 0 && plan.root_shift <= 63;
+  plan.root_scale = std::ldexp(1.0, plan.root_shift);
+  plan.root_max = I.max_raw();
+  const int k = 2 * I.fraction_bits;  // 1/l = 2^k / l, FixedReciprocal's numerator
+  usable &= k <= 126;
+  plan.reciprocal_numerator = std::ldexp(1.0, k);
+  plan.reciprocal_numerator_hi = k >= 64 ? std::int64_t(1) << (k - 64) : 0;
+  plan.reciprocal_numerator_lo = k >= 64 ? 0 : static_cast<std::int64_t>(std::uint64_t{1} << k);
+  plan.reciprocal_max = I.max_raw();
+  plan.usable = usable;
+  return plan;
+}
+
+FixedBatchMultiplier make_fixed_batch_multiplier(const FixedFormat& fa, const FixedFormat& fb,
+                                                 const FixedFormat& to, Rounding rounding,
+                                                 bool& usable) {
+  return batch_multiplier(fa, fb, to, rounding, usable);
+}
+
+FixedNodeBatchPlan make_fixed_node_batch_plan(const FixedPointConfig& fixed) {
+  const FixedFormat& P = fixed.format(FixedSignal::position);
+  const FixedFormat& V = fixed.format(FixedSignal::velocity);
+  const FixedFormat& Dl = fixed.format(FixedSignal::damper_length);
+  const FixedFormat& A = fixed.format(FixedSignal::accumulator);
+  const FixedFormat& M = fixed.format(FixedSignal::material);
+  const FixedFormat& I = fixed.format(FixedSignal::intermediate);
+  const Rounding r = fixed.mode.rounding;
+  FixedNodeBatchPlan plan;
+  bool usable = true;
+  plan.accumulator_sum = batch_adder(A, A, A, r, usable);
+  plan.velocity_sum = batch_adder(V, V, V, r, usable);
+  plan.position_sum = batch_adder(P, P, P, r, usable);
+  plan.damper_sum = batch_adder(Dl, Dl, Dl, r, usable);
+  plan.velocity_increment = batch_multiplier(A, M, V, r, usable);
+  plan.position_increment = batch_multiplier(V, M, P, r, usable);
+  plan.damper_increment = batch_multiplier(I, M, Dl, r, usable);
+  plan.usable = usable;
+  return plan;
+}
+
+bool fixed_element_batch_available() {
+#if defined(__x86_64__)
+  return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq");
+#else
+  return false;
+#endif
+}
+bool fixed_element_batch_ifma_available() {
+#if defined(__x86_64__)
+  return fixed_element_batch_available() && __builtin_cpu_supports("avx512ifma");
+#else
+  return false;
+#endif
+}
 
 std::unique_ptr<Datapath> make_fixed_datapath(const AcceleratorConfig& config) {
   return std::make_unique<FixedDatapath>(config);

@@ -1,0 +1,152 @@
+#pragma once
+
+// The fixed-point element circuit, eight elements at a time with AVX-512 (F and DQ), for the
+// common case: no operation saturates and no check fails. Each lane computes the exact value
+// of every operation (128-bit products, int64 sums) and rounds it as the scalar kernels of
+// hw/numerics/fixed_kernels.hpp do; anything those kernels would saturate, send to a 128-bit
+// or general path, or report (a collapse, D outside (0, l)) marks the lane instead. The caller
+// then evaluates the whole group again with the scalar circuit, which gives the saturation counts
+// and the failure in element order, so the outcome is that of the scalar circuit bit for bit.
+//
+// Only plain data crosses this header: the AVX-512 translation unit includes nothing with
+// inline functions that other units could share (their copies compiled for AVX-512 could be
+// the ones the linker keeps).
+
+#include <cstddef>
+#include <cstdint>
+
+namespace rheosim::hw {
+
+// a 2^scale_a +- b 2^scale_b (exact in int64), then + half, >> shift (>= 0), into [min, max].
+struct FixedBatchAdder {
+  int scale_a = 0, scale_b = 0, shift = 0;
+  std::int64_t half = 0, max = 0, min = 0;
+  // Both scaled operands below 2^60 by their formats: neither the sum nor + half leaves int64.
+  bool cannot_overflow = false;
+};
+
+// The exact 128-bit a b, + half, >> shift (1..63), into [min, max].
+struct FixedBatchMultiplier {
+  int shift = 1;
+  std::int64_t half = 0, max = 0, min = 0;
+  // For the IFMA form, which rounds magnitudes: 2^shift - 1 - half, and |min| (2^63 wraps).
+  std::int64_t half_negative = 0, magnitude_of_min = 0;
+};
+
+// The formats of one datapath configuration as the batch needs them; `usable` is false where
+// a format falls outside what the batch handles (then the scalar circuit does everything).
+struct FixedElementBatchPlan {
+  bool usable = false;
+  bool nearest = true;  // rounding: nearest (ties up) or truncate
+  FixedBatchAdder position_difference, velocity_difference, intermediate_sum, length_difference;
+  FixedBatchMultiplier intermediate_product, material_product, force_output;
+  // sqrt(a): floor(sqrt(a 2^root_shift)) (0 <= root_shift <= 63), rounded, at most root_max.
+  int root_shift = 0;
+  double root_scale = 1;  // 2^root_shift
+  std::int64_t root_max = 0;
+  // 1 / b: 2^k / b (0 <= k <= 126), rounded, at most reciprocal_max.
+  double reciprocal_numerator = 1;  // 2^k
+  std::int64_t reciprocal_numerator_hi = 0, reciprocal_numerator_lo = 0;
+  std::int64_t reciprocal_max = 0;
+  std::int64_t min_length = 0;  // intermediate format: l below it is a collapse
+};
+
+struct FixedPointConfig;
+// The plan for a configuration's formats and rounding (min_length is the caller's: 0 here).
+FixedElementBatchPlan make_fixed_element_batch_plan(const FixedPointConfig& fixed);
+
+// The datapath's tables as the batch reads them: per element the offsets 3 start and 3 end of
+// its points' first components, its material's constants (copied per element, so that they
+// are loaded rather than gathered), its natural length and its damper length.
+struct FixedElementBatchData {
+  const std::int64_t* x = nullptr;
+  const std::int64_t* v = nullptr;
+  const std::int32_t* start3 = nullptr;
+  const std::int32_t* end3 = nullptr;
+  const std::int64_t* k1 = nullptr;
+  const std::int64_t* c1 = nullptr;
+  const std::int64_t* c2 = nullptr;
+  const std::int64_t* inv_c1_plus_c2 = nullptr;
+  const std::int64_t* natural_length = nullptr;
+  const std::int64_t* damper = nullptr;
+};
+
+// Whether this processor runs fixed_element_batch_avx512 (AVX-512 F and DQ), and
+// fixed_element_batch_avx512_ifma (and IFMA).
+bool fixed_element_batch_available();
+bool fixed_element_batch_ifma_available();
+
+// Elements k .. k + 7: their force terms into terms[3 e + c] and damper rates into rate[e]
+// (e = 0..7), and a bit for each lane that needs the scalar circuit (whose outputs are then not
+// the circuit's); 0 when all eight are done. The caller keeps the outputs only then, so that a
+// group the scalar circuit stops in leaves the elements after the failure as they were.
+unsigned fixed_element_batch_avx512(const FixedElementBatchPlan& plan,
+                                    const FixedElementBatchData& data, std::size_t k,
+                                    std::int64_t terms[24], std::int64_t rate[8]);
+// The same results, its products of operands below 2^52 from AVX-512 IFMA's 52-bit
+// multiply-adds (about half the instructions of four 32-bit partial products).
+unsigned fixed_element_batch_avx512_ifma(const FixedElementBatchPlan& plan,
+                                         const FixedElementBatchData& data, std::size_t k,
+                                         std::int64_t terms[24], std::int64_t rate[8]);
+// Elements k .. k + 15 as two groups of eight evaluated side by side (their dependency chains
+// overlap): terms[24 g + 3 e + c], rate[8 g + e], and the marks of group g in bits 8 g ...
+unsigned fixed_element_batch_pair_avx512(const FixedElementBatchPlan& plan,
+                                         const FixedElementBatchData& data, std::size_t k,
+                                         std::int64_t terms[48], std::int64_t rate[16]);
+unsigned fixed_element_batch_pair_avx512_ifma(const FixedElementBatchPlan& plan,
+                                              const FixedElementBatchData& data, std::size_t k,
+                                              std::int64_t terms[48], std::int64_t rate[16]);
+
+// The node update's operators (FixedDatapath::node_update) for the batch below.
+struct FixedNodeBatchPlan {
+  bool usable = false;
+  FixedBatchAdder accumulator_sum, velocity_sum, position_sum, damper_sum;
+  FixedBatchMultiplier velocity_increment, position_increment, damper_increment;
+};
+FixedNodeBatchPlan make_fixed_node_batch_plan(const FixedPointConfig& fixed);
+
+// The free points' update for points i .. i + 7 (components 3 i .. 3 i + 23): where moves[j]
+// is 1, v += (dt/m) (F + F_ext) and x += dt v with the new v; where it is 0 (fixed points)
+// nothing changes. 0 when done; otherwise a bit for each of the three vectors of eight
+// components in which something would saturate, and x and v are left as they were.
+unsigned fixed_point_update_batch_avx512(const FixedNodeBatchPlan& plan, std::int64_t* x,
+                                         std::int64_t* v, const std::int64_t* force,
+                                         const std::int64_t* external,
+                                         const std::int64_t* dt_over_m, const std::int64_t* moves,
+                                         std::int64_t dt, std::size_t i);
+// D += dt Ddot for elements k .. k + 7; 0 when done, otherwise D is left as it was.
+unsigned fixed_damper_update_batch_avx512(const FixedNodeBatchPlan& plan, std::int64_t* damper,
+                                          const std::int64_t* damper_rate, std::int64_t dt,
+                                          std::size_t k);
+
+// to[j] = double(from[j]) * resolution for j < count: the datapath's view for the lock-step
+// checker, the same two IEEE operations per value as the scalar loop (round to nearest).
+void fixed_widen_avx512(const std::int64_t* from, std::size_t count, double resolution, double* to);
+
+// The largest |values[j]| (as an unsigned magnitude: 2^63 for INT64_MIN) over j < count.
+std::uint64_t fixed_max_magnitude_avx512(const std::int64_t* values, std::size_t count);
+
+// The batch's square root and reciprocal of the intermediate format alone, for tests that aim
+// at their boundaries (roots halfway between units, exact quotients): out[e] for lane e, and a
+// bit for each lane that needs the scalar kernel.
+// a b from `fa` and `fb` into `to` as the batch computes it; clears `usable` where it cannot.
+struct FixedFormat;
+enum class Rounding;
+FixedBatchMultiplier make_fixed_batch_multiplier(const FixedFormat& fa, const FixedFormat& fb,
+                                                 const FixedFormat& to, Rounding rounding,
+                                                 bool& usable);
+// The batch's multiplier alone (both builds), for tests of every shift and operand size.
+unsigned fixed_batch_multiply_avx512(const FixedBatchMultiplier& k, const std::int64_t a[8],
+                                     const std::int64_t b[8], std::int64_t out[8]);
+unsigned fixed_batch_multiply_avx512_ifma(const FixedBatchMultiplier& k, const std::int64_t a[8],
+                                          const std::int64_t b[8], std::int64_t out[8]);
+unsigned fixed_batch_square_root_avx512(const FixedElementBatchPlan& plan, const std::int64_t a[8],
+                                        std::int64_t out[8]);
+unsigned fixed_batch_reciprocal_avx512(const FixedElementBatchPlan& plan, const std::int64_t b[8],
+                                       std::int64_t out[8]);
+unsigned fixed_batch_square_root_avx512_ifma(const FixedElementBatchPlan& plan,
+                                             const std::int64_t a[8], std::int64_t out[8]);
+unsigned fixed_batch_reciprocal_avx512_ifma(const FixedElementBatchPlan& plan,
+                                            const std::int64_t b[8], std::int64_t out[8]);
+
+}  // namespace rheosim::hw

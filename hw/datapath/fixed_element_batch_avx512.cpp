@@ -1,0 +1,463 @@
+// The fixed-point element circuit, eight elements at a time (fixed_element_batch.hpp). Compiled
+// with -mavx512f -mavx512dq; called only where the processor has both. The exact values are the
+// scalar kernels' (fixed_kernels.hpp): products in 128 bits as four 32 x 32-bit partial
+// products, sums in int64 with their overflow tested; every condition under which a scalar
+// kernel would saturate or leave its int64 path marks the lane.
+
+// GCC 12 reports the intrinsics' own _mm512_undefined_epi32() sources as uninitialised where
+// they are inlined; the instructions never read them.
+#pragma GCC diagnostic ignored "-Wuninitialized"
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+
+#include <immintrin.h>
+
+#include "hw/datapath/fixed_element_batch.hpp"
+
+namespace rheosim::hw {
+
+namespace {
+
+// Every helper inlined: a call would pass its vectors through the stack.
+#define RHEOSIM_INLINE inline __attribute__((always_inline))
+
+using V = __m512i;
+using Mask = __mmask8;
+
+// A 128-bit value per lane, two's complement in hi:lo.
+struct Wide {
+  V hi, lo;
+};
+
+RHEOSIM_INLINE V all(std::int64_t x) {
+  return _mm512_set1_epi64(x);
+}
+RHEOSIM_INLINE __m128i count(int bits) {
+  return _mm_cvtsi32_si128(bits);
+}
+// The lanes whose sign bit is set.
+RHEOSIM_INLINE Mask negative(V x) {
+  return _mm512_movepi64_mask(x);
+}
+
+// The unsigned 128-bit product of a and b.
+RHEOSIM_INLINE Wide multiply_unsigned(V a, V b) {
+  const V low32 = all(0xffffffff);
+  const V ah = _mm512_srli_epi64(a, 32), bh = _mm512_srli_epi64(b, 32);
+  const V p00 = _mm512_mul_epu32(a, b), p01 = _mm512_mul_epu32(a, bh);
+  const V p10 = _mm512_mul_epu32(ah, b), p11 = _mm512_mul_epu32(ah, bh);
+  // Bits 32..95 gathered below 2^34: no carry is lost.
+  const V middle =
+      _mm512_add_epi64(_mm512_add_epi64(_mm512_srli_epi64(p00, 32), _mm512_and_si512(p01, low32)),
+                       _mm512_and_si512(p10, low32));
+  Wide w;
+  w.lo = _mm512_or_si512(_mm512_slli_epi64(middle, 32), _mm512_and_si512(p00, low32));
+  w.hi =
+      _mm512_add_epi64(_mm512_add_epi64(p11, _mm512_srli_epi64(p01, 32)),
+                       _mm512_add_epi64(_mm512_srli_epi64(p10, 32), _mm512_srli_epi64(middle, 32)));
+  return w;
+}
+
+// The unsigned product of a < 2^52 and b < 2^52: with IFMA two 52-bit multiply-adds, else
+// the four partial products.
+RHEOSIM_INLINE Wide multiply_small(V a, V b) {
+#if defined(__AVX512IFMA__)
+  const V zero = _mm512_setzero_si512();
+  const V lo52 = _mm512_madd52lo_epu64(zero, a, b), hi52 = _mm512_madd52hi_epu64(zero, a, b);
+  return {_mm512_srli_epi64(hi52, 12), _mm512_or_si512(lo52, _mm512_slli_epi64(hi52, 52))};
+#else
+  return multiply_unsigned(a, b);
+#endif
+}
+
+// The signed product: the unsigned one less 2^64 b where a < 0 and 2^64 a where b < 0.
+RHEOSIM_INLINE Wide multiply(V a, V b) {
+  Wide w = multiply_unsigned(a, b);
+  const V fix = _mm512_add_epi64(_mm512_and_si512(_mm512_srai_epi64(a, 63), b),
+                                 _mm512_and_si512(_mm512_srai_epi64(b, 63), a));
+  w.hi = _mm512_sub_epi64(w.hi, fix);
+  return w;
+}
+
+// w + x (w - x) for a 64-bit x >= 0 in the lanes of `where`.
+RHEOSIM_INLINE Wide add_small(Wide w, V x, Mask where) {
+  Wide r;
+  r.lo = _mm512_mask_add_epi64(w.lo, where, w.lo, x);
+  const Mask carry = where & _mm512_cmplt_epu64_mask(r.lo, w.lo);
+  r.hi = _mm512_mask_add_epi64(w.hi, carry, w.hi, all(1));
+  return r;
+}
+RHEOSIM_INLINE Wide sub_small(Wide w, V x, Mask where) {
+  Wide r;
+  r.lo = _mm512_mask_sub_epi64(w.lo, where, w.lo, x);
+  const Mask borrow = where & _mm512_cmplt_epu64_mask(w.lo, x);
+  r.hi = _mm512_mask_sub_epi64(w.hi, borrow, w.hi, all(1));
+  return r;
+}
+
+// Lanes outside [min, max]; none for a 64-bit format, whose range is every int64.
+RHEOSIM_INLINE Mask out_of_range(V r, std::int64_t min, std::int64_t max) {
+  if (max == INT64_MAX && min == INT64_MIN) return 0;
+  return static_cast<Mask>(_mm512_cmpgt_epi64_mask(r, all(max)) |
+                           _mm512_cmplt_epi64_mask(r, all(min)));
+}
+
+// FixedRounder's 64-bit-shift path: (p + half) >> shift, which must fit in 64 bits and in
+// [min, max].
+RHEOSIM_INLINE V round_product(Wide p, const FixedBatchMultiplier& k, Mask& marked) {
+  const V lo = _mm512_add_epi64(p.lo, all(k.half));
+  const Mask carry = _mm512_cmplt_epu64_mask(lo, p.lo);
+  const V hi = _mm512_mask_add_epi64(p.hi, carry, p.hi, all(1));
+  const V r = _mm512_or_si512(_mm512_srl_epi64(lo, count(k.shift)),
+                              _mm512_sll_epi64(hi, count(64 - k.shift)));
+  marked |=
+      _mm512_cmpneq_epi64_mask(_mm512_sra_epi64(hi, count(k.shift)), _mm512_srai_epi64(r, 63));
+  marked |= out_of_range(r, k.min, k.max);
+  return r;
+}
+
+RHEOSIM_INLINE V mul(V a, V b, const FixedBatchMultiplier& k, Mask& marked) {
+#if defined(__AVX512IFMA__)
+  // Operands below 2^52 in magnitude (all lanes, else the general product): the magnitude's
+  // 104-bit product from two 52-bit multiply-adds. Truncating |p| + half gives the floor of
+  // p + half for p >= 0; for p < 0, -(|p| + 2^s - 1 - half) >> s is that floor.
+  const V ma = _mm512_abs_epi64(a), mb = _mm512_abs_epi64(b);
+  if (_mm512_test_epi64_mask(_mm512_or_si512(ma, mb), all(-(std::int64_t(1) << 52))) == 0) {
+    const V zero = _mm512_setzero_si512();
+    const V lo52 = _mm512_madd52lo_epu64(zero, ma, mb);
+    const V hi52 = _mm512_madd52hi_epu64(zero, ma, mb);
+    const Mask minus = negative(_mm512_xor_si512(a, b));  // a zero product: either way 0
+    const V lo = _mm512_or_si512(lo52, _mm512_slli_epi64(hi52, 52));
+    const V biased =
+        _mm512_add_epi64(lo, _mm512_mask_blend_epi64(minus, all(k.half), all(k.half_negative)));
+    const Mask carry = _mm512_cmplt_epu64_mask(biased, lo);
+    const V hi = _mm512_mask_add_epi64(_mm512_srli_epi64(hi52, 12), carry,
+                                       _mm512_srli_epi64(hi52, 12), all(1));
+    const V q = _mm512_or_si512(_mm512_srl_epi64(biased, count(k.shift)),
+                                _mm512_sll_epi64(hi, count(64 - k.shift)));
+    marked |= _mm512_test_epi64_mask(_mm512_srl_epi64(hi, count(k.shift)), all(-1));
+    marked |= _mm512_cmpgt_epu64_mask(
+        q, _mm512_mask_blend_epi64(minus, all(k.max), all(k.magnitude_of_min)));
+    return _mm512_mask_sub_epi64(q, minus, zero, q);
+  }
+#endif
+  return round_product(multiply(a, b), k, marked);
+}
+
+// x 2^s, marked where it leaves int64 (FixedAdder's int64 path then falls back).
+RHEOSIM_INLINE V scale(V x, int s, Mask& marked) {
+  if (s == 0) return x;
+  const V y = _mm512_sll_epi64(x, count(s));
+  marked |= _mm512_cmpneq_epi64_mask(_mm512_sra_epi64(y, count(s)), x);
+  return y;
+}
+
+// FixedAdder::finish: an exact int64 value rounded by `shift` bits into [min, max].
+RHEOSIM_INLINE V finish(V exact, const FixedBatchAdder& k, Mask& marked) {
+  if (k.shift > 0) {
+    const V biased = _mm512_add_epi64(exact, all(k.half));
+    if (!k.cannot_overflow)
+      marked |= negative(_mm512_andnot_si512(exact, biased));  // half >= 0: overflow only upward
+    exact = _mm512_sra_epi64(biased, count(k.shift));
+  }
+  marked |= out_of_range(exact, k.min, k.max);
+  return exact;
+}
+
+RHEOSIM_INLINE V add(V a, V b, const FixedBatchAdder& k, Mask& marked) {
+  const V x = scale(a, k.scale_a, marked), y = scale(b, k.scale_b, marked);
+  const V s = _mm512_add_epi64(x, y);
+  if (!k.cannot_overflow)
+    marked |= negative(_mm512_and_si512(_mm512_xor_si512(x, s), _mm512_xor_si512(y, s)));
+  return finish(s, k, marked);
+}
+
+RHEOSIM_INLINE V sub(V a, V b, const FixedBatchAdder& k, Mask& marked) {
+  const V x = scale(a, k.scale_a, marked), y = scale(b, k.scale_b, marked);
+  const V d = _mm512_sub_epi64(x, y);
+  if (!k.cannot_overflow)
+    marked |= negative(_mm512_and_si512(_mm512_xor_si512(x, y), _mm512_xor_si512(x, d)));
+  return finish(d, k, marked);
+}
+
+// FixedAdder::add3 for operands of one format (no scaling): a + b + c, rounded once.
+V add3(V a, V b, V c, const FixedBatchAdder& k, Mask& marked) {
+  const V ab = _mm512_add_epi64(a, b);
+  marked |= negative(_mm512_and_si512(_mm512_xor_si512(a, ab), _mm512_xor_si512(b, ab)));
+  const V abc = _mm512_add_epi64(ab, c);
+  marked |= negative(_mm512_and_si512(_mm512_xor_si512(ab, abc), _mm512_xor_si512(c, abc)));
+  return finish(abc, k, marked);
+}
+
+// FixedSquareRoot for radicands whose root a double places within a unit: the candidate
+// corrected once either way, then required to be floor(sqrt(m)) (0 <= m - r^2 <= 2 r).
+RHEOSIM_INLINE V square_root(V a, const FixedElementBatchPlan& p, Mask& marked) {
+  const V zero = _mm512_setzero_si512();
+  marked |= _mm512_cmple_epi64_mask(a, zero);  // 0 and below: the scalar kernel's own cases
+  const __m512d approx =
+      _mm512_sqrt_pd(_mm512_mul_pd(_mm512_cvtepi64_pd(a), _mm512_set1_pd(p.root_scale)));
+  marked |= static_cast<Mask>(~_mm512_cmp_pd_mask(approx, _mm512_set1_pd(0x1p50), _CMP_LT_OQ));
+  V r = _mm512_cvttpd_epi64(approx);
+  // m = a 2^shift (a > 0 in the lanes that count); a shift by 64 gives 0 in AVX-512.
+  const Wide m = {_mm512_srl_epi64(a, count(64 - p.root_shift)),
+                  _mm512_sll_epi64(a, count(p.root_shift))};
+  // r < 2^50 in every lane that is not marked: the small product is exact there.
+  const Wide square = multiply_small(r, r);
+  Wide rest;
+  rest.lo = _mm512_sub_epi64(m.lo, square.lo);
+  const Mask borrow = _mm512_cmplt_epu64_mask(m.lo, square.lo);
+  rest.hi = _mm512_mask_sub_epi64(_mm512_sub_epi64(m.hi, square.hi), borrow,
+                                  _mm512_sub_epi64(m.hi, square.hi), all(1));
+  // Below: (r - 1)^2 = r^2 - 2r + 1, so rest grows by 2r - 1.
+  const Mask below = negative(rest.hi);
+  rest = add_small(rest, _mm512_sub_epi64(_mm512_add_epi64(r, r), all(1)), below);
+  r = _mm512_mask_sub_epi64(r, below, r, all(1));
+  // Above: rest > 2r, (r + 1)^2 = r^2 + 2r + 1.
+  const V two_r = _mm512_add_epi64(r, r);
+  const Mask above = static_cast<Mask>(
+      _mm512_cmpgt_epi64_mask(rest.hi, zero) |
+      (_mm512_cmpeq_epi64_mask(rest.hi, zero) & _mm512_cmpgt_epu64_mask(rest.lo, two_r)));
+  rest = sub_small(rest, _mm512_add_epi64(two_r, all(1)), above);
+  r = _mm512_mask_add_epi64(r, above, r, all(1));
+  marked |= _mm512_cmpneq_epi64_mask(rest.hi, zero);
+  marked |= _mm512_cmpgt_epu64_mask(rest.lo, _mm512_add_epi64(r, r));
+  // Nearest: sqrt(m) >= r + 1/2 exactly when m > r^2 + r.
+  if (p.nearest) {
+    const Mask up = _mm512_cmpgt_epu64_mask(rest.lo, r);
+    r = _mm512_mask_add_epi64(r, up, r, all(1));
+  }
+  marked |= _mm512_cmpgt_epi64_mask(r, all(p.root_max));
+  return r;
+}
+
+// FixedReciprocal for quotients a double places within a unit: q = floor(2^k / b) once
+// corrected either way (0 <= 2^k - q b < b), then rounded.
+RHEOSIM_INLINE V reciprocal(V b, const FixedElementBatchPlan& p, Mask& marked) {
+  const V zero = _mm512_setzero_si512();
+  marked |= _mm512_cmple_epi64_mask(b, zero);
+  const __m512d estimate =
+      _mm512_div_pd(_mm512_set1_pd(p.reciprocal_numerator), _mm512_cvtepi64_pd(b));
+  marked |= static_cast<Mask>(~(_mm512_cmp_pd_mask(estimate, _mm512_set1_pd(1.0), _CMP_GE_OQ) &
+                                _mm512_cmp_pd_mask(estimate, _mm512_set1_pd(0x1p50), _CMP_LT_OQ)));
+  V q = _mm512_cvttpd_epi64(estimate);
+  // q < 2^50 in every lane that is not marked; b (l) below 2^52 in all lanes, as it mostly is,
+  // allows the small product.
+  const bool small = _mm512_test_epi64_mask(b, all(-(std::int64_t(1) << 52))) == 0;
+  const Wide product = small ? multiply_small(q, b) : multiply_unsigned(q, b);
+  Wide rest;
+  const V n_lo = all(p.reciprocal_numerator_lo), n_hi = all(p.reciprocal_numerator_hi);
+  rest.lo = _mm512_sub_epi64(n_lo, product.lo);
+  const Mask borrow = _mm512_cmplt_epu64_mask(n_lo, product.lo);
+  rest.hi = _mm512_mask_sub_epi64(_mm512_sub_epi64(n_hi, product.hi), borrow,
+                                  _mm512_sub_epi64(n_hi, product.hi), all(1));
+  const Mask below = negative(rest.hi);
+  rest = add_small(rest, b, below);
+  q = _mm512_mask_sub_epi64(q, below, q, all(1));
+  const Mask above = static_cast<Mask>(
+      _mm512_cmpgt_epi64_mask(rest.hi, zero) |
+      (_mm512_cmpeq_epi64_mask(rest.hi, zero) & _mm512_cmpge_epu64_mask(rest.lo, b)));
+  rest = sub_small(rest, b, above);
+  q = _mm512_mask_add_epi64(q, above, q, all(1));
+  marked |= _mm512_cmpneq_epi64_mask(rest.hi, zero);
+  marked |= _mm512_cmpge_epu64_mask(rest.lo, b);
+  // Nearest, ties toward +infinity: 2 rest >= b (rest < b < 2^63: no overflow).
+  if (p.nearest) {
+    const Mask up = _mm512_cmpge_epu64_mask(_mm512_add_epi64(rest.lo, rest.lo), b);
+    q = _mm512_mask_add_epi64(q, up, q, all(1));
+  }
+  marked |= _mm512_cmpgt_epi64_mask(q, all(p.reciprocal_max));
+  return q;
+}
+
+RHEOSIM_INLINE V gather(const std::int64_t* base, __m256i index) {
+  return _mm512_mask_i32gather_epi64(_mm512_setzero_si512(), static_cast<Mask>(0xff), index, base,
+                                     8);
+}
+
+#if defined(__AVX512IFMA__)
+#define RHEOSIM_ELEMENT_BATCH fixed_element_batch_avx512_ifma
+#define RHEOSIM_ELEMENT_BATCH_PAIR fixed_element_batch_pair_avx512_ifma
+#define RHEOSIM_BATCH_MULTIPLY fixed_batch_multiply_avx512_ifma
+#define RHEOSIM_BATCH_SQUARE_ROOT fixed_batch_square_root_avx512_ifma
+#define RHEOSIM_BATCH_RECIPROCAL fixed_batch_reciprocal_avx512_ifma
+#else
+#define RHEOSIM_ELEMENT_BATCH fixed_element_batch_avx512
+#define RHEOSIM_ELEMENT_BATCH_PAIR fixed_element_batch_pair_avx512
+#define RHEOSIM_BATCH_MULTIPLY fixed_batch_multiply_avx512
+#define RHEOSIM_BATCH_SQUARE_ROOT fixed_batch_square_root_avx512
+#define RHEOSIM_BATCH_RECIPROCAL fixed_batch_reciprocal_avx512
+#endif
+// G groups of eight elements k + 8 g .. k + 8 g + 7 side by side, each step for all of them,
+// so that one group's long chain (root, reciprocal, products) overlaps the others'.
+template <int G>
+RHEOSIM_INLINE unsigned element_groups(const FixedElementBatchPlan& p,
+                                       const FixedElementBatchData& t, std::size_t k,
+                                       std::int64_t* terms, std::int64_t* rate) {
+  Mask marked[G] = {};
+  V d[G][3], dv[G][3], l[G], inv_l[G], damper[G], voigt_length[G], damper_rate[G], term[G][3];
+  for (int g = 0; g < G; ++g) {
+    const std::size_t e = k + 8 * static_cast<std::size_t>(g);
+    const __m256i start = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(t.start3 + e));
+    const __m256i end = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(t.end3 + e));
+    for (int c = 0; c < 3; ++c) {
+      const __m256i offset = _mm256_set1_epi32(c);
+      const __m256i i = _mm256_add_epi32(start, offset), j = _mm256_add_epi32(end, offset);
+      d[g][c] = sub(gather(t.x, j), gather(t.x, i), p.position_difference, marked[g]);
+      dv[g][c] = sub(gather(t.v, j), gather(t.v, i), p.velocity_difference, marked[g]);
+    }
+  }
+  const FixedBatchMultiplier& product = p.intermediate_product;
+  for (int g = 0; g < G; ++g) {
+    Mask& m = marked[g];
+    const V squared = add3(mul(d[g][0], d[g][0], product, m), mul(d[g][1], d[g][1], product, m),
+                           mul(d[g][2], d[g][2], product, m), p.intermediate_sum, m);
+    l[g] = square_root(squared, p, m);
+  }
+  for (int g = 0; g < G; ++g)
+    inv_l[g] = reciprocal(l[g], p, marked[g]);
+  const FixedBatchMultiplier& material_product = p.material_product;
+  for (int g = 0; g < G; ++g) {
+    Mask& m = marked[g];
+    const std::size_t e = k + 8 * static_cast<std::size_t>(g);
+    const V closing = add3(mul(d[g][0], dv[g][0], product, m), mul(d[g][1], dv[g][1], product, m),
+                           mul(d[g][2], dv[g][2], product, m), p.intermediate_sum, m);
+    const V ldot = mul(closing, inv_l[g], product, m);
+    damper[g] = _mm512_loadu_si512(t.damper + e);
+    voigt_length[g] = sub(l[g], damper[g], p.length_difference, m);
+    const V stretch =
+        sub(voigt_length[g], _mm512_loadu_si512(t.natural_length + e), p.length_difference, m);
+    const V k1 = _mm512_loadu_si512(t.k1 + e), c1 = _mm512_loadu_si512(t.c1 + e);
+    const V c2 = _mm512_loadu_si512(t.c2 + e), inv = _mm512_loadu_si512(t.inv_c1_plus_c2 + e);
+    const V drive = add(mul(k1, stretch, material_product, m), mul(c1, ldot, material_product, m),
+                        p.intermediate_sum, m);
+    damper_rate[g] = mul(inv, drive, material_product, m);
+    // f = -c2 Ddot as (-c2) Ddot, the same exact product; -c2 wraps only for INT64_MIN.
+    m |= _mm512_cmpeq_epi64_mask(c2, all(INT64_MIN));
+    const V f =
+        mul(_mm512_sub_epi64(_mm512_setzero_si512(), c2), damper_rate[g], material_product, m);
+    const V f_over_l = mul(f, inv_l[g], product, m);
+    for (int c = 0; c < 3; ++c)
+      term[g][c] = mul(f_over_l, d[g][c], p.force_output, m);
+  }
+  unsigned all_marked = 0;
+  for (int g = 0; g < G; ++g) {
+    Mask& m = marked[g];
+    // The scalar circuit's checks: a collapse, and D outside (0, l).
+    const V zero = _mm512_setzero_si512();
+    m |= _mm512_cmplt_epi64_mask(l[g], all(p.min_length));
+    m |= _mm512_cmple_epi64_mask(damper[g], zero);
+    m |= _mm512_cmple_epi64_mask(voigt_length[g], zero);
+    alignas(64) std::int64_t lanes[3][8];
+    for (int c = 0; c < 3; ++c)
+      _mm512_store_si512(lanes[c], term[g][c]);
+    for (int e = 0; e < 8; ++e)
+      for (int c = 0; c < 3; ++c)
+        terms[24 * g + 3 * e + c] = lanes[c][e];
+    _mm512_storeu_si512(rate + 8 * g, damper_rate[g]);
+    all_marked |= static_cast<unsigned>(m) << (8 * g);
+  }
+  return all_marked;
+}
+
+}  // namespace
+
+// The sequence of FixedDatapath::element_circuit, operation for operation.
+unsigned RHEOSIM_ELEMENT_BATCH(const FixedElementBatchPlan& p, const FixedElementBatchData& t,
+                               std::size_t k, std::int64_t terms[24], std::int64_t rate[8]) {
+  return element_groups<1>(p, t, k, terms, rate);
+}
+unsigned RHEOSIM_BATCH_MULTIPLY(const FixedBatchMultiplier& k, const std::int64_t a[8],
+                                const std::int64_t b[8], std::int64_t out[8]) {
+  Mask marked = 0;
+  _mm512_storeu_si512(out, mul(_mm512_loadu_si512(a), _mm512_loadu_si512(b), k, marked));
+  return marked;
+}
+unsigned RHEOSIM_BATCH_SQUARE_ROOT(const FixedElementBatchPlan& p, const std::int64_t a[8],
+                                   std::int64_t out[8]) {
+  Mask marked = 0;
+  _mm512_storeu_si512(out, square_root(_mm512_loadu_si512(a), p, marked));
+  return marked;
+}
+
+unsigned RHEOSIM_BATCH_RECIPROCAL(const FixedElementBatchPlan& p, const std::int64_t b[8],
+                                  std::int64_t out[8]) {
+  Mask marked = 0;
+  _mm512_storeu_si512(out, reciprocal(_mm512_loadu_si512(b), p, marked));
+  return marked;
+}
+
+unsigned RHEOSIM_ELEMENT_BATCH_PAIR(const FixedElementBatchPlan& p, const FixedElementBatchData& t,
+                                    std::size_t k, std::int64_t terms[48], std::int64_t rate[16]) {
+  return element_groups<2>(p, t, k, terms, rate);
+}
+
+// The rest once, in the build without IFMA.
+#if !defined(__AVX512IFMA__)
+unsigned fixed_point_update_batch_avx512(const FixedNodeBatchPlan& p, std::int64_t* x,
+                                         std::int64_t* v, const std::int64_t* force,
+                                         const std::int64_t* external,
+                                         const std::int64_t* dt_over_m, const std::int64_t* moves,
+                                         std::int64_t dt, std::size_t i) {
+  const std::size_t j = 3 * i;
+  V new_x[3], new_v[3];
+  Mask update[3];
+  unsigned marked = 0;
+  for (int g = 0; g < 3; ++g) {
+    const std::size_t o = j + 8 * static_cast<std::size_t>(g);
+    Mask m = 0;
+    const V total =
+        add(_mm512_loadu_si512(force + o), _mm512_loadu_si512(external + o), p.accumulator_sum, m);
+    new_v[g] = add(_mm512_loadu_si512(v + o),
+                   mul(total, _mm512_loadu_si512(dt_over_m + o), p.velocity_increment, m),
+                   p.velocity_sum, m);
+    new_x[g] = add(_mm512_loadu_si512(x + o), mul(new_v[g], all(dt), p.position_increment, m),
+                   p.position_sum, m);
+    update[g] = _mm512_test_epi64_mask(_mm512_loadu_si512(moves + o), all(1));
+    if (m & update[g]) marked |= 1u << g;  // saturations in fixed points' lanes do not count
+  }
+  if (marked) return marked;
+  for (int g = 0; g < 3; ++g) {
+    const std::size_t o = j + 8 * static_cast<std::size_t>(g);
+    _mm512_mask_storeu_epi64(v + o, update[g], new_v[g]);
+    _mm512_mask_storeu_epi64(x + o, update[g], new_x[g]);
+  }
+  return 0;
+}
+
+unsigned fixed_damper_update_batch_avx512(const FixedNodeBatchPlan& p, std::int64_t* damper,
+                                          const std::int64_t* damper_rate, std::int64_t dt,
+                                          std::size_t k) {
+  Mask marked = 0;
+  const V d = add(_mm512_loadu_si512(damper + k),
+                  mul(_mm512_loadu_si512(damper_rate + k), all(dt), p.damper_increment, marked),
+                  p.damper_sum, marked);
+  if (marked) return marked;
+  _mm512_storeu_si512(damper + k, d);
+  return 0;
+}
+
+void fixed_widen_avx512(const std::int64_t* from, std::size_t count, double resolution,
+                        double* to) {
+  const __m512d scale = _mm512_set1_pd(resolution);
+  std::size_t j = 0;
+  for (; j + 8 <= count; j += 8)
+    _mm512_storeu_pd(to + j,
+                     _mm512_mul_pd(_mm512_cvtepi64_pd(_mm512_loadu_si512(from + j)), scale));
+  const Mask rest = static_cast<Mask>((1u << (count - j)) - 1);
+  _mm512_mask_storeu_pd(
+      to + j, rest,
+      _mm512_mul_pd(_mm512_cvtepi64_pd(_mm512_maskz_loadu_epi64(rest, from + j)), scale));
+}
+
+std::uint64_t fixed_max_magnitude_avx512(const std::int64_t* values, std::size_t count) {
+  V largest = _mm512_setzero_si512();
+  std::size_t j = 0;
+  for (; j + 8 <= count; j += 8)
+    largest = _mm512_max_epu64(largest, _mm512_abs_epi64(_mm512_loadu_si512(values + j)));
+  const Mask rest = static_cast<Mask>((1u << (count - j)) - 1);
+  largest = _mm512_max_epu64(largest, _mm512_abs_epi64(_mm512_maskz_loadu_epi64(rest, values + j)));
+  return _mm512_reduce_max_epu64(largest);
+}
+
+#endif
+
+}  // namespace rheosim::hw
