@@ -36,6 +36,28 @@ struct ChunkResult {
   std::vector<std::int64_t> level;  // the balanced adder tree's current level
 };
 
+// Indices [begin, end) eight at a time through `batch` (true: it did all eight), one at a time
+// through `single` where it did not and for the rest; the first failing status ends it.
+template <class Batch, class Single>
+ComputeStatus in_groups_of_eight(std::size_t begin, std::size_t end, bool batched, Batch&& batch,
+                                 Single&& single) {
+  std::size_t i = begin;
+  if (batched) {
+    for (; i + 8 <= end; i += 8) {
+      if (batch(i)) continue;
+      for (std::size_t e = i; e < i + 8; ++e) {
+        const ComputeStatus s = single(e);
+        if (!s.ok()) return s;
+      }
+    }
+  }
+  for (; i < end; ++i) {
+    const ComputeStatus s = single(i);
+    if (!s.ok()) return s;
+  }
+  return {};
+}
+
 // An adder or multiplier of the element batch (fixed_element_batch.hpp) for the same formats as
 // FixedAdder or FixedMultiplier; clears `usable` where the batch does not handle the formats
 // (a destination finer than the operands, a product that needs no shift or more than 63 bits).
@@ -301,27 +323,17 @@ class FixedDatapath final : public Datapath {
     };
     const ComputeStatus points = in_chunk_ranges(
         points_, [&](std::size_t begin, std::size_t end, ChunkResult& chunk) -> ComputeStatus {
-          std::size_t i = begin;
           // Eight points at a time where none of them is being driven (those take the drive
           // table); a group in which something would saturate is done again point by point.
-          if (node_batch_ && dt_over_m3_.size() == 3 * points_) {
-            for (; i + 8 <= end; i += 8) {
-              const bool drives = driving && driven_before_[i + 8] != driven_before_[i];
-              if (!drives && fixed_point_update_batch_avx512(
-                                 node_plan_, x_.data(), v_.data(), force_.data(), ext_.data(),
-                                 dt_over_m3_.data(), moves_.data(), dt_, i) == 0)
-                continue;
-              for (std::size_t e = i; e < i + 8; ++e) {
-                const ComputeStatus s = point(e, chunk);
-                if (!s.ok()) return s;
-              }
-            }
-          }
-          for (; i < end; ++i) {
-            const ComputeStatus s = point(i, chunk);
-            if (!s.ok()) return s;
-          }
-          return {};
+          return in_groups_of_eight(
+              begin, end, node_batch_ && dt_over_m3_.size() == 3 * points_,
+              [&](std::size_t i) {
+                const bool drives = driving && driven_before_[i + 8] != driven_before_[i];
+                return !drives && fixed_point_update_batch_avx512(
+                                      node_plan_, x_.data(), v_.data(), force_.data(), ext_.data(),
+                                      dt_over_m3_.data(), moves_.data(), dt_, i) == 0;
+              },
+              [&](std::size_t i) { return point(i, chunk); });
         });
     if (!points.ok()) return points;
     // D += dt Ddot, the element circuit's state update.
@@ -334,23 +346,13 @@ class FixedDatapath final : public Datapath {
     return in_chunk_ranges(
         damper_.size(),
         [&](std::size_t begin, std::size_t end, ChunkResult& chunk) -> ComputeStatus {
-          std::size_t k = begin;
-          if (node_batch_) {
-            for (; k + 8 <= end; k += 8) {
-              if (fixed_damper_update_batch_avx512(node_plan_, damper_.data(), damper_rate_.data(),
-                                                   dt_, k) == 0)
-                continue;
-              for (std::size_t e = k; e < k + 8; ++e) {
-                const ComputeStatus s = element(e, chunk);
-                if (!s.ok()) return s;
-              }
-            }
-          }
-          for (; k < end; ++k) {
-            const ComputeStatus s = element(k, chunk);
-            if (!s.ok()) return s;
-          }
-          return {};
+          return in_groups_of_eight(
+              begin, end, node_batch_,
+              [&](std::size_t k) {
+                return fixed_damper_update_batch_avx512(node_plan_, damper_.data(),
+                                                        damper_rate_.data(), dt_, k) == 0;
+              },
+              [&](std::size_t k) { return element(k, chunk); });
         },
         // Batched, D += dt Ddot takes a few microseconds: less than a wake-up of the pool.
         !node_batch_);
