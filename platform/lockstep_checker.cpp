@@ -127,7 +127,7 @@ void LockstepChecker::compare(const double* x, const double* v, const double* fo
   // check_limits() then names).
   const NumericsLimits& limits = summary_.limits;
   double position_error = 0.0, velocity_error = 0.0, force_error = 0.0, damper_error = 0.0;
-  bool beyond = false;
+  bool beyond = false;  // some value is beyond the limits: check_limits() names the first
   const bool points_same = std::memcmp(x, gx, n3 * sizeof(double)) == 0 &&
                            std::memcmp(v, gv, n3 * sizeof(double)) == 0 &&
                            std::memcmp(force, gf, n3 * sizeof(double)) == 0;
@@ -146,17 +146,16 @@ void LockstepChecker::compare(const double* x, const double* v, const double* fo
     force_error = df_max.value();
     // As check_limits() judges value by value: a NaN is beyond, and the largest difference
     // is beyond exactly when one is (dividing by the scale keeps their order).
-    beyond = not_a_number || !(position_error <= limits.position_m) || force_beyond(force_error);
-  }
-  // A force beyond the net-force scale may still be within what reordering the sums can do:
-  // judge again against the element forces' magnitudes (rare: at most until that scale has
-  // grown to cover the run).
-  if (beyond && !limits.bit_exact && summary_.within_tolerance) {
-    element_sum_scale_N_ = std::max(element_sum_scale_N_, element_force_magnitude_sum_N());
-    beyond = false;
-    for (std::size_t j = 0; j < n3 && !beyond; ++j)
-      beyond = !(std::abs(x[j] - gx[j]) <= limits.position_m) ||
-               force_beyond(std::abs(force[j] - gf[j]));  // rare: value by value
+    const bool positions_beyond = not_a_number || !(position_error <= limits.position_m);
+    bool forces_beyond = force_beyond(force_error);
+    // A force beyond the net-force scale may still be within what reordering the sums can
+    // do: judge again against the element forces' magnitudes (rare: at most until that scale
+    // has grown to cover the run).
+    if (forces_beyond && !positions_beyond && !limits.bit_exact && summary_.within_tolerance) {
+      element_sum_scale_N_ = std::max(element_sum_scale_N_, element_force_magnitude_sum_N());
+      forces_beyond = force_beyond(force_error);
+    }
+    beyond = positions_beyond || forces_beyond;
   }
   // Any bit that differs stays set in damper_bits.
   std::uint64_t damper_bits = 0;
