@@ -81,7 +81,6 @@ void HostCpu::wait_for_interrupt() {
     const sc_core::sc_time interval(config_.poll_interval_s, sc_core::SC_SEC);
     const sc_core::sc_time timeout(config_.poll_timeout_s, sc_core::SC_SEC);
     while (true) {
-      ++polls_;
       if (read32(config_.poll_address) & config_.poll_mask) break;
       if (sc_core::sc_time_stamp() - start > timeout) {
         char limit[32];

@@ -54,7 +54,6 @@ class HostCpu : public sc_core::sc_module, public DeviceBus {
   sc_core::sc_time compute_time() const { return compute_time_; }
   sc_core::sc_time interrupt_wait_time() const { return wait_time_; }
   std::uint64_t interrupts() const { return interrupts_; }
-  std::uint64_t polls() const { return polls_; }
 
   // DeviceBus
   std::uint32_t read32(std::uint64_t address) override;
@@ -86,7 +85,6 @@ class HostCpu : public sc_core::sc_module, public DeviceBus {
   bool finished_ = false;
   sc_core::sc_time compute_time_, wait_time_;
   std::uint64_t interrupts_ = 0;
-  std::uint64_t polls_ = 0;
 };
 
 }  // namespace rheosim::platform
