@@ -10,13 +10,76 @@
 
 namespace rheosim {
 
+namespace {
+
+// The caller's -> engine's index, from the engine's -> caller's.
+std::vector<std::uint32_t> ranks(const std::vector<std::uint32_t>& order) {
+  std::vector<std::uint32_t> rank(order.size());
+  for (std::uint32_t r = 0; r < order.size(); ++r)
+    rank[order[r]] = r;
+  return rank;
+}
+
+// The scenario with point r of the engine's numbering being the caller's order.point[r] and
+// element q the caller's order.visit[q]. Node lists keep their order (the indenter's sums run
+// over them as listed) with their ids renumbered.
+Scenario permuted(const Scenario& given, const EngineOrder& order,
+                  const std::vector<std::uint32_t>& point_rank) {
+  Scenario s = given;
+  Object& o = s.object;
+  const Object& g = given.object;
+  for (std::size_t r = 0; r < order.point.size(); ++r) {
+    o.position[r] = g.position[order.point[r]];
+    o.velocity[r] = g.velocity[order.point[r]];
+    o.mass_kg[r] = g.mass_kg[order.point[r]];
+  }
+  for (std::size_t q = 0; q < order.visit.size(); ++q) {
+    Element e = g.elements[order.visit[q]];
+    e.start = point_rank[e.start], e.end = point_rank[e.end];
+    o.elements[q] = e;
+    o.damper_length[q] = g.damper_length[order.visit[q]];
+  }
+  auto renumber = [&](std::vector<NodeId>& nodes) {
+    for (NodeId& i : nodes)
+      i = point_rank[i];
+  };
+  for (auto& [name, nodes] : o.point_groups)
+    renumber(nodes);
+  renumber(s.fixed_nodes);
+  for (Load& load : s.loads)
+    renumber(load.nodes);
+  if (s.indenter) renumber(s.indenter->nodes);
+  return s;
+}
+
+}  // namespace
+
 GoldenModel::GoldenModel(const Scenario& scenario, const GoldenModelOptions& options)
-    : rules_(scenario),
+    : scenario_(&scenario),
       elements_(make_element_table(scenario.object)),
-      engine_(elements_, scenario.object.node_count(), {options.threads, options.allow_simd}),
+      order_(choose_engine_order(elements_, scenario.object.node_count())),
+      point_rank_(ranks(order_.point)),
+      element_rank_(ranks(order_.visit)),
+      internal_(permuted(scenario, order_, point_rank_)),
+      rules_(internal_),
+      engine_(
+          [this] {
+            // The caller's table permuted as the scenario is, materials and all.
+            internal_table_.materials = elements_.materials;
+            for (std::uint32_t k : order_.visit) {
+              ElementRecord e = elements_.elements[k];
+              e.start = point_rank_[e.start], e.end = point_rank_[e.end];
+              internal_table_.elements.push_back(e);
+            }
+            return internal_table_;
+          }(),
+          scenario.object.node_count(),
+          {options.threads, options.allow_simd, PointSumOrder::ascending,
+           ForceEngineOptions{}.min_parallel_elements, &order_.visit}),
       state_(rules_.initial_state()),
       rates_{std::vector<Vec3>(scenario.object.node_count(), Vec3::Zero()),
              std::vector<double>(scenario.object.element_count(), 0.0)} {
+  rules_.set_caller_numbering(point_rank_, element_rank_);
   double shortest = std::numeric_limits<double>::infinity();
   for (std::size_t k = 0; k < elements_.size(); ++k)
     shortest = std::min(shortest, scenario.object.initial_length(k));
@@ -24,15 +87,64 @@ GoldenModel::GoldenModel(const Scenario& scenario, const GoldenModelOptions& opt
       elements_.elements.empty() ? 0.0 : scenario.limits.min_length_ratio * shortest;
 }
 
-void GoldenModel::evaluate(const MotionState& s, Rates& r, ForceEngine::DamperAdvance* advance) {
-  r.force.resize(s.x.size());
+template <class T>
+void GoldenModel::points_to_caller(const std::vector<T>& internal, std::vector<T>& caller) const {
+  caller.resize(internal.size());
+  for (std::size_t r = 0; r < internal.size(); ++r)
+    caller[order_.point[r]] = internal[r];
+}
+
+void GoldenModel::to_caller(const MotionState& s, MotionState& c) const {
+  points_to_caller(s.x, c.x);
+  points_to_caller(s.v, c.v);
+  c.damper_length.resize(s.damper_length.size());
+  for (std::size_t q = 0; q < s.damper_length.size(); ++q)
+    c.damper_length[order_.visit[q]] = s.damper_length[q];
+}
+
+const MotionState& GoldenModel::state() const {
+  if (state_view_stamp_ != stamp_) to_caller(state_, state_view_);
+  state_view_stamp_ = stamp_;
+  return state_view_;
+}
+
+const Rates& GoldenModel::rates() const {
+  if (rates_view_stamp_ != stamp_) {
+    points_to_caller(rates_.force, rates_view_.force);
+    rates_view_.damper_rate.resize(rates_.damper_rate.size());
+    for (std::size_t q = 0; q < rates_.damper_rate.size(); ++q)
+      rates_view_.damper_rate[order_.visit[q]] = rates_.damper_rate[q];
+    rates_view_stamp_ = stamp_;
+  }
+  return rates_view_;
+}
+
+const std::vector<PointKind>& GoldenModel::point_kinds() const {
+  if (kinds_view_stamp_ != stamp_) points_to_caller(rules_.kinds(), kinds_view_);
+  kinds_view_stamp_ = stamp_;
+  return kinds_view_;
+}
+
+const std::vector<Vec3>& GoldenModel::external_forces() const {
+  if (external_view_stamp_ != stamp_) points_to_caller(rules_.external_forces(), external_view_);
+  external_view_stamp_ = stamp_;
+  return external_view_;
+}
+
+void GoldenModel::evaluate(const MotionState& internal, Rates& r,
+                           ForceEngine::DamperAdvance* advance) {
+  ++stamp_;
+  r.force.resize(internal.x.size());
   r.damper_rate.resize(elements_.size());
-  const PassExtremes seen =
-      engine_.evaluate(s.x.front().data(), s.v.front().data(), s.damper_length.data(),
+  const PassExtremes seen = engine_.evaluate(
+      internal.x.front().data(), internal.v.front().data(), internal.damper_length.data(),
                        r.force.front().data(), r.damper_rate.data(), advance);
   evaluations_ += static_cast<std::int64_t>(elements_.size());
   if (seen.min_length >= min_allowed_length_ && seen.damper_in_range()) return;
   const double t = time_s();
+  // The culprit as the caller numbers it: the first in the caller's table order.
+  MotionState s;
+  to_caller(internal, s);
   for (std::size_t k = 0; k < elements_.size(); ++k) {
     const ElementRecord& e = elements_.elements[k];
     const double l = (s.x[e.end] - s.x[e.start]).norm();
@@ -87,6 +199,7 @@ void GoldenModel::step() {
     rules_.semi_implicit_euler(state_, rates_, step_, pool, &next_damper_length_, advance.sum);
   }
   ++step_;
+  ++stamp_;
 }
 
 double mechanical_energy(const GoldenModel& model) {

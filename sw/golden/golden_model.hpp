@@ -28,24 +28,26 @@ class GoldenModel {
   std::int64_t step_index() const { return step_; }  // steps done
   double time_s() const { return rules_.time_of_step(step_); }
 
-  const MotionState& state() const { return state_; }
-  const std::vector<Vec3>& positions() const { return state_.x; }
-  const std::vector<Vec3>& velocities() const { return state_.v; }
-  const std::vector<double>& damper_lengths() const { return state_.damper_length; }
+  // Everything below is in the caller's numbering (the scenario's points and table order),
+  // translated from the engine's when first asked for after a step.
+  const MotionState& state() const;
+  const std::vector<Vec3>& positions() const { return state().x; }
+  const std::vector<Vec3>& velocities() const { return state().v; }
+  const std::vector<double>& damper_lengths() const { return state().damper_length; }
   // a = 1 - D / l, derived from the state.
   std::vector<double> voigt_fractions() const {
-    return rheosim::voigt_fractions(elements_.elements, state_.x, state_.damper_length);
+    return rheosim::voigt_fractions(elements_.elements, positions(), damper_lengths());
   }
-  const std::vector<Vec3>& initial_positions() const { return rules_.scenario().object.position; }
-  const std::vector<PointKind>& point_kinds() const { return rules_.kinds(); }
+  const std::vector<Vec3>& initial_positions() const { return scenario_->object.position; }
+  const std::vector<PointKind>& point_kinds() const;
   const ElementTable& element_table() const { return elements_; }
-  const std::vector<double>& masses() const { return rules_.masses(); }
+  const std::vector<double>& masses() const { return scenario_->object.mass_kg; }
 
   // The rates of the last evaluation: the start of the last step, or evaluate_rates().
-  const Rates& rates() const { return rates_; }
-  const std::vector<Vec3>& internal_forces() const { return rates_.force; }
-  const std::vector<double>& damper_rates() const { return rates_.damper_rate; }
-  const std::vector<Vec3>& external_forces() const { return rules_.external_forces(); }
+  const Rates& rates() const;
+  const std::vector<Vec3>& internal_forces() const { return rates().force; }
+  const std::vector<double>& damper_rates() const { return rates().damper_rate; }
+  const std::vector<Vec3>& external_forces() const;
 
   // Evaluates forces and damper rates at the current state without stepping (e.g. for a final
   // probe); like every force pass, it stops a run whose state has left the model's domain.
@@ -61,9 +63,23 @@ class GoldenModel {
  private:
   void evaluate(const MotionState& state, Rates& rates,
                 ForceEngine::DamperAdvance* advance = nullptr);
+  // A state or per-point vector of the engine's numbering in the caller's.
+  void to_caller(const MotionState& state, MotionState& caller) const;
+  template <class T>
+  void points_to_caller(const std::vector<T>& internal, std::vector<T>& caller) const;
 
+  // The state, the step rules and the engine all work in the engine's numbering
+  // (choose_engine_order): the scenario is permuted once here, so that no force pass copies
+  // positions in and forces out, and every per-element array is read in visit order. Each
+  // point's forces are still summed in ascending caller's element index, so the bits are
+  // those of the caller's numbering.
+  const Scenario* scenario_;  // the caller's
+  ElementTable elements_;     // in the caller's order
+  EngineOrder order_;         // engine's index -> caller's, for points and elements
+  std::vector<std::uint32_t> point_rank_, element_rank_;  // caller's -> engine's
+  Scenario internal_;
   StepRules rules_;
-  ElementTable elements_;
+  ElementTable internal_table_;
   ForceEngine engine_;
   double min_allowed_length_ = 0.0;
   MotionState state_;
@@ -71,6 +87,15 @@ class GoldenModel {
   std::vector<double> next_damper_length_;  // the fused update's output, swapped into state_
   std::int64_t step_ = 0;
   std::int64_t evaluations_ = 0;
+  // Caller's-numbering views, each valid while its stamp equals stamp_ (which every step and
+  // evaluation advances).
+  std::int64_t stamp_ = 0;
+  mutable MotionState state_view_;
+  mutable Rates rates_view_;
+  mutable std::vector<PointKind> kinds_view_;
+  mutable std::vector<Vec3> external_view_;
+  mutable std::int64_t state_view_stamp_ = -1, rates_view_stamp_ = -1;
+  mutable std::int64_t kinds_view_stamp_ = -1, external_view_stamp_ = -1;
 };
 
 // Mechanical energy: kinetic plus the springs' 1/2 k1 (l - D - L)^2 [J]. The dampers only

@@ -125,14 +125,17 @@ void StepRules::constrain(MotionState& s, double t_s, bool from_left) const {
 void StepRules::check_finite(const MotionState& s, double finite_check, std::int64_t n) const {
   if (std::isfinite(finite_check)) return;
   const double t = time_of_step(n);
-  for (std::size_t i = 0; i < s.x.size(); ++i)
-    if (!finite(s.x[i]) || !finite(s.v[i]))
+  // In the caller's numbering, so that the first culprit named is the same in any.
+  for (std::size_t i = 0; i < s.x.size(); ++i) {
+    const std::size_t r = point_rank_.empty() ? i : point_rank_[i];
+    if (!finite(s.x[r]) || !finite(s.v[r]))
       throw SimulationError("point " + std::to_string(i) + " has a non-finite " +
-                                (finite(s.v[i]) ? "position" : "velocity") + at_step(n, t) +
+                                (finite(s.v[r]) ? "position" : "velocity") + at_step(n, t) +
                                 ": the run is unstable (reduce time.dt_s)",
                             n, t);
+  }
   for (std::size_t k = 0; k < s.damper_length.size(); ++k)
-    if (!std::isfinite(s.damper_length[k]))
+    if (!std::isfinite(s.damper_length[element_rank_.empty() ? k : element_rank_[k]]))
       throw SimulationError("element " + std::to_string(k) + " has a non-finite damper length" +
                                 at_step(n, t) + ": the run is unstable (reduce time.dt_s)",
                             n, t);

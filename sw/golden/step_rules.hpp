@@ -5,6 +5,7 @@
 #include <stdexcept>
 #include <string>
 #include <vector>
+#include <utility>
 
 #include "sw/golden/external_forces.hpp"
 #include "sw/scenario/scenario.hpp"
@@ -104,6 +105,14 @@ class StepRules {
   void rk4(MotionState& state, Rates& start, std::int64_t n, const Evaluate& evaluate,
            ThreadPool* pool = nullptr);
 
+  // For rules run on a scenario whose points and elements were renumbered (the golden model
+  // runs in its force engine's order): caller's point id -> index here, and caller's element
+  // index -> index here, so that messages name points and elements as the caller knows them.
+  void set_caller_numbering(std::vector<std::uint32_t> point_rank,
+                            std::vector<std::uint32_t> element_rank) {
+    point_rank_ = std::move(point_rank), element_rank_ = std::move(element_rank);
+  }
+
   // Indenter probe: reaction from start-of-step internal forces (0 once released), and the
   // mean displacement along the press direction.
   double reaction_N(const Rates& rates) const;
@@ -119,6 +128,7 @@ class StepRules {
   std::vector<PointKind> kind_;
   ExternalForces external_;
   bool released_ = false;
+  std::vector<std::uint32_t> point_rank_, element_rank_;  // empty: the caller's numbering
   std::vector<MotionState> stage_state_;  // RK4 scratch, allocated on first use
   std::vector<Rates> stage_rates_;
 };

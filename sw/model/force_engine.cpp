@@ -31,13 +31,9 @@ double mean_span(const ElementTable& table, const std::vector<std::uint32_t>& ra
 
 }  // namespace
 
-ForceEngine::ForceEngine(const ElementTable& table, std::size_t points,
-                         const ForceEngineOptions& options)
-    : tables_(std::make_unique<Tables>()), order_(options.order) {
-  Tables& t = *tables_;
+EngineOrder choose_engine_order(const ElementTable& table, std::size_t points) {
   const std::size_t K = table.size();
-  t.points = points;
-  t.elements = K;
+  EngineOrder order;
   // Renumber the points only where that brings an element's ends markedly closer.
   std::vector<std::pair<std::uint32_t, std::uint32_t>> edges;
   edges.reserve(K);
@@ -45,23 +41,47 @@ ForceEngine::ForceEngine(const ElementTable& table, std::size_t points,
     edges.emplace_back(e.start, e.end);
   std::vector<std::uint32_t> identity(points);
   std::iota(identity.begin(), identity.end(), 0u);
-  t.point_order = reverse_cuthill_mckee(points, edges);
+  order.point = reverse_cuthill_mckee(points, edges);
   std::vector<std::uint32_t> rank(points);
   for (std::uint32_t r = 0; r < points; ++r)
-    rank[t.point_order[r]] = r;
-  t.points_in_place = 2.0 * mean_span(table, rank) > mean_span(table, identity);
-  if (t.points_in_place) t.point_order = rank = identity;
-
+    rank[order.point[r]] = r;
+  if (2.0 * mean_span(table, rank) > mean_span(table, identity)) order.point = rank = identity;
   // Visit elements in the order of their lower internal point (then table order), so that
   // consecutive elements read neighbouring points and each point's terms are complete soon
   // after its first one (a generated lattice lists all edges before the diagonals).
-  std::vector<std::uint32_t> visit(K);
-  std::iota(visit.begin(), visit.end(), 0u);
+  order.visit.resize(K);
+  std::iota(order.visit.begin(), order.visit.end(), 0u);
   auto lower = [&](std::uint32_t k) {
     return std::min(rank[table.elements[k].start], rank[table.elements[k].end]);
   };
-  std::stable_sort(visit.begin(), visit.end(),
+  std::stable_sort(order.visit.begin(), order.visit.end(),
                    [&](std::uint32_t a, std::uint32_t b) { return lower(a) < lower(b); });
+  return order;
+}
+
+ForceEngine::ForceEngine(const ElementTable& table, std::size_t points,
+                         const ForceEngineOptions& options)
+    : tables_(std::make_unique<Tables>()), order_(options.order) {
+  Tables& t = *tables_;
+  const std::size_t K = table.size();
+  t.points = points;
+  t.elements = K;
+  EngineOrder order;
+  if (options.summation_index) {  // the caller's table is already in the engine's order
+    order.point.resize(points), order.visit.resize(K);
+    std::iota(order.point.begin(), order.point.end(), 0u);
+    std::iota(order.visit.begin(), order.visit.end(), 0u);
+  } else {
+    order = choose_engine_order(table, points);
+  }
+  t.point_order = order.point;
+  const std::vector<std::uint32_t>& visit = order.visit;
+  std::vector<std::uint32_t> rank(points);
+  for (std::uint32_t r = 0; r < points; ++r)
+    rank[t.point_order[r]] = r;
+  t.points_in_place = true;
+  for (std::uint32_t r = 0; r < points && t.points_in_place; ++r)
+    t.points_in_place = t.point_order[r] == r;
   t.in_place = std::is_sorted(visit.begin(), visit.end());
   // Cache lines of table-order arrays that blocks of the visit order write, per element: about
   // 1/8 where they are written in order, about 1 in a shuffled table.
@@ -92,7 +112,10 @@ ForceEngine::ForceEngine(const ElementTable& table, std::size_t points,
   for (const MaterialParams& m : table.materials)
     t.materials.insert(t.materials.end(), {m.k1, m.c1, m.c2, m.inv_c1_plus_c2});
 
-  // Incidence in ascending table index: filling it in table order keeps each list sorted.
+  // Incidence in ascending summation index: filling it in that order keeps each list sorted.
+  std::vector<std::uint32_t> summation_order(K);  // the table indices by summation index
+  for (std::uint32_t k = 0; k < K; ++k)
+    summation_order[options.summation_index ? (*options.summation_index)[k] : k] = k;
   t.incidence_start.assign(points + 1, 0);
   for (const ElementRecord& e : table.elements)
     ++t.incidence_start[rank[e.start] + 1], ++t.incidence_start[rank[e.end] + 1];
@@ -100,7 +123,7 @@ ForceEngine::ForceEngine(const ElementTable& table, std::size_t points,
     t.incidence_start[i + 1] += t.incidence_start[i];
   t.incidence.resize(t.incidence_start[points]);
   std::vector<std::uint32_t> fill(t.incidence_start.begin(), t.incidence_start.end() - 1);
-  for (std::uint32_t k = 0; k < K; ++k) {
+  for (std::uint32_t k : summation_order) {
     const ElementRecord& e = table.elements[k];
     t.incidence[fill[rank[e.start]]++] = position[k] << 1;
     t.incidence[fill[rank[e.end]]++] = (position[k] << 1) | 1u;

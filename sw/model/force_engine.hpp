@@ -22,7 +22,21 @@ struct ForceEngineOptions {
   PointSumOrder order = PointSumOrder::ascending;
   // Smaller tables run on the calling thread: their pass is over before threads would wake.
   std::size_t min_parallel_elements = 16384;
+  // Where given: the table and the points are already in the engine's order (a table and
+  // numbering permuted by choose_engine_order), so the engine stores and visits them as they
+  // are; each point's terms are summed in ascending summation_index[k] (the element's index in
+  // the caller's own table) instead of ascending k. Must be a permutation of 0 .. K-1.
+  const std::vector<std::uint32_t>* summation_index = nullptr;
 };
+
+// The numbering the engine works in: points in reverse Cuthill-McKee order where that brings an
+// element's ends markedly closer (else as given), elements by their lower internal point.
+// A caller that keeps its state in this numbering saves the engine a copy in and out per pass.
+struct EngineOrder {
+  std::vector<std::uint32_t> point;  // internal position -> caller's point id
+  std::vector<std::uint32_t> visit;  // visit position -> caller's table index
+};
+EngineOrder choose_engine_order(const ElementTable& table, std::size_t points);
 
 // The force pass in two passes, giving exactly the bits of the serial definition
 // (scatter_element_forces) for any number of threads and either instruction set:
