@@ -111,12 +111,17 @@ bool LockstepChecker::force_beyond(double difference_N) const {
 void LockstepChecker::compare(const double* x, const double* v, const double* force,
                               const double* damper_length, const std::uint32_t* order,
                               std::int64_t step) {
-  const std::size_t n3 = 3 * golden_.positions().size();
-  const double* gx = golden_.positions().front().data();
-  const double* gv = golden_.velocities().front().data();
-  const double* gf = golden_.internal_forces().front().data();
-  const std::vector<double>& gd = golden_.damper_lengths();
-  const std::size_t elements = gd.size();
+  // The golden model's own arrays where its points are numbered as ours (no copy every step);
+  // D through its element ranks.
+  const bool direct = golden_.points_in_caller_order();
+  const MotionState& own = golden_.engine_state();
+  const std::size_t n3 = 3 * own.x.size();
+  const double* gx = (direct ? own.x : golden_.positions()).front().data();
+  const double* gv = (direct ? own.v : golden_.velocities()).front().data();
+  const double* gf = (direct ? golden_.engine_rates().force : golden_.internal_forces()).front().data();
+  const double* gd = own.damper_length.data();
+  const std::uint32_t* golden_rank = golden_.element_rank().data();
+  const std::size_t elements = own.damper_length.size();
   ++summary_.checks;
   // This step's golden forces count in the scale their errors are judged by.
   Largest golden_force;
@@ -161,7 +166,8 @@ void LockstepChecker::compare(const double* x, const double* v, const double* fo
   std::uint64_t damper_bits = 0;
   Largest dd_max;
   in_lanes(elements, [&](std::size_t pos, int lane) {
-    const double device = damper_length[pos], golden = gd[order ? order[pos] : pos];
+    const double device = damper_length[pos];
+    const double golden = gd[golden_rank[order ? order[pos] : pos]];
     std::uint64_t a, b;
     std::memcpy(&a, &device, sizeof a);
     std::memcpy(&b, &golden, sizeof b);

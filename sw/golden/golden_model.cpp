@@ -80,6 +80,8 @@ GoldenModel::GoldenModel(const Scenario& scenario, const GoldenModelOptions& opt
       rates_{std::vector<Vec3>(scenario.object.node_count(), Vec3::Zero()),
              std::vector<double>(scenario.object.element_count(), 0.0)} {
   rules_.set_caller_numbering(point_rank_, element_rank_);
+  for (std::uint32_t r = 0; r < order_.point.size(); ++r)
+    points_in_caller_order_ = points_in_caller_order_ && order_.point[r] == r;
   double shortest = std::numeric_limits<double>::infinity();
   for (std::size_t k = 0; k < elements_.size(); ++k)
     shortest = std::min(shortest, scenario.object.initial_length(k));

@@ -57,6 +57,16 @@ class GoldenModel {
   double indenter_displacement_m() const { return rules_.displacement_m(state_); }
   double indenter_reaction_N() const { return rules_.reaction_N(rates_); }  // of rates()
 
+  // The state and rates in the engine's numbering, for a comparison every step that would
+  // otherwise translate them every step: point r is the caller's engine_order().point[r]
+  // (the identity where points_in_caller_order()), and the caller's element k is at
+  // element_rank()[k].
+  const MotionState& engine_state() const { return state_; }
+  const Rates& engine_rates() const { return rates_; }
+  const EngineOrder& engine_order() const { return order_; }
+  const std::vector<std::uint32_t>& element_rank() const { return element_rank_; }
+  bool points_in_caller_order() const { return points_in_caller_order_; }
+
   std::int64_t element_evaluations() const { return evaluations_; }
   const ForceEngine& engine() const { return engine_; }
 
@@ -77,6 +87,7 @@ class GoldenModel {
   ElementTable elements_;     // in the caller's order
   EngineOrder order_;         // engine's index -> caller's, for points and elements
   std::vector<std::uint32_t> point_rank_, element_rank_;  // caller's -> engine's
+  bool points_in_caller_order_ = true;
   Scenario internal_;
   StepRules rules_;
   ElementTable internal_table_;
