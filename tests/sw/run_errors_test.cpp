@@ -140,4 +140,68 @@ TEST(RunErrors, OverflowingStateIsNamedAsNonFinite) {
 }
 
 }  // namespace
+
+// Five points on a line, numbered 0-4-1-3-2 along it and joined in the table order of links
+// 2, 0, 3, 1: the golden model runs them renumbered (reverse Cuthill-McKee) and reordered
+// (by their lower point), yet names points and elements as the scenario does.
+nlohmann::json scrambled_chain() {
+  const int id_at[5] = {0, 4, 1, 3, 2};  // the scenario's id of the point at place p
+  nlohmann::json nodes = nlohmann::json::array();
+  for (int id = 0; id < 5; ++id) {
+    int place = 0;
+    while (id_at[place] != id)
+      ++place;
+    nodes.push_back({{"x", {0.1 * place, 0, 0}}, {"v", {0, 0, 0}}, {"mass", 1.0}});
+  }
+  nlohmann::json elements = nlohmann::json::array();
+  for (int link : {2, 0, 3, 1})
+    elements.push_back({{"nodes", {id_at[link], id_at[link + 1]}},
+                        {"k1", 1e-3},
+                        {"c1", 1e-3},
+                        {"c2", 1e-3},
+                        {"damper_share", 0.5}});
+  return {{"object", {{"nodes", nodes}, {"elements", elements}}},
+          {"time", {{"dt_s", 1e-4}, {"duration_s", 1.0}}},
+          {"limits", {{"min_length_ratio", 0.5}}}};
+}
+
+TEST(RunErrors, CulpritsAreNamedInTheScenariosNumbering) {
+  {
+    // Link 3 (table index 2, points 3 -> 2) closes head-on and collapses first.
+    nlohmann::json doc = scrambled_chain();
+    doc["object"]["nodes"][3]["v"] = {1, 0, 0};
+    doc["object"]["nodes"][2]["v"] = {-1, 0, 0};
+    const Scenario s = testing::scenario_from_json(doc);
+    GoldenModel m(s);
+    ASSERT_NE(m.engine_order().visit, (std::vector<std::uint32_t>{0, 1, 2, 3}))
+        << "the engine must reorder this table for the test to mean anything";
+    ASSERT_FALSE(m.points_in_caller_order());
+    try {
+      for (int n = 0; n < 10000; ++n)
+        m.step();
+      FAIL() << "the collapse went unnoticed";
+    } catch (const SimulationError& e) {
+      EXPECT_NE(std::string(e.what()).find("element 2 (points 3 -> 2) collapsed"),
+                std::string::npos)
+          << e.what();
+    }
+  }
+  {
+    // Point 4 (second on the line) is driven to an infinite velocity in the first step.
+    nlohmann::json doc = scrambled_chain();
+    doc["object"]["nodes"][4]["mass"] = 1e-300;
+    doc["loads"] = {{{"type", "force"}, {"nodes", {4}}, {"force", {1e300, 0, 0}}}};
+    doc["time"]["allow_unstable_dt"] = true;  // the point is meant to blow up
+    const Scenario s = testing::scenario_from_json(doc);
+    GoldenModel m(s);
+    try {
+      m.step();
+      FAIL() << "infinity went unnoticed";
+    } catch (const SimulationError& e) {
+      EXPECT_NE(std::string(e.what()).find("point 4 has a non-finite velocity"), std::string::npos)
+          << e.what();
+    }
+  }
+}
+
 }  // namespace rheosim
