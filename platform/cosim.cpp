@@ -261,8 +261,8 @@ class CosimHarness {
         frame_state_.v[i][c] = (*view.v)[3 * i + c];
       }
     const std::vector<std::uint32_t>& order = driver_.element_order();
-    for (std::size_t pos = 0; pos < order.size(); ++pos)
-      frame_state_.damper_length[order[pos]] = (*view.damper_length)[pos];
+    for (std::size_t j = 0; j < order.size(); ++j)
+      frame_state_.damper_length[order[view.table_index(j)]] = (*view.damper_length)[j];
     recorder_.frame(scenario_.time.time_of_step(steps_done), topology_, frame_state_.x,
                     frame_state_.v, frame_state_.damper_length);
   }

@@ -110,7 +110,7 @@ bool LockstepChecker::force_beyond(double difference_N) const {
 
 void LockstepChecker::compare(const double* x, const double* v, const double* force,
                               const double* damper_length, const std::uint32_t* order,
-                              std::int64_t step) {
+                              const std::uint32_t* damper_order, std::int64_t step) {
   // The golden model's own arrays where its points are numbered as ours (no copy every step);
   // D through its element ranks.
   const bool direct = golden_.points_in_caller_order();
@@ -118,7 +118,8 @@ void LockstepChecker::compare(const double* x, const double* v, const double* fo
   const std::size_t n3 = 3 * own.x.size();
   const double* gx = (direct ? own.x : golden_.positions()).front().data();
   const double* gv = (direct ? own.v : golden_.velocities()).front().data();
-  const double* gf = (direct ? golden_.engine_rates().force : golden_.internal_forces()).front().data();
+  const double* gf =
+      (direct ? golden_.engine_rates().force : golden_.internal_forces()).front().data();
   const double* gd = own.damper_length.data();
   const std::uint32_t* golden_rank = golden_.element_rank().data();
   const std::size_t elements = own.damper_length.size();
@@ -165,8 +166,9 @@ void LockstepChecker::compare(const double* x, const double* v, const double* fo
   // Any bit that differs stays set in damper_bits.
   std::uint64_t damper_bits = 0;
   Largest dd_max;
-  in_lanes(elements, [&](std::size_t pos, int lane) {
-    const double device = damper_length[pos];
+  in_lanes(elements, [&](std::size_t j, int lane) {
+    const std::size_t pos = damper_order ? damper_order[j] : j;  // table position
+    const double device = damper_length[j];
     const double golden = gd[golden_rank[order ? order[pos] : pos]];
     std::uint64_t a, b;
     std::memcpy(&a, &device, sizeof a);
@@ -194,12 +196,10 @@ void LockstepChecker::compare(const double* x, const double* v, const double* fo
   summary_.force_scale_N = std::max(force_scale_N_, element_sum_scale_N_);
   if (!summary_.within_tolerance || !beyond) return;
   // Rare (once a run at most): the values in the scenario's numbering, to name the first.
-  if (order) {
-    damper_scenario_order_.resize(elements);
-    for (std::size_t pos = 0; pos < elements; ++pos)
-      damper_scenario_order_[order[pos]] = damper_length[pos];
-  } else {
-    damper_scenario_order_.assign(damper_length, damper_length + elements);
+  damper_scenario_order_.resize(elements);
+  for (std::size_t j = 0; j < elements; ++j) {
+    const std::size_t pos = damper_order ? damper_order[j] : j;
+    damper_scenario_order_[order ? order[pos] : pos] = damper_length[j];
   }
   check_limits(x, v, force, damper_scenario_order_, step);
 }
@@ -274,14 +274,14 @@ void LockstepChecker::after_device_step(std::int64_t steps_done, const hw::Datap
                                         const std::vector<std::uint32_t>& order) {
   if (!advance(steps_done)) return;
   compare(view.x->data(), view.v->data(), view.force->data(), view.damper_length->data(),
-          order.data(), steps_done);
+          order.data(), view.damper_order ? view.damper_order->data() : nullptr, steps_done);
 }
 
 void LockstepChecker::after_host_step(std::int64_t steps_done, const MotionState& state,
                                       const Rates& rates) {
   if (!advance(steps_done)) return;
   compare(state.x.front().data(), state.v.front().data(), rates.force.front().data(),
-          state.damper_length.data(), nullptr, steps_done);
+          state.damper_length.data(), nullptr, nullptr, steps_done);
 }
 
 double measure_golden_seconds_per_step(const Scenario& scenario, std::int64_t max_steps,

@@ -66,9 +66,10 @@ class LockstepChecker {
 
  private:
   bool advance(std::int64_t steps_done);  // false when no comparison is due
-  // damper_length[pos] is element order[pos]'s (order nullptr: the scenario's numbering).
+  // damper_length[j] is at table position pos = damper_order[j] (damper_order nullptr: j),
+  // which holds element order[pos] (order nullptr: pos) of the scenario's numbering.
   void compare(const double* x, const double* v, const double* force, const double* damper_length,
-               const std::uint32_t* order, std::int64_t step);
+               const std::uint32_t* order, const std::uint32_t* damper_order, std::int64_t step);
   // Records the first value of this check beyond the limits, if there is one.
   void check_limits(const double* x, const double* v, const double* force,
                     const std::vector<double>& damper_length, std::int64_t step);

@@ -136,10 +136,11 @@ void RangeTracker::observe(std::int64_t steps_done, const double* x, const doubl
 
 void RangeTracker::after_device_step(std::int64_t steps_done, const hw::DatapathView& view,
                                      const std::vector<std::uint32_t>& order) {
-  // The view's damper lengths are in table order; the tracker's element table in scenario order.
+  // The view's damper lengths are in table order (or its own); the tracker's element table in
+  // scenario order.
   std::vector<double> damper(order.size());
-  for (std::size_t pos = 0; pos < order.size(); ++pos)
-    damper[order[pos]] = (*view.damper_length)[pos];
+  for (std::size_t j = 0; j < order.size(); ++j)
+    damper[order[view.table_index(j)]] = (*view.damper_length)[j];
   observe(steps_done, view.x->data(), view.v->data(), [&](std::size_t k) { return damper[k]; });
 }
 

@@ -30,7 +30,7 @@ class LocalDatapath final : public Datapath {
       : fabric_(config.fabric), tree_(config.adder_tree), threads_(config.simulation_threads) {}
 
   void load_elements(const std::vector<std::uint8_t>& bytes, std::size_t count) override {
-    engine_.reset();
+    drop_engine();
     advanced_ = false;
     elements_.resize(count);
     for (std::size_t k = 0; k < count; ++k) {
@@ -43,7 +43,7 @@ class LocalDatapath final : public Datapath {
   }
 
   void load_materials(const std::vector<std::uint8_t>& bytes, std::size_t count) override {
-    engine_.reset();
+    drop_engine();
     materials_.resize(count);
     for (std::size_t m = 0; m < count; ++m) {
       const auto r = decode<MaterialTableRecord>(bytes.data(), m, kReal);
@@ -53,7 +53,7 @@ class LocalDatapath final : public Datapath {
   }
 
   void load_points(const std::vector<std::uint8_t>& bytes, std::size_t count) override {
-    engine_.reset();
+    drop_engine();
     points_ = count;
     mass_.resize(count);
     x0_.resize(3 * count);
@@ -84,6 +84,7 @@ class LocalDatapath final : public Datapath {
   }
   void load_damper(const std::vector<std::uint8_t>& bytes) override {
     unpack(bytes, damper_);
+    to_visit_order(damper_);
     advanced_ = false;
   }
   void load_external(const std::vector<std::uint8_t>& bytes) override { unpack(bytes, ext_); }
@@ -119,7 +120,7 @@ class LocalDatapath final : public Datapath {
       // fabric's per-point sums (every point's): the same bits as the loops below, in a
       // fraction of the time. It also forms D + dt Ddot on its threads, for the node update
       // that follows a RUN's pass (EVALUATE leaves it unused).
-      if (!engine_) engine_ = make_engine();
+      if (!engine_) make_engine();
       damper_next_.resize(count);
       ForceEngine::DamperAdvance advance{dt_, damper_next_.data(), 0.0};
       seen = engine_->evaluate(x_.data(), v_.data(), damper_.data(), force_.data(),
@@ -169,8 +170,9 @@ class LocalDatapath final : public Datapath {
       }
     }
     if (!(seen.min_length >= min_length_) || !seen.damper_in_range()) {
-      for (std::size_t k = 0; k < count; ++k) {
+      for (std::size_t k = 0; k < count; ++k) {  // the first in table order
         const ElementEntry<Real>& e = elements_[k];
+        const Real damper = damper_[at(k)];
         Real d2 = 0;
         for (int c = 0; c < 3; ++c) {
           const Real d = x_[3 * e.end + c] - x_[3 * e.start + c];
@@ -179,7 +181,7 @@ class LocalDatapath final : public Datapath {
         const Real l = std::sqrt(d2);
         if (!(l >= min_length_))
           return {ErrorCode::element_collapsed, static_cast<std::uint32_t>(k)};
-        if (!(damper_[k] > Real(0) && l - damper_[k] > Real(0)))
+        if (!(damper > Real(0) && l - damper > Real(0)))
           return {ErrorCode::damper_out_of_range, static_cast<std::uint32_t>(k)};
       }
     }
@@ -248,7 +250,7 @@ class LocalDatapath final : public Datapath {
           if (!std::isfinite(x_[3 * i + c]) || !std::isfinite(v_[3 * i + c]))
             return {ErrorCode::non_finite, static_cast<std::uint32_t>(i)};
       for (std::size_t k = 0; k < damper_.size(); ++k)
-        if (!std::isfinite(damper_[k]))
+        if (!std::isfinite(damper_[at(k)]))
           return {ErrorCode::damper_out_of_range, static_cast<std::uint32_t>(k)};
     }
     return {};
@@ -265,10 +267,12 @@ class LocalDatapath final : public Datapath {
       encode(r, kReal, bytes);
     }
   }
-  void store_damper(std::vector<std::uint8_t>& bytes) const override { pack(damper_, bytes); }
+  void store_damper(std::vector<std::uint8_t>& bytes) const override {
+    pack_in_table_order(damper_, bytes);
+  }
   void store_forces(std::vector<std::uint8_t>& bytes) const override { pack(force_, bytes); }
   void store_damper_rate(std::vector<std::uint8_t>& bytes) const override {
-    pack(damper_rate_, bytes);
+    pack_in_table_order(damper_rate_, bytes);
   }
   void store_probe(std::vector<std::uint8_t>& bytes) const override {
     bytes.clear();
@@ -291,7 +295,7 @@ class LocalDatapath final : public Datapath {
 
   DatapathView view() override {
     if constexpr (std::is_same_v<Real, double>) {
-      return {&x_, &v_, &damper_, &force_, &damper_rate_};
+      return {&x_, &v_, &damper_, &force_, &damper_rate_, visit_.empty() ? nullptr : &visit_};
     } else {
       widen(x_, view_x_), widen(v_, view_v_), widen(damper_, view_damper_);
       widen(force_, view_force_), widen(damper_rate_, view_damper_rate_);
@@ -315,19 +319,64 @@ class LocalDatapath final : public Datapath {
     to.assign(from.begin(), from.end());
   }
 
+  // While the double-precision engine exists, D and Ddot are kept in its visit order, so that
+  // its pass reads and writes them in sequence: visit_[q] is the table index at position q,
+  // rank_ the inverse (both empty: table order).
+  std::size_t at(std::size_t k) const { return rank_.empty() ? k : rank_[k]; }
+  void to_visit_order(std::vector<Real>& by_table) const {
+    if (visit_.empty()) return;
+    std::vector<Real> by_visit(by_table.size());
+    for (std::size_t q = 0; q < visit_.size(); ++q)
+      by_visit[q] = by_table[visit_[q]];
+    by_table.swap(by_visit);
+  }
+  void to_table_order(std::vector<Real>& by_visit) const {
+    if (visit_.empty()) return;
+    std::vector<Real> by_table(by_visit.size());
+    for (std::size_t q = 0; q < visit_.size(); ++q)
+      by_table[visit_[q]] = by_visit[q];
+    by_visit.swap(by_table);
+  }
+  void pack_in_table_order(const std::vector<Real>& values,
+                           std::vector<std::uint8_t>& bytes) const {
+    std::vector<Real> by_table = values;
+    to_table_order(by_table);
+    pack(by_table, bytes);
+  }
+  // Before the tables change: the engine goes, and D and Ddot return to table order.
+  void drop_engine() {
+    engine_.reset();
+    advanced_ = false;
+    to_table_order(damper_);
+    to_table_order(damper_rate_);
+    visit_.clear(), rank_.clear();
+  }
+
   // The fabric's order: per point from +0 in table order (banked, chain), or a pairwise
   // tree over the terms in table order (spatial, balanced).
-  std::unique_ptr<ForceEngine> make_engine() const {
+  // The engine gets the table in its visit order, and the sums follow the table order.
+  void make_engine() {
     ElementTable table;
     for (const ElementEntry<Real>& e : elements_)
       table.elements.push_back({e.start, e.end, e.material, e.natural_length});
     table.materials.assign(materials_.begin(), materials_.end());
+    visit_ = choose_engine_order(table, points_).visit;
+    rank_.resize(visit_.size());
+    ElementTable visited;
+    visited.materials = table.materials;
+    for (std::size_t q = 0; q < visit_.size(); ++q) {
+      rank_[visit_[q]] = static_cast<std::uint32_t>(q);
+      visited.elements.push_back(table.elements[visit_[q]]);
+    }
+    to_visit_order(damper_);
+    to_visit_order(damper_rate_);
     ForceEngineOptions options;
     options.threads = threads_;
     options.order = fabric_ == Fabric::banked || tree_ == AdderTree::chain
                         ? PointSumOrder::ascending
                         : PointSumOrder::balanced;
-    return std::make_unique<ForceEngine>(table, points_, options);
+    options.summation_index = &visit_;
+    engine_ = std::make_unique<ForceEngine>(visited, points_, options);
   }
 
   void build_incidence() { incidence_ = build_point_incidence(element_ends(), points_); }
@@ -345,6 +394,7 @@ class LocalDatapath final : public Datapath {
   Real dt_ = 0, min_length_ = 0, direction_[3] = {0, 0, 0};
   PointIncidence incidence_;
   std::unique_ptr<ForceEngine> engine_;  // double precision; built on the first force pass
+  std::vector<std::uint32_t> visit_, rank_;
   // D + dt Ddot from the last force pass, while nothing since has changed D or dt.
   std::vector<Real> damper_next_;
   bool advanced_ = false;

@@ -33,9 +33,16 @@ struct FixedOverflowCounts {
 struct DatapathView {
   const std::vector<double>* x = nullptr;              // 3N
   const std::vector<double>* v = nullptr;              // 3N
-  const std::vector<double>* damper_length = nullptr;  // K, table order [m]
+  const std::vector<double>* damper_length = nullptr;  // K, table order (see damper_order) [m]
   const std::vector<double>* force = nullptr;          // 3N, internal forces of the last force pass
-  const std::vector<double>* damper_rate = nullptr;    // K, table order [m/s]
+  const std::vector<double>* damper_rate = nullptr;    // K, as damper_length [m/s]
+  // Where given, damper_length and damper_rate are in this order instead (a datapath may keep
+  // them as its force engine visits them): entry q is table index (*damper_order)[q].
+  const std::vector<std::uint32_t>* damper_order = nullptr;
+
+  std::uint32_t table_index(std::size_t q) const {
+    return damper_order ? (*damper_order)[q] : static_cast<std::uint32_t>(q);
+  }
 };
 
 // The accelerator's local memories and the arithmetic of its element circuits, accumulation

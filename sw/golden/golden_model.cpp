@@ -138,9 +138,9 @@ void GoldenModel::evaluate(const MotionState& internal, Rates& r,
   ++stamp_;
   r.force.resize(internal.x.size());
   r.damper_rate.resize(elements_.size());
-  const PassExtremes seen = engine_.evaluate(
-      internal.x.front().data(), internal.v.front().data(), internal.damper_length.data(),
-                       r.force.front().data(), r.damper_rate.data(), advance);
+  const PassExtremes seen = engine_.evaluate(internal.x.front().data(), internal.v.front().data(),
+                                             internal.damper_length.data(), r.force.front().data(),
+                                             r.damper_rate.data(), advance);
   evaluations_ += static_cast<std::int64_t>(elements_.size());
   if (seen.min_length >= min_allowed_length_ && seen.damper_in_range()) return;
   const double t = time_s();

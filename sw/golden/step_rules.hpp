@@ -4,8 +4,8 @@
 #include <functional>
 #include <stdexcept>
 #include <string>
-#include <vector>
 #include <utility>
+#include <vector>
 
 #include "sw/golden/external_forces.hpp"
 #include "sw/scenario/scenario.hpp"
@@ -129,7 +129,7 @@ class StepRules {
   ExternalForces external_;
   bool released_ = false;
   std::vector<std::uint32_t> point_rank_, element_rank_;  // empty: the caller's numbering
-  std::vector<MotionState> stage_state_;  // RK4 scratch, allocated on first use
+  std::vector<MotionState> stage_state_;                  // RK4 scratch, allocated on first use
   std::vector<Rates> stage_rates_;
 };
 

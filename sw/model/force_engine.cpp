@@ -29,23 +29,31 @@ double mean_span(const ElementTable& table, const std::vector<std::uint32_t>& ra
   return table.size() ? span / static_cast<double>(table.size()) : 0.0;
 }
 
+// Internal position -> caller's point id.
+std::vector<std::uint32_t> choose_point_order(const ElementTable& table, std::size_t points) {
+  // Renumber the points only where that brings an element's ends markedly closer.
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> edges;
+  edges.reserve(table.size());
+  for (const ElementRecord& e : table.elements)
+    edges.emplace_back(e.start, e.end);
+  std::vector<std::uint32_t> identity(points);
+  std::iota(identity.begin(), identity.end(), 0u);
+  std::vector<std::uint32_t> order = reverse_cuthill_mckee(points, edges);
+  std::vector<std::uint32_t> rank(points);
+  for (std::uint32_t r = 0; r < points; ++r)
+    rank[order[r]] = r;
+  return 2.0 * mean_span(table, rank) > mean_span(table, identity) ? identity : order;
+}
+
 }  // namespace
 
 EngineOrder choose_engine_order(const ElementTable& table, std::size_t points) {
   const std::size_t K = table.size();
   EngineOrder order;
-  // Renumber the points only where that brings an element's ends markedly closer.
-  std::vector<std::pair<std::uint32_t, std::uint32_t>> edges;
-  edges.reserve(K);
-  for (const ElementRecord& e : table.elements)
-    edges.emplace_back(e.start, e.end);
-  std::vector<std::uint32_t> identity(points);
-  std::iota(identity.begin(), identity.end(), 0u);
-  order.point = reverse_cuthill_mckee(points, edges);
+  order.point = choose_point_order(table, points);
   std::vector<std::uint32_t> rank(points);
   for (std::uint32_t r = 0; r < points; ++r)
     rank[order.point[r]] = r;
-  if (2.0 * mean_span(table, rank) > mean_span(table, identity)) order.point = rank = identity;
   // Visit elements in the order of their lower internal point (then table order), so that
   // consecutive elements read neighbouring points and each point's terms are complete soon
   // after its first one (a generated lattice lists all edges before the diagonals).
@@ -67,9 +75,9 @@ ForceEngine::ForceEngine(const ElementTable& table, std::size_t points,
   t.points = points;
   t.elements = K;
   EngineOrder order;
-  if (options.summation_index) {  // the caller's table is already in the engine's order
-    order.point.resize(points), order.visit.resize(K);
-    std::iota(order.point.begin(), order.point.end(), 0u);
+  if (options.summation_index) {  // the caller's table is already in visit order
+    order.point = choose_point_order(table, points);
+    order.visit.resize(K);
     std::iota(order.visit.begin(), order.visit.end(), 0u);
   } else {
     order = choose_engine_order(table, points);

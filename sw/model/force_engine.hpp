@@ -22,10 +22,12 @@ struct ForceEngineOptions {
   PointSumOrder order = PointSumOrder::ascending;
   // Smaller tables run on the calling thread: their pass is over before threads would wake.
   std::size_t min_parallel_elements = 16384;
-  // Where given: the table and the points are already in the engine's order (a table and
-  // numbering permuted by choose_engine_order), so the engine stores and visits them as they
-  // are; each point's terms are summed in ascending summation_index[k] (the element's index in
-  // the caller's own table) instead of ascending k. Must be a permutation of 0 .. K-1.
+  // Where given: the table is already in the engine's visit order (permuted as
+  // choose_engine_order's visit says), so the engine visits it as it is and the caller keeps
+  // D and Ddot in that order too; each point's terms are still summed in ascending
+  // summation_index[k] (the element's index in the caller's own table) instead of ascending k.
+  // Must be a permutation of 0 .. K-1. (A table whose points were renumbered by
+  // choose_engine_order too is then stored as it is.)
   const std::vector<std::uint32_t>* summation_index = nullptr;
 };
 
