@@ -103,6 +103,24 @@ void in_lanes(std::size_t count, Visit&& visit) {
 
 }  // namespace
 
+const std::uint32_t* LockstepChecker::golden_positions(const std::uint32_t* order,
+                                                       const std::uint32_t* damper_order,
+                                                       std::uint64_t layout, std::size_t elements) {
+  GoldenPositions& g = golden_positions_;
+  if (!g.built || g.order != order || g.damper_order != damper_order || g.layout != layout ||
+      g.elements != elements) {
+    const std::vector<std::uint32_t>& rank = golden_.element_rank();
+    g = GoldenPositions{order, damper_order, layout, elements, true, true, {}};
+    g.map.resize(elements);
+    for (std::size_t j = 0; j < elements; ++j) {
+      const std::size_t pos = damper_order ? damper_order[j] : j;  // table position
+      g.map[j] = rank[order ? order[pos] : pos];
+      g.identity = g.identity && g.map[j] == j;
+    }
+  }
+  return g.identity ? nullptr : g.map.data();
+}
+
 bool LockstepChecker::force_beyond(double difference_N) const {
   const double scale = std::max(force_scale_N_, element_sum_scale_N_);
   return scale > 0.0 && !(difference_N / scale <= summary_.limits.force_rel);
@@ -110,7 +128,8 @@ bool LockstepChecker::force_beyond(double difference_N) const {
 
 void LockstepChecker::compare(const double* x, const double* v, const double* force,
                               const double* damper_length, const std::uint32_t* order,
-                              const std::uint32_t* damper_order, std::int64_t step) {
+                              const std::uint32_t* damper_order, std::uint64_t layout,
+                              std::int64_t step) {
   // The golden model's own arrays where its points are numbered as ours (no copy every step);
   // D through its element ranks.
   const bool direct = golden_.points_in_caller_order();
@@ -121,7 +140,6 @@ void LockstepChecker::compare(const double* x, const double* v, const double* fo
   const double* gf =
       (direct ? golden_.engine_rates().force : golden_.internal_forces()).front().data();
   const double* gd = own.damper_length.data();
-  const std::uint32_t* golden_rank = golden_.element_rank().data();
   const std::size_t elements = own.damper_length.size();
   ++summary_.checks;
   // This step's golden forces count in the scale their errors are judged by.
@@ -166,10 +184,9 @@ void LockstepChecker::compare(const double* x, const double* v, const double* fo
   // Any bit that differs stays set in damper_bits.
   std::uint64_t damper_bits = 0;
   Largest dd_max;
+  const std::uint32_t* at = golden_positions(order, damper_order, layout, elements);
   in_lanes(elements, [&](std::size_t j, int lane) {
-    const std::size_t pos = damper_order ? damper_order[j] : j;  // table position
-    const double device = damper_length[j];
-    const double golden = gd[golden_rank[order ? order[pos] : pos]];
+    const double device = damper_length[j], golden = gd[at ? at[j] : j];
     std::uint64_t a, b;
     std::memcpy(&a, &device, sizeof a);
     std::memcpy(&b, &golden, sizeof b);
@@ -274,14 +291,15 @@ void LockstepChecker::after_device_step(std::int64_t steps_done, const hw::Datap
                                         const std::vector<std::uint32_t>& order) {
   if (!advance(steps_done)) return;
   compare(view.x->data(), view.v->data(), view.force->data(), view.damper_length->data(),
-          order.data(), view.damper_order ? view.damper_order->data() : nullptr, steps_done);
+          order.data(), view.damper_order ? view.damper_order->data() : nullptr, view.layout,
+          steps_done);
 }
 
 void LockstepChecker::after_host_step(std::int64_t steps_done, const MotionState& state,
                                       const Rates& rates) {
   if (!advance(steps_done)) return;
   compare(state.x.front().data(), state.v.front().data(), rates.force.front().data(),
-          state.damper_length.data(), nullptr, nullptr, steps_done);
+          state.damper_length.data(), nullptr, nullptr, 0, steps_done);
 }
 
 double measure_golden_seconds_per_step(const Scenario& scenario, std::int64_t max_steps,

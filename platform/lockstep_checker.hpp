@@ -67,9 +67,17 @@ class LockstepChecker {
  private:
   bool advance(std::int64_t steps_done);  // false when no comparison is due
   // damper_length[j] is at table position pos = damper_order[j] (damper_order nullptr: j),
-  // which holds element order[pos] (order nullptr: pos) of the scenario's numbering.
+  // which holds element order[pos] (order nullptr: pos) of the scenario's numbering; `layout`
+  // changes whenever either may have (DatapathView::layout).
   void compare(const double* x, const double* v, const double* force, const double* damper_length,
-               const std::uint32_t* order, const std::uint32_t* damper_order, std::int64_t step);
+               const std::uint32_t* order, const std::uint32_t* damper_order, std::uint64_t layout,
+               std::int64_t step);
+  // Where the golden model holds the element whose D the device has at j: nullptr where that
+  // is j itself (the device and the golden model visit elements in the same sequence, as
+  // their engines do), else a map built once per layout.
+  const std::uint32_t* golden_positions(const std::uint32_t* order,
+                                        const std::uint32_t* damper_order, std::uint64_t layout,
+                                        std::size_t elements);
   // Records the first value of this check beyond the limits, if there is one.
   void check_limits(const double* x, const double* v, const double* force,
                     const std::vector<double>& damper_length, std::int64_t step);
@@ -89,6 +97,13 @@ class LockstepChecker {
   double golden_seconds_ = 0.0;
   double force_scale_N_ = 0.0;  // largest golden force component so far
   std::vector<double> damper_scenario_order_;
+  struct GoldenPositions {
+    const std::uint32_t *order = nullptr, *damper_order = nullptr;
+    std::uint64_t layout = 0;
+    std::size_t elements = 0;
+    bool built = false, identity = false;
+    std::vector<std::uint32_t> map;
+  } golden_positions_;
 };
 
 // Wall time per step of the golden model on this scenario, from up to `max_steps` steps (at

@@ -295,7 +295,8 @@ class LocalDatapath final : public Datapath {
 
   DatapathView view() override {
     if constexpr (std::is_same_v<Real, double>) {
-      return {&x_, &v_, &damper_, &force_, &damper_rate_, visit_.empty() ? nullptr : &visit_};
+      return {&x_,    &v_, &damper_, &force_, &damper_rate_, visit_.empty() ? nullptr : &visit_,
+              layout_};
     } else {
       widen(x_, view_x_), widen(v_, view_v_), widen(damper_, view_damper_);
       widen(force_, view_force_), widen(damper_rate_, view_damper_rate_);
@@ -350,6 +351,7 @@ class LocalDatapath final : public Datapath {
     to_table_order(damper_);
     to_table_order(damper_rate_);
     visit_.clear(), rank_.clear();
+    ++layout_;
   }
 
   // The fabric's order: per point from +0 in table order (banked, chain), or a pairwise
@@ -370,6 +372,7 @@ class LocalDatapath final : public Datapath {
     }
     to_visit_order(damper_);
     to_visit_order(damper_rate_);
+    ++layout_;
     ForceEngineOptions options;
     options.threads = threads_;
     options.order = fabric_ == Fabric::banked || tree_ == AdderTree::chain
@@ -395,6 +398,7 @@ class LocalDatapath final : public Datapath {
   PointIncidence incidence_;
   std::unique_ptr<ForceEngine> engine_;  // double precision; built on the first force pass
   std::vector<std::uint32_t> visit_, rank_;
+  std::uint64_t layout_ = 0;  // DatapathView::layout
   // D + dt Ddot from the last force pass, while nothing since has changed D or dt.
   std::vector<Real> damper_next_;
   bool advanced_ = false;

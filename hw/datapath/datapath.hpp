@@ -39,6 +39,9 @@ struct DatapathView {
   // Where given, damper_length and damper_rate are in this order instead (a datapath may keep
   // them as its force engine visits them): entry q is table index (*damper_order)[q].
   const std::vector<std::uint32_t>* damper_order = nullptr;
+  // Changes whenever the table or damper_order may have: a reader's maps built from them stay
+  // valid while it does not.
+  std::uint64_t layout = 0;
 
   std::uint32_t table_index(std::size_t q) const {
     return damper_order ? (*damper_order)[q] : static_cast<std::uint32_t>(q);

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstring>
 #include <numeric>
+#include <utility>
 
 #include "sw/model/force_engine_tables.hpp"
 #include "sw/model/point_order.hpp"
@@ -54,16 +55,19 @@ EngineOrder choose_engine_order(const ElementTable& table, std::size_t points) {
   std::vector<std::uint32_t> rank(points);
   for (std::uint32_t r = 0; r < points; ++r)
     rank[order.point[r]] = r;
-  // Visit elements in the order of their lower internal point (then table order), so that
-  // consecutive elements read neighbouring points and each point's terms are complete soon
-  // after its first one (a generated lattice lists all edges before the diagonals).
+  // Visit elements in the order of their lower internal point, so that consecutive elements
+  // read neighbouring points and each point's terms are complete soon after its first one (a
+  // generated lattice lists all edges before the diagonals); then by their upper point and
+  // only then by table index, so that two tables of the same elements in different orders
+  // (a scenario's and a device's) are visited in the same sequence.
   order.visit.resize(K);
   std::iota(order.visit.begin(), order.visit.end(), 0u);
-  auto lower = [&](std::uint32_t k) {
-    return std::min(rank[table.elements[k].start], rank[table.elements[k].end]);
+  auto ends = [&](std::uint32_t k) {
+    const std::uint32_t a = rank[table.elements[k].start], b = rank[table.elements[k].end];
+    return std::make_pair(std::min(a, b), std::max(a, b));
   };
   std::stable_sort(order.visit.begin(), order.visit.end(),
-                   [&](std::uint32_t a, std::uint32_t b) { return lower(a) < lower(b); });
+                   [&](std::uint32_t a, std::uint32_t b) { return ends(a) < ends(b); });
   return order;
 }
 

@@ -383,6 +383,48 @@ TEST(Tolerance, DamperLengthsAreComparedElementByElementInTheDevicesOrder) {
   }
 }
 
+// A datapath may hold D in an order of its own (its engine's visit order) and change it when
+// its tables are loaded again; the checker maps each D to the golden model's anew whenever
+// the view's layout changes, even in the same vector.
+TEST(Tolerance, TheCheckerFollowsADatapathThatReordersItsDamperLengths) {
+  const nlohmann::json doc = small_scenario();
+  const ConfigObject root(doc, "");
+  const Scenario scenario = read_scenario(root);
+  const std::size_t elements = scenario.object.element_count();
+  ASSERT_EQ(std::gcd(std::size_t{7}, elements), 1u);
+  ASSERT_EQ(std::gcd(std::size_t{11}, elements), 1u);
+  std::vector<std::uint32_t> order(elements);  // table position -> scenario element
+  for (std::size_t p = 0; p < elements; ++p)
+    order[p] = static_cast<std::uint32_t>((p * 7 + 3) % elements);
+  platform::LockstepChecker checker(scenario, 1, 1, platform::NumericsLimits{});
+  GoldenModel golden(scenario);
+  std::vector<std::uint32_t> held(elements);  // the datapath's entry j -> table position
+  for (std::int64_t step = 1; step <= 4; ++step) {
+    golden.step();
+    // A new arrangement every other step, in the same vector.
+    const std::size_t stride = step <= 2 ? 1 : 11;
+    for (std::size_t j = 0; j < elements; ++j)
+      held[j] =
+          static_cast<std::uint32_t>((j * stride + static_cast<std::size_t>(step / 3)) % elements);
+    const MotionState& state = golden.state();
+    std::vector<double> x, v, force, damper(elements), rate(elements, 0.0);
+    for (std::size_t i = 0; i < state.x.size(); ++i)
+      for (int c = 0; c < 3; ++c) {
+        x.push_back(state.x[i][c]);
+        v.push_back(state.v[i][c]);
+        force.push_back(golden.rates().force[i][c]);
+      }
+    for (std::size_t j = 0; j < elements; ++j)
+      damper[j] = state.damper_length[order[held[j]]];
+    hw::DatapathView view{
+        &x, &v, &damper, &force, &rate, &held, static_cast<std::uint64_t>(step <= 2 ? 1 : 2)};
+    checker.after_device_step(step, view, order);
+    EXPECT_TRUE(checker.summary().bit_exact) << "step " << step;
+    EXPECT_EQ(checker.summary().max_abs_damper_length_error_m, 0.0) << "step " << step;
+  }
+  EXPECT_EQ(checker.summary().checks, 4);
+}
+
 // A point's internal force is a sum of element forces that may nearly cancel; reordering it
 // moves it by up to about d u times the sum of their magnitudes. Here point 1 sits between two
 // stretched elements whose ends are fixed: its net force is zero, each end's is one element's

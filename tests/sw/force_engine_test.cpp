@@ -2,6 +2,7 @@
 // or a pairwise tree per point) for every number of threads and either instruction set, on
 // ordered, shuffled and random tables, with its internal renumbering in play.
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <random>
@@ -194,6 +195,78 @@ TEST(ForceEngine, BalancedOrderEqualsPairwiseTreesBitForBit) {
       EXPECT_TRUE(same_bits(got.rate, serial(p).rate));
     }
   }
+}
+
+// A caller may keep its state in the engine's own numbering (choose_engine_order) and hand
+// it the table so permuted with each element's original index: every bit is still the
+// original table's, in either summation order.
+TEST(ForceEngine, ATablePermutedIntoItsVisitOrderSumsInTheOriginalOrder) {
+  for (const Problem& p : {lattice_problem(6, true, 9), random_problem(300, 1801, 10)}) {
+    const std::size_t points = p.x.size(), K = p.table.size();
+    const EngineOrder order = choose_engine_order(p.table, points);
+    std::vector<std::uint32_t> rank(points);
+    for (std::uint32_t r = 0; r < points; ++r)
+      rank[order.point[r]] = r;
+    Problem q;
+    q.table.materials = p.table.materials;
+    for (std::uint32_t r = 0; r < points; ++r)
+      q.x.push_back(p.x[order.point[r]]), q.v.push_back(p.v[order.point[r]]);
+    for (std::uint32_t k : order.visit) {
+      ElementRecord e = p.table.elements[k];
+      e.start = rank[e.start], e.end = rank[e.end];
+      q.table.elements.push_back(e);
+      q.damper_length.push_back(p.damper_length[k]);
+    }
+    ASSERT_NE(order.visit, [&] {
+      std::vector<std::uint32_t> identity(K);
+      for (std::uint32_t k = 0; k < K; ++k)
+        identity[k] = k;
+      return identity;
+    }()) << "the test needs a table the engine reorders";
+    for (const PointSumOrder sums : {PointSumOrder::ascending, PointSumOrder::balanced})
+      for (unsigned threads : {1u, 3u}) {
+        ForceEngineOptions options;
+        options.threads = threads, options.order = sums, options.min_parallel_elements = 0;
+        options.summation_index = &order.visit;
+        ForceEngine e(q.table, points, options);
+        std::vector<Vec3> force(points);
+        std::vector<double> rate(K);
+        e.evaluate(q.x.front().data(), q.v.front().data(), q.damper_length.data(),
+                   force.front().data(), rate.data());
+        Result got;
+        got.force.resize(points), got.rate.resize(K);
+        for (std::uint32_t r = 0; r < points; ++r)
+          got.force[order.point[r]] = force[r];
+        for (std::size_t j = 0; j < K; ++j)
+          got.rate[order.visit[j]] = rate[j];
+        const std::vector<Vec3> want =
+            sums == PointSumOrder::ascending ? serial(p).force : balanced_reference(p);
+        EXPECT_TRUE(same_bits(got.force, want)) << threads << " threads";
+        EXPECT_TRUE(same_bits(got.rate, serial(p).rate)) << threads << " threads";
+      }
+  }
+}
+
+// The visit order depends on the elements, not on the order a table lists them in: a device's
+// table and the scenario's are visited in the same sequence, so their D arrays line up.
+TEST(ForceEngine, TheVisitSequenceDoesNotDependOnTheTablesOrder) {
+  const Problem p = lattice_problem(6, false, 11);
+  const std::size_t K = p.table.size();
+  std::vector<std::uint32_t> listed(K);  // the shuffled table's entry j is element listed[j]
+  for (std::uint32_t k = 0; k < K; ++k)
+    listed[k] = k;
+  std::shuffle(listed.begin(), listed.end(), std::mt19937_64(12));
+  ElementTable shuffled;
+  shuffled.materials = p.table.materials;
+  for (std::uint32_t k : listed)
+    shuffled.elements.push_back(p.table.elements[k]);
+  const EngineOrder original = choose_engine_order(p.table, p.x.size());
+  const EngineOrder other = choose_engine_order(shuffled, p.x.size());
+  EXPECT_EQ(other.point, original.point);
+  std::vector<std::uint32_t> sequence;
+  for (std::uint32_t j : other.visit)
+    sequence.push_back(listed[j]);
+  EXPECT_EQ(sequence, original.visit);
 }
 
 TEST(ForceEngine, OrdersDifferWhereRoundingDoes) {
