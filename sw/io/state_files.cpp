@@ -8,32 +8,36 @@ namespace rheosim {
 
 void write_nodes_csv(const std::string& path, const std::vector<Vec3>& x,
                      const std::vector<Vec3>& v) {
+  AtomicFileWriter file(path);
   std::string out = "node,x,y,z,vx,vy,vz\n";
-  out.reserve(x.size() * 120);
   for (std::size_t i = 0; i < x.size(); ++i) {
-    out += std::to_string(i);
+    append_index(out, i);
     for (int c = 0; c < 3; ++c)
       out += ',', append_double(out, x[i][c]);
     for (int c = 0; c < 3; ++c)
       out += ',', append_double(out, v[i][c]);
     out += '\n';
+    file.drain(out);
   }
-  write_file_atomically(path, out);
+  file.write(out);
+  file.commit();
 }
 
 void write_elements_csv(const std::string& path, const std::vector<ElementRecord>& elements,
                         const std::vector<Vec3>& x, const std::vector<double>& damper_length) {
+  AtomicFileWriter file(path);
   std::string out = "element,a,damper_length,length\n";
-  out.reserve(elements.size() * 72);
   for (std::size_t k = 0; k < elements.size(); ++k) {
     const double l = (x[elements[k].end] - x[elements[k].start]).norm();
-    out += std::to_string(k);
+    append_index(out, k);
     out += ',', append_double(out, 1.0 - damper_length[k] / l);
     out += ',', append_double(out, damper_length[k]);
     out += ',', append_double(out, l);
     out += '\n';
+    file.drain(out);
   }
-  write_file_atomically(path, out);
+  file.write(out);
+  file.commit();
 }
 
 VtkFrames::VtkFrames(std::string directory) : directory_(std::move(directory)) {

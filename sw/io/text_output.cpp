@@ -4,6 +4,7 @@
 #include <cerrno>
 #include <cstring>
 #include <stdexcept>
+#include <utility>
 
 #include <fcntl.h>
 #include <unistd.h>
@@ -18,28 +19,47 @@ std::runtime_error write_error(const std::string& path, int error) {
 
 }  // namespace
 
-void write_file_atomically(const std::string& path, const std::string& content) {
+AtomicFileWriter::AtomicFileWriter(std::string path) : path_(std::move(path)) {
   // A name of this process and call: two writers of one file never share a temporary file.
   static std::atomic<unsigned> serial{0};
-  const std::string tmp =
-      path + ".tmp." + std::to_string(::getpid()) + "." + std::to_string(serial++);
-  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
-  if (fd < 0) throw write_error(path, errno);
-  int error = 0;
-  for (std::size_t done = 0; done < content.size() && !error;) {
-    const ssize_t n = ::write(fd, content.data() + done, content.size() - done);
+  tmp_ = path_ + ".tmp." + std::to_string(::getpid()) + "." + std::to_string(serial++);
+  fd_ = ::open(tmp_.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
+  if (fd_ < 0) throw write_error(path_, errno);
+}
+
+AtomicFileWriter::~AtomicFileWriter() {
+  if (fd_ < 0) return;
+  ::close(fd_);
+  ::unlink(tmp_.c_str());
+}
+
+void AtomicFileWriter::fail(int error) {
+  if (fd_ >= 0) ::close(fd_);
+  fd_ = -1;
+  ::unlink(tmp_.c_str());
+  throw write_error(path_, error);
+}
+
+void AtomicFileWriter::write(std::string_view piece) {
+  for (std::size_t done = 0; done < piece.size();) {
+    const ssize_t n = ::write(fd_, piece.data() + done, piece.size() - done);
     if (n < 0 && errno == EINTR) continue;
-    if (n <= 0)
-      error = n < 0 ? errno : ENOSPC;
-    else
-      done += static_cast<std::size_t>(n);
+    if (n <= 0) fail(n < 0 ? errno : ENOSPC);
+    done += static_cast<std::size_t>(n);
   }
-  if (::close(fd) != 0 && !error) error = errno;  // NFS and quotas report late
-  if (!error && std::rename(tmp.c_str(), path.c_str()) != 0) error = errno;
-  if (error) {
-    ::unlink(tmp.c_str());
-    throw write_error(path, error);
-  }
+}
+
+void AtomicFileWriter::commit() {
+  const int closed = ::close(fd_);  // NFS and quotas report late
+  fd_ = -1;
+  if (closed != 0) fail(errno);
+  if (std::rename(tmp_.c_str(), path_.c_str()) != 0) fail(errno);
+}
+
+void write_file_atomically(const std::string& path, const std::string& content) {
+  AtomicFileWriter file(path);
+  file.write(content);
+  file.commit();
 }
 
 std::string csv_field(const std::string& text) {

@@ -3,6 +3,7 @@
 #include <charconv>
 #include <cstdio>
 #include <string>
+#include <string_view>
 
 namespace rheosim {
 
@@ -13,12 +14,44 @@ inline void append_double(std::string& out, double v) {
   out.append(buf, result.ptr);
 }
 
+// Appends the decimal text of `n` (no temporary string, unlike std::to_string).
+inline void append_index(std::string& out, std::size_t n) {
+  char buf[24];
+  const auto result = std::to_chars(buf, buf + sizeof buf, n);
+  out.append(buf, result.ptr);
+}
+
 // Writes `content` to `path` through a temporary file of its own (PATH.tmp.PID.N in the same
 // directory) and a rename, so that a reader never sees a half-written file and an earlier
 // complete one survives a failed write. Every write, the flush and the close are checked; on
 // failure the temporary file is removed and std::runtime_error names `path` and the reason
 // (e.g. "No space left on device").
 void write_file_atomically(const std::string& path, const std::string& content);
+
+// The same for a file written in pieces, so that a large one is never held whole in memory
+// (an output of a million elements is tens of megabytes, and every page of it first touched
+// costs a fault): write() appends a piece, commit() closes, checks and renames. A writer
+// destroyed before commit() (a failure on the way) removes its temporary file.
+class AtomicFileWriter {
+ public:
+  explicit AtomicFileWriter(std::string path);
+  ~AtomicFileWriter();
+  AtomicFileWriter(const AtomicFileWriter&) = delete;
+  AtomicFileWriter& operator=(const AtomicFileWriter&) = delete;
+
+  void write(std::string_view piece);
+  // Writes `buffer` out and empties it once it holds at least `at_least` bytes.
+  void drain(std::string& buffer, std::size_t at_least = std::size_t{1} << 20) {
+    if (buffer.size() >= at_least) write(buffer), buffer.clear();
+  }
+  void commit();
+
+ private:
+  [[noreturn]] void fail(int error);
+
+  std::string path_, tmp_;
+  int fd_ = -1;
+};
 
 // One CSV field: as it is when it holds no comma, quote, newline or carriage return; else
 // double-quoted with quotes doubled (RFC 4180). Every CSV file the program writes goes

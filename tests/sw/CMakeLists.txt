@@ -11,6 +11,7 @@ rheosim_add_test_suite(test_sw
   scenario_errors_test.cpp
   run_errors_test.cpp
   outputs_test.cpp
+  text_output_test.cpp
   parallel_step_test.cpp
   thread_pool_test.cpp
   device_records_test.cpp
