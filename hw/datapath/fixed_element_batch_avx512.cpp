@@ -57,18 +57,6 @@ RHEOSIM_INLINE Wide multiply_unsigned(V a, V b) {
   return w;
 }
 
-// The unsigned product of a < 2^52 and b < 2^52: with IFMA two 52-bit multiply-adds, else
-// the four partial products.
-RHEOSIM_INLINE Wide multiply_small(V a, V b) {
-#if defined(__AVX512IFMA__)
-  const V zero = _mm512_setzero_si512();
-  const V lo52 = _mm512_madd52lo_epu64(zero, a, b), hi52 = _mm512_madd52hi_epu64(zero, a, b);
-  return {_mm512_srli_epi64(hi52, 12), _mm512_or_si512(lo52, _mm512_slli_epi64(hi52, 52))};
-#else
-  return multiply_unsigned(a, b);
-#endif
-}
-
 // The signed product: the unsigned one less 2^64 b where a < 0 and 2^64 a where b < 0.
 RHEOSIM_INLINE Wide multiply(V a, V b) {
   Wide w = multiply_unsigned(a, b);
@@ -76,22 +64,6 @@ RHEOSIM_INLINE Wide multiply(V a, V b) {
                                  _mm512_and_si512(_mm512_srai_epi64(b, 63), a));
   w.hi = _mm512_sub_epi64(w.hi, fix);
   return w;
-}
-
-// w + x (w - x) for a 64-bit x >= 0 in the lanes of `where`.
-RHEOSIM_INLINE Wide add_small(Wide w, V x, Mask where) {
-  Wide r;
-  r.lo = _mm512_mask_add_epi64(w.lo, where, w.lo, x);
-  const Mask carry = where & _mm512_cmplt_epu64_mask(r.lo, w.lo);
-  r.hi = _mm512_mask_add_epi64(w.hi, carry, w.hi, all(1));
-  return r;
-}
-RHEOSIM_INLINE Wide sub_small(Wide w, V x, Mask where) {
-  Wide r;
-  r.lo = _mm512_mask_sub_epi64(w.lo, where, w.lo, x);
-  const Mask borrow = where & _mm512_cmplt_epu64_mask(w.lo, x);
-  r.hi = _mm512_mask_sub_epi64(w.hi, borrow, w.hi, all(1));
-  return r;
 }
 
 // Lanes outside [min, max]; none for a 64-bit format, whose range is every int64.
@@ -188,82 +160,59 @@ V add3(V a, V b, V c, const FixedBatchAdder& k, Mask& marked) {
   return finish(abc, k, marked);
 }
 
-// FixedSquareRoot for radicands whose root a double places within a unit: the candidate
-// corrected once either way, then required to be floor(sqrt(m)) (0 <= m - r^2 <= 2 r).
+// FixedSquareRoot for radicands whose root a double places within a unit. The double root
+// of m = a 2^shift has a relative error below 2^-52 (a rounded to a double, then the rounded
+// root), so below 2^50 it is within 1/4 of sqrt(m): its integer part r is floor(sqrt(m)) or one
+// off either way, and |m - r^2| < 1.25 (2 sqrt(m) + 1) < 2^52. The remainder is then exact from
+// the low 64 bits of m and r^2 (one 64-bit multiply). A candidate one high (the double rounded
+// up to the next integer) is corrected; one low, which the rounding all but rules out (the
+// error stays within half a unit in the last place of the root), fails the check of
+// 0 <= m - r^2 <= 2 r, the definition of floor(sqrt(m)), and is marked.
 RHEOSIM_INLINE V square_root(V a, const FixedElementBatchPlan& p, Mask& marked) {
-  const V zero = _mm512_setzero_si512();
+  const V zero = _mm512_setzero_si512(), one = all(1);
   marked |= _mm512_cmple_epi64_mask(a, zero);  // 0 and below: the scalar kernel's own cases
   const __m512d approx =
       _mm512_sqrt_pd(_mm512_mul_pd(_mm512_cvtepi64_pd(a), _mm512_set1_pd(p.root_scale)));
   marked |= static_cast<Mask>(~_mm512_cmp_pd_mask(approx, _mm512_set1_pd(0x1p50), _CMP_LT_OQ));
   V r = _mm512_cvttpd_epi64(approx);
-  // m = a 2^shift (a > 0 in the lanes that count); a shift by 64 gives 0 in AVX-512.
-  const Wide m = {_mm512_srl_epi64(a, count(64 - p.root_shift)),
-                  _mm512_sll_epi64(a, count(p.root_shift))};
-  // r < 2^50 in every lane that is not marked: the small product is exact there.
-  const Wide square = multiply_small(r, r);
-  Wide rest;
-  rest.lo = _mm512_sub_epi64(m.lo, square.lo);
-  const Mask borrow = _mm512_cmplt_epu64_mask(m.lo, square.lo);
-  rest.hi = _mm512_mask_sub_epi64(_mm512_sub_epi64(m.hi, square.hi), borrow,
-                                  _mm512_sub_epi64(m.hi, square.hi), all(1));
-  // Below: (r - 1)^2 = r^2 - 2r + 1, so rest grows by 2r - 1.
-  const Mask below = negative(rest.hi);
-  rest = add_small(rest, _mm512_sub_epi64(_mm512_add_epi64(r, r), all(1)), below);
-  r = _mm512_mask_sub_epi64(r, below, r, all(1));
-  // Above: rest > 2r, (r + 1)^2 = r^2 + 2r + 1.
-  const V two_r = _mm512_add_epi64(r, r);
-  const Mask above = static_cast<Mask>(
-      _mm512_cmpgt_epi64_mask(rest.hi, zero) |
-      (_mm512_cmpeq_epi64_mask(rest.hi, zero) & _mm512_cmpgt_epu64_mask(rest.lo, two_r)));
-  rest = sub_small(rest, _mm512_add_epi64(two_r, all(1)), above);
-  r = _mm512_mask_add_epi64(r, above, r, all(1));
-  marked |= _mm512_cmpneq_epi64_mask(rest.hi, zero);
-  marked |= _mm512_cmpgt_epu64_mask(rest.lo, _mm512_add_epi64(r, r));
+  // m - r^2 modulo 2^64 (the shift is at most 63).
+  V rest = _mm512_sub_epi64(_mm512_sll_epi64(a, count(p.root_shift)), _mm512_mullo_epi64(r, r));
+  // Below: (r - 1)^2 = r^2 - 2r + 1, the rest grows by 2r - 1.
+  const Mask below = negative(rest);
+  rest = _mm512_mask_add_epi64(rest, below, rest, _mm512_sub_epi64(_mm512_add_epi64(r, r), one));
+  r = _mm512_mask_sub_epi64(r, below, r, one);
+  // 0 <= rest <= 2r in one unsigned comparison.
+  marked |= _mm512_cmpgt_epu64_mask(rest, _mm512_add_epi64(r, r));
   // Nearest: sqrt(m) >= r + 1/2 exactly when m > r^2 + r.
-  if (p.nearest) {
-    const Mask up = _mm512_cmpgt_epu64_mask(rest.lo, r);
-    r = _mm512_mask_add_epi64(r, up, r, all(1));
-  }
+  if (p.nearest) r = _mm512_mask_add_epi64(r, _mm512_cmpgt_epi64_mask(rest, r), r, one);
   marked |= _mm512_cmpgt_epi64_mask(r, all(p.root_max));
   return r;
 }
 
-// FixedReciprocal for quotients a double places within a unit: q = floor(2^k / b) once
-// corrected either way (0 <= 2^k - q b < b), then rounded.
+// FixedReciprocal for quotients a double places within a unit: q = floor(2^k / b) checked by
+// its remainder (0 <= 2^k - q b < b), then rounded. The double quotient's relative error is
+// below 2^-52 too, so below 2^50 it is within 1/4 of 2^k / b, q is one off at most and
+// |2^k - q b| < 1.25 b: below 2^63 for b < 2^62 (larger b are marked), so the remainder is
+// exact from the low 64 bits of 2^k and q b. As with the root, a quotient one high is
+// corrected and one low (not seen) is marked by the check.
 RHEOSIM_INLINE V reciprocal(V b, const FixedElementBatchPlan& p, Mask& marked) {
-  const V zero = _mm512_setzero_si512();
+  const V zero = _mm512_setzero_si512(), one = all(1);
   marked |= _mm512_cmple_epi64_mask(b, zero);
+  marked |= _mm512_test_epi64_mask(b, all(std::int64_t(1) << 62));  // b >= 2^62 where b > 0
   const __m512d estimate =
       _mm512_div_pd(_mm512_set1_pd(p.reciprocal_numerator), _mm512_cvtepi64_pd(b));
   marked |= static_cast<Mask>(~(_mm512_cmp_pd_mask(estimate, _mm512_set1_pd(1.0), _CMP_GE_OQ) &
                                 _mm512_cmp_pd_mask(estimate, _mm512_set1_pd(0x1p50), _CMP_LT_OQ)));
   V q = _mm512_cvttpd_epi64(estimate);
-  // q < 2^50 in every lane that is not marked; b (l) below 2^52 in all lanes, as it mostly is,
-  // allows the small product.
-  const bool small = _mm512_test_epi64_mask(b, all(-(std::int64_t(1) << 52))) == 0;
-  const Wide product = small ? multiply_small(q, b) : multiply_unsigned(q, b);
-  Wide rest;
-  const V n_lo = all(p.reciprocal_numerator_lo), n_hi = all(p.reciprocal_numerator_hi);
-  rest.lo = _mm512_sub_epi64(n_lo, product.lo);
-  const Mask borrow = _mm512_cmplt_epu64_mask(n_lo, product.lo);
-  rest.hi = _mm512_mask_sub_epi64(_mm512_sub_epi64(n_hi, product.hi), borrow,
-                                  _mm512_sub_epi64(n_hi, product.hi), all(1));
-  const Mask below = negative(rest.hi);
-  rest = add_small(rest, b, below);
-  q = _mm512_mask_sub_epi64(q, below, q, all(1));
-  const Mask above = static_cast<Mask>(
-      _mm512_cmpgt_epi64_mask(rest.hi, zero) |
-      (_mm512_cmpeq_epi64_mask(rest.hi, zero) & _mm512_cmpge_epu64_mask(rest.lo, b)));
-  rest = sub_small(rest, b, above);
-  q = _mm512_mask_add_epi64(q, above, q, all(1));
-  marked |= _mm512_cmpneq_epi64_mask(rest.hi, zero);
-  marked |= _mm512_cmpge_epu64_mask(rest.lo, b);
-  // Nearest, ties toward +infinity: 2 rest >= b (rest < b < 2^63: no overflow).
-  if (p.nearest) {
-    const Mask up = _mm512_cmpge_epu64_mask(_mm512_add_epi64(rest.lo, rest.lo), b);
-    q = _mm512_mask_add_epi64(q, up, q, all(1));
-  }
+  V rest = _mm512_sub_epi64(all(p.reciprocal_numerator_lo), _mm512_mullo_epi64(q, b));
+  const Mask below = negative(rest);
+  rest = _mm512_mask_add_epi64(rest, below, rest, b);
+  q = _mm512_mask_sub_epi64(q, below, q, one);
+  // 0 <= rest < b in one unsigned comparison.
+  marked |= _mm512_cmpge_epu64_mask(rest, b);
+  // Nearest, ties toward +infinity: 2 rest >= b (rest < b < 2^62: no overflow).
+  if (p.nearest)
+    q = _mm512_mask_add_epi64(q, _mm512_cmpge_epi64_mask(_mm512_add_epi64(rest, rest), b), q, one);
   marked |= _mm512_cmpgt_epi64_mask(q, all(p.reciprocal_max));
   return q;
 }

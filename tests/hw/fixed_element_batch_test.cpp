@@ -262,6 +262,15 @@ TEST(FixedElementBatch, SquareRootAndReciprocalEqualTheGeneralOperationsAtTheirB
         const FixedWide t = 1 + static_cast<FixedWide>(rng() % (std::uint64_t{1} << (49 - half)));
         push((t * t) << (2 * half - shift));
         push(static_cast<Raw>(rng() >> (1 + rng() % 63)));
+        // Radicands beyond 2^53 just above a square f^2 2^-shift: rounded down to a double,
+        // they give a double root below f, a candidate one low.
+        const int above = (53 + shift + 1) / 2;
+        if (above < 50) {
+          const FixedWide f =
+              (FixedWide(1) << above) +
+              static_cast<FixedWide>(rng() % (std::uint64_t{1} << 49));  // below 2^50
+          push((f * f + (FixedWide(1) << shift) - 1) >> shift);
+        }
         const auto b = static_cast<Raw>(rng() >> (1 + rng() % 63));
         if (b > 0 && b <= I.max_raw()) {
           divisors.push_back(b);
@@ -270,6 +279,19 @@ TEST(FixedElementBatch, SquareRootAndReciprocalEqualTheGeneralOperationsAtTheirB
       }
       for (int k = 0; k < 63 && k < I.width() - 1; ++k)
         divisors.push_back(Raw{1} << k);  // exact quotients
+      // Divisors near 2^63 just below 2^k / f, whose double (rounded up) puts the double
+      // quotient below f: the remainder of a quotient one or two low, more than 2^63, must not
+      // wrap into a passing one.
+      const int k = 2 * I.fraction_bits;
+      if (k - 63 >= 2) {
+        const FixedWide low = FixedWide(1) << (k - 63);
+        for (int n = 0; n < 1000; ++n) {
+          const FixedWide f =
+              low + 1 + static_cast<FixedWide>(rng() % static_cast<std::uint64_t>(low / 4));
+          const FixedWide b = (FixedWide(1) << k) / f;
+          if (b <= I.max_raw()) divisors.push_back(static_cast<Raw>(b));
+        }
+      }
       auto check = [&](const std::vector<Raw>& operands, bool root, bool ifma) {
         int finished = 0;
         for (std::size_t g = 0; g + 8 <= operands.size(); g += 8) {
