@@ -90,26 +90,33 @@ RHEOSIM_INLINE V round_product(Wide p, const FixedBatchMultiplier& k, Mask& mark
 RHEOSIM_INLINE V mul(V a, V b, const FixedBatchMultiplier& k, Mask& marked) {
 #if defined(__AVX512IFMA__)
   // Operands below 2^52 in magnitude (all lanes, else the general product): the magnitude's
-  // 104-bit product from two 52-bit multiply-adds. Truncating |p| + half gives the floor of
-  // p + half for p >= 0; for p < 0, -(|p| + 2^s - 1 - half) >> s is that floor.
+  // product |p| = h 2^52 + l (h, l < 2^52) from two 52-bit multiply-adds. Truncating |p| + half
+  // gives the floor of p + half for p >= 0; for p < 0, -(|p| + 2^s - 1 - half) >> s is that
+  // floor. The bias (below 2^s) is added to l by the multiply-add itself, and the shift is
+  // taken in the radix 2^52: for s <= 52, (h 2^52 + l) >> s = h 2^(52 - s) + (l >> s); for
+  // s > 52, (h + (l >> 52)) >> (s - 52).
   const V ma = _mm512_abs_epi64(a), mb = _mm512_abs_epi64(b);
   if (_mm512_test_epi64_mask(_mm512_or_si512(ma, mb), all(-(std::int64_t(1) << 52))) == 0) {
-    const V zero = _mm512_setzero_si512();
-    const V lo52 = _mm512_madd52lo_epu64(zero, ma, mb);
-    const V hi52 = _mm512_madd52hi_epu64(zero, ma, mb);
     const Mask minus = negative(_mm512_xor_si512(a, b));  // a zero product: either way 0
-    const V lo = _mm512_or_si512(lo52, _mm512_slli_epi64(hi52, 52));
-    const V biased =
-        _mm512_add_epi64(lo, _mm512_mask_blend_epi64(minus, all(k.half), all(k.half_negative)));
-    const Mask carry = _mm512_cmplt_epu64_mask(biased, lo);
-    const V hi = _mm512_mask_add_epi64(_mm512_srli_epi64(hi52, 12), carry,
-                                       _mm512_srli_epi64(hi52, 12), all(1));
-    const V q = _mm512_or_si512(_mm512_srl_epi64(biased, count(k.shift)),
-                                _mm512_sll_epi64(hi, count(64 - k.shift)));
-    marked |= _mm512_test_epi64_mask(_mm512_srl_epi64(hi, count(k.shift)), all(-1));
+    const V bias = _mm512_mask_blend_epi64(minus, all(k.half), all(k.half_negative));
+    const V lo = _mm512_madd52lo_epu64(bias, ma, mb);
+    const V hi = _mm512_madd52hi_epu64(_mm512_setzero_si512(), ma, mb);
+    V q;
+    if (k.shift <= 52) {
+      // h > 2^(s + 11) puts the result above 2^63, beyond either bound; otherwise h 2^(52 - s)
+      // <= 2^63 and l >> s <= 2^(52 - s): the sum does not wrap. As h <= 2^52 - 2 (the largest
+      // product is (2^52 - 1)^2), from s = 40 on the sum stays below 2^64 and the comparison
+      // with the bound below is all the test there is to make.
+      if (k.shift < 40)
+        marked |= _mm512_cmpgt_epu64_mask(hi, all(std::int64_t(1) << (k.shift + 11)));
+      q = _mm512_add_epi64(_mm512_sll_epi64(hi, count(52 - k.shift)),
+                           _mm512_srl_epi64(lo, count(k.shift)));
+    } else {
+      q = _mm512_srl_epi64(_mm512_add_epi64(hi, _mm512_srli_epi64(lo, 52)), count(k.shift - 52));
+    }
     marked |= _mm512_cmpgt_epu64_mask(
         q, _mm512_mask_blend_epi64(minus, all(k.max), all(k.magnitude_of_min)));
-    return _mm512_mask_sub_epi64(q, minus, zero, q);
+    return _mm512_mask_sub_epi64(q, minus, _mm512_setzero_si512(), q);
   }
 #endif
   return round_product(multiply(a, b), k, marked);

@@ -333,9 +333,17 @@ TEST(FixedElementBatch, ProductsEqualTheGeneralOperationAtEveryShift) {
   if (fixed_element_batch_ifma_available())
     multipliers.push_back({"avx512 ifma", fixed_batch_multiply_avx512_ifma});
   std::mt19937_64 rng(7);
-  auto operand = [&](const FixedFormat& f) {
-    const int bits = 1 + static_cast<int>(rng() % static_cast<std::uint64_t>(f.width()));
+  // Operands of up to `most` bits (52: every lane within IFMA's multiply-adds, now and then at
+  // their largest, where the 104-bit products reach the top of the shifted result).
+  auto operand = [&](const FixedFormat& f, int most) {
+    const int width = std::min(f.width(), most);
+    const int bits = 1 + static_cast<int>(rng() % static_cast<std::uint64_t>(width));
     Raw r = static_cast<Raw>(rng() >> (64 - bits));
+    if (most == 52 && rng() % 2 == 0) {
+      // In [2^51, 2^52), half of them near the top: products of 102 to 104 bits.
+      const int below = rng() % 2 ? 10 : 51;
+      r = (Raw{1} << 52) - 1 - static_cast<Raw>(rng() % (std::uint64_t{1} << below));
+    }
     if (rng() & 1) r = -r;
     return std::clamp(r, f.min_raw(), f.max_raw());
   };
@@ -355,19 +363,31 @@ TEST(FixedElementBatch, ProductsEqualTheGeneralOperationAtEveryShift) {
             rng() % static_cast<std::uint64_t>(a_format.fraction_bits + b_format.fraction_bits));
         to.integer_bits = 2 + static_cast<int>(rng() % (63 - std::min(to.fraction_bits, 61)));
         if (to.width() > 64) to.integer_bits = 64 - to.fraction_bits;
+        if (trial % 4 == 3) {
+          // Every shift in turn with 64-bit operand formats and an integer destination: with
+          // 52-bit operands the largest products reach 2^63 and beyond after any shift.
+          const int shift = 1 + (trial / 4) % 63;
+          a_format.fraction_bits = shift / 2;
+          a_format.integer_bits = 64 - a_format.fraction_bits;
+          b_format.fraction_bits = shift - shift / 2;
+          b_format.integer_bits = 64 - b_format.fraction_bits;
+          to.fraction_bits = 0;
+          to.integer_bits = rng() % 2 ? 64 : 2 + static_cast<int>(rng() % 63);
+        }
         bool usable = true;
         const FixedBatchMultiplier k =
             make_fixed_batch_multiplier(a_format, b_format, to, rounding, usable);
         if (!usable) continue;
         Raw a[8], b[8], out[8];
+        const int most = trial % 2 ? 52 : 64;
         for (int e = 0; e < 8; ++e) {
-          a[e] = operand(a_format);
-          b[e] = operand(b_format);
+          a[e] = operand(a_format, most);
+          b[e] = operand(b_format, most);
           // Now and then -2^i 2^j landing on the destination's most negative value, or one
           // unit beyond: its magnitude is one more than the largest positive value's.
           const int eb = static_cast<int>(rng() % static_cast<std::uint64_t>(b_format.width() - 1));
           const int ea = to.width() - 1 + k.shift - eb + static_cast<int>(rng() % 2);
-          if (e % 2 == 0 && ea >= 0 && ea <= a_format.width() - 1) {
+          if (e % 2 == 0 && ea >= 0 && ea <= a_format.width() - 1 && ea < most && eb < most) {
             a[e] = static_cast<Raw>(0 - (std::uint64_t{1} << ea));
             b[e] = Raw{1} << eb;
           }
