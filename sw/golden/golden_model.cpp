@@ -180,8 +180,11 @@ namespace {
 
 // Fewer points are updated on the calling thread: their semi-implicit Euler update takes less
 // time than handing it to the other threads and waiting for them (the force engine already
-// forms the damper lengths in its own parallel sections).
-constexpr std::size_t kMinParallelPoints = 16384;
+// forms the damper lengths in its own parallel sections). Not many more: while the caller
+// updates points alone, the engine's threads stop spinning and block, and waking them for the
+// next pass costs more than the update (a 20^3 run on 2 threads went from 178 to 280 M element
+// evaluations/s when its 8000 points were split).
+constexpr std::size_t kMinParallelPoints = 4096;
 
 }  // namespace
 
