@@ -301,7 +301,8 @@ class FixedDatapath final : public Datapath {
             if (!s.ok()) return s;
           }
           return {};
-        });
+        },
+        elements_.size() >= kParallelElements);
     if (!circuits.ok()) return circuits;
     const bool bounded = fast_sums_ && all_sums_fit();
     return in_chunks(points_, [&](std::size_t i, ChunkResult& chunk) {
@@ -761,6 +762,10 @@ class FixedDatapath final : public Datapath {
   // The passes' threads (none for one thread) and what each chunk of a pass found. Below
   // kParallelUnits units a pass ends before the threads would wake.
   static constexpr std::size_t kParallelUnits = 2048;
+  // The batched element circuits are fast enough that a smaller table's pass is over before
+  // the second thread has paid for waking and for moving its outputs to the first core: on
+  // the default scenario (8.6k elements) two threads took 0.99 s where one took 0.92.
+  static constexpr std::size_t kParallelElements = 16384;
   std::unique_ptr<ThreadPool> pool_;
   std::vector<ChunkResult> chunk_results_;
   PointIncidence incidence_;

@@ -544,8 +544,9 @@ TEST(FixedDatapath, TheFirstOverflowStopsThePassAsInTheReference) {
 }
 
 TEST(FixedDatapath, BalancedSpatialTreeAndThreadsEqualTheGeneralOperations) {
-  // 12^3 points: about 8000 elements, enough for the passes to run on the threads.
-  const Tables t = random_object(12, 5, 0.05);
+  // 16^3 points: about 19000 elements, enough for every pass to run on the threads (the
+  // element circuits' from 16384 elements).
+  const Tables t = random_object(16, 5, 0.05);
   AcceleratorConfig config = fixed_config(kExactFormats);
   config.fabric = Fabric::spatial;
   config.adder_tree = AdderTree::balanced;

@@ -127,11 +127,11 @@ TEST(FixedPoint, SaturationIsCountedPerSignalAndTheRunGoesOn) {
 }
 
 TEST(FixedPoint, ThreadsChangeNoBitAndNoCount) {
-  // Large enough (4312 elements) for the passes to be split over threads; saturating forces
-  // make the counts part of the comparison.
+  // Large enough (13^3 points, over 16384 elements) for every pass to be split over threads;
+  // saturating forces make the counts part of the comparison.
   nlohmann::json doc = late_press();
   doc["object"]["lattice"]["nx"] = doc["object"]["lattice"]["ny"] = doc["object"]["lattice"]["nz"] =
-      8;
+      13;
   doc["time"]["duration_s"] = 0.006;
   std::vector<std::string> sets = kNarrowForce;
   sets.push_back("check.every_steps=0");
