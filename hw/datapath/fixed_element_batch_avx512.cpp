@@ -224,9 +224,42 @@ RHEOSIM_INLINE V reciprocal(V b, const FixedElementBatchPlan& p, Mask& marked) {
   return q;
 }
 
-RHEOSIM_INLINE V gather(const std::int64_t* base, __m256i index) {
-  return _mm512_mask_i32gather_epi64(_mm512_setzero_si512(), static_cast<Mask>(0xff), index, base,
-                                     8);
+// Components 0, 1 and 2 of the eight points at base + at[0 .. 7] (each 3 * a point index),
+// one vector per component: eight loads of three values and a transpose, which take less
+// time here than three gathers.
+RHEOSIM_INLINE void load_points(const std::int64_t* base, const std::int32_t* at, V out[3]) {
+  // Lanes 0-2 of a row; the masked load reads nothing past the point.
+  auto row = [&](int e) {
+    return _mm512_castsi512_si256(_mm512_maskz_loadu_epi64(static_cast<Mask>(0x7), base + at[e]));
+  };
+  auto rows = [&](int e) {
+    return _mm512_inserti64x4(_mm512_castsi256_si512(row(e)), row(e + 4), 1);
+  };
+  // (x y z -) of points e and e + 4 in the two halves.
+  const V r0 = rows(0), r1 = rows(1), r2 = rows(2), r3 = rows(3);
+  const V xz01 = _mm512_unpacklo_epi64(r0, r1), y01 = _mm512_unpackhi_epi64(r0, r1);
+  const V xz23 = _mm512_unpacklo_epi64(r2, r3), y23 = _mm512_unpackhi_epi64(r2, r3);
+  const V first = _mm512_setr_epi64(0, 1, 8, 9, 4, 5, 12, 13);
+  const V second = _mm512_setr_epi64(2, 3, 10, 11, 6, 7, 14, 15);
+  out[0] = _mm512_permutex2var_epi64(xz01, first, xz23);
+  out[1] = _mm512_permutex2var_epi64(y01, first, y23);
+  out[2] = _mm512_permutex2var_epi64(xz01, second, xz23);
+}
+
+// The inverse: (x0 y0 z0 x1 y1 z1 ... z7) from the x, y and z vectors, in three stores. Output
+// vector k holds entries 8 k .. 8 k + 7, entry i being component i % 3 of point i / 3; each is
+// x and y merged first, then z.
+RHEOSIM_INLINE void store_interleaved(const V in[3], std::int64_t* out) {
+  const V xy[3] = {_mm512_setr_epi64(0, 8, 0, 1, 9, 0, 2, 10),
+                   _mm512_setr_epi64(0, 3, 11, 0, 4, 12, 0, 5),
+                   _mm512_setr_epi64(13, 0, 6, 14, 0, 7, 15, 0)};
+  const V with_z[3] = {_mm512_setr_epi64(0, 1, 8, 3, 4, 9, 6, 7),
+                       _mm512_setr_epi64(10, 1, 2, 11, 4, 5, 12, 7),
+                       _mm512_setr_epi64(0, 13, 2, 3, 14, 5, 6, 15)};
+  for (int k = 0; k < 3; ++k)
+    _mm512_storeu_si512(out + 8 * k,
+                        _mm512_permutex2var_epi64(_mm512_permutex2var_epi64(in[0], xy[k], in[1]),
+                                                  with_z[k], in[2]));
 }
 
 #if defined(__AVX512IFMA__)
@@ -252,13 +285,12 @@ RHEOSIM_INLINE unsigned element_groups(const FixedElementBatchPlan& p,
   V d[G][3], dv[G][3], l[G], inv_l[G], damper[G], voigt_length[G], damper_rate[G], term[G][3];
   for (int g = 0; g < G; ++g) {
     const std::size_t e = k + 8 * static_cast<std::size_t>(g);
-    const __m256i start = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(t.start3 + e));
-    const __m256i end = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(t.end3 + e));
+    V xs[3], xe[3], vs[3], ve[3];
+    load_points(t.x, t.start3 + e, xs), load_points(t.x, t.end3 + e, xe);
+    load_points(t.v, t.start3 + e, vs), load_points(t.v, t.end3 + e, ve);
     for (int c = 0; c < 3; ++c) {
-      const __m256i offset = _mm256_set1_epi32(c);
-      const __m256i i = _mm256_add_epi32(start, offset), j = _mm256_add_epi32(end, offset);
-      d[g][c] = sub(gather(t.x, j), gather(t.x, i), p.position_difference, marked[g]);
-      dv[g][c] = sub(gather(t.v, j), gather(t.v, i), p.velocity_difference, marked[g]);
+      d[g][c] = sub(xe[c], xs[c], p.position_difference, marked[g]);
+      dv[g][c] = sub(ve[c], vs[c], p.velocity_difference, marked[g]);
     }
   }
   const FixedBatchMultiplier& product = p.intermediate_product;
@@ -302,12 +334,7 @@ RHEOSIM_INLINE unsigned element_groups(const FixedElementBatchPlan& p,
     m |= _mm512_cmplt_epi64_mask(l[g], all(p.min_length));
     m |= _mm512_cmple_epi64_mask(damper[g], zero);
     m |= _mm512_cmple_epi64_mask(voigt_length[g], zero);
-    alignas(64) std::int64_t lanes[3][8];
-    for (int c = 0; c < 3; ++c)
-      _mm512_store_si512(lanes[c], term[g][c]);
-    for (int e = 0; e < 8; ++e)
-      for (int c = 0; c < 3; ++c)
-        terms[24 * g + 3 * e + c] = lanes[c][e];
+    store_interleaved(term[g], terms + 24 * g);
     _mm512_storeu_si512(rate + 8 * g, damper_rate[g]);
     all_marked |= static_cast<unsigned>(m) << (8 * g);
   }
