@@ -329,6 +329,25 @@ xmlNode* first_child(xmlNode* node, const char* name) {
   return nullptr;
 }
 
+// A device's local memories holding the golden model's state, points as flat reals; D and
+// Ddot sized for the caller to fill in its own order.
+struct DeviceArrays {
+  std::vector<double> x, v, force, damper, rate;
+};
+DeviceArrays device_arrays(const GoldenModel& golden) {
+  DeviceArrays a;
+  const MotionState& state = golden.state();
+  for (std::size_t i = 0; i < state.x.size(); ++i)
+    for (int c = 0; c < 3; ++c) {
+      a.x.push_back(state.x[i][c]);
+      a.v.push_back(state.v[i][c]);
+      a.force.push_back(golden.rates().force[i][c]);
+    }
+  a.damper.assign(state.damper_length.size(), 0.0);
+  a.rate.assign(state.damper_length.size(), 0.0);
+  return a;
+}
+
 // The device's damper lengths arrive in its table order, not the scenario's: each is compared
 // with the golden model's same element. One ulp in one element's D fails a bit-exact check
 // naming that element; an offset is the reported largest D error, exactly.
@@ -355,13 +374,8 @@ TEST(Tolerance, DamperLengthsAreComparedElementByElementInTheDevicesOrder) {
     for (std::int64_t step = 1; step <= 3; ++step) {
       golden.step();
       const MotionState& state = golden.state();
-      std::vector<double> x, v, force, damper(elements), rate(elements, 0.0);
-      for (std::size_t i = 0; i < state.x.size(); ++i)
-        for (int c = 0; c < 3; ++c) {
-          x.push_back(state.x[i][c]);
-          v.push_back(state.v[i][c]);
-          force.push_back(golden.rates().force[i][c]);
-        }
+      DeviceArrays a = device_arrays(golden);
+      std::vector<double>&x = a.x, &v = a.v, &force = a.force, &damper = a.damper, &rate = a.rate;
       for (std::size_t p = 0; p < elements; ++p)
         damper[p] = state.damper_length[order[p]];
       if (step == 2) {
@@ -407,17 +421,16 @@ TEST(Tolerance, TheCheckerFollowsADatapathThatReordersItsDamperLengths) {
       held[j] =
           static_cast<std::uint32_t>((j * stride + static_cast<std::size_t>(step / 3)) % elements);
     const MotionState& state = golden.state();
-    std::vector<double> x, v, force, damper(elements), rate(elements, 0.0);
-    for (std::size_t i = 0; i < state.x.size(); ++i)
-      for (int c = 0; c < 3; ++c) {
-        x.push_back(state.x[i][c]);
-        v.push_back(state.v[i][c]);
-        force.push_back(golden.rates().force[i][c]);
-      }
+    DeviceArrays a = device_arrays(golden);
     for (std::size_t j = 0; j < elements; ++j)
-      damper[j] = state.damper_length[order[held[j]]];
-    hw::DatapathView view{
-        &x, &v, &damper, &force, &rate, &held, static_cast<std::uint64_t>(step <= 2 ? 1 : 2)};
+      a.damper[j] = state.damper_length[order[held[j]]];
+    hw::DatapathView view{&a.x,
+                          &a.v,
+                          &a.damper,
+                          &a.force,
+                          &a.rate,
+                          &held,
+                          static_cast<std::uint64_t>(step <= 2 ? 1 : 2)};
     checker.after_device_step(step, view, order);
     EXPECT_TRUE(checker.summary().bit_exact) << "step " << step;
     EXPECT_EQ(checker.summary().max_abs_damper_length_error_m, 0.0) << "step " << step;
