@@ -226,6 +226,7 @@ void ForceEngine::element_pass(std::size_t begin, std::size_t end, const double*
 void ForceEngine::gather_groups(const std::uint32_t* groups, std::size_t count,
                                 double* force) const {
   const Tables& t = *tables_;
+  if (simd_) return gather_groups_avx2(t, groups, count, force);
   constexpr std::size_t G = Tables::kGroup;
   // Exactly the serial scatter's operations on each point, +0 then -f e where it starts an
   // element and +f e where it ends one (f + (-t) is f - t: the sign bit is flipped for a

@@ -142,4 +142,35 @@ void element_pass_avx2(const ForceEngine::Tables& t, std::size_t begin, std::siz
   }
 }
 
+void gather_groups_avx2(const ForceEngine::Tables& t, const std::uint32_t* groups,
+                        std::size_t count, double* force) {
+  constexpr std::size_t G = ForceEngine::Tables::kGroup;
+  static_assert(G == 4, "four accumulators below");
+  // An entry's bit 0 is set where the point is the element's end (+f e); a start takes -f e,
+  // the term with its sign bit flipped: f + (-t) is f - t, bit for bit.
+  const __m256d flip[2] = {_mm256_set1_pd(-0.0), _mm256_setzero_pd()};
+  const __m256i first3 = _mm256_setr_epi64x(-1, -1, -1, 0);
+  const double* term = t.term.data();
+  auto signed_term = [&](std::uint32_t entry) {
+    return _mm256_xor_pd(_mm256_loadu_pd(term + 4 * static_cast<std::size_t>(entry >> 1)),
+                         flip[entry & 1u]);
+  };
+  for (std::size_t n = 0; n < count; ++n) {
+    const std::uint32_t g = groups[n];
+    // Each point's sum from +0 (the records' fourth real is a zero pad and stays one).
+    __m256d sum[G] = {_mm256_setzero_pd(), _mm256_setzero_pd(), _mm256_setzero_pd(),
+                      _mm256_setzero_pd()};
+    const std::uint32_t* entry = t.group_entry.data() + t.group_start[g];
+    const std::uint32_t* last = t.group_entry.data() + t.group_start[g + 1];
+    for (; entry != last; entry += G)
+      for (std::size_t l = 0; l < G; ++l)
+        sum[l] = _mm256_add_pd(sum[l], signed_term(entry[l]));
+    for (std::size_t l = 0; l < G; ++l) {
+      const std::size_t i = g * G + l;
+      if (i >= t.points) break;
+      _mm256_maskstore_pd(force + 3 * static_cast<std::size_t>(t.point_order[i]), first3, sum[l]);
+    }
+  }
+}
+
 }  // namespace rheosim

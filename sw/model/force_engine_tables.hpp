@@ -60,4 +60,9 @@ void element_pass_avx2(const ForceEngine::Tables& t, std::size_t begin, std::siz
                        const double* damper_length, double* damper_rate, PassExtremes& seen,
                        double& next_sum);
 
+// The gather of groups[0 .. count) with a point's (x, y, z) sum in one AVX2 register: the same
+// adds in the same order as ForceEngine::gather_groups, one instruction for three.
+void gather_groups_avx2(const ForceEngine::Tables& t, const std::uint32_t* groups,
+                        std::size_t count, double* force);
+
 }  // namespace rheosim
