@@ -5,6 +5,10 @@
 #include <cmath>
 #include <cstring>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 #include "sw/model/element_kernel.hpp"
 #include "sw/util/format.hpp"
 
@@ -101,6 +105,29 @@ void in_lanes(std::size_t count, Visit&& visit) {
     visit(j, 0);
 }
 
+// The largest |p[j]| (0 for none; a NaN is passed over), as Largest gives it. Every step
+// reads all forces for it, so it takes two lanes at a time: max(x, m) returns m where x is
+// a NaN, as std::max(m, x) does, and the largest of values does not depend on their order.
+double largest_magnitude(const double* p, std::size_t count) {
+  std::size_t j = 0;
+  double largest = 0.0;
+#if defined(__SSE2__)
+  const __m128d magnitude = _mm_castsi128_pd(_mm_set1_epi64x(0x7fffffffffffffff));
+  __m128d m[4] = {_mm_setzero_pd(), _mm_setzero_pd(), _mm_setzero_pd(), _mm_setzero_pd()};
+  for (; j + 8 <= count; j += 8)
+    for (int k = 0; k < 4; ++k)
+      m[k] = _mm_max_pd(_mm_and_pd(_mm_loadu_pd(p + j + 2 * k), magnitude), m[k]);
+  alignas(16) double lanes[8];
+  for (int k = 0; k < 4; ++k)
+    _mm_store_pd(lanes + 2 * k, m[k]);
+  for (const double lane : lanes)
+    largest = std::max(largest, lane);
+#endif
+  for (; j < count; ++j)
+    largest = std::max(largest, std::abs(p[j]));
+  return largest;
+}
+
 }  // namespace
 
 const std::uint32_t* LockstepChecker::golden_positions(const std::uint32_t* order,
@@ -143,9 +170,7 @@ void LockstepChecker::compare(const double* x, const double* v, const double* fo
   const std::size_t elements = own.damper_length.size();
   ++summary_.checks;
   // This step's golden forces count in the scale their errors are judged by.
-  Largest golden_force;
-  in_lanes(n3, [&](std::size_t j, int lane) { golden_force.note(lane, std::abs(gf[j])); });
-  force_scale_N_ = std::max(force_scale_N_, golden_force.value());
+  force_scale_N_ = std::max(force_scale_N_, largest_magnitude(gf, n3));
   // One pass over the points and one over the elements, every check a step: the largest
   // errors, whether any bits differ, and whether any value is beyond the limits (which
   // check_limits() then names).
@@ -185,14 +210,17 @@ void LockstepChecker::compare(const double* x, const double* v, const double* fo
   std::uint64_t damper_bits = 0;
   Largest dd_max;
   const std::uint32_t* at = golden_positions(order, damper_order, layout, elements);
-  in_lanes(elements, [&](std::size_t j, int lane) {
-    const double device = damper_length[j], golden = gd[at ? at[j] : j];
-    std::uint64_t a, b;
-    std::memcpy(&a, &device, sizeof a);
-    std::memcpy(&b, &golden, sizeof b);
-    damper_bits |= a ^ b;
-    dd_max.note(lane, std::abs(device - golden));
-  });
+  // Where both hold D in one order, equal bits (the usual case in the golden order) need no
+  // look at each value: no bit differs and every difference is 0.
+  if (at || std::memcmp(damper_length, gd, elements * sizeof(double)) != 0)
+    in_lanes(elements, [&](std::size_t j, int lane) {
+      const double device = damper_length[j], golden = gd[at ? at[j] : j];
+      std::uint64_t a, b;
+      std::memcpy(&a, &device, sizeof a);
+      std::memcpy(&b, &golden, sizeof b);
+      damper_bits |= a ^ b;
+      dd_max.note(lane, std::abs(device - golden));
+    });
   damper_error = dd_max.value();
   const bool same = points_same && damper_bits == 0;
   if (!same && summary_.bit_exact) {

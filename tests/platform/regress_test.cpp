@@ -397,6 +397,67 @@ TEST(Tolerance, DamperLengthsAreComparedElementByElementInTheDevicesOrder) {
   }
 }
 
+// The force scale is the largest force magnitude, whatever its sign: three points on a line,
+// the middle one moving toward the third, stretch the first element and squeeze the second,
+// and the middle point's force, -(f_a + f_b) along x, is the largest in magnitude.
+TEST(Tolerance, TheForceScaleIsTheLargestMagnitudeOfEitherSign) {
+  // Along x with point 1 in the middle, and along z with point 2 there: its force is then the
+  // ninth value, past the checker's blocks of eight.
+  for (const int middle : {1, 2}) {
+    const int axis = middle == 1 ? 0 : 2;
+    const int outer[2] = {0, 3 - middle};
+    nlohmann::json nodes = nlohmann::json::array();
+    for (int id = 0; id < 3; ++id) {
+      const int place = id == middle ? 1 : id == outer[0] ? 0 : 2;
+      nlohmann::json x = {0, 0, 0}, v = {0, 0, 0};
+      x[axis] = 0.1 * place;
+      if (id == middle) v[axis] = 1.0;
+      nodes.push_back({{"x", x}, {"v", v}, {"mass", 1.0}});
+    }
+    nlohmann::json a = {{"k1", 100.0}, {"c1", 1.0}, {"c2", 10.0}, {"damper_share", 0.5}}, b = a;
+    a["nodes"] = {outer[0], middle}, b["nodes"] = {middle, outer[1]};
+    const nlohmann::json doc = {{"object", {{"nodes", nodes}, {"elements", {a, b}}}},
+                                {"time", {{"dt_s", 1e-5}, {"duration_s", 1e-3}}}};
+    const Scenario scenario = scenario_from_json(doc);
+    platform::LockstepChecker checker(scenario, 1, 1, platform::NumericsLimits{});
+    GoldenModel golden(scenario);
+    golden.step();
+    double largest = 0.0, largest_positive = 0.0;
+    for (const Vec3& f : golden.rates().force)
+      for (int c = 0; c < 3; ++c)
+        largest = std::max(largest, std::abs(f[c])),
+        largest_positive = std::max(largest_positive, f[c]);
+    ASSERT_GT(largest, 1.5 * largest_positive) << "the largest force must be a negative one";
+    ASSERT_EQ(std::abs(golden.rates().force[static_cast<std::size_t>(middle)][axis]), largest);
+    MotionState state = golden.state();
+    state.x[0].x() += 1e-15;  // a difference, so that the summary takes this check's scale
+    checker.after_host_step(1, state, golden.rates());
+    EXPECT_EQ(checker.summary().force_scale_N, largest) << "middle point " << middle;
+  }
+}
+
+// A device whose table is in the golden model's own visit order (as the float64 datapath's
+// engine makes it): the checker compares D without a map, and still sees one ulp.
+TEST(Tolerance, ADamperDifferenceIsSeenWhereBothHoldOneOrder) {
+  const nlohmann::json doc = small_scenario();
+  const ConfigObject root(doc, "");
+  const Scenario scenario = read_scenario(root);
+  platform::LockstepChecker checker(scenario, 1, 1, platform::NumericsLimits{});
+  GoldenModel golden(scenario);
+  const std::vector<std::uint32_t>& order = golden.engine_order().visit;  // position -> element
+  for (std::int64_t step = 1; step <= 2; ++step) {
+    golden.step();
+    DeviceArrays a = device_arrays(golden);
+    for (std::size_t p = 0; p < order.size(); ++p)
+      a.damper[p] = golden.damper_lengths()[order[p]];
+    if (step == 2) a.damper[3] = std::nextafter(a.damper[3], 1.0);
+    checker.after_device_step(step, hw::DatapathView{&a.x, &a.v, &a.damper, &a.force, &a.rate},
+                              order);
+    EXPECT_EQ(checker.summary().bit_exact, step < 2) << "step " << step;
+  }
+  EXPECT_GT(checker.summary().max_abs_damper_length_error_m, 0.0);
+}
+
 // A datapath may hold D in an order of its own (its engine's visit order) and change it when
 // its tables are loaded again; the checker maps each D to the golden model's anew whenever
 // the view's layout changes, even in the same vector.
