@@ -37,7 +37,7 @@ nlohmann::json NumericsSummary::to_json() const {
 
 LockstepChecker::LockstepChecker(const Scenario& scenario, std::int64_t every_steps,
                                  unsigned threads, const NumericsLimits& limits)
-    : golden_(scenario, {threads}), scenario_(scenario), every_(every_steps) {
+    : golden_(scenario, {threads}), every_(every_steps) {
   summary_.limits = limits;
 }
 
@@ -56,16 +56,16 @@ bool LockstepChecker::advance(std::int64_t steps_done) {
 }
 
 double LockstepChecker::element_force_magnitude_sum_N() {
-  if (elements_.elements.empty()) elements_ = make_element_table(scenario_.object);
+  const ElementTable& table = golden_.element_table();  // the scenario's order, as x, v and D
   const double* x = golden_.positions().front().data();
   const double* v = golden_.velocities().front().data();
   const std::vector<double>& d = golden_.damper_lengths();
   magnitude_sums_.assign(3 * golden_.positions().size(), 0.0);
-  for (std::size_t k = 0; k < elements_.elements.size(); ++k) {
-    const ElementRecord& e = elements_.elements[k];
+  for (std::size_t k = 0; k < table.size(); ++k) {
+    const ElementRecord& e = table.elements[k];
     const ElementOutput out =
         evaluate_element(x + 3 * e.start, v + 3 * e.start, x + 3 * e.end, v + 3 * e.end, d[k],
-                         e.natural_length, elements_.materials[e.material]);
+                         e.natural_length, table.material_of(k));
     const double magnitude[3] = {std::abs(out.fe_x), std::abs(out.fe_y), std::abs(out.fe_z)};
     for (int c = 0; c < 3; ++c) {
       magnitude_sums_[3 * e.start + c] += magnitude[c];

@@ -10,7 +10,6 @@
 
 #include "hw/datapath/datapath.hpp"
 #include "platform/numerics_limits.hpp"
-#include "sw/golden/element_table.hpp"
 #include "sw/golden/golden_model.hpp"
 
 namespace rheosim::platform {
@@ -88,8 +87,6 @@ class LockstepChecker {
   bool force_beyond(double difference_N) const;
 
   GoldenModel golden_;
-  const Scenario& scenario_;
-  ElementTable elements_;  // built the first time it is needed
   std::vector<double> magnitude_sums_;
   double element_sum_scale_N_ = 0.0;  // largest element_force_magnitude_sum_N() so far
   std::int64_t every_;
