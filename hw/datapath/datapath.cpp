@@ -9,6 +9,7 @@
 #include "sw/model/element_kernel.hpp"
 #include "sw/model/force_accumulation.hpp"
 #include "sw/model/force_engine.hpp"
+#include "sw/model/point_order.hpp"
 #include "sw/model/point_update.hpp"
 
 namespace rheosim::hw {
@@ -326,22 +327,21 @@ class LocalDatapath final : public Datapath {
   std::size_t at(std::size_t k) const { return rank_.empty() ? k : rank_[k]; }
   void to_visit_order(std::vector<Real>& by_table) const {
     if (visit_.empty()) return;
-    std::vector<Real> by_visit(by_table.size());
-    for (std::size_t q = 0; q < visit_.size(); ++q)
-      by_visit[q] = by_table[visit_[q]];
+    std::vector<Real> by_visit;
+    gather_by(by_table, visit_, by_visit);
     by_table.swap(by_visit);
   }
   void to_table_order(std::vector<Real>& by_visit) const {
     if (visit_.empty()) return;
-    std::vector<Real> by_table(by_visit.size());
-    for (std::size_t q = 0; q < visit_.size(); ++q)
-      by_table[visit_[q]] = by_visit[q];
+    std::vector<Real> by_table;
+    scatter_by(by_visit, visit_, by_table);
     by_visit.swap(by_table);
   }
   void pack_in_table_order(const std::vector<Real>& values,
                            std::vector<std::uint8_t>& bytes) const {
-    std::vector<Real> by_table = values;
-    to_table_order(by_table);
+    if (visit_.empty()) return pack(values, bytes);
+    std::vector<Real> by_table;
+    scatter_by(values, visit_, by_table);
     pack(by_table, bytes);
   }
   // Before the tables change: the engine goes, and D and Ddot return to table order.
@@ -363,13 +363,10 @@ class LocalDatapath final : public Datapath {
       table.elements.push_back({e.start, e.end, e.material, e.natural_length});
     table.materials.assign(materials_.begin(), materials_.end());
     visit_ = choose_engine_order(table, points_).visit;
-    rank_.resize(visit_.size());
+    rank_ = inverse_permutation(visit_);
     ElementTable visited;
     visited.materials = table.materials;
-    for (std::size_t q = 0; q < visit_.size(); ++q) {
-      rank_[visit_[q]] = static_cast<std::uint32_t>(q);
-      visited.elements.push_back(table.elements[visit_[q]]);
-    }
+    gather_by(table.elements, visit_, visited.elements);
     to_visit_order(damper_);
     to_visit_order(damper_rate_);
     ++layout_;

@@ -6,19 +6,12 @@
 #include <string>
 
 #include "sw/golden/force_pass.hpp"  // Vec3 arrays as flat reals
+#include "sw/model/point_order.hpp"
 #include "sw/util/format.hpp"
 
 namespace rheosim {
 
 namespace {
-
-// The caller's -> engine's index, from the engine's -> caller's.
-std::vector<std::uint32_t> ranks(const std::vector<std::uint32_t>& order) {
-  std::vector<std::uint32_t> rank(order.size());
-  for (std::uint32_t r = 0; r < order.size(); ++r)
-    rank[order[r]] = r;
-  return rank;
-}
 
 // The scenario with point r of the engine's numbering being the caller's order.point[r] and
 // element q the caller's order.visit[q]. Node lists keep their order (the indenter's sums run
@@ -28,17 +21,13 @@ Scenario permuted(const Scenario& given, const EngineOrder& order,
   Scenario s = given;
   Object& o = s.object;
   const Object& g = given.object;
-  for (std::size_t r = 0; r < order.point.size(); ++r) {
-    o.position[r] = g.position[order.point[r]];
-    o.velocity[r] = g.velocity[order.point[r]];
-    o.mass_kg[r] = g.mass_kg[order.point[r]];
-  }
-  for (std::size_t q = 0; q < order.visit.size(); ++q) {
-    Element e = g.elements[order.visit[q]];
+  gather_by(g.position, order.point, o.position);
+  gather_by(g.velocity, order.point, o.velocity);
+  gather_by(g.mass_kg, order.point, o.mass_kg);
+  gather_by(g.elements, order.visit, o.elements);
+  for (Element& e : o.elements)
     e.start = point_rank[e.start], e.end = point_rank[e.end];
-    o.elements[q] = e;
-    o.damper_length[q] = g.damper_length[order.visit[q]];
-  }
+  gather_by(g.damper_length, order.visit, o.damper_length);
   auto renumber = [&](std::vector<NodeId>& nodes) {
     for (NodeId& i : nodes)
       i = point_rank[i];
@@ -58,24 +47,13 @@ GoldenModel::GoldenModel(const Scenario& scenario, const GoldenModelOptions& opt
     : scenario_(&scenario),
       elements_(make_element_table(scenario.object)),
       order_(choose_engine_order(elements_, scenario.object.node_count())),
-      point_rank_(ranks(order_.point)),
-      element_rank_(ranks(order_.visit)),
+      point_rank_(inverse_permutation(order_.point)),
+      element_rank_(inverse_permutation(order_.visit)),
       internal_(permuted(scenario, order_, point_rank_)),
       rules_(internal_),
-      engine_(
-          [this] {
-            // The caller's table permuted as the scenario is, materials and all.
-            internal_table_.materials = elements_.materials;
-            for (std::uint32_t k : order_.visit) {
-              ElementRecord e = elements_.elements[k];
-              e.start = point_rank_[e.start], e.end = point_rank_[e.end];
-              internal_table_.elements.push_back(e);
-            }
-            return internal_table_;
-          }(),
-          scenario.object.node_count(),
-          {options.threads, options.allow_simd, PointSumOrder::ascending,
-           ForceEngineOptions{}.min_parallel_elements, &order_.visit}),
+      engine_(make_element_table(internal_.object), scenario.object.node_count(),
+              {options.threads, options.allow_simd, PointSumOrder::ascending,
+               ForceEngineOptions{}.min_parallel_elements, &order_.visit}),
       state_(rules_.initial_state()),
       rates_{std::vector<Vec3>(scenario.object.node_count(), Vec3::Zero()),
              std::vector<double>(scenario.object.element_count(), 0.0)} {
@@ -89,19 +67,10 @@ GoldenModel::GoldenModel(const Scenario& scenario, const GoldenModelOptions& opt
       elements_.elements.empty() ? 0.0 : scenario.limits.min_length_ratio * shortest;
 }
 
-template <class T>
-void GoldenModel::points_to_caller(const std::vector<T>& internal, std::vector<T>& caller) const {
-  caller.resize(internal.size());
-  for (std::size_t r = 0; r < internal.size(); ++r)
-    caller[order_.point[r]] = internal[r];
-}
-
 void GoldenModel::to_caller(const MotionState& s, MotionState& c) const {
-  points_to_caller(s.x, c.x);
-  points_to_caller(s.v, c.v);
-  c.damper_length.resize(s.damper_length.size());
-  for (std::size_t q = 0; q < s.damper_length.size(); ++q)
-    c.damper_length[order_.visit[q]] = s.damper_length[q];
+  scatter_by(s.x, order_.point, c.x);
+  scatter_by(s.v, order_.point, c.v);
+  scatter_by(s.damper_length, order_.visit, c.damper_length);
 }
 
 const MotionState& GoldenModel::state() const {
@@ -112,23 +81,22 @@ const MotionState& GoldenModel::state() const {
 
 const Rates& GoldenModel::rates() const {
   if (rates_view_stamp_ != stamp_) {
-    points_to_caller(rates_.force, rates_view_.force);
-    rates_view_.damper_rate.resize(rates_.damper_rate.size());
-    for (std::size_t q = 0; q < rates_.damper_rate.size(); ++q)
-      rates_view_.damper_rate[order_.visit[q]] = rates_.damper_rate[q];
+    scatter_by(rates_.force, order_.point, rates_view_.force);
+    scatter_by(rates_.damper_rate, order_.visit, rates_view_.damper_rate);
     rates_view_stamp_ = stamp_;
   }
   return rates_view_;
 }
 
 const std::vector<PointKind>& GoldenModel::point_kinds() const {
-  if (kinds_view_stamp_ != stamp_) points_to_caller(rules_.kinds(), kinds_view_);
+  if (kinds_view_stamp_ != stamp_) scatter_by(rules_.kinds(), order_.point, kinds_view_);
   kinds_view_stamp_ = stamp_;
   return kinds_view_;
 }
 
 const std::vector<Vec3>& GoldenModel::external_forces() const {
-  if (external_view_stamp_ != stamp_) points_to_caller(rules_.external_forces(), external_view_);
+  if (external_view_stamp_ != stamp_)
+    scatter_by(rules_.external_forces(), order_.point, external_view_);
   external_view_stamp_ = stamp_;
   return external_view_;
 }

@@ -73,10 +73,8 @@ class GoldenModel {
  private:
   void evaluate(const MotionState& state, Rates& rates,
                 ForceEngine::DamperAdvance* advance = nullptr);
-  // A state or per-point vector of the engine's numbering in the caller's.
+  // A state of the engine's numbering in the caller's.
   void to_caller(const MotionState& state, MotionState& caller) const;
-  template <class T>
-  void points_to_caller(const std::vector<T>& internal, std::vector<T>& caller) const;
 
   // The state, the step rules and the engine all work in the engine's numbering
   // (choose_engine_order): the scenario is permuted once here, so that no force pass copies
@@ -90,7 +88,6 @@ class GoldenModel {
   bool points_in_caller_order_ = true;
   Scenario internal_;
   StepRules rules_;
-  ElementTable internal_table_;
   ForceEngine engine_;
   double min_allowed_length_ = 0.0;
   MotionState state_;

@@ -40,9 +40,7 @@ std::vector<std::uint32_t> choose_point_order(const ElementTable& table, std::si
   std::vector<std::uint32_t> identity(points);
   std::iota(identity.begin(), identity.end(), 0u);
   std::vector<std::uint32_t> order = reverse_cuthill_mckee(points, edges);
-  std::vector<std::uint32_t> rank(points);
-  for (std::uint32_t r = 0; r < points; ++r)
-    rank[order[r]] = r;
+  const std::vector<std::uint32_t> rank = inverse_permutation(order);
   return 2.0 * mean_span(table, rank) > mean_span(table, identity) ? identity : order;
 }
 
@@ -52,9 +50,7 @@ EngineOrder choose_engine_order(const ElementTable& table, std::size_t points) {
   const std::size_t K = table.size();
   EngineOrder order;
   order.point = choose_point_order(table, points);
-  std::vector<std::uint32_t> rank(points);
-  for (std::uint32_t r = 0; r < points; ++r)
-    rank[order.point[r]] = r;
+  const std::vector<std::uint32_t> rank = inverse_permutation(order.point);
   // Visit elements in the order of their lower internal point, so that consecutive elements
   // read neighbouring points and each point's terms are complete soon after its first one (a
   // generated lattice lists all edges before the diagonals); then by their upper point and
@@ -88,9 +84,7 @@ ForceEngine::ForceEngine(const ElementTable& table, std::size_t points,
   }
   t.point_order = order.point;
   const std::vector<std::uint32_t>& visit = order.visit;
-  std::vector<std::uint32_t> rank(points);
-  for (std::uint32_t r = 0; r < points; ++r)
-    rank[t.point_order[r]] = r;
+  const std::vector<std::uint32_t> rank = inverse_permutation(t.point_order);
   t.points_in_place = true;
   for (std::uint32_t r = 0; r < points && t.points_in_place; ++r)
     t.points_in_place = t.point_order[r] == r;

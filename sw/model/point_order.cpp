@@ -4,6 +4,13 @@
 
 namespace rheosim {
 
+std::vector<std::uint32_t> inverse_permutation(const std::vector<std::uint32_t>& order) {
+  std::vector<std::uint32_t> rank(order.size());
+  for (std::uint32_t r = 0; r < order.size(); ++r)
+    rank[order[r]] = r;
+  return rank;
+}
+
 std::vector<std::uint32_t> reverse_cuthill_mckee(
     std::size_t points, const std::vector<std::pair<std::uint32_t, std::uint32_t>>& edges) {
   std::vector<std::uint32_t> start(points + 1, 0);
