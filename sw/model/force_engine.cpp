@@ -134,30 +134,24 @@ ForceEngine::ForceEngine(const ElementTable& table, std::size_t points,
     t.incidence[fill[rank[e.start]]++] = position[k] << 1;
     t.incidence[fill[rank[e.end]]++] = (position[k] << 1) | 1u;
   }
-  // The interleaved lists of the point groups.
+  // The interleaved lists of the point groups, and the visit positions each reads.
   constexpr std::size_t G = Tables::kGroup;
   const std::size_t groups = (points + G - 1) / G;
   t.group_start.assign(groups + 1, 0);
-  for (std::size_t g = 0; g < groups; ++g) {
-    std::uint32_t longest = 0;
-    for (std::size_t i = g * G; i < std::min(points, (g + 1) * G); ++i)
-      longest = std::max(longest, t.incidence_start[i + 1] - t.incidence_start[i]);
-    t.group_start[g + 1] = t.group_start[g] + static_cast<std::uint32_t>(longest * G);
-  }
-  t.group_entry.assign(t.group_start[groups], static_cast<std::uint32_t>(K) << 1);
   t.group_last.assign(groups, 0);
   std::vector<std::uint32_t> group_first(groups, static_cast<std::uint32_t>(K));
-  for (std::size_t i = 0; i < points; ++i) {
-    const std::size_t g = i / G, lane = i % G;
-    for (std::uint32_t j = t.incidence_start[i]; j < t.incidence_start[i + 1]; ++j) {
-      const std::size_t at = t.group_start[g] + (j - t.incidence_start[i]) * G + lane;
-      t.group_entry[at] = t.incidence[j];
-      t.group_last[g] = std::max(t.group_last[g], t.incidence[j] >> 1);
-      group_first[g] = std::min(group_first[g], t.incidence[j] >> 1);
+  for (std::size_t g = 0; g < groups; ++g) {
+    std::uint32_t longest = 0;
+    for (std::size_t i = g * G; i < std::min(points, (g + 1) * G); ++i) {
+      longest = std::max(longest, t.incidence_start[i + 1] - t.incidence_start[i]);
+      for (std::uint32_t j = t.incidence_start[i]; j < t.incidence_start[i + 1]; ++j) {
+        t.group_last[g] = std::max(t.group_last[g], t.incidence[j] >> 1);
+        group_first[g] = std::min(group_first[g], t.incidence[j] >> 1);
+      }
     }
+    t.group_start[g + 1] = t.group_start[g] + static_cast<std::uint32_t>(longest * G);
   }
   if (!t.points_in_place) t.x_copy.resize(3 * points), t.v_copy.resize(3 * points);
-  t.term.assign(4 * (K + 1), 0.0);
 
   simd_ = options.allow_simd && cpu_has_avx2();
   if (options.threads > 1 && K >= options.min_parallel_elements)
@@ -170,9 +164,7 @@ ForceEngine::ForceEngine(const ElementTable& table, std::size_t points,
   chunk_begin_.push_back(K);
   for (std::uint32_t g = 0; g < groups; ++g) {
     // The chunk holding the group's first term; it must hold the last one too.
-    const std::size_t c = static_cast<std::size_t>(
-        std::upper_bound(chunk_begin_.begin(), chunk_begin_.end() - 1, group_first[g]) -
-        chunk_begin_.begin() - 1);
+    const std::size_t c = chunk_of(group_first[g]);
     if (group_first[g] >= K || t.group_last[g] < chunk_begin_[c + 1])
       t.chunk_groups[group_first[g] >= K ? 0 : c].push_back(g);
     else
@@ -182,17 +174,86 @@ ForceEngine::ForceEngine(const ElementTable& table, std::size_t points,
     std::stable_sort(list.begin(), list.end(), [&](std::uint32_t a, std::uint32_t b) {
       return t.group_last[a] < t.group_last[b];
     });
+  place_terms(group_first);
+
+  // The entries name slots: the padding is the zero record after the last slot.
+  t.group_entry.assign(t.group_start[groups], static_cast<std::uint32_t>(t.term_slots) << 1);
+  for (std::size_t i = 0; i < points; ++i) {
+    const std::size_t g = i / G, lane = i % G;
+    for (std::uint32_t j = t.incidence_start[i]; j < t.incidence_start[i + 1]; ++j) {
+      const std::size_t at = t.group_start[g] + (j - t.incidence_start[i]) * G + lane;
+      const std::uint32_t q = t.incidence[j] >> 1;
+      const std::size_t slot = t.term_place[chunk_of(q)].slot(q);
+      t.group_entry[at] = static_cast<std::uint32_t>(slot << 1) | (t.incidence[j] & 1u);
+    }
+  }
+  t.term.assign(4 * (t.term_slots + 1), 0.0);
+}
+
+std::size_t ForceEngine::chunk_of(std::size_t q) const {
+  return static_cast<std::size_t>(
+      std::upper_bound(chunk_begin_.begin(), chunk_begin_.end() - 1, q) - chunk_begin_.begin() - 1);
+}
+
+void ForceEngine::place_terms(const std::vector<std::uint32_t>& group_first) {
+  Tables& t = *tables_;
+  const std::size_t chunks = chunk_begin_.size() - 1, K = t.elements;
+  std::size_t ring = 0;  // none: every term has a slot of its own
+  if (order_ == PointSumOrder::ascending) {
+    // A group is gathered after the block that writes its last term, and its first term must
+    // not have been overwritten by then: the ring must span that reach.
+    std::size_t reach = 4;
+    for (std::size_t c = 0; c < chunks; ++c)
+      for (std::uint32_t g : t.chunk_groups[c]) {
+        if (group_first[g] >= K) continue;  // no terms, only padding
+        const std::size_t blocks = (t.group_last[g] - chunk_begin_[c]) / Tables::kBlock + 1;
+        const std::size_t gathered_after =
+            std::min(chunk_begin_[c] + blocks * Tables::kBlock, chunk_begin_[c + 1]);
+        reach = std::max(reach, gathered_after - group_first[g]);
+      }
+    ring = 4;
+    while (ring < reach)
+      ring *= 2;
+  }
+  // The groups that straddle chunks are gathered once every chunk is done: those of their
+  // terms that are not among the last `ring` of their chunk go to its head.
+  std::vector<std::size_t> head(chunks, 0);
+  for (std::size_t c = 0; c < chunks; ++c)
+    head[c] = ring ? 0 : chunk_begin_[c + 1] - chunk_begin_[c];
+  constexpr std::size_t G = Tables::kGroup;
+  for (std::uint32_t g : t.straddling_groups)
+    for (std::size_t i = g * G; i < std::min(t.points, (g + 1) * G); ++i)
+      for (std::uint32_t j = t.incidence_start[i]; j < t.incidence_start[i + 1]; ++j) {
+        const std::size_t q = t.incidence[j] >> 1, c = chunk_of(q);
+        if (chunk_begin_[c + 1] - q > ring) head[c] = std::max(head[c], q - chunk_begin_[c] + 1);
+      }
+  t.term_place.assign(chunks, {});
+  t.term_slots = 0;
+  for (std::size_t c = 0; c < chunks; ++c) {
+    const std::size_t length = chunk_begin_[c + 1] - chunk_begin_[c];
+    const std::size_t h = std::min(length, (head[c] + 3) / 4 * 4);  // keeps quads together
+    const std::size_t ring_length = std::min(ring, length - h);
+    Tables::TermPlace& place = t.term_place[c];
+    place.begin = chunk_begin_[c];
+    place.head = h;
+    place.head_base = t.term_slots;
+    place.ring_base = t.term_slots + h;
+    place.ring_mask = ring ? ring - 1 : 0;
+    t.term_slots += h + ring_length;
+  }
 }
 
 ForceEngine::~ForceEngine() = default;
 
-void ForceEngine::element_pass(std::size_t begin, std::size_t end, const double* damper_length,
-                               double* damper_rate, PassExtremes& seen, double& next_sum) const {
+void ForceEngine::element_pass(std::size_t chunk, std::size_t begin, std::size_t end,
+                               const double* damper_length, double* damper_rate, PassExtremes& seen,
+                               double& next_sum) const {
   const Tables& t = *tables_;
+  const Tables::TermPlace& place = t.term_place[chunk];
   std::size_t q = begin;
   if (simd_) {
     const std::size_t vector_end = begin + (end - begin) / 4 * 4;
-    element_pass_avx2(t, begin, vector_end, damper_length, damper_rate, seen, next_sum);
+    element_pass_avx2(t, place, begin, vector_end, damper_length, damper_rate, seen, next_sum);
     q = vector_end;
   }
   double* next = t.next_damper_length;
@@ -205,7 +266,7 @@ void ForceEngine::element_pass(std::size_t begin, std::size_t end, const double*
     const MaterialParams params{m[0], m[1], m[2], m[3]};
     const double d = damper_length[t.element[q]];
     const ElementOutput out = evaluate_element(xs, vs, xe, ve, d, t.natural_length[q], params);
-    double* term = &t.term[4 * q];
+    double* term = &t.term[4 * place.slot(q)];
     term[0] = out.fe_x, term[1] = out.fe_y, term[2] = out.fe_z;
     damper_rate[t.element[q]] = out.damper_rate;
     if (next) {
@@ -300,13 +361,13 @@ PassExtremes ForceEngine::evaluate(const double* x, const double* v, const doubl
   chunk_next_sum_.assign(kStride * chunks, 0.0);
   // Each chunk of the element pass in blocks; after each block the chunk's groups whose last
   // term it has written are summed, while those terms are still in cache.
-  constexpr std::size_t kBlock = 2048;  // elements: a multiple of the vector width
+  constexpr std::size_t kBlock = Tables::kBlock;
   auto chunk = [&](std::size_t c) {
     const std::vector<std::uint32_t>& groups = t.chunk_groups[c];
     std::size_t next = 0;
     for (std::size_t begin = chunk_begin_[c]; begin < chunk_begin_[c + 1]; begin += kBlock) {
       const std::size_t end = std::min(begin + kBlock, chunk_begin_[c + 1]);
-      element_pass(begin, end, damper_length, damper_rate, chunk_extremes_[c],
+      element_pass(c, begin, end, damper_length, damper_rate, chunk_extremes_[c],
                    chunk_next_sum_[kStride * c]);
       std::size_t ready = next;
       while (ready < groups.size() && t.group_last[groups[ready]] < end)

@@ -83,8 +83,14 @@ class ForceEngine {
   struct Tables;
 
  private:
-  void element_pass(std::size_t begin, std::size_t end, const double* damper_length,
-                    double* damper_rate, PassExtremes& seen, double& next_sum) const;
+  // The element pass over visit positions [begin, end) of the given chunk.
+  void element_pass(std::size_t chunk, std::size_t begin, std::size_t end,
+                    const double* damper_length, double* damper_rate, PassExtremes& seen,
+                    double& next_sum) const;
+  std::size_t chunk_of(std::size_t q) const;  // the element-pass chunk of visit position q
+  // Where each chunk keeps its terms (Tables::TermPlace), once the chunks and their groups are
+  // known.
+  void place_terms(const std::vector<std::uint32_t>& group_first);
   void gather_groups(const std::uint32_t* groups, std::size_t count, double* force) const;
   void gather_tree(std::size_t begin, std::size_t end, double* force) const;
 

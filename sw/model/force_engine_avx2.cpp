@@ -37,9 +37,9 @@ void transpose(__m256d r0, __m256d r1, __m256d r2, __m256d r3, __m256d& x, __m25
 
 }  // namespace
 
-void element_pass_avx2(const ForceEngine::Tables& t, std::size_t begin, std::size_t end,
-                       const double* damper_length, double* damper_rate, PassExtremes& seen,
-                       double& next_sum) {
+void element_pass_avx2(const ForceEngine::Tables& t, const ForceEngine::Tables::TermPlace& place,
+                       std::size_t begin, std::size_t end, const double* damper_length,
+                       double* damper_rate, PassExtremes& seen, double& next_sum) {
   const double* x = t.x;
   const double* v = t.v;
   const double* materials = t.materials.data();
@@ -102,7 +102,7 @@ void element_pass_avx2(const ForceEngine::Tables& t, std::size_t begin, std::siz
     const __m256d fz = _mm256_mul_pd(f_over_l, dz), zero = _mm256_setzero_pd();
     const __m256d xy_lo = _mm256_unpacklo_pd(fx, fy), xy_hi = _mm256_unpackhi_pd(fx, fy);
     const __m256d z0_lo = _mm256_unpacklo_pd(fz, zero), z0_hi = _mm256_unpackhi_pd(fz, zero);
-    double* out = &t.term[4 * q];
+    double* out = &t.term[4 * place.slot(q)];  // the four slots are consecutive
     _mm256_storeu_pd(out, _mm256_permute2f128_pd(xy_lo, z0_lo, 0x20));
     _mm256_storeu_pd(out + 4, _mm256_permute2f128_pd(xy_hi, z0_hi, 0x20));
     _mm256_storeu_pd(out + 8, _mm256_permute2f128_pd(xy_lo, z0_lo, 0x31));

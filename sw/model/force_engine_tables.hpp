@@ -36,11 +36,30 @@ struct ForceEngine::Tables {
   // groups that straddle chunks, gathered after all chunks.
   std::vector<std::vector<std::uint32_t>> chunk_groups;
   std::vector<std::uint32_t> straddling_groups;
-  // Positions and velocities in internal order (unless in place), each visit position's f e
-  // (one more, a zero, for the padding), and this evaluation's inputs.
+  // Where the element pass leaves visit position q's f e: term[4 s .. 4 s + 2] for the slot s
+  // of q in its chunk. A term is read only by the gathers of its element's two points; where
+  // the visit order is local they come soon after it is written, so a chunk keeps all but its
+  // first `head` terms in a ring of ring_mask + 1 records (a power of two) that stays in cache.
+  // One slot per element instead goes out to memory and back every pass on large lattices.
+  // The head's terms stay until the pass ends, for the groups that straddle chunks; a chunk
+  // without a ring is all head, and then slot s is q.
+  struct TermPlace {
+    std::size_t begin = 0, head = 0, head_base = 0, ring_base = 0, ring_mask = 0;
+    std::size_t slot(std::size_t q) const {
+      const std::size_t offset = q - begin;
+      return offset < head ? head_base + offset : ring_base + ((offset - head) & ring_mask);
+    }
+  };
+  std::vector<TermPlace> term_place;  // per chunk of the element pass
+  std::size_t term_slots = 0;         // then one more, a zero, for the padding
+  // The element pass goes through a chunk in blocks of this many elements (a multiple of the
+  // vector width), and after each gathers the chunk's groups whose last term it has written.
+  static constexpr std::size_t kBlock = 2048;
+  // Positions and velocities in internal order (unless in place), the terms, and this
+  // evaluation's inputs.
   mutable std::vector<double> x_copy, v_copy;
-  // f e of visit position q at term[4 q .. 4 q + 2] (the fourth real pads a record to 32
-  // bytes); separate x, y and z arrays made every store 4K-alias the others.
+  // A record per slot: f e and a zero that pads it to 32 bytes (separate x, y and z arrays
+  // made every store 4K-alias the others).
   mutable std::vector<double> term;
   mutable const double* x = nullptr;
   mutable const double* v = nullptr;
@@ -53,12 +72,13 @@ struct ForceEngine::Tables {
   bool fuse_advance = true;
 };
 
-// The AVX2 element pass over visit positions [begin, end) with begin and end multiples of 4
+// The AVX2 element pass over visit positions [begin, end) of the chunk `place` belongs to, with
+// begin and end multiples of 4 from the chunk's start
 // (force_engine_avx2.cpp, compiled for AVX2; call only where the CPU has it).
 // Adds the new damper lengths (if any) to next_sum.
-void element_pass_avx2(const ForceEngine::Tables& t, std::size_t begin, std::size_t end,
-                       const double* damper_length, double* damper_rate, PassExtremes& seen,
-                       double& next_sum);
+void element_pass_avx2(const ForceEngine::Tables& t, const ForceEngine::Tables::TermPlace& place,
+                       std::size_t begin, std::size_t end, const double* damper_length,
+                       double* damper_rate, PassExtremes& seen, double& next_sum);
 
 // The gather of groups[0 .. count) with a point's (x, y, z) sum in one AVX2 register: the same
 // adds in the same order as ForceEngine::gather_groups, one instruction for three.
