@@ -91,7 +91,7 @@ nlohmann::json run_golden(const Scenario& scenario, const GoldenRunOptions& opti
       recorder.frame(model.time_s(), model.element_table().elements, model.positions(),
                      model.velocities(), model.damper_lengths());
     recorder.final_state(model.element_table().elements, model.positions(), model.velocities(),
-                         model.damper_lengths());
+                         model.damper_lengths(), model.engine().pool());
     report["status"] = "ok";
   } catch (const SimulationError& e) {
     report["status"] = "error";

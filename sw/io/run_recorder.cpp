@@ -34,10 +34,10 @@ void RunRecorder::frame(double t_s, const std::vector<ElementRecord>& elements,
 
 void RunRecorder::final_state(const std::vector<ElementRecord>& elements,
                               const std::vector<Vec3>& x, const std::vector<Vec3>& v,
-                              const std::vector<double>& damper_length) {
+                              const std::vector<double>& damper_length, ThreadPool* pool) {
   if (!out_dir_) return;
-  write_nodes_csv(*out_dir_ + "/nodes_final.csv", x, v);
-  write_elements_csv(*out_dir_ + "/elements_final.csv", elements, x, damper_length);
+  write_nodes_csv(*out_dir_ + "/nodes_final.csv", x, v, pool);
+  write_elements_csv(*out_dir_ + "/elements_final.csv", elements, x, damper_length, pool);
 }
 
 void RunRecorder::report(const nlohmann::json& report) {

@@ -32,8 +32,10 @@ class RunRecorder {
   void probe(double t_s, double displacement_m, double reaction_N);
   void frame(double t_s, const std::vector<ElementRecord>& elements, const std::vector<Vec3>& x,
              const std::vector<Vec3>& v, const std::vector<double>& damper_length);
+  // The final state files; a pool's threads, where given, format them.
   void final_state(const std::vector<ElementRecord>& elements, const std::vector<Vec3>& x,
-                   const std::vector<Vec3>& v, const std::vector<double>& damper_length);
+                   const std::vector<Vec3>& v, const std::vector<double>& damper_length,
+                   ThreadPool* pool = nullptr);
   // Commits probe.csv (written as probe.csv.partial until then) and writes report.json.
   void report(const nlohmann::json& report);
 

@@ -7,36 +7,38 @@
 namespace rheosim {
 
 void write_nodes_csv(const std::string& path, const std::vector<Vec3>& x,
-                     const std::vector<Vec3>& v) {
+                     const std::vector<Vec3>& v, ThreadPool* pool) {
   AtomicFileWriter file(path);
-  std::string out = "node,x,y,z,vx,vy,vz\n";
-  for (std::size_t i = 0; i < x.size(); ++i) {
-    append_index(out, i);
-    for (int c = 0; c < 3; ++c)
-      out += ',', append_double(out, x[i][c]);
-    for (int c = 0; c < 3; ++c)
-      out += ',', append_double(out, v[i][c]);
-    out += '\n';
-    file.drain(out);
-  }
-  file.write(out);
+  file.write("node,x,y,z,vx,vy,vz\n");
+  write_rows(file, x.size(), pool, [&](std::size_t begin, std::size_t end, std::string& out) {
+    for (std::size_t i = begin; i < end; ++i) {
+      append_index(out, i);
+      for (int c = 0; c < 3; ++c)
+        out += ',', append_double(out, x[i][c]);
+      for (int c = 0; c < 3; ++c)
+        out += ',', append_double(out, v[i][c]);
+      out += '\n';
+    }
+  });
   file.commit();
 }
 
 void write_elements_csv(const std::string& path, const std::vector<ElementRecord>& elements,
-                        const std::vector<Vec3>& x, const std::vector<double>& damper_length) {
+                        const std::vector<Vec3>& x, const std::vector<double>& damper_length,
+                        ThreadPool* pool) {
   AtomicFileWriter file(path);
-  std::string out = "element,a,damper_length,length\n";
-  for (std::size_t k = 0; k < elements.size(); ++k) {
-    const double l = (x[elements[k].end] - x[elements[k].start]).norm();
-    append_index(out, k);
-    out += ',', append_double(out, 1.0 - damper_length[k] / l);
-    out += ',', append_double(out, damper_length[k]);
-    out += ',', append_double(out, l);
-    out += '\n';
-    file.drain(out);
-  }
-  file.write(out);
+  file.write("element,a,damper_length,length\n");
+  write_rows(file, elements.size(), pool,
+             [&](std::size_t begin, std::size_t end, std::string& out) {
+               for (std::size_t k = begin; k < end; ++k) {
+                 const double l = (x[elements[k].end] - x[elements[k].start]).norm();
+                 append_index(out, k);
+                 out += ',', append_double(out, 1.0 - damper_length[k] / l);
+                 out += ',', append_double(out, damper_length[k]);
+                 out += ',', append_double(out, l);
+                 out += '\n';
+               }
+             });
   file.commit();
 }
 

@@ -1,5 +1,8 @@
 #include "sw/io/text_output.hpp"
 
+#include "sw/util/thread_pool.hpp"
+
+#include <algorithm>
 #include <atomic>
 #include <cerrno>
 #include <cstring>
@@ -54,6 +57,27 @@ void AtomicFileWriter::commit() {
   fd_ = -1;
   if (closed != 0) fail(errno);
   if (std::rename(tmp_.c_str(), path_.c_str()) != 0) fail(errno);
+}
+
+void write_rows(AtomicFileWriter& file, std::size_t rows, ThreadPool* pool,
+                const std::function<void(std::size_t, std::size_t, std::string&)>& format,
+                std::size_t rows_per_piece) {
+  const std::size_t per_round = pool ? pool->threads() : 1;
+  std::vector<std::string> pieces(per_round);
+  for (std::size_t first = 0; first < rows; first += per_round * rows_per_piece) {
+    auto piece = [&](std::size_t p) {
+      const std::size_t begin = std::min(rows, first + p * rows_per_piece);
+      const std::size_t end = std::min(rows, begin + rows_per_piece);
+      pieces[p].clear();
+      format(begin, end, pieces[p]);
+    };
+    if (pool)
+      pool->for_each(per_round, piece);
+    else
+      piece(0);
+    for (const std::string& text : pieces)
+      file.write(text);
+  }
 }
 
 void write_file_atomically(const std::string& path, const std::string& content) {

@@ -2,10 +2,13 @@
 
 #include <charconv>
 #include <cstdio>
+#include <functional>
 #include <string>
 #include <string_view>
 
 namespace rheosim {
+
+class ThreadPool;
 
 // Appends the shortest decimal text that reads back to exactly `v`.
 inline void append_double(std::string& out, double v) {
@@ -40,10 +43,6 @@ class AtomicFileWriter {
   AtomicFileWriter& operator=(const AtomicFileWriter&) = delete;
 
   void write(std::string_view piece);
-  // Writes `buffer` out and empties it once it holds at least `at_least` bytes.
-  void drain(std::string& buffer, std::size_t at_least = std::size_t{1} << 20) {
-    if (buffer.size() >= at_least) write(buffer), buffer.clear();
-  }
   void commit();
 
  private:
@@ -52,6 +51,14 @@ class AtomicFileWriter {
   std::string path_, tmp_;
   int fd_ = -1;
 };
+
+// Writes rows [0, rows) to `file` in pieces of rows_per_piece rows, each formatted by
+// format(begin, end, text), which appends rows [begin, end) to text. With a pool, its threads
+// format a round of pieces at once, one each, and the round is written in order: the bytes are
+// the same for any number of threads, and formatting (not the write) is what takes the time.
+void write_rows(AtomicFileWriter& file, std::size_t rows, ThreadPool* pool,
+                const std::function<void(std::size_t, std::size_t, std::string&)>& format,
+                std::size_t rows_per_piece = 8192);
 
 // One CSV field: as it is when it holds no comma, quote, newline or carriage return; else
 // double-quoted with quotes doubled (RFC 4180). Every CSV file the program writes goes
