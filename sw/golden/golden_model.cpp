@@ -41,6 +41,18 @@ Scenario permuted(const Scenario& given, const EngineOrder& order,
   return s;
 }
 
+// The caller's element table in the engine's numbering, as make_element_table would build it
+// from the permuted scenario (up to the numbering of its materials).
+ElementTable permuted(const ElementTable& given, const EngineOrder& order,
+                      const std::vector<std::uint32_t>& point_rank) {
+  ElementTable t;
+  t.materials = given.materials;
+  gather_by(given.elements, order.visit, t.elements);
+  for (ElementRecord& e : t.elements)
+    e.start = point_rank[e.start], e.end = point_rank[e.end];
+  return t;
+}
+
 }  // namespace
 
 GoldenModel::GoldenModel(const Scenario& scenario, const GoldenModelOptions& options)
@@ -51,9 +63,10 @@ GoldenModel::GoldenModel(const Scenario& scenario, const GoldenModelOptions& opt
       element_rank_(inverse_permutation(order_.visit)),
       internal_(permuted(scenario, order_, point_rank_)),
       rules_(internal_),
-      engine_(make_element_table(internal_.object), scenario.object.node_count(),
+      engine_(permuted(elements_, order_, point_rank_), scenario.object.node_count(),
               {options.threads, options.allow_simd, PointSumOrder::ascending,
-               ForceEngineOptions{}.min_parallel_elements, &order_.visit}),
+               ForceEngineOptions{}.min_parallel_elements, &order_.visit,
+               /*points_in_engine_order=*/true}),
       state_(rules_.initial_state()),
       rates_{std::vector<Vec3>(scenario.object.node_count(), Vec3::Zero()),
              std::vector<double>(scenario.object.element_count(), 0.0)} {

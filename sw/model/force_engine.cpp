@@ -56,14 +56,23 @@ EngineOrder choose_engine_order(const ElementTable& table, std::size_t points) {
   // generated lattice lists all edges before the diagonals); then by their upper point and
   // only then by table index, so that two tables of the same elements in different orders
   // (a scenario's and a device's) are visited in the same sequence.
-  order.visit.resize(K);
-  std::iota(order.visit.begin(), order.visit.end(), 0u);
-  auto ends = [&](std::uint32_t k) {
+  // A counting sort by the lower point (in ascending table index within each), then each
+  // point's few elements by their upper point, keeping that order among equals.
+  std::vector<std::uint32_t> lower(K), upper(K), first(points + 1, 0);
+  for (std::size_t k = 0; k < K; ++k) {
     const std::uint32_t a = rank[table.elements[k].start], b = rank[table.elements[k].end];
-    return std::make_pair(std::min(a, b), std::max(a, b));
-  };
-  std::stable_sort(order.visit.begin(), order.visit.end(),
-                   [&](std::uint32_t a, std::uint32_t b) { return ends(a) < ends(b); });
+    lower[k] = std::min(a, b), upper[k] = std::max(a, b);
+    ++first[lower[k] + 1];
+  }
+  for (std::size_t i = 0; i < points; ++i)
+    first[i + 1] += first[i];
+  order.visit.resize(K);
+  std::vector<std::uint32_t> fill(first.begin(), first.end() - 1);
+  for (std::uint32_t k = 0; k < K; ++k)
+    order.visit[fill[lower[k]]++] = k;
+  for (std::size_t i = 0; i < points; ++i)
+    std::stable_sort(order.visit.begin() + first[i], order.visit.begin() + first[i + 1],
+                     [&](std::uint32_t a, std::uint32_t b) { return upper[a] < upper[b]; });
   return order;
 }
 
@@ -76,7 +85,12 @@ ForceEngine::ForceEngine(const ElementTable& table, std::size_t points,
   t.elements = K;
   EngineOrder order;
   if (options.summation_index) {  // the caller's table is already in visit order
-    order.point = choose_point_order(table, points);
+    if (options.points_in_engine_order) {
+      order.point.resize(points);
+      std::iota(order.point.begin(), order.point.end(), 0u);
+    } else {
+      order.point = choose_point_order(table, points);
+    }
     order.visit.resize(K);
     std::iota(order.visit.begin(), order.visit.end(), 0u);
   } else {

@@ -26,9 +26,11 @@ struct ForceEngineOptions {
   // choose_engine_order's visit says), so the engine visits it as it is and the caller keeps
   // D and Ddot in that order too; each point's terms are still summed in ascending
   // summation_index[k] (the element's index in the caller's own table) instead of ascending k.
-  // Must be a permutation of 0 .. K-1. (A table whose points were renumbered by
-  // choose_engine_order too is then stored as it is.)
+  // Must be a permutation of 0 .. K-1.
   const std::vector<std::uint32_t>* summation_index = nullptr;
+  // Where set (with summation_index): the points, too, are numbered as choose_engine_order's
+  // `point` says, so the engine keeps them as they are without looking for a better order.
+  bool points_in_engine_order = false;
 };
 
 // The numbering the engine works in: points in reverse Cuthill-McKee order where that brings an
