@@ -1,8 +1,10 @@
-// The whole golden run against the textbook force pass, measured side by side in one process:
-// the report's wall.element_evaluations_per_s (scenario loaded, every step, outputs written)
-// for a shuffled, jittered 20^3 lattice and the ordered 40^3 press_platen, on 1 and on all
-// threads, each divided by the textbook loop's rate on an ordered lattice of the same size
-// (bench/sw/textbook_force_pass.hpp), timed just before and after it.
+// The whole golden run against the textbook force pass, measured side by side in one process,
+// for a shuffled, jittered 20^3 lattice and the ordered 40^3 press_platen (1000 steps each),
+// on 1 and on all threads, each divided by the textbook loop's rate on an ordered lattice of
+// the same size (bench/sw/textbook_force_pass.hpp), timed just before and after it. Two
+// golden rates: "run" is the report's wall.element_evaluations_per_s (first step to outputs
+// written); "whole" divides the same evaluations by the time from the scenario's load to the
+// outputs written, set-up (lattice, tables, numbering) included.
 //
 //   bench_golden_run [SCENARIOS_DIR]
 
@@ -34,8 +36,14 @@ double textbook_rate(int n) {
   return static_cast<double>(passes) * static_cast<double>(t.elements.size()) / seconds;
 }
 
-double golden_rate(const std::string& scenario, const std::vector<std::string>& overrides,
-                   unsigned threads, const std::string& out) {
+struct GoldenRates {
+  double run = 0.0;    // the report's wall.element_evaluations_per_s: first step to outputs
+  double whole = 0.0;  // the same evaluations over scenario load to outputs
+};
+
+GoldenRates golden_rates(const std::string& scenario, const std::vector<std::string>& overrides,
+                         unsigned threads, const std::string& out) {
+  const auto start = std::chrono::steady_clock::now();
   const nlohmann::json document = load_scenario_document(scenario, overrides);
   const ConfigObject root(document, "");
   const Scenario s = read_scenario(root);
@@ -43,7 +51,11 @@ double golden_rate(const std::string& scenario, const std::vector<std::string>& 
   options.threads = threads;
   options.out_dir = out;
   const nlohmann::json report = run_golden(s, options, document);
-  return report["wall"]["element_evaluations_per_s"].get<double>();
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const double run = report["wall"]["element_evaluations_per_s"].get<double>();
+  const double evaluations = run * report["wall"]["seconds"].get<double>();
+  return {run, evaluations / seconds};
 }
 
 }  // namespace
@@ -68,17 +80,20 @@ int main(int argc, char** argv) {
       {"40^3 ordered press_platen",
        40,
        {"object.lattice.nx=40", "object.lattice.ny=40", "object.lattice.nz=40",
-        "time.duration_s=0.004"}},
+        "time.duration_s=0.02"}},
   };
-  std::printf("%-28s %8s %14s %14s %8s\n", "case", "threads", "golden [el/s]", "textbook", "ratio");
+  std::printf("%-28s %8s %13s %13s %13s %8s %8s\n", "case", "threads", "golden run", "whole",
+              "textbook", "run", "whole");
+  std::printf("%-28s %8s %13s %13s %13s %8s %8s\n", "", "", "[el/s]", "[el/s]", "[el/s]", "ratio",
+              "ratio");
   for (const Case& c : cases) {
     for (unsigned threads : {1u, all}) {
       const double before = textbook_rate(c.n);
-      const double golden = golden_rate(platen, c.overrides, threads, out);
+      const GoldenRates golden = golden_rates(platen, c.overrides, threads, out);
       const double after = textbook_rate(c.n);
       const double textbook = 0.5 * (before + after);
-      std::printf("%-28s %8u %14.4g %14.4g %8.2f\n", c.name, threads, golden, textbook,
-                  golden / textbook);
+      std::printf("%-28s %8u %13.4g %13.4g %13.4g %8.2f %8.2f\n", c.name, threads, golden.run,
+                  golden.whole, textbook, golden.run / textbook, golden.whole / textbook);
     }
   }
   std::filesystem::remove_all(out);
