@@ -458,6 +458,35 @@ TEST(Tolerance, ADamperDifferenceIsSeenWhereBothHoldOneOrder) {
   EXPECT_GT(checker.summary().max_abs_damper_length_error_m, 0.0);
 }
 
+// On an object large enough for the checker to split its scans over the golden model's
+// threads, one ulp in the last point's velocity, and then in the last element's D, is seen: the
+// last thread's share counts as much as the first's.
+TEST(Tolerance, DifferencesInTheLastThreadsShareAreSeen) {
+  nlohmann::json doc = small_scenario();
+  for (const char* axis : {"nx", "ny", "nz"})
+    doc["object"]["lattice"][axis] = 20;  // 24000 reals a point array, 66k elements
+  const ConfigObject root(doc, "");
+  const Scenario scenario = read_scenario(root);
+  for (const bool in_damper : {false, true}) {
+    SCOPED_TRACE(in_damper ? "damper length" : "velocity");
+    platform::LockstepChecker checker(scenario, 1, 2, platform::NumericsLimits{});
+    GoldenModel golden(scenario, {2});
+    ASSERT_EQ(golden.engine().threads(), 2u);
+    const std::vector<std::uint32_t>& order = golden.engine_order().visit;
+    for (std::int64_t step = 1; step <= 2; ++step) {
+      golden.step();
+      DeviceArrays a = device_arrays(golden);
+      for (std::size_t p = 0; p < order.size(); ++p)
+        a.damper[p] = golden.damper_lengths()[order[p]];
+      if (step == 2 && in_damper) a.damper.back() = std::nextafter(a.damper.back(), 1.0);
+      if (step == 2 && !in_damper) a.v.back() = std::nextafter(a.v.back(), 1.0);
+      checker.after_device_step(step, hw::DatapathView{&a.x, &a.v, &a.damper, &a.force, &a.rate},
+                                order);
+      EXPECT_EQ(checker.summary().bit_exact, step < 2) << "step " << step;
+    }
+  }
+}
+
 // A datapath may hold D in an order of its own (its engine's visit order) and change it when
 // its tables are loaded again; the checker maps each D to the golden model's anew whenever
 // the view's layout changes, even in the same vector.
