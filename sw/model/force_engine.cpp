@@ -129,6 +129,13 @@ ForceEngine::ForceEngine(const ElementTable& table, std::size_t points,
     t.natural_length[q] = e.natural_length;
     position[visit[q]] = static_cast<std::uint32_t>(q);
   }
+  for (std::size_t q = 0; q < K; ++q) {
+    const std::int32_t last3 = 3 * static_cast<std::int32_t>(points) - 3;
+    const auto quad = static_cast<std::uint32_t>(q / 4);
+    if ((t.start3[q] == last3 || t.end3[q] == last3) &&
+        (t.last_point_quads.empty() || t.last_point_quads.back() != quad))
+      t.last_point_quads.push_back(quad);
+  }
   for (const MaterialParams& m : table.materials)
     t.materials.insert(t.materials.end(), {m.k1, m.c1, m.c2, m.inv_c1_plus_c2});
 

@@ -4,6 +4,8 @@
 
 #include <immintrin.h>
 
+#include <algorithm>
+
 #include "sw/model/force_engine_tables.hpp"
 
 namespace rheosim {
@@ -21,9 +23,24 @@ __m256d gather(const double* base, __m128i index) {
   return _mm256_mask_i32gather_pd(_mm256_setzero_pd(), base, index, all, 8);
 }
 
-// The three components of a point, as lanes 0-2 (lane 3 is zero; nothing past them is read).
+// The three components of a point, as lanes 0-2; lane 3 is the real after them, or zero (and
+// nothing past the three read) where `last` (the point may be the array's last).
+template <bool last>
 __m256d load3(const double* p) {
-  return _mm256_maskload_pd(p, _mm256_setr_epi64x(-1, -1, -1, 0));
+  if constexpr (last)
+    return _mm256_maskload_pd(p, _mm256_setr_epi64x(-1, -1, -1, 0));
+  else
+    return _mm256_loadu_pd(p);
+}
+
+// Per element of four, end - start of position and velocity, each as one (x, y, z, -) row.
+template <bool last>
+void differences(const ForceEngine::Tables& t, std::size_t q, __m256d (&d)[4], __m256d (&dv)[4]) {
+  for (int j = 0; j < 4; ++j) {
+    const std::int32_t s = t.start3[q + j], e = t.end3[q + j];
+    d[j] = _mm256_sub_pd(load3<last>(t.x + e), load3<last>(t.x + s));
+    dv[j] = _mm256_sub_pd(load3<last>(t.v + e), load3<last>(t.v + s));
+  }
 }
 
 // Rows r0..r3 of (x, y, z, 0) to the columns x, y and z across the four rows.
@@ -40,8 +57,6 @@ void transpose(__m256d r0, __m256d r1, __m256d r2, __m256d r3, __m256d& x, __m25
 void element_pass_avx2(const ForceEngine::Tables& t, const ForceEngine::Tables::TermPlace& place,
                        std::size_t begin, std::size_t end, const double* damper_length,
                        double* damper_rate, PassExtremes& seen, double& next_sum) {
-  const double* x = t.x;
-  const double* v = t.v;
   const double* materials = t.materials.data();
   const __m128i one_i = _mm_set1_epi32(1), two_i = _mm_set1_epi32(2);
   const __m128i three_i = _mm_set1_epi32(3);
@@ -53,15 +68,18 @@ void element_pass_avx2(const ForceEngine::Tables& t, const ForceEngine::Tables::
   double* next = t.next_damper_length;
   const __m256d dt = _mm256_set1_pd(t.dt_s);
   __m256d next_sums = _mm256_setzero_pd();
+  const std::uint32_t* last_quad = std::lower_bound(
+      t.last_point_quads.data(), t.last_point_quads.data() + t.last_point_quads.size(),
+      static_cast<std::uint32_t>(begin / 4));
+  const std::uint32_t* last_quads_end = t.last_point_quads.data() + t.last_point_quads.size();
   for (std::size_t q = begin; q < end; q += 4) {
     // Per element the differences end - start of position and velocity, each as one vector of
     // (x, y, z), then turned into vectors of four elements' x, y and z. (Gathers are slower.)
     __m256d d[4], dv[4];
-    for (int j = 0; j < 4; ++j) {
-      const std::int32_t s = t.start3[q + j], e = t.end3[q + j];
-      d[j] = _mm256_sub_pd(load3(x + e), load3(x + s));
-      dv[j] = _mm256_sub_pd(load3(v + e), load3(v + s));
-    }
+    if (last_quad != last_quads_end && *last_quad == q / 4)
+      differences<true>(t, q, d, dv), ++last_quad;
+    else
+      differences<false>(t, q, d, dv);
     __m256d dx, dy, dz, dvx, dvy, dvz;
     transpose(d[0], d[1], d[2], d[3], dx, dy, dz);
     transpose(dv[0], dv[1], dv[2], dv[3], dvx, dvy, dvz);

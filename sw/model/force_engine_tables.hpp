@@ -21,6 +21,11 @@ struct ForceEngine::Tables {
   std::vector<std::int32_t> element;       // table index
   std::vector<std::int32_t> material4;     // 4 * material index (4 reals a material)
   std::vector<double> natural_length;
+  // The AVX2 pass reads a point's (x, y, z) as four reals, the fourth (the next point's x)
+  // unused; masked loads, which read no further, are slower. Only the point stored last has
+  // nothing after it: the quads of visit positions (q / 4) with an element there, ascending,
+  // take masked loads.
+  std::vector<std::uint32_t> last_point_quads;
   std::vector<double> materials;  // k1, c1, c2, 1 / (c1 + c2) per material
   // Per internal point, its elements in ascending table index: (q << 1) | (1 if the end).
   std::vector<std::uint32_t> incidence_start, incidence;
