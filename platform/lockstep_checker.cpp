@@ -128,10 +128,6 @@ double largest_magnitude(const double* p, std::size_t count) {
   return largest;
 }
 
-// Fewer values (positions, velocities and forces, 3 each a point, and D) are scanned on the
-// calling thread alone: handing them to the threads would cost more than it saves.
-constexpr std::size_t kMinParallelCheckValues = std::size_t{1} << 16;
-
 }  // namespace
 
 const std::uint32_t* LockstepChecker::golden_positions(const std::uint32_t* order,
@@ -173,43 +169,17 @@ void LockstepChecker::compare(const double* x, const double* v, const double* fo
   const double* gd = own.damper_length.data();
   const std::size_t elements = own.damper_length.size();
   ++summary_.checks;
-  const std::uint32_t* at = golden_positions(order, damper_order, layout, elements);
-  // The scans every check makes: the largest golden force (this step's forces count in the
-  // scale their errors are judged by), and whether all bits of the points and, where both hold
-  // D in one order, of the dampers are equal (the usual case in the golden order). They read
-  // every value of both models, so on a large object they are split over the golden model's
-  // threads, which would otherwise wait.
-  ThreadPool* pool = n3 + elements >= kMinParallelCheckValues ? golden_.engine().pool() : nullptr;
-  const std::size_t parts = pool ? pool->threads() : 1;
-  scan_parts_.assign(parts, ScanPart{});
-  auto scan = [&](std::size_t c) {
-    const std::size_t p0 = n3 * c / parts, p1 = n3 * (c + 1) / parts;
-    const std::size_t bytes = (p1 - p0) * sizeof(double);
-    ScanPart& part = scan_parts_[c];
-    part.largest_force_N = largest_magnitude(gf + p0, p1 - p0);
-    part.points_same = std::memcmp(x + p0, gx + p0, bytes) == 0 &&
-                       std::memcmp(v + p0, gv + p0, bytes) == 0 &&
-                       std::memcmp(force + p0, gf + p0, bytes) == 0;
-    const std::size_t e0 = elements * c / parts, e1 = elements * (c + 1) / parts;
-    part.dampers_same =
-        !at && std::memcmp(damper_length + e0, gd + e0, (e1 - e0) * sizeof(double)) == 0;
-  };
-  if (pool)
-    pool->for_each(parts, scan);
-  else
-    scan(0);
-  bool points_same = true, dampers_same = true;
-  for (const ScanPart& part : scan_parts_) {
-    force_scale_N_ = std::max(force_scale_N_, part.largest_force_N);
-    points_same = points_same && part.points_same;
-    dampers_same = dampers_same && part.dampers_same;
-  }
-  // One pass over the points and one over the elements where those differ: the largest
+  // This step's golden forces count in the scale their errors are judged by.
+  force_scale_N_ = std::max(force_scale_N_, largest_magnitude(gf, n3));
+  // One pass over the points and one over the elements, every check a step: the largest
   // errors, whether any bits differ, and whether any value is beyond the limits (which
   // check_limits() then names).
   const NumericsLimits& limits = summary_.limits;
   double position_error = 0.0, velocity_error = 0.0, force_error = 0.0, damper_error = 0.0;
   bool beyond = false;  // some value is beyond the limits: check_limits() names the first
+  const bool points_same = std::memcmp(x, gx, n3 * sizeof(double)) == 0 &&
+                           std::memcmp(v, gv, n3 * sizeof(double)) == 0 &&
+                           std::memcmp(force, gf, n3 * sizeof(double)) == 0;
   if (!points_same) {
     Largest dx_max, dv_max, df_max;
     bool not_a_number = false;
@@ -239,8 +209,10 @@ void LockstepChecker::compare(const double* x, const double* v, const double* fo
   // Any bit that differs stays set in damper_bits.
   std::uint64_t damper_bits = 0;
   Largest dd_max;
-  // Equal bits need no look at each value: no bit differs and every difference is 0.
-  if (!dampers_same)
+  const std::uint32_t* at = golden_positions(order, damper_order, layout, elements);
+  // Where both hold D in one order, equal bits (the usual case in the golden order) need no
+  // look at each value: no bit differs and every difference is 0.
+  if (at || std::memcmp(damper_length, gd, elements * sizeof(double)) != 0)
     in_lanes(elements, [&](std::size_t j, int lane) {
       const double device = damper_length[j], golden = gd[at ? at[j] : j];
       std::uint64_t a, b;

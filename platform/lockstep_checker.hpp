@@ -94,12 +94,6 @@ class LockstepChecker {
   double golden_seconds_ = 0.0;
   double force_scale_N_ = 0.0;  // largest golden force component so far
   std::vector<double> damper_scenario_order_;
-  // What each thread's share of the scans every check makes found (a cache line each).
-  struct alignas(64) ScanPart {
-    double largest_force_N = 0.0;
-    bool points_same = true, dampers_same = true;
-  };
-  std::vector<ScanPart> scan_parts_;
   struct GoldenPositions {
     const std::uint32_t *order = nullptr, *damper_order = nullptr;
     std::uint64_t layout = 0;

@@ -458,9 +458,9 @@ TEST(Tolerance, ADamperDifferenceIsSeenWhereBothHoldOneOrder) {
   EXPECT_GT(checker.summary().max_abs_damper_length_error_m, 0.0);
 }
 
-// On an object large enough for the checker to split its scans over the golden model's
-// threads, one ulp in the last point's velocity, and then in the last element's D, is seen: the
-// last thread's share counts as much as the first's.
+// On a large object checked on two threads, one ulp in the last point's velocity, and then in
+// the last element's D, is seen: the scans reach the arrays' ends (a checker that split them
+// over the threads once took only the first share's result, and failed this).
 TEST(Tolerance, DifferencesInTheLastThreadsShareAreSeen) {
   nlohmann::json doc = small_scenario();
   for (const char* axis : {"nx", "ny", "nz"})
