@@ -23,6 +23,7 @@ set(RHEOSIM_FUZZ_JSON_DEPTH 64 CACHE STRING "JSON nesting limit of the readers (
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3.2 REQUIRED)
+find_package(Threads REQUIRED)
 
 get_filename_component(ROOT "${CMAKE_CURRENT_SOURCE_DIR}/../.." ABSOLUTE)
 # What every harness shares: libFuzzer with ASan and UBSan (a UB report stops the run), the
@@ -63,11 +64,12 @@ add_executable(fuzz_readers
   ${ROOT}/platform/explore/sweep_spec.cpp
   ${ROOT}/sw/io/csv_reader.cpp
   ${ROOT}/sw/io/text_output.cpp
+  ${ROOT}/sw/util/thread_pool.cpp  # text_output's write_rows formats on a pool's threads
   ${ROOT}/sw/fit/measured_curve.cpp
 )
 rheosim_fuzz_target(fuzz_readers)
 target_compile_definitions(fuzz_readers PRIVATE RHEOSIM_MAX_JSON_DEPTH=${RHEOSIM_FUZZ_JSON_DEPTH})
-target_link_libraries(fuzz_readers PRIVATE nlohmann_json::nlohmann_json)
+target_link_libraries(fuzz_readers PRIVATE nlohmann_json::nlohmann_json Threads::Threads)
 
 # The Gmsh .msh reader and the mesh object builder (tests/fuzz/README.md).
 add_executable(fuzz_mesh
