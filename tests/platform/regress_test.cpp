@@ -390,10 +390,11 @@ TEST(Tolerance, DamperLengthsAreComparedElementByElementInTheDevicesOrder) {
     const platform::NumericsSummary& summary = checker.summary();
     EXPECT_EQ(summary.max_abs_damper_length_error_m, offset_m) << bit_exact;
     EXPECT_EQ(summary.max_abs_position_error_m, 0.0) << bit_exact;
-    if (bit_exact)
+    if (bit_exact) {
       EXPECT_EQ(summary.tolerance_failure.rfind("step 2, element 5 damper_length: accelerator ", 0),
                 0u)
           << summary.tolerance_failure;
+    }
   }
 }
 

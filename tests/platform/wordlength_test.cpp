@@ -143,7 +143,9 @@ TEST(WordLength, AnswerMeetsTheBudgetAndThreeFewerBitsMissIt) {
     const auto [m, n] = parse_q(result["formats"][c].get<std::string>());
     const double held = margin * result["ranges"]["max_abs"][c].get<double>();
     EXPECT_GT(std::ldexp(1.0, m - 1), held) << c;
-    if (m > 1) EXPECT_LE(std::ldexp(1.0, m - 2), held) << c;
+    if (m > 1) {
+      EXPECT_LE(std::ldexp(1.0, m - 2), held) << c;
+    }
     EXPECT_LE(m + n, 64) << c;
   }
 
