@@ -95,7 +95,10 @@ const MotionState& GoldenModel::state() const {
 const Rates& GoldenModel::rates() const {
   if (rates_view_stamp_ != stamp_) {
     scatter_by(rates_.force, order_.point, rates_view_.force);
-    scatter_by(rates_.damper_rate, order_.visit, rates_view_.damper_rate);
+    if (damper_rates_kept_)
+      scatter_by(rates_.damper_rate, order_.visit, rates_view_.damper_rate);
+    else
+      rates_view_.damper_rate.clear();
     rates_view_stamp_ = stamp_;
   }
   return rates_view_;
@@ -119,9 +122,10 @@ void GoldenModel::evaluate(const MotionState& internal, Rates& r,
   ++stamp_;
   r.force.resize(internal.x.size());
   r.damper_rate.resize(elements_.size());
+  damper_rates_kept_ = !advance;
   const PassExtremes seen = engine_.evaluate(internal.x.front().data(), internal.v.front().data(),
                                              internal.damper_length.data(), r.force.front().data(),
-                                             r.damper_rate.data(), advance);
+                                             advance ? nullptr : r.damper_rate.data(), advance);
   evaluations_ += static_cast<std::int64_t>(elements_.size());
   if (seen.min_length >= min_allowed_length_ && seen.damper_in_range()) return;
   const double t = time_s();

@@ -43,7 +43,9 @@ class GoldenModel {
   const ElementTable& element_table() const { return elements_; }
   const std::vector<double>& masses() const { return scenario_->object.mass_kg; }
 
-  // The rates of the last evaluation: the start of the last step, or evaluate_rates().
+  // The rates of the last evaluation: the start of the last step, or evaluate_rates(). A step
+  // of semi-implicit Euler forms D + dt Ddot in its force pass and does not keep Ddot: after
+  // one, damper_rate is empty (evaluate_rates() gives it).
   const Rates& rates() const;
   const std::vector<Vec3>& internal_forces() const { return rates().force; }
   const std::vector<double>& damper_rates() const { return rates().damper_rate; }
@@ -62,7 +64,7 @@ class GoldenModel {
   // (the identity where points_in_caller_order()), and the caller's element k is at
   // element_rank()[k].
   const MotionState& engine_state() const { return state_; }
-  const Rates& engine_rates() const { return rates_; }
+  const Rates& engine_rates() const { return rates_; }  // damper_rate as in rates()
   const EngineOrder& engine_order() const { return order_; }
   const std::vector<std::uint32_t>& element_rank() const { return element_rank_; }
   bool points_in_caller_order() const { return points_in_caller_order_; }
@@ -71,6 +73,7 @@ class GoldenModel {
   const ForceEngine& engine() const { return engine_; }
 
  private:
+  // Where `advance` is given, the pass forms D + dt Ddot and keeps no Ddot.
   void evaluate(const MotionState& state, Rates& rates,
                 ForceEngine::DamperAdvance* advance = nullptr);
   // A state of the engine's numbering in the caller's.
@@ -92,6 +95,7 @@ class GoldenModel {
   double min_allowed_length_ = 0.0;
   MotionState state_;
   Rates rates_;
+  bool damper_rates_kept_ = true;           // whether rates_.damper_rate is the last evaluation's
   std::vector<double> next_damper_length_;  // the fused update's output, swapped into state_
   std::int64_t step_ = 0;
   std::int64_t evaluations_ = 0;

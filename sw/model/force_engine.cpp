@@ -6,6 +6,10 @@
 #include <numeric>
 #include <utility>
 
+#if defined(__x86_64__) || defined(__i386__)
+#include <immintrin.h>
+#endif
+
 #include "sw/model/force_engine_tables.hpp"
 #include "sw/model/point_order.hpp"
 #include "sw/model/point_update.hpp"
@@ -19,6 +23,15 @@ bool cpu_has_avx2() {
   return __builtin_cpu_supports("avx2");
 #else
   return false;
+#endif
+}
+
+// Orders the streaming (non-temporal) stores before every later store: these stores are
+// weakly ordered, so the ones that publish a chunk's end to the other threads could otherwise
+// overtake them.
+void store_fence() {
+#if defined(__x86_64__) || defined(__i386__)
+  _mm_sfence();
 #endif
 }
 
@@ -136,6 +149,8 @@ ForceEngine::ForceEngine(const ElementTable& table, std::size_t points,
         (t.last_point_quads.empty() || t.last_point_quads.back() != quad))
       t.last_point_quads.push_back(quad);
   }
+  t.one_material = K > 0 && std::all_of(t.material4.begin(), t.material4.end(),
+                                        [&](std::int32_t m) { return m == t.material4[0]; });
   for (const MaterialParams& m : table.materials)
     t.materials.insert(t.materials.end(), {m.k1, m.c1, m.c2, m.inv_c1_plus_c2});
 
@@ -289,7 +304,7 @@ void ForceEngine::element_pass(std::size_t chunk, std::size_t begin, std::size_t
     const ElementOutput out = evaluate_element(xs, vs, xe, ve, d, t.natural_length[q], params);
     double* term = &t.term[4 * place.slot(q)];
     term[0] = out.fe_x, term[1] = out.fe_y, term[2] = out.fe_z;
-    damper_rate[t.element[q]] = out.damper_rate;
+    if (damper_rate) damper_rate[t.element[q]] = out.damper_rate;
     if (next) {
       const double advanced = advance_damper_length(d, out.damper_rate, t.dt_s);
       next[t.element[q]] = advanced;
@@ -364,6 +379,10 @@ PassExtremes ForceEngine::evaluate(const double* x, const double* v, const doubl
   Tables& t = *tables_;
   t.next_damper_length = advance && t.fuse_advance ? advance->next : nullptr;
   t.dt_s = advance ? advance->dt_s : 0.0;
+  if (!damper_rate && advance && !t.fuse_advance) {  // the separate update reads the rates
+    rate_scratch_.resize(t.elements);
+    damper_rate = rate_scratch_.data();
+  }
   const std::size_t N = t.points;
   if (t.points_in_place) {
     t.x = x, t.v = v;
@@ -399,6 +418,7 @@ PassExtremes ForceEngine::evaluate(const double* x, const double* v, const doubl
     }
     if (order_ == PointSumOrder::ascending)  // groups of points without elements
       gather_groups(groups.data() + next, groups.size() - next, force);
+    store_fence();  // the AVX2 pass streams the new damper lengths past the cache
   };
   const std::vector<std::uint32_t>& straddling = t.straddling_groups;
   auto straddling_chunk = [&](std::size_t c) {

@@ -71,7 +71,8 @@ class ForceEngine {
 
   // x, v, force: 3 reals per point in the caller's point numbering; damper_length and
   // damper_rate: one per element in table order. Writes every point's force and every
-  // element's rate (and advance->next where given).
+  // element's rate (and advance->next where given). damper_rate may be null where the caller
+  // needs only the update: a step of semi-implicit Euler then saves a stream of stores.
   PassExtremes evaluate(const double* x, const double* v, const double* damper_length,
                         double* force, double* damper_rate, DamperAdvance* advance = nullptr);
 
@@ -102,6 +103,7 @@ class ForceEngine {
   PointSumOrder order_;
   std::vector<PassExtremes> chunk_extremes_;
   std::vector<double> chunk_next_sum_;    // a cache line (8 reals) per chunk
+  std::vector<double> rate_scratch_;      // the rates a separate update needs, if not kept
   std::vector<std::size_t> chunk_begin_;  // element-pass chunks, one per thread, and the end
 };
 

@@ -5,6 +5,7 @@
 #include <immintrin.h>
 
 #include <algorithm>
+#include <cstdint>
 
 #include "sw/model/force_engine_tables.hpp"
 
@@ -67,6 +68,15 @@ void element_pass_avx2(const ForceEngine::Tables& t, const ForceEngine::Tables::
   __m256d min_voigt = _mm256_set1_pd(seen.min_voigt_length);
   double* next = t.next_damper_length;
   const __m256d dt = _mm256_set1_pd(t.dt_s);
+  // The parameters of the one material all elements have, where they have one.
+  const double* only = t.one_material ? materials + t.material4[0] : nullptr;
+  // The new damper lengths are written once and read only in the next step, after the rest of
+  // this one's streams have passed: stored past the cache, they neither evict the term ring
+  // nor cost a read of the line they fill. Such stores need 16-byte alignment, which every
+  // allocation of doubles has; the check is for the odd caller's array. (They are not ordered
+  // with later stores: ForceEngine::evaluate fences them before its chunk is handed on.)
+  const bool stream_next =
+      next && t.in_place && reinterpret_cast<std::uintptr_t>(next) % alignof(__m128d) == 0;
   __m256d next_sums = _mm256_setzero_pd();
   const std::uint32_t* last_quad = std::lower_bound(
       t.last_point_quads.data(), t.last_point_quads.data() + t.last_point_quads.size(),
@@ -83,11 +93,13 @@ void element_pass_avx2(const ForceEngine::Tables& t, const ForceEngine::Tables::
     __m256d dx, dy, dz, dvx, dvy, dvz;
     transpose(d[0], d[1], d[2], d[3], dx, dy, dz);
     transpose(dv[0], dv[1], dv[2], dv[3], dvx, dvy, dvz);
-    // Most runs of four share a material: then its parameters are broadcast, not gathered.
+    // Most runs of four share a material: then its parameters are broadcast, not gathered. An
+    // object of one material does not read the material indices at all.
     const std::int32_t* mat = &t.material4[q];
+    const double* p = t.one_material ? only : nullptr;
+    if (!p && mat[0] == mat[1] && mat[0] == mat[2] && mat[0] == mat[3]) p = materials + mat[0];
     __m256d k1, c1, c2, inv_c;
-    if (mat[0] == mat[1] && mat[0] == mat[2] && mat[0] == mat[3]) {
-      const double* p = materials + mat[0];
+    if (p) {
       k1 = _mm256_set1_pd(p[0]), c1 = _mm256_set1_pd(p[1]);
       c2 = _mm256_set1_pd(p[2]), inv_c = _mm256_set1_pd(p[3]);
     } else {
@@ -129,13 +141,19 @@ void element_pass_avx2(const ForceEngine::Tables& t, const ForceEngine::Tables::
     const __m256d advanced = _mm256_add_pd(damper, _mm256_mul_pd(dt, rate));
     if (next) next_sums = _mm256_add_pd(next_sums, advanced);
     if (t.in_place) {
-      _mm256_storeu_pd(damper_rate + q, rate);
-      if (next) _mm256_storeu_pd(next + q, advanced);
+      if (damper_rate) _mm256_storeu_pd(damper_rate + q, rate);
+      if (stream_next) {
+        _mm_stream_pd(next + q, _mm256_castpd256_pd128(advanced));
+        _mm_stream_pd(next + q + 2, _mm256_extractf128_pd(advanced, 1));
+      } else if (next) {
+        _mm256_storeu_pd(next + q, advanced);
+      }
     } else {
       alignas(32) double rates[4], nexts[4];
       _mm256_store_pd(rates, rate);
-      for (int j = 0; j < 4; ++j)
-        damper_rate[t.element[q + j]] = rates[j];
+      if (damper_rate)
+        for (int j = 0; j < 4; ++j)
+          damper_rate[t.element[q + j]] = rates[j];
       if (next) {
         _mm256_store_pd(nexts, advanced);
         for (int j = 0; j < 4; ++j)

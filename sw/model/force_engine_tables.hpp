@@ -20,6 +20,7 @@ struct ForceEngine::Tables {
   std::vector<std::int32_t> start3, end3;  // 3 * internal point index of each end
   std::vector<std::int32_t> element;       // table index
   std::vector<std::int32_t> material4;     // 4 * material index (4 reals a material)
+  bool one_material = false;               // every element has material4[0]
   std::vector<double> natural_length;
   // The AVX2 pass reads a point's (x, y, z) as four reals, the fourth (the next point's x)
   // unused; masked loads, which read no further, are slower. Only the point stored last has

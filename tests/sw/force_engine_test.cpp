@@ -113,6 +113,14 @@ Result engine(const Problem& p, unsigned threads, bool simd, PointSumOrder order
   EXPECT_TRUE(same_bits(force, r.force) && same_bits(rate, r.rate) &&
               seen.min_length == r.seen.min_length)
       << "the fused update changed the pass";
+  // And with the update alone, no rates kept (as a semi-implicit Euler step asks).
+  std::vector<double> advanced(p.table.size(), 7.0);
+  ForceEngine::DamperAdvance update_only{kDt, advanced.data()};
+  force.assign(p.x.size(), Vec3(7, 7, 7));
+  e.evaluate(p.x.front().data(), p.v.front().data(), p.damper_length.data(), force.front().data(),
+             nullptr, &update_only);
+  EXPECT_TRUE(same_bits(force, r.force) && same_bits(advanced, r.advanced))
+      << "the update without rates kept differs";
   return r;
 }
 
@@ -172,6 +180,12 @@ TEST(ForceEngine, EqualsTheSerialDefinitionBitForBit) {
   problems.emplace_back("shuffled lattice", lattice_problem(7, true, 2));
   problems.emplace_back("random table", random_problem(300, 1801, 3));
   problems.emplace_back("tiny table", random_problem(5, 3, 4));
+  // Every element of the second of two materials: the pass that reads no material indices
+  // must take that one's parameters.
+  Problem one_material = random_problem(300, 1801, 9);
+  for (ElementRecord& e : one_material.table.elements)
+    e.material = 1;
+  problems.emplace_back("one material of two", one_material);
   // Large and shuffled enough that the engine forms D + dt Ddot after the element pass rather
   // than in it (the small tables above take the fused path).
   problems.emplace_back("large random table", random_problem(6000, 40001, 8));
@@ -243,6 +257,21 @@ TEST(ForceEngine, ATablePermutedIntoItsVisitOrderSumsInTheOriginalOrder) {
             sums == PointSumOrder::ascending ? serial(p).force : balanced_reference(p);
         EXPECT_TRUE(same_bits(got.force, want)) << threads << " threads";
         EXPECT_TRUE(same_bits(got.rate, serial(p).rate)) << threads << " threads";
+        // In its visit order the table is visited in place, where the pass writes D + dt Ddot
+        // in sequence: with the rates kept and without.
+        std::vector<double> want_next(K);
+        for (std::size_t j = 0; j < K; ++j)
+          want_next[j] = advance_damper_length(q.damper_length[j], got.rate[order.visit[j]], kDt);
+        for (const bool keep_rates : {true, false}) {
+          std::vector<Vec3> updated_force(points);
+          std::vector<double> next(K, 7.0);
+          ForceEngine::DamperAdvance advance{kDt, next.data()};
+          e.evaluate(q.x.front().data(), q.v.front().data(), q.damper_length.data(),
+                     updated_force.front().data(), keep_rates ? rate.data() : nullptr, &advance);
+          EXPECT_TRUE(same_bits(updated_force, force)) << threads << " threads";
+          EXPECT_TRUE(same_bits(next, want_next))
+              << threads << " threads, rates kept " << keep_rates;
+        }
       }
   }
 }

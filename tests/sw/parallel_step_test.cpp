@@ -167,5 +167,22 @@ TEST(ParallelStep, GoldenModelGivesTheSameBitsOnAnyNumberOfThreads) {
   }
 }
 
+TEST(ParallelStep, ASemiImplicitEulerStepKeepsNoStaleDamperRates) {
+  // The step forms D + dt Ddot without keeping Ddot: the rates it shows must not be an earlier
+  // pass's. evaluate_rates() gives those of the current state, as the serial pass does.
+  const Scenario s = loaded_lattice(5, 14, Integrator::semi_implicit_euler);
+  GoldenModel model(s);
+  model.evaluate_rates();
+  ASSERT_EQ(model.damper_rates().size(), s.object.element_count());
+  model.step();
+  EXPECT_TRUE(model.damper_rates().empty());
+  model.evaluate_rates();
+  std::vector<Vec3> force;
+  std::vector<double> rate;
+  accumulate_internal_forces(model.element_table(), model.positions(), model.velocities(),
+                             model.damper_lengths(), force, rate);
+  EXPECT_TRUE(same_bits(model.damper_rates(), rate));
+}
+
 }  // namespace
 }  // namespace rheosim
