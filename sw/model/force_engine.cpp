@@ -3,7 +3,10 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <numeric>
+#include <stdexcept>
+#include <string>
 #include <utility>
 
 #if defined(__x86_64__) || defined(__i386__)
@@ -213,14 +216,19 @@ ForceEngine::ForceEngine(const ElementTable& table, std::size_t points,
   place_terms(group_first);
 
   // The entries name slots: the padding is the zero record after the last slot.
-  t.group_entry.assign(t.group_start[groups], static_cast<std::uint32_t>(t.term_slots) << 1);
+  if (t.term_slots + 1 > std::numeric_limits<std::uint32_t>::max() / 4)
+    throw std::length_error("the force engine takes at most " +
+                            std::to_string(std::numeric_limits<std::uint32_t>::max() / 4 - 1) +
+                            " elements, this table has " + std::to_string(K));
+  t.group_entry.assign(t.group_start[groups], static_cast<std::uint32_t>(4 * t.term_slots));
   for (std::size_t i = 0; i < points; ++i) {
     const std::size_t g = i / G, lane = i % G;
     for (std::uint32_t j = t.incidence_start[i]; j < t.incidence_start[i + 1]; ++j) {
       const std::size_t at = t.group_start[g] + (j - t.incidence_start[i]) * G + lane;
       const std::uint32_t q = t.incidence[j] >> 1;
       const std::size_t slot = t.term_place[chunk_of(q)].slot(q);
-      t.group_entry[at] = static_cast<std::uint32_t>(slot << 1) | (t.incidence[j] & 1u);
+      t.group_entry[at] =
+          static_cast<std::uint32_t>(4 * slot) + ((t.incidence[j] & 1u) ? Tables::kEndEntry : 0u);
     }
   }
   t.term.assign(4 * (t.term_slots + 1), 0.0);
@@ -325,7 +333,7 @@ void ForceEngine::gather_groups(const std::uint32_t* groups, std::size_t count,
   auto signed_term = [](double term, std::uint32_t entry) {
     std::uint64_t bits;
     std::memcpy(&bits, &term, sizeof bits);
-    bits ^= static_cast<std::uint64_t>(~entry & 1u) << 63;
+    bits ^= static_cast<std::uint64_t>((entry & 3u) != Tables::kEndEntry) << 63;
     std::memcpy(&term, &bits, sizeof bits);
     return term;
   };
@@ -335,7 +343,7 @@ void ForceEngine::gather_groups(const std::uint32_t* groups, std::size_t count,
     for (std::uint32_t at = t.group_start[g]; at < t.group_start[g + 1]; at += G)
       for (std::size_t l = 0; l < G; ++l) {
         const std::uint32_t entry = t.group_entry[at + l];
-        const double* term = &t.term[4 * static_cast<std::size_t>(entry >> 1)];
+        const double* term = &t.term[entry & ~3u];
         fx[l] = fx[l] + signed_term(term[0], entry);
         fy[l] = fy[l] + signed_term(term[1], entry);
         fz[l] = fz[l] + signed_term(term[2], entry);

@@ -36,11 +36,12 @@ __m256d load3(const double* p) {
 
 // Per element of four, end - start of position and velocity, each as one (x, y, z, -) row.
 template <bool last>
-void differences(const ForceEngine::Tables& t, std::size_t q, __m256d (&d)[4], __m256d (&dv)[4]) {
+void differences(const std::int32_t* start3, const std::int32_t* end3, const double* x,
+                 const double* v, __m256d (&d)[4], __m256d (&dv)[4]) {
   for (int j = 0; j < 4; ++j) {
-    const std::int32_t s = t.start3[q + j], e = t.end3[q + j];
-    d[j] = _mm256_sub_pd(load3<last>(t.x + e), load3<last>(t.x + s));
-    dv[j] = _mm256_sub_pd(load3<last>(t.v + e), load3<last>(t.v + s));
+    const std::int32_t s = start3[j], e = end3[j];
+    d[j] = _mm256_sub_pd(load3<last>(x + e), load3<last>(x + s));
+    dv[j] = _mm256_sub_pd(load3<last>(v + e), load3<last>(v + s));
   }
 }
 
@@ -55,10 +56,28 @@ void transpose(__m256d r0, __m256d r1, __m256d r2, __m256d r3, __m256d& x, __m25
 
 }  // namespace
 
-void element_pass_avx2(const ForceEngine::Tables& t, const ForceEngine::Tables::TermPlace& place,
-                       std::size_t begin, std::size_t end, const double* damper_length,
-                       double* damper_rate, PassExtremes& seen, double& next_sum) {
+namespace {
+
+// The pass for tables visited in place (visit position q is table index q: plain loads and
+// stores) or not (gathers and scattered stores by table index), compiled apart so that each
+// loop carries only the pointers it uses.
+template <bool in_place>
+void element_pass(const ForceEngine::Tables& t, const ForceEngine::Tables::TermPlace& place,
+                  std::size_t begin, std::size_t end, const double* damper_length,
+                  double* damper_rate, PassExtremes& seen, double& next_sum) {
+  // The tables' arrays and flags as locals: the stores below go through double pointers,
+  // which could alias the Tables object itself, and its members would be read anew for every
+  // four elements.
   const double* materials = t.materials.data();
+  const std::int32_t* start3 = t.start3.data();
+  const std::int32_t* end3 = t.end3.data();
+  const std::int32_t* element = t.element.data();
+  const std::int32_t* material4 = t.material4.data();
+  const double* natural_length = t.natural_length.data();
+  const double* x = t.x;
+  const double* v = t.v;
+  double* term = t.term.data();
+  const ForceEngine::Tables::TermPlace terms = place;
   const __m128i one_i = _mm_set1_epi32(1), two_i = _mm_set1_epi32(2);
   const __m128i three_i = _mm_set1_epi32(3);
   const __m256d one = _mm256_set1_pd(1.0);
@@ -76,7 +95,7 @@ void element_pass_avx2(const ForceEngine::Tables& t, const ForceEngine::Tables::
   // allocation of doubles has; the check is for the odd caller's array. (They are not ordered
   // with later stores: ForceEngine::evaluate fences them before its chunk is handed on.)
   const bool stream_next =
-      next && t.in_place && reinterpret_cast<std::uintptr_t>(next) % alignof(__m128d) == 0;
+      next && in_place && reinterpret_cast<std::uintptr_t>(next) % alignof(__m128d) == 0;
   __m256d next_sums = _mm256_setzero_pd();
   const std::uint32_t* last_quad = std::lower_bound(
       t.last_point_quads.data(), t.last_point_quads.data() + t.last_point_quads.size(),
@@ -87,16 +106,16 @@ void element_pass_avx2(const ForceEngine::Tables& t, const ForceEngine::Tables::
     // (x, y, z), then turned into vectors of four elements' x, y and z. (Gathers are slower.)
     __m256d d[4], dv[4];
     if (last_quad != last_quads_end && *last_quad == q / 4)
-      differences<true>(t, q, d, dv), ++last_quad;
+      differences<true>(start3 + q, end3 + q, x, v, d, dv), ++last_quad;
     else
-      differences<false>(t, q, d, dv);
+      differences<false>(start3 + q, end3 + q, x, v, d, dv);
     __m256d dx, dy, dz, dvx, dvy, dvz;
     transpose(d[0], d[1], d[2], d[3], dx, dy, dz);
     transpose(dv[0], dv[1], dv[2], dv[3], dvx, dvy, dvz);
     // Most runs of four share a material: then its parameters are broadcast, not gathered. An
     // object of one material does not read the material indices at all.
-    const std::int32_t* mat = &t.material4[q];
-    const double* p = t.one_material ? only : nullptr;
+    const std::int32_t* mat = material4 + q;
+    const double* p = only;
     if (!p && mat[0] == mat[1] && mat[0] == mat[2] && mat[0] == mat[3]) p = materials + mat[0];
     __m256d k1, c1, c2, inv_c;
     if (p) {
@@ -110,9 +129,12 @@ void element_pass_avx2(const ForceEngine::Tables& t, const ForceEngine::Tables::
       inv_c = gather(materials, _mm_add_epi32(m, three_i));
     }
     // In place, visit position and table index are one: plain loads and stores.
-    const __m256d damper = t.in_place ? _mm256_loadu_pd(damper_length + q)
-                                      : gather(damper_length, load4(&t.element[q]));
-    const __m256d natural = _mm256_loadu_pd(&t.natural_length[q]);
+    __m256d damper;
+    if constexpr (in_place)
+      damper = _mm256_loadu_pd(damper_length + q);
+    else
+      damper = gather(damper_length, load4(element + q));
+    const __m256d natural = _mm256_loadu_pd(natural_length + q);
 
     const __m256d l = _mm256_sqrt_pd(_mm256_add_pd(
         _mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)), _mm256_mul_pd(dz, dz)));
@@ -132,7 +154,7 @@ void element_pass_avx2(const ForceEngine::Tables& t, const ForceEngine::Tables::
     const __m256d fz = _mm256_mul_pd(f_over_l, dz), zero = _mm256_setzero_pd();
     const __m256d xy_lo = _mm256_unpacklo_pd(fx, fy), xy_hi = _mm256_unpackhi_pd(fx, fy);
     const __m256d z0_lo = _mm256_unpacklo_pd(fz, zero), z0_hi = _mm256_unpackhi_pd(fz, zero);
-    double* out = &t.term[4 * place.slot(q)];  // the four slots are consecutive
+    double* out = term + 4 * terms.slot(q);  // the four slots are consecutive
     _mm256_storeu_pd(out, _mm256_permute2f128_pd(xy_lo, z0_lo, 0x20));
     _mm256_storeu_pd(out + 4, _mm256_permute2f128_pd(xy_hi, z0_hi, 0x20));
     _mm256_storeu_pd(out + 8, _mm256_permute2f128_pd(xy_lo, z0_lo, 0x31));
@@ -140,7 +162,7 @@ void element_pass_avx2(const ForceEngine::Tables& t, const ForceEngine::Tables::
     // advance_damper_length: D + dt Ddot, a multiply and then an add, as the scalar code.
     const __m256d advanced = _mm256_add_pd(damper, _mm256_mul_pd(dt, rate));
     if (next) next_sums = _mm256_add_pd(next_sums, advanced);
-    if (t.in_place) {
+    if constexpr (in_place) {
       if (damper_rate) _mm256_storeu_pd(damper_rate + q, rate);
       if (stream_next) {
         _mm_stream_pd(next + q, _mm256_castpd256_pd128(advanced));
@@ -153,11 +175,11 @@ void element_pass_avx2(const ForceEngine::Tables& t, const ForceEngine::Tables::
       _mm256_store_pd(rates, rate);
       if (damper_rate)
         for (int j = 0; j < 4; ++j)
-          damper_rate[t.element[q + j]] = rates[j];
+          damper_rate[element[q + j]] = rates[j];
       if (next) {
         _mm256_store_pd(nexts, advanced);
         for (int j = 0; j < 4; ++j)
-          next[t.element[q + j]] = nexts[j];
+          next[element[q + j]] = nexts[j];
       }
     }
     // min(x, m) is "x < m ? x : m", as PassExtremes::note's std::min(m, x).
@@ -178,33 +200,49 @@ void element_pass_avx2(const ForceEngine::Tables& t, const ForceEngine::Tables::
   }
 }
 
+}  // namespace
+
+void element_pass_avx2(const ForceEngine::Tables& t, const ForceEngine::Tables::TermPlace& place,
+                       std::size_t begin, std::size_t end, const double* damper_length,
+                       double* damper_rate, PassExtremes& seen, double& next_sum) {
+  if (t.in_place)
+    element_pass<true>(t, place, begin, end, damper_length, damper_rate, seen, next_sum);
+  else
+    element_pass<false>(t, place, begin, end, damper_length, damper_rate, seen, next_sum);
+}
+
 void gather_groups_avx2(const ForceEngine::Tables& t, const std::uint32_t* groups,
                         std::size_t count, double* force) {
   constexpr std::size_t G = ForceEngine::Tables::kGroup;
   static_assert(G == 4, "four accumulators below");
-  // An entry's bit 0 is set where the point is the element's end (+f e); a start takes -f e,
-  // the term with its sign bit flipped: f + (-t) is f - t, bit for bit.
-  const __m256d flip[2] = {_mm256_set1_pd(-0.0), _mm256_setzero_pd()};
+  // A start takes -f e, the term with its sign bits flipped: f + (-t) is f - t, bit for bit.
+  // The four reals at entry & 3 are the start's mask (from 0) or the end's (from kEndEntry).
+  static_assert(ForceEngine::Tables::kEndEntry == 3, "the masks below");
+  alignas(64) static constexpr double kSignMasks[7] = {-0.0, -0.0, -0.0, 0.0, 0.0, 0.0, 0.0};
   const __m256i first3 = _mm256_setr_epi64x(-1, -1, -1, 0);
-  const double* term = t.term.data();
+  const double* term = t.term.data();  // locals, as in the element pass
+  const std::uint32_t* group_entry = t.group_entry.data();
+  const std::uint32_t* group_start = t.group_start.data();
+  const std::uint32_t* point_order = t.point_order.data();
+  const std::size_t points = t.points;
   auto signed_term = [&](std::uint32_t entry) {
-    return _mm256_xor_pd(_mm256_loadu_pd(term + 4 * static_cast<std::size_t>(entry >> 1)),
-                         flip[entry & 1u]);
+    return _mm256_xor_pd(_mm256_loadu_pd(term + (entry & ~3u)),
+                         _mm256_loadu_pd(kSignMasks + (entry & 3u)));
   };
   for (std::size_t n = 0; n < count; ++n) {
     const std::uint32_t g = groups[n];
     // Each point's sum from +0 (the records' fourth real is a zero pad and stays one).
     __m256d sum[G] = {_mm256_setzero_pd(), _mm256_setzero_pd(), _mm256_setzero_pd(),
                       _mm256_setzero_pd()};
-    const std::uint32_t* entry = t.group_entry.data() + t.group_start[g];
-    const std::uint32_t* last = t.group_entry.data() + t.group_start[g + 1];
+    const std::uint32_t* entry = group_entry + group_start[g];
+    const std::uint32_t* last = group_entry + group_start[g + 1];
     for (; entry != last; entry += G)
       for (std::size_t l = 0; l < G; ++l)
         sum[l] = _mm256_add_pd(sum[l], signed_term(entry[l]));
     for (std::size_t l = 0; l < G; ++l) {
       const std::size_t i = g * G + l;
-      if (i >= t.points) break;
-      _mm256_maskstore_pd(force + 3 * static_cast<std::size_t>(t.point_order[i]), first3, sum[l]);
+      if (i >= points) break;
+      _mm256_maskstore_pd(force + 3 * static_cast<std::size_t>(point_order[i]), first3, sum[l]);
     }
   }
 }

@@ -32,9 +32,14 @@ struct ForceEngine::Tables {
   std::vector<std::uint32_t> incidence_start, incidence;
   // The same lists for groups of kGroup consecutive internal points, interleaved so that the
   // group's chains advance together: entry j of lane l at group_start[g] + j * kGroup + l.
-  // Shorter lists are padded with the zero term at position `elements`, taken as a start:
-  // f - (+0) = f for every f.
+  // An entry is 4 * slot of the term (the index of its first real in `term`), plus kEndEntry
+  // where the point is the element's end (+f e), 0 where it is the start (-f e). Both parts
+  // then come out of the entry with a single AND each, and each serves as a scaled index:
+  // the term's at term[e & ~3], and its sign mask (for the start, the sign bits of x, y and z)
+  // at the reals kSignMasks[e & 3 ...]. Shorter lists are padded with the zero term after the
+  // last slot, taken as a start: f - (+0) = f for every f.
   static constexpr std::size_t kGroup = 4;
+  static constexpr std::uint32_t kEndEntry = 3;
   std::vector<std::uint32_t> group_start, group_entry;
   std::vector<std::uint32_t> group_last;  // the largest visit position a group reads
   // Per chunk of the element pass (one per thread): the groups whose terms all come from it,
