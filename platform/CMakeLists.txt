@@ -27,4 +27,4 @@ add_executable(rheosim app/main.cpp app/golden_command.cpp app/run_command.cpp a
                        app/scenario_inputs.cpp app/sc_main.cpp
                        app/wordlength_command.cpp app/fit_command.cpp)
 target_include_directories(rheosim PRIVATE ${PROJECT_SOURCE_DIR})
-target_link_libraries(rheosim PRIVATE rheosim_platform CLI11::CLI11)
+target_link_libraries(rheosim PRIVATE rheosim_platform CLI11::CLI11 rheosim_huge_page_allocation)

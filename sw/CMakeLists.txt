@@ -46,3 +46,7 @@ target_link_libraries(rheosim_sw PUBLIC rheosim_device_abi Eigen3::Eigen nlohman
 # The engine's AVX2 element pass is chosen at run time (ForceEngine), so the library still runs
 # on any x86-64; only this file may use AVX2 instructions. No -mfma: contraction stays off.
 set_source_files_properties(model/force_engine_avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2")
+
+# The programs' allocation policy (large blocks on huge pages): it replaces the global operator
+# new, so the executables link it and the library never does.
+add_library(rheosim_huge_page_allocation OBJECT util/huge_page_allocation.cpp)

@@ -16,8 +16,9 @@ rheosim_add_test_suite(test_sw
   thread_pool_test.cpp
   device_records_test.cpp
   fit_test.cpp
+  huge_page_allocation_test.cpp
 )
-target_link_libraries(test_sw PRIVATE rheosim_sw)
+target_link_libraries(test_sw PRIVATE rheosim_sw rheosim_huge_page_allocation)
 target_compile_definitions(test_sw PRIVATE RHEOSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 rheosim_add_test_suite(test_sw_mesh gmsh_reader_test.cpp mesh_object_test.cpp)

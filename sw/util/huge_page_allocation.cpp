@@ -1,0 +1,69 @@
+// The program's allocation policy for large blocks: linked into the executables (an object
+// library, not part of rheosim_sw), it replaces the global operator new.
+//
+// Why: a large object's arrays (positions, element tables, damper lengths: megabytes each at
+// 40^3) are touched a 4 KB page at a time. On this kind of machine (a virtual machine, Linux
+// with transparent huge pages on "madvise") every first touch of a page is a fault costing
+// microseconds, a quarter or more of a large set-up; and the force passes then stream their
+// tables through far more TLB entries than the cache can hold. A block of 2 MB or more is
+// therefore placed on a 2 MB boundary and marked for huge pages (MADV_HUGEPAGE) before it is
+// first touched: a 40^3 set-up takes about half the time, and its steps about 7 % less.
+// Without transparent huge pages the mark changes nothing. It is what glibc's
+// glibc.malloc.hugetlb=1 tunable does, applied without the user having to know it.
+//
+// Blocks come from posix_memalign or malloc, so the library's default operator delete (free)
+// releases both kinds. The nothrow and array forms call this one. Under a sanitizer, which
+// brings its own operator new, nothing is replaced.
+
+#include <sys/mman.h>
+
+#include <cstddef>
+#include <cstdint>
+#include <cstdlib>
+#include <new>
+
+#if defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define RHEOSIM_NO_ALLOCATION_POLICY
+#endif
+#endif
+#if defined(__SANITIZE_ADDRESS__)
+#define RHEOSIM_NO_ALLOCATION_POLICY
+#endif
+
+#ifndef RHEOSIM_NO_ALLOCATION_POLICY
+
+namespace {
+
+constexpr std::size_t kHugePageBytes = std::size_t{2} << 20;
+constexpr std::size_t kPageBytes = 4096;
+
+void* try_allocate(std::size_t bytes) {
+  if (bytes < kHugePageBytes) return std::malloc(bytes ? bytes : 1);
+  void* block = nullptr;
+  if (posix_memalign(&block, kHugePageBytes, bytes) != 0) return nullptr;
+  // A hint: where the kernel has no transparent huge pages it fails, and nothing changes.
+  const std::size_t advised = (bytes + kPageBytes - 1) / kPageBytes * kPageBytes;
+  madvise(block, advised, MADV_HUGEPAGE);
+  return block;
+}
+
+void* allocate(std::size_t bytes) {
+  for (;;) {
+    if (void* block = try_allocate(bytes)) return block;
+    std::new_handler handler = std::get_new_handler();
+    if (!handler) throw std::bad_alloc();
+    handler();
+  }
+}
+
+}  // namespace
+
+void* operator new(std::size_t bytes) {
+  return allocate(bytes);
+}
+void* operator new[](std::size_t bytes) {
+  return allocate(bytes);
+}
+
+#endif

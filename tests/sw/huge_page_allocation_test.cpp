@@ -1,0 +1,72 @@
+// The programs' allocation policy (sw/util/huge_page_allocation.cpp), linked into this test
+// program as into rheosim: blocks of 2 MB and more start on a 2 MB boundary and their mapping
+// is marked for transparent huge pages; smaller ones are ordinary. The kernel's own record of
+// the mapping (/proc/self/smaps) is the independent witness of the mark.
+
+#include <cstdint>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <new>
+#include <set>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#if defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define RHEOSIM_NO_ALLOCATION_POLICY
+#endif
+#endif
+#if defined(__SANITIZE_ADDRESS__)
+#define RHEOSIM_NO_ALLOCATION_POLICY
+#endif
+
+namespace {
+
+constexpr std::uintptr_t kHugePageBytes = std::uintptr_t{2} << 20;
+
+// The VmFlags of the mapping that holds `address`, as /proc/self/smaps lists them.
+std::set<std::string> mapping_flags(const void* address) {
+  const auto at = reinterpret_cast<std::uintptr_t>(address);
+  std::ifstream smaps("/proc/self/smaps");
+  std::string line;
+  bool inside = false;
+  while (std::getline(smaps, line)) {
+    std::uintptr_t begin = 0, end = 0;
+    char dash = 0;
+    std::istringstream header(line);
+    if (header >> std::hex >> begin >> dash >> end && dash == '-') {
+      inside = begin <= at && at < end;
+    } else if (inside && line.rfind("VmFlags:", 0) == 0) {
+      std::istringstream words(line.substr(8));
+      std::set<std::string> flags;
+      for (std::string flag; words >> flag;)
+        flags.insert(flag);
+      return flags;
+    }
+  }
+  return {};
+}
+
+TEST(HugePageAllocation, LargeBlocksStartOnAHugePageAndAreMarkedForHugePages) {
+#ifdef RHEOSIM_NO_ALLOCATION_POLICY
+  GTEST_SKIP() << "a sanitizer's operator new is in use";
+#endif
+  std::vector<double> large(std::size_t{1} << 20);  // 8 MB
+  std::unique_ptr<char[]> array(new (std::nothrow) char[3 << 20]);
+  ASSERT_NE(array, nullptr);
+  EXPECT_EQ(reinterpret_cast<std::uintptr_t>(large.data()) % kHugePageBytes, 0u);
+  EXPECT_EQ(reinterpret_cast<std::uintptr_t>(array.get()) % kHugePageBytes, 0u);
+  // A small block is an ordinary one, usable as any.
+  std::vector<int> small(1000, 7);
+  EXPECT_EQ(small[999], 7);
+  if (!std::filesystem::exists("/sys/kernel/mm/transparent_hugepage"))
+    GTEST_SKIP() << "this kernel has no transparent huge pages";
+  EXPECT_EQ(mapping_flags(large.data()).count("hg"), 1u) << "the 8 MB block is not marked";
+  EXPECT_EQ(mapping_flags(array.get()).count("hg"), 1u) << "the nothrow array is not marked";
+}
+
+}  // namespace
