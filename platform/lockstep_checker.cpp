@@ -128,6 +128,54 @@ double largest_magnitude(const double* p, std::size_t count) {
   return largest;
 }
 
+// How two arrays differ: the largest |a[j] - b[j]| as Largest gives it (a NaN is passed over),
+// whether any difference is a NaN, and the OR of a[j] ^ b[j] over the bits of every value.
+struct ArrayDifference {
+  double largest = 0.0;
+  bool not_a_number = false;
+  std::uint64_t bits = 0;
+};
+
+// A check every step scans every point's and element's values: two lanes at a time, as
+// largest_magnitude() does (the largest of values does not depend on their order).
+ArrayDifference difference_of(const double* a, const double* b, std::size_t count) {
+  ArrayDifference d;
+  std::size_t j = 0;
+#if defined(__SSE2__)
+  const __m128d magnitude = _mm_castsi128_pd(_mm_set1_epi64x(0x7fffffffffffffff));
+  __m128d largest[2] = {_mm_setzero_pd(), _mm_setzero_pd()};
+  __m128d unordered = _mm_setzero_pd();
+  __m128i bits = _mm_setzero_si128();
+  for (; j + 4 <= count; j += 4)
+    for (int k = 0; k < 2; ++k) {
+      const __m128d x = _mm_loadu_pd(a + j + 2 * k), y = _mm_loadu_pd(b + j + 2 * k);
+      bits = _mm_or_si128(bits, _mm_xor_si128(_mm_castpd_si128(x), _mm_castpd_si128(y)));
+      const __m128d difference = _mm_and_pd(_mm_sub_pd(x, y), magnitude);
+      unordered = _mm_or_pd(unordered, _mm_cmpunord_pd(difference, difference));
+      largest[k] = _mm_max_pd(difference, largest[k]);
+    }
+  alignas(16) double lanes[4];
+  alignas(16) std::uint64_t words[2];
+  _mm_store_pd(lanes, largest[0]);
+  _mm_store_pd(lanes + 2, largest[1]);
+  _mm_store_si128(reinterpret_cast<__m128i*>(words), bits);
+  for (const double lane : lanes)
+    d.largest = std::max(d.largest, lane);
+  d.bits = words[0] | words[1];
+  d.not_a_number = _mm_movemask_pd(unordered) != 0;
+#endif
+  for (; j < count; ++j) {
+    std::uint64_t x, y;
+    std::memcpy(&x, a + j, sizeof x);
+    std::memcpy(&y, b + j, sizeof y);
+    d.bits |= x ^ y;
+    const double difference = std::abs(a[j] - b[j]);
+    d.largest = std::max(d.largest, difference);
+    d.not_a_number = d.not_a_number || std::isnan(difference);
+  }
+  return d;
+}
+
 }  // namespace
 
 const std::uint32_t* LockstepChecker::golden_positions(const std::uint32_t* order,
@@ -181,18 +229,11 @@ void LockstepChecker::compare(const double* x, const double* v, const double* fo
                            std::memcmp(v, gv, n3 * sizeof(double)) == 0 &&
                            std::memcmp(force, gf, n3 * sizeof(double)) == 0;
   if (!points_same) {
-    Largest dx_max, dv_max, df_max;
-    bool not_a_number = false;
-    in_lanes(n3, [&](std::size_t j, int lane) {
-      const double dx = std::abs(x[j] - gx[j]), dv = std::abs(v[j] - gv[j]);
-      const double df = std::abs(force[j] - gf[j]);
-      dx_max.note(lane, dx);
-      dv_max.note(lane, dv);
-      df_max.note(lane, df);
-      not_a_number |= std::isnan(dx) | std::isnan(df);
-    });
-    position_error = dx_max.value(), velocity_error = dv_max.value();
-    force_error = df_max.value();
+    const ArrayDifference dx = difference_of(x, gx, n3), dv = difference_of(v, gv, n3);
+    const ArrayDifference df = difference_of(force, gf, n3);
+    const bool not_a_number = dx.not_a_number || df.not_a_number;
+    position_error = dx.largest, velocity_error = dv.largest;
+    force_error = df.largest;
     // As check_limits() judges value by value: a NaN is beyond, and the largest difference
     // is beyond exactly when one is (dividing by the scale keeps their order).
     const bool positions_beyond = not_a_number || !(position_error <= limits.position_m);
@@ -212,16 +253,20 @@ void LockstepChecker::compare(const double* x, const double* v, const double* fo
   const std::uint32_t* at = golden_positions(order, damper_order, layout, elements);
   // Where both hold D in one order, equal bits (the usual case in the golden order) need no
   // look at each value: no bit differs and every difference is 0.
-  if (at || std::memcmp(damper_length, gd, elements * sizeof(double)) != 0)
+  if (at) {
     in_lanes(elements, [&](std::size_t j, int lane) {
-      const double device = damper_length[j], golden = gd[at ? at[j] : j];
+      const double device = damper_length[j], golden = gd[at[j]];
       std::uint64_t a, b;
       std::memcpy(&a, &device, sizeof a);
       std::memcpy(&b, &golden, sizeof b);
       damper_bits |= a ^ b;
       dd_max.note(lane, std::abs(device - golden));
     });
-  damper_error = dd_max.value();
+    damper_error = dd_max.value();
+  } else if (std::memcmp(damper_length, gd, elements * sizeof(double)) != 0) {
+    const ArrayDifference dd = difference_of(damper_length, gd, elements);
+    damper_bits = dd.bits, damper_error = dd.largest;
+  }
   const bool same = points_same && damper_bits == 0;
   if (!same && summary_.bit_exact) {
     summary_.bit_exact = false;

@@ -459,6 +459,56 @@ TEST(Tolerance, ADamperDifferenceIsSeenWhereBothHoldOneOrder) {
   EXPECT_GT(checker.summary().max_abs_damper_length_error_m, 0.0);
 }
 
+// The scans take values a few at a time and the rest one by one: a difference in any array,
+// in the first lanes or in the odd values at the end, is reported as exactly |device -
+// golden|, and a NaN position is beyond any tolerance.
+TEST(Tolerance, EveryValuesDifferenceIsMeasuredWhereverItIs) {
+  nlohmann::json doc = small_scenario();
+  for (const char* axis : {"nx", "ny", "nz"})
+    doc["object"]["lattice"][axis] = 3;  // 81 reals a point array
+  const ConfigObject root(doc, "");
+  const Scenario scenario = read_scenario(root);
+  const std::size_t reals = 3 * scenario.object.node_count();
+  const std::size_t elements = scenario.object.element_count();
+  ASSERT_NE(reals % 4, 0u);
+  ASSERT_NE(elements % 4, 0u);
+  enum Array { position, velocity, force, damper, position_nan };
+  for (const Array array : {position, velocity, force, damper, position_nan})
+    for (const bool last : {false, true}) {
+      SCOPED_TRACE(std::to_string(array) + (last ? ", last value" : ", second value"));
+      platform::NumericsLimits limits;
+      limits.position_m = 1.0, limits.force_rel = 1.0;
+      platform::LockstepChecker checker(scenario, 1, 1, limits);
+      GoldenModel golden(scenario);
+      golden.step();
+      DeviceArrays a = device_arrays(golden);
+      const std::vector<std::uint32_t>& order = golden.engine_order().visit;
+      for (std::size_t p = 0; p < order.size(); ++p)
+        a.damper[p] = golden.damper_lengths()[order[p]];
+      std::vector<double>& values = array == velocity ? a.v
+                                    : array == force  ? a.force
+                                    : array == damper ? a.damper
+                                                      : a.x;
+      double& value = values[last ? values.size() - 1 : 1];
+      const double golden_value = value;
+      value = array == position_nan ? std::nan("") : value + 1e-9;
+      checker.after_device_step(1, hw::DatapathView{&a.x, &a.v, &a.damper, &a.force, &a.rate},
+                                order);
+      const platform::NumericsSummary& summary = checker.summary();
+      EXPECT_FALSE(summary.bit_exact);
+      if (array == position_nan) {
+        EXPECT_FALSE(summary.within_tolerance) << "a NaN position passed";
+        continue;
+      }
+      const double offset = std::abs(value - golden_value);
+      EXPECT_EQ(summary.max_abs_position_error_m, array == position ? offset : 0.0);
+      EXPECT_EQ(summary.max_abs_velocity_error_m_per_s, array == velocity ? offset : 0.0);
+      EXPECT_EQ(summary.max_abs_force_error_N, array == force ? offset : 0.0);
+      EXPECT_EQ(summary.max_abs_damper_length_error_m, array == damper ? offset : 0.0);
+      EXPECT_TRUE(summary.within_tolerance);
+    }
+}
+
 // On a large object checked on two threads, one ulp in the last point's velocity, and then in
 // the last element's D, is seen: the scans reach the arrays' ends (a checker that split them
 // over the threads once took only the first share's result, and failed this).
