@@ -16,18 +16,11 @@
 #include "sw/model/force_engine_tables.hpp"
 #include "sw/model/point_order.hpp"
 #include "sw/model/point_update.hpp"
+#include "sw/util/cpu_features.hpp"
 
 namespace rheosim {
 
 namespace {
-
-bool cpu_has_avx2() {
-#if defined(__x86_64__) || defined(__i386__)
-  return __builtin_cpu_supports("avx2");
-#else
-  return false;
-#endif
-}
 
 // Orders the streaming (non-temporal) stores before every later store: these stores are
 // weakly ordered, so the ones that publish a chunk's end to the other threads could otherwise

@@ -13,7 +13,10 @@
 
 #include "sw/golden/force_pass.hpp"
 #include "sw/golden/golden_model.hpp"
+#include "sw/golden/point_update_avx2.hpp"
 #include "sw/golden/step_rules.hpp"
+#include "sw/model/point_update.hpp"
+#include "sw/util/cpu_features.hpp"
 #include "tests/support/scenario_builder.hpp"
 
 namespace rheosim {
@@ -164,6 +167,48 @@ TEST(ParallelStep, GoldenModelGivesTheSameBitsOnAnyNumberOfThreads) {
             model.state(), want,
             name + ", " + std::to_string(threads) + " threads" + (simd ? ", simd" : ""));
       }
+  }
+}
+
+// The AVX2 point update, four points at a time, against semi_implicit_euler_point() point by
+// point: every bit, on ranges that start and end anywhere, with fixed and driven points among
+// the free ones (whose values must stay untouched), and masses that differ from point to point.
+TEST(ParallelStep, TheVectorPointUpdateGivesTheScalarUpdatesBits) {
+  if (!cpu_has_avx2()) GTEST_SKIP() << "this CPU has no AVX2";
+  constexpr std::size_t kPoints = 37;
+  std::mt19937_64 rng(15);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::vector<double> x(3 * kPoints), v(3 * kPoints), internal(3 * kPoints), external(3 * kPoints);
+  std::vector<double> mass(kPoints);
+  std::vector<std::uint8_t> kind(kPoints);
+  for (std::size_t j = 0; j < 3 * kPoints; ++j)
+    x[j] = u(rng), v[j] = u(rng), internal[j] = u(rng), external[j] = 0.1 * u(rng);
+  for (std::size_t i = 0; i < kPoints; ++i)
+    mass[i] = 1e-3 * (1.5 + u(rng)), kind[i] = static_cast<std::uint8_t>(i % 5 == 2 ? 1 : 0);
+  kind[kPoints - 1] = 2;
+  constexpr double kDt = 1e-4;
+  for (const auto& [begin, end] :
+       std::vector<std::pair<std::size_t, std::size_t>>{{0, kPoints}, {3, 30}, {5, 6}, {8, 8}}) {
+    std::vector<double> want_x = x, want_v = v, got_x = x, got_v = v;
+    for (std::size_t i = begin; i < end; ++i)
+      if (kind[i] == 0)
+        semi_implicit_euler_point(&want_x[3 * i], &want_v[3 * i], &internal[3 * i],
+                                  &external[3 * i], mass[i], kDt);
+    const double sum =
+        semi_implicit_euler_points_avx2(got_x.data(), got_v.data(), internal.data(),
+                                        external.data(), mass.data(), kind.data(), kDt, begin, end);
+    EXPECT_TRUE(same_bits(got_x, want_x)) << begin << ".." << end;
+    EXPECT_TRUE(same_bits(got_v, want_v)) << begin << ".." << end;
+    EXPECT_TRUE(std::isfinite(sum));
+  }
+  // A non-finite result makes the sum non-finite: in the vector lanes and in the tail.
+  for (const std::size_t i : {std::size_t{1}, kPoints - 2}) {
+    std::vector<double> bad = internal, got_x = x, got_v = v;
+    bad[3 * i + 1] = std::numeric_limits<double>::infinity();
+    EXPECT_FALSE(std::isfinite(
+        semi_implicit_euler_points_avx2(got_x.data(), got_v.data(), bad.data(), external.data(),
+                                        mass.data(), kind.data(), kDt, 0, kPoints)))
+        << "point " << i;
   }
 }
 
