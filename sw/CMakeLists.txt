@@ -24,7 +24,7 @@ add_library(rheosim_sw STATIC
   model/force_engine_avx2.cpp
   golden/external_forces.cpp
   golden/step_rules.cpp
-  golden/point_update_avx2.cpp
+  model/point_update_avx2.cpp
   golden/golden_model.cpp
   golden/golden_run.cpp
   io/text_output.cpp
@@ -47,7 +47,7 @@ target_link_libraries(rheosim_sw PUBLIC rheosim_device_abi Eigen3::Eigen nlohman
 # The engine's AVX2 element pass and the AVX2 point update are chosen at run time (ForceEngine,
 # StepRules), so the library still runs on any x86-64; only these files may use AVX2
 # instructions. No -mfma: contraction stays off.
-set_source_files_properties(model/force_engine_avx2.cpp golden/point_update_avx2.cpp
+set_source_files_properties(model/force_engine_avx2.cpp model/point_update_avx2.cpp
                             PROPERTIES COMPILE_OPTIONS "-mavx2")
 
 # The programs' allocation policy (large blocks on huge pages): it replaces the global operator

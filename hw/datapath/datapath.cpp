@@ -11,6 +11,8 @@
 #include "sw/model/force_engine.hpp"
 #include "sw/model/point_order.hpp"
 #include "sw/model/point_update.hpp"
+#include "sw/model/point_update_avx2.hpp"
+#include "sw/util/cpu_features.hpp"
 
 namespace rheosim::hw {
 
@@ -65,6 +67,15 @@ class LocalDatapath final : public Datapath {
       for (int c = 0; c < 3; ++c)
         x0_[3 * i + c] = static_cast<Real>(r.x0[c]);
       mode_[i] = r.mode;
+    }
+    // Per point, whether a node update integrates it (0, as the vector update takes it),
+    // while the indenter drives its points and once it has let them go.
+    for (const bool driving : {false, true}) {
+      std::vector<std::uint8_t>& integrated = integrated_[driving];
+      integrated.resize(count);
+      for (std::size_t i = 0; i < count; ++i)
+        integrated[i] =
+            mode_[i] == PointMode::free || (mode_[i] == PointMode::driven && !driving) ? 0 : 1;
     }
     x_.assign(3 * count, Real(0));
     v_.assign(3 * count, Real(0));
@@ -196,6 +207,20 @@ class LocalDatapath final : public Datapath {
   // The points [begin, end) of a node update; returns a sum that is finite when they all are.
   Real update_points(std::size_t begin, std::size_t end, Real d, Real speed, bool driving) {
     Real check = 0;
+    if constexpr (std::is_same_v<Real, double>) {
+      // In double precision the golden model's vector update (the same bits, four points at a
+      // time), then the driven points' prescribed motion.
+      static const bool vector_update = cpu_has_avx2();
+      if (vector_update) {
+        check = semi_implicit_euler_points_avx2(x_.data(), v_.data(), force_.data(), ext_.data(),
+                                                mass_.data(), integrated_[driving].data(), dt_,
+                                                begin, end);
+        if (driving)
+          for (std::size_t i = begin; i < end; ++i)
+            if (mode_[i] == PointMode::driven) drive_point(i, d, speed);
+        return check;
+      }
+    }
     for (std::size_t i = begin; i < end; ++i) {
       const PointMode mode = mode_[i];
       if (mode == PointMode::free || (mode == PointMode::driven && !driving)) {
@@ -204,13 +229,18 @@ class LocalDatapath final : public Datapath {
         check += ((v_[3 * i] + v_[3 * i + 1]) + v_[3 * i + 2]) +
                  ((x_[3 * i] + x_[3 * i + 1]) + x_[3 * i + 2]);
       } else if (mode == PointMode::driven) {
-        for (int c = 0; c < 3; ++c) {
-          x_[3 * i + c] = x0_[3 * i + c] + d * direction_[c];
-          v_[3 * i + c] = speed * direction_[c];
-        }
+        drive_point(i, d, speed);
       }
     }
     return check;
+  }
+
+  // A driven point at drive distance d [m] along the indenter's direction, at its speed.
+  void drive_point(std::size_t i, Real d, Real speed) {
+    for (int c = 0; c < 3; ++c) {
+      x_[3 * i + c] = x0_[3 * i + c] + d * direction_[c];
+      v_[3 * i + c] = speed * direction_[c];
+    }
   }
 
   ComputeStatus node_update(std::size_t drive_step, bool driving) override {
@@ -389,6 +419,7 @@ class LocalDatapath final : public Datapath {
   std::vector<MaterialParamsT<Real>> materials_;
   std::vector<Real> x_, v_, x0_, mass_, ext_, force_, damper_, damper_rate_, drive_;
   std::vector<PointMode> mode_;
+  std::vector<std::uint8_t> integrated_[2];  // [driving]: 0 where a node update integrates
   std::vector<std::uint32_t> probe_points_;
   std::vector<Real> probe_x_, probe_f_;
   Real dt_ = 0, min_length_ = 0, direction_[3] = {0, 0, 0};

@@ -3,7 +3,7 @@
 #include <cmath>
 
 #include "sw/golden/force_pass.hpp"
-#include "sw/golden/point_update_avx2.hpp"
+#include "sw/model/point_update_avx2.hpp"
 #include "sw/util/cpu_features.hpp"
 #include "sw/util/format.hpp"
 #include "sw/util/thread_pool.hpp"

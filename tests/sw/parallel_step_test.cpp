@@ -13,9 +13,9 @@
 
 #include "sw/golden/force_pass.hpp"
 #include "sw/golden/golden_model.hpp"
-#include "sw/golden/point_update_avx2.hpp"
 #include "sw/golden/step_rules.hpp"
 #include "sw/model/point_update.hpp"
+#include "sw/model/point_update_avx2.hpp"
 #include "sw/util/cpu_features.hpp"
 #include "tests/support/scenario_builder.hpp"
 

@@ -4,7 +4,7 @@
 // times; four points' twelve components take three vector divides instead of twelve scalar
 // ones, which bounded the update.
 
-#include "sw/golden/point_update_avx2.hpp"
+#include "sw/model/point_update_avx2.hpp"
 
 #include <immintrin.h>
 
