@@ -53,3 +53,4 @@ set_source_files_properties(model/force_engine_avx2.cpp model/point_update_avx2.
 # The programs' allocation policy (large blocks on huge pages): it replaces the global operator
 # new, so the executables link it and the library never does.
 add_library(rheosim_huge_page_allocation OBJECT util/huge_page_allocation.cpp)
+target_include_directories(rheosim_huge_page_allocation PRIVATE ${PROJECT_SOURCE_DIR})

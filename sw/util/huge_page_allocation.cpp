@@ -15,21 +15,14 @@
 // releases both kinds. The nothrow and array forms call this one. Under a sanitizer, which
 // brings its own operator new, nothing is replaced.
 
+#include "sw/util/huge_page_allocation.hpp"
+
 #include <sys/mman.h>
 
 #include <cstddef>
 #include <cstdint>
 #include <cstdlib>
 #include <new>
-
-#if defined(__has_feature)
-#if __has_feature(address_sanitizer)
-#define RHEOSIM_NO_ALLOCATION_POLICY
-#endif
-#endif
-#if defined(__SANITIZE_ADDRESS__)
-#define RHEOSIM_NO_ALLOCATION_POLICY
-#endif
 
 #ifndef RHEOSIM_NO_ALLOCATION_POLICY
 

@@ -15,14 +15,7 @@
 
 #include <gtest/gtest.h>
 
-#if defined(__has_feature)
-#if __has_feature(address_sanitizer)
-#define RHEOSIM_NO_ALLOCATION_POLICY
-#endif
-#endif
-#if defined(__SANITIZE_ADDRESS__)
-#define RHEOSIM_NO_ALLOCATION_POLICY
-#endif
+#include "sw/util/huge_page_allocation.hpp"
 
 namespace {
 
@@ -52,9 +45,7 @@ std::set<std::string> mapping_flags(const void* address) {
 }
 
 TEST(HugePageAllocation, LargeBlocksStartOnAHugePageAndAreMarkedForHugePages) {
-#ifdef RHEOSIM_NO_ALLOCATION_POLICY
-  GTEST_SKIP() << "a sanitizer's operator new is in use";
-#endif
+  if (!rheosim::kHugePageAllocationPolicy) GTEST_SKIP() << "a sanitizer's operator new is in use";
   std::vector<double> large(std::size_t{1} << 20);  // 8 MB
   std::unique_ptr<char[]> array(new (std::nothrow) char[3 << 20]);
   ASSERT_NE(array, nullptr);
