@@ -12,7 +12,6 @@
 #include "sw/model/point_order.hpp"
 #include "sw/model/point_update.hpp"
 #include "sw/model/point_update_avx2.hpp"
-#include "sw/util/cpu_features.hpp"
 
 namespace rheosim::hw {
 
@@ -205,33 +204,21 @@ class LocalDatapath final : public Datapath {
   }
 
   // The points [begin, end) of a node update; returns a sum that is finite when they all are.
+  // The integrated points first (in double precision the golden model's update, four points
+  // at a time where the CPU can), then the driven ones' prescribed motion.
   Real update_points(std::size_t begin, std::size_t end, Real d, Real speed, bool driving) {
-    Real check = 0;
-    if constexpr (std::is_same_v<Real, double>) {
-      // In double precision the golden model's vector update (the same bits, four points at a
-      // time), then the driven points' prescribed motion.
-      static const bool vector_update = cpu_has_avx2();
-      if (vector_update) {
-        check = semi_implicit_euler_points_avx2(x_.data(), v_.data(), force_.data(), ext_.data(),
-                                                mass_.data(), integrated_[driving].data(), dt_,
-                                                begin, end);
-        if (driving)
-          for (std::size_t i = begin; i < end; ++i)
-            if (mode_[i] == PointMode::driven) drive_point(i, d, speed);
-        return check;
-      }
-    }
-    for (std::size_t i = begin; i < end; ++i) {
-      const PointMode mode = mode_[i];
-      if (mode == PointMode::free || (mode == PointMode::driven && !driving)) {
-        semi_implicit_euler_point(&x_[3 * i], &v_[3 * i], &force_[3 * i], &ext_[3 * i], mass_[i],
-                                  dt_);
-        check += ((v_[3 * i] + v_[3 * i + 1]) + v_[3 * i + 2]) +
-                 ((x_[3 * i] + x_[3 * i + 1]) + x_[3 * i + 2]);
-      } else if (mode == PointMode::driven) {
-        drive_point(i, d, speed);
-      }
-    }
+    Real check;
+    if constexpr (std::is_same_v<Real, double>)
+      check = semi_implicit_euler_points_fast(x_.data(), v_.data(), force_.data(), ext_.data(),
+                                              mass_.data(), integrated_[driving].data(), dt_, begin,
+                                              end);
+    else
+      check =
+          semi_implicit_euler_points(x_.data(), v_.data(), force_.data(), ext_.data(), mass_.data(),
+                                     integrated_[driving].data(), dt_, begin, end);
+    if (driving)
+      for (std::size_t i = begin; i < end; ++i)
+        if (mode_[i] == PointMode::driven) drive_point(i, d, speed);
     return check;
   }
 

@@ -4,7 +4,6 @@
 
 #include "sw/golden/force_pass.hpp"
 #include "sw/model/point_update_avx2.hpp"
-#include "sw/util/cpu_features.hpp"
 #include "sw/util/format.hpp"
 #include "sw/util/thread_pool.hpp"
 
@@ -156,27 +155,16 @@ void StepRules::semi_implicit_euler(MotionState& s, const Rates& r, std::int64_t
   double* damper_length = s.damper_length.data();
   const double* damper_rate = r.damper_rate.data();
   const std::size_t elements = advanced ? 0 : s.damper_length.size();
-  // Four points at a time where the CPU has AVX2: the same bits (point_update_avx2.hpp).
-  static const bool vector_update = cpu_has_avx2();
-  static_assert(static_cast<std::uint8_t>(PointKind::free) == 0, "the vector update's free");
+  // Four points at a time where the CPU has AVX2: the same bits (point_update_avx2.hpp). A free
+  // point's kind is 0, the update's mark for the points it integrates.
+  static_assert(static_cast<std::uint8_t>(PointKind::free) == 0, "free points are integrated");
+  const auto* integrated = reinterpret_cast<const std::uint8_t*>(kind);
   double finite_check = in_chunks(
       pool, s.x.size(), elements,
       [&](std::size_t p0, std::size_t p1, std::size_t k0, std::size_t k1) {
-        double sum = 0.0;
-        if (vector_update) {
-          sum = semi_implicit_euler_points_avx2(x->data(), v->data(), force->data(), ext->data(),
-                                                mass, reinterpret_cast<const std::uint8_t*>(kind),
-                                                dt, p0, p1);
-        } else {
-          for (std::size_t i = p0; i < p1; ++i) {
-            if (kind[i] != PointKind::free) continue;
-            semi_implicit_euler_point(x[i].data(), v[i].data(), force[i].data(), ext[i].data(),
-                                      mass[i], dt);
-            // Infinity or NaN anywhere makes the sum non-finite; positions can overflow alone.
-            sum += ((v[i].x() + v[i].y()) + v[i].z()) + ((x[i].x() + x[i].y()) + x[i].z());
-          }
-        }
-        return sum + advance_damper_lengths(damper_length, damper_rate, dt, k0, k1);
+        return semi_implicit_euler_points_fast(x->data(), v->data(), force->data(), ext->data(),
+                                               mass, integrated, dt, p0, p1) +
+               advance_damper_lengths(damper_length, damper_rate, dt, k0, k1);
       });
   if (driving()) constrain(s, time_of_step(n + 1), false);
   if (advanced) {

@@ -129,6 +129,7 @@ ForceEngine::ForceEngine(const ElementTable& table, std::size_t points,
   t.start3.resize(K), t.end3.resize(K), t.element.resize(K), t.material4.resize(K);
   t.natural_length.resize(K);
   std::vector<std::uint32_t> position(K);
+  const std::int32_t last3 = 3 * static_cast<std::int32_t>(points) - 3;  // the last point's
   for (std::size_t q = 0; q < K; ++q) {
     const ElementRecord& e = table.elements[visit[q]];
     t.start3[q] = static_cast<std::int32_t>(3 * rank[e.start]);
@@ -137,9 +138,6 @@ ForceEngine::ForceEngine(const ElementTable& table, std::size_t points,
     t.material4[q] = static_cast<std::int32_t>(4 * e.material);
     t.natural_length[q] = e.natural_length;
     position[visit[q]] = static_cast<std::uint32_t>(q);
-  }
-  for (std::size_t q = 0; q < K; ++q) {
-    const std::int32_t last3 = 3 * static_cast<std::int32_t>(points) - 3;
     const auto quad = static_cast<std::uint32_t>(q / 4);
     if ((t.start3[q] == last3 || t.end3[q] == last3) &&
         (t.last_point_quads.empty() || t.last_point_quads.back() != quad))

@@ -10,32 +10,29 @@
 
 #include <cstring>
 
-#include "sw/model/point_update.hpp"
-
 namespace rheosim {
 
 double semi_implicit_euler_points_avx2(double* x, double* v, const double* internal,
                                        const double* external, const double* mass,
-                                       const std::uint8_t* kind, double dt, std::size_t begin,
+                                       const std::uint8_t* integrated, double dt, std::size_t begin,
                                        std::size_t end) {
   const __m256d step = _mm256_set1_pd(dt);
   __m256d sums = _mm256_setzero_pd();
-  std::size_t i = begin;
-  for (; i + 4 <= end; i += 4) {
+  for (std::size_t i = begin; i < end; i += 4) {
     // Four points' twelve reals are three vectors: (0x 0y 0z 1x) (1y 1z 2x 2y) (2z 3x 3y 3z).
-    // Each lane takes its point's mass and whether it is free.
+    // Each lane takes its point's mass and whether it is integrated.
     const __m256d m = _mm256_loadu_pd(mass + i);
-    std::int32_t kinds;
-    std::memcpy(&kinds, kind + i, sizeof kinds);
-    const __m256i free_point =
-        _mm256_cmpeq_epi64(_mm256_cvtepu8_epi64(_mm_cvtsi32_si128(kinds)), _mm256_setzero_si256());
+    std::int32_t flags;
+    std::memcpy(&flags, integrated + i, sizeof flags);
+    const __m256i integrate =
+        _mm256_cmpeq_epi64(_mm256_cvtepu8_epi64(_mm_cvtsi32_si128(flags)), _mm256_setzero_si256());
     const __m256d masses[3] = {_mm256_permute4x64_pd(m, _MM_SHUFFLE(1, 0, 0, 0)),
                                _mm256_permute4x64_pd(m, _MM_SHUFFLE(2, 2, 1, 1)),
                                _mm256_permute4x64_pd(m, _MM_SHUFFLE(3, 3, 3, 2))};
     const __m256d update[3] = {
-        _mm256_castsi256_pd(_mm256_permute4x64_epi64(free_point, _MM_SHUFFLE(1, 0, 0, 0))),
-        _mm256_castsi256_pd(_mm256_permute4x64_epi64(free_point, _MM_SHUFFLE(2, 2, 1, 1))),
-        _mm256_castsi256_pd(_mm256_permute4x64_epi64(free_point, _MM_SHUFFLE(3, 3, 3, 2)))};
+        _mm256_castsi256_pd(_mm256_permute4x64_epi64(integrate, _MM_SHUFFLE(1, 0, 0, 0))),
+        _mm256_castsi256_pd(_mm256_permute4x64_epi64(integrate, _MM_SHUFFLE(2, 2, 1, 1))),
+        _mm256_castsi256_pd(_mm256_permute4x64_epi64(integrate, _MM_SHUFFLE(3, 3, 3, 2)))};
     for (int r = 0; r < 3; ++r) {
       const std::size_t at = 3 * i + 4 * static_cast<std::size_t>(r);
       const __m256d force =
@@ -51,14 +48,7 @@ double semi_implicit_euler_points_avx2(double* x, double* v, const double* inter
   }
   alignas(32) double lanes[4];
   _mm256_store_pd(lanes, sums);
-  double sum = (lanes[0] + lanes[1]) + (lanes[2] + lanes[3]);
-  for (; i < end; ++i) {
-    if (kind[i] != 0) continue;
-    semi_implicit_euler_point(x + 3 * i, v + 3 * i, internal + 3 * i, external + 3 * i, mass[i],
-                              dt);
-    sum += ((v[3 * i] + v[3 * i + 1]) + v[3 * i + 2]) + ((x[3 * i] + x[3 * i + 1]) + x[3 * i + 2]);
-  }
-  return sum;
+  return (lanes[0] + lanes[1]) + (lanes[2] + lanes[3]);
 }
 
 }  // namespace rheosim

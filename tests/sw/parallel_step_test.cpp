@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <iostream>
 #include <limits>
 #include <random>
 
@@ -170,11 +171,12 @@ TEST(ParallelStep, GoldenModelGivesTheSameBitsOnAnyNumberOfThreads) {
   }
 }
 
-// The AVX2 point update, four points at a time, against semi_implicit_euler_point() point by
-// point: every bit, on ranges that start and end anywhere, with fixed and driven points among
-// the free ones (whose values must stay untouched), and masses that differ from point to point.
+// The point update over a range (four points at a time with AVX2 where the CPU has it, the
+// rest in scalar code) against semi_implicit_euler_point() point by point: every bit, on
+// ranges that start and end anywhere, with points it must leave alone among the integrated
+// ones, and masses that differ from point to point.
 TEST(ParallelStep, TheVectorPointUpdateGivesTheScalarUpdatesBits) {
-  if (!cpu_has_avx2()) GTEST_SKIP() << "this CPU has no AVX2";
+  if (!cpu_has_avx2()) std::cout << "this CPU has no AVX2: only the scalar update is checked\n";
   constexpr std::size_t kPoints = 37;
   std::mt19937_64 rng(15);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
@@ -195,7 +197,7 @@ TEST(ParallelStep, TheVectorPointUpdateGivesTheScalarUpdatesBits) {
         semi_implicit_euler_point(&want_x[3 * i], &want_v[3 * i], &internal[3 * i],
                                   &external[3 * i], mass[i], kDt);
     const double sum =
-        semi_implicit_euler_points_avx2(got_x.data(), got_v.data(), internal.data(),
+        semi_implicit_euler_points_fast(got_x.data(), got_v.data(), internal.data(),
                                         external.data(), mass.data(), kind.data(), kDt, begin, end);
     EXPECT_TRUE(same_bits(got_x, want_x)) << begin << ".." << end;
     EXPECT_TRUE(same_bits(got_v, want_v)) << begin << ".." << end;
@@ -206,7 +208,7 @@ TEST(ParallelStep, TheVectorPointUpdateGivesTheScalarUpdatesBits) {
     std::vector<double> bad = internal, got_x = x, got_v = v;
     bad[3 * i + 1] = std::numeric_limits<double>::infinity();
     EXPECT_FALSE(std::isfinite(
-        semi_implicit_euler_points_avx2(got_x.data(), got_v.data(), bad.data(), external.data(),
+        semi_implicit_euler_points_fast(got_x.data(), got_v.data(), bad.data(), external.data(),
                                         mass.data(), kind.data(), kDt, 0, kPoints)))
         << "point " << i;
   }
