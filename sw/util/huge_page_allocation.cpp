@@ -7,7 +7,7 @@
 // microseconds, a quarter or more of a large set-up; and the force passes then stream their
 // tables through far more TLB entries than the cache can hold. A block of 2 MB or more is
 // therefore placed on a 2 MB boundary and marked for huge pages (MADV_HUGEPAGE) before it is
-// first touched: a 40^3 set-up takes about half the time, and its steps about 7 % less.
+// first touched: a 40^3 set-up takes about half the time, and its steps 5-7 % less.
 // Without transparent huge pages the mark changes nothing. It is what glibc's
 // glibc.malloc.hugetlb=1 tunable does, applied without the user having to know it.
 //
