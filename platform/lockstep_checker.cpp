@@ -105,73 +105,113 @@ void in_lanes(std::size_t count, Visit&& visit) {
     visit(j, 0);
 }
 
-// The largest |p[j]| (0 for none; a NaN is passed over), as Largest gives it. Every step
-// reads all forces for it, so it takes two lanes at a time: max(x, m) returns m where x is
-// a NaN, as std::max(m, x) does, and the largest of values does not depend on their order.
-double largest_magnitude(const double* p, std::size_t count) {
-  std::size_t j = 0;
-  double largest = 0.0;
-#if defined(__SSE2__)
-  const __m128d magnitude = _mm_castsi128_pd(_mm_set1_epi64x(0x7fffffffffffffff));
-  __m128d m[4] = {_mm_setzero_pd(), _mm_setzero_pd(), _mm_setzero_pd(), _mm_setzero_pd()};
-  for (; j + 8 <= count; j += 8)
-    for (int k = 0; k < 4; ++k)
-      m[k] = _mm_max_pd(_mm_and_pd(_mm_loadu_pd(p + j + 2 * k), magnitude), m[k]);
-  alignas(16) double lanes[8];
-  for (int k = 0; k < 4; ++k)
-    _mm_store_pd(lanes + 2 * k, m[k]);
-  for (const double lane : lanes)
-    largest = std::max(largest, lane);
-#endif
-  for (; j < count; ++j)
-    largest = std::max(largest, std::abs(p[j]));
-  return largest;
-}
-
 // How two arrays differ: the largest |a[j] - b[j]| as Largest gives it (a NaN is passed over),
 // whether any difference is a NaN, and the OR of a[j] ^ b[j] over the bits of every value.
 struct ArrayDifference {
   double largest = 0.0;
   bool not_a_number = false;
   std::uint64_t bits = 0;
+
+  void note(double a, double b) {
+    std::uint64_t p, q;
+    std::memcpy(&p, &a, sizeof p);
+    std::memcpy(&q, &b, sizeof q);
+    bits |= p ^ q;
+    const double difference = std::abs(a - b);
+    largest = std::max(largest, difference);
+    not_a_number = not_a_number || std::isnan(difference);
+  }
 };
 
-// A check every step scans every point's and element's values: two lanes at a time, as
-// largest_magnitude() does (the largest of values does not depend on their order).
+#if defined(__SSE2__)
+// ArrayDifference over two lanes at a time: max(x, m) returns m where x is a NaN, as
+// std::max(m, x) does, and the largest of values does not depend on their order.
+class DifferenceLanes {
+ public:
+  void note(const double* a, const double* b) {
+    const __m128d x = _mm_loadu_pd(a), y = _mm_loadu_pd(b);
+    bits_ = _mm_or_si128(bits_, _mm_xor_si128(_mm_castpd_si128(x), _mm_castpd_si128(y)));
+    const __m128d difference = _mm_and_pd(_mm_sub_pd(x, y), magnitude());
+    unordered_ = _mm_or_pd(unordered_, _mm_cmpunord_pd(difference, difference));
+    largest_ = _mm_max_pd(difference, largest_);
+  }
+  void add_to(ArrayDifference& d) const {
+    alignas(16) double lanes[2];
+    alignas(16) std::uint64_t words[2];
+    _mm_store_pd(lanes, largest_);
+    _mm_store_si128(reinterpret_cast<__m128i*>(words), bits_);
+    d.largest = std::max(d.largest, std::max(lanes[0], lanes[1]));
+    d.bits |= words[0] | words[1];
+    d.not_a_number = d.not_a_number || _mm_movemask_pd(unordered_) != 0;
+  }
+  static __m128d magnitude() { return _mm_castsi128_pd(_mm_set1_epi64x(0x7fffffffffffffff)); }
+
+ private:
+  __m128d largest_ = _mm_setzero_pd(), unordered_ = _mm_setzero_pd();
+  __m128i bits_ = _mm_setzero_si128();
+};
+#endif
+
+// A check every step scans every element's D: four values at a time in two sets of lanes,
+// two short dependency chains instead of one.
 ArrayDifference difference_of(const double* a, const double* b, std::size_t count) {
   ArrayDifference d;
   std::size_t j = 0;
 #if defined(__SSE2__)
-  const __m128d magnitude = _mm_castsi128_pd(_mm_set1_epi64x(0x7fffffffffffffff));
-  __m128d largest[2] = {_mm_setzero_pd(), _mm_setzero_pd()};
-  __m128d unordered = _mm_setzero_pd();
-  __m128i bits = _mm_setzero_si128();
+  DifferenceLanes lanes[2];
+  for (; j + 4 <= count; j += 4)
+    for (int k = 0; k < 2; ++k)
+      lanes[k].note(a + j + 2 * k, b + j + 2 * k);
+  for (const DifferenceLanes& l : lanes)
+    l.add_to(d);
+#endif
+  for (; j < count; ++j)
+    d.note(a[j], b[j]);
+  return d;
+}
+
+// How the points' values differ, and the largest golden force magnitude (0 for none; a NaN is
+// passed over), as Largest gives it.
+struct PointsDifference {
+  ArrayDifference position, velocity, force;
+  double largest_golden_force = 0.0;
+};
+
+// Positions, velocities and forces in one pass, every check a step: the seven arrays are
+// read once, where a bit comparison first and a difference scan where it failed read up to
+// thirteen (at 40^3 they are 1.5 MB each, beyond the cache).
+PointsDifference points_difference_of(const double* x, const double* gx, const double* v,
+                                      const double* gv, const double* f, const double* gf,
+                                      std::size_t count) {
+  PointsDifference d;
+  std::size_t j = 0;
+#if defined(__SSE2__)
+  DifferenceLanes position[2], velocity[2], force[2];
+  __m128d golden_force[2] = {_mm_setzero_pd(), _mm_setzero_pd()};
   for (; j + 4 <= count; j += 4)
     for (int k = 0; k < 2; ++k) {
-      const __m128d x = _mm_loadu_pd(a + j + 2 * k), y = _mm_loadu_pd(b + j + 2 * k);
-      bits = _mm_or_si128(bits, _mm_xor_si128(_mm_castpd_si128(x), _mm_castpd_si128(y)));
-      const __m128d difference = _mm_and_pd(_mm_sub_pd(x, y), magnitude);
-      unordered = _mm_or_pd(unordered, _mm_cmpunord_pd(difference, difference));
-      largest[k] = _mm_max_pd(difference, largest[k]);
+      const std::size_t i = j + 2 * static_cast<std::size_t>(k);
+      position[k].note(x + i, gx + i);
+      velocity[k].note(v + i, gv + i);
+      force[k].note(f + i, gf + i);
+      golden_force[k] = _mm_max_pd(_mm_and_pd(_mm_loadu_pd(gf + i), DifferenceLanes::magnitude()),
+                                   golden_force[k]);
     }
   alignas(16) double lanes[4];
-  alignas(16) std::uint64_t words[2];
-  _mm_store_pd(lanes, largest[0]);
-  _mm_store_pd(lanes + 2, largest[1]);
-  _mm_store_si128(reinterpret_cast<__m128i*>(words), bits);
+  for (int k = 0; k < 2; ++k) {
+    position[k].add_to(d.position);
+    velocity[k].add_to(d.velocity);
+    force[k].add_to(d.force);
+    _mm_store_pd(lanes + 2 * k, golden_force[k]);
+  }
   for (const double lane : lanes)
-    d.largest = std::max(d.largest, lane);
-  d.bits = words[0] | words[1];
-  d.not_a_number = _mm_movemask_pd(unordered) != 0;
+    d.largest_golden_force = std::max(d.largest_golden_force, lane);
 #endif
   for (; j < count; ++j) {
-    std::uint64_t x, y;
-    std::memcpy(&x, a + j, sizeof x);
-    std::memcpy(&y, b + j, sizeof y);
-    d.bits |= x ^ y;
-    const double difference = std::abs(a[j] - b[j]);
-    d.largest = std::max(d.largest, difference);
-    d.not_a_number = d.not_a_number || std::isnan(difference);
+    d.position.note(x[j], gx[j]);
+    d.velocity.note(v[j], gv[j]);
+    d.force.note(f[j], gf[j]);
+    d.largest_golden_force = std::max(d.largest_golden_force, std::abs(gf[j]));
   }
   return d;
 }
@@ -217,23 +257,19 @@ void LockstepChecker::compare(const double* x, const double* v, const double* fo
   const double* gd = own.damper_length.data();
   const std::size_t elements = own.damper_length.size();
   ++summary_.checks;
+  const PointsDifference points = points_difference_of(x, gx, v, gv, force, gf, n3);
   // This step's golden forces count in the scale their errors are judged by.
-  force_scale_N_ = std::max(force_scale_N_, largest_magnitude(gf, n3));
-  // One pass over the points and one over the elements, every check a step: the largest
-  // errors, whether any bits differ, and whether any value is beyond the limits (which
-  // check_limits() then names).
+  force_scale_N_ = std::max(force_scale_N_, points.largest_golden_force);
+  // The largest errors, whether any bits differ, and whether any value is beyond the limits
+  // (which check_limits() then names).
   const NumericsLimits& limits = summary_.limits;
   double position_error = 0.0, velocity_error = 0.0, force_error = 0.0, damper_error = 0.0;
   bool beyond = false;  // some value is beyond the limits: check_limits() names the first
-  const bool points_same = std::memcmp(x, gx, n3 * sizeof(double)) == 0 &&
-                           std::memcmp(v, gv, n3 * sizeof(double)) == 0 &&
-                           std::memcmp(force, gf, n3 * sizeof(double)) == 0;
+  const bool points_same = (points.position.bits | points.velocity.bits | points.force.bits) == 0;
   if (!points_same) {
-    const ArrayDifference dx = difference_of(x, gx, n3), dv = difference_of(v, gv, n3);
-    const ArrayDifference df = difference_of(force, gf, n3);
-    const bool not_a_number = dx.not_a_number || df.not_a_number;
-    position_error = dx.largest, velocity_error = dv.largest;
-    force_error = df.largest;
+    const bool not_a_number = points.position.not_a_number || points.force.not_a_number;
+    position_error = points.position.largest, velocity_error = points.velocity.largest;
+    force_error = points.force.largest;
     // As check_limits() judges value by value: a NaN is beyond, and the largest difference
     // is beyond exactly when one is (dividing by the scale keeps their order).
     const bool positions_beyond = not_a_number || !(position_error <= limits.position_m);
