@@ -228,10 +228,10 @@ void Accelerator::account_measured_pass(const StepTiming& pass, bool with_node_u
   stats_.stalls.backpressure += pass.stalls.backpressure;
 }
 
-ComputeStatus Accelerator::structural_force_pass() {
+ComputeStatus Accelerator::structural_force_pass(bool run_step) {
   // The numbers of the pass from the functional datapath (zero time), its time from the
   // modules, which wait on the accelerator clock.
-  const ComputeStatus forces = datapath_->force_pass();
+  const ComputeStatus forces = run_step ? datapath_->step_force_pass() : datapath_->force_pass();
   if (!forces.ok()) return forces;
   const sc_core::sc_time start = sc_core::sc_time_stamp();
   StepTiming pass = compute_->force_pass();
@@ -317,6 +317,7 @@ void Accelerator::load() {
   datapath_->set_constants(bits_double(registers_->dt->value()),
                            bits_double(registers_->min_length->value()), direction);
   fail_unless_ok(datapath_->take_ingress_status());
+  datapath_->prepare_passes();
   issue_trace_.clear();
   step_counter_ = 0;
   loaded_ = true;
@@ -370,7 +371,7 @@ void Accelerator::run_steps() {
     // Overlapped steps: the numbers of every step (the data dependences the overlap keeps
     // make them the same as one step after the other), then the RUN's time.
     for (std::size_t j = 0; j < steps; ++j) {
-      step_numbers(j, driving, datapath_->force_pass());
+      step_numbers(j, driving, datapath_->step_force_pass());
       ++step_counter_;
       if (observer_) observer_(step_counter_, datapath_->view());
     }
@@ -387,7 +388,7 @@ void Accelerator::run_steps() {
         stream_elements_in(true);
         dma_->sync();
       }
-      step_numbers(j, driving, structural_force_pass());
+      step_numbers(j, driving, structural_force_pass(true));
       stats_.node_update_cycles += structural_node_update();
       ++stats_.steps;
       ++step_counter_;
@@ -402,7 +403,7 @@ void Accelerator::run_steps() {
     // Each step's stream in and out lies between its phases on the bus.
     for (std::size_t j = 0; j < steps; ++j) {
       stream_elements_in(true);
-      step_numbers(j, driving, datapath_->force_pass());
+      step_numbers(j, driving, datapath_->step_force_pass());
       charge(timing_.elements_cycles, PhaseSpan::elements);
       charge(timing_.accumulate_cycles, PhaseSpan::accumulate);
       charge(timing_.node_update_cycles, PhaseSpan::node_update);
@@ -417,7 +418,7 @@ void Accelerator::run_steps() {
     return;
   }
   for (std::size_t j = 0; j < steps; ++j) {
-    step_numbers(j, driving, datapath_->force_pass());
+    step_numbers(j, driving, datapath_->step_force_pass());
     ++step_counter_;
     if (observer_) observer_(step_counter_, datapath_->view());
   }
@@ -455,7 +456,7 @@ void Accelerator::evaluate() {
   stream_elements_in(false);  // D came with the state
   if (compute_) {
     dma_->sync();
-    fail_unless_ok(structural_force_pass());
+    fail_unless_ok(structural_force_pass(false));
   } else {
     fail_unless_ok(datapath_->force_pass());
     timing_ = pass_timing_;  // a RUN with overlap leaves its own step's timing

@@ -116,7 +116,8 @@ class Accelerator : public sc_core::sc_module {
   void charge(std::uint64_t cycles, PhaseSpan::Phase phase);
   void account_force_passes(std::uint64_t passes, bool with_node_update);
   void account_measured_pass(const StepTiming& pass, bool with_node_update);
-  ComputeStatus structural_force_pass();
+  // run_step: a RUN's step (Datapath::step_force_pass), else EVALUATE's pass.
+  ComputeStatus structural_force_pass(bool run_step);
   void step_numbers(std::size_t j, bool driving, const ComputeStatus& forces);
   std::uint64_t structural_node_update();
   void note_phase(sc_core::sc_time start, PhaseSpan::Phase phase);

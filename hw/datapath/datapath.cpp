@@ -122,7 +122,34 @@ class LocalDatapath final : public Datapath {
       direction_[c] = static_cast<Real>(direction[c]);
   }
 
-  ComputeStatus force_pass() override {
+  void prepare_passes() override {
+    if constexpr (std::is_same_v<Real, double>) {
+      if (!engine_) make_engine();
+    }
+  }
+
+  ComputeStatus force_pass() override { return pass(true); }
+  ComputeStatus step_force_pass() override { return pass(false); }
+
+  DatapathView view() override {
+    if constexpr (std::is_same_v<Real, double>) {
+      return {&x_,
+              &v_,
+              &damper_,
+              &force_,
+              rates_stored_ ? &damper_rate_ : nullptr,
+              visit_.empty() ? nullptr : &visit_,
+              layout_};
+    } else {
+      widen(x_, view_x_), widen(v_, view_v_), widen(damper_, view_damper_);
+      widen(force_, view_force_), widen(damper_rate_, view_damper_rate_);
+      return {&view_x_, &view_v_, &view_damper_, &view_force_, &view_damper_rate_};
+    }
+  }
+
+ private:
+  // store_rates false: Ddot is left as it was (only D + dt Ddot is formed, in double precision).
+  ComputeStatus pass(bool store_rates) {
     PassExtremesT<Real> seen;
     const std::size_t count = elements_.size();
     advanced_ = false;
@@ -135,7 +162,8 @@ class LocalDatapath final : public Datapath {
       damper_next_.resize(count);
       ForceEngine::DamperAdvance advance{dt_, damper_next_.data(), 0.0};
       seen = engine_->evaluate(x_.data(), v_.data(), damper_.data(), force_.data(),
-                               damper_rate_.data(), &advance);
+                               store_rates ? damper_rate_.data() : nullptr, &advance);
+      rates_stored_ = store_rates;
       advanced_ = true;
       advanced_sum_ = advance.sum;
     } else if (fabric_ == Fabric::banked || tree_ == AdderTree::chain) {
@@ -199,6 +227,7 @@ class LocalDatapath final : public Datapath {
     return {};
   }
 
+ public:
   void capture_probe() override {
     capture_probe_points(probe_points_, x_, force_, probe_x_, probe_f_);
   }
@@ -311,18 +340,6 @@ class LocalDatapath final : public Datapath {
   std::size_t points() const override { return points_; }
   std::size_t elements() const override { return elements_.size(); }
 
-  DatapathView view() override {
-    if constexpr (std::is_same_v<Real, double>) {
-      return {&x_,    &v_, &damper_, &force_, &damper_rate_, visit_.empty() ? nullptr : &visit_,
-              layout_};
-    } else {
-      widen(x_, view_x_), widen(v_, view_v_), widen(damper_, view_damper_);
-      widen(force_, view_force_), widen(damper_rate_, view_damper_rate_);
-      return {&view_x_, &view_v_, &view_damper_, &view_force_, &view_damper_rate_};
-    }
-  }
-
- private:
   static constexpr unsigned kReal = sizeof(Real);
   static Real real(const std::uint8_t* p) { return static_cast<Real>(get_real(p, kReal)); }
   static void unpack(const std::vector<std::uint8_t>& bytes, std::vector<Real>& out) {
@@ -411,13 +428,14 @@ class LocalDatapath final : public Datapath {
   std::vector<Real> probe_x_, probe_f_;
   Real dt_ = 0, min_length_ = 0, direction_[3] = {0, 0, 0};
   PointIncidence incidence_;
-  std::unique_ptr<ForceEngine> engine_;  // double precision; built on the first force pass
+  std::unique_ptr<ForceEngine> engine_;  // double precision; built by LOAD or the first pass
   std::vector<std::uint32_t> visit_, rank_;
   std::uint64_t layout_ = 0;  // DatapathView::layout
   // D + dt Ddot from the last force pass, while nothing since has changed D or dt.
   std::vector<Real> damper_next_;
   bool advanced_ = false;
   double advanced_sum_ = 0.0;
+  bool rates_stored_ = true;  // damper_rate_ is the last pass's (a RUN's step may skip it)
   static constexpr std::size_t kParallelPoints = 4096;  // fewer: over before threads wake
   std::vector<Real> terms_, level_;
   std::vector<double> view_x_, view_v_, view_damper_, view_force_, view_damper_rate_;

@@ -35,7 +35,7 @@ struct DatapathView {
   const std::vector<double>* v = nullptr;              // 3N
   const std::vector<double>* damper_length = nullptr;  // K, table order (see damper_order) [m]
   const std::vector<double>* force = nullptr;          // 3N, internal forces of the last force pass
-  const std::vector<double>* damper_rate = nullptr;    // K, as damper_length [m/s]
+  const std::vector<double>* damper_rate = nullptr;    // K, as damper_length [m/s]; or null
   // Where given, damper_length and damper_rate are in this order instead (a datapath may keep
   // them as its force engine visits them): entry q is table index (*damper_order)[q].
   const std::vector<std::uint32_t>* damper_order = nullptr;
@@ -66,10 +66,17 @@ class Datapath {
   virtual void load_probe_list(const std::vector<std::uint8_t>& bytes, std::size_t count) = 0;
   virtual void load_drive(const std::vector<std::uint8_t>& bytes, std::size_t steps) = 0;
   virtual void set_constants(double dt_s, double min_length_m, const double direction[3]) = 0;
+  // The end of a LOAD: builds once what every pass needs (the double-precision force engine
+  // and its visit order), so that the run's steps, and their figures, do not pay for it.
+  virtual void prepare_passes() {}
 
   // One force pass over the state: element circuits and fabric. Fails on the first element (in
   // table order) that collapsed or whose damper length left (0, l).
   virtual ComputeStatus force_pass() = 0;
+  // The force pass of a RUN's step, whose node update follows at once: nothing reads Ddot
+  // before the next pass, so a datapath may leave it unstored (as the golden model's Euler
+  // step does); view().damper_rate is then null until the next force_pass().
+  virtual ComputeStatus step_force_pass() { return force_pass(); }
   // Probe capture: positions and internal forces of the probe points, now.
   virtual void capture_probe() = 0;
   // Node update for step `drive_step` of the run (the drive record used when driving).
