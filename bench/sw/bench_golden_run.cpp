@@ -6,12 +6,19 @@
 // written); "whole" divides the same evaluations by the time from the scenario's load to the
 // outputs written, set-up (lattice, tables, numbering) included.
 //
-//   bench_golden_run [SCENARIOS_DIR]
+// On a shared machine one pair can be off by a third, so each case is measured REPEATS times
+// (default 5), the repeats of all cases taking turns, and the table gives each ratio's median
+// with its range over the repeats.
+//
+//   bench_golden_run [SCENARIOS_DIR [REPEATS]]
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <string>
+#include <vector>
 
 #include "bench/sw/textbook_force_pass.hpp"
 #include "sw/golden/golden_run.hpp"
@@ -82,19 +89,47 @@ int main(int argc, char** argv) {
        {"object.lattice.nx=40", "object.lattice.ny=40", "object.lattice.nz=40",
         "time.duration_s=0.02"}},
   };
-  std::printf("%-28s %8s %13s %13s %13s %8s %8s\n", "case", "threads", "golden run", "whole",
-              "textbook", "run", "whole");
-  std::printf("%-28s %8s %13s %13s %13s %8s %8s\n", "", "", "[el/s]", "[el/s]", "[el/s]", "ratio",
-              "ratio");
-  for (const Case& c : cases) {
-    for (unsigned threads : {1u, all}) {
-      const double before = textbook_rate(c.n);
-      const GoldenRates golden = golden_rates(platen, c.overrides, threads, out);
-      const double after = textbook_rate(c.n);
+  const int repeats = argc > 2 ? std::max(1, std::atoi(argv[2])) : 5;
+  struct Measured {
+    const Case* c;
+    unsigned threads;
+    std::vector<double> run, whole, textbook, run_ratio, whole_ratio;
+  };
+  std::vector<Measured> measured;
+  for (const Case& c : cases)
+    for (unsigned threads : {1u, all})
+      measured.push_back({&c, threads, {}, {}, {}, {}, {}});
+  for (int r = 0; r < repeats; ++r)
+    for (Measured& m : measured) {
+      const double before = textbook_rate(m.c->n);
+      const GoldenRates golden = golden_rates(platen, m.c->overrides, m.threads, out);
+      const double after = textbook_rate(m.c->n);
       const double textbook = 0.5 * (before + after);
-      std::printf("%-28s %8u %13.4g %13.4g %13.4g %8.2f %8.2f\n", c.name, threads, golden.run,
-                  golden.whole, textbook, golden.run / textbook, golden.whole / textbook);
+      m.run.push_back(golden.run), m.whole.push_back(golden.whole);
+      m.textbook.push_back(textbook);
+      m.run_ratio.push_back(golden.run / textbook);
+      m.whole_ratio.push_back(golden.whole / textbook);
     }
+  std::printf("median of %d repeats; ratio ranges are min-max over the repeats\n", repeats);
+  std::printf("%-26s %7s %11s %11s %11s %6s %11s %6s %11s\n", "case", "threads", "golden run",
+              "whole", "textbook", "run", "", "whole", "");
+  std::printf("%-26s %7s %11s %11s %11s %6s %11s %6s %11s\n", "", "", "[el/s]", "[el/s]", "[el/s]",
+              "ratio", "range", "ratio", "range");
+  for (Measured& m : measured) {
+    const auto median = [](std::vector<double> v) {
+      std::sort(v.begin(), v.end());
+      const std::size_t n = v.size();
+      return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+    };
+    const auto range = [](const std::vector<double>& v) {
+      const auto [low, high] = std::minmax_element(v.begin(), v.end());
+      char text[32];
+      std::snprintf(text, sizeof text, "%.2f-%.2f", *low, *high);
+      return std::string(text);
+    };
+    std::printf("%-26s %7u %11.4g %11.4g %11.4g %6.2f %11s %6.2f %11s\n", m.c->name, m.threads,
+                median(m.run), median(m.whole), median(m.textbook), median(m.run_ratio),
+                range(m.run_ratio).c_str(), median(m.whole_ratio), range(m.whole_ratio).c_str());
   }
   std::filesystem::remove_all(out);
   return 0;
