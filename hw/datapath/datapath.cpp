@@ -340,6 +340,7 @@ class LocalDatapath final : public Datapath {
   std::size_t points() const override { return points_; }
   std::size_t elements() const override { return elements_.size(); }
 
+ private:
   static constexpr unsigned kReal = sizeof(Real);
   static Real real(const std::uint8_t* p) { return static_cast<Real>(get_real(p, kReal)); }
   static void unpack(const std::vector<std::uint8_t>& bytes, std::vector<Real>& out) {

@@ -191,8 +191,9 @@ TEST(WordLength, AnswerMeetsTheBudgetAndThreeFewerBitsMissIt) {
   for (std::size_t r = 1; r < table.size(); ++r)
     answer_row = answer_row || table[r][col("evaluation")] == result["evaluation"];
   EXPECT_TRUE(answer_row);
-  if (run_command("command -v gnuplot").exit_code == 0)
+  if (run_command("command -v gnuplot").exit_code == 0) {
     EXPECT_TRUE(fs::exists(out + "/plots/error_vs_total_bits.png"));
+  }
 
   // The same command again reuses every evaluation and gives the same answer.
   const CommandResult second = run_command(command);
