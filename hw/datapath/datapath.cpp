@@ -131,103 +131,6 @@ class LocalDatapath final : public Datapath {
   ComputeStatus force_pass() override { return pass(true); }
   ComputeStatus step_force_pass() override { return pass(false); }
 
-  DatapathView view() override {
-    if constexpr (std::is_same_v<Real, double>) {
-      return {&x_,
-              &v_,
-              &damper_,
-              &force_,
-              rates_stored_ ? &damper_rate_ : nullptr,
-              visit_.empty() ? nullptr : &visit_,
-              layout_};
-    } else {
-      widen(x_, view_x_), widen(v_, view_v_), widen(damper_, view_damper_);
-      widen(force_, view_force_), widen(damper_rate_, view_damper_rate_);
-      return {&view_x_, &view_v_, &view_damper_, &view_force_, &view_damper_rate_};
-    }
-  }
-
- private:
-  // store_rates false: Ddot is left as it was (only D + dt Ddot is formed, in double precision).
-  ComputeStatus pass(bool store_rates) {
-    PassExtremesT<Real> seen;
-    const std::size_t count = elements_.size();
-    advanced_ = false;
-    if constexpr (std::is_same_v<Real, double>) {
-      // In double precision the golden model's engine computes the element circuits and the
-      // fabric's per-point sums (every point's): the same bits as the loops below, in a
-      // fraction of the time. It also forms D + dt Ddot on its threads, for the node update
-      // that follows a RUN's pass (EVALUATE leaves it unused).
-      if (!engine_) make_engine();
-      damper_next_.resize(count);
-      ForceEngine::DamperAdvance advance{dt_, damper_next_.data(), 0.0};
-      seen = engine_->evaluate(x_.data(), v_.data(), damper_.data(), force_.data(),
-                               store_rates ? damper_rate_.data() : nullptr, &advance);
-      rates_stored_ = store_rates;
-      advanced_ = true;
-      advanced_sum_ = advance.sum;
-    } else if (fabric_ == Fabric::banked || tree_ == AdderTree::chain) {
-      std::fill(force_.begin(), force_.end(), Real(0));
-      // Each point's sum is built in table order from +0: the banked fabric's read-modify-
-      // write adders (hazards only delay an update, never reorder it) and the spatial chain.
-      seen = scatter_element_forces(elements_.data(), count, materials_.data(), x_.data(),
-                                    v_.data(), damper_.data(), force_.data(), damper_rate_.data());
-    } else {
-      // Spatial balanced trees: every circuit's output, then per point a pairwise tree over
-      // its terms in table order.
-      std::fill(force_.begin(), force_.end(), Real(0));
-      terms_.resize(3 * count);
-      for (std::size_t k = 0; k < count; ++k) {
-        const ElementEntry<Real>& e = elements_[k];
-        const ElementOutputT<Real> out =
-            evaluate_element(&x_[3 * e.start], &v_[3 * e.start], &x_[3 * e.end], &v_[3 * e.end],
-                             damper_[k], e.natural_length, materials_[e.material]);
-        terms_[3 * k] = out.fe_x;
-        terms_[3 * k + 1] = out.fe_y;
-        terms_[3 * k + 2] = out.fe_z;
-        damper_rate_[k] = out.damper_rate;
-        seen.note(out, damper_[k]);
-      }
-      for (std::size_t i = 0; i < points_; ++i) {
-        const std::uint32_t begin = incidence_.start[i], end = incidence_.start[i + 1];
-        for (int c = 0; c < 3; ++c) {
-          level_.clear();
-          for (std::uint32_t j = begin; j < end; ++j) {
-            const std::uint32_t entry = incidence_.entries[j];
-            const Real term = terms_[3 * (entry >> 1) + c];
-            level_.push_back((entry & 1) ? term : -term);  // bit 0: the point is the end
-          }
-          while (level_.size() > 1) {
-            std::size_t out = 0;
-            for (std::size_t j = 0; j + 1 < level_.size(); j += 2)
-              level_[out++] = level_[j] + level_[j + 1];
-            if (level_.size() % 2) level_[out++] = level_.back();
-            level_.resize(out);
-          }
-          force_[3 * i + c] = level_.empty() ? Real(0) : level_[0];
-        }
-      }
-    }
-    if (!(seen.min_length >= min_length_) || !seen.damper_in_range()) {
-      for (std::size_t k = 0; k < count; ++k) {  // the first in table order
-        const ElementEntry<Real>& e = elements_[k];
-        const Real damper = damper_[at(k)];
-        Real d2 = 0;
-        for (int c = 0; c < 3; ++c) {
-          const Real d = x_[3 * e.end + c] - x_[3 * e.start + c];
-          d2 += d * d;
-        }
-        const Real l = std::sqrt(d2);
-        if (!(l >= min_length_))
-          return {ErrorCode::element_collapsed, static_cast<std::uint32_t>(k)};
-        if (!(damper > Real(0) && l - damper > Real(0)))
-          return {ErrorCode::damper_out_of_range, static_cast<std::uint32_t>(k)};
-      }
-    }
-    return {};
-  }
-
- public:
   void capture_probe() override {
     capture_probe_points(probe_points_, x_, force_, probe_x_, probe_f_);
   }
@@ -340,7 +243,102 @@ class LocalDatapath final : public Datapath {
   std::size_t points() const override { return points_; }
   std::size_t elements() const override { return elements_.size(); }
 
+  DatapathView view() override {
+    if constexpr (std::is_same_v<Real, double>) {
+      return {&x_,
+              &v_,
+              &damper_,
+              &force_,
+              rates_stored_ ? &damper_rate_ : nullptr,
+              visit_.empty() ? nullptr : &visit_,
+              layout_};
+    } else {
+      widen(x_, view_x_), widen(v_, view_v_), widen(damper_, view_damper_);
+      widen(force_, view_force_), widen(damper_rate_, view_damper_rate_);
+      return {&view_x_, &view_v_, &view_damper_, &view_force_, &view_damper_rate_};
+    }
+  }
+
  private:
+  // store_rates false: Ddot is left as it was (only D + dt Ddot is formed, in double precision).
+  ComputeStatus pass(bool store_rates) {
+    PassExtremesT<Real> seen;
+    const std::size_t count = elements_.size();
+    advanced_ = false;
+    if constexpr (std::is_same_v<Real, double>) {
+      // In double precision the golden model's engine computes the element circuits and the
+      // fabric's per-point sums (every point's): the same bits as the loops below, in a
+      // fraction of the time. It also forms D + dt Ddot on its threads, for the node update
+      // that follows a RUN's pass (EVALUATE leaves it unused).
+      if (!engine_) make_engine();
+      damper_next_.resize(count);
+      ForceEngine::DamperAdvance advance{dt_, damper_next_.data(), 0.0};
+      seen = engine_->evaluate(x_.data(), v_.data(), damper_.data(), force_.data(),
+                               store_rates ? damper_rate_.data() : nullptr, &advance);
+      rates_stored_ = store_rates;
+      advanced_ = true;
+      advanced_sum_ = advance.sum;
+    } else if (fabric_ == Fabric::banked || tree_ == AdderTree::chain) {
+      std::fill(force_.begin(), force_.end(), Real(0));
+      // Each point's sum is built in table order from +0: the banked fabric's read-modify-
+      // write adders (hazards only delay an update, never reorder it) and the spatial chain.
+      seen = scatter_element_forces(elements_.data(), count, materials_.data(), x_.data(),
+                                    v_.data(), damper_.data(), force_.data(), damper_rate_.data());
+    } else {
+      // Spatial balanced trees: every circuit's output, then per point a pairwise tree over
+      // its terms in table order.
+      std::fill(force_.begin(), force_.end(), Real(0));
+      terms_.resize(3 * count);
+      for (std::size_t k = 0; k < count; ++k) {
+        const ElementEntry<Real>& e = elements_[k];
+        const ElementOutputT<Real> out =
+            evaluate_element(&x_[3 * e.start], &v_[3 * e.start], &x_[3 * e.end], &v_[3 * e.end],
+                             damper_[k], e.natural_length, materials_[e.material]);
+        terms_[3 * k] = out.fe_x;
+        terms_[3 * k + 1] = out.fe_y;
+        terms_[3 * k + 2] = out.fe_z;
+        damper_rate_[k] = out.damper_rate;
+        seen.note(out, damper_[k]);
+      }
+      for (std::size_t i = 0; i < points_; ++i) {
+        const std::uint32_t begin = incidence_.start[i], end = incidence_.start[i + 1];
+        for (int c = 0; c < 3; ++c) {
+          level_.clear();
+          for (std::uint32_t j = begin; j < end; ++j) {
+            const std::uint32_t entry = incidence_.entries[j];
+            const Real term = terms_[3 * (entry >> 1) + c];
+            level_.push_back((entry & 1) ? term : -term);  // bit 0: the point is the end
+          }
+          while (level_.size() > 1) {
+            std::size_t out = 0;
+            for (std::size_t j = 0; j + 1 < level_.size(); j += 2)
+              level_[out++] = level_[j] + level_[j + 1];
+            if (level_.size() % 2) level_[out++] = level_.back();
+            level_.resize(out);
+          }
+          force_[3 * i + c] = level_.empty() ? Real(0) : level_[0];
+        }
+      }
+    }
+    if (!(seen.min_length >= min_length_) || !seen.damper_in_range()) {
+      for (std::size_t k = 0; k < count; ++k) {  // the first in table order
+        const ElementEntry<Real>& e = elements_[k];
+        const Real damper = damper_[at(k)];
+        Real d2 = 0;
+        for (int c = 0; c < 3; ++c) {
+          const Real d = x_[3 * e.end + c] - x_[3 * e.start + c];
+          d2 += d * d;
+        }
+        const Real l = std::sqrt(d2);
+        if (!(l >= min_length_))
+          return {ErrorCode::element_collapsed, static_cast<std::uint32_t>(k)};
+        if (!(damper > Real(0) && l - damper > Real(0)))
+          return {ErrorCode::damper_out_of_range, static_cast<std::uint32_t>(k)};
+      }
+    }
+    return {};
+  }
+
   static constexpr unsigned kReal = sizeof(Real);
   static Real real(const std::uint8_t* p) { return static_cast<Real>(get_real(p, kReal)); }
   static void unpack(const std::vector<std::uint8_t>& bytes, std::vector<Real>& out) {
