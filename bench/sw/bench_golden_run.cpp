@@ -115,22 +115,21 @@ int main(int argc, char** argv) {
               "whole", "textbook", "run", "", "whole", "");
   std::printf("%-26s %7s %11s %11s %11s %6s %11s %6s %11s\n", "", "", "[el/s]", "[el/s]", "[el/s]",
               "ratio", "range", "ratio", "range");
-  for (Measured& m : measured) {
-    const auto median = [](std::vector<double> v) {
-      std::sort(v.begin(), v.end());
-      const std::size_t n = v.size();
-      return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-    };
-    const auto range = [](const std::vector<double>& v) {
-      const auto [low, high] = std::minmax_element(v.begin(), v.end());
-      char text[32];
-      std::snprintf(text, sizeof text, "%.2f-%.2f", *low, *high);
-      return std::string(text);
-    };
+  const auto median = [](std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    const std::size_t n = v.size();
+    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+  };
+  const auto range = [](const std::vector<double>& v) {
+    const auto [low, high] = std::minmax_element(v.begin(), v.end());
+    char text[32];
+    std::snprintf(text, sizeof text, "%.2f-%.2f", *low, *high);
+    return std::string(text);
+  };
+  for (const Measured& m : measured)
     std::printf("%-26s %7u %11.4g %11.4g %11.4g %6.2f %11s %6.2f %11s\n", m.c->name, m.threads,
                 median(m.run), median(m.whole), median(m.textbook), median(m.run_ratio),
                 range(m.run_ratio).c_str(), median(m.whole_ratio), range(m.whole_ratio).c_str());
-  }
   std::filesystem::remove_all(out);
   return 0;
 }
