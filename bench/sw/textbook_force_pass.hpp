@@ -4,24 +4,70 @@
 // first write it. Structure-of-arrays positions and velocities, one scatter pass over the
 // element table, compiled with -O3 -march=native and FMA allowed (textbook_force_pass.cpp).
 
+#include <sys/mman.h>
+
+#include <cstddef>
 #include <cstdint>
+#include <cstdlib>
+#include <new>
 #include <vector>
 
 namespace rheosim::bench {
 
+// The textbook's arrays are allocated as a plain program's would be, not by the programs'
+// allocation policy (sw/util/huge_page_allocation.cpp), which puts every block of 128 KB or
+// more on a 2 MB boundary. That placement is the golden model's, chosen for its
+// array-of-structures rows: here it would start the nine per-point arrays (512 KB each at
+// 40^3) at the same offset, and the loop ran at 0.93 instead of 1.35 x 10^8 element
+// evaluations/s. Blocks of 2 MB and more still go on huge pages, as they did for both before,
+// so that the baseline keeps what it had.
+template <class T>
+struct PlainAllocator {
+  using value_type = T;
+  PlainAllocator() = default;
+  template <class U>
+  PlainAllocator(const PlainAllocator<U>&) {}
+  T* allocate(std::size_t n) {
+    const std::size_t bytes = n * sizeof(T);
+    constexpr std::size_t kHugePageBytes = std::size_t{2} << 20;
+    void* block = nullptr;
+    if (bytes < kHugePageBytes) {
+      block = std::malloc(bytes ? bytes : 1);
+    } else if (posix_memalign(&block, kHugePageBytes, bytes) == 0) {
+      madvise(block, (bytes + 4095) / 4096 * 4096, MADV_HUGEPAGE);
+    } else {
+      block = nullptr;
+    }
+    if (!block) throw std::bad_alloc();
+    return static_cast<T*>(block);
+  }
+  void deallocate(T* p, std::size_t) { std::free(p); }
+  template <class U>
+  bool operator==(const PlainAllocator<U>&) const {
+    return true;
+  }
+  template <class U>
+  bool operator!=(const PlainAllocator<U>&) const {
+    return false;
+  }
+};
+
+template <class T>
+using PlainArray = std::vector<T, PlainAllocator<T>>;
+
 struct TextbookLattice {
-  std::vector<double> x, y, z, vx, vy, vz;  // per point
-  std::vector<double> fx, fy, fz;           // per point, written by the pass
+  PlainArray<double> x, y, z, vx, vy, vz;  // per point
+  PlainArray<double> fx, fy, fz;           // per point, written by the pass
   struct Element {
     std::uint32_t start, end, material;
     double natural_length;
   };
-  std::vector<Element> elements;
-  std::vector<double> damper_length, damper_rate;  // per element
+  PlainArray<Element> elements;
+  PlainArray<double> damper_length, damper_rate;  // per element
   struct Material {
     double k1, c1, c2, inv_c1_plus_c2;
   };
-  std::vector<Material> materials;
+  PlainArray<Material> materials;
 };
 
 // An n^3 cube with face diagonals in generator order (ordered), at rest with D = l - L, the
