@@ -1,15 +1,28 @@
 // The program's allocation policy for large blocks: linked into the executables (an object
 // library, not part of rheosim_sw), it replaces the global operator new.
 //
-// Why: a large object's arrays (positions, element tables, damper lengths: megabytes each at
-// 40^3) are touched a 4 KB page at a time. On this kind of machine (a virtual machine, Linux
-// with transparent huge pages on "madvise") every first touch of a page is a fault costing
-// microseconds, a quarter or more of a large set-up; and the force passes then stream their
-// tables through far more TLB entries than the cache can hold. A block of 2 MB or more is
-// therefore placed on a 2 MB boundary and marked for huge pages (MADV_HUGEPAGE) before it is
-// first touched: a 40^3 set-up takes about half the time, and its steps 5-7 % less.
-// Without transparent huge pages the mark changes nothing. It is what glibc's
-// glibc.malloc.hugetlb=1 tunable does, applied without the user having to know it.
+// Why huge pages: a large object's arrays (positions, element tables, damper lengths:
+// megabytes each at 40^3) are touched a 4 KB page at a time. On this kind of machine (a
+// virtual machine, Linux with transparent huge pages on "madvise") every first touch of a page
+// is a fault costing microseconds, a quarter or more of a large set-up; and the force passes
+// then stream their tables through far more TLB entries than the cache can hold. A block of
+// 2 MB or more is therefore placed on a 2 MB boundary and marked for huge pages
+// (MADV_HUGEPAGE) before it is first touched: a 40^3 set-up takes about half the time, and its
+// steps 5-7 % less. Without transparent huge pages the mark changes nothing. It is what
+// glibc's glibc.malloc.hugetlb=1 tunable does, applied without the user having to know it.
+//
+// Why blocks from 128 KB on start on a 2 MB boundary too (unmarked: they are smaller than a
+// huge page): glibc maps such blocks on their own, at an address that address-space
+// randomisation moves by whole 4 KB pages from one process to the next. Where the force
+// passes' per-point arrays (positions, velocities, forces: 0.2 to 1.5 MB from 20^3 to 40^3)
+// then fell relative to each other and to the big tables decided the speed of a whole run.
+// On one thread the ordered 20^3 press_platen ran at 1.62 instead of 2.06 x 10^8 element
+// evaluations/s in every process, a shuffled 30^3 lattice at 1.52 instead of 1.91, the
+// ordered 40^3 at 1.46 instead of 1.79 in about two processes of five; without randomisation
+// (setarch -R) every 40^3 run was fast. Which cache structure the placements collide in is
+// not known (this CPU's counters are not visible in the virtual machine); on one boundary,
+// as here, every run measured was fast. The cost is address space only: the unused rest of
+// the boundary's 2 MB is never touched.
 //
 // Blocks come from posix_memalign or malloc, so the library's default operator delete (free)
 // releases both kinds. The nothrow and array forms call this one. Under a sanitizer, which
@@ -30,11 +43,14 @@ namespace {
 
 constexpr std::size_t kHugePageBytes = std::size_t{2} << 20;
 constexpr std::size_t kPageBytes = 4096;
+// glibc's default threshold for mapping a block on its own (M_MMAP_THRESHOLD).
+constexpr std::size_t kPlacedBytes = std::size_t{128} << 10;
 
 void* try_allocate(std::size_t bytes) {
-  if (bytes < kHugePageBytes) return std::malloc(bytes ? bytes : 1);
+  if (bytes < kPlacedBytes) return std::malloc(bytes ? bytes : 1);
   void* block = nullptr;
   if (posix_memalign(&block, kHugePageBytes, bytes) != 0) return nullptr;
+  if (bytes < kHugePageBytes) return block;
   // A hint: where the kernel has no transparent huge pages it fails, and nothing changes.
   const std::size_t advised = (bytes + kPageBytes - 1) / kPageBytes * kPageBytes;
   madvise(block, advised, MADV_HUGEPAGE);

@@ -1,7 +1,8 @@
 // The programs' allocation policy (sw/util/huge_page_allocation.cpp), linked into this test
 // program as into rheosim: blocks of 2 MB and more start on a 2 MB boundary and their mapping
-// is marked for transparent huge pages; smaller ones are ordinary. The kernel's own record of
-// the mapping (/proc/self/smaps) is the independent witness of the mark.
+// is marked for transparent huge pages; blocks from 128 KB start on such a boundary too, so
+// that their placement does not vary from process to process; smaller ones are ordinary. The
+// kernel's own record of the mapping (/proc/self/smaps) is the independent witness of the mark.
 
 #include <cstdint>
 #include <filesystem>
@@ -51,6 +52,10 @@ TEST(HugePageAllocation, LargeBlocksStartOnAHugePageAndAreMarkedForHugePages) {
   ASSERT_NE(array, nullptr);
   EXPECT_EQ(reinterpret_cast<std::uintptr_t>(large.data()) % kHugePageBytes, 0u);
   EXPECT_EQ(reinterpret_cast<std::uintptr_t>(array.get()) % kHugePageBytes, 0u);
+  // A block of a lattice's per-point arrays (30^3 points' positions) is placed the same way.
+  std::vector<double> per_point(3 * 27000, 1.0);
+  EXPECT_EQ(reinterpret_cast<std::uintptr_t>(per_point.data()) % kHugePageBytes, 0u);
+  EXPECT_EQ(per_point.back(), 1.0);
   // A small block is an ordinary one, usable as any.
   std::vector<int> small(1000, 7);
   EXPECT_EQ(small[999], 7);
