@@ -24,10 +24,12 @@ namespace rheosim::bench {
 template <class T>
 struct PlainAllocator {
   using value_type = T;
+  static_assert(alignof(T) <= alignof(std::max_align_t), "malloc aligns no further");
   PlainAllocator() = default;
   template <class U>
-  PlainAllocator(const PlainAllocator<U>&) {}
+  PlainAllocator(const PlainAllocator<U>&) noexcept {}
   T* allocate(std::size_t n) {
+    if (n > SIZE_MAX / sizeof(T)) throw std::bad_array_new_length();
     const std::size_t bytes = n * sizeof(T);
     constexpr std::size_t kHugePageBytes = std::size_t{2} << 20;
     void* block = nullptr;

@@ -52,9 +52,12 @@ TEST(HugePageAllocation, LargeBlocksStartOnAHugePageAndAreMarkedForHugePages) {
   ASSERT_NE(array, nullptr);
   EXPECT_EQ(reinterpret_cast<std::uintptr_t>(large.data()) % kHugePageBytes, 0u);
   EXPECT_EQ(reinterpret_cast<std::uintptr_t>(array.get()) % kHugePageBytes, 0u);
-  // A block of a lattice's per-point arrays (30^3 points' positions) is placed the same way.
+  // A block of a lattice's per-point arrays (30^3 points' positions) is placed the same way,
+  // as is one of exactly the threshold, 128 KB.
   std::vector<double> per_point(3 * 27000, 1.0);
+  std::unique_ptr<char[]> threshold(new char[128 << 10]);
   EXPECT_EQ(reinterpret_cast<std::uintptr_t>(per_point.data()) % kHugePageBytes, 0u);
+  EXPECT_EQ(reinterpret_cast<std::uintptr_t>(threshold.get()) % kHugePageBytes, 0u);
   EXPECT_EQ(per_point.back(), 1.0);
   // A small block is an ordinary one, usable as any.
   std::vector<int> small(1000, 7);
