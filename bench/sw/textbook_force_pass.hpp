@@ -4,13 +4,13 @@
 // first write it. Structure-of-arrays positions and velocities, one scatter pass over the
 // element table, compiled with -O3 -march=native and FMA allowed (textbook_force_pass.cpp).
 
-#include <sys/mman.h>
-
 #include <cstddef>
 #include <cstdint>
 #include <cstdlib>
 #include <new>
 #include <vector>
+
+#include "sw/util/huge_page_allocation.hpp"
 
 namespace rheosim::bench {
 
@@ -32,14 +32,8 @@ struct PlainAllocator {
     if (n > SIZE_MAX / sizeof(T)) throw std::bad_array_new_length();
     const std::size_t bytes = n * sizeof(T);
     constexpr std::size_t kHugePageBytes = std::size_t{2} << 20;
-    void* block = nullptr;
-    if (bytes < kHugePageBytes) {
-      block = std::malloc(bytes ? bytes : 1);
-    } else if (posix_memalign(&block, kHugePageBytes, bytes) == 0) {
-      madvise(block, (bytes + 4095) / 4096 * 4096, MADV_HUGEPAGE);
-    } else {
-      block = nullptr;
-    }
+    void* block = bytes < kHugePageBytes ? std::malloc(bytes ? bytes : 1)
+                                         : allocate_on_huge_page_boundary(bytes);
     if (!block) throw std::bad_alloc();
     return static_cast<T*>(block);
   }

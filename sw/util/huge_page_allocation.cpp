@@ -45,17 +45,16 @@
 #include <cstdlib>
 #include <new>
 
-#ifndef RHEOSIM_NO_ALLOCATION_POLICY
-
 namespace {
 
 constexpr std::size_t kHugePageBytes = std::size_t{2} << 20;
 constexpr std::size_t kPageBytes = 4096;
-// glibc's default threshold for mapping a block on its own (M_MMAP_THRESHOLD).
-constexpr std::size_t kPlacedBytes = std::size_t{128} << 10;
 
-void* try_allocate(std::size_t bytes) {
-  if (bytes < kPlacedBytes) return std::malloc(bytes ? bytes : 1);
+}  // namespace
+
+namespace rheosim {
+
+void* allocate_on_huge_page_boundary(std::size_t bytes) noexcept {
   void* block = nullptr;
   if (posix_memalign(&block, kHugePageBytes, bytes) != 0) return nullptr;
   if (bytes < kHugePageBytes) return block;
@@ -63,6 +62,20 @@ void* try_allocate(std::size_t bytes) {
   const std::size_t advised = (bytes + kPageBytes - 1) / kPageBytes * kPageBytes;
   madvise(block, advised, MADV_HUGEPAGE);
   return block;
+}
+
+}  // namespace rheosim
+
+#ifndef RHEOSIM_NO_ALLOCATION_POLICY
+
+namespace {
+
+// glibc's default threshold for mapping a block on its own (M_MMAP_THRESHOLD).
+constexpr std::size_t kPlacedBytes = std::size_t{128} << 10;
+
+void* try_allocate(std::size_t bytes) {
+  if (bytes < kPlacedBytes) return std::malloc(bytes ? bytes : 1);
+  return rheosim::allocate_on_huge_page_boundary(bytes);
 }
 
 void* allocate(std::size_t bytes) {
