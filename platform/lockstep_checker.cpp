@@ -11,6 +11,7 @@
 
 #include "sw/model/element_kernel.hpp"
 #include "sw/util/format.hpp"
+#include "sw/util/thread_pool.hpp"
 
 namespace rheosim::platform {
 
@@ -121,6 +122,12 @@ struct ArrayDifference {
     largest = std::max(largest, difference);
     not_a_number = not_a_number || std::isnan(difference);
   }
+  // The difference of both arrays' values from that of two parts of them.
+  void merge(const ArrayDifference& other) {
+    largest = std::max(largest, other.largest);
+    not_a_number = not_a_number || other.not_a_number;
+    bits |= other.bits;
+  }
 };
 
 #if defined(__SSE2__)
@@ -175,6 +182,10 @@ ArrayDifference difference_of(const double* a, const double* b, std::size_t coun
 struct PointsDifference {
   ArrayDifference position, velocity, force;
   double largest_golden_force = 0.0;
+  void merge(const PointsDifference& other) {
+    position.merge(other.position), velocity.merge(other.velocity), force.merge(other.force);
+    largest_golden_force = std::max(largest_golden_force, other.largest_golden_force);
+  }
 };
 
 // Positions, velocities and forces in one pass, every check a step: the seven arrays are
@@ -215,6 +226,32 @@ PointsDifference points_difference_of(const double* x, const double* gx, const d
   }
   return d;
 }
+
+// A check every step reads both models' whole states, some 18 MB at 40^3, and took 0.36 ms a
+// step there on one thread while the golden model's other thread waited (its step: 1.3 ms).
+// Split over the golden model's threads, the points' scan takes 0.14 instead of 0.23 ms; the
+// scan of D, all from memory (both passes stream D past the cache), gains little.
+// Calls part(begin, end) for pieces of [0, count), one per thread of `pool` (the whole on the
+// caller without one), each but the last a multiple of 4 long, and merges what they return:
+// by max and OR, which give the same for any split.
+template <class Result, class Part>
+Result over_pieces(ThreadPool* pool, std::size_t count, const Part& part) {
+  const std::size_t pieces = pool ? pool->threads() : 1;
+  const auto bound = [&](std::size_t p) {
+    return p == pieces ? count : (count * p / pieces) & ~std::size_t{3};
+  };
+  if (pieces == 1) return part(std::size_t{0}, count);
+  std::vector<Result> results(pieces);
+  pool->for_each(pieces, [&](std::size_t p) { results[p] = part(bound(p), bound(p + 1)); });
+  for (std::size_t p = 1; p < pieces; ++p)
+    results[0].merge(results[p]);
+  return results[0];
+}
+
+// Fewer values than this (1 MB an array) are compared on the calling thread: they are mostly
+// in cache, and handing half to another thread costs what it saves (at 20^3, 24000 reals a
+// point array, splitting made the checked run 2 % slower).
+constexpr std::size_t kParallelCompareValues = 1 << 17;
 
 }  // namespace
 
@@ -257,7 +294,11 @@ void LockstepChecker::compare(const double* x, const double* v, const double* fo
   const double* gd = own.damper_length.data();
   const std::size_t elements = own.damper_length.size();
   ++summary_.checks;
-  const PointsDifference points = points_difference_of(x, gx, v, gv, force, gf, n3);
+  ThreadPool* pool = golden_.engine().pool();
+  const PointsDifference points = over_pieces<PointsDifference>(
+      n3 >= kParallelCompareValues ? pool : nullptr, n3, [&](std::size_t b, std::size_t e) {
+        return points_difference_of(x + b, gx + b, v + b, gv + b, force + b, gf + b, e - b);
+      });
   // This step's golden forces count in the scale their errors are judged by.
   force_scale_N_ = std::max(force_scale_N_, points.largest_golden_force);
   // The largest errors, whether any bits differ, and whether any value is beyond the limits
@@ -284,25 +325,37 @@ void LockstepChecker::compare(const double* x, const double* v, const double* fo
     beyond = positions_beyond || forces_beyond;
   }
   // Any bit that differs stays set in damper_bits.
-  std::uint64_t damper_bits = 0;
-  Largest dd_max;
   const std::uint32_t* at = golden_positions(order, damper_order, layout, elements);
+  ThreadPool* element_pool = elements >= kParallelCompareValues ? pool : nullptr;
   // Where both hold D in one order, equal bits (the usual case in the golden order) need no
   // look at each value: no bit differs and every difference is 0.
-  if (at) {
-    in_lanes(elements, [&](std::size_t j, int lane) {
-      const double device = damper_length[j], golden = gd[at[j]];
-      std::uint64_t a, b;
-      std::memcpy(&a, &device, sizeof a);
-      std::memcpy(&b, &golden, sizeof b);
-      damper_bits |= a ^ b;
-      dd_max.note(lane, std::abs(device - golden));
-    });
-    damper_error = dd_max.value();
-  } else if (std::memcmp(damper_length, gd, elements * sizeof(double)) != 0) {
-    const ArrayDifference dd = difference_of(damper_length, gd, elements);
-    damper_bits = dd.bits, damper_error = dd.largest;
-  }
+  const ArrayDifference dampers =
+      over_pieces<ArrayDifference>(element_pool, elements, [&](std::size_t b, std::size_t e) {
+        ArrayDifference d;
+        if (at) {
+          Largest dd_max;
+          in_lanes(e - b, [&](std::size_t j, int lane) {
+            const double device = damper_length[b + j], golden = gd[at[b + j]];
+            std::uint64_t p, q;
+            std::memcpy(&p, &device, sizeof p);
+            std::memcpy(&q, &golden, sizeof q);
+            d.bits |= p ^ q;
+            dd_max.note(lane, std::abs(device - golden));
+          });
+          d.largest = dd_max.value();
+        } else {
+          // Block by block, so that a block that differs is scanned while it is in cache.
+          constexpr std::size_t kBlock = 512;  // 4 KB of each
+          for (std::size_t c = b; c < e; c += kBlock) {
+            const std::size_t n = std::min(kBlock, e - c);
+            if (std::memcmp(damper_length + c, gd + c, n * sizeof(double)) != 0)
+              d.merge(difference_of(damper_length + c, gd + c, n));
+          }
+        }
+        return d;
+      });
+  const std::uint64_t damper_bits = dampers.bits;
+  damper_error = dampers.largest;
   const bool same = points_same && damper_bits == 0;
   if (!same && summary_.bit_exact) {
     summary_.bit_exact = false;

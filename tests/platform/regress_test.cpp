@@ -510,14 +510,18 @@ TEST(Tolerance, EveryValuesDifferenceIsMeasuredWhereverItIs) {
 }
 
 // On a large object checked on two threads, one ulp in the last point's velocity, and then in
-// the last element's D, is seen: the scans reach the arrays' ends (a checker that split them
-// over the threads once took only the first share's result, and failed this).
+// the last element's D, is seen: the scans reach the arrays' ends, also where their lengths
+// are no multiple of the four values a share is rounded to (a checker that split them over
+// the threads once took only the first share's result, and failed this).
 TEST(Tolerance, DifferencesInTheLastThreadsShareAreSeen) {
   nlohmann::json doc = small_scenario();
-  for (const char* axis : {"nx", "ny", "nz"})
-    doc["object"]["lattice"][axis] = 20;  // 24000 reals a point array, 66k elements
+  doc["object"]["lattice"]["nx"] = 37;
+  doc["object"]["lattice"]["ny"] = 35;
+  doc["object"]["lattice"]["nz"] = 34;  // 132k reals a point array, 378k elements
   const ConfigObject root(doc, "");
   const Scenario scenario = read_scenario(root);
+  ASSERT_NE(3 * scenario.object.node_count() % 4, 0u);
+  ASSERT_NE(scenario.object.element_count() % 4, 0u);
   for (const bool in_damper : {false, true}) {
     SCOPED_TRACE(in_damper ? "damper length" : "velocity");
     platform::LockstepChecker checker(scenario, 1, 2, platform::NumericsLimits{});
