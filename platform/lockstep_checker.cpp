@@ -5,10 +5,7 @@
 #include <cmath>
 #include <cstring>
 
-#if defined(__SSE2__)
-#include <emmintrin.h>
-#endif
-
+#include "platform/difference_scan.hpp"
 #include "sw/model/element_kernel.hpp"
 #include "sw/util/format.hpp"
 #include "sw/util/thread_pool.hpp"
@@ -106,131 +103,10 @@ void in_lanes(std::size_t count, Visit&& visit) {
     visit(j, 0);
 }
 
-// How two arrays differ: the largest |a[j] - b[j]| as Largest gives it (a NaN is passed over),
-// whether any difference is a NaN, and the OR of a[j] ^ b[j] over the bits of every value.
-struct ArrayDifference {
-  double largest = 0.0;
-  bool not_a_number = false;
-  std::uint64_t bits = 0;
-
-  void note(double a, double b) {
-    std::uint64_t p, q;
-    std::memcpy(&p, &a, sizeof p);
-    std::memcpy(&q, &b, sizeof q);
-    bits |= p ^ q;
-    const double difference = std::abs(a - b);
-    largest = std::max(largest, difference);
-    not_a_number = not_a_number || std::isnan(difference);
-  }
-  // The difference of both arrays' values from that of two parts of them.
-  void merge(const ArrayDifference& other) {
-    largest = std::max(largest, other.largest);
-    not_a_number = not_a_number || other.not_a_number;
-    bits |= other.bits;
-  }
-};
-
-#if defined(__SSE2__)
-// ArrayDifference over two lanes at a time: max(x, m) returns m where x is a NaN, as
-// std::max(m, x) does, and the largest of values does not depend on their order.
-class DifferenceLanes {
- public:
-  void note(const double* a, const double* b) {
-    const __m128d x = _mm_loadu_pd(a), y = _mm_loadu_pd(b);
-    bits_ = _mm_or_si128(bits_, _mm_xor_si128(_mm_castpd_si128(x), _mm_castpd_si128(y)));
-    const __m128d difference = _mm_and_pd(_mm_sub_pd(x, y), magnitude());
-    unordered_ = _mm_or_pd(unordered_, _mm_cmpunord_pd(difference, difference));
-    largest_ = _mm_max_pd(difference, largest_);
-  }
-  void add_to(ArrayDifference& d) const {
-    alignas(16) double lanes[2];
-    alignas(16) std::uint64_t words[2];
-    _mm_store_pd(lanes, largest_);
-    _mm_store_si128(reinterpret_cast<__m128i*>(words), bits_);
-    d.largest = std::max(d.largest, std::max(lanes[0], lanes[1]));
-    d.bits |= words[0] | words[1];
-    d.not_a_number = d.not_a_number || _mm_movemask_pd(unordered_) != 0;
-  }
-  static __m128d magnitude() { return _mm_castsi128_pd(_mm_set1_epi64x(0x7fffffffffffffff)); }
-
- private:
-  __m128d largest_ = _mm_setzero_pd(), unordered_ = _mm_setzero_pd();
-  __m128i bits_ = _mm_setzero_si128();
-};
-#endif
-
-// A check every step scans every element's D: four values at a time in two sets of lanes,
-// two short dependency chains instead of one.
-ArrayDifference difference_of(const double* a, const double* b, std::size_t count) {
-  ArrayDifference d;
-  std::size_t j = 0;
-#if defined(__SSE2__)
-  DifferenceLanes lanes[2];
-  for (; j + 4 <= count; j += 4)
-    for (int k = 0; k < 2; ++k)
-      lanes[k].note(a + j + 2 * k, b + j + 2 * k);
-  for (const DifferenceLanes& l : lanes)
-    l.add_to(d);
-#endif
-  for (; j < count; ++j)
-    d.note(a[j], b[j]);
-  return d;
-}
-
-// How the points' values differ, and the largest golden force magnitude (0 for none; a NaN is
-// passed over), as Largest gives it.
-struct PointsDifference {
-  ArrayDifference position, velocity, force;
-  double largest_golden_force = 0.0;
-  void merge(const PointsDifference& other) {
-    position.merge(other.position), velocity.merge(other.velocity), force.merge(other.force);
-    largest_golden_force = std::max(largest_golden_force, other.largest_golden_force);
-  }
-};
-
-// Positions, velocities and forces in one pass, every check a step: the seven arrays are
-// read once, where a bit comparison first and a difference scan where it failed read up to
-// thirteen (at 40^3 they are 1.5 MB each, beyond the cache).
-PointsDifference points_difference_of(const double* x, const double* gx, const double* v,
-                                      const double* gv, const double* f, const double* gf,
-                                      std::size_t count) {
-  PointsDifference d;
-  std::size_t j = 0;
-#if defined(__SSE2__)
-  DifferenceLanes position[2], velocity[2], force[2];
-  __m128d golden_force[2] = {_mm_setzero_pd(), _mm_setzero_pd()};
-  for (; j + 4 <= count; j += 4)
-    for (int k = 0; k < 2; ++k) {
-      const std::size_t i = j + 2 * static_cast<std::size_t>(k);
-      position[k].note(x + i, gx + i);
-      velocity[k].note(v + i, gv + i);
-      force[k].note(f + i, gf + i);
-      golden_force[k] = _mm_max_pd(_mm_and_pd(_mm_loadu_pd(gf + i), DifferenceLanes::magnitude()),
-                                   golden_force[k]);
-    }
-  alignas(16) double lanes[4];
-  for (int k = 0; k < 2; ++k) {
-    position[k].add_to(d.position);
-    velocity[k].add_to(d.velocity);
-    force[k].add_to(d.force);
-    _mm_store_pd(lanes + 2 * k, golden_force[k]);
-  }
-  for (const double lane : lanes)
-    d.largest_golden_force = std::max(d.largest_golden_force, lane);
-#endif
-  for (; j < count; ++j) {
-    d.position.note(x[j], gx[j]);
-    d.velocity.note(v[j], gv[j]);
-    d.force.note(f[j], gf[j]);
-    d.largest_golden_force = std::max(d.largest_golden_force, std::abs(gf[j]));
-  }
-  return d;
-}
-
 // A check every step reads both models' whole states, some 18 MB at 40^3, and took 0.36 ms a
 // step there on one thread while the golden model's other thread waited (its step: 1.3 ms).
-// Split over the golden model's threads, the points' scan takes 0.14 instead of 0.23 ms; the
-// scan of D, all from memory (both passes stream D past the cache), gains little.
+// Split over the golden model's threads (and with AVX2) the points' scan takes 0.09 instead
+// of 0.12 ms, and the scan of D 0.13 instead of 0.22 ms.
 // Calls part(begin, end) for pieces of [0, count), one per thread of `pool` (the whole on the
 // caller without one), each but the last a multiple of 4 long, and merges what they return:
 // by max and OR, which give the same for any split.
