@@ -220,12 +220,19 @@ void LockstepChecker::compare(const double* x, const double* v, const double* fo
           });
           d.largest = dd_max.value();
         } else {
-          // Block by block, so that a block that differs is scanned while it is in cache.
+          // Block by block: where a block's bits are equal (all of them in the golden order),
+          // memcmp is the fastest look; a block that differs is scanned while in cache. After
+          // one that differed the next is scanned at once: where the device sums in an order
+          // of its own nearly every block differs, and the memcmp would read it twice.
           constexpr std::size_t kBlock = 512;  // 4 KB of each
+          bool differed = false;
           for (std::size_t c = b; c < e; c += kBlock) {
             const std::size_t n = std::min(kBlock, e - c);
-            if (std::memcmp(damper_length + c, gd + c, n * sizeof(double)) != 0)
-              d.merge(difference_of(damper_length + c, gd + c, n));
+            differed = differed || std::memcmp(damper_length + c, gd + c, n * sizeof(double)) != 0;
+            if (!differed) continue;
+            const ArrayDifference block = difference_of(damper_length + c, gd + c, n);
+            differed = block.bits != 0;
+            d.merge(block);
           }
         }
         return d;
