@@ -126,6 +126,8 @@ ForceEngine::ForceEngine(const ElementTable& table, std::size_t points,
     lines += static_cast<std::size_t>(std::unique(line.begin(), line.end()) - line.begin());
   }
   t.fuse_advance = t.in_place || 2 * lines < K;
+  t.stream_next_damper_length =
+      t.in_place && K * sizeof(double) >= options.min_streamed_damper_bytes;
   t.start3.resize(K), t.end3.resize(K), t.element.resize(K), t.material4.resize(K);
   t.natural_length.resize(K);
   std::vector<std::uint32_t> position(K);

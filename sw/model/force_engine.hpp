@@ -31,6 +31,11 @@ struct ForceEngineOptions {
   // Where set (with summation_index): the points, too, are numbered as choose_engine_order's
   // `point` says, so the engine keeps them as they are without looking for a better order.
   bool points_in_engine_order = false;
+  // From this many bytes of D on, the AVX2 pass of a table visited in place stores D + dt Ddot
+  // past the cache (ForceEngine::Tables::stream_next_damper_length). On this machine (32 MB
+  // L3, 1 MB L2 a core) the golden model ran 5 % faster with D stored through the cache at
+  // 20^3 and 30^3 (D 0.5 and 1.8 MB), and slower at 40^3 (4.4 MB).
+  std::size_t min_streamed_damper_bytes = std::size_t{2} << 20;
 };
 
 // The numbering the engine works in: points in reverse Cuthill-McKee order where that brings an

@@ -89,13 +89,12 @@ void element_pass(const ForceEngine::Tables& t, const ForceEngine::Tables::TermP
   const __m256d dt = _mm256_set1_pd(t.dt_s);
   // The parameters of the one material all elements have, where they have one.
   const double* only = t.one_material ? materials + t.material4[0] : nullptr;
-  // The new damper lengths are written once and read only in the next step, after the rest of
-  // this one's streams have passed: stored past the cache, they neither evict the term ring
-  // nor cost a read of the line they fill. Such stores need 16-byte alignment, which every
-  // allocation of doubles has; the check is for the odd caller's array. (They are not ordered
-  // with later stores: ForceEngine::evaluate fences them before its chunk is handed on.)
-  const bool stream_next =
-      next && in_place && reinterpret_cast<std::uintptr_t>(next) % alignof(__m128d) == 0;
+  // The new damper lengths past the cache where the tables say so (stream_next_damper_length).
+  // Such stores need 16-byte alignment, which every allocation of doubles has; the check is
+  // for the odd caller's array. (They are not ordered with later stores: ForceEngine::evaluate
+  // fences them before its chunk is handed on.)
+  const bool stream_next = next && in_place && t.stream_next_damper_length &&
+                           reinterpret_cast<std::uintptr_t>(next) % alignof(__m128d) == 0;
   __m256d next_sums = _mm256_setzero_pd();
   const std::uint32_t* last_quad = std::lower_bound(
       t.last_point_quads.data(), t.last_point_quads.data() + t.last_point_quads.size(),

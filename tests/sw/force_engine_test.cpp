@@ -238,9 +238,12 @@ TEST(ForceEngine, ATablePermutedIntoItsVisitOrderSumsInTheOriginalOrder) {
       return identity;
     }()) << "the test needs a table the engine reorders";
     for (const PointSumOrder sums : {PointSumOrder::ascending, PointSumOrder::balanced})
-      for (unsigned threads : {1u, 3u}) {
+      for (const auto& [threads, streamed] : {std::pair{1u, false}, {3u, false}, {1u, true}}) {
+        SCOPED_TRACE(streamed ? "D streamed past the cache" : "D stored through the cache");
         ForceEngineOptions options;
         options.threads = threads, options.order = sums, options.min_parallel_elements = 0;
+        options.min_streamed_damper_bytes =
+            streamed ? 0 : ForceEngineOptions{}.min_streamed_damper_bytes;
         options.summation_index = &order.visit;
         ForceEngine e(q.table, points, options);
         std::vector<Vec3> force(points);
