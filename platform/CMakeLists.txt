@@ -6,7 +6,6 @@ add_library(rheosim_platform STATIC
   soc.cpp
   lockstep_checker.cpp
   difference_scan.cpp
-  difference_scan_avx2.cpp
   numerics_limits.cpp
   numerics_ranges.cpp
   vcd_writer.cpp
@@ -22,9 +21,6 @@ add_library(rheosim_platform STATIC
   explore/regression_suite.cpp
 )
 target_include_directories(rheosim_platform PUBLIC ${PROJECT_SOURCE_DIR})
-# The checker's AVX2 scans are chosen at run time (difference_scan.cpp): only this file may use
-# AVX2 instructions.
-set_source_files_properties(difference_scan_avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2")
 target_link_libraries(rheosim_platform PUBLIC rheosim_hw rheosim_tlm rheosim_sw)
 
 add_executable(rheosim app/main.cpp app/golden_command.cpp app/run_command.cpp app/sweep_command.cpp

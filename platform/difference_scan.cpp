@@ -4,8 +4,9 @@
 #include <cmath>
 #include <cstring>
 
-#if defined(__SSE2__)
-#include <emmintrin.h>
+#if defined(__x86_64__)
+#include <immintrin.h>
+#define RHEOSIM_SCAN_AVX2 1
 #endif
 
 #include "sw/util/cpu_features.hpp"
@@ -34,11 +35,6 @@ void PointsDifference::merge(const PointsDifference& other) {
 }
 
 namespace {
-
-bool use_avx2(bool allowed) {
-  static const bool has = cpu_has_avx2();
-  return allowed && has;
-}
 
 #if defined(__SSE2__)
 // ArrayDifference over two lanes at a time: max(x, m) returns m where x is a NaN, as
@@ -123,13 +119,104 @@ PointsDifference portable_points_difference_of(const double* x, const double* gx
   return d;
 }
 
+#ifdef RHEOSIM_SCAN_AVX2
+// The AVX2 scans, four lanes at a time. Only the functions marked avx2 here use AVX2
+// instructions, chosen at run time: a file built with -mavx2 would also compile for AVX2 the
+// inline functions it shares with the rest of the program (ArrayDifference's constructor,
+// std::max), and a linker may keep that copy for everyone.
+#define RHEOSIM_AVX2 __attribute__((target("avx2")))
+
+bool use_avx2(bool allowed) {
+  static const bool has = cpu_has_avx2();
+  return allowed && has;
+}
+
+// ArrayDifference over four lanes: max(x, m) returns m where x is a NaN, as std::max(m, x)
+// does, and the largest of values does not depend on their order.
+class WideLanes {
+ public:
+  RHEOSIM_AVX2 WideLanes()
+      : largest_(_mm256_setzero_pd()),
+        unordered_(_mm256_setzero_pd()),
+        bits_(_mm256_setzero_pd()) {}
+  RHEOSIM_AVX2 void note(const double* a, const double* b) {
+    const __m256d x = _mm256_loadu_pd(a), y = _mm256_loadu_pd(b);
+    bits_ = _mm256_or_pd(bits_, _mm256_xor_pd(x, y));
+    const __m256d difference = _mm256_and_pd(_mm256_sub_pd(x, y), magnitude());
+    unordered_ = _mm256_or_pd(unordered_, _mm256_cmp_pd(difference, difference, _CMP_UNORD_Q));
+    largest_ = _mm256_max_pd(difference, largest_);
+  }
+  // Both sets of lanes into one ArrayDifference.
+  RHEOSIM_AVX2 static ArrayDifference combined(const WideLanes& p, const WideLanes& q) {
+    alignas(32) double lanes[4];
+    alignas(32) std::uint64_t words[4];
+    _mm256_store_pd(lanes, _mm256_max_pd(p.largest_, q.largest_));  // neither holds a NaN
+    _mm256_store_pd(reinterpret_cast<double*>(words), _mm256_or_pd(p.bits_, q.bits_));
+    ArrayDifference d;
+    for (int j = 0; j < 4; ++j) {
+      d.largest = lanes[j] > d.largest ? lanes[j] : d.largest;
+      d.bits |= words[j];
+    }
+    d.not_a_number = _mm256_movemask_pd(_mm256_or_pd(p.unordered_, q.unordered_)) != 0;
+    return d;
+  }
+  RHEOSIM_AVX2 static __m256d magnitude() {
+    return _mm256_castsi256_pd(_mm256_set1_epi64x(0x7fffffffffffffff));
+  }
+
+ private:
+  __m256d largest_, unordered_, bits_;
+};
+
+// The first count values, count a multiple of kWidestScanValues: two sets of lanes, eight
+// values a round, two short dependency chains per array.
+RHEOSIM_AVX2 ArrayDifference difference_of_avx2(const double* a, const double* b,
+                                                std::size_t count) {
+  WideLanes lanes[2];
+  for (std::size_t j = 0; j < count; j += kWidestScanValues)
+    for (int k = 0; k < 2; ++k)
+      lanes[k].note(a + j + 4 * k, b + j + 4 * k);
+  return WideLanes::combined(lanes[0], lanes[1]);
+}
+
+RHEOSIM_AVX2 PointsDifference points_difference_of_avx2(const double* x, const double* gx,
+                                                        const double* v, const double* gv,
+                                                        const double* f, const double* gf,
+                                                        std::size_t count) {
+  WideLanes position[2], velocity[2], force[2];
+  __m256d golden_force[2] = {_mm256_setzero_pd(), _mm256_setzero_pd()};
+  for (std::size_t j = 0; j < count; j += kWidestScanValues)
+    for (int k = 0; k < 2; ++k) {
+      const std::size_t i = j + 4 * static_cast<std::size_t>(k);
+      position[k].note(x + i, gx + i);
+      velocity[k].note(v + i, gv + i);
+      force[k].note(f + i, gf + i);
+      golden_force[k] = _mm256_max_pd(
+          _mm256_and_pd(_mm256_loadu_pd(gf + i), WideLanes::magnitude()), golden_force[k]);
+    }
+  PointsDifference d;
+  d.position = WideLanes::combined(position[0], position[1]);
+  d.velocity = WideLanes::combined(velocity[0], velocity[1]);
+  d.force = WideLanes::combined(force[0], force[1]);
+  alignas(32) double lanes[4];
+  _mm256_store_pd(lanes, _mm256_max_pd(golden_force[0], golden_force[1]));
+  for (const double lane : lanes)
+    d.largest_golden_force = lane > d.largest_golden_force ? lane : d.largest_golden_force;
+  return d;
+}
+#endif
 }  // namespace
 
 ArrayDifference difference_of(const double* a, const double* b, std::size_t count,
                               bool allow_avx2) {
-  const bool avx2 = use_avx2(allow_avx2);
-  const std::size_t wide = avx2 ? count - count % kAvx2Values : count - count % 4;
-  ArrayDifference d = avx2 ? difference_of_avx2(a, b, wide) : portable_difference_of(a, b, wide);
+  std::size_t wide = count - count % 4;
+  ArrayDifference d;
+#ifdef RHEOSIM_SCAN_AVX2
+  if (use_avx2(allow_avx2))
+    wide = count - count % kWidestScanValues, d = difference_of_avx2(a, b, wide);
+  else
+#endif
+    d = portable_difference_of(a, b, wide);
   for (std::size_t j = wide; j < count; ++j)
     d.note(a[j], b[j]);
   return d;
@@ -138,10 +225,15 @@ ArrayDifference difference_of(const double* a, const double* b, std::size_t coun
 PointsDifference points_difference_of(const double* x, const double* gx, const double* v,
                                       const double* gv, const double* f, const double* gf,
                                       std::size_t count, bool allow_avx2) {
-  const bool avx2 = use_avx2(allow_avx2);
-  const std::size_t wide = avx2 ? count - count % kAvx2Values : count - count % 4;
-  PointsDifference d = avx2 ? points_difference_of_avx2(x, gx, v, gv, f, gf, wide)
-                            : portable_points_difference_of(x, gx, v, gv, f, gf, wide);
+  std::size_t wide = count - count % 4;
+  PointsDifference d;
+#ifdef RHEOSIM_SCAN_AVX2
+  if (use_avx2(allow_avx2))
+    wide = count - count % kWidestScanValues,
+    d = points_difference_of_avx2(x, gx, v, gv, f, gf, wide);
+  else
+#endif
+    d = portable_points_difference_of(x, gx, v, gv, f, gf, wide);
   for (std::size_t j = wide; j < count; ++j) {
     d.position.note(x[j], gx[j]);
     d.velocity.note(v[j], gv[j]);

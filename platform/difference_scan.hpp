@@ -41,12 +41,8 @@ PointsDifference points_difference_of(const double* x, const double* gx, const d
                                       const double* gv, const double* f, const double* gf,
                                       std::size_t count, bool allow_avx2 = true);
 
-// The AVX2 scans of the first count values, count a multiple of kAvx2Values
-// (difference_scan_avx2.cpp, compiled for AVX2; call only where the CPU has it).
-constexpr std::size_t kAvx2Values = 8;
-ArrayDifference difference_of_avx2(const double* a, const double* b, std::size_t count);
-PointsDifference points_difference_of_avx2(const double* x, const double* gx, const double* v,
-                                           const double* gv, const double* f, const double* gf,
-                                           std::size_t count);
+// How many values a round of the widest path takes: shorter arrays, and the last count % 8
+// values of longer ones, take the narrower code (the tests try every remainder).
+constexpr std::size_t kWidestScanValues = 8;
 
 }  // namespace rheosim::platform

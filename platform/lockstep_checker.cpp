@@ -203,8 +203,6 @@ void LockstepChecker::compare(const double* x, const double* v, const double* fo
   // Any bit that differs stays set in damper_bits.
   const std::uint32_t* at = golden_positions(order, damper_order, layout, elements);
   ThreadPool* element_pool = elements >= kParallelCompareValues ? pool : nullptr;
-  // Where both hold D in one order, equal bits (the usual case in the golden order) need no
-  // look at each value: no bit differs and every difference is 0.
   const ArrayDifference dampers =
       over_pieces<ArrayDifference>(element_pool, elements, [&](std::size_t b, std::size_t e) {
         ArrayDifference d;
@@ -220,8 +218,10 @@ void LockstepChecker::compare(const double* x, const double* v, const double* fo
           });
           d.largest = dd_max.value();
         } else {
-          // Block by block: where a block's bits are equal (all of them in the golden order),
-          // memcmp is the fastest look; a block that differs is scanned while in cache. After
+          // Both hold D in one order. Block by block: where a block's bits are equal (all of
+          // them in the golden order) no value needs a look, every difference being 0, and
+          // memcmp is the fastest look at the bits; a block that differs is scanned while in
+          // cache. After
           // one that differed the next is scanned at once: where the device sums in an order
           // of its own nearly every block differs, and the memcmp would read it twice.
           constexpr std::size_t kBlock = 512;  // 4 KB of each

@@ -34,7 +34,7 @@ struct ForceEngineOptions {
   // From this many bytes of D on, the AVX2 pass of a table visited in place stores D + dt Ddot
   // past the cache (ForceEngine::Tables::stream_next_damper_length). On this machine (32 MB
   // L3, 1 MB L2 a core) the golden model ran 5 % faster with D stored through the cache at
-  // 20^3 and 30^3 (D 0.5 and 1.8 MB), and slower at 40^3 (4.4 MB).
+  // 20^3 and 30^3 (D 0.5 and 1.8 MB), and no faster at 40^3 (4.4 MB; slower on two threads).
   std::size_t min_streamed_damper_bytes = std::size_t{2} << 20;
 };
 

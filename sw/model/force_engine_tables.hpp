@@ -81,12 +81,12 @@ struct ForceEngine::Tables {
   // fall on few cache lines. In a shuffled table each would be a cache miss of its own, and a
   // separate pass in table order after the element pass is faster.
   bool fuse_advance = true;
-  // Whether the AVX2 pass stores the new damper lengths past the cache. Only where the step's
-  // streams (some five times D's bytes) overflow the cache: then D would be gone before the
-  // next step reads it, and stored past the cache it neither evicts the term ring nor costs
-  // a read of the line it fills. Below, stored through the cache, D is still there for the
-  // next step (and for a lock-step check right after this one).
-  // (ForceEngineOptions::min_streamed_damper_bytes.)
+  // Whether the AVX2 pass stores the new damper lengths past the cache: on large tables, where
+  // D is mostly gone from the cache before the next step reads it, and streamed it neither
+  // evicts the term ring nor costs a read of the line it fills. On smaller ones, stored
+  // through the cache, D is still there for the next step (and for any reader right after
+  // this one). The size between is measured, not derived
+  // (ForceEngineOptions::min_streamed_damper_bytes).
   bool stream_next_damper_length = false;
 };
 

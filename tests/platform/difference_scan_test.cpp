@@ -55,10 +55,14 @@ std::vector<double> random_values(std::size_t n, std::mt19937_64& rng) {
 
 constexpr bool kPaths[] = {false, true};  // allow_avx2
 
+// Each test compares both paths; without AVX2 both would be the portable one.
+#define SKIP_WITHOUT_AVX2() \
+  if (!cpu_has_avx2()) GTEST_SKIP() << "the CPU has no AVX2: only one path to compare"
+
 TEST(DifferenceScan, ADifferenceOrANaNAtAnyPositionOfAnyLengthIsFound) {
-  ASSERT_TRUE(cpu_has_avx2()) << "this machine runs only one of the two paths";
+  SKIP_WITHOUT_AVX2();
   std::mt19937_64 rng(7);
-  for (std::size_t n = 0; n <= 3 * kAvx2Values + 3; ++n) {
+  for (std::size_t n = 0; n <= 3 * kWidestScanValues + 3; ++n) {
     const std::vector<double> golden = random_values(n, rng);
     for (std::size_t p = 0; p < n; ++p)
       for (const bool nan : {false, true}) {
@@ -81,10 +85,11 @@ TEST(DifferenceScan, ADifferenceOrANaNAtAnyPositionOfAnyLengthIsFound) {
 // Also with a NaN among them near the end, where it is the last value of its lane: a lane
 // that kept the NaN would lose the differences before it.
 TEST(DifferenceScan, ManyDifferencesGiveTheLargestAndEveryBit) {
+  SKIP_WITHOUT_AVX2();
   std::mt19937_64 rng(11);
   for (const std::size_t n : {std::size_t{1000}, std::size_t{4099}, std::size_t{65543}}) {
     const std::vector<double> a = random_values(n, rng), b = random_values(n, rng);
-    for (std::size_t nan_at = n - 2 * kAvx2Values; nan_at <= n; ++nan_at) {
+    for (std::size_t nan_at = n - 2 * kWidestScanValues; nan_at <= n; ++nan_at) {
       std::vector<double> device = a;
       if (nan_at < n) device[nan_at] = std::nan("");
       for (const bool avx2 : kPaths)
@@ -98,14 +103,18 @@ TEST(DifferenceScan, ManyDifferencesGiveTheLargestAndEveryBit) {
 // Positions, velocities and forces in one pass: a difference in one array shows in that
 // array's figures alone, and the largest golden force is the largest |gf| (a NaN passed over).
 TEST(DifferenceScan, PointsFindEachArraysDifferenceAndTheLargestGoldenForce) {
+  SKIP_WITHOUT_AVX2();
   std::mt19937_64 rng(5);
-  for (std::size_t n = 2; n <= 3 * kAvx2Values + 3; ++n) {
+  for (std::size_t n = 2; n <= 3 * kWidestScanValues + 3; ++n) {
     const std::vector<double> gx = random_values(n, rng), gv = random_values(n, rng);
     const std::vector<double> random_force = random_values(n, rng);
     for (std::size_t p = 0; p < n; ++p) {
       std::vector<double> gf = random_force;
       gf[p] = -4.0;                    // the largest magnitude, negative
       gf[(p + 1) % n] = std::nan("");  // passed over
+      // And in p's lane after it on either path, where a lane that kept the NaN would lose -4.
+      for (const std::size_t after : {p + 4, p + kWidestScanValues})
+        if (after < n) gf[after] = std::nan("");
       for (int array = 0; array < 3; ++array) {
         std::vector<double> x = gx, v = gv, f = gf;
         std::vector<double>& changed = array == 0 ? x : array == 1 ? v : f;

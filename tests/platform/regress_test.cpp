@@ -509,36 +509,57 @@ TEST(Tolerance, EveryValuesDifferenceIsMeasuredWhereverItIs) {
     }
 }
 
-// On a large object checked on two threads, one ulp in the last point's velocity, and then in
-// the last element's D, is seen: the scans reach the arrays' ends, also where their lengths
-// are no multiple of the four values a share is rounded to (a checker that split them over
-// the threads once took only the first share's result, and failed this).
+// On a large object checked on two threads, a difference in the last point's velocity, in the
+// last element's D (held in the golden model's order, and reversed), and a NaN in the last
+// point's position are seen, each measured exactly: the scans reach the arrays' ends, also
+// where their lengths are no multiple of the four values a share is rounded to, and every
+// share's figures are merged (a checker that split them over the threads once took only the
+// first share's result, and failed this).
 TEST(Tolerance, DifferencesInTheLastThreadsShareAreSeen) {
   nlohmann::json doc = small_scenario();
+  // 132k reals a point array and 378k elements: just above the checker's threshold for
+  // splitting a scan (2^17 values), which a smaller lattice would not reach.
   doc["object"]["lattice"]["nx"] = 37;
   doc["object"]["lattice"]["ny"] = 35;
-  doc["object"]["lattice"]["nz"] = 34;  // 132k reals a point array, 378k elements
+  doc["object"]["lattice"]["nz"] = 34;
   const ConfigObject root(doc, "");
   const Scenario scenario = read_scenario(root);
+  ASSERT_GT(3 * scenario.object.node_count(), std::size_t{1} << 17);
   ASSERT_NE(3 * scenario.object.node_count() % 4, 0u);
   ASSERT_NE(scenario.object.element_count() % 4, 0u);
-  for (const bool in_damper : {false, true}) {
-    SCOPED_TRACE(in_damper ? "damper length" : "velocity");
-    platform::LockstepChecker checker(scenario, 1, 2, platform::NumericsLimits{});
-    GoldenModel golden(scenario, {2});
-    ASSERT_EQ(golden.engine().threads(), 2u);
-    const std::vector<std::uint32_t>& order = golden.engine_order().visit;
-    for (std::int64_t step = 1; step <= 2; ++step) {
-      golden.step();
-      DeviceArrays a = device_arrays(golden);
-      for (std::size_t p = 0; p < order.size(); ++p)
-        a.damper[p] = golden.damper_lengths()[order[p]];
-      if (step == 2 && in_damper) a.damper.back() = std::nextafter(a.damper.back(), 1.0);
-      if (step == 2 && !in_damper) a.v.back() = std::nextafter(a.v.back(), 1.0);
-      checker.after_device_step(step, hw::DatapathView{&a.x, &a.v, &a.damper, &a.force, &a.rate},
-                                order);
-      EXPECT_EQ(checker.summary().bit_exact, step < 2) << "step " << step;
+  GoldenModel golden(scenario, {2});
+  ASSERT_EQ(golden.engine().threads(), 2u);
+  golden.step();
+  const std::vector<std::uint32_t>& order = golden.engine_order().visit;  // position -> element
+  const std::size_t elements = order.size();
+  std::vector<std::uint32_t> reversed(elements);  // the device's entry j -> table position
+  for (std::size_t j = 0; j < elements; ++j)
+    reversed[j] = static_cast<std::uint32_t>(elements - 1 - j);
+  enum Changed { velocity, damper, damper_reversed, position_nan };
+  for (const Changed c : {velocity, damper, damper_reversed, position_nan}) {
+    SCOPED_TRACE(c);
+    platform::NumericsLimits limits;
+    limits.position_m = 1.0, limits.force_rel = 1.0;
+    platform::LockstepChecker checker(scenario, 1, 2, limits);
+    DeviceArrays a = device_arrays(golden);
+    const std::vector<std::uint32_t>* held = c == damper_reversed ? &reversed : nullptr;
+    for (std::size_t j = 0; j < elements; ++j)
+      a.damper[j] = golden.damper_lengths()[order[held ? reversed[j] : j]];
+    double& value = c == velocity ? a.v.back() : c == position_nan ? a.x.back() : a.damper.back();
+    const double golden_value = value;
+    value = c == position_nan ? std::nan("") : value + 1e-9;
+    const double offset = std::abs(value - golden_value);
+    checker.after_device_step(
+        1, hw::DatapathView{&a.x, &a.v, &a.damper, &a.force, &a.rate, held, 1}, order);
+    const platform::NumericsSummary& summary = checker.summary();
+    EXPECT_FALSE(summary.bit_exact);
+    if (c == position_nan) {
+      EXPECT_FALSE(summary.within_tolerance) << "a NaN position passed";
+      continue;
     }
+    EXPECT_EQ(summary.max_abs_velocity_error_m_per_s, c == velocity ? offset : 0.0);
+    EXPECT_EQ(summary.max_abs_damper_length_error_m, c == velocity ? 0.0 : offset);
+    EXPECT_TRUE(summary.within_tolerance);
   }
 }
 

@@ -238,7 +238,8 @@ TEST(ForceEngine, ATablePermutedIntoItsVisitOrderSumsInTheOriginalOrder) {
       return identity;
     }()) << "the test needs a table the engine reorders";
     for (const PointSumOrder sums : {PointSumOrder::ascending, PointSumOrder::balanced})
-      for (const auto& [threads, streamed] : {std::pair{1u, false}, {3u, false}, {1u, true}}) {
+      for (const auto& [threads, streamed] :
+           {std::pair{1u, false}, {3u, false}, {1u, true}, {3u, true}}) {
         SCOPED_TRACE(streamed ? "D streamed past the cache" : "D stored through the cache");
         ForceEngineOptions options;
         options.threads = threads, options.order = sums, options.min_parallel_elements = 0;
