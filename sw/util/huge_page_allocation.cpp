@@ -38,6 +38,7 @@
 
 #include "sw/util/huge_page_allocation.hpp"
 
+#include <malloc.h>
 #include <sys/mman.h>
 
 #include <cstddef>
@@ -72,6 +73,22 @@ namespace {
 
 // glibc's default threshold for mapping a block on its own (M_MMAP_THRESHOLD).
 constexpr std::size_t kPlacedBytes = std::size_t{128} << 10;
+
+// Why large blocks come from the heap, and freed ones stay there: a set-up builds many large
+// temporaries (the scenario's arrays, the tables in the engine's numbering, their
+// permutations), and glibc maps each on its own and unmaps it when freed, so that the next one
+// is a fresh mapping whose every page the kernel zeroes at its first touch. That zeroing took
+// a quarter of a 40^3 set-up. From the heap, a freed block's pages serve the next one as they
+// are. The cost is memory held: the largest resident set of a one-step 40^3 run went from 146
+// to 162 MB, its wall time from 0.31 to 0.25 s (median of 15 alternated pairs). Blocks over
+// 32 MB, glibc's largest threshold, are still mapped on their own.
+constexpr std::size_t kHeapBlockBytes = std::size_t{32} << 20;
+constexpr std::size_t kKeptFreeBytes = std::size_t{256} << 20;  // the heap is trimmed beyond
+const bool kHeapKept = [] {
+  const bool mapped = mallopt(M_MMAP_THRESHOLD, static_cast<int>(kHeapBlockBytes)) != 0;
+  const bool trimmed = mallopt(M_TRIM_THRESHOLD, static_cast<int>(kKeptFreeBytes)) != 0;
+  return mapped && trimmed;
+}();
 
 void* try_allocate(std::size_t bytes) {
   if (bytes < kPlacedBytes) return std::malloc(bytes ? bytes : 1);
