@@ -11,8 +11,8 @@
 // steps 5-7 % less. Without transparent huge pages the mark changes nothing. It is what
 // glibc's glibc.malloc.hugetlb=1 tunable does, applied without the user having to know it.
 //
-// Why blocks from 128 KB on start on a 2 MB boundary too: glibc maps such blocks on their own
-// (until a freed mapping raises its threshold), at an address that address-space
+// Why blocks from 128 KB on start on a 2 MB boundary too: glibc used to map such blocks on
+// their own, and now takes them from the heap (below), at addresses that address-space
 // randomisation moves by whole 4 KB pages from one process to the next. Where the force
 // passes' per-point arrays (positions, velocities, forces: 0.2 to 1.5 MB from 20^3 to 40^3)
 // then fell relative to each other and to the big tables decided the speed of a whole run.
@@ -23,9 +23,9 @@
 // not known (this CPU's counters are not visible in the virtual machine); on one boundary,
 // as here, every run measured was fast.
 //
-// What that costs: address space, not memory. A placed block is a mapping of its size plus
-// 2 MB, or, once glibc's threshold has risen, a piece of the heap with the rest of the 2 MB
-// returned to it for small blocks; neither rest is touched. Such a block is not marked for huge
+// What that costs: address space, not memory. A placed block is a piece of the heap (or, over
+// 32 MB, a mapping) of its size plus up to 2 MB, the rest of the 2 MB returned to the heap for
+// other blocks; it is not touched until one uses it. Such a block is not marked for huge
 // pages. Where transparent huge pages are "always" on, the kernel may still back one alone in
 // its 2 MB with a whole huge page: at most 2 MB a block, the trade of memory for speed that
 // setting makes everywhere. (Marking them for none instead cost about 1 % at 40^3.)
