@@ -21,6 +21,11 @@ void* allocate_on_huge_page_boundary(std::size_t bytes) noexcept;
 #define RHEOSIM_NO_ALLOCATION_POLICY
 #endif
 
+// Whether large blocks come from the heap and freed ones stay there for the next (the policy's
+// mallopt settings took); false without the policy. Defined with the policy's object, so only
+// programs that link it may call this.
+bool large_blocks_kept_in_heap();
+
 #ifdef RHEOSIM_NO_ALLOCATION_POLICY
 inline constexpr bool kHugePageAllocationPolicy = false;
 #else
