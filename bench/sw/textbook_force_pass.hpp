@@ -20,7 +20,9 @@ namespace rheosim::bench {
 // array-of-structures rows: here it would start the nine per-point arrays (512 KB each at
 // 40^3) at the same offset, and the loop ran at 0.93 instead of 1.35 x 10^8 element
 // evaluations/s. Blocks of 2 MB and more still go on huge pages, as they did for both before,
-// so that the baseline keeps what it had.
+// so that the baseline keeps what it had. The policy's heap thresholds (large blocks from the
+// heap, freed ones kept) are process-wide and apply here too; the loop's rate did not move
+// with them (1.77 x 10^8 before, 1.75-1.76 after).
 template <class T>
 struct PlainAllocator {
   using value_type = T;
