@@ -120,12 +120,8 @@ PointsDifference portable_points_difference_of(const double* x, const double* gx
 }
 
 #ifdef RHEOSIM_SCAN_AVX2
-// The AVX2 scans, four lanes at a time. Only the functions marked avx2 here use AVX2
-// instructions, chosen at run time: a file built with -mavx2 would also compile for AVX2 the
-// inline functions it shares with the rest of the program (ArrayDifference's constructor,
-// std::max), and a linker may keep that copy for everyone.
-#define RHEOSIM_AVX2 __attribute__((target("avx2")))
-
+// The AVX2 scans, four lanes at a time, in functions marked RHEOSIM_TARGET_AVX2 (chosen at run
+// time).
 bool use_avx2(bool allowed) {
   static const bool has = cpu_has_avx2();
   return allowed && has;
@@ -135,11 +131,11 @@ bool use_avx2(bool allowed) {
 // does, and the largest of values does not depend on their order.
 class WideLanes {
  public:
-  RHEOSIM_AVX2 WideLanes()
+  RHEOSIM_TARGET_AVX2 WideLanes()
       : largest_(_mm256_setzero_pd()),
         unordered_(_mm256_setzero_pd()),
         bits_(_mm256_setzero_pd()) {}
-  RHEOSIM_AVX2 void note(const double* a, const double* b) {
+  RHEOSIM_TARGET_AVX2 void note(const double* a, const double* b) {
     const __m256d x = _mm256_loadu_pd(a), y = _mm256_loadu_pd(b);
     bits_ = _mm256_or_pd(bits_, _mm256_xor_pd(x, y));
     const __m256d difference = _mm256_and_pd(_mm256_sub_pd(x, y), magnitude());
@@ -147,7 +143,7 @@ class WideLanes {
     largest_ = _mm256_max_pd(difference, largest_);
   }
   // Both sets of lanes into one ArrayDifference.
-  RHEOSIM_AVX2 static ArrayDifference combined(const WideLanes& p, const WideLanes& q) {
+  RHEOSIM_TARGET_AVX2 static ArrayDifference combined(const WideLanes& p, const WideLanes& q) {
     alignas(32) double lanes[4];
     alignas(32) std::uint64_t words[4];
     _mm256_store_pd(lanes, _mm256_max_pd(p.largest_, q.largest_));  // neither holds a NaN
@@ -160,7 +156,7 @@ class WideLanes {
     d.not_a_number = _mm256_movemask_pd(_mm256_or_pd(p.unordered_, q.unordered_)) != 0;
     return d;
   }
-  RHEOSIM_AVX2 static __m256d magnitude() {
+  RHEOSIM_TARGET_AVX2 static __m256d magnitude() {
     return _mm256_castsi256_pd(_mm256_set1_epi64x(0x7fffffffffffffff));
   }
 
@@ -170,8 +166,8 @@ class WideLanes {
 
 // The first count values, count a multiple of kWidestScanValues: two sets of lanes, eight
 // values a round, two short dependency chains per array.
-RHEOSIM_AVX2 ArrayDifference difference_of_avx2(const double* a, const double* b,
-                                                std::size_t count) {
+RHEOSIM_TARGET_AVX2 ArrayDifference difference_of_avx2(const double* a, const double* b,
+                                                       std::size_t count) {
   WideLanes lanes[2];
   for (std::size_t j = 0; j < count; j += kWidestScanValues)
     for (int k = 0; k < 2; ++k)
@@ -179,10 +175,10 @@ RHEOSIM_AVX2 ArrayDifference difference_of_avx2(const double* a, const double* b
   return WideLanes::combined(lanes[0], lanes[1]);
 }
 
-RHEOSIM_AVX2 PointsDifference points_difference_of_avx2(const double* x, const double* gx,
-                                                        const double* v, const double* gv,
-                                                        const double* f, const double* gf,
-                                                        std::size_t count) {
+RHEOSIM_TARGET_AVX2 PointsDifference points_difference_of_avx2(const double* x, const double* gx,
+                                                               const double* v, const double* gv,
+                                                               const double* f, const double* gf,
+                                                               std::size_t count) {
   WideLanes position[2], velocity[2], force[2];
   __m256d golden_force[2] = {_mm256_setzero_pd(), _mm256_setzero_pd()};
   for (std::size_t j = 0; j < count; j += kWidestScanValues)

@@ -44,11 +44,6 @@ add_library(rheosim_sw STATIC
 )
 target_include_directories(rheosim_sw PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(rheosim_sw PUBLIC rheosim_device_abi Eigen3::Eigen nlohmann_json::nlohmann_json Threads::Threads)
-# The engine's AVX2 element pass and the AVX2 point update are chosen at run time (ForceEngine,
-# StepRules), so the library still runs on any x86-64; only these files may use AVX2
-# instructions. No -mfma: contraction stays off.
-set_source_files_properties(model/force_engine_avx2.cpp model/point_update_avx2.cpp
-                            PROPERTIES COMPILE_OPTIONS "-mavx2")
 
 # The programs' allocation policy (large blocks on huge pages): it replaces the global operator
 # new, so the executables link it and the library never does.

@@ -1,4 +1,5 @@
-// The engine's element pass, four elements at a time with AVX2. Compiled with -mavx2 (no FMA):
+// The engine's element pass, four elements at a time with AVX2, in functions marked
+// RHEOSIM_TARGET_AVX2 (AVX2 without FMA):
 // every operation is the IEEE add, multiply, divide or square root that evaluate_element()
 // performs, in the same order, so the results are bit-identical with the scalar path.
 
@@ -8,18 +9,19 @@
 #include <cstdint>
 
 #include "sw/model/force_engine_tables.hpp"
+#include "sw/util/cpu_features.hpp"
 
 namespace rheosim {
 
 namespace {
 
-__m128i load4(const std::int32_t* p) {
+RHEOSIM_TARGET_AVX2 __m128i load4(const std::int32_t* p) {
   return _mm_loadu_si128(reinterpret_cast<const __m128i*>(p));
 }
 
 // The masked form with a zero source: the same instruction as _mm256_i32gather_pd, without
 // GCC's false "uninitialized" warning for the unmasked intrinsic's undefined source.
-__m256d gather(const double* base, __m128i index) {
+RHEOSIM_TARGET_AVX2 __m256d gather(const double* base, __m128i index) {
   const __m256d all = _mm256_castsi256_pd(_mm256_set1_epi64x(-1));
   return _mm256_mask_i32gather_pd(_mm256_setzero_pd(), base, index, all, 8);
 }
@@ -27,7 +29,7 @@ __m256d gather(const double* base, __m128i index) {
 // The three components of a point, as lanes 0-2; lane 3 is the real after them, or zero (and
 // nothing past the three read) where `last` (the point may be the array's last).
 template <bool last>
-__m256d load3(const double* p) {
+RHEOSIM_TARGET_AVX2 __m256d load3(const double* p) {
   if constexpr (last)
     return _mm256_maskload_pd(p, _mm256_setr_epi64x(-1, -1, -1, 0));
   else
@@ -36,8 +38,9 @@ __m256d load3(const double* p) {
 
 // Per element of four, end - start of position and velocity, each as one (x, y, z, -) row.
 template <bool last>
-void differences(const std::int32_t* start3, const std::int32_t* end3, const double* x,
-                 const double* v, __m256d (&d)[4], __m256d (&dv)[4]) {
+RHEOSIM_TARGET_AVX2 void differences(const std::int32_t* start3, const std::int32_t* end3,
+                                     const double* x, const double* v, __m256d (&d)[4],
+                                     __m256d (&dv)[4]) {
   for (int j = 0; j < 4; ++j) {
     const std::int32_t s = start3[j], e = end3[j];
     d[j] = _mm256_sub_pd(load3<last>(x + e), load3<last>(x + s));
@@ -46,7 +49,8 @@ void differences(const std::int32_t* start3, const std::int32_t* end3, const dou
 }
 
 // Rows r0..r3 of (x, y, z, 0) to the columns x, y and z across the four rows.
-void transpose(__m256d r0, __m256d r1, __m256d r2, __m256d r3, __m256d& x, __m256d& y, __m256d& z) {
+RHEOSIM_TARGET_AVX2 void transpose(__m256d r0, __m256d r1, __m256d r2, __m256d r3, __m256d& x,
+                                   __m256d& y, __m256d& z) {
   const __m256d t0 = _mm256_unpacklo_pd(r0, r1), t1 = _mm256_unpackhi_pd(r0, r1);
   const __m256d t2 = _mm256_unpacklo_pd(r2, r3), t3 = _mm256_unpackhi_pd(r2, r3);
   x = _mm256_permute2f128_pd(t0, t2, 0x20);
@@ -62,9 +66,11 @@ namespace {
 // stores) or not (gathers and scattered stores by table index), compiled apart so that each
 // loop carries only the pointers it uses.
 template <bool in_place>
-void element_pass(const ForceEngine::Tables& t, const ForceEngine::Tables::TermPlace& place,
-                  std::size_t begin, std::size_t end, const double* damper_length,
-                  double* damper_rate, PassExtremes& seen, double& next_sum) {
+RHEOSIM_TARGET_AVX2 void element_pass(const ForceEngine::Tables& t,
+                                      const ForceEngine::Tables::TermPlace& place,
+                                      std::size_t begin, std::size_t end,
+                                      const double* damper_length, double* damper_rate,
+                                      PassExtremes& seen, double& next_sum) {
   // The tables' arrays and flags as locals: the stores below go through double pointers,
   // which could alias the Tables object itself, and its members would be read anew for every
   // four elements.
@@ -201,17 +207,32 @@ void element_pass(const ForceEngine::Tables& t, const ForceEngine::Tables::TermP
 
 }  // namespace
 
-void element_pass_avx2(const ForceEngine::Tables& t, const ForceEngine::Tables::TermPlace& place,
-                       std::size_t begin, std::size_t end, const double* damper_length,
-                       double* damper_rate, PassExtremes& seen, double& next_sum) {
+RHEOSIM_TARGET_AVX2 void element_pass_avx2(const ForceEngine::Tables& t,
+                                           const ForceEngine::Tables::TermPlace& place,
+                                           std::size_t begin, std::size_t end,
+                                           const double* damper_length, double* damper_rate,
+                                           PassExtremes& seen, double& next_sum) {
   if (t.in_place)
     element_pass<true>(t, place, begin, end, damper_length, damper_rate, seen, next_sum);
   else
     element_pass<false>(t, place, begin, end, damper_length, damper_rate, seen, next_sum);
 }
 
-void gather_groups_avx2(const ForceEngine::Tables& t, const std::uint32_t* groups,
-                        std::size_t count, double* force) {
+namespace {
+
+// The term an entry names with its sign for the point: the four reals at entry & 3 are the
+// start's sign mask (from 0) or the end's (from kEndEntry).
+RHEOSIM_TARGET_AVX2 __m256d signed_term(const double* term, const double* sign_masks,
+                                        std::uint32_t entry) {
+  return _mm256_xor_pd(_mm256_loadu_pd(term + (entry & ~3u)),
+                       _mm256_loadu_pd(sign_masks + (entry & 3u)));
+}
+
+}  // namespace
+
+RHEOSIM_TARGET_AVX2 void gather_groups_avx2(const ForceEngine::Tables& t,
+                                            const std::uint32_t* groups, std::size_t count,
+                                            double* force) {
   constexpr std::size_t G = ForceEngine::Tables::kGroup;
   static_assert(G == 4, "four accumulators below");
   // A start takes -f e, the term with its sign bits flipped: f + (-t) is f - t, bit for bit.
@@ -224,10 +245,6 @@ void gather_groups_avx2(const ForceEngine::Tables& t, const std::uint32_t* group
   const std::uint32_t* group_start = t.group_start.data();
   const std::uint32_t* point_order = t.point_order.data();
   const std::size_t points = t.points;
-  auto signed_term = [&](std::uint32_t entry) {
-    return _mm256_xor_pd(_mm256_loadu_pd(term + (entry & ~3u)),
-                         _mm256_loadu_pd(kSignMasks + (entry & 3u)));
-  };
   for (std::size_t n = 0; n < count; ++n) {
     const std::uint32_t g = groups[n];
     // Each point's sum from +0 (the records' fourth real is a zero pad and stays one).
@@ -237,7 +254,7 @@ void gather_groups_avx2(const ForceEngine::Tables& t, const std::uint32_t* group
     const std::uint32_t* last = group_entry + group_start[g + 1];
     for (; entry != last; entry += G)
       for (std::size_t l = 0; l < G; ++l)
-        sum[l] = _mm256_add_pd(sum[l], signed_term(entry[l]));
+        sum[l] = _mm256_add_pd(sum[l], signed_term(term, kSignMasks, entry[l]));
     for (std::size_t l = 0; l < G; ++l) {
       const std::size_t i = g * G + l;
       if (i >= points) break;

@@ -92,7 +92,7 @@ struct ForceEngine::Tables {
 
 // The AVX2 element pass over visit positions [begin, end) of the chunk `place` belongs to, with
 // begin and end multiples of 4 from the chunk's start
-// (force_engine_avx2.cpp, compiled for AVX2; call only where the CPU has it).
+// (force_engine_avx2.cpp, marked RHEOSIM_TARGET_AVX2; call only where the CPU has it).
 // Adds the new damper lengths (if any) to next_sum.
 void element_pass_avx2(const ForceEngine::Tables& t, const ForceEngine::Tables::TermPlace& place,
                        std::size_t begin, std::size_t end, const double* damper_length,

@@ -1,4 +1,5 @@
-// The semi-implicit Euler point update, four points at a time. Compiled with -mavx2 (no FMA):
+// The semi-implicit Euler point update, four points at a time, in a function marked
+// RHEOSIM_TARGET_AVX2 (AVX2 without FMA):
 // each component takes the add, divide, multiply and add of semi_implicit_euler_point(), in
 // its order, so the bits are the scalar update's. Per point it divides by the mass three
 // times; four points' twelve components take three vector divides instead of twelve scalar
@@ -12,10 +13,9 @@
 
 namespace rheosim {
 
-double semi_implicit_euler_points_avx2(double* x, double* v, const double* internal,
-                                       const double* external, const double* mass,
-                                       const std::uint8_t* integrated, double dt, std::size_t begin,
-                                       std::size_t end) {
+RHEOSIM_TARGET_AVX2 double semi_implicit_euler_points_avx2(
+    double* x, double* v, const double* internal, const double* external, const double* mass,
+    const std::uint8_t* integrated, double dt, std::size_t begin, std::size_t end) {
   const __m256d step = _mm256_set1_pd(dt);
   __m256d sums = _mm256_setzero_pd();
   for (std::size_t i = begin; i < end; i += 4) {

@@ -1,7 +1,7 @@
 #pragma once
 
 // The semi-implicit Euler point update four points at a time with AVX2
-// (point_update_avx2.cpp, compiled for AVX2), and the choice of it at run time.
+// (point_update_avx2.cpp, marked RHEOSIM_TARGET_AVX2), and the choice of it at run time.
 
 #include <cstddef>
 #include <cstdint>
@@ -14,9 +14,7 @@ namespace rheosim {
 // semi_implicit_euler_points() in double precision over [begin, end), a multiple of four
 // points, four at a time: the same IEEE operations in the same order as the scalar update, so
 // the same bits. Call only where the CPU has AVX2. The returned sum is formed in another order
-// than the scalar one's; it is only asked whether it is finite. (The file compiled for AVX2
-// calls no inline function shared with the rest of the program: the linker could keep its
-// AVX2 copy for every caller.)
+// than the scalar one's; it is only asked whether it is finite.
 double semi_implicit_euler_points_avx2(double* x, double* v, const double* internal,
                                        const double* external, const double* mass,
                                        const std::uint8_t* integrated, double dt, std::size_t begin,
