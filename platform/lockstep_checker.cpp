@@ -200,7 +200,8 @@ void LockstepChecker::compare(const double* x, const double* v, const double* fo
     }
     beyond = positions_beyond || forces_beyond;
   }
-  // Any bit that differs stays set in damper_bits.
+  // Each piece's D compared (through the map `at` where the device holds D in another order);
+  // any bit that differs stays set in damper_bits.
   const std::uint32_t* at = golden_positions(order, damper_order, layout, elements);
   ThreadPool* element_pool = elements >= kParallelCompareValues ? pool : nullptr;
   const ArrayDifference dampers =
@@ -221,9 +222,8 @@ void LockstepChecker::compare(const double* x, const double* v, const double* fo
           // Both hold D in one order. Block by block: where a block's bits are equal (all of
           // them in the golden order) no value needs a look, every difference being 0, and
           // memcmp is the fastest look at the bits; a block that differs is scanned while in
-          // cache. After
-          // one that differed the next is scanned at once: where the device sums in an order
-          // of its own nearly every block differs, and the memcmp would read it twice.
+          // cache. After one that differed the next is scanned at once: where the device sums
+          // in an order of its own nearly every block differs, and memcmp would read it twice.
           constexpr std::size_t kBlock = 512;  // 4 KB of each
           bool differed = false;
           for (std::size_t c = b; c < e; c += kBlock) {
