@@ -302,6 +302,142 @@ TEST(ForceEngine, TheVisitSequenceDoesNotDependOnTheTablesOrder) {
   EXPECT_EQ(sequence, original.visit);
 }
 
+// The serial definition written out here, apart from the product's serial pass: every point's
+// force starts at +0 and takes its elements' terms in ascending table index, -f e where the
+// point is the element's start and +f e where it is its end.
+Result ascending_reference(const Problem& p) {
+  Result r;
+  r.force.assign(p.x.size(), Vec3::Zero());
+  r.rate.resize(p.table.size());
+  for (std::size_t k = 0; k < p.table.size(); ++k) {
+    const ElementRecord& e = p.table.elements[k];
+    const ElementOutput out = evaluate_element(
+        p.x[e.start].data(), p.v[e.start].data(), p.x[e.end].data(), p.v[e.end].data(),
+        p.damper_length[k], e.natural_length, p.table.materials[e.material]);
+    for (int c = 0; c < 3; ++c) {
+      const double term = c == 0 ? out.fe_x : c == 1 ? out.fe_y : out.fe_z;
+      r.force[e.start][c] = r.force[e.start][c] - term;
+      r.force[e.end][c] = r.force[e.end][c] + term;
+    }
+    r.rate[k] = out.damper_rate;
+  }
+  return r;
+}
+
+// Another state of the same table: new velocities and damper lengths, so that every term of
+// a pass differs from the previous pass's (a term left over from it is then seen).
+void restir(Problem& p, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (Vec3& vel : p.v)
+    vel = Vec3(u(rng), u(rng), u(rng));
+  for (std::size_t k = 0; k < p.table.size(); ++k)
+    p.damper_length[k] = (0.45 + 0.1 * u(rng)) *
+                         (p.x[p.table.elements[k].end] - p.x[p.table.elements[k].start]).norm();
+}
+
+// Evaluates `states` states of p one after the other on one fresh engine and expects each
+// pass's forces and rates to be the reference's, bit for bit.
+void expect_passes_equal_reference(Problem p, const ForceEngineOptions& options, int states,
+                                   const std::string& what) {
+  ForceEngine e(p.table, p.x.size(), options);
+  ASSERT_EQ(e.threads(), options.threads) << what;
+  for (int s = 0; s < states; ++s) {
+    if (s > 0) restir(p, 1000 + static_cast<std::uint64_t>(s));
+    const Result want = ascending_reference(p);
+    std::vector<Vec3> force(p.x.size(), Vec3(7, 7, 7));
+    std::vector<double> rate(p.table.size(), 7.0);
+    e.evaluate(p.x.front().data(), p.v.front().data(), p.damper_length.data(), force.front().data(),
+               rate.data());
+    EXPECT_TRUE(same_bits(force, want.force)) << what << ", pass " << s << ": forces";
+    EXPECT_TRUE(same_bits(rate, want.rate)) << what << ", pass " << s << ": damper rates";
+  }
+}
+
+// Many small random tables (any degree, repeats, isolated points) split over 2, 3 and 5
+// threads: the chunks are a few elements long, so the groups of points whose terms lie in one
+// chunk and those that straddle two are decided at every kind of boundary.
+TEST(ForceEngine, SmallRandomTablesOnSeveralThreadsEqualTheSerialSum) {
+  for (std::uint64_t seed = 1; seed <= 400; ++seed) {
+    std::mt19937_64 rng(seed);
+    const std::size_t points = 2 + rng() % 47, elements = 1 + rng() % 64;
+    const Problem p = random_problem(points, elements, seed);
+    for (unsigned threads : {2u, 3u, 5u})
+      for (bool simd : {false, true}) {
+        ForceEngineOptions options;
+        options.threads = threads, options.allow_simd = simd, options.min_parallel_elements = 0;
+        expect_passes_equal_reference(
+            p, options, 2,
+            "seed " + std::to_string(seed) + " (" + std::to_string(points) + " points, " +
+                std::to_string(elements) + " elements), " + std::to_string(threads) + " threads" +
+                (simd ? ", simd" : ""));
+      }
+  }
+}
+
+// A table the engine visits as given (summation_index the identity, points in its order):
+// points 0-3 (the first group of points the gather sums together) have exactly two terms,
+// at positions p - 1 and p, and p is moved across every position near each place where the
+// table is split between threads (K c / T), so that for one p the group's last term is the
+// first of a chunk. Every other position holds a group of its own points (positions near the
+// split) or a chain of elements far from it, so that no other group straddles the split:
+// a term the wrong chunk reads early is then gone from the chunk's ring of terms, not kept.
+TEST(ForceEngine, AGroupWhoseLastTermOpensAChunkEqualsTheSerialSum) {
+  constexpr std::size_t K = 5 * 12288;
+  constexpr std::size_t kWindow = 8;  // positions either side of K c / T
+  for (unsigned threads : {2u, 3u, 5u})
+    for (unsigned c = 1; c < threads; ++c) {
+      const std::size_t split = K * c / threads;
+      for (std::size_t p = split - kWindow; p < split + kWindow; ++p) {
+        Problem q;
+        q.table.materials = {make_material_params(10.0, 1.0, 5.0),
+                             make_material_params(3.0, 0.5, 2.0)};
+        std::uint32_t next_point = 4;
+        auto add = [&](std::uint32_t a, std::uint32_t b) {
+          q.table.elements.push_back(
+              {a, b, static_cast<std::uint32_t>(q.table.elements.size() % 2), 0.0});
+        };
+        std::uint32_t chain = 0;  // the chain's last point, 0: none yet
+        for (std::size_t k = 0; k < K; ++k) {
+          if (k == p - 1) {
+            add(0, 1);
+          } else if (k == p) {
+            add(2, 3);
+          } else if (k + 2 * kWindow >= split && k < split + 2 * kWindow) {
+            next_point = (next_point + 3) / 4 * 4;  // a group of its own
+            add(next_point, next_point + 1);
+            next_point += 4;
+            chain = 0;
+          } else {
+            // A chain: each point in two consecutive elements, its group in a few.
+            if (chain == 0) chain = next_point++;
+            add(chain, next_point);
+            chain = next_point++;
+          }
+        }
+        std::mt19937_64 rng(p);
+        std::uniform_real_distribution<double> u(-1.0, 1.0);
+        for (std::uint32_t i = 0; i < next_point; ++i)
+          q.x.emplace_back(u(rng), u(rng), u(rng)), q.v.emplace_back(u(rng), u(rng), u(rng));
+        for (ElementRecord& e : q.table.elements) {
+          const double l = (q.x[e.end] - q.x[e.start]).norm();
+          e.natural_length = 0.4 * l;
+          q.damper_length.push_back(0.5 * l);
+        }
+        std::vector<std::uint32_t> identity(K);
+        for (std::uint32_t k = 0; k < K; ++k)
+          identity[k] = k;
+        ForceEngineOptions options;
+        options.threads = threads, options.min_parallel_elements = 0;
+        options.summation_index = &identity, options.points_in_engine_order = true;
+        expect_passes_equal_reference(q, options, 3,
+                                      std::to_string(threads) +
+                                          " threads, terms of points 0-3 at " +
+                                          std::to_string(p - 1) + " and " + std::to_string(p));
+      }
+    }
+}
+
 TEST(ForceEngine, OrdersDifferWhereRoundingDoes) {
   // Not a tautology: on a random table some point's sum must round differently in the two
   // orders, or the balanced test above would not tell them apart.
