@@ -11,6 +11,7 @@
 #include <cstring>
 #include <fstream>
 #include <sstream>
+#include <tuple>
 
 #include <gtest/gtest.h>
 
@@ -80,6 +81,160 @@ TEST(GmshReader, ReadsTheHandWrittenFile) {
   EXPECT_EQ(m.elements[1].nodes, (std::vector<std::uint64_t>{2, 3, 4, 5}));
   EXPECT_EQ(m.elements[2].type, 2);
   EXPECT_EQ(m.elements[2].entity_dim, 2);
+}
+
+// A file whose fifteen coordinates all differ, in two node blocks with tags that are not
+// 1 .. 5: any coordinate read into the wrong place, the wrong node or the wrong block shows.
+// Each value has a short binary expansion, so that its bits below are known by hand.
+struct ExpectedNode {
+  std::uint64_t tag;
+  int entity_dim, entity_tag;
+  double x, y, z;
+};
+const ExpectedNode kDistinctNodes[] = {
+    {1, 3, 1, 0.5, 0.25, 0.75}, {2, 3, 1, 1.5, 1.25, 1.75},  {3, 3, 1, 2.5, 3.0, -1.0},
+    {7, 2, 1, -0.5, 2.0, 3.5},  {9, 2, 1, -2.0, 0.125, 4.0},
+};
+
+const char* const kDistinctNodesText = R"($MeshFormat
+4.1 0 8
+$EndMeshFormat
+$PhysicalNames
+3
+2 3 "base"
+3 1 "soft"
+3 2 "hard"
+$EndPhysicalNames
+$Entities
+0 0 1 2
+1 0 0 0 1 1 0 1 3 0
+1 0 0 0 1 1 1 1 1 0
+2 0 0 0 1 1 1 1 2 0
+$EndEntities
+$Nodes
+2 5 1 9
+3 1 0 3
+1
+2
+3
+0.5 0.25 0.75
+1.5 1.25 1.75
+2.5 3 -1
+2 1 0 2
+7
+9
+-0.5 2 3.5
+-2 0.125 4
+$EndNodes
+$Elements
+3 3 1 3
+3 1 4 1
+1 1 2 3 7
+3 2 4 1
+2 2 3 7 9
+2 1 2 1
+3 1 2 3
+$EndElements
+)";
+
+// The same file in binary, big endian, size_t of 8 bytes, written byte by byte here: each
+// coordinate as the bits of its IEEE double, most significant byte first.
+std::string distinct_nodes_big_endian() {
+  std::string b;
+  auto be = [&b](std::uint64_t v, int bytes) {
+    for (int i = bytes - 1; i >= 0; --i)
+      b += static_cast<char>((v >> (8 * i)) & 0xFF);
+  };
+  auto size = [&](std::uint64_t v) { be(v, 8); };
+  auto integer = [&](std::uint32_t v) { be(v, 4); };
+  const std::uint64_t zero = 0, one = 0x3FF0000000000000;  // 0.0 and 1.0
+  b += "$MeshFormat\n4.1 1 8\n";
+  integer(1);
+  b += "\n$EndMeshFormat\n";
+  b += "$PhysicalNames\n3\n2 3 \"base\"\n3 1 \"soft\"\n3 2 \"hard\"\n$EndPhysicalNames\n";
+  b += "$Entities\n";
+  for (std::uint64_t n : {0, 0, 1, 2})
+    size(n);
+  // Surface 1 in group 3, its box z = 0; volumes 1 and 2 in groups 1 and 2.
+  for (const auto& [tag, group, z_max] :
+       {std::tuple<std::uint32_t, std::uint32_t, std::uint64_t>{1, 3, zero},
+        {1, 1, one},
+        {2, 2, one}}) {
+    integer(tag);
+    for (std::uint64_t bits : {zero, zero, zero, one, one, z_max})
+      be(bits, 8);
+    size(1);
+    integer(group);
+    size(0);
+  }
+  b += "\n$EndEntities\n$Nodes\n";
+  for (std::uint64_t n : {2, 5, 1, 9})
+    size(n);
+  integer(3), integer(1), integer(0), size(3);
+  for (std::uint64_t tag : {1, 2, 3})
+    size(tag);
+  for (std::uint64_t bits : {0x3FE0000000000000ull, 0x3FD0000000000000ull,  // 0.5, 0.25
+                             0x3FE8000000000000ull, 0x3FF8000000000000ull,  // 0.75, 1.5
+                             0x3FF4000000000000ull, 0x3FFC000000000000ull,  // 1.25, 1.75
+                             0x4004000000000000ull, 0x4008000000000000ull,  // 2.5, 3
+                             0xBFF0000000000000ull})                        // -1
+    be(bits, 8);
+  integer(2), integer(1), integer(0), size(2);
+  for (std::uint64_t tag : {7, 9})
+    size(tag);
+  for (std::uint64_t bits : {0xBFE0000000000000ull, 0x4000000000000000ull,   // -0.5, 2
+                             0x400C000000000000ull, 0xC000000000000000ull,   // 3.5, -2
+                             0x3FC0000000000000ull, 0x4010000000000000ull})  // 0.125, 4
+    be(bits, 8);
+  b += "\n$EndNodes\n$Elements\n";
+  for (std::uint64_t n : {3, 3, 1, 3})
+    size(n);
+  integer(3), integer(1), integer(4), size(1);
+  for (std::uint64_t n : {1, 1, 2, 3, 7})
+    size(n);
+  integer(3), integer(2), integer(4), size(1);
+  for (std::uint64_t n : {2, 2, 3, 7, 9})
+    size(n);
+  integer(2), integer(1), integer(2), size(1);
+  for (std::uint64_t n : {3, 1, 2, 3})
+    size(n);
+  b += "\n$EndElements\n";
+  return b;
+}
+
+void expect_distinct_nodes(const GmshMesh& m) {
+  ASSERT_EQ(m.nodes.size(), std::size(kDistinctNodes));
+  for (std::size_t i = 0; i < m.nodes.size(); ++i) {
+    const ExpectedNode& want = kDistinctNodes[i];
+    SCOPED_TRACE("node " + std::to_string(want.tag));
+    EXPECT_EQ(m.nodes[i].tag, want.tag);
+    EXPECT_EQ(m.nodes[i].entity_dim, want.entity_dim);
+    EXPECT_EQ(m.nodes[i].entity_tag, want.entity_tag);
+    EXPECT_EQ(m.nodes[i].position.x(), want.x);
+    EXPECT_EQ(m.nodes[i].position.y(), want.y);
+    EXPECT_EQ(m.nodes[i].position.z(), want.z);
+  }
+  ASSERT_EQ(m.elements.size(), 3u);
+  EXPECT_EQ(m.elements[0].nodes, (std::vector<std::uint64_t>{1, 2, 3, 7}));
+  EXPECT_EQ(m.elements[1].nodes, (std::vector<std::uint64_t>{2, 3, 7, 9}));
+  EXPECT_EQ(m.elements[2].nodes, (std::vector<std::uint64_t>{1, 2, 3}));
+}
+
+TEST(GmshReader, EveryNodeOfAFileWithDistinctCoordinates) {
+  const GmshMesh m = parse_gmsh(kDistinctNodesText, "distinct.msh");
+  EXPECT_FALSE(m.binary);
+  expect_distinct_nodes(m);
+}
+
+// A big-endian file's doubles, ints and sizes are all read in its byte order: its coordinates
+// are the values their bits stand for. (BinaryInEitherByteOrderAndSizeWidth compares the
+// binary reader with the ASCII one; this compares it with values written in the test.)
+TEST(GmshReader, BigEndianBinaryGivesTheValuesOfItsBits) {
+  const GmshMesh m = parse_gmsh(distinct_nodes_big_endian(), "distinct_be.msh");
+  EXPECT_TRUE(m.binary);
+  expect_distinct_nodes(m);
+  EXPECT_EQ(m.entity_physical_tags.at({2, 1}), std::vector<int>{3});
+  EXPECT_EQ(m.entity_physical_tags.at({3, 2}), std::vector<int>{2});
 }
 
 TEST(GmshReader, AsciiAndBinaryFilesOfGmshAgree) {
