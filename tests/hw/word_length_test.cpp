@@ -186,6 +186,32 @@ TEST(WordLength, FloatFormatsKeepTheirFigures) {
   EXPECT_FALSE(e.to_json().contains("fixed_point"));
 }
 
+TEST(WordLength, ForceSumMemoriesTakeTheAccumulatorsWidth) {
+  // Every class Q8.24 (32 bits) but the accumulator, Q24.40 (64 bits): the banks' running sums
+  // and the external forces (both accumulator words) are twice as wide as a force. N = 1000
+  // points, K = 3000 elements, 2 materials, 4 units (8 read ports), 4 banks; the memory map by
+  // hand in blocks of 36864 bits: element table 3000 x (96 + 32) -> 11; D, dD/dt 3000 x 32
+  // -> 3 + 3; x, v 1000 x 192 -> 6, in 4 dual-port copies -> 24; 4 banks of 250 points x 192
+  // -> 2 each, 8; materials 2 x 128 -> 1; x0, mass, mode 1000 x 130 -> 4; external forces
+  // 1000 x 192 -> 6: 60 blocks. (Force-wide sums would take 1 block a bank and 3 for the
+  // external forces: 53.)
+  const CostTable costs = CostTable::builtin();
+  ASSERT_EQ(costs.block_bits, 36864.0);
+  AcceleratorConfig c;
+  c.number_format = NumberFormat::fixed;
+  c.fixed_point = uniform(8, 24);
+  c.fixed_point.format(FixedSignal::accumulator) = {24, 40};
+  c.element_units = 4;
+  c.banks = 4;
+  const ResourceEstimate e = estimate_resources(c, ObjectSize{1000, 3000, 2, 12, 0}, costs);
+  EXPECT_EQ(e.memory_blocks, 60u);
+  EXPECT_EQ(e.memories.block_ram_bits, 60 * 36864.0);
+  // Port logic: 2 x 128 + 2 x 32 + 2 x 32 + 8 x 192 + 4 x 2 x 192 + 128 + 128 + 192 bits.
+  const double port_bits = 256 + 64 + 64 + 8 * 192 + 4 * 2 * 192 + 128 + 128 + 192;
+  EXPECT_DOUBLE_EQ(e.memories.lut, port_bits * costs.port_lut_per_bit);
+  EXPECT_DOUBLE_EQ(e.memories.ff, port_bits * costs.port_ff_per_bit);
+}
+
 // More fraction bits in any one class never cost fewer resources or cycles.
 TEST(WordLength, MoreFractionBitsNeverCostLess) {
   const CostTable costs = CostTable::builtin();
