@@ -498,6 +498,52 @@ TEST(FixedDatapath, SaturatingFormatsCountAndClipAsTheGeneralOperations) {
   }
 }
 
+// One free point of 1 kg on a compressed element (l = 0.01 m, D = 0.005 m, L = 0.009 m, k1 =
+// 1000 N/m: the element pushes it away from its fixed partner with about 3.6 N along +x) and
+// an external force of 2047.5 N along +x, in an accumulator of Q12.36, which holds up to
+// 2048 N: their sum F + F_ext leaves the format in the node update of every step, and only
+// there (each alone fits; y and z are zero). So the point's accumulator saturates once a step
+// (a point's saturations are counted once per class and update), nothing else does, and the
+// velocity gained in the first step is the clipped sum's: 2048 N x dt / m.
+TEST(FixedDatapath, AnAccumulatorSumBeyondItsFormatInTheNodeUpdateIsCountedOnceAStep) {
+  Tables t;
+  t.points = 2;
+  t.start = {0};
+  t.end = {1};
+  t.material = {0};
+  t.natural_length = {0.009};
+  t.k1 = {1000.0}, t.c1 = {1.0}, t.c2 = {10.0};
+  t.mass = {1.0, 1.0};
+  t.x0 = {0, 0, 0, 0.01, 0, 0};
+  t.x = t.x0;
+  t.v.assign(6, 0.0);
+  t.damper = {0.005};
+  t.ext = {0, 0, 0, 2047.5, 0, 0};
+  t.mode = {PointMode::fixed, PointMode::free};
+  for (int s = 0; s < 8; ++s)  // unused (no driven points), but a RUN's table is there
+    t.drive_d.push_back(0.0), t.drive_speed.push_back(0.0);
+  const AcceleratorConfig config = fixed_config(kExactFormats);
+  ASSERT_EQ(config.fixed_point.format(FixedSignal::accumulator).max_raw(),
+            (std::int64_t{1} << 47) - 1);  // Q12.36: 48 bits, up to 2048 - 2^-36
+  const std::vector<Snapshot> run = run_datapath(t, config, 4);
+  ASSERT_EQ(run.size(), 4u);
+  for (std::size_t s = 0; s < run.size(); ++s) {
+    SCOPED_TRACE("step " + std::to_string(s));
+    ASSERT_TRUE(run[s].status.ok());
+    FixedOverflowCounts want;
+    want.by_signal[static_cast<int>(FixedSignal::accumulator)] = s + 1;
+    EXPECT_EQ(run[s].overflows.by_signal, want.by_signal);
+    // The point's internal force stays within the format: the sum, not the fabric, saturates.
+    EXPECT_GT(run[s].forces[3], 1.0);
+    EXPECT_LT(run[s].forces[3], 5.0);
+  }
+  // state: x (3) and v (3) per point; point 1's v.x after one step: the clipped sum times
+  // dt / m = 1e-4 s/kg as the material format Q16.32 holds it (rounded to 2^-32). The sum
+  // unclipped, about 2051 N, would give 3e-4 m/s more.
+  const double dt_over_m = std::round(1e-4 * std::ldexp(1.0, 32)) * std::ldexp(1.0, -32);
+  EXPECT_NEAR(run[0].state[9], 2048.0 * dt_over_m, 1e-9);
+}
+
 TEST(FixedDatapath, PointsMovingOutOfThePositionFormatSaturateAsInTheReference) {
   // Points up to 6.15 cm out in a format that holds 6.25 cm, moving at up to 5 m/s: within
   // four steps some leave it, in the node update (none at the DMA ingress).
