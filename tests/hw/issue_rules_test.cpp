@@ -74,5 +74,31 @@ TEST(IssueRules, UnitPoolFreesAfterTheInitiationInterval) {
   EXPECT_EQ(units.free_units(4), 2u);
 }
 
+// The lowest-numbered free unit takes the next element. One element a cycle into four units
+// with II = 3: when the fourth element comes, unit 0 (free again since that cycle) and unit 3
+// (never used) are free, and unit 0 takes it; so element k goes to unit k mod 3 and unit 3
+// never gets one. With demand that varies from cycle to cycle, the units taken are the
+// lowest-numbered of those free then, worked out cycle by cycle below.
+TEST(IssueRules, TheLowestNumberedFreeUnitIsServedFirst) {
+  issue::UnitPool steady(4, 3);
+  for (std::int64_t k = 0; k < 12; ++k) {
+    ASSERT_EQ(steady.free_units(k), k < 3 ? 4u - static_cast<std::uint32_t>(k) : 2u) << k;
+    EXPECT_EQ(steady.take(k), static_cast<std::uint32_t>(k % 3)) << "element " << k;
+  }
+  // Three units, II = 2. Cycle 0 takes three (0, 1, 2: all busy until 2); cycle 2 takes two
+  // (0, 1: busy until 4; unit 2 is free); cycle 3 takes one (2, the only free one: until 5);
+  // cycle 4 takes one (0; unit 1 is free too); cycle 5 takes two (1 and 2).
+  issue::UnitPool uneven(3, 2);
+  const std::vector<std::pair<std::int64_t, std::vector<std::uint32_t>>> cycles = {
+      {0, {0, 1, 2}}, {2, {0, 1}}, {3, {2}}, {4, {0}}, {5, {1, 2}}};
+  for (const auto& [cycle, want] : cycles) {
+    ASSERT_GE(uneven.free_units(cycle), want.size()) << "cycle " << cycle;
+    for (std::uint32_t unit : want)
+      EXPECT_EQ(uneven.take(cycle), unit) << "cycle " << cycle;
+  }
+  EXPECT_EQ(uneven.free_units(5), 0u);
+  EXPECT_EQ(uneven.next_free(), 6);
+}
+
 }  // namespace
 }  // namespace rheosim::hw
