@@ -1,6 +1,7 @@
 // Regression suites: tolerances that fail a run, baselines of the timing figures, JUnit XML,
 // resumption; through the real `rheosim run` and `rheosim regress`.
 
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <csignal>
@@ -213,6 +214,95 @@ TEST(CompareFigures, EqualUnlessATolerancePermits) {
   const auto gone = explore::compare_figures(missing, base, {});
   ASSERT_EQ(gone.size(), 1u);
   EXPECT_NE(gone[0].find("hw.cycles_per_step: baseline 1000, missing"), std::string::npos);
+}
+
+// A change of any one figure the baseline holds is a difference, named by its key, and only
+// that one: every key the comparison knows, today's and any added later.
+TEST(CompareFigures, EveryBaselineFigureIsComparedAndNamed) {
+  const std::vector<std::string>& keys = explore::baseline_figure_keys();
+  ASSERT_GE(keys.size(), 13u);
+  nlohmann::json base = nlohmann::json::object();
+  for (std::size_t i = 0; i < keys.size(); ++i)
+    base[keys[i]] = 1000.0 + 17.0 * static_cast<double>(i);  // distinct values
+  ASSERT_TRUE(explore::compare_figures(base, base, {}).empty());
+  for (std::size_t i = 0; i < keys.size(); ++i) {
+    SCOPED_TRACE(keys[i]);
+    const double was = base[keys[i]].get<double>();
+    nlohmann::json moved = base;
+    moved[keys[i]] = was + 1.0;
+    const std::vector<std::string> changed = explore::compare_figures(moved, base, {});
+    ASSERT_EQ(changed.size(), 1u);
+    EXPECT_EQ(
+        changed[0].rfind(
+            keys[i] + ": baseline " + format_double(was) + ", now " + format_double(was + 1.0), 0),
+        0u)
+        << changed[0];
+    // Gone from the run, or new to the baseline: named too.
+    nlohmann::json gone = base;
+    gone.erase(keys[i]);
+    const std::vector<std::string> missing = explore::compare_figures(gone, base, {});
+    ASSERT_EQ(missing.size(), 1u);
+    EXPECT_EQ(missing[0], keys[i] + ": baseline " + format_double(was) + ", missing in this run");
+    const std::vector<std::string> unknown = explore::compare_figures(base, gone, {});
+    ASSERT_EQ(unknown.size(), 1u);
+    EXPECT_EQ(unknown[0], keys[i] + ": not in the baseline, now " + format_double(was));
+  }
+}
+
+// The derived defaults for a scenario whose figures are known by hand: a star of five elements
+// from point 0 plus two more (largest degree d = 5), the largest coordinate magnitude
+// |x|max = 0.25 m (point 2's y, negative), and N = 500 steps of 2^-13 s (both exact in
+// binary, so that N is exactly 500).
+TEST(Tolerance, DerivedDefaultsFollowTheirFormulas) {
+  nlohmann::json nodes = nlohmann::json::array();
+  for (const std::array<double, 3>& x : {std::array<double, 3>{0.02, 0.01, 0.03},
+                                         {0.12, 0.01, 0.03},
+                                         {0.02, -0.25, 0.03},
+                                         {0.02, 0.01, 0.13},
+                                         {-0.08, 0.01, 0.03},
+                                         {0.02, 0.11, 0.03},
+                                         {0.12, 0.11, 0.03}})
+    nodes.push_back({{"x", x}, {"mass", 1e-3}});
+  nlohmann::json elements = nlohmann::json::array();
+  for (const std::array<int, 2>& ends :
+       {std::array<int, 2>{0, 1}, {0, 2}, {0, 3}, {0, 4}, {0, 5}, {1, 6}, {5, 6}})
+    elements.push_back(
+        {{"nodes", ends}, {"k1", 100.0}, {"c1", 1.0}, {"c2", 10.0}, {"damper_share", 0.5}});
+  const double dt_s = std::ldexp(1.0, -13);
+  const Scenario scenario =
+      scenario_from_json({{"object", {{"nodes", nodes}, {"elements", elements}}},
+                          {"time", {{"dt_s", dt_s}, {"duration_s", 500 * dt_s}}}});
+  const double N = 500, d = 5, x_max = 0.25;
+  // The unit roundoffs, from the significands' widths: 24 bits in float32, 53 in float64.
+  const double u32 = std::ldexp(1.0, -24), u64 = std::ldexp(1.0, -53);
+
+  platform::PlatformConfig config;  // the colored order: not the golden one
+  for (const auto& [format, u] :
+       {std::pair{hw::NumberFormat::float32, u32}, std::pair{hw::NumberFormat::float64, u64}}) {
+    SCOPED_TRACE(hw::to_string(format));
+    config.accelerator.number_format = format;
+    const platform::NumericsLimits limits = platform::numerics_limits(scenario, config);
+    EXPECT_FALSE(limits.bit_exact);
+    EXPECT_EQ(limits.position_m, 2 * N * u * x_max);
+    EXPECT_EQ(limits.force_rel, N * d * u);
+    EXPECT_NE(limits.basis.find("N 500 steps, d 5"), std::string::npos) << limits.basis;
+  }
+  // One limit given: the other keeps its default.
+  config.accelerator.number_format = hw::NumberFormat::float32;
+  config.check.tolerance_m = 1e-9;
+  platform::NumericsLimits given = platform::numerics_limits(scenario, config);
+  EXPECT_EQ(given.position_m, 1e-9);
+  EXPECT_EQ(given.force_rel, N * d * u32);
+  config.check.tolerance_m.reset();
+  config.check.force_rel_tolerance = 1e-4;
+  given = platform::numerics_limits(scenario, config);
+  EXPECT_EQ(given.position_m, 2 * N * u32 * x_max);
+  EXPECT_EQ(given.force_rel, 1e-4);
+  // The golden order in float64: bits, no tolerance.
+  config.check.force_rel_tolerance.reset();
+  config.accelerator.number_format = hw::NumberFormat::float64;
+  config.order = ElementOrder::input;
+  EXPECT_TRUE(platform::numerics_limits(scenario, config).bit_exact);
 }
 
 // Point 1 of the lattice starts at x = 0.011 m, which float32 cannot hold: after the first
@@ -435,6 +525,78 @@ TEST(Tolerance, TheForceScaleIsTheLargestMagnitudeOfEitherSign) {
     checker.after_host_step(1, state, golden.rates());
     EXPECT_EQ(checker.summary().force_scale_N, largest) << "middle point " << middle;
   }
+}
+
+// The force scale is the largest golden force magnitude seen so far, over every check of the
+// run, whatever its sign: a chain of two stretched elements from a fixed point pulls two free
+// points of 1 g back, and the forces they feel swing and decay. Run as given and mirrored
+// through the origin (every force then has the other sign, bit for bit), the scale after each
+// step is the running largest |F| worked out here; a force difference half the tolerance of
+// that scale passes long after the forces have fallen below half of it, and one of twice fails.
+TEST(Tolerance, TheForceScaleIsTheLargestForceSoFarOfEitherSign) {
+  bool negative_ruled = false;  // in one of the two the largest |F| is a negative force
+  for (const double mirror : {1.0, -1.0}) {
+    SCOPED_TRACE(mirror > 0 ? "as given" : "mirrored");
+    const nlohmann::json doc = {
+        {"object",
+         {{"nodes",
+           {{{"x", {0, 0, 0}}, {"mass", 1e-3}},
+            {{"x", {0.1 * mirror, 0.05 * mirror, -0.02 * mirror}}, {"mass", 1e-3}},
+            {{"x", {0.25 * mirror, 0.02 * mirror, 0.03 * mirror}}, {"mass", 1e-3}}}},
+          {"elements",
+           {{{"nodes", {0, 1}},
+             {"k1", 100.0},
+             {"c1", 0.05},
+             {"c2", 2.0},
+             {"natural_length", 0.06},
+             {"damper_length", 0.02}},
+            {{"nodes", {1, 2}},
+             {"k1", 60.0},
+             {"c1", 0.05},
+             {"c2", 2.0},
+             {"natural_length", 0.1},
+             {"damper_length", 0.03}}}}}},
+        {"fixed_nodes", {0}},
+        {"time", {{"dt_s", 1e-5}, {"duration_s", 0.03}}}};
+    const Scenario scenario = scenario_from_json(doc);
+    platform::NumericsLimits limits;
+    limits.position_m = 1.0, limits.force_rel = 1e-6;
+    platform::LockstepChecker checker(scenario, 1, 1, limits);
+    GoldenModel golden(scenario);
+    double running = 0.0, running_positive = 0.0;
+    std::int64_t passed_at = -1, failed_at = -1;
+    const std::int64_t steps = scenario.time.steps();
+    for (std::int64_t step = 1; step <= steps; ++step) {
+      golden.step();
+      MotionState state = golden.state();
+      state.x[1].y() += 1e-12;  // a difference every check, so that each reports its scale
+      Rates rates = golden.rates();
+      double now = 0.0;
+      for (const Vec3& f : rates.force)
+        for (int c = 0; c < 3; ++c)
+          now = std::max(now, std::abs(f[c])), running_positive = std::max(running_positive, f[c]);
+      running = std::max(running, now);
+      const bool fallen = step > steps / 3 && now < 0.5 * running;
+      if (fallen && passed_at < 0) {
+        passed_at = step;
+        rates.force[1][0] += 0.5e-6 * running;  // within 1e-6 of the largest so far
+      } else if (fallen && failed_at < 0 && step > passed_at + 100) {
+        failed_at = step;
+        rates.force[1][0] += 2e-6 * running;
+      }
+      checker.after_host_step(step, state, rates);
+      const platform::NumericsSummary& summary = checker.summary();
+      ASSERT_EQ(summary.force_scale_N, running) << "step " << step;
+      ASSERT_EQ(summary.within_tolerance, failed_at < 0)
+          << "step " << step << ": " << summary.tolerance_failure;
+    }
+    ASSERT_GT(passed_at, 0) << "the forces never fell below half their largest";
+    ASSERT_GT(failed_at, 0) << "the forces never fell again";
+    EXPECT_NE(checker.summary().tolerance_failure.find("point 1 force.x"), std::string::npos)
+        << checker.summary().tolerance_failure;
+    negative_ruled = negative_ruled || running_positive < running;
+  }
+  EXPECT_TRUE(negative_ruled);
 }
 
 // A device whose table is in the golden model's own visit order (as the float64 datapath's
@@ -691,6 +853,72 @@ TEST(Junit, ParsesAsXmlWithTheRightCountsAndEveryNameIntact) {
   EXPECT_EQ(attribute(failure, "type"), "numerics");
   EXPECT_NE(attribute(failure, "message").find("step 1, point 1 position.x"), std::string::npos);
   xmlFreeDoc(doc);
+}
+
+// Every case's testcase element carries that case's own verdict, failure type and message:
+// with the failing case first, last, or two failing cases apart (a verdict taken from the
+// case at the other end of the list shows in each).
+TEST(Junit, EveryCaseCarriesItsOwnVerdictAndMessage) {
+  struct Verdict {
+    bool passed;
+    const char* type;
+    const char* message;
+  };
+  const std::vector<std::vector<Verdict>> layouts = {
+      {{false, "numerics", "first fails"}, {true, "", ""}, {true, "", ""}},
+      {{true, "", ""}, {true, "", ""}, {false, "timing", "last fails"}},
+      {{false, "run", "run stopped here"},
+       {true, "", ""},
+       {true, "", ""},
+       {false, "crash", "exited with code 139"}},
+  };
+  for (std::size_t l = 0; l < layouts.size(); ++l) {
+    SCOPED_TRACE("layout " + std::to_string(l));
+    const std::vector<Verdict>& verdicts = layouts[l];
+    explore::RegressionSuite suite;
+    suite.name = "verdicts";
+    for (std::size_t i = 0; i < verdicts.size(); ++i)
+      suite.cases.push_back({"case " + std::to_string(i)});
+    explore::RegressSummary summary;
+    for (std::size_t i = 0; i < verdicts.size(); ++i) {
+      explore::CaseResult r;
+      r.regression_case = &suite.cases[i];
+      r.passed = verdicts[i].passed;
+      r.failure_type = verdicts[i].type;
+      r.message = verdicts[i].message;
+      r.seconds = 0.5 * static_cast<double>(i + 1);
+      summary.cases.push_back(r);
+      (r.passed ? summary.passed : summary.failed) += 1;
+    }
+    const std::string xml = explore::junit_xml(suite, summary);
+    xmlDoc* doc = xmlReadMemory(xml.data(), static_cast<int>(xml.size()), "junit.xml", "UTF-8",
+                                XML_PARSE_NONET);
+    ASSERT_NE(doc, nullptr) << xml;
+    xmlNode* testsuite = first_child(xmlDocGetRootElement(doc), "testsuite");
+    ASSERT_NE(testsuite, nullptr) << xml;
+    std::size_t i = 0;
+    for (xmlNode* c = testsuite->children; c; c = c->next) {
+      if (c->type != XML_ELEMENT_NODE) continue;
+      ASSERT_LT(i, verdicts.size()) << xml;
+      EXPECT_EQ(attribute(c, "name"), "case " + std::to_string(i));
+      const char* const seconds[] = {"0.500", "1.000", "1.500", "2.000"};
+      EXPECT_EQ(attribute(c, "time"), seconds[i]);
+      xmlNode* failure = first_child(c, "failure");
+      if (verdicts[i].passed) {
+        EXPECT_EQ(failure, nullptr) << "case " << i << " passed\n" << xml;
+      } else {
+        ASSERT_NE(failure, nullptr) << "case " << i << " failed\n" << xml;
+        EXPECT_EQ(attribute(failure, "type"), verdicts[i].type) << "case " << i;
+        EXPECT_EQ(attribute(failure, "message"), verdicts[i].message) << "case " << i;
+        xmlChar* text = xmlNodeGetContent(failure);
+        EXPECT_EQ(std::string(reinterpret_cast<const char*>(text)), verdicts[i].message);
+        xmlFree(text);
+      }
+      ++i;
+    }
+    EXPECT_EQ(i, verdicts.size());
+    xmlFreeDoc(doc);
+  }
 }
 
 TEST(Junit, EscapingKeepsAnyBytesParseable) {
