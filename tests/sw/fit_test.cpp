@@ -234,7 +234,9 @@ void add_noise(std::vector<double>& v, double fraction, std::uint64_t seed) {
 
 // Each parameter within `rel_error` of the truth and within 3 standard errors of it (one 95 %
 // interval in twenty misses by chance, so single curves are checked at 3 sigma; the 95 %
-// intervals' coverage is checked over many curves below).
+// intervals' coverage is checked over many curves below). The interval is a normal one in
+// ln p: centred on ln p, and a normal variable of deviation sigma_log leaves its half-width w
+// with probability erfc(w / (sigma_log sqrt 2)) = 5 %.
 void expect_recovered(const FitResult& fit, const ThreeElementParams& truth, double rel_error) {
   ASSERT_EQ(fit.parameters.size(), 3u);
   const double want[3] = {truth.k1, truth.c1, truth.c2};
@@ -243,8 +245,9 @@ void expect_recovered(const FitResult& fit, const ThreeElementParams& truth, dou
     EXPECT_TRUE(e.identifiable) << e.name << ": " << e.note;
     EXPECT_LT(std::abs(e.value / want[j] - 1), rel_error) << e.name << " = " << e.value;
     EXPECT_LT(std::abs(std::log(e.value / want[j])), 3 * e.sigma_log) << e.name;
-    EXPECT_NEAR(e.ci_low, std::exp(std::log(e.value) - 1.96 * e.sigma_log), 1e-9 * e.value);
-    EXPECT_NEAR(e.ci_high, std::exp(std::log(e.value) + 1.96 * e.sigma_log), 1e-9 * e.value);
+    const double below = std::log(e.value / e.ci_low), above = std::log(e.ci_high / e.value);
+    EXPECT_NEAR(below, above, 1e-9) << e.name;
+    EXPECT_NEAR(std::erfc(above / (e.sigma_log * std::sqrt(2.0))), 0.05, 1e-4) << e.name;
   }
   EXPECT_FALSE(fit.poor_fit) << (fit.poor_reasons.empty() ? "" : fit.poor_reasons.front());
 }
@@ -290,10 +293,16 @@ TEST(ThreeElementFit, RecoversCreepParametersFromNoisyCurve) {
 }
 
 TEST(ThreeElementFit, ConfidenceIntervalsHaveTheirCoverage) {
-  // Over 60 noisy creep curves: about 95 % of the 95 % intervals hold the truth (binomial:
-  // 57 expected, 51 is 3.5 sigma below), and the reported standard errors match the actual
-  // scatter of the estimates (intervals neither too narrow nor too wide).
-  const int curves = 60;
+  // Over 2000 noisy creep curves, the number of 95 % intervals that hold the truth is
+  // binomial (n = 2000, p = 0.95: 1900 expected, standard deviation 9.7). It must lie in
+  // [1851, 1943]: with 95 % intervals each bound fails with probability below 1e-6 (exact
+  // binomial tails: P(X < 1851) = 9.6e-7, P(X > 1943) = 6.9e-7), so one of the six (three
+  // parameters) below 6e-6; 90 % intervals pass the lower bound with probability 4.6e-5 and
+  // 99 % ones the upper with 8e-12. (The curves' seeds are fixed: the probabilities are those
+  // of a choice of seeds.) The reported standard errors must also match the actual scatter of
+  // the estimates within 10 % (the ratio's own scatter over 2000 curves is about 1.6 %).
+  // About a second.
+  const int curves = 2000;
   const double want[3] = {kTruth.k1, kTruth.c1, kTruth.c2};
   int inside[3] = {0, 0, 0};
   double scatter[3] = {0, 0, 0}, reported[3] = {0, 0, 0};
@@ -310,10 +319,11 @@ TEST(ThreeElementFit, ConfidenceIntervalsHaveTheirCoverage) {
   }
   for (int j = 0; j < 3; ++j) {
     SCOPED_TRACE("parameter " + std::to_string(j));
-    EXPECT_GE(inside[j], 51);
+    EXPECT_GE(inside[j], 1851);
+    EXPECT_LE(inside[j], 1943);
     const double ratio = std::sqrt(scatter[j] / reported[j]);
-    EXPECT_GT(ratio, 0.75);
-    EXPECT_LT(ratio, 1.33);
+    EXPECT_GT(ratio, 0.9);
+    EXPECT_LT(ratio, 1.1);
   }
 }
 
