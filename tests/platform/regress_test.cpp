@@ -171,6 +171,111 @@ TEST(Regress, ChangingElementUnitsFailsExactlyThatCaseNamingTheFigure) {
   EXPECT_NE(r.output.find(expected), std::string::npos) << "printed too: " << r.output;
 }
 
+// A case whose baseline is not the program's output: K = 40 elements joining disjoint pairs
+// of points (2i, 2i + 1), in table order, on a banked fabric of P = 16 units, D = 64, II = 1,
+// A = 14, 64 banks, Q = 4 node-update lanes of latency 40 (step_timing_test.cpp's closed
+// form). No two elements share a point and the 32 points of a cycle's 16 elements lie in 32
+// banks, with 32 read ports: nothing stalls. Groups of P issue each cycle, the last leaves
+// its pipeline D cycles after it issued and its updates take A more, and the N = 80 points
+// enter the node update Q a cycle: elements (ceil(K/P) - 1) II + D = 66, accumulate A = 14,
+// node update ceil(N/Q) - 1 + 40 = 59. Nothing moves by DMA while stepping (no loads change,
+// no indenter), and each RUN of a haptic period (10 steps of 1e-4 s at 1 kHz) costs five
+// 32-bit register accesses (STEPS, CONTROL, IRQ_STATUS read and write, STATUS): 20 bytes per
+// 10 steps. Only the host's share, the bus protocol's time, is taken from a run; the step's
+// total and latency follow from the phases (within their sum's rounding).
+TEST(Regress, ACaseWithAClosedFormBaselinePassesAndAChangedOneFails) {
+  nlohmann::json nodes = nlohmann::json::array(), elements = nlohmann::json::array();
+  for (int i = 0; i < 40; ++i) {
+    nodes.push_back({{"x", {0.02 * i, 0.0, 0.0}}, {"mass", 1e-3}});
+    nodes.push_back({{"x", {0.02 * i, 0.01, 0.0}}, {"mass", 1e-3}});
+    elements.push_back({{"nodes", {2 * i, 2 * i + 1}},
+                        {"k1", 100.0},
+                        {"c1", 1.0},
+                        {"c2", 10.0},
+                        {"damper_share", 0.5}});
+  }
+  const nlohmann::json scenario = {{"name", "pairs"},
+                                   {"object", {{"nodes", nodes}, {"elements", elements}}},
+                                   {"time", {{"dt_s", 1e-4}, {"duration_s", 0.002}}}};
+  const nlohmann::json set = {{"partition", "hw-integrate"},
+                              {"accelerator.fabric", "banked"},
+                              {"accelerator.order", "input"},
+                              {"accelerator.element_units", 16},
+                              {"accelerator.pipeline_depth_cycles", 64},
+                              {"accelerator.initiation_interval", 1},
+                              {"accelerator.adder_latency_cycles", 14},
+                              {"accelerator.banks", 64},
+                              {"accelerator.node_update_lanes", 4},
+                              {"accelerator.node_update_latency_cycles", 40},
+                              {"accelerator.clock_hz", 2e8},
+                              {"host.haptic_rate_hz", 1000}};
+  // The sum and the latency's division round; nothing else may move at all.
+  const nlohmann::json rounding = {
+      {"timing_tolerance", {{"hw.cycles_per_step", 1e-12}, {"timing.step_latency_s", 1e-12}}}};
+  const std::string suite =
+      write_suite("closed_form", {{"pairs", set}}, rounding, "closed_form", scenario);
+
+  // The host's share, from a run of the case.
+  const std::string scratch = test_temp_dir() + "/closed_form_scratch";
+  const CommandResult first = regress(suite, test_temp_dir() + "/closed_form_first",
+                                      {"--baseline", scratch, "--update-baseline"});
+  ASSERT_EQ(first.exit_code, 0) << first.output;
+  const double host = read_json(scratch + "/pairs.json")["figures"]["hw.cycles_by_phase.host"];
+  ASSERT_GT(host, 0.0);
+
+  const double elements_cycles = (std::ceil(40.0 / 16.0) - 1) * 1 + 64;        // 66
+  const double accumulate = 14, node_update = std::ceil(80.0 / 4.0) - 1 + 40;  // 59
+  const double cycles = elements_cycles + accumulate + node_update + host;
+  const std::map<std::string, double> closed_form = {
+      {"hw.cycles_per_step", cycles},
+      {"hw.cycles_by_phase.dma_in", 0.0},
+      {"hw.cycles_by_phase.elements", elements_cycles},
+      {"hw.cycles_by_phase.accumulate", accumulate},
+      {"hw.cycles_by_phase.node_update", node_update},
+      {"hw.cycles_by_phase.dma_out", 0.0},
+      {"hw.cycles_by_phase.host", host},
+      {"hw.stall_cycles.raw_hazard", 0.0},
+      {"hw.stall_cycles.bank_conflict", 0.0},
+      {"hw.stall_cycles.memory_port", 0.0},
+      {"hw.stall_cycles.bus", 0.0},
+      {"bus.bytes_per_step", 20.0 * 2 / 20},  // two RUNs in 20 steps
+      {"timing.step_latency_s", cycles / 2e8},
+  };
+  nlohmann::json figures = nlohmann::json::object();
+  for (const std::string& key : explore::baseline_figure_keys()) {
+    const auto it = closed_form.find(key);
+    if (it == closed_form.end())
+      ADD_FAILURE() << key << ": a baseline figure this case has no independent value for";
+    else
+      figures[key] = it->second;
+  }
+  const std::string mine = test_temp_dir() + "/closed_form_baseline";
+  fs::create_directories(mine);
+  std::ofstream(mine + "/pairs.json")
+      << nlohmann::json{{"case", "pairs"}, {"figures", figures}}.dump(2);
+
+  const std::string out = test_temp_dir() + "/closed_form_check";
+  const CommandResult check = regress(suite, out, {"--baseline", mine});
+  EXPECT_EQ(check.exit_code, 0) << check.output;
+  EXPECT_EQ(summary_rows(out).at("pairs").at("result"), "passed")
+      << summary_rows(out).at("pairs").at("message");
+
+  // Half the units: ceil(40 / 8) = 5 groups, elements 4 + 64 = 68 cycles, named as such.
+  nlohmann::json fewer = set;
+  fewer["accelerator.element_units"] = 8;
+  const std::string changed =
+      write_suite("closed_form_changed", {{"pairs", fewer}}, rounding, "closed_form", scenario);
+  const std::string changed_out = test_temp_dir() + "/closed_form_changed_out";
+  const CommandResult r = regress(changed, changed_out, {"--baseline", mine});
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(summary_rows(changed_out)
+                .at("pairs")
+                .at("message")
+                .find("hw.cycles_by_phase.elements: baseline 66, now 68"),
+            std::string::npos)
+      << summary_rows(changed_out).at("pairs").at("message");
+}
+
 TEST(Regress, StatedTimingToleranceLetsASmallChangePass) {
   const std::vector<Case> cases = {{"colored"}};
   const std::string base = test_temp_dir() + "/tol_baseline";
