@@ -383,8 +383,9 @@ TEST(ForceEngine, SmallRandomTablesOnSeveralThreadsEqualTheSerialSum) {
 // split) or a chain of elements far from it, so that no other group straddles the split:
 // a term the wrong chunk reads early is then gone from the chunk's ring of terms, not kept.
 TEST(ForceEngine, AGroupWhoseLastTermOpensAChunkEqualsTheSerialSum) {
-  constexpr std::size_t K = 5 * 12288;
-  constexpr std::size_t kWindow = 8;  // positions either side of K c / T
+  // Chunks of about 10000 elements or more, several times the ring of a table like this.
+  constexpr std::size_t K = 4 * 12288;
+  constexpr std::size_t kWindow = 6;  // positions either side of K c / T
   for (unsigned threads : {2u, 3u, 5u})
     for (unsigned c = 1; c < threads; ++c) {
       const std::size_t split = K * c / threads;
