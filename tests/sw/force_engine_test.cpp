@@ -376,12 +376,13 @@ TEST(ForceEngine, SmallRandomTablesOnSeveralThreadsEqualTheSerialSum) {
 }
 
 // A table the engine visits as given (summation_index the identity, points in its order):
-// points 0-3 (the first group of points the gather sums together) have exactly two terms,
-// at positions p - 1 and p, and p is moved across every position near each place where the
-// table is split between threads (K c / T), so that for one p the group's last term is the
-// first of a chunk. Every other position holds a group of its own points (positions near the
-// split) or a chain of elements far from it, so that no other group straddles the split:
-// a term the wrong chunk reads early is then gone from the chunk's ring of terms, not kept.
+// points 0-3 (the first of the groups of four points the gather sums together) have exactly
+// two terms, at positions p - 1 and p, and p is moved across every position near each place
+// where the table is split between threads (K c / T), so that for one p the group's last
+// term is the first of a chunk. Every other position holds a group of points of its own (near
+// the split) or a chain of elements (far from it), so that no other group straddles the
+// split: a term the wrong chunk reads is then overwritten in that chunk's ring of terms by the
+// time it is read, rather than kept until the pass ends.
 TEST(ForceEngine, AGroupWhoseLastTermOpensAChunkEqualsTheSerialSum) {
   // Chunks of about 10000 elements or more, several times the ring of a table like this.
   constexpr std::size_t K = 4 * 12288;
