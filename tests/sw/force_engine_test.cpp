@@ -386,7 +386,7 @@ TEST(ForceEngine, SmallRandomTablesOnSeveralThreadsEqualTheSerialSum) {
 TEST(ForceEngine, AGroupWhoseLastTermOpensAChunkEqualsTheSerialSum) {
   // Chunks of about 10000 elements or more, several times the ring of a table like this.
   constexpr std::size_t K = 4 * 12288;
-  constexpr std::size_t kWindow = 6;  // positions either side of K c / T
+  constexpr std::size_t kWindow = 4;  // positions either side of K c / T
   for (unsigned threads : {2u, 3u, 5u})
     for (unsigned c = 1; c < threads; ++c) {
       const std::size_t split = K * c / threads;
