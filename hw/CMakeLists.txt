@@ -16,7 +16,16 @@ add_library(rheosim_hw STATIC
   datapath/fixed_element_batch_ifma.cpp
   accelerator.cpp
   control/register_block.cpp
-  structural/structural_model.cpp
+  structural/accumulator_bank.cpp
+  structural/clock.cpp
+  structural/compute_engine.cpp
+  structural/crossbar.cpp
+  structural/dma_streamer.cpp
+  structural/element_memory.cpp
+  structural/element_unit.cpp
+  structural/issue_stage.cpp
+  structural/node_update_unit.cpp
+  structural/spatial_fabric.cpp
   resources/resource_model.cpp
   numerics/fixed_point.cpp
   numerics/fixed_kernels.cpp

@@ -47,6 +47,7 @@ Accelerator::Accelerator(const sc_core::sc_module_name& name, const AcceleratorC
                    ? std::make_unique<structural::ComputeEngine>("compute", config)
                    : nullptr),
       controller_("controller", [this] { control_thread(); }) {
+  if (compute_) compute_->streamer.dma.bind(dma_->port);
   SC_HAS_PROCESS(Accelerator);
   SC_METHOD(irq_method);
   sensitive << irq_event_;
@@ -184,28 +185,21 @@ void Accelerator::account_force_passes(std::uint64_t passes, bool with_node_upda
   stats_.elements_cycles += passes * timing_.elements_cycles;
   stats_.accumulate_cycles += passes * timing_.accumulate_cycles;
   if (with_node_update) stats_.node_update_cycles += passes * timing_.node_update_cycles;
-  stats_.stalls.memory_port += passes * timing_.stalls.memory_port;
-  stats_.stalls.raw_hazard += passes * timing_.stalls.raw_hazard;
-  stats_.stalls.bank_conflict += passes * timing_.stalls.bank_conflict;
-  stats_.stalls.operand_wait += passes * timing_.stalls.operand_wait;
-  stats_.stalls.backpressure += passes * timing_.stalls.backpressure;
+  StallCycles stalls = timing_.stalls;
+  stalls *= passes;
+  stats_.stalls += stalls;
 }
 
 void Accelerator::charge_streaming_run(std::size_t steps) {
   if (steps == 0) return;
   std::vector<StepTiming> timings;
   const sc_core::sc_time start = dma_->current_time();
-  if (compute_) {
-    dma_->sync();
-    timings = compute_->run_streaming(steps);
-  } else {
-    for (std::size_t j = 0; j < steps; ++j)
-      timings.push_back(streaming_.step(j));
-    std::uint64_t cycles = 0;
-    for (const StepTiming& t : timings)
-      cycles += t.step_cycles();
-    dma_->inc(static_cast<double>(cycles) * period_);
-  }
+  for (std::size_t j = 0; j < steps; ++j)
+    timings.push_back(streaming_.step(j));
+  std::uint64_t cycles = 0;
+  for (const StepTiming& t : timings)
+    cycles += t.step_cycles();
+  dma_->inc(static_cast<double>(cycles) * period_);
   for (const StepTiming& t : timings) {
     account_measured_pass(t, true);
     ++stats_.steps;
@@ -221,39 +215,42 @@ void Accelerator::account_measured_pass(const StepTiming& pass, bool with_node_u
   stats_.elements_cycles += pass.elements_cycles;
   stats_.accumulate_cycles += pass.accumulate_cycles;
   if (with_node_update) stats_.node_update_cycles += pass.node_update_cycles;
-  stats_.stalls.memory_port += pass.stalls.memory_port;
-  stats_.stalls.raw_hazard += pass.stalls.raw_hazard;
-  stats_.stalls.bank_conflict += pass.stalls.bank_conflict;
-  stats_.stalls.operand_wait += pass.stalls.operand_wait;
-  stats_.stalls.backpressure += pass.stalls.backpressure;
+  stats_.stalls += pass.stalls;
 }
 
-ComputeStatus Accelerator::structural_force_pass(bool run_step) {
-  // The numbers of the pass from the functional datapath (zero time), its time from the
-  // modules, which wait on the accelerator clock.
-  const ComputeStatus forces = run_step ? datapath_->step_force_pass() : datapath_->force_pass();
-  if (!forces.ok()) return forces;
-  const sc_core::sc_time start = sc_core::sc_time_stamp();
-  StepTiming pass = compute_->force_pass();
-  pass.node_update_cycles = compute_->node_update_unit.cycles_for(datapath_->points());
+// The analytic model's figure for what the structural model just ran: the issue-slot model's
+// compute cycles (with an unbounded FIFO: exact for the scoreboard's design where no FIFO holds
+// the units back, and for an elastic design only a prediction) and, for a table beyond local
+// memory, its transfers one after the other instead of overlapped.
+void Accelerator::account_prediction(const StepTiming& predicted, bool with_node_update,
+                                     const structural::DmaStreamer::Counters* stream) {
+  stats_.predicted_compute_cycles += predicted.force_pass_cycles();
+  if (with_node_update) stats_.predicted_compute_cycles += predicted.node_update_cycles;
+  if (stream)
+    stats_.predicted_stream_cycles +=
+        static_cast<std::uint64_t>((stream->time_in + stream->time_out) / period_ + 0.5);
+}
+
+// One structural pass's figures into the stats: its phases as the modules measured them and,
+// for a table beyond local memory, its transfers and the part of the last write-back that ran
+// past the node update.
+void Accelerator::account_structural_pass(bool with_node_update) {
+  const StepTiming& pass = compute_->pass_timing();
   timing_ = pass;
-  account_measured_pass(pass, false);
-  if (start < trace_until_) {
-    const sc_core::sc_time split = start + static_cast<double>(pass.elements_cycles) * period_;
-    phases_.push_back({start, split, PhaseSpan::elements});
-    if (pass.accumulate_cycles > 0)
-      phases_.push_back({split, sc_core::sc_time_stamp(), PhaseSpan::accumulate});
+  account_measured_pass(pass, with_node_update);
+  const std::uint64_t compute =
+      pass.force_pass_cycles() + (with_node_update ? pass.node_update_cycles : 0);
+  const structural::DmaStreamer::Counters* stream = nullptr;
+  if (compute_->streamed()) {
+    stream = &compute_->streamer.counters();
+    stats_.stream_in += stream->time_in;
+    stats_.stream_out += stream->time_out;
+    stats_.stream_bytes_in += stream->bytes_in;
+    stats_.stream_bytes_out += stream->bytes_out;
+    const std::uint64_t total = compute_->pass_cycles();
+    stats_.stream_tail_cycles += total > compute ? total - compute : 0;
   }
-  return forces;
-}
-
-std::uint64_t Accelerator::structural_node_update() {
-  const sc_core::sc_time start = sc_core::sc_time_stamp();
-  const std::uint64_t cycles = compute_->node_update();
-  timing_.node_update_cycles = cycles;
-  if (start < trace_until_)
-    phases_.push_back({start, sc_core::sc_time_stamp(), PhaseSpan::node_update});
-  return cycles;
+  account_prediction(prediction_, with_node_update, stream);
 }
 
 void Accelerator::charge(std::uint64_t cycles, PhaseSpan::Phase phase) {
@@ -317,27 +314,36 @@ void Accelerator::load() {
   datapath_->set_constants(bits_double(registers_->dt->value()),
                            bits_double(registers_->min_length->value()), direction);
   fail_unless_ok(datapath_->take_ingress_status());
-  datapath_->prepare_passes();
+  // The structural model computes through the datapath's circuits; the analytic one through
+  // its zero-time passes, built once here.
+  if (!compute_) datapath_->prepare_passes();
   issue_trace_.clear();
   step_counter_ = 0;
   loaded_ = true;
   streamed_ = streamed;
   // The tables the LOAD read are the ones streamed, whatever the registers say later.
   stream_addresses_ = {registers_->element_table->value(), registers_->damper_table->value()};
-  if (compute_) {
-    // The structural model measures each pass as it runs it.
-    compute_->load(datapath_->element_ends(), points);
-    timing_ = StepTiming{};
-    timing_.node_update_cycles = compute_->node_update_unit.cycles_for(points);
-    return;
-  }
-  if (streaming()) streaming_ = StreamingTiming(datapath_->element_ends(), points, config_);
+  // The analytic model's timing: the figures themselves, or (structural) its prediction of
+  // what the modules will measure, with an unbounded result FIFO.
+  AcceleratorConfig analytic = config_;
+  analytic.result_fifo_depth = 0;
+  if (streaming()) streaming_ = StreamingTiming(datapath_->element_ends(), points, analytic);
   timing_ = config_.fabric == Fabric::spatial
-                ? spatial_step_timing(elements, points, datapath_->max_point_degree(), config_)
-                : banked_step_timing(datapath_->element_ends(), points, config_, &issue_trace_);
+                ? spatial_step_timing(elements, points, datapath_->max_point_degree(), analytic)
+                : banked_step_timing(datapath_->element_ends(), points, analytic,
+                                     compute_ ? nullptr : &issue_trace_);
   pass_timing_ = timing_;
-  step_counter_ = 0;
-  loaded_ = true;
+  if (compute_) {
+    // The structural model measures each pass as it runs it, computing with the datapath's
+    // circuits in its memories.
+    prediction_ = timing_;
+    structural::ComputeEngine::StreamedTable table{stream_addresses_.elements,
+                                                   stream_addresses_.damper};
+    compute_->load(datapath_->circuits(), datapath_->element_ends(), points,
+                   streamed ? &table : nullptr);
+    timing_ = StepTiming{};
+    timing_.node_update_cycles = node_update_cycles(points, config_);
+  }
 }
 
 // The numbers of step j of a RUN once its force pass is done: the probe at the first step,
@@ -367,6 +373,7 @@ void Accelerator::run_steps() {
     datapath_->load_drive(staging_, steps);
     fail_unless_ok(datapath_->take_ingress_status());
   }
+  if (compute_) return structural_run(steps, driving);
   if (streaming()) {
     // Overlapped steps: the numbers of every step (the data dependences the overlap keeps
     // make them the same as one step after the other), then the RUN's time.
@@ -376,25 +383,6 @@ void Accelerator::run_steps() {
       if (observer_) observer_(step_counter_, datapath_->view());
     }
     charge_streaming_run(steps);
-    datapath_->store_probe(outgoing_);
-    dma_write(registers_->probe_table->value(), outgoing_);
-    return;
-  }
-  if (compute_) {
-    // Structural: every step runs on the modules, in simulated time, after its numbers.
-    dma_->sync();
-    for (std::size_t j = 0; j < steps; ++j) {
-      if (streamed_) {
-        stream_elements_in(true);
-        dma_->sync();
-      }
-      step_numbers(j, driving, structural_force_pass(true));
-      stats_.node_update_cycles += structural_node_update();
-      ++stats_.steps;
-      ++step_counter_;
-      if (observer_) observer_(step_counter_, datapath_->view());
-      stream_damper_out();  // after the step is counted: a failed write-back ends a done step
-    }
     datapath_->store_probe(outgoing_);
     dma_write(registers_->probe_table->value(), outgoing_);
     return;
@@ -443,6 +431,41 @@ void Accelerator::run_steps() {
   dma_write(registers_->probe_table->value(), outgoing_);
 }
 
+// A RUN on the structural model: every step's numbers and time come from the modules as they
+// run on the accelerator clock.
+void Accelerator::structural_run(std::size_t steps, bool driving) {
+  dma_->sync();  // the modules run in the kernel's time
+  if (streaming()) {
+    const structural::ComputeEngine::Outcome outcome = compute_->run_streaming(
+        steps, driving, true, [this](std::size_t, const DatapathView& state) {
+          ++step_counter_;
+          if (observer_) observer_(step_counter_, state);
+        });
+    for (std::size_t j = 0; j < outcome.steps_done; ++j) {
+      account_measured_pass(compute_->run_timings()[j], true);
+      account_prediction(streaming_.step(j), true, nullptr);
+      ++stats_.steps;
+    }
+    if (outcome.steps_done > 0) timing_ = compute_->pass_timing();
+    fail_unless_ok(outcome.status);
+  } else {
+    for (std::size_t j = 0; j < steps; ++j) {
+      const structural::ComputeEngine::Outcome outcome = compute_->run_step(j, driving, j == 0);
+      account_structural_pass(true);
+      if (outcome.steps_done == 1) {
+        ++stats_.steps;
+        ++step_counter_;
+        if (observer_) observer_(step_counter_, datapath_->view());
+      }
+      // A write-back that failed after a done step ends the RUN once the step is counted.
+      if (!outcome.bus.ok()) throw CommandFailure{ErrorCode::bus_error, 0, outcome.bus.address};
+      fail_unless_ok(outcome.status);
+    }
+  }
+  datapath_->store_probe(outgoing_);
+  dma_write(registers_->probe_table->value(), outgoing_);
+}
+
 void Accelerator::evaluate() {
   if (!loaded_) throw CommandFailure{ErrorCode::bad_command};
   const unsigned rb = real_bytes(config_.number_format);
@@ -453,13 +476,17 @@ void Accelerator::evaluate() {
   datapath_->load_state(state_bytes);
   datapath_->load_damper(staging_);
   fail_unless_ok(datapath_->take_ingress_status());
-  stream_elements_in(false);  // D came with the state
   if (compute_) {
     dma_->sync();
-    fail_unless_ok(structural_force_pass(false));
+    const structural::ComputeEngine::Outcome outcome = compute_->evaluate();
+    account_structural_pass(false);
+    if (!outcome.bus.ok()) throw CommandFailure{ErrorCode::bus_error, 0, outcome.bus.address};
+    fail_unless_ok(outcome.status);
   } else {
+    stream_elements_in(false);  // D came with the state
     fail_unless_ok(datapath_->force_pass());
     timing_ = pass_timing_;  // a RUN with overlap leaves its own step's timing
+    timing_.node_update_cycles = 0;  // EVALUATE integrates nothing
     charge(timing_.elements_cycles, PhaseSpan::elements);
     charge(timing_.accumulate_cycles, PhaseSpan::accumulate);
     account_force_passes(1, false);

@@ -13,7 +13,7 @@
 #include "hw/control/dma_engine.hpp"
 #include "hw/control/register_block.hpp"
 #include "hw/datapath/datapath.hpp"
-#include "hw/structural/structural_model.hpp"
+#include "hw/structural/compute_engine.hpp"
 #include "hw/timing/step_timing.hpp"
 #include "hw/timing/streaming_timing.hpp"
 
@@ -39,6 +39,14 @@ struct AcceleratorStats {
   std::uint64_t accumulate_cycles = 0;
   std::uint64_t node_update_cycles = 0;
   StallCycles stalls;  // summed likewise
+  // Structural model, a streamed table: the stream overlaps the compute, so its transfers are
+  // part of the phases above (waits for a chunk are the issue stage's operand_wait) but for the
+  // write-back that runs on after the node update.
+  std::uint64_t stream_tail_cycles = 0;
+  // Structural model: the analytic model's prediction of the same passes, the compute cycles
+  // and (a streamed table) the transfers one after the other.
+  std::uint64_t predicted_compute_cycles = 0;
+  std::uint64_t predicted_stream_cycles = 0;
 };
 
 // A span of modelled time the accelerator spent in one phase, for traces.
@@ -116,10 +124,11 @@ class Accelerator : public sc_core::sc_module {
   void charge(std::uint64_t cycles, PhaseSpan::Phase phase);
   void account_force_passes(std::uint64_t passes, bool with_node_update);
   void account_measured_pass(const StepTiming& pass, bool with_node_update);
-  // run_step: a RUN's step (Datapath::step_force_pass), else EVALUATE's pass.
-  ComputeStatus structural_force_pass(bool run_step);
   void step_numbers(std::size_t j, bool driving, const ComputeStatus& forces);
-  std::uint64_t structural_node_update();
+  void structural_run(std::size_t steps, bool driving);
+  void account_structural_pass(bool with_node_update);
+  void account_prediction(const StepTiming& predicted, bool with_node_update,
+                          const structural::DmaStreamer::Counters* stream);
   void note_phase(sc_core::sc_time start, PhaseSpan::Phase phase);
 
   sc_core::sc_time period_;
@@ -131,6 +140,7 @@ class Accelerator : public sc_core::sc_module {
   void charge_streaming_run(std::size_t steps);
   StepTiming timing_;
   StepTiming pass_timing_;  // analytic: one force pass without overlap, for EVALUATE
+  StepTiming prediction_;   // structural: the analytic model's timing of a step, unbounded FIFO
   std::vector<IssueTraceEvent> issue_trace_;
   AcceleratorStats stats_;
   StepObserver observer_;

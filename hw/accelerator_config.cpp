@@ -36,6 +36,9 @@ const char* to_string(TimingModel model) {
 const char* to_string(Overlap overlap) {
   return overlap == Overlap::streaming ? "streaming" : "none";
 }
+const char* to_string(HazardControl control) {
+  return control == HazardControl::elastic ? "elastic" : "scoreboard";
+}
 // A fixed-point device takes and gives float64 words on the bus: its DMA ingress rounds each
 // into the signal's format and its egress converts back (docs/numerics.md).
 unsigned real_bytes(NumberFormat format) {
@@ -80,10 +83,15 @@ void AcceleratorConfig::validate() const {
   range("dma_burst_bytes", dma_burst_bytes, 8, 1u << 20);
   if (dma_burst_bytes % 8 != 0) bad("dma_burst_bytes", "must be a multiple of 8, at least 8");
   range("result_fifo_depth", result_fifo_depth, 0, kMaxResultFifoDepth);
-  if (result_fifo_depth > 0 && model != TimingModel::structural)
+  if (result_fifo_depth > 0 && model != TimingModel::structural &&
+      hazard_control == HazardControl::scoreboard)
     bad("result_fifo_depth",
         "a finite result FIFO (and its backpressure) is modelled by accelerator.model = "
         "structural only; use it, or result_fifo_depth = 0 (unbounded)");
+  if (hazard_control == HazardControl::elastic && fabric == Fabric::spatial)
+    bad("hazard_control",
+        "elastic control applies to the banked fabric (the spatial fabric has no banks to "
+        "refuse an update); use hazard_control = scoreboard with fabric = spatial");
   if (result_fifo_depth > 0 && fabric == Fabric::spatial)
     bad("result_fifo_depth",
         "the result FIFO feeds the banked fabric (the spatial fabric has an adder network per "

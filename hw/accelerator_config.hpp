@@ -52,6 +52,14 @@ enum class TimingModel {
   structural,  // SystemC modules (hw/structural) that block each other cycle by cycle
 };
 
+// How the banked fabric keeps hazards out (docs/microarchitecture.md).
+enum class HazardControl {
+  scoreboard,  // the issue stage reserves every update's bank cycles and FIFO entry when it
+               // issues: nothing downstream refuses; the analytic model times it exactly
+  elastic,     // nothing is reserved: banks refuse, FIFOs fill, units freeze, the freeze
+               // travels back; only the structural model times it
+};
+
 // Whether a RUN's steps overlap (banked fabric).
 enum class Overlap {
   none,       // a step is elements, then accumulation, then node update
@@ -64,6 +72,7 @@ const char* to_string(AdderTree tree);
 const char* to_string(NumberFormat format);
 const char* to_string(TimingModel model);
 const char* to_string(Overlap overlap);
+const char* to_string(HazardControl control);
 unsigned real_bytes(NumberFormat format);
 
 // Upper ends of the plausible ranges that validate() enforces.
@@ -74,6 +83,7 @@ inline constexpr double kMinClockHz = 1e6, kMaxClockHz = 2e9;
 // The micro-architecture. Every latency is in accelerator clock cycles.
 struct AcceleratorConfig {
   TimingModel model = TimingModel::analytic;
+  HazardControl hazard_control = HazardControl::scoreboard;
   Overlap overlap = Overlap::none;
   std::uint32_t element_units = 16;          // P (banked; spatial has one circuit per element)
   std::uint32_t pipeline_depth_cycles = 64;  // D: element circuit latency
@@ -83,8 +93,8 @@ struct AcceleratorConfig {
   std::uint32_t adder_latency_cycles = 14;  // A: accumulator adder latency
   std::uint32_t banks = 64;                 // accumulator banks, point i in bank i mod banks
   std::uint32_t node_read_ports = 0;        // point-memory reads per cycle; 0: 2 per unit
-  // Entries of the FIFO between the element units and the banked fabric (structural model);
-  // 0: unbounded, the units never wait for it.
+  // Entries of each element unit's result FIFO (structural model); 0: unbounded, the units
+  // never wait for it.
   std::uint32_t result_fifo_depth = 0;
   static constexpr std::uint32_t kMaxResultFifoDepth = 1u << 16;
   std::uint32_t node_update_lanes = 4;  // Q: points integrated per cycle

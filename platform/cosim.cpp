@@ -109,11 +109,10 @@ hw::AcceleratorStats since(const hw::AcceleratorStats& now, const hw::Accelerato
   d.elements_cycles -= then.elements_cycles;
   d.accumulate_cycles -= then.accumulate_cycles;
   d.node_update_cycles -= then.node_update_cycles;
-  d.stalls.memory_port -= then.stalls.memory_port;
-  d.stalls.raw_hazard -= then.stalls.raw_hazard;
-  d.stalls.bank_conflict -= then.stalls.bank_conflict;
-  d.stalls.operand_wait -= then.stalls.operand_wait;
-  d.stalls.backpressure -= then.stalls.backpressure;
+  d.stalls -= then.stalls;
+  d.stream_tail_cycles -= then.stream_tail_cycles;
+  d.predicted_compute_cycles -= then.predicted_compute_cycles;
+  d.predicted_stream_cycles -= then.predicted_stream_cycles;
   return d;
 }
 
@@ -131,6 +130,7 @@ struct Snapshot {
 nlohmann::json accelerator_settings(const PlatformConfig& c) {
   const hw::AcceleratorConfig& a = c.accelerator;
   return {{"model", hw::to_string(a.model)},
+          {"hazard_control", hw::to_string(a.hazard_control)},
           {"overlap", hw::to_string(a.overlap)},
           {"fabric", hw::to_string(a.fabric)},
           {"order", c.order == ElementOrder::colored ? "colored" : "input"},
@@ -331,18 +331,30 @@ HardwareFigures CosimHarness::hardware_figures(const hw::AcceleratorStats& st, d
   const double clock = config_.accelerator.clock_hz;
   auto per_step_cycles = [&](double s) { return s * clock / done_steps; };
   HardwareFigures f;
-  f.cycles = {per_step_cycles(seconds(st.dma_in)),
+  // The structural model streams a table beyond local memory during the pass: its transfers
+  // overlap the element phase (the waits for a chunk are the issue stage's operand_wait), and
+  // only the write-back after the node update is a phase of its own.
+  const bool overlapped_stream = config_.accelerator.model == hw::TimingModel::structural;
+  const double stream_in_s = overlapped_stream ? seconds(st.stream_in) : 0.0;
+  const double stream_out_s = overlapped_stream ? seconds(st.stream_out) : 0.0;
+  f.cycles = {per_step_cycles(seconds(st.dma_in) - stream_in_s),
               static_cast<double>(st.elements_cycles) / done_steps,
               static_cast<double>(st.accumulate_cycles) / done_steps,
               static_cast<double>(st.node_update_cycles) / done_steps,
-              per_step_cycles(seconds(st.dma_out)),
+              per_step_cycles(seconds(st.dma_out) - stream_out_s) +
+                  static_cast<double>(st.stream_tail_cycles) / done_steps,
               per_step_cycles(host_s)};
-  f.stalls = {static_cast<double>(st.stalls.raw_hazard) / done_steps,
-              static_cast<double>(st.stalls.bank_conflict) / done_steps,
-              static_cast<double>(st.stalls.memory_port) / done_steps,
-              static_cast<double>(st.stalls.operand_wait) / done_steps,
-              static_cast<double>(st.stalls.backpressure) / done_steps,
-              per_step_cycles(bus_wait_s)};
+  auto per_step = [&](std::uint64_t n) { return static_cast<double>(n) / done_steps; };
+  f.stalls.raw_hazard = per_step(st.stalls.raw_hazard);
+  f.stalls.bank_conflict = per_step(st.stalls.bank_conflict);
+  f.stalls.memory_port = per_step(st.stalls.memory_port);
+  f.stalls.operand_wait = per_step(st.stalls.operand_wait);
+  f.stalls.backpressure = per_step(st.stalls.backpressure);
+  f.stalls.unit_stalled = per_step(st.stalls.unit_stalled);
+  f.stalls.fifo_full = per_step(st.stalls.fifo_full);
+  f.stalls.bank_raw = per_step(st.stalls.bank_raw);
+  f.stalls.bank_port = per_step(st.stalls.bank_port);
+  f.stalls.bus = per_step_cycles(bus_wait_s);
   f.element_stream.streamed = soc_.accelerator.element_table_streamed();
   f.element_stream.local_capacity_elements = config_.accelerator.element_capacity;
   f.element_stream.bytes_in_per_step = static_cast<double>(st.stream_bytes_in) / done_steps;
@@ -395,6 +407,10 @@ nlohmann::json to_json(const HardwareFigures& f) {
             {"memory_port", s.memory_port},
             {"operand_wait", s.operand_wait},
             {"backpressure", s.backpressure},
+            {"unit_stalled", s.unit_stalled},
+            {"fifo_full", s.fifo_full},
+            {"bank_raw", s.bank_raw},
+            {"bank_port", s.bank_port},
             {"bus", s.bus}}},
           {"force_pass_timing",
            {{"elements_cycles", f.force_pass.elements_cycles},
@@ -416,7 +432,15 @@ nlohmann::json to_json(const BusFigures& b, const PlatformConfig& config) {
 }
 
 nlohmann::json to_json(const TimingFigures& t, double dt, double haptic_rate_hz) {
-  return {{"step_latency_s", t.step_latency_s},
+  nlohmann::json prediction = nullptr;
+  if (t.model == "structural")
+    prediction = {{"model", "analytic"},
+                  {"cycles_per_step", t.predicted_cycles_per_step},
+                  {"error", t.prediction_error}};
+  return {{"model", t.model},
+          {"exact", t.exact},
+          {"analytic_prediction", prediction},
+          {"step_latency_s", t.step_latency_s},
           {"steps_per_s", t.steps_per_s()},
           {"realtime_factor", t.realtime_factor(dt)},
           {"accelerator_seconds_per_step", t.accelerator_seconds_per_step},
@@ -488,6 +512,22 @@ CosimResult CosimHarness::report(const std::string& failure,
 
   // The host's per-period exchange only exists when the accelerator integrates.
   TimingFigures& t = out.timing;
+  t.model = hw::to_string(config.accelerator.model);
+  t.exact = config.accelerator.model == hw::TimingModel::structural ||
+            (config.accelerator.hazard_control == hw::HazardControl::scoreboard &&
+             !soc_.accelerator.element_table_streamed());
+  if (config.accelerator.model == hw::TimingModel::structural) {
+    // The analytic model's figure for the same run: its compute cycles in place of the
+    // modules', and a streamed table's transfers one after the other.
+    const double measured_compute =
+        out.hw.cycles.elements + out.hw.cycles.accumulate + out.hw.cycles.node_update;
+    const double tail = static_cast<double>(st.stream_tail_cycles) / done_steps;
+    t.predicted_cycles_per_step =
+        out.hw.cycles.total() - measured_compute - tail +
+        static_cast<double>(st.predicted_compute_cycles + st.predicted_stream_cycles) / done_steps;
+    const double measured = out.hw.cycles.total();
+    t.prediction_error = measured > 0 ? (t.predicted_cycles_per_step - measured) / measured : 0.0;
+  }
   t.step_latency_s = out.hw.cycles.total() / clock;
   const double exchanges = static_cast<double>(std::max<std::int64_t>(1, result_.haptic_periods));
   const bool hw_integrate = config.partition == Partition::hw_integrate;
@@ -588,6 +628,7 @@ CosimResult CosimHarness::report(const std::string& failure,
   // Bit-exactness is expected exactly when the accelerator sums in the golden model's order
   // in double precision; anything else then is a regression.
   numerics["golden_order"] = golden_summation_order(config);
+  numerics["summation_order"] = summation_order(config);
   numerics["expect_bit_exact"] = out.expect_bit_exact;
   if (!failure.empty()) {
     report["error"] = failure;

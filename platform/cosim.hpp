@@ -33,9 +33,13 @@ struct PhaseCycles {
   double movement() const { return dma_in + dma_out + host; }
 };
 
-// Stall cycles per step by cause, where they happen.
+// Stalls per step by cause, where they happen (docs/microarchitecture.md, "What is counted
+// where"): the issue stage's in cycles; an elastic design's units' in unit-cycles, its banks'
+// in refused updates.
 struct StallCycles {
   double raw_hazard = 0, bank_conflict = 0, memory_port = 0, operand_wait = 0, backpressure = 0;
+  double unit_stalled = 0;
+  double fifo_full = 0, bank_raw = 0, bank_port = 0;
   double bus = 0;  // the DMA waiting for the bus
 };
 
@@ -64,6 +68,13 @@ struct BusFigures {
 };
 
 struct TimingFigures {
+  // Which model the figures are from, and whether they are exact for the configured design:
+  // the analytic model's are a prediction for an elastic design or a table streamed in chunks.
+  std::string model;
+  bool exact = true;
+  // A structural run: the analytic model's prediction of its cycles per step, and its error
+  // (prediction - structural) / structural.
+  double predicted_cycles_per_step = 0, prediction_error = 0;
   double step_latency_s = 0;
   double accelerator_seconds_per_step = 0, host_seconds_per_exchange = 0;
   double max_haptic_rate_hz = 0;

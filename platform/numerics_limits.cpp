@@ -19,8 +19,24 @@ std::string brief(double v) {
 
 bool golden_summation_order(const PlatformConfig& config) {
   const hw::AcceleratorConfig& a = config.accelerator;
-  return config.order == ElementOrder::input &&
-         (a.fabric == hw::Fabric::banked || a.adder_tree == hw::AdderTree::chain);
+  if (a.fabric == hw::Fabric::spatial) return config.order == ElementOrder::input && a.adder_tree == hw::AdderTree::chain;
+  return config.order == ElementOrder::input && !banks_sum_in_arrival_order(config);
+}
+
+bool banks_sum_in_arrival_order(const PlatformConfig& config) {
+  const hw::AcceleratorConfig& a = config.accelerator;
+  return a.fabric == hw::Fabric::banked && a.model == hw::TimingModel::structural &&
+         a.hazard_control == hw::HazardControl::elastic;
+}
+
+std::string summation_order(const PlatformConfig& config) {
+  const hw::AcceleratorConfig& a = config.accelerator;
+  if (a.fabric == hw::Fabric::spatial)
+    return a.adder_tree == hw::AdderTree::chain ? "table order (a chain of adders from +0)"
+                                                : "balanced pairwise trees over the table order";
+  if (banks_sum_in_arrival_order(config))
+    return "the order the banks accepted the updates (elastic control), not the table order";
+  return "table order, from +0";
 }
 
 bool expects_bit_exact(const PlatformConfig& config) {

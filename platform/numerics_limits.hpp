@@ -20,6 +20,11 @@ struct NumericsLimits {
 // True when the accelerator sums every point's forces in the golden model's order: the input
 // element order on the banked fabric, or the spatial fabric's chain of adders.
 bool golden_summation_order(const PlatformConfig& config);
+// The structural model's banks under elastic control: a point's terms are summed in the order
+// its bank accepted them, which the run decides.
+bool banks_sum_in_arrival_order(const PlatformConfig& config);
+// How each point's sum is formed, for the report.
+std::string summation_order(const PlatformConfig& config);
 
 // The golden order in double precision: then any difference is a regression, not rounding.
 bool expects_bit_exact(const PlatformConfig& config);

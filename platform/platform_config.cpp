@@ -74,6 +74,10 @@ PlatformConfig read_platform_config(const ConfigObject& root) {
     a.model = c.choice("model", {"analytic", "structural"}, "analytic") == "structural"
                   ? hw::TimingModel::structural
                   : hw::TimingModel::analytic;
+    a.hazard_control =
+        c.choice("hazard_control", {"scoreboard", "elastic"}, "scoreboard") == "elastic"
+            ? hw::HazardControl::elastic
+            : hw::HazardControl::scoreboard;
     a.overlap = c.choice("overlap", {"none", "streaming"}, "none") == "streaming"
                     ? hw::Overlap::streaming
                     : hw::Overlap::none;

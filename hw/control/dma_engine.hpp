@@ -10,14 +10,31 @@
 
 namespace rheosim::hw {
 
+// The DMA engine as another block sees it (the structural model's element streamer): moves
+// bytes between DRAM and a buffer, from the caller's thread, in the bus's time.
+class DmaIf : public virtual sc_core::sc_interface {
+ public:
+  virtual tlmlib::BusResult fetch(std::uint64_t address, std::size_t bytes,
+                                  std::vector<std::uint8_t>& into) = 0;
+  virtual tlmlib::BusResult send(std::uint64_t address,
+                                 const std::vector<std::uint8_t>& bytes) = 0;
+  // Waits until simulated time has caught up with the transfers (temporal decoupling).
+  virtual void sync() = 0;
+};
+
 // The accelerator's DMA engine: the bus master that moves tables between DRAM and the local
 // memories in bursts of at most accelerator.dma_burst_bytes, on the accelerator's side of the
 // temporal decoupling, counting the time and the bytes of each direction.
-class DmaEngine : public tlmlib::Initiator {
+class DmaEngine : public tlmlib::Initiator, public DmaIf {
  public:
+  sc_core::sc_export<DmaIf> port;
+
   DmaEngine(const sc_core::sc_module_name& name, const tlmlib::InitiatorConfig& config)
-      : Initiator(name, config) {}
+      : Initiator(name, config), port("port") {
+    port.bind(*this);
+  }
   const char* kind() const override { return "DmaEngine"; }
+  void sync() override { Initiator::sync(); }
 
   struct Counters {
     sc_core::sc_time time_in, time_out;  // bus and DRAM time, waits for the bus included
@@ -27,7 +44,7 @@ class DmaEngine : public tlmlib::Initiator {
   // Reads `bytes` at `address` into `into` (resized). A failed transfer names its chunk, and
   // what `into` holds then must not be used; its bytes are not counted.
   tlmlib::BusResult fetch(std::uint64_t address, std::size_t bytes,
-                          std::vector<std::uint8_t>& into) {
+                          std::vector<std::uint8_t>& into) override {
     into.resize(bytes);
     if (bytes == 0) return {};
     const sc_core::sc_time start = current_time();
@@ -36,7 +53,7 @@ class DmaEngine : public tlmlib::Initiator {
     if (result.ok()) counters_.bytes_in += bytes;
     return result;
   }
-  tlmlib::BusResult send(std::uint64_t address, const std::vector<std::uint8_t>& bytes) {
+  tlmlib::BusResult send(std::uint64_t address, const std::vector<std::uint8_t>& bytes) override {
     if (bytes.empty()) return {};
     const sc_core::sc_time start = current_time();
     const tlmlib::BusResult result = try_burst_write(address, bytes.data(), bytes.size());

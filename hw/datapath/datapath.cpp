@@ -2,8 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <stdexcept>
+
+#include "hw/datapath/circuits.hpp"
 
 #include "hw/datapath/point_incidence.hpp"
 #include "sw/model/element_kernel.hpp"
@@ -25,8 +28,43 @@ struct ElementEntry {
   Real natural_length;
 };
 
+// A Real's bits as a datapath word and back (float32 in the low 32 bits).
 template <class Real>
-class LocalDatapath final : public Datapath {
+Word to_word(Real value) {
+  if constexpr (sizeof(Real) == 8) {
+    Word w;
+    std::memcpy(&w, &value, 8);
+    return w;
+  } else {
+    std::uint32_t bits;
+    std::memcpy(&bits, &value, 4);
+    return bits;
+  }
+}
+template <class Real>
+Real from_word(Word w) {
+  Real value;
+  if constexpr (sizeof(Real) == 8) {
+    std::memcpy(&value, &w, 8);
+  } else {
+    const auto bits = static_cast<std::uint32_t>(w);
+    std::memcpy(&value, &bits, 4);
+  }
+  return value;
+}
+template <class Real>
+void from_words(const Word* w, Real* out) {
+  for (int c = 0; c < 3; ++c)
+    out[c] = from_word<Real>(w[c]);
+}
+template <class Real>
+void to_words(const Real* values, Word* out) {
+  for (int c = 0; c < 3; ++c)
+    out[c] = to_word(values[c]);
+}
+
+template <class Real>
+class LocalDatapath final : public Datapath, public DatapathCircuits {
  public:
   explicit LocalDatapath(const AcceleratorConfig& config)
       : fabric_(config.fabric), tree_(config.adder_tree), threads_(config.simulation_threads) {}
@@ -40,6 +78,7 @@ class LocalDatapath final : public Datapath {
       elements_[k] = {r.start, r.end, r.material, static_cast<Real>(r.natural_length_m)};
     }
     damper_.assign(count, Real(0));
+    damper_next_.assign(count, Real(0));
     damper_rate_.assign(count, Real(0));
     build_incidence();
   }
@@ -124,7 +163,7 @@ class LocalDatapath final : public Datapath {
 
   void prepare_passes() override {
     if constexpr (std::is_same_v<Real, double>) {
-      if (!engine_) make_engine();
+      if (!engine_ && !structural_) make_engine();
     }
   }
 
@@ -258,6 +297,151 @@ class LocalDatapath final : public Datapath {
       return {&view_x_, &view_v_, &view_damper_, &view_force_, &view_damper_rate_};
     }
   }
+
+  // --- DatapathCircuits (the structural model)
+
+  DatapathCircuits& circuits() override {
+    // The structural model reads and writes D in table order, and sums in its banks' order:
+    // the zero-time engine and its visit order go.
+    if (!structural_) {
+      drop_engine();
+      structural_ = true;
+    }
+    damper_next_.resize(damper_.size());
+    return *this;
+  }
+
+  void read_element(std::uint32_t k, ElementOperands& into) const override {
+    const ElementEntry<Real>& e = elements_[k];
+    into.element = k;
+    into.start = e.start;
+    into.end = e.end;
+    into.material = e.material;
+    into.natural_length = to_word(e.natural_length);
+  }
+  Word damper(std::uint32_t k, std::size_t step) const override {
+    return to_word(step % 2 == 0 ? damper_[k] : damper_next_[k]);
+  }
+  void write_damper(std::uint32_t k, std::size_t step, Word value) override {
+    (step % 2 == 0 ? damper_next_[k] : damper_[k]) = from_word<Real>(value);
+  }
+  void write_damper_rate(std::uint32_t k, Word value) override {
+    damper_rate_[k] = from_word<Real>(value);
+    rates_stored_ = true;
+  }
+  void commit_damper(std::size_t steps) override {
+    if (steps % 2 == 1) damper_.swap(damper_next_);
+    advanced_ = false;
+  }
+
+  void read_point(std::uint32_t p, Word x[3], Word v[3]) const override {
+    to_words(&x_[3 * p], x);
+    to_words(&v_[3 * p], v);
+  }
+  void write_point(std::uint32_t p, const Word x[3], const Word v[3]) override {
+    from_words(x, &x_[3 * p]);
+    from_words(v, &v_[3 * p]);
+  }
+
+  void evaluate(const ElementOperands& in, bool advance, ElementResult& out) override {
+    Real xi[3], vi[3], xj[3], vj[3];
+    from_words(in.x_start, xi), from_words(in.v_start, vi);
+    from_words(in.x_end, xj), from_words(in.v_end, vj);
+    const Real damper = from_word<Real>(in.damper_length);
+    const ElementOutputT<Real> e = evaluate_element(
+        xi, vi, xj, vj, damper, from_word<Real>(in.natural_length), materials_[in.material]);
+    const Real fe[3] = {e.fe_x, e.fe_y, e.fe_z};
+    to_words(fe, out.force);
+    out.damper_rate = to_word(e.damper_rate);
+    out.status = {};
+    out.damper_status = {};
+    // The force pass's checks, as pass() makes them: collapse first, then D in (0, l).
+    if (!(e.length >= min_length_))
+      out.status = {ErrorCode::element_collapsed, in.element};
+    else if (!(damper > Real(0) && e.voigt_length > Real(0)))
+      out.status = {ErrorCode::damper_out_of_range, in.element};
+    if (advance) {
+      const Real next = advance_damper_length(damper, e.damper_rate, dt_);
+      out.damper_next = to_word(next);
+      if (!std::isfinite(next)) out.damper_status = {ErrorCode::damper_out_of_range, in.element};
+    }
+  }
+
+  void accumulate(Word sum[3], const Word term[3], bool subtract, bool first,
+                  bool&) const override {
+    for (int c = 0; c < 3; ++c) {
+      const Real s = first ? Real(0) : from_word<Real>(sum[c]);
+      const Real t = from_word<Real>(term[c]);
+      sum[c] = to_word(subtract ? s - t : s + t);
+    }
+  }
+  void term_to_sum(const Word term[3], bool negate, Word out[3], bool&) const override {
+    for (int c = 0; c < 3; ++c) {
+      const Real t = from_word<Real>(term[c]);
+      out[c] = to_word(negate ? -t : t);
+    }
+  }
+  void add_sums(const Word a[3], const Word b[3], Word out[3], bool&) const override {
+    for (int c = 0; c < 3; ++c)
+      out[c] = to_word(from_word<Real>(a[c]) + from_word<Real>(b[c]));
+  }
+  void read_sum(std::uint32_t p, Word sum[3]) const override { to_words(&force_[3 * p], sum); }
+  void write_sum(std::uint32_t p, const Word sum[3]) override { from_words(sum, &force_[3 * p]); }
+  ComputeStatus note_sum_saturation(std::uint32_t) override { return {}; }
+
+  void update_point(std::uint32_t p, std::size_t drive_step, bool driving, const Word xw[3],
+                    const Word vw[3], const Word sum[3], PointUpdate& out) override {
+    Real x[3], v[3], internal[3];
+    from_words(xw, x);
+    from_words(vw, v);
+    from_words(sum, internal);
+    const PointMode mode = mode_[p];
+    if (integrated_[driving][p] == 0) {
+      semi_implicit_euler_point(x, v, internal, &ext_[3 * p], mass_[p], dt_);
+    } else if (mode == PointMode::driven) {
+      const Real d = drive_[2 * drive_step], speed = drive_[2 * drive_step + 1];
+      for (int c = 0; c < 3; ++c) {
+        x[c] = x0_[3 * p + c] + d * direction_[c];
+        v[c] = speed * direction_[c];
+      }
+    }
+    to_words(x, out.x);
+    to_words(v, out.v);
+    out.status = {};
+    for (int c = 0; c < 3; ++c)
+      if (!std::isfinite(x[c]) || !std::isfinite(v[c])) out.status = {ErrorCode::non_finite, p};
+  }
+
+  void decode_element(const std::vector<std::uint8_t>& records, std::uint32_t first,
+                      std::uint32_t k, ElementOperands& into) const override {
+    const auto r = decode<ElementTableRecord>(records.data(), k - first, kReal);
+    into.element = k;
+    into.start = r.start;
+    into.end = r.end;
+    into.material = r.material;
+    into.natural_length = to_word(static_cast<Real>(r.natural_length_m));
+  }
+  Word decode_damper(const std::vector<std::uint8_t>& damper, std::uint32_t first,
+                     std::uint32_t k) const override {
+    return to_word(real(damper.data() + (k - first) * kReal));
+  }
+  void encode_damper(Word value, std::vector<std::uint8_t>& bytes) const override {
+    put_real(bytes, from_word<Real>(value), kReal);
+  }
+
+  void capture_probes() override { capture_probe(); }
+  void capture_probe_point(std::uint32_t p, const Word x[3], const Word sum[3]) override {
+    for (std::size_t j = 0; j < probe_points_.size(); ++j) {
+      if (probe_points_[j] != p) continue;
+      from_words(x, &probe_x_[3 * j]);
+      from_words(sum, &probe_f_[3 * j]);
+    }
+  }
+  double position_value(Word w) const override { return from_word<Real>(w); }
+  double velocity_value(Word w) const override { return from_word<Real>(w); }
+  double damper_value(Word w) const override { return from_word<Real>(w); }
+  double sum_value(Word w) const override { return from_word<Real>(w); }
+  double rate_value(Word w) const override { return from_word<Real>(w); }
 
  private:
   // store_rates false: Ddot is left as it was (only D + dt Ddot is formed, in double precision).
@@ -428,6 +612,7 @@ class LocalDatapath final : public Datapath {
   Real dt_ = 0, min_length_ = 0, direction_[3] = {0, 0, 0};
   PointIncidence incidence_;
   std::unique_ptr<ForceEngine> engine_;  // double precision; built by LOAD or the first pass
+  bool structural_ = false;              // circuits() was called: no engine, table order
   std::vector<std::uint32_t> visit_, rank_;
   std::uint64_t layout_ = 0;  // DatapathView::layout
   // D + dt Ddot from the last force pass, while nothing since has changed D or dt.

@@ -10,6 +10,8 @@
 
 namespace rheosim::hw {
 
+class DatapathCircuits;
+
 // The outcome of a compute phase: ok, or the error the status registers will show.
 struct ComputeStatus {
   device::ErrorCode code = device::ErrorCode::none;
@@ -102,6 +104,11 @@ class Datapath {
   virtual ComputeStatus take_ingress_status() { return {}; }
   // Saturations so far, by signal class, ingress included.
   virtual FixedOverflowCounts overflows() const { return {}; }
+
+  // The memories and circuits one operation at a time, for the structural model
+  // (hw/datapath/circuits.hpp). From the first call on, the datapath keeps every table in
+  // table order and its zero-time passes are not used.
+  virtual DatapathCircuits& circuits() = 0;
 };
 
 std::unique_ptr<Datapath> make_datapath(const AcceleratorConfig& config);

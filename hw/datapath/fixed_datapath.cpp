@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "hw/datapath/circuits.hpp"
 #include "hw/datapath/datapath.hpp"
 #include "hw/datapath/fixed_element_batch.hpp"
 #include "hw/datapath/point_incidence.hpp"
@@ -98,7 +99,7 @@ constexpr SignalMask bit(FixedSignal s) {
   return 1u << static_cast<unsigned>(s);
 }
 
-class FixedDatapath final : public Datapath {
+class FixedDatapath final : public Datapath, public DatapathCircuits {
  public:
   explicit FixedDatapath(const AcceleratorConfig& config)
       : fabric_(config.fabric), tree_(config.adder_tree), fixed_(config.fixed_point) {
@@ -171,6 +172,7 @@ class FixedDatapath final : public Datapath {
     }
     element_materials_stale_ = true;
     damper_.assign(count, 0);
+    damper_next_.assign(count, 0);
     damper_rate_.assign(count, 0);
     terms_.assign(3 * count, 0);
     incidence_ = build_point_incidence(element_ends(), points_);
@@ -340,7 +342,7 @@ class FixedDatapath final : public Datapath {
     // D += dt Ddot, the element circuit's state update.
     auto element = [&](std::size_t k, ChunkResult& chunk) {
       bool of = false;
-      damper_[k] = damper_sum_.add(damper_[k], damper_increment_(damper_rate_[k], dt_, of), of);
+      damper_[k] = advance_damper(damper_[k], damper_rate_[k], of);
       return of ? note(bit(FixedSignal::damper_length), ErrorSubject::element, k, chunk.overflows)
                 : ComputeStatus{};
     };
@@ -414,7 +416,167 @@ class FixedDatapath final : public Datapath {
   }
   FixedOverflowCounts overflows() const override { return overflows_; }
 
+  // --- DatapathCircuits (the structural model)
+
+  DatapathCircuits& circuits() override {
+    damper_next_.resize(damper_.size());
+    return *this;
+  }
+
+  void read_element(std::uint32_t k, ElementOperands& into) const override {
+    const FixedElement& e = elements_[k];
+    into.element = k;
+    into.start = e.start;
+    into.end = e.end;
+    into.material = e.material;
+    into.natural_length = word(e.natural_length);
+  }
+  Word damper(std::uint32_t k, std::size_t step) const override {
+    return word(step % 2 == 0 ? damper_[k] : damper_next_[k]);
+  }
+  void write_damper(std::uint32_t k, std::size_t step, Word value) override {
+    (step % 2 == 0 ? damper_next_[k] : damper_[k]) = raw(value);
+  }
+  void write_damper_rate(std::uint32_t k, Word value) override { damper_rate_[k] = raw(value); }
+  void commit_damper(std::size_t steps) override {
+    if (steps % 2 == 1) damper_.swap(damper_next_);
+  }
+
+  void read_point(std::uint32_t p, Word x[3], Word v[3]) const override {
+    for (int c = 0; c < 3; ++c) {
+      x[c] = word(x_[3 * p + c]);
+      v[c] = word(v_[3 * p + c]);
+    }
+  }
+  void write_point(std::uint32_t p, const Word x[3], const Word v[3]) override {
+    for (int c = 0; c < 3; ++c) {
+      x_[3 * p + c] = raw(x[c]);
+      v_[3 * p + c] = raw(v[c]);
+    }
+  }
+
+  void evaluate(const ElementOperands& in, bool advance, ElementResult& out) override {
+    Raw xi[3], vi[3], xj[3], vj[3];
+    for (int c = 0; c < 3; ++c) {
+      xi[c] = raw(in.x_start[c]), vi[c] = raw(in.v_start[c]);
+      xj[c] = raw(in.x_end[c]), vj[c] = raw(in.v_end[c]);
+    }
+    const Raw damper = raw(in.damper_length);
+    CircuitOutput circuit;
+    element_arithmetic(xi, vi, xj, vj, damper, raw(in.natural_length), materials_[in.material],
+                       circuit);
+    for (int c = 0; c < 3; ++c)
+      out.force[c] = word(circuit.terms[c]);
+    out.damper_rate = word(circuit.damper_rate);
+    out.status = element_verdict(in.element, damper, circuit, overflows_);
+    out.damper_status = {};
+    if (advance) {
+      bool of = false;
+      out.damper_next = word(advance_damper(damper, circuit.damper_rate, of));
+      if (of)
+        out.damper_status =
+            note(bit(FixedSignal::damper_length), ErrorSubject::element, in.element, overflows_);
+    }
+  }
+
+  void accumulate(Word sum[3], const Word term[3], bool subtract, bool first,
+                  bool& saturated) const override {
+    for (int c = 0; c < 3; ++c) {
+      const Raw s = first ? 0 : raw(sum[c]);
+      const Raw t = raw(term[c]);
+      sum[c] = word(subtract ? accumulate_.sub(s, t, saturated) : accumulate_.add(s, t, saturated));
+    }
+  }
+  void term_to_sum(const Word term[3], bool negate, Word out[3],
+                   bool& saturated) const override {
+    for (int c = 0; c < 3; ++c) {
+      const FixedWide t = raw(term[c]);
+      out[c] = word(term_to_accumulator_(negate ? -t : t, saturated));
+    }
+  }
+  void add_sums(const Word a[3], const Word b[3], Word out[3], bool& saturated) const override {
+    for (int c = 0; c < 3; ++c)
+      out[c] = word(accumulator_sum_.add(raw(a[c]), raw(b[c]), saturated));
+  }
+  void read_sum(std::uint32_t p, Word sum[3]) const override {
+    for (int c = 0; c < 3; ++c)
+      sum[c] = word(force_[3 * p + c]);
+  }
+  void write_sum(std::uint32_t p, const Word sum[3]) override {
+    for (int c = 0; c < 3; ++c)
+      force_[3 * p + c] = raw(sum[c]);
+  }
+  ComputeStatus note_sum_saturation(std::uint32_t p) override {
+    return note(bit(FixedSignal::accumulator), ErrorSubject::point, p, overflows_);
+  }
+
+  void update_point(std::uint32_t p, std::size_t drive_step, bool driving, const Word xw[3],
+                    const Word vw[3], const Word sum[3], PointUpdate& out) override {
+    Raw x[3], v[3], force[3];
+    for (int c = 0; c < 3; ++c) {
+      x[c] = raw(xw[c]);
+      v[c] = raw(vw[c]);
+      force[c] = raw(sum[c]);
+    }
+    const Raw d = driving ? drive_[2 * drive_step] : 0;
+    const Raw speed = driving ? drive_[2 * drive_step + 1] : 0;
+    const SignalMask saturated = point_arithmetic(p, d, speed, driving, force, x, v);
+    for (int c = 0; c < 3; ++c) {
+      out.x[c] = word(x[c]);
+      out.v[c] = word(v[c]);
+    }
+    out.status =
+        saturated ? note(saturated, ErrorSubject::point, p, overflows_) : ComputeStatus{};
+  }
+
+  // A streamed chunk's words are rounded as LOAD rounded them; their saturations were counted
+  // (and with overflow = error refused) when LOAD read the whole table.
+  void decode_element(const std::vector<std::uint8_t>& records, std::uint32_t first,
+                      std::uint32_t k, ElementOperands& into) const override {
+    const auto r = decode<ElementTableRecord>(records.data(), k - first, 8);
+    into.element = k;
+    into.start = r.start;
+    into.end = r.end;
+    into.material = r.material;
+    into.natural_length =
+        word(fixed_from_double(r.natural_length_m, format(FixedSignal::damper_length), fixed_.mode)
+                 .raw);
+  }
+  Word decode_damper(const std::vector<std::uint8_t>& damper, std::uint32_t first,
+                     std::uint32_t k) const override {
+    return word(fixed_from_double(get_real(damper.data() + 8 * (k - first), 8),
+                                  format(FixedSignal::damper_length), fixed_.mode)
+                    .raw);
+  }
+  void encode_damper(Word value, std::vector<std::uint8_t>& bytes) const override {
+    put_real(bytes, to_double(raw(value), FixedSignal::damper_length), 8);
+  }
+
+  void capture_probes() override { capture_probe(); }
+  void capture_probe_point(std::uint32_t p, const Word x[3], const Word sum[3]) override {
+    for (std::size_t j = 0; j < probe_points_.size(); ++j) {
+      if (probe_points_[j] != p) continue;
+      for (int c = 0; c < 3; ++c) {
+        probe_x_[3 * j + c] = raw(x[c]);
+        probe_f_[3 * j + c] = raw(sum[c]);
+      }
+    }
+  }
+  double position_value(Word w) const override {
+    return to_double(raw(w), FixedSignal::position);
+  }
+  double velocity_value(Word w) const override {
+    return to_double(raw(w), FixedSignal::velocity);
+  }
+  double damper_value(Word w) const override {
+    return to_double(raw(w), FixedSignal::damper_length);
+  }
+  double sum_value(Word w) const override { return to_double(raw(w), FixedSignal::accumulator); }
+  double rate_value(Word w) const override { return to_double(raw(w), FixedSignal::intermediate); }
+
  private:
+  static Word word(Raw r) { return static_cast<Word>(r); }
+  static Raw raw(Word w) { return static_cast<Raw>(w); }
   const FixedFormat& format(FixedSignal s) const { return fixed_.format(s); }
   // fixed_to_double's value: raw rounded to a double, times 2^-n exactly.
   double to_double(Raw raw, FixedSignal s) const {
@@ -449,17 +611,17 @@ class FixedDatapath final : public Datapath {
       to[j] = to_double(from[j], s);
   }
 
-  // Point i's node update: v += (dt/m) (F + F_ext), x += dt v (free, or driven between drive
-  // steps); x = x0 + d e, v = speed e (driven); nothing (fixed).
-  ComputeStatus point_update(std::size_t i, Raw d, Raw speed, bool driving, ChunkResult& chunk) {
+  // Point i's node update on its position x and velocity v (3 words each, updated in place)
+  // from its internal force: v += (dt/m) (F + F_ext), x += dt v (free, or driven between drive
+  // steps); x = x0 + d e, v = speed e (driven); nothing (fixed). Returns what saturated.
+  SignalMask point_arithmetic(std::size_t i, Raw d, Raw speed, bool driving, const Raw* force,
+                              Raw* x, Raw* v) const {
     const PointMode mode = mode_[i];
     bool of_v = false, of_x = false, of_a = false;
-    Raw* x = &x_[3 * i];
-    Raw* v = &v_[3 * i];
     if (mode == PointMode::free || (mode == PointMode::driven && !driving)) {
       // v += (dt/m) (F + F_ext); x += dt v, with the new v.
       for (int c = 0; c < 3; ++c) {
-        const Raw total = accumulator_sum_.add(force_[3 * i + c], ext_[3 * i + c], of_a);
+        const Raw total = accumulator_sum_.add(force[c], ext_[3 * i + c], of_a);
         v[c] = velocity_sum_.add(v[c], velocity_increment_(total, dt_over_m_[i], of_v), of_v);
         x[c] = position_sum_.add(x[c], position_increment_(v[c], dt_, of_x), of_x);
       }
@@ -469,10 +631,19 @@ class FixedDatapath final : public Datapath {
         v[c] = drive_velocity_(speed, direction_[c], of_v);
       }
     }
-    const SignalMask saturated = (of_v ? bit(FixedSignal::velocity) : 0) |
-                                 (of_x ? bit(FixedSignal::position) : 0) |
-                                 (of_a ? bit(FixedSignal::accumulator) : 0);
+    return (of_v ? bit(FixedSignal::velocity) : 0) | (of_x ? bit(FixedSignal::position) : 0) |
+           (of_a ? bit(FixedSignal::accumulator) : 0);
+  }
+
+  ComputeStatus point_update(std::size_t i, Raw d, Raw speed, bool driving, ChunkResult& chunk) {
+    const SignalMask saturated =
+        point_arithmetic(i, d, speed, driving, &force_[3 * i], &x_[3 * i], &v_[3 * i]);
     return saturated ? note(saturated, ErrorSubject::point, i, chunk.overflows) : ComputeStatus{};
+  }
+
+  // D + dt Ddot, the element circuit's state update.
+  Raw advance_damper(Raw damper, Raw damper_rate, bool& of) const {
+    return damper_sum_.add(damper, damper_increment_(damper_rate, dt_, of), of);
   }
 
   // dt/m per point, a host-side constant like 1/(c1 + c2): rounded once from float64. LOAD
@@ -591,16 +762,16 @@ class FixedDatapath final : public Datapath {
     return true;
   }
 
-  // One element circuit (sw/model/element_kernel.hpp's sequence, each result in its format):
-  // writes the element's force terms and damper rate, counts its saturations, and fails on an
-  // overflow (overflow = error), a collapse (l below the collapse length) or D outside (0, l).
-  ComputeStatus element_circuit(std::size_t k, FixedOverflowCounts& overflows) {
-    const FixedElement& e = elements_[k];
-    const FixedMaterial& p = materials_[e.material];
-    const Raw* xi = &x_[3 * e.start];
-    const Raw* xj = &x_[3 * e.end];
-    const Raw* vi = &v_[3 * e.start];
-    const Raw* vj = &v_[3 * e.end];
+  // One element circuit's arithmetic (sw/model/element_kernel.hpp's sequence, each result in
+  // its format) on its operands.
+  struct CircuitOutput {
+    Raw terms[3];
+    Raw damper_rate;
+    Raw length, voigt_length;
+    bool of_i = false, of_f = false;  // intermediate, force saturated
+  };
+  void element_arithmetic(const Raw* xi, const Raw* vi, const Raw* xj, const Raw* vj, Raw damper,
+                          Raw natural_length, const FixedMaterial& p, CircuitOutput& out) const {
     bool of_i = false, of_f = false;
     Raw d[3], dv[3];
     for (int c = 0; c < 3; ++c) {
@@ -615,26 +786,49 @@ class FixedDatapath final : public Datapath {
     const Raw closing = intermediate_sum_.add3(mul(d[0], dv[0], of_i), mul(d[1], dv[1], of_i),
                                                mul(d[2], dv[2], of_i), of_i);
     const Raw ldot = mul(closing, inv_l, of_i);  // (4)
-    const Raw voigt_length = length_difference_.sub(l, damper_[k], of_i);
-    const Raw stretch = length_difference_.sub(voigt_length, e.natural_length, of_i);
+    const Raw voigt_length = length_difference_.sub(l, damper, of_i);
+    const Raw stretch = length_difference_.sub(voigt_length, natural_length, of_i);
     const Raw drive = intermediate_sum_.add(material_product_(p.k1, stretch, of_i),
                                             material_product_(p.c1, ldot, of_i), of_i);
     const Raw damper_rate = material_product_(p.inv_c1_plus_c2, drive, of_i);
     const Raw f = material_product_.negated(p.c2, damper_rate, of_i);  // f = -c2 Ddot
     const Raw f_over_l = mul(f, inv_l, of_i);                          // (5)
     for (int c = 0; c < 3; ++c)
-      terms_[3 * k + c] = force_output_(f_over_l, d[c], of_f);
-    damper_rate_[k] = damper_rate;
-    if (of_i | of_f) {
-      const SignalMask saturated =
-          (of_i ? bit(FixedSignal::intermediate) : 0) | (of_f ? bit(FixedSignal::force) : 0);
+      out.terms[c] = force_output_(f_over_l, d[c], of_f);
+    out.damper_rate = damper_rate;
+    out.length = l;
+    out.voigt_length = voigt_length;
+    out.of_i = of_i;
+    out.of_f = of_f;
+  }
+
+  // The circuit's verdict on element k: its saturations counted (and with overflow = error the
+  // first one fails), a collapse (l below the collapse length), or D outside (0, l).
+  ComputeStatus element_verdict(std::size_t k, Raw damper, const CircuitOutput& out,
+                                FixedOverflowCounts& overflows) const {
+    if (out.of_i | out.of_f) {
+      const SignalMask saturated = (out.of_i ? bit(FixedSignal::intermediate) : 0) |
+                                   (out.of_f ? bit(FixedSignal::force) : 0);
       const ComputeStatus s = note(saturated, ErrorSubject::element, k, overflows);
       if (!s.ok()) return s;
     }
-    if (l < min_length_) return {ErrorCode::element_collapsed, static_cast<std::uint32_t>(k)};
-    if (!(damper_[k] > 0 && voigt_length > 0))
+    if (out.length < min_length_)
+      return {ErrorCode::element_collapsed, static_cast<std::uint32_t>(k)};
+    if (!(damper > 0 && out.voigt_length > 0))
       return {ErrorCode::damper_out_of_range, static_cast<std::uint32_t>(k)};
     return {};
+  }
+
+  // One element circuit: writes the element's force terms and damper rate, counts its
+  // saturations, and fails on an overflow (overflow = error), a collapse or D outside (0, l).
+  ComputeStatus element_circuit(std::size_t k, FixedOverflowCounts& overflows) {
+    const FixedElement& e = elements_[k];
+    CircuitOutput out;
+    element_arithmetic(&x_[3 * e.start], &v_[3 * e.start], &x_[3 * e.end], &v_[3 * e.end],
+                       damper_[k], e.natural_length, materials_[e.material], out);
+    std::copy(out.terms, out.terms + 3, &terms_[3 * k]);
+    damper_rate_[k] = out.damper_rate;
+    return element_verdict(k, damper_[k], out, overflows);
   }
 
   // The fabric for point i: its terms in table order from 0 (banked read-modify-write, spatial
@@ -754,6 +948,7 @@ class FixedDatapath final : public Datapath {
   std::vector<FixedMaterial> materials_;
   std::vector<double> mass_kg_;
   std::vector<Raw> x_, v_, x0_, ext_, force_, damper_, damper_rate_, terms_, drive_, dt_over_m_;
+  std::vector<Raw> damper_next_;  // the structural model's second half of D (by step)
   std::vector<PointMode> mode_;
   std::vector<std::uint32_t> probe_points_;
   std::vector<Raw> probe_x_, probe_f_;

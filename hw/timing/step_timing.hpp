@@ -8,17 +8,24 @@
 
 namespace rheosim::hw {
 
-// Cycles the issue stream could not proceed, by cause. A stall cycle is a cycle in which a
-// unit was free and elements were waiting but the next one in order could not issue; the
-// first failing rule names the cause.
+// Stalls by cause (docs/microarchitecture.md, "What is counted where"). The issue stage's
+// causes are cycles in which a unit was free and elements were waiting but the next one in
+// order could not issue, named by the first failing rule; they add up to total(). The elastic
+// design's refusals downstream are counted where they happen, in their own units.
 struct StallCycles {
   std::uint64_t memory_port = 0;    // not enough point-memory read ports this cycle
-  std::uint64_t raw_hazard = 0;     // a point still has an update in an adder
-  std::uint64_t bank_conflict = 0;  // a bank's port is taken in the update cycle
-  std::uint64_t operand_wait = 0;   // streaming: a point's previous node update not yet written
-  std::uint64_t backpressure = 0;   // structural: the result FIFO would be full (fifo depth > 0)
+  std::uint64_t raw_hazard = 0;     // scoreboard: a point still has an update in an adder
+  std::uint64_t bank_conflict = 0;  // scoreboard: a bank's port is taken in the update cycle
+  std::uint64_t operand_wait = 0;   // a point's previous node update (streaming overlap) or the
+                                    // element's chunk (a streamed table) is not there yet
+  std::uint64_t backpressure = 0;   // scoreboard: no free unit's result FIFO has an entry
+  std::uint64_t unit_stalled = 0;   // elastic: every free unit is frozen
+  // Elastic, downstream of the issue stage:
+  std::uint64_t fifo_full = 0;  // unit-cycles a unit froze because its result FIFO was full
+  std::uint64_t bank_raw = 0;   // updates a bank refused: the point's previous one in its adder
+  std::uint64_t bank_port = 0;  // updates a bank refused: its port taken this cycle
   std::uint64_t total() const {
-    return memory_port + raw_hazard + bank_conflict + operand_wait + backpressure;
+    return memory_port + raw_hazard + bank_conflict + operand_wait + backpressure + unit_stalled;
   }
   StallCycles& operator+=(const StallCycles& o) {
     memory_port += o.memory_port;
@@ -26,6 +33,34 @@ struct StallCycles {
     bank_conflict += o.bank_conflict;
     operand_wait += o.operand_wait;
     backpressure += o.backpressure;
+    unit_stalled += o.unit_stalled;
+    fifo_full += o.fifo_full;
+    bank_raw += o.bank_raw;
+    bank_port += o.bank_port;
+    return *this;
+  }
+  StallCycles& operator-=(const StallCycles& o) {
+    memory_port -= o.memory_port;
+    raw_hazard -= o.raw_hazard;
+    bank_conflict -= o.bank_conflict;
+    operand_wait -= o.operand_wait;
+    backpressure -= o.backpressure;
+    unit_stalled -= o.unit_stalled;
+    fifo_full -= o.fifo_full;
+    bank_raw -= o.bank_raw;
+    bank_port -= o.bank_port;
+    return *this;
+  }
+  StallCycles& operator*=(std::uint64_t n) {
+    memory_port *= n;
+    raw_hazard *= n;
+    bank_conflict *= n;
+    operand_wait *= n;
+    backpressure *= n;
+    unit_stalled *= n;
+    fifo_full *= n;
+    bank_raw *= n;
+    bank_port *= n;
     return *this;
   }
 };
