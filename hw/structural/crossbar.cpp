@@ -52,23 +52,30 @@ bool Crossbar::offer(UnitResult& r, bool end_point, std::int64_t cycle) {
 void Crossbar::route_method() {
   if (process_.woken()) return;
   const std::int64_t t = clock_.cycle();
-  bool left = false;
-  for (std::uint32_t i = 0; i < units_; ++i) {
-    ResultFifoReadIf& f = *fifo_[static_cast<std::uint32_t>((t + i) % units_)];
-    // The FIFO's two oldest results, in order, until the first refusal. A result whose ends
-    // share a bank sends its end point's update a cycle after its start point's.
-    for (int served = 0; served < 2 && f.visible(t) > 0; ++served) {
-      UnitResult& r = f.at(0);
-      if (!r.start_granted) {
-        if (!(r.start_granted = offer(r, false, t))) break;
-        if (r.start % banks_ == r.end % banks_) break;
-      }
-      if (!r.end_granted && !(r.end_granted = offer(r, true, t))) break;
-      f.pop();
-      ++results_;
+  for (std::uint32_t u = 0; u < units_; ++u)
+    if (fifo_[u]->visible(t) > 0) oldest_.emplace(fifo_[u]->at(0).sequence, u);
+  std::vector<int>& served = served_;
+  served.assign(units_, 0);
+  while (!oldest_.empty()) {
+    const std::uint32_t u = oldest_.top().second;
+    oldest_.pop();
+    ResultFifoReadIf& f = *fifo_[u];
+    // The result's updates in order, until the first refusal. A result whose ends share a
+    // bank sends its end point's update a cycle after its start point's.
+    UnitResult& r = f.at(0);
+    if (!r.start_granted) {
+      if (!(r.start_granted = offer(r, false, t))) continue;
+      if (r.start % banks_ == r.end % banks_) continue;
     }
-    left |= f.visible(t + 1) > 0;
+    if (!r.end_granted && !(r.end_granted = offer(r, true, t))) continue;
+    f.pop();
+    ++results_;
+    // Its FIFO's next result competes by its own age: two of each FIFO a cycle at most.
+    if (++served[u] < 2 && f.visible(t) > 0) oldest_.emplace(f.at(0).sequence, u);
   }
+  bool left = false;
+  for (std::uint32_t u = 0; u < units_ && !left; ++u)
+    left = fifo_[u]->visible(t + 1) > 0;
   if (left) return process_.again();
   process_.sleep();
 }

@@ -1,14 +1,17 @@
 #pragma once
 
 // The crossbar from the units' result FIFOs to the accumulator banks (docs/microarchitecture.md,
-// "Result FIFOs and crossbar"). Each cycle it serves the units in rotating order; for each, it
-// offers the pending updates of the FIFO's two oldest results in order (start point, then end
-// point) to their banks and stops at the first refusal; a result whose last update a bank
-// accepted is popped. Under scoreboard control it also checks, where the updates meet the banks,
+// "Result FIFOs and crossbar"). Each cycle it offers the FIFOs' results oldest first (by their
+// place in the issue stream), up to two of each FIFO, each one's updates in order (start point,
+// then end point); a FIFO's first refused update ends its offers for the cycle; a result whose
+// last update a bank accepted is popped. Under scoreboard control it also checks, where the updates meet the banks,
 // that each one goes in the cycle the issue stage reserved: a scoreboard that let a hazard
 // through is a SystemC error, not a wrong count.
 
 #include <cstdint>
+#include <queue>
+#include <utility>
+#include <vector>
 
 #include <systemc>
 
@@ -44,6 +47,10 @@ class Crossbar : public sc_core::sc_module {
   std::uint64_t results_ = 0;
   std::vector<ResultFifoReadIf*> fifo_;  // the ports' interfaces
   std::vector<BankPortIf*> bank_;
+  // The FIFOs to serve this cycle by the age of their oldest result, youngest on top last.
+  using Head = std::pair<std::uint64_t, std::uint32_t>;  // (sequence, unit)
+  std::priority_queue<Head, std::vector<Head>, std::greater<>> oldest_;
+  std::vector<int> served_;
 };
 
 }  // namespace rheosim::hw::structural

@@ -69,6 +69,7 @@ void ElementUnit::emit(std::int64_t cycle) {
   circuits_->evaluate(op, advance_, r.numbers);
   state->write_back(op.element, head.element.step, r.numbers);
   r.element = op.element;
+  r.sequence = head.element.sequence;
   r.start = op.start;
   r.end = op.end;
   r.step = head.element.step;

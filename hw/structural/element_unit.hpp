@@ -24,6 +24,7 @@ namespace rheosim::hw::structural {
 // An element as the issue stage hands it to a unit.
 struct IssuedElement {
   ElementOperands operands;
+  std::uint64_t sequence = 0;  // its place in the issue stream (its age)
   std::size_t step = 0;
   std::int64_t reserved_start = -1, reserved_end = -1;  // scoreboard: its update cycles
 };

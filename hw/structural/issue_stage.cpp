@@ -68,6 +68,7 @@ void IssueStage::begin_pass(std::size_t steps, bool overlap) {
   bank_last_.assign(config_.banks, kLongAgo);
   bank_previous_.assign(config_.banks, kLongAgo);
   fifo_pops_.assign(config_.element_units, {});
+  next_unit_ = 0;
   if (total_ > 0) process_.wake();
 }
 
@@ -95,15 +96,16 @@ void IssueStage::issue_method() {
   const std::uint32_t P = config_.element_units, B = config_.banks;
   const std::int64_t D = config_.pipeline_depth_cycles, A = config_.adder_latency_cycles;
   StallCause stall = StallCause::none;
-  std::uint32_t issued_now = 0, u = 0;
+  std::uint32_t issued_now = 0;
   std::size_t waiting_step = next_ / elements_;
   while (next_ < total_) {
     const std::size_t step = next_ / elements_;
     const auto k = static_cast<std::uint32_t>(next_ % elements_);
     waiting_step = step;
-    while (u < P && !unit_[u]->free(t))
-      ++u;
-    if (u == P) break;  // every unit busy: not a stall
+    bool any_free = false;
+    for (std::uint32_t u = 0; u < P && !any_free; ++u)
+      any_free = unit_[u]->free(t);
+    if (!any_free) break;  // every unit busy: not a stall
     if (!head_valid_) {
       if (!elements->available(k, t)) {
         stall = StallCause::operand_wait;
@@ -135,8 +137,10 @@ void IssueStage::issue_method() {
         stall = StallCause::bank_conflict;
         break;
       }
-      for (std::uint32_t v = u; v < P && chosen == P; ++v)
+      for (std::uint32_t i = 0; i < P && chosen == P; ++i) {
+        const std::uint32_t v = (next_unit_ + i) % P;
         if (unit_[v]->free(t) && fifo_room(v, t + D)) chosen = v;
+      }
       if (chosen == P) {
         stall = StallCause::backpressure;
         break;
@@ -147,17 +151,20 @@ void IssueStage::issue_method() {
       reserve_bank(e % B, update_end);
       if (config_.result_fifo_depth > 0) fifo_pops_[chosen].push_back(update_end);
     } else {
-      for (std::uint32_t v = u; v < P && chosen == P; ++v)
+      for (std::uint32_t i = 0; i < P && chosen == P; ++i) {
+        const std::uint32_t v = (next_unit_ + i) % P;
         if (unit_[v]->can_take(t)) chosen = v;
+      }
       if (chosen == P) {
         stall = StallCause::unit_stalled;
         break;
       }
     }
-    IssuedElement element{head_, step, update_start, update_end};
+    IssuedElement element{head_, next_, step, update_start, update_end};
     element.operands.damper_length = elements->read_damper(k, step);
     points->read_pair(t, element.operands);
     unit_[chosen]->take(std::move(element), t);
+    next_unit_ = (chosen + 1) % P;
     head_valid_ = false;
     ++issued_now;
     ++next_;

@@ -21,7 +21,8 @@ namespace rheosim::hw::structural {
 struct UnitResult {
   ElementResult numbers;
   std::uint32_t element = 0, start = 0, end = 0;
-  std::size_t step = 0;      // the step of the RUN it belongs to (0 without overlap)
+  std::uint64_t sequence = 0;  // its place in the issue stream: the crossbar serves oldest first
+  std::size_t step = 0;        // the step of the RUN it belongs to (0 without overlap)
   std::int64_t written = 0;  // the cycle its unit wrote it
   bool start_granted = false, end_granted = false;
   // Under scoreboard control: the cycles the issue stage reserved for its two updates.

@@ -38,48 +38,56 @@ inline Reference brute_force(const Ends& ends, std::size_t points, const Acceler
   std::vector<std::uint64_t> unit_busy_until(c.element_units, 0);  // free when <= cycle
   std::vector<std::uint64_t> point_last_done(points, 0);           // the last update's adder exit
   std::vector<std::set<std::uint64_t>> port_claims(B);  // every cycle a bank's port was used
-  // The result FIFO (depth F, 0 unbounded): every result's (enter, leave) cycles; a result
-  // holds its entry from leaving the pipeline until its last update is written back.
+  // The units' result FIFOs (depth F each, 0 unbounded), as the scoreboard reserves them: every
+  // result of a unit holds an entry until the cycle its last update goes to its bank (its end
+  // point's update cycle); a result written in cycle c + D - 1 finds an entry when fewer than F
+  // of its unit's results leave in cycle c + D or later.
   const std::uint64_t F = c.result_fifo_depth;
-  std::vector<std::pair<std::uint64_t, std::uint64_t>> fifo_entries;
+  std::vector<std::vector<std::uint64_t>> fifo_leaves(c.element_units);
   Reference r;
   r.unit_elements.assign(c.element_units, 0);
   std::uint64_t last_issue = 0, last_done = 0;
-  std::size_t next = 0;
+  std::size_t next = 0, next_unit = 0;
   for (std::uint64_t cycle = 0; next < ends.size(); ++cycle) {
     std::uint32_t reads = 0;
     int cause = 0;
     while (next < ends.size()) {
-      std::size_t unit = unit_busy_until.size();
+      bool any_free = false;
       for (std::size_t u = 0; u < unit_busy_until.size(); ++u)
-        if (unit_busy_until[u] <= cycle) {
-          unit = u;
-          break;
-        }
-      if (unit == unit_busy_until.size()) break;  // every unit busy: not a stall
+        any_free |= unit_busy_until[u] <= cycle;
+      if (!any_free) break;  // every unit busy: not a stall
       const std::uint32_t s = ends[next].first, e = ends[next].second;
       const std::uint64_t start_update = cycle + D;
       const std::uint64_t end_update = start_update + (s % B == e % B ? 1 : 0);
+      // The first free unit whose FIFO has an entry for the result, from the one after the unit
+      // that took the previous element.
+      std::size_t unit = unit_busy_until.size();
+      for (std::size_t i = 0; i < unit_busy_until.size() && unit == unit_busy_until.size(); ++i) {
+        const std::size_t u = (next_unit + i) % unit_busy_until.size();
+        if (unit_busy_until[u] <= cycle &&
+            (F == 0 || static_cast<std::uint64_t>(std::count_if(
+                           fifo_leaves[u].begin(), fifo_leaves[u].end(),
+                           [&](std::uint64_t leave) { return leave >= start_update; })) < F))
+          unit = u;
+      }
       if (reads + 2 > read_ports) {
         cause = 1;
       } else if (point_last_done[s] > start_update || point_last_done[e] > end_update) {
         cause = 2;
       } else if (port_claims[s % B].count(start_update) || port_claims[e % B].count(end_update)) {
         cause = 3;
-      } else if (F > 0 && static_cast<std::uint64_t>(std::count_if(
-                              fifo_entries.begin(), fifo_entries.end(), [&](const auto& entry) {
-                                return entry.first <= start_update && start_update < entry.second;
-                              })) >= F) {
+      } else if (unit == unit_busy_until.size()) {
         cause = 5;
       }
       if (cause) break;
       port_claims[s % B].insert(start_update);
       port_claims[e % B].insert(end_update);
-      fifo_entries.emplace_back(start_update, end_update + A);
+      fifo_leaves[unit].push_back(end_update);
       point_last_done[s] = start_update + A;
       point_last_done[e] = end_update + A;
       last_done = std::max({last_done, start_update + A, end_update + A});
       unit_busy_until[unit] = cycle + II;
+      next_unit = (unit + 1) % unit_busy_until.size();
       ++r.unit_elements[unit];
       reads += 2;
       last_issue = cycle;

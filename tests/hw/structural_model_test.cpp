@@ -1,16 +1,21 @@
-// The structural model (hw/structural) against the analytic one: every phase and every stall
-// cause of a force pass, and the node update, on hundreds of random tables and
-// configurations, with the modules running on the accelerator clock. SystemC elaborates once
-// per process, so each test builds all its engines first and runs them in one simulation.
+// The structural model (hw/structural) against the analytic one and against independent
+// references: every phase and every stall cause of a step on hundreds of random tables and
+// configurations, under both hazard controls, with the blocks running on the accelerator
+// clock and carrying the numbers. SystemC elaborates once per process, so each test builds all
+// its engines first and runs them in one simulation.
 
+#include <cmath>
 #include <memory>
 #include <random>
 
 #include <gtest/gtest.h>
 
-#include "hw/structural/structural_model.hpp"
+#include "hw/structural/compute_engine.hpp"
 #include "hw/timing/step_timing.hpp"
+#include "hw/timing/streaming_timing.hpp"
+#include "sw/driver/element_schedule.hpp"
 #include "tests/hw/random_tables.hpp"
+#include "tests/hw/structural_harness.hpp"
 #include "tests/support/sc_test.hpp"
 
 namespace rheosim::hw {
@@ -18,30 +23,43 @@ namespace {
 
 using testing::Case;
 
-struct Measured {
-  StepTiming first, second;
-  std::uint64_t node_update = 0;
-  sc_core::sc_time pass_time;  // simulated time the first pass took
-};
-
 class StructuralModelTest : public test::ScTest {};
 
-// Builds an engine per case, runs two force passes and a node update on each from one thread
-// and returns what they measured.
-std::vector<Measured> run_engines(const std::vector<Case>& cases) {
-  std::vector<std::unique_ptr<structural::ComputeEngine>> engines;
-  for (std::size_t i = 0; i < cases.size(); ++i)
-    engines.push_back(std::make_unique<structural::ComputeEngine>(
-        ("engine_" + std::to_string(i)).c_str(), cases[i].config));
+// An engine with the datapath it computes with.
+struct Bench {
+  std::unique_ptr<Datapath> datapath;
+  std::unique_ptr<structural::ComputeEngine> engine;
+};
+
+std::vector<Bench> benches(const std::vector<Case>& cases) {
+  std::vector<Bench> b(cases.size());
+  for (std::size_t i = 0; i < cases.size(); ++i) {
+    b[i].datapath = testing::loaded_datapath(cases[i], cases[i].config, 100 + static_cast<unsigned>(i));
+    b[i].engine = std::make_unique<structural::ComputeEngine>(
+        ("engine_" + std::to_string(i)).c_str(), cases[i].config);
+  }
+  return b;
+}
+
+struct Measured {
+  StepTiming first, second;
+  sc_core::sc_time step_time;  // simulated time the first step took
+  bool ok = true;
+};
+
+// Two RUN steps on each engine, one after the other, from one thread.
+std::vector<Measured> run_steps(std::vector<Bench>& b, const std::vector<Case>& cases) {
   std::vector<Measured> measured(cases.size());
   test::run_in_thread([&] {
     for (std::size_t i = 0; i < cases.size(); ++i) {
-      engines[i]->load(cases[i].ends, cases[i].points);
+      structural::ComputeEngine& engine = *b[i].engine;
+      engine.load(b[i].datapath->circuits(), cases[i].ends, cases[i].points);
       const sc_core::sc_time start = sc_core::sc_time_stamp();
-      measured[i].first = engines[i]->force_pass();
-      measured[i].pass_time = sc_core::sc_time_stamp() - start;
-      measured[i].second = engines[i]->force_pass();  // the fabric starts every pass afresh
-      measured[i].node_update = engines[i]->node_update();
+      measured[i].ok &= engine.run_step(0, false, false).ok();
+      measured[i].first = engine.pass_timing();
+      measured[i].step_time = sc_core::sc_time_stamp() - start;
+      measured[i].ok &= engine.run_step(1, false, false).ok();  // every pass starts afresh
+      measured[i].second = engine.pass_timing();
     }
   });
   return measured;
@@ -58,7 +76,11 @@ void expect_equal(const StepTiming& s, const StepTiming& a, const std::string& w
   EXPECT_DOUBLE_EQ(s.unit_utilization, a.unit_utilization) << what;
 }
 
-TEST_F(StructuralModelTest, BankedFabricEqualsTheAnalyticModelOnRandomTables) {
+sc_core::sc_time cycles(std::uint64_t n, const AcceleratorConfig& c) {
+  return static_cast<double>(n) * sc_core::sc_time(1.0 / c.clock_hz, sc_core::SC_SEC);
+}
+
+TEST_F(StructuralModelTest, ScoreboardEqualsTheAnalyticModelOnRandomTables) {
   std::mt19937 rng(915);
   std::vector<Case> cases;
   for (int i = 0; i < 300; ++i) {
@@ -67,22 +89,20 @@ TEST_F(StructuralModelTest, BankedFabricEqualsTheAnalyticModelOnRandomTables) {
     cases.back().config.node_update_lanes = 1 + static_cast<std::uint32_t>(rng() % 9);
     cases.back().config.node_update_latency_cycles = 1 + static_cast<std::uint32_t>(rng() % 50);
   }
-  const std::vector<Measured> measured = run_engines(cases);
+  std::vector<Bench> b = benches(cases);
+  const std::vector<Measured> measured = run_steps(b, cases);
   StallCycles seen;
   for (std::size_t i = 0; i < cases.size(); ++i) {
     const Case& c = cases[i];
     const StepTiming a = banked_step_timing(c.ends, c.points, c.config);
     const std::string what = "case " + std::to_string(i) + ": " + c.describe();
+    EXPECT_TRUE(measured[i].ok) << what;
     expect_equal(measured[i].first, a, what);
-    expect_equal(measured[i].second, a, what + " (second pass)");
-    EXPECT_EQ(measured[i].node_update, node_update_cycles(c.points, c.config)) << what;
-    // The modules took that long on the clock, not zero time.
-    EXPECT_EQ(measured[i].pass_time, static_cast<double>(a.force_pass_cycles()) *
-                                         sc_core::sc_time(1.0 / c.config.clock_hz, sc_core::SC_SEC))
-        << what;
-    seen.memory_port += a.stalls.memory_port;
-    seen.raw_hazard += a.stalls.raw_hazard;
-    seen.bank_conflict += a.stalls.bank_conflict;
+    expect_equal(measured[i].second, a, what + " (second step)");
+    EXPECT_EQ(measured[i].first.node_update_cycles, node_update_cycles(c.points, c.config)) << what;
+    // The blocks took that long on the clock, not zero time.
+    EXPECT_EQ(measured[i].step_time, cycles(a.step_cycles(), c.config)) << what;
+    seen += a.stalls;
   }
   EXPECT_GT(seen.memory_port, 500u);
   EXPECT_GT(seen.raw_hazard, 500u);
@@ -100,7 +120,8 @@ TEST_F(StructuralModelTest, SpatialFabricEqualsTheAnalyticModelOnRandomTables) {
     c.config.adder_tree = rng() % 2 ? AdderTree::chain : AdderTree::balanced;
     if (i == 0) c.ends.clear();  // no elements: no force-pass cycles at all
   }
-  const std::vector<Measured> measured = run_engines(cases);
+  std::vector<Bench> b = benches(cases);
+  const std::vector<Measured> measured = run_steps(b, cases);
   for (std::size_t i = 0; i < cases.size(); ++i) {
     const Case& c = cases[i];
     std::vector<std::uint32_t> degree(c.points, 0);
@@ -110,22 +131,18 @@ TEST_F(StructuralModelTest, SpatialFabricEqualsTheAnalyticModelOnRandomTables) {
     const StepTiming a = spatial_step_timing(c.ends.size(), c.points, max_degree, c.config);
     const std::string what =
         "case " + std::to_string(i) + ": " + c.describe() + " " + to_string(c.config.adder_tree);
+    EXPECT_TRUE(measured[i].ok) << what;
     expect_equal(measured[i].first, a, what);
-    EXPECT_EQ(measured[i].node_update, a.node_update_cycles) << what;
+    EXPECT_EQ(measured[i].first.node_update_cycles, a.node_update_cycles) << what;
+    EXPECT_EQ(measured[i].step_time, cycles(a.step_cycles(), c.config)) << what;
   }
 }
-
-}  // namespace
-}  // namespace rheosim::hw
-
-namespace rheosim::hw {
-namespace {
 
 // Streaming overlap: a RUN of several steps on both models, step by step.
 TEST_F(StructuralModelTest, StreamingOverlapEqualsTheAnalyticModelOnRandomTables) {
   std::mt19937 rng(77);
   std::vector<Case> cases;
-  std::vector<std::size_t> run_steps;
+  std::vector<std::size_t> steps;
   for (int i = 0; i < 150; ++i) {
     cases.push_back(testing::random_case(rng));
     Case& c = cases.back();
@@ -133,20 +150,22 @@ TEST_F(StructuralModelTest, StreamingOverlapEqualsTheAnalyticModelOnRandomTables
     c.config.overlap = Overlap::streaming;
     c.config.node_update_lanes = 1 + static_cast<std::uint32_t>(rng() % 9);
     c.config.node_update_latency_cycles = 1 + static_cast<std::uint32_t>(rng() % 60);
-    if (i % 10 == 0) c.points += 3;                         // points without elements
-    run_steps.push_back(i % 10 == 5 ? 40 : 1 + rng() % 6);  // some long RUNs: periodicity
+    if (i % 10 == 0) c.points += 3;                     // points without elements
+    steps.push_back(i % 10 == 5 ? 40 : 1 + rng() % 6);  // some long RUNs: periodicity
   }
-  std::vector<std::unique_ptr<structural::ComputeEngine>> engines;
-  for (std::size_t i = 0; i < cases.size(); ++i)
-    engines.push_back(std::make_unique<structural::ComputeEngine>(
-        ("engine_" + std::to_string(i)).c_str(), cases[i].config));
+  std::vector<Bench> b = benches(cases);
   std::vector<std::vector<StepTiming>> measured(cases.size());
   std::vector<sc_core::sc_time> run_time(cases.size());
+  std::vector<std::size_t> observed(cases.size(), 0);
   test::run_in_thread([&] {
     for (std::size_t i = 0; i < cases.size(); ++i) {
-      engines[i]->load(cases[i].ends, cases[i].points);
+      b[i].engine->load(b[i].datapath->circuits(), cases[i].ends, cases[i].points);
       const sc_core::sc_time start = sc_core::sc_time_stamp();
-      measured[i] = engines[i]->run_streaming(run_steps[i]);
+      const auto outcome = b[i].engine->run_streaming(
+          steps[i], false, false,
+          [&, i](std::size_t step, const DatapathView&) { observed[i] += step + 1; });
+      EXPECT_TRUE(outcome.ok()) << i;
+      measured[i] = b[i].engine->run_timings();
       run_time[i] = sc_core::sc_time_stamp() - start;
     }
   });
@@ -155,19 +174,18 @@ TEST_F(StructuralModelTest, StreamingOverlapEqualsTheAnalyticModelOnRandomTables
     const Case& c = cases[i];
     StreamingTiming analytic(c.ends, c.points, c.config);
     const std::string what = "case " + std::to_string(i) + ": " + c.describe();
-    ASSERT_EQ(measured[i].size(), run_steps[i]) << what;
-    for (std::size_t j = 0; j < run_steps[i]; ++j) {
+    ASSERT_EQ(measured[i].size(), steps[i]) << what;
+    // Every step seen once, in order: 1 + 2 + ... + n.
+    EXPECT_EQ(observed[i], steps[i] * (steps[i] + 1) / 2) << what;
+    for (std::size_t j = 0; j < steps[i]; ++j) {
       const StepTiming& a = analytic.step(j);
       const StepTiming& s = measured[i][j];
       const std::string at = what + " step " + std::to_string(j);
       expect_equal(s, a, at);
       EXPECT_EQ(s.node_update_cycles, a.node_update_cycles) << at;
-      EXPECT_EQ(s.stalls.operand_wait, a.stalls.operand_wait) << at;
       seen += a.stalls;
     }
-    EXPECT_EQ(run_time[i], static_cast<double>(analytic.run_cycles(run_steps[i])) *
-                               sc_core::sc_time(1.0 / c.config.clock_hz, sc_core::SC_SEC))
-        << what;
+    EXPECT_EQ(run_time[i], cycles(analytic.run_cycles(steps[i]), c.config)) << what;
   }
   EXPECT_GT(seen.operand_wait, 500u);
   EXPECT_GT(seen.raw_hazard, 500u);
@@ -180,65 +198,126 @@ TEST_F(StructuralModelTest, StreamingOverlapEqualsTheAnalyticModelOnRandomTables
 namespace rheosim::hw {
 namespace {
 
-// accelerator.result_fifo_depth: a result holds a FIFO entry from leaving its pipeline until
-// its last update is written back; an element whose result would find the FIFO full waits.
-TEST_F(StructuralModelTest, ResultFifoBackpressureAsReasonedByHand) {
-  // One unit (II = 1, D = 1), A = 10, distinct points in distinct banks: the only hazard is
-  // the FIFO. Element k issued in cycle c holds an entry over [c + 1, c + 11). With F entries,
-  // F elements go back to back, then the next waits until the first of them has left: each
-  // group of F costs A cycles, A - F of them stalls, after the first element's group.
-  struct Expect {
-    std::uint32_t depth;
-    std::uint64_t backpressure, last_issue;
-  };
-  constexpr std::uint32_t K = 7, A = 10;
-  // F = 2: issues at 0, 1 | 10, 11 | 20, 21 | 30: 3 x 8 stalls. F = 1: issues every 10
-  // cycles: 6 x 9. F = A: an entry is free in every cycle.
-  const std::vector<Expect> expect = {{2, 3 * 8, 30}, {1, 6 * 9, 60}, {A, 0, 6}, {0, 0, 6}};
+// Scoreboard control with finite result FIFOs: each unit's FIFO holds a result from its last
+// pipeline stage until its last update goes to its bank; the issue stage reserves the entry.
+TEST_F(StructuralModelTest, ScoreboardResultFifoAsReasonedByHand) {
+  // One unit (II = 1, D = 2), distinct points, every element's ends in one bank (B = 1, A = 1):
+  // a result is written in cycle c + 1 and its updates go in c + 2 and c + 3, so it holds its
+  // entry over cycles c + 2 and c + 3, and the bank's port is taken two cycles an element. The
+  // bank sets the pace (an element every 2 cycles, bank_conflict stalls in between); F = 1 is
+  // enough for that pace, so it adds no stall.
+  constexpr std::uint32_t K = 6;
   std::vector<Case> cases;
-  for (const Expect& x : expect) {
+  for (std::uint32_t depth : {0u, 1u}) {
     Case c;
     c.points = 2 * K;
     for (std::uint32_t k = 0; k < K; ++k)
       c.ends.emplace_back(2 * k, 2 * k + 1);
     c.config.model = TimingModel::structural;
     c.config.element_units = 1;
-    c.config.initiation_interval = 1;
-    c.config.pipeline_depth_cycles = 1;
-    c.config.adder_latency_cycles = A;
-    c.config.banks = 64;
-    c.config.result_fifo_depth = x.depth;
+    c.config.pipeline_depth_cycles = 2;
+    c.config.adder_latency_cycles = 1;
+    c.config.banks = 1;
+    c.config.result_fifo_depth = depth;
     cases.push_back(c);
   }
-  const std::vector<Measured> measured = run_engines(cases);
-  for (std::size_t i = 0; i < cases.size(); ++i) {
-    const Expect& x = expect[i];
-    const StepTiming& t = measured[i].first;
-    const std::string what = "depth " + std::to_string(x.depth);
-    EXPECT_EQ(t.stalls.backpressure, x.backpressure) << what;
-    EXPECT_EQ(t.stalls.total(), x.backpressure) << what;
-    EXPECT_EQ(t.issue_span_cycles, x.last_issue + 1) << what;
-    EXPECT_EQ(t.elements_cycles, x.last_issue + 1) << what;  // + D
-    EXPECT_EQ(t.accumulate_cycles, A) << what;
-    expect_equal(measured[i].second, t, what + " (second pass)");
+  // Two units of D = 1, A = 1, distinct banks: every element's entry is held only in the cycle
+  // its result arrives; with F = 1 and II = 1 each unit takes an element every cycle.
+  {
+    Case c;
+    c.points = 4 * K;
+    for (std::uint32_t k = 0; k < 2 * K; ++k)
+      c.ends.emplace_back(2 * k, 2 * k + 1);
+    c.config.model = TimingModel::structural;
+    c.config.element_units = 2;
+    c.config.pipeline_depth_cycles = 1;
+    c.config.adder_latency_cycles = 1;
+    c.config.banks = 1024;
+    c.config.result_fifo_depth = 1;
+    cases.push_back(c);
   }
+  std::vector<Bench> b = benches(cases);
+  const std::vector<Measured> measured = run_steps(b, cases);
+  for (std::size_t i = 0; i < 2; ++i) {
+    const StepTiming& t = measured[i].first;
+    const std::string what = "depth " + std::to_string(cases[i].config.result_fifo_depth);
+    // Issues at 0, 2, 4, ..., 10: one bank_conflict stall between each.
+    EXPECT_EQ(t.issue_span_cycles, 2u * (K - 1) + 1) << what;
+    EXPECT_EQ(t.stalls.bank_conflict, K - 1) << what;
+    EXPECT_EQ(t.stalls.backpressure, 0u) << what;
+    EXPECT_EQ(t.elements_cycles, 2u * (K - 1) + 2) << what;  // the last result visible
+    EXPECT_EQ(t.accumulate_cycles, 2u) << what;              // its end point's write
+  }
+  const StepTiming& t = measured[2].first;
+  EXPECT_EQ(t.issue_span_cycles, K) << "two units, one element each a cycle";
+  EXPECT_EQ(t.stalls.total(), 0u);
 }
 
-TEST_F(StructuralModelTest, ResultFifoAsDeepAsItCanFillIsUnbounded) {
+TEST_F(StructuralModelTest, ScoreboardResultFifoEqualsTheBruteForceReference) {
+  std::mt19937 rng(4711);
+  std::vector<Case> cases;
+  for (int i = 0; i < 200; ++i) {
+    cases.push_back(testing::random_case(rng));
+    Case& c = cases.back();
+    c.config.model = TimingModel::structural;
+    // A result holds its entry two cycles when its ends share a bank: with one entry and a unit
+    // taking an element every cycle, the next result of the unit then finds the FIFO full.
+    c.config.result_fifo_depth = 1 + static_cast<std::uint32_t>(rng() % 2);
+    if (i % 2) {
+      // One unit, two banks, every element's ends in one bank (alternating at random): each
+      // result holds its entry two cycles, and the next one may issue a cycle later.
+      c.config.element_units = 1;
+      c.config.initiation_interval = 1;
+      c.config.pipeline_depth_cycles = 1 + static_cast<std::uint32_t>(rng() % 30);
+      c.config.banks = 2;
+      c.config.result_fifo_depth = 1;
+      c.points = 40 + rng() % 400;
+      for (auto& [s, e] : c.ends) {
+        s = static_cast<std::uint32_t>(rng() % (c.points - 2));
+        e = static_cast<std::uint32_t>(s + 2 * (1 + rng() % ((c.points - 1 - s) / 2)));
+      }
+    }
+  }
+  std::vector<Bench> b = benches(cases);
+  const std::vector<Measured> measured = run_steps(b, cases);
+  StallCycles seen;
+  for (std::size_t i = 0; i < cases.size(); ++i) {
+    const Case& c = cases[i];
+    const testing::Reference r = testing::brute_force(c.ends, c.points, c.config);
+    const StepTiming& s = measured[i].first;
+    const std::string what = "case " + std::to_string(i) + ": " + c.describe() +
+                             " fifo=" + std::to_string(c.config.result_fifo_depth);
+    EXPECT_TRUE(measured[i].ok) << what;
+    EXPECT_EQ(s.elements_cycles, r.elements_cycles) << what;
+    EXPECT_EQ(s.accumulate_cycles, r.accumulate_cycles) << what;
+    EXPECT_EQ(s.issue_span_cycles, r.issue_span_cycles) << what;
+    EXPECT_EQ(s.stalls.memory_port, r.memory_port) << what;
+    EXPECT_EQ(s.stalls.raw_hazard, r.raw_hazard) << what;
+    EXPECT_EQ(s.stalls.bank_conflict, r.bank_conflict) << what;
+    EXPECT_EQ(s.stalls.backpressure, r.backpressure) << what;
+    expect_equal(measured[i].second, s, what + " (second step)");
+    seen += s.stalls;
+  }
+  EXPECT_GT(seen.backpressure, 100u);
+  EXPECT_GT(seen.raw_hazard, 100u);
+  EXPECT_GT(seen.bank_conflict, 100u);
+  EXPECT_GT(seen.memory_port, 100u);
+}
+
+// A FIFO as deep as it can ever fill under scoreboard control adds nothing: a unit's results
+// each hold an entry for at most two cycles (their end point's update one cycle behind), so
+// ceil(2 / II) + 1 entries are as good as unbounded.
+TEST_F(StructuralModelTest, ScoreboardResultFifoAsDeepAsItCanFillIsUnbounded) {
   std::mt19937 rng(31337);
   std::vector<Case> cases;
   for (int i = 0; i < 100; ++i) {
     cases.push_back(testing::random_case(rng));
     Case& c = cases.back();
     c.config.model = TimingModel::structural;
-    // No more results than elements can be in the FIFO, nor more than enter it in the A + 1
-    // cycles a result holds its entry at most: P units, one element per II cycles each.
-    const std::uint32_t A = c.config.adder_latency_cycles, II = c.config.initiation_interval;
-    const std::uint32_t in_window = c.config.element_units * ((A + 1 + II - 1) / II);
-    c.config.result_fifo_depth =
-        i % 2 ? static_cast<std::uint32_t>(c.ends.size()) : std::max(1u, in_window);
+    c.config.result_fifo_depth = 2;
   }
-  const std::vector<Measured> measured = run_engines(cases);
+  std::vector<Bench> b = benches(cases);
+  const std::vector<Measured> measured = run_steps(b, cases);
   for (std::size_t i = 0; i < cases.size(); ++i) {
     const Case& c = cases[i];
     AcceleratorConfig unbounded = c.config;
@@ -250,95 +329,210 @@ TEST_F(StructuralModelTest, ResultFifoAsDeepAsItCanFillIsUnbounded) {
   }
 }
 
-TEST_F(StructuralModelTest, SmallResultFifoEqualsTheBruteForceReference) {
-  std::mt19937 rng(4711);
-  std::vector<Case> cases;
-  for (int i = 0; i < 200; ++i) {
-    cases.push_back(testing::random_case(rng));
-    Case& c = cases.back();
-    c.config.model = TimingModel::structural;
-    c.config.result_fifo_depth = 1 + static_cast<std::uint32_t>(rng() % 12);
-    if (i % 2) c.config.adder_latency_cycles += 20;  // a slow fabric: results held longer
-  }
-  const std::vector<Measured> measured = run_engines(cases);
-  StallCycles seen;
-  for (std::size_t i = 0; i < cases.size(); ++i) {
-    const Case& c = cases[i];
-    const testing::Reference r = testing::brute_force(c.ends, c.points, c.config);
-    const StepTiming& s = measured[i].first;
-    const std::string what = "case " + std::to_string(i) + ": " + c.describe() +
-                             " fifo=" + std::to_string(c.config.result_fifo_depth);
-    EXPECT_EQ(s.elements_cycles, r.elements_cycles) << what;
-    EXPECT_EQ(s.accumulate_cycles, r.accumulate_cycles) << what;
-    EXPECT_EQ(s.issue_span_cycles, r.issue_span_cycles) << what;
-    EXPECT_EQ(s.stalls.memory_port, r.memory_port) << what;
-    EXPECT_EQ(s.stalls.raw_hazard, r.raw_hazard) << what;
-    EXPECT_EQ(s.stalls.bank_conflict, r.bank_conflict) << what;
-    EXPECT_EQ(s.stalls.backpressure, r.backpressure) << what;
-    expect_equal(measured[i].second, s, what + " (second pass)");
-    seen += s.stalls;
-  }
-  EXPECT_GT(seen.backpressure, 1000u);
-  EXPECT_GT(seen.raw_hazard, 100u);
-  EXPECT_GT(seen.bank_conflict, 100u);
-  EXPECT_GT(seen.memory_port, 100u);
-}
-
 }  // namespace
 }  // namespace rheosim::hw
 
 namespace rheosim::hw {
 namespace {
 
-// Streaming overlap through the result FIFO: one that holds every result of a RUN is
-// unbounded (the analytic model's steps exactly); a small one holds the units back, and the
-// FIFO's own check (never more than its depth where the results arrive) and the banks' keep
-// every hazard out.
-TEST_F(StructuralModelTest, StreamingThroughTheResultFifo) {
-  std::mt19937 rng(99);
+// Elastic control on a table where no two updates ever meet in a bank within A cycles (each
+// point pair comes back only after every unit has issued A + 2 more elements, every point in a
+// bank of its own, no end in its start point's bank): nothing refuses anything, so the elastic
+// design takes the scoreboard's cycles.
+TEST_F(StructuralModelTest, ElasticWithoutMeetingUpdatesTakesTheScoreboardsCycles) {
+  std::mt19937 rng(2024);
   std::vector<Case> cases;
-  std::vector<std::size_t> run_steps;
-  for (int i = 0; i < 60; ++i) {
-    cases.push_back(testing::random_case(rng));
-    Case& c = cases.back();
+  for (int i = 0; i < 120; ++i) {
+    Case c;
+    AcceleratorConfig& a = c.config;
+    a.model = TimingModel::structural;
+    a.element_units = 1 + static_cast<std::uint32_t>(rng() % 12);
+    a.initiation_interval = 1 + static_cast<std::uint32_t>(rng() % 3);
+    a.pipeline_depth_cycles = a.initiation_interval + static_cast<std::uint32_t>(rng() % 30);
+    a.adder_latency_cycles = 1 + static_cast<std::uint32_t>(rng() % 14);
+    const std::uint32_t pairs = a.element_units * (a.adder_latency_cycles + 2);
+    c.points = 2 * pairs;
+    a.banks = static_cast<std::uint32_t>(c.points);
+    const std::uint32_t K = 1 + static_cast<std::uint32_t>(rng() % 500);
+    for (std::uint32_t k = 0; k < K; ++k)
+      c.ends.emplace_back(2 * (k % pairs), 2 * (k % pairs) + 1);
+    cases.push_back(c);
+    cases.back().config.hazard_control = HazardControl::scoreboard;
+    cases.push_back(c);
+    cases.back().config.hazard_control = HazardControl::elastic;
+  }
+  std::vector<Bench> b = benches(cases);
+  const std::vector<Measured> measured = run_steps(b, cases);
+  for (std::size_t i = 0; i < cases.size(); i += 2) {
+    const std::string what = "case " + std::to_string(i / 2) + ": " + cases[i].describe();
+    const StepTiming& scoreboard = measured[i].first;
+    const StepTiming& elastic = measured[i + 1].first;
+    EXPECT_TRUE(measured[i].ok && measured[i + 1].ok) << what;
+    expect_equal(elastic, scoreboard, what);
+    EXPECT_EQ(elastic.step_cycles(), scoreboard.step_cycles()) << what;
+    EXPECT_EQ(elastic.stalls.fifo_full + elastic.stalls.bank_raw + elastic.stalls.bank_port +
+                  elastic.stalls.unit_stalled,
+              0u)
+        << what;
+    EXPECT_EQ(scoreboard.stalls.raw_hazard + scoreboard.stalls.bank_conflict, 0u) << what;
+  }
+}
+
+// The element table of an n x n x n lattice of points (edges and face diagonals, as the
+// scenarios' lattices), in input order: consecutive elements share points, so the banks refuse
+// updates for RAW all the time.
+testing::Ends lattice_ends(std::uint32_t n) {
+  testing::Ends ends;
+  auto id = [n](std::uint32_t x, std::uint32_t y, std::uint32_t z) { return (z * n + y) * n + x; };
+  for (std::uint32_t z = 0; z < n; ++z)
+    for (std::uint32_t y = 0; y < n; ++y)
+      for (std::uint32_t x = 0; x < n; ++x) {
+        const std::uint32_t p = id(x, y, z);
+        if (x + 1 < n) ends.emplace_back(p, id(x + 1, y, z));
+        if (y + 1 < n) ends.emplace_back(p, id(x, y + 1, z));
+        if (z + 1 < n) ends.emplace_back(p, id(x, y, z + 1));
+        if (x + 1 < n && y + 1 < n) ends.emplace_back(p, id(x + 1, y + 1, z));
+        if (x + 1 < n && z + 1 < n) ends.emplace_back(p, id(x + 1, y, z + 1));
+        if (y + 1 < n && z + 1 < n) ends.emplace_back(p, id(x, y + 1, z + 1));
+      }
+  return ends;
+}
+
+// The host's colored order of a lattice for the accelerator's hazards.
+testing::Ends colored(const testing::Ends& ends, std::size_t points, const AcceleratorConfig& c) {
+  std::vector<ElementRecord> elements;
+  for (const auto& [s, e] : ends)
+    elements.push_back({s, e, 0, 0.0});
+  const std::vector<std::uint32_t> order = colored_element_order(
+      elements, points,
+      {c.element_units, c.initiation_interval, c.adder_latency_cycles, c.banks});
+  testing::Ends out;
+  for (std::uint32_t k : order)
+    out.push_back(ends[k]);
+  return out;
+}
+
+// One unit on conflict-heavy tables: its results reach the banks in issue order whatever the
+// FIFO's depth, and each update goes in at the first cycle it is visible and its point and bank
+// allow, so a result that becomes visible earlier (a deeper FIFO lets the unit run ahead) can
+// only make the updates go earlier: a one-entry FIFO never takes fewer cycles than 64 entries,
+// and it freezes the unit.
+TEST_F(StructuralModelTest, ElasticShallowFifoIsNeverFasterForOneUnit) {
+  std::mt19937 rng(555);
+  std::vector<Case> cases;
+  for (int i = 0; i < 80; ++i) {
+    Case c = testing::random_case(rng);
     c.config.model = TimingModel::structural;
-    c.config.overlap = Overlap::streaming;
-    run_steps.push_back(1 + rng() % 5);
-    c.config.result_fifo_depth = i % 2
-                                     ? 1 + static_cast<std::uint32_t>(rng() % 8)
-                                     : static_cast<std::uint32_t>(c.ends.size() * run_steps.back());
+    c.config.hazard_control = HazardControl::elastic;
+    c.config.element_units = 1;
+    c.config.banks = 1 + static_cast<std::uint32_t>(rng() % 4);
+    c.config.result_fifo_depth = 1;
+    cases.push_back(c);
+    c.config.result_fifo_depth = 64;
+    cases.push_back(c);
   }
-  std::vector<std::unique_ptr<structural::ComputeEngine>> engines;
-  for (std::size_t i = 0; i < cases.size(); ++i)
-    engines.push_back(std::make_unique<structural::ComputeEngine>(
-        ("engine_" + std::to_string(i)).c_str(), cases[i].config));
-  std::vector<std::vector<StepTiming>> measured(cases.size());
-  test::run_in_thread([&] {
-    for (std::size_t i = 0; i < cases.size(); ++i) {
-      engines[i]->load(cases[i].ends, cases[i].points);
-      measured[i] = engines[i]->run_streaming(run_steps[i]);
-    }
-  });
-  std::uint64_t backpressure = 0;
+  std::vector<Bench> b = benches(cases);
+  const std::vector<Measured> measured = run_steps(b, cases);
+  std::uint64_t fifo_full = 0, refused = 0, slower = 0;
+  for (std::size_t i = 0; i < cases.size(); i += 2) {
+    const std::string what = "case " + std::to_string(i / 2) + ": " + cases[i].describe();
+    const StepTiming& shallow = measured[i].first;
+    const StepTiming& deep = measured[i + 1].first;
+    EXPECT_TRUE(measured[i].ok && measured[i + 1].ok) << what;
+    EXPECT_GE(shallow.step_cycles(), deep.step_cycles()) << what;
+    slower += shallow.step_cycles() > deep.step_cycles();
+    fifo_full += shallow.stalls.fifo_full;
+    refused += shallow.stalls.bank_raw + shallow.stalls.bank_port;
+  }
+  EXPECT_GT(slower, 40u);
+  EXPECT_GT(fifo_full, 1000u);
+  EXPECT_GT(refused, 1000u);
+}
+
+// Several units: a frozen unit drops out of the issue stage's round robin while the others go
+// on, so a shallow FIFO spreads the elements over the units that make progress, where a deep
+// one fixes each element's unit at issue and its FIFO's oldest result can block the rest (head
+// of line). Neither depth is faster on every table; both keep every FIFO within its depth and
+// count what they refused.
+TEST_F(StructuralModelTest, ElasticFifosStayWithinTheirDepth) {
+  std::mt19937 rng(556);
+  std::vector<Case> cases;
+  for (int i = 0; i < 80; ++i) {
+    Case c = testing::random_case(rng);
+    c.config.model = TimingModel::structural;
+    c.config.hazard_control = HazardControl::elastic;
+    c.config.banks = 1 + static_cast<std::uint32_t>(rng() % 4);
+    c.config.result_fifo_depth = 1 + static_cast<std::uint32_t>(rng() % 4);
+    cases.push_back(c);
+  }
+  std::vector<Bench> b = benches(cases);
+  const std::vector<Measured> measured = run_steps(b, cases);
+  std::uint64_t fifo_full = 0;
   for (std::size_t i = 0; i < cases.size(); ++i) {
-    const Case& c = cases[i];
-    const std::string what = "case " + std::to_string(i) + ": " + c.describe() +
-                             " fifo=" + std::to_string(c.config.result_fifo_depth);
-    ASSERT_EQ(measured[i].size(), run_steps[i]) << what;
-    if (i % 2) {
-      for (const StepTiming& s : measured[i])
-        backpressure += s.stalls.backpressure;
-      continue;
-    }
-    AcceleratorConfig unbounded = c.config;
-    unbounded.result_fifo_depth = 0;
-    StreamingTiming analytic(c.ends, c.points, unbounded);
-    for (std::size_t j = 0; j < run_steps[i]; ++j) {
-      expect_equal(measured[i][j], analytic.step(j), what + " step " + std::to_string(j));
-      EXPECT_EQ(measured[i][j].node_update_cycles, analytic.step(j).node_update_cycles) << what;
-    }
+    const std::string what = "case " + std::to_string(i) + ": " + cases[i].describe();
+    EXPECT_TRUE(measured[i].ok) << what;
+    for (const structural::ResultFifo& f : b[i].engine->fifos)
+      EXPECT_LE(f.peak_occupancy(), cases[i].config.result_fifo_depth) << what;
+    fifo_full += measured[i].first.stalls.fifo_full;
   }
-  EXPECT_GT(backpressure, 500u);
+  EXPECT_GT(fifo_full, 1000u);
+}
+
+// One bank held not-ready from the start: every update goes to it (B = 1), so results pile up
+// in the FIFOs, the units freeze, and the issue stage stops within D + F cycles of the start;
+// released, the pass completes.
+TEST_F(StructuralModelTest, ABankHeldNotReadyStopsTheIssueStageWithinDPlusFCycles) {
+  Case c;
+  c.points = 400;
+  for (std::uint32_t k = 0; k < 2000; ++k)
+    c.ends.emplace_back(k % 400, (k % 400 + 1 + k / 400) % 400);
+  c.config.model = TimingModel::structural;
+  c.config.hazard_control = HazardControl::elastic;
+  c.config.element_units = 4;
+  c.config.pipeline_depth_cycles = 20;
+  c.config.adder_latency_cycles = 3;
+  c.config.banks = 1;
+  c.config.result_fifo_depth = 3;
+  std::vector<Case> cases = {c};
+  std::vector<Bench> b = benches(cases);
+  structural::ComputeEngine& engine = *b[0].engine;
+  constexpr std::int64_t kHeld = 500;
+  std::uint64_t taken_while_held = 0, taken_at_release = 0;
+  std::int64_t last_take_cycle = -1;
+  bool ok = false;
+  // Watches the units in every cycle while the bank is held, then releases it.
+  test::TestThread watcher("watcher", [&] {
+    std::uint64_t before = 0;
+    for (std::int64_t t = 0; t < kHeld; ++t) {
+      sc_core::wait(engine.clock.phase(structural::AcceleratorClock::issue));
+      sc_core::wait(sc_core::SC_ZERO_TIME);  // after the issue stage's phase
+      std::uint64_t taken = 0;
+      for (const structural::ElementUnit& u : engine.units)
+        taken += u.taken();
+      if (taken > before) last_take_cycle = engine.clock.cycle();
+      before = taken;
+    }
+    taken_while_held = before;
+    engine.banks[0].hold(false);
+  });
+  test::run_in_thread([&] {
+    engine.load(b[0].datapath->circuits(), c.ends, c.points);
+    engine.banks[0].hold(true);
+    ok = engine.run_step(0, false, false).ok();
+    for (const structural::ElementUnit& u : engine.units)
+      taken_at_release += u.taken();
+  });
+  const std::int64_t D = c.config.pipeline_depth_cycles, F = c.config.result_fifo_depth;
+  EXPECT_TRUE(ok);
+  EXPECT_GE(last_take_cycle, 0);
+  EXPECT_LT(last_take_cycle, D + F) << "the issue stage took elements after D + F cycles";
+  // Each unit holds at most D elements in its pipeline and F results in its FIFO.
+  EXPECT_LE(taken_while_held, c.config.element_units * static_cast<std::uint64_t>(D + F));
+  EXPECT_EQ(taken_at_release, c.ends.size());
+  const StepTiming& t = engine.pass_timing();
+  EXPECT_GE(t.stalls.unit_stalled, static_cast<std::uint64_t>(kHeld - D - F)) << "stall travels back";
+  EXPECT_GT(t.stalls.fifo_full, 0u);
+  EXPECT_GT(t.stalls.bank_port, 0u);  // the held bank's refusals
 }
 
 }  // namespace
