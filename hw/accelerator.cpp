@@ -99,8 +99,7 @@ void Accelerator::control_thread() {
       registers_->error_detail->set(f.detail);
     }
     dma_->sync();  // the command ends at the time it has been charged
-    if (start < trace_until_)
-      phases_.push_back({start, sc_core::sc_time_stamp(), PhaseSpan::command});
+    keep_phase({start, sc_core::sc_time_stamp(), PhaseSpan::command});
     if (trace_) trace_->set(busy, sc_core::sc_time_stamp(), 0);
     registers_->step_counter->set(step_counter_);
     stats_.busy += sc_core::sc_time_stamp() - start;
@@ -135,7 +134,7 @@ void Accelerator::execute(Command command) {
 }
 
 void Accelerator::note_phase(sc_core::sc_time start, PhaseSpan::Phase phase) {
-  if (start < trace_until_) phases_.push_back({start, dma_->current_time(), phase});
+  keep_phase({start, dma_->current_time(), phase});
 }
 
 void Accelerator::dma_read(const char*, std::uint64_t address, std::size_t bytes) {
@@ -207,7 +206,7 @@ void Accelerator::charge_streaming_run(std::size_t steps) {
   timing_ = timings.back();
   // Overlapped phases cannot be drawn one after the other: the trace shows the RUN as one
   // span, marked as the elements phase it starts with.
-  if (start < trace_until_) phases_.push_back({start, dma_->current_time(), PhaseSpan::elements});
+  keep_phase({start, dma_->current_time(), PhaseSpan::elements});
 }
 
 void Accelerator::account_measured_pass(const StepTiming& pass, bool with_node_update) {

@@ -99,9 +99,12 @@ class Accelerator : public sc_core::sc_module {
   using StepObserver = std::function<void(std::uint64_t, const DatapathView&)>;
   void set_step_observer(StepObserver observer) { observer_ = std::move(observer); }
 
-  // Keeps phase spans that start before `until` (for the analytic model's trace); off by
-  // default.
-  void record_phases(sc_core::sc_time until) { trace_until_ = until; }
+  // Keeps phase spans that end after `from` and start before `until` (for the analytic model's
+  // trace); off by default.
+  void record_phases(sc_core::sc_time from, sc_core::sc_time until) {
+    trace_from_ = from;
+    trace_until_ = until;
+  }
   const std::vector<PhaseSpan>& phases() const { return phases_; }
   // The structural model's trace: real signals (sc_trace), the accelerator's busy (a command
   // runs) and the compute modules' own.
@@ -161,7 +164,10 @@ class Accelerator : public sc_core::sc_module {
   std::vector<std::uint8_t> staging_;  // DMA buffer: data is used only after a good transfer
   std::vector<std::uint8_t> outgoing_;
 
-  sc_core::sc_time trace_until_ = sc_core::SC_ZERO_TIME;
+  sc_core::sc_time trace_from_ = sc_core::SC_ZERO_TIME, trace_until_ = sc_core::SC_ZERO_TIME;
+  void keep_phase(const PhaseSpan& span) {
+    if (span.start < trace_until_ && span.end > trace_from_) phases_.push_back(span);
+  }
   std::vector<PhaseSpan> phases_;
   tlmlib::TraceSchedule* trace_ = nullptr;
 };

@@ -237,10 +237,12 @@ class CosimHarness {
                               : 10.0 * static_cast<double>(period) * scenario_.time.dt_s + 2e-3;
     // The structural model's modules trace their own signals as they run; the analytic
     // model's trace is drawn afterwards from what it charged.
+    const sc_time from(config_.trace.start_s, sc_core::SC_SEC);
+    const sc_time until = from + sc_time(window, sc_core::SC_SEC);
     if (config_.accelerator.model == hw::TimingModel::structural)
-      soc_.trace_to(*options_.vcd_path, sc_time(window, sc_core::SC_SEC));
+      soc_.trace_to(*options_.vcd_path, from, until);
     else
-      soc_.record_until(sc_time(window, sc_core::SC_SEC));
+      soc_.record_window(from, until);
   }
 
   void finish_trace() {

@@ -190,6 +190,7 @@ PlatformConfig read_platform_config(const ConfigObject& root) {
   }
   {
     const ConfigObject c = section(root, "trace");
+    p.trace.start_s = in_range(c, "start_s", p.trace.start_s, 0, 1e6, "s");
     p.trace.window_s = in_range(c, "window_s", p.trace.window_s, 0, 1e6, "s");
     c.finish();
   }

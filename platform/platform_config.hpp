@@ -52,7 +52,10 @@ struct ResourceSettings {
 };
 
 struct TraceSettings {
-  double window_s = 0.0;  // VCD covers [0, window_s) of modelled time; 0: ten haptic periods
+  // The VCD covers [start_s, start_s + window_s) of modelled time; window 0: ten haptic periods
+  // plus 2 ms.
+  double start_s = 0.0;
+  double window_s = 0.0;
 };
 
 // The co-simulation's sections of a scenario: accelerator, bus, dram, host, partition, check,

@@ -107,15 +107,16 @@ std::string object_hierarchy(const PlatformConfig& config) {
   return out;
 }
 
-void Soc::record_until(sc_core::sc_time until) {
+void Soc::record_window(sc_core::sc_time from, sc_core::sc_time until) {
+  trace_from_ = from;
   trace_until_ = until;
-  host_traffic.record_until(until);
-  dma_traffic.record_until(until);
-  accelerator.record_phases(until);
+  host_traffic.record_window(from, until);
+  dma_traffic.record_window(from, until);
+  accelerator.record_phases(from, until);
 }
 
-void Soc::trace_to(const std::string& path, sc_core::sc_time until) {
-  trace_ = std::make_unique<tlmlib::TraceSchedule>("trace", path, until);
+void Soc::trace_to(const std::string& path, sc_core::sc_time from, sc_core::sc_time until) {
+  trace_ = std::make_unique<tlmlib::TraceSchedule>("trace", path, until, from);
   trace_->trace(irq, irq.name());
   host_traffic.trace(*trace_);
   dma_traffic.trace(*trace_);
@@ -124,8 +125,8 @@ void Soc::trace_to(const std::string& path, sc_core::sc_time until) {
 
 void Soc::watch_irq() {
   if (trace_) trace_->end_if_past_window();  // before SystemC samples the line's change
-  if (sc_core::sc_time_stamp() < trace_until_)
-    irq_changes_.emplace_back(sc_core::sc_time_stamp(), irq.read());
+  const sc_core::sc_time now = sc_core::sc_time_stamp();
+  if (now >= trace_from_ && now < trace_until_) irq_changes_.emplace_back(now, irq.read());
 }
 
 }  // namespace rheosim::platform

@@ -41,12 +41,12 @@ class Soc : public sc_core::sc_module {
   sc_core::sc_signal<bool> irq;
 
   // The analytic model's trace, written afterwards: transfers, accelerator phases and
-  // interrupt edges before `until`.
-  void record_until(sc_core::sc_time until);
+  // interrupt edges in [from, until).
+  void record_window(sc_core::sc_time from, sc_core::sc_time until);
   // The structural model's trace: the modules' real signals into the VCD file `path` as the
-  // simulation runs, until `until`; finish_trace() completes the file. Throws
+  // simulation runs, in [from, until); finish_trace() completes the file. Throws
   // std::runtime_error naming the file if it cannot be written.
-  void trace_to(const std::string& path, sc_core::sc_time until);
+  void trace_to(const std::string& path, sc_core::sc_time from, sc_core::sc_time until);
   void finish_trace() {
     if (trace_) trace_->close();
   }
@@ -54,7 +54,7 @@ class Soc : public sc_core::sc_module {
 
  private:
   void watch_irq();
-  sc_core::sc_time trace_until_ = sc_core::SC_ZERO_TIME;
+  sc_core::sc_time trace_from_ = sc_core::SC_ZERO_TIME, trace_until_ = sc_core::SC_ZERO_TIME;
   std::vector<std::pair<sc_core::sc_time, bool>> irq_changes_;
   std::unique_ptr<tlmlib::TraceSchedule> trace_;
 };

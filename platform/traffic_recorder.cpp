@@ -13,7 +13,8 @@ TrafficRecorder::TrafficRecorder(const sc_core::sc_module_name& name)
 void TrafficRecorder::b_transport(tlm::tlm_generic_payload& trans, sc_core::sc_time& delay) {
   const sc_core::sc_time start = sc_core::sc_time_stamp() + delay;
   out->b_transport(trans, delay);
-  if (start < until_) spans_.push_back({start, sc_core::sc_time_stamp() + delay});
+  const sc_core::sc_time end = sc_core::sc_time_stamp() + delay;
+  if (start < until_ && end > from_) spans_.push_back({start, end});
   if (trace_) trace_->pulse(transfer, start, sc_core::sc_time_stamp() + delay);
 }
 

@@ -26,7 +26,10 @@ class TrafficRecorder : public sc_core::sc_module {
 
   explicit TrafficRecorder(const sc_core::sc_module_name& name);
 
-  void record_until(sc_core::sc_time until) { until_ = until; }
+  void record_window(sc_core::sc_time from, sc_core::sc_time until) {
+    from_ = from;
+    until_ = until;
+  }
   const std::vector<Span>& spans() const { return spans_; }
   // The structural model's trace: `transfer` is 1 while one of the initiator's transfers is on
   // the bus.
@@ -42,7 +45,7 @@ class TrafficRecorder : public sc_core::sc_module {
   unsigned int transport_dbg(tlm::tlm_generic_payload& trans);
   void invalidate_direct_mem_ptr(sc_dt::uint64 start, sc_dt::uint64 end);
 
-  sc_core::sc_time until_ = sc_core::SC_ZERO_TIME;
+  sc_core::sc_time from_ = sc_core::SC_ZERO_TIME, until_ = sc_core::SC_ZERO_TIME;
   std::vector<Span> spans_;
   tlmlib::TraceSchedule* trace_ = nullptr;
 };

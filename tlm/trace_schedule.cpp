@@ -18,11 +18,12 @@ constexpr const char* kMsgType = "rheosim/trace";
 }  // namespace
 
 TraceSchedule::TraceSchedule(const sc_core::sc_module_name& name, const std::string& path,
-                             sc_core::sc_time until)
+                             sc_core::sc_time until, sc_core::sc_time from)
     : sc_module(name),
       path_(path),
       partial_(path + ".partial-" + std::to_string(::getpid())),
-      until_(until) {
+      until_(until),
+      from_(from) {
   // SystemC opens the file only when the simulation starts, and stops it with an error then;
   // a file that cannot be written is refused here, before anything runs.
   const std::string written = partial_ + ".vcd";
@@ -40,6 +41,28 @@ TraceSchedule::TraceSchedule(const sc_core::sc_module_name& name, const std::str
   SC_METHOD(apply_method);
   sensitive << wake_;
   dont_initialize();
+  SC_METHOD(window_method);
+  sensitive << window_;
+}
+
+void TraceSchedule::gate(bool& flag) {
+  gated_.push_back(&flag);
+}
+
+// At the start of the simulation, at `from` and at `until`: the gated models trace while the
+// window is open.
+void TraceSchedule::window_method() {
+  const sc_core::sc_time now = sc_core::sc_time_stamp();
+  const bool open = file_ && now >= from_ && now < until_;
+  for (bool* flag : gated_)
+    *flag = open;
+  if (now < from_) {
+    window_.notify(from_ - now);
+  } else if (now < until_) {
+    window_.notify(until_ - now);
+  } else {
+    end_if_past_window();
+  }
 }
 
 TraceSchedule::~TraceSchedule() {
@@ -70,6 +93,12 @@ void TraceSchedule::schedule(TraceSignal& signal, const sc_core::sc_time& at, st
                              bool relative) {
   end_if_past_window();
   if (!file_ || at >= until_) return;
+  if (at < from_) {
+    // A change before the window: it still sets the signal's level for later changes.
+    if (relative) signal.level_ += value;
+    else signal.level_ = value;
+    return;
+  }
   const sc_core::sc_time now = sc_core::sc_time_stamp();
   if (at < now) {
     SC_REPORT_ERROR(kMsgType, (std::string(signal.name()) + ": a change announced for " +

@@ -39,11 +39,12 @@ class TraceSignal : public sc_core::sc_signal<sc_dt::uint64> {
 class TraceSchedule : public sc_core::sc_module {
  public:
   // The trace goes to `path` (written as the simulation runs, under a temporary name renamed
-  // to `path` by close()); changes at or after `until` are not recorded, and the file is
+  // to `path` by close()); changes before `from` or at or after `until` are not recorded, and
+  // the file is
   // closed at the first one, so the rest of the run costs nothing. Throws std::runtime_error
   // naming the file if it cannot be created.
   TraceSchedule(const sc_core::sc_module_name& name, const std::string& path,
-                sc_core::sc_time until);
+                sc_core::sc_time until, sc_core::sc_time from = sc_core::SC_ZERO_TIME);
   ~TraceSchedule() override;
   const char* kind() const override { return "TraceSchedule"; }
 
@@ -62,6 +63,11 @@ class TraceSchedule : public sc_core::sc_module {
     add(signal, to, -1);
   }
   const sc_core::sc_time& until() const { return until_; }
+  const sc_core::sc_time& from() const { return from_; }
+  // A model that writes its traced signals itself, as it runs, does so while `flag` is set:
+  // the schedule sets it for the window [from, until) and clears it after, so a long run pays
+  // for the window only.
+  void gate(bool& flag);
   // Closes the file once the window is over. A model that writes a traced signal itself (an
   // interrupt line) calls it when the signal changes, so no change after the window is kept.
   void end_if_past_window();
@@ -81,9 +87,12 @@ class TraceSchedule : public sc_core::sc_module {
   };
   void schedule(TraceSignal& signal, const sc_core::sc_time& at, std::int64_t value, bool relative);
   void apply_method();
+  void window_method();
 
   std::string path_, partial_;  // partial_ + ".vcd" is the file SystemC writes
-  sc_core::sc_time until_;
+  sc_core::sc_time until_, from_;
+  std::vector<bool*> gated_;
+  sc_core::sc_event window_;
   sc_core::sc_trace_file* file_ = nullptr;
   std::priority_queue<Change, std::vector<Change>, std::greater<>> changes_;
   std::uint64_t order_ = 0;

@@ -290,31 +290,31 @@ void ComputeEngine::trace(tlmlib::TraceSchedule& schedule) {
   // Widths: a pipeline holds at most D <= 1024 elements, P units issue at most 4096 a cycle,
   // a FIFO holds at most every result of a pass (2^23 elements).
   for (ElementUnit& u : units) {
-    u.tracing = true;
+    schedule.gate(u.tracing);
     schedule.trace(u.valid, u.valid.name(), 1);
     schedule.trace(u.ready, u.ready.name(), 1);
     schedule.trace(u.stalled, u.stalled.name(), 1);
     schedule.trace(u.in_flight, u.in_flight.name(), 11);
   }
   for (ResultFifo& f : fifos) {
-    f.tracing = true;
+    schedule.gate(f.tracing);
     schedule.trace(f.fill, f.fill.name(), 24);
   }
   for (AccumulatorBank& b : banks) {
-    b.tracing = true;
+    schedule.gate(b.tracing);
     schedule.trace(b.busy, b.busy.name(), 1);
   }
   if (config_.fabric == Fabric::banked) {
-    issue.tracing = true;
+    schedule.gate(issue.tracing);
     schedule.trace(issue.issued, issue.issued.name(), 13);
     schedule.trace(issue.stall_cause, issue.stall_cause.name(), 3);
   }
-  node_update_unit.tracing = true;
+  schedule.gate(node_update_unit.tracing);
   schedule.trace(node_update_unit.busy, node_update_unit.busy.name(), 1);
-  element_memory.tracing = true;
+  schedule.gate(element_memory.tracing);
   schedule.trace(element_memory.half0, element_memory.half0.name(), 24);
   schedule.trace(element_memory.half1, element_memory.half1.name(), 24);
-  streamer.tracing = true;
+  schedule.gate(streamer.tracing);
   schedule.trace(streamer.state, streamer.state.name(), 2);
 }
 

@@ -4,6 +4,8 @@
 // clock and carrying the numbers. SystemC elaborates once per process, so each test builds all
 // its engines first and runs them in one simulation.
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <memory>
 #include <random>
@@ -16,6 +18,7 @@
 #include "sw/driver/element_schedule.hpp"
 #include "tests/hw/random_tables.hpp"
 #include "tests/hw/structural_harness.hpp"
+#include "tests/hw/structural_reference.hpp"
 #include "tests/support/sc_test.hpp"
 
 namespace rheosim::hw {
@@ -533,6 +536,152 @@ TEST_F(StructuralModelTest, ABankHeldNotReadyStopsTheIssueStageWithinDPlusFCycle
   EXPECT_GE(t.stalls.unit_stalled, static_cast<std::uint64_t>(kHeld - D - F)) << "stall travels back";
   EXPECT_GT(t.stalls.fifo_full, 0u);
   EXPECT_GT(t.stalls.bank_port, 0u);  // the held bank's refusals
+}
+
+}  // namespace
+}  // namespace rheosim::hw
+
+namespace rheosim::hw {
+namespace {
+
+// The blocks against an independent per-cycle simulator written from docs/microarchitecture.md
+// alone (tests/hw/structural_reference.hpp): every phase, every stall and refusal count, and
+// each FIFO's peak, under both hazard controls, with unbounded and shallow FIFOs.
+TEST_F(StructuralModelTest, BothControlsEqualTheIndependentReference) {
+  std::mt19937 rng(8080);
+  std::vector<Case> cases;
+  for (int i = 0; i < 400; ++i) {
+    Case c = testing::random_case(rng);
+    c.config.model = TimingModel::structural;
+    c.config.hazard_control = i % 2 ? HazardControl::elastic : HazardControl::scoreboard;
+    c.config.result_fifo_depth = i % 3 == 0 ? 0 : 1 + static_cast<std::uint32_t>(rng() % 4);
+    c.config.node_update_lanes = 1 + static_cast<std::uint32_t>(rng() % 8);
+    c.config.node_update_latency_cycles = 1 + static_cast<std::uint32_t>(rng() % 30);
+    cases.push_back(c);
+  }
+  std::vector<Bench> b = benches(cases);
+  const std::vector<Measured> measured = run_steps(b, cases);
+  StallCycles seen;
+  for (std::size_t i = 0; i < cases.size(); ++i) {
+    const Case& c = cases[i];
+    const testing::ElasticReference r = testing::reference_step(c.ends, c.points, c.config);
+    const StepTiming& s = measured[i].first;
+    const std::string what = "case " + std::to_string(i) + ": " + c.describe() + " " +
+                             to_string(c.config.hazard_control) +
+                             " fifo=" + std::to_string(c.config.result_fifo_depth);
+    EXPECT_TRUE(measured[i].ok) << what;
+    EXPECT_EQ(s.elements_cycles, r.elements_cycles) << what;
+    EXPECT_EQ(s.accumulate_cycles, r.accumulate_cycles) << what;
+    EXPECT_EQ(s.node_update_cycles, r.node_update_cycles) << what;
+    EXPECT_EQ(s.issue_span_cycles, r.issue_span_cycles) << what;
+    EXPECT_EQ(s.stalls.memory_port, r.memory_port) << what;
+    EXPECT_EQ(s.stalls.raw_hazard, r.raw_hazard) << what;
+    EXPECT_EQ(s.stalls.bank_conflict, r.bank_conflict) << what;
+    EXPECT_EQ(s.stalls.backpressure, r.backpressure) << what;
+    EXPECT_EQ(s.stalls.unit_stalled, r.unit_stalled) << what;
+    EXPECT_EQ(s.stalls.fifo_full, r.fifo_full) << what;
+    EXPECT_EQ(s.stalls.bank_raw, r.bank_raw) << what;
+    EXPECT_EQ(s.stalls.bank_port, r.bank_port) << what;
+    for (std::size_t u = 0; u < b[i].engine->fifos.size(); ++u)
+      EXPECT_EQ(b[i].engine->fifos[u].peak_occupancy(), r.peak_fifo[u]) << what << " unit " << u;
+    expect_equal(measured[i].second, s, what + " (second step)");
+    if (::testing::Test::HasFailure()) break;
+    seen += s.stalls;
+  }
+  EXPECT_GT(seen.fifo_full, 1000u);
+  EXPECT_GT(seen.bank_raw, 1000u);
+  EXPECT_GT(seen.bank_port, 1000u);
+  EXPECT_GT(seen.unit_stalled, 100u);
+  EXPECT_GT(seen.raw_hazard, 1000u);
+  EXPECT_GT(seen.backpressure, 10u);
+}
+
+// The element circuit's force term of element k as the test computes it from the state the
+// datapath was given (the kernel of sw/model/element_kernel.hpp in double precision).
+std::array<double, 3> force_term(const testing::LoadedState& s, const testing::Ends& ends,
+                                 std::size_t k) {
+  const auto [a, b] = ends[k];
+  const ElementOutput out =
+      evaluate_element(&s.x[3 * a], &s.v[3 * a], &s.x[3 * b], &s.v[3 * b], s.damper[k],
+                       s.natural_length[k], s.materials[s.material[k]]);
+  return {out.fe_x, out.fe_y, out.fe_z};
+}
+
+// What comes out of the banks is the sum of the element circuits' terms in the order the banks
+// accepted them: under scoreboard control the table order, under elastic control the order the
+// independent reference finds, bit for bit in float64 either way; and the node update
+// integrates those sums.
+TEST_F(StructuralModelTest, TheBanksSumTheTermsInTheOrderTheyAcceptThem) {
+  std::mt19937 rng(1234);
+  std::vector<Case> cases;
+  std::vector<testing::LoadedState> states;
+  std::vector<Bench> b;
+  for (int i = 0; i < 60; ++i) {
+    Case c = testing::random_case(rng);
+    c.config.model = TimingModel::structural;
+    c.config.hazard_control = i % 2 ? HazardControl::elastic : HazardControl::scoreboard;
+    c.config.result_fifo_depth = i % 4 < 2 ? 0 : 2;
+    cases.push_back(c);
+    states.emplace_back();
+    Bench bench;
+    bench.datapath = testing::loaded_datapath(c, c.config, 500 + static_cast<unsigned>(i),
+                                              &states.back());
+    bench.engine = std::make_unique<structural::ComputeEngine>(
+        ("engine_" + std::to_string(i)).c_str(), c.config);
+    b.push_back(std::move(bench));
+  }
+  std::vector<DatapathView> after(cases.size());
+  std::vector<std::vector<double>> forces(cases.size());
+  test::run_in_thread([&] {
+    for (std::size_t i = 0; i < cases.size(); ++i) {
+      b[i].engine->load(b[i].datapath->circuits(), cases[i].ends, cases[i].points);
+      EXPECT_TRUE(b[i].engine->run_step(0, false, false).ok()) << i;
+      after[i] = b[i].datapath->view();
+      forces[i] = *after[i].force;
+    }
+  });
+  std::size_t reordered = 0;
+  for (std::size_t i = 0; i < cases.size(); ++i) {
+    const Case& c = cases[i];
+    const testing::LoadedState& s = states[i];
+    const testing::ElasticReference r = testing::reference_step(c.ends, c.points, c.config);
+    const std::string what = "case " + std::to_string(i) + ": " + c.describe() + " " +
+                             to_string(c.config.hazard_control);
+    std::vector<std::array<double, 3>> terms;
+    for (std::size_t k = 0; k < c.ends.size(); ++k)
+      terms.push_back(force_term(s, c.ends, k));
+    for (std::size_t p = 0; p < c.points; ++p) {
+      // From +0 in the accepted order: - f e at the element's start, + f e at its end.
+      double sum[3] = {0, 0, 0};
+      std::vector<std::uint32_t> table_order;
+      for (std::uint32_t k : r.accepted_order[p]) {
+        const bool start = c.ends[k].first == p;
+        for (int d = 0; d < 3; ++d)
+          sum[d] = start ? sum[d] - terms[k][d] : sum[d] + terms[k][d];
+        table_order.push_back(k);
+      }
+      reordered += !std::is_sorted(table_order.begin(), table_order.end());
+      if (c.config.hazard_control == HazardControl::scoreboard)
+        EXPECT_TRUE(std::is_sorted(table_order.begin(), table_order.end())) << what;
+      for (int d = 0; d < 3; ++d)
+        ASSERT_EQ(forces[i][3 * p + d], sum[d]) << what << " point " << p << " component " << d;
+      // v += dt (F / m), x += dt v with the new v: the node update from the banks' sum.
+      for (int d = 0; d < 3; ++d) {
+        const double v = s.v[3 * p + d] + s.dt * ((sum[d] + 0.0) / s.mass[p]);
+        EXPECT_EQ((*after[i].v)[3 * p + d], v) << what << " point " << p;
+        EXPECT_EQ((*after[i].x)[3 * p + d], s.x[3 * p + d] + s.dt * v) << what << " point " << p;
+      }
+    }
+    // D + dt Ddot, through the unit's path.
+    for (std::size_t k = 0; k < c.ends.size(); ++k) {
+      const auto [a, e] = c.ends[k];
+      const ElementOutput out =
+          evaluate_element(&s.x[3 * a], &s.v[3 * a], &s.x[3 * e], &s.v[3 * e], s.damper[k],
+                           s.natural_length[k], s.materials[s.material[k]]);
+      EXPECT_EQ((*after[i].damper_length)[k], s.damper[k] + s.dt * out.damper_rate) << what;
+    }
+  }
+  EXPECT_GT(reordered, 50u) << "elastic control reorders some points' sums";
 }
 
 }  // namespace

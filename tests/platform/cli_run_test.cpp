@@ -241,10 +241,12 @@ TEST(CliRun, PrintHierarchyShowsTheStructuralModulesAndDoesNotSimulate) {
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const auto lines = hierarchy_lines(r.output);
   EXPECT_EQ(count_kind(lines, "ElementUnit"), 7u) << r.output;
+  EXPECT_EQ(count_kind(lines, "ResultFifo"), 7u) << r.output;
   EXPECT_EQ(count_kind(lines, "AccumulatorBank"), 9u) << r.output;
   for (const char* kind :
-       {"AccumulationFabric", "IssueStage", "PointMemory", "NodeUpdateUnit", "ClockDomain",
-        "HostCpu", "Interconnect", "RegisterBlock", "DmaEngine", "Accelerator", "Controller"})
+       {"Crossbar", "IssueStage", "PointMemory", "ElementMemory", "DmaStreamer", "NodeUpdateUnit",
+        "AcceleratorClock", "HostCpu", "Interconnect", "RegisterBlock", "DmaEngine", "Accelerator",
+        "Controller"})
     EXPECT_EQ(count_kind(lines, kind), 1u) << kind << "\n" << r.output;
   // Hierarchical names: the units are inside the accelerator's compute engine, the bus and
   // the host at the SoC's top.
@@ -252,7 +254,21 @@ TEST(CliRun, PrintHierarchyShowsTheStructuralModulesAndDoesNotSimulate) {
     return std::find(lines.begin(), lines.end(), std::pair{name, kind}) != lines.end();
   };
   EXPECT_TRUE(has("soc.accelerator.compute.unit_6", "ElementUnit")) << r.output;
-  EXPECT_TRUE(has("soc.accelerator.compute.fabric.bank_8", "AccumulatorBank")) << r.output;
+  EXPECT_TRUE(has("soc.accelerator.compute.bank_8", "AccumulatorBank")) << r.output;
+  // Each block with its own process and its ports: a unit takes elements through its export,
+  // writes its FIFO and the element state through ports; the crossbar reads every FIFO and
+  // offers to every bank through its ports.
+  EXPECT_TRUE(has("soc.accelerator.compute.unit_6.advance_method", "sc_method_process"))
+      << r.output;
+  EXPECT_TRUE(has("soc.accelerator.compute.unit_6.in", "sc_export")) << r.output;
+  EXPECT_TRUE(has("soc.accelerator.compute.unit_6.out", "sc_port")) << r.output;
+  EXPECT_TRUE(has("soc.accelerator.compute.unit_6.state", "sc_port")) << r.output;
+  EXPECT_TRUE(has("soc.accelerator.compute.bank_8.write_method", "sc_method_process")) << r.output;
+  EXPECT_TRUE(has("soc.accelerator.compute.crossbar.bank_8", "sc_port")) << r.output;
+  EXPECT_TRUE(has("soc.accelerator.compute.crossbar.fifo_6", "sc_port")) << r.output;
+  EXPECT_TRUE(has("soc.accelerator.compute.issue.unit_6", "sc_port")) << r.output;
+  EXPECT_TRUE(has("soc.accelerator.compute.streamer.stream_thread", "sc_thread_process"))
+      << r.output;
   EXPECT_TRUE(has("soc.bus", "Interconnect")) << r.output;
   EXPECT_TRUE(has("soc.host", "HostCpu")) << r.output;
   EXPECT_TRUE(has("soc.accelerator.controller", "Controller")) << r.output;

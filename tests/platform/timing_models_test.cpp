@@ -195,17 +195,19 @@ TEST(TimingModels, ReportedStallsAndPhasesEqualAnIndependentReference) {
 }
 
 TEST(TimingModels, ResultFifoBackpressureEqualsAnIndependentReference) {
-  // The default scenario in the host's colored order (about nine elements a cycle) with a
-  // slow fabric (A = 30) behind a 48-entry result FIFO: results are held 30 cycles, so the
-  // units wait for it. The figures come from the brute-force reference on the same table.
+  // The default scenario in the host's colored order on one unit with ten banks and a
+  // one-entry result FIFO: a result whose ends share a bank holds its entry two cycles (its end
+  // point's update follows its start point's), so the next element waits a cycle under
+  // scoreboard control. The figures come from the brute-force reference on the same table.
   const std::string file = kScenarios + "/push_release.json";
   const nlohmann::json doc = load_scenario_document(file, {});
   const Scenario scenario = read_scenario(ConfigObject(doc, ""));
   const ElementTable table = make_element_table(scenario.object);
   const std::size_t points = scenario.object.node_count();
   hw::AcceleratorConfig config;
-  config.adder_latency_cycles = 30;
-  config.result_fifo_depth = 48;
+  config.element_units = 1;
+  config.banks = 10;  // points 10 and 100 apart (the lattice's y and z neighbours) share a bank
+  config.result_fifo_depth = 1;
   const std::vector<std::uint32_t> order =
       colored_element_order(table.elements, points,
                             {config.element_units, config.initiation_interval,
@@ -215,12 +217,11 @@ TEST(TimingModels, ResultFifoBackpressureEqualsAnIndependentReference) {
     ends.emplace_back(table.elements[k].start, table.elements[k].end);
   const hw::testing::Reference expected = hw::testing::brute_force(ends, points, config);
   ASSERT_GT(expected.backpressure, 100u);
-  const std::vector<std::string> sets = {"time.duration_s=0.0004",
-                                         "accelerator.adder_latency_cycles=30",
-                                         "accelerator.model=structural"};
+  const std::vector<std::string> sets = {"time.duration_s=0.0004", "accelerator.element_units=1",
+                                         "accelerator.banks=10", "accelerator.model=structural"};
   std::vector<std::string> small = sets, deep = sets;
-  small.push_back("accelerator.result_fifo_depth=48");
-  deep.push_back("accelerator.result_fifo_depth=65536");  // more than the 7560 elements
+  small.push_back("accelerator.result_fifo_depth=1");
+  deep.push_back("accelerator.result_fifo_depth=2");  // as deep as it can fill: unbounded
   const nlohmann::json r = run_report(file, "fifo_small", small);
   ASSERT_TRUE(r.is_object());
   const auto& stalls = r["hw"]["stall_cycles"];
@@ -232,7 +233,13 @@ TEST(TimingModels, ResultFifoBackpressureEqualsAnIndependentReference) {
             static_cast<double>(expected.elements_cycles));
   EXPECT_EQ(r["hw"]["cycles_by_phase"]["accumulate"].get<double>(),
             static_cast<double>(expected.accumulate_cycles));
-  // A FIFO that can hold every result is unbounded: the analytic model's figures exactly.
+  // The analytic model cannot time a finite FIFO: its prediction (an unbounded one) is reported
+  // beside the structural figure, and is off by the backpressure.
+  EXPECT_EQ(r["timing"]["model"], "structural");
+  EXPECT_LT(r["timing"]["analytic_prediction"]["cycles_per_step"].get<double>(),
+            r["hw"]["cycles_per_step"].get<double>());
+  // A FIFO that can hold what a unit's results ever need is unbounded: the analytic model's
+  // figures exactly.
   std::vector<std::string> analytic = sets;
   analytic.back() = "accelerator.model=analytic";
   const nlohmann::json d = run_report(file, "fifo_deep", deep);
@@ -240,6 +247,7 @@ TEST(TimingModels, ResultFifoBackpressureEqualsAnIndependentReference) {
   ASSERT_TRUE(d.is_object() && a.is_object());
   EXPECT_EQ(d["hw"], a["hw"]) << "deep " << d["hw"].dump() << "\nanalytic " << a["hw"].dump();
   EXPECT_EQ(d["hw"]["stall_cycles"]["backpressure"].get<double>(), 0.0);
+  EXPECT_DOUBLE_EQ(d["timing"]["analytic_prediction"]["error"].get<double>(), 0.0);
   // The FIFO changes time only: the numbers of every step are those of the unbounded FIFO.
   EXPECT_EQ(r["numerics"], d["numerics"]);
   EXPECT_EQ(r["numerics"], a["numerics"]);
@@ -316,75 +324,193 @@ double phase(const nlohmann::json& r, const char* name) {
 }
 
 TEST(TimingModels, ElementTableBeyondLocalMemoryIsStreamedAtTheBusCost) {
-  // With local memory for 100 of the default object's elements, every step reads the element
-  // records and the damper lengths from DRAM and writes the damper lengths back (sw-integrate:
-  // the records alone, D comes with the state). The compute phases and the numbers stay as
-  // they were; the DMA phases grow by exactly the transfers' bus time (the host waits for the
-  // interrupt meanwhile, so nothing competes with them).
+  // The analytic model. With local memory for 100 of the default object's elements, every step
+  // reads the element records and the damper lengths from DRAM and writes the damper lengths
+  // back (sw-integrate: the records alone, D comes with the state), the whole table before and
+  // after the pass. The compute phases and the numbers stay as they were; the DMA phases grow by
+  // exactly the transfers' bus time (the host waits for the interrupt meanwhile, so nothing
+  // competes with them).
   const std::string file = kScenarios + "/push_release.json";
   const double record = static_cast<double>(device::element_record_bytes(8));
   for (const char* partition : {"hw-integrate", "sw-integrate"}) {
-    for (const char* model : {"analytic", "structural"}) {
-      const std::string name = std::string(partition) + "_" + model;
-      std::vector<std::string> sets = kBusSettings;
-      sets.push_back(std::string("partition=") + partition);
-      sets.push_back(std::string("accelerator.model=") + model);
-      const nlohmann::json local = run_report(file, "local_" + name, sets);
-      sets.push_back("accelerator.element_capacity=100");
-      const nlohmann::json streamed = run_report(file, "streamed_" + name, sets);
-      ASSERT_TRUE(local.is_object() && streamed.is_object()) << name;
-      const double k = streamed["lattice"]["elements"].get<double>();
-      ASSERT_GT(k, 100.0);
-      const bool hw = std::string(partition) == "hw-integrate";
-      const nlohmann::json& es = streamed["hw"]["element_stream"];
-      EXPECT_EQ(es["streamed"], true) << name;
-      EXPECT_EQ(local["hw"]["element_stream"]["streamed"], false) << name;
-      EXPECT_EQ(es["local_capacity_elements"], 100) << name;
-      EXPECT_DOUBLE_EQ(es["bytes_in_per_step"].get<double>(), k * (record + (hw ? 8.0 : 0.0)))
-          << name;
-      EXPECT_DOUBLE_EQ(es["bytes_out_per_step"].get<double>(), hw ? k * 8.0 : 0.0) << name;
-      const double in = dma_cycles(k * record, 50e-9) + (hw ? dma_cycles(k * 8.0, 50e-9) : 0.0);
-      const double out = hw ? dma_cycles(k * 8.0, 20e-9) : 0.0;
-      EXPECT_NEAR(es["cycles_in_per_step"].get<double>(), in, 1e-6) << name;
-      EXPECT_NEAR(es["cycles_out_per_step"].get<double>(), out, 1e-6) << name;
-      EXPECT_NEAR(phase(streamed, "dma_in") - phase(local, "dma_in"), in, 1e-6) << name;
-      EXPECT_NEAR(phase(streamed, "dma_out") - phase(local, "dma_out"), out, 1e-6) << name;
-      for (const char* p : {"elements", "accumulate", "node_update"})
-        EXPECT_EQ(phase(streamed, p), phase(local, p)) << name << " " << p;
-      EXPECT_EQ(streamed["hw"]["stall_cycles"]["bus"], local["hw"]["stall_cycles"]["bus"]) << name;
-      EXPECT_EQ(streamed["numerics"], local["numerics"]) << name;
-      EXPECT_EQ(streamed["indenter"], local["indenter"]) << name;
-    }
+    const std::string name = partition;
+    std::vector<std::string> sets = kBusSettings;
+    sets.push_back(std::string("partition=") + partition);
+    const nlohmann::json local = run_report(file, "local_" + name, sets);
+    sets.push_back("accelerator.element_capacity=100");
+    const nlohmann::json streamed = run_report(file, "streamed_" + name, sets);
+    ASSERT_TRUE(local.is_object() && streamed.is_object()) << name;
+    const double k = streamed["lattice"]["elements"].get<double>();
+    ASSERT_GT(k, 100.0);
+    const bool hw = std::string(partition) == "hw-integrate";
+    const nlohmann::json& es = streamed["hw"]["element_stream"];
+    EXPECT_EQ(es["streamed"], true) << name;
+    EXPECT_EQ(local["hw"]["element_stream"]["streamed"], false) << name;
+    EXPECT_EQ(es["local_capacity_elements"], 100) << name;
+    EXPECT_DOUBLE_EQ(es["bytes_in_per_step"].get<double>(), k * (record + (hw ? 8.0 : 0.0)))
+        << name;
+    EXPECT_DOUBLE_EQ(es["bytes_out_per_step"].get<double>(), hw ? k * 8.0 : 0.0) << name;
+    const double in = dma_cycles(k * record, 50e-9) + (hw ? dma_cycles(k * 8.0, 50e-9) : 0.0);
+    const double out = hw ? dma_cycles(k * 8.0, 20e-9) : 0.0;
+    EXPECT_NEAR(es["cycles_in_per_step"].get<double>(), in, 1e-6) << name;
+    EXPECT_NEAR(es["cycles_out_per_step"].get<double>(), out, 1e-6) << name;
+    EXPECT_NEAR(phase(streamed, "dma_in") - phase(local, "dma_in"), in, 1e-6) << name;
+    EXPECT_NEAR(phase(streamed, "dma_out") - phase(local, "dma_out"), out, 1e-6) << name;
+    for (const char* p : {"elements", "accumulate", "node_update"})
+      EXPECT_EQ(phase(streamed, p), phase(local, p)) << name << " " << p;
+    EXPECT_EQ(streamed["hw"]["stall_cycles"]["bus"], local["hw"]["stall_cycles"]["bus"]) << name;
+    EXPECT_EQ(streamed["numerics"], local["numerics"]) << name;
+    EXPECT_EQ(streamed["indenter"], local["indenter"]) << name;
+    // It moves the table whole, where the hardware streams it in chunks during the pass: its
+    // figure is a prediction.
+    EXPECT_EQ(streamed["timing"]["exact"], false) << name;
+    EXPECT_EQ(local["timing"]["exact"], true) << name;
   }
-  // And the two models agree on the whole report's timing.
-  std::vector<std::string> sets = kBusSettings;
-  sets.push_back("accelerator.element_capacity=100");
-  expect_models_equal(file, "streamed_models", sets);
+}
+
+// The bus cycles of moving `elements` elements of `bytes` each in chunks of `chunk` elements,
+// each chunk its own transfer (dma_cycles()).
+double chunked_dma_cycles(double elements, double chunk, double bytes, double dram_latency_s) {
+  double cycles = 0.0;
+  for (double left = elements; left > 0; left -= chunk)
+    cycles += dma_cycles(std::min(left, chunk) * bytes, dram_latency_s);
+  return cycles;
+}
+
+TEST(TimingModels, TheStructuralModelStreamsATableInChunksDuringThePass) {
+  // The structural model streams the table through a double buffer of two chunks (half of
+  // element_capacity each): each chunk's records (and in a RUN its D) in, its D back out once
+  // its results are in, one transfer after the other through the DMA port, while the units work
+  // on the other half. The bytes are the analytic model's; the transfers are per chunk; the
+  // units wait for chunks (operand_wait), and the numbers come out of the streamed bytes.
+  const std::string file = kScenarios + "/push_release.json";
+  const double record = static_cast<double>(device::element_record_bytes(8));
+  for (const char* partition : {"hw-integrate", "sw-integrate"}) {
+    const std::string name = partition;
+    std::vector<std::string> sets = kBusSettings;
+    sets.push_back(std::string("partition=") + partition);
+    sets.push_back("accelerator.model=structural");
+    const nlohmann::json local = run_report(file, "s_local_" + name, sets);
+    sets.push_back("accelerator.element_capacity=100");
+    const nlohmann::json streamed = run_report(file, "s_streamed_" + name, sets);
+    ASSERT_TRUE(local.is_object() && streamed.is_object()) << name;
+    const double k = streamed["lattice"]["elements"].get<double>();
+    const bool hw = std::string(partition) == "hw-integrate";
+    const nlohmann::json& es = streamed["hw"]["element_stream"];
+    EXPECT_EQ(es["streamed"], true) << name;
+    EXPECT_DOUBLE_EQ(es["bytes_in_per_step"].get<double>(), k * (record + (hw ? 8.0 : 0.0)))
+        << name;
+    EXPECT_DOUBLE_EQ(es["bytes_out_per_step"].get<double>(), hw ? k * 8.0 : 0.0) << name;
+    const double in = chunked_dma_cycles(k, 50, record, 50e-9) +
+                      (hw ? chunked_dma_cycles(k, 50, 8.0, 50e-9) : 0.0);
+    const double out = hw ? chunked_dma_cycles(k, 50, 8.0, 20e-9) : 0.0;
+    EXPECT_NEAR(es["cycles_in_per_step"].get<double>(), in, 1e-6 * in) << name;
+    EXPECT_NEAR(es["cycles_out_per_step"].get<double>(), out, 1e-6 * (out + 1)) << name;
+    // The step waits for chunks in its element phase, not in a DMA phase before it.
+    EXPECT_GT(streamed["hw"]["stall_cycles"]["operand_wait"].get<double>(), 0.0) << name;
+    EXPECT_EQ(local["hw"]["stall_cycles"]["operand_wait"].get<double>(), 0.0) << name;
+    EXPECT_NEAR(phase(streamed, "dma_in"), phase(local, "dma_in"), 1e-6) << name;
+    EXPECT_GT(phase(streamed, "elements"), phase(local, "elements")) << name;
+    EXPECT_EQ(phase(streamed, "node_update"), phase(local, "node_update")) << name;
+    EXPECT_EQ(streamed["numerics"], local["numerics"]) << name;
+    EXPECT_EQ(streamed["indenter"], local["indenter"]) << name;
+    EXPECT_EQ(streamed["timing"]["exact"], true) << name;
+  }
+}
+
+TEST(TimingModels, StreamedChunksOverlapTheComputeTheAnalyticModelSerializes) {
+  // Chunks of 378 elements (a tenth of the table in local memory): few enough transfers that
+  // their fixed costs stay small, so overlapping them with the element circuits shortens the
+  // step against the analytic model's serial figure, which is reported as the prediction. Where
+  // D goes back to DRAM (hw-integrate) the write-backs share the one bus with the reads, so
+  // only the compute hides; where it does not (sw-integrate) the element phase and the reads
+  // together take less than the serial model's reads plus its element phase.
+  const std::string file = kScenarios + "/push_release.json";
+  for (const char* partition : {"hw-integrate", "sw-integrate"}) {
+    const std::string name = partition;
+    std::vector<std::string> sets = kBusSettings;
+    sets.insert(sets.end(), {std::string("partition=") + partition,
+                             "accelerator.element_capacity=756"});
+    std::vector<std::string> structural = sets;
+    structural.push_back("accelerator.model=structural");
+    const nlohmann::json overlapped = run_report(file, "overlap_" + name, structural);
+    const nlohmann::json serial = run_report(file, "serial_" + name, sets);
+    ASSERT_TRUE(overlapped.is_object() && serial.is_object()) << name;
+    const double cycles = overlapped["hw"]["cycles_per_step"].get<double>();
+    EXPECT_LT(cycles, serial["hw"]["cycles_per_step"].get<double>()) << name;
+    if (std::string(partition) == "sw-integrate")
+      EXPECT_LT(phase(overlapped, "dma_in") + phase(overlapped, "elements"),
+                phase(serial, "dma_in") + phase(serial, "elements"))
+          << name;
+    // The prediction is the serial rule applied to this run's transfers: within their extra
+    // per-chunk fixed costs of the analytic run's own figure, and above the structural one.
+    const double predicted =
+        overlapped["timing"]["analytic_prediction"]["cycles_per_step"].get<double>();
+    EXPECT_NEAR(predicted, serial["hw"]["cycles_per_step"].get<double>(),
+                0.03 * serial["hw"]["cycles_per_step"].get<double>())
+        << name;
+    EXPECT_GT(predicted, cycles) << name;
+    EXPECT_NEAR(overlapped["timing"]["analytic_prediction"]["error"].get<double>(),
+                (predicted - cycles) / cycles, 1e-12)
+        << name;
+    EXPECT_EQ(overlapped["numerics"], serial["numerics"]) << name;
+  }
+}
+
+TEST(TimingModels, FourTimesTheDramLatencyShowsAsWaitingForChunks) {
+  // A table ten times local memory: the chunks take longer to come when DRAM answers later,
+  // and the issue stage waits for them longer; nothing in a formula adds the latency.
+  const std::string file = kScenarios + "/push_release.json";
+  std::vector<std::string> sets = {"time.duration_s=0.0004", "accelerator.model=structural",
+                                   "accelerator.element_capacity=756"};
+  std::vector<std::string> slow = sets;
+  slow.push_back("dram.read_latency_ns=200");
+  slow.push_back("dram.write_latency_ns=80");
+  const nlohmann::json fast_run = run_report(file, "latency_1x", sets);
+  const nlohmann::json slow_run = run_report(file, "latency_4x", slow);
+  ASSERT_TRUE(fast_run.is_object() && slow_run.is_object());
+  EXPECT_GT(slow_run["hw"]["cycles_per_step"].get<double>(),
+            fast_run["hw"]["cycles_per_step"].get<double>());
+  EXPECT_GT(slow_run["hw"]["stall_cycles"]["operand_wait"].get<double>(),
+            fast_run["hw"]["stall_cycles"]["operand_wait"].get<double>());
+  EXPECT_GT(slow_run["hw"]["element_stream"]["cycles_in_per_step"].get<double>(),
+            fast_run["hw"]["element_stream"]["cycles_in_per_step"].get<double>());
+  EXPECT_EQ(slow_run["numerics"], fast_run["numerics"]);
 }
 
 TEST(TimingModels, APollingHostCompetesWithTheStreamedTableForTheBus) {
   // A driver that polls IRQ_STATUS every 100 ns puts a register read on the bus while the DMA
   // streams the table: the DMA waits for the bus (stall cycles), and the step grows by that
-  // wait. Round-robin arbitration is exact, so both models see the same waits.
+  // wait: in the analytic model's DMA phases, in the structural model's element phase (the
+  // chunks come later).
   const std::string file = kScenarios + "/push_release.json";
-  std::vector<std::string> sets = kBusSettings;
-  sets.insert(sets.end(), {"accelerator.element_capacity=100", "bus.arbitration=round-robin"});
-  const nlohmann::json quiet = run_report(file, "poll_quiet", sets);
-  sets.insert(sets.end(), {"host.completion=poll", "host.poll_interval_s=1e-7"});
-  const nlohmann::json polled = expect_models_equal(file, "poll_streamed", sets);
-  ASSERT_TRUE(quiet.is_object() && polled.is_object());
-  // Without polling the DMA waits only where the host exchanges loads and readings at the
-  // haptic period's end.
-  const double waits = polled["hw"]["stall_cycles"]["bus"].get<double>();
-  const double quiet_waits = quiet["hw"]["stall_cycles"]["bus"].get<double>();
-  EXPECT_GT(waits, 10.0 * quiet_waits + 1.0);
-  // The wait lands in the DMA phases (a transfer takes its bus time plus its wait), and the
-  // compute phases are untouched.
-  const double dma = phase(polled, "dma_in") + phase(polled, "dma_out");
-  const double dma_quiet = phase(quiet, "dma_in") + phase(quiet, "dma_out");
-  EXPECT_NEAR(dma - dma_quiet, waits - quiet_waits, 1e-6 * dma);
-  EXPECT_EQ(phase(polled, "elements"), phase(quiet, "elements"));
-  EXPECT_EQ(polled["numerics"], quiet["numerics"]);
+  for (const char* model : {"analytic", "structural"}) {
+    std::vector<std::string> sets = kBusSettings;
+    sets.insert(sets.end(), {"accelerator.element_capacity=100", "bus.arbitration=round-robin",
+                             std::string("accelerator.model=") + model});
+    const nlohmann::json quiet = run_report(file, std::string("poll_quiet_") + model, sets);
+    sets.insert(sets.end(), {"host.completion=poll", "host.poll_interval_s=1e-7"});
+    const nlohmann::json polled = run_report(file, std::string("poll_streamed_") + model, sets);
+    ASSERT_TRUE(quiet.is_object() && polled.is_object());
+    // Without polling the DMA waits only where the host exchanges loads and readings at the
+    // haptic period's end.
+    const double waits = polled["hw"]["stall_cycles"]["bus"].get<double>();
+    const double quiet_waits = quiet["hw"]["stall_cycles"]["bus"].get<double>();
+    EXPECT_GT(waits, 10.0 * quiet_waits + 1.0) << model;
+    EXPECT_EQ(polled["numerics"], quiet["numerics"]) << model;
+    if (std::string(model) == "analytic") {
+      // The wait lands in the DMA phases (a transfer takes its bus time plus its wait), and
+      // the compute phases are untouched.
+      const double dma = phase(polled, "dma_in") + phase(polled, "dma_out");
+      const double dma_quiet = phase(quiet, "dma_in") + phase(quiet, "dma_out");
+      EXPECT_NEAR(dma - dma_quiet, waits - quiet_waits, 1e-6 * dma);
+      EXPECT_EQ(phase(polled, "elements"), phase(quiet, "elements"));
+    } else {
+      EXPECT_GT(polled["hw"]["stall_cycles"]["operand_wait"].get<double>(),
+                quiet["hw"]["stall_cycles"]["operand_wait"].get<double>());
+      EXPECT_GT(phase(polled, "elements"), phase(quiet, "elements"));
+    }
+  }
 }
 
 TEST(TimingModels, APollingHostGivesUpOnACommandPastItsTimeout) {
