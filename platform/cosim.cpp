@@ -43,7 +43,9 @@ bool meets_rate(double rate_hz, double dt, double t_step, double t_exchange) {
   return steps * t_step + t_exchange <= 1.0 / rate_hz;
 }
 
-void write_vcd(const std::string& path, const Soc& soc) {
+// The analytic model's trace, drawn from what it charged: changes before the window's start
+// `from_ps` are given at it (the state the window opens with).
+void write_vcd(const std::string& path, const Soc& soc, std::uint64_t from_ps) {
   VcdWriter vcd;
   const int busy = vcd.add_signal("accelerator", "busy", 1);
   const int phase = vcd.add_signal("accelerator", "phase", 3);
@@ -52,8 +54,8 @@ void write_vcd(const std::string& path, const Soc& soc) {
   const int irq = vcd.add_signal("accelerator", "irq", 1);
   const int host_bus = vcd.add_signal("bus", "host_transfer", 1);
   const int dma_bus = vcd.add_signal("bus", "dma_transfer", 1);
-  auto ps = [](const sc_time& t) {
-    return static_cast<std::uint64_t>(t.to_seconds() * 1e12 + 0.5);
+  auto ps = [from_ps](const sc_time& t) {
+    return std::max(from_ps, static_cast<std::uint64_t>(t.to_seconds() * 1e12 + 0.5));
   };
   bool issue_traced = false;
   for (const hw::PhaseSpan& span : soc.accelerator.phases()) {
@@ -70,8 +72,9 @@ void write_vcd(const std::string& path, const Soc& soc) {
       issue_traced = true;
       const double period_ps = soc.accelerator.clock_period().to_seconds() * 1e12;
       for (const hw::IssueTraceEvent& e : soc.accelerator.issue_trace()) {
-        const std::uint64_t t =
-            ps(span.start) + static_cast<std::uint64_t>(static_cast<double>(e.cycle) * period_ps);
+        const std::uint64_t t = std::max(
+            from_ps, static_cast<std::uint64_t>(span.start.to_seconds() * 1e12 + 0.5) +
+                         static_cast<std::uint64_t>(static_cast<double>(e.cycle) * period_ps));
         if (t > ps(span.end)) break;
         vcd.change(t, issuing, e.issued);
         vcd.change(t, stalled, e.stall);
@@ -250,7 +253,8 @@ class CosimHarness {
     if (config_.accelerator.model == hw::TimingModel::structural)
       soc_.finish_trace();
     else
-      write_vcd(*options_.vcd_path, soc_);
+      write_vcd(*options_.vcd_path, soc_,
+                static_cast<std::uint64_t>(config_.trace.start_s * 1e12 + 0.5));
   }
 
   void device_frame(std::int64_t steps_done, const hw::DatapathView& view) {

@@ -117,14 +117,14 @@ void Soc::record_window(sc_core::sc_time from, sc_core::sc_time until) {
 
 void Soc::trace_to(const std::string& path, sc_core::sc_time from, sc_core::sc_time until) {
   trace_ = std::make_unique<tlmlib::TraceSchedule>("trace", path, until, from);
-  trace_->trace(irq, irq.name());
+  trace_->trace(irq_trace_, irq.name(), 1);
   host_traffic.trace(*trace_);
   dma_traffic.trace(*trace_);
   accelerator.trace(*trace_);
 }
 
 void Soc::watch_irq() {
-  if (trace_) trace_->end_if_past_window();  // before SystemC samples the line's change
+  if (trace_) trace_->set(irq_trace_, sc_core::sc_time_stamp(), irq.read() ? 1 : 0);
   const sc_core::sc_time now = sc_core::sc_time_stamp();
   if (now >= trace_from_ && now < trace_until_) irq_changes_.emplace_back(now, irq.read());
 }

@@ -56,6 +56,8 @@ class Soc : public sc_core::sc_module {
   void watch_irq();
   sc_core::sc_time trace_from_ = sc_core::SC_ZERO_TIME, trace_until_ = sc_core::SC_ZERO_TIME;
   std::vector<std::pair<sc_core::sc_time, bool>> irq_changes_;
+  // The interrupt line as the structural trace shows it: written within the window only.
+  tlmlib::TraceSignal irq_trace_{"irq_trace"};
   std::unique_ptr<tlmlib::TraceSchedule> trace_;
 };
 

@@ -23,7 +23,9 @@ namespace rheosim::tlmlib {
 // A traced signal. With `Shows::value` it holds what set() and add() make it; with
 // `Shows::any` it is 1 while at least one pulse() covers the time (overlapping pulses of a
 // pipeline count once).
-class TraceSignal : public sc_core::sc_signal<sc_dt::uint64> {
+// A block's code may run in another block's process (a bank's port is offered an update by the
+// crossbar's), so a signal may have more than one writing process, never two in one delta.
+class TraceSignal : public sc_core::sc_signal<sc_dt::uint64, sc_core::SC_MANY_WRITERS> {
  public:
   enum class Shows { value, any };
   explicit TraceSignal(const char* name, Shows shows = Shows::value)

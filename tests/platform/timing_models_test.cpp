@@ -580,47 +580,76 @@ TEST(TimingModels, StructuralTraceHoldsTheModulesSignals) {
   std::ifstream report_file(dir + "/structural_trace/report.json");
   const nlohmann::json report = nlohmann::json::parse(report_file);
   const VcdSignals signals = read_vcd(vcd);
-  // A busy signal per unit and per bank. Nine read ports feed four elements a cycle, which
-  // the first free units (in index order) take: with II = 2, units 0 to 7 work, the others
-  // never do.
-  std::size_t units = 0, banks = 0, working_units = 0;
+  const std::string compute = "soc.accelerator.compute.";
+  auto signal = [&](const std::string& name) -> const VcdChanges& {
+    const auto it = signals.find(compute + name);
+    EXPECT_NE(it, signals.end()) << name;
+    static const VcdChanges none;
+    return it == signals.end() ? none : it->second;
+  };
+  // Each unit's valid, ready, stalled and pipeline fill, each FIFO's fill, each bank's busy.
+  std::size_t units = 0, banks = 0, fifos = 0, working_units = 0;
   for (const auto& [name, changes] : signals) {
-    const bool unit = name.rfind("soc.accelerator.compute.unit_", 0) == 0 &&
-                      name.find(".busy") != std::string::npos;
-    const bool bank = name.rfind("soc.accelerator.compute.fabric.bank_", 0) == 0;
+    const bool unit = name.rfind(compute + "unit_", 0) == 0 && name.find(".valid") != std::string::npos;
+    const bool bank = name.rfind(compute + "bank_", 0) == 0;
     units += unit;
     banks += bank;
+    fifos += name.rfind(compute + "fifo_", 0) == 0;
     if (unit) working_units += changes.size() > 1;
     if (bank) {
       EXPECT_GT(changes.size(), 1u) << name;  // every bank takes updates
     }
   }
   EXPECT_EQ(units, 16u);
+  EXPECT_EQ(fifos, 16u);
   EXPECT_EQ(banks, 7u);
-  EXPECT_GE(working_units, 1u);
-  EXPECT_LE(working_units, 8u);
-  // The first step's force pass: from the first unit taking an element to the node update.
-  const auto& node_update = signals.at("soc.accelerator.compute.node_update.busy");
+  // Nine read ports feed four elements a cycle, and the issue stage turns round the units.
+  EXPECT_EQ(working_units, 16u);
+  const std::uint64_t period_ps = 5000;  // 2e8 Hz
+  const std::int64_t D = report["accelerator"]["pipeline_depth_cycles"].get<std::int64_t>();
+  // The first step's force pass: from the first element issued to the node update's start.
+  const auto& node_update = signal("node_update.busy");
   const std::vector<std::uint64_t> node_update_starts = vcd_rises(node_update);
   ASSERT_FALSE(node_update_starts.empty());
   const std::uint64_t pass_end = node_update_starts.front();
-  std::uint64_t pass_start = pass_end;
-  for (const auto& [name, changes] : signals)
-    if (name.rfind("soc.accelerator.compute.unit_", 0) == 0 &&
-        name.find(".busy") != std::string::npos)
-      for (std::uint64_t t : vcd_rises(changes))
-        pass_start = std::min(pass_start, t);
-  const std::uint64_t period_ps = 5000;  // 2e8 Hz
-  // Every element occupies a unit for II cycles.
-  std::uint64_t unit_busy_ps = 0;
-  for (std::size_t u = 0; u < 16; ++u)
-    unit_busy_ps +=
-        vcd_integral(signals.at("soc.accelerator.compute.unit_" + std::to_string(u) + ".busy"),
-                     pass_start, pass_end);
-  EXPECT_EQ(unit_busy_ps, report["lattice"]["elements"].get<std::uint64_t>() * 2 * period_ps);
+  const std::vector<std::uint64_t> issued = vcd_rises(signal("issue.issued"));
+  ASSERT_FALSE(issued.empty());
+  const std::uint64_t pass_start = issued.front();
+  const auto& pass = report["hw"]["force_pass_timing"];
+  // The force pass as the report has it: elements, then accumulation, on the trace's clock.
+  EXPECT_EQ((pass_end - pass_start) / period_ps,
+            pass["elements_cycles"].get<std::uint64_t>() + pass["accumulate_cycles"].get<std::uint64_t>());
+  // A unit's valid is high in the cycle a result leaves it: once per element, the first D - 1
+  // cycles after the first issue, the last in the cycle before the report's element phase ends.
+  std::uint64_t valid_cycles = 0, first_valid = ~0ull, last_valid = 0;
+  for (std::size_t u = 0; u < 16; ++u) {
+    const VcdChanges& valid = signal("unit_" + std::to_string(u) + ".valid");
+    valid_cycles += vcd_integral(valid, pass_start, pass_end) / period_ps;
+    for (std::uint64_t t : vcd_rises(valid, pass_start, pass_end))
+      first_valid = std::min(first_valid, t);
+    for (std::size_t i = 1; i < valid.size(); ++i)
+      if (valid[i].second == 0 && valid[i - 1].second == 1 && valid[i].first <= pass_end)
+        last_valid = std::max(last_valid, valid[i].first);
+  }
+  EXPECT_EQ(valid_cycles, report["lattice"]["elements"].get<std::uint64_t>());
+  EXPECT_EQ(first_valid, pass_start + static_cast<std::uint64_t>(D - 1) * period_ps);
+  EXPECT_EQ(last_valid, pass_start + pass["elements_cycles"].get<std::uint64_t>() * period_ps);
+  // A bank is busy from its first accepted update (D cycles after the first issue) until its
+  // last write-back, the last of which ends the accumulation.
+  std::uint64_t first_busy = ~0ull, last_idle = 0;
+  for (std::size_t b = 0; b < 7; ++b) {
+    const VcdChanges& busy = signal("bank_" + std::to_string(b) + ".busy");
+    for (std::uint64_t t : vcd_rises(busy, pass_start, pass_end))
+      first_busy = std::min(first_busy, t);
+    for (std::size_t i = 1; i < busy.size(); ++i)
+      if (busy[i].second == 0 && busy[i - 1].second == 1 && busy[i].first <= pass_end)
+        last_idle = std::max(last_idle, busy[i].first);
+  }
+  EXPECT_EQ(first_busy, pass_start + static_cast<std::uint64_t>(D) * period_ps);
+  EXPECT_EQ(last_idle, pass_end);
   // By value: the stall-cause waveform of the first step, integrated over time, gives the
   // report's stall cycles per step for each cause (every step has the same timing).
-  const auto& stall = signals.at("soc.accelerator.compute.issue.stall_cause");
+  const auto& stall = signal("issue.stall_cause");
   std::map<std::uint64_t, std::uint64_t> cycles_by_cause;
   for (std::size_t i = 0; i + 1 < stall.size() && stall[i + 1].first <= pass_end; ++i)
     cycles_by_cause[stall[i].second] += (stall[i + 1].first - stall[i].first) / period_ps;
@@ -673,6 +702,29 @@ TEST(TimingModels, StructuralTraceEndsWithItsWindow) {
     }
   EXPECT_GT(changes, 1000u);
   EXPECT_GT(irq_changes, 0u);  // the first commands are inside the window
+}
+
+TEST(TimingModels, TraceStartPicksTheWindow) {
+  // trace.start_s and trace.window_s: both models' traces hold changes of [1 ms, 2 ms) only
+  // (besides the initial values at time 0), so a long run's trace stays small.
+  for (const char* model : {"analytic", "structural"}) {
+    const std::string vcd = test_temp_dir() + "/start_" + model + ".vcd";
+    const CommandResult r = run_command(
+        std::string(RHEOSIM_EXE) + " run " + kScenarios + "/push_release.json -q --vcd " + vcd +
+        " --set accelerator.model=" + model +
+        " --set time.duration_s=0.003 --set trace.start_s=1e-3 --set trace.window_s=1e-3");
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    const std::uint64_t from_ps = 1'000'000'000, until_ps = 2'000'000'000;
+    std::size_t changes = 0;
+    for (const auto& [name, list] : read_vcd(vcd))
+      for (const auto& [t, value] : list) {
+        if (t == 0) continue;
+        EXPECT_GE(t, from_ps) << model << " " << name << " = " << value;
+        EXPECT_LE(t, until_ps) << model << " " << name << " = " << value;
+        ++changes;
+      }
+    EXPECT_GT(changes, 100u) << model;
+  }
 }
 
 }  // namespace
