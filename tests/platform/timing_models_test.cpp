@@ -729,3 +729,112 @@ TEST(TimingModels, TraceStartPicksTheWindow) {
 
 }  // namespace
 }  // namespace rheosim::testing
+
+namespace rheosim::testing {
+namespace {
+
+std::string run_outputs(const std::string& dir) {
+  std::string all;
+  for (const char* output : {"nodes_final.csv", "elements_final.csv", "probe.csv"})
+    all += file_bytes(dir + "/" + output);
+  return all;
+}
+
+TEST(TimingModels, FixedPointIsBitExactWithTheZeroTimeDatapathUnderBothControls) {
+  // Fixed point sums are exact integers: whatever order the banks accept the updates in, the
+  // structural model's numbers are the zero-time fixed datapath's (a separate code path: its
+  // batched kernels and exact sums), down to the output files and the saturation counts, on
+  // the default object and on a lattice of another size, in input and in colored order.
+  const std::string file = kScenarios + "/push_release.json";
+  for (const char* order : {"input", "colored"}) {
+    for (const char* lattice : {"", "object.lattice.nx=7"}) {
+      std::vector<std::string> sets = {"time.duration_s=0.002", "accelerator.number_format=fixed",
+                                       std::string("accelerator.order=") + order};
+      if (*lattice) sets.push_back(lattice);
+      const std::string name = std::string("fixed_") + order + (*lattice ? "_7" : "");
+      std::vector<std::string> analytic = sets;
+      analytic.push_back("accelerator.model=analytic");
+      const nlohmann::json a = run_report(file, name + "_analytic", analytic);
+      const std::string expected = run_outputs(test_temp_dir() + "/" + name + "_analytic");
+      ASSERT_GT(expected.size(), 10000u) << name;
+      for (const char* control : {"scoreboard", "elastic"}) {
+        std::vector<std::string> structural = sets;
+        structural.push_back("accelerator.model=structural");
+        structural.push_back(std::string("accelerator.hazard_control=") + control);
+        const std::string run = name + "_" + control;
+        const nlohmann::json s = run_report(file, run, structural);
+        ASSERT_TRUE(s.is_object()) << run;
+        EXPECT_TRUE(run_outputs(test_temp_dir() + "/" + run) == expected) << run;
+        EXPECT_EQ(s["numerics"]["overflows"], a["numerics"]["overflows"]) << run;
+        EXPECT_EQ(s["numerics"]["max_abs_position_error_m"],
+                  a["numerics"]["max_abs_position_error_m"])
+            << run;
+      }
+    }
+  }
+}
+
+TEST(TimingModels, Float64UnderElasticControlStaysWithinTheDerivedTolerance) {
+  // In float64 the banks' acceptance order is the summation order: under elastic control it is
+  // not the table's, so the numbers differ from the golden model's by rounding, within the
+  // tolerance derived from the format, and the report says which order the sums took.
+  const std::string file = kScenarios + "/push_release.json";
+  const nlohmann::json s =
+      run_report(file, "elastic_float64",
+                 {"time.duration_s=0.004", "accelerator.order=input", "accelerator.model=structural",
+                  "accelerator.hazard_control=elastic", "accelerator.result_fifo_depth=2"});
+  ASSERT_TRUE(s.is_object());
+  EXPECT_EQ(s["numerics"]["within_tolerance"], true);
+  EXPECT_EQ(s["numerics"]["bit_exact"], false);
+  EXPECT_EQ(s["numerics"]["expect_bit_exact"], false);
+  EXPECT_EQ(s["numerics"]["golden_order"], false);
+  EXPECT_NE(s["numerics"]["summation_order"].get<std::string>().find("accepted"),
+            std::string::npos);
+  EXPECT_GT(s["numerics"]["max_rel_force_error"].get<double>(), 0.0);
+  EXPECT_LT(s["numerics"]["max_rel_force_error"].get<double>(), 1e-12);
+  // Under scoreboard control the same run is bit-exact: the banks accept in table order.
+  const nlohmann::json b =
+      run_report(file, "scoreboard_float64",
+                 {"time.duration_s=0.0004", "accelerator.order=input", "accelerator.model=structural",
+                  "accelerator.result_fifo_depth=2"});
+  EXPECT_EQ(b["numerics"]["bit_exact"], true);
+}
+
+TEST(TimingModels, EveryShippedScenarioRunsUnderElasticControl) {
+  // Elastic control times every shipped run scenario on the structural model, within the
+  // numbers' tolerance, with the analytic model's figure reported as its prediction.
+  const std::vector<std::string> scenarios = shipped_scenarios(kScenarios);
+  ASSERT_GE(scenarios.size(), 4u);
+  for (const std::string& file : scenarios) {
+    const std::string name = std::filesystem::path(file).stem().string() + "_elastic";
+    const nlohmann::json s =
+        run_report(file, name,
+                   {"time.duration_s=0.002", "accelerator.model=structural",
+                    "accelerator.hazard_control=elastic", "accelerator.result_fifo_depth=2"});
+    ASSERT_TRUE(s.is_object()) << name;
+    EXPECT_EQ(s["status"], "ok") << name;
+    EXPECT_GT(s["steps_done"].get<double>(), 0.0) << name;
+    EXPECT_NE(s["numerics"]["within_tolerance"], false) << name;
+    EXPECT_EQ(s["timing"]["model"], "structural") << name;
+    EXPECT_TRUE(s["timing"]["analytic_prediction"]["cycles_per_step"].is_number()) << name;
+  }
+}
+
+TEST(TimingModels, StructuralSpatialBalancedTreesEqualTheAnalyticModel) {
+  // The spatial fabric's pairwise trees add in their own order, the structural fabric the same
+  // as the zero-time datapath: the same timing and the same bits.
+  const std::string file = kScenarios + "/push_release.json";
+  for (const char* format : {"float64", "float32", "fixed"}) {
+    const std::string name = std::string("spatial_balanced_") + format;
+    const nlohmann::json s = expect_models_equal(
+        file, name,
+        {"accelerator.fabric=spatial", "accelerator.adder_tree=balanced",
+         std::string("accelerator.number_format=") + format});
+    EXPECT_TRUE(run_outputs(test_temp_dir() + "/" + name + "_structural") ==
+                run_outputs(test_temp_dir() + "/" + name + "_analytic"))
+        << name;
+  }
+}
+
+}  // namespace
+}  // namespace rheosim::testing
