@@ -484,7 +484,7 @@ void Accelerator::evaluate() {
   } else {
     stream_elements_in(false);  // D came with the state
     fail_unless_ok(datapath_->force_pass());
-    timing_ = pass_timing_;  // a RUN with overlap leaves its own step's timing
+    timing_ = pass_timing_;          // a RUN with overlap leaves its own step's timing
     timing_.node_update_cycles = 0;  // EVALUATE integrates nothing
     charge(timing_.elements_cycles, PhaseSpan::elements);
     charge(timing_.accumulate_cycles, PhaseSpan::accumulate);

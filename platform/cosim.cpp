@@ -5,6 +5,7 @@
 #include <cmath>
 #include <optional>
 
+#include "hw/structural/issue_stage.hpp"
 #include "platform/lockstep_checker.hpp"
 #include "platform/numerics_limits.hpp"
 #include "platform/numerics_ranges.hpp"
@@ -13,6 +14,7 @@
 #include "platform/vcd_writer.hpp"
 #include "sw/golden/golden_run.hpp"
 #include "sw/io/run_recorder.hpp"
+#include "sw/io/text_output.hpp"
 #include "sw/util/progress.hpp"
 
 namespace rheosim::platform {
@@ -248,8 +250,24 @@ class CosimHarness {
       soc_.record_window(from, until);
   }
 
+  // GTKWave's translate filter files, beside the trace: the names of the enumerated signals'
+  // codes (the issue stage's stall cause; the analytic trace's phase).
+  void write_translate_files() const {
+    const std::string& vcd = *options_.vcd_path;
+    std::string causes;
+    for (int c = 0; c <= 6; ++c)
+      causes += std::to_string(c) + " " +
+                hw::structural::to_string(static_cast<hw::structural::StallCause>(c)) + "\n";
+    write_file_atomically(vcd + ".stall_cause.txt", causes);
+    if (config_.accelerator.model != hw::TimingModel::structural)
+      write_file_atomically(vcd + ".phase.txt",
+                            "0 idle\n1 dma_in\n2 elements\n3 accumulate\n4 node_update\n"
+                            "5 dma_out\n");
+  }
+
   void finish_trace() {
     if (!options_.vcd_path) return;
+    write_translate_files();
     if (config_.accelerator.model == hw::TimingModel::structural)
       soc_.finish_trace();
     else

@@ -19,7 +19,8 @@ std::string brief(double v) {
 
 bool golden_summation_order(const PlatformConfig& config) {
   const hw::AcceleratorConfig& a = config.accelerator;
-  if (a.fabric == hw::Fabric::spatial) return config.order == ElementOrder::input && a.adder_tree == hw::AdderTree::chain;
+  if (a.fabric == hw::Fabric::spatial)
+    return config.order == ElementOrder::input && a.adder_tree == hw::AdderTree::chain;
   return config.order == ElementOrder::input && !banks_sum_in_arrival_order(config);
 }
 

@@ -95,8 +95,10 @@ void TraceSchedule::schedule(TraceSignal& signal, const sc_core::sc_time& at, st
   if (!file_ || at >= until_) return;
   if (at < from_) {
     // A change before the window: it still sets the signal's level for later changes.
-    if (relative) signal.level_ += value;
-    else signal.level_ = value;
+    if (relative)
+      signal.level_ += value;
+    else
+      signal.level_ = value;
     return;
   }
   const sc_core::sc_time now = sc_core::sc_time_stamp();

@@ -53,9 +53,8 @@ class StepDriver : public sc_core::sc_module {
         engine_.run_streaming(steps_per_run, false, false, nullptr);
       else
         engine_.run_step(0, false, false);
-      cycles_ = static_cast<std::uint64_t>((sc_core::sc_time_stamp() - start) /
-                                               engine_.clock.period() +
-                                           0.5);
+      cycles_ = static_cast<std::uint64_t>(
+          (sc_core::sc_time_stamp() - start) / engine_.clock.period() + 0.5);
     }
   }
   hw::structural::ComputeEngine& engine_;
@@ -142,8 +141,8 @@ Bench& bench(int which) {
         {"scoreboard, input order", hw::HazardControl::scoreboard, false, 0, 0},
         {"elastic, input order", hw::HazardControl::elastic, false, 0, 0},
         {"elastic, colored order, one-entry FIFOs", hw::HazardControl::elastic, true, 1, 0},
-        {"scoreboard, colored order, streaming RUN of 50", hw::HazardControl::scoreboard, true,
-         0, 50},
+        {"scoreboard, colored order, streaming RUN of 50", hw::HazardControl::scoreboard, true, 0,
+         50},
     };
     for (int v = 0; v < 6; ++v) {
       hw::AcceleratorConfig c = config;
@@ -180,10 +179,7 @@ void BM_StructuralStep(benchmark::State& state) {
   state.counters["cycles_per_iteration"] = static_cast<double>(step_cycles);
   state.SetLabel(b.label);
 }
-BENCHMARK(BM_StructuralStep)
-    ->DenseRange(0, 5)
-    ->UseRealTime()
-    ->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_StructuralStep)->DenseRange(0, 5)->UseRealTime()->Unit(benchmark::kMillisecond);
 
 }  // namespace
 

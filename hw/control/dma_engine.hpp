@@ -16,8 +16,7 @@ class DmaIf : public virtual sc_core::sc_interface {
  public:
   virtual tlmlib::BusResult fetch(std::uint64_t address, std::size_t bytes,
                                   std::vector<std::uint8_t>& into) = 0;
-  virtual tlmlib::BusResult send(std::uint64_t address,
-                                 const std::vector<std::uint8_t>& bytes) = 0;
+  virtual tlmlib::BusResult send(std::uint64_t address, const std::vector<std::uint8_t>& bytes) = 0;
   // Waits until simulated time has caught up with the transfers (temporal decoupling).
   virtual void sync() = 0;
 };

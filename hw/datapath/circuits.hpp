@@ -72,8 +72,7 @@ class DatapathCircuits {
                           bool& saturated) const = 0;
   // The spatial fabric's balanced adder networks: a term (negated for the start point) as a
   // partial sum, and the sum of two partial sums, both in the accumulator format.
-  virtual void term_to_sum(const Word term[3], bool negate, Word out[3],
-                           bool& saturated) const = 0;
+  virtual void term_to_sum(const Word term[3], bool negate, Word out[3], bool& saturated) const = 0;
   virtual void add_sums(const Word a[3], const Word b[3], Word out[3], bool& saturated) const = 0;
   // Accumulator memory (the internal forces every reader of the pass sees).
   virtual void read_sum(std::uint32_t p, Word sum[3]) const = 0;
@@ -85,9 +84,8 @@ class DatapathCircuits {
   // The node-update lane for point p in step `drive_step` of the RUN, from its position x,
   // velocity v and sum: its new position and velocity (fixed points keep theirs, driven ones
   // follow the drive table). Counts its saturations.
-  virtual void update_point(std::uint32_t p, std::size_t drive_step, bool driving,
-                            const Word x[3], const Word v[3], const Word sum[3],
-                            PointUpdate& out) = 0;
+  virtual void update_point(std::uint32_t p, std::size_t drive_step, bool driving, const Word x[3],
+                            const Word v[3], const Word sum[3], PointUpdate& out) = 0;
 
   // A streamed table's chunk as the DMA fetched it (device_abi.hpp records; D as table words):
   // element k's record and D from the bytes of the chunk that starts at element `first`.

@@ -487,8 +487,7 @@ class FixedDatapath final : public Datapath, public DatapathCircuits {
       sum[c] = word(subtract ? accumulate_.sub(s, t, saturated) : accumulate_.add(s, t, saturated));
     }
   }
-  void term_to_sum(const Word term[3], bool negate, Word out[3],
-                   bool& saturated) const override {
+  void term_to_sum(const Word term[3], bool negate, Word out[3], bool& saturated) const override {
     for (int c = 0; c < 3; ++c) {
       const FixedWide t = raw(term[c]);
       out[c] = word(term_to_accumulator_(negate ? -t : t, saturated));
@@ -525,8 +524,7 @@ class FixedDatapath final : public Datapath, public DatapathCircuits {
       out.x[c] = word(x[c]);
       out.v[c] = word(v[c]);
     }
-    out.status =
-        saturated ? note(saturated, ErrorSubject::point, p, overflows_) : ComputeStatus{};
+    out.status = saturated ? note(saturated, ErrorSubject::point, p, overflows_) : ComputeStatus{};
   }
 
   // A streamed chunk's words are rounded as LOAD rounded them; their saturations were counted
@@ -538,9 +536,8 @@ class FixedDatapath final : public Datapath, public DatapathCircuits {
     into.start = r.start;
     into.end = r.end;
     into.material = r.material;
-    into.natural_length =
-        word(fixed_from_double(r.natural_length_m, format(FixedSignal::damper_length), fixed_.mode)
-                 .raw);
+    into.natural_length = word(
+        fixed_from_double(r.natural_length_m, format(FixedSignal::damper_length), fixed_.mode).raw);
   }
   Word decode_damper(const std::vector<std::uint8_t>& damper, std::uint32_t first,
                      std::uint32_t k) const override {
@@ -562,12 +559,8 @@ class FixedDatapath final : public Datapath, public DatapathCircuits {
       }
     }
   }
-  double position_value(Word w) const override {
-    return to_double(raw(w), FixedSignal::position);
-  }
-  double velocity_value(Word w) const override {
-    return to_double(raw(w), FixedSignal::velocity);
-  }
+  double position_value(Word w) const override { return to_double(raw(w), FixedSignal::position); }
+  double velocity_value(Word w) const override { return to_double(raw(w), FixedSignal::velocity); }
   double damper_value(Word w) const override {
     return to_double(raw(w), FixedSignal::damper_length);
   }

@@ -47,9 +47,9 @@ class AccumulatorBank : public sc_core::sc_module, public BankPortIf {
   sc_core::sc_export<BankPortIf> in;
   sc_core::sc_port<SumsIf> sums;
 
-  AccumulatorBank(const sc_core::sc_module_name& name, AcceleratorClock& clock,
-                  std::uint32_t index, std::uint32_t banks, std::uint32_t adder_latency_cycles,
-                  PassFaults& faults, StepStalls& stalls);
+  AccumulatorBank(const sc_core::sc_module_name& name, AcceleratorClock& clock, std::uint32_t index,
+                  std::uint32_t banks, std::uint32_t adder_latency_cycles, PassFaults& faults,
+                  StepStalls& stalls);
   const char* kind() const override { return "AccumulatorBank"; }
 
   // LOAD: the datapath, and each point's number of updates in a pass (its degree).

@@ -22,8 +22,9 @@ ComputeEngine::ComputeEngine(const sc_core::sc_module_name& name, const Accelera
       element_memory("element_memory", faults_),
       streamer("streamer", clock),
       issue("issue", clock, config, stalls_),
-      fifos("fifo", banked(config, config.element_units),
-            [&](const char* n, std::size_t) { return new ResultFifo(n, config.result_fifo_depth); }),
+      fifos(
+          "fifo", banked(config, config.element_units),
+          [&](const char* n, std::size_t) { return new ResultFifo(n, config.result_fifo_depth); }),
       units("unit", banked(config, config.element_units),
             [&](const char* n, std::size_t) {
               return new ElementUnit(n, clock, config.pipeline_depth_cycles,
@@ -126,7 +127,8 @@ void ComputeEngine::wait_for_end() {
     if (element_memory.streamed() && streamer.done() && !streamer.failure().ok()) break;
     sc_core::wait(node_update_unit.done_event() | streamer.done_event());
   }
-  pass_cycles_ = static_cast<std::uint64_t>(clock.first_cycle_at_or_after(sc_core::sc_time_stamp()));
+  pass_cycles_ =
+      static_cast<std::uint64_t>(clock.first_cycle_at_or_after(sc_core::sc_time_stamp()));
 }
 
 // A pass that ended early (a fault, a failed transfer) stops issuing and integrating, and runs
@@ -158,7 +160,8 @@ StepTiming ComputeEngine::banked_timing(std::size_t step) const {
     last_result = std::max(last_result, u.last_result_cycle(step));
   const std::int64_t last_sum = node_update_unit.last_sum_cycle(step);
   t.elements_cycles = static_cast<std::uint64_t>(last_result);
-  t.accumulate_cycles = last_sum > last_result ? static_cast<std::uint64_t>(last_sum - last_result) : 0;
+  t.accumulate_cycles =
+      last_sum > last_result ? static_cast<std::uint64_t>(last_sum - last_result) : 0;
   t.issue_span_cycles =
       static_cast<std::uint64_t>(issue.last_issue(step)) + config_.initiation_interval;
   t.stalls = stalls_.at(step);
@@ -228,7 +231,8 @@ const DatapathView& ComputeEngine::step_view(std::size_t step,
   }
   // D after step s is the half step s wrote, the one step s + 1 reads.
   for (std::size_t k = 0; k < K; ++k)
-    view_damper_[k] = circuits_->damper_value(circuits_->damper(static_cast<std::uint32_t>(k), step + 1));
+    view_damper_[k] =
+        circuits_->damper_value(circuits_->damper(static_cast<std::uint32_t>(k), step + 1));
   view_ = {&view_x_, &view_v_, &view_damper_, &view_force_, nullptr, nullptr, 0};
   return view_;
 }

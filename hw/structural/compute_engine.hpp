@@ -8,8 +8,8 @@
 // to end in simulated time; the numbers come out of the blocks into the datapath's memories.
 //
 //   ElementMemory ─┐            ┌─> ElementUnit[P] ─> ResultFifo[P] ─┐
-//   (DmaStreamer)  ├─ IssueStage┤                                     Crossbar ─> AccumulatorBank[B]
-//   PointMemory ───┘            └─ (scoreboard)                                        │ sums
+//   (DmaStreamer)  ├─ IssueStage┤                                     Crossbar ─>
+//   AccumulatorBank[B] PointMemory ───┘            └─ (scoreboard) │ sums
 //        ^──────────────────────── NodeUpdateUnit <──────────────────────────────────┘
 
 #include <cstdint>
@@ -72,7 +72,7 @@ class ComputeEngine : public sc_core::sc_module {
             const StreamedTable* streamed = nullptr);
 
   struct Outcome {
-    ComputeStatus status;  // the first fault, ok when none
+    ComputeStatus status;   // the first fault, ok when none
     tlmlib::BusResult bus;  // a streamed table's failed transfer, ok when none
     std::size_t steps_done = 0;
     bool ok() const { return status.ok() && bus.ok(); }

@@ -4,9 +4,9 @@
 // "Result FIFOs and crossbar"). Each cycle it offers the FIFOs' results oldest first (by their
 // place in the issue stream), up to two of each FIFO, each one's updates in order (start point,
 // then end point); a FIFO's first refused update ends its offers for the cycle; a result whose
-// last update a bank accepted is popped. Under scoreboard control it also checks, where the updates meet the banks,
-// that each one goes in the cycle the issue stage reserved: a scoreboard that let a hazard
-// through is a SystemC error, not a wrong count.
+// last update a bank accepted is popped. Under scoreboard control it also checks, where the updates
+// meet the banks, that each one goes in the cycle the issue stage reserved: a scoreboard that let a
+// hazard through is a SystemC error, not a wrong count.
 
 #include <cstdint>
 #include <queue>

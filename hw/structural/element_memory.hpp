@@ -88,7 +88,7 @@ class ElementMemory : public sc_core::sc_module,
     std::int64_t chunk = -1;  // the chunk it holds
     std::int64_t ready_cycle = -1;
     std::vector<std::uint8_t> records, damper;
-    std::vector<Word> damper_next;  // written back by the units
+    std::vector<Word> damper_next;                 // written back by the units
     std::uint32_t first = 0, count = 0, left = 0;  // elements, and results (reads) still due
   };
   Half& half_of(std::uint32_t k) { return halves_[(k / chunk_) % 2]; }

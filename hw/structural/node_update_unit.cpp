@@ -161,8 +161,7 @@ void NodeUpdateUnit::lanes_method() {
       break;
     }
   }
-  const bool more = !lanes_in_use_.empty() ||
-                    (step_ < pass_.steps && !waiting_[step_].empty());
+  const bool more = !lanes_in_use_.empty() || (step_ < pass_.steps && !waiting_[step_].empty());
   if (more) return process_.again();
   process_.sleep();
 }

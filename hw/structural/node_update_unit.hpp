@@ -99,9 +99,9 @@ class NodeUpdateUnit : public sc_core::sc_module, public SumsIf {
   sc_core::sc_event done_event_;
   Ring<InLane> lanes_in_use_;
   // Without overlap:
-  std::size_t complete_ = 0;       // points whose sum is complete
-  std::int64_t sums_ready_ = -1;   // the cycle the last one completed (-1: not yet)
-  std::uint32_t next_point_ = 0;   // the next to enter
+  std::size_t complete_ = 0;      // points whose sum is complete
+  std::int64_t sums_ready_ = -1;  // the cycle the last one completed (-1: not yet)
+  std::uint32_t next_point_ = 0;  // the next to enter
   bool started_ = false;
   // Streaming overlap:
   std::map<std::size_t, Queue> waiting_;  // per step

@@ -23,7 +23,7 @@ struct UnitResult {
   std::uint32_t element = 0, start = 0, end = 0;
   std::uint64_t sequence = 0;  // its place in the issue stream: the crossbar serves oldest first
   std::size_t step = 0;        // the step of the RUN it belongs to (0 without overlap)
-  std::int64_t written = 0;  // the cycle its unit wrote it
+  std::int64_t written = 0;    // the cycle its unit wrote it
   bool start_granted = false, end_granted = false;
   // Under scoreboard control: the cycles the issue stage reserved for its two updates.
   std::int64_t reserved_start = -1, reserved_end = -1;
@@ -64,8 +64,7 @@ class ResultFifo : public sc_core::sc_module, public ResultFifoWriteIf, public R
   bool has_room() const override { return depth_ == 0 || entries_.size() < depth_; }
   void write(UnitResult&& result) override {
     if (!has_room())
-      SC_REPORT_ERROR("rheosim/structural",
-                      (std::string(name()) + ": written while full").c_str());
+      SC_REPORT_ERROR("rheosim/structural", (std::string(name()) + ": written while full").c_str());
     entries_.push_back(std::move(result));
     note_fill();
     if (reader_) reader_->wake();

@@ -37,8 +37,8 @@ void SpatialFabric::load(DatapathCircuits& circuits,
   }
   deepest_ = 0;
   for (const auto& terms : incidence_)
-    deepest_ = std::max(deepest_,
-                        adder_tree_depth(static_cast<std::uint32_t>(terms.size()), config_.adder_tree));
+    deepest_ = std::max(
+        deepest_, adder_tree_depth(static_cast<std::uint32_t>(terms.size()), config_.adder_tree));
   terms_.assign(3 * ends.size(), 0);
 }
 
@@ -85,8 +85,7 @@ void SpatialFabric::deliver(std::int64_t cycle) {
       while (level.size() > 1) {
         std::size_t out = 0;
         for (std::size_t j = 0; j + 1 < level.size(); j += 2)
-          circuits_->add_sums(level[j].data(), level[j + 1].data(), level[out++].data(),
-                              saturated);
+          circuits_->add_sums(level[j].data(), level[j + 1].data(), level[out++].data(), saturated);
         if (level.size() % 2) level[out++] = level.back();
         level.resize(out);
       }

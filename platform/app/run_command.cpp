@@ -64,8 +64,8 @@ void print_report(const platform::CosimResult& r, const platform::PlatformConfig
       acc.element_units, acc.pipeline_depth_cycles, acc.initiation_interval,
       acc.adder_latency_cycles, acc.banks, hw::to_string(acc.number_format), acc.clock_hz / 1e6);
   const platform::PhaseCycles& ph = r.hw.cycles;
-  const bool elastic = acc.fabric == hw::Fabric::banked &&
-                       acc.hazard_control == hw::HazardControl::elastic;
+  const bool elastic =
+      acc.fabric == hw::Fabric::banked && acc.hazard_control == hw::HazardControl::elastic;
   std::printf(
       "  cycles per step %.0f = dma_in %.0f + elements %.0f + accumulate %.0f + node_update %.0f"
       " + dma_out %.0f + host %.0f (%s model%s, %s control, overlap %s)\n",
@@ -76,7 +76,8 @@ void print_report(const platform::CosimResult& r, const platform::PlatformConfig
     std::printf("  the analytic model predicts %.0f cycles per step (%+.1f %%)\n",
                 r.timing.predicted_cycles_per_step, 100.0 * r.timing.prediction_error);
   const platform::StallCycles& stalls = r.hw.stalls;
-  std::printf("  element units: utilisation %.3f; stalls per step: ", r.hw.element_unit_utilization);
+  std::printf("  element units: utilisation %.3f; stalls per step: ",
+              r.hw.element_unit_utilization);
   if (elastic) {
     std::printf(
         "issue waited %.0f cycles (units stalled %.0f, port %.0f, operands %.0f); units frozen "
@@ -85,8 +86,8 @@ void print_report(const platform::CosimResult& r, const platform::PlatformConfig
         stalls.memory_port, stalls.operand_wait, stalls.fifo_full, stalls.bank_raw,
         stalls.bank_port, stalls.bus);
   } else {
-    std::printf("RAW %.0f, bank %.0f, port %.0f, bus %.0f", stalls.raw_hazard,
-                stalls.bank_conflict, stalls.memory_port, stalls.bus);
+    std::printf("RAW %.0f, bank %.0f, port %.0f, bus %.0f", stalls.raw_hazard, stalls.bank_conflict,
+                stalls.memory_port, stalls.bus);
     if (stalls.operand_wait > 0) std::printf(", operands %.0f", stalls.operand_wait);
     // Only a finite result FIFO (structural model) holds the units back.
     if (stalls.backpressure > 0) std::printf(", backpressure %.0f", stalls.backpressure);

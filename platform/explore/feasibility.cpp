@@ -92,6 +92,15 @@ FeasibilitySpec read_feasibility(const std::string& path) {
 
 namespace {
 
+// The model behind a report's timing figures: "analytic", "structural", or the analytic
+// model's prediction of a design it cannot time exactly (elastic control, a streamed table).
+std::string timing_model_of(const nlohmann::json& report) {
+  const nlohmann::json& timing = report["timing"];
+  if (!timing.contains("model")) return "analytic";
+  const std::string model = timing["model"].get<std::string>();
+  return timing.value("exact", true) ? model : model + " (prediction)";
+}
+
 // An evaluation's timing verdict.
 struct Verdict {
   bool meets = false;
@@ -277,6 +286,7 @@ nlohmann::json run_feasibility(const FeasibilitySpec& spec, const FeasibilityOpt
       row["largest_elements"] = (*e->report)["lattice"]["elements"];
       row["step_latency_s"] = (*e->report)["timing"]["step_latency_s"];
       row["max_haptic_rate_hz"] = (*e->report)["timing"]["max_haptic_rate_hz"];
+      row["timing_model"] = timing_model_of(*e->report);
     } else {
       row["largest_n"] = nullptr;
       row["note"] = "even n = " + std::to_string(spec.min_n) + " misses the deadline";
@@ -309,6 +319,7 @@ nlohmann::json run_feasibility(const FeasibilitySpec& spec, const FeasibilityOpt
         row["cost"] = cost_of(*e->report, spec.cost);
         row["step_latency_s"] = (*e->report)["timing"]["step_latency_s"];
         row["max_haptic_rate_hz"] = (*e->report)["timing"]["max_haptic_rate_hz"];
+        row["timing_model"] = timing_model_of(*e->report);
         row["points"] = (*e->report)["lattice"]["nodes"];
       } else {
         row["fits"] = false;
@@ -362,24 +373,26 @@ nlohmann::json run_feasibility(const FeasibilitySpec& spec, const FeasibilityOpt
   for (const auto& k : keys)
     t += csv_field(k) + ",";
   t += "deadline_hz,largest_n,largest_points,largest_elements,step_latency_s,max_haptic_rate_hz,"
-       "next_n,next_meets,note\n";
+       "timing_model,next_n,next_meets,note\n";
   for (const auto& row : largest) {
     for (const auto& k : keys)
       t += csv_cell(row["configuration"].value(k, nlohmann::json())) + ",";
-    for (const char* f : {"deadline_hz", "largest_n", "largest_points", "largest_elements",
-                          "step_latency_s", "max_haptic_rate_hz", "next_n", "next_meets", "note"})
+    for (const char* f :
+         {"deadline_hz", "largest_n", "largest_points", "largest_elements", "step_latency_s",
+          "max_haptic_rate_hz", "timing_model", "next_n", "next_meets", "note"})
       t += csv_cell(row.value(f, nlohmann::json())) + (std::string(f) == "note" ? "\n" : ",");
   }
   write_file_atomically((out / "feasibility.csv").string(), t);
   t = "deadline_hz,rank,";
   for (const auto& k : keys)
     t += csv_field(k) + ",";
-  t += "meets,fits,cost,step_latency_s,max_haptic_rate_hz,note\n";
+  t += "meets,fits,cost,step_latency_s,max_haptic_rate_hz,timing_model,note\n";
   for (const auto& row : cheapest) {
     t += csv_cell(row["deadline_hz"]) + "," + csv_cell(row["rank"]) + ",";
     for (const auto& k : keys)
       t += csv_cell(row["configuration"].value(k, nlohmann::json())) + ",";
-    for (const char* f : {"meets", "fits", "cost", "step_latency_s", "max_haptic_rate_hz", "note"})
+    for (const char* f :
+         {"meets", "fits", "cost", "step_latency_s", "max_haptic_rate_hz", "timing_model", "note"})
       t += csv_cell(row.value(f, nlohmann::json())) + (std::string(f) == "note" ? "\n" : ",");
   }
   write_file_atomically((out / "cheapest.csv").string(), t);

@@ -65,9 +65,9 @@ inline std::unique_ptr<Datapath> loaded_datapath(const Case& c, const Accelerato
   }
   std::vector<std::uint8_t> elements, materials, points, states, damper, external, probes;
   for (std::size_t k = 0; k < K; ++k)
-    encode(ElementTableRecord{c.ends[k].first, c.ends[k].second, s.material[k],
-                              s.natural_length[k]},
-           rb, elements);
+    encode(
+        ElementTableRecord{c.ends[k].first, c.ends[k].second, s.material[k], s.natural_length[k]},
+        rb, elements);
   for (const rheosim::MaterialParams& m : s.materials)
     encode(MaterialTableRecord{m.k1, m.c1, m.c2, m.inv_c1_plus_c2}, rb, materials);
   for (std::size_t i = 0; i < n; ++i) {

@@ -37,7 +37,8 @@ struct Bench {
 std::vector<Bench> benches(const std::vector<Case>& cases) {
   std::vector<Bench> b(cases.size());
   for (std::size_t i = 0; i < cases.size(); ++i) {
-    b[i].datapath = testing::loaded_datapath(cases[i], cases[i].config, 100 + static_cast<unsigned>(i));
+    b[i].datapath =
+        testing::loaded_datapath(cases[i], cases[i].config, 100 + static_cast<unsigned>(i));
     b[i].engine = std::make_unique<structural::ComputeEngine>(
         ("engine_" + std::to_string(i)).c_str(), cases[i].config);
   }
@@ -407,8 +408,7 @@ testing::Ends colored(const testing::Ends& ends, std::size_t points, const Accel
   for (const auto& [s, e] : ends)
     elements.push_back({s, e, 0, 0.0});
   const std::vector<std::uint32_t> order = colored_element_order(
-      elements, points,
-      {c.element_units, c.initiation_interval, c.adder_latency_cycles, c.banks});
+      elements, points, {c.element_units, c.initiation_interval, c.adder_latency_cycles, c.banks});
   testing::Ends out;
   for (std::uint32_t k : order)
     out.push_back(ends[k]);
@@ -533,7 +533,8 @@ TEST_F(StructuralModelTest, ABankHeldNotReadyStopsTheIssueStageWithinDPlusFCycle
   EXPECT_LE(taken_while_held, c.config.element_units * static_cast<std::uint64_t>(D + F));
   EXPECT_EQ(taken_at_release, c.ends.size());
   const StepTiming& t = engine.pass_timing();
-  EXPECT_GE(t.stalls.unit_stalled, static_cast<std::uint64_t>(kHeld - D - F)) << "stall travels back";
+  EXPECT_GE(t.stalls.unit_stalled, static_cast<std::uint64_t>(kHeld - D - F))
+      << "stall travels back";
   EXPECT_GT(t.stalls.fifo_full, 0u);
   EXPECT_GT(t.stalls.bank_port, 0u);  // the held bank's refusals
 }
@@ -624,8 +625,8 @@ TEST_F(StructuralModelTest, TheBanksSumTheTermsInTheOrderTheyAcceptThem) {
     cases.push_back(c);
     states.emplace_back();
     Bench bench;
-    bench.datapath = testing::loaded_datapath(c, c.config, 500 + static_cast<unsigned>(i),
-                                              &states.back());
+    bench.datapath =
+        testing::loaded_datapath(c, c.config, 500 + static_cast<unsigned>(i), &states.back());
     bench.engine = std::make_unique<structural::ComputeEngine>(
         ("engine_" + std::to_string(i)).c_str(), c.config);
     b.push_back(std::move(bench));

@@ -135,8 +135,7 @@ inline ElasticReference reference_step(
   i64 last_unit = -1;  // the unit that took the previous element (-1: none yet in this pass)
 
   // A generous deadlock guard (the rules always make progress; this only stops a runaway).
-  const i64 limit = 100000 + 8 * (i64(K) + 1) * (D + II + 2 * A + 4) * 2 +
-                    2 * (i64(N) / Q + 1 + L);
+  const i64 limit = 100000 + 8 * (i64(K) + 1) * (D + II + 2 * A + 4) * 2 + 2 * (i64(N) / Q + 1 + L);
 
   for (i64 t = 0;; ++t) {
     if (t > limit) throw std::logic_error("reference_step: no end in sight (deadlock?)");
@@ -167,7 +166,8 @@ inline ElasticReference reference_step(
       for (std::size_t i = 0; i < N; ++i)
         if (node_enter[i] >= 0 && node_enter[i] + L == t) node_written[i] = 1;
       bool all = true;
-      for (std::size_t i = 0; i < N; ++i) all = all && node_written[i];
+      for (std::size_t i = 0; i < N; ++i)
+        all = all && node_written[i];
       if (all) step_end = t;
     }
 
@@ -209,13 +209,13 @@ inline ElasticReference reference_step(
       // in the stream): each round takes, among the FIFOs with a visible result (written in
       // t - 1 or earlier) not yet done this cycle, the one whose oldest visible result has the
       // smallest place, and offers that result's pending updates (start, then end).
-      std::vector<char> done(P, 0);  // the FIFO's turn has ended for this cycle
+      std::vector<char> done(P, 0);   // the FIFO's turn has ended for this cycle
       std::vector<int> popped(P, 0);  // results popped from the FIFO in this cycle
       for (;;) {
         i64 u = -1;
         for (i64 v = 0; v < P; ++v) {
           if (done[v] || fifo[v].empty()) continue;
-          const std::size_t oldest = fifo[v].front();  // a FIFO holds its results in issue order
+          const std::size_t oldest = fifo[v].front();     // a FIFO holds its results in issue order
           if (r.written_cycle[oldest] > t - 1) continue;  // not yet visible
           if (u < 0 || oldest < fifo[u].front()) u = v;
         }
@@ -266,8 +266,8 @@ inline ElasticReference reference_step(
         if (due && !fifo_has_entry) {
           if (scoreboard)  // the reserved FIFO entry is not there: its updates would be late
             throw std::logic_error("reference_step: broken scoreboard: element " +
-                                   std::to_string(oldest) + "'s result finds its FIFO full in cycle " +
-                                   std::to_string(t));
+                                   std::to_string(oldest) +
+                                   "'s result finds its FIFO full in cycle " + std::to_string(t));
           frozen[u] = 1;
         }
       }
@@ -277,7 +277,8 @@ inline ElasticReference reference_step(
         continue;
       }
       unit_advanced[u].push_back(1);
-      for (std::size_t k : pipeline[u]) ++advanced_cycles[k];
+      for (std::size_t k : pipeline[u])
+        ++advanced_cycles[k];
       if (!pipeline[u].empty() && advanced_cycles[pipeline[u].front()] == D) {
         const std::size_t k = pipeline[u].front();
         pipeline[u].erase(pipeline[u].begin());
@@ -306,7 +307,8 @@ inline ElasticReference reference_step(
             continue;
           }
           i64 advanced = 0;
-          for (i64 c = last_take[u]; c <= t - 1; ++c) advanced += unit_advanced[u][c];
+          for (i64 c = last_take[u]; c <= t - 1; ++c)
+            advanced += unit_advanced[u][c];
           if (advanced >= II) free_units.push_back(u);
         }
         if (free_units.empty()) break;  // not a stall
@@ -396,17 +398,20 @@ inline ElasticReference reference_step(
       r.unit_stalled += cause == 6;
     }
 
-    for (i64 u = 0; u < P; ++u) r.peak_fifo[u] = std::max(r.peak_fifo[u], fifo[u].size());
+    for (i64 u = 0; u < P; ++u)
+      r.peak_fifo[u] = std::max(r.peak_fifo[u], fifo[u].size());
 
     if (step_end >= 0) break;
   }
 
   // ---- The figures of the step. --------------------------------------------------------------
   i64 last_written = -1;
-  for (std::size_t k = 0; k < K; ++k) last_written = std::max(last_written, r.written_cycle[k]);
+  for (std::size_t k = 0; k < K; ++k)
+    last_written = std::max(last_written, r.written_cycle[k]);
   const i64 elements = K ? last_written + 1 : 0;
   i64 last_sum = 0;
-  for (const auto& [cycle, p] : accepts) last_sum = std::max(last_sum, cycle + A);
+  for (const auto& [cycle, p] : accepts)
+    last_sum = std::max(last_sum, cycle + A);
   if (last_sum != node_start)
     throw std::logic_error("reference_step: node update did not start at the last sum");
   r.elements_cycles = static_cast<std::uint64_t>(elements);

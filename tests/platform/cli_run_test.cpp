@@ -243,10 +243,9 @@ TEST(CliRun, PrintHierarchyShowsTheStructuralModulesAndDoesNotSimulate) {
   EXPECT_EQ(count_kind(lines, "ElementUnit"), 7u) << r.output;
   EXPECT_EQ(count_kind(lines, "ResultFifo"), 7u) << r.output;
   EXPECT_EQ(count_kind(lines, "AccumulatorBank"), 9u) << r.output;
-  for (const char* kind :
-       {"Crossbar", "IssueStage", "PointMemory", "ElementMemory", "DmaStreamer", "NodeUpdateUnit",
-        "AcceleratorClock", "HostCpu", "Interconnect", "RegisterBlock", "DmaEngine", "Accelerator",
-        "Controller"})
+  for (const char* kind : {"Crossbar", "IssueStage", "PointMemory", "ElementMemory", "DmaStreamer",
+                           "NodeUpdateUnit", "AcceleratorClock", "HostCpu", "Interconnect",
+                           "RegisterBlock", "DmaEngine", "Accelerator", "Controller"})
     EXPECT_EQ(count_kind(lines, kind), 1u) << kind << "\n" << r.output;
   // Hierarchical names: the units are inside the accelerator's compute engine, the bus and
   // the host at the SoC's top.

@@ -304,6 +304,38 @@ TEST(Feasibility, LargestLatticeMeetsTheDeadlineAndTheNextDoesNot) {
   EXPECT_TRUE(result["cheapest"][0]["meets"].get<bool>());
 }
 
+TEST(Feasibility, EachRowNamesTheModelBehindItsTiming) {
+  // An analytic configuration, the analytic model predicting an elastic design, and the
+  // structural model timing it: each row says which.
+  const nlohmann::json spec = {
+      {"base", small_base()},
+      {"points",
+       {{{"accelerator.element_units", 2}},
+        {{"accelerator.hazard_control", "elastic"}},
+        {{"accelerator.hazard_control", "elastic"}, {"accelerator.model", "structural"}}}},
+      {"deadlines_hz", {1000}},
+      {"lattice_n", {{"min", 3}, {"max", 4}}},
+      {"cheapest_at_n", 3}};
+  const std::string out = test_temp_dir() + "/models_out";
+  const CommandResult r =
+      run_command(kExe + " feasibility " + write_sweep("models", spec) + " -j 2 --out " + out);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  std::ifstream in(out + "/feasibility.json");
+  const nlohmann::json result = nlohmann::json::parse(in);
+  ASSERT_EQ(result["largest"].size(), 3u);
+  EXPECT_EQ(result["largest"][0]["timing_model"], "analytic");
+  EXPECT_EQ(result["largest"][1]["timing_model"], "analytic (prediction)");
+  EXPECT_EQ(result["largest"][2]["timing_model"], "structural");
+  const auto table = explore::read_csv_file(out + "/cheapest.csv");
+  const auto column =
+      std::find(table[0].begin(), table[0].end(), "timing_model") - table[0].begin();
+  ASSERT_LT(static_cast<std::size_t>(column), table[0].size());
+  std::set<std::string> models;
+  for (std::size_t i = 1; i < table.size(); ++i)
+    models.insert(table[i][static_cast<std::size_t>(column)]);
+  EXPECT_EQ(models, (std::set<std::string>{"analytic", "analytic (prediction)", "structural"}));
+}
+
 TEST(Feasibility, ListedConfigurationsMayDifferInTheirSettings) {
   const nlohmann::json spec = {
       {"base", small_base()},

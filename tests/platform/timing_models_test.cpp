@@ -429,8 +429,8 @@ TEST(TimingModels, StreamedChunksOverlapTheComputeTheAnalyticModelSerializes) {
   for (const char* partition : {"hw-integrate", "sw-integrate"}) {
     const std::string name = partition;
     std::vector<std::string> sets = kBusSettings;
-    sets.insert(sets.end(), {std::string("partition=") + partition,
-                             "accelerator.element_capacity=756"});
+    sets.insert(sets.end(),
+                {std::string("partition=") + partition, "accelerator.element_capacity=756"});
     std::vector<std::string> structural = sets;
     structural.push_back("accelerator.model=structural");
     const nlohmann::json overlapped = run_report(file, "overlap_" + name, structural);
@@ -590,7 +590,8 @@ TEST(TimingModels, StructuralTraceHoldsTheModulesSignals) {
   // Each unit's valid, ready, stalled and pipeline fill, each FIFO's fill, each bank's busy.
   std::size_t units = 0, banks = 0, fifos = 0, working_units = 0;
   for (const auto& [name, changes] : signals) {
-    const bool unit = name.rfind(compute + "unit_", 0) == 0 && name.find(".valid") != std::string::npos;
+    const bool unit =
+        name.rfind(compute + "unit_", 0) == 0 && name.find(".valid") != std::string::npos;
     const bool bank = name.rfind(compute + "bank_", 0) == 0;
     units += unit;
     banks += bank;
@@ -618,7 +619,8 @@ TEST(TimingModels, StructuralTraceHoldsTheModulesSignals) {
   const auto& pass = report["hw"]["force_pass_timing"];
   // The force pass as the report has it: elements, then accumulation, on the trace's clock.
   EXPECT_EQ((pass_end - pass_start) / period_ps,
-            pass["elements_cycles"].get<std::uint64_t>() + pass["accumulate_cycles"].get<std::uint64_t>());
+            pass["elements_cycles"].get<std::uint64_t>() +
+                pass["accumulate_cycles"].get<std::uint64_t>());
   // A unit's valid is high in the cycle a result leaves it: once per element, the first D - 1
   // cycles after the first issue, the last in the cycle before the report's element phase ends.
   std::uint64_t valid_cycles = 0, first_valid = ~0ull, last_valid = 0;
@@ -724,6 +726,11 @@ TEST(TimingModels, TraceStartPicksTheWindow) {
         ++changes;
       }
     EXPECT_GT(changes, 100u) << model;
+    // The stall causes' names for GTKWave, code by code.
+    EXPECT_EQ(file_bytes(vcd + ".stall_cause.txt"),
+              "0 none\n1 memory_port\n2 raw_hazard\n3 bank_conflict\n4 operand_wait\n"
+              "5 backpressure\n6 unit_stalled\n")
+        << model;
   }
 }
 
@@ -779,10 +786,10 @@ TEST(TimingModels, Float64UnderElasticControlStaysWithinTheDerivedTolerance) {
   // not the table's, so the numbers differ from the golden model's by rounding, within the
   // tolerance derived from the format, and the report says which order the sums took.
   const std::string file = kScenarios + "/push_release.json";
-  const nlohmann::json s =
-      run_report(file, "elastic_float64",
-                 {"time.duration_s=0.004", "accelerator.order=input", "accelerator.model=structural",
-                  "accelerator.hazard_control=elastic", "accelerator.result_fifo_depth=2"});
+  const nlohmann::json s = run_report(
+      file, "elastic_float64",
+      {"time.duration_s=0.004", "accelerator.order=input", "accelerator.model=structural",
+       "accelerator.hazard_control=elastic", "accelerator.result_fifo_depth=2"});
   ASSERT_TRUE(s.is_object());
   EXPECT_EQ(s["numerics"]["within_tolerance"], true);
   EXPECT_EQ(s["numerics"]["bit_exact"], false);
@@ -795,8 +802,8 @@ TEST(TimingModels, Float64UnderElasticControlStaysWithinTheDerivedTolerance) {
   // Under scoreboard control the same run is bit-exact: the banks accept in table order.
   const nlohmann::json b =
       run_report(file, "scoreboard_float64",
-                 {"time.duration_s=0.0004", "accelerator.order=input", "accelerator.model=structural",
-                  "accelerator.result_fifo_depth=2"});
+                 {"time.duration_s=0.0004", "accelerator.order=input",
+                  "accelerator.model=structural", "accelerator.result_fifo_depth=2"});
   EXPECT_EQ(b["numerics"]["bit_exact"], true);
 }
 
@@ -826,10 +833,10 @@ TEST(TimingModels, StructuralSpatialBalancedTreesEqualTheAnalyticModel) {
   const std::string file = kScenarios + "/push_release.json";
   for (const char* format : {"float64", "float32", "fixed"}) {
     const std::string name = std::string("spatial_balanced_") + format;
-    const nlohmann::json s = expect_models_equal(
-        file, name,
-        {"accelerator.fabric=spatial", "accelerator.adder_tree=balanced",
-         std::string("accelerator.number_format=") + format});
+    const nlohmann::json s =
+        expect_models_equal(file, name,
+                            {"accelerator.fabric=spatial", "accelerator.adder_tree=balanced",
+                             std::string("accelerator.number_format=") + format});
     EXPECT_TRUE(run_outputs(test_temp_dir() + "/" + name + "_structural") ==
                 run_outputs(test_temp_dir() + "/" + name + "_analytic"))
         << name;
