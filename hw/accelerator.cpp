@@ -1,6 +1,7 @@
 #include "hw/accelerator.hpp"
 
 #include <algorithm>
+#include <cmath>
 
 #include "sw/device/device_abi.hpp"
 
@@ -227,7 +228,7 @@ void Accelerator::account_prediction(const StepTiming& predicted, bool with_node
   if (with_node_update) stats_.predicted_compute_cycles += predicted.node_update_cycles;
   if (stream)
     stats_.predicted_stream_cycles +=
-        static_cast<std::uint64_t>((stream->time_in + stream->time_out) / period_ + 0.5);
+        static_cast<std::uint64_t>(std::llround((stream->time_in + stream->time_out) / period_));
 }
 
 // One structural pass's figures into the stats: its phases as the modules measured them and,

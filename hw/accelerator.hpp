@@ -101,7 +101,7 @@ class Accelerator : public sc_core::sc_module {
 
   // Keeps phase spans that end after `from` and start before `until` (for the analytic model's
   // trace); off by default.
-  void record_phases(sc_core::sc_time from, sc_core::sc_time until) {
+  void record_phases(const sc_core::sc_time& from, const sc_core::sc_time& until) {
     trace_from_ = from;
     trace_until_ = until;
   }

@@ -28,7 +28,7 @@ bool DmaStreamer::fetch(std::uint32_t chunk) {
   const std::uint32_t first = chunk * table_.chunk_elements;
   const std::uint32_t count = std::min(table_.chunk_elements, table_.elements - first);
   if (tracing) state.write(1);
-  const sc_core::sc_time start = sc_core::sc_time_stamp();
+  const sc_core::sc_time start = sc_core::sc_time_stamp();  // NOLINT: a copy, time moves on
   if (!fail(dma->fetch(table_.elements_address + std::uint64_t{first} * table_.record_bytes,
                        std::size_t{count} * table_.record_bytes, records_)))
     return false;
@@ -57,7 +57,7 @@ bool DmaStreamer::write_back(std::uint32_t chunk) {
   if (tracing) state.write(2);
   const std::uint32_t first = chunk * table_.chunk_elements;
   buffer->write_back_bytes(chunk, outgoing_);
-  const sc_core::sc_time start = sc_core::sc_time_stamp();
+  const sc_core::sc_time start = sc_core::sc_time_stamp();  // NOLINT: a copy, time moves on
   if (!fail(dma->send(table_.damper_address + std::uint64_t{first} * table_.real_bytes, outgoing_)))
     return false;
   dma->sync();

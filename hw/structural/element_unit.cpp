@@ -46,11 +46,11 @@ bool ElementUnit::can_take(std::int64_t cycle) const {
   return depth_ > 1 || out->has_room();
 }
 
-void ElementUnit::take(IssuedElement&& element, std::int64_t cycle) {
+void ElementUnit::take(const IssuedElement& element, std::int64_t cycle) {
   const std::int64_t a = advances(cycle);
   last_take_ = a;
   ++taken_;
-  pipeline_.push_back({std::move(element), a + depth_ - 1});
+  pipeline_.push_back({element, a + depth_ - 1});
   if (depth_ == 1) {
     emit(cycle);
   } else {
@@ -78,7 +78,7 @@ void ElementUnit::emit(std::int64_t cycle) {
   r.reserved_end = head.element.reserved_end;
   if (r.step >= last_result_.size()) last_result_.resize(r.step + 1, 0);
   last_result_[r.step] = cycle + 1;  // visible to the crossbar from the next cycle
-  out->write(std::move(r));
+  out->write(r);
   pipeline_.pop_front();
   if (tracing) valid.write(1);
 }

@@ -37,7 +37,7 @@ class UnitInputIf : public virtual sc_core::sc_interface {
   virtual bool free(std::int64_t cycle) const = 0;
   // Free, not frozen in this cycle, and with D = 1 room in its FIFO for the result.
   virtual bool can_take(std::int64_t cycle) const = 0;
-  virtual void take(IssuedElement&& element, std::int64_t cycle) = 0;
+  virtual void take(const IssuedElement& element, std::int64_t cycle) = 0;
 };
 
 class ElementUnit : public sc_core::sc_module, public UnitInputIf {
@@ -57,7 +57,7 @@ class ElementUnit : public sc_core::sc_module, public UnitInputIf {
 
   bool free(std::int64_t cycle) const override;
   bool can_take(std::int64_t cycle) const override;
-  void take(IssuedElement&& element, std::int64_t cycle) override;
+  void take(const IssuedElement& element, std::int64_t cycle) override;
 
   bool empty() const { return pipeline_.empty(); }
   std::uint64_t taken() const { return taken_; }

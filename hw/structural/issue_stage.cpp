@@ -163,7 +163,7 @@ void IssueStage::issue_method() {
     IssuedElement element{head_, next_, step, update_start, update_end};
     element.operands.damper_length = elements->read_damper(k, step);
     points->read_pair(t, element.operands);
-    unit_[chosen]->take(std::move(element), t);
+    unit_[chosen]->take(element, t);
     next_unit_ = (chosen + 1) % P;
     head_valid_ = false;
     ++issued_now;

@@ -33,7 +33,7 @@ class ResultFifoWriteIf : public virtual sc_core::sc_interface {
  public:
   // An entry is free now (after this cycle's pops).
   virtual bool has_room() const = 0;
-  virtual void write(UnitResult&& result) = 0;
+  virtual void write(const UnitResult& result) = 0;
 };
 
 class ResultFifoReadIf : public virtual sc_core::sc_interface {
@@ -62,10 +62,10 @@ class ResultFifo : public sc_core::sc_module, public ResultFifoWriteIf, public R
   void set_reader(PhaseProcess& reader) { reader_ = &reader; }
 
   bool has_room() const override { return depth_ == 0 || entries_.size() < depth_; }
-  void write(UnitResult&& result) override {
+  void write(const UnitResult& result) override {
     if (!has_room())
       SC_REPORT_ERROR("rheosim/structural", (std::string(name()) + ": written while full").c_str());
-    entries_.push_back(std::move(result));
+    entries_.push_back(result);
     note_fill();
     if (reader_) reader_->wake();
   }
