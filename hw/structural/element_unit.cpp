@@ -105,7 +105,10 @@ void ElementUnit::advance_method() {
     ready.write(frozen_in_ != t && free(t) ? 1 : 0);
     in_flight.write(pipeline_.size());
   }
-  if (!pipeline_.empty()) return process_.again();
+  if (!pipeline_.empty()) {
+    trace_clear_ = false;
+    return process_.again();
+  }
   // Traced, one more cycle puts the signals back to idle.
   if (tracing && !trace_clear_) {
     trace_clear_ = true;
