@@ -37,6 +37,9 @@ std::string summation_order(const PlatformConfig& config) {
                                                 : "balanced pairwise trees over the table order";
   if (banks_sum_in_arrival_order(config))
     return "the order the banks accepted the updates (elastic control), not the table order";
+  if (a.hazard_control == hw::HazardControl::elastic)
+    return "table order, from +0 (the analytic model's; an elastic design's banks sum in the "
+           "order they accept the updates, which only the structural model has)";
   return "table order, from +0";
 }
 

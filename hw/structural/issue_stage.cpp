@@ -49,6 +49,7 @@ IssueStage::IssueStage(const sc_core::sc_module_name& name, AcceleratorClock& cl
 void IssueStage::end_of_elaboration() {
   for (auto& port : units)
     unit_.push_back(port.operator->());
+  eligible_.assign(unit_.size(), 0);
 }
 
 void IssueStage::load(std::size_t element_count, std::size_t point_count) {
@@ -98,14 +99,20 @@ void IssueStage::issue_method() {
   StallCause stall = StallCause::none;
   std::uint32_t issued_now = 0;
   std::size_t waiting_step = next_ / elements_;
+  // What the units say this cycle, asked once: which are free, and which of those can take an
+  // element (under scoreboard: whose FIFO has an entry for a result arriving in t + D, the same
+  // for every element of the cycle). A unit that takes one is neither for the rest of it.
+  std::uint32_t free_units = 0;
+  for (std::uint32_t u = 0; u < P; ++u) {
+    const bool free = unit_[u]->free(t);
+    free_units += free;
+    eligible_[u] = free && (scoreboard_ ? fifo_room(u, t + D) : unit_[u]->can_take(t));
+  }
   while (next_ < total_) {
     const std::size_t step = next_ / elements_;
     const auto k = static_cast<std::uint32_t>(next_ % elements_);
     waiting_step = step;
-    bool any_free = false;
-    for (std::uint32_t u = 0; u < P && !any_free; ++u)
-      any_free = unit_[u]->free(t);
-    if (!any_free) break;  // every unit busy: not a stall
+    if (free_units == 0) break;  // every unit busy: not a stall
     if (!head_valid_) {
       if (!elements->available(k, t)) {
         stall = StallCause::operand_wait;
@@ -139,7 +146,7 @@ void IssueStage::issue_method() {
       }
       for (std::uint32_t i = 0; i < P && chosen == P; ++i) {
         const std::uint32_t v = (next_unit_ + i) % P;
-        if (unit_[v]->free(t) && fifo_room(v, t + D)) chosen = v;
+        if (eligible_[v]) chosen = v;
       }
       if (chosen == P) {
         stall = StallCause::backpressure;
@@ -153,7 +160,7 @@ void IssueStage::issue_method() {
     } else {
       for (std::uint32_t i = 0; i < P && chosen == P; ++i) {
         const std::uint32_t v = (next_unit_ + i) % P;
-        if (unit_[v]->can_take(t)) chosen = v;
+        if (eligible_[v]) chosen = v;
       }
       if (chosen == P) {
         stall = StallCause::unit_stalled;
@@ -164,6 +171,8 @@ void IssueStage::issue_method() {
     element.operands.damper_length = elements->read_damper(k, step);
     points->read_pair(t, element.operands);
     unit_[chosen]->take(element, t);
+    eligible_[chosen] = false;
+    --free_units;
     next_unit_ = (chosen + 1) % P;
     head_valid_ = false;
     ++issued_now;
