@@ -62,7 +62,7 @@ void AcceleratorConfig::validate() const {
         "must not exceed pipeline_depth_cycles (a unit holds an element "
         "at most as long as it takes to compute it)");
   range("adder_latency_cycles", adder_latency_cycles, 1, kMaxLatencyCycles);
-  range("banks", banks, 1, 1u << 20);
+  range("banks", banks, 1, kMaxBanks);
   if (node_read_ports == 1)
     bad("node_read_ports", "must be 0 (2 per unit) or >= 2: an element reads two points");
   range("node_read_ports", node_read_ports, 0, 2 * kMaxElementUnits);
@@ -73,11 +73,11 @@ void AcceleratorConfig::validate() const {
     std::snprintf(got, sizeof got, "%.6g", clock_hz);
     bad("clock_hz", std::string("must be in [1e6, 2e9] Hz, got ") + got);
   }
-  range("point_capacity", point_capacity, 1, 1u << 30);
-  range("element_capacity", element_capacity, 1, 1u << 30);
-  range("material_capacity", material_capacity, 1, 1u << 24);
-  range("drive_capacity_steps", drive_capacity_steps, 1, 1u << 30);
-  range("dma_burst_bytes", dma_burst_bytes, 8, 1u << 20);
+  range("point_capacity", point_capacity, 1, kMaxCapacity);
+  range("element_capacity", element_capacity, 1, kMaxCapacity);
+  range("material_capacity", material_capacity, 1, kMaxMaterials);
+  range("drive_capacity_steps", drive_capacity_steps, 1, kMaxCapacity);
+  range("dma_burst_bytes", dma_burst_bytes, 8, kMaxDmaBurstBytes);
   if (dma_burst_bytes % 8 != 0) bad("dma_burst_bytes", "must be a multiple of 8, at least 8");
   range("result_fifo_depth", result_fifo_depth, 0, kMaxResultFifoDepth);
   if (result_fifo_depth > 0 && model != TimingModel::structural)

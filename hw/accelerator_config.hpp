@@ -69,6 +69,10 @@ unsigned real_bytes(NumberFormat format);
 // Upper ends of the plausible ranges that validate() enforces.
 inline constexpr std::uint32_t kMaxElementUnits = 65536;
 inline constexpr std::uint32_t kMaxLatencyCycles = 1024;  // any pipeline or adder latency
+inline constexpr std::uint32_t kMaxBanks = 1u << 20;
+inline constexpr std::uint32_t kMaxCapacity = 1u << 30;  // points, elements, drive-table steps
+inline constexpr std::uint32_t kMaxMaterials = 1u << 24;
+inline constexpr std::uint32_t kMaxDmaBurstBytes = 1u << 20;
 inline constexpr double kMinClockHz = 1e6, kMaxClockHz = 2e9;
 
 // The micro-architecture. Every latency is in accelerator clock cycles.

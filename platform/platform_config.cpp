@@ -22,9 +22,10 @@ ConfigObject section(const ConfigObject& root, const char* key) {
   return ConfigObject(empty_object(), key);
 }
 
+// An integer in [min_value, max_value]: the range the model checks, so that the message states
+// it (accelerator.* ranges are hw::AcceleratorConfig::validate()'s).
 std::uint32_t count(const ConfigObject& c, const char* key, std::uint32_t fallback,
-                    std::int64_t min_value,
-                    std::int64_t max_value = std::numeric_limits<std::uint32_t>::max()) {
+                    std::int64_t min_value, std::int64_t max_value) {
   const std::int64_t v = c.integer(key, fallback);
   if (v < min_value || v > max_value)
     c.fail(key, "must be in [" + std::to_string(min_value) + ", " + std::to_string(max_value) +
@@ -77,8 +78,9 @@ PlatformConfig read_platform_config(const ConfigObject& root) {
     a.overlap = c.choice("overlap", {"none", "streaming"}, "none") == "streaming"
                     ? hw::Overlap::streaming
                     : hw::Overlap::none;
-    a.element_units = count(c, "element_units", a.element_units, 1);
-    a.initiation_interval = count(c, "initiation_interval", a.initiation_interval, 1);
+    a.element_units = count(c, "element_units", a.element_units, 1, hw::kMaxElementUnits);
+    a.initiation_interval =
+        count(c, "initiation_interval", a.initiation_interval, 1, hw::kMaxLatencyCycles);
     a.fabric = c.choice("fabric", {"banked", "spatial"}, "banked") == "spatial"
                    ? hw::Fabric::spatial
                    : hw::Fabric::banked;
@@ -87,12 +89,14 @@ PlatformConfig read_platform_config(const ConfigObject& root) {
                        : hw::AdderTree::balanced;
     p.order = c.choice("order", {"colored", "input"}, "colored") == "input" ? ElementOrder::input
                                                                             : ElementOrder::colored;
-    a.banks = count(c, "banks", a.banks, 1);
-    a.node_read_ports = count(c, "node_read_ports", a.node_read_ports, 0);
-    a.result_fifo_depth = count(c, "result_fifo_depth", a.result_fifo_depth, 0);
-    a.node_update_lanes = count(c, "node_update_lanes", a.node_update_lanes, 1);
-    a.node_update_latency_cycles =
-        count(c, "node_update_latency_cycles", a.node_update_latency_cycles, 1);
+    a.banks = count(c, "banks", a.banks, 1, hw::kMaxBanks);
+    a.node_read_ports = count(c, "node_read_ports", a.node_read_ports, 0, 2 * hw::kMaxElementUnits);
+    a.result_fifo_depth = count(c, "result_fifo_depth", a.result_fifo_depth, 0,
+                                hw::AcceleratorConfig::kMaxResultFifoDepth);
+    a.node_update_lanes =
+        count(c, "node_update_lanes", a.node_update_lanes, 1, hw::kMaxElementUnits);
+    a.node_update_latency_cycles = count(c, "node_update_latency_cycles",
+                                         a.node_update_latency_cycles, 1, hw::kMaxLatencyCycles);
     a.clock_hz = c.positive("clock_hz", a.clock_hz);
     const std::string format =
         c.choice("number_format", {"float64", "float32", "fixed"}, "float64");
@@ -107,13 +111,16 @@ PlatformConfig read_platform_config(const ConfigObject& root) {
     }
     // The format's defaults (hw/timing/format_timing.hpp) for D and A; set, they win.
     const hw::FormatTiming timing = hw::default_format_timing(a.number_format, a.fixed_point);
-    a.pipeline_depth_cycles = count(c, "pipeline_depth_cycles", timing.pipeline_depth_cycles, 1);
-    a.adder_latency_cycles = count(c, "adder_latency_cycles", timing.adder_latency_cycles, 1);
-    a.point_capacity = count(c, "point_capacity", a.point_capacity, 1);
-    a.element_capacity = count(c, "element_capacity", a.element_capacity, 1);
-    a.material_capacity = count(c, "material_capacity", a.material_capacity, 1);
-    a.drive_capacity_steps = count(c, "drive_capacity_steps", a.drive_capacity_steps, 1);
-    a.dma_burst_bytes = count(c, "dma_burst_bytes", a.dma_burst_bytes, 8);
+    a.pipeline_depth_cycles =
+        count(c, "pipeline_depth_cycles", timing.pipeline_depth_cycles, 1, hw::kMaxLatencyCycles);
+    a.adder_latency_cycles =
+        count(c, "adder_latency_cycles", timing.adder_latency_cycles, 1, hw::kMaxLatencyCycles);
+    a.point_capacity = count(c, "point_capacity", a.point_capacity, 1, hw::kMaxCapacity);
+    a.element_capacity = count(c, "element_capacity", a.element_capacity, 1, hw::kMaxCapacity);
+    a.material_capacity = count(c, "material_capacity", a.material_capacity, 1, hw::kMaxMaterials);
+    a.drive_capacity_steps =
+        count(c, "drive_capacity_steps", a.drive_capacity_steps, 1, hw::kMaxCapacity);
+    a.dma_burst_bytes = count(c, "dma_burst_bytes", a.dma_burst_bytes, 8, hw::kMaxDmaBurstBytes);
     c.finish();
     try {
       a.validate();

@@ -27,6 +27,9 @@ add_library(rheosim_sw STATIC
   model/point_update_avx2.cpp
   golden/golden_model.cpp
   golden/golden_run.cpp
+  io/input_file.cpp
+  io/output_file.cpp
+  io/output_set.cpp
   io/text_output.cpp
   io/state_files.cpp
   io/run_recorder.cpp

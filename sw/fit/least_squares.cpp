@@ -129,7 +129,16 @@ FitResult fit_positive_parameters(const PositiveFitProblem& problem) {
   if (problem.starts.empty()) throw std::invalid_argument("fit: no start given");
   if (n <= p) throw std::invalid_argument("fit: fewer samples than parameters + 1");
   const double range = problem.measured.maxCoeff() - problem.measured.minCoeff();
-  const double scale_range = range > 0 ? range : 1.0;
+  // Residuals are divided by the range before they are squared, so that a curve of 1e300 N
+  // has finite sums of squares. A range beyond a double (values of both signs near 1.8e308)
+  // is taken in units of the largest magnitude.
+  const double largest = problem.measured.cwiseAbs().maxCoeff();
+  double scale_range = range > 0 ? range : largest > 0 ? largest : 1.0;
+  if (!std::isfinite(scale_range)) {
+    const Eigen::VectorXd in_units = problem.measured / largest;
+    scale_range = (in_units.maxCoeff() - in_units.minCoeff()) * largest;
+    if (!std::isfinite(scale_range)) scale_range = std::numeric_limits<double>::max();
+  }
 
   FitResult result;
   result.samples = static_cast<std::size_t>(n);
@@ -167,15 +176,22 @@ FitResult fit_positive_parameters(const PositiveFitProblem& problem) {
   functor(best_log, f);
   result.residual = f / functor.scale;
   result.fitted = problem.measured + result.residual;
-  result.rss = result.residual.squaredNorm();
-  result.rms = std::sqrt(result.rss / static_cast<double>(n));
-  const double mean = problem.measured.mean();
-  const double tss = (problem.measured.array() - mean).square().sum();
-  result.r_squared = tss > 0 ? 1.0 - result.rss / tss : (result.rss == 0 ? 1.0 : 0.0);
-  result.normalized_rms = range > 0 ? result.rms / range : (result.rms == 0 ? 0.0 : 1.0);
+  // Sums of squares in units of the range (f is the residual so scaled): finite whatever the
+  // data's magnitude. rss itself, in the data's units squared, may be beyond a double.
+  const double rss_scaled = f.squaredNorm();
+  result.rss = rss_scaled / (functor.scale * functor.scale);
+  result.rms = std::sqrt(rss_scaled / static_cast<double>(n)) / functor.scale;
+  const Eigen::ArrayXd scaled = problem.measured.array() * functor.scale;
+  const double tss_scaled = (scaled - scaled.mean()).square().sum();
+  result.r_squared = tss_scaled > 0 ? 1.0 - rss_scaled / tss_scaled : 0.0;
+  result.normalized_rms =
+      range > 0 ? std::sqrt(rss_scaled / static_cast<double>(n)) * (scale_range / range)
+                : (rss_scaled == 0 ? 0.0 : 1.0);
   runs_test(result.residual, result);
 
-  Eigen::MatrixXd jacobian(n, p);  // of the (unscaled) residual by ln p
+  // Of the scaled residual by ln p: cov(ln p) = s^2 (J^T J)^-1 is the same in any unit of the
+  // residual, and stays finite.
+  Eigen::MatrixXd jacobian(n, p);
   for (Eigen::Index j = 0; j < p; ++j) {
     const double h = problem.difference_step;
     Eigen::VectorXd up = best_log, down = best_log, f_up(n), f_down(n);
@@ -183,10 +199,10 @@ FitResult fit_positive_parameters(const PositiveFitProblem& problem) {
     down[j] -= h;
     functor(up, f_up);
     functor(down, f_down);
-    jacobian.col(j) = (f_up - f_down) / (2 * h) / functor.scale;
+    jacobian.col(j) = (f_up - f_down) / (2 * h);
   }
   result.evaluations += functor.evaluations;
-  const double s2 = result.rss / static_cast<double>(n - p);
+  const double s2 = rss_scaled / static_cast<double>(n - p);
   // cov(ln p) = s^2 (J^T J)^-1, through the eigen-decomposition of J^T J: directions whose
   // curvature is below 1e-12 of the largest are not fixed by the data; every parameter with a
   // share in one of them has an unbounded interval.
@@ -242,7 +258,10 @@ FitResult fit_positive_parameters(const PositiveFitProblem& problem) {
   }
 
   result.structured = result.runs_z < -3.0;
-  if (result.r_squared < kMinRSquared)
+  if (range == 0)
+    result.poor_reasons.push_back(
+        "the measured values do not vary: a constant curve fixes no parameter");
+  if (result.r_squared < kMinRSquared && range != 0)
     result.poor_reasons.push_back("R^2 below 0.99: the model explains too little of the curve");
   if (result.normalized_rms > kMaxNormalizedRms)
     result.poor_reasons.push_back("RMS residual above 5 % of the data range");

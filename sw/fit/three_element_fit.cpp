@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <numeric>
 #include <stdexcept>
 
@@ -59,6 +60,12 @@ double max_abs(const std::vector<double>& v) {
 double spread(const std::vector<double>& v, std::size_t first, std::size_t last) {
   const auto [lo, hi] = std::minmax_element(v.begin() + first, v.begin() + last);
   return *hi - *lo;
+}
+
+std::string shortest_text(double v) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.17g", v);
+  return text;
 }
 
 std::vector<Eigen::VectorXd> creep_starts(const MeasuredCurve& c) {
@@ -131,10 +138,25 @@ ThreeElementParams three_element_params(const FitResult& fit) {
 FitResult fit_three_element(CurveTest test, const MeasuredCurve& curve) {
   if (test == CurveTest::indentation)
     throw std::invalid_argument("fit_three_element: an indentation curve is fitted on a scenario");
+  // A curve with nothing to fit, or nothing driving it, is refused rather than fitted to
+  // whatever the optimizer stops at.
+  const std::vector<double>& driving =
+      test == CurveTest::creep ? curve.force_N : curve.displacement_m;
+  const std::string fitted_name = fitted_column(test, curve);
+  const std::string driving_name = test == CurveTest::creep ? curve.force_column : "displacement_m";
+  const std::vector<double>& y = fitted_values(test, curve);
+  if (spread(y, 0, y.size()) == 0)
+    throw CurveError(curve.source + ": column '" + fitted_name + "' has the same value (" +
+                     shortest_text(y.front()) + ") on every line: a " + to_string(test) +
+                     " fit needs it to change");
+  if (max_abs(driving) == 0)
+    throw CurveError(curve.source + ": column '" + driving_name + "' is 0 on every line: a " +
+                     to_string(test) + " test " +
+                     (test == CurveTest::creep ? "holds a force" : "imposes a displacement") +
+                     ", and this curve has none");
   PositiveFitProblem problem;
   problem.names = {"k1", "c1", "c2"};
   problem.units = {"N/m", "N s/m", "N s/m"};
-  const std::vector<double>& y = fitted_values(test, curve);
   problem.measured =
       Eigen::Map<const Eigen::VectorXd>(y.data(), static_cast<Eigen::Index>(y.size()));
   problem.model = [test, &curve](const Eigen::VectorXd& p) {

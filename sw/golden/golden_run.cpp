@@ -55,7 +55,7 @@ std::string degree_histogram_text(const nlohmann::json& histogram) {
 nlohmann::json run_golden(const Scenario& scenario, const GoldenRunOptions& options,
                           const nlohmann::json& scenario_document) {
   GoldenModel model(scenario, {options.threads});
-  RunRecorder recorder(options.out_dir);
+  RunRecorder recorder(options.out_dir, scenario.output.frames_every_steps > 0);
   const std::int64_t steps = scenario.time.steps();
   const std::int64_t probe_every = scenario.probe_every_steps();
   const std::int64_t frames_every = scenario.output.frames_every_steps;
@@ -98,6 +98,11 @@ nlohmann::json run_golden(const Scenario& scenario, const GoldenRunOptions& opti
     report["error"] = e.what();
     report["error_step"] = e.step;
     report["error_time_s"] = e.t_s;
+  } catch (const OutputError& e) {  // a full disk: the run stops, its report says which file
+    report["status"] = "error";
+    report["error"] = e.what();
+    report["error_step"] = model.step_index();
+    report["error_time_s"] = model.time_s();
   }
   const double wall =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

@@ -1,11 +1,8 @@
 #include "sw/io/csv_reader.hpp"
 
-#include <cerrno>
-#include <cstring>
-#include <filesystem>
-#include <fstream>
-#include <sstream>
 #include <stdexcept>
+
+#include "sw/io/input_file.hpp"
 
 namespace rheosim {
 
@@ -19,7 +16,9 @@ std::vector<CsvRecord> parse_csv(const std::string& text) {
     record = CsvRecord{line, {std::string()}};
     any = false;
   };
-  for (std::size_t i = 0; i < text.size(); ++i) {
+  // A UTF-8 byte-order mark, which spreadsheets write first, is not part of the first cell.
+  const std::size_t first = text.compare(0, 3, "\xEF\xBB\xBF") == 0 ? 3 : 0;
+  for (std::size_t i = first; i < text.size(); ++i) {
     const char c = text[i];
     if (quoted) {
       any = true;
@@ -47,17 +46,12 @@ std::vector<CsvRecord> parse_csv(const std::string& text) {
   return records;
 }
 
-std::string read_text_file(const std::string& path) {
-  // A directory opens as a stream on Linux and reads as empty: say what it is instead.
-  std::error_code ec;
-  if (std::filesystem::is_directory(path, ec))
-    throw std::runtime_error(path + ": cannot be read: it is a directory");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error(path + ": cannot be read: " + std::strerror(errno));
-  std::stringstream buffer;
-  buffer << in.rdbuf();
-  if (in.bad()) throw std::runtime_error(path + ": read error");
-  return buffer.str();
+std::string read_text_file(const std::string& path, std::uint64_t max_bytes) {
+  try {
+    return read_input_file(path, max_bytes);
+  } catch (const InputFileError& e) {
+    throw std::runtime_error(path + ": cannot be read: " + e.reason());
+  }
 }
 
 }  // namespace rheosim

@@ -1,8 +1,11 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
 #include <string>
 #include <vector>
+
+#include "sw/io/input_file.hpp"
 
 namespace rheosim {
 
@@ -14,10 +17,12 @@ struct CsvRecord {
 };
 
 // Splits CSV text into records (RFC 4180, as csv_field writes it: a quoted field may hold
-// commas, quotes and newlines; "\r\n" line ends are accepted). Blank lines give no record.
+// commas, quotes and newlines; "\r\n" line ends are accepted). Blank lines give no record; a
+// UTF-8 byte-order mark at the start is skipped.
 std::vector<CsvRecord> parse_csv(const std::string& text);
 
-// The whole of a file as text; throws std::runtime_error naming `path` when it cannot be read.
-std::string read_text_file(const std::string& path);
+// The whole of a regular file of at most `max_bytes` as text (read_input_file); throws
+// std::runtime_error "PATH: cannot be read: why" otherwise.
+std::string read_text_file(const std::string& path, std::uint64_t max_bytes = kMaxDataFileBytes);
 
 }  // namespace rheosim

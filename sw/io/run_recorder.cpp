@@ -1,18 +1,35 @@
 #include "sw/io/run_recorder.hpp"
 
 #include <algorithm>
-#include <filesystem>
 
 namespace rheosim {
 
-RunRecorder::RunRecorder(std::optional<std::string> out_dir) : out_dir_(std::move(out_dir)) {
+const std::vector<std::string>& RunRecorder::output_files() {
+  static const std::vector<std::string> files = {"report.json",        "probe.csv",
+                                                 "nodes_final.csv",    "elements_final.csv",
+                                                 "frames/frame_*.vtk", "frames/frames.vtk.series"};
+  return files;
+}
+
+RunRecorder::RunRecorder(std::optional<std::string> out_dir, bool frames)
+    : out_dir_(std::move(out_dir)), frames_expected_(frames) {
   if (!out_dir_) return;
-  std::error_code ec;
-  std::filesystem::create_directories(*out_dir_, ec);
-  if (ec)
-    throw std::runtime_error("cannot create output directory '" + *out_dir_ + "': " + ec.message());
-  probe_ =
-      std::make_unique<CsvStream>(*out_dir_ + "/probe.csv", "t_s,displacement_m,reaction_force_N");
+  set_ = std::make_unique<OutputSet>(*out_dir_, output_files(), "report.json");
+  output([&] {
+    probe_ =
+        std::make_unique<CsvStream>(set_->path("probe.csv"), "t_s,displacement_m,reaction_force_N");
+  });
+}
+
+template <class Write>
+void RunRecorder::output(Write&& write) {
+  if (!output_error_.empty()) throw OutputError(output_error_);
+  try {
+    write();
+  } catch (const std::runtime_error& e) {
+    output_error_ = set_->in_final_terms(e.what());
+    throw OutputError(output_error_);
+  }
 }
 
 void RunRecorder::probe(double t_s, double displacement_m, double reaction_N) {
@@ -21,28 +38,58 @@ void RunRecorder::probe(double t_s, double displacement_m, double reaction_N) {
   max_reaction_N_ = samples_ == 0 ? reaction_N : std::max(max_reaction_N_, reaction_N);
   last_displacement_m_ = displacement_m;
   ++samples_;
-  if (probe_) probe_->row({t_s, displacement_m, reaction_N});
+  if (probe_) output([&] { probe_->row({t_s, displacement_m, reaction_N}); });
 }
 
 void RunRecorder::frame(double t_s, const std::vector<ElementRecord>& elements,
                         const std::vector<Vec3>& x, const std::vector<Vec3>& v,
                         const std::vector<double>& damper_length) {
-  if (!out_dir_) return;
-  if (!frames_) frames_ = std::make_unique<VtkFrames>(*out_dir_ + "/frames");
-  frames_->write(t_s, elements, x, v, damper_length);
+  if (!set_) return;
+  output([&] {
+    if (!frames_) frames_ = std::make_unique<VtkFrames>(set_->staging() + "/frames");
+    frames_->write(t_s, elements, x, v, damper_length);
+  });
 }
 
 void RunRecorder::final_state(const std::vector<ElementRecord>& elements,
                               const std::vector<Vec3>& x, const std::vector<Vec3>& v,
                               const std::vector<double>& damper_length, ThreadPool* pool) {
-  if (!out_dir_) return;
-  write_nodes_csv(*out_dir_ + "/nodes_final.csv", x, v, pool);
-  write_elements_csv(*out_dir_ + "/elements_final.csv", elements, x, damper_length, pool);
+  if (!set_) return;
+  output([&] {
+    write_nodes_csv(set_->path("nodes_final.csv"), x, v, pool);
+    write_elements_csv(set_->path("elements_final.csv"), elements, x, damper_length, pool);
+  });
 }
 
 void RunRecorder::report(const nlohmann::json& report) {
-  if (probe_) probe_->commit();
-  if (out_dir_) write_file_atomically(*out_dir_ + "/report.json", report.dump(2) + "\n");
+  if (!set_) return;
+  if (output_error_.empty() && probe_) {
+    try {
+      probe_->commit();
+    } catch (const std::runtime_error& e) {
+      output_error_ = set_->in_final_terms(e.what());
+    }
+  }
+  probe_.reset();  // a failed stream has removed its file; a committed one is done
+  nlohmann::json written = report;
+  std::vector<std::string> missing;
+  for (const std::string& file : set_->missing())
+    if (frames_expected_ || file.rfind("frames/", 0) != 0) missing.push_back(file);
+  if (!output_error_.empty() || !missing.empty()) {
+    if (written.value("status", "") == "ok") {
+      written["status"] = "error";
+      written["error"] = output_error_.empty() ? "outputs missing" : output_error_;
+    }
+    written["outputs_missing"] = missing;
+  }
+  try {
+    write_file_atomically(set_->path("report.json"), written.dump(2) + "\n");
+  } catch (const std::runtime_error& e) {
+    set_->discard();
+    throw std::runtime_error(set_->in_final_terms(e.what()) + " (the output directory keeps " +
+                             "what it held before this run)");
+  }
+  set_->publish();
 }
 
 nlohmann::json IndenterSummary::to_json() const {

@@ -2,12 +2,14 @@
 
 #include <memory>
 #include <optional>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
 #include "sw/golden/element_table.hpp"
+#include "sw/io/output_set.hpp"
 #include "sw/io/state_files.hpp"
 #include "sw/io/text_output.hpp"
 
@@ -21,12 +23,24 @@ struct IndenterSummary {
   nlohmann::json to_json() const;
 };
 
+// An output of a run that could not be written (a full disk): the message names the file in
+// the output directory. The run stops and reports it.
+struct OutputError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
 // What a run leaves in its output directory, whoever computed it (golden model or
-// co-simulation): probe.csv streamed as it goes, VTK frames when asked, the final state, and
-// report.json. Without a directory it only keeps the indenter summary.
+// co-simulation), as one OutputSet whose marker is report.json: probe.csv streamed as it goes,
+// VTK frames when asked, the final state, and report.json. Until report() they are in the
+// set's staging folder; report() moves them into the directory together, after removing an
+// earlier run's. Without a directory it only keeps the indenter summary.
 class RunRecorder {
  public:
-  explicit RunRecorder(std::optional<std::string> out_dir);
+  // `frames`: the run writes VTK frames, so a complete set has them.
+  explicit RunRecorder(std::optional<std::string> out_dir, bool frames = false);
+
+  // The files of a run's set in its directory (for OutputSet::check before a run).
+  static const std::vector<std::string>& output_files();
 
   // One probe sample: time, indenter displacement [m], reaction force [N].
   void probe(double t_s, double displacement_m, double reaction_N);
@@ -36,7 +50,14 @@ class RunRecorder {
   void final_state(const std::vector<ElementRecord>& elements, const std::vector<Vec3>& x,
                    const std::vector<Vec3>& v, const std::vector<double>& damper_length,
                    ThreadPool* pool = nullptr);
-  // Commits probe.csv (written as probe.csv.partial until then) and writes report.json.
+  // probe(), frame() and final_state() throw OutputError when a file cannot be written; nothing
+  // more is written then, and report() says so.
+
+  // Commits probe.csv, writes report.json and publishes the set. A report whose set lacks a
+  // file of a complete run (the run stopped, or a file could not be written) gets
+  // "outputs_missing" listing them, and "status": "error" if it said "ok". Throws
+  // std::runtime_error when report.json itself cannot be written: the directory then keeps
+  // what it held before the run.
   void report(const nlohmann::json& report);
 
   // Largest displacement, what remains at the last sample, and the difference.
@@ -46,9 +67,15 @@ class RunRecorder {
   const std::optional<std::string>& out_dir() const { return out_dir_; }
 
  private:
+  template <class Write>
+  void output(Write&& write);
+
   std::optional<std::string> out_dir_;
+  bool frames_expected_ = false;
+  std::unique_ptr<OutputSet> set_;
   std::unique_ptr<CsvStream> probe_;
   std::unique_ptr<VtkFrames> frames_;
+  std::string output_error_;  // the first output that failed
   std::size_t samples_ = 0;
   double max_displacement_m_ = 0.0;
   double last_displacement_m_ = 0.0;

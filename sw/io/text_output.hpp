@@ -3,8 +3,11 @@
 #include <charconv>
 #include <cstdio>
 #include <functional>
+#include <memory>
 #include <string>
 #include <string_view>
+
+#include "sw/io/output_file.hpp"
 
 namespace rheosim {
 
@@ -24,34 +27,6 @@ inline void append_index(std::string& out, std::size_t n) {
   out.append(buf, result.ptr);
 }
 
-// Writes `content` to `path` through a temporary file of its own (PATH.tmp.PID.N in the same
-// directory) and a rename, so that a reader never sees a half-written file and an earlier
-// complete one survives a failed write. Every write, the flush and the close are checked; on
-// failure the temporary file is removed and std::runtime_error names `path` and the reason
-// (e.g. "No space left on device").
-void write_file_atomically(const std::string& path, const std::string& content);
-
-// The same for a file written in pieces, so that a large one is never held whole in memory
-// (an output of a million elements is tens of megabytes, and every page of it first touched
-// costs a fault): write() appends a piece, commit() closes, checks and renames. A writer
-// destroyed before commit() (a failure on the way) removes its temporary file.
-class AtomicFileWriter {
- public:
-  explicit AtomicFileWriter(std::string path);
-  ~AtomicFileWriter();
-  AtomicFileWriter(const AtomicFileWriter&) = delete;
-  AtomicFileWriter& operator=(const AtomicFileWriter&) = delete;
-
-  void write(std::string_view piece);
-  void commit();
-
- private:
-  [[noreturn]] void fail(int error);
-
-  std::string path_, tmp_;
-  int fd_ = -1;
-};
-
 // Writes rows [0, rows) to `file` in pieces of rows_per_piece rows, each formatted by
 // format(begin, end, text), which appends rows [begin, end) to text. With a pool, its threads
 // format a round of pieces at once, one each, and the round is written in order: the bytes are
@@ -65,10 +40,10 @@ void write_rows(AtomicFileWriter& file, std::size_t rows, ThreadPool* pool,
 // through this.
 std::string csv_field(const std::string& text);
 
-// A CSV file written row by row into PATH.partial, flushed now and then and checked; commit()
-// renames it to PATH. A write that fails removes the partial file and throws, naming PATH;
-// a stream that is destroyed without a failure commits the complete rows it has (a run that
-// stopped early keeps its samples).
+// A CSV file written row by row through an AtomicFileWriter (so by the output rule), in pieces
+// of about 64 KB; commit() gives it its name. A write that fails removes the temporary file and
+// throws, naming PATH; a stream destroyed without a failure commits the complete rows it has (a
+// run that stopped early keeps its samples).
 class CsvStream {
  public:
   CsvStream(const std::string& path, const std::string& header);
@@ -81,10 +56,9 @@ class CsvStream {
   void commit();
 
  private:
-  void fail(int error);
-
-  std::string path_, partial_;
-  std::FILE* file_ = nullptr;
+  std::string path_;
+  std::unique_ptr<AtomicFileWriter> file_;  // null once committed or failed
+  bool failed_ = false;
   std::string buffer_;
 };
 

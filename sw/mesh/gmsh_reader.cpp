@@ -5,9 +5,9 @@
 #include <charconv>
 #include <cmath>
 #include <cstring>
-#include <filesystem>
-#include <fstream>
 #include <limits>
+
+#include "sw/io/input_file.hpp"
 
 namespace rheosim {
 
@@ -489,25 +489,15 @@ GmshMesh parse_gmsh(std::string_view bytes, const std::string& file) {
 
 GmshMesh read_gmsh_file(const std::string& path, std::uint64_t max_bytes) {
   // Only a regular file: a FIFO or a device (/dev/stdin) would block or never end.
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec)) {
-    if (!std::filesystem::exists(path, ec))
-      throw MeshFormatError("'" + path + "': cannot open the mesh file: no such file");
-    throw MeshFormatError("'" + path + "': is not a regular file");
+  std::string bytes;
+  try {
+    bytes = read_input_file(path, max_bytes);
+  } catch (const InputFileError& e) {
+    if (e.problem == InputFileError::Problem::too_large)
+      throw MeshFormatError("'" + path + "': the mesh file has " + std::to_string(e.size) +
+                            " bytes, more than the " + std::to_string(max_bytes) + " allowed");
+    throw MeshFormatError("'" + path + "': cannot open the mesh file: " + e.reason());
   }
-  std::ifstream in(path, std::ios::binary);
-  if (!in)
-    throw MeshFormatError("'" + path + "': cannot open the mesh file: " + std::strerror(errno));
-  in.seekg(0, std::ios::end);
-  const std::streamoff size = in.tellg();
-  if (size < 0) throw MeshFormatError("'" + path + "': cannot read the mesh file");
-  if (static_cast<std::uint64_t>(size) > max_bytes)
-    throw MeshFormatError("'" + path + "': the mesh file has " + std::to_string(size) +
-                          " bytes, more than the " + std::to_string(max_bytes) + " allowed");
-  in.seekg(0, std::ios::beg);
-  std::string bytes(static_cast<std::size_t>(size), '\0');
-  if (!in.read(bytes.data(), size))
-    throw MeshFormatError("'" + path + "': cannot read the mesh file");
   GmshMesh mesh = parse_gmsh(bytes, "'" + path + "'");
   mesh.file = path;
   return mesh;

@@ -10,6 +10,8 @@
 
 #include <Eigen/Geometry>
 
+#include "sw/util/format.hpp"
+
 namespace rheosim {
 
 namespace {
@@ -171,8 +173,14 @@ MeshObject build_mesh_object(const GmshMesh& mesh, const MeshObjectSpec& spec,
   result.stats.file = mesh.file;
   Object& obj = result.object;
   obj.position.resize(mesh.nodes.size());
-  for (std::size_t i = 0; i < mesh.nodes.size(); ++i)
+  for (std::size_t i = 0; i < mesh.nodes.size(); ++i) {
     obj.position[i] = spec.scale_m * mesh.nodes[i].position;
+    if (!obj.position[i].allFinite())
+      throw ObjectError(where + ".scale_m: " + format_double(spec.scale_m) + " puts node tag " +
+                        std::to_string(mesh.nodes[i].tag) +
+                        " beyond the range of a double; give the mesh file's unit in metres "
+                        "(e.g. 0.001 for millimetres)");
+  }
   obj.velocity.assign(mesh.nodes.size(), Vec3::Zero());
   obj.mass_kg.assign(mesh.nodes.size(), 0.0);
 
@@ -218,6 +226,13 @@ MeshObject build_mesh_object(const GmshMesh& mesh, const MeshObjectSpec& spec,
       for (std::size_t b = a + 1; b < ids.size(); ++b)
         longest = std::max(longest, (obj.position[ids[a]] - obj.position[ids[b]]).norm());
     const double tiny = 1e-12 * longest * longest * longest;
+    // Cells whose volume (a cube of their size) overflows or vanishes in a double are the
+    // scale's doing (or the file's unit's), not degenerate cells.
+    if (longest > 0 && !(std::isfinite(tiny) && std::isnormal(tiny)))
+      throw ObjectError(where + ".scale_m: " + format_double(spec.scale_m) + " makes " +
+                        cell_name(e) + " " + format_double(longest) +
+                        " m across, so that its volume is beyond the range of a double; give the "
+                        "mesh file's unit in metres (e.g. 0.001 for millimetres)");
     if (e.type == 4) {
       const Vec3& x0 = obj.position[ids[0]];
       volume =
@@ -306,6 +321,14 @@ MeshObject build_mesh_object(const GmshMesh& mesh, const MeshObjectSpec& spec,
       fail("node tag " + std::to_string(mesh.nodes[i].tag) +
            " is used by no volume cell (a volume outside every physical group? Gmsh then saves "
            "its nodes but not its cells)");
+  // A density at the edge of a double's range can leave a point no mass (or an infinite one).
+  for (std::size_t i = 0; i < obj.mass_kg.size(); ++i)
+    if (!(obj.mass_kg[i] > 0.0) || !std::isfinite(obj.mass_kg[i]))
+      throw ObjectError(where + ".density_kg_m3: " + format_double(spec.density_kg_m3) +
+                        " kg/m^3 (with scale_m " + format_double(spec.scale_m) +
+                        ") gives node tag " + std::to_string(mesh.nodes[i].tag) + " a mass of " +
+                        format_double(obj.mass_kg[i]) +
+                        " kg; a point's mass must be a finite number > 0");
   result.stats.mass_kg = spec.density_kg_m3 * result.stats.volume_m3;
 
   // Unique edges in (start, end) order; a shared edge's material is the mean of the distinct

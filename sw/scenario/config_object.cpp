@@ -5,10 +5,10 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <map>
+#include <optional>
 
-#include <fcntl.h>
-#include <sys/stat.h>
-#include <unistd.h>
+#include "sw/io/input_file.hpp"
 
 namespace rheosim {
 
@@ -70,6 +70,63 @@ std::size_t too_deep_at(const std::string& text, int limit) {
     }
   }
   return std::string::npos;
+}
+
+// A key given twice in one object: the dotted path of the object ("" at the top), the key, and
+// the offsets of both.
+struct RepeatedKey {
+  std::string object, key;
+  std::size_t first = 0, second = 0;
+};
+
+// The first key that appears twice in one object of `text`, which must be valid JSON (the
+// parser has read it). One pass with a stack of the objects and arrays open.
+std::optional<RepeatedKey> first_repeated_key(const std::string& text) {
+  struct Open {
+    bool object;
+    std::string path;
+    std::map<std::string, std::size_t> keys;  // key -> offset
+    bool expect_key;
+    std::string key;  // the member being read
+    std::size_t index = 0;
+  };
+  std::vector<Open> open;
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    if (c == '"') {
+      std::size_t end = i + 1;
+      while (end < text.size() && text[end] != '"')
+        end += text[end] == '\\' ? 2 : 1;
+      if (!open.empty() && open.back().object && open.back().expect_key) {
+        Open& o = open.back();
+        const std::string raw = text.substr(i, end - i + 1);
+        const std::string key = raw.find('\\') == std::string::npos
+                                    ? raw.substr(1, raw.size() - 2)
+                                    : nlohmann::json::parse(raw).get<std::string>();
+        const auto [at, added] = o.keys.emplace(key, i);
+        if (!added) return RepeatedKey{o.path, key, at->second, i};
+        o.key = key;
+        o.expect_key = false;
+      }
+      i = end;
+    } else if (c == '{' || c == '[') {
+      std::string path;
+      if (!open.empty()) {
+        const Open& parent = open.back();
+        path = parent.object ? (parent.path.empty() ? parent.key : parent.path + "." + parent.key)
+                             : parent.path + "[" + std::to_string(parent.index) + "]";
+      }
+      open.push_back({c == '{', path, {}, c == '{', "", 0});
+    } else if (c == '}' || c == ']') {
+      if (!open.empty()) open.pop_back();
+    } else if (c == ',' && !open.empty()) {
+      if (open.back().object)
+        open.back().expect_key = true;
+      else
+        ++open.back().index;
+    }
+  }
+  return std::nullopt;
 }
 
 // A parser's message may quote the token it choked on, which may be huge.
@@ -244,17 +301,22 @@ std::vector<ConfigObject> ConfigObject::objects(const std::string& key) const {
 void ConfigObject::finish() const {
   for (auto it = json_->begin(); it != json_->end(); ++it) {
     if (known_.count(it.key())) continue;
-    std::string best;
-    std::size_t best_distance = std::numeric_limits<std::size_t>::max();
-    for (const std::string& k : known_) {
-      const std::size_t d = edit_distance(it.key(), k);
-      if (d < best_distance) best_distance = d, best = k;
-    }
-    std::string hint;
-    if (!best.empty() && best_distance <= std::max<std::size_t>(2, best.size() / 3))
-      hint = " (did you mean '" + best + "'?)";
-    throw ConfigError(key_path(summarize_text(it.key())) + ": unknown key" + hint);
+    throw ConfigError(
+        key_path(summarize_text(it.key())) + ": unknown key" +
+        did_you_mean(it.key(), std::vector<std::string>(known_.begin(), known_.end())));
   }
+}
+
+std::string did_you_mean(const std::string& word, const std::vector<std::string>& known) {
+  std::string best;
+  std::size_t best_distance = std::numeric_limits<std::size_t>::max();
+  for (const std::string& k : known) {
+    const std::size_t d = edit_distance(word, k);
+    if (d < best_distance) best_distance = d, best = k;
+  }
+  if (!best.empty() && best_distance <= std::max<std::size_t>(2, best.size() / 3))
+    return " (did you mean '" + best + "'?)";
+  return "";
 }
 
 double ConfigObject::positive(const std::string& key) const {
@@ -275,38 +337,24 @@ double ConfigObject::non_negative(const std::string& key, double fallback) const
 }
 
 std::string read_config_text(const std::string& file, std::size_t max_bytes) {
-  // O_NONBLOCK: opening a FIFO must not wait for a writer; the checks below refuse it.
-  const int fd = ::open(file.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
-  if (fd < 0) throw ConfigError("cannot read '" + file + "': " + std::strerror(errno));
-  struct FdCloser {
-    int fd;
-    ~FdCloser() { ::close(fd); }
-  } closer{fd};
-  struct stat st {};
-  if (::fstat(fd, &st) != 0)
-    throw ConfigError("cannot read '" + file + "': " + std::strerror(errno));
-  if (S_ISDIR(st.st_mode)) throw ConfigError("'" + file + "' is a directory, not a JSON file");
-  if (!S_ISREG(st.st_mode))
-    throw ConfigError("'" + file +
-                      "' is not a regular file (a FIFO, device or socket); give a JSON file");
-  const std::string limit = std::to_string(max_bytes >> 20) + " MiB";
-  if (static_cast<std::uint64_t>(st.st_size) > max_bytes)
-    throw ConfigError("'" + file + "' is " + std::to_string(st.st_size) +
-                      " bytes, more than a configuration file may hold (" + limit + ")");
-  std::string text;
-  text.reserve(static_cast<std::size_t>(st.st_size));
-  char buffer[1 << 16];
-  while (true) {
-    const ssize_t n = ::read(fd, buffer, sizeof buffer);
-    if (n < 0 && errno == EINTR) continue;
-    if (n < 0) throw ConfigError("cannot read '" + file + "': " + std::strerror(errno));
-    if (n == 0) break;
-    text.append(buffer, static_cast<std::size_t>(n));
-    // The file may grow while it is read.
-    if (text.size() > max_bytes)
-      throw ConfigError("'" + file + "' holds more than a configuration file may (" + limit + ")");
+  try {
+    return read_input_file(file, max_bytes);
+  } catch (const InputFileError& e) {
+    using Problem = InputFileError::Problem;
+    const std::string limit = byte_size_text(max_bytes);
+    switch (e.problem) {
+      case Problem::directory:
+        throw ConfigError("'" + file + "' is a directory, not a JSON file");
+      case Problem::not_regular:
+        throw ConfigError("'" + file +
+                          "' is not a regular file (a FIFO, device or socket); give a JSON file");
+      case Problem::too_large:
+        throw ConfigError("'" + file + "' is " + std::to_string(e.size) +
+                          " bytes, more than a configuration file may hold (" + limit + ")");
+      default:
+        throw ConfigError("cannot read '" + file + "': " + e.reason());
+    }
   }
-  return text;
 }
 
 nlohmann::json parse_json_text(const std::string& text, const std::string& source) {
@@ -317,8 +365,9 @@ nlohmann::json parse_json_text(const std::string& text, const std::string& sourc
                         ": arrays and objects nested deeper than " + std::to_string(kMaxJsonDepth) +
                         " levels");
   }
+  nlohmann::json value;
   try {
-    return nlohmann::json::parse(text);
+    value = nlohmann::json::parse(text);
   } catch (const nlohmann::json::parse_error& e) {
     std::string what =
         e.what();  // "[json.exception.parse_error.101] parse error at line L, column C: ..."
@@ -337,6 +386,23 @@ nlohmann::json parse_json_text(const std::string& text, const std::string& sourc
       if (at != std::string::npos) where = position_of(text, at) + ": ";
     }
     throw ConfigError(source + " is not valid JSON: " + where + summarize_long(what));
+  }
+  // The parser keeps the last of a repeated key; the user meant one of them, we cannot know
+  // which.
+  if (const std::optional<RepeatedKey> twice = first_repeated_key(text))
+    throw ConfigError(
+        source + " is not accepted: key \"" + summarize_text(twice->key) + "\" appears twice in " +
+        (twice->object.empty() ? std::string("the top-level object")
+                               : "'" + summarize_text(twice->object, 200) + "'") +
+        ": at " + position_of(text, twice->first) + " and at " + position_of(text, twice->second));
+  return value;
+}
+
+nlohmann::json read_json_file_or_null(const std::string& file) {
+  try {
+    return read_json_file(file);
+  } catch (const ConfigError&) {
+    return nullptr;
   }
 }
 

@@ -70,6 +70,10 @@ class ConfigObject {
   mutable std::set<std::string> known_;
 };
 
+// " (did you mean 'k'?)" naming the one of `known` closest to `word`, when it is close enough
+// to be a typo of it; else "".
+std::string did_you_mean(const std::string& word, const std::vector<std::string>& known);
+
 // Renders a JSON value briefly for error messages.
 std::string describe_json(const nlohmann::json& v);
 
@@ -88,12 +92,18 @@ inline constexpr std::size_t kMaxConfigFileBytes = std::size_t{64} << 20;  // 64
 inline constexpr int kMaxJsonDepth = RHEOSIM_MAX_JSON_DEPTH;
 
 // Parses JSON text from `source` (a file name, or "--set 'key=...'" for a value); errors name
-// the source and the line and column of a syntax error or of the first level too deep.
+// the source and the line and column of a syntax error, of the first level too deep, or of
+// both places of a key given twice in one object (which the parser would let the last win).
 nlohmann::json parse_json_text(const std::string& text, const std::string& source);
 
 // Reads and parses a JSON file; errors name the file and the line and column of a syntax error.
 // Directories, FIFOs, devices and files over kMaxConfigFileBytes are refused before reading.
 nlohmann::json read_json_file(const std::string& file);
+
+// A file of the program's own (a report, a record of a finished run, a base it wrote) that
+// someone may have damaged or replaced: read as read_json_file does, and null when it is
+// missing or fails any check.
+nlohmann::json read_json_file_or_null(const std::string& file);
 
 // Reads a whole regular file of at most `max_bytes`, with the same refusals; throws
 // ConfigError naming the file.
