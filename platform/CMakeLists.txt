@@ -19,6 +19,8 @@ add_library(rheosim_platform STATIC
   explore/evaluation_cache.cpp
   explore/wordlength.cpp
   explore/regression_suite.cpp
+  explore/baseline.cpp
+  explore/report_columns.cpp
 )
 target_include_directories(rheosim_platform PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(rheosim_platform PUBLIC rheosim_hw rheosim_tlm rheosim_sw)

@@ -1,9 +1,14 @@
 #include "platform/cosim.hpp"
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
+#include <filesystem>
 #include <optional>
+#include <utility>
 
 #include "platform/lockstep_checker.hpp"
 #include "platform/numerics_limits.hpp"
@@ -12,6 +17,7 @@
 #include "platform/soc.hpp"
 #include "platform/vcd_writer.hpp"
 #include "sw/golden/golden_run.hpp"
+#include "sw/io/output_file.hpp"
 #include "sw/io/run_recorder.hpp"
 #include "sw/util/progress.hpp"
 
@@ -184,7 +190,7 @@ class CosimHarness {
         options_(options),
         soc_("soc", simulated(config, options)),
         driver_(soc_.host, DeviceMap{kAcceleratorBase, kDramBase, config.dram.size_bytes}),
-        recorder_(options.out_dir),
+        recorder_(options.out_dir, scenario.output.frames_every_steps > 0),
         progress_("co-sim", scenario.time.steps(), options.progress),
         frames_every_(scenario.output.frames_every_steps) {
     if (config.check.every_steps > 0)
@@ -237,18 +243,38 @@ class CosimHarness {
                               : 10.0 * static_cast<double>(period) * scenario_.time.dt_s + 2e-3;
     // The structural model's modules trace their own signals as they run; the analytic
     // model's trace is drawn afterwards from what it charged.
-    if (config_.accelerator.model == hw::TimingModel::structural)
-      soc_.trace_to(*options_.vcd_path, sc_time(window, sc_core::SC_SEC));
-    else
+    if (config_.accelerator.model != hw::TimingModel::structural) {
       soc_.record_until(sc_time(window, sc_core::SC_SEC));
+      return;
+    }
+    // SystemC writes the file itself, under a name of its choosing that TraceSchedule renames:
+    // by the output rule that is the file a link names, and for a device or FIFO a file of
+    // our own that is copied through at the end.
+    const OutputTarget target = resolve_output_target(*options_.vcd_path);
+    std::string written = target.target;
+    if (target.mode == OutputTarget::Mode::write_through) {
+      trace_relay_ = (std::filesystem::temp_directory_path() /
+                      ("rheosim-trace-" + std::to_string(::getpid()) + ".vcd"))
+                         .string();
+      written = trace_relay_;
+    }
+    soc_.trace_to(written, sc_time(window, sc_core::SC_SEC));
   }
 
   void finish_trace() {
     if (!options_.vcd_path) return;
-    if (config_.accelerator.model == hw::TimingModel::structural)
-      soc_.finish_trace();
-    else
+    if (config_.accelerator.model != hw::TimingModel::structural) {
       write_vcd(*options_.vcd_path, soc_);
+      return;
+    }
+    soc_.finish_trace();
+    if (trace_relay_.empty()) return;
+    const std::string relay = std::exchange(trace_relay_, "");
+    struct Remove {
+      const std::string& file;
+      ~Remove() { std::remove(file.c_str()); }
+    } remove{relay};
+    copy_to_output(relay, *options_.vcd_path);
   }
 
   void device_frame(std::int64_t steps_done, const hw::DatapathView& view) {
@@ -313,6 +339,7 @@ class CosimHarness {
   Soc soc_;
   AcceleratorDriver driver_;
   RunRecorder recorder_;
+  std::string trace_relay_;  // the structural trace of a --vcd device or FIFO, until copied
   std::optional<LockstepChecker> checker_;
   std::optional<RangeTracker> ranges_;
   ProgressMeter progress_;
@@ -600,10 +627,16 @@ CosimResult CosimHarness::report(const std::string& failure,
   if (failure.empty()) {
     const std::vector<ElementRecord> elements = make_element_table(scenario.object).elements;
     const MotionState& final_state = result_.final_state;
-    if (frames_every_ > 0 && result_.steps_done % frames_every_ != 0)
-      recorder_.frame(scenario.time.time_of_step(result_.steps_done), elements, final_state.x,
-                      final_state.v, final_state.damper_length);
-    recorder_.final_state(elements, final_state.x, final_state.v, final_state.damper_length);
+    try {
+      if (frames_every_ > 0 && result_.steps_done % frames_every_ != 0)
+        recorder_.frame(scenario.time.time_of_step(result_.steps_done), elements, final_state.x,
+                        final_state.v, final_state.damper_length);
+      recorder_.final_state(elements, final_state.x, final_state.v, final_state.damper_length);
+    } catch (const OutputError& e) {  // a full disk: the report says which file
+      out.error = e.what();
+      report["status"] = "error";
+      report["error"] = out.error;
+    }
   }
   recorder_.report(report);
   finish_trace();

@@ -58,7 +58,7 @@ int run(const FeasibilityArgs& args) {
     std::cerr << "rheosim feasibility: " << e.what() << "\n";
     return kExitBadInput;
   } catch (const std::exception& e) {
-    std::cerr << "rheosim feasibility: " << e.what() << "\n";
+    std::cerr << "rheosim feasibility: " << error_text(e) << "\n";
     return kExitRunFailed;
   }
   // Runs that all failed are no verdict on any deadline.
@@ -119,7 +119,7 @@ void add_feasibility_command(CLI::App& app, int& exit_code) {
   cmd->add_option("-j,--jobs", args->jobs, "Runs at once")->check(CLI::Range(1, 1024));
   cmd->add_option("--max-points", args->max_points,
                   "Refuse searches of more configurations than this (default 10000)")
-      ->check(CLI::PositiveNumber);
+      ->check(positive_number());
   cmd->add_flag("--quiet,-q", args->quiet, "Print nothing but errors");
   cmd->callback([args, &exit_code] { exit_code = run(*args); });
 }

@@ -14,6 +14,7 @@
 #include "sw/fit/indentation_fit.hpp"
 #include "sw/fit/three_element_fit.hpp"
 #include "sw/golden/step_rules.hpp"
+#include "sw/io/output_set.hpp"
 #include "sw/io/text_output.hpp"
 #include "sw/scenario/config_object.hpp"
 #include "sw/scenario/memory_budget.hpp"
@@ -81,6 +82,13 @@ void print_summary(const FitArgs& args, CurveTest test, const FitResult& fit,
     std::printf("  optimizer %s\n", fit.optimizer_status.c_str());
 }
 
+// The files of a fit in --out; fit.json, written last, says the set is complete.
+const std::vector<std::string>& fit_files() {
+  static const std::vector<std::string> files = {"fit.json", "fit.csv", "material.json", "fit.dat",
+                                                 "fit.gp",   "fit.log", "fit.png",       "fit.svg"};
+  return files;
+}
+
 int run(const FitArgs& args) {
   const bool has_scenario = !args.scenario.empty();
   CurveTest test = args.test == "relaxation" ? CurveTest::relaxation : CurveTest::creep;
@@ -123,7 +131,7 @@ int run(const FitArgs& args) {
     test = guess_test(curve);
     inferred = true;
   }
-  if (!prepare_output_dir("fit", args.out_dir)) return kExitBadInput;
+  if (!prepare_output_dir("fit", args.out_dir, fit_files())) return kExitBadInput;
 
   FitResult fit;
   std::vector<double> t_used, measured;
@@ -210,26 +218,36 @@ int run(const FitArgs& args) {
                          {"status", fit.optimizer_status}};
   report["material"] = material;
 
+  // A fit's files appear together or not at all (OutputSet): written in a staging folder,
+  // moved into --out with fit.json last, after an earlier fit's are gone.
   try {
-    {
-      CsvStream csv(args.out_dir + "/fit.csv", "t_s," + csv_field("measured_" + column) + "," +
-                                                   csv_field("fitted_" + column) + ",residual");
-      for (Eigen::Index i = 0; i < fit.fitted.size(); ++i)
-        csv.row({t_used[static_cast<std::size_t>(i)], measured[static_cast<std::size_t>(i)],
-                 fit.fitted[i], fit.residual[i]});
-      csv.commit();
+    OutputSet set(args.out_dir, fit_files(), "fit.json");
+    try {
+      {
+        CsvStream csv(set.path("fit.csv"), "t_s," + csv_field("measured_" + column) + "," +
+                                               csv_field("fitted_" + column) + ",residual");
+        for (Eigen::Index i = 0; i < fit.fitted.size(); ++i)
+          csv.row({t_used[static_cast<std::size_t>(i)], measured[static_cast<std::size_t>(i)],
+                   fit.fitted[i], fit.residual[i]});
+        csv.commit();
+      }
+      write_file_atomically(set.path("material.json"), material.dump(2) + "\n");
+      std::vector<double> fitted(fit.fitted.data(), fit.fitted.data() + fit.fitted.size());
+      const explore::PlotFiles plots =
+          explore::draw_fit_plot(set.staging(), "fit",
+                                 std::string("three-element ") + to_string(test) + " fit of " +
+                                     args.data + (fit.poor_fit ? " (POOR FIT)" : ""),
+                                 column, t_used, measured, fitted);
+      if (!plots.failures.empty()) throw std::runtime_error(plots.failures.front());
+      report["files"] = {"fit.json", "fit.csv", "material.json"};
+      for (const std::string& p : plots.images)
+        report["files"].push_back(p.substr(p.rfind('/') + 1));
+      write_file_atomically(set.path("fit.json"), report.dump(2) + "\n");
+    } catch (const std::runtime_error& e) {
+      throw std::runtime_error(set.in_final_terms(e.what()) +
+                               "; no file of this fit was written, --out keeps what it held");
     }
-    write_file_atomically(args.out_dir + "/material.json", material.dump(2) + "\n");
-    std::vector<double> fitted(fit.fitted.data(), fit.fitted.data() + fit.fitted.size());
-    const std::vector<std::string> plots =
-        explore::draw_fit_plot(args.out_dir, "fit",
-                               std::string("three-element ") + to_string(test) + " fit of " +
-                                   args.data + (fit.poor_fit ? " (POOR FIT)" : ""),
-                               column, t_used, measured, fitted);
-    report["files"] = {"fit.json", "fit.csv", "material.json"};
-    for (const std::string& p : plots)
-      report["files"].push_back(p.substr(p.rfind('/') + 1));
-    write_file_atomically(args.out_dir + "/fit.json", report.dump(2) + "\n");
+    set.publish();
   } catch (const std::runtime_error& e) {
     std::cerr << "rheosim fit: " << e.what() << "\n";
     return kExitRunFailed;

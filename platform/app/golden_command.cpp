@@ -6,6 +6,7 @@
 #include "platform/app/commands.hpp"
 #include "platform/app/scenario_inputs.hpp"
 #include "sw/golden/golden_run.hpp"
+#include "sw/io/run_recorder.hpp"
 #include "sw/scenario/memory_budget.hpp"
 #include "sw/scenario/scenario.hpp"
 #include "sw/util/progress.hpp"
@@ -56,7 +57,9 @@ int run(const GoldenArgs& args) {
   set_memory_budget(make_memory_budget(kGoldenMemoryCost, args.max_memory_mb));
   std::optional<ScenarioInputs> in = read_scenario_inputs("golden", args.scenario, args.overrides);
   if (!in) return kExitBadInput;
-  if (!args.out_dir.empty() && !prepare_output_dir("golden", args.out_dir)) return kExitBadInput;
+  if (!args.out_dir.empty() &&
+      !prepare_output_dir("golden", args.out_dir, RunRecorder::output_files()))
+    return kExitBadInput;
   const Scenario& scenario = in->scenario;
   const nlohmann::json& document = in->document;
   GoldenRunOptions options;
@@ -67,7 +70,7 @@ int run(const GoldenArgs& args) {
   try {
     report = run_golden(scenario, options, document);
   } catch (const std::exception& e) {  // output files that cannot be written
-    std::cerr << "rheosim golden: " << e.what() << "\n";
+    std::cerr << "rheosim golden: " << error_text(e) << "\n";
     return kExitRunFailed;
   }
   if (!args.quiet) print_summary(report, args.out_dir);

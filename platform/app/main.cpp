@@ -30,7 +30,7 @@ int main(int argc, char** argv) {
     return code == 0 ? 0 : rheosim::app::kExitBadInput;
   } catch (const std::exception& e) {
     // Anything a command did not classify is still reported, never a crash.
-    std::cerr << "rheosim: error: " << e.what() << "\n";
+    std::cerr << "rheosim: error: " << rheosim::app::error_text(e) << "\n";
     return rheosim::app::kExitRunFailed;
   }
   return exit_code;

@@ -5,6 +5,7 @@
 
 #include "platform/app/commands.hpp"
 #include "platform/app/executable_path.hpp"
+#include "platform/app/scenario_inputs.hpp"
 #include "platform/explore/regression_suite.hpp"
 #include "sw/io/text_output.hpp"
 #include "sw/scenario/config_object.hpp"
@@ -49,6 +50,8 @@ int run(const RegressArgs& args) {
     std::cerr << "rheosim regress: " << args.suite << ": " << e.what() << "\n";
     return kExitBadInput;
   }
+  if (!prepare_output_dir("regress", args.out_dir)) return kExitBadInput;
+  if (!check_output_files("regress", {{"--junit", args.junit}})) return kExitBadInput;
   explore::RegressOptions options;
   options.out_dir = args.out_dir;
   if (!args.baseline_dir.empty()) options.baseline_dir = args.baseline_dir;
@@ -63,14 +66,14 @@ int run(const RegressArgs& args) {
     std::cerr << "rheosim regress: " << e.what() << "\n";
     return kExitBadInput;
   } catch (const std::exception& e) {
-    std::cerr << "rheosim regress: " << e.what() << "\n";
+    std::cerr << "rheosim regress: " << error_text(e) << "\n";
     return kExitRunFailed;
   }
   if (!args.junit.empty()) {
     try {
       write_file_atomically(args.junit, explore::junit_xml(suite, summary));
     } catch (const std::exception& e) {
-      std::cerr << "rheosim regress: --junit: " << e.what() << "\n";
+      std::cerr << "rheosim regress: --junit: " << error_text(e) << "\n";
       return kExitBadInput;
     }
   }

@@ -27,7 +27,7 @@ int run(const ResourcesArgs& args) {
   try {
     report = platform::resource_report(in->scenario, in->config);
   } catch (const std::exception& e) {
-    std::cerr << "rheosim resources: " << args.scenario << ": " << e.what() << "\n";
+    std::cerr << "rheosim resources: " << args.scenario << ": " << error_text(e) << "\n";
     return kExitBadInput;
   }
   if (args.json) {

@@ -1,9 +1,4 @@
-#include <fcntl.h>
-#include <unistd.h>
-
-#include <cerrno>
 #include <cstdio>
-#include <cstring>
 #include <iostream>
 #include <memory>
 #include <string>
@@ -15,6 +10,7 @@
 #include "platform/resource_report.hpp"
 #include "platform/soc.hpp"
 #include "sw/golden/golden_run.hpp"
+#include "sw/io/run_recorder.hpp"
 #include "sw/scenario/config_object.hpp"
 #include "sw/scenario/memory_budget.hpp"
 #include "sw/scenario/scenario.hpp"
@@ -124,27 +120,16 @@ void print_report(const platform::CosimResult& r, const platform::PlatformConfig
   if (!vcd.empty()) std::printf("  trace in %s\n", vcd.c_str());
 }
 
-// The trace is written at the end of the run (analytic model) or as it goes (structural):
-// a file that cannot be created is refused before anything runs, as an --out.
-bool trace_file_writable(const std::string& path) {
-  const std::string probe = path + ".write-check-" + std::to_string(::getpid());
-  const int fd = ::open(probe.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
-  if (fd < 0) {
-    std::cerr << "rheosim run: --vcd '" << summarize_text(path, 4096)
-              << "': cannot create a file there: " << std::strerror(errno) << "\n";
-    return false;
-  }
-  ::close(fd);
-  ::unlink(probe.c_str());
-  return true;
-}
-
 int run(const RunArgs& args) {
   set_memory_budget(make_memory_budget(kCosimMemoryCost, args.max_memory_mb));
   std::optional<ScenarioInputs> in = read_scenario_inputs("run", args.scenario, args.overrides);
   if (!in) return kExitBadInput;
-  if (!args.out_dir.empty() && !prepare_output_dir("run", args.out_dir)) return kExitBadInput;
-  if (!args.vcd.empty() && !trace_file_writable(args.vcd)) return kExitBadInput;
+  // Every output is checked before anything runs: the trace is written at the end of the run
+  // (analytic model) or as it goes (structural).
+  if (!args.out_dir.empty() &&
+      !prepare_output_dir("run", args.out_dir, RunRecorder::output_files()))
+    return kExitBadInput;
+  if (!check_output_files("run", {{"--vcd", args.vcd}})) return kExitBadInput;
   const Scenario& scenario = in->scenario;
   const platform::PlatformConfig& config = in->config;
   const nlohmann::json& document = in->document;
@@ -158,7 +143,7 @@ int run(const RunArgs& args) {
     try {
       std::fputs(platform::object_hierarchy(config).c_str(), stdout);
     } catch (const std::exception& e) {
-      std::cerr << "rheosim run: " << args.scenario << ": " << e.what() << "\n";
+      std::cerr << "rheosim run: " << args.scenario << ": " << error_text(e) << "\n";
       return kExitBadInput;
     }
     return kExitOk;
@@ -173,7 +158,7 @@ int run(const RunArgs& args) {
   try {
     result = platform::run_cosim(scenario, config, options, document);
   } catch (const std::exception& e) {
-    std::cerr << "rheosim run: " << e.what() << "\n";
+    std::cerr << "rheosim run: " << error_text(e) << "\n";
     return kExitRunFailed;
   }
   if (!args.quiet) print_report(result, config, args.out_dir, args.vcd);

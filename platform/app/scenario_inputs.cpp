@@ -1,14 +1,19 @@
 #include "platform/app/scenario_inputs.hpp"
 
 #include <cerrno>
+#include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <iostream>
+#include <new>
 
 #include <fcntl.h>
 #include <unistd.h>
 
 #include "platform/resource_report.hpp"
+#include "sw/io/output_file.hpp"
+#include "sw/io/output_set.hpp"
 #include "sw/scenario/config_object.hpp"
 #include "sw/scenario/scenario_file.hpp"
 
@@ -44,6 +49,8 @@ ScenarioInputs check_scenario_document(nlohmann::json document) {
     check_run_lengths(in.scenario, in.config);
   } catch (const ConfigError&) {
     throw;
+  } catch (const std::bad_alloc&) {  // not the input's fault: the machine's memory ran out
+    throw;
   } catch (const std::exception& e) {  // ObjectError: it names the node or element
     throw ConfigError(e.what());
   }
@@ -54,6 +61,8 @@ void check_run_inputs(const ScenarioInputs& in) {
   try {
     platform::resource_report(in.scenario, in.config);  // an unknown device or a bad cost table
   } catch (const ConfigError&) {
+    throw;
+  } catch (const std::bad_alloc&) {
     throw;
   } catch (const std::exception& e) {
     throw ConfigError(e.what());
@@ -103,7 +112,8 @@ std::optional<ScenarioInputs> read_scenario_inputs(const char* command, const st
 
 namespace rheosim::app {
 
-bool prepare_output_dir(const char* command, const std::string& out_dir) {
+bool prepare_output_dir(const char* command, const std::string& out_dir,
+                        const std::vector<std::string>& set_files) {
   std::error_code ec;
   std::filesystem::create_directories(out_dir, ec);
   std::string why = ec ? ec.message() : "";
@@ -117,17 +127,51 @@ bool prepare_output_dir(const char* command, const std::string& out_dir) {
       ::unlink(probe.c_str());
     }
   }
+  if (why.empty()) {
+    try {
+      OutputSet::check(out_dir, set_files);
+    } catch (const OutputPathError& e) {
+      why = "'" + summarize_text(e.path, 4096) + "': " + e.reason;
+    }
+  }
   if (why.empty()) return true;
   std::cerr << "rheosim " << command << ": --out '" << summarize_text(out_dir, 4096) << "': " << why
             << "\n";
   return false;
 }
 
+bool check_output_files(const char* command,
+                        const std::vector<std::pair<std::string, std::string>>& outputs) {
+  for (const auto& [option, path] : outputs) {
+    if (path.empty()) continue;
+    try {
+      check_output_file(path);
+    } catch (const OutputPathError& e) {
+      std::cerr << "rheosim " << command << ": " << option << " '" << summarize_text(path, 4096)
+                << "': " << e.reason << "\n";
+      return false;
+    }
+  }
+  return true;
+}
+
+CLI::Validator positive_number() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        char* end = nullptr;
+        const double v = std::strtod(text.c_str(), &end);
+        if (text.empty() || *end != '\0' || !std::isfinite(v) || !(v > 0))
+          return "must be a finite number > 0, got '" + summarize_text(text) + "'";
+        return "";
+      },
+      "NUMBER > 0");
+}
+
 void add_memory_option(CLI::App* cmd, std::optional<double>& limit_mb) {
   cmd->add_option("--max-memory-mb", limit_mb,
                   "Refuse lattices estimated to need more memory than this [MiB] (default: the "
                   "memory available now)")
-      ->check(CLI::PositiveNumber);
+      ->check(positive_number());
 }
 
 }  // namespace rheosim::app

@@ -35,11 +35,24 @@ std::optional<ScenarioInputs> read_scenario_inputs(const char* command, const st
                                                    const std::vector<std::string>& overrides);
 
 // Creates `out_dir` (with its parents) and checks that a file can be created in it, before any
-// work starts: an --out that cannot be written is bad input, not a failed run. On failure
-// prints "rheosim COMMAND: --out 'DIR': why" and returns false.
-bool prepare_output_dir(const char* command, const std::string& out_dir);
+// work starts: an --out that cannot be written is bad input, not a failed run. With
+// `set_files`, the members of the OutputSet the command will publish there are checked too
+// (OutputSet::check: a directory or a FIFO where one of them goes). On failure prints
+// "rheosim COMMAND: --out 'DIR': why" and returns false.
+bool prepare_output_dir(const char* command, const std::string& out_dir,
+                        const std::vector<std::string>& set_files = {});
+
+// Checks each single-file output the command will write, (option, path) with an empty path for
+// one not given, by the output rule (check_output_file), before anything runs. On the first
+// that fails prints "rheosim COMMAND: --vcd 'PATH': why" and returns false.
+bool check_output_files(const char* command,
+                        const std::vector<std::pair<std::string, std::string>>& outputs);
 
 // Registers --max-memory-mb on `cmd`: the memory a lattice may be planned to need.
 void add_memory_option(CLI::App* cmd, std::optional<double>& limit_mb);
+
+// An option's check that its value is a finite number > 0: "OPTION: must be a finite number
+// > 0, got nan" (CLI11's own ranges print the largest double in full).
+CLI::Validator positive_number();
 
 }  // namespace rheosim::app

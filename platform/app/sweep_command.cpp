@@ -45,6 +45,7 @@ int run(const SweepArgs& args) {
     return kExitBadInput;
   }
   if (!prepare_output_dir("sweep", args.out_dir)) return kExitBadInput;
+  if (!check_output_files("sweep", {{"--emit-jobs", args.emit_jobs}})) return kExitBadInput;
   explore::SweepOptions options;
   options.max_points = args.max_points;
   // Each point is checked as its own process will check it, with its memory estimate.
@@ -68,7 +69,7 @@ int run(const SweepArgs& args) {
     std::cerr << "rheosim sweep: " << e.what() << "\n";
     return kExitBadInput;
   } catch (const std::exception& e) {
-    std::cerr << "rheosim sweep: " << e.what() << "\n";
+    std::cerr << "rheosim sweep: " << error_text(e) << "\n";
     return kExitRunFailed;
   }
   const std::size_t pending = summary.points - summary.already_done;
@@ -90,13 +91,15 @@ int run(const SweepArgs& args) {
       if (p.size() > 4 && p.compare(p.size() - 4, 4, ".png") == 0)
         std::printf("  plot %s (and .svg)\n", p.c_str());
   }
+  for (const std::string& failure : summary.plot_failures)
+    std::cerr << "rheosim sweep: " << failure << "\n";
   if (summary.failed > 0) {
     std::cerr << "rheosim sweep: " << summary.failed
               << " point(s) failed; their errors are in results.csv (run again with --retry-failed "
                  "to retry)\n";
     return kExitRunFailed;
   }
-  return kExitOk;
+  return summary.plot_failures.empty() ? kExitOk : kExitRunFailed;
 }
 
 }  // namespace
@@ -113,7 +116,7 @@ void add_sweep_command(CLI::App& app, int& exit_code) {
   cmd->add_flag("--retry-failed", args->retry_failed, "Run points that failed before again");
   cmd->add_option("--max-points", args->max_points,
                   "Refuse sweeps of more points than this (default 10000)")
-      ->check(CLI::PositiveNumber);
+      ->check(positive_number());
   cmd->add_flag("--quiet,-q", args->quiet, "Print nothing but errors");
   cmd->callback([args, &exit_code] { exit_code = run(*args); });
 }

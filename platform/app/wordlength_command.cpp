@@ -89,7 +89,7 @@ int run(const WordLengthArgs& args) {
               << why << "\n";
     return kExitBadInput;
   } catch (const std::exception& e) {
-    std::cerr << "rheosim wordlength: " << e.what() << "\n";
+    std::cerr << "rheosim wordlength: " << error_text(e) << "\n";
     return kExitRunFailed;
   }
   if (!args.quiet) {

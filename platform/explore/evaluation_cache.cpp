@@ -1,5 +1,7 @@
 #include "platform/explore/evaluation_cache.hpp"
 
+#include "sw/scenario/config_object.hpp"
+
 #include <cstdint>
 #include <cstdio>
 #include <filesystem>
@@ -50,9 +52,7 @@ void EvaluationCache::evaluate(const Settings& settings, Then then,
     Evaluation& done = cache_[dir];
     done.done = true;
     done.ran = ran;
-    std::ifstream in(fs::path(dir) / "report.json");
-    done.report = in ? nlohmann::json::parse(in, nullptr, false) : nlohmann::json();
-    if (done.report.is_discarded()) done.report = nullptr;
+    done.report = read_json_file_or_null((fs::path(dir) / "report.json").string());
     if (!done.ok())
       done.error = done.report.is_object()
                        ? done.report.value("error", "run failed")

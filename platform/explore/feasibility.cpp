@@ -160,9 +160,7 @@ nlohmann::json run_feasibility(const FeasibilitySpec& spec, const FeasibilityOpt
       out.string(), "rheosim feasibility " + summarize_text(spec.configurations.source, 300));
   const fs::path base_file = out / "base.json";
   {
-    std::ifstream in(base_file);
-    const nlohmann::json previous =
-        in ? nlohmann::json::parse(in, nullptr, false) : nlohmann::json();
+    const nlohmann::json previous = read_json_file_or_null(base_file.string());
     if (previous.is_object() && previous != spec.configurations.base)
       throw ConfigError("'" + o.out_dir +
                         "' holds a search of a different base scenario: use another --out");

@@ -1,6 +1,7 @@
 #include "platform/explore/plots.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -13,6 +14,7 @@
 
 #include "platform/explore/process_pool.hpp"
 #include "sw/io/csv_reader.hpp"
+#include "sw/io/output_set.hpp"
 #include "sw/io/text_output.hpp"
 #include "sw/util/format.hpp"
 
@@ -86,6 +88,82 @@ bool have_gnuplot() {
   return false;
 }
 
+// The first `head` and the last `tail` bytes of a file ("" for a part it does not have).
+std::pair<std::string, std::string> ends_of(const std::string& path, std::size_t head,
+                                            std::size_t tail) {
+  std::ifstream in(path, std::ios::binary);
+  std::string first(head, '\0'), last(tail, '\0');
+  if (!in.read(first.data(), static_cast<std::streamsize>(head))) first.clear();
+  in.clear();
+  in.seekg(0, std::ios::end);
+  const std::streamoff size = in.tellg();
+  if (size < static_cast<std::streamoff>(tail)) return {first, ""};
+  in.seekg(size - static_cast<std::streamoff>(tail));
+  if (!in.read(last.data(), static_cast<std::streamsize>(tail))) last.clear();
+  return {first, last};
+}
+
+// Why an image gnuplot says it wrote is not whole ("" when it is): gnuplot exits 0 on a full
+// disk, leaving a file cut anywhere. A PNG ends with its IEND chunk, an SVG with </svg>.
+std::string image_problem(const std::string& path) {
+  std::error_code ec;
+  if (!fs::is_regular_file(path, ec)) return "was not written";
+  if (path.size() > 4 && path.compare(path.size() - 4, 4, ".png") == 0) {
+    const auto [head, tail] = ends_of(path, 8, 12);
+    if (head != std::string("\x89PNG\r\n\x1a\n", 8)) return "is not a PNG file";
+    if (tail != std::string("\0\0\0\0IEND\xAE\x42\x60\x82", 12))
+      return "is cut short (no PNG end chunk): a full disk?";
+    return "";
+  }
+  auto [head, tail] = ends_of(path, 0, std::min<std::uintmax_t>(64, fs::file_size(path, ec)));
+  while (!tail.empty() && std::isspace(static_cast<unsigned char>(tail.back())))
+    tail.pop_back();
+  if (tail.size() < 6 || tail.compare(tail.size() - 6, 6, "</svg>") != 0)
+    return "is cut short (no closing </svg>): a full disk?";
+  return "";
+}
+
+// One plot: NAME.dat and NAME.gp written, gnuplot run on the script (in the folder, argv, no
+// shell, its remarks to NAME.log), and the images checked, all in the staging folder of an
+// OutputSet published into `out_dir` together: an earlier plot of this name never stays beside
+// new data. A failed plot still publishes its data, script and log (not its images) and
+// returns why, naming the file; "" when both images are whole.
+std::string gnuplot_plot(const std::string& out_dir, const std::string& name,
+                         const std::string& data, const std::string& script) {
+  const std::vector<std::string> images = {name + ".png", name + ".svg"};
+  OutputSet set(out_dir, {name + ".dat", name + ".gp", name + ".log", images[0], images[1]}, "");
+  const std::string shown = (fs::path(out_dir) / name).string();
+  std::string problem;
+  try {
+    write_file_atomically(set.path(name + ".dat"), data);
+    write_file_atomically(set.path(name + ".gp"), script);
+  } catch (const std::runtime_error& e) {
+    return set.in_final_terms(e.what());
+  }
+  const int code = run_process({"gnuplot", name + ".gp"}, set.staging(), set.path(name + ".log"));
+  if (code != 0) {
+    problem = "gnuplot failed (exit code " + std::to_string(code) + ") on " + shown + ".gp";
+  } else {
+    for (const std::string& image : images) {
+      const std::string why = image_problem(set.path(image));
+      if (why.empty()) continue;
+      problem = "'" + (fs::path(out_dir) / image).string() + "' " + why;
+      break;
+    }
+  }
+  if (!problem.empty()) {
+    for (const std::string& image : images)
+      std::remove(set.path(image).c_str());
+    problem += " (see " + shown + ".log)";
+  }
+  try {
+    set.publish();
+  } catch (const std::runtime_error& e) {
+    return set.in_final_terms(e.what());
+  }
+  return problem;
+}
+
 struct Row {
   std::string x_text;
   double x = 0;
@@ -95,9 +173,9 @@ struct Row {
 
 }  // namespace
 
-std::vector<std::string> draw_plots(const std::vector<PlotSpec>& plots,
-                                    const std::string& results_csv, const std::string& out_dir) {
-  std::vector<std::string> written;
+PlotFiles draw_plots(const std::vector<PlotSpec>& plots, const std::string& results_csv,
+                     const std::string& out_dir) {
+  PlotFiles written;
   if (plots.empty()) return written;
   if (!have_gnuplot()) {
     std::fprintf(stderr,
@@ -191,7 +269,6 @@ std::vector<std::string> draw_plots(const std::vector<PlotSpec>& plots,
       data += "\n\n";
     }
     const std::string base = (fs::path(out_dir) / plot.name).string();
-    write_file_atomically(base + ".dat", data);
     std::string body = "set title " + gp_string(plot.title) + "\nset xlabel " +
                        gp_string(plot.xlabel) + "\nset ylabel " + gp_string(plot.ylabel) +
                        "\nset grid\nset key below\n";
@@ -232,37 +309,59 @@ std::vector<std::string> draw_plots(const std::vector<PlotSpec>& plots,
         gp_string(plot.name + ".png") + "\n" + body +
         "set terminal svg size 1000,620 noenhanced font 'Sans,10'\nset output " +
         gp_string(plot.name + ".svg") + "\nreplot\n";
-    write_file_atomically(base + ".gp", script);
     // gnuplot runs in the plot directory with the script as its argument: no shell, so no
-    // directory name can be taken for a command. Its remarks go to a log beside the plot.
-    if (run_process({"gnuplot", plot.name + ".gp"}, out_dir, base + ".log") != 0) {
-      std::fprintf(stderr, "sweep: gnuplot failed on %s.gp (see %s.log)\n", base.c_str(),
-                   base.c_str());
+    // directory name can be taken for a command.
+    const std::string problem = gnuplot_plot(out_dir, plot.name, data, script);
+    if (!problem.empty()) {
+      written.failures.push_back("plot '" + plot.name + "': " + problem);
       continue;
     }
-    written.push_back(base + ".png");
-    written.push_back(base + ".svg");
+    written.images.push_back(base + ".png");
+    written.images.push_back(base + ".svg");
   }
   return written;
 }
 
-std::vector<std::string> draw_fit_plot(const std::string& out_dir, const std::string& name,
-                                       const std::string& title, const std::string& ylabel,
-                                       const std::vector<double>& t_s,
-                                       const std::vector<double>& measured,
-                                       const std::vector<double>& fitted) {
-  std::vector<std::string> written;
+std::vector<std::size_t> plotted_rows(const std::vector<double>& measured,
+                                      const std::vector<double>& fitted, std::size_t buckets) {
+  const std::size_t n = measured.size();
+  std::vector<std::size_t> rows;
+  if (n <= 3 * buckets) {
+    for (std::size_t i = 0; i < n; ++i)
+      rows.push_back(i);
+    return rows;
+  }
+  for (std::size_t b = 0; b < buckets; ++b) {
+    const std::size_t begin = b * n / buckets, end = (b + 1) * n / buckets;
+    std::size_t low = begin, high = begin, worst = begin;
+    for (std::size_t i = begin; i < end; ++i) {
+      if (measured[i] < measured[low]) low = i;
+      if (measured[i] > measured[high]) high = i;
+      if (std::abs(fitted[i] - measured[i]) > std::abs(fitted[worst] - measured[worst])) worst = i;
+    }
+    std::size_t kept[] = {low, high, worst};
+    std::sort(std::begin(kept), std::end(kept));
+    for (std::size_t i : kept)
+      if (rows.empty() || rows.back() != i) rows.push_back(i);
+  }
+  if (rows.back() != n - 1) rows.push_back(n - 1);
+  return rows;
+}
+
+PlotFiles draw_fit_plot(const std::string& out_dir, const std::string& name,
+                        const std::string& title, const std::string& ylabel,
+                        const std::vector<double>& t_s, const std::vector<double>& measured,
+                        const std::vector<double>& fitted) {
+  PlotFiles written;
   if (!have_gnuplot()) {
     std::fprintf(stderr,
                  "fit: gnuplot is not installed (Debian package gnuplot-nox); no plot drawn\n");
     return written;
   }
   std::string data = "# t_s measured fitted residual\n";
-  for (std::size_t i = 0; i < t_s.size(); ++i)
+  for (std::size_t i : plotted_rows(measured, fitted, kFitPlotBuckets))
     data += number(t_s[i]) + " " + number(measured[i]) + " " + number(fitted[i]) + " " +
             number(fitted[i] - measured[i]) + "\n";
-  const std::string base = (fs::path(out_dir) / name).string();
-  write_file_atomically(base + ".dat", data);
   const std::string dat = gp_string(name + ".dat");
   const std::string body =
       "set multiplot title " + gp_string(title) +
@@ -277,14 +376,15 @@ std::vector<std::string> draw_fit_plot(const std::string& out_dir, const std::st
       gp_string(name + ".png") + "\n" + body +
       "set terminal svg size 1000,700 noenhanced font 'Sans,10'\nset output " +
       gp_string(name + ".svg") + "\n" + body;
-  write_file_atomically(base + ".gp", script);
   // As for the sweep plots: gnuplot runs in the directory with argv, no shell.
-  if (run_process({"gnuplot", name + ".gp"}, out_dir, base + ".log") != 0) {
-    std::fprintf(stderr, "fit: gnuplot failed on %s.gp (see %s.log)\n", base.c_str(), base.c_str());
+  const std::string problem = gnuplot_plot(out_dir, name, data, script);
+  if (!problem.empty()) {
+    written.failures.push_back("plot '" + name + "': " + problem);
     return written;
   }
-  written.push_back(base + ".png");
-  written.push_back(base + ".svg");
+  const std::string base = (fs::path(out_dir) / name).string();
+  written.images.push_back(base + ".png");
+  written.images.push_back(base + ".svg");
   return written;
 }
 

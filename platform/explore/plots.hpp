@@ -1,5 +1,6 @@
 #pragma once
 
+#include <cstddef>
 #include <string>
 #include <vector>
 
@@ -10,20 +11,38 @@ namespace rheosim::explore {
 // A CSV table as text cells (quoted cells unquoted), header first.
 std::vector<std::vector<std::string>> read_csv_file(const std::string& path);
 
+// What drawing plots gave: the image files written, and one message per plot that failed,
+// naming its file.
+struct PlotFiles {
+  std::vector<std::string> images;
+  std::vector<std::string> failures;
+};
+
 // Draws each plot from the sweep's results.csv with gnuplot, as PNG and SVG next to a data
-// file and a script (so a plot can be restyled by hand). Returns the image files written;
-// without gnuplot it says so on standard error and draws nothing.
-std::vector<std::string> draw_plots(const std::vector<PlotSpec>& plots,
-                                    const std::string& results_csv, const std::string& out_dir);
+// file and a script (so a plot can be restyled by hand) and gnuplot's log. A plot's files are
+// written in a staging folder, the images checked (gnuplot's exit status, the format's end: a
+// PNG's IEND chunk, an SVG's </svg>), and moved into `out_dir` together (OutputSet); a plot
+// that fails there leaves its data, script and log but no images, and is named in failures.
+// Without gnuplot it says so on standard error and draws nothing.
+PlotFiles draw_plots(const std::vector<PlotSpec>& plots, const std::string& results_csv,
+                     const std::string& out_dir);
 
 // A fit's plot: the measured and the fitted curve against time, and below them the residual,
-// drawn with gnuplot as OUT_DIR/NAME.png and .svg next to NAME.dat and NAME.gp. Returns the
-// image files written; without gnuplot it says so on standard error and draws nothing.
-std::vector<std::string> draw_fit_plot(const std::string& out_dir, const std::string& name,
-                                       const std::string& title, const std::string& ylabel,
-                                       const std::vector<double>& t_s,
-                                       const std::vector<double>& measured,
-                                       const std::vector<double>& fitted);
+// drawn with gnuplot as OUT_DIR/NAME.png and .svg next to NAME.dat and NAME.gp, as above. A
+// long curve is drawn from at most about 3 kFitPlotBuckets of its samples (plotted_rows): the
+// fit uses every one, the picture needs no more. Without gnuplot it says so and draws nothing.
+PlotFiles draw_fit_plot(const std::string& out_dir, const std::string& name,
+                        const std::string& title, const std::string& ylabel,
+                        const std::vector<double>& t_s, const std::vector<double>& measured,
+                        const std::vector<double>& fitted);
+inline constexpr std::size_t kFitPlotBuckets = 2000;
+
+// The samples a plot of a long curve draws: all of them up to 3 `buckets`; beyond, in each of
+// `buckets` runs of consecutive samples the lowest and the highest measured value and the
+// largest residual, and the last sample, in order. The curve's shape, its spread and its worst
+// misfits survive; the file stays small.
+std::vector<std::size_t> plotted_rows(const std::vector<double>& measured,
+                                      const std::vector<double>& fitted, std::size_t buckets);
 
 // The points of (x, y) not dominated by another: no other point has x <= and y >= with one
 // strict. Sorted by x. (Least resources for most speed.)

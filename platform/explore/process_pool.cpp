@@ -97,7 +97,16 @@ int run_process(const std::vector<std::string>& args, const std::string& cwd,
 }
 
 std::string log_tail(const std::string& log, int count) {
-  std::ifstream in(log);
+  // Only the end is read: a run that printed gigabytes still gives a message in moments.
+  std::ifstream in(log, std::ios::binary);
+  in.seekg(0, std::ios::end);
+  const std::streamoff size = in.tellg();
+  if (size > 65536) {
+    in.seekg(size - 65536);
+    in.ignore(65536, '\n');  // from the first whole line
+  } else {
+    in.seekg(0);
+  }
   std::vector<std::string> lines;
   for (std::string line; std::getline(in, line);)
     if (!line.empty()) lines.push_back(line);

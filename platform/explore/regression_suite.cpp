@@ -5,7 +5,6 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <set>
 
 #include "platform/explore/process_pool.hpp"
@@ -20,25 +19,6 @@
 namespace rheosim::explore {
 
 namespace fs = std::filesystem;
-
-const std::vector<std::string>& baseline_figure_keys() {
-  static const std::vector<std::string> keys = {
-      "hw.cycles_per_step",
-      "hw.cycles_by_phase.dma_in",
-      "hw.cycles_by_phase.elements",
-      "hw.cycles_by_phase.accumulate",
-      "hw.cycles_by_phase.node_update",
-      "hw.cycles_by_phase.dma_out",
-      "hw.cycles_by_phase.host",
-      "hw.stall_cycles.raw_hazard",
-      "hw.stall_cycles.bank_conflict",
-      "hw.stall_cycles.memory_port",
-      "hw.stall_cycles.bus",
-      "bus.bytes_per_step",
-      "timing.step_latency_s",
-  };
-  return keys;
-}
 
 namespace {
 
@@ -105,6 +85,11 @@ RegressionSuite read_regression_suite(const std::string& file) {
     RegressionCase rc;
     rc.name = c.string("name");
     if (rc.name.empty()) c.fail("name", "is empty");
+    if (rc.name.size() > kMaxCaseNameBytes)
+      c.fail("name", "'" + summarize_text(rc.name) + "' is " + std::to_string(rc.name.size()) +
+                         " bytes long, more than a case name may be (" +
+                         std::to_string(kMaxCaseNameBytes) +
+                         "): it names the case's folder and baseline file");
     if (!names.insert(rc.name).second) c.fail("name", "'" + rc.name + "' names two cases");
     rc.file_stem = file_stem_of(rc.name);
     if (!stems.insert(rc.file_stem).second)
@@ -149,55 +134,18 @@ nlohmann::json baseline_figures(const nlohmann::json& report) {
   return figures;
 }
 
-std::vector<std::string> compare_figures(const nlohmann::json& figures,
-                                         const nlohmann::json& baseline,
-                                         const std::map<std::string, double>& tolerance) {
-  std::vector<std::string> differences;
-  std::set<std::string> keys;
-  for (auto it = baseline.begin(); it != baseline.end(); ++it)
-    keys.insert(it.key());
-  for (auto it = figures.begin(); it != figures.end(); ++it)
-    keys.insert(it.key());
-  // In the order of baseline_figure_keys, which reads like the report; others after.
-  std::vector<std::string> ordered;
-  for (const std::string& k : baseline_figure_keys())
-    if (keys.erase(k)) ordered.push_back(k);
-  ordered.insert(ordered.end(), keys.begin(), keys.end());
-  for (const std::string& key : ordered) {
-    const bool in_base = baseline.contains(key) && baseline[key].is_number();
-    const bool in_new = figures.contains(key) && figures[key].is_number();
-    if (!in_new) {
-      differences.push_back(key + ": baseline " + format_double(baseline[key].get<double>()) +
-                            ", missing in this run");
-      continue;
-    }
-    const double now = figures[key].get<double>();
-    if (!in_base) {
-      differences.push_back(key + ": not in the baseline, now " + format_double(now));
-      continue;
-    }
-    const double base = baseline[key].get<double>();
-    const auto tol = tolerance.find(key);
-    const double allowed = tol == tolerance.end() ? 0.0 : tol->second * std::abs(base);
-    if (std::abs(now - base) <= allowed) continue;
-    std::string message = key + ": baseline " + format_double(base) + ", now " + format_double(now);
-    if (base != 0.0) {
-      char change[48];
-      std::snprintf(change, sizeof change, " (%+.3g %%)", 100.0 * (now - base) / std::abs(base));
-      message += change;
-    }
-    if (tol != tolerance.end()) message += ", tolerance " + format_double(tol->second);
-    differences.push_back(message);
-  }
-  return differences;
-}
-
 namespace {
 
+// Our own files (report.json, result.json): damaged or replaced ones read as null.
 nlohmann::json read_json(const fs::path& file) {
-  std::ifstream in(file);
-  if (!in) return nullptr;
-  return nlohmann::json::parse(in, nullptr, false);
+  return read_json_file_or_null(file.string());
+}
+
+// A string member of a report of ours, or `fallback` where it is missing or not a string.
+std::string text_at(const nlohmann::json& object, const char* key, const std::string& fallback) {
+  if (!object.is_object()) return fallback;
+  const auto it = object.find(key);
+  return it != object.end() && it->is_string() ? it->get<std::string>() : fallback;
 }
 
 std::string seconds_text(double s) {
@@ -257,14 +205,12 @@ void judge(CaseResult& r, const fs::path& dir, const RegressOptions& o) {
     case 3:
       add_failure(r, "numerics",
                   "numerics out of tolerance: " +
-                      (report.is_object() ? report["numerics"].value("tolerance_failure", "")
-                                          : log_tail(log)));
+                      (report.is_object() && report.contains("numerics")
+                           ? text_at(report["numerics"], "tolerance_failure", "")
+                           : log_tail(log)));
       break;
     case 1:
-      add_failure(r, "run",
-                  "run stopped: " + (report.is_object() && report.contains("error")
-                                         ? report["error"].get<std::string>()
-                                         : log_tail(log)));
+      add_failure(r, "run", "run stopped: " + text_at(report, "error", log_tail(log)));
       break;
     case 2:  // the suite checked the scenario; the case's process still refused it
       add_failure(r, "input", "bad input: " + log_tail(log));
@@ -273,18 +219,17 @@ void judge(CaseResult& r, const fs::path& dir, const RegressOptions& o) {
       add_failure(r, "crash",
                   "exited with code " + std::to_string(r.exit_code) + ": " + log_tail(log));
   }
-  if (!o.baseline_dir || o.update_baseline || !report.is_object() ||
-      report.value("status", "") != "ok")
-    return;
+  if (!o.baseline_dir || o.update_baseline || text_at(report, "status", "") != "ok") return;
   const fs::path file = fs::path(*o.baseline_dir) / (rc.file_stem + ".json");
-  const nlohmann::json baseline = read_json(file);
-  if (!baseline.is_object() || !baseline.contains("figures") || !baseline["figures"].is_object()) {
-    add_failure(r, "baseline",
-                "no baseline " + file.string() + " (write one with --update-baseline)");
+  nlohmann::json baseline;
+  try {
+    baseline = read_baseline(file.string());
+  } catch (const BaselineError& e) {
+    add_failure(r, "baseline", e.what());
     return;
   }
   const std::vector<std::string> differences =
-      compare_figures(r.figures, baseline["figures"], rc.timing_tolerance);
+      compare_figures(r.figures, baseline, rc.timing_tolerance);
   for (const std::string& d : differences)
     add_failure(r, "timing", d);
 }
@@ -310,6 +255,8 @@ RegressSummary run_regression(const RegressionSuite& suite, const RegressOptions
   std::error_code ec;
   fs::create_directories(out / "cases", ec);
   if (ec) throw ConfigError("--out: cannot create '" + o.out_dir + "': " + ec.message());
+  // As a sweep's: two suites writing one folder would read each other's half-written cases.
+  const DirectoryLock lock(out.string(), "rheosim regress " + summarize_text(suite.file, 300));
   if (o.update_baseline && !o.baseline_dir)
     throw ConfigError("--update-baseline needs --baseline DIR to write to");
   if (o.baseline_dir && o.update_baseline) {
@@ -332,14 +279,17 @@ RegressSummary run_regression(const RegressionSuite& suite, const RegressOptions
     r.regression_case = &rc;
     dirs.push_back(out / "cases" / rc.file_stem);
     fs::create_directories(dirs[i]);
-    // result.json is written after the case's process ended; its inputs must be today's.
+    // result.json is written after the case's process ended; its inputs must be today's. Only
+    // a run that passed is reused, with its report: one that failed may have failed for a
+    // reason outside it (a full disk, a kill) and runs again.
     const nlohmann::json previous = read_json(dirs[i] / "result.json");
-    if (previous.is_object() && previous.value("command", "") == rc.command &&
-        previous.contains("document") && previous["document"] == rc.document &&
-        previous.contains("exit_code") && previous["exit_code"].is_number_integer()) {
+    const nlohmann::json previous_report = read_json(dirs[i] / "report.json");
+    if (text_at(previous, "command", "") == rc.command && previous.contains("document") &&
+        previous["document"] == rc.document && previous.contains("exit_code") &&
+        previous["exit_code"] == 0 && text_at(previous_report, "status", "") == "ok") {
       r.reused = true;
-      r.exit_code = previous["exit_code"].get<int>();
-      r.seconds = previous.value("seconds", 0.0);
+      r.exit_code = 0;
+      r.seconds = previous["seconds"].is_number() ? previous["seconds"].get<double>() : 0.0;
       judge(r, dirs[i], o);
       done[i] = true;
       ++summary.reused;

@@ -8,6 +8,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "platform/explore/baseline.hpp"
+
 namespace rheosim::explore {
 
 // One case of a regression suite: a scenario with settings, run by `rheosim run` (or
@@ -32,24 +34,15 @@ struct RegressionSuite {
 
 // Reads a suite: {"name", "cases": [{"name", "scenario", "set", "command", "timing_tolerance"}],
 // "timing_tolerance"}. Every case's scenario is read and checked with its settings, so that a
-// typo fails the suite before anything runs. Throws ConfigError naming the key (cases.2.set)
-// or the case and the scenario's key.
+// typo fails the suite before anything runs. Throws ConfigError naming the key (cases[2].set)
+// or the case and the scenario's key. A case name names the case's folder and baseline file,
+// so it holds at most kMaxCaseNameBytes bytes.
+inline constexpr std::size_t kMaxCaseNameBytes = 200;
 RegressionSuite read_regression_suite(const std::string& file);
 
-// The timing figures a baseline holds, as dotted report keys: cycles per step and by phase,
-// stall cycles by cause, bus bytes per step, the modelled step latency. A golden-model case
-// has none of them.
-const std::vector<std::string>& baseline_figure_keys();
-
-// Those of `report`'s figures that it has, as a JSON object of dotted keys.
+// Those of `report`'s figures that it has (baseline_figure_keys), as a JSON object of dotted
+// keys.
 nlohmann::json baseline_figures(const nlohmann::json& report);
-
-// Differences of `figures` from `baseline` (both as from baseline_figures), one message per
-// figure: its name, the baseline value and the new one. Equal unless `tolerance` gives the
-// figure a relative tolerance.
-std::vector<std::string> compare_figures(const nlohmann::json& figures,
-                                         const nlohmann::json& baseline,
-                                         const std::map<std::string, double>& tolerance);
 
 struct RegressOptions {
   std::string out_dir;
@@ -81,10 +74,13 @@ struct RegressSummary {
 };
 
 // Runs every case as its own process, N at a time (the sweeps' process pool), into
-// DIR/cases/<file_stem>/. A case that finished in an earlier invocation on the same scenario
-// document is not run again, so a killed suite resumes. A case passes when its run exits 0
-// and, with a baseline, its figures equal the baseline's (or are within the tolerance).
-// DIR/summary.csv is rewritten after every case. Throws ConfigError for unusable directories.
+// DIR/cases/<file_stem>/, with DIR locked against a second regress, sweep or search
+// (DirectoryLock). A case whose run passed in an earlier invocation on the same command and
+// scenario document is not run again (a killed suite resumes); a case that failed then runs
+// again, since it may have failed for a reason outside it (a full disk, a kill). A case passes
+// when its run exits 0 and, with a baseline, its figures equal the baseline's (or are within
+// the tolerance). DIR/summary.csv is rewritten after every case. Throws ConfigError for
+// unusable directories and a DIR in use.
 RegressSummary run_regression(const RegressionSuite& suite, const RegressOptions& options);
 
 // JUnit XML: one testsuite, one testcase per case, a failure element with the message.

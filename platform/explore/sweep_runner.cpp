@@ -18,6 +18,7 @@
 
 #include "platform/explore/plots.hpp"
 #include "platform/explore/process_pool.hpp"
+#include "platform/explore/report_columns.hpp"
 #include "sw/io/text_output.hpp"
 #include "sw/scenario/config_object.hpp"
 #include "sw/scenario/overrides.hpp"
@@ -130,13 +131,7 @@ struct PointState {
 
 // Our own files (report.json, failure.json, base.json); unreadable or damaged ones read as null.
 nlohmann::json read_json(const fs::path& file) {
-  std::error_code ec;
-  if (!fs::is_regular_file(file, ec)) return nullptr;
-  try {
-    return read_json_file(file.string());
-  } catch (const ConfigError&) {
-    return nullptr;
-  }
+  return read_json_file_or_null(file.string());
 }
 
 // A point is finished when its report (written last, through a rename) or our failure record
@@ -249,6 +244,42 @@ void validate_points(const SweepSpec& spec, const std::vector<PointState>& state
   }
 }
 
+// Every column a plot names must be one results.csv will have: the sweep's own (point, status,
+// error, the points' settings) or a figure of the points' reports. Found now, not after the
+// last point ran.
+void check_plot_columns(const SweepSpec& spec, const std::vector<PointState>& states) {
+  std::vector<std::string> own = {"point", "status", "error"};
+  for (const PointState& s : states)
+    for (const auto& [name, _] : s.point->columns)
+      if (std::find(own.begin(), own.end(), name) == own.end()) own.push_back(name);
+  std::vector<std::string> known = own;
+  for (const std::string& c : report_columns(spec.command))
+    if (c.find('*') == std::string::npos) known.push_back(c);
+  for (std::size_t i = 0; i < spec.plots.size(); ++i) {
+    const PlotSpec& plot = spec.plots[i];
+    std::vector<std::pair<std::string, std::string>> named = {{"x", plot.x}};
+    for (const std::string& y : plot.y)
+      named.emplace_back("y", y);
+    for (const std::string& series : plot.series)
+      named.emplace_back("series", series);
+    if (!plot.transition.empty()) named.emplace_back("transition", plot.transition);
+    for (const auto& [role, column] : named) {
+      if (std::find(own.begin(), own.end(), column) != own.end() ||
+          is_report_column(spec.command, column))
+        continue;
+      std::string settings;
+      for (std::size_t k = 3; k < own.size(); ++k)
+        settings += (settings.empty() ? "" : ", ") + own[k];
+      throw ConfigError("plots[" + std::to_string(i) + "] ('" + summarize_text(plot.name) +
+                        "'): " + role + " '" + summarize_text(column) +
+                        "' is not a column results.csv will have" + did_you_mean(column, known) +
+                        "; its columns are point, status, error, the points' settings (" +
+                        summarize_text(settings, 300) + ") and the figures of a '" + spec.command +
+                        "' report (docs/exploration.md)");
+    }
+  }
+}
+
 }  // namespace
 
 SweepSummary run_sweep(const SweepSpec& spec, const SweepOptions& o) {
@@ -269,6 +300,7 @@ SweepSummary run_sweep(const SweepSpec& spec, const SweepOptions& o) {
       states.push_back(std::move(state));
     }
   validate_points(spec, states, o);
+  check_plot_columns(spec, states);
 
   std::error_code ec;
   fs::create_directories(out / "points", ec);
@@ -367,7 +399,9 @@ SweepSummary run_sweep(const SweepSpec& spec, const SweepOptions& o) {
   if (o.progress) std::fputc('\n', stderr);
   for (const PointState& s : states)
     summary.failed += s.finished && s.status != "ok";
-  summary.plots = draw_plots(spec.plots, results.string(), (out / "plots").string());
+  PlotFiles plots = draw_plots(spec.plots, results.string(), (out / "plots").string());
+  summary.plots = std::move(plots.images);
+  summary.plot_failures = std::move(plots.failures);
   return summary;
 }
 

@@ -30,8 +30,9 @@ struct SweepSummary {
   std::size_t points = 0;
   std::size_t already_done = 0;  // skipped: finished in an earlier invocation
   std::size_t ran = 0;
-  std::size_t failed = 0;          // of all points, recorded with their error
-  std::vector<std::string> plots;  // files written
+  std::size_t failed = 0;                  // of all points, recorded with their error
+  std::vector<std::string> plots;          // image files written
+  std::vector<std::string> plot_failures;  // one message per plot not drawn, naming its file
 };
 
 // Runs every point of the sweep as its own process (SystemC elaborates once per process), N at
@@ -41,8 +42,9 @@ struct SweepSummary {
 // point DIR/results.csv is rewritten (through a rename) with one row per finished point: a row
 // appears only when its point is complete; a failed point is recorded with its error and the rest
 // go on; running the same command again skips finished points. Plots are drawn at the end. Throws
-// ConfigError (bad input, exit 2) for all of those refusals and for an output directory that holds
-// a sweep of another base scenario.
+// ConfigError (bad input, exit 2) for all of those refusals, for a plot naming a column that
+// results.csv will not have (report_columns), and for an output directory that holds a sweep of
+// another base scenario.
 SweepSummary run_sweep(const SweepSpec& spec, const SweepOptions& options);
 
 // The report's figures as dotted keys (scenario_document and arrays left out).

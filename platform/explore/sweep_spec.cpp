@@ -91,6 +91,9 @@ SweepSpec read_sweep_document(const nlohmann::json& doc, const std::string& path
       for (char c : plot.name)
         if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-'))
           p.fail("name", "use letters, digits, '_' and '-' only (it names files)");
+      if (plot.name.empty() || plot.name.size() > 200)
+        p.fail("name", "must have 1 to 200 characters (it names files), got " +
+                           std::to_string(plot.name.size()));
       spec.plots.push_back(std::move(plot));
     }
   }

@@ -147,9 +147,7 @@ nlohmann::json run_wordlength(const WordLengthSpec& spec, const WordLengthOption
   const DirectoryLock lock(out.string(), "rheosim wordlength " + summarize_text(spec.source, 300));
   const fs::path base_file = out / "base.json";
   {
-    std::ifstream in(base_file);
-    const nlohmann::json previous =
-        in ? nlohmann::json::parse(in, nullptr, false) : nlohmann::json();
+    const nlohmann::json previous = read_json_file_or_null(base_file.string());
     if (previous.is_object() && previous != spec.base)
       throw ConfigError("'" + o.out_dir +
                         "' holds a search of a different scenario (or --set): use another --out");
@@ -334,10 +332,17 @@ nlohmann::json run_wordlength(const WordLengthSpec& spec, const WordLengthOption
   plots[1].title = "Word-length search: position error against DSP blocks";
   plots[1].x = "dsp";
   plots[1].xlabel = "DSP blocks (resource estimate)";
-  const std::vector<std::string> drawn =
+  const PlotFiles drawn =
       draw_plots(plots, (out / "results.csv").string(), (out / "plots").string());
-  result["plots"] = drawn;
+  result["plots"] = drawn.images;
   write_file_atomically((out / "wordlength.json").string(), result.dump(2) + "\n");
+  if (!drawn.failures.empty()) {
+    std::string why;
+    for (const std::string& f : drawn.failures)
+      why += (why.empty() ? "" : "; ") + f;
+    throw std::runtime_error("the search is done (" + (out / "wordlength.json").string() +
+                             "), but " + why);
+  }
   return result;
 }
 

@@ -1,4 +1,5 @@
-# A libFuzzer harness over the scenario, override and sweep readers. A project of its own, built
+# libFuzzer harnesses over the readers of what users give: scenario, override, sweep, CSV and
+# baseline text (fuzz_readers), and Gmsh meshes (fuzz_mesh). A project of its own, built
 # with clang (libFuzzer is clang's), so the normal gcc build is unaffected:
 #
 #   CXX=clang++-14 cmake -S tests/fuzz -B build-fuzz -G Ninja && cmake --build build-fuzz
@@ -63,9 +64,12 @@ add_executable(fuzz_readers
   ${ROOT}/platform/platform_config.cpp
   ${ROOT}/platform/explore/sweep_spec.cpp
   ${ROOT}/sw/io/csv_reader.cpp
+  ${ROOT}/sw/io/input_file.cpp
+  ${ROOT}/sw/io/output_file.cpp
   ${ROOT}/sw/io/text_output.cpp
   ${ROOT}/sw/util/thread_pool.cpp  # text_output's write_rows formats on a pool's threads
   ${ROOT}/sw/fit/measured_curve.cpp
+  ${ROOT}/platform/explore/baseline.cpp
 )
 rheosim_fuzz_target(fuzz_readers)
 target_compile_definitions(fuzz_readers PRIVATE RHEOSIM_MAX_JSON_DEPTH=${RHEOSIM_FUZZ_JSON_DEPTH})
@@ -74,6 +78,7 @@ target_link_libraries(fuzz_readers PRIVATE nlohmann_json::nlohmann_json Threads:
 # The Gmsh .msh reader and the mesh object builder (tests/fuzz/README.md).
 add_executable(fuzz_mesh
   fuzz_mesh.cpp
+  ${ROOT}/sw/io/input_file.cpp
   ${ROOT}/sw/mesh/gmsh_reader.cpp
   ${ROOT}/sw/mesh/mesh_object.cpp
   ${ROOT}/sw/model/object.cpp

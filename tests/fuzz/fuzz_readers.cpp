@@ -1,16 +1,21 @@
-// libFuzzer harness: every input is given to the four readers a user's text reaches, as a
-// scenario document, as a sweep document, line by line as --set assignments on a small valid
-// scenario, and as a measured curve for `rheosim fit`. Bad input must end in ConfigError (or
-// ObjectError, or CurveError for the curve), never in a crash, a sanitizer report, a hang or
-// unbounded memory.
+// libFuzzer harness: every input is given to the readers a user's text reaches, as a scenario
+// document, as a sweep document, line by line as --set assignments on a small valid scenario,
+// as a measured curve for `rheosim fit`, as CSV (results.csv, read back by sweeps and plots),
+// and as a regression baseline compared with figures. Bad input must end in ConfigError (or
+// ObjectError, CurveError for the curve, BaselineError for the baseline), never in a crash, a
+// sanitizer report, a hang or unbounded memory.
 
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
+#include <map>
 #include <string>
 
+#include "platform/explore/baseline.hpp"
 #include "platform/explore/sweep_spec.hpp"
 #include "platform/platform_config.hpp"
 #include "sw/fit/measured_curve.hpp"
+#include "sw/io/csv_reader.hpp"
 #include "sw/scenario/config_object.hpp"
 #include "sw/scenario/memory_budget.hpp"
 #include "sw/scenario/overrides.hpp"
@@ -89,6 +94,39 @@ void as_measured_curve(const std::string& text) {
   }
 }
 
+// Any text is CSV of some records; each record's cells are parts of the text, and a record
+// starts on a line that exists.
+void as_csv(const std::string& text) {
+  const std::vector<rheosim::CsvRecord> records = rheosim::parse_csv(text);
+  const std::size_t lines =
+      1 + static_cast<std::size_t>(std::count(text.begin(), text.end(), '\n'));
+  std::size_t cells = 0;
+  for (const rheosim::CsvRecord& r : records) {
+    if (r.line < 1 || r.line > lines || r.cells.empty()) __builtin_trap();
+    for (const std::string& cell : r.cells)
+      cells += cell.size();
+  }
+  if (cells > text.size()) __builtin_trap();
+}
+
+// A baseline is refused with BaselineError or read, and comparing anything with what was read
+// never throws (figures of every shape, as a damaged report could give them).
+void as_baseline(const std::string& text) {
+  nlohmann::json figures;
+  try {
+    figures = rheosim::explore::parse_baseline(text, "fuzz input");
+  } catch (const rheosim::explore::BaselineError&) {
+    return;
+  }
+  const nlohmann::json run = {{"hw.cycles_per_step", 1000.0}, {"timing.step_latency_s", "x"}};
+  std::map<std::string, double> tolerance;
+  for (const std::string& key : rheosim::explore::baseline_figure_keys())
+    tolerance[key] = 0.01;
+  rheosim::explore::compare_figures(figures, figures, {});
+  rheosim::explore::compare_figures(run, figures, tolerance);
+  rheosim::explore::compare_figures(figures, run, {});
+}
+
 }  // namespace
 
 extern "C" int LLVMFuzzerInitialize(int*, char***) {
@@ -103,5 +141,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   as_sweep(text);
   as_overrides(text);
   as_measured_curve(text);
+  as_csv(text);
+  as_baseline(text);
   return 0;
 }

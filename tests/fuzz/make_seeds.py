@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
-"""Writes the seed corpus of the reader fuzz harness into DIR: every shipped scenario, sweep
-and feasibility file, and the hostile cases of issue 11 (nesting, huge values, shell syntax
-in strings, absurd settings, overflowing intervals, 4 against 4.0)."""
+"""Writes the seed corpus of the reader fuzz harness into DIR: every shipped scenario, sweep,
+feasibility and CSV file and regression baseline, and hostile cases (nesting, huge values,
+shell syntax in strings, absurd settings, overflowing intervals, 4 against 4.0, repeated keys,
+damaged baselines, a CSV with a byte-order mark)."""
 import json
 import pathlib
 import sys
@@ -11,6 +12,8 @@ root = pathlib.Path(__file__).resolve().parents[2]
 out.mkdir(parents=True, exist_ok=True)
 for f in sorted((root / "scenarios").glob("*.json")) + sorted((root / "scenarios").glob("*.csv")):
     (out / f.name).write_bytes(f.read_bytes())
+for f in sorted((root / "scenarios" / "regression_baseline").glob("*.json")):
+    (out / ("baseline_" + f.name)).write_bytes(f.read_bytes())
 
 base = {
     "object": {"lattice": {"nx": 3, "ny": 3, "nz": 3, "spacing_m": 0.01, "point_mass_kg": 1e-3,
@@ -47,5 +50,14 @@ cases = {
         "base": base, "points": [{"accelerator.element_units": 2}], "deadlines_hz": [2e5],
         "cheapest_at_n": 1e12, "lattice_n": {"min": 3, "max": 4}}),
 }
+cases.update({
+    "repeated_key.json": '{"time": {"dt_s": 1e-5}, "time": {"dt_s": 2e-5}}',
+    "baseline_strings.json": json.dumps({"figures": {"hw.cycles_per_step": "NaN",
+                                                     "timing.step_latency_s": "abc"}}),
+    "baseline_array.json": "[1, 2, 3]",
+    "baseline_no_figures.json": json.dumps({"case": "x", "figures": [1]}),
+    "baseline_deep.json": '{"figures": ' + "[" * 100000 + "]" * 100000 + "}",
+    "bom_curve.csv": "\ufeff" + "t_s,force_N,displacement_m\n0,1,0\n0.1,1,0.001\n0.2,1,0.002\n",
+})
 for name, text in cases.items():
-    (out / name).write_text(text)
+    (out / name).write_bytes(text.encode("utf-8"))
