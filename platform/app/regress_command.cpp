@@ -72,9 +72,9 @@ int run(const RegressArgs& args) {
   if (!args.junit.empty()) {
     try {
       write_file_atomically(args.junit, explore::junit_xml(suite, summary));
-    } catch (const std::exception& e) {
+    } catch (const std::exception& e) {  // checked before the run: a full disk, a device
       std::cerr << "rheosim regress: --junit: " << error_text(e) << "\n";
-      return kExitBadInput;
+      return kExitRunFailed;
     }
   }
   if (!args.quiet) {

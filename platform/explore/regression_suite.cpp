@@ -228,6 +228,17 @@ void judge(CaseResult& r, const fs::path& dir, const RegressOptions& o) {
     add_failure(r, "baseline", e.what());
     return;
   }
+  // A figure the baseline holds as text ("NaN", "abc") is the file's fault: named with it.
+  for (auto it = baseline.begin(); it != baseline.end();) {
+    if (it.value().is_number()) {
+      ++it;
+      continue;
+    }
+    add_failure(r, "baseline",
+                "baseline '" + file.string() + "': " + summarize_text(it.key()) + ": " +
+                    summarize_text(it.value().dump()) + " is not a number");
+    it = baseline.erase(it);
+  }
   const std::vector<std::string> differences =
       compare_figures(r.figures, baseline, rc.timing_tolerance);
   for (const std::string& d : differences)

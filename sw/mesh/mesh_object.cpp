@@ -223,8 +223,13 @@ MeshObject build_mesh_object(const GmshMesh& mesh, const MeshObjectSpec& spec,
     // Round-off allowance relative to the cell's size.
     double longest = 0.0;
     for (std::size_t a = 0; a < ids.size(); ++a)
-      for (std::size_t b = a + 1; b < ids.size(); ++b)
-        longest = std::max(longest, (obj.position[ids[a]] - obj.position[ids[b]]).norm());
+      for (std::size_t b = a + 1; b < ids.size(); ++b) {
+        const Vec3 edge = obj.position[ids[a]] - obj.position[ids[b]];
+        double length = edge.norm();
+        // Its square under- or overflowed: a scale far off, named below.
+        if (!(length > 0.0) || !std::isfinite(length)) length = edge.stableNorm();
+        longest = std::max(longest, length);
+      }
     const double tiny = 1e-12 * longest * longest * longest;
     // Cells whose volume (a cube of their size) overflows or vanishes in a double are the
     // scale's doing (or the file's unit's), not degenerate cells.

@@ -25,10 +25,11 @@ target_compile_definitions(test_regress PRIVATE RHEOSIM_EXE="$<TARGET_FILE:rheos
                                                RHEOSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 rheosim_add_test_suite(test_difference_scan difference_scan_test.cpp)
 target_link_libraries(test_difference_scan PRIVATE rheosim_platform rheosim_sc_main_stub)
-rheosim_add_test_suite(test_hostile hostile_input_test.cpp)
+rheosim_add_test_suite(test_hostile hostile_input_test.cpp hostile_outputs_test.cpp)
 target_link_libraries(test_hostile PRIVATE rheosim_platform rheosim_sc_main_stub)
 add_dependencies(test_hostile rheosim)
-target_compile_definitions(test_hostile PRIVATE RHEOSIM_EXE="$<TARGET_FILE:rheosim>")
+target_compile_definitions(test_hostile PRIVATE RHEOSIM_EXE="$<TARGET_FILE:rheosim>"
+                                               RHEOSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 rheosim_add_test_suite(test_format_timing format_timing_test.cpp)
 target_link_libraries(test_format_timing PRIVATE rheosim_platform rheosim_sc_main_stub)

@@ -12,6 +12,7 @@ rheosim_add_test_suite(test_sw
   run_errors_test.cpp
   outputs_test.cpp
   text_output_test.cpp
+  output_rules_test.cpp
   parallel_step_test.cpp
   thread_pool_test.cpp
   device_records_test.cpp
