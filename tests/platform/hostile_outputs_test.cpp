@@ -4,6 +4,7 @@
 // messages name what the user wrote. Each case runs the program as a user would.
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <csignal>
@@ -193,23 +194,30 @@ bool make_device(const std::string& path, unsigned minor) {
   return mknod(path.c_str(), S_IFCHR | 0666, makedev(1, minor)) == 0;
 }
 
-// Everything written to the FIFO `path` while `write` runs, read on a thread of its own. A
-// program that never opens the FIFO leaves nothing: a writer of our own then ends the read.
+// Everything written to the FIFO `path` while `write` runs, read on a thread of its own. The
+// FIFO is held open for reading and writing, so that neither side ever waits to open it, and a
+// program that replaced it instead of writing to it leaves nothing rather than a hang.
 std::string read_fifo_while(const std::string& path, const std::function<void()>& write) {
+  const int fd = open(path.c_str(), O_RDWR | O_NONBLOCK);
+  if (fd < 0) return "";
+  std::atomic<bool> done{false};
   std::string received;
   std::thread reader([&] {
-    const int fd = open(path.c_str(), O_RDONLY);
-    if (fd < 0) return;
     char buffer[4096];
-    ssize_t n;
-    while ((n = read(fd, buffer, sizeof buffer)) > 0)
-      received.append(buffer, static_cast<std::size_t>(n));
-    close(fd);
+    while (true) {
+      const ssize_t n = read(fd, buffer, sizeof buffer);
+      if (n > 0) {
+        received.append(buffer, static_cast<std::size_t>(n));
+        continue;
+      }
+      if (done) break;  // the writer has ended: everything it wrote was read above
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    }
   });
   write();
-  const int unblock = open(path.c_str(), O_WRONLY | O_NONBLOCK);
-  if (unblock >= 0) close(unblock);
+  done = true;
   reader.join();
+  close(fd);
   return received;
 }
 

@@ -11,7 +11,6 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
-#include <thread>
 
 #include <gtest/gtest.h>
 
@@ -78,22 +77,19 @@ TEST(OutputRule, AFifoIsWrittenThroughNeverReplaced) {
   ASSERT_EQ(mkfifo(fifo.c_str(), 0644), 0);
   EXPECT_EQ(resolve_output_target(fifo).mode, OutputTarget::Mode::write_through);
   check_output_file(fifo);  // opens nothing: no reader is needed, none sees an end
-  std::string received;
-  std::thread reader([&] {
-    const int fd = ::open(fifo.c_str(), O_RDONLY);
-    char buffer[256];
-    ssize_t n;
-    while ((n = ::read(fd, buffer, sizeof buffer)) > 0)
-      received.append(buffer, static_cast<std::size_t>(n));
-    ::close(fd);
-  });
+  // Held open for reading and writing: the writer below never waits, and a writer that
+  // replaced the FIFO instead leaves it empty rather than hanging the test.
+  const int fd = ::open(fifo.c_str(), O_RDWR | O_NONBLOCK);
+  ASSERT_GE(fd, 0);
   AtomicFileWriter out(fifo);
   EXPECT_TRUE(out.writes_through());
   out.write("through ");
   out.write("the pipe\n");
   out.commit();
-  reader.join();
-  EXPECT_EQ(received, "through the pipe\n");
+  char buffer[256];
+  const ssize_t n = ::read(fd, buffer, sizeof buffer);
+  ::close(fd);
+  EXPECT_EQ(std::string(buffer, n > 0 ? static_cast<std::size_t>(n) : 0), "through the pipe\n");
   struct stat st {};
   ASSERT_EQ(::lstat(fifo.c_str(), &st), 0);
   EXPECT_TRUE(S_ISFIFO(st.st_mode));
@@ -231,6 +227,7 @@ TEST(OutputSet, TheStagingOfAProcessThatEndedIsRemovedAndALiveOnesKept) {
 }
 
 TEST(InputFile, OnlyARegularFileUnderItsCapIsRead) {
+  alarm(20);  // a reader that waits on the FIFO ends the test instead of hanging it
   const std::string dir = dir_of("inputs");
   const std::string fifo = dir + "/in.fifo";
   ASSERT_EQ(mkfifo(fifo.c_str(), 0644), 0);
