@@ -113,7 +113,8 @@ void add_sweep_command(CLI::App& app, int& exit_code) {
   cmd->add_option("-j,--jobs", args->jobs, "Points run at once")->check(CLI::Range(1, 1024));
   cmd->add_option("--emit-jobs", args->emit_jobs,
                   "Write one command per pending point to this file instead of running them");
-  cmd->add_flag("--retry-failed", args->retry_failed, "Run points that failed before again");
+  cmd->add_flag("--retry-failed", args->retry_failed,
+                "Run points that failed or stopped before again");
   cmd->add_option("--max-points", args->max_points,
                   "Refuse sweeps of more points than this (default 10000)")
       ->check(positive_number());

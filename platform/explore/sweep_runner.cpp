@@ -14,6 +14,7 @@
 
 #include <fcntl.h>
 #include <sys/file.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include "platform/explore/plots.hpp"
@@ -66,9 +67,20 @@ std::string shell_quote(const std::string& word) {
 
 DirectoryLock::DirectoryLock(const std::string& dir, const std::string& what) {
   const std::string file = dir + "/.lock";
-  fd_ = ::open(file.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  // Only a regular file of our own: the holder's note is written into it, and a .lock that is a
+  // link or a device must not pass that write on to what it names.
+  fd_ = ::open(file.c_str(), O_RDWR | O_CREAT | O_CLOEXEC | O_NOFOLLOW | O_NONBLOCK, 0644);
   if (fd_ < 0)
-    throw ConfigError("cannot lock '" + summarize_text(dir, 4096) + "': " + std::strerror(errno));
+    throw ConfigError("cannot lock '" + summarize_text(dir, 4096) + "': " +
+                      (errno == ELOOP ? std::string("its .lock is a symbolic link; remove it")
+                                      : std::string(std::strerror(errno))));
+  struct stat st {};
+  if (::fstat(fd_, &st) != 0 || !S_ISREG(st.st_mode)) {
+    ::close(fd_);
+    fd_ = -1;
+    throw ConfigError("cannot lock '" + summarize_text(dir, 4096) +
+                      "': its .lock is not a regular file; remove it");
+  }
   if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
     char holder[512] = {0};
     const ssize_t n = ::pread(fd_, holder, sizeof holder - 1, 0);
@@ -320,7 +332,9 @@ SweepSummary run_sweep(const SweepSpec& spec, const SweepOptions& o) {
   for (std::size_t i = 0; i < states.size(); ++i) {
     PointState& s = states[i];
     if (fs::exists(s.dir, ec)) load_result(s);  // folders exist only for points once started
-    if (s.finished && s.status == "failed" && o.retry_failed) {
+    // Retried: a point that could not run, and one whose run stopped (a full disk stops a run
+    // with a report saying why, as a collapse does).
+    if (s.finished && s.status != "ok" && o.retry_failed) {
       fs::remove(s.dir / "failure.json", ec);
       s.finished = false;
     }

@@ -14,7 +14,7 @@ struct SweepOptions {
   std::string out_dir;
   int jobs = 1;
   std::optional<std::string> emit_jobs;  // write one command per pending point instead of running
-  bool retry_failed = false;
+  bool retry_failed = false;  // run points that failed or stopped in an earlier invocation
   bool progress = false;
   std::string executable;  // the rheosim binary that runs the points
   // More points than this are refused unless raised (--max-points): a sweep file shared by

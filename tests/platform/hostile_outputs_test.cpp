@@ -812,6 +812,40 @@ TEST(RegressShared, ACaseNameTooLongForAFileIsNamedAsTheCulprit) {
   EXPECT_LT(r.output.size(), 600u) << r.output;
 }
 
+TEST(RegressShared, ALockThatIsNotARegularFileIsRefusedAndNotWrittenThrough) {
+  const std::string suite = one_case_suite("lock_link_suite", small_base());
+  const std::string out = test_temp_dir() + "/lock_link_out";
+  fs::create_directories(out);
+  const std::string victim = write_file("lock_victim.txt", "someone's file\n");
+  fs::create_symlink(victim, out + "/.lock");
+  const Ran linked = rheosim({"regress", suite, "-q", "--out", out});
+  EXPECT_EQ(linked.exit_code, 2) << linked.output;
+  EXPECT_TRUE(contains(linked.output, "its .lock is a symbolic link")) << linked.output;
+  EXPECT_EQ(slurp(victim), "someone's file\n") << "the holder's note went through the link";
+  fs::remove(out + "/.lock");
+  ASSERT_EQ(mkfifo((out + "/.lock").c_str(), 0644), 0);
+  const Ran fifo = rheosim({"regress", suite, "-q", "--out", out}, {}, 20);
+  EXPECT_EQ(fifo.exit_code, 2) << fifo.output;
+  EXPECT_TRUE(contains(fifo.output, "its .lock is not a regular file")) << fifo.output;
+}
+
+TEST(SweepRetry, APointAFullDiskStoppedRunsAgainWithRetryFailed) {
+  nlohmann::json base = small_base();
+  base["time"]["duration_s"] = 0.04;
+  base["output"] = {{"probe_interval_s", 2e-5}};  // about 100 KB of probe.csv per point
+  const std::string file = write_json(
+      "retry_sweep", {{"base", base}, {"command", "golden"}, {"points", {{{"description", "x"}}}}});
+  const std::string out = test_temp_dir() + "/retry_sweep_out";
+  const Ran full = rheosim({"sweep", file, "-q", "--out", out}, file_size_limit(32768));
+  ASSERT_EQ(full.exit_code, 1) << full.output;
+  auto status = [&] { return explore::read_csv_file(out + "/results.csv").at(1).at(1); };
+  EXPECT_EQ(status(), "error");
+  EXPECT_TRUE(contains(slurp(out + "/results.csv"), "File too large"));
+  const Ran again = rheosim({"sweep", file, "-q", "--out", out, "--retry-failed"});
+  EXPECT_EQ(again.exit_code, 0) << again.output;
+  EXPECT_EQ(status(), "ok");
+}
+
 // ------------------------------------------------------------------ messages that say the truth
 
 TEST(TruthfulMessages, AcceleratorRangesStateTheRangeThatIsChecked) {
