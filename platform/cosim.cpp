@@ -228,6 +228,16 @@ class CosimHarness {
 
   CosimResult report(const std::string& failure, const nlohmann::json& scenario_document);
 
+  // A run that ended before finish_trace() leaves no relay of a device's trace behind.
+  ~CosimHarness() {
+    if (trace_relay_.empty()) return;
+    try {
+      soc_.finish_trace();  // closes SystemC's file, which TraceSchedule renames to the relay
+    } catch (const std::exception&) {
+    }
+    std::remove(trace_relay_.c_str());
+  }
+
  private:
   static PlatformConfig simulated(const PlatformConfig& config, const CosimOptions& options) {
     PlatformConfig c = config;
