@@ -13,7 +13,6 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
-#include <regex>
 #include <set>
 #include <sstream>
 #include <thread>
@@ -41,6 +40,11 @@ namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 
 const std::string kExe = RHEOSIM_EXE;
+#if defined(__SANITIZE_ADDRESS__)
+constexpr bool kSanitizedAddresses = true;
+#else
+constexpr bool kSanitizedAddresses = false;
+#endif
 const std::string kSource = RHEOSIM_SOURCE_DIR;
 
 bool contains(const std::string& text, const std::string& part) {
@@ -78,7 +82,7 @@ Limits file_size_limit(rlim_t bytes) {
   l.file_size_bytes = bytes;
   return l;
 }
-Limits memory_limit(rlim_t bytes) {
+[[maybe_unused]] Limits memory_limit(rlim_t bytes) {
   Limits l;
   l.address_space_bytes = bytes;
   return l;
@@ -287,10 +291,18 @@ TEST(SingleFileOutputs, DevicesAreWrittenThroughAndStayDevices) {
     EXPECT_TRUE(is_char_device(null_node)) << o.label << " replaced the device node";
     // Written through to a device that is always full: the write fails, naming it.
     const Ran to_full = rheosim(o.args(full_node, tag + "f"));
+    EXPECT_TRUE(is_char_device(full_node)) << o.label << " replaced the device node";
+    if (kSanitizedAddresses && o.args(full_node, tag)[0] == "run") {
+      // AddressSanitizer aborts at any throw on the main stack once SystemC's coroutines have
+      // run (their stacks are not announced to it, and it finds stale poison there): the
+      // failure's message is checked in the plain build.
+      std::printf("%s: the full device's message is not checked under AddressSanitizer\n",
+                  o.label.c_str());
+      continue;
+    }
     EXPECT_EQ(to_full.exit_code, 1) << o.label << ": " << to_full.output;
     EXPECT_TRUE(contains(to_full.output, "'" + full_node + "': No space left on device"))
         << o.label << ": " << to_full.output;
-    EXPECT_TRUE(is_char_device(full_node)) << o.label << " replaced the device node";
   }
 }
 
@@ -850,7 +862,6 @@ TEST(SweepRetry, APointAFullDiskStoppedRunsAgainWithRetryFailed) {
 
 TEST(TruthfulMessages, AcceleratorRangesStateTheRangeThatIsChecked) {
   const std::string base = write_json("ranges_base", small_base());
-  const std::regex range_of(R"(must be in \[(-?\d+), (\d+)\])");
   for (const char* key :
        {"element_units", "pipeline_depth_cycles", "initiation_interval", "adder_latency_cycles",
         "banks", "result_fifo_depth", "node_update_lanes", "node_update_latency_cycles",
@@ -858,16 +869,21 @@ TEST(TruthfulMessages, AcceleratorRangesStateTheRangeThatIsChecked) {
         "dma_burst_bytes", "node_read_ports"}) {
     const std::string k = std::string("accelerator.") + key;
     const Ran below = rheosim({"resources", base, "--set", k + "=-1"});
-    std::smatch m;
-    ASSERT_TRUE(std::regex_search(below.output, m, range_of)) << k << ": " << below.output;
-    const long long hi = std::stoll(m[2]);
+    // "KEY: must be in [LO, HI], got -1"
+    const std::size_t at = below.output.find(k + ": must be in [");
+    ASSERT_NE(at, std::string::npos) << k << ": " << below.output;
+    const std::size_t open = below.output.find('[', at), comma = below.output.find(", ", open),
+                      close = below.output.find(']', comma);
+    const std::string lo = below.output.substr(open + 1, comma - open - 1);
+    const std::string top = below.output.substr(comma + 2, close - comma - 2);
+    const long long hi = std::stoll(top);
     // The stated top is accepted as far as the range goes, one more is refused by it.
     const Ran at_top = rheosim({"resources", base, "--set", k + "=" + std::to_string(hi)});
     EXPECT_FALSE(contains(at_top.output, k + ": must be in [")) << k << ": " << at_top.output;
     const Ran above = rheosim({"resources", base, "--set", k + "=" + std::to_string(hi + 1)});
     EXPECT_EQ(above.exit_code, 2) << k;
-    EXPECT_TRUE(contains(above.output, k + ": must be in [" + m[1].str() + ", " + m[2].str() +
-                                           "], got " + std::to_string(hi + 1)))
+    EXPECT_TRUE(contains(
+        above.output, k + ": must be in [" + lo + ", " + top + "], got " + std::to_string(hi + 1)))
         << k << ": " << above.output;
   }
 }
