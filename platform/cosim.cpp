@@ -1,9 +1,14 @@
 #include "platform/cosim.hpp"
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
+#include <filesystem>
 #include <optional>
+#include <utility>
 
 #include "hw/structural/issue_stage.hpp"
 #include "platform/lockstep_checker.hpp"
@@ -13,6 +18,7 @@
 #include "platform/soc.hpp"
 #include "platform/vcd_writer.hpp"
 #include "sw/golden/golden_run.hpp"
+#include "sw/io/output_file.hpp"
 #include "sw/io/run_recorder.hpp"
 #include "sw/io/text_output.hpp"
 #include "sw/util/progress.hpp"
@@ -189,7 +195,7 @@ class CosimHarness {
         options_(options),
         soc_("soc", simulated(config, options)),
         driver_(soc_.host, DeviceMap{kAcceleratorBase, kDramBase, config.dram.size_bytes}),
-        recorder_(options.out_dir),
+        recorder_(options.out_dir, scenario.output.frames_every_steps > 0),
         progress_("co-sim", scenario.time.steps(), options.progress),
         frames_every_(scenario.output.frames_every_steps) {
     if (config.check.every_steps > 0)
@@ -227,6 +233,16 @@ class CosimHarness {
 
   CosimResult report(const std::string& failure, const nlohmann::json& scenario_document);
 
+  // A run that ended before finish_trace() leaves no relay of a device's trace behind.
+  ~CosimHarness() {
+    if (trace_relay_.empty()) return;
+    try {
+      soc_.finish_trace();  // closes SystemC's file, which TraceSchedule renames to the relay
+    } catch (const std::exception&) {
+    }
+    std::remove(trace_relay_.c_str());
+  }
+
  private:
   static PlatformConfig simulated(const PlatformConfig& config, const CosimOptions& options) {
     PlatformConfig c = config;
@@ -244,16 +260,29 @@ class CosimHarness {
     // model's trace is drawn afterwards from what it charged.
     const sc_time from(config_.trace.start_s, sc_core::SC_SEC);
     const sc_time until = from + sc_time(window, sc_core::SC_SEC);
-    if (config_.accelerator.model == hw::TimingModel::structural)
-      soc_.trace_to(*options_.vcd_path, from, until);
-    else
+    if (config_.accelerator.model != hw::TimingModel::structural) {
       soc_.record_window(from, until);
+      return;
+    }
+    // SystemC writes the file itself, under a name of its choosing that TraceSchedule renames:
+    // by the output rule that is the file a link names, and for a device or FIFO a file of
+    // our own that is copied through at the end.
+    const OutputTarget target = resolve_output_target(*options_.vcd_path);
+    std::string written = target.target;
+    if (target.mode == OutputTarget::Mode::write_through) {
+      trace_relay_ = (std::filesystem::temp_directory_path() /
+                      ("rheosim-trace-" + std::to_string(::getpid()) + ".vcd"))
+                         .string();
+      written = trace_relay_;
+    }
+    soc_.trace_to(written, from, until);
   }
 
-  // GTKWave's translate filter files, beside the trace: the names of the enumerated signals'
-  // codes (the issue stage's stall cause; the analytic trace's phase).
+  // GTKWave's translate filter files, beside a trace written to a file: the names of the
+  // enumerated signals' codes (the issue stage's stall cause; the analytic trace's phase).
   void write_translate_files() const {
     const std::string& vcd = *options_.vcd_path;
+    if (resolve_output_target(vcd).mode != OutputTarget::Mode::replace) return;
     std::string causes;
     for (int c = 0; c <= 6; ++c)
       causes += std::to_string(c) + " " +
@@ -268,11 +297,19 @@ class CosimHarness {
   void finish_trace() {
     if (!options_.vcd_path) return;
     write_translate_files();
-    if (config_.accelerator.model == hw::TimingModel::structural)
-      soc_.finish_trace();
-    else
+    if (config_.accelerator.model != hw::TimingModel::structural) {
       write_vcd(*options_.vcd_path, soc_,
                 static_cast<std::uint64_t>(config_.trace.start_s * 1e12 + 0.5));
+      return;
+    }
+    soc_.finish_trace();
+    if (trace_relay_.empty()) return;
+    const std::string relay = std::exchange(trace_relay_, "");
+    struct Remove {
+      const std::string& file;
+      ~Remove() { std::remove(file.c_str()); }
+    } remove{relay};
+    copy_to_output(relay, *options_.vcd_path);
   }
 
   void device_frame(std::int64_t steps_done, const hw::DatapathView& view) {
@@ -337,6 +374,7 @@ class CosimHarness {
   Soc soc_;
   AcceleratorDriver driver_;
   RunRecorder recorder_;
+  std::string trace_relay_;  // the structural trace of a --vcd device or FIFO, until copied
   std::optional<LockstepChecker> checker_;
   std::optional<RangeTracker> ranges_;
   ProgressMeter progress_;
@@ -665,10 +703,16 @@ CosimResult CosimHarness::report(const std::string& failure,
   if (failure.empty()) {
     const std::vector<ElementRecord> elements = make_element_table(scenario.object).elements;
     const MotionState& final_state = result_.final_state;
-    if (frames_every_ > 0 && result_.steps_done % frames_every_ != 0)
-      recorder_.frame(scenario.time.time_of_step(result_.steps_done), elements, final_state.x,
-                      final_state.v, final_state.damper_length);
-    recorder_.final_state(elements, final_state.x, final_state.v, final_state.damper_length);
+    try {
+      if (frames_every_ > 0 && result_.steps_done % frames_every_ != 0)
+        recorder_.frame(scenario.time.time_of_step(result_.steps_done), elements, final_state.x,
+                        final_state.v, final_state.damper_length);
+      recorder_.final_state(elements, final_state.x, final_state.v, final_state.damper_length);
+    } catch (const OutputError& e) {  // a full disk: the report says which file
+      out.error = e.what();
+      report["status"] = "error";
+      report["error"] = out.error;
+    }
   }
   recorder_.report(report);
   finish_trace();
