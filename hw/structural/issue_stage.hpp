@@ -88,7 +88,7 @@ class IssueStage : public sc_core::sc_module {
   std::vector<std::int64_t> bank_last_, bank_previous_;  // each bank's last two reservations
   std::vector<std::deque<std::int64_t>> fifo_pops_;      // per unit: its results' pop cycles
   std::vector<UnitInputIf*> unit_;                       // units[u]'s interface
-  std::uint32_t next_unit_ = 0;  // round robin: the unit after the one that took the last
+  std::uint32_t next_unit_ = 0;         // round robin: the unit after the one that took the last
   std::vector<std::uint8_t> eligible_;  // this cycle: the unit is free and can take an element
   bool trace_clear_ = false;
 };
