@@ -687,3 +687,63 @@ TEST_F(StructuralModelTest, TheBanksSumTheTermsInTheOrderTheyAcceptThem) {
 
 }  // namespace
 }  // namespace rheosim::hw
+
+namespace rheosim::hw {
+namespace {
+
+// Fixed point: the blocks' step on random tables equals the zero-time fixed datapath's (its
+// batched kernels and exact sums, another code path) bit for bit, under both controls, in
+// whatever order the banks accepted the updates: integer sums do not depend on it.
+TEST_F(StructuralModelTest, FixedPointStepsEqualTheZeroTimeDatapathUnderBothControls) {
+  std::mt19937 rng(3141);
+  std::vector<Case> cases;
+  std::vector<Bench> b;
+  std::vector<std::unique_ptr<Datapath>> zero_time;
+  for (int i = 0; i < 60; ++i) {
+    Case c = testing::random_case(rng);
+    c.config.model = TimingModel::structural;
+    c.config.number_format = NumberFormat::fixed;
+    c.config.hazard_control = i % 2 ? HazardControl::elastic : HazardControl::scoreboard;
+    c.config.result_fifo_depth = i % 3 == 0 ? 0 : 2;
+    cases.push_back(c);
+    Bench bench;
+    bench.datapath = testing::loaded_datapath(c, c.config, 700 + static_cast<unsigned>(i));
+    bench.engine = std::make_unique<structural::ComputeEngine>(
+        ("engine_" + std::to_string(i)).c_str(), c.config);
+    b.push_back(std::move(bench));
+    zero_time.push_back(testing::loaded_datapath(c, c.config, 700 + static_cast<unsigned>(i)));
+  }
+  std::vector<std::vector<double>> x(cases.size()), v(cases.size()), d(cases.size()),
+      f(cases.size());
+  test::run_in_thread([&] {
+    for (std::size_t i = 0; i < cases.size(); ++i) {
+      b[i].engine->load(b[i].datapath->circuits(), cases[i].ends, cases[i].points);
+      for (std::size_t step = 0; step < 3; ++step)
+        EXPECT_TRUE(b[i].engine->run_step(step, false, false).ok()) << i;
+      const DatapathView view = b[i].datapath->view();
+      x[i] = *view.x, v[i] = *view.v, d[i] = *view.damper_length, f[i] = *view.force;
+    }
+  });
+  std::size_t compared = 0;
+  for (std::size_t i = 0; i < cases.size(); ++i) {
+    const std::string what = "case " + std::to_string(i) + ": " + cases[i].describe() + " " +
+                             to_string(cases[i].config.hazard_control);
+    Datapath& z = *zero_time[i];
+    z.prepare_passes();
+    for (std::size_t step = 0; step < 3; ++step) {
+      ASSERT_TRUE(z.step_force_pass().ok()) << what;
+      ASSERT_TRUE(z.node_update(step, false).ok()) << what;
+    }
+    const DatapathView view = z.view();
+    EXPECT_EQ(x[i], *view.x) << what;
+    EXPECT_EQ(v[i], *view.v) << what;
+    EXPECT_EQ(d[i], *view.damper_length) << what;
+    EXPECT_EQ(f[i], *view.force) << what;
+    EXPECT_EQ(b[i].datapath->overflows().by_signal, z.overflows().by_signal) << what;
+    compared += x[i].size();
+  }
+  EXPECT_GT(compared, 10000u);
+}
+
+}  // namespace
+}  // namespace rheosim::hw
