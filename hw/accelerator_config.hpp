@@ -3,6 +3,7 @@
 #include <cstdint>
 #include <string>
 
+#include "hw/numerics/fixed_kernels.hpp"
 #include "hw/numerics/fixed_point.hpp"
 #include "sw/device/device_abi.hpp"
 
@@ -99,6 +100,11 @@ struct AcceleratorConfig {
   std::uint32_t dma_burst_bytes = 4096;           // largest DMA burst
   // Not hardware: how many host threads simulate the element circuits (--threads).
   unsigned simulation_threads = 1;
+  // Not hardware: how the fixed-point datapath computes its bits, which do not depend on it
+  // (tests force each way and compare): the path every scalar operator takes where it has it
+  // (FixedPath::automatic: each its own fastest), and whether the vector batches may run.
+  FixedPath fixed_scalar_path = FixedPath::automatic;
+  bool fixed_vector_batches = true;
 
   std::uint32_t effective_node_read_ports() const {
     return node_read_ports ? node_read_ports : 2 * element_units;

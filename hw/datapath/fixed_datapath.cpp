@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 #include "hw/datapath/datapath.hpp"
 #include "hw/datapath/fixed_element_batch.hpp"
@@ -33,7 +34,8 @@ struct FixedMaterial {
 struct ChunkResult {
   ComputeStatus status;
   FixedOverflowCounts overflows;
-  std::vector<std::int64_t> level;  // the balanced adder tree's current level
+  std::vector<std::int64_t> level;     // the balanced adder tree's current level
+  std::vector<std::uint32_t> misfits;  // points whose sums might saturate
 };
 
 // Indices [begin, end) eight at a time through `batch` (true: it did all eight), one at a time
@@ -59,36 +61,62 @@ ComputeStatus in_groups_of_eight(std::size_t begin, std::size_t end, bool batche
 }
 
 // An adder or multiplier of the element batch (fixed_element_batch.hpp) for the same formats as
-// FixedAdder or FixedMultiplier; clears `usable` where the batch does not handle the formats
-// (a destination finer than the operands, a product that needs no shift or more than 63 bits).
+// FixedAdder or FixedMultiplier: every format the configuration accepts (`usable` stays as it
+// is; it is there for shapes a later operator might have that the batch does not handle).
 FixedBatchAdder batch_adder(const FixedFormat& fa, const FixedFormat& fb, const FixedFormat& to,
                             Rounding rounding, bool& usable) {
   const int fine = std::max(fa.fraction_bits, fb.fraction_bits);
   FixedBatchAdder a;
   a.scale_a = fine - fa.fraction_bits;
   a.scale_b = fine - fb.fraction_bits;
-  a.shift = fine - to.fraction_bits;
-  usable &= a.scale_a <= 62 && a.scale_b <= 62 && a.shift >= 0 && a.shift <= 63;
+  a.shift = fine - to.fraction_bits;  // in [-63, 63]: fraction bits are 0..63
+  usable &= a.scale_a <= 63 && a.scale_b <= 63 && a.shift >= -63 && a.shift <= 63;
   a.half = a.shift > 0 && rounding == Rounding::nearest ? std::int64_t(1) << (a.shift - 1) : 0;
   a.max = to.max_raw();
   a.min = to.min_raw();
+  if (a.shift < 0) {
+    a.hi = static_cast<std::int64_t>(FixedWide(a.max) >> -a.shift);
+    a.lo = static_cast<std::int64_t>(-((-FixedWide(a.min)) >> -a.shift));
+  }
   // |raw| <= 2^(width - 1): scaled, both at most 2^60, their sum or difference at most 2^61,
   // and half at most 2^62.
   a.cannot_overflow =
       fa.width() - 1 + a.scale_a <= 60 && fb.width() - 1 + a.scale_b <= 60 && a.shift <= 63;
+  a.range_checked = to.width() < 64;
+  a.by_scale_a.set(a.scale_a);
+  a.by_scale_b.set(a.scale_b);
+  a.by_shift.set(a.shift < 0 ? -a.shift : a.shift);
   return a;
 }
 FixedBatchMultiplier batch_multiplier(const FixedFormat& fa, const FixedFormat& fb,
                                       const FixedFormat& to, Rounding rounding, bool& usable) {
   FixedBatchMultiplier m;
-  m.shift = fa.fraction_bits + fb.fraction_bits - to.fraction_bits;
-  usable &= m.shift >= 1 && m.shift <= 63;
-  if (m.shift < 1 || m.shift > 63) m.shift = 1;
-  m.half = rounding == Rounding::nearest ? std::int64_t(1) << (m.shift - 1) : 0;
+  m.shift = fa.fraction_bits + fb.fraction_bits - to.fraction_bits;  // in [-63, 126]
+  usable &= m.shift >= -63 && m.shift <= 126;
+  const bool nearest = rounding == Rounding::nearest;
   m.max = to.max_raw();
   m.min = to.min_raw();
-  m.half_negative = static_cast<std::int64_t>((std::uint64_t{1} << m.shift) - 1 - m.half);
+  if (m.shift >= 1 && m.shift <= 63) {
+    m.half = nearest ? std::int64_t(1) << (m.shift - 1) : 0;
+    m.half_negative = static_cast<std::int64_t>((std::uint64_t{1} << m.shift) - 1 - m.half);
+  } else if (m.shift >= 64) {
+    const FixedWide half = nearest ? FixedWide(1) << (m.shift - 1) : 0;
+    m.half_hi = static_cast<std::int64_t>(half >> 64);
+    m.half_lo = static_cast<std::int64_t>(static_cast<std::uint64_t>(half));
+  } else if (m.shift < 0) {
+    m.hi = static_cast<std::int64_t>(FixedWide(m.max) >> -m.shift);
+    m.lo = static_cast<std::int64_t>(-((-FixedWide(m.min)) >> -m.shift));
+  }
   m.magnitude_of_min = static_cast<std::int64_t>(0 - static_cast<std::uint64_t>(m.min));
+  m.range_checked = to.width() < 64;
+  if (m.shift >= 1 && m.shift <= 63) m.ifma = fa.width() <= 52 && fb.width() <= 52 ? 2 : 1;
+  m.high_limit = m.shift < 40 && m.shift >= 1 ? std::int64_t(1) << (m.shift + 11) : 0;
+  m.by_shift.set(m.shift);
+  m.by_52_less_shift.set(52 - m.shift);
+  m.by_shift_less_52.set(m.shift - 52);
+  m.by_64_less_shift.set(64 - m.shift);
+  m.by_shift_less_64.set(m.shift - 64);
+  m.by_minus_shift.set(-m.shift);
   return m;
 }
 
@@ -112,36 +140,51 @@ class FixedDatapath final : public Datapath {
     const FixedFormat& M = format(FixedSignal::material);
     const FixedFormat& I = format(FixedSignal::intermediate);
     const Rounding r = fixed_.mode.rounding;
-    position_difference_ = FixedAdder(P, P, I, r);
-    velocity_difference_ = FixedAdder(V, V, I, r);
-    intermediate_product_ = FixedMultiplier(I, I, I, r);
-    intermediate_sum_ = FixedAdder(I, I, I, r);
-    length_difference_ = FixedAdder(I, Dl, I, r);
-    material_product_ = FixedMultiplier(M, I, I, r);
-    force_output_ = FixedMultiplier(I, I, F, r);
-    accumulate_ = FixedAdder(A, F, A, r);
+    // Each operator takes its own fastest path, or the one forced where it has that path.
+    const FixedPath forced = config.fixed_scalar_path;
+    auto op = [forced](auto make) {
+      try {
+        return make(forced);
+      } catch (const std::invalid_argument&) {
+        return make(FixedPath::automatic);
+      }
+    };
+    auto adder = [&](const FixedFormat& a, const FixedFormat& b, const FixedFormat& to) {
+      return op([&](FixedPath p) { return FixedAdder(a, b, to, r, p); });
+    };
+    auto multiplier = [&](const FixedFormat& a, const FixedFormat& b, const FixedFormat& to) {
+      return op([&](FixedPath p) { return FixedMultiplier(a, b, to, r, p); });
+    };
+    position_difference_ = adder(P, P, I);
+    velocity_difference_ = adder(V, V, I);
+    intermediate_product_ = multiplier(I, I, I);
+    intermediate_sum_ = adder(I, I, I);
+    length_difference_ = adder(I, Dl, I);
+    material_product_ = multiplier(M, I, I);
+    force_output_ = multiplier(I, I, F);
+    accumulate_ = adder(A, F, A);
     term_to_accumulator_ = FixedRounder(F.fraction_bits, A, r);
-    accumulator_sum_ = FixedAdder(A, A, A, r);
-    velocity_increment_ = FixedMultiplier(A, M, V, r);
-    velocity_sum_ = FixedAdder(V, V, V, r);
-    position_increment_ = FixedMultiplier(V, M, P, r);
-    position_sum_ = FixedAdder(P, P, P, r);
-    drive_offset_ = FixedMultiplier(P, M, P, r);
-    drive_velocity_ = FixedMultiplier(V, M, V, r);
-    damper_increment_ = FixedMultiplier(I, M, Dl, r);
-    damper_sum_ = FixedAdder(Dl, Dl, Dl, r);
+    accumulator_sum_ = adder(A, A, A);
+    velocity_increment_ = multiplier(A, M, V);
+    velocity_sum_ = adder(V, V, V);
+    position_increment_ = multiplier(V, M, P);
+    position_sum_ = adder(P, P, P);
+    drive_offset_ = multiplier(P, M, P);
+    drive_velocity_ = multiplier(V, M, V);
+    damper_increment_ = multiplier(I, M, Dl);
+    damper_sum_ = adder(Dl, Dl, Dl);
     for (int c = 0; c < kFixedSignalCount; ++c)
       resolution_[c] = fixed_.formats[c].resolution();
-    square_root_ = FixedSquareRoot(I, I, fixed_.mode);
-    reciprocal_ = FixedReciprocal(I, I, fixed_.mode);
+    square_root_ = op([&](FixedPath p) { return FixedSquareRoot(I, I, fixed_.mode, p); });
+    reciprocal_ = op([&](FixedPath p) { return FixedReciprocal(I, I, fixed_.mode, p); });
     plan_ = make_fixed_element_batch_plan(fixed_);
-    avx512_ = fixed_element_batch_available();
+    avx512_ = fixed_element_batch_available() && config.fixed_vector_batches;
     batch_ = plan_.usable && avx512_;
     const bool ifma = fixed_element_batch_ifma_available();
     element_batch_ = ifma ? fixed_element_batch_avx512_ifma : fixed_element_batch_avx512;
     element_pair_ = ifma ? fixed_element_batch_pair_avx512_ifma : fixed_element_batch_pair_avx512;
     node_plan_ = make_fixed_node_batch_plan(fixed_);
-    node_batch_ = node_plan_.usable && fixed_element_batch_available();
+    node_batch_ = node_plan_.usable && avx512_;
 
     // Terms into sums exactly (the accumulator has at least the force's fraction bits): a
     // point whose terms' magnitudes add up within the accumulator's range saturates in no
@@ -304,6 +347,22 @@ class FixedDatapath final : public Datapath {
         },
         elements_.size() >= kParallelElements);
     if (!circuits.ok()) return circuits;
+    if (fast_sums_ && avx512_) {
+      // The sums that cannot saturate in AVX-512 lanes; the points that might, in order, by
+      // the fabric's own adders.
+      return in_chunk_ranges(
+          points_, [&](std::size_t begin, std::size_t end, ChunkResult& chunk) -> ComputeStatus {
+            chunk.misfits.resize(end - begin);
+            const std::size_t misfits = fixed_point_sums_avx512(
+                incidence_.start.data(), incidence_.entries.data(), terms_.data(), begin, end,
+                term_magnitude_limit_, term_scale_bits_, force_.data(), chunk.misfits.data());
+            for (std::size_t m = 0; m < misfits; ++m) {
+              const ComputeStatus s = accumulate(chunk.misfits[m], chunk);
+              if (!s.ok()) return s;
+            }
+            return {};
+          });
+    }
     const bool bounded = fast_sums_ && all_sums_fit();
     return in_chunks(points_, [&](std::size_t i, ChunkResult& chunk) {
       if (bounded) return exact_sum(i), ComputeStatus{};
@@ -794,19 +853,28 @@ FixedElementBatchPlan make_fixed_element_batch_plan(const FixedPointConfig& fixe
   plan.intermediate_product = batch_multiplier(I, I, I, r, usable);
   plan.material_product = batch_multiplier(M, I, I, r, usable);
   plan.force_output = batch_multiplier(I, I, F, r, usable);
-  // FixedSquareRoot's scaling where it needs no extra bits: the root of l^2 2^(2 n - n).
-  plan.root_shift = 2 * I.fraction_bits - I.fraction_bits;
-  usable &= plan.root_shift >= 0 && plan.root_shift <= 63;
+  // FixedSquareRoot's scaling: the root of l^2 2^k, k = 2 n(l) - n(l^2), with extra bits
+  // where k < 0 (not for one format, as here, but for per-operator ones).
+  const int root_k = 2 * I.fraction_bits - I.fraction_bits;
+  plan.root_extra_bits = root_k >= 0 ? 0 : (1 - root_k) / 2;
+  plan.root_shift = root_k + 2 * plan.root_extra_bits;
+  usable &= plan.root_shift >= 0 && plan.root_shift <= 126;
   plan.root_scale = std::ldexp(1.0, plan.root_shift);
   plan.root_max = I.max_raw();
   const int k = 2 * I.fraction_bits;  // 1/l = 2^k / l, FixedReciprocal's numerator
   usable &= k <= 126;
   plan.reciprocal_numerator = std::ldexp(1.0, k);
+  plan.reciprocal_limit = k <= 112 ? 0x1p62 : 0x1p50;
   plan.reciprocal_numerator_hi = k >= 64 ? std::int64_t(1) << (k - 64) : 0;
   plan.reciprocal_numerator_lo = k >= 64 ? 0 : static_cast<std::int64_t>(std::uint64_t{1} << k);
   plan.reciprocal_max = I.max_raw();
   plan.usable = usable;
   return plan;
+}
+
+FixedBatchAdder make_fixed_batch_adder(const FixedFormat& fa, const FixedFormat& fb,
+                                       const FixedFormat& to, Rounding rounding, bool& usable) {
+  return batch_adder(fa, fb, to, rounding, usable);
 }
 
 FixedBatchMultiplier make_fixed_batch_multiplier(const FixedFormat& fa, const FixedFormat& fb,

@@ -17,20 +17,44 @@
 
 namespace rheosim::hw {
 
-// a 2^scale_a +- b 2^scale_b (exact in int64), then + half, >> shift (>= 0), into [min, max].
+// A shift count as the vector shifts take it from memory: the low 64 bits of 16 bytes.
+struct FixedShiftCount {
+  alignas(16) std::int64_t bits[2] = {0, 0};
+  void set(int count) { bits[0] = count; }
+};
+
+// a 2^scale_a +- b 2^scale_b (0..63 each; exact in int64), then rounded by `shift` into
+// [min, max]: + half, >> shift where shift > 0; where shift < 0 (a destination finer than the
+// operands), exact values beyond [lo, hi] saturate and the others are shifted left by -shift.
 struct FixedBatchAdder {
   int scale_a = 0, scale_b = 0, shift = 0;
   std::int64_t half = 0, max = 0, min = 0;
+  std::int64_t hi = 0, lo = 0;
   // Both scaled operands below 2^60 by their formats: neither the sum nor + half leaves int64.
   bool cannot_overflow = false;
+  bool range_checked = true;  // false for a 64-bit destination: every int64 is in range
+  FixedShiftCount by_scale_a, by_scale_b, by_shift;  // scale_a, scale_b, |shift|
 };
 
-// The exact 128-bit a b, + half, >> shift (1..63), into [min, max].
+// The exact 128-bit a b rounded by `shift` (-63..126) into [min, max]: for 1..63, + half and
+// >> shift in two 64-bit halves; from 64 on, + half_hi:half_lo and the high half >> (shift -
+// 64); for 0 and below, a product that fits int64 and, shifted left by -shift, stays within
+// [lo, hi] before the shift.
 struct FixedBatchMultiplier {
   int shift = 1;
   std::int64_t half = 0, max = 0, min = 0;
-  // For the IFMA form, which rounds magnitudes: 2^shift - 1 - half, and |min| (2^63 wraps).
-  std::int64_t half_negative = 0, magnitude_of_min = 0;
+  std::int64_t half_hi = 0, half_lo = 0;
+  std::int64_t hi = 0, lo = 0;
+  bool range_checked = true;  // false for a 64-bit destination
+  // The IFMA form (AVX-512 IFMA's 52-bit multiply-adds of the operands' magnitudes, shifts
+  // 1..63): 0 not taken; 1 where every lane's operands are found below 2^52; 2 always, the
+  // operands' formats being at most 52 bits wide. It rounds magnitudes: 2^shift - 1 - half for
+  // a negative product, |min| its bound (2^63 wraps); from shift 40 down the high digit is
+  // bounded by 2^(shift + 11) for the shifted sum to stay within 64 bits.
+  int ifma = 0;
+  std::int64_t half_negative = 0, magnitude_of_min = 0, high_limit = 0;
+  FixedShiftCount by_shift, by_52_less_shift, by_shift_less_52, by_64_less_shift, by_shift_less_64,
+      by_minus_shift;
 };
 
 // The formats of one datapath configuration as the batch needs them; `usable` is false where
@@ -40,12 +64,16 @@ struct FixedElementBatchPlan {
   bool nearest = true;  // rounding: nearest (ties up) or truncate
   FixedBatchAdder position_difference, velocity_difference, intermediate_sum, length_difference;
   FixedBatchMultiplier intermediate_product, material_product, force_output;
-  // sqrt(a): floor(sqrt(a 2^root_shift)) (0 <= root_shift <= 63), rounded, at most root_max.
-  int root_shift = 0;
+  // sqrt(a): floor(sqrt(a 2^root_shift)) (0 <= root_shift <= 126) carrying root_extra_bits
+  // more bits than the result, rounded, at most root_max.
+  int root_shift = 0, root_extra_bits = 0;
   double root_scale = 1;  // 2^root_shift
   std::int64_t root_max = 0;
-  // 1 / b: 2^k / b (0 <= k <= 126), rounded, at most reciprocal_max.
+  // 1 / b: 2^k / b (0 <= k <= 126), rounded, at most reciprocal_max; candidates from
+  // reciprocal_limit on are marked (2^62 where k <= 112, whose remainders stay exact in int64;
+  // else 2^50).
   double reciprocal_numerator = 1;  // 2^k
+  double reciprocal_limit = 0x1p50;
   std::int64_t reciprocal_numerator_hi = 0, reciprocal_numerator_lo = 0;
   std::int64_t reciprocal_max = 0;
   std::int64_t min_length = 0;  // intermediate format: l below it is a collapse
@@ -119,6 +147,16 @@ unsigned fixed_damper_update_batch_avx512(const FixedNodeBatchPlan& plan, std::i
                                           const std::int64_t* damper_rate, std::int64_t dt,
                                           std::size_t k);
 
+// The fabric's sums of points begin .. end - 1 where no partial sum can saturate: point i's
+// terms terms[3 (e >> 1) + c] for its entries e = entries[start[i] ..] (+ where e & 1, else -),
+// summed exactly, when their magnitudes add up to at most `limit` per component (then no order
+// of addition saturates), into force[3 i + c] shifted left by scale_bits. The points whose
+// magnitudes exceed it are written to misfits (in order), not to force; returns their number.
+std::size_t fixed_point_sums_avx512(const std::uint32_t* start, const std::uint32_t* entries,
+                                    const std::int64_t* terms, std::size_t begin, std::size_t end,
+                                    std::uint64_t limit, int scale_bits, std::int64_t* force,
+                                    std::uint32_t* misfits);
+
 // to[j] = double(from[j]) * resolution for j < count: the datapath's view for the lock-step
 // checker, the same two IEEE operations per value as the scalar loop (round to nearest).
 void fixed_widen_avx512(const std::int64_t* from, std::size_t count, double resolution, double* to);
@@ -129,7 +167,12 @@ std::uint64_t fixed_max_magnitude_avx512(const std::int64_t* values, std::size_t
 // The batch's square root and reciprocal of the intermediate format alone, for tests that aim
 // at their boundaries (roots halfway between units, exact quotients): out[e] for lane e, and a
 // bit for each lane that needs the scalar kernel.
-// a b from `fa` and `fb` into `to` as the batch computes it; clears `usable` where it cannot.
+struct FixedFormat;
+enum class Rounding;
+// a + b and a b from `fa` and `fb` into `to` as the batch computes them; clear `usable` where
+// the batch cannot.
+FixedBatchAdder make_fixed_batch_adder(const FixedFormat& fa, const FixedFormat& fb,
+                                       const FixedFormat& to, Rounding rounding, bool& usable);
 struct FixedFormat;
 enum class Rounding;
 FixedBatchMultiplier make_fixed_batch_multiplier(const FixedFormat& fa, const FixedFormat& fb,
@@ -140,6 +183,9 @@ unsigned fixed_batch_multiply_avx512(const FixedBatchMultiplier& k, const std::i
                                      const std::int64_t b[8], std::int64_t out[8]);
 unsigned fixed_batch_multiply_avx512_ifma(const FixedBatchMultiplier& k, const std::int64_t a[8],
                                           const std::int64_t b[8], std::int64_t out[8]);
+// The batch's adder alone: a + b (or a - b) in each lane, and a bit for each lane it marks.
+unsigned fixed_batch_add_avx512(const FixedBatchAdder& k, const std::int64_t a[8],
+                                const std::int64_t b[8], bool subtract, std::int64_t out[8]);
 unsigned fixed_batch_square_root_avx512(const FixedElementBatchPlan& plan, const std::int64_t a[8],
                                         std::int64_t out[8]);
 unsigned fixed_batch_reciprocal_avx512(const FixedElementBatchPlan& plan, const std::int64_t b[8],

@@ -34,9 +34,17 @@ RHEOSIM_INLINE V all(std::int64_t x) {
 RHEOSIM_INLINE __m128i count(int bits) {
   return _mm_cvtsi32_si128(bits);
 }
+// A count precomputed with the plan, taken from memory by the shift itself.
+RHEOSIM_INLINE __m128i count(const FixedShiftCount& c) {
+  return _mm_load_si128(reinterpret_cast<const __m128i*>(c.bits));
+}
 // The lanes whose sign bit is set.
 RHEOSIM_INLINE Mask negative(V x) {
   return _mm512_movepi64_mask(x);
+}
+// marked |= more, kept in a mask register.
+RHEOSIM_INLINE void mark(Mask& marked, Mask more) {
+  marked = _kor_mask8(marked, more);
 }
 
 // The unsigned 128-bit product of a and b.
@@ -66,104 +74,133 @@ RHEOSIM_INLINE Wide multiply(V a, V b) {
   return w;
 }
 
-// Lanes outside [min, max]; none for a 64-bit format, whose range is every int64.
+// Lanes outside [min, max].
 RHEOSIM_INLINE Mask out_of_range(V r, std::int64_t min, std::int64_t max) {
-  if (max == INT64_MAX && min == INT64_MIN) return 0;
-  return static_cast<Mask>(_mm512_cmpgt_epi64_mask(r, all(max)) |
-                           _mm512_cmplt_epi64_mask(r, all(min)));
+  return _kor_mask8(_mm512_cmpgt_epi64_mask(r, all(max)), _mm512_cmplt_epi64_mask(r, all(min)));
 }
 
-// FixedRounder's 64-bit-shift path: (p + half) >> shift, which must fit in 64 bits and in
-// [min, max].
+// FixedRounder's rounding of an exact 128-bit product into [min, max]: (p + half) >> shift,
+// which must fit in 64 bits, for shifts of 1..63; the high half of p + half >> (shift - 64)
+// beyond (below 2^63: p < 2^126); p itself, which must fit in 64 bits and for a left shift in
+// [lo, hi], from 0 down.
 RHEOSIM_INLINE V round_product(Wide p, const FixedBatchMultiplier& k, Mask& marked) {
-  const V lo = _mm512_add_epi64(p.lo, all(k.half));
-  const Mask carry = _mm512_cmplt_epu64_mask(lo, p.lo);
-  const V hi = _mm512_mask_add_epi64(p.hi, carry, p.hi, all(1));
-  const V r = _mm512_or_si512(_mm512_srl_epi64(lo, count(k.shift)),
-                              _mm512_sll_epi64(hi, count(64 - k.shift)));
-  marked |=
-      _mm512_cmpneq_epi64_mask(_mm512_sra_epi64(hi, count(k.shift)), _mm512_srai_epi64(r, 63));
-  marked |= out_of_range(r, k.min, k.max);
-  return r;
+  if (__builtin_expect(k.shift >= 1 && k.shift <= 63, 1)) {
+    const V lo = _mm512_add_epi64(p.lo, all(k.half));
+    const Mask carry = _mm512_cmplt_epu64_mask(lo, p.lo);
+    const V hi = _mm512_mask_add_epi64(p.hi, carry, p.hi, all(1));
+    const V r = _mm512_or_si512(_mm512_srl_epi64(lo, count(k.by_shift)),
+                                _mm512_sll_epi64(hi, count(k.by_64_less_shift)));
+    mark(marked, _mm512_cmpneq_epi64_mask(_mm512_sra_epi64(hi, count(k.by_shift)),
+                                          _mm512_srai_epi64(r, 63)));
+    if (k.range_checked) mark(marked, out_of_range(r, k.min, k.max));
+    return r;
+  }
+  if (k.shift >= 64) {
+    const V lo = _mm512_add_epi64(p.lo, all(k.half_lo));
+    const Mask carry = _mm512_cmplt_epu64_mask(lo, p.lo);
+    const V high = _mm512_add_epi64(p.hi, all(k.half_hi));
+    const V r = _mm512_sra_epi64(_mm512_mask_add_epi64(high, carry, high, all(1)),
+                                 count(k.by_shift_less_64));
+    if (k.range_checked) mark(marked, out_of_range(r, k.min, k.max));
+    return r;
+  }
+  mark(marked, _mm512_cmpneq_epi64_mask(p.hi, _mm512_srai_epi64(p.lo, 63)));  // beyond int64
+  if (k.shift == 0) {
+    if (k.range_checked) mark(marked, out_of_range(p.lo, k.min, k.max));
+    return p.lo;
+  }
+  mark(marked, out_of_range(p.lo, k.lo, k.hi));
+  return _mm512_sll_epi64(p.lo, count(k.by_minus_shift));
 }
 
 RHEOSIM_INLINE V mul(V a, V b, const FixedBatchMultiplier& k, Mask& marked) {
 #if defined(__AVX512IFMA__)
-  // Operands below 2^52 in magnitude (all lanes, else the general product): the magnitude's
-  // product |p| = h 2^52 + l (h, l < 2^52) from two 52-bit multiply-adds. Truncating |p| + half
-  // gives the floor of p + half for p >= 0; for p < 0, -(|p| + 2^s - 1 - half) >> s is that
-  // floor. The bias (below 2^s) is added to l by the multiply-add itself, and the shift is
-  // taken in the radix 2^52: for s <= 52, (h 2^52 + l) >> s = h 2^(52 - s) + (l >> s); for
-  // s > 52, (h + (l >> 52)) >> (s - 52).
-  const V ma = _mm512_abs_epi64(a), mb = _mm512_abs_epi64(b);
-  if (_mm512_test_epi64_mask(_mm512_or_si512(ma, mb), all(-(std::int64_t(1) << 52))) == 0) {
-    const Mask minus = negative(_mm512_xor_si512(a, b));  // a zero product: either way 0
-    const V bias = _mm512_mask_blend_epi64(minus, all(k.half), all(k.half_negative));
-    const V lo = _mm512_madd52lo_epu64(bias, ma, mb);
-    const V hi = _mm512_madd52hi_epu64(_mm512_setzero_si512(), ma, mb);
-    V q;
-    if (k.shift <= 52) {
-      // h > 2^(s + 11) puts the result above 2^63, beyond either bound; otherwise h 2^(52 - s)
-      // <= 2^63 and l >> s <= 2^(52 - s): the sum does not wrap. As h <= 2^52 - 2 (the largest
-      // product is (2^52 - 1)^2), from s = 40 on the sum stays below 2^64 and the comparison
-      // with the bound below is all the test there is to make.
-      if (k.shift < 40)
-        marked |= _mm512_cmpgt_epu64_mask(hi, all(std::int64_t(1) << (k.shift + 11)));
-      q = _mm512_add_epi64(_mm512_sll_epi64(hi, count(52 - k.shift)),
-                           _mm512_srl_epi64(lo, count(k.shift)));
-    } else {
-      q = _mm512_srl_epi64(_mm512_add_epi64(hi, _mm512_srli_epi64(lo, 52)), count(k.shift - 52));
+  // Operands below 2^52 in magnitude (by their formats, or found so in all lanes; else the
+  // general product): the magnitude's product |p| = h 2^52 + l (h, l < 2^52) from two 52-bit
+  // multiply-adds. Truncating |p| + half gives the floor of p + half for p >= 0; for p < 0,
+  // -(|p| + 2^s - 1 - half) >> s is that floor. The bias (below 2^s) is added to l by the
+  // multiply-add itself, and the shift is taken in the radix 2^52: for s <= 52,
+  // (h 2^52 + l) >> s = h 2^(52 - s) + (l >> s); for s > 52, (h + (l >> 52)) >> (s - 52).
+  if (k.ifma != 0) {
+    const V ma = _mm512_abs_epi64(a), mb = _mm512_abs_epi64(b);
+    if (k.ifma == 2 ||
+        _mm512_test_epi64_mask(_mm512_or_si512(ma, mb), all(-(std::int64_t(1) << 52))) == 0) {
+      const Mask minus = negative(_mm512_xor_si512(a, b));  // a zero product: either way 0
+      const V bias = _mm512_mask_blend_epi64(minus, all(k.half), all(k.half_negative));
+      const V lo = _mm512_madd52lo_epu64(bias, ma, mb);
+      const V hi = _mm512_madd52hi_epu64(_mm512_setzero_si512(), ma, mb);
+      V q;
+      if (k.shift <= 52) {
+        // h > 2^(s + 11) puts the result above 2^63, beyond either bound; otherwise
+        // h 2^(52 - s) <= 2^63 and l >> s <= 2^(52 - s): the sum does not wrap. As
+        // h <= 2^52 - 2 (the largest product is (2^52 - 1)^2), from s = 40 on the sum stays
+        // below 2^64 and the comparison with the bound below is all the test there is to make.
+        if (k.shift < 40) mark(marked, _mm512_cmpgt_epu64_mask(hi, all(k.high_limit)));
+        q = _mm512_add_epi64(_mm512_sll_epi64(hi, count(k.by_52_less_shift)),
+                             _mm512_srl_epi64(lo, count(k.by_shift)));
+      } else {
+        q = _mm512_srl_epi64(_mm512_add_epi64(hi, _mm512_srli_epi64(lo, 52)),
+                             count(k.by_shift_less_52));
+      }
+      mark(marked, _mm512_cmpgt_epu64_mask(
+                       q, _mm512_mask_blend_epi64(minus, all(k.max), all(k.magnitude_of_min))));
+      return _mm512_mask_sub_epi64(q, minus, _mm512_setzero_si512(), q);
     }
-    marked |= _mm512_cmpgt_epu64_mask(
-        q, _mm512_mask_blend_epi64(minus, all(k.max), all(k.magnitude_of_min)));
-    return _mm512_mask_sub_epi64(q, minus, _mm512_setzero_si512(), q);
   }
 #endif
   return round_product(multiply(a, b), k, marked);
 }
 
 // x 2^s, marked where it leaves int64 (FixedAdder's int64 path then falls back).
-RHEOSIM_INLINE V scale(V x, int s, Mask& marked) {
+RHEOSIM_INLINE V scale(V x, int s, const FixedShiftCount& by, Mask& marked) {
   if (s == 0) return x;
-  const V y = _mm512_sll_epi64(x, count(s));
-  marked |= _mm512_cmpneq_epi64_mask(_mm512_sra_epi64(y, count(s)), x);
+  const V y = _mm512_sll_epi64(x, count(by));
+  mark(marked, _mm512_cmpneq_epi64_mask(_mm512_sra_epi64(y, count(by)), x));
   return y;
 }
 
-// FixedAdder::finish: an exact int64 value rounded by `shift` bits into [min, max].
+// FixedAdder::finish: an exact int64 value rounded by `shift` bits into [min, max], or for a
+// finer destination bounded by [lo, hi] and shifted left.
 RHEOSIM_INLINE V finish(V exact, const FixedBatchAdder& k, Mask& marked) {
+  if (k.shift < 0) {
+    mark(marked, out_of_range(exact, k.lo, k.hi));
+    return _mm512_sll_epi64(exact, count(k.by_shift));
+  }
   if (k.shift > 0) {
     const V biased = _mm512_add_epi64(exact, all(k.half));
-    if (!k.cannot_overflow)
-      marked |= negative(_mm512_andnot_si512(exact, biased));  // half >= 0: overflow only upward
-    exact = _mm512_sra_epi64(biased, count(k.shift));
+    if (!k.cannot_overflow)  // half >= 0: overflow only upward
+      mark(marked, negative(_mm512_andnot_si512(exact, biased)));
+    exact = _mm512_sra_epi64(biased, count(k.by_shift));
   }
-  marked |= out_of_range(exact, k.min, k.max);
+  if (k.range_checked) mark(marked, out_of_range(exact, k.min, k.max));
   return exact;
 }
 
 RHEOSIM_INLINE V add(V a, V b, const FixedBatchAdder& k, Mask& marked) {
-  const V x = scale(a, k.scale_a, marked), y = scale(b, k.scale_b, marked);
+  const V x = scale(a, k.scale_a, k.by_scale_a, marked);
+  const V y = scale(b, k.scale_b, k.by_scale_b, marked);
   const V s = _mm512_add_epi64(x, y);
-  if (!k.cannot_overflow)
-    marked |= negative(_mm512_and_si512(_mm512_xor_si512(x, s), _mm512_xor_si512(y, s)));
+  if (!k.cannot_overflow)  // (x ^ s) & (y ^ s): the sign of the sum that of neither operand
+    mark(marked, negative(_mm512_ternarylogic_epi64(x, y, s, 0x42)));
   return finish(s, k, marked);
 }
 
 RHEOSIM_INLINE V sub(V a, V b, const FixedBatchAdder& k, Mask& marked) {
-  const V x = scale(a, k.scale_a, marked), y = scale(b, k.scale_b, marked);
+  const V x = scale(a, k.scale_a, k.by_scale_a, marked);
+  const V y = scale(b, k.scale_b, k.by_scale_b, marked);
   const V d = _mm512_sub_epi64(x, y);
-  if (!k.cannot_overflow)
-    marked |= negative(_mm512_and_si512(_mm512_xor_si512(x, y), _mm512_xor_si512(x, d)));
+  if (!k.cannot_overflow)  // (x ^ y) & (x ^ d)
+    mark(marked, negative(_mm512_ternarylogic_epi64(x, y, d, 0x18)));
   return finish(d, k, marked);
 }
 
 // FixedAdder::add3 for operands of one format (no scaling): a + b + c, rounded once.
-V add3(V a, V b, V c, const FixedBatchAdder& k, Mask& marked) {
+RHEOSIM_INLINE V add3(V a, V b, V c, const FixedBatchAdder& k, Mask& marked) {
   const V ab = _mm512_add_epi64(a, b);
-  marked |= negative(_mm512_and_si512(_mm512_xor_si512(a, ab), _mm512_xor_si512(b, ab)));
   const V abc = _mm512_add_epi64(ab, c);
-  marked |= negative(_mm512_and_si512(_mm512_xor_si512(ab, abc), _mm512_xor_si512(c, abc)));
+  if (!k.cannot_overflow)
+    mark(marked, negative(_mm512_or_si512(_mm512_ternarylogic_epi64(a, b, ab, 0x42),
+                                          _mm512_ternarylogic_epi64(ab, c, abc, 0x42))));
   return finish(abc, k, marked);
 }
 
@@ -177,50 +214,67 @@ V add3(V a, V b, V c, const FixedBatchAdder& k, Mask& marked) {
 // 0 <= m - r^2 <= 2 r, the definition of floor(sqrt(m)), and is marked.
 RHEOSIM_INLINE V square_root(V a, const FixedElementBatchPlan& p, Mask& marked) {
   const V zero = _mm512_setzero_si512(), one = all(1);
-  marked |= _mm512_cmple_epi64_mask(a, zero);  // 0 and below: the scalar kernel's own cases
+  mark(marked, _mm512_cmple_epi64_mask(a, zero));  // 0 and below: the scalar kernel's own cases
   const __m512d approx =
       _mm512_sqrt_pd(_mm512_mul_pd(_mm512_cvtepi64_pd(a), _mm512_set1_pd(p.root_scale)));
-  marked |= static_cast<Mask>(~_mm512_cmp_pd_mask(approx, _mm512_set1_pd(0x1p50), _CMP_LT_OQ));
+  mark(marked, _mm512_cmp_pd_mask(approx, _mm512_set1_pd(0x1p50), _CMP_NLT_UQ));
   V r = _mm512_cvttpd_epi64(approx);
-  // m - r^2 modulo 2^64 (the shift is at most 63).
+  // m - r^2 modulo 2^64 (a shift beyond 63 leaves no low bits of m: 0).
   V rest = _mm512_sub_epi64(_mm512_sll_epi64(a, count(p.root_shift)), _mm512_mullo_epi64(r, r));
   // Below: (r - 1)^2 = r^2 - 2r + 1, the rest grows by 2r - 1.
   const Mask below = negative(rest);
   rest = _mm512_mask_add_epi64(rest, below, rest, _mm512_sub_epi64(_mm512_add_epi64(r, r), one));
   r = _mm512_mask_sub_epi64(r, below, r, one);
   // 0 <= rest <= 2r in one unsigned comparison.
-  marked |= _mm512_cmpgt_epu64_mask(rest, _mm512_add_epi64(r, r));
-  // Nearest: sqrt(m) >= r + 1/2 exactly when m > r^2 + r.
-  if (p.nearest) r = _mm512_mask_add_epi64(r, _mm512_cmpgt_epi64_mask(rest, r), r, one);
-  marked |= _mm512_cmpgt_epi64_mask(r, all(p.root_max));
+  mark(marked, _mm512_cmpgt_epu64_mask(rest, _mm512_add_epi64(r, r)));
+  if (p.root_extra_bits > 0) {
+    // The root carries j more bits: nearest adds half of the last one kept; both drop them.
+    if (p.nearest) r = _mm512_add_epi64(r, all(std::int64_t(1) << (p.root_extra_bits - 1)));
+    r = _mm512_srl_epi64(r, count(p.root_extra_bits));
+  } else if (p.nearest) {
+    // sqrt(m) >= r + 1/2 exactly when m > r^2 + r.
+    r = _mm512_mask_add_epi64(r, _mm512_cmpgt_epi64_mask(rest, r), r, one);
+  }
+  mark(marked, _mm512_cmpgt_epi64_mask(r, all(p.root_max)));
   return r;
 }
 
-// FixedReciprocal for quotients a double places within a unit: q = floor(2^k / b) checked by
-// its remainder (0 <= 2^k - q b < b), then rounded. The double quotient's relative error is
-// below 2^-52 too, so below 2^50 it is within 1/4 of 2^k / b, q is one off at most and
-// |2^k - q b| < 1.25 b: below 2^63 for b < 2^62 (larger b are marked), so the remainder is
-// exact from the low 64 bits of 2^k and q b. As with the root, a quotient one high is
-// corrected and one low (not seen) is marked by the check.
+// FixedReciprocal: q = floor(2^k / b) checked by its remainder (0 <= 2^k - q b < b), then
+// rounded. The double candidate 2^k (1 / b) has a relative error below 3 2^-53 (b rounded to a
+// double, its reciprocal rounded; the power of two exact). Below 2^50 it is within 1/4 of
+// 2^k / b, q is one off at most and |2^k - q b| < 1.25 b: below 2^63 for b < 2^62 (larger b
+// are marked), so the remainder is exact from the low 64 bits of 2^k and q b. Larger
+// quotients, up to 2^62, where k <= 112: the remainder is then below 3 2^-53 2^k + b < 2^63,
+// exact in the same way, and one more step, q += round(rest / b) (rest times the double 1 / b),
+// leaves a remainder within (-b, b). A quotient one high is corrected, and the check of the
+// remainder marks anything else.
 RHEOSIM_INLINE V reciprocal(V b, const FixedElementBatchPlan& p, Mask& marked) {
   const V zero = _mm512_setzero_si512(), one = all(1);
-  marked |= _mm512_cmple_epi64_mask(b, zero);
-  marked |= _mm512_test_epi64_mask(b, all(std::int64_t(1) << 62));  // b >= 2^62 where b > 0
-  const __m512d estimate =
-      _mm512_div_pd(_mm512_set1_pd(p.reciprocal_numerator), _mm512_cvtepi64_pd(b));
-  marked |= static_cast<Mask>(~(_mm512_cmp_pd_mask(estimate, _mm512_set1_pd(1.0), _CMP_GE_OQ) &
-                                _mm512_cmp_pd_mask(estimate, _mm512_set1_pd(0x1p50), _CMP_LT_OQ)));
+  mark(marked, _mm512_cmple_epi64_mask(b, zero));
+  mark(marked, _mm512_test_epi64_mask(b, all(std::int64_t(1) << 62)));  // b >= 2^62 where b > 0
+  const __m512d inverse = _mm512_div_pd(_mm512_set1_pd(1.0), _mm512_cvtepi64_pd(b));
+  const __m512d estimate = _mm512_mul_pd(inverse, _mm512_set1_pd(p.reciprocal_numerator));
+  mark(marked,
+       _kor_mask8(_mm512_cmp_pd_mask(estimate, _mm512_set1_pd(1.0), _CMP_NGE_UQ),
+                  _mm512_cmp_pd_mask(estimate, _mm512_set1_pd(p.reciprocal_limit), _CMP_NLT_UQ)));
   V q = _mm512_cvttpd_epi64(estimate);
   V rest = _mm512_sub_epi64(all(p.reciprocal_numerator_lo), _mm512_mullo_epi64(q, b));
+  if (__builtin_expect(_mm512_cmp_pd_mask(estimate, _mm512_set1_pd(0x1p50), _CMP_GE_OQ) != 0, 0)) {
+    // rest / b rounded to the nearest integer (the candidate was off by about 2^-52 q).
+    const V steps = _mm512_cvt_roundpd_epi64(_mm512_mul_pd(_mm512_cvtepi64_pd(rest), inverse),
+                                             _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC);
+    q = _mm512_add_epi64(q, steps);
+    rest = _mm512_sub_epi64(rest, _mm512_mullo_epi64(steps, b));
+  }
   const Mask below = negative(rest);
   rest = _mm512_mask_add_epi64(rest, below, rest, b);
   q = _mm512_mask_sub_epi64(q, below, q, one);
   // 0 <= rest < b in one unsigned comparison.
-  marked |= _mm512_cmpge_epu64_mask(rest, b);
+  mark(marked, _mm512_cmpge_epu64_mask(rest, b));
   // Nearest, ties toward +infinity: 2 rest >= b (rest < b < 2^62: no overflow).
   if (p.nearest)
     q = _mm512_mask_add_epi64(q, _mm512_cmpge_epi64_mask(_mm512_add_epi64(rest, rest), b), q, one);
-  marked |= _mm512_cmpgt_epi64_mask(q, all(p.reciprocal_max));
+  mark(marked, _mm512_cmpgt_epi64_mask(q, all(p.reciprocal_max)));
   return q;
 }
 
@@ -275,70 +329,53 @@ RHEOSIM_INLINE void store_interleaved(const V in[3], std::int64_t* out) {
 #define RHEOSIM_BATCH_SQUARE_ROOT fixed_batch_square_root_avx512
 #define RHEOSIM_BATCH_RECIPROCAL fixed_batch_reciprocal_avx512
 #endif
-// G groups of eight elements k + 8 g .. k + 8 g + 7 side by side, each step for all of them,
-// so that one group's long chain (root, reciprocal, products) overlaps the others'.
-template <int G>
-RHEOSIM_INLINE unsigned element_groups(const FixedElementBatchPlan& p,
-                                       const FixedElementBatchData& t, std::size_t k,
-                                       std::int64_t* terms, std::int64_t* rate) {
-  Mask marked[G] = {};
-  V d[G][3], dv[G][3], l[G], inv_l[G], damper[G], voigt_length[G], damper_rate[G], term[G][3];
-  for (int g = 0; g < G; ++g) {
-    const std::size_t e = k + 8 * static_cast<std::size_t>(g);
-    V xs[3], xe[3], vs[3], ve[3];
-    load_points(t.x, t.start3 + e, xs), load_points(t.x, t.end3 + e, xe);
-    load_points(t.v, t.start3 + e, vs), load_points(t.v, t.end3 + e, ve);
-    for (int c = 0; c < 3; ++c) {
-      d[g][c] = sub(xe[c], xs[c], p.position_difference, marked[g]);
-      dv[g][c] = sub(ve[c], vs[c], p.velocity_difference, marked[g]);
-    }
-  }
+// One group of eight elements k .. k + 7, operation for operation as the scalar circuit; its
+// marks. Straight-line code with its marks in a local, so that they stay in registers.
+RHEOSIM_INLINE unsigned element_group(const FixedElementBatchPlan& p,
+                                      const FixedElementBatchData& t, std::size_t e,
+                                      std::int64_t* terms, std::int64_t* rate) {
+  Mask m = 0;
+  V xs[3], xe[3], vs[3], ve[3];
+  load_points(t.x, t.start3 + e, xs), load_points(t.x, t.end3 + e, xe);
+  load_points(t.v, t.start3 + e, vs), load_points(t.v, t.end3 + e, ve);
+  const V d0 = sub(xe[0], xs[0], p.position_difference, m);
+  const V d1 = sub(xe[1], xs[1], p.position_difference, m);
+  const V d2 = sub(xe[2], xs[2], p.position_difference, m);
+  const V dv0 = sub(ve[0], vs[0], p.velocity_difference, m);
+  const V dv1 = sub(ve[1], vs[1], p.velocity_difference, m);
+  const V dv2 = sub(ve[2], vs[2], p.velocity_difference, m);
   const FixedBatchMultiplier& product = p.intermediate_product;
-  for (int g = 0; g < G; ++g) {
-    Mask& m = marked[g];
-    const V squared = add3(mul(d[g][0], d[g][0], product, m), mul(d[g][1], d[g][1], product, m),
-                           mul(d[g][2], d[g][2], product, m), p.intermediate_sum, m);
-    l[g] = square_root(squared, p, m);
-  }
-  for (int g = 0; g < G; ++g)
-    inv_l[g] = reciprocal(l[g], p, marked[g]);
+  const V squared = add3(mul(d0, d0, product, m), mul(d1, d1, product, m), mul(d2, d2, product, m),
+                         p.intermediate_sum, m);
+  const V l = square_root(squared, p, m);
+  const V inv_l = reciprocal(l, p, m);
+  const V closing = add3(mul(d0, dv0, product, m), mul(d1, dv1, product, m),
+                         mul(d2, dv2, product, m), p.intermediate_sum, m);
+  const V ldot = mul(closing, inv_l, product, m);
+  const V damper = _mm512_loadu_si512(t.damper + e);
+  const V voigt_length = sub(l, damper, p.length_difference, m);
+  const V stretch =
+      sub(voigt_length, _mm512_loadu_si512(t.natural_length + e), p.length_difference, m);
   const FixedBatchMultiplier& material_product = p.material_product;
-  for (int g = 0; g < G; ++g) {
-    Mask& m = marked[g];
-    const std::size_t e = k + 8 * static_cast<std::size_t>(g);
-    const V closing = add3(mul(d[g][0], dv[g][0], product, m), mul(d[g][1], dv[g][1], product, m),
-                           mul(d[g][2], dv[g][2], product, m), p.intermediate_sum, m);
-    const V ldot = mul(closing, inv_l[g], product, m);
-    damper[g] = _mm512_loadu_si512(t.damper + e);
-    voigt_length[g] = sub(l[g], damper[g], p.length_difference, m);
-    const V stretch =
-        sub(voigt_length[g], _mm512_loadu_si512(t.natural_length + e), p.length_difference, m);
-    const V k1 = _mm512_loadu_si512(t.k1 + e), c1 = _mm512_loadu_si512(t.c1 + e);
-    const V c2 = _mm512_loadu_si512(t.c2 + e), inv = _mm512_loadu_si512(t.inv_c1_plus_c2 + e);
-    const V drive = add(mul(k1, stretch, material_product, m), mul(c1, ldot, material_product, m),
-                        p.intermediate_sum, m);
-    damper_rate[g] = mul(inv, drive, material_product, m);
-    // f = -c2 Ddot as (-c2) Ddot, the same exact product; -c2 wraps only for INT64_MIN.
-    m |= _mm512_cmpeq_epi64_mask(c2, all(INT64_MIN));
-    const V f =
-        mul(_mm512_sub_epi64(_mm512_setzero_si512(), c2), damper_rate[g], material_product, m);
-    const V f_over_l = mul(f, inv_l[g], product, m);
-    for (int c = 0; c < 3; ++c)
-      term[g][c] = mul(f_over_l, d[g][c], p.force_output, m);
-  }
-  unsigned all_marked = 0;
-  for (int g = 0; g < G; ++g) {
-    Mask& m = marked[g];
-    // The scalar circuit's checks: a collapse, and D outside (0, l).
-    const V zero = _mm512_setzero_si512();
-    m |= _mm512_cmplt_epi64_mask(l[g], all(p.min_length));
-    m |= _mm512_cmple_epi64_mask(damper[g], zero);
-    m |= _mm512_cmple_epi64_mask(voigt_length[g], zero);
-    store_interleaved(term[g], terms + 24 * g);
-    _mm512_storeu_si512(rate + 8 * g, damper_rate[g]);
-    all_marked |= static_cast<unsigned>(m) << (8 * g);
-  }
-  return all_marked;
+  const V k1 = _mm512_loadu_si512(t.k1 + e), c1 = _mm512_loadu_si512(t.c1 + e);
+  const V c2 = _mm512_loadu_si512(t.c2 + e), inv = _mm512_loadu_si512(t.inv_c1_plus_c2 + e);
+  const V drive = add(mul(k1, stretch, material_product, m), mul(c1, ldot, material_product, m),
+                      p.intermediate_sum, m);
+  const V damper_rate = mul(inv, drive, material_product, m);
+  // f = -c2 Ddot as (-c2) Ddot, the same exact product; -c2 wraps only for INT64_MIN.
+  mark(m, _mm512_cmpeq_epi64_mask(c2, all(INT64_MIN)));
+  const V f = mul(_mm512_sub_epi64(_mm512_setzero_si512(), c2), damper_rate, material_product, m);
+  const V f_over_l = mul(f, inv_l, product, m);
+  const V term[3] = {mul(f_over_l, d0, p.force_output, m), mul(f_over_l, d1, p.force_output, m),
+                     mul(f_over_l, d2, p.force_output, m)};
+  // The scalar circuit's checks: a collapse, and D outside (0, l).
+  const V zero = _mm512_setzero_si512();
+  mark(m, _mm512_cmplt_epi64_mask(l, all(p.min_length)));
+  mark(m, _mm512_cmple_epi64_mask(damper, zero));
+  mark(m, _mm512_cmple_epi64_mask(voigt_length, zero));
+  store_interleaved(term, terms);
+  _mm512_storeu_si512(rate, damper_rate);
+  return m;
 }
 
 }  // namespace
@@ -346,7 +383,7 @@ RHEOSIM_INLINE unsigned element_groups(const FixedElementBatchPlan& p,
 // The sequence of FixedDatapath::element_circuit, operation for operation.
 unsigned RHEOSIM_ELEMENT_BATCH(const FixedElementBatchPlan& p, const FixedElementBatchData& t,
                                std::size_t k, std::int64_t terms[24], std::int64_t rate[8]) {
-  return element_groups<1>(p, t, k, terms, rate);
+  return element_group(p, t, k, terms, rate);
 }
 unsigned RHEOSIM_BATCH_MULTIPLY(const FixedBatchMultiplier& k, const std::int64_t a[8],
                                 const std::int64_t b[8], std::int64_t out[8]) {
@@ -370,11 +407,20 @@ unsigned RHEOSIM_BATCH_RECIPROCAL(const FixedElementBatchPlan& p, const std::int
 
 unsigned RHEOSIM_ELEMENT_BATCH_PAIR(const FixedElementBatchPlan& p, const FixedElementBatchData& t,
                                     std::size_t k, std::int64_t terms[48], std::int64_t rate[16]) {
-  return element_groups<2>(p, t, k, terms, rate);
+  return element_group(p, t, k, terms, rate) | element_group(p, t, k + 8, terms + 24, rate + 8)
+                                                   << 8;
 }
 
 // The rest once, in the build without IFMA.
 #if !defined(__AVX512IFMA__)
+unsigned fixed_batch_add_avx512(const FixedBatchAdder& k, const std::int64_t a[8],
+                                const std::int64_t b[8], bool subtract, std::int64_t out[8]) {
+  Mask marked = 0;
+  const V x = _mm512_loadu_si512(a), y = _mm512_loadu_si512(b);
+  _mm512_storeu_si512(out, subtract ? sub(x, y, k, marked) : add(x, y, k, marked));
+  return marked;
+}
+
 unsigned fixed_point_update_batch_avx512(const FixedNodeBatchPlan& p, std::int64_t* x,
                                          std::int64_t* v, const std::int64_t* force,
                                          const std::int64_t* external,
@@ -416,6 +462,38 @@ unsigned fixed_damper_update_batch_avx512(const FixedNodeBatchPlan& p, std::int6
   if (marked) return marked;
   _mm512_storeu_si512(damper + k, d);
   return 0;
+}
+
+std::size_t fixed_point_sums_avx512(const std::uint32_t* start, const std::uint32_t* entries,
+                                    const std::int64_t* terms, std::size_t begin, std::size_t end,
+                                    std::uint64_t limit, int scale_bits, std::int64_t* force,
+                                    std::uint32_t* misfits) {
+  // A term's three components in lanes 0-2; its sign from the entry's low bit.
+  constexpr Mask kXyz = 0x7;
+  const V bound = all(static_cast<std::int64_t>(limit));
+  const __m128i by = count(scale_bits);
+  std::size_t misfit = 0;
+  for (std::size_t i = begin; i < end; ++i) {
+    V sum = _mm512_setzero_si512(), magnitude = sum, seen = sum;
+    for (std::uint32_t j = start[i], last = start[i + 1]; j < last; ++j) {
+      const std::uint32_t e = entries[j];
+      const V term = _mm512_maskz_loadu_epi64(kXyz, terms + 3 * static_cast<std::size_t>(e >> 1));
+      // +term where the point is the element's end, -term where it is its start.
+      const V negate = all(static_cast<std::int64_t>(e & 1) - 1);
+      sum = _mm512_add_epi64(sum, _mm512_sub_epi64(_mm512_xor_si512(term, negate), negate));
+      // The magnitudes in uint64: a partial sum from 2^63 on (which the next could wrap) is
+      // kept in the sign bits of `seen`, and beyond any limit (at most 2^63 - 1).
+      magnitude = _mm512_add_epi64(magnitude, _mm512_abs_epi64(term));
+      seen = _mm512_or_si512(seen, magnitude);
+    }
+    const Mask beyond = _kor_mask8(_mm512_cmpgt_epu64_mask(magnitude, bound), negative(seen));
+    if (beyond & kXyz) {
+      misfits[misfit++] = static_cast<std::uint32_t>(i);
+      continue;
+    }
+    _mm512_mask_storeu_epi64(force + 3 * i, kXyz, _mm512_sll_epi64(sum, by));
+  }
+  return misfit;
 }
 
 void fixed_widen_avx512(const std::int64_t* from, std::size_t count, double resolution,

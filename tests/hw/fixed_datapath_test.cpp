@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <random>
+#include <string>
 
 #include <gtest/gtest.h>
 
@@ -552,6 +553,62 @@ TEST(FixedDatapath, BalancedSpatialTreeAndThreadsEqualTheGeneralOperations) {
   config.adder_tree = AdderTree::balanced;
   config.simulation_threads = 2;
   expect_same_runs(t, config, 3);
+}
+
+// Random formats that hold the random object: integer bits from what each class needs
+// (positions within 0.06 m, the drive's speed of 1 m/s, damper lengths within 1.5 cm, forces
+// and sums within a newton, constants up to 200, intermediates up to about 100) to three more, at
+// most 53 bits wide (the egress's doubles then hold every raw bit) and with at least 30 of them.
+std::vector<std::string> random_formats(std::mt19937_64& rng) {
+  const int needed[kFixedSignalCount] = {-2, 2, -4, 1, 2, 9, 8};
+  std::vector<std::string> out;
+  for (int c = 0; c < kFixedSignalCount; ++c) {
+    const int m = needed[c] + static_cast<int>(rng() % 4);
+    const int lowest = std::max(0, 30 - m), highest = 53 - m;
+    const int n =
+        lowest + static_cast<int>(rng() % static_cast<std::uint64_t>(highest - lowest + 1));
+    out.push_back("Q" + std::to_string(m) + "." + std::to_string(n));
+  }
+  return out;
+}
+
+// Every way the datapath computes its bits: its vector batches on or off, and every scalar
+// operator on its own fastest path or forced onto its checked int64, 128-bit or general path
+// where it has one. On the word-length search's answers (docs/numerics.md) and on random format
+// sets, in both roundings, each gives the reference's bits, counts and failures.
+TEST(FixedDatapath, EveryPathOnEveryFormatEqualsTheGeneralOperations) {
+  const Tables t = random_object(6, 9, 0.05);
+  std::vector<std::vector<std::string>> sets = {
+      {"Q1.29", "Q1.23", "Q1.36", "Q2.15", "Q3.15", "Q10.26", "Q10.28"},
+      {"Q1.39", "Q1.33", "Q1.42", "Q2.25", "Q3.25", "Q10.38", "Q10.38"}};
+  std::mt19937_64 rng(2026);
+  for (int n = 0; n < 5; ++n)
+    sets.push_back(random_formats(rng));
+  const struct {
+    const char* name;
+    FixedPath path;
+    bool batches;
+  } ways[] = {{"fastest", FixedPath::automatic, true},
+              {"scalar fastest", FixedPath::automatic, false},
+              {"scalar checked", FixedPath::checked, false},
+              {"scalar wide", FixedPath::wide, false},
+              {"scalar general", FixedPath::general, false}};
+  int set_index = 0;
+  for (const auto& names : sets) {
+    const Rounding rounding = set_index++ % 2 ? Rounding::truncate : Rounding::nearest;
+    AcceleratorConfig config = fixed_config(names);
+    config.fixed_point.mode.rounding = rounding;
+    std::string label;
+    for (const std::string& name : names)
+      label += name + " ";
+    for (const auto& way : ways) {
+      SCOPED_TRACE(label + to_string(rounding) + ", " + way.name);
+      config.fixed_scalar_path = way.path;
+      config.fixed_vector_batches = way.batches;
+      expect_same_runs(t, config, 4);
+    }
+    if (HasFailure()) return;
+  }
 }
 
 }  // namespace

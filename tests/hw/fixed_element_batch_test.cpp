@@ -193,7 +193,34 @@ const std::vector<std::vector<std::string>> kFormatSets = {
     // 64-bit positions: differences of far-apart points leave int64 and take FixedAdder's
     // 128-bit path, though they fit the intermediate format.
     {"Q1.63", "Q8.52", "Q8.52", "Q20.44", "Q20.44", "Q24.40", "Q24.40"},
+    // The word-length search's answers (docs/numerics.md): differences of velocities into a
+    // finer intermediate (a left shift after the sum).
+    {"Q1.29", "Q1.23", "Q1.36", "Q2.15", "Q3.15", "Q10.26", "Q10.28"},
+    {"Q1.39", "Q1.33", "Q1.42", "Q2.25", "Q3.25", "Q10.38", "Q10.38"},
+    // Force terms shifted left by 4 (a force finer than the product of two intermediates);
+    // products shifted by more than 63 (62-bit intermediates into a coarse force), reciprocals
+    // up to 2^57, and every difference into a finer intermediate.
+    {"Q-2.40", "Q-2.40", "Q-2.40", "Q12.44", "Q12.44", "Q16.20", "Q12.20"},
+    {"Q2.20", "Q2.20", "Q2.20", "Q12.8", "Q12.8", "Q16.46", "Q12.50"},
 };
+
+// A random format per class that holds the lattice-like elements of random_lane: integer bits
+// from what the class needs (positions within 0.07 m, lengths within 0.04 m, constants up to
+// 10^4, intermediates up to about 10^3, forces up to 10^3) to six more, any fraction bits the
+// width allows. Products then shift by anything from 0 to more than 63 and differences round
+// into coarser or finer intermediates.
+std::vector<std::string> random_formats(std::mt19937_64& rng) {
+  const int needed[kFixedSignalCount] = {-2, -2, -3, 11, 11, 15, 12};
+  std::vector<std::string> out;
+  for (int c = 0; c < kFixedSignalCount; ++c) {
+    const int m = needed[c] + static_cast<int>(rng() % 7);
+    const int lowest = std::max(0, 2 - m), highest = std::min(63, 64 - m);
+    const int n =
+        lowest + static_cast<int>(rng() % static_cast<std::uint64_t>(highest - lowest + 1));
+    out.push_back("Q" + std::to_string(m) + "." + std::to_string(n));
+  }
+  return out;
+}
 
 // Both builds of the batch (AVX-512 F and DQ, and with IFMA's products where there is IFMA),
 // one group and a pair of groups side by side.
@@ -322,7 +349,7 @@ TEST(FixedElementBatch, SquareRootAndReciprocalEqualTheGeneralOperationsAtTheirB
     }
 }
 
-// Products of every shift (1..63) into formats of every width, with operands from a few bits
+// Products of every shift (-63..126) into formats of every width, with operands from a few bits
 // to the full 64 (on both sides of IFMA's 2^52), against fixed_mul.
 TEST(FixedElementBatch, ProductsEqualTheGeneralOperationAtEveryShift) {
   if (!fixed_element_batch_available()) GTEST_SKIP() << "no AVX-512 F and DQ here";
@@ -350,29 +377,28 @@ TEST(FixedElementBatch, ProductsEqualTheGeneralOperationAtEveryShift) {
   for (const auto& [name, multiply] : multipliers)
     for (const Rounding rounding : {Rounding::nearest, Rounding::truncate})
       for (int trial = 0; trial < 3000; ++trial) {
-        // Operand and destination formats of 2..64 bits, the product's shift in 1..63.
-        FixedFormat a_format;
-        a_format.fraction_bits = static_cast<int>(rng() % 40);
-        a_format.integer_bits = 2 + static_cast<int>(rng() % (63 - a_format.fraction_bits));
-        FixedFormat b_format;
-        b_format.fraction_bits = static_cast<int>(rng() % 40);
-        b_format.integer_bits = 2 + static_cast<int>(rng() % (63 - b_format.fraction_bits));
-        if (a_format.fraction_bits + b_format.fraction_bits == 0) continue;  // no shift
-        FixedFormat to;
-        to.fraction_bits = static_cast<int>(
-            rng() % static_cast<std::uint64_t>(a_format.fraction_bits + b_format.fraction_bits));
-        to.integer_bits = 2 + static_cast<int>(rng() % (63 - std::min(to.fraction_bits, 61)));
-        if (to.width() > 64) to.integer_bits = 64 - to.fraction_bits;
+        // Operand and destination formats of 2..64 bits with 0..63 fraction bits: the
+        // product's shift anywhere in -63..126.
+        auto random_format = [&] {
+          FixedFormat f;
+          f.fraction_bits = static_cast<int>(rng() % 64);
+          const int width = 2 + static_cast<int>(rng() % 63);
+          f.integer_bits = width - f.fraction_bits;
+          return f;
+        };
+        FixedFormat a_format = random_format(), b_format = random_format(), to = random_format();
         if (trial % 4 == 3) {
-          // Every shift in turn with 64-bit operand formats and an integer destination: with
-          // 52-bit operands the largest products reach 2^63 and beyond after any shift.
-          const int shift = 1 + (trial / 4) % 63;
-          a_format.fraction_bits = shift / 2;
+          // Every shift in turn with 64-bit operand formats and an integer (or, for negative
+          // shifts, a fine) destination: with 52-bit operands the largest products reach 2^63
+          // and beyond after any shift.
+          const int shift = -63 + (trial / 4) % 190;
+          a_format.fraction_bits = std::clamp(shift, 0, 63);
+          b_format.fraction_bits = std::clamp(shift - a_format.fraction_bits, 0, 63);
           a_format.integer_bits = 64 - a_format.fraction_bits;
-          b_format.fraction_bits = shift - shift / 2;
           b_format.integer_bits = 64 - b_format.fraction_bits;
-          to.fraction_bits = 0;
-          to.integer_bits = rng() % 2 ? 64 : 2 + static_cast<int>(rng() % 63);
+          to.fraction_bits = shift < 0 ? -shift : 0;
+          to.integer_bits = (rng() % 2 ? 64 : 2 + static_cast<int>(rng() % 63)) - to.fraction_bits;
+          if (to.width() < 2) to.integer_bits = 2 - to.fraction_bits;
         }
         bool usable = true;
         const FixedBatchMultiplier k =
@@ -406,6 +432,71 @@ TEST(FixedElementBatch, ProductsEqualTheGeneralOperationAtEveryShift) {
       }
 }
 
+// Sums and differences of operands of any two formats (alignments of 0..63 bits) into
+// destinations coarser or finer (shifts of -63..63), with operands that land on the
+// destination's ends and one unit beyond, against fixed_add and fixed_sub: a lane the batch
+// does not mark has the general operation's result, and no lane that saturates goes unmarked.
+TEST(FixedElementBatch, SumsEqualTheGeneralOperationsAtEveryShift) {
+  if (!fixed_element_batch_available()) GTEST_SKIP() << "no AVX-512 F and DQ here";
+  std::mt19937_64 rng(8);
+  auto random_format = [&] {
+    FixedFormat f;
+    f.fraction_bits = static_cast<int>(rng() % 64);
+    f.integer_bits = 2 + static_cast<int>(rng() % 63) - f.fraction_bits;
+    return f;
+  };
+  int finished = 0, lanes = 0;
+  for (const Rounding rounding : {Rounding::nearest, Rounding::truncate})
+    for (int trial = 0; trial < 4000; ++trial) {
+      FixedFormat fa = random_format(), fb = trial % 3 ? random_format() : fa, to = random_format();
+      if (trial % 5 == 0) to.fraction_bits = std::min(63, to.fraction_bits + 20);  // finer
+      if (to.width() > 64) to.integer_bits = 64 - to.fraction_bits;
+      bool usable = true;
+      const FixedBatchAdder k = make_fixed_batch_adder(fa, fb, to, rounding, usable);
+      ASSERT_TRUE(usable);
+      Raw a[8], b[8], out[8];
+      for (int e = 0; e < 8; ++e) {
+        auto operand = [&](const FixedFormat& f) {
+          const int bits = 1 + static_cast<int>(rng() % static_cast<std::uint64_t>(f.width()));
+          Raw r = static_cast<Raw>(rng() >> (64 - bits));
+          if (rng() & 1) r = -r;
+          return std::clamp(r, f.min_raw(), f.max_raw());
+        };
+        a[e] = operand(fa);
+        b[e] = e % 4 == 3 ? 0 : operand(fb);
+        if (e % 4 == 3) {
+          // a alone on the destination's largest or smallest value, or one unit beyond it
+          // (the bound before a left shift), where fa holds it exactly.
+          const int up = to.fraction_bits - fa.fraction_bits;
+          FixedWide target = (rng() & 1) ? FixedWide(to.max_raw()) : FixedWide(to.min_raw());
+          if (up >= 0) {
+            target = (target >> up) + static_cast<int>(rng() % 3) - 1;
+            if (target >= fa.min_raw() && target <= fa.max_raw()) a[e] = static_cast<Raw>(target);
+          }
+        }
+      }
+      for (const bool subtract : {false, true}) {
+        const unsigned marked = fixed_batch_add_avx512(k, a, b, subtract, out);
+        for (int e = 0; e < 8; ++e) {
+          const FixedMode mode{rounding, Overflow::saturate};
+          const FixedResult want = subtract ? fixed_sub(a[e], fa, b[e], fb, to, mode)
+                                            : fixed_add(a[e], fa, b[e], fb, to, mode);
+          SCOPED_TRACE(fa.to_string() + (subtract ? " - " : " + ") + fb.to_string() + " -> " +
+                       to.to_string() + ": " + std::to_string(a[e]) + ", " + std::to_string(b[e]));
+          ++lanes;
+          if (want.overflowed) {
+            EXPECT_TRUE(marked & (1u << e)) << "a saturating lane went unmarked";
+          } else if (!(marked & (1u << e))) {
+            EXPECT_EQ(out[e], want.raw);
+            ++finished;
+          }
+        }
+        if (HasFailure()) return;
+      }
+    }
+  EXPECT_GT(finished, lanes / 2);  // the batch carries most of them
+}
+
 // The view's widening and the fabric's bound: raw values of every size (beyond 2^53 they
 // round), counts that leave a partial vector, against the scalar loops they replace.
 TEST(FixedElementBatch, WideningAndLargestMagnitudeEqualTheScalarLoops) {
@@ -432,15 +523,45 @@ TEST(FixedElementBatch, WideningAndLargestMagnitudeEqualTheScalarLoops) {
   }
 }
 
-TEST(FixedElementBatch, DefaultAndCommonFormatsArePlanned) {
+TEST(FixedElementBatch, EveryFormatIsPlanned) {
   for (const auto& names : kFormatSets)
     EXPECT_TRUE(make_fixed_element_batch_plan(formats(names, Rounding::nearest)).usable);
-  // A destination finer than its operands (I with more fraction bits than P) is left to the
-  // scalar circuit.
-  EXPECT_FALSE(make_fixed_element_batch_plan(
-                   formats({"Q8.30", "Q8.30", "Q8.30", "Q20.44", "Q20.44", "Q24.40", "Q24.40"},
-                           Rounding::nearest))
-                   .usable);
+  // A destination finer than its operands (I with more fraction bits than P) included.
+  EXPECT_TRUE(make_fixed_element_batch_plan(
+                  formats({"Q8.30", "Q8.30", "Q8.30", "Q20.44", "Q20.44", "Q24.40", "Q24.40"},
+                          Rounding::nearest))
+                  .usable);
+  std::mt19937_64 rng(3);
+  for (int trial = 0; trial < 1000; ++trial) {
+    const FixedPointConfig fx = formats(random_formats(rng), Rounding::truncate);
+    EXPECT_TRUE(make_fixed_element_batch_plan(fx).usable);
+    EXPECT_TRUE(make_fixed_node_batch_plan(fx).usable);
+  }
+}
+
+// Random format sets (random_formats) through every build of the batch: unmarked lanes equal
+// the general operations, and ordinary elements that the general operations finish cleanly are
+// mostly finished by the batch.
+TEST(FixedElementBatch, UnmarkedLanesEqualTheGeneralOperationsInRandomFormats) {
+  if (!fixed_element_batch_available()) GTEST_SKIP() << "no AVX-512 F and DQ here";
+  std::mt19937_64 rng(2027);
+  std::uint64_t seed = 100;
+  for (int set = 0; set < 40; ++set) {
+    const std::vector<std::string> names = random_formats(rng);
+    const Rounding rounding = set % 2 ? Rounding::truncate : Rounding::nearest;
+    const FixedPointConfig fx = formats(names, rounding);
+    std::string label;
+    for (const std::string& n : names)
+      label += n + " ";
+    for (const BatchKind& kind : batches()) {
+      SCOPED_TRACE(std::string(kind.name) + " " + label + to_string(rounding));
+      const Counts ordinary = check_batches(kind, fx, 0.02, 1.0, 0.05, 60, seed++);
+      const Counts wild = check_batches(kind, fx, 5.0, 6.0, 50.0, 60, seed++);
+      EXPECT_GE(ordinary.finished, ordinary.clean * 8 / 10);
+      EXPECT_GT(wild.lanes, wild.finished);
+      if (HasFailure()) return;
+    }
+  }
 }
 
 }  // namespace
