@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <optional>
 
 #include "platform/lockstep_checker.hpp"
@@ -211,6 +212,11 @@ class CosimHarness {
     } catch (const std::exception& e) {
       failure = std::string("simulation stopped: ") + e.what();
     }
+    if (stop_.stopped) {
+      // The host program did not return: what it did is what the device stepped.
+      failure = stop_.message;
+      result_.steps_done = std::max(result_.steps_done, last_step_);
+    }
     if (failure.empty() && !soc_.host.finished())
       failure = "the host program did not finish: it waits for an interrupt that never came";
     if (failure.empty() && !result_.ok) failure = result_.error;
@@ -251,6 +257,44 @@ class CosimHarness {
       write_vcd(*options_.vcd_path, soc_);
   }
 
+  // After the lock-step check of step `steps_done`: the first early stop asked for that
+  // applies ends the simulation (sc_stop: the device finishes its RUN command first).
+  void check_early_stop(std::int64_t steps_done) {
+    last_step_ = std::max(last_step_, steps_done);
+    if (stop_.stopped) return;
+    const double time_s = scenario_.time.time_of_step(steps_done);
+    auto text = [](double v) {
+      char buffer[32];
+      std::snprintf(buffer, sizeof buffer, "%.6g", v);
+      return std::string(buffer);
+    };
+    const std::string at = "stopped early at step " + std::to_string(steps_done) + " of " +
+                           std::to_string(scenario_.time.steps()) + " (t = " + text(time_s) +
+                           " s): ";
+    if (options_.stop_beyond_position_m && checker_ &&
+        !(checker_->summary().max_abs_position_error_m <= *options_.stop_beyond_position_m)) {
+      stop_.reason = "position_error";
+      stop_.error_m = checker_->summary().max_abs_position_error_m;
+      stop_.message = at + "the largest position error against the golden model, " +
+                      text(stop_.error_m) + " m, is beyond " +
+                      text(*options_.stop_beyond_position_m) + " m (--stop-beyond-position-m)";
+    } else if (options_.stop_at_saturation && soc_.accelerator.fixed_overflows().total() > 0) {
+      stop_.reason = "saturation";
+      stop_.saturations = soc_.accelerator.fixed_overflows().total();
+      stop_.message = at + std::to_string(stop_.saturations) +
+                      " fixed-point results saturated (--stop-at-saturation)";
+    } else {
+      return;
+    }
+    stop_.stopped = true;
+    stop_.step = steps_done;
+    stop_.time_s = time_s;
+    // Asked for, and reported as such: not SystemC's notice on the terminal.
+    sc_core::sc_report_handler::set_actions("/OSCI/SystemC", sc_core::SC_INFO,
+                                            sc_core::SC_DO_NOTHING);
+    sc_core::sc_stop();
+  }
+
   void device_frame(std::int64_t steps_done, const hw::DatapathView& view) {
     const std::size_t n = scenario_.object.node_count();
     frame_state_.x.resize(n), frame_state_.v.resize(n),
@@ -273,12 +317,14 @@ class CosimHarness {
     soc_.accelerator.set_step_observer([this](std::uint64_t counter, const hw::DatapathView& view) {
       const auto steps_done = static_cast<std::int64_t>(counter);
       if (checker_) checker_->after_device_step(steps_done, view, driver_.element_order());
+      check_early_stop(steps_done);
       if (ranges_) ranges_->after_device_step(steps_done, view, driver_.element_order());
       if (frames_every_ > 0 && steps_done % frames_every_ == 0) device_frame(steps_done, view);
       progress_.update(steps_done);
     });
     host_observer_ = [this](std::int64_t n, const MotionState& s, const Rates& r) {
       if (checker_) checker_->after_host_step(n, s, r);
+      check_early_stop(n);
       if (ranges_) ranges_->after_host_step(n, s);
       if (frames_every_ > 0 && n % frames_every_ == 0)
         recorder_.frame(scenario_.time.time_of_step(n), topology_, s.x, s.v, s.damper_length);
@@ -322,6 +368,14 @@ class CosimHarness {
   HostStepObserver host_observer_;
   Snapshot at_steps_, at_finish_;
   HostRunResult result_;
+  struct EarlyStop {
+    bool stopped = false;
+    std::string reason, message;  // reason: "position_error" or "saturation"
+    std::int64_t step = -1;
+    double time_s = 0, error_m = 0;
+    std::uint64_t saturations = 0;
+  } stop_;
+  std::int64_t last_step_ = 0;  // the last step the device or the host reported
   std::chrono::steady_clock::time_point wall_end_;
   double wall_s_ = 0.0;
 };
@@ -463,7 +517,8 @@ CosimResult CosimHarness::report(const std::string& failure,
   out.steps_done = result_.steps_done;
   out.dt_s = dt;
   out.error = failure;
-  out.error_step = result_.error_step;
+  out.error_step = stop_.stopped ? stop_.step : result_.error_step;
+  out.stopped_early = stop_.stopped;
 
   // --- timing from the modelled run, over the stepping window
   const Snapshot at_end{true,
@@ -557,7 +612,9 @@ CosimResult CosimHarness::report(const std::string& failure,
   nlohmann::json report = {
       {"tool", "rheosim run"},
       {"scenario", scenario.name},
-      {"status", failure.empty() ? "ok" : "error"},
+      {"status", stop_.stopped     ? "stopped"
+                 : failure.empty() ? "ok"
+                                   : "error"},
       {"lattice", lattice_summary(scenario)},
       {"object", object_summary(scenario)},
       {"steps", out.steps},
@@ -591,7 +648,19 @@ CosimResult CosimHarness::report(const std::string& failure,
   numerics["expect_bit_exact"] = out.expect_bit_exact;
   if (!failure.empty()) {
     report["error"] = failure;
-    report["error_step"] = result_.error_step;
+    report["error_step"] = out.error_step;
+  }
+  if (stop_.stopped) {
+    report["stop"] = {{"reason", stop_.reason},
+                      {"step", stop_.step},
+                      {"time_s", stop_.time_s},
+                      {"message", stop_.message}};
+    if (stop_.reason == "position_error") {
+      report["stop"]["limit_m"] = *options_.stop_beyond_position_m;
+      report["stop"]["max_abs_position_error_m"] = stop_.error_m;
+    } else {
+      report["stop"]["saturations"] = stop_.saturations;
+    }
   }
   if (out.indenter) report["indenter"] = out.indenter->to_json();
   out.resources = resource_figures(scenario, config);

@@ -22,6 +22,13 @@ struct CosimOptions {
   // numerics.ranges: the largest magnitude per fixed-point signal class (RangeTracker), for
   // `rheosim wordlength`. Off by default: it re-evaluates every element after every step.
   bool ranges = false;
+  // Early stops for `rheosim wordlength`, whose candidates need only know that they miss: the
+  // run ends after the RUN command (or host step) in which a lock-step check first finds the
+  // largest position error beyond stop_beyond_position_m, or (stop_at_saturation) a fixed-point
+  // result first saturated. Its report then says "status": "stopped" and, under "stop", at
+  // which step and why; the figures cover the steps done.
+  std::optional<double> stop_beyond_position_m;
+  bool stop_at_saturation = false;
 };
 
 // Accelerator cycles of one step, by phase, over the stepping window (set-up and read-back
@@ -97,6 +104,7 @@ struct CosimResult {
   double dt_s = 0;
   std::string error;  // empty when the run finished
   std::int64_t error_step = -1;
+  bool stopped_early = false;  // by an early stop of CosimOptions (`error` says which)
   HardwareFigures hw;
   BusFigures bus;
   TimingFigures timing;

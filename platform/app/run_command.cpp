@@ -2,6 +2,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <iostream>
@@ -18,6 +19,7 @@
 #include "sw/scenario/config_object.hpp"
 #include "sw/scenario/memory_budget.hpp"
 #include "sw/scenario/scenario.hpp"
+#include "sw/util/format.hpp"
 #include "sw/util/progress.hpp"
 #include "sw/util/thread_pool.hpp"
 
@@ -35,6 +37,8 @@ struct RunArgs {
   bool ranges = false;
   unsigned threads = 0;  // 0: all hardware threads
   std::optional<double> max_memory_mb;
+  std::optional<double> stop_beyond_position_m;
+  bool stop_at_saturation = false;
 };
 
 // The object's kind and point degrees (degree: points), and a mesh's cells.
@@ -169,6 +173,21 @@ int run(const RunArgs& args) {
   options.progress = !args.quiet && ProgressMeter::stderr_is_terminal();
   options.threads = args.threads ? args.threads : ThreadPool::hardware_threads();
   options.ranges = args.ranges;
+  if (args.stop_beyond_position_m) {
+    const double limit = *args.stop_beyond_position_m;
+    if (!(limit > 0) || !std::isfinite(limit)) {
+      std::cerr << "rheosim run: --stop-beyond-position-m: must be a finite length > 0 m, got "
+                << format_double(limit) << "\n";
+      return kExitBadInput;
+    }
+    if (config.check.every_steps == 0) {
+      std::cerr << "rheosim run: --stop-beyond-position-m needs the lock-step check, but "
+                   "check.every_steps is 0\n";
+      return kExitBadInput;
+    }
+    options.stop_beyond_position_m = limit;
+  }
+  options.stop_at_saturation = args.stop_at_saturation;
   platform::CosimResult result;
   try {
     result = platform::run_cosim(scenario, config, options, document);
@@ -177,6 +196,11 @@ int run(const RunArgs& args) {
     return kExitRunFailed;
   }
   if (!args.quiet) print_report(result, config, args.out_dir, args.vcd);
+  if (result.stopped_early) {
+    // Asked for: the numbers left the given limit (the word-length search's candidates).
+    std::cerr << "rheosim run: " << result.error << "\n";
+    return kExitOutOfTolerance;
+  }
   if (!result.error.empty()) {
     std::cerr << "rheosim run: run stopped: " << result.error << "\n";
     return kExitRunFailed;
@@ -208,6 +232,12 @@ void add_run_command(CLI::App& app, int& exit_code) {
   cmd->add_flag("--ranges", args->ranges,
                 "Record the largest magnitude per fixed-point signal class in report.json "
                 "(numerics.ranges; re-evaluates every element after every step)");
+  cmd->add_option("--stop-beyond-position-m", args->stop_beyond_position_m,
+                  "Stop after the first lock-step check whose largest position error is beyond "
+                  "this [m] (report status \"stopped\", exit code 3)");
+  cmd->add_flag("--stop-at-saturation", args->stop_at_saturation,
+                "Stop after the first step in which a fixed-point result saturated (report "
+                "status \"stopped\", exit code 3)");
   cmd->add_option("--threads", args->threads,
                   "Threads of the golden model and the datapath (default: all hardware threads)")
       ->check(CLI::Range(1u, 1024u));

@@ -97,10 +97,12 @@ int run(const WordLengthArgs& args) {
                 args.budget_m, result["total_bits"].get<int>());
     for (auto it = result["formats"].begin(); it != result["formats"].end(); ++it)
       std::printf("  %-14s %s\n", it.key().c_str(), it.value().get<std::string>().c_str());
-    std::printf("  largest position error %.3g m; %zu evaluations (%zu run now, %zu reused)\n",
-                result["max_abs_position_error_m"].get<double>(),
-                result["evaluations"].get<std::size_t>(), result["runs"].get<std::size_t>(),
-                result["reused"].get<std::size_t>());
+    std::printf(
+        "  largest position error %.3g m; %zu evaluations (%zu run now, %zu reused, %zu stopped "
+        "early at a miss)\n",
+        result["max_abs_position_error_m"].get<double>(), result["evaluations"].get<std::size_t>(),
+        result["runs"].get<std::size_t>(), result["reused"].get<std::size_t>(),
+        result["stopped_early"].get<std::size_t>());
     std::printf("  results in %s/wordlength.json and %s/results.csv\n", args.out_dir.c_str(),
                 args.out_dir.c_str());
     for (const auto& p : result["plots"]) {

@@ -38,7 +38,7 @@ const Evaluation* EvaluationCache::find(const Settings& settings,
 }
 
 void EvaluationCache::evaluate(const Settings& settings, Then then,
-                               const std::vector<std::string>& extra) {
+                               const std::vector<std::string>& extra, const RunVariant& variant) {
   const std::string dir = dir_of(settings, extra);
   Evaluation& e = cache_[dir];
   e.dir = dir;
@@ -64,11 +64,19 @@ void EvaluationCache::evaluate(const Settings& settings, Then then,
     for (Then& c : callers)
       c(done);
   };
-  if (fs::exists(fs::path(dir) / "report.json")) return finish(0, 0.0, false);
+  const fs::path report = fs::path(dir) / "report.json";
+  if (fs::exists(report)) {
+    std::ifstream in(report);
+    const nlohmann::json earlier =
+        in ? nlohmann::json::parse(in, nullptr, false) : nlohmann::json();
+    if (!variant.reusable || variant.reusable(earlier)) return finish(0, 0.0, false);
+    fs::remove(report);  // it does not answer this question: run again
+  }
   fs::create_directories(dir);
   std::vector<std::string> args = command_;
   args.insert(args.end(), {"-q", "--out", dir});
   args.insert(args.end(), extra.begin(), extra.end());
+  args.insert(args.end(), variant.args.begin(), variant.args.end());
   for (const auto& [k, v] : settings)
     args.push_back("--set"), args.push_back(k + "=" + v.dump());
   ++runs_;

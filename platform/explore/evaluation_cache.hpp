@@ -24,6 +24,16 @@ struct Evaluation {
   nlohmann::json report;  // report.json, null when the run left none
   std::string error;      // why there is no "ok" report (the report's error or the log's tail)
   bool ok() const { return report.is_object() && report.value("status", "") == "ok"; }
+  // Ended by an early stop it was asked for (`rheosim run --stop-...`): report["stop"] says why.
+  bool stopped() const { return report.is_object() && report.value("status", "") == "stopped"; }
+};
+
+// Arguments of a run that do not join its identity, and whether a report an earlier
+// invocation left answers this one's question (otherwise the evaluation runs again): for runs
+// that may stop early at a limit that differs from one search to the next.
+struct RunVariant {
+  std::vector<std::string> args;
+  std::function<bool(const nlohmann::json& report)> reusable;
 };
 
 // The runs of an adaptive search (feasibility, word length): each evaluation is one process
@@ -42,7 +52,8 @@ class EvaluationCache {
 
   // Runs (or reuses) the evaluation of `settings`; `then` is called when it is done, from run()
   // or, when it was already done, at once.
-  void evaluate(const Settings& settings, Then then, const std::vector<std::string>& extra = {});
+  void evaluate(const Settings& settings, Then then, const std::vector<std::string>& extra = {},
+                const RunVariant& variant = {});
   // Runs until every evaluation asked for, including those asked for by callbacks, is done.
   void run() { pool_.run(); }
 

@@ -84,14 +84,34 @@ std::uint64_t overflows(const Evaluation& e) {
 }
 
 // A run meets the budget when it finished, compared with the golden model, saturated nowhere
-// and stayed within the budget.
+// and stayed within the budget. A run stopped early (below) did not finish: it missed.
 bool meets(const Evaluation& e, double budget_m) {
   const double err = position_error(e);
   return e.ok() && overflows(e) == 0 && err <= budget_m;
 }
 
+// The fixed-point candidates stop at the first step that settles their miss: a position
+// error beyond the budget, or a saturation. Such a report answers a later search over the
+// same scenario too where it settles that search's miss as well: a saturation always, an error
+// only where it is beyond that search's budget (a larger budget runs the candidate again).
+RunVariant early_stops(double budget_m) {
+  RunVariant v;
+  v.args = {"--stop-beyond-position-m", nlohmann::json(budget_m).dump(), "--stop-at-saturation"};
+  v.reusable = [budget_m](const nlohmann::json& report) {
+    if (!report.is_object() || report.value("status", "") != "stopped") return true;
+    const nlohmann::json& stop = report["stop"];
+    if (!stop.is_object()) return false;
+    if (stop.value("reason", "") == "saturation") return true;
+    const nlohmann::json& err = stop["max_abs_position_error_m"];
+    return err.is_number() && err.get<double>() > budget_m;
+  };
+  return v;
+}
+
 // Why an evaluation missed, for the CSV and messages.
 std::string miss_reason(const Evaluation& e, double budget_m) {
+  if (e.stopped() && e.report["stop"].is_object())
+    return e.report["stop"].value("message", "stopped early");
   if (!e.ok()) return e.error;
   if (overflows(e) > 0) return std::to_string(overflows(e)) + " saturated results";
   const double err = position_error(e);
@@ -169,11 +189,12 @@ nlohmann::json run_wordlength(const WordLengthSpec& spec, const WordLengthOption
                  ran, cache.running(), cache.queued(), elapsed);
     std::fflush(stderr);
   });
+  const RunVariant stops = early_stops(spec.budget_m);
   auto ask = [&](const std::string& role, const Formats* f, EvaluationCache::Then then) {
     Row row{role, f ? fixed_settings(*f) : range_settings, f ? kFixedArgs : kRangeArgs, {}};
     if (f) row.formats = *f;
     rows.push_back(row);
-    cache.evaluate(row.settings, std::move(then), row.extra);
+    cache.evaluate(row.settings, std::move(then), row.extra, f ? stops : RunVariant{});
   };
   auto result_of = [&](const Formats& f) { return cache.find(fixed_settings(f), kFixedArgs); };
 
@@ -192,7 +213,10 @@ nlohmann::json run_wordlength(const WordLengthSpec& spec, const WordLengthOption
                                             : nlohmann::json();
       const double err = position_error(*e);
       t += csv_cell(fs::path(e->dir).filename().string()) + "," + csv_cell(r.role) + "," +
-           (e->ok() ? "ok" : "error") + "," + (meets(*e, spec.budget_m) ? "true" : "false") + "," +
+           (e->ok()        ? "ok"
+            : e->stopped() ? "stopped"
+                           : "error") +
+           "," + (meets(*e, spec.budget_m) ? "true" : "false") + "," +
            (std::isnan(err) ? "" : csv_cell(err)) + "," + std::to_string(overflows(*e));
       for (int c = 0; c < kClasses; ++c)
         t += "," + (r.formats ? q_format(r.formats->m[c], r.formats->n[c]) : "float64");
@@ -290,9 +314,9 @@ nlohmann::json run_wordlength(const WordLengthSpec& spec, const WordLengthOption
     start_formats[class_name(c)] = q_format(start.m[c], start.n[c]);
   }
   const nlohmann::json& format = at(final_run->report, "numerics", "format");
-  std::size_t evaluations = 0, reused = 0;
+  std::size_t evaluations = 0, reused = 0, stopped = 0;
   for (const auto& [_, e] : cache.evaluations())
-    if (e.done) ++evaluations, reused += !e.ran;
+    if (e.done) ++evaluations, reused += !e.ran, stopped += e.stopped();
   nlohmann::json result = {
       {"scenario", spec.source},
       {"budget_m", spec.budget_m},
@@ -314,7 +338,8 @@ nlohmann::json run_wordlength(const WordLengthSpec& spec, const WordLengthOption
       {"joint_tightening_bits", tightened},
       {"evaluations", evaluations},
       {"runs", cache.runs()},
-      {"reused", reused}};
+      {"reused", reused},
+      {"stopped_early", stopped}};
   write_file_atomically((out / "wordlength.json").string(), result.dump(2) + "\n");
 
   std::vector<PlotSpec> plots(2);

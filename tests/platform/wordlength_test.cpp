@@ -4,8 +4,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <regex>
 
 #include <gtest/gtest.h>
@@ -202,6 +204,173 @@ TEST(WordLength, AnswerMeetsTheBudgetAndThreeFewerBitsMissIt) {
   EXPECT_EQ(again["runs"].get<int>(), 0);
   EXPECT_EQ(again["reused"], result["evaluations"]);
   EXPECT_EQ(again["formats"], result["formats"]);
+}
+
+// Fixed-point settings with every class at n fraction bits (integer bits that hold the tiny
+// scenario), saturate.
+std::vector<std::string> fixed_sets(int n, const char* velocity = "Q2") {
+  std::vector<std::string> sets = {"accelerator.number_format=\"fixed\"",
+                                   "accelerator.fixed_point.overflow=\"saturate\""};
+  const char* integer[] = {"Q2", velocity, "Q2", "Q4", "Q6", "Q10", "Q10"};
+  for (int c = 0; c < 7; ++c)
+    sets.push_back(std::string("accelerator.fixed_point.") + kClasses[c] + "=\"" + integer[c] +
+                   "." + std::to_string(n) + "\"");
+  return sets;
+}
+
+// `rheosim run --stop-beyond-position-m L` ends a run after the first lock-step check whose
+// largest position error is beyond L, says so (status "stopped", the step, the error, exit
+// code 3), and the step is the first: the same run cut one step earlier is within L, cut there
+// beyond it. Without a miss it runs to the end; --stop-at-saturation stops at a saturation.
+TEST(WordLength, RunsStopAtTheFirstStepBeyondTheLimitAndSaySo) {
+  const nlohmann::json doc = tiny_scenario();
+  const std::vector<std::string> sets = fixed_sets(24);
+  const CliRun full = run_rheosim("run", doc, "full", sets);
+  ASSERT_EQ(full.exit_code, 0) << full.output;
+  const double final_error = full.report["numerics"]["max_abs_position_error_m"].get<double>();
+  const int steps = full.report["steps"].get<int>();
+  ASSERT_GT(final_error, 0.0);
+  // A limit the run reaches part way through its first RUN command (50 steps): between its
+  // error after one step and after 25.
+  auto error_after = [&](int n) {
+    std::vector<std::string> shorter = sets;
+    shorter.push_back("time.duration_s=" + std::to_string(n * 2e-5));
+    const CliRun r = run_rheosim("run", doc, "cut" + std::to_string(n), shorter);
+    EXPECT_EQ(r.exit_code, 0) << r.output;
+    EXPECT_EQ(r.report["steps_done"].get<int>(), n);
+    return r.report["numerics"]["max_abs_position_error_m"].get<double>();
+  };
+  const double first_error = error_after(1), later_error = error_after(25);
+  ASSERT_LT(first_error, later_error);
+  ASSERT_LE(later_error, final_error);
+  const double limit = 0.5 * (first_error + later_error);
+  char limit_text[32];
+  std::snprintf(limit_text, sizeof limit_text, "%.17g", limit);
+  const CliRun stopped = run_rheosim("run", doc, "stopped", sets,
+                                     std::string("--stop-beyond-position-m ") + limit_text);
+  EXPECT_EQ(stopped.exit_code, 3) << stopped.output;
+  EXPECT_EQ(stopped.report["status"], "stopped");
+  const nlohmann::json& stop = stopped.report["stop"];
+  ASSERT_TRUE(stop.is_object()) << stopped.report.dump();
+  EXPECT_EQ(stop["reason"], "position_error");
+  EXPECT_DOUBLE_EQ(stop["limit_m"].get<double>(), limit);
+  EXPECT_GT(stop["max_abs_position_error_m"].get<double>(), limit);
+  EXPECT_NE(stopped.output.find("stopped early at step"), std::string::npos) << stopped.output;
+  const int at = stop["step"].get<int>();
+  ASSERT_GT(at, 1);
+  ASSERT_LT(at, steps);
+  // The device finishes its RUN command (50 steps here), then nothing more runs.
+  EXPECT_GE(stopped.report["steps_done"].get<int>(), at);
+  EXPECT_LT(stopped.report["steps_done"].get<int>(), steps);
+  for (const int cut : {at - 1, at}) {
+    const double error = error_after(cut);
+    if (cut < at) {
+      EXPECT_LE(error, limit) << "already beyond the limit one step earlier";
+    } else {
+      EXPECT_GT(error, limit);
+      EXPECT_DOUBLE_EQ(error, stop["max_abs_position_error_m"].get<double>());
+    }
+  }
+  // A limit above the largest error: the run goes to its end.
+  const CliRun within = run_rheosim("run", doc, "within", sets, "--stop-beyond-position-m 1");
+  EXPECT_EQ(within.exit_code, 0) << within.output;
+  EXPECT_EQ(within.report["status"], "ok");
+  EXPECT_EQ(within.report["steps_done"].get<int>(), steps);
+  // Velocities in Q-1.24 (within 0.25 m/s) saturate where the indenter drives its points at
+  // 0.25 m/s: in the first step.
+  const CliRun saturating =
+      run_rheosim("run", doc, "saturating", fixed_sets(24, "Q-1"), "--stop-at-saturation");
+  EXPECT_EQ(saturating.exit_code, 3) << saturating.output;
+  EXPECT_EQ(saturating.report["status"], "stopped");
+  EXPECT_EQ(saturating.report["stop"]["reason"], "saturation");
+  EXPECT_EQ(saturating.report["stop"]["step"].get<int>(), 1);
+  EXPECT_GT(saturating.report["stop"]["saturations"].get<int>(), 0);
+  EXPECT_GT(saturating.report["numerics"]["overflows"]["total"].get<int>(), 0);
+  // A limit that is no length is refused.
+  const CliRun bad = run_rheosim("run", doc, "bad", sets, "--stop-beyond-position-m -1");
+  EXPECT_EQ(bad.exit_code, 2) << bad.output;
+  EXPECT_NE(bad.output.find("--stop-beyond-position-m"), std::string::npos) << bad.output;
+}
+
+// A budget that the first steps already miss: the search's start stops at its first step,
+// the command says so (exit 1), and the evaluation's report and results.csv show the stop.
+TEST(WordLength, ACandidateTheFirstStepsMissStopsThere) {
+  const std::string scenario = write_scenario("tiny", tiny_scenario());
+  const std::string out = test_temp_dir() + "/early";
+  const CommandResult r = run_command(kExe + " wordlength " + scenario +
+                                      " --budget-m 1e-15 --start-fraction-bits 20 -q --out " + out);
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("miss the budget"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("stopped early at step 1 of 100"), std::string::npos) << r.output;
+  const auto table = explore::read_csv_file(out + "/results.csv");
+  ASSERT_EQ(table.size(), 3u);  // the header, the range run, the start
+  const auto& header = table.front();
+  const auto col = [&](const std::string& name) {
+    return static_cast<std::size_t>(std::find(header.begin(), header.end(), name) - header.begin());
+  };
+  EXPECT_EQ(table[2][col("role")], "start");
+  EXPECT_EQ(table[2][col("status")], "stopped");
+  EXPECT_NE(table[2][col("note")].find("stopped early at step 1"), std::string::npos);
+  const nlohmann::json report =
+      read_json(out + "/evaluations/" + table[2][col("evaluation")] + "/report.json");
+  EXPECT_EQ(report["status"], "stopped");
+  EXPECT_EQ(report["stop"]["step"].get<int>(), 1);
+  EXPECT_EQ(report["stop"]["limit_m"].get<double>(), 1e-15);
+  EXPECT_LT(report["steps_done"].get<int>(), report["steps"].get<int>());
+}
+
+// Candidates stopped early in a search for 1 nm settle their miss for a later one only where
+// that one's budget is below the error they stopped at: a search for 1 um over the same
+// evaluations reuses those and the saturated ones, and runs the others again, to the end or
+// to its own stop.
+TEST(WordLength, StoppedCandidatesAreReusedWhereTheySettleTheMiss) {
+  const std::string scenario = write_scenario("tiny", tiny_scenario());
+  const std::string out = test_temp_dir() + "/budgets";
+  const std::string command = kExe + " wordlength " + scenario +
+                              " --start-fraction-bits 40 -j 2 -q --out " + out + " --budget-m ";
+  const CommandResult nm = run_command(command + "1e-9");
+  ASSERT_EQ(nm.exit_code, 0) << nm.output;
+  const nlohmann::json first = read_json(out + "/wordlength.json");
+  ASSERT_GT(first["stopped_early"].get<int>(), 0);
+  // What each evaluation said after the first search.
+  std::map<std::string, nlohmann::json> before;
+  for (const auto& entry : fs::directory_iterator(out + "/evaluations"))
+    before[entry.path().filename().string()] = read_json(entry.path().string() + "/report.json");
+  const CommandResult um = run_command(command + "1e-6");
+  ASSERT_EQ(um.exit_code, 0) << um.output;
+  const nlohmann::json second = read_json(out + "/wordlength.json");
+  EXPECT_GT(second["reused"].get<int>(), 0);
+  EXPECT_GT(second["runs"].get<int>(), 0);
+  EXPECT_LE(second["max_abs_position_error_m"].get<double>(), 1e-6);
+  // Every evaluation the second search asked for (its results.csv) that the first had
+  // stopped: reused where that stop settles a miss of 1 um, else run again.
+  const auto table = explore::read_csv_file(out + "/results.csv");
+  ASSERT_GE(table.size(), 2u);
+  const std::size_t id_column = static_cast<std::size_t>(
+      std::find(table[0].begin(), table[0].end(), "evaluation") - table[0].begin());
+  int rerun = 0, kept = 0;
+  for (std::size_t row = 1; row < table.size(); ++row) {
+    const std::string id = table[row][id_column];
+    const auto it = before.find(id);
+    if (it == before.end() || it->second["status"] != "stopped") continue;
+    const nlohmann::json& report = it->second;
+    const nlohmann::json now = read_json(out + "/evaluations/" + id + "/report.json");
+    const bool settles = report["stop"]["reason"] == "saturation" ||
+                         report["stop"]["max_abs_position_error_m"].get<double>() > 1e-6;
+    if (settles) {
+      EXPECT_EQ(now, report) << id << " settled the miss: reused, not run again";
+      ++kept;
+    } else {
+      // Run again for the larger budget: to the end, or stopped beyond 1 um.
+      EXPECT_NE(now, report) << id << " stopped within 1 um: it had to run again";
+      EXPECT_TRUE(now["status"] == "ok" ||
+                  (now["status"] == "stopped" && now["stop"]["limit_m"].get<double>() == 1e-6))
+          << id << ": " << now.dump();
+      ++rerun;
+    }
+  }
+  EXPECT_GT(kept, 0);
+  EXPECT_GT(rerun, 0);
 }
 
 TEST(WordLength, BadInputIsRefusedNamingTheCulprit) {
