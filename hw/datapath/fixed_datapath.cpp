@@ -193,6 +193,17 @@ class FixedDatapath final : public Datapath {
     fast_sums_ = term_scale_bits_ >= 0 && term_scale_bits_ <= 62;
     if (fast_sums_)
       term_magnitude_limit_ = static_cast<std::uint64_t>(A.max_raw()) >> term_scale_bits_;
+    // The AVX-512 sums also where the accumulator is coarser: each term rounded as the
+    // fabric's adders round it (their sum of a partial sum and a term rounds the term alone,
+    // the partial sum being a whole number of the accumulator's units).
+    vector_sums_.scale_bits = std::max(0, term_scale_bits_);
+    vector_sums_.round_bits = std::max(0, -term_scale_bits_);
+    vector_sums_.round_half = vector_sums_.round_bits > 0 && r == Rounding::nearest
+                                  ? std::int64_t(1) << (vector_sums_.round_bits - 1)
+                                  : 0;
+    vector_sums_.limit = vector_sums_.scale_bits <= 63
+                             ? static_cast<std::uint64_t>(A.max_raw()) >> vector_sums_.scale_bits
+                             : 0;
   }
 
   void load_elements(const std::vector<std::uint8_t>& bytes, std::size_t count) override {
@@ -347,15 +358,15 @@ class FixedDatapath final : public Datapath {
         },
         elements_.size() >= kParallelElements);
     if (!circuits.ok()) return circuits;
-    if (fast_sums_ && avx512_) {
+    if (avx512_) {
       // The sums that cannot saturate in AVX-512 lanes; the points that might, in order, by
       // the fabric's own adders.
       return in_chunk_ranges(
           points_, [&](std::size_t begin, std::size_t end, ChunkResult& chunk) -> ComputeStatus {
             chunk.misfits.resize(end - begin);
             const std::size_t misfits = fixed_point_sums_avx512(
-                incidence_.start.data(), incidence_.entries.data(), terms_.data(), begin, end,
-                term_magnitude_limit_, term_scale_bits_, force_.data(), chunk.misfits.data());
+                vector_sums_, incidence_.start.data(), incidence_.entries.data(), terms_.data(),
+                begin, end, force_.data(), chunk.misfits.data());
             for (std::size_t m = 0; m < misfits; ++m) {
               const ComputeStatus s = accumulate(chunk.misfits[m], chunk);
               if (!s.ok()) return s;
@@ -786,6 +797,7 @@ class FixedDatapath final : public Datapath {
   bool fast_sums_ = false;
   int term_scale_bits_ = 0;  // accumulator fraction bits - force fraction bits
   std::uint64_t term_magnitude_limit_ = 0;
+  FixedPointSums vector_sums_;
   FixedSquareRoot square_root_;
   FixedReciprocal reciprocal_;
 

@@ -147,14 +147,23 @@ unsigned fixed_damper_update_batch_avx512(const FixedNodeBatchPlan& plan, std::i
                                           const std::int64_t* damper_rate, std::int64_t dt,
                                           std::size_t k);
 
-// The fabric's sums of points begin .. end - 1 where no partial sum can saturate: point i's
-// terms terms[3 (e >> 1) + c] for its entries e = entries[start[i] ..] (+ where e & 1, else -),
-// summed exactly, when their magnitudes add up to at most `limit` per component (then no order
-// of addition saturates), into force[3 i + c] shifted left by scale_bits. The points whose
-// magnitudes exceed it are written to misfits (in order), not to force; returns their number.
-std::size_t fixed_point_sums_avx512(const std::uint32_t* start, const std::uint32_t* entries,
-                                    const std::int64_t* terms, std::size_t begin, std::size_t end,
-                                    std::uint64_t limit, int scale_bits, std::int64_t* force,
+// The fabric's sums of points begin .. end - 1 where no partial sum can saturate. Point i's
+// terms t = terms[3 (e >> 1) + c] for its entries e = entries[start[i] ..], +t where e & 1 and
+// -t otherwise, each rounded into the accumulator (where it has fewer fraction bits than the
+// force: (+-t + round_half) >> round_bits, as every adder of the fabric rounds it), are summed
+// exactly when their magnitudes add up to at most `limit` per component (then no order of
+// addition saturates, and the adders' sums in any order are that sum), and shifted left by
+// scale_bits (where the accumulator has more fraction bits) into force[3 i + c]. Points whose
+// magnitudes exceed it, or with a term of 2^62 or more where terms are rounded, are written to
+// misfits (in order), not to force; returns their number.
+struct FixedPointSums {
+  std::uint64_t limit = 0;
+  int scale_bits = 0, round_bits = 0;
+  std::int64_t round_half = 0;
+};
+std::size_t fixed_point_sums_avx512(const FixedPointSums& sums, const std::uint32_t* start,
+                                    const std::uint32_t* entries, const std::int64_t* terms,
+                                    std::size_t begin, std::size_t end, std::int64_t* force,
                                     std::uint32_t* misfits);
 
 // to[j] = double(from[j]) * resolution for j < count: the datapath's view for the lock-step

@@ -464,36 +464,64 @@ unsigned fixed_damper_update_batch_avx512(const FixedNodeBatchPlan& p, std::int6
   return 0;
 }
 
-std::size_t fixed_point_sums_avx512(const std::uint32_t* start, const std::uint32_t* entries,
-                                    const std::int64_t* terms, std::size_t begin, std::size_t end,
-                                    std::uint64_t limit, int scale_bits, std::int64_t* force,
-                                    std::uint32_t* misfits) {
+// One point's terms through fixed_point_sums_avx512; false where it is a misfit.
+template <bool kRounded>
+RHEOSIM_INLINE bool point_sum(const FixedPointSums& p, const std::uint32_t* entry,
+                              const std::uint32_t* last, const std::int64_t* terms, V& sum) {
   // A term's three components in lanes 0-2; its sign from the entry's low bit.
   constexpr Mask kXyz = 0x7;
-  const V bound = all(static_cast<std::int64_t>(limit));
-  const __m128i by = count(scale_bits);
+  sum = _mm512_setzero_si512();
+  V magnitude = sum, seen = sum;
+  for (; entry < last; ++entry) {
+    const std::uint32_t e = *entry;
+    V term = _mm512_maskz_loadu_epi64(kXyz, terms + 3 * static_cast<std::size_t>(e >> 1));
+    // +term where the point is the element's end, -term where it is its start.
+    const V negate = all(static_cast<std::int64_t>(e & 1) - 1);
+    if (kRounded) {
+      // Terms from 2^62 on could wrap with the rounding's bias: the fabric's adders then.
+      seen = _mm512_or_si512(seen, _mm512_add_epi64(_mm512_abs_epi64(term), all(INT64_C(1) << 62)));
+      term = _mm512_sra_epi64(
+          _mm512_add_epi64(_mm512_sub_epi64(_mm512_xor_si512(term, negate), negate),
+                           all(p.round_half)),
+          count(p.round_bits));
+    } else {
+      term = _mm512_sub_epi64(_mm512_xor_si512(term, negate), negate);
+    }
+    sum = _mm512_add_epi64(sum, term);
+    // The magnitudes in uint64: a partial sum from 2^63 on (which the next could wrap) is kept
+    // in the sign bits of `seen`, and beyond any limit (at most 2^63 - 1).
+    magnitude = _mm512_add_epi64(magnitude, _mm512_abs_epi64(term));
+    seen = _mm512_or_si512(seen, magnitude);
+  }
+  const Mask beyond = _kor_mask8(
+      _mm512_cmpgt_epu64_mask(magnitude, all(static_cast<std::int64_t>(p.limit))), negative(seen));
+  return (beyond & kXyz) == 0;
+}
+
+template <bool kRounded>
+std::size_t point_sums(const FixedPointSums& p, const std::uint32_t* start,
+                       const std::uint32_t* entries, const std::int64_t* terms, std::size_t begin,
+                       std::size_t end, std::int64_t* force, std::uint32_t* misfits) {
+  const __m128i by = count(p.scale_bits);
   std::size_t misfit = 0;
   for (std::size_t i = begin; i < end; ++i) {
-    V sum = _mm512_setzero_si512(), magnitude = sum, seen = sum;
-    for (std::uint32_t j = start[i], last = start[i + 1]; j < last; ++j) {
-      const std::uint32_t e = entries[j];
-      const V term = _mm512_maskz_loadu_epi64(kXyz, terms + 3 * static_cast<std::size_t>(e >> 1));
-      // +term where the point is the element's end, -term where it is its start.
-      const V negate = all(static_cast<std::int64_t>(e & 1) - 1);
-      sum = _mm512_add_epi64(sum, _mm512_sub_epi64(_mm512_xor_si512(term, negate), negate));
-      // The magnitudes in uint64: a partial sum from 2^63 on (which the next could wrap) is
-      // kept in the sign bits of `seen`, and beyond any limit (at most 2^63 - 1).
-      magnitude = _mm512_add_epi64(magnitude, _mm512_abs_epi64(term));
-      seen = _mm512_or_si512(seen, magnitude);
-    }
-    const Mask beyond = _kor_mask8(_mm512_cmpgt_epu64_mask(magnitude, bound), negative(seen));
-    if (beyond & kXyz) {
+    V sum;
+    if (!point_sum<kRounded>(p, entries + start[i], entries + start[i + 1], terms, sum)) {
       misfits[misfit++] = static_cast<std::uint32_t>(i);
       continue;
     }
-    _mm512_mask_storeu_epi64(force + 3 * i, kXyz, _mm512_sll_epi64(sum, by));
+    _mm512_mask_storeu_epi64(force + 3 * i, 0x7, _mm512_sll_epi64(sum, by));
   }
   return misfit;
+}
+
+std::size_t fixed_point_sums_avx512(const FixedPointSums& sums, const std::uint32_t* start,
+                                    const std::uint32_t* entries, const std::int64_t* terms,
+                                    std::size_t begin, std::size_t end, std::int64_t* force,
+                                    std::uint32_t* misfits) {
+  return sums.round_bits > 0
+             ? point_sums<true>(sums, start, entries, terms, begin, end, force, misfits)
+             : point_sums<false>(sums, start, entries, terms, begin, end, force, misfits);
 }
 
 void fixed_widen_avx512(const std::int64_t* from, std::size_t count, double resolution,

@@ -15,6 +15,7 @@
 
 #include "hw/accelerator_config.hpp"
 #include "hw/datapath/fixed_element_batch.hpp"
+#include "hw/datapath/point_incidence.hpp"
 #include "hw/numerics/fixed_point.hpp"
 
 namespace rheosim::hw {
@@ -495,6 +496,83 @@ TEST(FixedElementBatch, SumsEqualTheGeneralOperationsAtEveryShift) {
       }
     }
   EXPECT_GT(finished, lanes / 2);  // the batch carries most of them
+}
+
+// The fabric's sums in AVX-512 lanes against the fabric's adders one term after the other
+// (fixed_add of each +-term into the accumulator, in table order): random incidence lists
+// with terms from a few bits to the force format's ends (near 2^63 in 64-bit forces), into
+// accumulators finer, equal and coarser (the terms then rounded). A point the lanes finish
+// has the adders' sums, and any point whose adders saturate is left to them.
+TEST(FixedElementBatch, FabricSumsEqualTheAddersInOrder) {
+  if (!fixed_element_batch_available()) GTEST_SKIP() << "no AVX-512 F and DQ here";
+  std::mt19937_64 rng(12);
+  int finished = 0, points_seen = 0;
+  for (int trial = 0; trial < 300; ++trial) {
+    FixedFormat force, accumulator;
+    force.fraction_bits = static_cast<int>(rng() % 64);
+    force.integer_bits = 2 + static_cast<int>(rng() % 63) - force.fraction_bits;
+    if (trial % 4 == 0) force.integer_bits = 64 - force.fraction_bits;  // terms near 2^63
+    accumulator.fraction_bits = static_cast<int>(rng() % 64);
+    accumulator.integer_bits = 2 + static_cast<int>(rng() % 63) - accumulator.fraction_bits;
+    const Rounding rounding = trial % 2 ? Rounding::nearest : Rounding::truncate;
+    const FixedMode mode{rounding, Overflow::saturate};
+    // The datapath's settings for these formats (FixedDatapath's constructor).
+    const int scale = accumulator.fraction_bits - force.fraction_bits;
+    FixedPointSums sums;
+    sums.scale_bits = std::max(0, scale);
+    sums.round_bits = std::max(0, -scale);
+    sums.round_half =
+        sums.round_bits > 0 && rounding == Rounding::nearest ? Raw{1} << (sums.round_bits - 1) : 0;
+    sums.limit = static_cast<std::uint64_t>(accumulator.max_raw()) >> sums.scale_bits;
+    // 40 elements, 12 points, each element's ends at random.
+    const std::size_t elements = 40, points = 12;
+    std::vector<Raw> terms(3 * elements);
+    for (Raw& t : terms) {
+      const int bits = 1 + static_cast<int>(rng() % static_cast<std::uint64_t>(force.width()));
+      t = static_cast<Raw>(rng() >> (64 - bits));
+      if (rng() & 1) t = -t;
+      if (rng() % 16 == 0) t = rng() & 1 ? force.max_raw() : force.min_raw();
+      t = std::clamp(t, force.min_raw(), force.max_raw());
+    }
+    std::vector<std::pair<std::uint32_t, std::uint32_t>> ends;
+    for (std::size_t e = 0; e < elements; ++e)
+      ends.emplace_back(static_cast<std::uint32_t>(rng() % points),
+                        static_cast<std::uint32_t>(rng() % points));
+    const PointIncidence in = build_point_incidence(ends, points);
+    std::vector<Raw> got(3 * points, -7);
+    std::vector<std::uint32_t> misfits(points);
+    const std::size_t n =
+        fixed_point_sums_avx512(sums, in.start.data(), in.entries.data(), terms.data(), 0, points,
+                                got.data(), misfits.data());
+    misfits.resize(n);
+    for (std::size_t i = 0; i < points; ++i) {
+      bool saturated = false;
+      Raw want[3] = {0, 0, 0};
+      for (int c = 0; c < 3; ++c)
+        for (std::uint32_t j = in.start[i]; j < in.start[i + 1]; ++j) {
+          const std::uint32_t e = in.entries[j];
+          const Raw t = terms[3 * (e >> 1) + c];
+          const FixedResult r = e & 1
+                                    ? fixed_add(want[c], accumulator, t, force, accumulator, mode)
+                                    : fixed_sub(want[c], accumulator, t, force, accumulator, mode);
+          saturated |= r.overflowed;
+          want[c] = r.raw;
+        }
+      const bool misfit = std::find(misfits.begin(), misfits.end(), i) != misfits.end();
+      SCOPED_TRACE(force.to_string() + " into " + accumulator.to_string() + ", point " +
+                   std::to_string(i));
+      ++points_seen;
+      if (saturated) {
+        EXPECT_TRUE(misfit) << "a point whose adders saturate was summed in the lanes";
+      } else if (!misfit) {
+        ++finished;
+        for (int c = 0; c < 3; ++c)
+          EXPECT_EQ(got[3 * i + c], want[c]) << "component " << c;
+      }
+    }
+    if (HasFailure()) return;
+  }
+  EXPECT_GT(finished, points_seen / 3);
 }
 
 // The view's widening and the fabric's bound: raw values of every size (beyond 2^53 they
