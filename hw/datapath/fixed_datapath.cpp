@@ -226,8 +226,9 @@ class FixedDatapath final : public Datapath {
     element_materials_stale_ = true;
     damper_.assign(count, 0);
     damper_rate_.assign(count, 0);
-    terms_.assign(3 * count, 0);
+    terms_.assign(3 * count + 1, 0);  // one more: the lanes of the sums load four values
     incidence_ = build_point_incidence(element_ends(), points_);
+    build_sum_lists();
   }
 
   void load_materials(const std::vector<std::uint8_t>& bytes, std::size_t count) override {
@@ -259,6 +260,7 @@ class FixedDatapath final : public Datapath {
     ext_.assign(3 * count, 0);
     force_.assign(3 * count, 0);
     incidence_ = build_point_incidence(element_ends(), points_);
+    build_sum_lists();
   }
 
   void load_state(const std::vector<std::uint8_t>& bytes) override {
@@ -358,15 +360,15 @@ class FixedDatapath final : public Datapath {
         },
         elements_.size() >= kParallelElements);
     if (!circuits.ok()) return circuits;
-    if (avx512_) {
+    if (avx512_ && sum_start_.size() == 2 * points_ + 1) {
       // The sums that cannot saturate in AVX-512 lanes; the points that might, in order, by
       // the fabric's own adders.
       return in_chunk_ranges(
           points_, [&](std::size_t begin, std::size_t end, ChunkResult& chunk) -> ComputeStatus {
             chunk.misfits.resize(end - begin);
             const std::size_t misfits = fixed_point_sums_avx512(
-                vector_sums_, incidence_.start.data(), incidence_.entries.data(), terms_.data(),
-                begin, end, force_.data(), chunk.misfits.data());
+                vector_sums_, sum_start_.data(), sum_offsets_.data(), terms_.data(), begin, end,
+                force_.data(), chunk.misfits.data());
             for (std::size_t m = 0; m < misfits; ++m) {
               const ComputeStatus s = accumulate(chunk.misfits[m], chunk);
               if (!s.ok()) return s;
@@ -473,8 +475,9 @@ class FixedDatapath final : public Datapath {
     widen(v_, FixedSignal::velocity, view_v_);
     widen(damper_, FixedSignal::damper_length, view_damper_);
     widen(force_, FixedSignal::accumulator, view_force_);
-    widen(damper_rate_, FixedSignal::intermediate, view_damper_rate_);
-    return {&view_x_, &view_v_, &view_damper_, &view_force_, &view_damper_rate_};
+    // No rates: the lock-step checker does not read them (the host reads them on the bus),
+    // and widening them every step cost as much as D's.
+    return {&view_x_, &view_v_, &view_damper_, &view_force_, nullptr};
   }
 
   ComputeStatus take_ingress_status() override {
@@ -511,7 +514,9 @@ class FixedDatapath final : public Datapath {
   }
   void widen(const std::vector<Raw>& from, FixedSignal s, std::vector<double>& to) const {
     to.resize(from.size());
-    if (avx512_) {  // every step, for the lock-step checker: eight at a time where there is AVX-512
+    if (avx512_ &&
+        sum_start_.size() == 2 * points_ + 1) {  // every step, for the lock-step checker: eight at
+                                                 // a time where there is AVX-512
       fixed_widen_avx512(from.data(), from.size(), resolution_[static_cast<int>(s)], to.data());
       return;
     }
@@ -580,6 +585,24 @@ class FixedDatapath final : public Datapath {
             error_detail(static_cast<FixedSignal>(first), subject)};
   }
 
+  // The AVX-512 sums' view of the fabric's wiring: per point the terms it adds (the elements it
+  // ends), then those it subtracts (those it starts), as offsets into terms_.
+  void build_sum_lists() {
+    sum_start_.clear();
+    sum_offsets_.clear();
+    if (incidence_.start.size() != points_ + 1) return;  // no wiring: nothing is summed
+    sum_start_.reserve(2 * points_ + 1);
+    sum_offsets_.reserve(incidence_.entries.size());
+    for (std::size_t i = 0; i < points_; ++i)
+      for (const std::uint32_t sign : {1u, 0u}) {
+        sum_start_.push_back(static_cast<std::uint32_t>(sum_offsets_.size()));
+        for (std::uint32_t j = incidence_.start[i]; j < incidence_.start[i + 1]; ++j)
+          if ((incidence_.entries[j] & 1) == sign)
+            sum_offsets_.push_back(3 * (incidence_.entries[j] >> 1));
+      }
+    sum_start_.push_back(static_cast<std::uint32_t>(sum_offsets_.size()));
+  }
+
   // Each element's material constants for the batch, after a LOAD of either table; an element
   // naming no loaded material keeps the batch off (the scalar circuit reads what it reads).
   void copy_element_materials() {
@@ -608,7 +631,7 @@ class FixedDatapath final : public Datapath {
   // test passes at every point, and exact_sum gives its sums without making it.
   bool all_sums_fit() const {
     std::uint64_t largest = 0;
-    if (avx512_) {
+    if (avx512_ && sum_start_.size() == 2 * points_ + 1) {
       largest = fixed_max_magnitude_avx512(terms_.data(), terms_.size());
     } else {
       for (Raw t : terms_) {
@@ -798,6 +821,7 @@ class FixedDatapath final : public Datapath {
   int term_scale_bits_ = 0;  // accumulator fraction bits - force fraction bits
   std::uint64_t term_magnitude_limit_ = 0;
   FixedPointSums vector_sums_;
+  std::vector<std::uint32_t> sum_start_, sum_offsets_;  // build_sum_lists()
   FixedSquareRoot square_root_;
   FixedReciprocal reciprocal_;
 
@@ -842,7 +866,7 @@ class FixedDatapath final : public Datapath {
   PointIncidence incidence_;
   ComputeStatus ingress_status_;
   FixedOverflowCounts overflows_;
-  std::vector<double> view_x_, view_v_, view_damper_, view_force_, view_damper_rate_;
+  std::vector<double> view_x_, view_v_, view_damper_, view_force_;
 };
 
 }  // namespace

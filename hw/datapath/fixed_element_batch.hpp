@@ -148,12 +148,14 @@ unsigned fixed_damper_update_batch_avx512(const FixedNodeBatchPlan& plan, std::i
                                           std::size_t k);
 
 // The fabric's sums of points begin .. end - 1 where no partial sum can saturate. Point i's
-// terms t = terms[3 (e >> 1) + c] for its entries e = entries[start[i] ..], +t where e & 1 and
-// -t otherwise, each rounded into the accumulator (where it has fewer fraction bits than the
-// force: (+-t + round_half) >> round_bits, as every adder of the fabric rounds it), are summed
-// exactly when their magnitudes add up to at most `limit` per component (then no order of
-// addition saturates, and the adders' sums in any order are that sum), and shifted left by
-// scale_bits (where the accumulator has more fraction bits) into force[3 i + c]. Points whose
+// terms, 3 components from terms + offsets[j] (terms has one more value after its last
+// term's: the lanes load four), are added for j in [start[2 i], start[2 i + 1]) (the elements
+// it ends) and subtracted for j in [start[2 i + 1], start[2 i + 2]) (those it starts), each
+// rounded into the accumulator where it has fewer fraction bits than the force
+// ((+-t + round_half) >> round_bits, as every adder of the fabric rounds it). The sum is exact
+// when the magnitudes add up to at most `limit` per component (then no order of addition
+// saturates, and the adders' sums in any order are that sum); shifted left by scale_bits
+// (where the accumulator has more fraction bits) it goes to force[3 i + c]. Points whose
 // magnitudes exceed it, or with a term of 2^62 or more where terms are rounded, are written to
 // misfits (in order), not to force; returns their number.
 struct FixedPointSums {
@@ -162,7 +164,7 @@ struct FixedPointSums {
   std::int64_t round_half = 0;
 };
 std::size_t fixed_point_sums_avx512(const FixedPointSums& sums, const std::uint32_t* start,
-                                    const std::uint32_t* entries, const std::int64_t* terms,
+                                    const std::uint32_t* offsets, const std::int64_t* terms,
                                     std::size_t begin, std::size_t end, std::int64_t* force,
                                     std::uint32_t* misfits);
 

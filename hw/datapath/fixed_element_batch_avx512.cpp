@@ -329,53 +329,73 @@ RHEOSIM_INLINE void store_interleaved(const V in[3], std::int64_t* out) {
 #define RHEOSIM_BATCH_SQUARE_ROOT fixed_batch_square_root_avx512
 #define RHEOSIM_BATCH_RECIPROCAL fixed_batch_reciprocal_avx512
 #endif
-// One group of eight elements k .. k + 7, operation for operation as the scalar circuit; its
-// marks. Straight-line code with its marks in a local, so that they stay in registers.
-RHEOSIM_INLINE unsigned element_group(const FixedElementBatchPlan& p,
-                                      const FixedElementBatchData& t, std::size_t e,
-                                      std::int64_t* terms, std::int64_t* rate) {
-  Mask m = 0;
-  V xs[3], xe[3], vs[3], ve[3];
-  load_points(t.x, t.start3 + e, xs), load_points(t.x, t.end3 + e, xe);
-  load_points(t.v, t.start3 + e, vs), load_points(t.v, t.end3 + e, ve);
-  const V d0 = sub(xe[0], xs[0], p.position_difference, m);
-  const V d1 = sub(xe[1], xs[1], p.position_difference, m);
-  const V d2 = sub(xe[2], xs[2], p.position_difference, m);
-  const V dv0 = sub(ve[0], vs[0], p.velocity_difference, m);
-  const V dv1 = sub(ve[1], vs[1], p.velocity_difference, m);
-  const V dv2 = sub(ve[2], vs[2], p.velocity_difference, m);
+// G groups of eight elements k + 8 g .. k + 8 g + 7, operation for operation as the scalar
+// circuit, side by side stage by stage so that their chains (root, reciprocal, products)
+// overlap; the marks of group g in bits 8 g .. The marks stay in locals (mask registers).
+template <int G>
+RHEOSIM_INLINE unsigned element_groups(const FixedElementBatchPlan& p,
+                                       const FixedElementBatchData& t, std::size_t k,
+                                       std::int64_t* terms, std::int64_t* rate) {
+  Mask m[G];
+  V d0[G], d1[G], d2[G], dv0[G], dv1[G], dv2[G], l[G], inv_l[G];
   const FixedBatchMultiplier& product = p.intermediate_product;
-  const V squared = add3(mul(d0, d0, product, m), mul(d1, d1, product, m), mul(d2, d2, product, m),
-                         p.intermediate_sum, m);
-  const V l = square_root(squared, p, m);
-  const V inv_l = reciprocal(l, p, m);
-  const V closing = add3(mul(d0, dv0, product, m), mul(d1, dv1, product, m),
-                         mul(d2, dv2, product, m), p.intermediate_sum, m);
-  const V ldot = mul(closing, inv_l, product, m);
-  const V damper = _mm512_loadu_si512(t.damper + e);
-  const V voigt_length = sub(l, damper, p.length_difference, m);
-  const V stretch =
-      sub(voigt_length, _mm512_loadu_si512(t.natural_length + e), p.length_difference, m);
-  const FixedBatchMultiplier& material_product = p.material_product;
-  const V k1 = _mm512_loadu_si512(t.k1 + e), c1 = _mm512_loadu_si512(t.c1 + e);
-  const V c2 = _mm512_loadu_si512(t.c2 + e), inv = _mm512_loadu_si512(t.inv_c1_plus_c2 + e);
-  const V drive = add(mul(k1, stretch, material_product, m), mul(c1, ldot, material_product, m),
-                      p.intermediate_sum, m);
-  const V damper_rate = mul(inv, drive, material_product, m);
-  // f = -c2 Ddot as (-c2) Ddot, the same exact product; -c2 wraps only for INT64_MIN.
-  mark(m, _mm512_cmpeq_epi64_mask(c2, all(INT64_MIN)));
-  const V f = mul(_mm512_sub_epi64(_mm512_setzero_si512(), c2), damper_rate, material_product, m);
-  const V f_over_l = mul(f, inv_l, product, m);
-  const V term[3] = {mul(f_over_l, d0, p.force_output, m), mul(f_over_l, d1, p.force_output, m),
-                     mul(f_over_l, d2, p.force_output, m)};
-  // The scalar circuit's checks: a collapse, and D outside (0, l).
-  const V zero = _mm512_setzero_si512();
-  mark(m, _mm512_cmplt_epi64_mask(l, all(p.min_length)));
-  mark(m, _mm512_cmple_epi64_mask(damper, zero));
-  mark(m, _mm512_cmple_epi64_mask(voigt_length, zero));
-  store_interleaved(term, terms);
-  _mm512_storeu_si512(rate, damper_rate);
-  return m;
+#pragma GCC unroll 4
+  for (int g = 0; g < G; ++g) {
+    const std::size_t e = k + 8 * static_cast<std::size_t>(g);
+    m[g] = 0;
+    V xs[3], xe[3], vs[3], ve[3];
+    load_points(t.x, t.start3 + e, xs), load_points(t.x, t.end3 + e, xe);
+    load_points(t.v, t.start3 + e, vs), load_points(t.v, t.end3 + e, ve);
+    d0[g] = sub(xe[0], xs[0], p.position_difference, m[g]);
+    d1[g] = sub(xe[1], xs[1], p.position_difference, m[g]);
+    d2[g] = sub(xe[2], xs[2], p.position_difference, m[g]);
+    dv0[g] = sub(ve[0], vs[0], p.velocity_difference, m[g]);
+    dv1[g] = sub(ve[1], vs[1], p.velocity_difference, m[g]);
+    dv2[g] = sub(ve[2], vs[2], p.velocity_difference, m[g]);
+  }
+#pragma GCC unroll 4
+  for (int g = 0; g < G; ++g) {
+    const V squared = add3(mul(d0[g], d0[g], product, m[g]), mul(d1[g], d1[g], product, m[g]),
+                           mul(d2[g], d2[g], product, m[g]), p.intermediate_sum, m[g]);
+    l[g] = square_root(squared, p, m[g]);
+  }
+#pragma GCC unroll 4
+  for (int g = 0; g < G; ++g)
+    inv_l[g] = reciprocal(l[g], p, m[g]);
+  unsigned all_marked = 0;
+#pragma GCC unroll 4
+  for (int g = 0; g < G; ++g) {
+    const std::size_t e = k + 8 * static_cast<std::size_t>(g);
+    Mask mg = m[g];
+    const V closing = add3(mul(d0[g], dv0[g], product, mg), mul(d1[g], dv1[g], product, mg),
+                           mul(d2[g], dv2[g], product, mg), p.intermediate_sum, mg);
+    const V ldot = mul(closing, inv_l[g], product, mg);
+    const V damper = _mm512_loadu_si512(t.damper + e);
+    const V voigt_length = sub(l[g], damper, p.length_difference, mg);
+    const V stretch =
+        sub(voigt_length, _mm512_loadu_si512(t.natural_length + e), p.length_difference, mg);
+    const FixedBatchMultiplier& material_product = p.material_product;
+    const V k1 = _mm512_loadu_si512(t.k1 + e), c1 = _mm512_loadu_si512(t.c1 + e);
+    const V c2 = _mm512_loadu_si512(t.c2 + e), inv = _mm512_loadu_si512(t.inv_c1_plus_c2 + e);
+    const V drive = add(mul(k1, stretch, material_product, mg), mul(c1, ldot, material_product, mg),
+                        p.intermediate_sum, mg);
+    const V damper_rate = mul(inv, drive, material_product, mg);
+    mark(mg, _mm512_cmpeq_epi64_mask(c2, all(INT64_MIN)));
+    const V f =
+        mul(_mm512_sub_epi64(_mm512_setzero_si512(), c2), damper_rate, material_product, mg);
+    const V f_over_l = mul(f, inv_l[g], product, mg);
+    const V term[3] = {mul(f_over_l, d0[g], p.force_output, mg),
+                       mul(f_over_l, d1[g], p.force_output, mg),
+                       mul(f_over_l, d2[g], p.force_output, mg)};
+    const V zero = _mm512_setzero_si512();
+    mark(mg, _mm512_cmplt_epi64_mask(l[g], all(p.min_length)));
+    mark(mg, _mm512_cmple_epi64_mask(damper, zero));
+    mark(mg, _mm512_cmple_epi64_mask(voigt_length, zero));
+    store_interleaved(term, terms + 24 * g);
+    _mm512_storeu_si512(rate + 8 * g, damper_rate);
+    all_marked |= static_cast<unsigned>(mg) << (8 * g);
+  }
+  return all_marked;
 }
 
 }  // namespace
@@ -383,7 +403,7 @@ RHEOSIM_INLINE unsigned element_group(const FixedElementBatchPlan& p,
 // The sequence of FixedDatapath::element_circuit, operation for operation.
 unsigned RHEOSIM_ELEMENT_BATCH(const FixedElementBatchPlan& p, const FixedElementBatchData& t,
                                std::size_t k, std::int64_t terms[24], std::int64_t rate[8]) {
-  return element_group(p, t, k, terms, rate);
+  return element_groups<1>(p, t, k, terms, rate);
 }
 unsigned RHEOSIM_BATCH_MULTIPLY(const FixedBatchMultiplier& k, const std::int64_t a[8],
                                 const std::int64_t b[8], std::int64_t out[8]) {
@@ -407,8 +427,7 @@ unsigned RHEOSIM_BATCH_RECIPROCAL(const FixedElementBatchPlan& p, const std::int
 
 unsigned RHEOSIM_ELEMENT_BATCH_PAIR(const FixedElementBatchPlan& p, const FixedElementBatchData& t,
                                     std::size_t k, std::int64_t terms[48], std::int64_t rate[16]) {
-  return element_group(p, t, k, terms, rate) | element_group(p, t, k + 8, terms + 24, rate + 8)
-                                                   << 8;
+  return element_groups<2>(p, t, k, terms, rate);
 }
 
 // The rest once, in the build without IFMA.
@@ -464,49 +483,60 @@ unsigned fixed_damper_update_batch_avx512(const FixedNodeBatchPlan& p, std::int6
   return 0;
 }
 
-// One point's terms through fixed_point_sums_avx512; false where it is a misfit.
+// A term's three components, and the next value (lanes 0-3 of 8, the rest zero).
+RHEOSIM_INLINE V load_term(const std::int64_t* t) {
+  return _mm512_zextsi256_si512(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(t)));
+}
+
+// Point i's terms through fixed_point_sums_avx512: its sum, and whether it is a misfit.
+// Lane 3 holds another term's x: never stored, never judged.
 template <bool kRounded>
-RHEOSIM_INLINE bool point_sum(const FixedPointSums& p, const std::uint32_t* entry,
-                              const std::uint32_t* last, const std::int64_t* terms, V& sum) {
-  // A term's three components in lanes 0-2; its sign from the entry's low bit.
-  constexpr Mask kXyz = 0x7;
-  sum = _mm512_setzero_si512();
-  V magnitude = sum, seen = sum;
-  for (; entry < last; ++entry) {
-    const std::uint32_t e = *entry;
-    V term = _mm512_maskz_loadu_epi64(kXyz, terms + 3 * static_cast<std::size_t>(e >> 1));
-    // +term where the point is the element's end, -term where it is its start.
-    const V negate = all(static_cast<std::int64_t>(e & 1) - 1);
+RHEOSIM_INLINE bool point_sum(const FixedPointSums& p, const std::uint32_t* start,
+                              const std::uint32_t* offsets, const std::int64_t* terms,
+                              std::size_t i, V& sum) {
+  V plus = _mm512_setzero_si512(), minus = plus, magnitude = plus, seen = plus;
+  const V half = all(p.round_half), big = all(INT64_C(1) << 62);
+  const __m128i by = count(p.round_bits);
+  // The magnitudes in uint64: a partial sum from 2^63 on (which the next could wrap) is kept
+  // in the sign bits of `seen`, and beyond any limit (at most 2^63 - 1). Where terms are
+  // rounded, terms from 2^62 on (which the rounding's bias could wrap) are kept there too.
+  for (std::uint32_t j = start[2 * i], last = start[2 * i + 1]; j < last; ++j) {
+    V term = load_term(terms + offsets[j]);
     if (kRounded) {
-      // Terms from 2^62 on could wrap with the rounding's bias: the fabric's adders then.
-      seen = _mm512_or_si512(seen, _mm512_add_epi64(_mm512_abs_epi64(term), all(INT64_C(1) << 62)));
-      term = _mm512_sra_epi64(
-          _mm512_add_epi64(_mm512_sub_epi64(_mm512_xor_si512(term, negate), negate),
-                           all(p.round_half)),
-          count(p.round_bits));
-    } else {
-      term = _mm512_sub_epi64(_mm512_xor_si512(term, negate), negate);
+      seen = _mm512_or_si512(seen, _mm512_add_epi64(_mm512_abs_epi64(term), big));
+      term = _mm512_sra_epi64(_mm512_add_epi64(term, half), by);
     }
-    sum = _mm512_add_epi64(sum, term);
-    // The magnitudes in uint64: a partial sum from 2^63 on (which the next could wrap) is kept
-    // in the sign bits of `seen`, and beyond any limit (at most 2^63 - 1).
+    plus = _mm512_add_epi64(plus, term);
     magnitude = _mm512_add_epi64(magnitude, _mm512_abs_epi64(term));
     seen = _mm512_or_si512(seen, magnitude);
   }
+  for (std::uint32_t j = start[2 * i + 1], last = start[2 * i + 2]; j < last; ++j) {
+    V term = load_term(terms + offsets[j]);
+    if (kRounded) {
+      seen = _mm512_or_si512(seen, _mm512_add_epi64(_mm512_abs_epi64(term), big));
+      // -term rounded: (half - term) >> bits, subtracted as its negation is added.
+      term = _mm512_sub_epi64(_mm512_setzero_si512(),
+                              _mm512_sra_epi64(_mm512_sub_epi64(half, term), by));
+    }
+    minus = _mm512_add_epi64(minus, term);
+    magnitude = _mm512_add_epi64(magnitude, _mm512_abs_epi64(term));
+    seen = _mm512_or_si512(seen, magnitude);
+  }
+  sum = _mm512_sub_epi64(plus, minus);
   const Mask beyond = _kor_mask8(
       _mm512_cmpgt_epu64_mask(magnitude, all(static_cast<std::int64_t>(p.limit))), negative(seen));
-  return (beyond & kXyz) == 0;
+  return (beyond & 0x7) == 0;
 }
 
 template <bool kRounded>
 std::size_t point_sums(const FixedPointSums& p, const std::uint32_t* start,
-                       const std::uint32_t* entries, const std::int64_t* terms, std::size_t begin,
+                       const std::uint32_t* offsets, const std::int64_t* terms, std::size_t begin,
                        std::size_t end, std::int64_t* force, std::uint32_t* misfits) {
   const __m128i by = count(p.scale_bits);
   std::size_t misfit = 0;
   for (std::size_t i = begin; i < end; ++i) {
     V sum;
-    if (!point_sum<kRounded>(p, entries + start[i], entries + start[i + 1], terms, sum)) {
+    if (!point_sum<kRounded>(p, start, offsets, terms, i, sum)) {
       misfits[misfit++] = static_cast<std::uint32_t>(i);
       continue;
     }
@@ -516,12 +546,12 @@ std::size_t point_sums(const FixedPointSums& p, const std::uint32_t* start,
 }
 
 std::size_t fixed_point_sums_avx512(const FixedPointSums& sums, const std::uint32_t* start,
-                                    const std::uint32_t* entries, const std::int64_t* terms,
+                                    const std::uint32_t* offsets, const std::int64_t* terms,
                                     std::size_t begin, std::size_t end, std::int64_t* force,
                                     std::uint32_t* misfits) {
   return sums.round_bits > 0
-             ? point_sums<true>(sums, start, entries, terms, begin, end, force, misfits)
-             : point_sums<false>(sums, start, entries, terms, begin, end, force, misfits);
+             ? point_sums<true>(sums, start, offsets, terms, begin, end, force, misfits)
+             : point_sums<false>(sums, start, offsets, terms, begin, end, force, misfits);
 }
 
 void fixed_widen_avx512(const std::int64_t* from, std::size_t count, double resolution,

@@ -531,7 +531,7 @@ TEST(FixedElementBatch, FabricSumsEqualTheAddersInOrder) {
       const int bits = 1 + static_cast<int>(rng() % static_cast<std::uint64_t>(force.width()));
       t = static_cast<Raw>(rng() >> (64 - bits));
       if (rng() & 1) t = -t;
-      if (rng() % 16 == 0) t = rng() & 1 ? force.max_raw() : force.min_raw();
+      if (rng() % (trial % 4 == 0 ? 4 : 16) == 0) t = rng() & 1 ? force.max_raw() : force.min_raw();
       t = std::clamp(t, force.min_raw(), force.max_raw());
     }
     std::vector<std::pair<std::uint32_t, std::uint32_t>> ends;
@@ -539,11 +539,20 @@ TEST(FixedElementBatch, FabricSumsEqualTheAddersInOrder) {
       ends.emplace_back(static_cast<std::uint32_t>(rng() % points),
                         static_cast<std::uint32_t>(rng() % points));
     const PointIncidence in = build_point_incidence(ends, points);
+    // The lanes' wiring: per point the terms it adds, then those it subtracts.
+    std::vector<std::uint32_t> start, offsets;
+    for (std::size_t i = 0; i < points; ++i)
+      for (const std::uint32_t end_bit : {1u, 0u}) {
+        start.push_back(static_cast<std::uint32_t>(offsets.size()));
+        for (std::uint32_t j = in.start[i]; j < in.start[i + 1]; ++j)
+          if ((in.entries[j] & 1) == end_bit) offsets.push_back(3 * (in.entries[j] >> 1));
+      }
+    start.push_back(static_cast<std::uint32_t>(offsets.size()));
+    terms.push_back(0);  // the lanes load four values
     std::vector<Raw> got(3 * points, -7);
     std::vector<std::uint32_t> misfits(points);
-    const std::size_t n =
-        fixed_point_sums_avx512(sums, in.start.data(), in.entries.data(), terms.data(), 0, points,
-                                got.data(), misfits.data());
+    const std::size_t n = fixed_point_sums_avx512(sums, start.data(), offsets.data(), terms.data(),
+                                                  0, points, got.data(), misfits.data());
     misfits.resize(n);
     for (std::size_t i = 0; i < points; ++i) {
       bool saturated = false;
