@@ -83,6 +83,8 @@ FixedBatchAdder batch_adder(const FixedFormat& fa, const FixedFormat& fb, const 
   a.cannot_overflow =
       fa.width() - 1 + a.scale_a <= 60 && fb.width() - 1 + a.scale_b <= 60 && a.shift <= 63;
   a.range_checked = to.width() < 64;
+  // [lo, hi] is the range of a format up bits narrower (or just 0 where none is left).
+  a.range.set(a.shift < 0 ? to.width() + a.shift : to.width());
   a.by_scale_a.set(a.scale_a);
   a.by_scale_b.set(a.scale_b);
   a.by_shift.set(a.shift < 0 ? -a.shift : a.shift);
@@ -109,6 +111,7 @@ FixedBatchMultiplier batch_multiplier(const FixedFormat& fa, const FixedFormat& 
   }
   m.magnitude_of_min = static_cast<std::int64_t>(0 - static_cast<std::uint64_t>(m.min));
   m.range_checked = to.width() < 64;
+  m.range.set(m.shift < 0 ? to.width() + m.shift : to.width());
   if (m.shift >= 1 && m.shift <= 63) m.ifma = fa.width() <= 52 && fb.width() <= 52 ? 2 : 1;
   m.high_limit = m.shift < 40 && m.shift >= 1 ? std::int64_t(1) << (m.shift + 11) : 0;
   m.by_shift.set(m.shift);

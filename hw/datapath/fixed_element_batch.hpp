@@ -23,6 +23,18 @@ struct FixedShiftCount {
   void set(int count) { bits[0] = count; }
 };
 
+// A range the batch checks results against without comparisons: r is outside it where
+// (r + offset) >> bits (logical) is not 0. A format's range [-2^(w-1), 2^(w-1)) has offset
+// 2^(w-1) and w bits (64 bits: no check, the shift leaves 0); the one value 0 has both 0.
+struct FixedRange {
+  std::int64_t offset = 0;
+  FixedShiftCount bits;
+  void set(int width) {
+    offset = width <= 0 ? 0 : static_cast<std::int64_t>(std::uint64_t{1} << (width - 1));
+    bits.set(width <= 0 ? 0 : width);
+  }
+};
+
 // a 2^scale_a +- b 2^scale_b (0..63 each; exact in int64), then rounded by `shift` into
 // [min, max]: + half, >> shift where shift > 0; where shift < 0 (a destination finer than the
 // operands), exact values beyond [lo, hi] saturate and the others are shifted left by -shift.
@@ -34,6 +46,8 @@ struct FixedBatchAdder {
   bool cannot_overflow = false;
   bool range_checked = true;  // false for a 64-bit destination: every int64 is in range
   FixedShiftCount by_scale_a, by_scale_b, by_shift;  // scale_a, scale_b, |shift|
+  // [min, max], or for a left shift [lo, hi] before it, as a FixedRange.
+  FixedRange range;
 };
 
 // The exact 128-bit a b rounded by `shift` (-63..126) into [min, max]: for 1..63, + half and
@@ -53,6 +67,8 @@ struct FixedBatchMultiplier {
   // bounded by 2^(shift + 11) for the shifted sum to stay within 64 bits.
   int ifma = 0;
   std::int64_t half_negative = 0, magnitude_of_min = 0, high_limit = 0;
+  // [min, max], or for a left shift [lo, hi] before it, as a FixedRange.
+  FixedRange range;
   FixedShiftCount by_shift, by_52_less_shift, by_shift_less_52, by_64_less_shift, by_shift_less_64,
       by_minus_shift;
 };

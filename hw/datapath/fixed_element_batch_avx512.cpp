@@ -42,9 +42,34 @@ RHEOSIM_INLINE __m128i count(const FixedShiftCount& c) {
 RHEOSIM_INLINE Mask negative(V x) {
   return _mm512_movepi64_mask(x);
 }
-// marked |= more, kept in a mask register.
-RHEOSIM_INLINE void mark(Mask& marked, Mask more) {
-  marked = _kor_mask8(marked, more);
+// What marks lanes: a mask of them, and two vectors that gather tests without mask registers
+// (a test is then one or two vector instructions): lanes where `nonzero` is not 0, and lanes
+// where `negative` has its sign bit set.
+struct Marks {
+  Mask lanes = 0;
+  V nonzero = _mm512_setzero_si512();
+  V negative = _mm512_setzero_si512();
+  Mask resolve() const {
+    return static_cast<Mask>(lanes | _mm512_test_epi64_mask(nonzero, nonzero) |
+                             _mm512_movepi64_mask(negative));
+  }
+};
+RHEOSIM_INLINE void mark(Marks& marked, Mask more) {
+  marked.lanes = _kor_mask8(marked.lanes, more);
+}
+RHEOSIM_INLINE void mark_nonzero(Marks& marked, V x) {
+  marked.nonzero = _mm512_or_si512(marked.nonzero, x);
+}
+RHEOSIM_INLINE void mark_negative(Marks& marked, V x) {
+  marked.negative = _mm512_or_si512(marked.negative, x);
+}
+// Lanes where a != b.
+RHEOSIM_INLINE void mark_unequal(Marks& marked, V a, V b) {
+  marked.nonzero = _mm512_ternarylogic_epi64(marked.nonzero, a, b, 0xf6);  // n | (a ^ b)
+}
+// Lanes outside a FixedRange.
+RHEOSIM_INLINE void mark_outside(Marks& marked, V r, const FixedRange& range) {
+  mark_nonzero(marked, _mm512_srl_epi64(_mm512_add_epi64(r, all(range.offset)), count(range.bits)));
 }
 
 // The unsigned 128-bit product of a and b.
@@ -74,25 +99,19 @@ RHEOSIM_INLINE Wide multiply(V a, V b) {
   return w;
 }
 
-// Lanes outside [min, max].
-RHEOSIM_INLINE Mask out_of_range(V r, std::int64_t min, std::int64_t max) {
-  return _kor_mask8(_mm512_cmpgt_epi64_mask(r, all(max)), _mm512_cmplt_epi64_mask(r, all(min)));
-}
-
 // FixedRounder's rounding of an exact 128-bit product into [min, max]: (p + half) >> shift,
 // which must fit in 64 bits, for shifts of 1..63; the high half of p + half >> (shift - 64)
 // beyond (below 2^63: p < 2^126); p itself, which must fit in 64 bits and for a left shift in
 // [lo, hi], from 0 down.
-RHEOSIM_INLINE V round_product(Wide p, const FixedBatchMultiplier& k, Mask& marked) {
+RHEOSIM_INLINE V round_product(Wide p, const FixedBatchMultiplier& k, Marks& marked) {
   if (__builtin_expect(k.shift >= 1 && k.shift <= 63, 1)) {
     const V lo = _mm512_add_epi64(p.lo, all(k.half));
     const Mask carry = _mm512_cmplt_epu64_mask(lo, p.lo);
     const V hi = _mm512_mask_add_epi64(p.hi, carry, p.hi, all(1));
     const V r = _mm512_or_si512(_mm512_srl_epi64(lo, count(k.by_shift)),
                                 _mm512_sll_epi64(hi, count(k.by_64_less_shift)));
-    mark(marked, _mm512_cmpneq_epi64_mask(_mm512_sra_epi64(hi, count(k.by_shift)),
-                                          _mm512_srai_epi64(r, 63)));
-    if (k.range_checked) mark(marked, out_of_range(r, k.min, k.max));
+    mark_unequal(marked, _mm512_sra_epi64(hi, count(k.by_shift)), _mm512_srai_epi64(r, 63));
+    if (k.range_checked) mark_outside(marked, r, k.range);
     return r;
   }
   if (k.shift >= 64) {
@@ -101,19 +120,16 @@ RHEOSIM_INLINE V round_product(Wide p, const FixedBatchMultiplier& k, Mask& mark
     const V high = _mm512_add_epi64(p.hi, all(k.half_hi));
     const V r = _mm512_sra_epi64(_mm512_mask_add_epi64(high, carry, high, all(1)),
                                  count(k.by_shift_less_64));
-    if (k.range_checked) mark(marked, out_of_range(r, k.min, k.max));
+    if (k.range_checked) mark_outside(marked, r, k.range);
     return r;
   }
-  mark(marked, _mm512_cmpneq_epi64_mask(p.hi, _mm512_srai_epi64(p.lo, 63)));  // beyond int64
-  if (k.shift == 0) {
-    if (k.range_checked) mark(marked, out_of_range(p.lo, k.min, k.max));
-    return p.lo;
-  }
-  mark(marked, out_of_range(p.lo, k.lo, k.hi));
+  mark_unequal(marked, p.hi, _mm512_srai_epi64(p.lo, 63));  // beyond int64
+  mark_outside(marked, p.lo, k.range);  // [min, max], or [lo, hi] before the left shift
+  if (k.shift == 0) return p.lo;
   return _mm512_sll_epi64(p.lo, count(k.by_minus_shift));
 }
 
-RHEOSIM_INLINE V mul(V a, V b, const FixedBatchMultiplier& k, Mask& marked) {
+RHEOSIM_INLINE V mul(V a, V b, const FixedBatchMultiplier& k, Marks& marked) {
 #if defined(__AVX512IFMA__)
   // Operands below 2^52 in magnitude (by their formats, or found so in all lanes; else the
   // general product): the magnitude's product |p| = h 2^52 + l (h, l < 2^52) from two 52-bit
@@ -135,13 +151,14 @@ RHEOSIM_INLINE V mul(V a, V b, const FixedBatchMultiplier& k, Mask& marked) {
         // h 2^(52 - s) <= 2^63 and l >> s <= 2^(52 - s): the sum does not wrap. As
         // h <= 2^52 - 2 (the largest product is (2^52 - 1)^2), from s = 40 on the sum stays
         // below 2^64 and the comparison with the bound below is all the test there is to make.
-        if (k.shift < 40) mark(marked, _mm512_cmpgt_epu64_mask(hi, all(k.high_limit)));
+        if (k.shift < 40) mark_negative(marked, _mm512_sub_epi64(all(k.high_limit), hi));
         q = _mm512_add_epi64(_mm512_sll_epi64(hi, count(k.by_52_less_shift)),
                              _mm512_srl_epi64(lo, count(k.by_shift)));
       } else {
         q = _mm512_srl_epi64(_mm512_add_epi64(hi, _mm512_srli_epi64(lo, 52)),
                              count(k.by_shift_less_52));
       }
+      // q against max or |min| as unsigned magnitudes (q may reach 2^64 from s = 40 on).
       mark(marked, _mm512_cmpgt_epu64_mask(
                        q, _mm512_mask_blend_epi64(minus, all(k.max), all(k.magnitude_of_min))));
       return _mm512_mask_sub_epi64(q, minus, _mm512_setzero_si512(), q);
@@ -152,55 +169,55 @@ RHEOSIM_INLINE V mul(V a, V b, const FixedBatchMultiplier& k, Mask& marked) {
 }
 
 // x 2^s, marked where it leaves int64 (FixedAdder's int64 path then falls back).
-RHEOSIM_INLINE V scale(V x, int s, const FixedShiftCount& by, Mask& marked) {
+RHEOSIM_INLINE V scale(V x, int s, const FixedShiftCount& by, Marks& marked) {
   if (s == 0) return x;
   const V y = _mm512_sll_epi64(x, count(by));
-  mark(marked, _mm512_cmpneq_epi64_mask(_mm512_sra_epi64(y, count(by)), x));
+  mark_unequal(marked, _mm512_sra_epi64(y, count(by)), x);
   return y;
 }
 
 // FixedAdder::finish: an exact int64 value rounded by `shift` bits into [min, max], or for a
 // finer destination bounded by [lo, hi] and shifted left.
-RHEOSIM_INLINE V finish(V exact, const FixedBatchAdder& k, Mask& marked) {
+RHEOSIM_INLINE V finish(V exact, const FixedBatchAdder& k, Marks& marked) {
   if (k.shift < 0) {
-    mark(marked, out_of_range(exact, k.lo, k.hi));
+    mark_outside(marked, exact, k.range);  // [lo, hi] before the shift
     return _mm512_sll_epi64(exact, count(k.by_shift));
   }
   if (k.shift > 0) {
     const V biased = _mm512_add_epi64(exact, all(k.half));
     if (!k.cannot_overflow)  // half >= 0: overflow only upward
-      mark(marked, negative(_mm512_andnot_si512(exact, biased)));
+      mark_negative(marked, _mm512_andnot_si512(exact, biased));
     exact = _mm512_sra_epi64(biased, count(k.by_shift));
   }
-  if (k.range_checked) mark(marked, out_of_range(exact, k.min, k.max));
+  if (k.range_checked) mark_outside(marked, exact, k.range);
   return exact;
 }
 
-RHEOSIM_INLINE V add(V a, V b, const FixedBatchAdder& k, Mask& marked) {
+RHEOSIM_INLINE V add(V a, V b, const FixedBatchAdder& k, Marks& marked) {
   const V x = scale(a, k.scale_a, k.by_scale_a, marked);
   const V y = scale(b, k.scale_b, k.by_scale_b, marked);
   const V s = _mm512_add_epi64(x, y);
   if (!k.cannot_overflow)  // (x ^ s) & (y ^ s): the sign of the sum that of neither operand
-    mark(marked, negative(_mm512_ternarylogic_epi64(x, y, s, 0x42)));
+    mark_negative(marked, _mm512_ternarylogic_epi64(x, y, s, 0x42));
   return finish(s, k, marked);
 }
 
-RHEOSIM_INLINE V sub(V a, V b, const FixedBatchAdder& k, Mask& marked) {
+RHEOSIM_INLINE V sub(V a, V b, const FixedBatchAdder& k, Marks& marked) {
   const V x = scale(a, k.scale_a, k.by_scale_a, marked);
   const V y = scale(b, k.scale_b, k.by_scale_b, marked);
   const V d = _mm512_sub_epi64(x, y);
   if (!k.cannot_overflow)  // (x ^ y) & (x ^ d)
-    mark(marked, negative(_mm512_ternarylogic_epi64(x, y, d, 0x18)));
+    mark_negative(marked, _mm512_ternarylogic_epi64(x, y, d, 0x18));
   return finish(d, k, marked);
 }
 
 // FixedAdder::add3 for operands of one format (no scaling): a + b + c, rounded once.
-RHEOSIM_INLINE V add3(V a, V b, V c, const FixedBatchAdder& k, Mask& marked) {
+RHEOSIM_INLINE V add3(V a, V b, V c, const FixedBatchAdder& k, Marks& marked) {
   const V ab = _mm512_add_epi64(a, b);
   const V abc = _mm512_add_epi64(ab, c);
   if (!k.cannot_overflow)
-    mark(marked, negative(_mm512_or_si512(_mm512_ternarylogic_epi64(a, b, ab, 0x42),
-                                          _mm512_ternarylogic_epi64(ab, c, abc, 0x42))));
+    mark_negative(marked, _mm512_or_si512(_mm512_ternarylogic_epi64(a, b, ab, 0x42),
+                                          _mm512_ternarylogic_epi64(ab, c, abc, 0x42)));
   return finish(abc, k, marked);
 }
 
@@ -212,7 +229,7 @@ RHEOSIM_INLINE V add3(V a, V b, V c, const FixedBatchAdder& k, Mask& marked) {
 // up to the next integer) is corrected; one low, which the rounding all but rules out (the
 // error stays within half a unit in the last place of the root), fails the check of
 // 0 <= m - r^2 <= 2 r, the definition of floor(sqrt(m)), and is marked.
-RHEOSIM_INLINE V square_root(V a, const FixedElementBatchPlan& p, Mask& marked) {
+RHEOSIM_INLINE V square_root(V a, const FixedElementBatchPlan& p, Marks& marked) {
   const V zero = _mm512_setzero_si512(), one = all(1);
   mark(marked, _mm512_cmple_epi64_mask(a, zero));  // 0 and below: the scalar kernel's own cases
   const __m512d approx =
@@ -248,7 +265,7 @@ RHEOSIM_INLINE V square_root(V a, const FixedElementBatchPlan& p, Mask& marked) 
 // exact in the same way, and one more step, q += round(rest / b) (rest times the double 1 / b),
 // leaves a remainder within (-b, b). A quotient one high is corrected, and the check of the
 // remainder marks anything else.
-RHEOSIM_INLINE V reciprocal(V b, const FixedElementBatchPlan& p, Mask& marked) {
+RHEOSIM_INLINE V reciprocal(V b, const FixedElementBatchPlan& p, Marks& marked) {
   const V zero = _mm512_setzero_si512(), one = all(1);
   mark(marked, _mm512_cmple_epi64_mask(b, zero));
   mark(marked, _mm512_test_epi64_mask(b, all(std::int64_t(1) << 62)));  // b >= 2^62 where b > 0
@@ -336,13 +353,12 @@ template <int G>
 RHEOSIM_INLINE unsigned element_groups(const FixedElementBatchPlan& p,
                                        const FixedElementBatchData& t, std::size_t k,
                                        std::int64_t* terms, std::int64_t* rate) {
-  Mask m[G];
+  Marks m[G];
   V d0[G], d1[G], d2[G], dv0[G], dv1[G], dv2[G], l[G], inv_l[G];
   const FixedBatchMultiplier& product = p.intermediate_product;
 #pragma GCC unroll 4
   for (int g = 0; g < G; ++g) {
     const std::size_t e = k + 8 * static_cast<std::size_t>(g);
-    m[g] = 0;
     V xs[3], xe[3], vs[3], ve[3];
     load_points(t.x, t.start3 + e, xs), load_points(t.x, t.end3 + e, xe);
     load_points(t.v, t.start3 + e, vs), load_points(t.v, t.end3 + e, ve);
@@ -366,7 +382,7 @@ RHEOSIM_INLINE unsigned element_groups(const FixedElementBatchPlan& p,
 #pragma GCC unroll 4
   for (int g = 0; g < G; ++g) {
     const std::size_t e = k + 8 * static_cast<std::size_t>(g);
-    Mask mg = m[g];
+    Marks mg = m[g];
     const V closing = add3(mul(d0[g], dv0[g], product, mg), mul(d1[g], dv1[g], product, mg),
                            mul(d2[g], dv2[g], product, mg), p.intermediate_sum, mg);
     const V ldot = mul(closing, inv_l[g], product, mg);
@@ -393,7 +409,7 @@ RHEOSIM_INLINE unsigned element_groups(const FixedElementBatchPlan& p,
     mark(mg, _mm512_cmple_epi64_mask(voigt_length, zero));
     store_interleaved(term, terms + 24 * g);
     _mm512_storeu_si512(rate + 8 * g, damper_rate);
-    all_marked |= static_cast<unsigned>(mg) << (8 * g);
+    all_marked |= static_cast<unsigned>(mg.resolve()) << (8 * g);
   }
   return all_marked;
 }
@@ -407,22 +423,22 @@ unsigned RHEOSIM_ELEMENT_BATCH(const FixedElementBatchPlan& p, const FixedElemen
 }
 unsigned RHEOSIM_BATCH_MULTIPLY(const FixedBatchMultiplier& k, const std::int64_t a[8],
                                 const std::int64_t b[8], std::int64_t out[8]) {
-  Mask marked = 0;
+  Marks marked;
   _mm512_storeu_si512(out, mul(_mm512_loadu_si512(a), _mm512_loadu_si512(b), k, marked));
-  return marked;
+  return marked.resolve();
 }
 unsigned RHEOSIM_BATCH_SQUARE_ROOT(const FixedElementBatchPlan& p, const std::int64_t a[8],
                                    std::int64_t out[8]) {
-  Mask marked = 0;
+  Marks marked;
   _mm512_storeu_si512(out, square_root(_mm512_loadu_si512(a), p, marked));
-  return marked;
+  return marked.resolve();
 }
 
 unsigned RHEOSIM_BATCH_RECIPROCAL(const FixedElementBatchPlan& p, const std::int64_t b[8],
                                   std::int64_t out[8]) {
-  Mask marked = 0;
+  Marks marked;
   _mm512_storeu_si512(out, reciprocal(_mm512_loadu_si512(b), p, marked));
-  return marked;
+  return marked.resolve();
 }
 
 unsigned RHEOSIM_ELEMENT_BATCH_PAIR(const FixedElementBatchPlan& p, const FixedElementBatchData& t,
@@ -434,10 +450,10 @@ unsigned RHEOSIM_ELEMENT_BATCH_PAIR(const FixedElementBatchPlan& p, const FixedE
 #if !defined(__AVX512IFMA__)
 unsigned fixed_batch_add_avx512(const FixedBatchAdder& k, const std::int64_t a[8],
                                 const std::int64_t b[8], bool subtract, std::int64_t out[8]) {
-  Mask marked = 0;
+  Marks marked;
   const V x = _mm512_loadu_si512(a), y = _mm512_loadu_si512(b);
   _mm512_storeu_si512(out, subtract ? sub(x, y, k, marked) : add(x, y, k, marked));
-  return marked;
+  return marked.resolve();
 }
 
 unsigned fixed_point_update_batch_avx512(const FixedNodeBatchPlan& p, std::int64_t* x,
@@ -451,7 +467,7 @@ unsigned fixed_point_update_batch_avx512(const FixedNodeBatchPlan& p, std::int64
   unsigned marked = 0;
   for (int g = 0; g < 3; ++g) {
     const std::size_t o = j + 8 * static_cast<std::size_t>(g);
-    Mask m = 0;
+    Marks m;
     const V total =
         add(_mm512_loadu_si512(force + o), _mm512_loadu_si512(external + o), p.accumulator_sum, m);
     new_v[g] = add(_mm512_loadu_si512(v + o),
@@ -460,7 +476,8 @@ unsigned fixed_point_update_batch_avx512(const FixedNodeBatchPlan& p, std::int64
     new_x[g] = add(_mm512_loadu_si512(x + o), mul(new_v[g], all(dt), p.position_increment, m),
                    p.position_sum, m);
     update[g] = _mm512_test_epi64_mask(_mm512_loadu_si512(moves + o), all(1));
-    if (m & update[g]) marked |= 1u << g;  // saturations in fixed points' lanes do not count
+    // Saturations in fixed points' lanes do not count.
+    if (m.resolve() & update[g]) marked |= 1u << g;
   }
   if (marked) return marked;
   for (int g = 0; g < 3; ++g) {
@@ -474,11 +491,11 @@ unsigned fixed_point_update_batch_avx512(const FixedNodeBatchPlan& p, std::int64
 unsigned fixed_damper_update_batch_avx512(const FixedNodeBatchPlan& p, std::int64_t* damper,
                                           const std::int64_t* damper_rate, std::int64_t dt,
                                           std::size_t k) {
-  Mask marked = 0;
+  Marks marked;
   const V d = add(_mm512_loadu_si512(damper + k),
                   mul(_mm512_loadu_si512(damper_rate + k), all(dt), p.damper_increment, marked),
                   p.damper_sum, marked);
-  if (marked) return marked;
+  if (const Mask m = marked.resolve()) return m;
   _mm512_storeu_si512(damper + k, d);
   return 0;
 }
