@@ -23,6 +23,10 @@
 
 #include "hw/numerics/fixed_point.hpp"
 
+// The operators' common paths are inlined into their callers (the element circuit, the node
+// update): as calls they cost about as much again. Their general paths are not.
+#define RHEOSIM_FIXED_INLINE inline __attribute__((always_inline))
+
 namespace rheosim::hw {
 
 enum class FixedPath : std::uint8_t {
@@ -52,7 +56,7 @@ class FixedRounder {
     }
   }
 
-  std::int64_t operator()(FixedWide exact, bool& overflowed) const {
+  RHEOSIM_FIXED_INLINE std::int64_t operator()(FixedWide exact, bool& overflowed) const {
     if (__builtin_expect(shift_ > 0 && shift_ < 64, 1)) {
       // The 128-bit shift in two 64-bit halves: the low word of the result, and what is left
       // above it, which must be its sign extension for the result to fit in 64 bits.
@@ -94,7 +98,7 @@ class FixedInt64Rounder {
   FixedInt64Rounder() = default;
   FixedInt64Rounder(int from_fraction_bits, const FixedFormat& to, Rounding rounding);
 
-  std::int64_t operator()(std::int64_t exact, bool& overflowed) const {
+  RHEOSIM_FIXED_INLINE std::int64_t operator()(std::int64_t exact, bool& overflowed) const {
     if (up_ > 0) {
       if (exact > hi_) return overflowed = true, max_;
       if (exact < lo_) return overflowed = true, min_;
@@ -124,13 +128,15 @@ class FixedMultiplier {
     return fa.width() + fb.width() <= 63;
   }
 
-  std::int64_t operator()(std::int64_t a, std::int64_t b, bool& overflowed) const {
+  RHEOSIM_FIXED_INLINE std::int64_t operator()(std::int64_t a, std::int64_t b,
+                                               bool& overflowed) const {
     if (path_ == FixedPath::int64) return narrow_(a * b, overflowed);
     if (__builtin_expect(path_ == FixedPath::wide, 1)) return round_(FixedWide(a) * b, overflowed);
     return general(a, b, false, overflowed);
   }
   // -(a * b), rounded once: a product whose constant is stored negated.
-  std::int64_t negated(std::int64_t a, std::int64_t b, bool& overflowed) const {
+  RHEOSIM_FIXED_INLINE std::int64_t negated(std::int64_t a, std::int64_t b,
+                                            bool& overflowed) const {
     if (path_ == FixedPath::int64) return narrow_(-(a * b), overflowed);
     if (__builtin_expect(path_ == FixedPath::wide, 1))
       return round_(-(FixedWide(a) * b), overflowed);
@@ -163,7 +169,7 @@ class FixedAdder {
   static bool int64_exact(const FixedFormat& fa, const FixedFormat& fb);
   static bool add3_int64_exact(const FixedFormat& fa, const FixedFormat& fb);
 
-  std::int64_t add(std::int64_t a, std::int64_t b, bool& overflowed) const {
+  RHEOSIM_FIXED_INLINE std::int64_t add(std::int64_t a, std::int64_t b, bool& overflowed) const {
     if (path_ == FixedPath::int64) return narrow_(align_a(a) + align_b(b), overflowed);
     if (__builtin_expect(path_ == FixedPath::checked, 1)) {
       std::int64_t sa, sb, sum;
@@ -174,7 +180,7 @@ class FixedAdder {
     if (path_ == FixedPath::general) return general(a, b, 1, overflowed);
     return round_(a * scale_a_ + b * scale_b_, overflowed);
   }
-  std::int64_t sub(std::int64_t a, std::int64_t b, bool& overflowed) const {
+  RHEOSIM_FIXED_INLINE std::int64_t sub(std::int64_t a, std::int64_t b, bool& overflowed) const {
     if (path_ == FixedPath::int64) return narrow_(align_a(a) - align_b(b), overflowed);
     if (__builtin_expect(path_ == FixedPath::checked, 1)) {
       std::int64_t sa, sb, difference;
@@ -187,7 +193,8 @@ class FixedAdder {
     return round_(a * scale_a_ - b * scale_b_, overflowed);
   }
   // a + b + c, all three in `fa` (= `fb`), rounded once: an adder tree that keeps its carries.
-  std::int64_t add3(std::int64_t a, std::int64_t b, std::int64_t c, bool& overflowed) const {
+  RHEOSIM_FIXED_INLINE std::int64_t add3(std::int64_t a, std::int64_t b, std::int64_t c,
+                                         bool& overflowed) const {
     if (add3_path_ == FixedPath::int64) return narrow_(align_a(a + b + c), overflowed);
     if (__builtin_expect(add3_path_ == FixedPath::checked, 1)) {
       std::int64_t ab, abc, scaled;
@@ -210,7 +217,7 @@ class FixedAdder {
   }
   // An exact int64 value with the finer operand's fraction bits into the destination, any
   // int64 value (the checked path's): the bias's addition tested, a left shift bounded first.
-  std::int64_t finish(std::int64_t exact, bool& overflowed) const {
+  RHEOSIM_FIXED_INLINE std::int64_t finish(std::int64_t exact, bool& overflowed) const {
     if (shift_ > 0) {
       std::int64_t biased;
       if (__builtin_add_overflow(exact, half_, &biased)) return round_(exact, overflowed);
@@ -253,7 +260,7 @@ class FixedSquareRoot {
   // for a forced FixedPath::checked, which it does not have.
   FixedSquareRoot(const FixedFormat& fa, const FixedFormat& to, const FixedMode& mode,
                   FixedPath path = FixedPath::automatic);
-  std::int64_t operator()(std::int64_t a, bool& overflowed) const {
+  RHEOSIM_FIXED_INLINE std::int64_t operator()(std::int64_t a, bool& overflowed) const {
     if (a <= 0) return a < 0 ? (overflowed = true, 0) : 0;
     if (__builtin_expect(path_ == FixedPath::general, 0)) return general(a, overflowed);
     const double approx = std::sqrt(static_cast<double>(a) * scale_double_);
@@ -323,7 +330,7 @@ class FixedReciprocal {
   // FixedPath::checked, which it does not have.
   FixedReciprocal(const FixedFormat& fb, const FixedFormat& to, const FixedMode& mode,
                   FixedPath path = FixedPath::automatic);
-  std::int64_t operator()(std::int64_t b, bool& overflowed) const {
+  RHEOSIM_FIXED_INLINE std::int64_t operator()(std::int64_t b, bool& overflowed) const {
     if (__builtin_expect(path_ == FixedPath::general, 0)) return general(b, overflowed);
     // 2^k / b for b > 0 with a quotient a double holds to within a unit; else the general path.
     const double estimate = b > 0 ? numerator_ / static_cast<double>(b) : 0.0;
