@@ -10,7 +10,9 @@
 // of its ratios: on a shared machine one pair can be far off. A run that does not finish, or
 // that saturates, is reported as such: its format set does not hold the scenario.
 //
-//   bench_fixed_formats [REPEATS [DURATION_S [SCENARIO]]]
+//   bench_fixed_formats [REPEATS [DURATION_S [SCENARIO [RHEOSIM]]]]
+//
+// RHEOSIM: another build's executable to time (default: this build's).
 
 #include <fcntl.h>
 #include <spawn.h>
@@ -130,7 +132,7 @@ int main(int argc, char** argv) {
   const int repeats = argc > 1 ? std::max(1, std::atoi(argv[1])) : 3;
   const std::string duration = argc > 2 ? argv[2] : "0.1";
   const std::string scenario = argc > 3 ? argv[3] : RHEOSIM_SCENARIOS_DIR "/push_release.json";
-  const std::string exe = RHEOSIM_EXE;
+  const std::string exe = argc > 4 ? argv[4] : RHEOSIM_EXE;
   const std::string out = (std::filesystem::temp_directory_path() /
                            ("rheosim_bench_fixed_formats_" + std::to_string(getpid())))
                               .string();
