@@ -14,6 +14,7 @@ add_library(rheosim_hw STATIC
   datapath/fixed_datapath.cpp
   datapath/fixed_element_batch_avx512.cpp
   datapath/fixed_element_batch_ifma.cpp
+  datapath/fixed_element_batch_avx2.cpp
   accelerator.cpp
   control/register_block.cpp
   structural/structural_model.cpp

@@ -24,6 +24,10 @@ enum class AdderTree {
 
 enum class NumberFormat { float64, float32, fixed };
 
+// Which vector batches the fixed-point datapath may use: the fastest the processor has
+// (AVX-512, else AVX2), the AVX2 ones even where there is AVX-512, or none (scalar circuits).
+enum class FixedBatches { fastest, avx2, none };
+
 // The signal classes of the fixed-point datapath are part of the device ABI (error details).
 using device::FixedSignal;
 using device::kFixedSignalCount;
@@ -102,9 +106,9 @@ struct AcceleratorConfig {
   unsigned simulation_threads = 1;
   // Not hardware: how the fixed-point datapath computes its bits, which do not depend on it
   // (tests force each way and compare): the path every scalar operator takes where it has it
-  // (FixedPath::automatic: each its own fastest), and whether the vector batches may run.
+  // (FixedPath::automatic: each its own fastest), and which vector batches may run.
   FixedPath fixed_scalar_path = FixedPath::automatic;
-  bool fixed_vector_batches = true;
+  FixedBatches fixed_batches = FixedBatches::fastest;
 
   std::uint32_t effective_node_read_ports() const {
     return node_read_ports ? node_read_ports : 2 * element_units;

@@ -1,10 +1,11 @@
 // The fixed-point element circuit's pieces in isolation, per element: the AVX-512 batch (with
-// and without IFMA) over a table of lattice-like elements, and the scalar operators on each of
-// their paths, for the default formats and the word-length search's answers
-// (docs/numerics.md). For finding where the co-simulation's time goes; bench_fixed_formats
-// gives the whole run's figures.
+// and without IFMA) over a table of lattice-like elements, the datapath's whole step with each
+// of its vector batches and without, and the scalar operators on each of their paths, for the
+// default formats and the word-length search's answers (docs/numerics.md). For finding where the
+// co-simulation's time goes; bench_fixed_formats gives the whole run's figures.
 
 #include <cmath>
+#include <memory>
 #include <random>
 #include <string>
 #include <vector>
@@ -12,6 +13,7 @@
 #include <benchmark/benchmark.h>
 
 #include "hw/accelerator_config.hpp"
+#include "hw/datapath/datapath.hpp"
 #include "hw/datapath/fixed_element_batch.hpp"
 #include "hw/numerics/fixed_kernels.hpp"
 
@@ -156,6 +158,83 @@ void batch_multiplier(benchmark::State& state, const FormatSet& set) {
   state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * a.size()));
 }
 
+// The datapath's step (force pass and node update) on a 16^3 lattice with its edges and face
+// diagonals (19 200 elements), each way it computes: its fastest vector batches, the AVX2
+// ones, none (the scalar circuits).
+void datapath_step(benchmark::State& state, const FormatSet& set, FixedBatches batches) {
+  if (batches == FixedBatches::avx2 && !fixed_element_batch_avx2_available())
+    return state.SkipWithError("no AVX2 here");
+  AcceleratorConfig config;
+  config.number_format = NumberFormat::fixed;
+  config.fixed_point = config_of(set);
+  config.fixed_batches = batches;
+  const int n = 16;
+  const double h = 0.01;
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  auto id = [n](int i, int j, int k) { return static_cast<std::uint32_t>((k * n + j) * n + i); };
+  std::vector<std::uint8_t> elements, points, state_bytes, damper;
+  std::size_t count = 0;
+  std::vector<double> x(3 * n * n * n);
+  for (int k = 0; k < n; ++k)
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < n; ++i) {
+        const std::uint32_t p = id(i, j, k);
+        const double at[3] = {i * h, j * h, k * h};
+        for (int c = 0; c < 3; ++c)
+          x[3 * p + c] = at[c] + 0.1 * h * u(rng);
+        rheosim::device::encode(
+            rheosim::device::PointTableRecord{
+                1e-3,
+                {at[0], at[1], at[2]},
+                k == 0 ? rheosim::device::PointMode::fixed : rheosim::device::PointMode::free},
+            8, points);
+        rheosim::device::encode(
+            rheosim::device::StateRecord{{x[3 * p], x[3 * p + 1], x[3 * p + 2]},
+                                         {0.01 * u(rng), 0.01 * u(rng), 0.01 * u(rng)}},
+            8, state_bytes);
+      }
+  auto add = [&](std::uint32_t a, std::uint32_t b) {
+    double l2 = 0;
+    for (int c = 0; c < 3; ++c)
+      l2 += (x[3 * b + c] - x[3 * a + c]) * (x[3 * b + c] - x[3 * a + c]);
+    const double l = std::sqrt(l2);
+    rheosim::device::encode(rheosim::device::ElementTableRecord{a, b, 0, 0.6 * l}, 8, elements);
+    rheosim::device::put_real(damper, 0.3 * l, 8);
+    ++count;
+  };
+  for (int k = 0; k < n; ++k)
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < n; ++i) {
+        if (i + 1 < n) add(id(i, j, k), id(i + 1, j, k));
+        if (j + 1 < n) add(id(i, j, k), id(i, j + 1, k));
+        if (k + 1 < n) add(id(i, j, k), id(i, j, k + 1));
+        if (i + 1 < n && j + 1 < n) add(id(i, j, k), id(i + 1, j + 1, k));
+      }
+  std::unique_ptr<Datapath> dp = make_fixed_datapath(config);
+  dp->load_elements(elements, count);
+  std::vector<std::uint8_t> materials;
+  rheosim::device::encode(rheosim::device::MaterialTableRecord{200.0, 2.0, 60.0, 1.0 / 62.0}, 8,
+                          materials);
+  dp->load_materials(materials, 1);
+  dp->load_points(points, static_cast<std::size_t>(n) * n * n);
+  dp->load_state(state_bytes);
+  dp->load_damper(damper);
+  std::vector<std::uint8_t> external;
+  for (int j = 0; j < 3 * n * n * n; ++j)
+    rheosim::device::put_real(external, 0.0, 8);
+  dp->load_external(external);
+  const double direction[3] = {0, 0, -1};
+  dp->set_constants(2e-5, 1e-4, direction);
+  dp->prepare_passes();
+  for (auto _ : state) {
+    const ComputeStatus s = dp->force_pass();
+    if (!s.ok()) return state.SkipWithError("the step failed");
+    if (!dp->node_update(0, false).ok()) return state.SkipWithError("the node update failed");
+  }
+  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * count));
+}
+
 int register_all() {
   for (const FormatSet& set : kSets) {
     benchmark::RegisterBenchmark((std::string("ElementBatch/avx512/") + set.name).c_str(),
@@ -164,6 +243,12 @@ int register_all() {
                                  element_batch, set, fixed_element_batch_pair_avx512_ifma, 16);
     benchmark::RegisterBenchmark((std::string("ElementGroup/avx512_ifma/") + set.name).c_str(),
                                  element_batch, set, fixed_element_batch_avx512_ifma, 8);
+    for (const auto& [name, way] :
+         {std::pair<const char*, FixedBatches>{"fastest", FixedBatches::fastest},
+          {"avx2", FixedBatches::avx2},
+          {"scalar", FixedBatches::none}})
+      benchmark::RegisterBenchmark((std::string("DatapathStep/") + name + "/" + set.name).c_str(),
+                                   datapath_step, set, way);
     benchmark::RegisterBenchmark((std::string("BatchMultiplier/avx512_ifma/") + set.name).c_str(),
                                  batch_multiplier, set);
     benchmark::RegisterBenchmark((std::string("Multiplier/int64/") + set.name).c_str(),

@@ -11,6 +11,7 @@
 #include "hw/datapath/fixed_element_batch.hpp"
 #include "hw/datapath/point_incidence.hpp"
 #include "hw/numerics/fixed_kernels.hpp"
+#include "sw/util/cpu_features.hpp"
 #include "sw/util/thread_pool.hpp"
 
 namespace rheosim::hw {
@@ -181,11 +182,18 @@ class FixedDatapath final : public Datapath {
     square_root_ = op([&](FixedPath p) { return FixedSquareRoot(I, I, fixed_.mode, p); });
     reciprocal_ = op([&](FixedPath p) { return FixedReciprocal(I, I, fixed_.mode, p); });
     plan_ = make_fixed_element_batch_plan(fixed_);
-    avx512_ = fixed_element_batch_available() && config.fixed_vector_batches;
+    avx512_ = fixed_element_batch_available() && config.fixed_batches == FixedBatches::fastest;
     batch_ = plan_.usable && avx512_;
     const bool ifma = fixed_element_batch_ifma_available();
     element_batch_ = ifma ? fixed_element_batch_avx512_ifma : fixed_element_batch_avx512;
     element_pair_ = ifma ? fixed_element_batch_pair_avx512_ifma : fixed_element_batch_pair_avx512;
+    if (!avx512_ && config.fixed_batches != FixedBatches::none &&
+        fixed_element_batch_avx2_available() && plan_.usable && plan_.avx2_usable) {
+      // Without AVX-512 the element circuits in AVX2 lanes; the rest of the step scalar.
+      batch_ = true;
+      element_batch_ = fixed_element_batch_avx2;
+      element_pair_ = fixed_element_batch_pair_avx2;
+    }
     node_plan_ = make_fixed_node_batch_plan(fixed_);
     node_batch_ = node_plan_.usable && avx512_;
 
@@ -908,6 +916,9 @@ FixedElementBatchPlan make_fixed_element_batch_plan(const FixedPointConfig& fixe
   plan.reciprocal_numerator_lo = k >= 64 ? 0 : static_cast<std::int64_t>(std::uint64_t{1} << k);
   plan.reciprocal_max = I.max_raw();
   plan.usable = usable;
+  auto shifts_1_to_63 = [](const FixedBatchMultiplier& m) { return m.shift >= 1 && m.shift <= 63; };
+  plan.avx2_usable = shifts_1_to_63(plan.intermediate_product) &&
+                     shifts_1_to_63(plan.material_product) && shifts_1_to_63(plan.force_output);
   return plan;
 }
 
@@ -949,6 +960,9 @@ bool fixed_element_batch_available() {
 #else
   return false;
 #endif
+}
+bool fixed_element_batch_avx2_available() {
+  return cpu_has_avx2();
 }
 bool fixed_element_batch_ifma_available() {
 #if defined(__x86_64__)

@@ -77,7 +77,8 @@ struct FixedBatchMultiplier {
 // a format falls outside what the batch handles (then the scalar circuit does everything).
 struct FixedElementBatchPlan {
   bool usable = false;
-  bool nearest = true;  // rounding: nearest (ties up) or truncate
+  bool avx2_usable = false;  // and the AVX2 batch's shapes: every product shifted by 1..63
+  bool nearest = true;       // rounding: nearest (ties up) or truncate
   FixedBatchAdder position_difference, velocity_difference, intermediate_sum, length_difference;
   FixedBatchMultiplier intermediate_product, material_product, force_output;
   // sqrt(a): floor(sqrt(a 2^root_shift)) (0 <= root_shift <= 126) carrying root_extra_bits
@@ -140,6 +141,17 @@ unsigned fixed_element_batch_pair_avx512(const FixedElementBatchPlan& plan,
 unsigned fixed_element_batch_pair_avx512_ifma(const FixedElementBatchPlan& plan,
                                               const FixedElementBatchData& data, std::size_t k,
                                               std::int64_t terms[48], std::int64_t rate[16]);
+
+// The same eight and sixteen elements with AVX2 (two and four groups of four lanes), for
+// processors without AVX-512, where the plan is avx2_usable; their root and reciprocal mark
+// candidates from 2^50 on, and the node update, damper update and sums stay scalar.
+bool fixed_element_batch_avx2_available();
+unsigned fixed_element_batch_avx2(const FixedElementBatchPlan& plan,
+                                  const FixedElementBatchData& data, std::size_t k,
+                                  std::int64_t terms[24], std::int64_t rate[8]);
+unsigned fixed_element_batch_pair_avx2(const FixedElementBatchPlan& plan,
+                                       const FixedElementBatchData& data, std::size_t k,
+                                       std::int64_t terms[48], std::int64_t rate[16]);
 
 // The node update's operators (FixedDatapath::node_update) for the batch below.
 struct FixedNodeBatchPlan {
@@ -221,5 +233,14 @@ unsigned fixed_batch_square_root_avx512_ifma(const FixedElementBatchPlan& plan,
                                              const std::int64_t a[8], std::int64_t out[8]);
 unsigned fixed_batch_reciprocal_avx512_ifma(const FixedElementBatchPlan& plan,
                                             const std::int64_t b[8], std::int64_t out[8]);
+// The AVX2 batch's operators alone (two groups of four lanes), for the same tests.
+unsigned fixed_batch_multiply_avx2(const FixedBatchMultiplier& k, const std::int64_t a[8],
+                                   const std::int64_t b[8], std::int64_t out[8]);
+unsigned fixed_batch_add_avx2(const FixedBatchAdder& k, const std::int64_t a[8],
+                              const std::int64_t b[8], bool subtract, std::int64_t out[8]);
+unsigned fixed_batch_square_root_avx2(const FixedElementBatchPlan& plan, const std::int64_t a[8],
+                                      std::int64_t out[8]);
+unsigned fixed_batch_reciprocal_avx2(const FixedElementBatchPlan& plan, const std::int64_t b[8],
+                                     std::int64_t out[8]);
 
 }  // namespace rheosim::hw

@@ -587,12 +587,13 @@ TEST(FixedDatapath, EveryPathOnEveryFormatEqualsTheGeneralOperations) {
   const struct {
     const char* name;
     FixedPath path;
-    bool batches;
-  } ways[] = {{"fastest", FixedPath::automatic, true},
-              {"scalar fastest", FixedPath::automatic, false},
-              {"scalar checked", FixedPath::checked, false},
-              {"scalar wide", FixedPath::wide, false},
-              {"scalar general", FixedPath::general, false}};
+    FixedBatches batches;
+  } ways[] = {{"fastest", FixedPath::automatic, FixedBatches::fastest},
+              {"avx2 batch", FixedPath::automatic, FixedBatches::avx2},
+              {"scalar fastest", FixedPath::automatic, FixedBatches::none},
+              {"scalar checked", FixedPath::checked, FixedBatches::none},
+              {"scalar wide", FixedPath::wide, FixedBatches::none},
+              {"scalar general", FixedPath::general, FixedBatches::none}};
   int set_index = 0;
   for (const auto& names : sets) {
     const Rounding rounding = set_index++ % 2 ? Rounding::truncate : Rounding::nearest;
@@ -604,7 +605,7 @@ TEST(FixedDatapath, EveryPathOnEveryFormatEqualsTheGeneralOperations) {
     for (const auto& way : ways) {
       SCOPED_TRACE(label + to_string(rounding) + ", " + way.name);
       config.fixed_scalar_path = way.path;
-      config.fixed_vector_batches = way.batches;
+      config.fixed_batches = way.batches;
       expect_same_runs(t, config, 4);
     }
     if (HasFailure()) return;

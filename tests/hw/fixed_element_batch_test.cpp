@@ -127,6 +127,7 @@ struct BatchKind {
   const char* name;
   Batch batch;
   bool pair;
+  bool avx2 = false;  // the AVX2 build: its shapes only (plan.avx2_usable), candidates below 2^50
 };
 
 // Groups of sixteen random lanes through the batch; every unmarked lane checked.
@@ -235,16 +236,31 @@ std::vector<BatchKind> batches() {
     out.push_back({"avx512 ifma", fixed_element_batch_avx512_ifma, false});
     out.push_back({"avx512 ifma pair", fixed_element_batch_pair_avx512_ifma, true});
   }
+  if (fixed_element_batch_avx2_available()) {
+    out.push_back({"avx2", fixed_element_batch_avx2, false, true});
+    out.push_back({"avx2 pair", fixed_element_batch_pair_avx2, true, true});
+  }
   return out;
 }
 
+// Whether a build of the batch takes these formats, and whether the ordinary elements'
+// reciprocals (1/l up to 500 per metre) stay below its candidates' limit of 2^50 (the AVX2
+// build has no correction step beyond; it marks those lanes).
+bool takes(const BatchKind& kind, const FixedPointConfig& fx) {
+  return !kind.avx2 || make_fixed_element_batch_plan(fx).avx2_usable;
+}
+bool carries_ordinary(const BatchKind& kind, const FixedPointConfig& fx) {
+  return !kind.avx2 || fx.format(FixedSignal::intermediate).fraction_bits <= 41;
+}
+
 TEST(FixedElementBatch, UnmarkedLanesEqualTheGeneralOperations) {
-  if (!fixed_element_batch_available()) GTEST_SKIP() << "no AVX-512 F and DQ here";
+  if (batches().empty()) GTEST_SKIP() << "no AVX-512 F and DQ or AVX2 here";
   for (const BatchKind& kind : batches()) {
     std::uint64_t seed = 1;
     for (const auto& names : kFormatSets)
       for (const Rounding rounding : {Rounding::nearest, Rounding::truncate}) {
         const FixedPointConfig fx = formats(names, rounding);
+        if (!takes(kind, fx)) continue;
         SCOPED_TRACE(std::string(kind.name) + " " +
                      fx.format(FixedSignal::intermediate).to_string() + " " + to_string(rounding));
         // Lattice-like elements, then lengths and speeds over many decades (collapses,
@@ -253,7 +269,9 @@ TEST(FixedElementBatch, UnmarkedLanesEqualTheGeneralOperations) {
         const Counts wild = check_batches(kind, fx, 5.0, 6.0, 50.0, 400, seed++);
         // The fast path carries ordinary elements: nearly all the lanes the general
         // operations finish cleanly.
-        EXPECT_GE(ordinary.finished, ordinary.clean * 9 / 10);
+        if (carries_ordinary(kind, fx)) {
+          EXPECT_GE(ordinary.finished, ordinary.clean * 9 / 10);
+        }
         EXPECT_GT(ordinary.clean, ordinary.lanes / 10);
         EXPECT_GT(wild.lanes, wild.finished);  // and the unusual ones are marked, not finished
       }
@@ -264,7 +282,7 @@ TEST(FixedElementBatch, UnmarkedLanesEqualTheGeneralOperations) {
 // unit), r^2 + r + 1 (just above), perfect squares and their neighbours, and divisors of the
 // numerator, in every planned intermediate format and both roundings.
 TEST(FixedElementBatch, SquareRootAndReciprocalEqualTheGeneralOperationsAtTheirBoundaries) {
-  if (!fixed_element_batch_available()) GTEST_SKIP() << "no AVX-512 F and DQ here";
+  if (batches().empty()) GTEST_SKIP() << "no AVX-512 F and DQ or AVX2 here";
   std::mt19937_64 rng(99);
   for (const auto& names : kFormatSets)
     for (const Rounding rounding : {Rounding::nearest, Rounding::truncate}) {
@@ -320,15 +338,15 @@ TEST(FixedElementBatch, SquareRootAndReciprocalEqualTheGeneralOperationsAtTheirB
           if (b <= I.max_raw()) divisors.push_back(static_cast<Raw>(b));
         }
       }
-      auto check = [&](const std::vector<Raw>& operands, bool root, bool ifma) {
+      using Unit = unsigned (*)(const FixedElementBatchPlan&, const std::int64_t*, std::int64_t*);
+      // (The AVX2 build marks candidates from 2^50 on: the reciprocals of a fine intermediate
+      // are mostly beyond.)
+      auto check = [&](const std::vector<Raw>& operands, bool root, Unit unit, bool mostly = true) {
         int finished = 0;
         for (std::size_t g = 0; g + 8 <= operands.size(); g += 8) {
           Raw out[8];
           const Raw* in = &operands[g];
-          const unsigned marked = root ? (ifma ? fixed_batch_square_root_avx512_ifma(plan, in, out)
-                                               : fixed_batch_square_root_avx512(plan, in, out))
-                                       : (ifma ? fixed_batch_reciprocal_avx512_ifma(plan, in, out)
-                                               : fixed_batch_reciprocal_avx512(plan, in, out));
+          const unsigned marked = unit(plan, in, out);
           for (int e = 0; e < 8; ++e) {
             if (marked & (1u << e)) continue;
             const Raw a = operands[g + e];
@@ -339,13 +357,24 @@ TEST(FixedElementBatch, SquareRootAndReciprocalEqualTheGeneralOperationsAtTheirB
             ++finished;
           }
         }
-        EXPECT_GT(finished, static_cast<int>(operands.size()) / 4);
+        if (mostly) {
+          EXPECT_GT(finished, static_cast<int>(operands.size()) / 4);
+        }
       };
-      for (const bool ifma : {false, true}) {
-        if (ifma && !fixed_element_batch_ifma_available()) continue;
-        SCOPED_TRACE(ifma ? "avx512 ifma" : "avx512");
-        check(radicands, true, ifma);
-        check(divisors, false, ifma);
+      if (fixed_element_batch_available()) {
+        SCOPED_TRACE("avx512");
+        check(radicands, true, fixed_batch_square_root_avx512);
+        check(divisors, false, fixed_batch_reciprocal_avx512);
+      }
+      if (fixed_element_batch_ifma_available()) {
+        SCOPED_TRACE("avx512 ifma");
+        check(radicands, true, fixed_batch_square_root_avx512_ifma);
+        check(divisors, false, fixed_batch_reciprocal_avx512_ifma);
+      }
+      if (fixed_element_batch_avx2_available()) {
+        SCOPED_TRACE("avx2");
+        check(radicands, true, fixed_batch_square_root_avx2);
+        check(divisors, false, fixed_batch_reciprocal_avx2, I.fraction_bits <= 41);
       }
     }
 }
@@ -353,13 +382,17 @@ TEST(FixedElementBatch, SquareRootAndReciprocalEqualTheGeneralOperationsAtTheirB
 // Products of every shift (-63..126) into formats of every width, with operands from a few bits
 // to the full 64 (on both sides of IFMA's 2^52), against fixed_mul.
 TEST(FixedElementBatch, ProductsEqualTheGeneralOperationAtEveryShift) {
-  if (!fixed_element_batch_available()) GTEST_SKIP() << "no AVX-512 F and DQ here";
+  if (batches().empty()) GTEST_SKIP() << "no AVX-512 F and DQ or AVX2 here";
   using Multiply = unsigned (*)(const FixedBatchMultiplier&, const std::int64_t*,
                                 const std::int64_t*, std::int64_t*);
-  std::vector<std::pair<const char*, Multiply>> multipliers = {
-      {"avx512", fixed_batch_multiply_avx512}};
+  std::vector<std::pair<const char*, Multiply>> multipliers;
+  if (fixed_element_batch_available())
+    multipliers.push_back({"avx512", fixed_batch_multiply_avx512});
   if (fixed_element_batch_ifma_available())
     multipliers.push_back({"avx512 ifma", fixed_batch_multiply_avx512_ifma});
+  // The AVX2 build: products shifted by 1..63 (its plans take no others).
+  if (fixed_element_batch_avx2_available())
+    multipliers.push_back({"avx2", fixed_batch_multiply_avx2});
   std::mt19937_64 rng(7);
   // Operands of up to `most` bits (52: every lane within IFMA's multiply-adds, now and then at
   // their largest, where the 104-bit products reach the top of the shifted result).
@@ -405,6 +438,7 @@ TEST(FixedElementBatch, ProductsEqualTheGeneralOperationAtEveryShift) {
         const FixedBatchMultiplier k =
             make_fixed_batch_multiplier(a_format, b_format, to, rounding, usable);
         if (!usable) continue;
+        if (std::string(name) == "avx2" && (k.shift < 1 || k.shift > 63)) continue;
         Raw a[8], b[8], out[8];
         const int most = trial % 2 ? 52 : 64;
         for (int e = 0; e < 8; ++e) {
@@ -438,7 +472,7 @@ TEST(FixedElementBatch, ProductsEqualTheGeneralOperationAtEveryShift) {
 // destination's ends and one unit beyond, against fixed_add and fixed_sub: a lane the batch
 // does not mark has the general operation's result, and no lane that saturates goes unmarked.
 TEST(FixedElementBatch, SumsEqualTheGeneralOperationsAtEveryShift) {
-  if (!fixed_element_batch_available()) GTEST_SKIP() << "no AVX-512 F and DQ here";
+  if (batches().empty()) GTEST_SKIP() << "no AVX-512 F and DQ or AVX2 here";
   std::mt19937_64 rng(8);
   auto random_format = [&] {
     FixedFormat f;
@@ -476,24 +510,30 @@ TEST(FixedElementBatch, SumsEqualTheGeneralOperationsAtEveryShift) {
           }
         }
       }
-      for (const bool subtract : {false, true}) {
-        const unsigned marked = fixed_batch_add_avx512(k, a, b, subtract, out);
-        for (int e = 0; e < 8; ++e) {
-          const FixedMode mode{rounding, Overflow::saturate};
-          const FixedResult want = subtract ? fixed_sub(a[e], fa, b[e], fb, to, mode)
-                                            : fixed_add(a[e], fa, b[e], fb, to, mode);
-          SCOPED_TRACE(fa.to_string() + (subtract ? " - " : " + ") + fb.to_string() + " -> " +
-                       to.to_string() + ": " + std::to_string(a[e]) + ", " + std::to_string(b[e]));
-          ++lanes;
-          if (want.overflowed) {
-            EXPECT_TRUE(marked & (1u << e)) << "a saturating lane went unmarked";
-          } else if (!(marked & (1u << e))) {
-            EXPECT_EQ(out[e], want.raw);
-            ++finished;
+      for (const bool subtract : {false, true})
+        for (const bool avx2 : {false, true}) {
+          if (avx2 ? !fixed_element_batch_avx2_available() : !fixed_element_batch_available())
+            continue;
+          SCOPED_TRACE(avx2 ? "avx2" : "avx512");
+          const unsigned marked = avx2 ? fixed_batch_add_avx2(k, a, b, subtract, out)
+                                       : fixed_batch_add_avx512(k, a, b, subtract, out);
+          for (int e = 0; e < 8; ++e) {
+            const FixedMode mode{rounding, Overflow::saturate};
+            const FixedResult want = subtract ? fixed_sub(a[e], fa, b[e], fb, to, mode)
+                                              : fixed_add(a[e], fa, b[e], fb, to, mode);
+            SCOPED_TRACE(fa.to_string() + (subtract ? " - " : " + ") + fb.to_string() + " -> " +
+                         to.to_string() + ": " + std::to_string(a[e]) + ", " +
+                         std::to_string(b[e]));
+            ++lanes;
+            if (want.overflowed) {
+              EXPECT_TRUE(marked & (1u << e)) << "a saturating lane went unmarked";
+            } else if (!(marked & (1u << e))) {
+              EXPECT_EQ(out[e], want.raw);
+              ++finished;
+            }
           }
+          if (HasFailure()) return;
         }
-        if (HasFailure()) return;
-      }
     }
   EXPECT_GT(finished, lanes / 2);  // the batch carries most of them
 }
@@ -630,7 +670,7 @@ TEST(FixedElementBatch, EveryFormatIsPlanned) {
 // the general operations, and ordinary elements that the general operations finish cleanly are
 // mostly finished by the batch.
 TEST(FixedElementBatch, UnmarkedLanesEqualTheGeneralOperationsInRandomFormats) {
-  if (!fixed_element_batch_available()) GTEST_SKIP() << "no AVX-512 F and DQ here";
+  if (batches().empty()) GTEST_SKIP() << "no AVX-512 F and DQ or AVX2 here";
   std::mt19937_64 rng(2027);
   std::uint64_t seed = 100;
   for (int set = 0; set < 40; ++set) {
@@ -641,10 +681,13 @@ TEST(FixedElementBatch, UnmarkedLanesEqualTheGeneralOperationsInRandomFormats) {
     for (const std::string& n : names)
       label += n + " ";
     for (const BatchKind& kind : batches()) {
+      if (!takes(kind, fx)) continue;
       SCOPED_TRACE(std::string(kind.name) + " " + label + to_string(rounding));
       const Counts ordinary = check_batches(kind, fx, 0.02, 1.0, 0.05, 60, seed++);
       const Counts wild = check_batches(kind, fx, 5.0, 6.0, 50.0, 60, seed++);
-      EXPECT_GE(ordinary.finished, ordinary.clean * 8 / 10);
+      if (carries_ordinary(kind, fx)) {
+        EXPECT_GE(ordinary.finished, ordinary.clean * 8 / 10);
+      }
       EXPECT_GT(wild.lanes, wild.finished);
       if (HasFailure()) return;
     }
