@@ -61,6 +61,16 @@ ComputeStatus in_groups_of_eight(std::size_t begin, std::size_t end, bool batche
   return {};
 }
 
+// The batch's plain-data counts and ranges (fixed_element_batch.hpp): a shift count in the
+// low 64 bits; the range of a format `width` bits wide (64: none; 0 or less: 0 alone).
+void set_count(FixedShiftCount& c, int count) {
+  c.bits[0] = count;
+}
+void set_range(FixedRange& r, int width) {
+  r.offset = width <= 0 ? 0 : static_cast<std::int64_t>(std::uint64_t{1} << (width - 1));
+  set_count(r.bits, width <= 0 ? 0 : width);
+}
+
 // An adder or multiplier of the element batch (fixed_element_batch.hpp) for the same formats as
 // FixedAdder or FixedMultiplier: every format the configuration accepts (`usable` stays as it
 // is; it is there for shapes a later operator might have that the batch does not handle).
@@ -85,10 +95,10 @@ FixedBatchAdder batch_adder(const FixedFormat& fa, const FixedFormat& fb, const 
       fa.width() - 1 + a.scale_a <= 60 && fb.width() - 1 + a.scale_b <= 60 && a.shift <= 63;
   a.range_checked = to.width() < 64;
   // [lo, hi] is the range of a format up bits narrower (or just 0 where none is left).
-  a.range.set(a.shift < 0 ? to.width() + a.shift : to.width());
-  a.by_scale_a.set(a.scale_a);
-  a.by_scale_b.set(a.scale_b);
-  a.by_shift.set(a.shift < 0 ? -a.shift : a.shift);
+  set_range(a.range, a.shift < 0 ? to.width() + a.shift : to.width());
+  set_count(a.by_scale_a, a.scale_a);
+  set_count(a.by_scale_b, a.scale_b);
+  set_count(a.by_shift, a.shift < 0 ? -a.shift : a.shift);
   return a;
 }
 FixedBatchMultiplier batch_multiplier(const FixedFormat& fa, const FixedFormat& fb,
@@ -112,15 +122,15 @@ FixedBatchMultiplier batch_multiplier(const FixedFormat& fa, const FixedFormat& 
   }
   m.magnitude_of_min = static_cast<std::int64_t>(0 - static_cast<std::uint64_t>(m.min));
   m.range_checked = to.width() < 64;
-  m.range.set(m.shift < 0 ? to.width() + m.shift : to.width());
+  set_range(m.range, m.shift < 0 ? to.width() + m.shift : to.width());
   if (m.shift >= 1 && m.shift <= 63) m.ifma = fa.width() <= 52 && fb.width() <= 52 ? 2 : 1;
   m.high_limit = m.shift < 40 && m.shift >= 1 ? std::int64_t(1) << (m.shift + 11) : 0;
-  m.by_shift.set(m.shift);
-  m.by_52_less_shift.set(52 - m.shift);
-  m.by_shift_less_52.set(m.shift - 52);
-  m.by_64_less_shift.set(64 - m.shift);
-  m.by_shift_less_64.set(m.shift - 64);
-  m.by_minus_shift.set(-m.shift);
+  set_count(m.by_shift, m.shift);
+  set_count(m.by_52_less_shift, 52 - m.shift);
+  set_count(m.by_shift_less_52, m.shift - 52);
+  set_count(m.by_64_less_shift, 64 - m.shift);
+  set_count(m.by_shift_less_64, m.shift - 64);
+  set_count(m.by_minus_shift, -m.shift);
   return m;
 }
 

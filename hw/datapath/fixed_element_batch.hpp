@@ -20,7 +20,6 @@ namespace rheosim::hw {
 // A shift count as the vector shifts take it from memory: the low 64 bits of 16 bytes.
 struct FixedShiftCount {
   alignas(16) std::int64_t bits[2] = {0, 0};
-  void set(int count) { bits[0] = count; }
 };
 
 // A range the batch checks results against without comparisons: r is outside it where
@@ -29,10 +28,6 @@ struct FixedShiftCount {
 struct FixedRange {
   std::int64_t offset = 0;
   FixedShiftCount bits;
-  void set(int width) {
-    offset = width <= 0 ? 0 : static_cast<std::int64_t>(std::uint64_t{1} << (width - 1));
-    bits.set(width <= 0 ? 0 : width);
-  }
 };
 
 // a 2^scale_a +- b 2^scale_b (0..63 each; exact in int64), then rounded by `shift` into
