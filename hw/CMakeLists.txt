@@ -6,6 +6,11 @@ file(READ ${CMAKE_CURRENT_SOURCE_DIR}/resources/default_cost_table.json RHEOSIM_
 file(CONFIGURE OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/default_cost_table.cpp CONTENT
   "namespace rheosim::hw {\nextern const char* const kDefaultCostTable;\nconst char* const kDefaultCostTable = R\"json(@RHEOSIM_COST_TABLE@)json\";\n}\n" @ONLY)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS resources/default_cost_table.json)
+# The operator library (the fixed-point operators' latencies), likewise.
+file(READ ${CMAKE_CURRENT_SOURCE_DIR}/timing/default_operator_library.json RHEOSIM_OPERATOR_LIBRARY)
+file(CONFIGURE OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/default_operator_library.cpp CONTENT
+  "namespace rheosim::hw {\nextern const char* const kDefaultOperatorLibrary;\nconst char* const kDefaultOperatorLibrary = R\"json(@RHEOSIM_OPERATOR_LIBRARY@)json\";\n}\n" @ONLY)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS timing/default_operator_library.json)
 add_library(rheosim_hw STATIC
   accelerator_config.cpp
   timing/step_timing.cpp
@@ -31,8 +36,12 @@ add_library(rheosim_hw STATIC
   numerics/fixed_point.cpp
   numerics/fixed_kernels.cpp
   numerics/fixed_circuit.cpp
+  numerics/operator_graph.cpp
   timing/format_timing.cpp
+  timing/operator_library.cpp
+  timing/circuit_schedule.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/default_cost_table.cpp
+  ${CMAKE_CURRENT_BINARY_DIR}/default_operator_library.cpp
 )
 target_include_directories(rheosim_hw PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(rheosim_hw PUBLIC rheosim_tlm rheosim_sw)

@@ -1,10 +1,12 @@
 #pragma once
 
 #include <cstdint>
+#include <map>
 #include <string>
 
 #include "hw/numerics/fixed_kernels.hpp"
 #include "hw/numerics/fixed_point.hpp"
+#include "hw/timing/operator_library.hpp"
 #include "sw/device/device_abi.hpp"
 
 namespace rheosim::hw {
@@ -45,6 +47,10 @@ struct FixedPointConfig {
       {24, 40},  // material: up to 8e6 (N/m, N s/m) in steps of 9e-13
       {24, 40},  // intermediate
   };
+  // accelerator.fixed_point.operators: formats of single operations of the element circuit
+  // that refine their class's (hw/numerics/operator_graph.hpp names them); absent ones take
+  // their class's format.
+  std::map<std::string, FixedFormat> operators;
   FixedMode mode;
   const FixedFormat& format(FixedSignal s) const { return formats[static_cast<int>(s)]; }
   FixedFormat& format(FixedSignal s) { return formats[static_cast<int>(s)]; }
@@ -110,7 +116,10 @@ struct AcceleratorConfig {
   std::uint32_t node_update_latency_cycles = 40;
   double clock_hz = 200e6;
   NumberFormat number_format = NumberFormat::float64;
-  FixedPointConfig fixed_point;             // used when number_format = fixed
+  FixedPointConfig fixed_point;  // used when number_format = fixed
+  // Fixed point: the operators' latencies (accelerator.operator_library), from which the
+  // element circuit's schedule and D = "auto" follow at clock_hz.
+  OperatorLibrary operator_library = OperatorLibrary::builtin();
   std::uint32_t point_capacity = 1u << 20;  // local memory sizes
   std::uint32_t element_capacity = 1u << 23;
   std::uint32_t material_capacity = 1u << 16;

@@ -1,9 +1,11 @@
 #include "platform/platform_config.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
 
+#include "hw/numerics/operator_graph.hpp"
 #include "hw/timing/format_timing.hpp"
 #include "sw/util/format.hpp"
 
@@ -56,6 +58,28 @@ void read_fixed_point(const ConfigObject& c, hw::FixedPointConfig& fixed) {
       c.fail(key, e.what());
     }
   }
+  // operators.<name>: the format of one operation of the element circuit, refining its
+  // class's (hw/numerics/operator_graph.hpp).
+  if (const auto ops = c.optional_object("operators")) {
+    const std::vector<std::string>& names = hw::refinable_operator_names();
+    for (auto it = c.value("operators").begin(); it != c.value("operators").end(); ++it)
+      if (std::find(names.begin(), names.end(), it.key()) == names.end()) {
+        std::string known;
+        for (const std::string& n : names)
+          known += (known.empty() ? "" : ", ") + n;
+        ops->fail(it.key(),
+                  "no such operation of the element circuit; its internal values are " + known);
+      }
+    for (const std::string& name : names) {
+      if (!ops->has(name)) continue;
+      try {
+        fixed.operators[name] = hw::FixedFormat::parse(ops->string(name));
+      } catch (const std::invalid_argument& e) {
+        ops->fail(name, e.what());
+      }
+    }
+    ops->finish();
+  }
   fixed.mode.rounding = c.choice("rounding", {"nearest", "truncate"}, "nearest") == "truncate"
                             ? hw::Rounding::truncate
                             : hw::Rounding::nearest;
@@ -63,6 +87,11 @@ void read_fixed_point(const ConfigObject& c, hw::FixedPointConfig& fixed) {
                             ? hw::Overflow::error
                             : hw::Overflow::saturate;
   c.finish();
+  try {
+    hw::validate_operator_formats(fixed);
+  } catch (const std::invalid_argument& e) {
+    throw ConfigError(e.what());
+  }
 }
 
 }  // namespace

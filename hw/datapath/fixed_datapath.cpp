@@ -12,6 +12,7 @@
 #include "hw/datapath/fixed_element_batch.hpp"
 #include "hw/datapath/point_incidence.hpp"
 #include "hw/numerics/fixed_kernels.hpp"
+#include "hw/numerics/operator_graph.hpp"
 #include "sw/util/cpu_features.hpp"
 #include "sw/util/thread_pool.hpp"
 
@@ -149,11 +150,9 @@ class FixedDatapath final : public Datapath, public DatapathCircuits {
       pool_ = std::make_unique<ThreadPool>(config.simulation_threads);
     const FixedFormat& P = format(FixedSignal::position);
     const FixedFormat& V = format(FixedSignal::velocity);
-    const FixedFormat& Dl = format(FixedSignal::damper_length);
     const FixedFormat& F = format(FixedSignal::force);
     const FixedFormat& A = format(FixedSignal::accumulator);
     const FixedFormat& M = format(FixedSignal::material);
-    const FixedFormat& I = format(FixedSignal::intermediate);
     const Rounding r = fixed_.mode.rounding;
     // Each operator takes its own fastest path, or the one forced where it has that path.
     const FixedPath forced = config.fixed_scalar_path;
@@ -170,13 +169,52 @@ class FixedDatapath final : public Datapath, public DatapathCircuits {
     auto multiplier = [&](const FixedFormat& a, const FixedFormat& b, const FixedFormat& to) {
       return op([&](FixedPath p) { return FixedMultiplier(a, b, to, r, p); });
     };
-    position_difference_ = adder(P, P, I);
-    velocity_difference_ = adder(V, V, I);
-    intermediate_product_ = multiplier(I, I, I);
-    intermediate_sum_ = adder(I, I, I);
-    length_difference_ = adder(I, Dl, I);
-    material_product_ = multiplier(M, I, I);
-    force_output_ = multiplier(I, I, F);
+    // The element circuit's operators, each in the formats of its operation in the graph
+    // (its operands' and its own, hw/numerics/operator_graph.hpp).
+    const OperatorGraph& g = element_circuit_graph();
+    auto formats_of = [&](const char* name, FixedFormat& a, FixedFormat& b, FixedFormat& to) {
+      const int v = g.find(name, g.find(name, -1) >= 0 ? -1 : 0);
+      const GraphOp& o = g.op_of(v);
+      a = value_format(g, o.operands[0], fixed_);
+      b = o.operands[1] >= 0 ? value_format(g, o.operands[1], fixed_) : a;
+      to = value_format(g, v, fixed_);
+    };
+    auto graph_adder = [&](const char* name) {
+      FixedFormat a, b, to;
+      formats_of(name, a, b, to);
+      return adder(a, b, to);
+    };
+    auto graph_multiplier = [&](const char* name) {
+      FixedFormat a, b, to;
+      formats_of(name, a, b, to);
+      return multiplier(a, b, to);
+    };
+    ops_.d = graph_adder("d");
+    ops_.dv = graph_adder("dv");
+    ops_.d_squared = graph_multiplier("d_squared");
+    ops_.length_squared = graph_adder("length_squared");
+    ops_.d_dv = graph_multiplier("d_dv");
+    ops_.d_dot_dv = graph_adder("d_dot_dv");
+    ops_.length_rate = graph_multiplier("length_rate");
+    ops_.voigt_length = graph_adder("voigt_length");
+    ops_.stretch = graph_adder("stretch");
+    ops_.spring_term = graph_multiplier("spring_term");
+    ops_.damping_term = graph_multiplier("damping_term");
+    ops_.drive = graph_adder("drive");
+    ops_.damper_rate = graph_multiplier("damper_rate");
+    ops_.force_magnitude = graph_multiplier("force_magnitude");
+    ops_.force_over_length = graph_multiplier("force_over_length");
+    ops_.force_terms = graph_multiplier("force_terms");
+    {
+      FixedFormat a, b, to;
+      formats_of("length", a, b, to);
+      ops_.length = op([&](FixedPath p) { return FixedSquareRoot(a, to, fixed_.mode, p); });
+      formats_of("inverse_length", a, b, to);
+      ops_.inverse_length = op([&](FixedPath p) { return FixedReciprocal(a, to, fixed_.mode, p); });
+    }
+    length_format_ = operator_format("length", fixed_);
+    rate_format_ = operator_format("damper_rate", fixed_);
+    rate_resolution_ = rate_format_.resolution();
     accumulate_ = adder(A, F, A);
     term_to_accumulator_ = FixedRounder(F.fraction_bits, A, r);
     accumulator_sum_ = adder(A, A, A);
@@ -186,12 +224,10 @@ class FixedDatapath final : public Datapath, public DatapathCircuits {
     position_sum_ = adder(P, P, P);
     drive_offset_ = multiplier(P, M, P);
     drive_velocity_ = multiplier(V, M, V);
-    damper_increment_ = multiplier(I, M, Dl);
-    damper_sum_ = adder(Dl, Dl, Dl);
+    damper_increment_ = graph_multiplier("damper_increment");
+    damper_sum_ = graph_adder("damper_next");
     for (int c = 0; c < kFixedSignalCount; ++c)
       resolution_[c] = fixed_.formats[c].resolution();
-    square_root_ = op([&](FixedPath p) { return FixedSquareRoot(I, I, fixed_.mode, p); });
-    reciprocal_ = op([&](FixedPath p) { return FixedReciprocal(I, I, fixed_.mode, p); });
     plan_ = make_fixed_element_batch_plan(fixed_);
     avx512_ = fixed_element_batch_available() && config.fixed_batches == FixedBatches::fastest;
     batch_ = plan_.usable && avx512_;
@@ -323,7 +359,9 @@ class FixedDatapath final : public Datapath, public DatapathCircuits {
   void set_constants(double dt_s, double min_length_m, const double direction[3]) override {
     dt_s_ = dt_s;
     dt_ = ingress(dt_s, FixedSignal::material, ErrorSubject::material, 0);
-    min_length_ = ingress(min_length_m, FixedSignal::intermediate, ErrorSubject::element, 0);
+    // In the format of l, with which it is compared; counted as an intermediate.
+    min_length_ =
+        ingress(min_length_m, length_format_, FixedSignal::intermediate, ErrorSubject::element, 0);
     plan_.min_length = min_length_;
     for (int c = 0; c < 3; ++c)
       direction_[c] = ingress(direction[c], FixedSignal::material, ErrorSubject::material, 0);
@@ -472,7 +510,9 @@ class FixedDatapath final : public Datapath, public DatapathCircuits {
     egress(force_, FixedSignal::accumulator, bytes);
   }
   void store_damper_rate(std::vector<std::uint8_t>& bytes) const override {
-    egress(damper_rate_, FixedSignal::intermediate, bytes);
+    bytes.clear();
+    for (Raw v : damper_rate_)
+      put_real(bytes, static_cast<double>(v) * rate_resolution_, 8);
   }
   void store_probe(std::vector<std::uint8_t>& bytes) const override {
     bytes.clear();
@@ -659,7 +699,9 @@ class FixedDatapath final : public Datapath, public DatapathCircuits {
     return to_double(raw(w), FixedSignal::damper_length);
   }
   double sum_value(Word w) const override { return to_double(raw(w), FixedSignal::accumulator); }
-  double rate_value(Word w) const override { return to_double(raw(w), FixedSignal::intermediate); }
+  double rate_value(Word w) const override {
+    return static_cast<double>(raw(w)) * rate_resolution_;
+  }
 
  private:
   static Word word(Raw r) { return static_cast<Word>(r); }
@@ -673,7 +715,12 @@ class FixedDatapath final : public Datapath, public DatapathCircuits {
   // A float64 word from the bus into signal class `s`: rounded, and counted (saturate) or
   // kept as the command's failure (error) when it does not fit.
   Raw ingress(double value, FixedSignal s, ErrorSubject subject, std::size_t index) {
-    const FixedResult r = fixed_from_double(value, format(s), fixed_.mode);
+    return ingress(value, format(s), s, subject, index);
+  }
+  // The same into `to`, counted under class `s`.
+  Raw ingress(double value, const FixedFormat& to, FixedSignal s, ErrorSubject subject,
+              std::size_t index) {
+    const FixedResult r = fixed_from_double(value, to, fixed_.mode);
     if (r.overflowed) {
       ++overflows_.by_signal[static_cast<int>(s)];
       if (fixed_.mode.overflow == Overflow::error && ingress_status_.ok())
@@ -880,28 +927,29 @@ class FixedDatapath final : public Datapath, public DatapathCircuits {
   void element_arithmetic(const Raw* xi, const Raw* vi, const Raw* xj, const Raw* vj, Raw damper,
                           Raw natural_length, const FixedMaterial& p, CircuitOutput& out) const {
     bool of_i = false, of_f = false;
+    const ElementOperators& o = ops_;
     Raw d[3], dv[3];
     for (int c = 0; c < 3; ++c) {
-      d[c] = position_difference_.sub(xj[c], xi[c], of_i);
-      dv[c] = velocity_difference_.sub(vj[c], vi[c], of_i);
+      d[c] = o.d.sub(xj[c], xi[c], of_i);
+      dv[c] = o.dv.sub(vj[c], vi[c], of_i);
     }
-    const FixedMultiplier& mul = intermediate_product_;
-    const Raw squared = intermediate_sum_.add3(mul(d[0], d[0], of_i), mul(d[1], d[1], of_i),
-                                               mul(d[2], d[2], of_i), of_i);  // (3)
-    const Raw l = square_root_(squared, of_i);
-    const Raw inv_l = reciprocal_(l, of_i);
-    const Raw closing = intermediate_sum_.add3(mul(d[0], dv[0], of_i), mul(d[1], dv[1], of_i),
-                                               mul(d[2], dv[2], of_i), of_i);
-    const Raw ldot = mul(closing, inv_l, of_i);  // (4)
-    const Raw voigt_length = length_difference_.sub(l, damper, of_i);
-    const Raw stretch = length_difference_.sub(voigt_length, natural_length, of_i);
-    const Raw drive = intermediate_sum_.add(material_product_(p.k1, stretch, of_i),
-                                            material_product_(p.c1, ldot, of_i), of_i);
-    const Raw damper_rate = material_product_(p.inv_c1_plus_c2, drive, of_i);
-    const Raw f = material_product_.negated(p.c2, damper_rate, of_i);  // f = -c2 Ddot
-    const Raw f_over_l = mul(f, inv_l, of_i);                          // (5)
+    const Raw squared =
+        o.length_squared.add3(o.d_squared(d[0], d[0], of_i), o.d_squared(d[1], d[1], of_i),
+                              o.d_squared(d[2], d[2], of_i), of_i);  // (3)
+    const Raw l = o.length(squared, of_i);
+    const Raw inv_l = o.inverse_length(l, of_i);
+    const Raw closing = o.d_dot_dv.add3(o.d_dv(d[0], dv[0], of_i), o.d_dv(d[1], dv[1], of_i),
+                                        o.d_dv(d[2], dv[2], of_i), of_i);
+    const Raw ldot = o.length_rate(closing, inv_l, of_i);  // (4)
+    const Raw voigt_length = o.voigt_length.sub(l, damper, of_i);
+    const Raw stretch = o.stretch.sub(voigt_length, natural_length, of_i);
+    const Raw drive =
+        o.drive.add(o.spring_term(p.k1, stretch, of_i), o.damping_term(p.c1, ldot, of_i), of_i);
+    const Raw damper_rate = o.damper_rate(p.inv_c1_plus_c2, drive, of_i);
+    const Raw f = o.force_magnitude.negated(p.c2, damper_rate, of_i);  // f = -c2 Ddot
+    const Raw f_over_l = o.force_over_length(f, inv_l, of_i);          // (5)
     for (int c = 0; c < 3; ++c)
-      out.terms[c] = force_output_(f_over_l, d[c], of_f);
+      out.terms[c] = o.force_terms(f_over_l, d[c], of_f);
     out.damper_rate = damper_rate;
     out.length = l;
     out.voigt_length = voigt_length;
@@ -1020,18 +1068,27 @@ class FixedDatapath final : public Datapath, public DatapathCircuits {
   AdderTree tree_;
   FixedPointConfig fixed_;
   double resolution_[kFixedSignalCount];
-  FixedAdder position_difference_, velocity_difference_, intermediate_sum_, length_difference_,
-      accumulate_, accumulator_sum_, velocity_sum_, position_sum_, damper_sum_;
-  FixedMultiplier intermediate_product_, material_product_, force_output_, velocity_increment_,
-      position_increment_, drive_offset_, drive_velocity_, damper_increment_;
+  // The element circuit's operators, one per operation of its graph (a vector's components
+  // share one).
+  struct ElementOperators {
+    FixedAdder d, dv, length_squared, d_dot_dv, voigt_length, stretch, drive;
+    FixedMultiplier d_squared, d_dv, length_rate, spring_term, damping_term, damper_rate,
+        force_magnitude, force_over_length, force_terms;
+    FixedSquareRoot length;
+    FixedReciprocal inverse_length;
+  };
+  ElementOperators ops_;
+  FixedFormat length_format_, rate_format_;  // of l (and the collapse length), of Ddot
+  double rate_resolution_ = 1;
+  FixedAdder accumulate_, accumulator_sum_, velocity_sum_, position_sum_, damper_sum_;
+  FixedMultiplier velocity_increment_, position_increment_, drive_offset_, drive_velocity_,
+      damper_increment_;
   FixedRounder term_to_accumulator_;
   bool fast_sums_ = false;
   int term_scale_bits_ = 0;  // accumulator fraction bits - force fraction bits
   std::uint64_t term_magnitude_limit_ = 0;
   FixedPointSums vector_sums_;
   std::vector<std::uint32_t> sum_start_, sum_offsets_;  // build_sum_lists()
-  FixedSquareRoot square_root_;
-  FixedReciprocal reciprocal_;
 
   FixedElementBatchPlan plan_;
   bool avx512_ = false;  // the processor runs the batches and the other AVX-512 helpers
@@ -1081,42 +1138,72 @@ class FixedDatapath final : public Datapath, public DatapathCircuits {
 }  // namespace
 
 FixedElementBatchPlan make_fixed_element_batch_plan(const FixedPointConfig& fixed) {
-  const FixedFormat& P = fixed.format(FixedSignal::position);
-  const FixedFormat& V = fixed.format(FixedSignal::velocity);
-  const FixedFormat& Dl = fixed.format(FixedSignal::damper_length);
-  const FixedFormat& F = fixed.format(FixedSignal::force);
-  const FixedFormat& M = fixed.format(FixedSignal::material);
-  const FixedFormat& I = fixed.format(FixedSignal::intermediate);
+  // Every operator in the formats of its operation in the graph: its operands' and its own.
+  const OperatorGraph& g = element_circuit_graph();
   const Rounding r = fixed.mode.rounding;
   FixedElementBatchPlan plan;
   bool usable = true;
+  auto formats_of = [&](const char* name, FixedFormat& a, FixedFormat& b, FixedFormat& to) {
+    const int v = g.find(name, g.find(name, -1) >= 0 ? -1 : 0);
+    const GraphOp& o = g.op_of(v);
+    a = value_format(g, o.operands[0], fixed);
+    b = o.operands[1] >= 0 ? value_format(g, o.operands[1], fixed) : a;
+    to = value_format(g, v, fixed);
+  };
+  auto adder = [&](const char* name) {
+    FixedFormat a, b, to;
+    formats_of(name, a, b, to);
+    return batch_adder(a, b, to, r, usable);
+  };
+  auto multiplier = [&](const char* name) {
+    FixedFormat a, b, to;
+    formats_of(name, a, b, to);
+    return batch_multiplier(a, b, to, r, usable);
+  };
   plan.nearest = r == Rounding::nearest;
-  plan.position_difference = batch_adder(P, P, I, r, usable);
-  plan.velocity_difference = batch_adder(V, V, I, r, usable);
-  plan.intermediate_sum = batch_adder(I, I, I, r, usable);
-  plan.length_difference = batch_adder(I, Dl, I, r, usable);
-  plan.intermediate_product = batch_multiplier(I, I, I, r, usable);
-  plan.material_product = batch_multiplier(M, I, I, r, usable);
-  plan.force_output = batch_multiplier(I, I, F, r, usable);
+  plan.position_difference = adder("d");
+  plan.velocity_difference = adder("dv");
+  plan.intermediate_sum = adder("length_squared");
+  plan.d_dot_dv_sum = adder("d_dot_dv");
+  plan.drive_sum = adder("drive");
+  plan.length_difference = adder("voigt_length");
+  plan.stretch_difference = adder("stretch");
+  plan.intermediate_product = multiplier("d_squared");
+  plan.d_dv_product = multiplier("d_dv");
+  plan.length_rate_product = multiplier("length_rate");
+  plan.force_over_length_product = multiplier("force_over_length");
+  plan.material_product = multiplier("spring_term");
+  plan.damping_product = multiplier("damping_term");
+  plan.damper_rate_product = multiplier("damper_rate");
+  plan.force_magnitude_product = multiplier("force_magnitude");
+  plan.force_output = multiplier("force_terms");
   // FixedSquareRoot's scaling: the root of l^2 2^k, k = 2 n(l) - n(l^2), with extra bits
-  // where k < 0 (not for one format, as here, but for per-operator ones).
-  const int root_k = 2 * I.fraction_bits - I.fraction_bits;
+  // where k < 0.
+  FixedFormat squared, unused, length;
+  formats_of("length", squared, unused, length);
+  const int root_k = 2 * length.fraction_bits - squared.fraction_bits;
   plan.root_extra_bits = root_k >= 0 ? 0 : (1 - root_k) / 2;
   plan.root_shift = root_k + 2 * plan.root_extra_bits;
   usable &= plan.root_shift >= 0 && plan.root_shift <= 126;
   plan.root_scale = std::ldexp(1.0, plan.root_shift);
-  plan.root_max = I.max_raw();
-  const int k = 2 * I.fraction_bits;  // 1/l = 2^k / l, FixedReciprocal's numerator
+  plan.root_max = length.max_raw();
+  FixedFormat inverse;
+  formats_of("inverse_length", length, unused, inverse);
+  const int k = length.fraction_bits + inverse.fraction_bits;  // 1/l = 2^k / l
   usable &= k <= 126;
   plan.reciprocal_numerator = std::ldexp(1.0, k);
   plan.reciprocal_limit = k <= 112 ? 0x1p62 : 0x1p50;
   plan.reciprocal_numerator_hi = k >= 64 ? std::int64_t(1) << (k - 64) : 0;
   plan.reciprocal_numerator_lo = k >= 64 ? 0 : static_cast<std::int64_t>(std::uint64_t{1} << k);
-  plan.reciprocal_max = I.max_raw();
+  plan.reciprocal_max = inverse.max_raw();
   plan.usable = usable;
   auto shifts_1_to_63 = [](const FixedBatchMultiplier& m) { return m.shift >= 1 && m.shift <= 63; };
-  plan.avx2_usable = shifts_1_to_63(plan.intermediate_product) &&
-                     shifts_1_to_63(plan.material_product) && shifts_1_to_63(plan.force_output);
+  plan.avx2_usable = true;
+  for (const FixedBatchMultiplier* m :
+       {&plan.intermediate_product, &plan.d_dv_product, &plan.length_rate_product,
+        &plan.force_over_length_product, &plan.material_product, &plan.damping_product,
+        &plan.damper_rate_product, &plan.force_magnitude_product, &plan.force_output})
+    plan.avx2_usable &= shifts_1_to_63(*m);
   return plan;
 }
 
@@ -1137,7 +1224,6 @@ FixedNodeBatchPlan make_fixed_node_batch_plan(const FixedPointConfig& fixed) {
   const FixedFormat& Dl = fixed.format(FixedSignal::damper_length);
   const FixedFormat& A = fixed.format(FixedSignal::accumulator);
   const FixedFormat& M = fixed.format(FixedSignal::material);
-  const FixedFormat& I = fixed.format(FixedSignal::intermediate);
   const Rounding r = fixed.mode.rounding;
   FixedNodeBatchPlan plan;
   bool usable = true;
@@ -1147,7 +1233,8 @@ FixedNodeBatchPlan make_fixed_node_batch_plan(const FixedPointConfig& fixed) {
   plan.damper_sum = batch_adder(Dl, Dl, Dl, r, usable);
   plan.velocity_increment = batch_multiplier(A, M, V, r, usable);
   plan.position_increment = batch_multiplier(V, M, P, r, usable);
-  plan.damper_increment = batch_multiplier(I, M, Dl, r, usable);
+  // Ddot in its own format (the element circuit's damper_rate), dt, into D.
+  plan.damper_increment = batch_multiplier(operator_format("damper_rate", fixed), M, Dl, r, usable);
   plan.usable = usable;
   return plan;
 }

@@ -74,8 +74,17 @@ struct FixedElementBatchPlan {
   bool usable = false;
   bool avx2_usable = false;  // and the AVX2 batch's shapes: every product shifted by 1..63
   bool nearest = true;       // rounding: nearest (ties up) or truncate
+  // One operator per operation of the element circuit's graph (hw/numerics/operator_graph.hpp),
+  // each in its own formats: position_difference d, velocity_difference dv, intermediate_sum
+  // length_squared, d_dot_dv_sum, drive_sum; length_difference voigt_length,
+  // stretch_difference; intermediate_product d_squared, d_dv_product, length_rate_product,
+  // force_over_length_product; material_product spring_term, damping_product,
+  // damper_rate_product, force_magnitude_product; force_output force_terms.
   FixedBatchAdder position_difference, velocity_difference, intermediate_sum, length_difference;
+  FixedBatchAdder d_dot_dv_sum, drive_sum, stretch_difference;
   FixedBatchMultiplier intermediate_product, material_product, force_output;
+  FixedBatchMultiplier d_dv_product, length_rate_product, force_over_length_product,
+      damping_product, damper_rate_product, force_magnitude_product;
   // sqrt(a): floor(sqrt(a 2^root_shift)) (0 <= root_shift <= 126) carrying root_extra_bits
   // more bits than the result, rounded, at most root_max.
   int root_shift = 0, root_extra_bits = 0;
@@ -88,7 +97,7 @@ struct FixedElementBatchPlan {
   double reciprocal_limit = 0x1p50;
   std::int64_t reciprocal_numerator_hi = 0, reciprocal_numerator_lo = 0;
   std::int64_t reciprocal_max = 0;
-  std::int64_t min_length = 0;  // intermediate format: l below it is a collapse
+  std::int64_t min_length = 0;  // in the format of l: l below it is a collapse
 };
 
 struct FixedPointConfig;

@@ -282,20 +282,21 @@ RHEOSIM_AVX2 unsigned element_groups(const FixedElementBatchPlan& p, const Fixed
   for (int g = 0; g < G; ++g) {
     Marks& mg = m[g];
     const std::size_t e = k + 4 * static_cast<std::size_t>(g);
-    const Y closing = add3(mul(d[g][0], dv[g][0], product, mg), mul(d[g][1], dv[g][1], product, mg),
-                           mul(d[g][2], dv[g][2], product, mg), p.intermediate_sum, mg);
-    const Y ldot = mul(closing, inv_l[g], product, mg);
+    const FixedBatchMultiplier& d_dv = p.d_dv_product;
+    const Y closing = add3(mul(d[g][0], dv[g][0], d_dv, mg), mul(d[g][1], dv[g][1], d_dv, mg),
+                           mul(d[g][2], dv[g][2], d_dv, mg), p.d_dot_dv_sum, mg);
+    const Y ldot = mul(closing, inv_l[g], p.length_rate_product, mg);
     const Y damper = load(t.damper + e);
     const Y voigt_length = sub(l[g], damper, p.length_difference, mg);
-    const Y stretch = sub(voigt_length, load(t.natural_length + e), p.length_difference, mg);
+    const Y stretch = sub(voigt_length, load(t.natural_length + e), p.stretch_difference, mg);
     const FixedBatchMultiplier& material = p.material_product;
     const Y drive = add(mul(load(t.k1 + e), stretch, material, mg),
-                        mul(load(t.c1 + e), ldot, material, mg), p.intermediate_sum, mg);
-    const Y damper_rate = mul(load(t.inv_c1_plus_c2 + e), drive, material, mg);
+                        mul(load(t.c1 + e), ldot, p.damping_product, mg), p.drive_sum, mg);
+    const Y damper_rate = mul(load(t.inv_c1_plus_c2 + e), drive, p.damper_rate_product, mg);
     const Y c2 = load(t.c2 + e);
     mark_lanes(mg, _mm256_cmpeq_epi64(c2, all(INT64_MIN)));  // -c2 wraps
-    const Y f = mul(_mm256_sub_epi64(zero(), c2), damper_rate, material, mg);
-    const Y f_over_l = mul(f, inv_l[g], product, mg);
+    const Y f = mul(_mm256_sub_epi64(zero(), c2), damper_rate, p.force_magnitude_product, mg);
+    const Y f_over_l = mul(f, inv_l[g], p.force_over_length_product, mg);
     alignas(32) std::int64_t component[3][4];
     for (int c = 0; c < 3; ++c)
       _mm256_store_si256(reinterpret_cast<__m256i*>(component[c]),

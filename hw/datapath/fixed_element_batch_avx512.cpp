@@ -383,23 +383,24 @@ RHEOSIM_INLINE unsigned element_groups(const FixedElementBatchPlan& p,
   for (int g = 0; g < G; ++g) {
     const std::size_t e = k + 8 * static_cast<std::size_t>(g);
     Marks mg = m[g];
-    const V closing = add3(mul(d0[g], dv0[g], product, mg), mul(d1[g], dv1[g], product, mg),
-                           mul(d2[g], dv2[g], product, mg), p.intermediate_sum, mg);
-    const V ldot = mul(closing, inv_l[g], product, mg);
+    const V closing =
+        add3(mul(d0[g], dv0[g], p.d_dv_product, mg), mul(d1[g], dv1[g], p.d_dv_product, mg),
+             mul(d2[g], dv2[g], p.d_dv_product, mg), p.d_dot_dv_sum, mg);
+    const V ldot = mul(closing, inv_l[g], p.length_rate_product, mg);
     const V damper = _mm512_loadu_si512(t.damper + e);
     const V voigt_length = sub(l[g], damper, p.length_difference, mg);
     const V stretch =
-        sub(voigt_length, _mm512_loadu_si512(t.natural_length + e), p.length_difference, mg);
+        sub(voigt_length, _mm512_loadu_si512(t.natural_length + e), p.stretch_difference, mg);
     const FixedBatchMultiplier& material_product = p.material_product;
     const V k1 = _mm512_loadu_si512(t.k1 + e), c1 = _mm512_loadu_si512(t.c1 + e);
     const V c2 = _mm512_loadu_si512(t.c2 + e), inv = _mm512_loadu_si512(t.inv_c1_plus_c2 + e);
-    const V drive = add(mul(k1, stretch, material_product, mg), mul(c1, ldot, material_product, mg),
-                        p.intermediate_sum, mg);
-    const V damper_rate = mul(inv, drive, material_product, mg);
+    const V drive = add(mul(k1, stretch, material_product, mg),
+                        mul(c1, ldot, p.damping_product, mg), p.drive_sum, mg);
+    const V damper_rate = mul(inv, drive, p.damper_rate_product, mg);
     mark(mg, _mm512_cmpeq_epi64_mask(c2, all(INT64_MIN)));
-    const V f =
-        mul(_mm512_sub_epi64(_mm512_setzero_si512(), c2), damper_rate, material_product, mg);
-    const V f_over_l = mul(f, inv_l[g], product, mg);
+    const V f = mul(_mm512_sub_epi64(_mm512_setzero_si512(), c2), damper_rate,
+                    p.force_magnitude_product, mg);
+    const V f_over_l = mul(f, inv_l[g], p.force_over_length_product, mg);
     const V term[3] = {mul(f_over_l, d0[g], p.force_output, mg),
                        mul(f_over_l, d1[g], p.force_output, mg),
                        mul(f_over_l, d2[g], p.force_output, mg)};

@@ -7,7 +7,7 @@ target_link_libraries(test_hw_accelerator PRIVATE rheosim_platform rheosim_tlm_t
 rheosim_add_test_suite(test_hw_structural structural_model_test.cpp structural_trace_test.cpp)
 target_link_libraries(test_hw_structural PRIVATE rheosim_hw rheosim_sc_main_stub)
 
-rheosim_add_test_suite(test_hw_operator_counts operator_count_test.cpp)
+rheosim_add_test_suite(test_hw_operator_counts operator_count_test.cpp operator_graph_test.cpp)
 target_link_libraries(test_hw_operator_counts PRIVATE rheosim_hw rheosim_sc_main_stub)
 
 # SystemC's fixed-point types (SC_INCLUDE_FX) and GMP are the oracles of our own type.

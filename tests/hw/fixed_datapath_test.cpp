@@ -199,7 +199,8 @@ class Reference {
     for (std::size_t i = 0; i < t.points; ++i)
       dt_over_m_.push_back(in(t.dt / t.mass[i], FixedSignal::material));
     dt_ = in(t.dt, FixedSignal::material);
-    min_length_ = in(t.min_length, FixedSignal::intermediate);
+    // The collapse length is compared with l, in l's format.
+    min_length_ = fixed_from_double(t.min_length, op("length"), mode_).raw;
     for (int c = 0; c < 3; ++c)
       direction_[c] = in(t.direction[c], FixedSignal::material);
     for (std::size_t s = 0; s < t.drive_d.size(); ++s) {
@@ -232,7 +233,7 @@ class Reference {
       for (Raw f : force_)
         snap.forces.push_back(out_value(f, FixedSignal::accumulator));
       for (Raw r : rate_)
-        snap.damper_rate.push_back(out_value(r, FixedSignal::intermediate));
+        snap.damper_rate.push_back(static_cast<double>(r) * op("damper_rate").resolution());
       snap.overflows = counts_;
       out.push_back(snap);
       if (!snap.status.ok()) break;
@@ -242,6 +243,10 @@ class Reference {
 
  private:
   const FixedFormat& f(FixedSignal s) const { return fx_.format(s); }
+  FixedFormat op(const std::string& name) const {
+    const auto it = fx_.operators.find(name);
+    return it != fx_.operators.end() ? it->second : f(FixedSignal::intermediate);
+  }
   Raw in(double value, FixedSignal s) const { return fixed_from_double(value, f(s), mode_).raw; }
   std::vector<Raw> in(const std::vector<double>& values, FixedSignal s) const {
     std::vector<Raw> raws;
@@ -276,39 +281,48 @@ class Reference {
   ComputeStatus force_pass() {
     const FixedFormat &P = f(FixedSignal::position), &V = f(FixedSignal::velocity),
                       &Dl = f(FixedSignal::damper_length), &F = f(FixedSignal::force),
-                      &M = f(FixedSignal::material), &I = f(FixedSignal::intermediate);
+                      &M = f(FixedSignal::material);
     const FixedSignal is = FixedSignal::intermediate;
+    // Each operation's result format: accelerator.fixed_point.operators.<name>, else the
+    // intermediate class's (docs/numerics.md); each operand in its producer's format.
+    const FixedFormat Fd = op("d"), Fdv = op("dv"), Fsq = op("d_squared"),
+                      Fl2 = op("length_squared"), Fl = op("length"), Finv = op("inverse_length"),
+                      Fddv = op("d_dv"), Fclose = op("d_dot_dv"), Fldot = op("length_rate"),
+                      Fvoigt = op("voigt_length"), Fstretch = op("stretch"),
+                      Fspring = op("spring_term"), Fdamp = op("damping_term"), Fdrive = op("drive"),
+                      Frate = op("damper_rate"), Fforce = op("force_magnitude"),
+                      Ffl = op("force_over_length");
     for (std::size_t k = 0; k < t_.start.size(); ++k) {
       const std::uint32_t a = t_.start[k], b = t_.end[k], m = t_.material[k];
       Raw d[3], dv[3];
       for (int c = 0; c < 3; ++c) {
-        d[c] = take(fixed_sub(x_[3 * b + c], P, x_[3 * a + c], P, I, mode_), is);
-        dv[c] = take(fixed_sub(v_[3 * b + c], V, v_[3 * a + c], V, I, mode_), is);
+        d[c] = take(fixed_sub(x_[3 * b + c], P, x_[3 * a + c], P, Fd, mode_), is);
+        dv[c] = take(fixed_sub(v_[3 * b + c], V, v_[3 * a + c], V, Fdv, mode_), is);
       }
       // The sums of three products: an adder tree that keeps its carries, rounded once.
       FixedWide squares = 0, closing_exact = 0;
       for (int c = 0; c < 3; ++c) {
-        squares += take(fixed_mul(d[c], I, d[c], I, I, mode_), is);
-        closing_exact += take(fixed_mul(d[c], I, dv[c], I, I, mode_), is);
+        squares += take(fixed_mul(d[c], Fd, d[c], Fd, Fsq, mode_), is);
+        closing_exact += take(fixed_mul(d[c], Fd, dv[c], Fdv, Fddv, mode_), is);
       }
-      const Raw squared = take(fixed_round(squares, I.fraction_bits, I, mode_), is);
-      const Raw l = take(fixed_sqrt(squared, I, I, mode_), is);
-      const Raw inv_l = take(fixed_reciprocal(l, I, I, mode_), is);
-      const Raw closing = take(fixed_round(closing_exact, I.fraction_bits, I, mode_), is);
-      const Raw ldot = take(fixed_mul(closing, I, inv_l, I, I, mode_), is);
-      const Raw voigt = take(fixed_sub(l, I, damper_[k], Dl, I, mode_), is);
-      const Raw stretch = take(fixed_sub(voigt, I, L_[k], Dl, I, mode_), is);
-      const Raw spring = take(fixed_mul(k1_[m], M, stretch, I, I, mode_), is);
-      const Raw viscous = take(fixed_mul(c1_[m], M, ldot, I, I, mode_), is);
-      const Raw drive = take(fixed_add(spring, I, viscous, I, I, mode_), is);
-      const Raw rate = take(fixed_mul(inv_[m], M, drive, I, I, mode_), is);
+      const Raw squared = take(fixed_round(squares, Fsq.fraction_bits, Fl2, mode_), is);
+      const Raw l = take(fixed_sqrt(squared, Fl2, Fl, mode_), is);
+      const Raw inv_l = take(fixed_reciprocal(l, Fl, Finv, mode_), is);
+      const Raw closing = take(fixed_round(closing_exact, Fddv.fraction_bits, Fclose, mode_), is);
+      const Raw ldot = take(fixed_mul(closing, Fclose, inv_l, Finv, Fldot, mode_), is);
+      const Raw voigt = take(fixed_sub(l, Fl, damper_[k], Dl, Fvoigt, mode_), is);
+      const Raw stretch = take(fixed_sub(voigt, Fvoigt, L_[k], Dl, Fstretch, mode_), is);
+      const Raw spring = take(fixed_mul(k1_[m], M, stretch, Fstretch, Fspring, mode_), is);
+      const Raw viscous = take(fixed_mul(c1_[m], M, ldot, Fldot, Fdamp, mode_), is);
+      const Raw drive = take(fixed_add(spring, Fspring, viscous, Fdamp, Fdrive, mode_), is);
+      const Raw rate = take(fixed_mul(inv_[m], M, drive, Fdrive, Frate, mode_), is);
       // f = -c2 Ddot, the product negated before its one rounding.
-      const Raw force = take(
-          fixed_round(-(FixedWide(c2_[m]) * rate), M.fraction_bits + I.fraction_bits, I, mode_),
-          is);
-      const Raw f_over_l = take(fixed_mul(force, I, inv_l, I, I, mode_), is);
+      const Raw force = take(fixed_round(-(FixedWide(c2_[m]) * rate),
+                                         M.fraction_bits + Frate.fraction_bits, Fforce, mode_),
+                             is);
+      const Raw f_over_l = take(fixed_mul(force, Fforce, inv_l, Finv, Ffl, mode_), is);
       for (int c = 0; c < 3; ++c)
-        terms_[3 * k + c] = take(fixed_mul(f_over_l, I, d[c], I, F, mode_), FixedSignal::force);
+        terms_[3 * k + c] = take(fixed_mul(f_over_l, Ffl, d[c], Fd, F, mode_), FixedSignal::force);
       rate_[k] = rate;
       const ComputeStatus s = settle(ErrorSubject::element, k);
       if (!s.ok()) return s;
@@ -358,7 +372,8 @@ class Reference {
   ComputeStatus node_update(std::size_t step, bool driving) {
     const FixedFormat &P = f(FixedSignal::position), &V = f(FixedSignal::velocity),
                       &Dl = f(FixedSignal::damper_length), &A = f(FixedSignal::accumulator),
-                      &M = f(FixedSignal::material), &I = f(FixedSignal::intermediate);
+                      &M = f(FixedSignal::material);
+    const FixedFormat rate_format = op("damper_rate");
     const FixedSignal ps = FixedSignal::position, vs = FixedSignal::velocity;
     for (std::size_t i = 0; i < t_.points; ++i) {
       Raw* x = &x_[3 * i];
@@ -385,7 +400,7 @@ class Reference {
     }
     for (std::size_t k = 0; k < damper_.size(); ++k) {
       const FixedSignal ds = FixedSignal::damper_length;
-      const Raw increment = take(fixed_mul(rate_[k], I, dt_, M, Dl, mode_), ds);
+      const Raw increment = take(fixed_mul(rate_[k], rate_format, dt_, M, Dl, mode_), ds);
       damper_[k] = take(fixed_add(damper_[k], Dl, increment, Dl, Dl, mode_), ds);
       const ComputeStatus s = settle(ErrorSubject::element, k);
       if (!s.ok()) return s;
@@ -656,6 +671,56 @@ TEST(FixedDatapath, EveryPathOnEveryFormatEqualsTheGeneralOperations) {
     }
     if (HasFailure()) return;
   }
+}
+
+// accelerator.fixed_point.operators refines single operations' formats: coarser differences,
+// finer squares, a coarse root and reciprocal, a wide rate, products that shift by more or less
+// than the class format's. Every path gives the reference's bits, operation by operation in
+// those formats, and the batches still finish most elements (they take the refined formats).
+TEST(FixedDatapath, PerOperatorFormatsEqualTheGeneralOperationsOnEveryPath) {
+  const Tables t = random_object(6, 11, 0.05);
+  AcceleratorConfig config = fixed_config(kExactFormats);
+  const std::pair<const char*, const char*> refined[] = {{"d", "Q-2.42"},
+                                                         {"dv", "Q2.34"},
+                                                         {"d_squared", "Q-4.50"},
+                                                         {"length_squared", "Q-4.48"},
+                                                         {"length", "Q-2.40"},
+                                                         {"inverse_length", "Q10.30"},
+                                                         {"d_dv", "Q2.36"},
+                                                         {"d_dot_dv", "Q2.34"},
+                                                         {"length_rate", "Q6.30"},
+                                                         {"voigt_length", "Q-2.40"},
+                                                         {"stretch", "Q-2.42"},
+                                                         {"spring_term", "Q8.30"},
+                                                         {"damping_term", "Q8.28"},
+                                                         {"drive", "Q9.30"},
+                                                         {"damper_rate", "Q4.40"},
+                                                         {"force_magnitude", "Q10.30"},
+                                                         {"force_over_length", "Q16.28"}};
+  for (const auto& [name, format] : refined)
+    config.fixed_point.operators[name] = FixedFormat::parse(format);
+  ASSERT_EQ(total_saturations(t, config, 4), 0u);
+  const struct {
+    const char* name;
+    FixedPath path;
+    FixedBatches batches;
+  } ways[] = {{"fastest", FixedPath::automatic, FixedBatches::fastest},
+              {"avx2 batch", FixedPath::automatic, FixedBatches::avx2},
+              {"scalar fastest", FixedPath::automatic, FixedBatches::none},
+              {"scalar checked", FixedPath::checked, FixedBatches::none},
+              {"scalar wide", FixedPath::wide, FixedBatches::none},
+              {"scalar general", FixedPath::general, FixedBatches::none}};
+  for (const Rounding rounding : {Rounding::nearest, Rounding::truncate})
+    for (const auto& way : ways) {
+      SCOPED_TRACE(std::string(to_string(rounding)) + ", " + way.name);
+      config.fixed_point.mode.rounding = rounding;
+      config.fixed_scalar_path = way.path;
+      config.fixed_batches = way.batches;
+      expect_same_runs(t, config, 4);
+    }
+  // The refinement changes the bits (else the test would not see an operator ignoring it).
+  AcceleratorConfig plain = fixed_config(kExactFormats);
+  EXPECT_NE(Reference(t, plain).run(2).back().forces, Reference(t, config).run(2).back().forces);
 }
 
 }  // namespace

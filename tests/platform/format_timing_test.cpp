@@ -105,6 +105,28 @@ hw::StepTiming pass(const hw::AcceleratorConfig& config, bool colored) {
   return hw::banked_step_timing(ends, s.points, config);
 }
 
+// accelerator.fixed_point.operators.<name> refines one operation's format; a name no operation
+// has, or a malformed format, is refused naming the key.
+TEST(FormatTiming, OperatorFormatsAreReadAndBadOnesNamed) {
+  const hw::AcceleratorConfig refined = accelerator(
+      {{"number_format", "fixed"},
+       {"fixed_point", {{"operators", {{"d_squared", "Q2.30"}, {"length", "Q4.36"}}}}}});
+  ASSERT_EQ(refined.fixed_point.operators.size(), 2u);
+  EXPECT_EQ(refined.fixed_point.operators.at("d_squared").to_string(), "Q2.30");
+  EXPECT_EQ(refined.fixed_point.operators.at("length").to_string(), "Q4.36");
+  for (const auto& [ops, named] :
+       {std::pair<nlohmann::json, std::string>{{{"d_cubed", "Q2.30"}}, "operators.d_cubed"},
+        {{{"d_squared", "Q2"}}, "operators.d_squared"},
+        {{{"force_terms", "Q2.30"}}, "operators.force_terms"}}) {
+    try {
+      accelerator({{"number_format", "fixed"}, {"fixed_point", {{"operators", ops}}}});
+      ADD_FAILURE() << "accepted " << ops.dump();
+    } catch (const ConfigError& e) {
+      EXPECT_NE(std::string(e.what()).find(named), std::string::npos) << e.what();
+    }
+  }
+}
+
 TEST(FormatTiming, FixedPointsShortAddersRemoveRawHazards) {
   const hw::AcceleratorConfig f64 = accelerator(nlohmann::json::object());
   const hw::AcceleratorConfig f32 = accelerator({{"number_format", "float32"}});
