@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "hw/numerics/operator_graph.hpp"
+#include "hw/timing/circuit_schedule.hpp"
 #include "hw/timing/format_timing.hpp"
 #include "sw/util/format.hpp"
 
@@ -142,10 +143,44 @@ PlatformConfig read_platform_config(const ConfigObject& root) {
                "applies only with number_format = \"fixed\" (it is \"" + format + "\")");
       read_fixed_point(*fixed, a.fixed_point);
     }
-    // The format's defaults (hw/timing/format_timing.hpp) for D and A; set, they win.
-    const hw::FormatTiming timing = hw::default_format_timing(a.number_format, a.fixed_point);
-    a.pipeline_depth_cycles =
-        count(c, "pipeline_depth_cycles", timing.pipeline_depth_cycles, 1, hw::kMaxLatencyCycles);
+    // operator_library: a file of the fixed-point operators' latencies that replaces the
+    // built-in one's figures (hw/timing/default_operator_library.json's layout).
+    if (c.has("operator_library")) {
+      const std::string path = c.string("operator_library");
+      try {
+        a.operator_library = hw::OperatorLibrary::from_file(path);
+      } catch (const std::invalid_argument& e) {
+        c.fail("operator_library", e.what());
+      }
+    }
+    // The format's defaults (hw/timing/format_timing.hpp) for D and A; set, they win. Fixed
+    // point's D is the element circuit's schedule at clock_hz: "auto" asks for it, and a
+    // shorter D is refused (the circuit cannot give its results sooner).
+    hw::FormatTiming timing;
+    try {
+      timing =
+          hw::default_format_timing(a.number_format, a.fixed_point, a.clock_hz, a.operator_library);
+    } catch (const std::invalid_argument& e) {
+      throw ConfigError(e.what());
+    }
+    if (c.has("pipeline_depth_cycles") && c.value("pipeline_depth_cycles").is_string()) {
+      c.choice("pipeline_depth_cycles", {"auto"}, "auto");
+      a.pipeline_depth_cycles = timing.pipeline_depth_cycles;
+    } else {
+      a.pipeline_depth_cycles =
+          count(c, "pipeline_depth_cycles", timing.pipeline_depth_cycles, 1, hw::kMaxLatencyCycles);
+    }
+    if (a.number_format == hw::NumberFormat::fixed &&
+        a.pipeline_depth_cycles < timing.pipeline_depth_cycles) {
+      const hw::CircuitSchedule schedule = hw::schedule_element_circuit(a);
+      c.fail("pipeline_depth_cycles",
+             std::to_string(a.pipeline_depth_cycles) +
+                 " cycles is shorter than the element circuit's schedule at clock_hz = " +
+                 format_double(a.clock_hz) + " Hz: its critical path takes " +
+                 std::to_string(schedule.critical_depth) +
+                 " cycles: " + schedule.critical_path_text() +
+                 " (set \"auto\", a longer D, narrower formats or a slower clock)");
+    }
     a.adder_latency_cycles =
         count(c, "adder_latency_cycles", timing.adder_latency_cycles, 1, hw::kMaxLatencyCycles);
     a.point_capacity = count(c, "point_capacity", a.point_capacity, 1, hw::kMaxCapacity);

@@ -1,5 +1,7 @@
 #include "hw/resources/resource_model.hpp"
 
+#include "hw/timing/circuit_schedule.hpp"
+
 #include "hw/timing/format_timing.hpp"
 
 #include <algorithm>
@@ -178,9 +180,24 @@ OperatorCounts node_update_lane_operators() {
 
 Resources fixed_operator_cost(const FixedOp& op, const FixedPointConfig& formats,
                               const FixedPointCosts& costs) {
-  const FixedOpWidths w = fixed_op_widths(op, formats);
+  return fixed_operator_cost(op.kind, fixed_op_widths(op, formats), costs);
+}
+
+Resources delay_line_cost(int bits, std::uint64_t cycles) {
   Resources r;
-  switch (op.kind) {
+  if (cycles <= 2) {
+    r.ff = static_cast<double>(bits) * static_cast<double>(cycles);
+  } else {
+    r.lut = static_cast<double>(bits) * static_cast<double>((cycles - 1 + 31) / 32);
+    r.ff = bits;
+  }
+  return r;
+}
+
+Resources fixed_operator_cost(FixedOpKind kind, const FixedOpWidths& w,
+                              const FixedPointCosts& costs) {
+  Resources r;
+  switch (kind) {
     case FixedOpKind::add:
       r.lut = w.a_bits * costs.adder_lut_per_bit;
       r.ff = w.a_bits * costs.adder_ff_per_bit;
@@ -241,6 +258,79 @@ void add_fixed_operators(ResourceEstimate& e, const char* part, const std::vecto
   }
 }
 
+// The element circuit's operations (its graph, hw/numerics/operator_graph.hpp) in their own
+// formats, grouped like add_fixed_operators' by kind, operand classes and widths; a
+// three-input sum is two adders (a 3:2 compressor and a carry chain); the damper update is
+// the node-update lane's. Latencies from the schedule.
+void add_element_circuit(ResourceEstimate& e, const FixedPointConfig& formats,
+                         const FixedPointCosts& costs, const CircuitSchedule& schedule,
+                         Resources& total) {
+  const OperatorGraph& g = *schedule.graph;
+  auto signal_of = [&](int value) {
+    return g.is_input(value) ? g.inputs[static_cast<std::size_t>(value)].signal
+                             : g.op_of(value).signal;
+  };
+  for (std::size_t i = 0; i < g.ops.size(); ++i) {
+    const GraphOp& op = g.ops[i];
+    if (op.name == "damper_increment" || op.name == "damper_next") continue;
+    FixedOpKind kind = FixedOpKind::add;
+    int copies = 1;
+    switch (op.kind) {
+      case GraphOpKind::add3:
+        copies = 2;
+        break;
+      case GraphOpKind::mul:
+      case GraphOpKind::mul_negated:
+        kind = FixedOpKind::mul;
+        break;
+      case GraphOpKind::sqrt:
+        kind = FixedOpKind::sqrt;
+        break;
+      case GraphOpKind::reciprocal:
+        kind = FixedOpKind::reciprocal;
+        break;
+      case GraphOpKind::less:
+      case GraphOpKind::positive:
+        kind = FixedOpKind::compare;
+        break;
+      default:
+        break;
+    }
+    const GraphOpWidths gw = graph_op_widths(g, op, formats);
+    FixedOpWidths w;
+    w.a_bits = gw.a_bits;
+    w.b_bits = gw.b_bits;
+    w.result_bits = gw.result_bits;
+    w.stages = gw.iterations;
+    w.stage_bits = gw.stage_bits;
+    const FixedSignal a = signal_of(op.operands[0]);
+    const FixedSignal b = op.operands[1] >= 0 ? signal_of(op.operands[1]) : a;
+    const FixedOp fo{kind, a, b, op.signal, -1, -1};
+    const Resources each = fixed_operator_cost(kind, w, costs);
+    total += each * static_cast<double>(copies);
+    auto same = [&](const FixedOperatorGroup& x) {
+      return x.part == "element_circuit" && x.op.kind == kind && x.op.a == a && x.op.b == b &&
+             x.op.result == op.signal && x.widths.a_bits == w.a_bits &&
+             x.widths.b_bits == w.b_bits && x.widths.result_bits == w.result_bits;
+    };
+    auto it = std::find_if(e.fixed_operators.begin(), e.fixed_operators.end(), same);
+    if (it == e.fixed_operators.end()) {
+      FixedOperatorGroup group;
+      group.part = "element_circuit";
+      group.op = fo;
+      group.widths = w;
+      group.each = each;
+      group.latency_cycles = schedule.latency[i];
+      e.fixed_operators.push_back(group);
+      it = e.fixed_operators.end() - 1;
+    }
+    it->count += static_cast<std::uint64_t>(copies);
+  }
+  // The delay lines that carry values (d, d dv, D, L, ...) to their last use.
+  for (const DelayLine& line : schedule.delay_lines)
+    total += delay_line_cost(line.bits, line.cycles());
+}
+
 // The bits of each kind of word the memories hold.
 struct WordBits {
   double position, velocity, damper_length, damper_rate, force_sum, constant;
@@ -262,7 +352,11 @@ ResourceEstimate estimate_resources(const AcceleratorConfig& c, const ObjectSize
     const FixedPointConfig& f = c.fixed_point;
     e.fixed_point = true;
     e.formats = f;
-    const FormatTiming timing = default_format_timing(NumberFormat::fixed, f);
+    const FormatTiming timing =
+        default_format_timing(NumberFormat::fixed, f, c.clock_hz, c.operator_library);
+    const CircuitSchedule schedule = schedule_element_circuit(c, c.pipeline_depth_cycles);
+    e.delay_line_bits_per_circuit = schedule.delay_line_bits();
+    e.schedule = schedule.to_json();
     e.default_pipeline_depth_cycles = timing.pipeline_depth_cycles;
     e.default_adder_latency_cycles = timing.adder_latency_cycles;
     // One accumulator adder: a force into a running sum.
@@ -272,8 +366,7 @@ ResourceEstimate estimate_resources(const AcceleratorConfig& c, const ObjectSize
                              FixedSignal::accumulator,
                              -1,
                              -1};
-    add_fixed_operators(e, "element_circuit", fixed_element_circuit(), 1, f, t.fixed_point,
-                        e.element_circuits);
+    add_element_circuit(e, f, t.fixed_point, schedule, e.element_circuits);
     e.element_circuits = e.element_circuits * static_cast<double>(e.element_circuit_count);
     for (FixedOperatorGroup& g : e.fixed_operators)
       g.count *= e.element_circuit_count;
@@ -378,6 +471,8 @@ nlohmann::json ResourceEstimate::to_json() const {
                           {"total_bits", formats.total_bits()},
                           {"default_pipeline_depth_cycles", default_pipeline_depth_cycles},
                           {"default_adder_latency_cycles", default_adder_latency_cycles},
+                          {"delay_line_bits_per_circuit", delay_line_bits_per_circuit},
+                          {"schedule", schedule},
                           {"operators", ops}};
   }
   return out;

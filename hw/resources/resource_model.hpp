@@ -69,6 +69,9 @@ struct ResourceEstimate {
   bool fixed_point = false;
   FixedPointConfig formats;
   std::vector<FixedOperatorGroup> fixed_operators;
+  // The element circuit's delay lines (circuit_schedule.hpp), in each circuit's figures.
+  std::uint64_t delay_line_bits_per_circuit = 0;
+  nlohmann::json schedule;  // the element circuit's schedule (CircuitSchedule::to_json)
   // The formats' default D and A (hw/timing/format_timing.hpp), which a scenario may override.
   std::uint32_t default_pipeline_depth_cycles = 0, default_adder_latency_cycles = 0;
   nlohmann::json to_json() const;
@@ -77,6 +80,12 @@ struct ResourceEstimate {
 // One fixed-point operator's cost at its widths under `costs`.
 Resources fixed_operator_cost(const FixedOp& op, const FixedPointConfig& formats,
                               const FixedPointCosts& costs);
+// The same for an operator of `kind` of the given widths.
+Resources fixed_operator_cost(FixedOpKind kind, const FixedOpWidths& w,
+                              const FixedPointCosts& costs);
+// A delay line of `bits` carried `cycles` cycles: up to two cycles in flip-flops, longer ones
+// in shift-register LUTs (SRLC32E, 32 cycles of one bit each) with an output flip-flop.
+Resources delay_line_cost(int bits, std::uint64_t cycles);
 
 // The sizes the estimate depends on.
 struct ObjectSize {

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "hw/resources/resource_model.hpp"
+#include "hw/timing/circuit_schedule.hpp"
 
 namespace rheosim::hw {
 
@@ -89,7 +90,8 @@ std::vector<std::uint32_t> fixed_operator_latencies(const std::vector<FixedOp>& 
   return latency;
 }
 
-FormatTiming default_format_timing(NumberFormat format, const FixedPointConfig& fixed) {
+FormatTiming default_format_timing(NumberFormat format, const FixedPointConfig& fixed,
+                                   double clock_hz, const OperatorLibrary& library) {
   const AcceleratorConfig shipped;  // float64's defaults
   FormatTiming t{shipped.pipeline_depth_cycles, shipped.adder_latency_cycles};
   switch (format) {
@@ -105,11 +107,12 @@ FormatTiming default_format_timing(NumberFormat format, const FixedPointConfig& 
       break;
     }
     case NumberFormat::fixed: {
-      const std::vector<FixedOp>& ops = fixed_element_circuit();
-      t.pipeline_depth_cycles = static_cast<std::uint32_t>(
-          critical_path_cycles(ops, fixed_operator_latencies(ops, fixed)));
-      t.adder_latency_cycles = fixed_adder_latency_cycles(
-          aligned_bits(fixed.format(FixedSignal::accumulator), fixed.format(FixedSignal::force)));
+      static const DspShape shape = CostTable::builtin().fixed_point.dsp_shape;
+      t.pipeline_depth_cycles =
+          schedule_circuit(element_circuit_graph(), fixed, library, clock_hz, shape).critical_depth;
+      t.adder_latency_cycles = library.adder_cycles(
+          aligned_bits(fixed.format(FixedSignal::accumulator), fixed.format(FixedSignal::force)),
+          clock_hz);
       break;
     }
   }

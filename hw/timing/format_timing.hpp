@@ -11,14 +11,16 @@
 //   assumed for a vendor floating-point core at full clock rate (kFloatOperatorLatency): the
 //   adder by the adders' ratio, the depth by the ratio of the element circuit's critical
 //   paths.
-// - fixed: from the operators of the fixed-point circuit (hw/numerics/fixed_circuit.hpp) at
-//   their formats' widths: D is the element circuit's critical path, A the latency of an
-//   accumulator adder (1 cycle up to 48 bits, 2 up to 96).
+// - fixed: from the element circuit's schedule (circuit_schedule.hpp): its operator graph at
+//   each operation's formats, the operator library's latencies at clock_hz; D is the schedule's
+//   critical path, A the latency of an accumulator adder (at 200 MHz 1 cycle up to 48 bits, 2
+//   up to 96).
 
 #include <cstdint>
 
 #include "hw/accelerator_config.hpp"
 #include "hw/numerics/fixed_circuit.hpp"
+#include "hw/timing/operator_library.hpp"
 
 namespace rheosim::hw {
 
@@ -27,7 +29,11 @@ struct FormatTiming {
   std::uint32_t adder_latency_cycles = 0;   // A
 };
 
-FormatTiming default_format_timing(NumberFormat format, const FixedPointConfig& fixed);
+// Fixed point: throws std::invalid_argument naming accelerator.clock_hz where the library has no
+// pipeline stage at that clock.
+FormatTiming default_format_timing(NumberFormat format, const FixedPointConfig& fixed,
+                                   double clock_hz = 200e6,
+                                   const OperatorLibrary& library = OperatorLibrary::builtin());
 
 // Latencies [cycles] assumed for a floating-point core of each kind, of the order vendor
 // cores take when pipelined for the highest clock rate; only their float32 : float64 ratios

@@ -64,6 +64,24 @@ int run(const ResourcesArgs& args) {
           op["each"]["dsp"].get<double>(), op["each"]["lut"].get<double>(),
           op["each"]["ff"].get<double>(), op["latency_cycles"].get<unsigned>());
   }
+  if (report.contains("fixed_point") && report["fixed_point"].contains("schedule")) {
+    // The element circuit's schedule: each operation's stages, the critical path, the delay
+    // lines that carry values to their last use (charged above, in element_circuits).
+    const auto& s = report["fixed_point"]["schedule"];
+    std::string path;
+    for (const auto& name : s["critical_path"])
+      path += (path.empty() ? "" : " -> ") + name.get<std::string>();
+    std::printf("  element circuit schedule at %.4g Hz: %u cycles built, critical path %u: %s\n",
+                s["clock_hz"].get<double>(), s["depth_cycles"].get<unsigned>(),
+                s["critical_path_cycles"].get<unsigned>(), path.c_str());
+    for (const auto& op : s["operations"])
+      std::printf("    %-22s %-11s stages %3u..%3u (%u cycles)\n",
+                  op["operation"].get<std::string>().c_str(), op["kind"].get<std::string>().c_str(),
+                  op["start_cycle"].get<unsigned>(), op["ready_cycle"].get<unsigned>(),
+                  op["latency_cycles"].get<unsigned>());
+    std::printf("  delay lines: %llu bits per element circuit in %zu lines\n",
+                s["delay_line_bits"].get<unsigned long long>(), s["delay_lines"].size());
+  }
   const auto& u = fit["utilization"];
   std::printf("  on %s: %s; DSP %.1f%%, LUT %.1f%%, FF %.1f%%, block RAM %.1f%% (limiting: %s)\n",
               fit["device"].get<std::string>().c_str(),

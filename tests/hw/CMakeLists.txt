@@ -1,4 +1,5 @@
-rheosim_add_test_suite(test_hw_timing step_timing_test.cpp element_schedule_test.cpp issue_rules_test.cpp)
+rheosim_add_test_suite(test_hw_timing step_timing_test.cpp element_schedule_test.cpp issue_rules_test.cpp
+                       circuit_schedule_test.cpp)
 target_link_libraries(test_hw_timing PRIVATE rheosim_hw rheosim_sc_main_stub)
 
 rheosim_add_test_suite(test_hw_accelerator accelerator_test.cpp)

@@ -285,7 +285,7 @@ TEST(WordLength, OperatorLatencies) {
 TEST(WordLength, FixedDepthIsTheKernelsCriticalPath) {
   // The default formats: position, velocity, D in Q8.52 (60 bits), the rest 64 bits
   // (intermediate and material Q24.40). From evaluate_element by hand, the longest path:
-  // dx (60-bit sub), dx dx, two adds, sqrt, 1/l, ldot = d.dv / l, c1 ldot, + k1 (..),
+  // dx (60-bit sub), dx dx, the sum of three, sqrt, 1/l, ldot = d.dv / l, c1 ldot, + k1 (..),
   // x 1/(c1 + c2), x c2, f / l, x dx.
   const FixedPointConfig f;
   const std::uint32_t add64 = fixed_adder_latency_cycles(64),
@@ -293,8 +293,9 @@ TEST(WordLength, FixedDepthIsTheKernelsCriticalPath) {
   const std::uint32_t mul = fixed_multiplier_latency_cycles(64, 64, 12);
   const std::uint32_t sqrt = fixed_digit_recurrence_latency_cycles(24 / 2 + 40, 64);
   const std::uint32_t reciprocal = fixed_digit_recurrence_latency_cycles(24 - 1 + 40, 64);
-  const std::uint32_t by_hand =
-      sub60 + mul + 2 * add64 + sqrt + reciprocal + 2 * mul + add64 + 4 * mul;
+  // |d|^2 is one three-input adder: a 3:2 compressor ahead of a 66-bit carry chain.
+  const std::uint32_t add3 = fixed_adder_latency_cycles(64 + 2);
+  const std::uint32_t by_hand = sub60 + mul + add3 + sqrt + reciprocal + 2 * mul + add64 + 4 * mul;
   const FormatTiming t = default_format_timing(NumberFormat::fixed, f);
   EXPECT_EQ(t.pipeline_depth_cycles, by_hand);
   EXPECT_EQ(t.adder_latency_cycles, 2u) << "a 64-bit accumulator adds in two pieces";

@@ -3,12 +3,15 @@
 // hazards of the default scenario fall with fixed point's short adders (the issue-slot model
 // itself decides), and `rheosim resources` shows the word lengths.
 
+#include <algorithm>
+#include <fstream>
 #include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "hw/timing/circuit_schedule.hpp"
 #include "hw/timing/format_timing.hpp"
 #include "hw/timing/step_timing.hpp"
 #include "platform/platform_config.hpp"
@@ -19,6 +22,7 @@
 #include "sw/scenario/scenario.hpp"
 #include "sw/scenario/scenario_file.hpp"
 #include "tests/support/run_command.hpp"
+#include "tests/support/temp_dir.hpp"
 
 namespace rheosim::testing {
 namespace {
@@ -51,9 +55,11 @@ TEST(FormatTiming, DefaultsApplyOnlyWhereTheScenarioIsSilent) {
         accelerator({{"adder_latency_cycles", 14}, {"number_format", format}});
     EXPECT_EQ(a_set.adder_latency_cycles, 14u) << format;
     EXPECT_EQ(a_set.pipeline_depth_cycles, expected.pipeline_depth_cycles) << format;
+    // (Fixed point refuses a D shorter than its schedule: a longer one is taken.)
+    const std::uint32_t longer = std::max(64u, expected.pipeline_depth_cycles + 10);
     const hw::AcceleratorConfig d_set =
-        accelerator({{"number_format", format}, {"pipeline_depth_cycles", 64}});
-    EXPECT_EQ(d_set.pipeline_depth_cycles, 64u) << format;
+        accelerator({{"number_format", format}, {"pipeline_depth_cycles", longer}});
+    EXPECT_EQ(d_set.pipeline_depth_cycles, longer) << format;
     EXPECT_EQ(d_set.adder_latency_cycles, expected.adder_latency_cycles) << format;
   }
   // In float64 too, a set key is taken as it is.
@@ -127,6 +133,69 @@ TEST(FormatTiming, OperatorFormatsAreReadAndBadOnesNamed) {
   }
 }
 
+// pipeline_depth_cycles = "auto" takes D from the element circuit's schedule; an explicit D
+// shorter than it is refused naming the critical path, which is the longest (its operations'
+// latencies add up to the schedule's depth, the brute-force check is circuit_schedule_test's).
+TEST(FormatTiming, FixedPointDepthIsTheScheduleAndAShorterOneIsRefused) {
+  for (const double clock_hz : {200e6, 350e6}) {
+    hw::AcceleratorConfig base;
+    base.number_format = hw::NumberFormat::fixed;
+    base.clock_hz = clock_hz;
+    const hw::CircuitSchedule s = hw::schedule_element_circuit(base);
+    const hw::AcceleratorConfig autod = accelerator(
+        {{"number_format", "fixed"}, {"clock_hz", clock_hz}, {"pipeline_depth_cycles", "auto"}});
+    EXPECT_EQ(autod.pipeline_depth_cycles, s.critical_depth);
+    EXPECT_EQ(accelerator({{"number_format", "fixed"},
+                           {"clock_hz", clock_hz},
+                           {"pipeline_depth_cycles", s.critical_depth}})
+                  .pipeline_depth_cycles,
+              s.critical_depth);
+    std::uint64_t sum = 0;
+    for (int i : s.critical_path)
+      sum += s.latency[static_cast<std::size_t>(i)];
+    EXPECT_EQ(sum, s.critical_depth);
+    try {
+      accelerator({{"number_format", "fixed"},
+                   {"clock_hz", clock_hz},
+                   {"pipeline_depth_cycles", s.critical_depth - 1}});
+      ADD_FAILURE() << "took a D shorter than the schedule";
+    } catch (const ConfigError& e) {
+      const std::string what = e.what();
+      EXPECT_NE(what.find("accelerator.pipeline_depth_cycles"), std::string::npos) << what;
+      EXPECT_NE(what.find(s.critical_path_text()), std::string::npos) << what;
+    }
+  }
+  // A faster clock takes more cycles.
+  EXPECT_GT(accelerator({{"number_format", "fixed"}, {"clock_hz", 400e6}}).pipeline_depth_cycles,
+            accelerator({{"number_format", "fixed"}, {"clock_hz", 200e6}}).pipeline_depth_cycles);
+  EXPECT_THROW(accelerator({{"number_format", "fixed"}, {"pipeline_depth_cycles", "soon"}}),
+               ConfigError);
+}
+
+// accelerator.operator_library: an edited library changes the schedule (slower carry chains:
+// more cycles per adder and a deeper circuit); a bad file is refused naming it and the key.
+TEST(FormatTiming, AnEditedOperatorLibraryReschedulesTheCircuit) {
+  const std::string path = test_temp_dir() + "/operators.json";
+  std::ofstream(path) << R"({"adder": {"carry_ns_per_bit": 0.1666666}})";
+  const hw::AcceleratorConfig shipped = accelerator({{"number_format", "fixed"}});
+  const hw::AcceleratorConfig slow =
+      accelerator({{"number_format", "fixed"}, {"operator_library", path}});
+  EXPECT_GT(slow.pipeline_depth_cycles, shipped.pipeline_depth_cycles);
+  // 24 bits a cycle: a 64-bit accumulator adder takes 3 cycles instead of 2.
+  EXPECT_EQ(shipped.adder_latency_cycles, 2u);
+  EXPECT_EQ(slow.adder_latency_cycles, 3u);
+  std::ofstream(path) << R"({"adder": {"carry_ns_per_bits": 0.1}})";
+  try {
+    accelerator({{"number_format", "fixed"}, {"operator_library", path}});
+    ADD_FAILURE() << "took an unknown key";
+  } catch (const ConfigError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("accelerator.operator_library"), std::string::npos) << what;
+    EXPECT_NE(what.find("carry_ns_per_bits"), std::string::npos) << what;
+    EXPECT_NE(what.find(path), std::string::npos) << what;
+  }
+}
+
 TEST(FormatTiming, FixedPointsShortAddersRemoveRawHazards) {
   const hw::AcceleratorConfig f64 = accelerator(nlohmann::json::object());
   const hw::AcceleratorConfig f32 = accelerator({{"number_format", "float32"}});
@@ -194,7 +263,9 @@ TEST(FormatTiming, ResourcesCommandShowsTheWordLengths) {
     EXPECT_EQ(op["each"]["dsp"].get<double>(), 6.0);
     mixed += op["count"].get<std::uint64_t>();
   }
-  EXPECT_EQ(mixed, 16u * 3) << "k1 (..), c1 ldot and c2 Ddot in each of 16 circuits";
+  // (The graph lists 1/(c1 + c2) times the drive with the constant first, as the others.)
+  EXPECT_EQ(mixed, 16u * 4) << "k1 (..), c1 ldot, 1/(c1 + c2) (..) and c2 Ddot in each of 16 "
+                               "circuits";
   // A float format reports no word lengths.
   const CommandResult f64 =
       run_command(std::string(RHEOSIM_EXE) + " resources " + kDefaultScenario + " --json");
