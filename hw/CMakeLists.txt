@@ -40,6 +40,7 @@ add_library(rheosim_hw STATIC
   timing/format_timing.cpp
   timing/operator_library.cpp
   timing/circuit_schedule.cpp
+  rtl/verilog_emitter.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/default_cost_table.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/default_operator_library.cpp
 )

@@ -15,6 +15,7 @@ packages=(
   gnuplot-nox           # plots of design-space sweeps
   libxml2-dev           # tests read the JUnit XML of regression suites back
   clang-14 libclang-rt-14-dev python3  # the readers' libFuzzer harness (tests/fuzz) in CI
+  verilator iverilog yosys  # the emitted RTL's lint, second simulator and synthesis counts
 )
 
 missing=()

@@ -20,8 +20,8 @@ struct Builder {
   std::vector<std::pair<std::string, int>> names;  // op name -> first value (sanity)
 
   int input(const std::string& name, S signal, int component = -1,
-            const std::string& format_of = "", bool per_load = false) {
-    g.inputs.push_back({name, component, signal, format_of, per_load});
+            const std::string& format_of = "", bool per_load = false, bool control = false) {
+    g.inputs.push_back({name, component, signal, format_of, per_load, control});
     return g.input_count() - 1;
   }
   // Inputs must all be declared before the first operation (ids of results follow inputs).
@@ -100,6 +100,8 @@ OperatorGraph build_bank_adder() {
   b.g.name = "bank_adder";
   const int sum = b.input("sum", S::accumulator);
   const int term = b.input("term", S::force);
+  b.input("subtract", S::accumulator, -1, "", false, true);
+  b.input("first", S::accumulator, -1, "", false, true);
   b.op("accumulate", K::accumulate, {sum, term}, S::accumulator, false, -1, true);
   return b.g;
 }
@@ -376,7 +378,7 @@ std::vector<double> evaluate_graph(const OperatorGraph& graph, const std::vector
 
 GraphRawValues evaluate_graph_raw(const OperatorGraph& graph,
                                   const std::vector<std::int64_t>& inputs,
-                                  const FixedPointConfig& fixed, bool subtract, bool first) {
+                                  const FixedPointConfig& fixed) {
   if (static_cast<int>(inputs.size()) != graph.input_count())
     throw std::invalid_argument("evaluate_graph_raw: one word per input");
   GraphRawValues out;
@@ -398,6 +400,9 @@ GraphRawValues evaluate_graph_raw(const OperatorGraph& graph,
         r = fixed_sub(raw(0), fmt(0), raw(1), fmt(1), value_format(graph, self, fixed), mode);
         break;
       case K::accumulate: {
+        const int sub_id = graph.find("subtract"), first_id = graph.find("first");
+        const bool subtract = sub_id >= 0 && out.raw[static_cast<std::size_t>(sub_id)] != 0;
+        const bool first = first_id >= 0 && out.raw[static_cast<std::size_t>(first_id)] != 0;
         const std::int64_t sum = first ? 0 : raw(0);
         r = subtract
                 ? fixed_sub(sum, fmt(0), raw(1), fmt(1), value_format(graph, self, fixed), mode)

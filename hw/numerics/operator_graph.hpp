@@ -46,6 +46,8 @@ struct GraphInput {
   // Set once per LOAD (dt, the collapse length): held in a register, constant during a pass,
   // so it needs no delay line.
   bool per_load = false;
+  // A one-bit control (the bank adder's subtract and first), not a number.
+  bool control = false;
 };
 
 struct GraphOp {
@@ -80,7 +82,8 @@ struct OperatorGraph {
 // x_end, v_end (vectors), damper_length, natural_length, k1, c1, c2, inv_c1_plus_c2, dt,
 // min_length; outputs force_terms (a vector), damper_rate, damper_next and three checks.
 const OperatorGraph& element_circuit_graph();
-// The bank's adder: sum (accumulator), term (force) -> accumulate (accumulator).
+// The bank's adder: sum (accumulator), term (force), the controls subtract and first ->
+// accumulate (accumulator): (first ? 0 : sum) -/+ term.
 const OperatorGraph& bank_adder_graph();
 // One node-update lane: a free point's v += (dt/m)(F + F_ext), x += dt v and a driven point's
 // x = x0 + d e, v = speed e, per component (the lane chooses by the point's mode).
@@ -118,14 +121,14 @@ std::vector<double> evaluate_graph(const OperatorGraph& graph, const std::vector
 
 // The graph evaluated with the general operations of fixed_point.hpp on raw inputs: every
 // value's raw word and whether it saturated, for tests (an oracle independent of the datapath's
-// kernels) and the RTL testbenches. `subtract`, `first`: the accumulate operation's controls.
+// kernels) and the RTL testbenches. The accumulate operation's controls are the graph's
+// control inputs (nonzero: set).
 struct GraphRawValues {
   std::vector<std::int64_t> raw;
   std::vector<bool> saturated;
 };
 GraphRawValues evaluate_graph_raw(const OperatorGraph& graph,
                                   const std::vector<std::int64_t>& inputs,
-                                  const FixedPointConfig& fixed, bool subtract = false,
-                                  bool first = false);
+                                  const FixedPointConfig& fixed);
 
 }  // namespace rheosim::hw

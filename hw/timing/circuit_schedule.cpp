@@ -82,7 +82,8 @@ CircuitSchedule schedule_circuit(const OperatorGraph& g, const FixedPointConfig&
     if (!input && g.op_of(v).output && s.depth > 0) to = std::max(to, s.depth - 1);
     if (to <= from) continue;
     const GraphOp* op = input ? nullptr : &g.op_of(v);
-    const bool bit = op && (op->kind == GraphOpKind::less || op->kind == GraphOpKind::positive);
+    const bool bit = (op && (op->kind == GraphOpKind::less || op->kind == GraphOpKind::positive)) ||
+                     (input && g.inputs[static_cast<std::size_t>(v)].control);
     s.delay_lines.push_back(
         {v, g.value_name(v), bit ? 1 : value_format(g, v, fixed).width(), from, to});
   }

@@ -1,0 +1,165 @@
+// `rheosim rtl` against two tools independent of rheosim: Verilator lints the emitted circuits
+// with -Wall, and Icarus Verilog runs each testbench, whose vectors are the C++ fixed datapath's
+// results (the element circuit and the bank adder) or the general fixed-point operations' (the
+// node-update lane), for the default formats and a narrow DSP-friendly set (27-bit words, so
+// that a product fits one DSP48E2). A testbench with one expected bit flipped must fail. The
+// tests skip, naming the tool, where Verilator or Icarus Verilog is not installed.
+
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "tests/support/run_command.hpp"
+#include "tests/support/temp_dir.hpp"
+
+namespace rheosim::testing {
+namespace {
+
+const std::string kScenario = std::string(RHEOSIM_SOURCE_DIR) + "/scenarios/push_release.json";
+const char* const kModules[] = {"rheosim_element_circuit", "rheosim_bank_adder",
+                                "rheosim_node_update_lane"};
+
+// The tool's path on PATH, or "".
+std::string find_tool(const std::string& name) {
+  const char* path = std::getenv("PATH");
+  std::string dirs = path ? path : "";
+  std::size_t at = 0;
+  while (at <= dirs.size()) {
+    const std::size_t end = std::min(dirs.find(':', at), dirs.size());
+    const std::string candidate = dirs.substr(at, end - at) + "/" + name;
+    if (end > at && access(candidate.c_str(), X_OK) == 0) return candidate;
+    at = end + 1;
+  }
+  return "";
+}
+
+std::vector<std::string> narrow_formats() {
+  std::vector<std::string> sets;
+  for (const char* c : {"position", "velocity", "damper_length", "force", "accumulator", "material",
+                        "intermediate"})
+    sets.push_back(std::string("accelerator.fixed_point.") + c + "=Q8.19");
+  return sets;
+}
+
+// rheosim rtl into a fresh directory; its rtl.json.
+nlohmann::json emit(const std::string& dir, const std::vector<std::string>& sets) {
+  std::filesystem::remove_all(dir);
+  std::vector<std::string> args = {
+      RHEOSIM_EXE, "rtl", kScenario, "--out", dir, "--set", "accelerator.number_format=fixed"};
+  for (const std::string& s : sets) {
+    args.push_back("--set");
+    args.push_back(s);
+  }
+  const CommandResult r = run_argv(args);
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  std::ifstream in(dir + "/rtl.json");
+  return nlohmann::json::parse(in, nullptr, false);
+}
+
+// Compiles and runs tb_<module> in `dir`: its RESULT line.
+std::string simulate(const std::string& iverilog, const std::string& vvp, const std::string& dir,
+                     const std::string& module) {
+  const CommandResult c = run_argv(
+      {iverilog, "-g2005", "-o", module + ".vvp", "tb_" + module + ".v", module + ".v"}, dir);
+  EXPECT_EQ(c.exit_code, 0) << c.output;
+  const CommandResult r = run_argv({vvp, "-n", module + ".vvp"}, dir);
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  const std::size_t at = r.output.find("RESULT");
+  return at == std::string::npos ? r.output : r.output.substr(at, r.output.find('\n', at) - at);
+}
+
+struct FormatSet {
+  const char* name;
+  std::vector<std::string> sets;
+};
+const FormatSet kSets[] = {{"default formats", {}}, {"Q8.19 everywhere", narrow_formats()}};
+
+TEST(Rtl, EmittedCircuitsLintCleanUnderVerilatorWall) {
+  const std::string verilator = find_tool("verilator");
+  if (verilator.empty()) GTEST_SKIP() << "verilator is not installed";
+  for (const FormatSet& set : kSets) {
+    SCOPED_TRACE(set.name);
+    const std::string dir = test_temp_dir() + "/lint";
+    emit(dir, set.sets);
+    for (const char* m : kModules) {
+      const CommandResult r =
+          run_argv({verilator, "--lint-only", "-Wall", std::string(m) + ".v"}, dir);
+      EXPECT_EQ(r.exit_code, 0) << m << "\n" << r.output;
+      EXPECT_EQ(r.output, "") << m;
+    }
+  }
+}
+
+TEST(Rtl, IcarusRunsEveryTestbenchWithoutAMismatch) {
+  const std::string iverilog = find_tool("iverilog"), vvp = find_tool("vvp");
+  if (iverilog.empty() || vvp.empty()) GTEST_SKIP() << "iverilog (Icarus Verilog) is not installed";
+  for (const FormatSet& set : kSets) {
+    SCOPED_TRACE(set.name);
+    const std::string dir = test_temp_dir() + "/sim";
+    const nlohmann::json m = emit(dir, set.sets);
+    ASSERT_TRUE(m.is_object());
+    for (const auto& c : m["circuits"]) {
+      const std::string module = c["module"];
+      const std::size_t n = c["vectors"];
+      EXPECT_GT(n, 100u) << module;
+      EXPECT_EQ(simulate(iverilog, vvp, dir, module),
+                "RESULT " + std::to_string(n) + " vectors 0 mismatches")
+          << module;
+    }
+    // Every saturation class of each circuit, collapses and dampers out of range are among
+    // the vectors, so that the flags and the verdict are checked both ways.
+    const auto& element = m["circuits"][0];
+    for (const char* cls : {"intermediate", "force", "damper_length"})
+      EXPECT_GT(element["vectors_saturating"].value(cls, 0), 0) << cls;
+    EXPECT_GT(element["vectors_collapsed"].get<int>(), 0);
+    EXPECT_GT(element["vectors_damper_out_of_range"].get<int>(), 0);
+    EXPECT_GT(m["circuits"][1]["vectors_saturating"].value("accumulator", 0), 0);
+    for (const char* cls : {"accumulator", "velocity", "position"})
+      EXPECT_GT(m["circuits"][2]["vectors_saturating"].value(cls, 0), 0) << cls;
+  }
+}
+
+TEST(Rtl, ATestbenchWithOneExpectedBitFlippedFails) {
+  const std::string iverilog = find_tool("iverilog"), vvp = find_tool("vvp");
+  if (iverilog.empty() || vvp.empty()) GTEST_SKIP() << "iverilog (Icarus Verilog) is not installed";
+  const std::string dir = test_temp_dir() + "/flip";
+  const nlohmann::json m = emit(dir, narrow_formats());
+  ASSERT_TRUE(m.is_object());
+  // The last hex digit of vector 7 holds the low expected bits (a saturation flag, the verdict).
+  const std::string path = dir + "/rheosim_element_circuit_vectors.hex";
+  std::vector<std::string> lines;
+  {
+    std::ifstream in(path);
+    for (std::string line; std::getline(in, line);)
+      lines.push_back(line);
+  }
+  ASSERT_GT(lines.size(), 8u);
+  char& digit = lines[7].back();
+  const int value = std::stoi(std::string(1, digit), nullptr, 16) ^ 1;
+  digit = "0123456789abcdef"[value];
+  {
+    std::ofstream out(path);
+    for (const std::string& line : lines)
+      out << line << "\n";
+  }
+  const std::size_t n = m["circuits"][0]["vectors"];
+  EXPECT_EQ(simulate(iverilog, vvp, dir, "rheosim_element_circuit"),
+            "RESULT " + std::to_string(n) + " vectors 1 mismatches");
+}
+
+TEST(Rtl, AFloatFormatIsRefusedNamingTheKey) {
+  const CommandResult r =
+      run_argv({RHEOSIM_EXE, "rtl", kScenario, "--out", test_temp_dir() + "/float"});
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("accelerator.number_format"), std::string::npos) << r.output;
+}
+
+}  // namespace
+}  // namespace rheosim::testing
