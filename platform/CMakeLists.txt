@@ -12,6 +12,7 @@ add_library(rheosim_platform STATIC
   cosim.cpp
   resource_report.cpp
   rtl_export.cpp
+  yosys_synth.cpp
   explore/sweep_spec.cpp
   explore/sweep_runner.cpp
   explore/plots.cpp
@@ -29,6 +30,7 @@ target_link_libraries(rheosim_platform PUBLIC rheosim_hw rheosim_tlm rheosim_sw)
 add_executable(rheosim app/main.cpp app/golden_command.cpp app/run_command.cpp app/sweep_command.cpp
                        app/feasibility_command.cpp app/resources_command.cpp app/regress_command.cpp
                        app/scenario_inputs.cpp app/sc_main.cpp
-                       app/wordlength_command.cpp app/fit_command.cpp app/rtl_command.cpp)
+                       app/wordlength_command.cpp app/fit_command.cpp app/rtl_command.cpp
+                       app/synth_command.cpp)
 target_include_directories(rheosim PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(rheosim PRIVATE rheosim_platform CLI11::CLI11 rheosim_huge_page_allocation)

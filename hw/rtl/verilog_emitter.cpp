@@ -403,6 +403,17 @@ std::string verilog_port_name(const OperatorGraph& graph, int value) {
   return c < 0 ? name : name + "_" + std::to_string(c);
 }
 
+std::uint64_t graph_dsp_tiles(const OperatorGraph& graph, const FixedPointConfig& fixed,
+                              const DspShape& shape) {
+  std::uint64_t tiles = 0;
+  for (const GraphOp& op : graph.ops)
+    if (op.kind == K::mul || op.kind == K::mul_negated) {
+      const GraphOpWidths w = graph_op_widths(graph, op, fixed);
+      tiles += dsp_tiles(w.a_bits, w.b_bits, shape);
+    }
+  return tiles;
+}
+
 std::string emit_circuit_verilog(const CircuitSchedule& schedule, const FixedPointConfig& fixed,
                                  const std::string& module_name) {
   Emitter e(schedule, fixed);

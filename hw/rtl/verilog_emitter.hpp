@@ -19,6 +19,7 @@
 #include <string>
 
 #include "hw/accelerator_config.hpp"
+#include "hw/numerics/fixed_circuit.hpp"
 #include "hw/numerics/operator_graph.hpp"
 #include "hw/timing/circuit_schedule.hpp"
 
@@ -26,6 +27,11 @@ namespace rheosim::hw {
 
 // The port name of a graph value: "x_start_0", "length".
 std::string verilog_port_name(const OperatorGraph& graph, int value);
+
+// The DSP blocks of `shape` the graph's multipliers tile into (dsp_tiles of each product's
+// operand widths, summed): what synthesis should map them onto.
+std::uint64_t graph_dsp_tiles(const OperatorGraph& graph, const FixedPointConfig& fixed,
+                              const DspShape& shape);
 
 // The module `module_name` for `schedule` (its graph) in `fixed`'s formats and rounding.
 std::string emit_circuit_verilog(const CircuitSchedule& schedule, const FixedPointConfig& fixed,

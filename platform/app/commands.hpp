@@ -37,5 +37,6 @@ void add_regress_command(CLI::App& app, int& exit_code);
 void add_wordlength_command(CLI::App& app, int& exit_code);
 void add_fit_command(CLI::App& app, int& exit_code);
 void add_rtl_command(CLI::App& app, int& exit_code);
+void add_synth_command(CLI::App& app, int& exit_code);
 
 }  // namespace rheosim::app

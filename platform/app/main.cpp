@@ -24,6 +24,7 @@ int main(int argc, char** argv) {
   rheosim::app::add_wordlength_command(app, exit_code);
   rheosim::app::add_fit_command(app, exit_code);
   rheosim::app::add_rtl_command(app, exit_code);
+  rheosim::app::add_synth_command(app, exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -1,0 +1,40 @@
+#pragma once
+
+// Synthesis counts of the emitted RTL (platform/rtl_export.hpp) by Yosys's synth_xilinx for
+// UltraScale+ (-family xcup, DSP48E2): the cells of one circuit by type and the totals a
+// resource report needs. Yosys gives no Xilinx timing: the clock rests on the operator
+// library (docs/rtl.md).
+
+#include <cstdint>
+#include <map>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+namespace rheosim::platform {
+
+struct SynthCounts {
+  std::map<std::string, std::uint64_t> cells;  // by type, as Yosys's stat -json gives them
+  std::uint64_t lut = 0;                       // LUT1..LUT6
+  std::uint64_t srl = 0;                       // SRL16E, SRLC32E (LUTs used as shift registers)
+  std::uint64_t ff = 0;                        // FDRE, FDSE, FDCE, FDPE
+  std::uint64_t carry = 0;  // CARRY8, or CARRY4 where this Yosys maps UltraScale+ carries so
+  std::uint64_t dsp = 0;    // DSP48E2
+  std::uint64_t bram = 0;   // RAMB18E2, RAMB36E2
+  nlohmann::json to_json() const;
+};
+
+// The stat -json output of a synthesis, read; throws std::runtime_error naming `what`.
+SynthCounts parse_yosys_stat(const nlohmann::json& stat, const std::string& what);
+
+// Runs `yosys` (a path) in `dir` on <module>.v (written there by export_rtl) with a script it
+// writes there itself (no user text reaches it: the file and module names are rheosim's), by
+// fork and exec, and reads the counts. Throws std::runtime_error with Yosys's log tail when it
+// fails.
+SynthCounts synthesize_module(const std::string& yosys, const std::string& dir,
+                              const std::string& module);
+
+// The yosys executable on PATH, or "".
+std::string find_on_path(const std::string& name);
+
+}  // namespace rheosim::platform
