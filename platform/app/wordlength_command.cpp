@@ -103,6 +103,12 @@ int run(const WordLengthArgs& args) {
         result["max_abs_position_error_m"].get<double>(), result["evaluations"].get<std::size_t>(),
         result["runs"].get<std::size_t>(), result["reused"].get<std::size_t>(),
         result["stopped_early"].get<std::size_t>());
+    std::string products;
+    for (const auto& m : result["element_multipliers"])
+      products += (products.empty() ? "" : ", ") + m["operation"].get<std::string>() + " " +
+                  m["bits"].get<std::string>() + " (" +
+                  std::to_string(m["dsp48e2_each"].get<int>()) + " DSP)";
+    std::printf("  element-circuit products: %s\n", products.c_str());
     std::printf("  results in %s/wordlength.json and %s/results.csv\n", args.out_dir.c_str(),
                 args.out_dir.c_str());
     for (const auto& p : result["plots"]) {

@@ -10,6 +10,8 @@
 #include <optional>
 #include <stdexcept>
 
+#include "hw/numerics/operator_graph.hpp"
+#include "hw/resources/resource_model.hpp"
 #include "platform/explore/evaluation_cache.hpp"
 #include "platform/explore/plots.hpp"
 #include "platform/explore/sweep_runner.hpp"
@@ -315,6 +317,24 @@ nlohmann::json run_wordlength(const WordLengthSpec& spec, const WordLengthOption
   std::size_t evaluations = 0, reused = 0, stopped = 0;
   for (const auto& [_, e] : cache.evaluations())
     if (e.done) ++evaluations, reused += !e.ran, stopped += e.stopped();
+  // The answer's element-circuit multipliers and the DSP blocks (27 x 18) each takes: where a
+  // product lands on one or two blocks, and which to refine with
+  // accelerator.fixed_point.operators where the error budget allows.
+  hw::FixedPointConfig answer_formats;
+  for (int c = 0; c < kClasses; ++c)
+    answer_formats.formats[c] = hw::FixedFormat{answer.m[c], answer.n[c]};
+  const hw::DspShape dsp = hw::CostTable::builtin().fixed_point.dsp_shape;
+  nlohmann::json multipliers = nlohmann::json::array();
+  const hw::OperatorGraph& graph = hw::element_circuit_graph();
+  for (const hw::GraphOp& op : graph.ops) {
+    if (op.kind != hw::GraphOpKind::mul && op.kind != hw::GraphOpKind::mul_negated) continue;
+    if (op.component > 0) continue;  // a vector's components share one format
+    const hw::GraphOpWidths w = hw::graph_op_widths(graph, op, answer_formats);
+    multipliers.push_back({{"operation", op.name},
+                           {"count", op.component < 0 ? 1 : 3},
+                           {"bits", std::to_string(w.a_bits) + "x" + std::to_string(w.b_bits)},
+                           {"dsp48e2_each", hw::dsp_tiles(w.a_bits, w.b_bits, dsp)}});
+  }
   nlohmann::json result = {
       {"scenario", spec.source},
       {"budget_m", spec.budget_m},
@@ -326,6 +346,7 @@ nlohmann::json run_wordlength(const WordLengthSpec& spec, const WordLengthOption
       {"max_rel_force_error", at(final_run->report, "numerics", "max_rel_force_error")},
       {"overflows", overflows(*final_run)},
       {"resources", final_run->report["resources"]},
+      {"element_multipliers", multipliers},
       {"evaluation", fs::path(final_run->dir).filename().string()},
       {"integer_margin", spec.integer_margin},
       {"integer_bits", integer_bits},

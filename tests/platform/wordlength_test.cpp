@@ -137,6 +137,30 @@ TEST(WordLength, AnswerMeetsTheBudgetAndThreeFewerBitsMissIt) {
   EXPECT_LE(result["max_abs_position_error_m"].get<double>(), budget_m);
   EXPECT_TRUE(result["resources"].contains("dsp"));
 
+  // The answer's element-circuit products, with their widths from the answer's formats and
+  // the 27 x 18 DSP blocks of each, in the better orientation.
+  auto width = [&](const char* c) {
+    const auto [m, n] = parse_q(result["formats"][c].get<std::string>());
+    return m + n;
+  };
+  auto blocks = [](int a, int b) {
+    auto up = [](int x, int d) { return (x + d - 1) / d; };
+    return std::min(up(a, 27) * up(b, 18), up(b, 27) * up(a, 18));
+  };
+  const int wi = width("intermediate"), wm = width("material");
+  std::map<std::string, std::pair<std::string, int>> want = {
+      {"d_squared", {std::to_string(wi) + "x" + std::to_string(wi), blocks(wi, wi)}},
+      {"spring_term", {std::to_string(wm) + "x" + std::to_string(wi), blocks(wm, wi)}}};
+  ASSERT_EQ(result["element_multipliers"].size(), 10u) << result["element_multipliers"].dump();
+  for (const auto& m : result["element_multipliers"]) {
+    const auto it = want.find(m["operation"].get<std::string>());
+    if (it == want.end()) continue;
+    EXPECT_EQ(m["bits"], it->second.first) << m.dump();
+    EXPECT_EQ(m["dsp48e2_each"].get<int>(), it->second.second) << m.dump();
+    want.erase(it);
+  }
+  EXPECT_TRUE(want.empty());
+
   // Every class's integer bits hold the float64 run's largest magnitude times the stated
   // margin (2), with a sign bit, and are the fewest that do.
   const double margin = result["integer_margin"].get<double>();
