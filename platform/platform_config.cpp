@@ -147,8 +147,13 @@ PlatformConfig read_platform_config(const ConfigObject& root) {
     // built-in one's figures (hw/timing/default_operator_library.json's layout).
     if (c.has("operator_library")) {
       const std::string path = c.string("operator_library");
+      // Read as every scenario file is: FIFOs, directories, huge files and deep nesting are
+      // refused before the library parses it.
       try {
+        parse_json_text(read_config_text(path), "'" + path + "'");
         a.operator_library = hw::OperatorLibrary::from_file(path);
+      } catch (const ConfigError& e) {
+        c.fail("operator_library", e.what());
       } catch (const std::invalid_argument& e) {
         c.fail("operator_library", e.what());
       }

@@ -184,6 +184,14 @@ TEST(FormatTiming, AnEditedOperatorLibraryReschedulesTheCircuit) {
   // 24 bits a cycle: a 64-bit accumulator adder takes 3 cycles instead of 2.
   EXPECT_EQ(shipped.adder_latency_cycles, 2u);
   EXPECT_EQ(slow.adder_latency_cycles, 3u);
+  // A directory is refused as any scenario file would be, naming the key.
+  try {
+    accelerator({{"number_format", "fixed"}, {"operator_library", test_temp_dir()}});
+    ADD_FAILURE() << "took a directory";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("accelerator.operator_library"), std::string::npos)
+        << e.what();
+  }
   std::ofstream(path) << R"({"adder": {"carry_ns_per_bits": 0.1}})";
   try {
     accelerator({{"number_format", "fixed"}, {"operator_library", path}});
