@@ -2,8 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <string>
 
 #include "sw/device/device_abi.hpp"
+#include "tlm/log.hpp"
 
 namespace rheosim::hw {
 
@@ -83,23 +86,64 @@ void Accelerator::trace(tlmlib::TraceSchedule& schedule) {
   if (compute_) compute_->trace(schedule);
 }
 
+namespace {
+
+const char* command_name(Command command) {
+  switch (command) {
+    case Command::load:
+      return "LOAD";
+    case Command::run:
+      return "RUN";
+    case Command::evaluate:
+      return "EVALUATE";
+    case Command::store:
+      return "STORE";
+    default:
+      return "an unknown command";
+  }
+}
+
+}  // namespace
+
 void Accelerator::control_thread() {
   while (true) {
     sc_core::wait(start_event_);
     const sc_core::sc_time start = sc_core::sc_time_stamp();
     if (trace_) trace_->set(busy, start, 1);
     const auto command = static_cast<Command>(registers_->control->value());
+    tlmlib::log(controller_, sc_core::SC_HIGH, [&] {
+      std::string text = std::string(command_name(command)) + " starts";
+      if (command == Command::run)
+        text += ": " + std::to_string(registers_->steps->value()) + " steps";
+      return text;
+    });
     bool ok = true;
     try {
       execute(command);
     } catch (const CommandFailure& f) {
       ok = false;
+      tlmlib::log(controller_, sc_core::SC_MEDIUM, [&] {
+        return std::string(command_name(command)) + " failed: " + device::to_string(f.code) +
+               " (index " + std::to_string(f.index) + ", address 0x" +
+               [](std::uint64_t a) {
+                 char text[24];
+                 std::snprintf(text, sizeof text, "%llx", static_cast<unsigned long long>(a));
+                 return std::string(text);
+               }(f.address) +
+               ")";
+      });
       registers_->error_code->set(static_cast<std::uint64_t>(f.code));
       registers_->error_index->set(f.index);
       registers_->error_address->set(f.address);
       registers_->error_detail->set(f.detail);
     }
     dma_->sync();  // the command ends at the time it has been charged
+    tlmlib::log(controller_, sc_core::SC_HIGH, [&] {
+      const double cycles = (sc_core::sc_time_stamp() - start) / period_;
+      return std::string(command_name(command)) + (ok ? " done" : " ended with ERROR") + " after " +
+             std::to_string(static_cast<long long>(cycles + 0.5)) + " cycles; step counter " +
+             std::to_string(step_counter_);
+    });
     keep_phase({start, sc_core::sc_time_stamp(), PhaseSpan::command});
     if (trace_) trace_->set(busy, sc_core::sc_time_stamp(), 0);
     registers_->step_counter->set(step_counter_);
@@ -293,6 +337,13 @@ void Accelerator::load() {
   external_bytes.swap(staging_);
   dma_read("probe list", registers_->probe_list->value(), probes * 4);
   probe_bytes.swap(staging_);
+  tlmlib::log(controller_, sc_core::SC_MEDIUM, [&] {
+    return "LOAD: " + std::to_string(points) + " points, " + std::to_string(elements) +
+           " elements, " + std::to_string(materials) + " materials; the element table " +
+           (streamed ? "is streamed from DRAM every force pass (beyond " +
+                           std::to_string(config_.element_capacity) + " elements of local memory)"
+                     : std::string("fits local memory"));
+  });
   for (std::size_t k = 0; k < elements; ++k) {
     const auto e = decode<ElementTableRecord>(element_bytes.data(), k, rb);
     if (e.start >= points || e.end >= points || e.start == e.end || e.material >= materials)
@@ -436,6 +487,7 @@ void Accelerator::run_steps() {
 void Accelerator::structural_run(std::size_t steps, bool driving) {
   dma_->sync();  // the modules run in the kernel's time
   if (streaming()) {
+    const sc_core::sc_time start = sc_core::sc_time_stamp();
     const structural::ComputeEngine::Outcome outcome = compute_->run_streaming(
         steps, driving, true, [this](std::size_t, const DatapathView& state) {
           ++step_counter_;
@@ -447,11 +499,27 @@ void Accelerator::structural_run(std::size_t steps, bool driving) {
       ++stats_.steps;
     }
     if (outcome.steps_done > 0) timing_ = compute_->pass_timing();
+    // With streaming overlap a RUN is one span of the element phase, as in the analytic trace.
+    keep_phase({start, sc_core::sc_time_stamp(), PhaseSpan::elements});
     fail_unless_ok(outcome.status);
   } else {
     for (std::size_t j = 0; j < steps; ++j) {
+      const sc_core::sc_time start = sc_core::sc_time_stamp();
       const structural::ComputeEngine::Outcome outcome = compute_->run_step(j, driving, j == 0);
       account_structural_pass(true);
+      // The step's phases as the modules measured them, for the transaction trace's timeline.
+      if (trace_until_ > trace_from_) {
+        const StepTiming& pass = compute_->pass_timing();
+        sc_core::sc_time at = start;
+        for (const auto& [cycles, phase] :
+             {std::pair{pass.elements_cycles, PhaseSpan::elements},
+              std::pair{pass.accumulate_cycles, PhaseSpan::accumulate},
+              std::pair{pass.node_update_cycles, PhaseSpan::node_update}}) {
+          const sc_core::sc_time end = at + static_cast<double>(cycles) * period_;
+          if (cycles > 0) keep_phase({at, end, phase});
+          at = end;
+        }
+      }
       if (outcome.steps_done == 1) {
         ++stats_.steps;
         ++step_counter_;

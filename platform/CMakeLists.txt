@@ -3,6 +3,7 @@ add_library(rheosim_platform STATIC
   platform_config.cpp
   host_cpu.cpp
   traffic_recorder.cpp
+  transaction_trace.cpp
   soc.cpp
   lockstep_checker.cpp
   difference_scan.cpp

@@ -1,8 +1,10 @@
 #include "platform/cosim.hpp"
 
+#include <fnmatch.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -11,17 +13,21 @@
 #include <utility>
 
 #include "hw/structural/issue_stage.hpp"
+#include "platform/explore/process_pool.hpp"
 #include "platform/lockstep_checker.hpp"
 #include "platform/numerics_limits.hpp"
 #include "platform/numerics_ranges.hpp"
 #include "platform/resource_report.hpp"
 #include "platform/soc.hpp"
+#include "platform/transaction_trace.hpp"
 #include "platform/vcd_writer.hpp"
 #include "sw/golden/golden_run.hpp"
 #include "sw/io/output_file.hpp"
 #include "sw/io/run_recorder.hpp"
 #include "sw/io/text_output.hpp"
+#include "sw/util/interrupt.hpp"
 #include "sw/util/progress.hpp"
+#include "sw/util/version.hpp"
 
 namespace rheosim::platform {
 
@@ -49,57 +55,6 @@ bool meets_rate(double rate_hz, double dt, double t_step, double t_exchange) {
   if (rate_hz * dt > 1.0 + 1e-12) return false;
   const double steps = std::max(1.0, std::round(1.0 / (rate_hz * dt)));
   return steps * t_step + t_exchange <= 1.0 / rate_hz;
-}
-
-// The analytic model's trace, drawn from what it charged: changes before the window's start
-// `from_ps` are given at it (the state the window opens with).
-void write_vcd(const std::string& path, const Soc& soc, std::uint64_t from_ps) {
-  VcdWriter vcd;
-  const int busy = vcd.add_signal("accelerator", "busy", 1);
-  const int phase = vcd.add_signal("accelerator", "phase", 3);
-  const int issuing = vcd.add_signal("accelerator", "units_issuing", 16);
-  const int stalled = vcd.add_signal("accelerator", "stall_cause", 2);
-  const int irq = vcd.add_signal("accelerator", "irq", 1);
-  const int host_bus = vcd.add_signal("bus", "host_transfer", 1);
-  const int dma_bus = vcd.add_signal("bus", "dma_transfer", 1);
-  auto ps = [from_ps](const sc_time& t) {
-    return std::max(from_ps, static_cast<std::uint64_t>(t.to_seconds() * 1e12 + 0.5));
-  };
-  bool issue_traced = false;
-  for (const hw::PhaseSpan& span : soc.accelerator.phases()) {
-    if (span.phase == hw::PhaseSpan::command) {
-      vcd.change(ps(span.start), busy, 1);
-      vcd.change(ps(span.end), busy, 0);
-      continue;
-    }
-    // phase codes: 1 dma_in, 2 elements, 3 accumulate, 4 node_update, 5 dma_out
-    vcd.change(ps(span.start), phase, static_cast<std::uint64_t>(span.phase) + 1);
-    vcd.change(ps(span.end), phase, 0);
-    // The issue stream, cycle by cycle, for the first force pass in the trace.
-    if (span.phase == hw::PhaseSpan::elements && !issue_traced) {
-      issue_traced = true;
-      const double period_ps = soc.accelerator.clock_period().to_seconds() * 1e12;
-      for (const hw::IssueTraceEvent& e : soc.accelerator.issue_trace()) {
-        const std::uint64_t t = std::max(
-            from_ps, static_cast<std::uint64_t>(span.start.to_seconds() * 1e12 + 0.5) +
-                         static_cast<std::uint64_t>(static_cast<double>(e.cycle) * period_ps));
-        if (t > ps(span.end)) break;
-        vcd.change(t, issuing, e.issued);
-        vcd.change(t, stalled, e.stall);
-      }
-    }
-  }
-  for (const auto& [t, level] : soc.irq_changes())
-    vcd.change(ps(t), irq, level ? 1 : 0);
-  for (const auto& s : soc.host_traffic.spans()) {
-    vcd.change(ps(s.start), host_bus, 1);
-    vcd.change(ps(s.end), host_bus, 0);
-  }
-  for (const auto& s : soc.dma_traffic.spans()) {
-    vcd.change(ps(s.start), dma_bus, 1);
-    vcd.change(ps(s.end), dma_bus, 0);
-  }
-  vcd.write(path);
 }
 
 // What the accelerator did between two snapshots of its counters.
@@ -193,15 +148,18 @@ class CosimHarness {
       : scenario_(scenario),
         config_(config),
         options_(options),
-        soc_("soc", simulated(config, options)),
+        soc_(kSocName, simulated(config, options)),
         driver_(soc_.host, DeviceMap{kAcceleratorBase, kDramBase, config.dram.size_bytes}),
-        recorder_(options.out_dir, scenario.output.frames_every_steps > 0),
-        progress_("co-sim", scenario.time.steps(), options.progress),
+        recorder_(options.out_dir, scenario),
+        progress_("co-sim", scenario.time.steps(), scenario.time.dt_s, options.progress,
+                  options.progress_interval_s),
         frames_every_(scenario.output.frames_every_steps) {
     if (config.check.every_steps > 0)
       checker_.emplace(scenario, config.check.every_steps, options.threads,
                        numerics_limits(scenario, config));
     if (options.ranges) ranges_.emplace(scenario);
+    // probe.csv grows in the staging folder; a haptic loop's rows are flushed as they come.
+    recorder_.set_probe_flush_every(1.0 / config.host.haptic_rate_hz);
     start_trace();
     // VTK frames, as the golden model writes them: the initial state, every M steps, the end.
     // They are read from the state the host or the device holds, outside modelled time.
@@ -233,14 +191,14 @@ class CosimHarness {
 
   CosimResult report(const std::string& failure, const nlohmann::json& scenario_document);
 
-  // A run that ended before finish_trace() leaves no relay of a device's trace behind.
+  // A run that ended before finish_trace() leaves no temporary trace behind.
   ~CosimHarness() {
-    if (trace_relay_.empty()) return;
+    if (vcd_temp_.empty()) return;
     try {
-      soc_.finish_trace();  // closes SystemC's file, which TraceSchedule renames to the relay
+      soc_.finish_trace();  // closes SystemC's file, which TraceSchedule renames to the temporary
     } catch (const std::exception&) {
     }
-    std::remove(trace_relay_.c_str());
+    std::remove(vcd_temp_.c_str());
   }
 
  private:
@@ -250,66 +208,208 @@ class CosimHarness {
     return c;
   }
 
-  void start_trace() {
-    if (!options_.vcd_path) return;
+  bool waveform_wanted() const { return options_.vcd_path || options_.fst_path; }
+
+  // A file of ours in the temporary folder, for a trace on its way to a device, a FIFO or FST.
+  static std::string temporary_file(const char* extension) {
+    static int serial = 0;
+    return (std::filesystem::temp_directory_path() /
+            ("rheosim-trace-" + std::to_string(::getpid()) + "-" + std::to_string(serial++) +
+             extension))
+        .string();
+  }
+
+  // The trace window [trace.start_s, + trace.window_s), default ten haptic periods plus 2 ms.
+  std::pair<sc_time, sc_time> trace_window() const {
     const std::int64_t period = steps_per_haptic_period(scenario_, config_.host.haptic_rate_hz);
     const double window = config_.trace.window_s > 0
                               ? config_.trace.window_s
                               : 10.0 * static_cast<double>(period) * scenario_.time.dt_s + 2e-3;
+    const sc_time from(config_.trace.start_s, sc_core::SC_SEC);
+    return {from, from + sc_time(window, sc_core::SC_SEC)};
+  }
+
+  // trace.signals: a pattern that keeps no signal is a mistake the user wants to hear of.
+  void check_signal_patterns(const std::vector<std::string>& declared) const {
+    const std::vector<std::string>& patterns = config_.trace.signals;
+    for (std::size_t i = 0; i < patterns.size(); ++i) {
+      const bool matched = std::any_of(declared.begin(), declared.end(), [&](const std::string& n) {
+        return ::fnmatch(patterns[i].c_str(), n.c_str(), 0) == 0;
+      });
+      if (matched) continue;
+      std::string names;
+      for (std::size_t k = 0; k < declared.size() && k < 8; ++k)
+        names += (k ? ", " : "") + declared[k];
+      if (declared.size() > 8) names += ", ... (" + std::to_string(declared.size()) + " signals)";
+      throw ConfigError("trace.signals[" + std::to_string(i) + "]: '" +
+                        summarize_text(patterns[i]) + "' matches no signal of the trace (" +
+                        hw::to_string(config_.accelerator.model) + " model): " + names);
+    }
+  }
+
+  void start_trace() {
+    const auto [from, until] = trace_window();
+    if (options_.tlm_trace_path) {
+      transactions_.emplace(
+          *options_.tlm_trace_path, from, until,
+          std::vector<TransactionTrace::Region>{{kAcceleratorBase, kAcceleratorSize, "accelerator"},
+                                                {kDramBase, config_.dram.size_bytes, "dram"}});
+      soc_.host_traffic.trace_transactions(*transactions_, "host");
+      soc_.dma_traffic.trace_transactions(*transactions_, "dma");
+      soc_.accelerator.record_phases(from, until);
+    }
+    if (!waveform_wanted()) return;
     // The structural model's modules trace their own signals as they run; the analytic
     // model's trace is drawn afterwards from what it charged.
-    const sc_time from(config_.trace.start_s, sc_core::SC_SEC);
-    const sc_time until = from + sc_time(window, sc_core::SC_SEC);
     if (config_.accelerator.model != hw::TimingModel::structural) {
       soc_.record_window(from, until);
+      VcdWriter names;
+      analytic_signals(names);
+      check_signal_patterns(names.declared());
       return;
     }
     // SystemC writes the file itself, under a name of its choosing that TraceSchedule renames:
-    // by the output rule that is the file a link names, and for a device or FIFO a file of
-    // our own that is copied through at the end.
-    const OutputTarget target = resolve_output_target(*options_.vcd_path);
-    std::string written = target.target;
-    if (target.mode == OutputTarget::Mode::write_through) {
-      trace_relay_ = (std::filesystem::temp_directory_path() /
-                      ("rheosim-trace-" + std::to_string(::getpid()) + ".vcd"))
-                         .string();
-      written = trace_relay_;
+    // by the output rule that is the file a link names, and for a device, a FIFO or a trace
+    // wanted only as FST a file of our own that is copied (or converted) at the end.
+    std::string written;
+    if (options_.vcd_path) {
+      const OutputTarget target = resolve_output_target(*options_.vcd_path);
+      if (target.mode == OutputTarget::Mode::replace) written = target.target;
     }
-    soc_.trace_to(written, from, until);
+    if (written.empty()) written = vcd_temp_ = temporary_file(".vcd");
+    soc_.trace_to(written, from, until, config_.trace.signals);
+    check_signal_patterns(soc_.traced_signals());
   }
 
-  // GTKWave's translate filter files, beside a trace written to a file: the names of the
-  // enumerated signals' codes (the issue stage's stall cause; the analytic trace's phase).
-  void write_translate_files() const {
-    const std::string& vcd = *options_.vcd_path;
-    if (resolve_output_target(vcd).mode != OutputTarget::Mode::replace) return;
+  // The analytic model's signals, declared on `vcd` by the filter of trace.signals: their
+  // handles, in the order write_vcd() draws them.
+  std::array<int, 7> analytic_signals(VcdWriter& vcd) const {
+    vcd.keep_only(config_.trace.signals);
+    return {vcd.add_signal("soc.accelerator", "busy", 1),
+            vcd.add_signal("soc.accelerator", "phase", 3),
+            vcd.add_signal("soc.accelerator", "units_issuing", 16),
+            vcd.add_signal("soc.accelerator", "stall_cause", 2),
+            vcd.add_signal("soc", "irq", 1),
+            vcd.add_signal("soc.host_traffic", "transfer", 1),
+            vcd.add_signal("soc.dma_traffic", "transfer", 1)};
+  }
+
+  // GTKWave's translate filter files, beside each waveform file written to a file: the names of
+  // the enumerated signals' codes (the issue stage's stall cause; the analytic trace's phase;
+  // the streamer's state).
+  void write_translate_files(const std::string& trace) const {
+    if (resolve_output_target(trace).mode != OutputTarget::Mode::replace) return;
     std::string causes;
     for (int c = 0; c <= 6; ++c)
       causes += std::to_string(c) + " " +
                 hw::structural::to_string(static_cast<hw::structural::StallCause>(c)) + "\n";
-    write_file_atomically(vcd + ".stall_cause.txt", causes);
+    write_file_atomically(trace + ".stall_cause.txt", causes);
     if (config_.accelerator.model != hw::TimingModel::structural)
-      write_file_atomically(vcd + ".phase.txt",
+      write_file_atomically(trace + ".phase.txt",
                             "0 idle\n1 dma_in\n2 elements\n3 accumulate\n4 node_update\n"
                             "5 dma_out\n");
+    else
+      write_file_atomically(trace + ".streamer_state.txt", "0 idle\n1 fetching\n2 writing_back\n");
+  }
+
+  // vcd2fst (Debian's gtkwave) converts the complete VCD `vcd` into --fst's file.
+  void convert_to_fst(const std::string& vcd) const {
+    const std::string fst = temporary_file(".fst"), log = temporary_file(".log");
+    struct Remove {
+      std::vector<std::string> files;
+      ~Remove() {
+        for (const std::string& f : files)
+          std::remove(f.c_str());
+      }
+    } remove{{fst, log}};
+    const int code = explore::run_process({"vcd2fst", "-v", vcd, "-f", fst}, ".", log);
+    if (code != 0)
+      throw std::runtime_error("--fst: vcd2fst failed (exit code " + std::to_string(code) +
+                               "): " + explore::log_tail(log));
+    copy_to_output(fst, *options_.fst_path);
   }
 
   void finish_trace() {
-    if (!options_.vcd_path) return;
-    write_translate_files();
-    if (config_.accelerator.model != hw::TimingModel::structural) {
-      write_vcd(*options_.vcd_path, soc_,
-                static_cast<std::uint64_t>(config_.trace.start_s * 1e12 + 0.5));
-      return;
+    if (transactions_) {
+      for (const hw::PhaseSpan& span : soc_.accelerator.phases()) {
+        static const char* const names[] = {"dma_in",      "elements", "accumulate",
+                                            "node_update", "dma_out",  "command"};
+        transactions_->span(
+            span.phase == hw::PhaseSpan::command ? "accelerator: commands" : "accelerator: phases",
+            names[span.phase], span.start, span.end);
+      }
+      transactions_->finish();
     }
-    soc_.finish_trace();
-    if (trace_relay_.empty()) return;
-    const std::string relay = std::exchange(trace_relay_, "");
+    if (!waveform_wanted()) return;
+    if (config_.accelerator.model != hw::TimingModel::structural) {
+      const std::uint64_t from_ps = static_cast<std::uint64_t>(config_.trace.start_s * 1e12 + 0.5);
+      // A trace wanted as FST is drawn to a file of ours first, which vcd2fst reads.
+      if (options_.fst_path) vcd_temp_ = temporary_file(".vcd");
+      write_vcd(vcd_temp_.empty() ? *options_.vcd_path : vcd_temp_, from_ps);
+    } else {
+      soc_.finish_trace();
+    }
     struct Remove {
-      const std::string& file;
-      ~Remove() { std::remove(file.c_str()); }
-    } remove{relay};
-    copy_to_output(relay, *options_.vcd_path);
+      std::string& file;
+      ~Remove() {
+        if (!file.empty()) std::remove(file.c_str());
+        file.clear();
+      }
+    } remove{vcd_temp_};
+    if (options_.vcd_path) {
+      if (!vcd_temp_.empty()) copy_to_output(vcd_temp_, *options_.vcd_path);
+      write_translate_files(*options_.vcd_path);
+    }
+    if (options_.fst_path) {
+      convert_to_fst(vcd_temp_.empty() ? *options_.vcd_path : vcd_temp_);
+      write_translate_files(*options_.fst_path);
+    }
+  }
+
+  // The analytic model's trace, drawn from what it charged: changes before the window's start
+  // `from_ps` are given at it (the state the window opens with).
+  void write_vcd(const std::string& path, std::uint64_t from_ps) const {
+    VcdWriter vcd;
+    const auto [busy, phase, issuing, stalled, irq, host_bus, dma_bus] = analytic_signals(vcd);
+    const Soc& soc = soc_;
+    auto ps = [from_ps](const sc_time& t) {
+      return std::max(from_ps, static_cast<std::uint64_t>(t.to_seconds() * 1e12 + 0.5));
+    };
+    bool issue_traced = false;
+    for (const hw::PhaseSpan& span : soc.accelerator.phases()) {
+      if (span.phase == hw::PhaseSpan::command) {
+        vcd.change(ps(span.start), busy, 1);
+        vcd.change(ps(span.end), busy, 0);
+        continue;
+      }
+      // phase codes: 1 dma_in, 2 elements, 3 accumulate, 4 node_update, 5 dma_out
+      vcd.change(ps(span.start), phase, static_cast<std::uint64_t>(span.phase) + 1);
+      vcd.change(ps(span.end), phase, 0);
+      // The issue stream, cycle by cycle, for the first force pass in the trace.
+      if (span.phase == hw::PhaseSpan::elements && !issue_traced) {
+        issue_traced = true;
+        const double period_ps = soc.accelerator.clock_period().to_seconds() * 1e12;
+        for (const hw::IssueTraceEvent& e : soc.accelerator.issue_trace()) {
+          const std::uint64_t t = std::max(
+              from_ps, static_cast<std::uint64_t>(span.start.to_seconds() * 1e12 + 0.5) +
+                           static_cast<std::uint64_t>(static_cast<double>(e.cycle) * period_ps));
+          if (t > ps(span.end)) break;
+          vcd.change(t, issuing, e.issued);
+          vcd.change(t, stalled, e.stall);
+        }
+      }
+    }
+    for (const auto& [t, level] : soc.irq_changes())
+      vcd.change(ps(t), irq, level ? 1 : 0);
+    for (const auto& sp : soc.host_traffic.spans()) {
+      vcd.change(ps(sp.start), host_bus, 1);
+      vcd.change(ps(sp.end), host_bus, 0);
+    }
+    for (const auto& sp : soc.dma_traffic.spans()) {
+      vcd.change(ps(sp.start), dma_bus, 1);
+      vcd.change(ps(sp.end), dma_bus, 0);
+    }
+    vcd.write(path);
   }
 
   void device_frame(std::int64_t steps_done, const hw::DatapathView& view) {
@@ -358,7 +458,8 @@ class CosimHarness {
       if (phase == "finish") at_finish_ = s;
     });
     soc_.host.set_program([this](DeviceBus& bus) {
-      const HostProgramConfig host{config_.partition, config_.order, config_.host.haptic_rate_hz};
+      const HostProgramConfig host{config_.partition, config_.order, config_.host.haptic_rate_hz,
+                                   options_.stop_signal};
       result_ = run_host_program(scenario_, driver_, bus, host, recorder_, host_observer_);
     });
   }
@@ -374,7 +475,9 @@ class CosimHarness {
   Soc soc_;
   AcceleratorDriver driver_;
   RunRecorder recorder_;
-  std::string trace_relay_;  // the structural trace of a --vcd device or FIFO, until copied
+  // The VCD on its way to a device, a FIFO or FST, in the temporary folder; removed at the end.
+  std::string vcd_temp_;
+  std::optional<TransactionTrace> transactions_;  // --tlm-trace
   std::optional<LockstepChecker> checker_;
   std::optional<RangeTracker> ranges_;
   ProgressMeter progress_;
@@ -550,6 +653,7 @@ CosimResult CosimHarness::report(const std::string& failure,
   out.dt_s = dt;
   out.error = failure;
   out.error_step = result_.error_step;
+  out.stopped_by = failure.empty() ? result_.stopped_by : 0;
 
   // --- timing from the modelled run, over the stepping window
   const Snapshot at_end{true,
@@ -658,8 +762,12 @@ CosimResult CosimHarness::report(const std::string& failure,
 
   nlohmann::json report = {
       {"tool", "rheosim run"},
+      {"version", version()},
+      {"source_commit", source_commit()},
       {"scenario", scenario.name},
-      {"status", failure.empty() ? "ok" : "error"},
+      {"status", !failure.empty() ? "error"
+                 : out.stopped_by ? "interrupted"
+                                  : "ok"},
       {"lattice", lattice_summary(scenario)},
       {"object", object_summary(scenario)},
       {"steps", out.steps},
@@ -696,9 +804,11 @@ CosimResult CosimHarness::report(const std::string& failure,
     report["error"] = failure;
     report["error_step"] = result_.error_step;
   }
+  if (out.stopped_by) report["interrupted_by"] = signal_name(out.stopped_by);
   if (out.indenter) report["indenter"] = out.indenter->to_json();
   out.resources = resource_figures(scenario, config);
   report["resources"] = out.resources.to_json();
+  report["config"] = options_.config;
   report["scenario_document"] = scenario_document;
   if (failure.empty()) {
     const std::vector<ElementRecord> elements = make_element_table(scenario.object).elements;

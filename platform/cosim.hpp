@@ -1,5 +1,6 @@
 #pragma once
 
+#include <functional>
 #include <optional>
 #include <string>
 
@@ -11,13 +12,23 @@
 #include "platform/resource_report.hpp"
 #include "sw/io/run_recorder.hpp"
 #include "sw/scenario/scenario.hpp"
+#include "sw/util/progress.hpp"
 
 namespace rheosim::platform {
 
 struct CosimOptions {
   std::optional<std::string> out_dir;   // golden-model style outputs plus report.json
   std::optional<std::string> vcd_path;  // GTKWave trace
-  bool progress = false;
+  std::optional<std::string> fst_path;  // the same trace as FST (converted by vcd2fst)
+  // The bus's transactions in the trace window: CSV, or Chrome trace-event JSON for a name
+  // ending in .json (tlm_trace.hpp).
+  std::optional<std::string> tlm_trace_path;
+  ProgressMeter::Mode progress = ProgressMeter::Mode::off;
+  double progress_interval_s = 5.0;
+  // Asked between the host's commands: a signal number stops the run there (report.json then
+  // says "status": "interrupted"); 0: go on.
+  std::function<int()> stop_signal;
+  nlohmann::json config = nlohmann::json::object();  // the effective configuration
   unsigned threads = 1;  // threads of the golden model and the datapath's force pass
   // numerics.ranges: the largest magnitude per fixed-point signal class (RangeTracker), for
   // `rheosim wordlength`. Off by default: it re-evaluates every element after every step.
@@ -108,6 +119,7 @@ struct CosimResult {
   double dt_s = 0;
   std::string error;  // empty when the run finished
   std::int64_t error_step = -1;
+  int stopped_by = 0;  // the signal that stopped the run early (status "interrupted"), 0 for none
   HardwareFigures hw;
   BusFigures bus;
   TimingFigures timing;

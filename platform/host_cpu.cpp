@@ -3,6 +3,8 @@
 #include <cstdio>
 #include <string>
 
+#include "tlm/log.hpp"
+
 namespace rheosim::platform {
 
 namespace {
@@ -98,10 +100,21 @@ void HostCpu::wait_for_interrupt() {
   }
   wait_time_ += sc_core::sc_time_stamp() - start;
   ++interrupts_;
+  tlmlib::log(*this, sc_core::SC_HIGH, [&] {
+    return std::string(config_.poll_interval_s > 0 ? "the command's completion polled"
+                                                   : "interrupt") +
+           " after waiting " + (sc_core::sc_time_stamp() - start).to_string();
+  });
 }
 
 void HostCpu::mark(const char* phase) {
   port_->sync();
+  tlmlib::log(*this, sc_core::SC_MEDIUM, [&] {
+    return std::string("program phase '") + phase + "'" +
+           (std::string(phase) == "steps"    ? ": set-up done, the time steps start"
+            : std::string(phase) == "finish" ? ": the time steps are done, reading back"
+                                             : "");
+  });
   if (phase_observer_) phase_observer_(phase);
 }
 

@@ -174,9 +174,13 @@ PlatformConfig read_platform_config(const ConfigObject& root) {
     const ConfigObject c = section(root, "check");
     p.check.every_steps = c.integer("every_steps", p.check.every_steps);
     if (p.check.every_steps < 0) c.fail("every_steps", "must be >= 0 (0 turns the check off)");
-    if (c.has("tolerance_m")) p.check.tolerance_m = c.non_negative("tolerance_m", 0.0);
-    if (c.has("force_rel_tolerance"))
-      p.check.force_rel_tolerance = c.non_negative("force_rel_tolerance", 0.0);
+    // Unset, they are derived from the number format (no default of their own).
+    for (const char* key : {"tolerance_m", "force_rel_tolerance"}) {
+      if (!c.has(key)) continue;
+      const double v = c.number(key);
+      if (!(v >= 0.0)) c.fail(key, "must be >= 0, got " + format_double(v));
+      (std::string(key) == "tolerance_m" ? p.check.tolerance_m : p.check.force_rel_tolerance) = v;
+    }
     c.finish();
   }
   {
@@ -199,9 +203,65 @@ PlatformConfig read_platform_config(const ConfigObject& root) {
     const ConfigObject c = section(root, "trace");
     p.trace.start_s = in_range(c, "start_s", p.trace.start_s, 0, 1e6, "s");
     p.trace.window_s = in_range(c, "window_s", p.trace.window_s, 0, 1e6, "s");
+    p.trace.signals = c.strings("signals", {});
+    for (std::size_t i = 0; i < p.trace.signals.size(); ++i)
+      if (p.trace.signals[i].empty() || p.trace.signals[i].size() > 1000)
+        c.fail("signals[" + std::to_string(i) + "]",
+               "a pattern must have 1 to 1000 characters, got " +
+                   std::to_string(p.trace.signals[i].size()));
     c.finish();
   }
   return p;
+}
+
+const std::vector<ModuleSection>& module_sections() {
+  static const std::vector<ModuleSection> sections = {{"soc.accelerator", "accelerator"},
+                                                      {"soc.bus", "bus"},
+                                                      {"soc.dram", "dram"},
+                                                      {"soc.host", "host"}};
+  return sections;
+}
+
+std::string canonical_parameter_key(const std::string& key) {
+  for (const ModuleSection& m : module_sections()) {
+    const std::string prefix = std::string(m.module) + ".";
+    if (key == m.module) return m.section;
+    if (key.size() > prefix.size() && key.compare(0, prefix.size(), prefix) == 0)
+      return std::string(m.section) + "." + key.substr(prefix.size());
+  }
+  return key;
+}
+
+std::string canonical_override(const std::string& assignment) {
+  const auto eq = assignment.find('=');
+  if (eq == std::string::npos) return assignment;  // apply_override names the error
+  return canonical_parameter_key(assignment.substr(0, eq)) + assignment.substr(eq);
+}
+
+std::vector<std::string> canonical_overrides(const std::vector<std::string>& assignments) {
+  std::vector<std::string> out;
+  out.reserve(assignments.size());
+  for (const std::string& a : assignments)
+    out.push_back(canonical_override(a));
+  return out;
+}
+
+std::vector<std::string> override_keys(const std::vector<std::string>& assignments) {
+  std::vector<std::string> keys;
+  for (const std::string& a : assignments) {
+    const std::string c = canonical_override(a);
+    keys.push_back(c.substr(0, c.find('=')));
+  }
+  return keys;
+}
+
+std::string module_parameter_path(const std::string& key) {
+  for (const ModuleSection& m : module_sections()) {
+    const std::string prefix = std::string(m.section) + ".";
+    if (key.size() > prefix.size() && key.compare(0, prefix.size(), prefix) == 0)
+      return std::string(m.module) + "." + key.substr(prefix.size());
+  }
+  return "";
 }
 
 }  // namespace rheosim::platform

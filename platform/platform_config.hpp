@@ -3,6 +3,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "hw/accelerator_config.hpp"
 #include "sw/driver/host_program.hpp"
@@ -56,6 +57,9 @@ struct TraceSettings {
   // plus 2 ms.
   double start_s = 0.0;
   double window_s = 0.0;
+  // Glob patterns (fnmatch) of the hierarchical signal names the waveform trace keeps; empty:
+  // every signal.
+  std::vector<std::string> signals;
 };
 
 // The co-simulation's sections of a scenario: accelerator, bus, dram, host, partition, check,
@@ -75,5 +79,28 @@ struct PlatformConfig {
 // Reads those sections from `root` (the caller finishes root). Throws ConfigError naming the
 // key.
 PlatformConfig read_platform_config(const ConfigObject& root);
+
+// The name of the SoC's top module in every co-simulation.
+inline constexpr const char* kSocName = "soc";
+
+// Parameters that belong to a module of the SoC have a second name, the module's path, as a
+// CCI user looks for them: soc.accelerator.element_units is accelerator.element_units,
+// soc.bus.width_bytes is bus.width_bytes (and so for soc.dram and soc.host).
+struct ModuleSection {
+  const char* module;   // the module's hierarchical name
+  const char* section;  // the scenario section of its parameters
+};
+const std::vector<ModuleSection>& module_sections();
+// The scenario key a module path names (soc.accelerator.x -> accelerator.x); any other key as
+// it is.
+std::string canonical_parameter_key(const std::string& key);
+// "KEY=VALUE" with KEY made canonical.
+std::string canonical_override(const std::string& assignment);
+std::vector<std::string> canonical_overrides(const std::vector<std::string>& assignments);
+// The keys the overrides set, canonical.
+std::vector<std::string> override_keys(const std::vector<std::string>& assignments);
+// The module path of a scenario key (accelerator.x -> soc.accelerator.x), "" for a key of no
+// module (time.dt_s, check.every_steps).
+std::string module_parameter_path(const std::string& key);
 
 }  // namespace rheosim::platform

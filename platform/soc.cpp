@@ -1,6 +1,7 @@
 #include "platform/soc.hpp"
 
 #include "sw/device/device_abi.hpp"
+#include "sw/io/text_output.hpp"
 
 namespace rheosim::platform {
 
@@ -88,22 +89,45 @@ Soc::Soc(const sc_core::sc_module_name& name, const PlatformConfig& config)
 
 namespace {
 
-void describe(const sc_core::sc_object& object, std::string& out) {
+std::string parameter_text(const nlohmann::json& v) {
+  if (v.is_string()) return v.get<std::string>();
+  if (v.is_number_float()) {
+    std::string text;
+    append_double(text, v.get<double>());  // 70, not 70.0
+    return text;
+  }
+  return v.dump();
+}
+
+void describe(const sc_core::sc_object& object, const ConfigRecord* parameters, std::string& out) {
   out += object.name();
   out += ' ';
   out += object.kind();
   out += '\n';
+  if (parameters)
+    for (const ModuleSection& m : module_sections()) {
+      if (object.name() != std::string(m.module)) continue;
+      const std::string section = std::string(m.section) + ".";
+      for (const ConfigEntry& e : parameters->entries()) {
+        if (e.key.compare(0, section.size(), section) != 0) continue;
+        out +=
+            "  " + module_parameter_path(e.key) + " = " + parameter_text(e.value) + " (" + e.source;
+        if (e.source != "default" && !e.default_value.is_null())
+          out += ", default " + parameter_text(e.default_value);
+        out += ")\n";
+      }
+    }
   for (const sc_core::sc_object* child : object.get_child_objects())
-    describe(*child, out);
+    describe(*child, parameters, out);
 }
 
 }  // namespace
 
-std::string object_hierarchy(const PlatformConfig& config) {
-  Soc soc("soc", config);
+std::string object_hierarchy(const PlatformConfig& config, const ConfigRecord* parameters) {
+  Soc soc(kSocName, config);
   std::string out;
   for (const sc_core::sc_object* top : sc_core::sc_get_top_level_objects())
-    describe(*top, out);
+    describe(*top, parameters, out);
   return out;
 }
 
@@ -115,8 +139,10 @@ void Soc::record_window(sc_core::sc_time from, sc_core::sc_time until) {
   accelerator.record_phases(from, until);
 }
 
-void Soc::trace_to(const std::string& path, sc_core::sc_time from, sc_core::sc_time until) {
+void Soc::trace_to(const std::string& path, sc_core::sc_time from, sc_core::sc_time until,
+                   const std::vector<std::string>& signals) {
   trace_ = std::make_unique<tlmlib::TraceSchedule>("trace", path, until, from);
+  trace_->keep_only(signals);
   trace_->trace(irq_trace_, irq.name(), 1);
   host_traffic.trace(*trace_);
   dma_traffic.trace(*trace_);

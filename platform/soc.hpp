@@ -9,6 +9,7 @@
 #include "platform/host_cpu.hpp"
 #include "platform/platform_config.hpp"
 #include "platform/traffic_recorder.hpp"
+#include "sw/scenario/config_object.hpp"
 #include "tlm/interconnect.hpp"
 #include "tlm/memory.hpp"
 
@@ -46,7 +47,13 @@ class Soc : public sc_core::sc_module {
   // The structural model's trace: the modules' real signals into the VCD file `path` as the
   // simulation runs, in [from, until); finish_trace() completes the file. Throws
   // std::runtime_error naming the file if it cannot be written.
-  void trace_to(const std::string& path, sc_core::sc_time from, sc_core::sc_time until);
+  // `signals`: fnmatch patterns of the names kept (empty: all).
+  void trace_to(const std::string& path, sc_core::sc_time from, sc_core::sc_time until,
+                const std::vector<std::string>& signals = {});
+  // The names of the signals the structural trace declared (kept by the filter or not).
+  std::vector<std::string> traced_signals() const {
+    return trace_ ? trace_->declared() : std::vector<std::string>{};
+  }
   void finish_trace() {
     if (trace_) trace_->close();
   }
@@ -62,8 +69,11 @@ class Soc : public sc_core::sc_module {
 };
 
 // The SystemC object tree of the SoC `config` describes, one line per object: its
-// hierarchical name, then its kind (the class name for the project's modules). Elaborates the
+// hierarchical name, then its kind (the class name for the project's modules). With
+// `parameters`, under each module that has them its parameters by module path, indented, with
+// value, source and default ("  soc.accelerator.element_units = 16 (default)"). Elaborates the
 // SoC, so call it once per process, instead of a run.
-std::string object_hierarchy(const PlatformConfig& config);
+std::string object_hierarchy(const PlatformConfig& config,
+                             const ConfigRecord* parameters = nullptr);
 
 }  // namespace rheosim::platform

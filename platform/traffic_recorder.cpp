@@ -16,6 +16,7 @@ void TrafficRecorder::b_transport(tlm::tlm_generic_payload& trans, sc_core::sc_t
   const sc_core::sc_time end = sc_core::sc_time_stamp() + delay;
   if (start < until_ && end > from_) spans_.push_back({start, end});
   if (trace_) trace_->pulse(transfer, start, sc_core::sc_time_stamp() + delay);
+  if (transactions_) transactions_->transaction(initiator_, trans, start, end);
 }
 
 bool TrafficRecorder::get_direct_mem_ptr(tlm::tlm_generic_payload& trans, tlm::tlm_dmi& dmi) {

@@ -1,7 +1,9 @@
 #pragma once
 
+#include <string>
 #include <vector>
 
+#include "platform/transaction_trace.hpp"
 #include "tlm/trace_schedule.hpp"
 
 #include <tlm_utils/simple_initiator_socket.h>
@@ -38,6 +40,11 @@ class TrafficRecorder : public sc_core::sc_module {
     schedule.trace(transfer, transfer.name(), 1);
   }
   tlmlib::TraceSignal transfer{"transfer", tlmlib::TraceSignal::Shows::any};
+  // The transaction trace (--tlm-trace): every transfer, named as `initiator`'s.
+  void trace_transactions(TransactionTrace& trace, std::string initiator) {
+    transactions_ = &trace;
+    initiator_ = std::move(initiator);
+  }
 
  private:
   void b_transport(tlm::tlm_generic_payload& trans, sc_core::sc_time& delay);
@@ -48,6 +55,8 @@ class TrafficRecorder : public sc_core::sc_module {
   sc_core::sc_time from_ = sc_core::SC_ZERO_TIME, until_ = sc_core::SC_ZERO_TIME;
   std::vector<Span> spans_;
   tlmlib::TraceSchedule* trace_ = nullptr;
+  TransactionTrace* transactions_ = nullptr;
+  std::string initiator_;
 };
 
 }  // namespace rheosim::platform

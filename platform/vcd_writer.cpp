@@ -1,5 +1,6 @@
 #include "platform/vcd_writer.hpp"
 
+#include <fnmatch.h>
 #include <algorithm>
 #include <cerrno>
 #include <cstring>
@@ -12,6 +13,13 @@
 namespace rheosim::platform {
 
 int VcdWriter::add_signal(const std::string& scope, const std::string& name, unsigned width) {
+  const std::string full = scope + "." + name;
+  declared_.push_back(full);
+  if (!patterns_.empty() &&
+      std::none_of(patterns_.begin(), patterns_.end(), [&](const std::string& p) {
+        return ::fnmatch(p.c_str(), full.c_str(), 0) == 0;
+      }))
+    return -1;
   // Identifiers are short strings of printable characters '!'..'~'.
   std::string id;
   for (std::size_t n = signals_.size() + 1; n > 0; n /= 94)
@@ -21,6 +29,7 @@ int VcdWriter::add_signal(const std::string& scope, const std::string& name, uns
 }
 
 void VcdWriter::change(std::uint64_t time_ps, int signal, std::uint64_t value) {
+  if (signal < 0) return;
   changes_.push_back({time_ps, changes_.size(), signal, value});
 }
 
@@ -28,15 +37,29 @@ void VcdWriter::write(const std::string& path) const {
   // Built in memory and written through a rename: a full disk leaves no cut trace behind.
   std::ostringstream out;
   out << "$date rheosim $end\n$version rheosim co-simulation trace $end\n$timescale 1ps $end\n";
-  std::map<std::string, std::vector<const Signal*>> scopes;
-  for (const Signal& s : signals_)
-    scopes[s.scope].push_back(&s);
-  for (const auto& [scope, list] : scopes) {
-    out << "$scope module " << scope << " $end\n";
+  // Dotted scopes as nested $scope sections, in name order (a scope's parents before it).
+  std::map<std::vector<std::string>, std::vector<const Signal*>> scopes;
+  for (const Signal& s : signals_) {
+    std::vector<std::string> parts;
+    std::stringstream dotted(s.scope);
+    for (std::string part; std::getline(dotted, part, '.');)
+      parts.push_back(part);
+    scopes[parts].push_back(&s);
+  }
+  std::vector<std::string> open;
+  for (const auto& [parts, list] : scopes) {
+    std::size_t common = 0;
+    while (common < open.size() && common < parts.size() && open[common] == parts[common])
+      ++common;
+    for (; open.size() > common; open.pop_back())
+      out << "$upscope $end\n";
+    for (; open.size() < parts.size(); open.push_back(parts[open.size()]))
+      out << "$scope module " << parts[open.size()] << " $end\n";
     for (const Signal* s : list)
       out << "$var wire " << s->width << " " << s->id << " " << s->name << " $end\n";
-    out << "$upscope $end\n";
   }
+  for (; !open.empty(); open.pop_back())
+    out << "$upscope $end\n";
   out << "$enddefinitions $end\n";
   std::vector<Change> sorted = changes_;
   std::sort(sorted.begin(), sorted.end(), [](const Change& a, const Change& b) {

@@ -10,9 +10,15 @@ namespace rheosim::platform {
 // added in any order; write() sorts them. Times are in picoseconds.
 class VcdWriter {
  public:
-  // Declares a signal of `width` bits in `scope`; returns its handle.
+  // Keeps only signals whose dotted name (scope.name) matches one of `patterns` (fnmatch
+  // globs); empty keeps all. Applies to the signals declared after it.
+  void keep_only(std::vector<std::string> patterns) { patterns_ = std::move(patterns); }
+  // Declares a signal of `width` bits in `scope` (dotted: nested scopes); returns its handle, or
+  // -1 for a signal the filter leaves out (whose changes are then ignored).
   int add_signal(const std::string& scope, const std::string& name, unsigned width);
   void change(std::uint64_t time_ps, int signal, std::uint64_t value);
+  // The dotted names of the signals declared, kept or not.
+  const std::vector<std::string>& declared() const { return declared_; }
   // Throws std::runtime_error if the file cannot be written.
   void write(const std::string& path) const;
 
@@ -29,6 +35,7 @@ class VcdWriter {
   };
   std::vector<Signal> signals_;
   std::vector<Change> changes_;
+  std::vector<std::string> patterns_, declared_;
 };
 
 }  // namespace rheosim::platform

@@ -40,12 +40,24 @@ add_library(rheosim_sw STATIC
   fit/three_element_fit.cpp
   fit/indentation_fit.cpp
   util/progress.cpp
+  util/interrupt.cpp
   util/thread_pool.cpp
+  util/version.cpp
   driver/element_schedule.cpp
   driver/accelerator_driver.cpp
   driver/host_program.cpp
 )
 target_include_directories(rheosim_sw PUBLIC ${PROJECT_SOURCE_DIR})
+# The version and source commit, regenerated at every build (rewritten only when they change).
+set(RHEOSIM_VERSION_HEADER ${CMAKE_CURRENT_BINARY_DIR}/generated/rheosim_source_version.hpp)
+add_custom_target(rheosim_source_version
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DOUTPUT=${RHEOSIM_VERSION_HEADER}
+          -DVERSION=${PROJECT_VERSION} -P ${PROJECT_SOURCE_DIR}/cmake/source_version.cmake
+  BYPRODUCTS ${RHEOSIM_VERSION_HEADER}
+  COMMENT "Source version")
+add_dependencies(rheosim_sw rheosim_source_version)
+set_source_files_properties(util/version.cpp PROPERTIES OBJECT_DEPENDS ${RHEOSIM_VERSION_HEADER})
+target_include_directories(rheosim_sw PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(rheosim_sw PUBLIC rheosim_device_abi Eigen3::Eigen nlohmann_json::nlohmann_json Threads::Threads)
 
 # The programs' allocation policy (large blocks on huge pages): it replaces the global operator

@@ -7,7 +7,8 @@ add_library(rheosim_tlm STATIC
   payload_text.cpp
   register_bank.cpp
   trace_schedule.cpp
-  initiator.cpp)
+  initiator.cpp
+  log.cpp)
 target_include_directories(rheosim_tlm PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(rheosim_tlm PUBLIC PkgConfig::SYSTEMC)
 

@@ -7,7 +7,11 @@
 #include <cstring>
 #include <stdexcept>
 
+#include <fnmatch.h>
+
 #include <sysc/tracing/sc_tracing_ids.h>
+
+#include "tlm/log.hpp"
 
 namespace rheosim::tlmlib {
 
@@ -56,6 +60,11 @@ void TraceSchedule::window_method() {
   const bool open = file_ && now >= from_ && now < until_;
   for (bool* flag : gated_)
     *flag = open;
+  if (file_ && (now == from_ || now >= until_))
+    log(*this, sc_core::SC_MEDIUM, [&] {
+      return std::string(open ? "the trace window opens" : "the trace window closes") + " (" +
+             from_.to_string() + " to " + until_.to_string() + ")";
+    });
   if (now < from_) {
     window_.notify(from_ - now);
   } else if (now < until_) {
@@ -73,12 +82,20 @@ TraceSchedule::~TraceSchedule() {
   }
 }
 
+bool TraceSchedule::kept(const std::string& name) {
+  declared_.push_back(name);
+  if (patterns_.empty()) return true;
+  for (const std::string& p : patterns_)
+    if (::fnmatch(p.c_str(), name.c_str(), 0) == 0) return true;
+  return false;
+}
+
 void TraceSchedule::trace(const TraceSignal& signal, const std::string& name, unsigned width) {
-  if (file_) sc_core::sc_trace(file_, signal.read(), name, static_cast<int>(width));
+  if (file_ && kept(name)) sc_core::sc_trace(file_, signal.read(), name, static_cast<int>(width));
 }
 
 void TraceSchedule::trace(const sc_core::sc_signal_in_if<bool>& signal, const std::string& name) {
-  if (file_) sc_core::sc_trace(file_, signal, name);
+  if (file_ && kept(name)) sc_core::sc_trace(file_, signal, name);
 }
 
 void TraceSchedule::set(TraceSignal& signal, const sc_core::sc_time& at, std::uint64_t value) {

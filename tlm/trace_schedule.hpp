@@ -50,6 +50,12 @@ class TraceSchedule : public sc_core::sc_module {
   ~TraceSchedule() override;
   const char* kind() const override { return "TraceSchedule"; }
 
+  // Keeps only the signals whose dotted name matches one of `patterns` (fnmatch globs, e.g.
+  // "soc.accelerator.*"); empty keeps all. Applies to the signals declared after it.
+  void keep_only(std::vector<std::string> patterns) { patterns_ = std::move(patterns); }
+  // The names of the signals declared, kept or not.
+  const std::vector<std::string>& declared() const { return declared_; }
+
   // Declares a signal under its dotted hierarchical name, `width` bits wide (before the
   // simulation starts).
   void trace(const TraceSignal& signal, const std::string& name, unsigned width);
@@ -91,6 +97,9 @@ class TraceSchedule : public sc_core::sc_module {
   void apply_method();
   void window_method();
 
+  bool kept(const std::string& name);
+
+  std::vector<std::string> patterns_, declared_;
   std::string path_, partial_;  // partial_ + ".vcd" is the file SystemC writes
   sc_core::sc_time until_, from_;
   std::vector<bool*> gated_;

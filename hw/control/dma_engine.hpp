@@ -2,11 +2,14 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <cstdio>
+#include <string>
 #include <vector>
 
 #include <systemc>
 
 #include "tlm/initiator.hpp"
+#include "tlm/log.hpp"
 
 namespace rheosim::hw {
 
@@ -50,6 +53,7 @@ class DmaEngine : public tlmlib::Initiator, public DmaIf {
     const tlmlib::BusResult result = try_burst_read(address, into.data(), bytes);
     counters_.time_in += current_time() - start;
     if (result.ok()) counters_.bytes_in += bytes;
+    log_transfer("read", address, bytes, start, result);
     return result;
   }
   tlmlib::BusResult send(std::uint64_t address, const std::vector<std::uint8_t>& bytes) override {
@@ -58,11 +62,25 @@ class DmaEngine : public tlmlib::Initiator, public DmaIf {
     const tlmlib::BusResult result = try_burst_write(address, bytes.data(), bytes.size());
     counters_.time_out += current_time() - start;
     if (result.ok()) counters_.bytes_out += bytes.size();
+    log_transfer("wrote", address, bytes.size(), start, result);
     return result;
   }
   const Counters& counters() const { return counters_; }
 
  private:
+  // A debug line per transfer, with the DMA's own time: under temporal decoupling it runs
+  // ahead of the kernel's, which the line's stamp shows.
+  void log_transfer(const char* what, std::uint64_t address, std::size_t bytes,
+                    const sc_core::sc_time& start, const tlmlib::BusResult& result) {
+    tlmlib::log(*this, sc_core::SC_DEBUG, [&] {
+      char text[160];
+      std::snprintf(text, sizeof text, "%s %zu bytes at 0x%llx from %s to %s%s", what, bytes,
+                    static_cast<unsigned long long>(address), start.to_string().c_str(),
+                    current_time().to_string().c_str(), result.ok() ? "" : ": bus error");
+      return std::string(text);
+    });
+  }
+
   Counters counters_;
 };
 

@@ -3,6 +3,7 @@
 #include <iostream>
 
 #include "platform/app/commands.hpp"
+#include "sw/util/version.hpp"
 
 int main(int argc, char** argv) {
   // Our own report says what ran; SystemC's banner would only clutter standard output.
@@ -13,6 +14,7 @@ int main(int argc, char** argv) {
       "feasibility (deadlines), resources (FPGA estimate), regress (regression suites),\n"
       "wordlength (fixed-point formats for a position error budget),\n"
       "fit (a material fitted to a measured creep, relaxation or indentation curve)."};
+  app.set_version_flag("--version", rheosim::version_text());
   app.require_subcommand(1);
   int exit_code = rheosim::app::kExitOk;
   rheosim::app::add_golden_command(app, exit_code);

@@ -1,21 +1,31 @@
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <functional>
 #include <iostream>
 #include <memory>
 #include <string>
 #include <vector>
 
+#include <unistd.h>
+
 #include "platform/app/commands.hpp"
 #include "platform/app/scenario_inputs.hpp"
 #include "platform/cosim.hpp"
+#include "platform/numerics_limits.hpp"
 #include "platform/resource_report.hpp"
 #include "platform/soc.hpp"
 #include "sw/golden/golden_run.hpp"
+#include "sw/io/output_file.hpp"
 #include "sw/io/run_recorder.hpp"
 #include "sw/scenario/config_object.hpp"
 #include "sw/scenario/memory_budget.hpp"
 #include "sw/scenario/scenario.hpp"
+#include "sw/util/interrupt.hpp"
 #include "sw/util/progress.hpp"
 #include "sw/util/thread_pool.hpp"
+#include "tlm/log.hpp"
 
 namespace rheosim::app {
 
@@ -26,12 +36,50 @@ struct RunArgs {
   std::vector<std::string> overrides;
   std::string out_dir;
   std::string vcd;
+  std::string fst;
+  std::string tlm_trace;
+  std::vector<std::string> log;
+  bool dump_config = false;
+  std::string dump_config_file;
+  double progress_interval_s = 5.0;
   bool quiet = false;
   bool print_hierarchy = false;
   bool ranges = false;
   unsigned threads = 0;  // 0: all hardware threads
   std::optional<double> max_memory_mb;
 };
+
+bool program_on_path(const char* program) {
+  const char* path = std::getenv("PATH");
+  std::string dirs = path ? path : "/usr/bin:/bin";
+  for (std::size_t begin = 0; begin <= dirs.size();) {
+    const std::size_t end = std::min(dirs.find(':', begin), dirs.size());
+    const std::string dir = dirs.substr(begin, end - begin);
+    if (!dir.empty() && ::access((dir + "/" + program).c_str(), X_OK) == 0) return true;
+    begin = end + 1;
+  }
+  return false;
+}
+
+// Whole numbers for `values` whose sum is their rounded sum, each within one of its value
+// (largest remainders): a printed sum that adds up.
+std::vector<long long> rounded_parts(const std::vector<double>& values) {
+  double total = 0.0;
+  std::vector<long long> parts;
+  std::vector<std::pair<double, std::size_t>> remainders;
+  for (std::size_t i = 0; i < values.size(); ++i) {
+    total += values[i];
+    parts.push_back(static_cast<long long>(std::floor(values[i])));
+    remainders.emplace_back(values[i] - std::floor(values[i]), i);
+  }
+  long long short_by = std::llround(total);
+  for (long long p : parts)
+    short_by -= p;
+  std::sort(remainders.begin(), remainders.end(), std::greater<>());
+  for (std::size_t k = 0; k < remainders.size() && short_by > 0; ++k, --short_by)
+    ++parts[remainders[k].second];
+  return parts;
+}
 
 // The object's kind and point degrees (degree: points), and a mesh's cells.
 void print_object(const nlohmann::json& o) {
@@ -62,12 +110,16 @@ void print_report(const platform::CosimResult& r, const platform::PlatformConfig
   const platform::PhaseCycles& ph = r.hw.cycles;
   const bool elastic =
       acc.fabric == hw::Fabric::banked && acc.hazard_control == hw::HazardControl::elastic;
+  // Whole cycles that add up to the rounded total (the phases are means over the steps).
+  const std::vector<long long> parts =
+      rounded_parts({ph.dma_in, ph.elements, ph.accumulate, ph.node_update, ph.dma_out, ph.host});
   std::printf(
-      "  cycles per step %.0f = dma_in %.0f + elements %.0f + accumulate %.0f + node_update %.0f"
-      " + dma_out %.0f + host %.0f (%s model%s, %s control, overlap %s)\n",
-      ph.total(), ph.dma_in, ph.elements, ph.accumulate, ph.node_update, ph.dma_out, ph.host,
-      hw::to_string(acc.model), r.timing.exact ? "" : ", a prediction",
-      hw::to_string(acc.hazard_control), hw::to_string(acc.overlap));
+      "  cycles per step %lld = dma_in %lld + elements %lld + accumulate %lld + node_update %lld"
+      " + dma_out %lld + host %lld (%s model%s, %s control, overlap %s)\n",
+      parts[0] + parts[1] + parts[2] + parts[3] + parts[4] + parts[5], parts[0], parts[1], parts[2],
+      parts[3], parts[4], parts[5], hw::to_string(acc.model),
+      r.timing.exact ? "" : ", a prediction", hw::to_string(acc.hazard_control),
+      hw::to_string(acc.overlap));
   if (acc.model == hw::TimingModel::structural)
     std::printf("  the analytic model predicts %.0f cycles per step (%+.1f %%)\n",
                 r.timing.predicted_cycles_per_step, 100.0 * r.timing.prediction_error);
@@ -132,6 +184,11 @@ void print_report(const platform::CosimResult& r, const platform::PlatformConfig
       fit.fits ? "fits" : "does NOT fit", fit.limiting.c_str(), 100.0 * fit.worst);
   std::printf("  wall %.2f s (%.0f steps/s); co-simulation %.2fx the golden model per step\n",
               r.wall.seconds, r.wall.steps_per_s, r.wall.cosim_to_golden_ratio);
+  if (r.stopped_by)
+    std::printf(
+        "  interrupted by %s after %lld of %lld steps: the outputs are those of that step\n",
+        signal_name(r.stopped_by), static_cast<long long>(r.steps_done),
+        static_cast<long long>(r.steps));
   if (!out_dir.empty()) std::printf("  outputs in %s\n", out_dir.c_str());
   if (!vcd.empty()) std::printf("  trace in %s\n", vcd.c_str());
 }
@@ -142,10 +199,6 @@ int run(const RunArgs& args) {
   if (!in) return kExitBadInput;
   // Every output is checked before anything runs: the trace is written at the end of the run
   // (analytic model) or as it goes (structural).
-  if (!args.out_dir.empty() &&
-      !prepare_output_dir("run", args.out_dir, RunRecorder::output_files()))
-    return kExitBadInput;
-  if (!check_output_files("run", {{"--vcd", args.vcd}})) return kExitBadInput;
   const Scenario& scenario = in->scenario;
   const platform::PlatformConfig& config = in->config;
   const nlohmann::json& document = in->document;
@@ -155,9 +208,43 @@ int run(const RunArgs& args) {
     std::cerr << "rheosim run: " << args.scenario << ": " << e.what() << "\n";
     return kExitBadInput;
   }
+  // The tolerances the lock-step check will hold the run to, where the scenario leaves them to
+  // the number format.
+  ConfigRecord effective = in->effective;
+  const platform::NumericsLimits limits = platform::numerics_limits(scenario, config);
+  effective.set_derived("check.tolerance_m", limits.position_m);
+  effective.set_derived("check.force_rel_tolerance", limits.force_rel);
+  if (args.dump_config && args.dump_config_file.empty()) {
+    std::fputs(effective_config_text(effective).c_str(), stdout);
+    return kExitOk;
+  }
+  // Every output is checked before anything runs: the trace is written at the end of the run
+  // (analytic model) or as it goes (structural).
+  if (!args.out_dir.empty() &&
+      !prepare_output_dir("run", args.out_dir, RunRecorder::output_files()))
+    return kExitBadInput;
+  if (!check_output_files(
+          "run", {{"--vcd", args.vcd}, {"--fst", args.fst}, {"--tlm-trace", args.tlm_trace}}))
+    return kExitBadInput;
+  if (!check_dump_config("run", args.dump_config_file, args.scenario)) return kExitBadInput;
+  if (!args.fst.empty() && !program_on_path("vcd2fst")) {
+    std::cerr << "rheosim run: --fst '" << summarize_text(args.fst, 4096)
+              << "': vcd2fst, which converts the trace, is not installed (Debian package "
+                 "gtkwave; scripts/setup.sh installs it)\n";
+    return kExitBadInput;
+  }
+  tlmlib::LogSettings log;
+  try {
+    log = tlmlib::parse_log_settings(args.log);
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "rheosim run: " << e.what() << "\n";
+    return kExitBadInput;
+  }
+  if (args.quiet && args.log.empty()) log.level = tlmlib::LogLevel::error;
+  tlmlib::install_log_handler(log);
   if (args.print_hierarchy) {
     try {
-      std::fputs(platform::object_hierarchy(config).c_str(), stdout);
+      std::fputs(platform::object_hierarchy(config, &effective).c_str(), stdout);
     } catch (const std::exception& e) {
       std::cerr << "rheosim run: " << args.scenario << ": " << error_text(e) << "\n";
       return kExitBadInput;
@@ -167,12 +254,28 @@ int run(const RunArgs& args) {
   platform::CosimOptions options;
   if (!args.out_dir.empty()) options.out_dir = args.out_dir;
   if (!args.vcd.empty()) options.vcd_path = args.vcd;
-  options.progress = !args.quiet && ProgressMeter::stderr_is_terminal();
+  if (!args.fst.empty()) options.fst_path = args.fst;
+  if (!args.tlm_trace.empty()) options.tlm_trace_path = args.tlm_trace;
+  options.progress = ProgressMeter::mode_for(args.quiet, args.progress_interval_s);
+  options.progress_interval_s = args.progress_interval_s;
   options.threads = args.threads ? args.threads : ThreadPool::hardware_threads();
   options.ranges = args.ranges;
+  options.config = effective.to_json();
+  options.stop_signal = stop_signal;
   platform::CosimResult result;
   try {
+    if (!args.dump_config_file.empty())
+      write_file_atomically(args.dump_config_file, options.config.dump(2) + "\n");
+  } catch (const std::exception& e) {
+    std::cerr << "rheosim run: --dump-config: " << error_text(e) << "\n";
+    return kExitRunFailed;
+  }
+  install_stop_handlers();
+  try {
     result = platform::run_cosim(scenario, config, options, document);
+  } catch (const ConfigError& e) {  // found at elaboration: a trace.signals pattern
+    std::cerr << "rheosim run: " << args.scenario << ": " << e.what() << "\n";
+    return kExitBadInput;
   } catch (const std::exception& e) {
     std::cerr << "rheosim run: " << error_text(e) << "\n";
     return kExitRunFailed;
@@ -187,6 +290,7 @@ int run(const RunArgs& args) {
               << "\n";
     return kExitOutOfTolerance;
   }
+  if (result.stopped_by) return interrupted_exit_code(result.stopped_by);
   return kExitOk;
 }
 
@@ -201,11 +305,28 @@ void add_run_command(CLI::App& app, int& exit_code) {
       ->type_name("KEY=VALUE");
   cmd->add_option("--out", args->out_dir, "Directory for CSV, VTK and report.json outputs");
   cmd->add_option("--vcd", args->vcd,
-                  "Write a waveform trace (GTKWave) of the first haptic periods");
+                  "Write a waveform trace (GTKWave VCD) of the trace window (trace.start_s, "
+                  "trace.window_s; default the first ten haptic periods)");
+  cmd->add_option("--fst", args->fst,
+                  "Write the same waveform trace as FST (GTKWave's compressed format, "
+                  "converted with vcd2fst)");
+  cmd->add_option("--tlm-trace", args->tlm_trace,
+                  "Write the bus's transactions in the trace window: CSV, or Chrome/Perfetto "
+                  "trace-event JSON (with the accelerator's phases) for a FILE ending in .json");
+  cmd->add_option("--log", args->log,
+                  "Log level (error, warning, info, verbose, debug; default warning), or "
+                  "MODULE=LEVEL for a module and those inside it (soc.accelerator.dma=debug); "
+                  "repeat or separate by commas")
+      ->type_name("LEVEL|MODULE=LEVEL")
+      ->delimiter(',');
   add_memory_option(cmd, args->max_memory_mb);
-  cmd->add_flag("--quiet,-q", args->quiet, "Print nothing but errors");
+  cmd->add_flag("--quiet,-q", args->quiet,
+                "Print nothing but errors (without --out a quiet run leaves only its exit status)");
+  add_dump_config_option(cmd, args->dump_config, args->dump_config_file);
+  add_progress_option(cmd, args->progress_interval_s);
   cmd->add_flag("--print-hierarchy", args->print_hierarchy,
-                "Print the SystemC object tree (name, then kind) and exit without simulating");
+                "Print the SystemC object tree (name, then kind; under a module its parameters "
+                "by module path) and exit without simulating");
   cmd->add_flag("--ranges", args->ranges,
                 "Record the largest magnitude per fixed-point signal class in report.json "
                 "(numerics.ranges; re-evaluates every element after every step)");

@@ -1,5 +1,6 @@
 #include "platform/app/scenario_inputs.hpp"
 
+#include <array>
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
@@ -14,6 +15,7 @@
 #include "platform/resource_report.hpp"
 #include "sw/io/output_file.hpp"
 #include "sw/io/output_set.hpp"
+#include "sw/io/text_output.hpp"
 #include "sw/scenario/config_object.hpp"
 #include "sw/scenario/scenario_file.hpp"
 
@@ -38,10 +40,13 @@ void check_run_lengths(const Scenario& scenario, const platform::PlatformConfig&
 
 }  // namespace
 
-ScenarioInputs check_scenario_document(nlohmann::json document) {
+ScenarioInputs check_scenario_document(nlohmann::json document,
+                                       const std::vector<std::string>& override_keys) {
   ScenarioInputs in;
   in.document = std::move(document);
+  in.effective = ConfigRecord(override_keys);
   try {
+    const ConfigRecording recording(in.effective);
     const ConfigObject root(in.document, "");
     in.scenario = read_scenario(root);
     in.config = platform::read_platform_config(root);
@@ -95,13 +100,13 @@ std::optional<ScenarioInputs> read_scenario_inputs(const char* command, const st
                                                    const std::vector<std::string>& overrides) {
   nlohmann::json document;
   try {
-    document = load_scenario_document(file, overrides);
+    document = load_scenario_document(file, platform::canonical_overrides(overrides));
   } catch (const ConfigError& e) {  // the message names the file or the --set
     std::cerr << "rheosim " << command << ": " << e.what() << "\n";
     return std::nullopt;
   }
   try {
-    return check_scenario_document(std::move(document));
+    return check_scenario_document(std::move(document), platform::override_keys(overrides));
   } catch (const ConfigError& e) {  // it names the key
     std::cerr << "rheosim " << command << ": " << file << ": " << e.what() << "\n";
     return std::nullopt;
@@ -155,6 +160,63 @@ bool check_output_files(const char* command,
   return true;
 }
 
+std::string effective_config_text(const ConfigRecord& record) {
+  auto text = [](const nlohmann::json& v) {
+    if (v.is_null()) return std::string("-");
+    if (v.is_string()) return summarize_text(v.get<std::string>(), 40);
+    if (v.is_number_float()) {
+      std::string number;
+      append_double(number, v.get<double>());  // 70, not 70.0
+      return number;
+    }
+    return summarize_text(v.dump(), 40);
+  };
+  std::vector<std::array<std::string, 5>> rows = {
+      {"key", "value", "default", "source", "module path"}};
+  for (const ConfigEntry& e : record.entries())
+    rows.push_back({e.key, text(e.value), text(e.default_value), e.source,
+                    platform::module_parameter_path(e.key)});
+  std::array<std::size_t, 5> width{};
+  for (const auto& row : rows)
+    for (std::size_t c = 0; c < row.size(); ++c)
+      width[c] = std::max(width[c], row[c].size());
+  std::string out;
+  for (const auto& row : rows) {
+    std::string line;
+    for (std::size_t c = 0; c < row.size(); ++c)
+      line += row[c] + (c + 1 < row.size() ? std::string(width[c] - row[c].size() + 2, ' ') : "");
+    while (!line.empty() && line.back() == ' ')
+      line.pop_back();
+    out += line + "\n";
+  }
+  return out;
+}
+
+bool check_dump_config(const char* command, const std::string& file, const std::string& scenario) {
+  if (file.empty()) return true;
+  std::error_code ec;
+  if (std::filesystem::equivalent(file, scenario, ec)) {
+    std::cerr << "rheosim " << command << ": --dump-config '" << summarize_text(file, 4096)
+              << "': it is the scenario file; give another file\n";
+    return false;
+  }
+  return check_output_files(command, {{"--dump-config", file}});
+}
+
+void add_dump_config_option(CLI::App* cmd, bool& given, std::string& file) {
+  cmd->add_option_function<std::vector<std::string>>(
+         "--dump-config",
+         [&given, &file](const std::vector<std::string>& v) {
+           given = true;
+           file = v.empty() ? "" : v.front();
+         },
+         "Every effective parameter with its value, default, source and module path: printed "
+         "(and nothing run) without FILE; with FILE written there as JSON before the run "
+         "(report.json holds it too, as config)")
+      ->expected(0, 1)
+      ->type_name("[FILE]");
+}
+
 CLI::Validator positive_number() {
   return CLI::Validator(
       [](std::string& text) -> std::string {
@@ -165,6 +227,14 @@ CLI::Validator positive_number() {
         return "";
       },
       "NUMBER > 0");
+}
+
+void add_progress_option(CLI::App* cmd, double& interval_s) {
+  cmd->add_option("--progress", interval_s,
+                  "Progress (steps, simulated time, time left) on standard error: redrawn on a "
+                  "terminal, otherwise a line every this many seconds (default 5; 0: none)")
+      ->check(CLI::Range(0.0, 1e6))
+      ->type_name("SECONDS");
 }
 
 void add_memory_option(CLI::App* cmd, std::optional<double>& limit_mb) {

@@ -64,7 +64,16 @@ void EvaluationCache::evaluate(const Settings& settings, Then then,
     for (Then& c : callers)
       c(done);
   };
-  if (fs::exists(fs::path(dir) / "report.json")) return finish(0, 0.0, false);
+  // A run stopped by a signal (Ctrl-C on the search) left an "interrupted" report: it runs
+  // again, as one killed before it wrote any.
+  const fs::path report = fs::path(dir) / "report.json";
+  if (fs::exists(report)) {
+    const nlohmann::json earlier = read_json_file_or_null(report.string());
+    if (!(earlier.is_object() && earlier.value("status", "") == "interrupted"))
+      return finish(0, 0.0, false);
+    std::error_code ec;
+    fs::remove(report, ec);
+  }
   fs::create_directories(dir);
   std::vector<std::string> args = command_;
   args.insert(args.end(), {"-q", "--out", dir});

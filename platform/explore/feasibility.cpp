@@ -12,6 +12,7 @@
 #include "platform/explore/evaluation_cache.hpp"
 #include "platform/explore/process_pool.hpp"
 #include "platform/explore/sweep_runner.hpp"
+#include "platform/platform_config.hpp"
 #include "sw/io/text_output.hpp"
 #include "sw/model/lattice.hpp"
 #include "sw/scenario/config_object.hpp"
@@ -209,7 +210,7 @@ nlohmann::json run_feasibility(const FeasibilitySpec& spec, const FeasibilityOpt
       for (double f : spec.deadlines_hz) {
         nlohmann::json document = spec.configurations.base;
         for (const auto& [key, value] : settings_of(c, spec.min_n, f))
-          apply_override(document, key + "=" + value.dump());
+          apply_override(document, platform::canonical_override(key + "=" + value.dump()));
         if (o.validate_point) o.validate_point(document);
       }
     } catch (const ConfigError& e) {

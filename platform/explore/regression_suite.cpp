@@ -56,7 +56,8 @@ nlohmann::json case_document(const RegressionCase& rc) {
   std::vector<std::string> overrides;
   for (const auto& [key, value] : rc.settings)
     overrides.push_back(key + "=" + value.dump());
-  nlohmann::json document = load_scenario_document(rc.scenario_path, overrides);
+  nlohmann::json document =
+      load_scenario_document(rc.scenario_path, platform::canonical_overrides(overrides));
   const ConfigObject root(document, "");
   read_scenario(root);
   // The golden model ignores the co-simulation's sections but checks them too.

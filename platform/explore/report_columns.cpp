@@ -6,12 +6,16 @@ namespace rheosim::explore {
 
 namespace {
 
-// Both commands' reports: the run, the object, the indenter.
+// Both commands' reports: the program, the run, the object, the indenter. (The inputs, config
+// and scenario_document, are not columns: flatten_report leaves them out.)
 const char* const kCommon[] = {
+    "version",
+    "source_commit",
     "scenario",
     "status",
     "error",
     "error_step",
+    "interrupted_by",
     "steps",
     "steps_done",
     "lattice.nodes",
@@ -29,9 +33,16 @@ const char* const kCommon[] = {
 
 // sw/golden/golden_run.cpp
 const char* const kGolden[] = {
-    "error_time_s",    "time.dt_s",        "time.duration_s",
-    "time.integrator", "wall.seconds",     "wall.threads",
-    "wall.simd",       "wall.steps_per_s", "wall.element_evaluations_per_s",
+    "error_time_s",
+    "time.dt_s",
+    "time.duration_s",
+    "time.integrator",
+    "wall.seconds",
+    "wall.threads",
+    "wall.simd",
+    "wall.steps_per_s",
+    "wall.element_evaluations_per_s",
+    "wall.threads_requested",
 };
 
 // platform/cosim.cpp and the sections it takes from the checker and the resource model.

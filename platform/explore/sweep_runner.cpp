@@ -20,6 +20,7 @@
 #include "platform/explore/plots.hpp"
 #include "platform/explore/process_pool.hpp"
 #include "platform/explore/report_columns.hpp"
+#include "platform/platform_config.hpp"
 #include "sw/io/text_output.hpp"
 #include "sw/scenario/config_object.hpp"
 #include "sw/scenario/overrides.hpp"
@@ -109,7 +110,8 @@ void flatten_report(const nlohmann::json& report, const std::string& prefix,
                     std::vector<std::pair<std::string, nlohmann::json>>& out) {
   for (auto it = report.begin(); it != report.end(); ++it) {
     const std::string key = prefix.empty() ? it.key() : prefix + "." + it.key();
-    if (key == "scenario_document" || key == "tool") continue;
+    // The inputs as run (the document and the effective configuration) are not figures.
+    if (key == "scenario_document" || key == "config" || key == "tool") continue;
     if (it.value().is_object()) {
       flatten_report(it.value(), key, out);
     } else if (!it.value().is_array()) {
@@ -150,7 +152,9 @@ nlohmann::json read_json(const fs::path& file) {
 // exists.
 void load_result(PointState& p) {
   const nlohmann::json report = read_json(p.dir / "report.json");
-  if (report.is_object()) {
+  // A point stopped by a signal (Ctrl-C on the sweep) is not finished: a resumed sweep runs it
+  // again, as one killed before it wrote its report.
+  if (report.is_object() && report.value("status", "") != "interrupted") {
     p.finished = true;
     p.status = report.value("status", "error");
     p.error = report.value("error", "");
@@ -248,7 +252,7 @@ void validate_points(const SweepSpec& spec, const std::vector<PointState>& state
     nlohmann::json document = spec.base;
     try {
       for (const auto& [key, value] : s.point->settings)
-        apply_override(document, key + "=" + value.dump());
+        apply_override(document, platform::canonical_override(key + "=" + value.dump()));
       o.validate_point(document);
     } catch (const ConfigError& e) {
       throw ConfigError(where + ": " + e.what());

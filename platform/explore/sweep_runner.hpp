@@ -47,7 +47,8 @@ struct SweepSummary {
 // another base scenario.
 SweepSummary run_sweep(const SweepSpec& spec, const SweepOptions& options);
 
-// The report's figures as dotted keys (scenario_document and arrays left out).
+// The report's figures as dotted keys (the inputs, scenario_document and config, and arrays
+// left out).
 void flatten_report(const nlohmann::json& report, const std::string& prefix,
                     std::vector<std::pair<std::string, nlohmann::json>>& out);
 

@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <filesystem>
 
+#include "platform/platform_config.hpp"
 #include "sw/scenario/config_object.hpp"
 #include "sw/scenario/overrides.hpp"
 #include "sw/scenario/scenario_file.hpp"
@@ -125,7 +126,7 @@ SweepSpec read_sweep_parts(const ConfigObject& root, const std::string& path) {
     if (!set.is_object()) root.fail("set", "expected an object of dotted.key: value");
     for (auto it = set.begin(); it != set.end(); ++it) {
       try {
-        apply_override(spec.base, assignment(it.key(), it.value()));
+        apply_override(spec.base, platform::canonical_override(assignment(it.key(), it.value())));
       } catch (const ConfigError& e) {
         throw ConfigError("set." + summarize_text(it.key()) + ": " + e.what());
       }

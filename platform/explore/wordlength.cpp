@@ -13,6 +13,7 @@
 #include "platform/explore/evaluation_cache.hpp"
 #include "platform/explore/plots.hpp"
 #include "platform/explore/sweep_runner.hpp"
+#include "platform/platform_config.hpp"
 #include "sw/device/device_abi.hpp"
 #include "sw/io/text_output.hpp"
 #include "sw/scenario/config_object.hpp"
@@ -128,7 +129,7 @@ nlohmann::json run_wordlength(const WordLengthSpec& spec, const WordLengthOption
   auto document_of = [&](const Settings& settings) {
     nlohmann::json document = spec.base;
     for (const auto& [key, value] : settings)
-      apply_override(document, key + "=" + value.dump());
+      apply_override(document, platform::canonical_override(key + "=" + value.dump()));
     return document;
   };
   const Settings range_settings = {{"accelerator.number_format", "float64"}};

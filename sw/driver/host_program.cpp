@@ -69,18 +69,21 @@ void hw_integrate(const Scenario& scenario, AcceleratorDriver& driver, DeviceBus
     }
     n = end;
     result.steps_done = n;
+    if (n < steps && config.stop_signal && (result.stopped_by = config.stop_signal()) != 0) break;
   }
   bus.mark("finish");
   result.final_state = driver.store();
-  // The last probe sample, at the end of the run, as the golden model takes it.
-  rules.begin_step(steps);
+  // The last probe sample, at the end of the run (or where it stopped), as the golden model
+  // takes it.
+  const std::int64_t last = result.steps_done;
+  rules.begin_step(last);
   double reaction = 0.0;
   if (scenario.indenter && rules.driving()) {
     Rates rates;
     driver.evaluate(result.final_state, rates);
     reaction = rules.reaction_N(rates);
   }
-  recorder.probe(rules.time_of_step(steps), rules.displacement_m(result.final_state), reaction);
+  recorder.probe(rules.time_of_step(last), rules.displacement_m(result.final_state), reaction);
   result.ok = true;
 }
 
@@ -115,11 +118,14 @@ void sw_integrate(const Scenario& scenario, AcceleratorDriver& driver, DeviceBus
     if (probe) recorder.probe(rules.time_of_step(n), displacement, rules.reaction_N(rates));
     result.steps_done = n + 1;
     if (observer) observer(n + 1, state, rates);
+    if (n + 1 < steps && config.stop_signal && (result.stopped_by = config.stop_signal()) != 0)
+      break;
   }
   bus.mark("finish");
-  rules.begin_step(steps);
+  const std::int64_t last = result.steps_done;
+  rules.begin_step(last);
   driver.evaluate(state, rates);
-  recorder.probe(rules.time_of_step(steps), rules.displacement_m(state), rules.reaction_N(rates));
+  recorder.probe(rules.time_of_step(last), rules.displacement_m(state), rules.reaction_N(rates));
   result.final_state = state;
   result.ok = true;
 }

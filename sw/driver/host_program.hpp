@@ -22,6 +22,10 @@ struct HostProgramConfig {
   Partition partition = Partition::hw_integrate;
   ElementOrder order = ElementOrder::colored;
   double haptic_rate_hz = 1000.0;  // how often the host exchanges loads and probe readings
+  // Asked between commands (hw-integrate: after each haptic period's RUN; sw-integrate: after
+  // each step): a signal number stops the program there, as if the scenario ended (the state
+  // read back, the last probe sample taken). 0: go on.
+  std::function<int()> stop_signal;
 };
 
 struct HostRunResult {
@@ -31,6 +35,7 @@ struct HostRunResult {
   std::int64_t steps_done = 0;
   std::int64_t commands = 0;        // accelerator commands issued (RUN or EVALUATE)
   std::int64_t haptic_periods = 0;  // host exchanges (hw-integrate)
+  int stopped_by = 0;               // the signal that stopped the program early, 0 for none
   MotionState final_state;          // valid when ok
 };
 

@@ -7,7 +7,9 @@
 
 #include "sw/golden/golden_model.hpp"
 #include "sw/io/run_recorder.hpp"
+#include "sw/util/interrupt.hpp"
 #include "sw/util/progress.hpp"
+#include "sw/util/version.hpp"
 
 namespace rheosim {
 
@@ -55,13 +57,16 @@ std::string degree_histogram_text(const nlohmann::json& histogram) {
 nlohmann::json run_golden(const Scenario& scenario, const GoldenRunOptions& options,
                           const nlohmann::json& scenario_document) {
   GoldenModel model(scenario, {options.threads});
-  RunRecorder recorder(options.out_dir, scenario.output.frames_every_steps > 0);
+  RunRecorder recorder(options.out_dir, scenario);
   const std::int64_t steps = scenario.time.steps();
   const std::int64_t probe_every = scenario.probe_every_steps();
   const std::int64_t frames_every = scenario.output.frames_every_steps;
-  ProgressMeter progress("golden", steps, options.progress);
+  ProgressMeter progress("golden", steps, scenario.time.dt_s, options.progress,
+                         options.progress_interval_s);
 
   nlohmann::json report = {{"tool", "rheosim golden"},
+                           {"version", version()},
+                           {"source_commit", source_commit()},
                            {"scenario", scenario.name},
                            {"lattice", lattice_summary(scenario)},
                            {"object", object_summary(scenario)},
@@ -71,8 +76,10 @@ nlohmann::json run_golden(const Scenario& scenario, const GoldenRunOptions& opti
                              {"duration_s", scenario.time.duration_s},
                              {"integrator", to_string(scenario.time.integrator)}}}};
   const auto start = std::chrono::steady_clock::now();
+  int stopped_by = 0;
   try {
     for (std::int64_t n = 0; n < steps; ++n) {
+      if (options.stop_signal && (stopped_by = options.stop_signal()) != 0) break;
       if (frames_every > 0 && n % frames_every == 0)
         recorder.frame(model.time_s(), model.element_table().elements, model.positions(),
                        model.velocities(), model.damper_lengths());
@@ -83,7 +90,7 @@ nlohmann::json run_golden(const Scenario& scenario, const GoldenRunOptions& opti
       if (probe) recorder.probe(t, displacement, model.indenter_reaction_N());
       progress.update(n + 1);
     }
-    progress.finish(steps);
+    progress.finish(model.step_index());
     // A last sample at the end of the run: the residual is what remains here.
     model.evaluate_rates();
     recorder.probe(model.time_s(), model.indenter_displacement_m(), model.indenter_reaction_N());
@@ -92,7 +99,8 @@ nlohmann::json run_golden(const Scenario& scenario, const GoldenRunOptions& opti
                      model.velocities(), model.damper_lengths());
     recorder.final_state(model.element_table().elements, model.positions(), model.velocities(),
                          model.damper_lengths(), model.engine().pool());
-    report["status"] = "ok";
+    report["status"] = stopped_by ? "interrupted" : "ok";
+    if (stopped_by) report["interrupted_by"] = signal_name(stopped_by);
   } catch (const SimulationError& e) {
     report["status"] = "error";
     report["error"] = e.what();
@@ -110,11 +118,13 @@ nlohmann::json run_golden(const Scenario& scenario, const GoldenRunOptions& opti
   report["steps_done"] = model.step_index();
   report["wall"] = {{"seconds", wall},
                     {"threads", model.engine().threads()},
+                    {"threads_requested", options.threads},
                     {"simd", model.engine().uses_simd() ? "avx2" : "scalar"},
                     {"steps_per_s", wall > 0 ? done / wall : 0.0},
                     {"element_evaluations_per_s",
                      wall > 0 ? static_cast<double>(model.element_evaluations()) / wall : 0.0}};
   if (scenario.indenter) report["indenter"] = recorder.indenter_summary();
+  report["config"] = options.config;
   report["scenario_document"] = scenario_document;
   recorder.report(report);
   return report;

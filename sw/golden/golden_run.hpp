@@ -1,23 +1,33 @@
 #pragma once
 
+#include <functional>
 #include <optional>
 #include <string>
 
 #include <nlohmann/json.hpp>
 
 #include "sw/scenario/scenario.hpp"
+#include "sw/util/progress.hpp"
 
 namespace rheosim {
 
 struct GoldenRunOptions {
   std::optional<std::string> out_dir;
-  bool progress = false;
-  unsigned threads = 1;  // force-pass threads (the results do not depend on it)
+  ProgressMeter::Mode progress = ProgressMeter::Mode::off;
+  double progress_interval_s = 5.0;  // between progress lines off a terminal
+  unsigned threads = 1;              // force-pass threads (the results do not depend on it)
+  // Asked before every step: a signal number (SIGINT, SIGTERM) stops the run there; its report
+  // then says "status": "interrupted" and "interrupted_by", and its outputs are those of a run
+  // that ended at that step. 0: go on.
+  std::function<int()> stop_signal;
+  // The effective configuration, for report.json's "config".
+  nlohmann::json config = nlohmann::json::object();
 };
 
 // Runs the golden model over the whole scenario, writing the outputs as it goes. A run that
 // fails part way (collapse, blow-up) still returns a report, with "status": "error" and the
-// message, after the outputs produced so far have been flushed.
+// message, after the outputs produced so far have been flushed. Every report carries the
+// program's version and source commit.
 nlohmann::json run_golden(const Scenario& scenario, const GoldenRunOptions& options,
                           const nlohmann::json& scenario_document);
 

@@ -98,6 +98,12 @@ AtomicFileWriter::AtomicFileWriter(std::string path) : path_(std::move(path)) {
   if (fd_ < 0) throw write_error(path_, errno);
 }
 
+AtomicFileWriter::AtomicFileWriter(std::string path, InStagingFolder)
+    : path_(path), target_(path), tmp_(std::move(path)) {
+  fd_ = ::open(tmp_.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
+  if (fd_ < 0) throw write_error(path_, errno);
+}
+
 AtomicFileWriter::~AtomicFileWriter() {
   if (fd_ < 0) return;
   ::close(fd_);
@@ -124,7 +130,8 @@ void AtomicFileWriter::commit() {
   const int closed = ::close(fd_);  // NFS and quotas report late
   fd_ = -1;
   if (closed != 0) fail(errno);
-  if (!tmp_.empty() && std::rename(tmp_.c_str(), target_.c_str()) != 0) fail(errno);
+  if (!tmp_.empty() && tmp_ != target_ && std::rename(tmp_.c_str(), target_.c_str()) != 0)
+    fail(errno);
 }
 
 void write_file_atomically(const std::string& path, const std::string& content) {

@@ -48,6 +48,12 @@ void check_output_file(const std::string& path);
 class AtomicFileWriter {
  public:
   explicit AtomicFileWriter(std::string path);
+  // A new file in a folder of the writer's own that no reader takes for finished (an
+  // OutputSet's staging folder): written under its name as it grows, so that it can be followed
+  // there (tail -f); commit() closes it. A failure, or a writer destroyed before commit(),
+  // removes it as it would a temporary file.
+  struct InStagingFolder {};
+  AtomicFileWriter(std::string path, InStagingFolder);
   ~AtomicFileWriter();
   AtomicFileWriter(const AtomicFileWriter&) = delete;
   AtomicFileWriter& operator=(const AtomicFileWriter&) = delete;
@@ -59,7 +65,7 @@ class AtomicFileWriter {
  private:
   [[noreturn]] void fail(int error);
 
-  std::string path_, target_, tmp_;  // tmp_ empty: written through
+  std::string path_, target_, tmp_;  // tmp_ empty: written through; == target_: in staging
   int fd_ = -1;
 };
 

@@ -5,20 +5,32 @@
 namespace rheosim {
 
 const std::vector<std::string>& RunRecorder::output_files() {
-  static const std::vector<std::string> files = {"report.json",        "probe.csv",
-                                                 "nodes_final.csv",    "elements_final.csv",
-                                                 "frames/frame_*.vtk", "frames/frames.vtk.series"};
+  static const std::vector<std::string> files = {
+      "report.json",        "probe.csv",         "nodes_final.csv",    "elements_final.csv",
+      "frames/frame_*.vtu", "frames/frames.pvd", "frames/frame_*.vtk", "frames/frames.vtk.series"};
   return files;
 }
 
-RunRecorder::RunRecorder(std::optional<std::string> out_dir, bool frames)
-    : out_dir_(std::move(out_dir)), frames_expected_(frames) {
+RunRecorder::RunRecorder(std::optional<std::string> out_dir, const Scenario& scenario)
+    : out_dir_(std::move(out_dir)),
+      frames_expected_(scenario.output.frames_every_steps > 0),
+      frame_format_(scenario.output.frame_format) {
   if (!out_dir_) return;
+  if (frames_expected_) {
+    geometry_.reference = scenario.object.position;
+    geometry_.cells = scenario.mesh_cells;
+    geometry_.expected_frames = scenario.time.steps() / scenario.output.frames_every_steps + 2;
+  }
   set_ = std::make_unique<OutputSet>(*out_dir_, output_files(), "report.json");
   output([&] {
     probe_ =
-        std::make_unique<CsvStream>(set_->path("probe.csv"), "t_s,displacement_m,reaction_force_N");
+        std::make_unique<CsvStream>(set_->path("probe.csv"), "t_s,displacement_m,reaction_force_N",
+                                    AtomicFileWriter::InStagingFolder{});
   });
+}
+
+std::string RunRecorder::live_probe_path() const {
+  return set_ ? set_->path("probe.csv") : "";
 }
 
 template <class Write>
@@ -38,7 +50,14 @@ void RunRecorder::probe(double t_s, double displacement_m, double reaction_N) {
   max_reaction_N_ = samples_ == 0 ? reaction_N : std::max(max_reaction_N_, reaction_N);
   last_displacement_m_ = displacement_m;
   ++samples_;
-  if (probe_) output([&] { probe_->row({t_s, displacement_m, reaction_N}); });
+  if (!probe_) return;
+  output([&] {
+    probe_->row({t_s, displacement_m, reaction_N});
+    if (probe_flush_every_s_ > 0 && t_s - last_flushed_t_s_ >= probe_flush_every_s_) {
+      probe_->flush();
+      last_flushed_t_s_ = t_s;
+    }
+  });
 }
 
 void RunRecorder::frame(double t_s, const std::vector<ElementRecord>& elements,
@@ -46,7 +65,8 @@ void RunRecorder::frame(double t_s, const std::vector<ElementRecord>& elements,
                         const std::vector<double>& damper_length) {
   if (!set_) return;
   output([&] {
-    if (!frames_) frames_ = std::make_unique<VtkFrames>(set_->staging() + "/frames");
+    if (!frames_)
+      frames_ = std::make_unique<VtkFrames>(set_->staging() + "/frames", frame_format_, geometry_);
     frames_->write(t_s, elements, x, v, damper_length);
   });
 }
@@ -73,8 +93,10 @@ void RunRecorder::report(const nlohmann::json& report) {
   probe_.reset();  // a failed stream has removed its file; a committed one is done
   nlohmann::json written = report;
   std::vector<std::string> missing;
+  const std::string frame_index = std::string("frames/") + VtkFrames::index_name(frame_format_);
   for (const std::string& file : set_->missing())
-    if (frames_expected_ || file.rfind("frames/", 0) != 0) missing.push_back(file);
+    if (file.rfind("frames/", 0) != 0 || (frames_expected_ && file == frame_index))
+      missing.push_back(file);
   if (!output_error_.empty() || !missing.empty()) {
     if (written.value("status", "") == "ok") {
       written["status"] = "error";

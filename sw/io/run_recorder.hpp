@@ -12,6 +12,7 @@
 #include "sw/io/output_set.hpp"
 #include "sw/io/state_files.hpp"
 #include "sw/io/text_output.hpp"
+#include "sw/scenario/scenario.hpp"
 
 namespace rheosim {
 
@@ -32,12 +33,23 @@ struct OutputError : std::runtime_error {
 // What a run leaves in its output directory, whoever computed it (golden model or
 // co-simulation), as one OutputSet whose marker is report.json: probe.csv streamed as it goes,
 // VTK frames when asked, the final state, and report.json. Until report() they are in the
-// set's staging folder; report() moves them into the directory together, after removing an
-// earlier run's. Without a directory it only keeps the indenter summary.
+// set's staging folder, where probe.csv grows under its own name (flushed at least once a
+// second of wall time, and with set_probe_flush_every() at least every that much simulated
+// time), so that a long run can be followed (tail -f DIR/.rheosim-staging-*/probe.csv);
+// report() moves them into the directory together, after removing an earlier run's. Without a
+// directory it only keeps the indenter summary.
 class RunRecorder {
  public:
-  // `frames`: the run writes VTK frames, so a complete set has them.
-  explicit RunRecorder(std::optional<std::string> out_dir, bool frames = false);
+  // The scenario's output settings say whether frames are written (a complete set then has
+  // them) and in which format; its object gives them their reference positions and a mesh's
+  // cells.
+  RunRecorder(std::optional<std::string> out_dir, const Scenario& scenario);
+
+  // probe.csv is flushed when a row is `simulated_s` or more after the last flushed one (the
+  // co-simulation: every haptic period).
+  void set_probe_flush_every(double simulated_s) { probe_flush_every_s_ = simulated_s; }
+  // Where probe.csv grows during the run ("" without a directory).
+  std::string live_probe_path() const;
 
   // The files of a run's set in its directory (for OutputSet::check before a run).
   static const std::vector<std::string>& output_files();
@@ -72,6 +84,10 @@ class RunRecorder {
 
   std::optional<std::string> out_dir_;
   bool frames_expected_ = false;
+  OutputSettings::FrameFormat frame_format_ = OutputSettings::FrameFormat::vtu;
+  FrameGeometry geometry_;
+  double probe_flush_every_s_ = 0;
+  double last_flushed_t_s_ = 0;
   std::unique_ptr<OutputSet> set_;
   std::unique_ptr<CsvStream> probe_;
   std::unique_ptr<VtkFrames> frames_;

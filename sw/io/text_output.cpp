@@ -45,6 +45,15 @@ CsvStream::CsvStream(const std::string& path, const std::string& header)
   flush();
 }
 
+CsvStream::CsvStream(const std::string& path, const std::string& header,
+                     AtomicFileWriter::InStagingFolder staged, double flush_every_s)
+    : path_(path),
+      file_(std::make_unique<AtomicFileWriter>(path, staged)),
+      flush_every_s_(flush_every_s) {
+  buffer_ = header + "\n";
+  flush();
+}
+
 CsvStream::~CsvStream() {
   if (!file_) return;
   try {
@@ -62,7 +71,11 @@ void CsvStream::row(std::initializer_list<double> values) {
     first = false;
   }
   buffer_ += '\n';
-  if (buffer_.size() > (1u << 16)) flush();
+  if (buffer_.size() > (1u << 16) ||
+      (flush_every_s_ > 0 &&
+       std::chrono::duration<double>(std::chrono::steady_clock::now() - last_flush_).count() >=
+           flush_every_s_))
+    flush();
 }
 
 void CsvStream::flush() {
@@ -76,6 +89,7 @@ void CsvStream::flush() {
     throw;
   }
   buffer_.clear();
+  last_flush_ = std::chrono::steady_clock::now();
 }
 
 void CsvStream::commit() {

@@ -1,6 +1,7 @@
 #pragma once
 
 #include <charconv>
+#include <chrono>
 #include <cstdio>
 #include <functional>
 #include <memory>
@@ -47,6 +48,11 @@ std::string csv_field(const std::string& text);
 class CsvStream {
  public:
   CsvStream(const std::string& path, const std::string& header);
+  // The same written in an OutputSet's staging folder under its own name, where it can be
+  // followed as it grows (AtomicFileWriter::InStagingFolder); flushed at least every
+  // `flush_every_s` seconds of wall time (and by flush()).
+  CsvStream(const std::string& path, const std::string& header, AtomicFileWriter::InStagingFolder,
+            double flush_every_s = 1.0);
   ~CsvStream();
   CsvStream(const CsvStream&) = delete;
   CsvStream& operator=(const CsvStream&) = delete;
@@ -60,6 +66,8 @@ class CsvStream {
   std::unique_ptr<AtomicFileWriter> file_;  // null once committed or failed
   bool failed_ = false;
   std::string buffer_;
+  double flush_every_s_ = 0;  // 0: when the buffer is full
+  std::chrono::steady_clock::time_point last_flush_ = std::chrono::steady_clock::now();
 };
 
 }  // namespace rheosim

@@ -271,6 +271,11 @@ MeshObject build_mesh_object(const GmshMesh& mesh, const MeshObjectSpec& spec,
             volume += hex_jacobian(x, u, v, w);
       ++result.stats.hexahedra;
     }
+    MeshCell cell;
+    cell.vtk_type = e.type == 4 ? kVtkTetra : kVtkHexahedron;
+    cell.point_count = static_cast<std::uint8_t>(std::min<std::size_t>(ids.size(), 8));
+    std::copy(ids.begin(), ids.begin() + cell.point_count, cell.points.begin());
+    result.cells.push_back(cell);
     const double cell_mass = spec.density_kg_m3 * volume;
     result.stats.volume_m3 += volume;
     for (NodeId id : ids) {

@@ -7,7 +7,9 @@
 // groups, and every physical group's nodes kept to select fixed points, loads and indenter
 // contact. The rules are documented in docs/objects.md ("Meshes").
 
+#include <array>
 #include <cstddef>
+#include <cstdint>
 #include <map>
 #include <string>
 #include <vector>
@@ -37,9 +39,19 @@ struct MeshStats {
   double mass_kg = 0.0;    // density x volume, the sum of the lumped point masses
 };
 
+// A volume cell as frames draw it: VTK's cell type (10 tetrahedron, 12 hexahedron) and its
+// points in VTK's order, which for these first-order cells is Gmsh's.
+struct MeshCell {
+  std::uint8_t vtk_type = 0;
+  std::uint8_t point_count = 0;
+  std::array<NodeId, 8> points{};
+};
+inline constexpr std::uint8_t kVtkTetra = 10, kVtkHexahedron = 12;
+
 struct MeshObject {
   Object object;
   MeshStats stats;
+  std::vector<MeshCell> cells;  // in file order
 };
 
 // Builds the object. Throws ObjectError naming `where` (e.g. "object.mesh"), the file, and the

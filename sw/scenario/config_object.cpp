@@ -137,6 +137,79 @@ std::string summarize_long(const std::string& message) {
 
 }  // namespace
 
+namespace {
+
+thread_local ConfigRecord* t_record = nullptr;
+
+}  // namespace
+
+void ConfigRecord::note(const std::string& key, nlohmann::json value, nlohmann::json default_value,
+                        bool given) {
+  std::string source = "default";
+  if (given) {
+    source = "scenario";
+    for (const std::string& k : override_keys_)
+      if (key == k ||
+          (key.size() > k.size() && key.compare(0, k.size(), k) == 0 && key[k.size()] == '.'))
+        source = "--set";
+  }
+  const auto [at, added] = index_.emplace(key, entries_.size());
+  if (added) {
+    entries_.push_back({key, std::move(value), std::move(default_value), std::move(source)});
+    return;
+  }
+  ConfigEntry& e = entries_[at->second];
+  e.value = std::move(value);
+  e.default_value = std::move(default_value);
+  e.source = std::move(source);
+}
+
+void ConfigRecord::set_derived(const std::string& key, nlohmann::json value) {
+  const auto at = index_.find(key);
+  if (at == index_.end()) {
+    index_.emplace(key, entries_.size());
+    entries_.push_back({key, std::move(value), nullptr, "derived"});
+    return;
+  }
+  ConfigEntry& e = entries_[at->second];
+  if (e.source != "default") return;
+  e.value = std::move(value);
+  e.source = "derived";
+}
+
+nlohmann::json ConfigRecord::to_json() const {
+  nlohmann::json out = nlohmann::json::object();
+  for (const ConfigEntry& e : entries_)
+    out[e.key] = {{"value", e.value}, {"default", e.default_value}, {"source", e.source}};
+  return out;
+}
+
+ConfigRecord ConfigRecord::only(const std::vector<std::string>& prefixes) const {
+  ConfigRecord kept(override_keys_);
+  for (const ConfigEntry& e : entries_)
+    for (const std::string& p : prefixes)
+      if (e.key.compare(0, p.size(), p) == 0) {
+        kept.index_.emplace(e.key, kept.entries_.size());
+        kept.entries_.push_back(e);
+        break;
+      }
+  return kept;
+}
+
+ConfigRecording::ConfigRecording(ConfigRecord& record) : previous_(t_record) {
+  t_record = &record;
+}
+
+ConfigRecording::~ConfigRecording() {
+  t_record = previous_;
+}
+
+void ConfigObject::note(const std::string& key, const nlohmann::json& value,
+                        const nlohmann::json& default_value) const {
+  if (!t_record || path_.find('[') != std::string::npos) return;
+  t_record->note(key_path(key), value, default_value, has(key));
+}
+
 std::string summarize_text(const std::string& text, std::size_t shown) {
   std::string out;
   for (std::size_t i = 0; i < text.size() && i < shown; ++i) {
@@ -194,46 +267,65 @@ double ConfigObject::to_number(const nlohmann::json& v, const std::string& key) 
 }
 
 double ConfigObject::number(const std::string& key) const {
-  return to_number(required(key), key);
+  const double v = to_number(required(key), key);
+  note(key, v, nullptr);
+  return v;
 }
 
 double ConfigObject::number(const std::string& key, double fallback) const {
   known_.insert(key);
-  return has(key) ? number(key) : fallback;
+  const double v = has(key) ? number(key) : fallback;
+  note(key, v, fallback);
+  return v;
 }
 
 std::int64_t ConfigObject::integer(const std::string& key) const {
   const nlohmann::json& v = required(key);
-  if (v.is_number_integer()) return v.get<std::int64_t>();
-  // 1e3 is a fine way to write an integer; 2.5 is not.
-  const double d = to_number(v, key);
-  if (d != std::floor(d) || std::abs(d) > 9e15)
-    fail(key, "expected an integer, got " + describe_json(v));
-  return static_cast<std::int64_t>(d);
+  std::int64_t n = 0;
+  if (v.is_number_integer()) {
+    n = v.get<std::int64_t>();
+  } else {
+    // 1e3 is a fine way to write an integer; 2.5 is not.
+    const double d = to_number(v, key);
+    if (d != std::floor(d) || std::abs(d) > 9e15)
+      fail(key, "expected an integer, got " + describe_json(v));
+    n = static_cast<std::int64_t>(d);
+  }
+  note(key, n, nullptr);
+  return n;
 }
 
 std::int64_t ConfigObject::integer(const std::string& key, std::int64_t fallback) const {
   known_.insert(key);
-  return has(key) ? integer(key) : fallback;
+  const std::int64_t n = has(key) ? integer(key) : fallback;
+  note(key, n, fallback);
+  return n;
 }
 
 bool ConfigObject::boolean(const std::string& key, bool fallback) const {
   known_.insert(key);
-  if (!has(key)) return fallback;
-  const nlohmann::json& v = json_->at(key);
-  if (!v.is_boolean()) fail(key, "expected true or false, got " + describe_json(v));
-  return v.get<bool>();
+  bool b = fallback;
+  if (has(key)) {
+    const nlohmann::json& v = json_->at(key);
+    if (!v.is_boolean()) fail(key, "expected true or false, got " + describe_json(v));
+    b = v.get<bool>();
+  }
+  note(key, b, fallback);
+  return b;
 }
 
 std::string ConfigObject::string(const std::string& key) const {
   const nlohmann::json& v = required(key);
   if (!v.is_string()) fail(key, "expected a string, got " + describe_json(v));
+  note(key, v, nullptr);
   return v.get<std::string>();
 }
 
 std::string ConfigObject::string(const std::string& key, const std::string& fallback) const {
   known_.insert(key);
-  return has(key) ? string(key) : fallback;
+  std::string s = has(key) ? string(key) : fallback;
+  note(key, s, fallback);
+  return s;
 }
 
 std::string ConfigObject::choice(const std::string& key, std::initializer_list<const char*> options,
@@ -254,12 +346,15 @@ Vec3 ConfigObject::vec3(const std::string& key) const {
   Vec3 out;
   for (int i = 0; i < 3; ++i)
     out[i] = to_number(v[i], key + "[" + std::to_string(i) + "]");
+  note(key, {out.x(), out.y(), out.z()}, nullptr);
   return out;
 }
 
 Vec3 ConfigObject::vec3(const std::string& key, const Vec3& fallback) const {
   known_.insert(key);
-  return has(key) ? vec3(key) : fallback;
+  const Vec3 v = has(key) ? vec3(key) : fallback;
+  note(key, {v.x(), v.y(), v.z()}, {fallback.x(), fallback.y(), fallback.z()});
+  return v;
 }
 
 std::vector<double> ConfigObject::numbers(const std::string& key) const {
@@ -269,6 +364,24 @@ std::vector<double> ConfigObject::numbers(const std::string& key) const {
   out.reserve(v.size());
   for (std::size_t i = 0; i < v.size(); ++i)
     out.push_back(to_number(v[i], key + "[" + std::to_string(i) + "]"));
+  return out;
+}
+
+std::vector<std::string> ConfigObject::strings(const std::string& key,
+                                               const std::vector<std::string>& fallback) const {
+  known_.insert(key);
+  std::vector<std::string> out = fallback;
+  if (has(key)) {
+    const nlohmann::json& v = json_->at(key);
+    if (!v.is_array()) fail(key, "expected an array of strings, got " + describe_json(v));
+    out.clear();
+    for (std::size_t i = 0; i < v.size(); ++i) {
+      if (!v[i].is_string())
+        fail(key + "[" + std::to_string(i) + "]", "expected a string, got " + describe_json(v[i]));
+      out.push_back(v[i].get<std::string>());
+    }
+  }
+  note(key, out, fallback);
   return out;
 }
 
@@ -327,7 +440,9 @@ double ConfigObject::positive(const std::string& key) const {
 
 double ConfigObject::positive(const std::string& key, double fallback) const {
   known_.insert(key);
-  return has(key) ? positive(key) : fallback;
+  const double v = has(key) ? positive(key) : fallback;
+  note(key, v, fallback);
+  return v;
 }
 
 double ConfigObject::non_negative(const std::string& key, double fallback) const {

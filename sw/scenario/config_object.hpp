@@ -2,6 +2,7 @@
 
 #include <cstdint>
 #include <initializer_list>
+#include <map>
 #include <optional>
 #include <set>
 #include <stdexcept>
@@ -19,6 +20,53 @@ namespace rheosim {
 // always starts with the dotted path of the culprit, e.g. "time.dt_s: must be > 0, got -1".
 struct ConfigError : std::runtime_error {
   using std::runtime_error::runtime_error;
+};
+
+// The effective configuration of a run: every parameter a reader asked for (ConfigObject's
+// getters, while a ConfigRecording is alive on the thread), with the value it took, its default
+// (null: none, the key must be given or is derived) and where the value came from: "default",
+// "scenario" (the file), "--set" (an override of the key or of an object holding it) or
+// "derived" (computed from others where the scenario leaves it unset).
+// Values inside arrays (loads, explicit points and elements) are the scenario's content, not
+// parameters, and are not recorded.
+struct ConfigEntry {
+  std::string key;
+  nlohmann::json value, default_value;
+  std::string source;
+};
+
+class ConfigRecord {
+ public:
+  // `override_keys`: the dotted keys of the --set overrides applied to the document.
+  explicit ConfigRecord(std::vector<std::string> override_keys = {})
+      : override_keys_(std::move(override_keys)) {}
+  // `given`: the key is in the document.
+  void note(const std::string& key, nlohmann::json value, nlohmann::json default_value, bool given);
+  // A parameter whose effective value is derived after reading when unset (a tolerance from the
+  // number format): its value, source "derived"; a value given is kept.
+  void set_derived(const std::string& key, nlohmann::json value);
+  const std::vector<ConfigEntry>& entries() const { return entries_; }
+  // {"key": {"value": ..., "default": ..., "source": ...}, ...} in reading order.
+  nlohmann::json to_json() const;
+  // The entries whose key starts with one of `prefixes` ("accelerator." or "partition").
+  ConfigRecord only(const std::vector<std::string>& prefixes) const;
+
+ private:
+  std::vector<std::string> override_keys_;
+  std::vector<ConfigEntry> entries_;
+  std::map<std::string, std::size_t> index_;
+};
+
+// Records the getters' values of this thread into `record` while alive.
+class ConfigRecording {
+ public:
+  explicit ConfigRecording(ConfigRecord& record);
+  ~ConfigRecording();
+  ConfigRecording(const ConfigRecording&) = delete;
+  ConfigRecording& operator=(const ConfigRecording&) = delete;
+
+ private:
+  ConfigRecord* previous_;
 };
 
 // A strict view of one JSON object of a configuration. Every getter checks the type and
@@ -45,6 +93,9 @@ class ConfigObject {
   Vec3 vec3(const std::string& key) const;
   Vec3 vec3(const std::string& key, const Vec3& fallback) const;
   std::vector<double> numbers(const std::string& key) const;
+  // An array of strings, or `fallback` when the key is absent.
+  std::vector<std::string> strings(const std::string& key,
+                                   const std::vector<std::string>& fallback) const;
 
   ConfigObject object(const std::string& key) const;
   std::optional<ConfigObject> optional_object(const std::string& key) const;
@@ -63,6 +114,9 @@ class ConfigObject {
 
  private:
   const nlohmann::json& required(const std::string& key) const;
+  // Records the value a getter returns for `key` in the thread's ConfigRecord, if any.
+  void note(const std::string& key, const nlohmann::json& value,
+            const nlohmann::json& default_value) const;
   double to_number(const nlohmann::json& v, const std::string& key) const;
 
   const nlohmann::json* json_;

@@ -290,7 +290,8 @@ Object read_explicit_object(const ConfigObject& c) {
   return obj;
 }
 
-Object read_object(const ConfigObject& c, std::optional<MeshStats>& mesh_stats, std::string& kind) {
+Object read_object(const ConfigObject& c, std::optional<MeshStats>& mesh_stats,
+                   std::vector<MeshCell>& cells, std::string& kind) {
   const bool lattice = c.has("lattice");
   const bool mesh = c.has("mesh");
   const bool lists = c.has("nodes") || c.has("elements");
@@ -309,6 +310,7 @@ Object read_object(const ConfigObject& c, std::optional<MeshStats>& mesh_stats, 
     c.finish();
     obj = std::move(built.object);
     mesh_stats = std::move(built.stats);
+    cells = std::move(built.cells);
   } else {
     obj = read_explicit_object(c);
   }
@@ -351,7 +353,7 @@ Scenario read_scenario(const ConfigObject& root) {
   s.name = root.string("name", "scenario");
   s.description = root.string("description", "");
   try {
-    s.object = read_object(root.object("object"), s.mesh, s.object_kind);
+    s.object = read_object(root.object("object"), s.mesh, s.mesh_cells, s.object_kind);
   } catch (const ObjectError& e) {
     throw ConfigError(e.what());
   }
@@ -434,20 +436,28 @@ Scenario read_scenario(const ConfigObject& root) {
                       format_double(estimate.max_dt_s) + " s of " + estimate.limit +
                       "; use a smaller dt_s or set time.allow_unstable_dt = true");
 
-  if (auto o = root.optional_object("output")) {
-    s.output.probe_interval_s = o->positive("probe_interval_s", s.output.probe_interval_s);
+  {
+    // Read even when absent, so that the effective configuration lists the defaults.
+    const auto output = root.optional_object("output");
+    const ConfigObject o = output ? *output : ConfigObject(empty, "output");
+    s.output.probe_interval_s = o.positive("probe_interval_s", s.output.probe_interval_s);
     // probe_every_steps() rounds interval / dt to an integer: it must fit one.
-    if (s.output.probe_interval_s / s.time.dt_s > 9e15)
-      o->fail("probe_interval_s", "is more than 9e15 steps of " + format_double(s.time.dt_s) +
-                                      " s, got " + format_double(s.output.probe_interval_s));
-    s.output.frames_every_steps = o->integer("frames_every_steps", 0);
-    if (s.output.frames_every_steps < 0) o->fail("frames_every_steps", "must be >= 0");
-    o->finish();
+    if (o.has("probe_interval_s") && s.output.probe_interval_s / s.time.dt_s > 9e15)
+      o.fail("probe_interval_s", "is more than 9e15 steps of " + format_double(s.time.dt_s) +
+                                     " s, got " + format_double(s.output.probe_interval_s));
+    s.output.frames_every_steps = o.integer("frames_every_steps", 0);
+    if (s.output.frames_every_steps < 0) o.fail("frames_every_steps", "must be >= 0");
+    s.output.frame_format = o.choice("frame_format", {"vtu", "legacy"}, "vtu") == "legacy"
+                                ? OutputSettings::FrameFormat::legacy
+                                : OutputSettings::FrameFormat::vtu;
+    o.finish();
   }
-  if (auto l = root.optional_object("limits")) {
-    s.limits.min_length_ratio = l->positive("min_length_ratio", s.limits.min_length_ratio);
-    if (s.limits.min_length_ratio >= 1.0) l->fail("min_length_ratio", "must be < 1");
-    l->finish();
+  {
+    const auto limits = root.optional_object("limits");
+    const ConfigObject l = limits ? *limits : ConfigObject(empty, "limits");
+    s.limits.min_length_ratio = l.positive("min_length_ratio", s.limits.min_length_ratio);
+    if (s.limits.min_length_ratio >= 1.0) l.fail("min_length_ratio", "must be < 1");
+    l.finish();
   }
   return s;
 }

@@ -70,6 +70,9 @@ struct Indenter {
 struct OutputSettings {
   double probe_interval_s = 1e-4;       // probe.csv row spacing (rounded to whole steps)
   std::int64_t frames_every_steps = 0;  // VTK frames; 0: none
+  // The frames' format: VTK XML unstructured grids with a .pvd collection (ParaView, meshio),
+  // or legacy VTK polydata with a .vtk.series index.
+  enum class FrameFormat { vtu, legacy } frame_format = FrameFormat::vtu;
 };
 
 struct Limits {
@@ -81,8 +84,9 @@ struct Scenario {
   std::string name;
   std::string description;
   Object object;
-  std::string object_kind;        // "lattice", "mesh" or "lists" (explicit nodes and elements)
-  std::optional<MeshStats> mesh;  // when the object was made from a mesh file
+  std::string object_kind;           // "lattice", "mesh" or "lists" (explicit nodes and elements)
+  std::optional<MeshStats> mesh;     // when the object was made from a mesh file
+  std::vector<MeshCell> mesh_cells;  // its volume cells, which frames draw
   std::vector<NodeId> fixed_nodes;
   std::vector<Load> loads;
   std::optional<Indenter> indenter;

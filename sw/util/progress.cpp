@@ -6,41 +6,62 @@
 
 namespace rheosim {
 
-ProgressMeter::ProgressMeter(std::string label, std::int64_t total, bool enabled)
+ProgressMeter::ProgressMeter(std::string label, std::int64_t total, double dt_s, Mode mode,
+                             double interval_s)
     : label_(std::move(label)),
       total_(total),
-      enabled_(enabled && total > 0),
+      dt_s_(dt_s),
+      mode_(total > 0 && interval_s > 0 ? mode : Mode::off),
+      interval_s_(interval_s),
       start_(std::chrono::steady_clock::now()),
       last_draw_(start_) {}
 
 ProgressMeter::~ProgressMeter() {
-  if (drawn_) std::fputc('\n', stderr);
+  if (drawn_ && mode_ == Mode::terminal) std::fputc('\n', stderr);
 }
 
 bool ProgressMeter::stderr_is_terminal() {
   return isatty(STDERR_FILENO) == 1;
 }
 
+ProgressMeter::Mode ProgressMeter::mode_for(bool quiet, double interval_s) {
+  if (quiet || !(interval_s > 0)) return Mode::off;
+  return stderr_is_terminal() ? Mode::terminal : Mode::lines;
+}
+
 void ProgressMeter::finish(std::int64_t done) {
-  if (enabled_) redraw(done, true);
+  if (mode_ == Mode::terminal) redraw(done, true);
 }
 
 void ProgressMeter::redraw(std::int64_t done, bool final) {
   const auto now = std::chrono::steady_clock::now();
-  if (!final && now - last_draw_ < std::chrono::milliseconds(200)) return;
+  const auto every = mode_ == Mode::terminal ? std::chrono::duration<double>(0.2)
+                                             : std::chrono::duration<double>(interval_s_);
+  if (!final && now - last_draw_ < every) return;
   last_draw_ = now;
   const double elapsed = std::chrono::duration<double>(now - start_).count();
   const double fraction = static_cast<double>(done) / static_cast<double>(total_);
+  const double left = fraction > 0.0 ? elapsed * (1.0 - fraction) / fraction : 0.0;
+  const double simulated = static_cast<double>(done) * dt_s_;
+  if (mode_ == Mode::lines) {
+    std::fprintf(stderr,
+                 "%s: step %lld of %lld (%.1f %%), %.6g s simulated, %.1f s elapsed, about %.2g s "
+                 "left\n",
+                 label_.c_str(), static_cast<long long>(done), static_cast<long long>(total_),
+                 100.0 * fraction, simulated, elapsed, left);
+    std::fflush(stderr);
+    return;
+  }
   const int width = 30;
   const int filled = static_cast<int>(fraction * width);
   char bar[width + 1];
   for (int i = 0; i < width; ++i)
     bar[i] = i < filled ? '#' : '.';
   bar[width] = '\0';
-  const double left = fraction > 0.0 ? elapsed * (1.0 - fraction) / fraction : 0.0;
-  std::fprintf(stderr, "\r%s [%s] %5.1f%%  step %lld/%lld  %.1f s elapsed, %.1f s left  ",
+  std::fprintf(stderr,
+               "\r%s [%s] %5.1f%%  step %lld/%lld  %.6g s simulated  %.1f s elapsed, %.1f s left  ",
                label_.c_str(), bar, 100.0 * fraction, static_cast<long long>(done),
-               static_cast<long long>(total_), elapsed, left);
+               static_cast<long long>(total_), simulated, elapsed, left);
   std::fflush(stderr);
   drawn_ = true;
 }

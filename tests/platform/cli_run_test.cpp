@@ -9,6 +9,7 @@
 #include "tests/platform/cosim_scenarios.hpp"
 #include "tests/support/rheosim_cli.hpp"
 #include "tests/support/scenario_builder.hpp"
+#include "tests/support/vcd_reader.hpp"
 
 namespace rheosim::testing {
 namespace {
@@ -91,9 +92,12 @@ TEST(CliRun, ReadableReportAndWaveformTrace) {
   EXPECT_NE(r.output.find("bit-exact"), std::string::npos) << r.output;
   const std::string text = read_text(vcd);
   EXPECT_NE(text.find("$timescale 1ps $end"), std::string::npos);
-  for (const char* signal :
-       {"busy", "phase", "units_issuing", "stall_cause", "irq", "host_transfer", "dma_transfer"})
-    EXPECT_NE(text.find(std::string(" ") + signal + " $end"), std::string::npos) << signal;
+  // The structural trace's names for the same signals (nested scopes, as GTKWave shows them).
+  const VcdSignals signals = read_vcd(vcd);
+  for (const char* signal : {"soc.accelerator.busy", "soc.accelerator.phase",
+                             "soc.accelerator.units_issuing", "soc.accelerator.stall_cause",
+                             "soc.irq", "soc.host_traffic.transfer", "soc.dma_traffic.transfer"})
+    EXPECT_TRUE(signals.count(signal)) << signal << "\n" << text.substr(0, 2000);
   EXPECT_NE(text.find("$enddefinitions $end"), std::string::npos);
   // Value changes follow, with increasing times.
   std::istringstream lines(text.substr(text.find("$enddefinitions")));
@@ -190,12 +194,16 @@ namespace rheosim::testing {
 namespace {
 
 // name -> kind, from --print-hierarchy's lines.
+// Lines that start with spaces are a module's parameters, not objects.
 std::vector<std::pair<std::string, std::string>> hierarchy_lines(const std::string& output) {
   std::vector<std::pair<std::string, std::string>> lines;
   std::istringstream in(output);
-  std::string name, kind;
-  while (in >> name >> kind)
-    lines.emplace_back(name, kind);
+  for (std::string line; std::getline(in, line);) {
+    if (line.empty() || line[0] == ' ') continue;
+    std::istringstream words(line);
+    std::string name, kind;
+    if (words >> name >> kind) lines.emplace_back(name, kind);
+  }
   return lines;
 }
 

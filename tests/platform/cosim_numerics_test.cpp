@@ -155,6 +155,7 @@ std::string first_difference(const std::vector<T>& device, const std::vector<T>&
 TEST(SerialGolden, EveryStepOfTheAcceleratorHasTheSerialDefinitionsBits) {
   nlohmann::json doc = random_lattice(7, 5, 4, 4, 0.008);
   doc["output"]["frames_every_steps"] = 1;
+  doc["output"]["frame_format"] = "legacy";
   const CliRun cosim = run_rheosim("run", doc, "serial", kGoldenOrderCombos[0].sets);
   ASSERT_EQ(cosim.exit_code, 0) << cosim.output;
   EXPECT_TRUE(cosim.report["numerics"]["expect_bit_exact"].get<bool>());
@@ -170,8 +171,10 @@ TEST(SerialGolden, EveryStepOfTheAcceleratorHasTheSerialDefinitionsBits) {
   Rates rates;
   for (std::int64_t n = 0; n <= steps; ++n) {
     SCOPED_TRACE("after step " + std::to_string(n));
+    std::string number = std::to_string(n);
+    number.insert(0, 6 - number.size(), '0');  // frame numbers are zero-padded to 6 digits
     const Frame f =
-        read_frame(cosim.out_dir + "/frames/frame_" + std::to_string(n) + ".vtk", points, elements);
+        read_frame(cosim.out_dir + "/frames/frame_" + number + ".vtk", points, elements);
     ASSERT_EQ(f.t_s, scenario.time.time_of_step(n));
     ASSERT_EQ(first_difference(f.x, state.x, "position of point"), "");
     ASSERT_EQ(first_difference(f.v, state.v, "velocity of point"), "");

@@ -382,11 +382,13 @@ TEST(OutputSets, FailingRunOverAnEarlierCompleteOneLeavesOnlyItsOwnFilesAndSaysW
   first["output"] = {{"frames_every_steps", 10}};  // 11 frames
   const Ran complete = rheosim({"golden", write_json("set_first", first), "-q", "--out", out});
   ASSERT_EQ(complete.exit_code, 0) << complete.output;
-  ASSERT_TRUE(fs::exists(out + "/nodes_final.csv") && fs::exists(out + "/frames/frame_10.vtk"));
+  ASSERT_TRUE(fs::exists(out + "/nodes_final.csv") && fs::exists(out + "/frames/frame_000010.vtu"));
   // The second run writes about 100 KB of probe.csv, past a 32 KB limit: it fails at once.
   nlohmann::json second = small_base();
   second["time"]["duration_s"] = 0.04;
-  second["output"] = {{"probe_interval_s", 2e-5}, {"frames_every_steps", 1000}};
+  // In the legacy format: the earlier run's .vtu frames and .pvd must go too.
+  second["output"] = {
+      {"probe_interval_s", 2e-5}, {"frames_every_steps", 1000}, {"frame_format", "legacy"}};
   const Ran failed = rheosim({"golden", write_json("set_second", second), "-q", "--out", out},
                              file_size_limit(32768));
   EXPECT_EQ(failed.exit_code, 1) << failed.output;
@@ -410,6 +412,9 @@ TEST(OutputSets, FailingRunOverAnEarlierCompleteOneLeavesOnlyItsOwnFilesAndSaysW
   for (const auto& e : fs::directory_iterator(out + "/frames"))
     if (e.path().extension() == ".vtk") present.insert(e.path().filename().string());
   EXPECT_EQ(listed, present);
+  for (const auto& e : fs::directory_iterator(out + "/frames"))
+    EXPECT_TRUE(e.path().extension() == ".vtk" || e.path().filename() == "frames.vtk.series")
+        << "the earlier run's " << e.path() << " is left";
   ASSERT_GE(series["files"].size(), 2u) << series.dump(2);
   EXPECT_EQ(series["files"][1]["time"], 1000 * 2e-5) << "a frame every 1000 steps: the new run's";
   EXPECT_EQ(leftovers(out), std::vector<std::string>{});

@@ -35,7 +35,8 @@ nlohmann::json pressed() {
                    {"path", {{0.0, 0.0}, {0.004, 0.001}}},
                    {"release_s", 0.006}}};
   doc["time"] = {{"dt_s", 2e-5}, {"duration_s", 0.02}};
-  doc["output"] = {{"probe_interval_s", 1e-4}, {"frames_every_steps", 300}};
+  doc["output"] = {
+      {"probe_interval_s", 1e-4}, {"frames_every_steps", 300}, {"frame_format", "legacy"}};
   return doc;
 }
 
