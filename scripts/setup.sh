@@ -15,6 +15,8 @@ packages=(
   gnuplot-nox           # plots of design-space sweeps
   libxml2-dev           # tests read the JUnit XML of regression suites back
   clang-14 libclang-rt-14-dev python3  # the readers' libFuzzer harness (tests/fuzz) in CI
+  gtkwave               # vcd2fst behind --fst; tests read FST back with fst2vcd
+  python3-meshio        # tests read the .vtu frames with an independent reader
 )
 
 missing=()

@@ -48,7 +48,7 @@ add_dependencies(test_fit_cli rheosim)
 target_compile_definitions(test_fit_cli PRIVATE RHEOSIM_EXE="$<TARGET_FILE:rheosim>"
                                                 RHEOSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
-rheosim_add_test_suite(test_tool cli_long_runs_test.cpp cli_tool_test.cpp)
+rheosim_add_test_suite(test_tool cli_long_runs_test.cpp cli_tool_test.cpp cli_traces_test.cpp)
 target_link_libraries(test_tool PRIVATE rheosim_sw)
 add_dependencies(test_tool rheosim)
 target_compile_definitions(test_tool PRIVATE RHEOSIM_EXE="$<TARGET_FILE:rheosim>"

@@ -216,10 +216,14 @@ TEST(LongRuns, ProbeGrowsInTheStagingFolderAsTheRunGoes) {
     const std::string out = test_temp_dir() + "/grow_" + command;
     const Child child = spawn({RHEOSIM_EXE, command, file, "-q", "--out", out},
                               test_temp_dir() + "/grow_" + command + ".txt");
-    ASSERT_TRUE(wait_for_rows(out, 2)) << command << ": " << read_text(child.log);
+    // Within seconds, long before a buffer of rows would fill (a co-simulation's row per
+    // haptic period is 40 bytes a millisecond of modelled time).
+    ASSERT_TRUE(wait_for_rows(out, 2, std::chrono::seconds(5)))
+        << command << ": " << read_text(child.log);
     const std::string probe = live_probe(out);
     const std::size_t first = complete_lines(probe);
-    ASSERT_TRUE(wait_for_rows(out, first + 2)) << command << ": no more rows after " << first;
+    ASSERT_TRUE(wait_for_rows(out, first + 2, std::chrono::seconds(5)))
+        << command << ": no more rows after " << first;
     const std::string text = read_text(probe);
     EXPECT_EQ(text.substr(0, text.find('\n')), "t_s,displacement_m,reaction_force_N");
     kill(child.pid, SIGTERM);
