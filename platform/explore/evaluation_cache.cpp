@@ -40,7 +40,7 @@ const Evaluation* EvaluationCache::find(const Settings& settings,
 }
 
 void EvaluationCache::evaluate(const Settings& settings, Then then,
-                               const std::vector<std::string>& extra) {
+                               const std::vector<std::string>& extra, const RunVariant& variant) {
   const std::string dir = dir_of(settings, extra);
   Evaluation& e = cache_[dir];
   e.dir = dir;
@@ -65,11 +65,12 @@ void EvaluationCache::evaluate(const Settings& settings, Then then,
       c(done);
   };
   // A run stopped by a signal (Ctrl-C on the search) left an "interrupted" report: it runs
-  // again, as one killed before it wrote any.
+  // again, as one killed before it wrote any; so does one that does not answer this question.
   const fs::path report = fs::path(dir) / "report.json";
   if (fs::exists(report)) {
     const nlohmann::json earlier = read_json_file_or_null(report.string());
-    if (!(earlier.is_object() && earlier.value("status", "") == "interrupted"))
+    const bool interrupted = earlier.is_object() && earlier.value("status", "") == "interrupted";
+    if (!interrupted && (!variant.reusable || variant.reusable(earlier)))
       return finish(0, 0.0, false);
     std::error_code ec;
     fs::remove(report, ec);
@@ -78,6 +79,7 @@ void EvaluationCache::evaluate(const Settings& settings, Then then,
   std::vector<std::string> args = command_;
   args.insert(args.end(), {"-q", "--out", dir});
   args.insert(args.end(), extra.begin(), extra.end());
+  args.insert(args.end(), variant.args.begin(), variant.args.end());
   for (const auto& [k, v] : settings)
     args.push_back("--set"), args.push_back(k + "=" + v.dump());
   ++runs_;

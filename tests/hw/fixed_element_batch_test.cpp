@@ -15,6 +15,7 @@
 
 #include "hw/accelerator_config.hpp"
 #include "hw/datapath/fixed_element_batch.hpp"
+#include "hw/datapath/point_incidence.hpp"
 #include "hw/numerics/fixed_point.hpp"
 
 namespace rheosim::hw {
@@ -126,6 +127,7 @@ struct BatchKind {
   const char* name;
   Batch batch;
   bool pair;
+  bool avx2 = false;  // the AVX2 build: its shapes only (plan.avx2_usable), candidates below 2^50
 };
 
 // Groups of sixteen random lanes through the batch; every unmarked lane checked.
@@ -193,7 +195,34 @@ const std::vector<std::vector<std::string>> kFormatSets = {
     // 64-bit positions: differences of far-apart points leave int64 and take FixedAdder's
     // 128-bit path, though they fit the intermediate format.
     {"Q1.63", "Q8.52", "Q8.52", "Q20.44", "Q20.44", "Q24.40", "Q24.40"},
+    // The word-length search's answers (docs/numerics.md): differences of velocities into a
+    // finer intermediate (a left shift after the sum).
+    {"Q1.29", "Q1.23", "Q1.36", "Q2.15", "Q3.15", "Q10.26", "Q10.28"},
+    {"Q1.39", "Q1.33", "Q1.42", "Q2.25", "Q3.25", "Q10.38", "Q10.38"},
+    // Force terms shifted left by 4 (a force finer than the product of two intermediates);
+    // products shifted by more than 63 (62-bit intermediates into a coarse force), reciprocals
+    // up to 2^57, and every difference into a finer intermediate.
+    {"Q-2.40", "Q-2.40", "Q-2.40", "Q12.44", "Q12.44", "Q16.20", "Q12.20"},
+    {"Q2.20", "Q2.20", "Q2.20", "Q12.8", "Q12.8", "Q16.46", "Q12.50"},
 };
+
+// A random format per class that holds the lattice-like elements of random_lane: integer bits
+// from what the class needs (positions within 0.07 m, lengths within 0.04 m, constants up to
+// 10^4, intermediates up to about 10^3, forces up to 10^3) to six more, any fraction bits the
+// width allows. Products then shift by anything from 0 to more than 63 and differences round
+// into coarser or finer intermediates.
+std::vector<std::string> random_formats(std::mt19937_64& rng) {
+  const int needed[kFixedSignalCount] = {-2, -2, -3, 11, 11, 15, 12};
+  std::vector<std::string> out;
+  for (int c = 0; c < kFixedSignalCount; ++c) {
+    const int m = needed[c] + static_cast<int>(rng() % 7);
+    const int lowest = std::max(0, 2 - m), highest = std::min(63, 64 - m);
+    const int n =
+        lowest + static_cast<int>(rng() % static_cast<std::uint64_t>(highest - lowest + 1));
+    out.push_back("Q" + std::to_string(m) + "." + std::to_string(n));
+  }
+  return out;
+}
 
 // Both builds of the batch (AVX-512 F and DQ, and with IFMA's products where there is IFMA),
 // one group and a pair of groups side by side.
@@ -207,16 +236,31 @@ std::vector<BatchKind> batches() {
     out.push_back({"avx512 ifma", fixed_element_batch_avx512_ifma, false});
     out.push_back({"avx512 ifma pair", fixed_element_batch_pair_avx512_ifma, true});
   }
+  if (fixed_element_batch_avx2_available()) {
+    out.push_back({"avx2", fixed_element_batch_avx2, false, true});
+    out.push_back({"avx2 pair", fixed_element_batch_pair_avx2, true, true});
+  }
   return out;
 }
 
+// Whether a build of the batch takes these formats, and whether the ordinary elements'
+// reciprocals (1/l up to 500 per metre) stay below its candidates' limit of 2^50 (the AVX2
+// build has no correction step beyond; it marks those lanes).
+bool takes(const BatchKind& kind, const FixedPointConfig& fx) {
+  return !kind.avx2 || make_fixed_element_batch_plan(fx).avx2_usable;
+}
+bool carries_ordinary(const BatchKind& kind, const FixedPointConfig& fx) {
+  return !kind.avx2 || fx.format(FixedSignal::intermediate).fraction_bits <= 41;
+}
+
 TEST(FixedElementBatch, UnmarkedLanesEqualTheGeneralOperations) {
-  if (!fixed_element_batch_available()) GTEST_SKIP() << "no AVX-512 F and DQ here";
+  if (batches().empty()) GTEST_SKIP() << "no AVX-512 F and DQ or AVX2 here";
   for (const BatchKind& kind : batches()) {
     std::uint64_t seed = 1;
     for (const auto& names : kFormatSets)
       for (const Rounding rounding : {Rounding::nearest, Rounding::truncate}) {
         const FixedPointConfig fx = formats(names, rounding);
+        if (!takes(kind, fx)) continue;
         SCOPED_TRACE(std::string(kind.name) + " " +
                      fx.format(FixedSignal::intermediate).to_string() + " " + to_string(rounding));
         // Lattice-like elements, then lengths and speeds over many decades (collapses,
@@ -225,7 +269,9 @@ TEST(FixedElementBatch, UnmarkedLanesEqualTheGeneralOperations) {
         const Counts wild = check_batches(kind, fx, 5.0, 6.0, 50.0, 400, seed++);
         // The fast path carries ordinary elements: nearly all the lanes the general
         // operations finish cleanly.
-        EXPECT_GE(ordinary.finished, ordinary.clean * 9 / 10);
+        if (carries_ordinary(kind, fx)) {
+          EXPECT_GE(ordinary.finished, ordinary.clean * 9 / 10);
+        }
         EXPECT_GT(ordinary.clean, ordinary.lanes / 10);
         EXPECT_GT(wild.lanes, wild.finished);  // and the unusual ones are marked, not finished
       }
@@ -236,7 +282,7 @@ TEST(FixedElementBatch, UnmarkedLanesEqualTheGeneralOperations) {
 // unit), r^2 + r + 1 (just above), perfect squares and their neighbours, and divisors of the
 // numerator, in every planned intermediate format and both roundings.
 TEST(FixedElementBatch, SquareRootAndReciprocalEqualTheGeneralOperationsAtTheirBoundaries) {
-  if (!fixed_element_batch_available()) GTEST_SKIP() << "no AVX-512 F and DQ here";
+  if (batches().empty()) GTEST_SKIP() << "no AVX-512 F and DQ or AVX2 here";
   std::mt19937_64 rng(99);
   for (const auto& names : kFormatSets)
     for (const Rounding rounding : {Rounding::nearest, Rounding::truncate}) {
@@ -292,15 +338,15 @@ TEST(FixedElementBatch, SquareRootAndReciprocalEqualTheGeneralOperationsAtTheirB
           if (b <= I.max_raw()) divisors.push_back(static_cast<Raw>(b));
         }
       }
-      auto check = [&](const std::vector<Raw>& operands, bool root, bool ifma) {
+      using Unit = unsigned (*)(const FixedElementBatchPlan&, const std::int64_t*, std::int64_t*);
+      // (The AVX2 build marks candidates from 2^50 on: the reciprocals of a fine intermediate
+      // are mostly beyond.)
+      auto check = [&](const std::vector<Raw>& operands, bool root, Unit unit, bool mostly = true) {
         int finished = 0;
         for (std::size_t g = 0; g + 8 <= operands.size(); g += 8) {
           Raw out[8];
           const Raw* in = &operands[g];
-          const unsigned marked = root ? (ifma ? fixed_batch_square_root_avx512_ifma(plan, in, out)
-                                               : fixed_batch_square_root_avx512(plan, in, out))
-                                       : (ifma ? fixed_batch_reciprocal_avx512_ifma(plan, in, out)
-                                               : fixed_batch_reciprocal_avx512(plan, in, out));
+          const unsigned marked = unit(plan, in, out);
           for (int e = 0; e < 8; ++e) {
             if (marked & (1u << e)) continue;
             const Raw a = operands[g + e];
@@ -311,27 +357,42 @@ TEST(FixedElementBatch, SquareRootAndReciprocalEqualTheGeneralOperationsAtTheirB
             ++finished;
           }
         }
-        EXPECT_GT(finished, static_cast<int>(operands.size()) / 4);
+        if (mostly) {
+          EXPECT_GT(finished, static_cast<int>(operands.size()) / 4);
+        }
       };
-      for (const bool ifma : {false, true}) {
-        if (ifma && !fixed_element_batch_ifma_available()) continue;
-        SCOPED_TRACE(ifma ? "avx512 ifma" : "avx512");
-        check(radicands, true, ifma);
-        check(divisors, false, ifma);
+      if (fixed_element_batch_available()) {
+        SCOPED_TRACE("avx512");
+        check(radicands, true, fixed_batch_square_root_avx512);
+        check(divisors, false, fixed_batch_reciprocal_avx512);
+      }
+      if (fixed_element_batch_ifma_available()) {
+        SCOPED_TRACE("avx512 ifma");
+        check(radicands, true, fixed_batch_square_root_avx512_ifma);
+        check(divisors, false, fixed_batch_reciprocal_avx512_ifma);
+      }
+      if (fixed_element_batch_avx2_available()) {
+        SCOPED_TRACE("avx2");
+        check(radicands, true, fixed_batch_square_root_avx2);
+        check(divisors, false, fixed_batch_reciprocal_avx2, I.fraction_bits <= 41);
       }
     }
 }
 
-// Products of every shift (1..63) into formats of every width, with operands from a few bits
+// Products of every shift (-63..126) into formats of every width, with operands from a few bits
 // to the full 64 (on both sides of IFMA's 2^52), against fixed_mul.
 TEST(FixedElementBatch, ProductsEqualTheGeneralOperationAtEveryShift) {
-  if (!fixed_element_batch_available()) GTEST_SKIP() << "no AVX-512 F and DQ here";
+  if (batches().empty()) GTEST_SKIP() << "no AVX-512 F and DQ or AVX2 here";
   using Multiply = unsigned (*)(const FixedBatchMultiplier&, const std::int64_t*,
                                 const std::int64_t*, std::int64_t*);
-  std::vector<std::pair<const char*, Multiply>> multipliers = {
-      {"avx512", fixed_batch_multiply_avx512}};
+  std::vector<std::pair<const char*, Multiply>> multipliers;
+  if (fixed_element_batch_available())
+    multipliers.push_back({"avx512", fixed_batch_multiply_avx512});
   if (fixed_element_batch_ifma_available())
     multipliers.push_back({"avx512 ifma", fixed_batch_multiply_avx512_ifma});
+  // The AVX2 build: products shifted by 1..63 (its plans take no others).
+  if (fixed_element_batch_avx2_available())
+    multipliers.push_back({"avx2", fixed_batch_multiply_avx2});
   std::mt19937_64 rng(7);
   // Operands of up to `most` bits (52: every lane within IFMA's multiply-adds, now and then at
   // their largest, where the 104-bit products reach the top of the shifted result).
@@ -350,34 +411,34 @@ TEST(FixedElementBatch, ProductsEqualTheGeneralOperationAtEveryShift) {
   for (const auto& [name, multiply] : multipliers)
     for (const Rounding rounding : {Rounding::nearest, Rounding::truncate})
       for (int trial = 0; trial < 3000; ++trial) {
-        // Operand and destination formats of 2..64 bits, the product's shift in 1..63.
-        FixedFormat a_format;
-        a_format.fraction_bits = static_cast<int>(rng() % 40);
-        a_format.integer_bits = 2 + static_cast<int>(rng() % (63 - a_format.fraction_bits));
-        FixedFormat b_format;
-        b_format.fraction_bits = static_cast<int>(rng() % 40);
-        b_format.integer_bits = 2 + static_cast<int>(rng() % (63 - b_format.fraction_bits));
-        if (a_format.fraction_bits + b_format.fraction_bits == 0) continue;  // no shift
-        FixedFormat to;
-        to.fraction_bits = static_cast<int>(
-            rng() % static_cast<std::uint64_t>(a_format.fraction_bits + b_format.fraction_bits));
-        to.integer_bits = 2 + static_cast<int>(rng() % (63 - std::min(to.fraction_bits, 61)));
-        if (to.width() > 64) to.integer_bits = 64 - to.fraction_bits;
+        // Operand and destination formats of 2..64 bits with 0..63 fraction bits: the
+        // product's shift anywhere in -63..126.
+        auto random_format = [&] {
+          FixedFormat f;
+          f.fraction_bits = static_cast<int>(rng() % 64);
+          const int width = 2 + static_cast<int>(rng() % 63);
+          f.integer_bits = width - f.fraction_bits;
+          return f;
+        };
+        FixedFormat a_format = random_format(), b_format = random_format(), to = random_format();
         if (trial % 4 == 3) {
-          // Every shift in turn with 64-bit operand formats and an integer destination: with
-          // 52-bit operands the largest products reach 2^63 and beyond after any shift.
-          const int shift = 1 + (trial / 4) % 63;
-          a_format.fraction_bits = shift / 2;
+          // Every shift in turn with 64-bit operand formats and an integer (or, for negative
+          // shifts, a fine) destination: with 52-bit operands the largest products reach 2^63
+          // and beyond after any shift.
+          const int shift = -63 + (trial / 4) % 190;
+          a_format.fraction_bits = std::clamp(shift, 0, 63);
+          b_format.fraction_bits = std::clamp(shift - a_format.fraction_bits, 0, 63);
           a_format.integer_bits = 64 - a_format.fraction_bits;
-          b_format.fraction_bits = shift - shift / 2;
           b_format.integer_bits = 64 - b_format.fraction_bits;
-          to.fraction_bits = 0;
-          to.integer_bits = rng() % 2 ? 64 : 2 + static_cast<int>(rng() % 63);
+          to.fraction_bits = shift < 0 ? -shift : 0;
+          to.integer_bits = (rng() % 2 ? 64 : 2 + static_cast<int>(rng() % 63)) - to.fraction_bits;
+          if (to.width() < 2) to.integer_bits = 2 - to.fraction_bits;
         }
         bool usable = true;
         const FixedBatchMultiplier k =
             make_fixed_batch_multiplier(a_format, b_format, to, rounding, usable);
         if (!usable) continue;
+        if (std::string(name) == "avx2" && (k.shift < 1 || k.shift > 63)) continue;
         Raw a[8], b[8], out[8];
         const int most = trial % 2 ? 52 : 64;
         for (int e = 0; e < 8; ++e) {
@@ -406,6 +467,163 @@ TEST(FixedElementBatch, ProductsEqualTheGeneralOperationAtEveryShift) {
       }
 }
 
+// Sums and differences of operands of any two formats (alignments of 0..63 bits) into
+// destinations coarser or finer (shifts of -63..63), with operands that land on the
+// destination's ends and one unit beyond, against fixed_add and fixed_sub: a lane the batch
+// does not mark has the general operation's result, and no lane that saturates goes unmarked.
+TEST(FixedElementBatch, SumsEqualTheGeneralOperationsAtEveryShift) {
+  if (batches().empty()) GTEST_SKIP() << "no AVX-512 F and DQ or AVX2 here";
+  std::mt19937_64 rng(8);
+  auto random_format = [&] {
+    FixedFormat f;
+    f.fraction_bits = static_cast<int>(rng() % 64);
+    f.integer_bits = 2 + static_cast<int>(rng() % 63) - f.fraction_bits;
+    return f;
+  };
+  int finished = 0, lanes = 0;
+  for (const Rounding rounding : {Rounding::nearest, Rounding::truncate})
+    for (int trial = 0; trial < 4000; ++trial) {
+      FixedFormat fa = random_format(), fb = trial % 3 ? random_format() : fa, to = random_format();
+      if (trial % 5 == 0) to.fraction_bits = std::min(63, to.fraction_bits + 20);  // finer
+      if (to.width() > 64) to.integer_bits = 64 - to.fraction_bits;
+      bool usable = true;
+      const FixedBatchAdder k = make_fixed_batch_adder(fa, fb, to, rounding, usable);
+      ASSERT_TRUE(usable);
+      Raw a[8], b[8], out[8];
+      for (int e = 0; e < 8; ++e) {
+        auto operand = [&](const FixedFormat& f) {
+          const int bits = 1 + static_cast<int>(rng() % static_cast<std::uint64_t>(f.width()));
+          Raw r = static_cast<Raw>(rng() >> (64 - bits));
+          if (rng() & 1) r = -r;
+          return std::clamp(r, f.min_raw(), f.max_raw());
+        };
+        a[e] = operand(fa);
+        b[e] = e % 4 == 3 ? 0 : operand(fb);
+        if (e % 4 == 3) {
+          // a alone on the destination's largest or smallest value, or one unit beyond it
+          // (the bound before a left shift), where fa holds it exactly.
+          const int up = to.fraction_bits - fa.fraction_bits;
+          FixedWide target = (rng() & 1) ? FixedWide(to.max_raw()) : FixedWide(to.min_raw());
+          if (up >= 0) {
+            target = (target >> up) + static_cast<int>(rng() % 3) - 1;
+            if (target >= fa.min_raw() && target <= fa.max_raw()) a[e] = static_cast<Raw>(target);
+          }
+        }
+      }
+      for (const bool subtract : {false, true})
+        for (const bool avx2 : {false, true}) {
+          if (avx2 ? !fixed_element_batch_avx2_available() : !fixed_element_batch_available())
+            continue;
+          SCOPED_TRACE(avx2 ? "avx2" : "avx512");
+          const unsigned marked = avx2 ? fixed_batch_add_avx2(k, a, b, subtract, out)
+                                       : fixed_batch_add_avx512(k, a, b, subtract, out);
+          for (int e = 0; e < 8; ++e) {
+            const FixedMode mode{rounding, Overflow::saturate};
+            const FixedResult want = subtract ? fixed_sub(a[e], fa, b[e], fb, to, mode)
+                                              : fixed_add(a[e], fa, b[e], fb, to, mode);
+            SCOPED_TRACE(fa.to_string() + (subtract ? " - " : " + ") + fb.to_string() + " -> " +
+                         to.to_string() + ": " + std::to_string(a[e]) + ", " +
+                         std::to_string(b[e]));
+            ++lanes;
+            if (want.overflowed) {
+              EXPECT_TRUE(marked & (1u << e)) << "a saturating lane went unmarked";
+            } else if (!(marked & (1u << e))) {
+              EXPECT_EQ(out[e], want.raw);
+              ++finished;
+            }
+          }
+          if (HasFailure()) return;
+        }
+    }
+  EXPECT_GT(finished, lanes / 2);  // the batch carries most of them
+}
+
+// The fabric's sums in AVX-512 lanes against the fabric's adders one term after the other
+// (fixed_add of each +-term into the accumulator, in table order): random incidence lists
+// with terms from a few bits to the force format's ends (near 2^63 in 64-bit forces), into
+// accumulators finer, equal and coarser (the terms then rounded). A point the lanes finish
+// has the adders' sums, and any point whose adders saturate is left to them.
+TEST(FixedElementBatch, FabricSumsEqualTheAddersInOrder) {
+  if (!fixed_element_batch_available()) GTEST_SKIP() << "no AVX-512 F and DQ here";
+  std::mt19937_64 rng(12);
+  int finished = 0, points_seen = 0;
+  for (int trial = 0; trial < 300; ++trial) {
+    FixedFormat force, accumulator;
+    force.fraction_bits = static_cast<int>(rng() % 64);
+    force.integer_bits = 2 + static_cast<int>(rng() % 63) - force.fraction_bits;
+    if (trial % 4 == 0) force.integer_bits = 64 - force.fraction_bits;  // terms near 2^63
+    accumulator.fraction_bits = static_cast<int>(rng() % 64);
+    accumulator.integer_bits = 2 + static_cast<int>(rng() % 63) - accumulator.fraction_bits;
+    const Rounding rounding = trial % 2 ? Rounding::nearest : Rounding::truncate;
+    const FixedMode mode{rounding, Overflow::saturate};
+    // The datapath's settings for these formats (FixedDatapath's constructor).
+    const int scale = accumulator.fraction_bits - force.fraction_bits;
+    FixedPointSums sums;
+    sums.scale_bits = std::max(0, scale);
+    sums.round_bits = std::max(0, -scale);
+    sums.round_half =
+        sums.round_bits > 0 && rounding == Rounding::nearest ? Raw{1} << (sums.round_bits - 1) : 0;
+    sums.limit = static_cast<std::uint64_t>(accumulator.max_raw()) >> sums.scale_bits;
+    // 40 elements, 12 points, each element's ends at random.
+    const std::size_t elements = 40, points = 12;
+    std::vector<Raw> terms(3 * elements);
+    for (Raw& t : terms) {
+      const int bits = 1 + static_cast<int>(rng() % static_cast<std::uint64_t>(force.width()));
+      t = static_cast<Raw>(rng() >> (64 - bits));
+      if (rng() & 1) t = -t;
+      if (rng() % (trial % 4 == 0 ? 4 : 16) == 0) t = rng() & 1 ? force.max_raw() : force.min_raw();
+      t = std::clamp(t, force.min_raw(), force.max_raw());
+    }
+    std::vector<std::pair<std::uint32_t, std::uint32_t>> ends;
+    for (std::size_t e = 0; e < elements; ++e)
+      ends.emplace_back(static_cast<std::uint32_t>(rng() % points),
+                        static_cast<std::uint32_t>(rng() % points));
+    const PointIncidence in = build_point_incidence(ends, points);
+    // The lanes' wiring: per point the terms it adds, then those it subtracts.
+    std::vector<std::uint32_t> start, offsets;
+    for (std::size_t i = 0; i < points; ++i)
+      for (const std::uint32_t end_bit : {1u, 0u}) {
+        start.push_back(static_cast<std::uint32_t>(offsets.size()));
+        for (std::uint32_t j = in.start[i]; j < in.start[i + 1]; ++j)
+          if ((in.entries[j] & 1) == end_bit) offsets.push_back(3 * (in.entries[j] >> 1));
+      }
+    start.push_back(static_cast<std::uint32_t>(offsets.size()));
+    terms.push_back(0);  // the lanes load four values
+    std::vector<Raw> got(3 * points, -7);
+    std::vector<std::uint32_t> misfits(points);
+    const std::size_t n = fixed_point_sums_avx512(sums, start.data(), offsets.data(), terms.data(),
+                                                  0, points, got.data(), misfits.data());
+    misfits.resize(n);
+    for (std::size_t i = 0; i < points; ++i) {
+      bool saturated = false;
+      Raw want[3] = {0, 0, 0};
+      for (int c = 0; c < 3; ++c)
+        for (std::uint32_t j = in.start[i]; j < in.start[i + 1]; ++j) {
+          const std::uint32_t e = in.entries[j];
+          const Raw t = terms[3 * (e >> 1) + c];
+          const FixedResult r = e & 1
+                                    ? fixed_add(want[c], accumulator, t, force, accumulator, mode)
+                                    : fixed_sub(want[c], accumulator, t, force, accumulator, mode);
+          saturated |= r.overflowed;
+          want[c] = r.raw;
+        }
+      const bool misfit = std::find(misfits.begin(), misfits.end(), i) != misfits.end();
+      SCOPED_TRACE(force.to_string() + " into " + accumulator.to_string() + ", point " +
+                   std::to_string(i));
+      ++points_seen;
+      if (saturated) {
+        EXPECT_TRUE(misfit) << "a point whose adders saturate was summed in the lanes";
+      } else if (!misfit) {
+        ++finished;
+        for (int c = 0; c < 3; ++c)
+          EXPECT_EQ(got[3 * i + c], want[c]) << "component " << c;
+      }
+    }
+    if (HasFailure()) return;
+  }
+  EXPECT_GT(finished, points_seen / 3);
+}
+
 // The view's widening and the fabric's bound: raw values of every size (beyond 2^53 they
 // round), counts that leave a partial vector, against the scalar loops they replace.
 TEST(FixedElementBatch, WideningAndLargestMagnitudeEqualTheScalarLoops) {
@@ -432,15 +650,48 @@ TEST(FixedElementBatch, WideningAndLargestMagnitudeEqualTheScalarLoops) {
   }
 }
 
-TEST(FixedElementBatch, DefaultAndCommonFormatsArePlanned) {
+TEST(FixedElementBatch, EveryFormatIsPlanned) {
   for (const auto& names : kFormatSets)
     EXPECT_TRUE(make_fixed_element_batch_plan(formats(names, Rounding::nearest)).usable);
-  // A destination finer than its operands (I with more fraction bits than P) is left to the
-  // scalar circuit.
-  EXPECT_FALSE(make_fixed_element_batch_plan(
-                   formats({"Q8.30", "Q8.30", "Q8.30", "Q20.44", "Q20.44", "Q24.40", "Q24.40"},
-                           Rounding::nearest))
-                   .usable);
+  // A destination finer than its operands (I with more fraction bits than P) included.
+  EXPECT_TRUE(make_fixed_element_batch_plan(
+                  formats({"Q8.30", "Q8.30", "Q8.30", "Q20.44", "Q20.44", "Q24.40", "Q24.40"},
+                          Rounding::nearest))
+                  .usable);
+  std::mt19937_64 rng(3);
+  for (int trial = 0; trial < 1000; ++trial) {
+    const FixedPointConfig fx = formats(random_formats(rng), Rounding::truncate);
+    EXPECT_TRUE(make_fixed_element_batch_plan(fx).usable);
+    EXPECT_TRUE(make_fixed_node_batch_plan(fx).usable);
+  }
+}
+
+// Random format sets (random_formats) through every build of the batch: unmarked lanes equal
+// the general operations, and ordinary elements that the general operations finish cleanly are
+// mostly finished by the batch.
+TEST(FixedElementBatch, UnmarkedLanesEqualTheGeneralOperationsInRandomFormats) {
+  if (batches().empty()) GTEST_SKIP() << "no AVX-512 F and DQ or AVX2 here";
+  std::mt19937_64 rng(2027);
+  std::uint64_t seed = 100;
+  for (int set = 0; set < 40; ++set) {
+    const std::vector<std::string> names = random_formats(rng);
+    const Rounding rounding = set % 2 ? Rounding::truncate : Rounding::nearest;
+    const FixedPointConfig fx = formats(names, rounding);
+    std::string label;
+    for (const std::string& n : names)
+      label += n + " ";
+    for (const BatchKind& kind : batches()) {
+      if (!takes(kind, fx)) continue;
+      SCOPED_TRACE(std::string(kind.name) + " " + label + to_string(rounding));
+      const Counts ordinary = check_batches(kind, fx, 0.02, 1.0, 0.05, 60, seed++);
+      const Counts wild = check_batches(kind, fx, 5.0, 6.0, 50.0, 60, seed++);
+      if (carries_ordinary(kind, fx)) {
+        EXPECT_GE(ordinary.finished, ordinary.clean * 8 / 10);
+      }
+      EXPECT_GT(wild.lanes, wild.finished);
+      if (HasFailure()) return;
+    }
+  }
 }
 
 }  // namespace
