@@ -102,7 +102,8 @@ std::vector<std::string> compare_figures(const nlohmann::json& figures,
     }
     const double base = b->get<double>();
     const auto tol = tolerance.find(key);
-    const double allowed = tol == tolerance.end() ? 0.0 : tol->second * std::abs(base);
+    const double allowed =
+        (tol == tolerance.end() ? kFigureNoiseRelative : tol->second) * std::abs(base);
     if (std::abs(now - base) <= allowed) continue;
     std::string message =
         name + ": baseline " + format_double(base) + ", now " + format_double(now);

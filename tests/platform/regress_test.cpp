@@ -300,10 +300,20 @@ TEST(Regress, StatedTimingToleranceLetsASmallChangePass) {
 TEST(CompareFigures, EqualUnlessATolerancePermits) {
   const nlohmann::json base = {{"hw.cycles_per_step", 1000.0}, {"timing.step_latency_s", 5e-6}};
   EXPECT_TRUE(explore::compare_figures(base, base, {}).empty());
+  // Floating-point noise, up to 1e-12 of the baseline, is no difference unless a tolerance
+  // of 0 asks for the same bits; just beyond it is one.
   nlohmann::json one_ulp = base;
   one_ulp["timing.step_latency_s"] = std::nextafter(5e-6, 1.0);
-  const auto exact = explore::compare_figures(one_ulp, base, {});
-  ASSERT_EQ(exact.size(), 1u) << "deterministic models: one ulp is a difference";
+  EXPECT_TRUE(explore::compare_figures(one_ulp, base, {}).empty());
+  nlohmann::json noise = base;
+  noise["hw.cycles_per_step"] = 1000.0 * (1 + 0.99e-12);
+  noise["timing.step_latency_s"] = 5e-6 * (1 - 0.99e-12);
+  EXPECT_TRUE(explore::compare_figures(noise, base, {}).empty());
+  nlohmann::json beyond_noise = base;
+  beyond_noise["timing.step_latency_s"] = 5e-6 * (1 + 1.01e-12);
+  EXPECT_EQ(explore::compare_figures(beyond_noise, base, {}).size(), 1u);
+  const auto exact = explore::compare_figures(one_ulp, base, {{"timing.step_latency_s", 0.0}});
+  ASSERT_EQ(exact.size(), 1u) << "a tolerance of 0: one ulp is a difference";
   EXPECT_EQ(exact[0].rfind("timing.step_latency_s: baseline 5.0000000000000004e-06, now ", 0), 0u)
       << exact[0];
   nlohmann::json moved = base;
