@@ -2,6 +2,9 @@
 // version, parameters by module path, log levels per module, FST and transaction traces with a
 // signal filter, and frames that meshio reads.
 
+#include <fnmatch.h>
+
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -279,6 +282,90 @@ TEST(Version, InEveryReport) {
     EXPECT_EQ(report["version"], version) << command;
     EXPECT_EQ(report["source_commit"].get<std::string>().substr(0, head.size()), head) << command;
   }
+}
+
+// ------------------------------------------------------------------- report.json's keys
+
+// A report's leaf keys, dotted (an array or an empty object is a leaf; so are the scenario
+// document as run and the configuration, whose keys are the scenario's, not the report's).
+void leaf_keys(const nlohmann::json& j, const std::string& prefix, std::set<std::string>& out) {
+  if (j.is_object() && !j.empty() && prefix != "scenario_document" && prefix != "config") {
+    for (auto it = j.begin(); it != j.end(); ++it)
+      leaf_keys(it.value(), prefix.empty() ? it.key() : prefix + "." + it.key(), out);
+  } else {
+    out.insert(prefix);
+  }
+}
+
+// The docs' `a.{b,c}` as a.b and a.c.
+std::vector<std::string> expand_braces(const std::string& pattern) {
+  const std::size_t open = pattern.find('{');
+  const std::size_t close = pattern.find('}', open);
+  if (open == std::string::npos || close == std::string::npos) return {pattern};
+  std::vector<std::string> out;
+  std::stringstream alternatives(pattern.substr(open + 1, close - open - 1));
+  for (std::string alternative; std::getline(alternatives, alternative, ',');) {
+    alternative.erase(0, alternative.find_first_not_of(' '));
+    for (const std::string& e :
+         expand_braces(pattern.substr(0, open) + alternative + pattern.substr(close + 1)))
+      out.push_back(e);
+  }
+  return out;
+}
+
+// A key is documented when a pattern names it, names an object holding it (the scenario
+// document, the configuration, a histogram) or matches it with `*`.
+std::string undocumented(const std::set<std::string>& keys, const std::vector<std::string>& cells) {
+  std::vector<std::string> patterns;
+  for (const std::string& cell : cells)
+    for (const std::string& name : backticked(cell))
+      for (const std::string& p : expand_braces(name))
+        patterns.push_back(p);
+  std::string missing;
+  for (const std::string& key : keys) {
+    const bool found = std::any_of(patterns.begin(), patterns.end(), [&](const std::string& p) {
+      return key == p || key.rfind(p + ".", 0) == 0 || ::fnmatch(p.c_str(), key.c_str(), 0) == 0;
+    });
+    if (!found) missing += key + "\n";
+  }
+  return missing;
+}
+
+// Every key a run's report.json holds is in the docs' table of the report (docs/cosimulation.md
+// for run, under both timing models and both hazard controls, with --ranges and an early stop;
+// docs/scenarios.md's outputs for golden).
+TEST(ReportKeys, EveryKeyARunWritesIsInTheDocs) {
+  nlohmann::json doc = short_cube();
+  const std::string file = write_scenario("keys", doc);
+  std::set<std::string> run_keys, golden_keys;
+  const std::vector<std::vector<std::string>> runs = {
+      {},
+      {"--set", "accelerator.model=structural", "--set", "accelerator.hazard_control=elastic"},
+      {"--set", "accelerator.number_format=fixed", "--ranges", "--stop-beyond-position-m", "1e-30"},
+      {"--set", "partition=sw-integrate"}};
+  for (std::size_t i = 0; i < runs.size(); ++i) {
+    const std::string out = test_temp_dir() + "/keys_run" + std::to_string(i);
+    std::vector<std::string> argv = {RHEOSIM_EXE, "run", file, "-q", "--out", out};
+    argv.insert(argv.end(), runs[i].begin(), runs[i].end());
+    const CommandResult r = run_program(argv);
+    ASSERT_TRUE(r.exit_code == 0 || (i == 2 && r.exit_code == 3)) << r.output;
+    leaf_keys(read_json_file(out + "/report.json"), "", run_keys);
+  }
+  ASSERT_TRUE(run_keys.count("stop.reason")) << "the early stop ran";
+  ASSERT_TRUE(run_keys.count("hw.stall_cycles.fifo_full")) << "the elastic run ran";
+  std::vector<std::string> table;
+  for (const auto& row : doc_table("docs/cosimulation.md", "## The report"))
+    table.push_back(row[0]);
+  EXPECT_EQ(undocumented(run_keys, table), "");
+
+  const std::string out = test_temp_dir() + "/keys_golden";
+  ASSERT_EQ(run_program({RHEOSIM_EXE, "golden", file, "-q", "--out", out}).exit_code, 0);
+  leaf_keys(read_json_file(out + "/report.json"), "", golden_keys);
+  std::vector<std::string> outputs;
+  for (const auto& row : doc_table("docs/scenarios.md", "## Outputs"))
+    if (row[0] == "`report.json`") outputs.push_back(row[1]);
+  ASSERT_EQ(outputs.size(), 1u);
+  EXPECT_EQ(undocumented(golden_keys, outputs), "");
 }
 
 // ---------------------------------------------------------------------------------- logs
