@@ -100,6 +100,8 @@ nlohmann::json doc_value(std::string text) {
     text = text.substr(1, text.find('`', 1) - 1);
     if (text == "true" || text == "false") return text == "true";
     if (text.size() > 1 && text.front() == '"') return text.substr(1, text.size() - 2);
+    if (text.front() == '[' || text.front() == '{')  // a list or an object, as JSON
+      return nlohmann::json::parse(text, nullptr, false);
     char* end = nullptr;
     const double v = std::strtod(text.c_str(), &end);
     if (end && *end == '\0' && !text.empty()) return v;
@@ -366,6 +368,69 @@ TEST(ReportKeys, EveryKeyARunWritesIsInTheDocs) {
     if (row[0] == "`report.json`") outputs.push_back(row[1]);
   ASSERT_EQ(outputs.size(), 1u);
   EXPECT_EQ(undocumented(golden_keys, outputs), "");
+}
+
+// ---------------------------------------------------------------------------- synopses
+
+// The synopsis of `command` in a doc: the line of a code block that starts "rheosim COMMAND "
+// and holds an option in brackets, with the indented lines that continue it.
+std::string synopsis(const std::string& file, const std::string& command) {
+  std::istringstream in(read_text(kSource + "/" + file));
+  std::string found;
+  for (std::string line; std::getline(in, line);) {
+    if (!found.empty()) {
+      if (line.rfind("  ", 0) != 0) break;
+      found += " " + line;
+      continue;
+    }
+    if (line.rfind("rheosim " + command + " ", 0) == 0 && contains(line, "[")) found = line;
+  }
+  return found;
+}
+
+// The options a command's --help lists (--help itself aside): long name -> short name or "".
+std::map<std::string, std::string> help_options(const std::string& command) {
+  const CommandResult r = run_program({RHEOSIM_EXE, command, "--help"});
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  std::map<std::string, std::string> options;
+  const std::regex option("^  (-[a-z]),?(--[a-z-]+)|^  (--[a-z-]+)");
+  std::istringstream in(r.output);
+  for (std::string line; std::getline(in, line);) {
+    std::smatch m;
+    if (!std::regex_search(line, m, option)) continue;
+    if (m[3].matched)
+      options[m[3]] = "";
+    else
+      options[m[2]] = m[1];
+  }
+  options.erase("--help");
+  return options;
+}
+
+// Every option of every command is in its synopsis, in the README where it has one and in the
+// doc that describes the command.
+TEST(Synopses, ListEveryOptionOfTheirCommand) {
+  const std::vector<std::pair<std::string, std::vector<std::string>>> commands = {
+      {"run", {"README.md", "docs/cosimulation.md"}},
+      {"golden", {"README.md"}},
+      {"sweep", {"docs/exploration.md"}},
+      {"feasibility", {"docs/exploration.md"}},
+      {"regress", {"README.md", "docs/regression.md"}},
+      {"wordlength", {"docs/numerics.md"}},
+      {"fit", {"README.md", "docs/objects.md"}}};
+  for (const auto& [command, files] : commands) {
+    const std::map<std::string, std::string> options = help_options(command);
+    EXPECT_GE(options.size(), 2u) << command;
+    for (const std::string& file : files) {
+      const std::string text = synopsis(file, command);
+      ASSERT_FALSE(text.empty()) << file << " has no synopsis of " << command;
+      for (const auto& [option, short_name] : options)
+        EXPECT_TRUE(std::regex_search(
+            text, std::regex("(^|[\\[ ])(" + option + (short_name.empty() ? "" : "|" + short_name) +
+                             ")([\\] ]|$)")))
+            << file << ": the synopsis of " << command << " lacks " << option << ": " << text;
+    }
+  }
 }
 
 // ---------------------------------------------------------------------------------- logs
