@@ -433,6 +433,29 @@ TEST(Synopses, ListEveryOptionOfTheirCommand) {
   }
 }
 
+// The docs speak of the project only: no commit hashes (seven or more hex digits with a letter
+// and a digit, not a 0x number), issue numbers or branch names.
+TEST(Docs, NameNoCommitIssueOrBranch) {
+  std::vector<std::string> files = {"README.md"};
+  for (const auto& e : fs::directory_iterator(kSource + "/docs"))
+    if (e.path().extension() == ".md") files.push_back("docs/" + e.path().filename().string());
+  ASSERT_GE(files.size(), 10u);
+  const std::regex hash(
+      "(^|[^0-9a-fx.])((?=[0-9a-f]*[a-f])(?=[0-9a-f]*[0-9])[0-9a-f]{7,40})"
+      "(?![0-9a-f])");
+  const std::regex issue("\\b[Ii]ssues? #?[0-9]+|\\bbranch(es)? [a-z]|#[0-9]+\\b");
+  for (const std::string& file : files) {
+    std::istringstream in(read_text(kSource + "/" + file));
+    int n = 0;
+    for (std::string line; std::getline(in, line);) {
+      ++n;
+      std::smatch m;
+      EXPECT_FALSE(std::regex_search(line, m, hash)) << file << ":" << n << ": " << m[2];
+      EXPECT_FALSE(std::regex_search(line, m, issue)) << file << ":" << n << ": " << m[0];
+    }
+  }
+}
+
 // ---------------------------------------------------------------------------------- logs
 
 struct LogLine {
