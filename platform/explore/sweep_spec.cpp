@@ -1,5 +1,7 @@
 #include "platform/explore/sweep_spec.hpp"
 
+#include "platform/explore/plots.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -80,8 +82,8 @@ SweepSpec read_sweep_document(const nlohmann::json& doc, const std::string& path
       if (plot.y.empty()) p.fail("y", "give at least one column");
       plot.series = p.has("series") ? strings(p, "series") : std::vector<std::string>{};
       plot.title = p.string("title");
-      plot.xlabel = p.string("xlabel", plot.x);
-      plot.ylabel = p.string("ylabel", plot.y.front());
+      plot.xlabel = p.string("xlabel", column_label(plot.x));
+      plot.ylabel = p.string("ylabel", column_label(plot.y.front()));
       plot.logx = p.boolean("logx", false);
       plot.logy = p.boolean("logy", false);
       plot.pareto = p.boolean("pareto", false);

@@ -1,6 +1,7 @@
 #pragma once
 
 #include <cstdint>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -30,6 +31,13 @@ struct PlotSpec {
   std::string transition;             // a column whose change along x is marked (e.g. hw.bound)
   std::optional<double> reference_y;  // a horizontal reference line, e.g. 1 for real time
   std::string reference_label;
+  std::optional<double> reference_x;  // a vertical reference line, e.g. a device's limit
+  std::string reference_x_label;
+  bool scatter = false;                              // points only: independent runs, not a curve
+  std::vector<std::string> statuses = {"ok"};        // rows drawn, by results.csv's status
+  std::map<std::string, std::string> series_titles;  // a series' key -> its title in the key
+  // Rows to mark (the chosen answer): those whose `marked_column` holds `marked_value`.
+  std::string marked_column, marked_value, marked_label;
 };
 
 // A design-space sweep: a base scenario, settings common to all points, and the points

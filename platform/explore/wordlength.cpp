@@ -341,14 +341,25 @@ nlohmann::json run_wordlength(const WordLengthSpec& spec, const WordLengthOption
       {"stopped_early", stopped}};
   write_file_atomically((out / "wordlength.json").string(), result.dump(2) + "\n");
 
+  // Each evaluation is a run of its own: points, not a curve; the misses too (a stopped run's
+  // error is where it stopped, at least that far off), and the answer circled.
   std::vector<PlotSpec> plots(2);
   for (PlotSpec& p : plots) {
     p.y = {"max_abs_position_error_m"};
     p.series = {"meets_budget"};
+    p.series_titles = {
+        {"meets_budget = true", "within the budget"},
+        {"meets_budget = false", "beyond the budget (a run stopped at its first miss: at least)"}};
+    p.statuses = {"ok", "stopped"};
+    p.scatter = true;
     p.logy = true;
     p.ylabel = "largest |x - x_golden| [m]";
     p.reference_y = spec.budget_m;
-    p.reference_label = "budget " + format_double(spec.budget_m) + " m";
+    p.reference_label = "budget " + engineering_text(spec.budget_m, "m");
+    p.marked_column = "evaluation";
+    p.marked_value = fs::path(final_run->dir).filename().string();
+    p.marked_label = "answer: " + std::to_string(answer.total_bits()) + " bits, " +
+                     engineering_text(position_error(*final_run), "m") + " off";
   }
   plots[0].name = "error_vs_total_bits";
   plots[0].title = "Word-length search: position error against total bits";
@@ -358,6 +369,16 @@ nlohmann::json run_wordlength(const WordLengthSpec& spec, const WordLengthOption
   plots[1].title = "Word-length search: position error against DSP blocks";
   plots[1].x = "dsp";
   plots[1].xlabel = "DSP blocks (resource estimate)";
+  // The device's DSP blocks, as the answer's estimate has it.
+  const nlohmann::json fit = at(final_run->report, "resources", "fit");
+  if (fit.is_object() && fit.contains("utilization") && fit["utilization"].value("dsp", 0.0) > 0 &&
+      final_run->report["resources"].value("dsp", 0.0) > 0) {
+    const double limit = std::round(final_run->report["resources"]["dsp"].get<double>() /
+                                    fit["utilization"]["dsp"].get<double>());
+    plots[1].reference_x = limit;
+    plots[1].reference_x_label =
+        fit.value("device", std::string("device")) + ": " + format_double(limit) + " DSP blocks";
+  }
   const PlotFiles drawn =
       draw_plots(plots, (out / "results.csv").string(), (out / "plots").string());
   result["plots"] = drawn.images;

@@ -8,6 +8,7 @@
 #include <fstream>
 #include <map>
 #include <set>
+#include <sstream>
 #include <thread>
 
 #include <gtest/gtest.h>
@@ -18,6 +19,7 @@
 #include "platform/explore/plots.hpp"
 #include "platform/explore/sweep_spec.hpp"
 #include "sw/scenario/scenario_file.hpp"
+#include "sw/util/format.hpp"
 #include "tests/support/rheosim_cli.hpp"
 #include "tests/support/scenario_builder.hpp"
 
@@ -531,6 +533,184 @@ TEST(Resources, CostTableFileOverridesTheBuiltIn) {
     EXPECT_NE(std::string(e.what()).find("operators.float64.mul.dsps"), std::string::npos)
         << e.what();
   }
+}
+
+// ------------------------------------------------------------------ plots that read at a glance
+
+// A results.csv written here, drawn with one plot; the plot's script and data read back.
+struct DrawnPlot {
+  std::string script, data;
+};
+DrawnPlot draw_one(const std::string& name, const std::string& csv, explore::PlotSpec plot) {
+  const std::string dir = test_temp_dir() + "/" + name;
+  fs::create_directories(dir);
+  std::ofstream(dir + "/results.csv") << csv;
+  plot.name = name;
+  if (plot.title.empty()) plot.title = name;
+  const explore::PlotFiles files =
+      explore::draw_plots({plot}, dir + "/results.csv", dir + "/plots");
+  EXPECT_TRUE(files.failures.empty()) << files.failures.front();
+  EXPECT_EQ(files.images.size(), 2u) << name;
+  return {read_text(dir + "/plots/" + name + ".gp"), read_text(dir + "/plots/" + name + ".dat")};
+}
+
+// The numbers of a data block (gnuplot `index` i) of a .dat file, row by row.
+std::vector<std::vector<double>> data_block(const std::string& data, std::size_t index) {
+  std::vector<std::vector<double>> rows;
+  std::istringstream in(data);
+  std::size_t block = 0;
+  int blank = 0;
+  for (std::string line; std::getline(in, line);) {
+    if (line.empty()) {
+      if (++blank == 2) ++block, blank = 0;
+      continue;
+    }
+    blank = 0;
+    if (line[0] == '#' || block != index) continue;
+    std::istringstream cells(line);
+    std::vector<double> row;
+    for (double v; cells >> v;)
+      row.push_back(v);
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+TEST(Plots, EngineeringNotationAndLabelsWithUnits) {
+  EXPECT_EQ(explore::engineering_text(1e-6, "m"), "1 µm");
+  EXPECT_EQ(explore::engineering_text(2.5e3, "Hz"), "2.5 kHz");
+  EXPECT_EQ(explore::engineering_text(2e-5, "s"), "20 µs");
+  EXPECT_EQ(explore::engineering_text(999.96e-9, "m"), "1 µm");  // rounding carries
+  EXPECT_EQ(explore::engineering_text(0.5, "m"), "500 mm");
+  EXPECT_EQ(explore::engineering_text(42, "m"), "42 m");
+  EXPECT_EQ(explore::engineering_text(5e4, ""), "50e3");
+  EXPECT_EQ(explore::column_label("timing.step_latency_s"), "modelled step latency [s]");
+  EXPECT_EQ(explore::column_label("max_abs_position_error_m"), "max abs position error [m]");
+  EXPECT_EQ(explore::column_label("bus.bytes_per_step"), "bus traffic [bytes per step]");
+  // A sweep's plot without labels gets these, not the raw column names.
+  const nlohmann::json doc = {{"base", small_base()},
+                              {"axes", {{{"key", "bus.width_bytes"}, {"values", {8, 16}}}}},
+                              {"plots",
+                               {{{"name", "latency"},
+                                 {"title", "Step latency"},
+                                 {"x", "bus.width_bytes"},
+                                 {"y", "timing.step_latency_s"}}}}};
+  const explore::SweepSpec spec = explore::read_sweep(write_sweep("labels", doc));
+  ASSERT_EQ(spec.plots.size(), 1u);
+  EXPECT_EQ(spec.plots[0].xlabel, "bus width [bytes per beat]");
+  EXPECT_EQ(spec.plots[0].ylabel, "modelled step latency [s]");
+}
+
+// Step latencies of tens of µs are drawn in µs, the label says so, and the real-time line sits
+// at dt, which the rows give as latency times dt / latency.
+TEST(Plots, SecondsInMicrosecondsWithTheRealTimeLine) {
+  const double dt = 2e-5;
+  std::string csv = "status,bus.width_bytes,timing.step_latency_s,timing.realtime_factor\n";
+  const std::vector<double> latencies = {8e-5, 4e-5, 3e-5, 2.5e-5};
+  for (std::size_t i = 0; i < latencies.size(); ++i)
+    csv += "ok," + std::to_string(8 << i) + "," + format_double(latencies[i]) + "," +
+           format_double(dt / latencies[i]) + "\n";
+  explore::PlotSpec plot;
+  plot.x = "bus.width_bytes";
+  plot.y = {"timing.step_latency_s"};
+  plot.xlabel = "bus width [bytes per beat]";
+  plot.ylabel = "modelled step latency [s]";
+  const DrawnPlot p = draw_one("seconds", csv, plot);
+  EXPECT_NE(p.script.find("set ylabel 'modelled step latency [µs]'"), std::string::npos)
+      << p.script;
+  const auto rows = data_block(p.data, 0);
+  ASSERT_EQ(rows.size(), latencies.size());
+  for (std::size_t i = 0; i < rows.size(); ++i)
+    EXPECT_NEAR(rows[i][1], latencies[i] * 1e6, 1e-9) << i;
+  EXPECT_NE(p.script.find("set arrow from graph 0, first 20 to graph 1, first 20 nohead"),
+            std::string::npos)
+      << p.script;
+  EXPECT_NE(p.script.find("dt = 20 µs'"), std::string::npos) << p.script;
+  // The line lies below every latency: the y range reaches down to it.
+  const std::size_t range = p.script.find("set yrange [");
+  ASSERT_NE(range, std::string::npos) << p.script;
+  EXPECT_LT(std::strtod(p.script.c_str() + range + 12, nullptr), 20.0) << p.script;
+}
+
+// A resource axis gets the device's capacity (the estimate over its utilisation), named by the
+// device, whose name is written as a single-quoted gnuplot string whatever it holds.
+TEST(Plots, ResourceAxisShowsTheDeviceLimit) {
+  std::string csv =
+      "status,resources.dsp,resources.fit.utilization.dsp,resources.fit.device,"
+      "timing.steps_per_s\n";
+  for (double dsp : {684.0, 1368.0, 3420.0})
+    csv += "ok," + format_double(dsp) + "," + format_double(dsp / 6840) + ",\"x`touch pwned`'y\"," +
+           format_double(dsp * 100) + "\n";
+  explore::PlotSpec plot;
+  plot.x = "resources.dsp";
+  plot.y = {"timing.steps_per_s"};
+  plot.pareto = true;
+  const DrawnPlot p = draw_one("device", csv, plot);
+  EXPECT_NE(p.script.find("set arrow from first 6840, graph 0 to first 6840, graph 1 nohead"),
+            std::string::npos)
+      << p.script;
+  EXPECT_NE(p.script.find("set label 'x`touch pwned`''y: 6840 DSP blocks'"), std::string::npos)
+      << p.script;
+  EXPECT_NE(p.script.find("set xrange ["), std::string::npos) << "the limit lies beyond the data";
+  EXPECT_FALSE(fs::exists(test_temp_dir() + "/device/plots/pwned"));
+  EXPECT_FALSE(fs::exists("pwned"));
+}
+
+// Two series with the same points: each has its own marker and size, and the later one says in
+// the key that it coincides with the earlier.
+TEST(Plots, CoincidingSeriesStayVisible) {
+  std::string csv = "status,accelerator.order,accelerator.element_units,timing.steps_per_s\n";
+  for (const char* order : {"input", "colored", "other"})
+    for (int units : {1, 4, 16})
+      csv += std::string("ok,") + order + "," + std::to_string(units) + "," +
+             std::to_string(std::string(order) == "other" ? 7 * units : 1000 * units) + "\n";
+  explore::PlotSpec plot;
+  plot.x = "accelerator.element_units";
+  plot.y = {"timing.steps_per_s"};
+  plot.series = {"accelerator.order"};
+  const DrawnPlot p = draw_one("coincide", csv, plot);
+  EXPECT_NE(p.script.find("pt 7 ps 1.5 title 'order = input'"), std::string::npos) << p.script;
+  EXPECT_NE(p.script.find("pt 5 ps 1.25 title 'order = colored (coincides with order = input)'"),
+            std::string::npos)
+      << p.script;
+  EXPECT_NE(p.script.find("title 'order = other'"), std::string::npos) << p.script;
+  EXPECT_EQ(p.script.find("order = other (coincides"), std::string::npos) << p.script;
+  EXPECT_NE(p.script.find("with linespoints"), std::string::npos) << "a curve along the axis";
+}
+
+// Independent runs are points: a series with two runs at one x is not joined, nor is a plot
+// marked as a scatter; the marked rows (the answer) are circled with their label, and the
+// statuses asked for are drawn.
+TEST(Plots, IndependentRunsAreNotJoinedAndTheAnswerIsMarked) {
+  const std::string csv =
+      "evaluation,status,meets,bits,error_m\n"
+      "a,ok,true,300,1e-9\nb,ok,true,300,2e-9\nc,stopped,false,200,3e-6\nd,ok,true,250,5e-7\n"
+      "e,error,false,100,1\n";
+  explore::PlotSpec plot;
+  plot.x = "bits";
+  plot.y = {"error_m"};
+  plot.series = {"meets"};
+  plot.statuses = {"ok", "stopped"};
+  plot.marked_column = "evaluation";
+  plot.marked_value = "d";
+  plot.marked_label = "answer: 250 bits";
+  const DrawnPlot p = draw_one("scatter", csv, plot);
+  EXPECT_EQ(p.script.find("linespoints"), std::string::npos) << p.script;
+  EXPECT_NE(p.script.find("index 2 using 1:2 with points pt 6 ps 3.5 lw 2.5 lc rgb 'black' "
+                          "title 'answer: 250 bits'"),
+            std::string::npos)
+      << p.script;
+  EXPECT_EQ(data_block(p.data, 0).size(), 3u);                                        // a, b, d
+  EXPECT_EQ(data_block(p.data, 1), (std::vector<std::vector<double>>{{200, 3e-6}}));  // c
+  EXPECT_EQ(data_block(p.data, 2), (std::vector<std::vector<double>>{{250, 5e-7}}));  // d
+  // One run per x, but marked as a scatter: still points.
+  const std::string distinct = "status,bits,error_m\nok,100,1e-3\nok,200,1e-6\nok,300,1e-9\n";
+  explore::PlotSpec scatter;
+  scatter.x = "bits";
+  scatter.y = {"error_m"};
+  EXPECT_NE(draw_one("curve", distinct, scatter).script.find("linespoints"), std::string::npos);
+  scatter.scatter = true;
+  EXPECT_EQ(draw_one("points", distinct, scatter).script.find("linespoints"), std::string::npos);
 }
 
 }  // namespace
