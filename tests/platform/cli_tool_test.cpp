@@ -264,25 +264,37 @@ TEST(EffectiveConfig, HierarchyShowsParametersBesideTheirModules) {
 }
 
 // --version, and the version and source commit of every report: the project's version from
-// CMakeLists.txt, the commit git names for the source tree.
+// CMakeLists.txt, and a commit of the source tree's history (HEAD when the binary was built
+// after the last commit; an ancestor when a commit came after the build), "-modified" when the
+// tree differed from it, or "unknown" outside git.
 TEST(Version, InEveryReport) {
   const std::string cmake = read_text(kSource + "/CMakeLists.txt");
   std::smatch m;
   ASSERT_TRUE(std::regex_search(cmake, m, std::regex("project\\(rheosim VERSION ([0-9.]+)")));
   const std::string version = m[1];
-  const CommandResult git = run_program({"/usr/bin/git", "-C", kSource, "rev-parse", "HEAD"});
-  const std::string head =
-      git.exit_code == 0 ? git.output.substr(0, git.output.find('\n')) : "unknown";
   const CommandResult r = run_program({RHEOSIM_EXE, "--version"});
   ASSERT_EQ(r.exit_code, 0) << r.output;
-  EXPECT_TRUE(contains(r.output, "rheosim " + version + " (source " + head)) << r.output;
+  ASSERT_TRUE(std::regex_search(
+      r.output, m,
+      std::regex("^rheosim " + version + " \\(source ([0-9a-f]{40}(-modified)?|unknown)\\)\n")))
+      << r.output;
+  const std::string source = m[1];
+  const std::string commit = source.substr(0, 40);
+  const bool in_git =
+      run_program({"/usr/bin/git", "-C", kSource, "rev-parse", "HEAD"}).exit_code == 0;
+  if (in_git) {
+    ASSERT_NE(source, "unknown");
+    const CommandResult ancestor =
+        run_program({"/usr/bin/git", "-C", kSource, "merge-base", "--is-ancestor", commit, "HEAD"});
+    EXPECT_EQ(ancestor.exit_code, 0) << commit << " is not in the source tree's history";
+  }
   const std::string file = write_scenario("version", short_cube());
   for (const char* command : {"golden", "run"}) {
     const std::string out = test_temp_dir() + "/" + command;
     ASSERT_EQ(run_program({RHEOSIM_EXE, command, file, "-q", "--out", out}).exit_code, 0);
     const nlohmann::json report = read_json_file(out + "/report.json");
     EXPECT_EQ(report["version"], version) << command;
-    EXPECT_EQ(report["source_commit"].get<std::string>().substr(0, head.size()), head) << command;
+    EXPECT_EQ(report["source_commit"], source) << command;
   }
 }
 
