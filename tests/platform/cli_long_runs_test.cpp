@@ -212,17 +212,21 @@ INSTANTIATE_TEST_SUITE_P(SignalsAndCommands, Interrupted,
 // grow between two looks, and are whole lines.
 TEST(LongRuns, ProbeGrowsInTheStagingFolderAsTheRunGoes) {
   for (const char* command : {"golden", "run"}) {
-    const std::string file = write_scenario(std::string("endless_") + command, endless_cube());
+    // Rows a few times a wall second (a row a second of modelled time, and in the co-simulation
+    // a haptic period as long): a 64 KiB buffer would take minutes to fill, so rows seen within
+    // seconds were flushed.
+    nlohmann::json doc = endless_cube();
+    doc["output"]["probe_interval_s"] = 1.0;
+    doc["host"] = {{"haptic_rate_hz", 1}};
+    const std::string file = write_scenario(std::string("endless_") + command, doc);
     const std::string out = test_temp_dir() + "/grow_" + command;
     const Child child = spawn({RHEOSIM_EXE, command, file, "-q", "--out", out},
                               test_temp_dir() + "/grow_" + command + ".txt");
-    // Within seconds, long before a buffer of rows would fill (a co-simulation's row per
-    // haptic period is 40 bytes a millisecond of modelled time).
-    ASSERT_TRUE(wait_for_rows(out, 2, std::chrono::seconds(5)))
+    ASSERT_TRUE(wait_for_rows(out, 2, std::chrono::seconds(20)))
         << command << ": " << read_text(child.log);
     const std::string probe = live_probe(out);
     const std::size_t first = complete_lines(probe);
-    ASSERT_TRUE(wait_for_rows(out, first + 2, std::chrono::seconds(5)))
+    ASSERT_TRUE(wait_for_rows(out, first + 2, std::chrono::seconds(20)))
         << command << ": no more rows after " << first;
     const std::string text = read_text(probe);
     EXPECT_EQ(text.substr(0, text.find('\n')), "t_s,displacement_m,reaction_force_N");
