@@ -251,47 +251,6 @@ std::string engineering_text(double v, const std::string& unit) {
   return std::string(buffer) + " " + prefix + unit;
 }
 
-std::string column_label(const std::string& column) {
-  static const std::map<std::string, std::string> kLabels = {
-      {"timing.steps_per_s", "modelled steps per second [1/s]"},
-      {"timing.step_latency_s", "modelled step latency [s]"},
-      {"timing.realtime_factor", "real-time factor dt / step latency"},
-      {"timing.max_haptic_rate_hz", "highest haptic rate [Hz]"},
-      {"timing.speedup_vs_golden_cpu", "speed-up over the golden model on this CPU"},
-      {"hw.cycles_per_step", "accelerator cycles per step"},
-      {"hw.compute_cycles_per_step", "compute cycles per step"},
-      {"hw.data_movement_cycles_per_step", "data-movement cycles per step"},
-      {"hw.element_unit_utilization", "element-unit utilisation"},
-      {"bus.bytes_per_step", "bus traffic [bytes per step]"},
-      {"bus.utilization", "bus utilisation"},
-      {"bus.width_bytes", "bus width [bytes per beat]"},
-      {"resources.dsp", "DSP blocks (estimate)"},
-      {"resources.lut", "LUTs (estimate)"},
-      {"resources.ff", "flip-flops (estimate)"},
-      {"resources.block_ram_bits", "block RAM [bits] (estimate)"},
-      {"accelerator.element_units", "element units P"},
-      {"lattice.elements", "elements K"},
-      {"lattice.nodes", "points N"},
-      {"wall.seconds", "wall time [s]"},
-  };
-  if (const auto it = kLabels.find(column); it != kLabels.end()) return it->second;
-  std::string name = column.substr(column.rfind('.') + 1);
-  static const std::pair<const char*, const char*> kUnits[] = {
-      {"_s", "s"},         {"_hz", "Hz"},     {"_m", "m"},  {"_N", "N"},
-      {"_bytes", "bytes"}, {"_bits", "bits"}, {"_kg", "kg"}};
-  std::string unit;
-  for (const auto& [suffix, u] : kUnits) {
-    const std::string t = suffix;
-    if (name.size() > t.size() && name.compare(name.size() - t.size(), t.size(), t) == 0) {
-      name.erase(name.size() - t.size());
-      unit = u;
-      break;
-    }
-  }
-  std::replace(name.begin(), name.end(), '_', ' ');
-  return unit.empty() ? name : name + " [" + unit + "]";
-}
-
 PlotFiles draw_plots(const std::vector<PlotSpec>& plots, const std::string& results_csv,
                      const std::string& out_dir) {
   PlotFiles written;

@@ -55,11 +55,6 @@ std::vector<std::size_t> plotted_rows(const std::vector<double>& measured,
 // Up to four significant digits; 0 and values beyond the prefixes in plain form.
 std::string engineering_text(double v, const std::string& unit);
 
-// An axis label for a results.csv column that a plot gives none: its meaning and unit
-// ("timing.step_latency_s" -> "modelled step latency [s]"), or its last part with the unit its
-// name ends in ("max_abs_position_error_m" -> "max abs position error [m]").
-std::string column_label(const std::string& column);
-
 // The points of (x, y) not dominated by another: no other point has x <= and y >= with one
 // strict. Sorted by x. (Least resources for most speed.)
 std::vector<std::pair<double, double>> pareto_front(std::vector<std::pair<double, double>> points);

@@ -40,6 +40,11 @@ struct PlotSpec {
   std::string marked_column, marked_value, marked_label;
 };
 
+// An axis label for a results.csv column that a plot gives none: its meaning and unit
+// ("timing.step_latency_s" -> "modelled step latency [s]"), or its last part with the unit its
+// name ends in ("max_abs_position_error_m" -> "max abs position error [m]").
+std::string column_label(const std::string& column);
+
 // A design-space sweep: a base scenario, settings common to all points, and the points
 // themselves (a cartesian product of axes, an explicit list, or both: each listed point
 // crossed with the product).
