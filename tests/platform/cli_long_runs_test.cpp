@@ -7,6 +7,7 @@
 #include <csignal>
 #include <filesystem>
 #include <fstream>
+#include <ostream>
 #include <sstream>
 #include <thread>
 
@@ -128,6 +129,11 @@ struct Interruption {
   int exit_code;
   const char* name;
 };
+
+// Named in test listings as "golden SIGINT", not as the struct's bytes.
+void PrintTo(const Interruption& i, std::ostream* os) {
+  *os << i.command << " " << i.name;
+}
 
 class Interrupted : public ::testing::TestWithParam<Interruption> {};
 
