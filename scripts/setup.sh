@@ -16,6 +16,8 @@ packages=(
   libxml2-dev           # tests read the JUnit XML of regression suites back
   clang-14 libclang-rt-14-dev python3  # the readers' libFuzzer harness (tests/fuzz) in CI
   verilator iverilog yosys  # the emitted RTL's lint, second simulator and synthesis counts
+  gtkwave               # vcd2fst behind --fst; tests read FST back with fst2vcd
+  python3-meshio        # tests read the .vtu frames with an independent reader
 )
 
 missing=()

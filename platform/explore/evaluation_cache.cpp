@@ -64,13 +64,16 @@ void EvaluationCache::evaluate(const Settings& settings, Then then,
     for (Then& c : callers)
       c(done);
   };
+  // A run stopped by a signal (Ctrl-C on the search) left an "interrupted" report: it runs
+  // again, as one killed before it wrote any; so does one that does not answer this question.
   const fs::path report = fs::path(dir) / "report.json";
   if (fs::exists(report)) {
-    std::ifstream in(report);
-    const nlohmann::json earlier =
-        in ? nlohmann::json::parse(in, nullptr, false) : nlohmann::json();
-    if (!variant.reusable || variant.reusable(earlier)) return finish(0, 0.0, false);
-    fs::remove(report);  // it does not answer this question: run again
+    const nlohmann::json earlier = read_json_file_or_null(report.string());
+    const bool interrupted = earlier.is_object() && earlier.value("status", "") == "interrupted";
+    if (!interrupted && (!variant.reusable || variant.reusable(earlier)))
+      return finish(0, 0.0, false);
+    std::error_code ec;
+    fs::remove(report, ec);
   }
   fs::create_directories(dir);
   std::vector<std::string> args = command_;

@@ -5,7 +5,10 @@
 #include <cstdint>
 #include <cstdio>
 #include <filesystem>
+#include <map>
+#include <string>
 
+#include "platform/platform_config.hpp"
 #include "sw/scenario/config_object.hpp"
 #include "sw/scenario/overrides.hpp"
 #include "sw/scenario/scenario_file.hpp"
@@ -79,8 +82,8 @@ SweepSpec read_sweep_document(const nlohmann::json& doc, const std::string& path
       if (plot.y.empty()) p.fail("y", "give at least one column");
       plot.series = p.has("series") ? strings(p, "series") : std::vector<std::string>{};
       plot.title = p.string("title");
-      plot.xlabel = p.string("xlabel", plot.x);
-      plot.ylabel = p.string("ylabel", plot.y.front());
+      plot.xlabel = p.string("xlabel", column_label(plot.x));
+      plot.ylabel = p.string("ylabel", column_label(plot.y.front()));
       plot.logx = p.boolean("logx", false);
       plot.logy = p.boolean("logy", false);
       plot.pareto = p.boolean("pareto", false);
@@ -125,7 +128,7 @@ SweepSpec read_sweep_parts(const ConfigObject& root, const std::string& path) {
     if (!set.is_object()) root.fail("set", "expected an object of dotted.key: value");
     for (auto it = set.begin(); it != set.end(); ++it) {
       try {
-        apply_override(spec.base, assignment(it.key(), it.value()));
+        apply_override(spec.base, platform::canonical_override(assignment(it.key(), it.value())));
       } catch (const ConfigError& e) {
         throw ConfigError("set." + summarize_text(it.key()) + ": " + e.what());
       }
@@ -205,6 +208,47 @@ std::vector<SweepPoint> expand_points(const SweepSpec& spec) {
     }
   }
   return points;
+}
+
+std::string column_label(const std::string& column) {
+  static const std::map<std::string, std::string> kLabels = {
+      {"timing.steps_per_s", "modelled steps per second [1/s]"},
+      {"timing.step_latency_s", "modelled step latency [s]"},
+      {"timing.realtime_factor", "real-time factor dt / step latency"},
+      {"timing.max_haptic_rate_hz", "highest haptic rate [Hz]"},
+      {"timing.speedup_vs_golden_cpu", "speed-up over the golden model on this CPU"},
+      {"hw.cycles_per_step", "accelerator cycles per step"},
+      {"hw.compute_cycles_per_step", "compute cycles per step"},
+      {"hw.data_movement_cycles_per_step", "data-movement cycles per step"},
+      {"hw.element_unit_utilization", "element-unit utilisation"},
+      {"bus.bytes_per_step", "bus traffic [bytes per step]"},
+      {"bus.utilization", "bus utilisation"},
+      {"bus.width_bytes", "bus width [bytes per beat]"},
+      {"resources.dsp", "DSP blocks (estimate)"},
+      {"resources.lut", "LUTs (estimate)"},
+      {"resources.ff", "flip-flops (estimate)"},
+      {"resources.block_ram_bits", "block RAM [bits] (estimate)"},
+      {"accelerator.element_units", "element units P"},
+      {"lattice.elements", "elements K"},
+      {"lattice.nodes", "points N"},
+      {"wall.seconds", "wall time [s]"},
+  };
+  if (const auto it = kLabels.find(column); it != kLabels.end()) return it->second;
+  std::string name = column.substr(column.rfind('.') + 1);
+  static const std::pair<const char*, const char*> kUnits[] = {
+      {"_s", "s"},         {"_hz", "Hz"},     {"_m", "m"},  {"_N", "N"},
+      {"_bytes", "bytes"}, {"_bits", "bits"}, {"_kg", "kg"}};
+  std::string unit;
+  for (const auto& [suffix, u] : kUnits) {
+    const std::string t = suffix;
+    if (name.size() > t.size() && name.compare(name.size() - t.size(), t.size(), t) == 0) {
+      name.erase(name.size() - t.size());
+      unit = u;
+      break;
+    }
+  }
+  std::replace(name.begin(), name.end(), '_', ' ');
+  return unit.empty() ? name : name + " [" + unit + "]";
 }
 
 }  // namespace rheosim::explore

@@ -53,3 +53,9 @@ target_link_libraries(test_rtl PRIVATE rheosim_platform rheosim_sc_main_stub)
 add_dependencies(test_rtl rheosim)
 target_compile_definitions(test_rtl PRIVATE RHEOSIM_EXE="$<TARGET_FILE:rheosim>"
                                            RHEOSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+rheosim_add_test_suite(test_tool cli_long_runs_test.cpp cli_tool_test.cpp cli_traces_test.cpp)
+target_link_libraries(test_tool PRIVATE rheosim_sw)
+add_dependencies(test_tool rheosim)
+target_compile_definitions(test_tool PRIVATE RHEOSIM_EXE="$<TARGET_FILE:rheosim>"
+                                            RHEOSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
