@@ -74,12 +74,11 @@ void TraceSchedule::window_method() {
   }
 }
 
+// A schedule destroyed without close() belongs to a run that failed or was refused: its partial
+// file is discarded, so it never replaces the file the user named.
 TraceSchedule::~TraceSchedule() {
-  try {
-    close();
-  } catch (const std::exception&) {
-    // The destructor of an unwound run: the file keeps its temporary name.
-  }
+  if (file_) sc_core::sc_close_vcd_trace_file(file_);
+  if (!partial_.empty()) std::remove((partial_ + ".vcd").c_str());
 }
 
 bool TraceSchedule::kept(const std::string& name) {

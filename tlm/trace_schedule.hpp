@@ -81,7 +81,8 @@ class TraceSchedule : public sc_core::sc_module {
   void end_if_past_window();
 
   // Ends the trace: closes the file and gives it its name. Throws std::runtime_error naming
-  // the file if the rename fails. Called again, does nothing.
+  // the file if the rename fails. Called again, does nothing. A schedule destroyed before
+  // close() removes its partial file and leaves `path` as it was.
   void close();
 
  private:
