@@ -1,5 +1,6 @@
 #include "tlm/log.hpp"
 
+#include <algorithm>
 #include <cstdio>
 #include <stdexcept>
 
@@ -34,14 +35,16 @@ void print(const sc_core::sc_report& report, const char* level) {
 
 void handler(const sc_core::sc_report& report, const sc_core::sc_actions& actions) {
   const LogLevel wanted = g_settings.level_of(report.get_msg_type());
+  // A message someone silenced (set_actions(..., SC_DO_NOTHING)) is not shown at any level.
+  const bool shown = (actions & (sc_core::SC_DISPLAY | sc_core::SC_LOG)) != 0;
   switch (report.get_severity()) {
     case sc_core::SC_INFO: {
       const LogLevel level = level_of_verbosity(report.get_verbosity());
-      if (wanted >= level) print(report, to_string(level));
+      if (shown && wanted >= level) print(report, to_string(level));
       return;
     }
     case sc_core::SC_WARNING:
-      if (wanted >= LogLevel::warning) print(report, "warning");
+      if (shown && wanted >= LogLevel::warning) print(report, "warning");
       return;
     default:
       // Errors and fatals as SystemC handles them (an error throws; the command reports it).
@@ -111,6 +114,32 @@ void install_log_handler(const LogSettings& settings) {
   g_settings = settings;
   sc_core::sc_report_handler::set_verbosity_level(verbosity_of(settings.most_talkative()));
   sc_core::sc_report_handler::set_handler(handler);
+}
+
+namespace {
+
+void collect_names(const std::vector<sc_core::sc_object*>& objects,
+                   std::vector<std::string>& names) {
+  for (const sc_core::sc_object* o : objects) {
+    names.emplace_back(o->name());
+    collect_names(o->get_child_objects(), names);
+  }
+}
+
+}  // namespace
+
+std::vector<std::string> unknown_log_modules() {
+  std::vector<std::string> names;
+  collect_names(sc_core::sc_get_top_level_objects(), names);
+  std::vector<std::string> unknown;
+  for (const auto& [module, level] : g_settings.modules) {
+    const bool known = std::any_of(names.begin(), names.end(), [&](const std::string& n) {
+      return n == module || (n.size() > module.size() && n.compare(0, module.size(), module) == 0 &&
+                             n[module.size()] == '.');
+    });
+    if (!known) unknown.push_back(module);
+  }
+  return unknown;
 }
 
 }  // namespace rheosim::tlmlib

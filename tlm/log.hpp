@@ -42,6 +42,10 @@ LogSettings parse_log_settings(const std::vector<std::string>& specs);
 // wanted.
 void install_log_handler(const LogSettings& settings);
 
+// After elaboration: the module names of the installed settings that are neither an object of
+// the hierarchy nor a dotted prefix of one (a misspelt "soc.acclerator"), in the order given.
+std::vector<std::string> unknown_log_modules();
+
 inline bool log_wanted(int verbosity) {
   return sc_core::sc_report_handler::get_verbosity_level() >= verbosity;
 }

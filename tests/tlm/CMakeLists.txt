@@ -7,6 +7,7 @@ endfunction()
 rheosim_tlm_suite(tlm_address_map_test address_map_test.cpp)
 rheosim_tlm_suite(tlm_interconnect_test interconnect_test.cpp interconnect_timing_test.cpp
                   interconnect_dmi_test.cpp)
+rheosim_tlm_suite(tlm_log_test log_test.cpp)
 rheosim_tlm_suite(tlm_memory_test memory_test.cpp)
 rheosim_tlm_suite(tlm_register_bank_test register_bank_test.cpp)
 rheosim_tlm_suite(tlm_initiator_test initiator_test.cpp)
