@@ -234,6 +234,13 @@ int run(const RunArgs& args) {
           "run", {{"--vcd", args.vcd}, {"--fst", args.fst}, {"--tlm-trace", args.tlm_trace}}))
     return kExitBadInput;
   if (!check_dump_config("run", args.dump_config_file, args.scenario)) return kExitBadInput;
+  if (!check_distinct_outputs("run",
+                              {{"--vcd", args.vcd},
+                               {"--fst", args.fst},
+                               {"--tlm-trace", args.tlm_trace},
+                               {"--dump-config", args.dump_config_file}},
+                              args.scenario))
+    return kExitBadInput;
   if (!args.fst.empty() && !program_on_path("vcd2fst")) {
     std::cerr << "rheosim run: --fst '" << summarize_text(args.fst, 4096)
               << "': vcd2fst, which converts the trace, is not installed (Debian package "
@@ -315,6 +322,8 @@ int run(const RunArgs& args) {
   if (result.numerics && !result.numerics->within_tolerance) {
     std::cerr << "rheosim run: numerics out of tolerance: " << result.numerics->tolerance_failure
               << "\n";
+    // The user asked the run to stop: the signal's exit code says so, the message the rest.
+    if (result.stopped_by) return interrupted_exit_code(result.stopped_by);
     return kExitOutOfTolerance;
   }
   if (result.stopped_by) return interrupted_exit_code(result.stopped_by);

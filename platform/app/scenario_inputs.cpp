@@ -203,6 +203,43 @@ bool check_dump_config(const char* command, const std::string& file, const std::
   return check_output_files(command, {{"--dump-config", file}});
 }
 
+namespace {
+
+bool same_file(const std::string& a, const std::string& b) {
+  std::error_code ec;
+  const std::filesystem::path pa = std::filesystem::absolute(a, ec).lexically_normal();
+  const std::filesystem::path pb = std::filesystem::absolute(b, ec).lexically_normal();
+  if (pa == pb) return true;
+  std::error_code ea, eb;
+  if (std::filesystem::exists(a, ea) && std::filesystem::exists(b, eb))
+    return std::filesystem::equivalent(a, b, ec);
+  return false;
+}
+
+}  // namespace
+
+bool check_distinct_outputs(const char* command,
+                            const std::vector<std::pair<std::string, std::string>>& outputs,
+                            const std::string& scenario) {
+  for (std::size_t i = 0; i < outputs.size(); ++i) {
+    const auto& [option, path] = outputs[i];
+    if (path.empty()) continue;
+    if (same_file(path, scenario)) {
+      std::cerr << "rheosim " << command << ": " << option << " '" << summarize_text(path, 4096)
+                << "': it is the scenario file; give another file\n";
+      return false;
+    }
+    for (std::size_t k = 0; k < i; ++k)
+      if (!outputs[k].second.empty() && same_file(path, outputs[k].second)) {
+        std::cerr << "rheosim " << command << ": " << outputs[k].first << " and " << option
+                  << " name the same file '" << summarize_text(path, 4096)
+                  << "'; give each its own\n";
+        return false;
+      }
+  }
+  return true;
+}
+
 void add_dump_config_option(CLI::App* cmd, bool& given, std::string& file) {
   cmd->add_option_function<std::vector<std::string>>(
          "--dump-config",

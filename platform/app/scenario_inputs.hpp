@@ -62,6 +62,13 @@ std::string effective_config_text(const ConfigRecord& record);
 // (`dump_to_stdout`), with one checks FILE by the output rule and refuses the scenario file
 // itself. Returns false after printing "rheosim COMMAND: --dump-config 'FILE': why".
 bool check_dump_config(const char* command, const std::string& file, const std::string& scenario);
+// No two of `outputs` (option, path; empty paths skipped) name the same file, and none names
+// the scenario file `scenario`: each would overwrite the other. Same file: the same
+// lexically-normal absolute path, or std::filesystem::equivalent when both exist. Prints an
+// error naming both options and returns false otherwise.
+bool check_distinct_outputs(const char* command,
+                            const std::vector<std::pair<std::string, std::string>>& outputs,
+                            const std::string& scenario);
 
 // Registers --dump-config on `cmd`: `given` is set when it is on the command line, `file` to
 // its value ("" for none).
