@@ -1,5 +1,6 @@
 #include "sw/util/progress.hpp"
 
+#include <algorithm>
 #include <cstdio>
 
 #include <unistd.h>
@@ -29,6 +30,19 @@ ProgressMeter::Mode ProgressMeter::mode_for(bool quiet, double interval_s) {
   return stderr_is_terminal() ? Mode::terminal : Mode::lines;
 }
 
+std::string ProgressMeter::time_left_text(double seconds) {
+  // A first estimate can be wild (or not a number): it is shown clamped, never as garbage.
+  const double clamped = seconds > 0 ? std::min(seconds, 1e7) : 0.0;
+  const long long whole = static_cast<long long>(clamped + 0.5);
+  char text[48];
+  if (whole <= 99)
+    std::snprintf(text, sizeof text, "%lld s", whole);
+  else
+    std::snprintf(text, sizeof text, "%lld:%02lld:%02lld", whole / 3600, whole / 60 % 60,
+                  whole % 60);
+  return text;
+}
+
 void ProgressMeter::finish(std::int64_t done) {
   if (mode_ == Mode::terminal) redraw(done, true);
 }
@@ -45,10 +59,10 @@ void ProgressMeter::redraw(std::int64_t done, bool final) {
   const double simulated = static_cast<double>(done) * dt_s_;
   if (mode_ == Mode::lines) {
     std::fprintf(stderr,
-                 "%s: step %lld of %lld (%.1f %%), %.6g s simulated, %.1f s elapsed, about %.2g s "
+                 "%s: step %lld of %lld (%.1f %%), %.6g s simulated, %.1f s elapsed, about %s "
                  "left\n",
                  label_.c_str(), static_cast<long long>(done), static_cast<long long>(total_),
-                 100.0 * fraction, simulated, elapsed, left);
+                 100.0 * fraction, simulated, elapsed, time_left_text(left).c_str());
     std::fflush(stderr);
     return;
   }
@@ -59,9 +73,9 @@ void ProgressMeter::redraw(std::int64_t done, bool final) {
     bar[i] = i < filled ? '#' : '.';
   bar[width] = '\0';
   std::fprintf(stderr,
-               "\r%s [%s] %5.1f%%  step %lld/%lld  %.6g s simulated  %.1f s elapsed, %.1f s left  ",
+               "\r%s [%s] %5.1f%%  step %lld/%lld  %.6g s simulated  %.1f s elapsed, %s left  ",
                label_.c_str(), bar, 100.0 * fraction, static_cast<long long>(done),
-               static_cast<long long>(total_), simulated, elapsed, left);
+               static_cast<long long>(total_), simulated, elapsed, time_left_text(left).c_str());
   std::fflush(stderr);
   drawn_ = true;
 }

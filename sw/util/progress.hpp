@@ -24,6 +24,9 @@ class ProgressMeter {
   // The last state: redrawn on a terminal (and the line ended), nothing in lines mode.
   void finish(std::int64_t done);
 
+  // A time left as people read it: whole seconds up to 99 s ("42 s"), h:mm:ss above
+  // ("0:20:34").
+  static std::string time_left_text(double seconds);
   // True when standard error is a terminal.
   static bool stderr_is_terminal();
   // The mode for a command: off when quiet or interval_s is 0, else by what stderr is.
