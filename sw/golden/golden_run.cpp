@@ -127,6 +127,11 @@ nlohmann::json run_golden(const Scenario& scenario, const GoldenRunOptions& opti
   report["config"] = options.config;
   report["scenario_document"] = scenario_document;
   recorder.report(report);
+  const std::string status = report.value("status", "");
+  if (!recorder.output_error().empty() && (status == "ok" || status == "interrupted")) {
+    report["status"] = "error";  // as report.json says
+    report["error"] = recorder.output_error();
+  }
   return report;
 }
 

@@ -98,7 +98,10 @@ void RunRecorder::report(const nlohmann::json& report) {
     if (file.rfind("frames/", 0) != 0 || (frames_expected_ && file == frame_index))
       missing.push_back(file);
   if (!output_error_.empty() || !missing.empty()) {
-    if (written.value("status", "") == "ok") {
+    // An interrupted run's outputs were to be kept whole: one that failed makes it an error
+    // too (interrupted_by stays, saying why it ended early).
+    const std::string status = written.value("status", "");
+    if (status == "ok" || status == "interrupted") {
       written["status"] = "error";
       written["error"] = output_error_.empty() ? "outputs missing" : output_error_;
     }

@@ -67,10 +67,12 @@ class RunRecorder {
 
   // Commits probe.csv, writes report.json and publishes the set. A report whose set lacks a
   // file of a complete run (the run stopped, or a file could not be written) gets
-  // "outputs_missing" listing them, and "status": "error" if it said "ok". Throws
+  // "outputs_missing" listing them, and "status": "error" if it said "ok" or "interrupted". Throws
   // std::runtime_error when report.json itself cannot be written: the directory then keeps
   // what it held before the run.
   void report(const nlohmann::json& report);
+  // The first output that could not be written ("" when all were).
+  const std::string& output_error() const { return output_error_; }
 
   // Largest displacement, what remains at the last sample, and the difference.
   IndenterSummary indenter() const;
