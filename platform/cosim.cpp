@@ -5,11 +5,15 @@
 
 #include <algorithm>
 #include <array>
+#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <optional>
+#include <stdexcept>
 #include <utility>
 
 #include "hw/structural/issue_stage.hpp"
@@ -28,6 +32,7 @@
 #include "sw/util/interrupt.hpp"
 #include "sw/util/progress.hpp"
 #include "sw/util/version.hpp"
+#include "tlm/log.hpp"
 
 namespace rheosim::platform {
 
@@ -142,6 +147,33 @@ nlohmann::json overflow_summary(const hw::AcceleratorConfig& a,
 
 // The SoC and everything that watches it run: the driver, the outputs, the lock-step
 // checker, the range tracker, progress, VTK frames and the phase snapshots.
+// The run's own folder in the temporary directory, made by mkdtemp() when first needed (so no
+// one can predict or plant its files' names) and removed with its files when the run ends,
+// however it ends.
+class TemporaryFolder {
+ public:
+  TemporaryFolder() = default;
+  TemporaryFolder(const TemporaryFolder&) = delete;
+  TemporaryFolder& operator=(const TemporaryFolder&) = delete;
+  ~TemporaryFolder() {
+    std::error_code ignored;
+    if (!path_.empty()) std::filesystem::remove_all(path_, ignored);
+  }
+  std::string file(const std::string& name) {
+    if (path_.empty()) {
+      std::string pattern = (std::filesystem::temp_directory_path() / "rheosim-XXXXXX").string();
+      if (!::mkdtemp(pattern.data()))
+        throw std::runtime_error(pattern +
+                                 ": cannot make a temporary folder: " + std::strerror(errno));
+      path_ = pattern;
+    }
+    return path_ + "/" + name;
+  }
+
+ private:
+  std::string path_;
+};
+
 class CosimHarness {
  public:
   CosimHarness(const Scenario& scenario, const PlatformConfig& config, const CosimOptions& options)
@@ -154,6 +186,7 @@ class CosimHarness {
         progress_("co-sim", scenario.time.steps(), scenario.time.dt_s, options.progress,
                   options.progress_interval_s),
         frames_every_(scenario.output.frames_every_steps) {
+    check_log_modules();
     if (config.check.every_steps > 0)
       checker_.emplace(scenario, config.check.every_steps, options.threads,
                        numerics_limits(scenario, config));
@@ -196,16 +229,6 @@ class CosimHarness {
 
   CosimResult report(const std::string& failure, const nlohmann::json& scenario_document);
 
-  // A run that ended before finish_trace() leaves no temporary trace behind.
-  ~CosimHarness() {
-    if (vcd_temp_.empty()) return;
-    try {
-      soc_.finish_trace();  // closes SystemC's file, which TraceSchedule renames to the temporary
-    } catch (const std::exception&) {
-    }
-    std::remove(vcd_temp_.c_str());
-  }
-
  private:
   static PlatformConfig simulated(const PlatformConfig& config, const CosimOptions& options) {
     PlatformConfig c = config;
@@ -215,13 +238,10 @@ class CosimHarness {
 
   bool waveform_wanted() const { return options_.vcd_path || options_.fst_path; }
 
-  // A file of ours in the temporary folder, for a trace on its way to a device, a FIFO or FST.
-  static std::string temporary_file(const char* extension) {
-    static int serial = 0;
-    return (std::filesystem::temp_directory_path() /
-            ("rheosim-trace-" + std::to_string(::getpid()) + "-" + std::to_string(serial++) +
-             extension))
-        .string();
+  // A file of ours in the run's temporary folder, for a trace on its way to a device, a FIFO
+  // or FST.
+  std::string temporary_file(const char* extension) const {
+    return temp_.file("trace-" + std::to_string(temp_serial_++) + extension);
   }
 
   // The trace window [trace.start_s, + trace.window_s), default ten haptic periods plus 2 ms.
@@ -232,6 +252,21 @@ class CosimHarness {
                               : 10.0 * static_cast<double>(period) * scenario_.time.dt_s + 2e-3;
     const sc_time from(config_.trace.start_s, sc_core::SC_SEC);
     return {from, from + sc_time(window, sc_core::SC_SEC)};
+  }
+
+  // --log MODULE=LEVEL: a module the platform does not have (misspelt) would silently log
+  // nothing; refused naming it, with the modules there are.
+  static void check_log_modules() {
+    const std::vector<std::string> unknown = tlmlib::unknown_log_modules();
+    if (unknown.empty()) return;
+    std::string modules;
+    for (const sc_core::sc_object* top : sc_core::sc_get_top_level_objects())
+      for (const sc_core::sc_object* child : top->get_child_objects())
+        if (dynamic_cast<const sc_core::sc_module*>(child))
+          modules += (modules.empty() ? "" : ", ") + std::string(child->name());
+    throw ConfigError("--log '" + summarize_text(unknown.front()) +
+                      "': no module of that name or inside it (the modules: " + modules +
+                      ", and those inside them; rheosim run --print-hierarchy lists all)");
   }
 
   // trace.signals: a pattern that keeps no signal is a mistake the user wants to hear of.
@@ -517,10 +552,13 @@ class CosimHarness {
   const Scenario& scenario_;
   const PlatformConfig& config_;
   const CosimOptions& options_;
+  // Before soc_: the trace's partial file inside it is discarded before the folder goes.
+  mutable TemporaryFolder temp_;
+  mutable int temp_serial_ = 0;
   Soc soc_;
   AcceleratorDriver driver_;
   RunRecorder recorder_;
-  // The VCD on its way to a device, a FIFO or FST, in the temporary folder; removed at the end.
+  // The VCD on its way to a device, a FIFO or FST, in temp_; removed at the end.
   std::string vcd_temp_;
   std::optional<TransactionTrace> transactions_;  // --tlm-trace
   std::optional<LockstepChecker> checker_;
@@ -891,8 +929,21 @@ CosimResult CosimHarness::report(const std::string& failure,
       report["error"] = out.error;
     }
   }
+  // The traces are finished before the report is written, so a trace that could not be
+  // written (vcd2fst failed, a full disk) makes the report say so.
+  try {
+    finish_trace();
+  } catch (const std::exception& e) {
+    if (out.error.empty()) out.error = e.what();
+    report["status"] = "error";
+    report["error"] = out.error;
+  }
   recorder_.report(report);
-  finish_trace();
+  if (out.error.empty() && !recorder_.output_error().empty()) {  // probe.csv's last commit
+    out.error = recorder_.output_error();
+    report["status"] = "error";
+    report["error"] = out.error;
+  }
   out.report = std::move(report);
   return out;
 }
