@@ -268,7 +268,8 @@ TEST(LongRuns, ProgressLinesOffATerminal) {
       EXPECT_EQ(total, steps) << line;
       EXPECT_GE(done, last) << line;
       EXPECT_NEAR(simulated, static_cast<double>(done) * 2e-5, 1e-9) << line;
-      EXPECT_NE(line.find("s left"), std::string::npos) << line;
+      EXPECT_NE(line.find(" left"), std::string::npos) << line;
+      EXPECT_EQ(line.find("e+"), std::string::npos) << "no exponent: " << line;
       last = done;
       ++count;
     }

@@ -544,5 +544,26 @@ TEST(Logs, LevelsPerModuleWithTheModulesNameAndTimeOnEachLine) {
       << bad.output;
 }
 
+// A module --log names must be one the platform has, or hold one (a misspelt name would log
+// nothing, silently); the error names it.
+TEST(Logs, AModuleThatIsNotThereIsRefusedNamingIt) {
+  const std::string file = write_scenario("log_unknown", five_runs());
+  const CommandResult typo =
+      run_program({RHEOSIM_EXE, "run", file, "-q", "--log", "soc.acclerator=debug"});
+  EXPECT_EQ(typo.exit_code, 2) << typo.output;
+  EXPECT_TRUE(contains(typo.output, "--log 'soc.acclerator': no module of that name"))
+      << typo.output;
+  EXPECT_TRUE(contains(typo.output, "soc.accelerator")) << "the modules there are: " << typo.output;
+  // A prefix of a module's name is a name only as a whole part of its path.
+  const CommandResult part =
+      run_program({RHEOSIM_EXE, "run", file, "-q", "--log", "soc.acc=debug"});
+  EXPECT_EQ(part.exit_code, 2) << part.output;
+  // A module and one holding others are accepted.
+  for (const char* known : {"soc=info", "soc.accelerator.dma=debug"}) {
+    const CommandResult ok = run_program({RHEOSIM_EXE, "run", file, "-q", "--log", known});
+    EXPECT_EQ(ok.exit_code, 0) << known << ": " << ok.output;
+  }
+}
+
 }  // namespace
 }  // namespace rheosim::testing

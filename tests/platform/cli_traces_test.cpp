@@ -73,6 +73,9 @@ VcdSignals fst_signals(const std::string& fst) {
 TEST(Traces, FstHoldsTheSameChangesAsTheVcd) {
   ASSERT_TRUE(fs::exists("/usr/bin/fst2vcd")) << "gtkwave is installed by scripts/setup.sh";
   const std::string file = write_scenario("fst", short_cube());
+  const std::string tmp = test_temp_dir() + "/tmp";
+  fs::create_directories(tmp);
+  ::setenv("TMPDIR", tmp.c_str(), 1);
   for (const char* model : {"analytic", "structural"}) {
     const std::string base = test_temp_dir() + "/" + model;
     const std::string set = std::string("accelerator.model=") + model;
@@ -89,10 +92,9 @@ TEST(Traces, FstHoldsTheSameChangesAsTheVcd) {
     ASSERT_EQ(alone.exit_code, 0) << alone.output;
     EXPECT_EQ(changes(fst_signals(base + "_alone.fst")), from_vcd) << model << ", --fst alone";
   }
-  // No file of ours is left in the temporary folder.
-  for (const auto& e : fs::directory_iterator(fs::temp_directory_path()))
-    EXPECT_NE(e.path().filename().string().rfind("rheosim-trace-" + std::to_string(::getpid()), 0),
-              0u);
+  // Nothing of the runs' is left in the temporary folder.
+  for (const auto& e : fs::recursive_directory_iterator(tmp))
+    ADD_FAILURE() << "left behind: " << e.path();
 }
 
 // trace.signals keeps the signals whose names match its globs, in both models, and a pattern
@@ -122,6 +124,108 @@ TEST(Traces, SignalFilterKeepsWhatMatches) {
                        "signal of the trace (analytic model): soc.accelerator.busy"))
       << bad.output;
   EXPECT_FALSE(fs::exists(test_temp_dir() + "/bad.vcd"));
+}
+
+// A refused trace.signals pattern under the structural model (whose trace file exists before
+// the signals are known) leaves the files the user named as they were, and nothing behind in
+// the temporary folder.
+TEST(Traces, RefusedSignalPatternLeavesTheOutputsAsTheyWere) {
+  const std::string file = write_scenario("refused", short_cube());
+  const std::string tmp = test_temp_dir() + "/tmp";
+  fs::create_directories(tmp);
+  ::setenv("TMPDIR", tmp.c_str(), 1);
+  const std::string vcd = test_temp_dir() + "/kept.vcd", fst = test_temp_dir() + "/kept.fst";
+  std::ofstream(vcd) << "the user's VCD\n";
+  std::ofstream(fst) << "the user's FST\n";
+  for (const bool with_fst : {false, true}) {
+    std::vector<std::string> argv{RHEOSIM_EXE, "run",
+                                  file,        "-q",
+                                  "--set",     "accelerator.model=structural",
+                                  "--set",     "trace.signals=[\"soc.accelerator.nothing*\"]",
+                                  "--vcd",     vcd};
+    if (with_fst) argv.insert(argv.end(), {"--fst", fst});
+    const CommandResult r = run_program(argv);
+    EXPECT_EQ(r.exit_code, 2) << r.output;
+    EXPECT_TRUE(contains(r.output,
+                         "trace.signals[0]: 'soc.accelerator.nothing*' matches no "
+                         "signal of the trace (structural model)"))
+        << r.output;
+    EXPECT_EQ(read_text(vcd), "the user's VCD\n") << "with --fst: " << with_fst;
+    EXPECT_EQ(read_text(fst), "the user's FST\n") << "with --fst: " << with_fst;
+    std::vector<std::string> left;
+    for (const auto& entry : fs::directory_iterator(test_temp_dir()))
+      if (entry.path().filename().string().find("partial") != std::string::npos)
+        left.push_back(entry.path().string());
+    for (const auto& entry : fs::recursive_directory_iterator(tmp))
+      left.push_back(entry.path().string());
+    EXPECT_TRUE(left.empty()) << "left behind: " << left.front();
+  }
+}
+
+// A trace that cannot be finished (here vcd2fst fails) is a failed run, and the report, written
+// after the traces, says so.
+TEST(Traces, ATraceThatFailsAtTheEndMakesTheReportAnError) {
+  const std::string bin = test_temp_dir() + "/bin";
+  fs::create_directories(bin);
+  // It says where its input is: in a folder of the run's own that no one else can enter.
+  std::ofstream(bin + "/vcd2fst")
+      << "#!/bin/sh\nd=$(dirname \"$2\")\n"
+         "echo \"input in $(basename \"$(dirname \"$d\")\")/$(basename \"$d\" | cut -c1-8) "
+         "mode $(stat -c %a \"$d\")\"\n"
+         "echo 'cannot convert today' >&2\nexit 1\n";
+  fs::permissions(bin + "/vcd2fst", fs::perms::owner_all);
+  ::setenv("PATH", (bin + ":" + std::string(std::getenv("PATH"))).c_str(), 1);
+  const std::string tmp = test_temp_dir() + "/tmp";
+  fs::create_directories(tmp);
+  ::setenv("TMPDIR", tmp.c_str(), 1);
+  const std::string file = write_scenario("vcd2fst_fails", short_cube());
+  const std::string out = test_temp_dir() + "/out";
+  const CommandResult r = run_program(
+      {RHEOSIM_EXE, "run", file, "-q", "--out", out, "--fst", test_temp_dir() + "/trace.fst"});
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_TRUE(contains(r.output, "vcd2fst failed")) << r.output;
+  const nlohmann::json report = nlohmann::json::parse(read_text(out + "/report.json"));
+  EXPECT_EQ(report["status"], "error");
+  EXPECT_TRUE(contains(report.value("error", ""), "--fst: vcd2fst failed")) << report.dump(2);
+  EXPECT_TRUE(contains(report.value("error", ""), "cannot convert today")) << report.dump(2);
+  EXPECT_TRUE(contains(r.output, "input in tmp/rheosim- mode 700")) << r.output;
+  EXPECT_TRUE(fs::is_empty(tmp)) << "the run's temporary folder is removed";
+}
+
+// Two outputs naming one file, or an output naming the scenario, would overwrite each other:
+// refused before anything runs, naming both options; the scenario is left as it was.
+TEST(Traces, OutputsThatNameTheSameFileAreRefused) {
+  const std::string file = write_scenario("same_outputs", short_cube());
+  const std::string scenario_text = read_text(file);
+  const std::string dir = test_temp_dir();
+  const std::string x = dir + "/x.trace";
+  struct Case {
+    std::vector<std::string> args;
+    std::string message;
+  };
+  const std::vector<Case> cases = {
+      {{"--vcd", x, "--fst", dir + "/./x.trace"}, "--vcd and --fst name the same file"},
+      {{"--vcd", x, "--tlm-trace", dir + "//x.trace"}, "--vcd and --tlm-trace name the same file"},
+      {{"--tlm-trace", file}, "--tlm-trace '" + file + "': it is the scenario file"},
+      {{"--vcd", dir + "/../" + fs::path(dir).filename().string() + "/same_outputs.json"},
+       "it is the scenario file"},
+  };
+  for (const Case& c : cases) {
+    std::vector<std::string> argv{RHEOSIM_EXE, "run", file, "-q"};
+    argv.insert(argv.end(), c.args.begin(), c.args.end());
+    const CommandResult r = run_program(argv);
+    EXPECT_EQ(r.exit_code, 2) << c.message << ": " << r.output;
+    EXPECT_TRUE(contains(r.output, c.message)) << r.output;
+    EXPECT_FALSE(fs::exists(x)) << c.message;
+    EXPECT_EQ(read_text(file), scenario_text) << c.message;
+  }
+  // A link to the scenario is the scenario.
+  const std::string link = dir + "/link.json";
+  fs::create_symlink(file, link);
+  const CommandResult r = run_program({RHEOSIM_EXE, "run", file, "-q", "--vcd", link});
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_TRUE(contains(r.output, "it is the scenario file")) << r.output;
+  EXPECT_EQ(read_text(file), scenario_text);
 }
 
 std::vector<std::map<std::string, std::string>> csv_rows(const std::string& path) {
@@ -331,6 +435,21 @@ TEST(Frames, MeshioReadsAMeshsTetrahedraWithTheirEdgesMeans) {
   EXPECT_EQ(m["cells"][0][0], "tetra");
   const auto& cells = m["cells"][0][1];
   EXPECT_EQ(cells.size(), report["object"]["mesh"]["tetrahedra"].get<std::size_t>());
+  // In VTK's point order (as Gmsh's): points 0, 1, 2 turn right-handed about the direction of
+  // point 3, so each cell's signed volume is positive; a swapped pair keeps the edges but
+  // turns the cell inside out.
+  const auto& points = m["points"];
+  for (std::size_t c = 0; c < cells.size(); ++c) {
+    double e[3][3];
+    for (int k = 0; k < 3; ++k)
+      for (int i = 0; i < 3; ++i)
+        e[k][i] = points[cells[c][k + 1].get<int>()][i].get<double>() -
+                  points[cells[c][0].get<int>()][i].get<double>();
+    const double six_volume = e[0][0] * (e[1][1] * e[2][2] - e[1][2] * e[2][1]) -
+                              e[0][1] * (e[1][0] * e[2][2] - e[1][2] * e[2][0]) +
+                              e[0][2] * (e[1][0] * e[2][1] - e[1][1] * e[2][0]);
+    ASSERT_GT(six_volume, 0.0) << "cell " << c << " is inside out";
+  }
   // The legacy frame: LINES k, then start end per element; a and D per element.
   const std::string legacy = read_text(dir["legacy"] + "/frames/frame_000001.vtk");
   std::istringstream in(legacy.substr(legacy.find("LINES ")));

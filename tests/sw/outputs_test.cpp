@@ -1,13 +1,19 @@
 // The files a run leaves behind: complete, exact, and readable by other tools.
 
+#include <cmath>
+#include <csignal>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 
 #include <gtest/gtest.h>
+#include <sys/resource.h>
+#include <nlohmann/json.hpp>
 
 #include "sw/golden/golden_model.hpp"
 #include "sw/golden/golden_run.hpp"
+#include "sw/io/run_recorder.hpp"
+#include "sw/util/progress.hpp"
 #include "tests/support/scenario_builder.hpp"
 #include "tests/support/temp_dir.hpp"
 
@@ -187,6 +193,38 @@ TEST_F(Outputs, VtkFramesHoldTheStateAtTheirTimes) {
       EXPECT_EQ(d[e], m.damper_lengths()[e]) << "frame " << f << " element " << e;
     }
   }
+}
+
+// An interrupted run keeps its outputs whole; when probe.csv cannot be committed at the end the
+// run failed, and its report says "error" while still saying which signal stopped it.
+TEST(RunRecorderReport, AnInterruptedRunWhoseProbeCannotBeCommittedIsAnError) {
+  std::signal(SIGXFSZ, SIG_IGN);  // a write past the limit fails with EFBIG instead
+  const std::string out = testing::test_temp_dir() + "/out";
+  RunRecorder recorder(out, testing::scenario_from_json(testing::small_pressed_cube(0.002, 0.004)));
+  // About 40 KB of rows, held in probe.csv's buffer (flushed at 64 KiB) until the commit.
+  for (int i = 0; i < 2000; ++i)
+    recorder.probe(i * 1e-5, 1e-4, 0.5);
+  const rlimit limit{4096, 4096};  // room for report.json, not for the rows
+  ASSERT_EQ(setrlimit(RLIMIT_FSIZE, &limit), 0);
+  recorder.report({{"status", "interrupted"}, {"interrupted_by", "SIGINT"}});
+  EXPECT_TRUE(recorder.output_error().find("probe.csv") != std::string::npos)
+      << recorder.output_error();
+  std::ifstream in(out + "/report.json");
+  const nlohmann::json report = nlohmann::json::parse(in);
+  EXPECT_EQ(report["status"], "error") << report.dump(2);
+  EXPECT_EQ(report["interrupted_by"], "SIGINT");
+  EXPECT_TRUE(report.value("error", "").find("probe.csv") != std::string::npos) << report.dump(2);
+}
+
+// The progress line's time left: whole seconds, h:mm:ss past 99 s, never an exponent.
+TEST(Progress, TimeLeftReadsAsWholeSecondsOrHoursMinutesSeconds) {
+  EXPECT_EQ(ProgressMeter::time_left_text(0.0), "0 s");
+  EXPECT_EQ(ProgressMeter::time_left_text(42.4), "42 s");
+  EXPECT_EQ(ProgressMeter::time_left_text(99.4), "99 s");
+  EXPECT_EQ(ProgressMeter::time_left_text(1234.0), "0:20:34");  // 20 min 34 s
+  EXPECT_EQ(ProgressMeter::time_left_text(2 * 3600 + 61.0), "2:01:01");
+  EXPECT_EQ(ProgressMeter::time_left_text(-1.0), "0 s");
+  EXPECT_EQ(ProgressMeter::time_left_text(std::nan("")), "0 s");
 }
 
 }  // namespace
