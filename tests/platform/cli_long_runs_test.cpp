@@ -213,6 +213,24 @@ INSTANTIATE_TEST_SUITE_P(SignalsAndCommands, Interrupted,
                            return std::string(param.param.command) + "_" + param.param.name;
                          });
 
+// Stopped by the user after its numbers left their tolerance: the signal's exit code (the user
+// asked it to stop), the tolerance's message still printed.
+TEST(LongRuns, AnInterruptedRunOutOfToleranceExitsWithTheSignalsCode) {
+  nlohmann::json doc = endless_cube();
+  const std::string file = write_scenario("endless_tight", doc);
+  const std::string out = test_temp_dir() + "/tight";
+  const Child child =
+      spawn({RHEOSIM_EXE, "run", file, "-q", "--out", out, "--set",
+             "accelerator.number_format=\"float32\"", "--set", "check.tolerance_m=1e-12"},
+            test_temp_dir() + "/tight.txt");
+  ASSERT_TRUE(wait_for_rows(out, 3)) << read_text(child.log);
+  ASSERT_EQ(kill(child.pid, SIGINT), 0);
+  EXPECT_EQ(wait_for(child), 130) << read_text(child.log);
+  EXPECT_NE(read_text(child.log).find("numerics out of tolerance"), std::string::npos)
+      << read_text(child.log);
+  EXPECT_EQ(read_json_file(out + "/report.json")["status"], "interrupted");
+}
+
 // probe.csv is flushed as the run goes (at least once a second, and a co-simulation's at every
 // haptic period), so that a long run can be followed in its staging folder: the rows there
 // grow between two looks, and are whole lines.
