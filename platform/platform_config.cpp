@@ -145,8 +145,9 @@ PlatformConfig read_platform_config(const ConfigObject& root) {
     }
     // operator_library: a file of the fixed-point operators' latencies that replaces the
     // built-in one's figures (hw/timing/default_operator_library.json's layout).
-    if (c.has("operator_library")) {
-      const std::string path = c.string("operator_library");
+    // Read with its default (none: the built-in figures) so that the effective configuration
+    // lists it.
+    if (const std::string path = c.string("operator_library", ""); !path.empty()) {
       // Read as every scenario file is: FIFOs, directories, huge files and deep nesting are
       // refused before the library parses it.
       try {
