@@ -382,39 +382,6 @@ TEST_F(StructuralModelTest, ElasticWithoutMeetingUpdatesTakesTheScoreboardsCycle
   }
 }
 
-// The element table of an n x n x n lattice of points (edges and face diagonals, as the
-// scenarios' lattices), in input order: consecutive elements share points, so the banks refuse
-// updates for RAW all the time.
-testing::Ends lattice_ends(std::uint32_t n) {
-  testing::Ends ends;
-  auto id = [n](std::uint32_t x, std::uint32_t y, std::uint32_t z) { return (z * n + y) * n + x; };
-  for (std::uint32_t z = 0; z < n; ++z)
-    for (std::uint32_t y = 0; y < n; ++y)
-      for (std::uint32_t x = 0; x < n; ++x) {
-        const std::uint32_t p = id(x, y, z);
-        if (x + 1 < n) ends.emplace_back(p, id(x + 1, y, z));
-        if (y + 1 < n) ends.emplace_back(p, id(x, y + 1, z));
-        if (z + 1 < n) ends.emplace_back(p, id(x, y, z + 1));
-        if (x + 1 < n && y + 1 < n) ends.emplace_back(p, id(x + 1, y + 1, z));
-        if (x + 1 < n && z + 1 < n) ends.emplace_back(p, id(x + 1, y, z + 1));
-        if (y + 1 < n && z + 1 < n) ends.emplace_back(p, id(x, y + 1, z + 1));
-      }
-  return ends;
-}
-
-// The host's colored order of a lattice for the accelerator's hazards.
-testing::Ends colored(const testing::Ends& ends, std::size_t points, const AcceleratorConfig& c) {
-  std::vector<ElementRecord> elements;
-  for (const auto& [s, e] : ends)
-    elements.push_back({s, e, 0, 0.0});
-  const std::vector<std::uint32_t> order = colored_element_order(
-      elements, points, {c.element_units, c.initiation_interval, c.adder_latency_cycles, c.banks});
-  testing::Ends out;
-  for (std::uint32_t k : order)
-    out.push_back(ends[k]);
-  return out;
-}
-
 // One unit on conflict-heavy tables: its results reach the banks in issue order whatever the
 // FIFO's depth, and each update goes in at the first cycle it is visible and its point and bank
 // allow, so a result that becomes visible earlier (a deeper FIFO lets the unit run ahead) can

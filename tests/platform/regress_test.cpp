@@ -992,8 +992,11 @@ TEST(Junit, EveryCaseCarriesItsOwnVerdictAndMessage) {
     const std::vector<Verdict>& verdicts = layouts[l];
     explore::RegressionSuite suite;
     suite.name = "verdicts";
-    for (std::size_t i = 0; i < verdicts.size(); ++i)
-      suite.cases.push_back({"case " + std::to_string(i)});
+    for (std::size_t i = 0; i < verdicts.size(); ++i) {
+      explore::RegressionCase c;
+      c.name = "case " + std::to_string(i);
+      suite.cases.push_back(c);
+    }
     explore::RegressSummary summary;
     for (std::size_t i = 0; i < verdicts.size(); ++i) {
       explore::CaseResult r;

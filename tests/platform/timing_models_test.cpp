@@ -438,10 +438,11 @@ TEST(TimingModels, StreamedChunksOverlapTheComputeTheAnalyticModelSerializes) {
     ASSERT_TRUE(overlapped.is_object() && serial.is_object()) << name;
     const double cycles = overlapped["hw"]["cycles_per_step"].get<double>();
     EXPECT_LT(cycles, serial["hw"]["cycles_per_step"].get<double>()) << name;
-    if (std::string(partition) == "sw-integrate")
+    if (std::string(partition) == "sw-integrate") {
       EXPECT_LT(phase(overlapped, "dma_in") + phase(overlapped, "elements"),
                 phase(serial, "dma_in") + phase(serial, "elements"))
           << name;
+    }
     // The prediction is the serial rule applied to this run's transfers: within their extra
     // per-chunk fixed costs of the analytic run's own figure, and above the structural one.
     const double predicted =
