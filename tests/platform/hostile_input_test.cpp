@@ -1,4 +1,4 @@
-// Hostile and careless input (issue 11): nothing a user string holds reaches a shell; every
+// Hostile and careless input: nothing a user string holds reaches a shell; every
 // resource is bounded and an input beyond a bound is refused with exit status 2 naming the
 // culprit, within seconds; sweeps and searches are validated before anything runs and lock
 // their output; feasibility verdicts are honest; outputs survive a full disk.
