@@ -1,9 +1,9 @@
 #include "platform/yosys_synth.hpp"
 
-#include <sys/wait.h>
+#include "platform/explore/process_pool.hpp"
+
 #include <unistd.h>
 
-#include <fcntl.h>
 #include <cstdlib>
 #include <fstream>
 #include <sstream>
@@ -60,35 +60,12 @@ SynthCounts synthesize_module(const std::string& yosys, const std::string& dir,
       << "tee -q -o " << stat << " stat -json\n";
     if (!s) throw std::runtime_error("cannot write '" + dir + "/" + script + "'");
   }
-  const pid_t pid = fork();
-  if (pid < 0) throw std::runtime_error("cannot start yosys");
-  if (pid == 0) {
-    if (chdir(dir.c_str()) != 0) _exit(126);
-    const int fd = open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    if (fd >= 0) {
-      dup2(fd, STDOUT_FILENO);
-      dup2(fd, STDERR_FILENO);
-      close(fd);
-    }
-    std::vector<std::string> args = {yosys, "-q", "-s", script};
-    std::vector<char*> argv;
-    for (std::string& a : args)
-      argv.push_back(a.data());
-    argv.push_back(nullptr);
-    execv(argv[0], argv.data());
-    _exit(127);
-  }
-  int status = 0;
-  waitpid(pid, &status, 0);
-  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
-    std::ifstream in(dir + "/" + log);
-    std::stringstream text;
-    text << in.rdbuf();
-    std::string tail = text.str();
-    if (tail.size() > 2000) tail = tail.substr(tail.size() - 2000);
-    throw std::runtime_error("yosys failed on " + module + ".v (see " + dir + "/" + log +
-                             "): " + tail);
-  }
+  // yosys reads the script and writes its files in `dir`; never through a shell.
+  const int code = explore::run_process({yosys, "-q", "-s", script}, dir, dir + "/" + log);
+  if (code != 0)
+    throw std::runtime_error("yosys failed on " + module + ".v (exit code " + std::to_string(code) +
+                             ", see " + dir + "/" + log +
+                             "): " + explore::log_tail(dir + "/" + log, 10));
   std::ifstream in(dir + "/" + stat);
   const nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
   return parse_yosys_stat(j, dir + "/" + stat);
