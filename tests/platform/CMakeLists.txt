@@ -6,7 +6,7 @@ target_compile_definitions(test_cli PRIVATE RHEOSIM_EXE="$<TARGET_FILE:rheosim>"
 
 rheosim_add_test_suite(test_cosim cosim_numerics_test.cpp cosim_performance_test.cpp cli_run_test.cpp
                       timing_models_test.cpp cosim_fixed_point_test.cpp)
-target_link_libraries(test_cosim PRIVATE rheosim_sw rheosim_hw)
+target_link_libraries(test_cosim PRIVATE rheosim_sw rheosim_hw rheosim_sc_main_stub)
 add_dependencies(test_cosim rheosim)
 target_compile_definitions(test_cosim PRIVATE RHEOSIM_EXE="$<TARGET_FILE:rheosim>"
                                              RHEOSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
