@@ -165,6 +165,12 @@ TEST(Traces, RefusedSignalPatternLeavesTheOutputsAsTheyWere) {
 // A trace that cannot be finished (here vcd2fst fails) is a failed run, and the report, written
 // after the traces, says so.
 TEST(Traces, ATraceThatFailsAtTheEndMakesTheReportAnError) {
+#if defined(__SANITIZE_ADDRESS__)
+  // The failure is a throw on the main stack after SystemC's coroutines ran, where
+  // AddressSanitizer finds stale poison on stacks never announced to it and aborts: the
+  // report of a failed trace is checked in the plain build.
+  GTEST_SKIP() << "a throw after SystemC's coroutines is not followed by AddressSanitizer";
+#endif
   const std::string bin = test_temp_dir() + "/bin";
   fs::create_directories(bin);
   // It says where its input is: in a folder of the run's own that no one else can enter.
