@@ -41,6 +41,10 @@ endfunction()
 file(READ ${ROOT}/hw/resources/default_cost_table.json RHEOSIM_COST_TABLE)
 file(CONFIGURE OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/default_cost_table.cpp CONTENT
   "namespace rheosim::hw {\nextern const char* const kDefaultCostTable;\nconst char* const kDefaultCostTable = R\"json(@RHEOSIM_COST_TABLE@)json\";\n}\n" @ONLY)
+# The operator library's latencies (the schedule behind a fixed-point D), likewise.
+file(READ ${ROOT}/hw/timing/default_operator_library.json RHEOSIM_OPERATOR_LIBRARY)
+file(CONFIGURE OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/default_operator_library.cpp CONTENT
+  "namespace rheosim::hw {\nextern const char* const kDefaultOperatorLibrary;\nconst char* const kDefaultOperatorLibrary = R\"json(@RHEOSIM_OPERATOR_LIBRARY@)json\";\n}\n" @ONLY)
 add_executable(fuzz_readers
   fuzz_readers.cpp
   ${ROOT}/sw/scenario/config_object.cpp
@@ -58,6 +62,11 @@ add_executable(fuzz_readers
   ${ROOT}/hw/numerics/fixed_point.cpp
   ${ROOT}/hw/numerics/fixed_circuit.cpp
   ${ROOT}/hw/timing/format_timing.cpp
+  ${ROOT}/hw/numerics/operator_graph.cpp
+  ${ROOT}/hw/numerics/fixed_kernels.cpp
+  ${ROOT}/hw/timing/operator_library.cpp
+  ${ROOT}/hw/timing/circuit_schedule.cpp
+  ${CMAKE_CURRENT_BINARY_DIR}/default_operator_library.cpp
   ${ROOT}/hw/resources/resource_model.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/default_cost_table.cpp
   ${ROOT}/sw/device/device_abi.cpp
