@@ -22,6 +22,17 @@ using namespace device;
 
 namespace {
 
+// The formats of the element circuit's operation `name` in the graph: its first and second
+// operands' (the first again for a one-operand operation) and its result's.
+void operation_formats(const OperatorGraph& g, const char* name, const FixedPointConfig& fixed,
+                       FixedFormat& a, FixedFormat& b, FixedFormat& to) {
+  const int v = g.find(name, g.find(name, -1) >= 0 ? -1 : 0);
+  const GraphOp& o = g.op_of(v);
+  a = value_format(g, o.operands[0], fixed);
+  b = o.operands[1] >= 0 ? value_format(g, o.operands[1], fixed) : a;
+  to = value_format(g, v, fixed);
+}
+
 using Raw = std::int64_t;
 
 struct FixedElement {
@@ -173,11 +184,7 @@ class FixedDatapath final : public Datapath, public DatapathCircuits {
     // (its operands' and its own, hw/numerics/operator_graph.hpp).
     const OperatorGraph& g = element_circuit_graph();
     auto formats_of = [&](const char* name, FixedFormat& a, FixedFormat& b, FixedFormat& to) {
-      const int v = g.find(name, g.find(name, -1) >= 0 ? -1 : 0);
-      const GraphOp& o = g.op_of(v);
-      a = value_format(g, o.operands[0], fixed_);
-      b = o.operands[1] >= 0 ? value_format(g, o.operands[1], fixed_) : a;
-      to = value_format(g, v, fixed_);
+      operation_formats(g, name, fixed_, a, b, to);
     };
     auto graph_adder = [&](const char* name) {
       FixedFormat a, b, to;
@@ -1144,11 +1151,7 @@ FixedElementBatchPlan make_fixed_element_batch_plan(const FixedPointConfig& fixe
   FixedElementBatchPlan plan;
   bool usable = true;
   auto formats_of = [&](const char* name, FixedFormat& a, FixedFormat& b, FixedFormat& to) {
-    const int v = g.find(name, g.find(name, -1) >= 0 ? -1 : 0);
-    const GraphOp& o = g.op_of(v);
-    a = value_format(g, o.operands[0], fixed);
-    b = o.operands[1] >= 0 ? value_format(g, o.operands[1], fixed) : a;
-    to = value_format(g, v, fixed);
+    operation_formats(g, name, fixed, a, b, to);
   };
   auto adder = [&](const char* name) {
     FixedFormat a, b, to;
