@@ -29,12 +29,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string write_scenario(const std::string& name, const nlohmann::json& doc) {
-  const std::string path = test_temp_dir() + "/" + name + ".json";
-  std::ofstream(path) << doc.dump(2);
-  return path;
-}
-
 // A child running the program without a shell, its output (both streams) in `log`.
 struct Child {
   pid_t pid = -1;

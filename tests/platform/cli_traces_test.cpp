@@ -26,16 +26,6 @@ namespace fs = std::filesystem;
 
 const std::string kSource = RHEOSIM_SOURCE_DIR;
 
-std::string write_scenario(const std::string& name, const nlohmann::json& doc) {
-  const std::string path = test_temp_dir() + "/" + name + ".json";
-  std::ofstream(path) << doc.dump(2);
-  return path;
-}
-
-bool contains(const std::string& text, const std::string& part) {
-  return text.find(part) != std::string::npos;
-}
-
 nlohmann::json short_cube() {
   nlohmann::json doc = small_pressed_cube(0.002, 0.004);
   doc["check"] = {{"every_steps", 0}};

@@ -62,10 +62,6 @@ Timed rheosim(std::vector<std::string> args) {
   return t;
 }
 
-bool contains(const std::string& text, const std::string& part) {
-  return text.find(part) != std::string::npos;
-}
-
 bool have_gnuplot() {
   const char* path = std::getenv("PATH");
   std::stringstream dirs(path ? path : "");

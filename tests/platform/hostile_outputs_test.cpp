@@ -47,10 +47,6 @@ constexpr bool kSanitizedAddresses = false;
 #endif
 const std::string kSource = RHEOSIM_SOURCE_DIR;
 
-bool contains(const std::string& text, const std::string& part) {
-  return text.find(part) != std::string::npos;
-}
-
 // A 4x4x4 cube pressed for two milliseconds, without the lock-step check: a run of moments.
 nlohmann::json small_base() {
   nlohmann::json doc = small_pressed_cube(0.002, 0.002);

@@ -35,12 +35,6 @@ nlohmann::json tiny_scenario() {
   return doc;
 }
 
-std::string write_scenario(const std::string& name, const nlohmann::json& doc) {
-  const std::string path = test_temp_dir() + "/" + name + ".json";
-  std::ofstream(path) << doc.dump(2);
-  return path;
-}
-
 nlohmann::json read_json(const std::string& path) {
   std::ifstream in(path);
   return in ? nlohmann::json::parse(in, nullptr, false) : nlohmann::json();

@@ -12,6 +12,10 @@
 
 namespace rheosim::testing {
 
+inline bool contains(const std::string& text, const std::string& part) {
+  return text.find(part) != std::string::npos;
+}
+
 struct CommandResult {
   int exit_code = -1;
   std::string output;  // standard output and standard error, interleaved

@@ -2,6 +2,7 @@
 
 // Helpers for tests that build scenarios from JSON text, the way users write them.
 
+#include <fstream>
 #include <random>
 #include <string>
 
@@ -10,8 +11,16 @@
 
 #include "sw/scenario/config_object.hpp"
 #include "sw/scenario/scenario.hpp"
+#include "tests/support/temp_dir.hpp"
 
 namespace rheosim::testing {
+
+// `doc` as NAME.json in the test's temporary directory, for the program to read; its path.
+inline std::string write_scenario(const std::string& name, const nlohmann::json& doc) {
+  const std::string path = test_temp_dir() + "/" + name + ".json";
+  std::ofstream(path) << doc.dump(2);
+  return path;
+}
 
 inline Scenario scenario_from_json(const nlohmann::json& document) {
   const ConfigObject root(document, "");
