@@ -1,9 +1,10 @@
 // `rheosim rtl` against two tools independent of rheosim: Verilator lints the emitted circuits
-// with -Wall, and Icarus Verilog runs each testbench, whose vectors are the C++ fixed datapath's
-// results (the element circuit and the bank adder) or the general fixed-point operations' (the
-// node-update lane), for the default formats and a narrow DSP-friendly set (27-bit words, so
-// that a product fits one DSP48E2). A testbench with one expected bit flipped must fail. The
-// tests skip, naming the tool, where Verilator or Icarus Verilog is not installed.
+// with -Wall and runs the testbenches of the word-length search's answer, and Icarus Verilog
+// runs each testbench, whose vectors are the C++ fixed datapath's results (the element circuit
+// and the bank adder) or the general fixed-point operations' (the node-update lane), for the
+// default formats and a narrow DSP-friendly set (27-bit words, so that a product fits one
+// DSP48E2). A testbench with one expected bit flipped must fail. The tests skip, naming the
+// tool, where Verilator or Icarus Verilog is not installed.
 
 #include <unistd.h>
 
@@ -151,6 +152,83 @@ TEST(Rtl, ATestbenchWithOneExpectedBitFlippedFails) {
   }
   const std::size_t n = m["circuits"][0]["vectors"];
   EXPECT_EQ(simulate(iverilog, vvp, dir, "rheosim_element_circuit"),
+            "RESULT " + std::to_string(n) + " vectors 1 mismatches");
+}
+
+// The 1 um answer of `rheosim wordlength` on the default scenario (docs/numerics.md): the
+// narrow set a team would take to RTL.
+std::vector<std::string> wordlength_answer_formats() {
+  std::vector<std::string> sets;
+  const char* const classes[][2] = {{"position", "Q1.29"},      {"velocity", "Q1.23"},
+                                    {"damper_length", "Q1.36"}, {"force", "Q2.15"},
+                                    {"accumulator", "Q3.15"},   {"material", "Q10.26"},
+                                    {"intermediate", "Q10.28"}};
+  for (const auto& c : classes)
+    sets.push_back(std::string("accelerator.fixed_point.") + c[0] + "=" + c[1]);
+  return sets;
+}
+
+// Verilator (5, `--binary`: its own timing and main) compiles tb_<module> in `dir` into
+// obj_<module>/tb; "" where that failed (the output says why).
+std::string verilate_testbench(const std::string& verilator, const std::string& dir,
+                               const std::string& module) {
+  const std::string obj = "obj_" + module;
+  const CommandResult c = run_argv(
+      {verilator, "--binary", "-j", "2", "-Wno-fatal", "-Wno-lint", "-Wno-style", "--top-module",
+       "tb_" + module, "--Mdir", obj, "-o", "tb", "tb_" + module + ".v", module + ".v"},
+      dir);
+  EXPECT_EQ(c.exit_code, 0) << c.output;
+  return c.exit_code == 0 ? dir + "/" + obj + "/tb" : "";
+}
+
+// Runs a verilated testbench in `dir` (it reads its vector file from there): its RESULT line.
+std::string run_verilated(const std::string& binary, const std::string& dir) {
+  const CommandResult r = run_argv({binary}, dir);
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  const std::size_t at = r.output.find("RESULT");
+  return at == std::string::npos ? r.output : r.output.substr(at, r.output.find('\n', at) - at);
+}
+
+// The same testbenches and vectors under a second, independent simulator: Verilator compiles
+// the circuits and the self-checking testbench itself, so every result of the C++ datapath is
+// compared again, here for the word-length search's 1 um answer. One flipped expected bit must
+// then be seen (the same binary rerun: the testbench reads its vectors when it starts).
+TEST(Rtl, VerilatorRunsTheTestbenchesOfTheWordLengthAnswerWithoutAMismatch) {
+  const std::string verilator = find_tool("verilator");
+  if (verilator.empty()) GTEST_SKIP() << "verilator is not installed";
+  const std::string dir = test_temp_dir() + "/verilated";
+  const nlohmann::json m = emit(dir, wordlength_answer_formats());
+  ASSERT_TRUE(m.is_object());
+  std::string element_binary;
+  for (const auto& c : m["circuits"]) {
+    const std::string module = c["module"];
+    const std::size_t n = c["vectors"];
+    EXPECT_GT(n, 100u) << module;
+    const std::string binary = verilate_testbench(verilator, dir, module);
+    ASSERT_FALSE(binary.empty()) << module;
+    EXPECT_EQ(run_verilated(binary, dir), "RESULT " + std::to_string(n) + " vectors 0 mismatches")
+        << module;
+    if (module == "rheosim_element_circuit") element_binary = binary;
+  }
+  ASSERT_FALSE(element_binary.empty());
+  const std::string path = dir + "/rheosim_element_circuit_vectors.hex";
+  std::vector<std::string> lines;
+  {
+    std::ifstream in(path);
+    for (std::string line; std::getline(in, line);)
+      lines.push_back(line);
+  }
+  ASSERT_GT(lines.size(), 8u);
+  // The last hex digit of a vector holds its lowest expected bits (a saturation flag).
+  char& digit = lines[7].back();
+  digit = "0123456789abcdef"[std::stoi(std::string(1, digit), nullptr, 16) ^ 1];
+  {
+    std::ofstream out(path);
+    for (const std::string& line : lines)
+      out << line << "\n";
+  }
+  const std::size_t n = m["circuits"][0]["vectors"];
+  EXPECT_EQ(run_verilated(element_binary, dir),
             "RESULT " + std::to_string(n) + " vectors 1 mismatches");
 }
 
