@@ -76,11 +76,26 @@ std::string simulate(const std::string& iverilog, const std::string& vvp, const 
   return at == std::string::npos ? r.output : r.output.substr(at, r.output.find('\n', at) - at);
 }
 
+// The 1 um answer of `rheosim wordlength` on the default scenario (docs/numerics.md): the
+// narrow set a team would take to RTL.
+std::vector<std::string> wordlength_answer_formats() {
+  std::vector<std::string> sets;
+  const char* const classes[][2] = {{"position", "Q1.29"},      {"velocity", "Q1.23"},
+                                    {"damper_length", "Q1.36"}, {"force", "Q2.15"},
+                                    {"accumulator", "Q3.15"},   {"material", "Q10.26"},
+                                    {"intermediate", "Q10.28"}};
+  for (const auto& c : classes)
+    sets.push_back(std::string("accelerator.fixed_point.") + c[0] + "=" + c[1]);
+  return sets;
+}
+
 struct FormatSet {
   const char* name;
   std::vector<std::string> sets;
 };
-const FormatSet kSets[] = {{"default formats", {}}, {"Q8.19 everywhere", narrow_formats()}};
+const FormatSet kSets[] = {{"default formats", {}},
+                           {"Q8.19 everywhere", narrow_formats()},
+                           {"the 1 um word-length answer", wordlength_answer_formats()}};
 
 TEST(Rtl, EmittedCircuitsLintCleanUnderVerilatorWall) {
   const std::string verilator = find_tool("verilator");
@@ -153,19 +168,6 @@ TEST(Rtl, ATestbenchWithOneExpectedBitFlippedFails) {
   const std::size_t n = m["circuits"][0]["vectors"];
   EXPECT_EQ(simulate(iverilog, vvp, dir, "rheosim_element_circuit"),
             "RESULT " + std::to_string(n) + " vectors 1 mismatches");
-}
-
-// The 1 um answer of `rheosim wordlength` on the default scenario (docs/numerics.md): the
-// narrow set a team would take to RTL.
-std::vector<std::string> wordlength_answer_formats() {
-  std::vector<std::string> sets;
-  const char* const classes[][2] = {{"position", "Q1.29"},      {"velocity", "Q1.23"},
-                                    {"damper_length", "Q1.36"}, {"force", "Q2.15"},
-                                    {"accumulator", "Q3.15"},   {"material", "Q10.26"},
-                                    {"intermediate", "Q10.28"}};
-  for (const auto& c : classes)
-    sets.push_back(std::string("accelerator.fixed_point.") + c[0] + "=" + c[1]);
-  return sets;
 }
 
 // Verilator (5, `--binary`: its own timing and main) compiles tb_<module> in `dir` into
