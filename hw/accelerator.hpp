@@ -88,6 +88,9 @@ class Accelerator : public sc_core::sc_module {
   bool element_table_streamed() const { return streamed_; }
   // Fixed point: saturated results so far, per signal class (zero for float formats).
   FixedOverflowCounts fixed_overflows() const { return datapath_->overflows(); }
+  // Fixed point: the local memories' raw words, read outside simulated time (nothing for a
+  // float format).
+  std::optional<FixedRawState> fixed_raw_state() const { return datapath_->fixed_raw_state(); }
   // The timing of one time step for the loaded table (valid after LOAD; with the structural
   // model, after the first force pass).
   const StepTiming& step_timing() const { return timing_; }

@@ -11,6 +11,7 @@ add_library(rheosim_platform STATIC
   numerics_ranges.cpp
   vcd_writer.cpp
   cosim.cpp
+  raw_state_files.cpp
   resource_report.cpp
   rtl_export.cpp
   yosys_synth.cpp

@@ -21,6 +21,7 @@
 #include "platform/lockstep_checker.hpp"
 #include "platform/numerics_limits.hpp"
 #include "platform/numerics_ranges.hpp"
+#include "platform/raw_state_files.hpp"
 #include "platform/resource_report.hpp"
 #include "platform/soc.hpp"
 #include "platform/transaction_trace.hpp"
@@ -193,6 +194,13 @@ class CosimHarness {
     if (options.ranges) ranges_.emplace(scenario);
     // probe.csv grows in the staging folder; a haptic loop's rows are flushed as they come.
     recorder_.set_probe_flush_every(1.0 / config.host.haptic_rate_hz);
+    if (options.out_dir) {
+      recorder_.expect("element_order.csv");
+      if (scenario.output.raw_fixed) {
+        recorder_.expect("nodes_final_raw.csv");
+        recorder_.expect("elements_final_raw.csv");
+      }
+    }
     start_trace();
     // VTK frames, as the golden model writes them: the initial state, every M steps, the end.
     // They are read from the state the host or the device holds, outside modelled time.
@@ -230,6 +238,20 @@ class CosimHarness {
   CosimResult report(const std::string& failure, const nlohmann::json& scenario_document);
 
  private:
+  // output.raw_fixed: the datapath's final words beside the float64 outputs, and their
+  // formats in the report.
+  void write_raw_state(nlohmann::json& report) {
+    const std::optional<hw::FixedRawState>& raw = raw_at_finish_;
+    if (!raw) throw std::logic_error("output.raw_fixed: no fixed-point state at the run's end");
+    recorder_.extra_file("nodes_final_raw.csv",
+                         [&](const std::string& path) { write_nodes_raw_csv(path, *raw); });
+    recorder_.extra_file("elements_final_raw.csv", [&](const std::string& path) {
+      write_elements_raw_csv(path, *raw, driver_.element_order());
+    });
+    report["numerics"]["raw_fixed"] = {{"files", {"nodes_final_raw.csv", "elements_final_raw.csv"}},
+                                       {"formats", raw_state_formats(*raw)}};
+  }
+
   static PlatformConfig simulated(const PlatformConfig& config, const CosimOptions& options) {
     PlatformConfig c = config;
     c.accelerator.simulation_threads = std::max(1u, options.threads);
@@ -536,6 +558,10 @@ class CosimHarness {
                  checker_ ? checker_->golden_seconds() : 0.0};
       if (phase == "steps") at_steps_ = s;
       if (phase == "finish") at_finish_ = s;
+      // The device's words after its last step, before the host reads them back (and, driving
+      // at the end, evaluates the read-back state for the last probe, which rewrites them).
+      if (phase == "finish" && scenario_.output.raw_fixed)
+        raw_at_finish_ = soc_.accelerator.fixed_raw_state();
     });
     soc_.host.set_program([this](DeviceBus& bus) {
       const HostProgramConfig host{config_.partition, config_.order, config_.host.haptic_rate_hz,
@@ -558,6 +584,7 @@ class CosimHarness {
   Soc soc_;
   AcceleratorDriver driver_;
   RunRecorder recorder_;
+  std::optional<hw::FixedRawState> raw_at_finish_;  // output.raw_fixed
   // The VCD on its way to a device, a FIFO or FST, in temp_; removed at the end.
   std::string vcd_temp_;
   std::optional<TransactionTrace> transactions_;  // --tlm-trace
@@ -923,8 +950,21 @@ CosimResult CosimHarness::report(const std::string& failure,
         recorder_.frame(scenario.time.time_of_step(result_.steps_done), elements, final_state.x,
                         final_state.v, final_state.damper_length);
       recorder_.final_state(elements, final_state.x, final_state.v, final_state.damper_length);
+      if (scenario.output.raw_fixed) write_raw_state(report);
     } catch (const OutputError& e) {  // a full disk: the report says which file
       out.error = e.what();
+      report["status"] = "error";
+      report["error"] = out.error;
+    }
+  }
+  // The device's element order, also after a failure: its messages name table positions.
+  if (!driver_.element_order().empty()) {
+    try {
+      recorder_.extra_file("element_order.csv", [&](const std::string& path) {
+        write_element_order_csv(path, driver_.element_order());
+      });
+    } catch (const OutputError& e) {
+      if (out.error.empty()) out.error = e.what();
       report["status"] = "error";
       report["error"] = out.error;
     }

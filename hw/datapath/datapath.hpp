@@ -3,6 +3,7 @@
 #include <array>
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <vector>
 
 #include "hw/accelerator_config.hpp"
@@ -48,6 +49,16 @@ struct DatapathView {
   std::uint32_t table_index(std::size_t q) const {
     return damper_order ? (*damper_order)[q] : static_cast<std::uint32_t>(q);
   }
+};
+
+// The fixed-point datapath's memories as raw two's-complement words (value = raw * 2^-n of the
+// word's format), for outputs that keep every bit (float64 egress rounds words wider than 53
+// significant bits). Points in point order, elements in table order.
+struct FixedRawState {
+  FixedFormat x_format, v_format, sums_format, damper_length_format, damper_rate_format;
+  std::vector<std::int64_t> x, v;  // 3N
+  std::vector<std::int64_t> sums;  // 3N, the internal force sums of the last force pass
+  std::vector<std::int64_t> damper_length, damper_rate;  // K
 };
 
 // The accelerator's local memories and the arithmetic of its element circuits, accumulation
@@ -104,6 +115,8 @@ class Datapath {
   virtual ComputeStatus take_ingress_status() { return {}; }
   // Saturations so far, by signal class, ingress included.
   virtual FixedOverflowCounts overflows() const { return {}; }
+  // Fixed point only: the memories' raw words (nothing for a float format).
+  virtual std::optional<FixedRawState> fixed_raw_state() const { return std::nullopt; }
 
   // The memories and circuits one operation at a time, for the structural model
   // (hw/datapath/circuits.hpp). From the first call on, the datapath keeps every table in

@@ -556,6 +556,20 @@ class FixedDatapath final : public Datapath, public DatapathCircuits {
     return s;
   }
   FixedOverflowCounts overflows() const override { return overflows_; }
+  std::optional<FixedRawState> fixed_raw_state() const override {
+    FixedRawState s;
+    s.x_format = format(FixedSignal::position);
+    s.v_format = format(FixedSignal::velocity);
+    s.sums_format = format(FixedSignal::accumulator);
+    s.damper_length_format = format(FixedSignal::damper_length);
+    s.damper_rate_format = rate_format_;
+    s.x = x_;
+    s.v = v_;
+    s.sums = force_;
+    s.damper_length = damper_;
+    s.damper_rate = damper_rate_;
+    return s;
+  }
 
   // --- DatapathCircuits (the structural model)
 

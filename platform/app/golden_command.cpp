@@ -82,6 +82,13 @@ int run(const GoldenArgs& args) {
   set_memory_budget(make_memory_budget(kGoldenMemoryCost, args.max_memory_mb));
   std::optional<ScenarioInputs> in = read_scenario_inputs("golden", args.scenario, args.overrides);
   if (!in) return kExitBadInput;
+  if (in->scenario.output.raw_fixed) {
+    std::cerr << "rheosim golden: " << args.scenario
+              << ": output.raw_fixed: the golden model computes in float64 and has no "
+                 "fixed-point state to write; use rheosim run with accelerator.number_format = "
+                 "fixed\n";
+    return kExitBadInput;
+  }
   const ConfigRecord effective = in->effective.only(golden_sections());
   if (args.dump_config && args.dump_config_file.empty()) {
     std::fputs(effective_config_text(effective).c_str(), stdout);

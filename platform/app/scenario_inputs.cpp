@@ -77,6 +77,16 @@ void check_run_inputs(const ScenarioInputs& in) {
     throw ConfigError(
         "time.integrator: the accelerator's node-update unit integrates semi-implicit "
         "Euler; use partition sw-integrate (the host integrates) for rk4");
+  if (in.scenario.output.raw_fixed) {
+    if (in.config.accelerator.number_format != hw::NumberFormat::fixed)
+      throw ConfigError(std::string("output.raw_fixed: the raw fixed-point state needs "
+                                    "accelerator.number_format = fixed, got ") +
+                        hw::to_string(in.config.accelerator.number_format));
+    if (in.config.partition != Partition::hw_integrate)
+      throw ConfigError(
+          "output.raw_fixed: with partition sw-integrate the host integrates in float64 and the "
+          "outputs hold its state, not the device's; use partition hw-integrate");
+  }
   // An element table beyond local memory is streamed from DRAM each pass, where something
   // can hold it between passes (the device refuses the rest too, less helpfully).
   const hw::AcceleratorConfig& a = in.config.accelerator;

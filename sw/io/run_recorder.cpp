@@ -6,9 +6,29 @@ namespace rheosim {
 
 const std::vector<std::string>& RunRecorder::output_files() {
   static const std::vector<std::string> files = {
-      "report.json",        "probe.csv",         "nodes_final.csv",    "elements_final.csv",
-      "frames/frame_*.vtu", "frames/frames.pvd", "frames/frame_*.vtk", "frames/frames.vtk.series"};
+      "report.json",           "probe.csv",
+      "nodes_final.csv",       "elements_final.csv",
+      "frames/frame_*.vtu",    "frames/frames.pvd",
+      "frames/frame_*.vtk",    "frames/frames.vtk.series",
+      "element_order.csv",     "nodes_final_raw.csv",
+      "elements_final_raw.csv"};
   return files;
+}
+
+const std::vector<std::string>& RunRecorder::optional_files() {
+  static const std::vector<std::string> files = {"element_order.csv", "nodes_final_raw.csv",
+                                                 "elements_final_raw.csv"};
+  return files;
+}
+
+void RunRecorder::expect(const std::string& member) {
+  expected_optional_.push_back(member);
+}
+
+void RunRecorder::extra_file(const std::string& member,
+                             const std::function<void(const std::string&)>& write) {
+  if (!set_) return;
+  output([&] { write(set_->path(member)); });
 }
 
 RunRecorder::RunRecorder(std::optional<std::string> out_dir, const Scenario& scenario)
@@ -95,8 +115,14 @@ void RunRecorder::report(const nlohmann::json& report) {
   std::vector<std::string> missing;
   const std::string frame_index = std::string("frames/") + VtkFrames::index_name(frame_format_);
   for (const std::string& file : set_->missing())
-    if (file.rfind("frames/", 0) != 0 || (frames_expected_ && file == frame_index))
+    if (std::find(optional_files().begin(), optional_files().end(), file) !=
+        optional_files().end()) {
+      if (std::find(expected_optional_.begin(), expected_optional_.end(), file) !=
+          expected_optional_.end())
+        missing.push_back(file);
+    } else if (file.rfind("frames/", 0) != 0 || (frames_expected_ && file == frame_index)) {
       missing.push_back(file);
+    }
   if (!output_error_.empty() || !missing.empty()) {
     // An interrupted run's outputs were to be kept whole: one that failed makes it an error
     // too (interrupted_by stays, saying why it ended early).

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <functional>
 #include <memory>
 #include <optional>
 #include <stdexcept>
@@ -62,8 +63,14 @@ class RunRecorder {
   void final_state(const std::vector<ElementRecord>& elements, const std::vector<Vec3>& x,
                    const std::vector<Vec3>& v, const std::vector<double>& damper_length,
                    ThreadPool* pool = nullptr);
-  // probe(), frame() and final_state() throw OutputError when a file cannot be written; nothing
-  // more is written then, and report() says so.
+  // A file of the set only some runs write (the co-simulation's element_order.csv, the raw
+  // fixed-point state): `write` gets its path in the staging folder. A run that will write it
+  // says so with expect() first, so that a run that stopped before lists it as missing.
+  static const std::vector<std::string>& optional_files();
+  void expect(const std::string& member);
+  void extra_file(const std::string& member, const std::function<void(const std::string&)>& write);
+  // probe(), frame(), final_state() and extra_file() throw OutputError when a file cannot be
+  // written; nothing more is written then, and report() says so.
 
   // Commits probe.csv, writes report.json and publishes the set. A report whose set lacks a
   // file of a complete run (the run stopped, or a file could not be written) gets
@@ -94,6 +101,7 @@ class RunRecorder {
   std::unique_ptr<CsvStream> probe_;
   std::unique_ptr<VtkFrames> frames_;
   std::string output_error_;  // the first output that failed
+  std::vector<std::string> expected_optional_;
   std::size_t samples_ = 0;
   double max_displacement_m_ = 0.0;
   double last_displacement_m_ = 0.0;

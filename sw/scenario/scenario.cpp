@@ -450,6 +450,7 @@ Scenario read_scenario(const ConfigObject& root) {
     s.output.frame_format = o.choice("frame_format", {"vtu", "legacy"}, "vtu") == "legacy"
                                 ? OutputSettings::FrameFormat::legacy
                                 : OutputSettings::FrameFormat::vtu;
+    s.output.raw_fixed = o.boolean("raw_fixed", false);
     o.finish();
   }
   {

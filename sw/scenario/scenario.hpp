@@ -73,6 +73,9 @@ struct OutputSettings {
   // The frames' format: VTK XML unstructured grids with a .pvd collection (ParaView, meshio),
   // or legacy VTK polydata with a .vtk.series index.
   enum class FrameFormat { vtu, legacy } frame_format = FrameFormat::vtu;
+  // The fixed-point datapath's final state also as raw words (hex two's complement), beside
+  // the float64 outputs; the co-simulation with a fixed-point format only.
+  bool raw_fixed = false;
 };
 
 struct Limits {

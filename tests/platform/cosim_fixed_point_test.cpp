@@ -2,7 +2,11 @@
 // as the fraction bits grow, overflow in both modes, and the default formats on the shipped
 // scenarios.
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstdlib>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -166,6 +170,128 @@ TEST(FixedPoint, DefaultFormatsHoldEveryShippedScenario) {
     EXPECT_EQ(r.report["numerics"]["overflows"]["total"], 0) << name;
     EXPECT_LT(position_error(r), 1e-9) << name;
   }
+}
+
+// A CSV file's rows after the header, split at commas.
+std::vector<std::vector<std::string>> csv_rows(const std::string& path) {
+  std::vector<std::vector<std::string>> rows;
+  std::istringstream in(read_text(path));
+  std::string line;
+  std::getline(in, line);  // the header
+  while (std::getline(in, line)) {
+    std::vector<std::string> cells;
+    std::istringstream cellsin(line);
+    std::string cell;
+    while (std::getline(cellsin, cell, ','))
+      cells.push_back(cell);
+    rows.push_back(cells);
+  }
+  return rows;
+}
+
+// A hex two's-complement word of `width` bits, sign-extended.
+std::int64_t from_hex(const std::string& hex, int width) {
+  EXPECT_EQ(hex.size(), static_cast<std::size_t>((width + 3) / 4)) << hex;
+  std::uint64_t bits = std::stoull(hex, nullptr, 16);
+  if (width < 64 && (bits >> (width - 1)) & 1u) bits |= ~std::uint64_t{0} << width;
+  return static_cast<std::int64_t>(bits);
+}
+
+// `value` (a float64 output) against the raw word it came from, of `fraction` bits: exactly
+// raw * 2^-fraction where the raw word has at most 53 significant bits, otherwise the nearest
+// double to it. True when float64 lost bits that the raw word keeps.
+bool check_egress(double value, std::int64_t raw, int fraction, const std::string& what) {
+  // value * 2^fraction is exact (a power of two) and an integer below 2^63.
+  const double scaled = std::ldexp(value, fraction);
+  const std::int64_t back = static_cast<std::int64_t>(scaled);
+  EXPECT_EQ(static_cast<double>(back), scaled) << what;
+  const std::uint64_t magnitude = raw < 0 ? 0 - static_cast<std::uint64_t>(raw) : raw;
+  if (magnitude < (std::uint64_t{1} << 53)) {
+    EXPECT_EQ(back, raw) << what;
+    return false;
+  }
+  // Nearest: within half a unit of the double's last place (2^(bits - 53) raw units).
+  int bits = 0;
+  while (bits < 64 && (magnitude >> bits) != 0)
+    ++bits;
+  const std::int64_t half_ulp = std::int64_t{1} << (bits - 54);
+  EXPECT_LE(std::llabs(back - raw), half_ulp) << what;
+  return back != raw;
+}
+
+TEST(FixedPoint, RawStateHoldsTheDatapathWordsTheFloatOutputsRound) {
+  // Positions in Q4.60: the lattice's 1-5 cm positions have 55-58 significant bits, more than
+  // a double holds. Velocities and D stay in Q8.52, where the values here fit 53 bits.
+  const nlohmann::json doc = random_lattice(5, 4, 3, 3, 0.004);
+  const CliRun r = run_rheosim("run", doc, "raw_fixed",
+                               {"accelerator.number_format=fixed",
+                                "accelerator.fixed_point.position=Q4.60", "output.raw_fixed=true"});
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  ASSERT_EQ(r.report["numerics"]["overflows"]["total"], 0);
+  const nlohmann::json& formats = r.report["numerics"]["raw_fixed"]["formats"];
+  EXPECT_EQ(formats["x"], "Q4.60");
+  EXPECT_EQ(formats["vx"], "Q8.52");
+  EXPECT_EQ(formats["fx"], "Q20.44");
+  EXPECT_EQ(formats["damper_length"], "Q8.52");
+
+  const auto nodes = csv_rows(r.out_dir + "/nodes_final.csv");
+  const auto raw_nodes = csv_rows(r.out_dir + "/nodes_final_raw.csv");
+  ASSERT_EQ(raw_nodes.size(), nodes.size());
+  ASSERT_EQ(nodes.size(), 4u * 3u * 3u);
+  int bits_lost = 0;
+  std::int64_t sum[3] = {0, 0, 0};
+  for (std::size_t i = 0; i < nodes.size(); ++i) {
+    ASSERT_EQ(raw_nodes[i].size(), 10u);
+    EXPECT_EQ(raw_nodes[i][0], std::to_string(i));
+    for (int c = 0; c < 3; ++c) {
+      bits_lost += check_egress(std::stod(nodes[i][1 + c]), from_hex(raw_nodes[i][1 + c], 64), 60,
+                                "x of point " + std::to_string(i));
+      EXPECT_FALSE(check_egress(std::stod(nodes[i][4 + c]), from_hex(raw_nodes[i][4 + c], 60), 52,
+                                "v of point " + std::to_string(i)));
+      sum[c] += from_hex(raw_nodes[i][7 + c], 64);
+    }
+  }
+  // Float64 rounded some positions; the raw words kept the bits.
+  EXPECT_GT(bits_lost, 0);
+  // Internal forces come in pairs ±f e of one rounded word, summed exactly (the accumulator has
+  // the force's fraction bits): over all points they cancel to the last bit.
+  for (int c = 0; c < 3; ++c)
+    EXPECT_EQ(sum[c], 0) << "component " << c;
+
+  // Elements: in the scenario's order, D as elements_final.csv holds it, and the table
+  // position the device kept it at, as element_order.csv lists it.
+  const auto elements = csv_rows(r.out_dir + "/elements_final.csv");
+  const auto raw_elements = csv_rows(r.out_dir + "/elements_final_raw.csv");
+  const auto order = csv_rows(r.out_dir + "/element_order.csv");
+  ASSERT_EQ(raw_elements.size(), elements.size());
+  ASSERT_EQ(order.size(), elements.size());
+  std::vector<int> seen(elements.size(), 0);
+  for (std::size_t k = 0; k < elements.size(); ++k) {
+    EXPECT_EQ(raw_elements[k][0], std::to_string(k));
+    const std::size_t position = std::stoul(raw_elements[k][1]);
+    ASSERT_LT(position, order.size());
+    EXPECT_EQ(order[position][0], std::to_string(position));
+    EXPECT_EQ(order[position][1], std::to_string(k));
+    ++seen[position];
+    EXPECT_FALSE(check_egress(std::stod(elements[k][2]), from_hex(raw_elements[k][2], 60), 52,
+                              "D of element " + std::to_string(k)));
+  }
+  EXPECT_EQ(std::count(seen.begin(), seen.end(), 1), static_cast<long>(seen.size()));
+}
+
+TEST(FixedPoint, RawStateIsRefusedOutsideFixedPoint) {
+  const nlohmann::json doc = random_lattice(5, 3, 3, 3, 0.001);
+  const CliRun r = run_rheosim("run", doc, "raw_float", {"output.raw_fixed=true"});
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("output.raw_fixed: the raw fixed-point state needs "
+                          "accelerator.number_format = fixed, got float64"),
+            std::string::npos)
+      << r.output;
+  const CliRun g = run_rheosim("golden", doc, "raw_golden", {"output.raw_fixed=true"});
+  EXPECT_EQ(g.exit_code, 2) << g.output;
+  EXPECT_NE(g.output.find("output.raw_fixed: the golden model computes in float64"),
+            std::string::npos)
+      << g.output;
 }
 
 }  // namespace
