@@ -193,21 +193,22 @@ struct CircuitFiles {
   std::uint64_t collapsed = 0, out_of_range = 0;
 };
 
-}  // namespace
-
-nlohmann::json export_rtl(const Scenario& scenario, const PlatformConfig& config,
-                          const std::string& out_dir, const RtlExportOptions& options) {
+// The accelerator as its circuits are emitted: saturating (overflow = error is the
+// controller's verdict, not the circuits'). Throws std::invalid_argument for a float format.
+hw::AcceleratorConfig circuit_config(const PlatformConfig& config) {
   if (config.accelerator.number_format != hw::NumberFormat::fixed)
     throw std::invalid_argument(
         "rheosim rtl emits the fixed-point circuits: set accelerator.number_format = \"fixed\"");
   hw::AcceleratorConfig ac = config.accelerator;
-  ac.fixed_point.mode.overflow = hw::Overflow::saturate;  // the circuits saturate; error is
-                                                          // the controller's verdict
-  const hw::FixedPointConfig& fx = ac.fixed_point;
-  const hw::FixedMode mode = fx.mode;
+  ac.fixed_point.mode.overflow = hw::Overflow::saturate;
+  return ac;
+}
+
+// The three circuits, each scheduled for the accelerator's clock (the element circuit to its D).
+std::vector<CircuitFiles> circuit_files(const hw::AcceleratorConfig& ac) {
   static const hw::DspShape shape = hw::CostTable::builtin().fixed_point.dsp_shape;
   auto schedule_of = [&](const OperatorGraph& g, std::uint32_t depth) {
-    return hw::schedule_circuit(g, fx, ac.operator_library, ac.clock_hz, shape, depth);
+    return hw::schedule_circuit(g, ac.fixed_point, ac.operator_library, ac.clock_hz, shape, depth);
   };
   std::vector<CircuitFiles> circuits;
   circuits.push_back({"element_circuit",
@@ -234,6 +235,26 @@ nlohmann::json export_rtl(const Scenario& scenario, const PlatformConfig& config
                       {},
                       0,
                       0});
+  return circuits;
+}
+
+}  // namespace
+
+std::vector<EmittedCircuit> emit_circuits(const PlatformConfig& config) {
+  const hw::AcceleratorConfig ac = circuit_config(config);
+  std::vector<EmittedCircuit> out;
+  for (const CircuitFiles& cf : circuit_files(ac))
+    out.push_back(
+        {cf.name, cf.module, hw::emit_circuit_verilog(cf.schedule, ac.fixed_point, cf.module)});
+  return out;
+}
+
+nlohmann::json export_rtl(const Scenario& scenario, const PlatformConfig& config,
+                          const std::string& out_dir, const RtlExportOptions& options) {
+  const hw::AcceleratorConfig ac = circuit_config(config);
+  const hw::FixedPointConfig& fx = ac.fixed_point;
+  const hw::FixedMode mode = fx.mode;
+  std::vector<CircuitFiles> circuits = circuit_files(ac);
   std::mt19937_64 rng(options.seed);
 
   // The element circuit: the datapath's own, on the scenario's state and on random words.

@@ -34,6 +34,28 @@ SynthCounts parse_yosys_stat(const nlohmann::json& stat, const std::string& what
 SynthCounts synthesize_module(const std::string& yosys, const std::string& dir,
                               const std::string& module);
 
+// The synthesis cache: one folder per design, named by its module and a hash of what decides
+// the counts (the Verilog, the Yosys script, the yosys executable's path, size and time), holding
+// the Verilog, Yosys's script, log and statistics. A design whose folder has its statistics and
+// the same Verilog is not synthesized again. Entries are made in a temporary folder and renamed
+// into place, so that a killed synthesis leaves no entry.
+struct CachedSynthesis {
+  SynthCounts counts;
+  bool reused = false;  // found in the cache: no yosys ran
+  std::string key;      // "<module>-<16 hex digits>"
+  std::string dir;      // the entry
+};
+// $XDG_CACHE_HOME/rheosim/synth, else $HOME/.cache/rheosim/synth; throws std::runtime_error
+// when neither is set.
+std::string default_synth_cache_dir();
+std::string synthesis_key(const std::string& yosys, const std::string& module,
+                          const std::string& verilog);
+// Reuses the entry for `verilog` under `cache_dir` (created when missing), or runs
+// synthesize_module() into a new one. Throws std::runtime_error as synthesize_module() does,
+// or naming the cache folder it cannot write.
+CachedSynthesis synthesize_cached(const std::string& yosys, const std::string& cache_dir,
+                                  const std::string& module, const std::string& verilog);
+
 // The yosys executable on PATH, or "".
 std::string find_on_path(const std::string& name);
 

@@ -347,6 +347,8 @@ ResourceEstimate estimate_resources(const AcceleratorConfig& c, const ObjectSize
   e.element_circuit_count = spatial ? n.elements : c.element_units;
   const double adders = spatial ? 3.0 * static_cast<double>(n.adder_tree_adders)
                                 : 6.0 * c.element_units;  // two read-modify-write ports a unit
+  e.accumulator_adders = static_cast<std::uint64_t>(adders);
+  e.node_update_lanes = c.node_update_lanes;
   WordBits word{};
   if (fixed) {
     const FixedPointConfig& f = c.fixed_point;

@@ -64,6 +64,8 @@ struct FixedOperatorGroup {
 struct ResourceEstimate {
   Resources element_circuits, accumulation, node_update, memories, fixed, total;
   std::uint64_t element_circuit_count = 0;
+  std::uint64_t accumulator_adders = 0;  // one word each: 6 a unit (banked), 3 a tree adder
+  std::uint64_t node_update_lanes = 0;
   std::uint64_t memory_blocks = 0;
   // number_format = fixed: the formats and the operators they size.
   bool fixed_point = false;

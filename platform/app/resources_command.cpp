@@ -1,3 +1,5 @@
+#include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <iostream>
 #include <memory>
@@ -7,7 +9,10 @@
 #include "platform/app/commands.hpp"
 #include "platform/app/scenario_inputs.hpp"
 #include "platform/resource_report.hpp"
+#include "platform/rtl_export.hpp"
+#include "platform/yosys_synth.hpp"
 #include "sw/scenario/scenario.hpp"
+#include "sw/util/format.hpp"
 
 namespace rheosim::app {
 
@@ -17,7 +22,53 @@ struct ResourcesArgs {
   std::string scenario;
   std::vector<std::string> overrides;
   bool json = false;
+  bool synth = false;
+  std::string synth_cache;
 };
+
+// --synth: one of each circuit synthesized by Yosys, or its counts from the cache. What was
+// reused and what ran goes to standard error, so that --json stays one document.
+std::optional<platform::SynthesizedCircuits> synthesize(const ScenarioInputs& in,
+                                                        const ResourcesArgs& args) {
+  const std::string yosys = platform::find_on_path("yosys");
+  if (yosys.empty()) {
+    std::cerr << "rheosim resources: --synth: yosys is not installed (scripts/setup.sh "
+                 "installs it)\n";
+    return std::nullopt;
+  }
+  if (in.config.accelerator.number_format != hw::NumberFormat::fixed) {
+    std::cerr << "rheosim resources: --synth synthesizes the fixed-point circuits: set "
+                 "accelerator.number_format = \"fixed\" (got "
+              << hw::to_string(in.config.accelerator.number_format) << ")\n";
+    return std::nullopt;
+  }
+  platform::SynthesizedCircuits out;
+  out.details = nlohmann::json::object();
+  const std::string cache =
+      args.synth_cache.empty() ? platform::default_synth_cache_dir() : args.synth_cache;
+  for (const platform::EmittedCircuit& c : platform::emit_circuits(in.config)) {
+    const auto start = std::chrono::steady_clock::now();
+    const platform::CachedSynthesis s =
+        platform::synthesize_cached(yosys, cache, c.module, c.verilog);
+    const double seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    if (s.reused)
+      std::cerr << "rheosim resources: " << c.circuit << ": reused the synthesis in " << s.dir
+                << "\n";
+    else
+      std::cerr << "rheosim resources: " << c.circuit << ": synthesized by yosys in "
+                << format_double(std::round(seconds * 10) / 10) << " s into " << s.dir << "\n";
+    const hw::Resources r = platform::synthesized_resources(s.counts);
+    (c.circuit == "element_circuit" ? out.element_circuit
+     : c.circuit == "bank_adder"    ? out.bank_adder
+                                    : out.node_update_lane) = r;
+    nlohmann::json d = s.counts.to_json();
+    d["cache_entry"] = s.dir;
+    d["reused"] = s.reused;
+    out.details[c.circuit] = d;
+  }
+  return out;
+}
 
 int run(const ResourcesArgs& args) {
   std::optional<ScenarioInputs> in =
@@ -25,7 +76,14 @@ int run(const ResourcesArgs& args) {
   if (!in) return kExitBadInput;
   nlohmann::json report;
   try {
-    report = platform::resource_report(in->scenario, in->config);
+    std::optional<platform::SynthesizedCircuits> synthesized;
+    if (args.synth) {
+      synthesized = synthesize(*in, args);
+      if (!synthesized) return kExitBadInput;
+    }
+    report =
+        platform::resource_figures(in->scenario, in->config, synthesized ? &*synthesized : nullptr)
+            .to_json();
   } catch (const std::exception& e) {
     std::cerr << "rheosim resources: " << args.scenario << ": " << error_text(e) << "\n";
     return kExitBadInput;
@@ -39,10 +97,24 @@ int run(const ResourcesArgs& args) {
               report["dsp"].get<double>(), report["lut"].get<double>(), report["ff"].get<double>(),
               report["block_ram_bits"].get<double>(),
               report["memory_blocks"].get<unsigned long long>());
-  for (const auto& [part, r] : report["breakdown"].items())
-    std::printf("  %-17s %9.0f DSP %11.0f LUT %11.0f FF %13.0f bits\n", part.c_str(),
+  const bool synthesized = report["basis"] == "synthesized";
+  if (synthesized)
+    std::printf(
+        "  (element circuits, accumulation and node update from Yosys's counts, each "
+        "beside the cost table's figure; Yosys gives no timing)\n");
+  for (const auto& [part, r] : report["breakdown"].items()) {
+    const bool both = synthesized && (part == "element_circuits" || part == "accumulation" ||
+                                      part == "node_update");
+    std::printf("  %-17s %9.0f DSP %11.0f LUT %11.0f FF %13.0f bits%s\n", part.c_str(),
                 r["dsp"].get<double>(), r["lut"].get<double>(), r["ff"].get<double>(),
-                r["block_ram_bits"].get<double>());
+                r["block_ram_bits"].get<double>(), both ? "  synthesized" : "");
+    if (both) {
+      const auto& t = r["cost_table"];
+      std::printf("  %-17s %9.0f DSP %11.0f LUT %11.0f FF %13.0f bits  cost table\n", "",
+                  t["dsp"].get<double>(), t["lut"].get<double>(), t["ff"].get<double>(),
+                  t["block_ram_bits"].get<double>());
+    }
+  }
   if (report.contains("fixed_point")) {
     // The word lengths behind the figures: the formats, then each kind of operator with its
     // widths, how many there are, the cost and latency of one.
@@ -88,6 +160,14 @@ int run(const ResourcesArgs& args) {
               fit["fits"].get<bool>() ? "fits" : "does NOT fit", 100 * u["dsp"].get<double>(),
               100 * u["lut"].get<double>(), 100 * u["ff"].get<double>(),
               100 * u["block_ram"].get<double>(), fit["limiting"].get<std::string>().c_str());
+  if (synthesized) {
+    const auto& t = report["cost_table"];
+    std::printf("  the cost table alone: %.0f DSP, %.0f LUT, %.0f FF; on %s: %s (limiting: %s)\n",
+                t["dsp"].get<double>(), t["lut"].get<double>(), t["ff"].get<double>(),
+                t["fit"]["device"].get<std::string>().c_str(),
+                t["fit"]["fits"].get<bool>() ? "fits" : "does NOT fit",
+                t["fit"]["limiting"].get<std::string>().c_str());
+  }
   return kExitOk;
 }
 
@@ -101,6 +181,14 @@ void add_resources_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--set", args->overrides, "Override a scenario value: dotted.key=value")
       ->type_name("KEY=VALUE");
   cmd->add_flag("--json", args->json, "Print the estimate as JSON");
+  cmd->add_flag("--synth", args->synth,
+                "Fixed point: synthesize one of each circuit with Yosys (or reuse the cached "
+                "counts of the same design) and count the element circuits, accumulation "
+                "adders and node-update lanes from it");
+  cmd->add_option("--synth-cache", args->synth_cache,
+                  "Folder of the synthesis cache (default $XDG_CACHE_HOME/rheosim/synth, else "
+                  "~/.cache/rheosim/synth)")
+      ->type_name("DIR");
   cmd->callback([args, &exit_code] { exit_code = run(*args); });
 }
 

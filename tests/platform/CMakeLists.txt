@@ -48,7 +48,7 @@ add_dependencies(test_fit_cli rheosim)
 target_compile_definitions(test_fit_cli PRIVATE RHEOSIM_EXE="$<TARGET_FILE:rheosim>"
                                                 RHEOSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
-rheosim_add_test_suite(test_rtl rtl_test.cpp synth_test.cpp)
+rheosim_add_test_suite(test_rtl rtl_test.cpp synth_test.cpp resources_synth_test.cpp)
 target_link_libraries(test_rtl PRIVATE rheosim_platform rheosim_sc_main_stub)
 add_dependencies(test_rtl rheosim)
 target_compile_definitions(test_rtl PRIVATE RHEOSIM_EXE="$<TARGET_FILE:rheosim>"
