@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "hw/numerics/operator_graph.hpp"
 #include "sw/golden/element_table.hpp"
 #include "sw/model/element_kernel.hpp"
 
@@ -112,6 +113,44 @@ void RangeTracker::observe(std::int64_t steps_done, const double* x, const doubl
     f_over_l_ = std::max(f_over_l_, std::abs(f / l));
     damper_rate_ = std::max(damper_rate_, std::abs(out.damper_rate.value));
     damper_increment_ = std::max(damper_increment_, std::abs(dt * out.damper_rate.value));
+    // Each refinable operation's own magnitude, from the graph the datapath computes.
+    const hw::OperatorGraph& g = hw::element_circuit_graph();
+    graph_inputs_.resize(static_cast<std::size_t>(g.input_count()));
+    for (int i = 0; i < g.input_count(); ++i) {
+      const hw::GraphInput& in = g.inputs[static_cast<std::size_t>(i)];
+      const int c = std::max(0, in.component);
+      double value = 0;
+      if (in.name == "x_start")
+        value = x[3 * e.start + c];
+      else if (in.name == "v_start")
+        value = v[3 * e.start + c];
+      else if (in.name == "x_end")
+        value = x[3 * e.end + c];
+      else if (in.name == "v_end")
+        value = v[3 * e.end + c];
+      else if (in.name == "damper_length")
+        value = d_k;
+      else if (in.name == "natural_length")
+        value = e.natural_length;
+      else if (in.name == "k1")
+        value = m.k1;
+      else if (in.name == "c1")
+        value = m.c1;
+      else if (in.name == "c2")
+        value = m.c2;
+      else if (in.name == "inv_c1_plus_c2")
+        value = m.inv_c1_plus_c2;
+      else if (in.name == "dt")
+        value = dt;
+      graph_inputs_[static_cast<std::size_t>(i)] = value;  // min_length: compared only
+    }
+    const std::vector<double> values = hw::evaluate_graph(g, graph_inputs_);
+    for (std::size_t i = 0; i < g.ops.size(); ++i) {
+      const hw::GraphOp& op = g.ops[i];
+      if (!op.refinable) continue;
+      double& largest = operator_max_[op.name];
+      largest = std::max(largest, std::abs(values[static_cast<std::size_t>(g.input_count()) + i]));
+    }
     const double fe[3] = {out.fe_x.value, out.fe_y.value, out.fe_z.value};
     for (int c = 0; c < 3; ++c) {
       force_ = std::max(force_, std::abs(fe[c]));
@@ -157,7 +196,11 @@ nlohmann::json RangeTracker::to_json() const {
   // The intermediate class holds the element circuit's internal results; the datapath also
   // rounds the collapse length l_min and the damper increments into it / the damper format.
   const double intermediate = std::max(intermediate_, inverse_length_);
+  nlohmann::json operators = nlohmann::json::object();
+  for (const auto& [name, largest] : operator_max_)
+    operators[name] = largest;
   return {{"steps_observed", steps_seen_},
+          {"operators_max_abs", operators},
           {"max_abs",
            {{"position", position_},
             {"velocity", velocity_},

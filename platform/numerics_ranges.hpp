@@ -2,6 +2,8 @@
 
 #include <cstdint>
 #include <limits>
+#include <map>
+#include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -51,6 +53,10 @@ class RangeTracker {
   double internal_force_ = 0, external_force_ = 0, inverse_length_ = 0, f_over_l_ = 0,
          damper_rate_ = 0, damper_increment_ = 0, dt_over_m_ = 0;
   double min_length_m_ = std::numeric_limits<double>::infinity();
+  // The element circuit's refinable operations (accelerator.fixed_point.operators), by name:
+  // the largest magnitude of each, from its operator graph evaluated in double precision.
+  std::map<std::string, double> operator_max_;
+  std::vector<double> graph_inputs_;
 };
 
 }  // namespace rheosim::platform

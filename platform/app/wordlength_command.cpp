@@ -29,6 +29,7 @@ struct WordLengthArgs {
   int start_fraction_bits = 56;
   int jobs = 1;
   bool quiet = false;
+  bool per_operator = false;
 };
 
 // The settings the search itself chooses cannot also come from the command line.
@@ -65,6 +66,7 @@ int run(const WordLengthArgs& args) {
   spec.budget_m = args.budget_m;
   spec.integer_margin = args.integer_margin;
   spec.start_fraction_bits = args.start_fraction_bits;
+  spec.per_operator = args.per_operator;
   explore::WordLengthOptions options;
   options.out_dir = args.out_dir;
   options.jobs = args.jobs;
@@ -109,6 +111,16 @@ int run(const WordLengthArgs& args) {
                   m["bits"].get<std::string>() + " (" +
                   std::to_string(m["dsp48e2_each"].get<int>()) + " DSP)";
     std::printf("  element-circuit products: %s\n", products.c_str());
+    if (result.contains("per_operator")) {
+      const auto& po = result["per_operator"];
+      std::string refined;
+      for (auto it = result["operators"].begin(); it != result["operators"].end(); ++it)
+        refined += (refined.empty() ? "" : ", ") + it.key() + " " + it.value().get<std::string>();
+      std::printf("  per operator: %s\n", refined.empty() ? "(none kept)" : refined.c_str());
+      std::printf("  element-circuit DSP48E2: %llu with the class formats, %llu per operator\n",
+                  po["element_multiplier_dsp48e2_class_formats"].get<unsigned long long>(),
+                  result["element_multiplier_dsp48e2"].get<unsigned long long>());
+    }
     std::printf("  results in %s/wordlength.json and %s/results.csv\n", args.out_dir.c_str(),
                 args.out_dir.c_str());
     for (const auto& p : result["plots"]) {
@@ -143,6 +155,10 @@ void add_wordlength_command(CLI::App& app, int& exit_code) {
                   "Fraction bits every class starts from, fewer where its integer bits leave "
                   "less of 64 (default 56)")
       ->check(CLI::Range(0, 63));
+  cmd->add_flag("--per-operator", args->per_operator,
+                "After the class search, narrow the element circuit's operations one by one "
+                "(accelerator.fixed_point.operators) where that takes products onto fewer DSP "
+                "blocks within the budget; every candidate a co-simulation");
   cmd->add_flag("--quiet,-q", args->quiet, "Print nothing but errors");
   cmd->callback([args, &exit_code] { exit_code = run(*args); });
 }

@@ -50,6 +50,8 @@ std::string q_format(int m, int n) {
 struct Formats {
   int m[kClasses];
   int n[kClasses];
+  // accelerator.fixed_point.operators: element-circuit operations refined ("Qm.n" by name).
+  std::map<std::string, std::string> operators;
   int total_bits() const {
     int t = 0;
     for (int c = 0; c < kClasses; ++c)
@@ -63,7 +65,82 @@ Settings fixed_settings(const Formats& f) {
                 {"accelerator.fixed_point.overflow", "saturate"}};
   for (int c = 0; c < kClasses; ++c)
     s.emplace_back("accelerator.fixed_point." + class_name(c), q_format(f.m[c], f.n[c]));
+  for (const auto& [name, q] : f.operators)
+    s.emplace_back("accelerator.fixed_point.operators." + name, q);
   return s;
+}
+
+hw::FixedPointConfig fixed_config(const Formats& f) {
+  hw::FixedPointConfig config;
+  for (int c = 0; c < kClasses; ++c)
+    config.formats[c] = hw::FixedFormat{f.m[c], f.n[c]};
+  for (const auto& [name, q] : f.operators)
+    config.operators[name] = hw::FixedFormat::parse(q);
+  return config;
+}
+
+// The DSP blocks of the element circuit's products that take the value `name` as an operand,
+// under `fixed`.
+std::uint64_t consumer_tiles(const std::string& name, const hw::FixedPointConfig& fixed,
+                             const hw::DspShape& shape) {
+  const hw::OperatorGraph& g = hw::element_circuit_graph();
+  std::uint64_t tiles = 0;
+  for (const hw::GraphOp& op : g.ops) {
+    if (op.kind != hw::GraphOpKind::mul && op.kind != hw::GraphOpKind::mul_negated) continue;
+    bool uses = false;
+    for (int k = 0; k < 2; ++k)
+      uses |= op.operands[k] >= 0 && !g.is_input(op.operands[k]) &&
+              g.op_of(op.operands[k]).name == name;
+    if (!uses) continue;
+    const hw::GraphOpWidths w = hw::graph_op_widths(g, op, fixed);
+    tiles += hw::dsp_tiles(w.a_bits, w.b_bits, shape);
+  }
+  return tiles;
+}
+
+// The element circuit's refinable values that some product takes as an operand, in graph
+// order: those whose width decides DSP blocks.
+std::vector<std::string> product_operands() {
+  const hw::OperatorGraph& g = hw::element_circuit_graph();
+  std::vector<std::string> names;
+  for (const hw::GraphOp& op : g.ops) {
+    if (!op.refinable || std::find(names.begin(), names.end(), op.name) != names.end()) continue;
+    for (const hw::GraphOp& user : g.ops) {
+      if (user.kind != hw::GraphOpKind::mul && user.kind != hw::GraphOpKind::mul_negated) continue;
+      bool uses = false;
+      for (int k = 0; k < 2; ++k)
+        uses |= user.operands[k] >= 0 && !g.is_input(user.operands[k]) &&
+                g.op_of(user.operands[k]).name == op.name;
+      if (uses) {
+        names.push_back(op.name);
+        break;
+      }
+    }
+  }
+  return names;
+}
+
+// The element circuit's multipliers under `fixed` and the DSP blocks each takes.
+nlohmann::json element_multipliers(const hw::FixedPointConfig& fixed, const hw::DspShape& dsp) {
+  nlohmann::json multipliers = nlohmann::json::array();
+  const hw::OperatorGraph& graph = hw::element_circuit_graph();
+  for (const hw::GraphOp& op : graph.ops) {
+    if (op.kind != hw::GraphOpKind::mul && op.kind != hw::GraphOpKind::mul_negated) continue;
+    if (op.component > 0) continue;  // a vector's components share one format
+    const hw::GraphOpWidths w = hw::graph_op_widths(graph, op, fixed);
+    multipliers.push_back({{"operation", op.name},
+                           {"count", op.component < 0 ? 1 : 3},
+                           {"bits", std::to_string(w.a_bits) + "x" + std::to_string(w.b_bits)},
+                           {"dsp48e2_each", hw::dsp_tiles(w.a_bits, w.b_bits, dsp)}});
+  }
+  return multipliers;
+}
+
+std::uint64_t multiplier_tiles(const nlohmann::json& multipliers) {
+  std::uint64_t t = 0;
+  for (const auto& m : multipliers)
+    t += m["count"].get<std::uint64_t>() * m["dsp48e2_each"].get<std::uint64_t>();
+  return t;
 }
 
 // Evaluations run one thread each: N of them at once share the machine's cores.
@@ -203,7 +280,7 @@ nlohmann::json run_wordlength(const WordLengthSpec& spec, const WordLengthOption
     std::string t = "evaluation,role,status,meets_budget,max_abs_position_error_m,overflows";
     for (int c = 0; c < kClasses; ++c)
       t += "," + class_name(c);
-    t += ",total_bits,dsp,lut,note\n";
+    t += ",total_bits,operators,dsp,lut,note\n";
     std::map<std::string, bool> written;
     for (const Row& r : rows) {
       const Evaluation* e = cache.find(r.settings, r.extra);
@@ -223,6 +300,11 @@ nlohmann::json run_wordlength(const WordLengthSpec& spec, const WordLengthOption
         t += "," + (r.formats ? q_format(r.formats->m[c], r.formats->n[c]) : "float64");
       // The float64 run holds every class in a 64-bit word.
       t += "," + std::to_string(r.formats ? r.formats->total_bits() : kClasses * 64);
+      std::string refined;
+      if (r.formats)
+        for (const auto& [name, q] : r.formats->operators)
+          refined += (refined.empty() ? "" : " ") + name + "=" + q;
+      t += "," + csv_cell(refined);
       t += "," + (resources.is_object() ? csv_cell(resources["dsp"]) : "");
       t += "," + (resources.is_object() ? csv_cell(resources["lut"]) : "");
       t += "," + csv_cell(r.formats ? miss_reason(*e, spec.budget_m) : e->error) + "\n";
@@ -306,6 +388,81 @@ nlohmann::json run_wordlength(const WordLengthSpec& spec, const WordLengthOption
     ++tightened;
   }
   write_results();
+  const hw::DspShape dsp = hw::CostTable::builtin().fixed_point.dsp_shape;
+  const Formats class_answer = answer;
+
+  // 5. Per operator (--per-operator), from the class answer: every refinable operation's integer
+  // bits from its own range (its class's fraction bits, so nothing rounds differently unless
+  // it saturates), one run; then, value by value in graph order, each operand of a product
+  // narrowed to the widths that take its products onto fewer DSP blocks (the candidates of a
+  // value side by side), the narrowest whose run meets kept. Every step is a run of all that
+  // was kept before it: the answer is the last run that met.
+  nlohmann::json operator_search = nullptr;
+  if (spec.per_operator) {
+    operator_search = nlohmann::json::object();
+    const nlohmann::json& op_ranges = ranges["operators_max_abs"];
+    const hw::OperatorGraph& g = hw::element_circuit_graph();
+    Formats ranged = answer;
+    nlohmann::json op_integer_bits = nlohmann::json::object();
+    for (const std::string& name : hw::refinable_operator_names()) {
+      if (!op_ranges.is_object() || !op_ranges.contains(name)) continue;
+      const int v = g.find(name, g.find(name, -1) >= 0 ? -1 : 0);
+      const int cls = static_cast<int>(g.op_of(v).signal);
+      const int m = integer_bits_for(op_ranges[name].get<double>(), spec.integer_margin);
+      op_integer_bits[name] = m;
+      if (m >= answer.m[cls]) continue;
+      ranged.operators[name] = q_format(m, std::max(answer.n[cls], 2 - m));
+    }
+    operator_search["integer_bits"] = op_integer_bits;
+    bool ranged_met = false;
+    if (!ranged.operators.empty()) {
+      ask("operators: integer bits", &ranged, [](const Evaluation&) {});
+      cache.run();
+      ranged_met = meets(*result_of(ranged), spec.budget_m);
+      if (ranged_met) answer = ranged;
+    }
+    operator_search["integer_bits_met"] = ranged_met;
+    nlohmann::json steps = nlohmann::json::array();
+    for (const std::string& name : product_operands()) {
+      const int v = g.find(name, g.find(name, -1) >= 0 ? -1 : 0);
+      const hw::FixedFormat now = hw::value_format(g, v, fixed_config(answer));
+      const std::uint64_t tiles_now = consumer_tiles(name, fixed_config(answer), dsp);
+      // The widest width of each smaller tile count, fewest tiles first.
+      std::map<std::uint64_t, int> widest;
+      for (int width = std::max(2, now.integer_bits); width < now.width(); ++width) {
+        Formats f = answer;
+        f.operators[name] = q_format(now.integer_bits, width - now.integer_bits);
+        const std::uint64_t t = consumer_tiles(name, fixed_config(f), dsp);
+        if (t < tiles_now) widest[t] = std::max(widest[t], width);
+      }
+      nlohmann::json step = {{"value", name},
+                             {"format_before", now.to_string()},
+                             {"dsp48e2_before", tiles_now},
+                             {"candidates", nlohmann::json::array()}};
+      std::vector<Formats> candidates;
+      for (const auto& [t, width] : widest) {
+        Formats f = answer;
+        f.operators[name] = q_format(now.integer_bits, width - now.integer_bits);
+        candidates.push_back(f);
+        ask("operator " + name, &candidates.back(), [](const Evaluation&) {});
+      }
+      cache.run();
+      bool kept = false;
+      for (const Formats& f : candidates) {
+        const Evaluation* e = result_of(f);
+        const bool ok = e && meets(*e, spec.budget_m);
+        step["candidates"].push_back({{"format", f.operators.at(name)},
+                                      {"dsp48e2", consumer_tiles(name, fixed_config(f), dsp)},
+                                      {"meets_budget", ok}});
+        if (ok && !kept) answer = f, kept = true;  // the fewest tiles that met
+      }
+      step["format_after"] = hw::value_format(g, v, fixed_config(answer)).to_string();
+      step["dsp48e2_after"] = consumer_tiles(name, fixed_config(answer), dsp);
+      steps.push_back(step);
+    }
+    operator_search["steps"] = steps;
+    write_results();
+  }
   if (o.progress) std::fputc('\n', stderr);
 
   const Evaluation* final_run = result_of(answer);
@@ -321,21 +478,10 @@ nlohmann::json run_wordlength(const WordLengthSpec& spec, const WordLengthOption
   // The answer's element-circuit multipliers and the DSP blocks (27 x 18) each takes: where a
   // product lands on one or two blocks, and which to refine with
   // accelerator.fixed_point.operators where the error budget allows.
-  hw::FixedPointConfig answer_formats;
-  for (int c = 0; c < kClasses; ++c)
-    answer_formats.formats[c] = hw::FixedFormat{answer.m[c], answer.n[c]};
-  const hw::DspShape dsp = hw::CostTable::builtin().fixed_point.dsp_shape;
-  nlohmann::json multipliers = nlohmann::json::array();
-  const hw::OperatorGraph& graph = hw::element_circuit_graph();
-  for (const hw::GraphOp& op : graph.ops) {
-    if (op.kind != hw::GraphOpKind::mul && op.kind != hw::GraphOpKind::mul_negated) continue;
-    if (op.component > 0) continue;  // a vector's components share one format
-    const hw::GraphOpWidths w = hw::graph_op_widths(graph, op, answer_formats);
-    multipliers.push_back({{"operation", op.name},
-                           {"count", op.component < 0 ? 1 : 3},
-                           {"bits", std::to_string(w.a_bits) + "x" + std::to_string(w.b_bits)},
-                           {"dsp48e2_each", hw::dsp_tiles(w.a_bits, w.b_bits, dsp)}});
-  }
+  const nlohmann::json multipliers = element_multipliers(fixed_config(answer), dsp);
+  nlohmann::json refined = nlohmann::json::object();
+  for (const auto& [name, q] : answer.operators)
+    refined[name] = q;
   nlohmann::json result = {
       {"scenario", spec.source},
       {"budget_m", spec.budget_m},
@@ -347,7 +493,9 @@ nlohmann::json run_wordlength(const WordLengthSpec& spec, const WordLengthOption
       {"max_rel_force_error", at(final_run->report, "numerics", "max_rel_force_error")},
       {"overflows", overflows(*final_run)},
       {"resources", final_run->report["resources"]},
+      {"operators", refined},
       {"element_multipliers", multipliers},
+      {"element_multiplier_dsp48e2", multiplier_tiles(multipliers)},
       {"evaluation", fs::path(final_run->dir).filename().string()},
       {"integer_margin", spec.integer_margin},
       {"integer_bits", integer_bits},
@@ -360,6 +508,12 @@ nlohmann::json run_wordlength(const WordLengthSpec& spec, const WordLengthOption
       {"runs", cache.runs()},
       {"reused", reused},
       {"stopped_early", stopped}};
+  if (spec.per_operator) {
+    const nlohmann::json before = element_multipliers(fixed_config(class_answer), dsp);
+    operator_search["element_multipliers_class_formats"] = before;
+    operator_search["element_multiplier_dsp48e2_class_formats"] = multiplier_tiles(before);
+    result["per_operator"] = operator_search;
+  }
   write_file_atomically((out / "wordlength.json").string(), result.dump(2) + "\n");
 
   // Each evaluation is a run of its own: points, not a curve; the misses too (a stopped run's

@@ -20,6 +20,9 @@ struct WordLengthSpec {
   // Where the search starts: every class this many fraction bits, or fewer where its integer
   // bits leave less of the 64.
   int start_fraction_bits = 56;
+  // After the class search, narrow the element circuit's operations one by one
+  // (accelerator.fixed_point.operators) where that takes products onto fewer DSP blocks.
+  bool per_operator = false;
 };
 
 struct WordLengthOptions {

@@ -230,6 +230,95 @@ TEST(WordLength, AnswerMeetsTheBudgetAndThreeFewerBitsMissIt) {
   EXPECT_EQ(again["formats"], result["formats"]);
 }
 
+TEST(WordLength, PerOperatorSearchKeepsTheBudgetAndTakesProductsOntoFewerBlocks) {
+  // A budget of 10 nm: the class search leaves bits that some products need not carry (their
+  // narrower candidates meet it) and others do (theirs miss), and the per-operator search
+  // narrows the first kind's operands onto fewer DSP blocks.
+  const std::string scenario = write_scenario("tiny", tiny_scenario());
+  const std::string out = test_temp_dir() + "/per_operator";
+  const double budget_m = 1e-8;
+  const CommandResult r =
+      run_command(kExe + " wordlength " + scenario +
+                  " --budget-m 1e-8 --start-fraction-bits 40 --per-operator -j 2 -q --out " + out);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const nlohmann::json result = read_json(out + "/wordlength.json");
+  ASSERT_TRUE(result.is_object());
+  ASSERT_TRUE(result.contains("per_operator"));
+  const nlohmann::json& ops = result["operators"];
+  ASSERT_FALSE(ops.empty()) << result["per_operator"].dump();
+
+  // The answer, classes and operators, run afresh meets the budget without saturating.
+  std::vector<std::string> sets = {"accelerator.number_format=\"fixed\"",
+                                   "accelerator.fixed_point.overflow=\"saturate\""};
+  for (const char* c : kClasses)
+    sets.push_back(std::string("accelerator.fixed_point.") + c + "=\"" +
+                   result["formats"][c].get<std::string>() + "\"");
+  for (auto it = ops.begin(); it != ops.end(); ++it)
+    sets.push_back("accelerator.fixed_point.operators." + it.key() + "=\"" +
+                   it.value().get<std::string>() + "\"");
+  const CliRun fresh = run_rheosim("run", read_json(scenario), "per_operator_answer", sets);
+  ASSERT_EQ(fresh.exit_code, 0) << fresh.output;
+  EXPECT_TRUE(meets(fresh.report, budget_m)) << fresh.report["numerics"].dump();
+
+  // The products' blocks, from their operand widths (27 x 18 in the better orientation): d^2
+  // takes d twice, whose format is its own where refined, else the intermediate class's.
+  auto width_of = [&](const std::string& name) {
+    const std::string q = ops.contains(name) ? ops[name].get<std::string>()
+                                             : result["formats"]["intermediate"].get<std::string>();
+    const auto [m, n] = parse_q(q);
+    return m + n;
+  };
+  auto blocks = [](int a, int b) {
+    auto up = [](int x, int d) { return (x + d - 1) / d; };
+    return std::min(up(a, 27) * up(b, 18), up(b, 27) * up(a, 18));
+  };
+  auto total_blocks = [&](const nlohmann::json& multipliers, const std::string& check_d) {
+    int total = 0;
+    for (const auto& m : multipliers) {
+      int a = 0, b = 0;
+      EXPECT_EQ(std::sscanf(m["bits"].get<std::string>().c_str(), "%dx%d", &a, &b), 2);
+      EXPECT_EQ(m["dsp48e2_each"].get<int>(), blocks(a, b)) << m.dump();
+      if (!check_d.empty() && m["operation"] == "d_squared") {
+        EXPECT_EQ(a, width_of(check_d));
+        EXPECT_EQ(b, width_of(check_d));
+      }
+      total += m["count"].get<int>() * m["dsp48e2_each"].get<int>();
+    }
+    return total;
+  };
+  const int after = total_blocks(result["element_multipliers"], "d");
+  const int before = total_blocks(result["per_operator"]["element_multipliers_class_formats"], "");
+  EXPECT_EQ(after, result["element_multiplier_dsp48e2"].get<int>());
+  EXPECT_LT(after, before);
+  // Some product went down, and none went up.
+  bool fewer = false;
+  for (std::size_t k = 0; k < result["element_multipliers"].size(); ++k) {
+    const int a = result["element_multipliers"][k]["dsp48e2_each"].get<int>();
+    const int b =
+        result["per_operator"]["element_multipliers_class_formats"][k]["dsp48e2_each"].get<int>();
+    EXPECT_LE(a, b) << result["element_multipliers"][k].dump();
+    fewer |= a < b;
+  }
+  EXPECT_TRUE(fewer);
+  // Every kept step's format was a candidate whose run met the budget; some candidates missed
+  // (the budget binds), and the one kept has the fewest blocks of those that met.
+  int missed = 0;
+  for (const auto& step : result["per_operator"]["steps"]) {
+    for (const auto& c : step["candidates"]) {
+      missed += !c["meets_budget"].get<bool>();
+      if (c["meets_budget"].get<bool>()) {
+        EXPECT_LE(step["dsp48e2_after"].get<int>(), c["dsp48e2"].get<int>()) << step.dump();
+      }
+    }
+    if (step["format_after"] == step["format_before"]) continue;
+    bool met = false;
+    for (const auto& c : step["candidates"])
+      met |= c["format"] == step["format_after"] && c["meets_budget"].get<bool>();
+    EXPECT_TRUE(met) << step.dump();
+  }
+  EXPECT_GT(missed, 0);
+}
+
 // Fixed-point settings with every class at n fraction bits (integer bits that hold the tiny
 // scenario), saturate.
 std::vector<std::string> fixed_sets(int n, const char* velocity = "Q2") {
