@@ -47,8 +47,6 @@ nlohmann::json ResourceFigures::to_json() const {
                             {"block_ram_bits", table["block_ram_bits"]},
                             {"fit", cost_table_fit.to_json()}};
     report["synthesis"] = synthesis;
-  } else {
-    report["basis"] = "cost_table";
   }
   return report;
 }

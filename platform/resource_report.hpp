@@ -32,8 +32,8 @@ struct ResourceFigures {
   hw::ResourceEstimate cost_table;  // the table's estimate, where `estimate` is synthesized
   hw::DeviceFit cost_table_fit;
   nlohmann::json synthesis;
-  // {"dsp", "lut", "ff", "block_ram_bits", ..., "fit": {...}}; synthesized: "basis",
-  // "breakdown.<block>.cost_table", "cost_table" {totals, fit} and "synthesis".
+  // {"dsp", "lut", "ff", "block_ram_bits", ..., "fit": {...}}; synthesized also "basis"
+  // ("synthesized"), "breakdown.<block>.cost_table", "cost_table" {totals, fit}, "synthesis".
   nlohmann::json to_json() const;
 };
 ResourceFigures resource_figures(const Scenario& scenario, const PlatformConfig& config,

@@ -97,7 +97,7 @@ int run(const ResourcesArgs& args) {
               report["dsp"].get<double>(), report["lut"].get<double>(), report["ff"].get<double>(),
               report["block_ram_bits"].get<double>(),
               report["memory_blocks"].get<unsigned long long>());
-  const bool synthesized = report["basis"] == "synthesized";
+  const bool synthesized = report.value("basis", "") == "synthesized";
   if (synthesized)
     std::printf(
         "  (element circuits, accumulation and node update from Yosys's counts, each "

@@ -60,6 +60,13 @@ int run(const WordLengthArgs& args) {
   const std::optional<ScenarioInputs> in =
       read_scenario_inputs("wordlength", args.scenario, args.overrides);
   if (!in) return kExitBadInput;
+  if (args.per_operator && !in->config.accelerator.fixed_point.operators.empty()) {
+    std::cerr << "rheosim wordlength: " << args.scenario << ": accelerator.fixed_point.operators."
+              << in->config.accelerator.fixed_point.operators.begin()->first
+              << ": --per-operator chooses the operators' formats; leave them out of the "
+                 "scenario and --set\n";
+    return kExitBadInput;
+  }
   explore::WordLengthSpec spec;
   spec.source = args.scenario;
   spec.base = in->document;

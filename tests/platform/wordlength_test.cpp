@@ -319,6 +319,20 @@ TEST(WordLength, PerOperatorSearchKeepsTheBudgetAndTakesProductsOntoFewerBlocks)
   EXPECT_GT(missed, 0);
 }
 
+TEST(WordLength, PerOperatorSearchRefusesOperatorFormatsGivenBeforehand) {
+  nlohmann::json doc = tiny_scenario();
+  doc["accelerator"]["number_format"] = "fixed";
+  doc["accelerator"]["fixed_point"]["operators"]["d"] = "Q1.20";
+  const std::string scenario = write_scenario("given", doc);
+  const CommandResult r =
+      run_command(kExe + " wordlength " + scenario + " --budget-m 1e-8 --per-operator -q --out " +
+                  test_temp_dir() + "/given");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("accelerator.fixed_point.operators.d: --per-operator chooses"),
+            std::string::npos)
+      << r.output;
+}
+
 // Fixed-point settings with every class at n fraction bits (integer bits that hold the tiny
 // scenario), saturate.
 std::vector<std::string> fixed_sets(int n, const char* velocity = "Q2") {
