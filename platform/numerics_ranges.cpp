@@ -78,6 +78,28 @@ RangeTracker::RangeTracker(const Scenario& scenario)
   }
   for (double d : o.damper_length)
     damper_length_ = std::max(damper_length_, std::abs(d));
+  // Where each of the element circuit's inputs comes from, found once.
+  const hw::OperatorGraph& g = hw::element_circuit_graph();
+  const std::pair<const char*, GraphSource::Kind> names[] = {
+      {"x_start", GraphSource::x_start},
+      {"v_start", GraphSource::v_start},
+      {"x_end", GraphSource::x_end},
+      {"v_end", GraphSource::v_end},
+      {"damper_length", GraphSource::damper_length},
+      {"natural_length", GraphSource::natural_length},
+      {"k1", GraphSource::k1},
+      {"c1", GraphSource::c1},
+      {"c2", GraphSource::c2},
+      {"inv_c1_plus_c2", GraphSource::inv_c1_plus_c2},
+      {"dt", GraphSource::dt}};
+  for (const hw::GraphInput& in : g.inputs) {
+    GraphSource source{GraphSource::none, std::max(0, in.component)};
+    for (const auto& [name, kind] : names)
+      if (in.name == name) source.kind = kind;
+    graph_source_.push_back(source);
+  }
+  graph_values_.assign(static_cast<std::size_t>(g.value_count()), 0.0);
+  operator_max_.assign(g.ops.size(), 0.0);
 }
 
 template <class DamperOf>
@@ -115,42 +137,52 @@ void RangeTracker::observe(std::int64_t steps_done, const double* x, const doubl
     damper_increment_ = std::max(damper_increment_, std::abs(dt * out.damper_rate.value));
     // Each refinable operation's own magnitude, from the graph the datapath computes.
     const hw::OperatorGraph& g = hw::element_circuit_graph();
-    graph_inputs_.resize(static_cast<std::size_t>(g.input_count()));
-    for (int i = 0; i < g.input_count(); ++i) {
-      const hw::GraphInput& in = g.inputs[static_cast<std::size_t>(i)];
-      const int c = std::max(0, in.component);
+    for (std::size_t i = 0; i < graph_source_.size(); ++i) {
+      const int c = graph_source_[i].component;
       double value = 0;
-      if (in.name == "x_start")
-        value = x[3 * e.start + c];
-      else if (in.name == "v_start")
-        value = v[3 * e.start + c];
-      else if (in.name == "x_end")
-        value = x[3 * e.end + c];
-      else if (in.name == "v_end")
-        value = v[3 * e.end + c];
-      else if (in.name == "damper_length")
-        value = d_k;
-      else if (in.name == "natural_length")
-        value = e.natural_length;
-      else if (in.name == "k1")
-        value = m.k1;
-      else if (in.name == "c1")
-        value = m.c1;
-      else if (in.name == "c2")
-        value = m.c2;
-      else if (in.name == "inv_c1_plus_c2")
-        value = m.inv_c1_plus_c2;
-      else if (in.name == "dt")
-        value = dt;
-      graph_inputs_[static_cast<std::size_t>(i)] = value;  // min_length: compared only
+      switch (graph_source_[i].kind) {
+        case GraphSource::x_start:
+          value = x[3 * e.start + c];
+          break;
+        case GraphSource::v_start:
+          value = v[3 * e.start + c];
+          break;
+        case GraphSource::x_end:
+          value = x[3 * e.end + c];
+          break;
+        case GraphSource::v_end:
+          value = v[3 * e.end + c];
+          break;
+        case GraphSource::damper_length:
+          value = d_k;
+          break;
+        case GraphSource::natural_length:
+          value = e.natural_length;
+          break;
+        case GraphSource::k1:
+          value = m.k1;
+          break;
+        case GraphSource::c1:
+          value = m.c1;
+          break;
+        case GraphSource::c2:
+          value = m.c2;
+          break;
+        case GraphSource::inv_c1_plus_c2:
+          value = m.inv_c1_plus_c2;
+          break;
+        case GraphSource::dt:
+          value = dt;
+          break;
+        case GraphSource::none:
+          break;  // the collapse length: compared only
+      }
+      graph_values_[i] = value;
     }
-    const std::vector<double> values = hw::evaluate_graph(g, graph_inputs_);
-    for (std::size_t i = 0; i < g.ops.size(); ++i) {
-      const hw::GraphOp& op = g.ops[i];
-      if (!op.refinable) continue;
-      double& largest = operator_max_[op.name];
-      largest = std::max(largest, std::abs(values[static_cast<std::size_t>(g.input_count()) + i]));
-    }
+    hw::evaluate_graph_in_place(g, graph_values_);
+    const std::size_t first_op = graph_source_.size();
+    for (std::size_t i = 0; i < operator_max_.size(); ++i)
+      operator_max_[i] = std::max(operator_max_[i], std::abs(graph_values_[first_op + i]));
     const double fe[3] = {out.fe_x.value, out.fe_y.value, out.fe_z.value};
     for (int c = 0; c < 3; ++c) {
       force_ = std::max(force_, std::abs(fe[c]));
@@ -197,8 +229,12 @@ nlohmann::json RangeTracker::to_json() const {
   // rounds the collapse length l_min and the damper increments into it / the damper format.
   const double intermediate = std::max(intermediate_, inverse_length_);
   nlohmann::json operators = nlohmann::json::object();
-  for (const auto& [name, largest] : operator_max_)
-    operators[name] = largest;
+  const hw::OperatorGraph& g = hw::element_circuit_graph();
+  for (std::size_t i = 0; i < g.ops.size(); ++i) {
+    if (!g.ops[i].refinable || steps_seen_ == 0) continue;
+    const double largest = operator_max_[i];
+    operators[g.ops[i].name] = std::max(operators.value(g.ops[i].name, 0.0), largest);
+  }
   return {{"steps_observed", steps_seen_},
           {"operators_max_abs", operators},
           {"max_abs",

@@ -2,8 +2,6 @@
 
 #include <cstdint>
 #include <limits>
-#include <map>
-#include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -53,10 +51,28 @@ class RangeTracker {
   double internal_force_ = 0, external_force_ = 0, inverse_length_ = 0, f_over_l_ = 0,
          damper_rate_ = 0, damper_increment_ = 0, dt_over_m_ = 0;
   double min_length_m_ = std::numeric_limits<double>::infinity();
-  // The element circuit's refinable operations (accelerator.fixed_point.operators), by name:
-  // the largest magnitude of each, from its operator graph evaluated in double precision.
-  std::map<std::string, double> operator_max_;
-  std::vector<double> graph_inputs_;
+  // The element circuit's operations (the refinable ones are reported, by name): the largest
+  // magnitude of each, from its operator graph evaluated in double precision.
+  struct GraphSource {
+    enum Kind {
+      none,
+      x_start,
+      v_start,
+      x_end,
+      v_end,
+      damper_length,
+      natural_length,
+      k1,
+      c1,
+      c2,
+      inv_c1_plus_c2,
+      dt
+    } kind = none;
+    int component = 0;
+  };
+  std::vector<GraphSource> graph_source_;  // per graph input
+  std::vector<double> graph_values_;       // inputs, then operations
+  std::vector<double> operator_max_;       // per operation
 };
 
 }  // namespace rheosim::platform

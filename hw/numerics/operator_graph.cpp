@@ -337,6 +337,13 @@ std::vector<double> evaluate_graph(const OperatorGraph& graph, const std::vector
     throw std::invalid_argument("evaluate_graph: one value per input");
   std::vector<double> v(inputs);
   v.resize(static_cast<std::size_t>(graph.value_count()));
+  evaluate_graph_in_place(graph, v);
+  return v;
+}
+
+void evaluate_graph_in_place(const OperatorGraph& graph, std::vector<double>& v) {
+  if (static_cast<int>(v.size()) != graph.value_count())
+    throw std::invalid_argument("evaluate_graph_in_place: one value per input and operation");
   for (std::size_t i = 0; i < graph.ops.size(); ++i) {
     const GraphOp& op = graph.ops[i];
     auto at = [&](int k) { return v[static_cast<std::size_t>(op.operands[k])]; };
@@ -373,7 +380,6 @@ std::vector<double> evaluate_graph(const OperatorGraph& graph, const std::vector
     }
     v[static_cast<std::size_t>(graph.input_count()) + i] = r;
   }
-  return v;
 }
 
 GraphRawValues evaluate_graph_raw(const OperatorGraph& graph,

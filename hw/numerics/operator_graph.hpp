@@ -118,6 +118,9 @@ GraphOpWidths graph_op_widths(const OperatorGraph& graph, const GraphOp& op,
 // The graph evaluated in double precision on `inputs` (one per input): every value, for the
 // ranges of rheosim run --ranges. Comparisons give 1 or 0.
 std::vector<double> evaluate_graph(const OperatorGraph& graph, const std::vector<double>& inputs);
+// The same in a buffer of value_count() values whose first input_count() hold the inputs (no
+// allocation: --ranges evaluates every element after every step).
+void evaluate_graph_in_place(const OperatorGraph& graph, std::vector<double>& values);
 
 // The graph evaluated with the general operations of fixed_point.hpp on raw inputs: every
 // value's raw word and whether it saturated, for tests (an oracle independent of the datapath's

@@ -111,6 +111,19 @@ TEST(WordLength, RangesOfAFloatRunCoverTheState) {
   EXPECT_GT(max["force"].get<double>(), 0.0);
   EXPECT_GE(max["accumulator"].get<double>(), ranges["figures"]["max_internal_point_force_N"]);
   EXPECT_EQ(ranges["steps_observed"].get<int>(), r.report["steps_done"].get<int>());
+  // Each refinable operation's own range, from the operator graph on the same states: 1/l is
+  // the kernel's figure to the last bit (the same operations in double), a difference of
+  // positions is at most the lattice's span (about 2 spacings per axis), and every operation
+  // is listed.
+  const nlohmann::json& ops = ranges["operators_max_abs"];
+  EXPECT_EQ(ops.size(), 17u) << ops.dump();
+  EXPECT_DOUBLE_EQ(ops["inverse_length"].get<double>(),
+                   ranges["figures"]["max_inverse_length_per_m"].get<double>());
+  EXPECT_GT(ops["d"].get<double>(), 0.5 * spacing);
+  EXPECT_LT(ops["d"].get<double>(), 2.5 * spacing);
+  EXPECT_LE(ops["length"].get<double>(), std::sqrt(3.0) * 2.5 * spacing);
+  EXPECT_GE(ops["length"].get<double>(), min_l);
+  EXPECT_LE(ops["force_over_length"].get<double>(), max["intermediate"].get<double>());
   // The element circuit's internals are measured, not just 1/l: on a lattice of 2 m spacing
   // the squared length of a face diagonal, 2 s^2 = 8 m^2, precedes its square root.
   const CliRun wide = run_rheosim("run", doc, "wide", {"object.lattice.spacing_m=2"}, "--ranges");
