@@ -1,5 +1,4 @@
 #include <chrono>
-#include <cmath>
 #include <cstdio>
 #include <iostream>
 #include <memory>
@@ -12,7 +11,6 @@
 #include "platform/rtl_export.hpp"
 #include "platform/yosys_synth.hpp"
 #include "sw/scenario/scenario.hpp"
-#include "sw/util/format.hpp"
 
 namespace rheosim::app {
 
@@ -52,12 +50,15 @@ std::optional<platform::SynthesizedCircuits> synthesize(const ScenarioInputs& in
         platform::synthesize_cached(yosys, cache, c.module, c.verilog);
     const double seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    if (s.reused)
+    if (s.reused) {
       std::cerr << "rheosim resources: " << c.circuit << ": reused the synthesis in " << s.dir
                 << "\n";
-    else
-      std::cerr << "rheosim resources: " << c.circuit << ": synthesized by yosys in "
-                << format_double(std::round(seconds * 10) / 10) << " s into " << s.dir << "\n";
+    } else {
+      char took[32];
+      std::snprintf(took, sizeof took, "%.1f", seconds);
+      std::cerr << "rheosim resources: " << c.circuit << ": synthesized by yosys in " << took
+                << " s into " << s.dir << "\n";
+    }
     const hw::Resources r = platform::synthesized_resources(s.counts);
     (c.circuit == "element_circuit" ? out.element_circuit
      : c.circuit == "bank_adder"    ? out.bank_adder
