@@ -86,6 +86,13 @@ void check_run_inputs(const ScenarioInputs& in) {
       throw ConfigError(
           "output.raw_fixed: with partition sw-integrate the host integrates in float64 and the "
           "outputs hold its state, not the device's; use partition hw-integrate");
+    if (in.scenario.object.element_count() > in.config.accelerator.element_capacity)
+      throw ConfigError(
+          "output.raw_fixed: the object's " + std::to_string(in.scenario.object.element_count()) +
+          " elements exceed accelerator.element_capacity (" +
+          std::to_string(in.config.accelerator.element_capacity) +
+          "): a streamed table's D words pass through DRAM as float64, so the device holds no "
+          "raw D to write");
   }
   // An element table beyond local memory is streamed from DRAM each pass, where something
   // can hold it between passes (the device refuses the rest too, less helpfully).

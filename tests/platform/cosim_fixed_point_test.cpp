@@ -287,6 +287,20 @@ TEST(FixedPoint, RawStateIsRefusedOutsideFixedPoint) {
                           "accelerator.number_format = fixed, got float64"),
             std::string::npos)
       << r.output;
+  // The host's float64 state (sw-integrate) and a table streamed through DRAM hold no raw words.
+  const CliRun host = run_rheosim(
+      "run", doc, "raw_host",
+      {"output.raw_fixed=true", "accelerator.number_format=fixed", "partition=sw-integrate"});
+  EXPECT_EQ(host.exit_code, 2) << host.output;
+  EXPECT_NE(host.output.find("output.raw_fixed: with partition sw-integrate"), std::string::npos)
+      << host.output;
+  const CliRun streamed = run_rheosim("run", doc, "raw_streamed",
+                                      {"output.raw_fixed=true", "accelerator.number_format=fixed",
+                                       "accelerator.element_capacity=8"});
+  EXPECT_EQ(streamed.exit_code, 2) << streamed.output;
+  EXPECT_NE(streamed.output.find("elements exceed accelerator.element_capacity (8)"),
+            std::string::npos)
+      << streamed.output;
   const CliRun g = run_rheosim("golden", doc, "raw_golden", {"output.raw_fixed=true"});
   EXPECT_EQ(g.exit_code, 2) << g.output;
   EXPECT_NE(g.output.find("output.raw_fixed: the golden model computes in float64"),
