@@ -138,12 +138,16 @@ int aligned_bits(const FixedFormat& a, const FixedFormat& b) {
   return std::max(a.integer_bits, b.integer_bits) + std::max(a.fraction_bits, b.fraction_bits);
 }
 
+std::uint64_t dsp_chunks(int bits, int port_bits) {
+  if (bits <= port_bits) return 1;
+  return 1 + static_cast<std::uint64_t>((bits - port_bits + port_bits - 2) / (port_bits - 1));
+}
+
 std::uint64_t dsp_tiles(int a_bits, int b_bits, const DspShape& shape) {
-  if (a_bits < 1 || b_bits < 1 || shape.a_bits < 1 || shape.b_bits < 1)
-    throw std::invalid_argument("dsp_tiles: widths must be >= 1 bit");
-  auto ceil_div = [](int n, int d) { return static_cast<std::uint64_t>((n + d - 1) / d); };
-  return std::min(ceil_div(a_bits, shape.a_bits) * ceil_div(b_bits, shape.b_bits),
-                  ceil_div(b_bits, shape.a_bits) * ceil_div(a_bits, shape.b_bits));
+  if (a_bits < 1 || b_bits < 1 || shape.a_bits < 2 || shape.b_bits < 2)
+    throw std::invalid_argument("dsp_tiles: widths must be >= 1 bit (ports >= 2)");
+  return std::min(dsp_chunks(a_bits, shape.a_bits) * dsp_chunks(b_bits, shape.b_bits),
+                  dsp_chunks(b_bits, shape.a_bits) * dsp_chunks(a_bits, shape.b_bits));
 }
 
 FixedOpWidths fixed_op_widths(const FixedOp& op, const FixedPointConfig& fixed) {

@@ -49,10 +49,13 @@ struct DspShape {
   int a_bits = 27, b_bits = 18;
 };
 
-// DSP blocks of a signed a_bits x b_bits multiplier tiled from `shape`'s blocks, in the better
-// of the two orientations: min(ceil(a/A) ceil(b/B), ceil(b/A) ceil(a/B)). (Tiles below the
-// top ones use their blocks' unsigned part: 26 x 17 for exact tilings, a shape the cost
-// table can give.)
+// DSP blocks of a signed a_bits x b_bits multiplier tiled from `shape`'s signed blocks, in the
+// better of the two orientations: dsp_chunks(a, A) dsp_chunks(b, B) or turned. A word wider
+// than a port is cut into the top chunk (signed, up to the port's width) and chunks below it
+// of one bit less (unsigned, zero-extended into the signed port): 1 + ceil((w - P) / (P - 1))
+// chunks. A 36 x 27 product takes 3 blocks of 27 x 18 (not 2: the lower 18 bits of a chunk of
+// 36 are unsigned and need 19 bits of a signed port), 44 x 35 takes 4, 64 x 64 takes 12.
+std::uint64_t dsp_chunks(int bits, int port_bits);
 std::uint64_t dsp_tiles(int a_bits, int b_bits, const DspShape& shape);
 
 // An operator's widths in bits in the given formats. add, compare: a = b = the aligned width;

@@ -119,6 +119,65 @@ struct Emitter {
       << " = 1'b1; end\n";
   }
 
+  // p = a * b (pw bits) as the DSP48E2 tiles dsp_tiles counts: one `*` where one block's
+  // 27 x 18 signed multiplier takes it; otherwise the operand on the 27-bit port in chunks of 26
+  // bits and the other in chunks of 17, each chunk below the top one zero-extended (the block
+  // is signed only), every pair of chunks one block's product, their sum shifted into place.
+  // Written out because synthesis would split a wide `*` its own way (Yosys 0.23 in 17-bit
+  // slices, without turning the slices), into more blocks than the tiling needs.
+  void product(const std::string& p, int pw, const std::string& a, int wa, const std::string& b,
+               int wb) {
+    const DspShape dsp;
+    if (dsp_tiles(wa, wb, dsp) == 1) {
+      decl << "  wire signed [" << pw - 1 << ":0] " << p << " = " << a << " * " << b << ";\n";
+      return;
+    }
+    std::string x = a, y = b;
+    int wx = wa, wy = wb;
+    if (dsp_chunks(wb, dsp.a_bits) * dsp_chunks(wa, dsp.b_bits) <
+        dsp_chunks(wa, dsp.a_bits) * dsp_chunks(wb, dsp.b_bits)) {
+      std::swap(x, y);
+      std::swap(wx, wy);
+    }
+    // The chunks of a signed `w`-bit word for a `port`-bit signed input: names, widths, shifts.
+    struct Chunk {
+      std::string name;
+      int width, shift;
+    };
+    auto split = [&](const std::string& word, int w, int port, const std::string& tag) {
+      std::vector<Chunk> chunks;
+      const int n = dsp_chunks(w, port);
+      for (int k = 0; k < n; ++k) {
+        const int low = k * (port - 1);
+        const std::string name = p + "_" + tag + num(k);
+        if (k + 1 < n) {
+          decl << "  wire signed [" << port - 1 << ":0] " << name << " = {1'b0, " << word << "["
+               << low + port - 2 << ":" << low << "]};\n";
+          chunks.push_back({name, port, low});
+        } else {
+          decl << "  wire signed [" << w - low - 1 << ":0] " << name << " = " << word << "["
+               << w - 1 << ":" << low << "];\n";
+          chunks.push_back({name, w - low, low});
+        }
+      }
+      return chunks;
+    };
+    const std::vector<Chunk> xs = split(x, wx, dsp.a_bits, "a");
+    const std::vector<Chunk> ys = split(y, wy, dsp.b_bits, "b");
+    std::string sum;
+    for (const Chunk& cx : xs)
+      for (const Chunk& cy : ys) {
+        const std::string pp = cx.name + cy.name.substr(p.size());
+        const int w = cx.width + cy.width;
+        decl << "  wire signed [" << w - 1 << ":0] " << pp << " = " << cx.name << " * " << cy.name
+             << ";\n";
+        if (!sum.empty()) sum += " + ";
+        const int shift = cx.shift + cy.shift;
+        sum += shift == 0 ? sext(pp, w, pw) : "(" + sext(pp, w, pw) + " << " + num(shift) + ")";
+      }
+    decl << "  wire signed [" << pw - 1 << ":0] " << p << " = " << sum << ";\n";
+  }
+
   void op(std::size_t i) {
     const GraphOp& op = g.ops[i];
     const int v = g.input_count() + static_cast<int>(i);
@@ -181,8 +240,7 @@ struct Emitter {
         ew = std::max({pw + 1 + std::max(0, to.fraction_bits - from) + 1,
                        from - to.fraction_bits + 2, w + 2});
         const std::string p = "p_" + name;
-        decl << "  wire signed [" << pw - 1 << ":0] " << p << " = " << opnd(0) << " * " << opnd(1)
-             << ";\n";
+        product(p, pw, opnd(0), w_of(0), opnd(1), w_of(1));
         x = (op.kind == K::mul_negated ? "-" : "") + sext(p, pw, ew);
         break;
       }

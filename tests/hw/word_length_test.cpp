@@ -25,23 +25,36 @@ FixedPointConfig uniform(int integer_bits, int fraction_bits) {
 }
 
 TEST(WordLength, MultiplierTilingsOf27x18Blocks) {
-  const DspShape dsp48e2;  // 27 x 18
+  const DspShape dsp48e2;  // 27 x 18, signed
+  // A word on a P-bit signed port: its top chunk takes up to P bits, each chunk below it P - 1
+  // (unsigned, zero-extended). Counted here by cutting the word off chunk by chunk.
+  auto chunks = [](int bits, int port) {
+    std::uint64_t n = 1;
+    for (int rest = bits; rest > port; rest -= port - 1)
+      ++n;
+    return n;
+  };
+  for (int a = 1; a <= 80; ++a)
+    for (int b = 1; b <= 80; ++b)
+      ASSERT_EQ(dsp_tiles(a, b, dsp48e2),
+                std::min(chunks(a, 27) * chunks(b, 18), chunks(b, 27) * chunks(a, 18)))
+          << a << "x" << b;
   struct Case {
     int a, b;
     std::uint64_t blocks;
   };
-  // ceil(a/27) ceil(b/18) or, turned, ceil(b/27) ceil(a/18), whichever is fewer.
-  for (const Case& c : {Case{27, 18, 1}, Case{18, 27, 1}, Case{1, 1, 1}, Case{28, 18, 2},
-                        Case{27, 19, 2}, Case{54, 36, 4}, Case{55, 36, 6}, Case{18, 18, 1},
-                        Case{27, 27, 2}, Case{35, 25, 2}, Case{25, 35, 2}, Case{55, 18, 3},
-                        Case{64, 64, 12}, Case{60, 64, 12}, Case{44, 44, 6}, Case{32, 32, 4}})
+  // Worked by hand: 36 x 27 turned is 27 on A and 36 = 18 + 17 + 1 on B (the ideal ceil(36/18)
+  // = 2 would put 18 unsigned bits into a signed 18-bit port); 44 x 35 is 27 + 17 on A and
+  // 18 + 17 on B; 64 x 64 is 27 + 26 + 11 on A and 18 + 17 + 17 + 12 on B.
+  for (const Case& c :
+       {Case{27, 18, 1}, Case{18, 27, 1}, Case{1, 1, 1}, Case{28, 18, 2}, Case{27, 19, 2},
+        Case{27, 27, 2}, Case{36, 27, 3}, Case{27, 36, 3}, Case{35, 27, 2}, Case{44, 35, 4},
+        Case{45, 36, 6}, Case{64, 64, 12}, Case{18, 18, 1}, Case{55, 18, 3}})
     EXPECT_EQ(dsp_tiles(c.a, c.b, dsp48e2), c.blocks) << c.a << "x" << c.b;
-  // The block shape is the table's: 26 x 17 (the blocks' unsigned part) tiles 52 x 34 in 4,
-  // 53 x 34 in 6.
-  const DspShape unsigned_part{26, 17};
-  EXPECT_EQ(dsp_tiles(52, 34, unsigned_part), 4u);
-  EXPECT_EQ(dsp_tiles(53, 34, unsigned_part), 6u);
-  EXPECT_EQ(dsp_tiles(27, 18, unsigned_part), 2u);  // 2 x 2 one way, 1 x 2 turned
+  // The block shape is the cost table's: 26 x 17 blocks tile 26 x 17 in one, 27 x 18 in 4.
+  const DspShape smaller{26, 17};
+  EXPECT_EQ(dsp_tiles(26, 17, smaller), 1u);
+  EXPECT_EQ(dsp_tiles(27, 18, smaller), 2u);  // turned: 18 on A, 27 = 16 + 11 on B
   EXPECT_THROW(dsp_tiles(0, 18, dsp48e2), std::invalid_argument);
 }
 
@@ -128,9 +141,10 @@ TEST(WordLength, DspBlocksOfUniformFormatsFollowTheTiling) {
   c.element_units = 4;
   c.node_update_lanes = 2;
   const CostTable costs = CostTable::builtin();
-  // Every class in one width W: 15 multipliers of W x W per circuit and 7 per lane.
+  // Every class in one width W: 15 multipliers of W x W per circuit and 7 per lane (54 bits:
+  // 27 + 26 + 1 on the A port, 18 + 17 + 17 + 2 on the B port, 12 blocks).
   for (const auto& [m, n, tiles] :
-       {std::array<int, 3>{1, 17, 1}, {10, 17, 2}, {8, 56, 12}, {16, 16, 4}, {20, 34, 6}}) {
+       {std::array<int, 3>{1, 17, 1}, {10, 17, 2}, {8, 56, 12}, {16, 16, 4}, {20, 34, 12}}) {
     c.fixed_point = uniform(m, n);
     const ResourceEstimate e = estimate_resources(c, size, costs);
     EXPECT_EQ(e.element_circuits.dsp, 4.0 * 15 * tiles) << "Q" << m << "." << n;

@@ -20,6 +20,18 @@
 namespace rheosim::testing {
 namespace {
 
+// The DSP48E2 blocks (signed 27 x 18) of an a x b signed product, in the better orientation: a
+// word on a P-bit port is cut into a top chunk of up to P bits and chunks of P - 1 below it.
+int dsp48e2_blocks(int a, int b) {
+  auto chunks = [](int bits, int port) {
+    int n = 1;
+    for (int rest = bits; rest > port; rest -= port - 1)
+      ++n;
+    return n;
+  };
+  return std::min(chunks(a, 27) * chunks(b, 18), chunks(b, 27) * chunks(a, 18));
+}
+
 namespace fs = std::filesystem;
 
 const std::string kExe = RHEOSIM_EXE;
@@ -150,14 +162,10 @@ TEST(WordLength, AnswerMeetsTheBudgetAndThreeFewerBitsMissIt) {
     const auto [m, n] = parse_q(result["formats"][c].get<std::string>());
     return m + n;
   };
-  auto blocks = [](int a, int b) {
-    auto up = [](int x, int d) { return (x + d - 1) / d; };
-    return std::min(up(a, 27) * up(b, 18), up(b, 27) * up(a, 18));
-  };
   const int wi = width("intermediate"), wm = width("material");
   std::map<std::string, std::pair<std::string, int>> want = {
-      {"d_squared", {std::to_string(wi) + "x" + std::to_string(wi), blocks(wi, wi)}},
-      {"spring_term", {std::to_string(wm) + "x" + std::to_string(wi), blocks(wm, wi)}}};
+      {"d_squared", {std::to_string(wi) + "x" + std::to_string(wi), dsp48e2_blocks(wi, wi)}},
+      {"spring_term", {std::to_string(wm) + "x" + std::to_string(wi), dsp48e2_blocks(wm, wi)}}};
   ASSERT_EQ(result["element_multipliers"].size(), 10u) << result["element_multipliers"].dump();
   for (const auto& m : result["element_multipliers"]) {
     const auto it = want.find(m["operation"].get<std::string>());
@@ -275,16 +283,12 @@ TEST(WordLength, PerOperatorSearchKeepsTheBudgetAndTakesProductsOntoFewerBlocks)
     const auto [m, n] = parse_q(q);
     return m + n;
   };
-  auto blocks = [](int a, int b) {
-    auto up = [](int x, int d) { return (x + d - 1) / d; };
-    return std::min(up(a, 27) * up(b, 18), up(b, 27) * up(a, 18));
-  };
   auto total_blocks = [&](const nlohmann::json& multipliers, const std::string& check_d) {
     int total = 0;
     for (const auto& m : multipliers) {
       int a = 0, b = 0;
       EXPECT_EQ(std::sscanf(m["bits"].get<std::string>().c_str(), "%dx%d", &a, &b), 2);
-      EXPECT_EQ(m["dsp48e2_each"].get<int>(), blocks(a, b)) << m.dump();
+      EXPECT_EQ(m["dsp48e2_each"].get<int>(), dsp48e2_blocks(a, b)) << m.dump();
       if (!check_d.empty() && m["operation"] == "d_squared") {
         EXPECT_EQ(a, width_of(check_d));
         EXPECT_EQ(b, width_of(check_d));
