@@ -39,6 +39,9 @@ const char* to_string(Overlap overlap) {
 const char* to_string(HazardControl control) {
   return control == HazardControl::elastic ? "elastic" : "scoreboard";
 }
+const char* to_string(ElementCircuit circuit) {
+  return circuit == ElementCircuit::verilated ? "verilated" : "model";
+}
 // A fixed-point device takes and gives float64 words on the bus: its DMA ingress rounds each
 // into the signal's format and its egress converts back (docs/numerics.md).
 unsigned real_bytes(NumberFormat format) {
@@ -88,6 +91,15 @@ void AcceleratorConfig::validate() const {
     bad("result_fifo_depth",
         "a finite result FIFO (and its backpressure) is modelled by accelerator.model = "
         "structural only; use it, or result_fifo_depth = 0 (unbounded)");
+  if (element_circuit == ElementCircuit::verilated &&
+      (model != TimingModel::structural || number_format != NumberFormat::fixed ||
+       fabric != Fabric::banked))
+    bad("element_circuit",
+        "\"verilated\" puts the emitted fixed-point element circuit into the structural "
+        "model's element units: it needs model = \"structural\", number_format = \"fixed\" "
+        "and fabric = \"banked\" (it is model = \"" +
+            std::string(to_string(model)) + "\", number_format = \"" + to_string(number_format) +
+            "\", fabric = \"" + to_string(fabric) + "\")");
   if (hazard_control == HazardControl::elastic && fabric == Fabric::spatial)
     bad("hazard_control",
         "elastic control applies to the banked fabric (the spatial fabric has no banks to "

@@ -71,6 +71,13 @@ enum class HazardControl {
                // travels back; only the structural model times it
 };
 
+// What computes an element unit's results in the structural model.
+enum class ElementCircuit {
+  model,      // the datapath's C++ circuit (DatapathCircuits::evaluate)
+  verilated,  // the emitted RTL of the element circuit compiled by Verilator, clocked with its
+              // unit (fixed point, banked structural model; hw/verilated)
+};
+
 // Whether a RUN's steps overlap (banked fabric).
 enum class Overlap {
   none,       // a step is elements, then accumulation, then node update
@@ -84,6 +91,7 @@ const char* to_string(NumberFormat format);
 const char* to_string(TimingModel model);
 const char* to_string(Overlap overlap);
 const char* to_string(HazardControl control);
+const char* to_string(ElementCircuit circuit);
 unsigned real_bytes(NumberFormat format);
 
 // Upper ends of the plausible ranges that validate() enforces.
@@ -100,6 +108,7 @@ struct AcceleratorConfig {
   TimingModel model = TimingModel::analytic;
   HazardControl hazard_control = HazardControl::scoreboard;
   Overlap overlap = Overlap::none;
+  ElementCircuit element_circuit = ElementCircuit::model;
   std::uint32_t element_units = 16;          // P (banked; spatial has one circuit per element)
   std::uint32_t pipeline_depth_cycles = 64;  // D: element circuit latency
   std::uint32_t initiation_interval = 1;     // II: cycles between elements into one unit

@@ -26,7 +26,7 @@ add_library(rheosim_platform STATIC
   explore/report_columns.cpp
 )
 target_include_directories(rheosim_platform PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(rheosim_platform PUBLIC rheosim_hw rheosim_tlm rheosim_sw)
+target_link_libraries(rheosim_platform PUBLIC rheosim_verilated rheosim_hw rheosim_tlm rheosim_sw)
 
 add_executable(rheosim app/main.cpp app/golden_command.cpp app/run_command.cpp app/sweep_command.cpp
                        app/feasibility_command.cpp app/resources_command.cpp app/regress_command.cpp

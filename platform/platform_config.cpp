@@ -8,6 +8,7 @@
 #include "hw/numerics/operator_graph.hpp"
 #include "hw/timing/circuit_schedule.hpp"
 #include "hw/timing/format_timing.hpp"
+#include "hw/verilated/verilated_element_circuit.hpp"
 #include "sw/util/format.hpp"
 
 namespace rheosim::platform {
@@ -112,6 +113,9 @@ PlatformConfig read_platform_config(const ConfigObject& root) {
     a.overlap = c.choice("overlap", {"none", "streaming"}, "none") == "streaming"
                     ? hw::Overlap::streaming
                     : hw::Overlap::none;
+    a.element_circuit = c.choice("element_circuit", {"model", "verilated"}, "model") == "verilated"
+                            ? hw::ElementCircuit::verilated
+                            : hw::ElementCircuit::model;
     a.element_units = count(c, "element_units", a.element_units, 1, hw::kMaxElementUnits);
     a.initiation_interval =
         count(c, "initiation_interval", a.initiation_interval, 1, hw::kMaxLatencyCycles);
@@ -200,6 +204,12 @@ PlatformConfig read_platform_config(const ConfigObject& root) {
       a.validate();
     } catch (const std::invalid_argument& e) {
       throw ConfigError(e.what());
+    }
+    // The verilated circuit is compiled into the program for one set of formats.
+    if (a.element_circuit == hw::ElementCircuit::verilated) {
+      if (const std::string why = hw::verilated::refusal(a); !why.empty())
+        throw ConfigError("accelerator.element_circuit: " + why);
+      hw::verilated::install();
     }
   }
   {

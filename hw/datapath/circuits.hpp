@@ -39,6 +39,13 @@ struct ElementResult {
   ComputeStatus damper_status;
 };
 
+// What an element circuit simulated as RTL reports beside its words (hw/rtl/verilog_emitter.hpp):
+// its three checks and, per signal class, whether any of its operations saturated.
+struct ElementCircuitFlags {
+  bool collapsed = false, damper_positive = false, voigt_positive = false;
+  bool saturated_intermediate = false, saturated_force = false, saturated_damper_length = false;
+};
+
 // One point's update as the node-update unit's lane forms it (written back later).
 struct PointUpdate {
   Word x[3] = {}, v[3] = {};
@@ -65,6 +72,15 @@ class DatapathCircuits {
   // The element circuit on the operands a unit carried; with `advance` it also forms
   // D + dt Ddot (a RUN's step; EVALUATE leaves D alone). Counts its saturations.
   virtual void evaluate(const ElementOperands& in, bool advance, ElementResult& out) = 0;
+
+  // Fixed point, for an element circuit simulated as RTL (accelerator.element_circuit =
+  // "verilated"): its constant operands as it takes them (material m's k1, c1, c2,
+  // 1/(c1 + c2), then dt and the collapse length), and the verdict on its result from its
+  // flags, its saturations counted as evaluate() counts them (`advance`: D + dt Ddot's too).
+  // The other formats have no RTL: they throw std::logic_error.
+  virtual void element_constants(std::uint32_t material, Word out[6]) const;
+  virtual void judge_element(std::uint32_t element, bool advance, const ElementCircuitFlags& flags,
+                             ElementResult& out);
 
   // A bank's read-modify-write: sum -/+ term into the accumulator format (`first`: the point's
   // first update, from +0); sets `saturated` where a fixed-point sum saturated.

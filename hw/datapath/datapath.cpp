@@ -18,6 +18,14 @@
 
 namespace rheosim::hw {
 
+void DatapathCircuits::element_constants(std::uint32_t, Word[6]) const {
+  throw std::logic_error("element_constants: only the fixed-point datapath has an RTL circuit");
+}
+void DatapathCircuits::judge_element(std::uint32_t, bool, const ElementCircuitFlags&,
+                                     ElementResult&) {
+  throw std::logic_error("judge_element: only the fixed-point datapath has an RTL circuit");
+}
+
 using namespace device;
 
 namespace {

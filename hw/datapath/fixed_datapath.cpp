@@ -620,6 +620,32 @@ class FixedDatapath final : public Datapath, public DatapathCircuits {
     }
   }
 
+  void element_constants(std::uint32_t material, Word out[6]) const override {
+    const FixedMaterial& m = materials_[material];
+    const Raw words[6] = {m.k1, m.c1, m.c2, m.inv_c1_plus_c2, dt_, min_length_};
+    for (int i = 0; i < 6; ++i)
+      out[i] = word(words[i]);
+  }
+  // element_verdict's rules on the RTL's flags.
+  void judge_element(std::uint32_t element, bool advance, const ElementCircuitFlags& flags,
+                     ElementResult& out) override {
+    out.status = {};
+    const SignalMask saturated =
+        (flags.saturated_intermediate ? bit(FixedSignal::intermediate) : 0) |
+        (flags.saturated_force ? bit(FixedSignal::force) : 0);
+    if (saturated) out.status = note(saturated, ErrorSubject::element, element, overflows_);
+    if (out.status.ok()) {
+      if (flags.collapsed)
+        out.status = {ErrorCode::element_collapsed, element};
+      else if (!(flags.damper_positive && flags.voigt_positive))
+        out.status = {ErrorCode::damper_out_of_range, element};
+    }
+    out.damper_status = {};
+    if (advance && flags.saturated_damper_length)
+      out.damper_status =
+          note(bit(FixedSignal::damper_length), ErrorSubject::element, element, overflows_);
+  }
+
   void accumulate(Word sum[3], const Word term[3], bool subtract, bool first,
                   bool& saturated) const override {
     for (int c = 0; c < 3; ++c) {

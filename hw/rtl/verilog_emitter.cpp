@@ -420,4 +420,11 @@ std::string emit_circuit_verilog(const CircuitSchedule& schedule, const FixedPoi
   return e.run(module_name);
 }
 
+std::string emit_element_circuit_verilog(const AcceleratorConfig& config) {
+  AcceleratorConfig c = config;
+  c.fixed_point.mode.overflow = Overflow::saturate;
+  return emit_circuit_verilog(schedule_element_circuit(c, c.pipeline_depth_cycles), c.fixed_point,
+                              "rheosim_element_circuit");
+}
+
 }  // namespace rheosim::hw

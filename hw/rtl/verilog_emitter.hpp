@@ -37,4 +37,9 @@ std::uint64_t graph_dsp_tiles(const OperatorGraph& graph, const FixedPointConfig
 std::string emit_circuit_verilog(const CircuitSchedule& schedule, const FixedPointConfig& fixed,
                                  const std::string& module_name);
 
+// The element circuit `rheosim_element_circuit` as `rheosim rtl` emits it for an accelerator's
+// formats, rounding, clock, operator library and D (the circuits saturate; overflow = error is
+// the controller's verdict on their flags).
+std::string emit_element_circuit_verilog(const AcceleratorConfig& config);
+
 }  // namespace rheosim::hw

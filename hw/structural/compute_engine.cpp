@@ -28,7 +28,8 @@ ComputeEngine::ComputeEngine(const sc_core::sc_module_name& name, const Accelera
       units("unit", banked(config, config.element_units),
             [&](const char* n, std::size_t) {
               return new ElementUnit(n, clock, config.pipeline_depth_cycles,
-                                     config.initiation_interval, stalls_);
+                                     config.initiation_interval, stalls_,
+                                     config.element_circuit == ElementCircuit::verilated);
             }),
       crossbar("crossbar", clock, config),
       banks("bank", banked(config, config.banks),

@@ -1,12 +1,14 @@
 #include "hw/structural/element_unit.hpp"
 
 #include <algorithm>
+#include <stdexcept>
+#include <string>
 
 namespace rheosim::hw::structural {
 
 ElementUnit::ElementUnit(const sc_core::sc_module_name& name, AcceleratorClock& clock,
                          std::uint32_t depth_cycles, std::uint32_t initiation_interval,
-                         StepStalls& stalls)
+                         StepStalls& stalls, bool rtl_circuit)
     : sc_module(name),
       in("in"),
       out("out"),
@@ -21,6 +23,16 @@ ElementUnit::ElementUnit(const sc_core::sc_module_name& name, AcceleratorClock& 
   SC_METHOD(advance_method);
   sensitive << process_.wake_event();
   dont_initialize();
+  if (rtl_circuit) {
+    const RtlElementCircuitFactory make = rtl_element_circuit_factory();
+    if (!make)
+      throw std::logic_error(std::string(name) +
+                             ": element_circuit = verilated, but no RTL circuit is installed");
+    rtl_ = make();
+    SC_METHOD(clock_edge_method);
+    sensitive << edge_event_;
+    dont_initialize();
+  }
 }
 
 void ElementUnit::begin_pass(bool advance) {
@@ -30,6 +42,9 @@ void ElementUnit::begin_pass(bool advance) {
   frozen_in_ = -1;
   last_take_ = -1;
   last_result_.assign(1, 0);
+  edge_cycle_ = -1;
+  edge_delta_ = 0;
+  result_due_ = false;
 }
 
 std::int64_t ElementUnit::last_result_cycle(std::size_t step) const {
@@ -51,7 +66,22 @@ void ElementUnit::take(const IssuedElement& element, std::int64_t cycle) {
   last_take_ = a;
   ++taken_;
   pipeline_.push_back({element, a + depth_ - 1});
-  if (depth_ == 1) {
+  if (rtl_) {
+    const ElementOperands& op = element.operands;
+    Word words[kRtlElementInputs];
+    for (int c = 0; c < 3; ++c) {
+      words[c] = op.x_start[c];
+      words[3 + c] = op.v_start[c];
+      words[6 + c] = op.x_end[c];
+      words[9 + c] = op.v_end[c];
+    }
+    words[12] = op.damper_length;
+    words[13] = op.natural_length;
+    circuits_->element_constants(op.material, words + 14);
+    rtl_->drive(true, words);
+    schedule_edge(cycle);
+  }
+  if (depth_ == 1 && !rtl_) {
     emit(cycle);
   } else {
     process_.wake();
@@ -62,25 +92,80 @@ void ElementUnit::take(const IssuedElement& element, std::int64_t cycle) {
   }
 }
 
-void ElementUnit::emit(std::int64_t cycle) {
-  InFlight& head = pipeline_.front();
+UnitResult ElementUnit::result_of(const IssuedElement& element, std::int64_t cycle) const {
   UnitResult r;
-  const ElementOperands& op = head.element.operands;
-  circuits_->evaluate(op, advance_, r.numbers);
-  state->write_back(op.element, head.element.step, r.numbers);
+  const ElementOperands& op = element.operands;
   r.element = op.element;
-  r.sequence = head.element.sequence;
+  r.sequence = element.sequence;
   r.start = op.start;
   r.end = op.end;
-  r.step = head.element.step;
+  r.step = element.step;
   r.written = cycle;
-  r.reserved_start = head.element.reserved_start;
-  r.reserved_end = head.element.reserved_end;
+  r.reserved_start = element.reserved_start;
+  r.reserved_end = element.reserved_end;
+  return r;
+}
+
+void ElementUnit::retire(const UnitResult& r) {
+  state->write_back(r.element, r.step, r.numbers);
   if (r.step >= last_result_.size()) last_result_.resize(r.step + 1, 0);
-  last_result_[r.step] = cycle + 1;  // visible to the crossbar from the next cycle
-  out->write(r);
+  last_result_[r.step] = r.written + 1;  // visible to the crossbar from the next cycle
+}
+
+void ElementUnit::emit(std::int64_t cycle) {
+  InFlight& head = pipeline_.front();
+  UnitResult r = result_of(head.element, cycle);
+  if (rtl_) {
+    // The entry now (the FIFO's room and fill are this cycle's), its numbers after the edge.
+    out->write(r);
+    result_due_ = true;
+  } else {
+    circuits_->evaluate(head.element.operands, advance_, r.numbers);
+    retire(r);
+    out->write(r);
+  }
   pipeline_.pop_front();
   if (tracing) valid.write(1);
+}
+
+void ElementUnit::schedule_edge(std::int64_t cycle) {
+  if (edge_cycle_ == cycle) return;
+  edge_cycle_ = cycle;
+  edge_event_.notify(sc_core::SC_ZERO_TIME);
+}
+
+void ElementUnit::clock_edge_method() {
+  switch (edge_delta_) {
+    case 0:
+      rtl_->clock(true);
+      edge_delta_ = 1;
+      return sc_core::next_trigger(sc_core::SC_ZERO_TIME);
+    case 1:  // the circuit's process runs on the edge in this delta
+      edge_delta_ = 2;
+      return sc_core::next_trigger(sc_core::SC_ZERO_TIME);
+    default:
+      break;
+  }
+  edge_delta_ = 0;
+  rtl_->clock(false);
+  rtl_->drive_valid(false);
+  if (!result_due_) return;
+  result_due_ = false;
+  RtlElementOutputs o;
+  rtl_->read(o);
+  if (!o.valid)
+    SC_REPORT_ERROR("rheosim/structural",
+                    (std::string(name()) +
+                     ": the RTL element circuit's out_valid is low in the cycle its result is due "
+                     "(its depth is not the unit's D)")
+                        .c_str());
+  UnitResult& r = out->newest();
+  for (int c = 0; c < 3; ++c)
+    r.numbers.force[c] = o.force[c];
+  r.numbers.damper_rate = o.damper_rate;
+  if (advance_) r.numbers.damper_next = o.damper_next;
+  circuits_->judge_element(r.element, advance_, o.flags, r.numbers);
+  retire(r);
 }
 
 void ElementUnit::advance_method() {
@@ -90,6 +175,7 @@ void ElementUnit::advance_method() {
     valid.write(0);
     stalled.write(0);
   }
+  const bool holds = !pipeline_.empty();
   if (!pipeline_.empty() && advances(t) >= pipeline_.front().due) {
     if (out->has_room()) {
       emit(t);
@@ -101,6 +187,8 @@ void ElementUnit::advance_method() {
       if (tracing) stalled.write(1);
     }
   }
+  // An RTL circuit holding an element gets its edge unless the unit froze.
+  if (rtl_ && holds && frozen_in_ != t) schedule_edge(t);
   if (tracing) {
     ready.write(frozen_in_ != t && free(t) ? 1 : 0);
     in_flight.write(pipeline_.size());

@@ -6,8 +6,18 @@
 // D-th advancing cycle, the circuit's result (f e, Ddot, D + dt Ddot) is written into the unit's
 // result FIFO and its state back to the element memory. A unit whose due result finds its FIFO
 // full freezes: nothing in it moves and it takes nothing, so the refusal travels back.
+//
+// With an RTL circuit (accelerator.element_circuit = "verilated") the unit's datapath is that
+// circuit, a child module: the unit writes an element's operands and in_valid in the cycle it
+// takes it and gives the circuit a rising clock edge at the end of every advancing cycle in
+// which it holds or takes an element (a frozen unit gates the clock: its circuit holds still;
+// an empty one needs no edge, as no register holds a valid element). The D-th edge after an
+// element's own puts its result on the outputs, in the cycle the unit writes it to its FIFO: the
+// unit writes the entry in its phase and fills its numbers from the outputs after the edge,
+// before the crossbar can see it.
 
 #include <cstdint>
+#include <memory>
 
 #include <systemc>
 
@@ -17,6 +27,7 @@
 #include "hw/structural/pass_record.hpp"
 #include "hw/structural/result_fifo.hpp"
 #include "hw/structural/ring.hpp"
+#include "hw/structural/rtl_element_circuit.hpp"
 #include "tlm/trace_schedule.hpp"
 
 namespace rheosim::hw::structural {
@@ -47,7 +58,8 @@ class ElementUnit : public sc_core::sc_module, public UnitInputIf {
   sc_core::sc_port<ElementStateIf> state;
 
   ElementUnit(const sc_core::sc_module_name& name, AcceleratorClock& clock,
-              std::uint32_t depth_cycles, std::uint32_t initiation_interval, StepStalls& stalls);
+              std::uint32_t depth_cycles, std::uint32_t initiation_interval, StepStalls& stalls,
+              bool rtl_circuit = false);
   const char* kind() const override { return "ElementUnit"; }
 
   // LOAD: the circuit's arithmetic in the datapath's format.
@@ -71,11 +83,15 @@ class ElementUnit : public sc_core::sc_module, public UnitInputIf {
 
  private:
   void advance_method();
+  // RTL circuit: the clock edge that ends the cycle.
+  void clock_edge_method();
   // Advancing cycles completed before `cycle` (frozen cycles do not count).
   std::int64_t advances(std::int64_t cycle) const {
     return cycle - frozen_cycles_ + (frozen_in_ == cycle ? 1 : 0);
   }
   void emit(std::int64_t cycle);
+  UnitResult result_of(const IssuedElement& element, std::int64_t cycle) const;
+  void retire(const UnitResult& r);
 
   struct InFlight {
     IssuedElement element;
@@ -95,6 +111,16 @@ class ElementUnit : public sc_core::sc_module, public UnitInputIf {
   std::uint64_t taken_ = 0;
   std::vector<std::int64_t> last_result_;  // per step: the cycle after its last result left
   bool trace_clear_ = false;               // one more cycle to clear the traced signals
+
+  std::unique_ptr<RtlElementCircuit> rtl_;
+  // The edge: its process runs a delta after the unit's phase or after a take (in the issue
+  // phase, whose signal writes the edge then samples), writes the rising clock, lets the
+  // circuit evaluate and reads its outputs two deltas later, all before the next cycle.
+  void schedule_edge(std::int64_t cycle);
+  sc_core::sc_event edge_event_;
+  std::int64_t edge_cycle_ = -1;  // the cycle whose edge is scheduled
+  int edge_delta_ = 0;            // 0: rise, 1: the circuit evaluates, 2: outputs settled
+  bool result_due_ = false;       // the edge brings the result of the FIFO's newest entry
 };
 
 }  // namespace rheosim::hw::structural

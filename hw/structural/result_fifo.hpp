@@ -34,6 +34,9 @@ class ResultFifoWriteIf : public virtual sc_core::sc_interface {
   // An entry is free now (after this cycle's pops).
   virtual bool has_room() const = 0;
   virtual void write(const UnitResult& result) = 0;
+  // The entry written last, for a writer that completes its numbers later in the same cycle
+  // (before any reader sees it).
+  virtual UnitResult& newest() = 0;
 };
 
 class ResultFifoReadIf : public virtual sc_core::sc_interface {
@@ -69,6 +72,7 @@ class ResultFifo : public sc_core::sc_module, public ResultFifoWriteIf, public R
     note_fill();
     if (reader_) reader_->wake();
   }
+  UnitResult& newest() override { return entries_.back(); }
   std::size_t visible(std::int64_t cycle) const override {
     // Written in cycle order: only the newest can be too new.
     std::size_t n = entries_.size();
