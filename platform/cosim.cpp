@@ -103,6 +103,7 @@ nlohmann::json accelerator_settings(const PlatformConfig& c) {
   return {{"model", hw::to_string(a.model)},
           {"hazard_control", hw::to_string(a.hazard_control)},
           {"overlap", hw::to_string(a.overlap)},
+          {"element_circuit", hw::to_string(a.element_circuit)},
           {"fabric", hw::to_string(a.fabric)},
           {"order", c.order == ElementOrder::colored ? "colored" : "input"},
           {"adder_tree", hw::to_string(a.adder_tree)},

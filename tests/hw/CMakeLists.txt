@@ -23,3 +23,7 @@ target_link_libraries(test_hw_word_length PRIVATE rheosim_hw rheosim_sc_main_stu
 
 rheosim_add_test_suite(test_hw_fixed_datapath fixed_datapath_test.cpp fixed_element_batch_test.cpp)
 target_link_libraries(test_hw_fixed_datapath PRIVATE rheosim_hw rheosim_sc_main_stub)
+
+# The element circuit compiled by Verilator against the C++ datapath (skipped without Verilator).
+rheosim_add_test_suite(test_hw_verilated verilated_circuit_test.cpp)
+target_link_libraries(test_hw_verilated PRIVATE rheosim_verilated rheosim_sc_main_stub)

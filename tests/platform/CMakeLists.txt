@@ -59,3 +59,9 @@ target_link_libraries(test_tool PRIVATE rheosim_sw)
 add_dependencies(test_tool rheosim)
 target_compile_definitions(test_tool PRIVATE RHEOSIM_EXE="$<TARGET_FILE:rheosim>"
                                             RHEOSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+rheosim_add_test_suite(test_verilated_run verilated_run_test.cpp)
+target_link_libraries(test_verilated_run PRIVATE rheosim_verilated rheosim_sc_main_stub)
+add_dependencies(test_verilated_run rheosim)
+target_compile_definitions(test_verilated_run PRIVATE RHEOSIM_EXE="$<TARGET_FILE:rheosim>"
+                                                     RHEOSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

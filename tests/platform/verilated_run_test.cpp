@@ -1,0 +1,132 @@
+// Whole co-simulations with the structural model's element units computing through the
+// emitted element circuit compiled by Verilator (accelerator.element_circuit = "verilated"),
+// held bit for bit against the same runs with the datapath's C++ circuit: every step's state,
+// forces and D, the overflow counts, every cycle and stall cause. Under elastic control with a
+// one-entry FIFO the units freeze, which checks that a frozen unit gates its circuit's clock.
+
+#include <fstream>
+#include <sstream>
+
+#include <gtest/gtest.h>
+
+#include "hw/verilated/verilated_element_circuit.hpp"
+#include "tests/support/rheosim_cli.hpp"
+
+namespace rheosim::testing {
+namespace {
+
+const std::string kDefault = std::string(RHEOSIM_SOURCE_DIR) + "/scenarios/push_release.json";
+
+struct Run {
+  nlohmann::json report;
+  std::string dir;
+};
+
+Run run(const std::string& name, const std::vector<std::string>& sets) {
+  Run r;
+  r.dir = test_temp_dir() + "/" + name;
+  std::string cmd = std::string(RHEOSIM_EXE) + " run " + kDefault + " -q --out " + r.dir;
+  for (const std::string& s : sets)
+    cmd += " --set " + s;  // the tests' own fixed strings, no quoting needed
+  const CommandResult c = run_command(cmd);
+  EXPECT_EQ(c.exit_code, 0) << cmd << "\n" << c.output;
+  std::ifstream in(r.dir + "/report.json");
+  if (in) r.report = nlohmann::json::parse(in, nullptr, false);
+  return r;
+}
+
+std::string file_text(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// Runs the scenario with each element circuit and compares what the accelerator computed and
+// when; returns the model's report.
+nlohmann::json expect_circuits_equal(const std::string& name, std::vector<std::string> sets) {
+  sets.insert(sets.end(), {"time.duration_s=0.0004", "accelerator.model=structural",
+                           "accelerator.number_format=fixed"});
+  std::vector<std::string> model = sets, verilated = sets;
+  model.push_back("accelerator.element_circuit=model");
+  verilated.push_back("accelerator.element_circuit=verilated");
+  const Run m = run(name + "_model", model), v = run(name + "_verilated", verilated);
+  if (!m.report.is_object() || !v.report.is_object()) {
+    ADD_FAILURE() << name << ": no report";
+    return {};
+  }
+  EXPECT_EQ(v.report["accelerator"]["element_circuit"], "verilated") << name;
+  EXPECT_GT(m.report["steps_done"].get<double>(), 10) << name;
+  for (const char* key : {"hw", "numerics", "steps", "steps_done", "status"})
+    EXPECT_EQ(m.report[key], v.report[key])
+        << name << ": " << key << "\nmodel     " << m.report[key].dump() << "\nverilated "
+        << v.report[key].dump();
+  // The final state (positions, velocities, forces, D) and the probes of every step, as
+  // written: the same bytes.
+  for (const char* file : {"nodes_final.csv", "elements_final.csv", "probe.csv"}) {
+    const std::string a = file_text(m.dir + "/" + file), b = file_text(v.dir + "/" + file);
+    EXPECT_FALSE(a.empty()) << name << ": " << file;
+    EXPECT_TRUE(a == b) << name << ": " << file << " differs";
+  }
+  return m.report;
+}
+
+TEST(VerilatedRun, IsBitExactWithTheModelUnderScoreboardControl) {
+  if (!hw::verilated::available()) GTEST_SKIP() << "rheosim was built without Verilator";
+  const nlohmann::json r = expect_circuits_equal("scoreboard", {});
+  ASSERT_TRUE(r.is_object());
+  EXPECT_GT(r["hw"]["cycles_per_step"].get<double>(), 195);  // D at least
+}
+
+TEST(VerilatedRun, IsBitExactWithTheModelWhenUnitsFreeze) {
+  if (!hw::verilated::available()) GTEST_SKIP() << "rheosim was built without Verilator";
+  // Four banks refuse most updates, the one-entry FIFOs fill, the units freeze.
+  const nlohmann::json r =
+      expect_circuits_equal("elastic", {"accelerator.hazard_control=elastic",
+                                        "accelerator.result_fifo_depth=1", "accelerator.banks=4"});
+  ASSERT_TRUE(r.is_object());
+  EXPECT_GT(r["hw"]["stall_cycles"]["fifo_full"].get<double>(), 1000);
+}
+
+TEST(VerilatedRun, IsBitExactWithTheModelWithStepsOverlapping) {
+  if (!hw::verilated::available()) GTEST_SKIP() << "rheosim was built without Verilator";
+  expect_circuits_equal("streaming", {"accelerator.overlap=streaming"});
+}
+
+TEST(VerilatedRun, RefusesWhatItCannotRun) {
+  const std::string base = std::string(RHEOSIM_EXE) + " run " + kDefault +
+                           " -q --set accelerator.element_circuit=verilated --out " +
+                           test_temp_dir() + "/refused";
+  const std::string fixed =
+      " --set accelerator.model=structural --set accelerator.number_format=fixed";
+  struct Case {
+    std::string sets, message;
+  };
+  std::vector<Case> cases = {
+      {" --set accelerator.number_format=fixed", "model = \"analytic\""},
+      {" --set accelerator.model=structural", "number_format = \"float64\""},
+      {fixed + " --set accelerator.fabric=spatial", "fabric = \"spatial\""},
+  };
+  if (hw::verilated::available()) {
+    // Another configuration's circuit is not the one compiled in: the refusal names the
+    // formats it was built with.
+    cases.push_back({fixed + " --set accelerator.fixed_point.position=Q8.40",
+                     "position = Q8.52, velocity = Q8.52"});
+    cases.push_back(
+        {fixed + " --set accelerator.pipeline_depth_cycles=200", "pipeline_depth_cycles 195"});
+    cases.push_back(
+        {fixed + " --set accelerator.fixed_point.rounding=truncate", "emits a different circuit"});
+  } else {
+    cases.push_back({fixed, "built without"});
+  }
+  for (const Case& c : cases) {
+    const CommandResult r = run_command(base + c.sets);
+    EXPECT_NE(r.exit_code, 0) << c.sets;
+    EXPECT_NE(r.output.find("accelerator.element_circuit"), std::string::npos) << c.sets << "\n"
+                                                                               << r.output;
+    EXPECT_NE(r.output.find(c.message), std::string::npos) << c.sets << "\n" << r.output;
+  }
+}
+
+}  // namespace
+}  // namespace rheosim::testing
