@@ -1,5 +1,6 @@
 add_executable(bench_structural bench_structural.cpp)
-target_link_libraries(bench_structural PRIVATE rheosim_hw rheosim_sc_main_stub benchmark::benchmark)
+target_link_libraries(bench_structural PRIVATE rheosim_verilated rheosim_sc_main_stub
+                      benchmark::benchmark)
 target_compile_definitions(bench_structural PRIVATE RHEOSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_executable(bench_fixed_kernels bench_fixed_kernels.cpp)
 target_link_libraries(bench_fixed_kernels PRIVATE rheosim_hw benchmark::benchmark)

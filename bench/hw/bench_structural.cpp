@@ -5,7 +5,10 @@
 // control in the host's colored order, in input order (RAW refusals every few cycles, so many
 // more cycles to simulate), with a one-entry result FIFO, and a streaming-overlap RUN. Rates are
 // per wall second (UseRealTime). The goal is 300k cycles/s for scoreboard and elastic control on
-// the colored default.
+// the colored default. Beside them, fixed point at its default formats (D = 195 from the
+// schedule) with the datapath's C++ element circuit and with the emitted circuit compiled by
+// Verilator in every unit (accelerator.element_circuit = "verilated"; skipped when built without
+// Verilator), so that the cost of simulating the RTL reads as a ratio of the same run.
 
 #include <memory>
 
@@ -15,6 +18,7 @@
 #include "hw/datapath/circuits.hpp"
 #include "hw/datapath/datapath.hpp"
 #include "hw/structural/compute_engine.hpp"
+#include "hw/verilated/verilated_element_circuit.hpp"
 #include "sw/device/device_abi.hpp"
 #include "sw/driver/element_schedule.hpp"
 #include "sw/golden/element_table.hpp"
@@ -111,7 +115,8 @@ std::unique_ptr<hw::Datapath> loaded(const Scenario& scenario, const ElementTabl
 
 // The engines are elaborated before the first simulation starts (SystemC elaborates once).
 Bench& bench(int which) {
-  static Bench benches[6];
+  // Never destroyed: a verilated circuit must not outlive Verilator's static context.
+  static Bench* const benches = new Bench[8];
   static bool built = false;
   if (!built) {
     built = true;
@@ -135,7 +140,9 @@ Bench& bench(int which) {
       bool colored;
       std::uint32_t fifo;
       std::size_t steps_per_run;
-    } variants[6] = {
+      hw::ElementCircuit circuit = hw::ElementCircuit::model;
+      bool fixed = false;
+    } variants[8] = {
         {"scoreboard, colored order", hw::HazardControl::scoreboard, true, 0, 0},
         {"elastic, colored order", hw::HazardControl::elastic, true, 0, 0},
         {"scoreboard, input order", hw::HazardControl::scoreboard, false, 0, 0},
@@ -143,9 +150,21 @@ Bench& bench(int which) {
         {"elastic, colored order, one-entry FIFOs", hw::HazardControl::elastic, true, 1, 0},
         {"scoreboard, colored order, streaming RUN of 50", hw::HazardControl::scoreboard, true, 0,
          50},
+        {"fixed point, scoreboard, colored order, C++ element circuit",
+         hw::HazardControl::scoreboard, true, 0, 0, hw::ElementCircuit::model, true},
+        {"fixed point, scoreboard, colored order, verilated element circuit",
+         hw::HazardControl::scoreboard, true, 0, 0, hw::ElementCircuit::verilated, true},
     };
-    for (int v = 0; v < 6; ++v) {
+    hw::verilated::install();
+    for (int v = 0; v < 8; ++v) {
+      if (variants[v].circuit == hw::ElementCircuit::verilated && !hw::verilated::available())
+        continue;
       hw::AcceleratorConfig c = config;
+      if (variants[v].fixed) {
+        // The configuration the verilated circuit was built for, so both run at its D.
+        c = hw::verilated::built_configuration();
+        c.element_circuit = variants[v].circuit;
+      }
       c.hazard_control = variants[v].control;
       c.result_fifo_depth = variants[v].fifo;
       if (variants[v].steps_per_run > 0) c.overlap = hw::Overlap::streaming;
@@ -168,6 +187,10 @@ Bench& bench(int which) {
 
 void BM_StructuralStep(benchmark::State& state) {
   Bench& b = bench(static_cast<int>(state.range(0)));
+  if (!b.engine) {
+    state.SkipWithError("rheosim was built without Verilator");
+    return;
+  }
   std::uint64_t cycles = 0, step_cycles = 0;
   for (auto _ : state) {
     step_cycles = b.driver->step();
@@ -179,7 +202,7 @@ void BM_StructuralStep(benchmark::State& state) {
   state.counters["cycles_per_iteration"] = static_cast<double>(step_cycles);
   state.SetLabel(b.label);
 }
-BENCHMARK(BM_StructuralStep)->DenseRange(0, 5)->UseRealTime()->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_StructuralStep)->DenseRange(0, 7)->UseRealTime()->Unit(benchmark::kMillisecond);
 
 }  // namespace
 
