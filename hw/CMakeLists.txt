@@ -94,9 +94,11 @@ if(RHEOSIM_VERILATOR)
     ${gen}/verilated_circuit_build.cpp
     ${gen}/obj/rheosim_element_circuit_all.cpp
     ${verilator_runtime})
-  # Generated and third-party code: none of our warnings.
+  # Generated and third-party code: none of our warnings, and neither the sanitizers nor debug
+  # information (they would make the sanitizer build's compilation of the large generated
+  # unit far slower; our code around it keeps them).
   set_source_files_properties(${gen}/obj/rheosim_element_circuit_all.cpp ${verilator_runtime}
-                              PROPERTIES COMPILE_OPTIONS "-w")
+                              PROPERTIES COMPILE_OPTIONS "-w;-g0;-fno-sanitize=all")
   target_include_directories(rheosim_verilated SYSTEM PRIVATE
     ${gen}/obj ${RHEOSIM_VERILATOR_ROOT}/include ${RHEOSIM_VERILATOR_ROOT}/include/vltstd)
   target_link_libraries(rheosim_verilated PUBLIC rheosim_hw PkgConfig::SYSTEMC Threads::Threads)

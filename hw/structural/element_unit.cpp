@@ -42,9 +42,8 @@ void ElementUnit::begin_pass(bool advance) {
   frozen_in_ = -1;
   last_take_ = -1;
   last_result_.assign(1, 0);
+  // An edge under way (a pass ends only once every unit is empty) completes on its own.
   edge_cycle_ = -1;
-  edge_delta_ = 0;
-  result_due_ = false;
 }
 
 std::int64_t ElementUnit::last_result_cycle(std::size_t step) const {

@@ -51,6 +51,7 @@ const char* const kRun[] = {
     "accelerator.model",
     "accelerator.hazard_control",
     "accelerator.overlap",
+    "accelerator.element_circuit",
     "accelerator.fabric",
     "accelerator.order",
     "accelerator.adder_tree",

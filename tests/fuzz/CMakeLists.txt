@@ -71,6 +71,7 @@ add_executable(fuzz_readers
   ${CMAKE_CURRENT_BINARY_DIR}/default_cost_table.cpp
   ${ROOT}/sw/device/device_abi.cpp
   ${ROOT}/platform/platform_config.cpp
+  ${ROOT}/hw/verilated/verilated_unavailable.cpp  # the readers only: element_circuit refused
   ${ROOT}/platform/explore/sweep_spec.cpp
   ${ROOT}/sw/io/csv_reader.cpp
   ${ROOT}/sw/io/input_file.cpp
