@@ -95,7 +95,8 @@ TEST(VerilatedRun, IsBitExactWithTheModelWithStepsOverlapping) {
 
 TEST(VerilatedRun, RefusesWhatItCannotRun) {
   const std::string base = std::string(RHEOSIM_EXE) + " run " + kDefault +
-                           " -q --set accelerator.element_circuit=verilated --out " +
+                           " -q --set time.duration_s=0.0004"
+                           " --set accelerator.element_circuit=verilated --out " +
                            test_temp_dir() + "/refused";
   const std::string fixed =
       " --set accelerator.model=structural --set accelerator.number_format=fixed";
