@@ -93,6 +93,13 @@ TEST(VerilatedRun, IsBitExactWithTheModelWithStepsOverlapping) {
   expect_circuits_equal("streaming", {"accelerator.overlap=streaming"});
 }
 
+TEST(VerilatedRun, IsBitExactWithTheModelOnEvaluatePasses) {
+  if (!hw::verilated::available()) GTEST_SKIP() << "rheosim was built without Verilator";
+  // The host integrates: the accelerator's passes are EVALUATEs (forces and Ddot; the host
+  // forms D + dt Ddot), many passes of a step each, with the units idle between them.
+  expect_circuits_equal("evaluate", {"partition=sw-integrate"});
+}
+
 TEST(VerilatedRun, RefusesWhatItCannotRun) {
   const std::string base = std::string(RHEOSIM_EXE) + " run " + kDefault +
                            " -q --set time.duration_s=0.0004"
