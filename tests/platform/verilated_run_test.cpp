@@ -96,7 +96,7 @@ TEST(VerilatedRun, IsBitExactWithTheModelWithStepsOverlapping) {
 TEST(VerilatedRun, IsBitExactWithTheModelOnEvaluatePasses) {
   if (!hw::verilated::available()) GTEST_SKIP() << "rheosim was built without Verilator";
   // The host integrates: the accelerator's passes are EVALUATEs (forces and Ddot; the host
-  // forms D + dt Ddot), many passes of a step each, with the units idle between them.
+  // forms D + dt Ddot and integrates).
   expect_circuits_equal("evaluate", {"partition=sw-integrate"});
 }
 
