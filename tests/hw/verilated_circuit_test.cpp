@@ -80,6 +80,7 @@ TEST(VerilatedElementCircuit, MatchesTheDatapathBitForBitWithEverySaturationClas
   constexpr int kVectors = 1500;
   std::vector<ElementOperands> operands(kVectors);
   std::vector<ElementResult> want(kVectors), got(kVectors);
+  std::vector<ElementCircuitFlags> flags(kVectors);
   for (int i = 0; i < kVectors; ++i) {
     ElementOperands& in = operands[static_cast<std::size_t>(i)];
     in.element = static_cast<std::uint32_t>(i);
@@ -138,6 +139,7 @@ TEST(VerilatedElementCircuit, MatchesTheDatapathBitForBitWithEverySaturationClas
       r.damper_rate = o.damper_rate;
       r.damper_next = o.damper_next;
       judge.judge_element(static_cast<std::uint32_t>(k), true, o.flags, r);
+      flags[static_cast<std::size_t>(k)] = o.flags;
       ++results;
     }
   });
@@ -160,6 +162,28 @@ TEST(VerilatedElementCircuit, MatchesTheDatapathBitForBitWithEverySaturationClas
   }
   EXPECT_GT(collapsed, 10);
   EXPECT_GT(out_of_range, 10);
+  // With overflow = error the first saturation is the element's failure, naming the lowest
+  // class that saturated: the same verdicts from the flags as from evaluate().
+  AcceleratorConfig strict = config;
+  strict.fixed_point.mode.overflow = Overflow::error;
+  auto strict_model = make_fixed_datapath(strict), strict_judged = make_fixed_datapath(strict);
+  for (Datapath* d : {strict_model.get(), strict_judged.get()}) {
+    d->load_materials(bytes, materials);
+    d->set_constants(1e-5, 2e-3, direction);
+  }
+  int failures = 0;
+  for (int i = 0; i < kVectors; ++i) {
+    const std::size_t k = static_cast<std::size_t>(i);
+    ElementResult a, b = got[k];
+    strict_model->circuits().evaluate(operands[k], true, a);
+    strict_judged->circuits().judge_element(operands[k].element, true, flags[k], b);
+    failures += a.status.code == device::ErrorCode::fixed_overflow;
+    EXPECT_EQ(a.status.code, b.status.code) << "vector " << i;
+    EXPECT_EQ(a.status.detail, b.status.detail) << "vector " << i;
+    EXPECT_EQ(a.damper_status.code, b.damper_status.code) << "vector " << i;
+    EXPECT_EQ(a.damper_status.detail, b.damper_status.detail) << "vector " << i;
+  }
+  EXPECT_GT(failures, 100);
   // The comparison sees one flipped bit of one result.
   std::vector<ElementResult> flipped = got;
   flipped[static_cast<std::size_t>(kVectors / 2)].force[1] ^= 1;
