@@ -66,7 +66,8 @@ if(RHEOSIM_VERILATOR)
   message(STATUS "Verilator: ${RHEOSIM_VERILATOR} (${RHEOSIM_VERILATOR_ROOT})")
   add_executable(rheosim_emit_element_circuit verilated/emit_element_circuit.cpp
                                               verilated/built_configuration.cpp)
-  target_link_libraries(rheosim_emit_element_circuit PRIVATE rheosim_hw)
+  # rheosim_hw can pull in libsystemc, whose library then asks for sc_main.
+  target_link_libraries(rheosim_emit_element_circuit PRIVATE rheosim_hw rheosim_sc_main_stub)
   set(gen ${CMAKE_CURRENT_BINARY_DIR}/verilated)
   # The generator rewrites its files only when their text changes, so a rebuild of the hardware
   # library that leaves the circuit alone does not verilate it again.
