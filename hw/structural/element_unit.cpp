@@ -66,17 +66,8 @@ void ElementUnit::take(const IssuedElement& element, std::int64_t cycle) {
   ++taken_;
   pipeline_.push_back({element, a + depth_ - 1});
   if (rtl_) {
-    const ElementOperands& op = element.operands;
     Word words[kRtlElementInputs];
-    for (int c = 0; c < 3; ++c) {
-      words[c] = op.x_start[c];
-      words[3 + c] = op.v_start[c];
-      words[6 + c] = op.x_end[c];
-      words[9 + c] = op.v_end[c];
-    }
-    words[12] = op.damper_length;
-    words[13] = op.natural_length;
-    circuits_->element_constants(op.material, words + 14);
+    rtl_element_inputs(element.operands, *circuits_, words);
     rtl_->drive(true, words);
     schedule_edge(cycle);
   }

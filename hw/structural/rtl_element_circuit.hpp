@@ -15,6 +15,11 @@ namespace rheosim::hw::structural {
 // material's k1, c1, c2, 1/(c1 + c2), dt and the collapse length, as raw fixed-point words.
 inline constexpr int kRtlElementInputs = 20;
 
+// The circuit's input words for an element: its operands as the unit carries them, then its
+// material's constants, dt and the collapse length from the datapath.
+void rtl_element_inputs(const ElementOperands& operands, const DatapathCircuits& circuits,
+                        Word (&words)[kRtlElementInputs]);
+
 struct RtlElementOutputs {
   bool valid = false;
   Word force[3] = {}, damper_rate = 0, damper_next = 0;  // raw words, sign-extended

@@ -20,6 +20,7 @@ namespace rheosim::hw {
 namespace {
 
 using structural::kRtlElementInputs;
+using structural::rtl_element_inputs;
 using structural::RtlElementOutputs;
 using Raw = std::int64_t;
 
@@ -107,17 +108,8 @@ TEST(VerilatedElementCircuit, MatchesTheDatapathBitForBitWithEverySaturationClas
     for (int edge = 0; edge < kVectors + static_cast<int>(config.pipeline_depth_cycles) + 2;
          ++edge) {
       if (edge < kVectors) {
-        const ElementOperands& in = operands[static_cast<std::size_t>(edge)];
         Word w[kRtlElementInputs];
-        for (int c = 0; c < 3; ++c) {
-          w[c] = in.x_start[c];
-          w[3 + c] = in.v_start[c];
-          w[6 + c] = in.x_end[c];
-          w[9 + c] = in.v_end[c];
-        }
-        w[12] = in.damper_length;
-        w[13] = in.natural_length;
-        circuits.element_constants(in.material, w + 14);
+        rtl_element_inputs(operands[static_cast<std::size_t>(edge)], circuits, w);
         rtl->drive(true, w);
       } else {
         rtl->drive_valid(false);

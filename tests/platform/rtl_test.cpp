@@ -89,6 +89,24 @@ std::vector<std::string> wordlength_answer_formats() {
   return sets;
 }
 
+// Flips the lowest expected bit of vector 7 in a vector file: the last hex digit of a vector
+// holds its lowest expected bits (a saturation flag, the verdict). False if the file is short.
+bool flip_one_expected_bit(const std::string& path) {
+  std::vector<std::string> lines;
+  {
+    std::ifstream in(path);
+    for (std::string line; std::getline(in, line);)
+      lines.push_back(line);
+  }
+  if (lines.size() <= 8u || lines[7].empty()) return false;
+  char& digit = lines[7].back();
+  digit = "0123456789abcdef"[std::stoi(std::string(1, digit), nullptr, 16) ^ 1];
+  std::ofstream out(path);
+  for (const std::string& line : lines)
+    out << line << "\n";
+  return static_cast<bool>(out);
+}
+
 struct FormatSet {
   const char* name;
   std::vector<std::string> sets;
@@ -148,23 +166,7 @@ TEST(Rtl, ATestbenchWithOneExpectedBitFlippedFails) {
   const std::string dir = test_temp_dir() + "/flip";
   const nlohmann::json m = emit(dir, narrow_formats());
   ASSERT_TRUE(m.is_object());
-  // The last hex digit of vector 7 holds the low expected bits (a saturation flag, the verdict).
-  const std::string path = dir + "/rheosim_element_circuit_vectors.hex";
-  std::vector<std::string> lines;
-  {
-    std::ifstream in(path);
-    for (std::string line; std::getline(in, line);)
-      lines.push_back(line);
-  }
-  ASSERT_GT(lines.size(), 8u);
-  char& digit = lines[7].back();
-  const int value = std::stoi(std::string(1, digit), nullptr, 16) ^ 1;
-  digit = "0123456789abcdef"[value];
-  {
-    std::ofstream out(path);
-    for (const std::string& line : lines)
-      out << line << "\n";
-  }
+  ASSERT_TRUE(flip_one_expected_bit(dir + "/rheosim_element_circuit_vectors.hex"));
   const std::size_t n = m["circuits"][0]["vectors"];
   EXPECT_EQ(simulate(iverilog, vvp, dir, "rheosim_element_circuit"),
             "RESULT " + std::to_string(n) + " vectors 1 mismatches");
@@ -213,22 +215,7 @@ TEST(Rtl, VerilatorRunsTheTestbenchesOfTheWordLengthAnswerWithoutAMismatch) {
     if (module == "rheosim_element_circuit") element_binary = binary;
   }
   ASSERT_FALSE(element_binary.empty());
-  const std::string path = dir + "/rheosim_element_circuit_vectors.hex";
-  std::vector<std::string> lines;
-  {
-    std::ifstream in(path);
-    for (std::string line; std::getline(in, line);)
-      lines.push_back(line);
-  }
-  ASSERT_GT(lines.size(), 8u);
-  // The last hex digit of a vector holds its lowest expected bits (a saturation flag).
-  char& digit = lines[7].back();
-  digit = "0123456789abcdef"[std::stoi(std::string(1, digit), nullptr, 16) ^ 1];
-  {
-    std::ofstream out(path);
-    for (const std::string& line : lines)
-      out << line << "\n";
-  }
+  ASSERT_TRUE(flip_one_expected_bit(dir + "/rheosim_element_circuit_vectors.hex"));
   const std::size_t n = m["circuits"][0]["vectors"];
   EXPECT_EQ(run_verilated(element_binary, dir),
             "RESULT " + std::to_string(n) + " vectors 1 mismatches");
