@@ -196,7 +196,8 @@ class CosimHarness {
     // probe.csv grows in the staging folder; a haptic loop's rows are flushed as they come.
     recorder_.set_probe_flush_every(1.0 / config.host.haptic_rate_hz);
     if (options.out_dir) {
-      recorder_.expect("element_order.csv");
+      // Written once the table is loaded (an object without elements has no order to give).
+      if (!scenario.object.elements.empty()) recorder_.expect("element_order.csv");
       if (scenario.output.raw_fixed) {
         recorder_.expect("nodes_final_raw.csv");
         recorder_.expect("elements_final_raw.csv");

@@ -372,6 +372,28 @@ TEST(SingleFileOutputs, AFifoWhereARunsFileGoesIsRefusedUpFront) {
 
 // ----------------------------------------------------------- a run's files appear as one set
 
+// Two free points and no element: a valid object whose run writes every output it has and
+// names none missing (an element table's order exists only where there are elements), while
+// a run with elements writes its order.
+TEST(OutputSets, AnObjectWithoutElementsCompletesWithEveryOutputItHas) {
+  nlohmann::json doc = {
+      {"object",
+       {{"nodes", {{{"x", {0, 0, 0}}, {"mass", 0.5}}, {{"x", {1, 0, 0}}, {"mass", 2.0}}}},
+        {"elements", nlohmann::json::array()}}},
+      {"time", {{"dt_s", 1e-3}, {"duration_s", 0.005}}}};
+  const std::string out = test_temp_dir() + "/no_elements";
+  const Ran ran = rheosim({"run", write_json("no_elements", doc), "-q", "--out", out});
+  EXPECT_EQ(ran.exit_code, 0) << ran.output;
+  const nlohmann::json report = nlohmann::json::parse(slurp(out + "/report.json"));
+  EXPECT_EQ(report["status"], "ok") << report.dump(2);
+  EXPECT_FALSE(report.contains("outputs_missing")) << report.dump(2);
+  EXPECT_TRUE(fs::exists(out + "/nodes_final.csv"));
+  const std::string with = test_temp_dir() + "/with_elements";
+  const Ran cube = rheosim({"run", write_json("with_elements", small_base()), "-q", "--out", with});
+  EXPECT_EQ(cube.exit_code, 0) << cube.output;
+  EXPECT_TRUE(fs::exists(with + "/element_order.csv"));
+}
+
 TEST(OutputSets, FailingRunOverAnEarlierCompleteOneLeavesOnlyItsOwnFilesAndSaysWhatIsMissing) {
   const std::string out = test_temp_dir() + "/set_out";
   nlohmann::json first = small_base();
