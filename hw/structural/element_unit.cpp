@@ -28,6 +28,11 @@ ElementUnit::ElementUnit(const sc_core::sc_module_name& name, AcceleratorClock& 
     if (!make)
       throw std::logic_error(std::string(name) +
                              ": element_circuit = verilated, but no RTL circuit is installed");
+    // A one-stage unit writes its result in the cycle it takes the element, before any edge
+    // of a registered circuit: the RTL's results come an edge later.
+    if (depth_cycles < 2)
+      throw std::logic_error(std::string(name) +
+                             ": an RTL element circuit needs a pipeline of at least 2 cycles");
     rtl_ = make();
     SC_METHOD(clock_edge_method);
     sensitive << edge_event_;

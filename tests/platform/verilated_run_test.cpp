@@ -25,11 +25,11 @@ struct Run {
 Run run(const std::string& name, const std::vector<std::string>& sets) {
   Run r;
   r.dir = test_temp_dir() + "/" + name;
-  std::string cmd = std::string(RHEOSIM_EXE) + " run " + kDefault + " -q --out " + r.dir;
+  std::vector<std::string> args = {RHEOSIM_EXE, "run", kDefault, "-q", "--out", r.dir};
   for (const std::string& s : sets)
-    cmd += " --set " + s;  // the tests' own fixed strings, no quoting needed
-  const CommandResult c = run_command(cmd);
-  EXPECT_EQ(c.exit_code, 0) << cmd << "\n" << c.output;
+    args.insert(args.end(), {"--set", s});
+  const CommandResult c = run_argv(args);
+  EXPECT_EQ(c.exit_code, 0) << name << "\n" << c.output;
   std::ifstream in(r.dir + "/report.json");
   if (in) r.report = nlohmann::json::parse(in, nullptr, false);
   return r;
@@ -69,6 +69,29 @@ nlohmann::json expect_circuits_equal(const std::string& name, std::vector<std::s
     EXPECT_TRUE(a == b) << name << ": " << file << " differs";
   }
   return m.report;
+}
+
+// The modules a configuration elaborates (`--print-hierarchy`), one name a line.
+std::string hierarchy(const std::string& circuit) {
+  const CommandResult c =
+      run_argv({RHEOSIM_EXE, "run", kDefault, "-q", "--set", "accelerator.model=structural",
+                "--set", "accelerator.number_format=fixed", "--set",
+                "accelerator.element_circuit=" + circuit, "--print-hierarchy"});
+  EXPECT_EQ(c.exit_code, 0) << c.output;
+  return c.output;
+}
+
+// The runs below are only worth comparing if the verilated one computes through the RTL:
+// every unit holds a Verilator model as its child, the C++ circuit's units hold none.
+TEST(VerilatedRun, EveryUnitHoldsTheVerilatedCircuitAndOnlyThen) {
+  if (!hw::verilated::available()) GTEST_SKIP() << "rheosim was built without Verilator";
+  const std::string verilated = hierarchy("verilated"), model = hierarchy("model");
+  for (int u = 0; u < 16; ++u) {
+    const std::string child =
+        "soc.accelerator.compute.unit_" + std::to_string(u) + ".rtl_circuit.circuit ";
+    EXPECT_NE(verilated.find(child), std::string::npos) << child;
+  }
+  EXPECT_EQ(model.find("rtl_circuit"), std::string::npos);
 }
 
 TEST(VerilatedRun, IsBitExactWithTheModelUnderScoreboardControl) {
