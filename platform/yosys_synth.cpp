@@ -94,11 +94,24 @@ std::string default_synth_cache_dir() {
 
 std::string synthesis_key(const std::string& yosys, const std::string& module,
                           const std::string& verilog) {
-  std::string tool = yosys;
-  struct stat st {};
-  if (::stat(yosys.c_str(), &st) == 0)
-    tool += " " + std::to_string(st.st_size) + " " + std::to_string(st.st_mtime);
-  std::uint64_t h = fnv1a(tool + "\n");
+  // The tool as installed: the executable behind any link, and the ABC it maps with (its
+  // sibling yosys-abc), each by path, size and time, so that an upgrade is a new key.
+  namespace fs = std::filesystem;
+  std::string tool;
+  auto describe = [&tool](const std::string& path) {
+    std::error_code ec;
+    const fs::path real = fs::canonical(path, ec);
+    const std::string name = ec ? path : real.string();
+    tool += name;
+    struct stat st {};
+    if (::stat(name.c_str(), &st) == 0)
+      tool += " " + std::to_string(st.st_size) + " " + std::to_string(st.st_mtime);
+    tool += "\n";
+    return ec ? fs::path(path) : real;
+  };
+  const fs::path real = describe(yosys);
+  describe((real.parent_path() / "yosys-abc").string());
+  std::uint64_t h = fnv1a(tool);
   h = fnv1a(synth_script(module), h);
   h = fnv1a(verilog, h);
   char hex[17];
@@ -144,7 +157,8 @@ CachedSynthesis synthesize_cached(const std::string& yosys, const std::string& c
     {
       std::ofstream v(work + "/" + module + ".v");
       v << verilog;
-      if (!v) throw std::runtime_error("cannot write '" + work + "/" + module + ".v'");
+      v.close();  // flushed before it is checked: a full disk shows here
+      if (v.fail()) throw std::runtime_error("cannot write '" + work + "/" + module + ".v'");
     }
     out.counts = synthesize_module(yosys, work, module);
   } catch (...) {
@@ -170,7 +184,8 @@ SynthCounts synthesize_module(const std::string& yosys, const std::string& dir,
   {
     std::ofstream s(dir + "/" + script);
     s << synth_script(module);
-    if (!s) throw std::runtime_error("cannot write '" + dir + "/" + script + "'");
+    s.close();
+    if (s.fail()) throw std::runtime_error("cannot write '" + dir + "/" + script + "'");
   }
   // yosys reads the script and writes its files in `dir`; never through a shell.
   const int code = explore::run_process({yosys, "-q", "-s", script}, dir, dir + "/" + log);

@@ -29,7 +29,8 @@ bool write_if_changed(const char* path, const std::string& text) {
   }
   std::ofstream out(path, std::ios::binary);
   out << text;
-  return static_cast<bool>(out);
+  out.close();  // flushed before it is checked
+  return !out.fail();
 }
 
 }  // namespace
