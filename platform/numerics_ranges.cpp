@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 #include "hw/numerics/operator_graph.hpp"
 #include "sw/golden/element_table.hpp"
@@ -96,6 +97,11 @@ RangeTracker::RangeTracker(const Scenario& scenario)
     GraphSource source{GraphSource::none, std::max(0, in.component)};
     for (const auto& [name, kind] : names)
       if (in.name == name) source.kind = kind;
+    // The collapse length is the one input a range run leaves at 0 (it never reaches a product);
+    // any other unknown input would make the operators' ranges wrong without a word.
+    if (source.kind == GraphSource::none && in.name != "min_length")
+      throw std::logic_error("numerics ranges: the element circuit's input '" + in.name +
+                             "' has no source");
     graph_source_.push_back(source);
   }
   graph_values_.assign(static_cast<std::size_t>(g.value_count()), 0.0);

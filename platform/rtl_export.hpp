@@ -26,9 +26,6 @@ struct RtlExportOptions {
   std::uint64_t seed = 26;
 };
 
-// Writes into `out_dir` (which exists): <circuit>.v, tb_<circuit>.v and <circuit>_vectors.hex
-// for each circuit, and rtl.json (depths, formats, vector counts, saturations covered). Returns
-// rtl.json's content. Throws std::invalid_argument when the number format is not fixed.
 // The circuits' Verilog alone, as export_rtl writes it (<module>.v): for synthesis. Throws
 // std::invalid_argument when the number format is not fixed.
 struct EmittedCircuit {
@@ -36,6 +33,9 @@ struct EmittedCircuit {
 };
 std::vector<EmittedCircuit> emit_circuits(const PlatformConfig& config);
 
+// Writes into `out_dir` (which exists): <circuit>.v, tb_<circuit>.v and <circuit>_vectors.hex
+// for each circuit, and rtl.json (depths, formats, vector counts, saturations covered). Returns
+// rtl.json's content. Throws std::invalid_argument when the number format is not fixed.
 nlohmann::json export_rtl(const Scenario& scenario, const PlatformConfig& config,
                           const std::string& out_dir, const RtlExportOptions& options = {});
 

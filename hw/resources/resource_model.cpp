@@ -52,8 +52,9 @@ void read_fixed_point_costs(FixedPointCosts& f, const nlohmann::json& j, const s
     if (!it.value().is_number()) throw std::invalid_argument(key + ": expected a number");
     const double v = it.value().get<double>();
     if (it.key() == "dsp_a_bits" || it.key() == "dsp_b_bits") {
-      if (!(v >= 1 && v <= 64 && v == std::floor(v)))
-        throw std::invalid_argument(key + ": expected a whole number of bits in [1, 64]");
+      // A signed port of one bit carries only the sign: no chunk of a wider word fits it.
+      if (!(v >= 2 && v <= 64 && v == std::floor(v)))
+        throw std::invalid_argument(key + ": expected a whole number of bits in [2, 64]");
       (it.key() == "dsp_a_bits" ? f.dsp_shape.a_bits : f.dsp_shape.b_bits) = static_cast<int>(v);
     } else if (it.key() == "adder_lut_per_bit" || it.key() == "adder_ff_per_bit" ||
                it.key() == "register_ff_per_bit") {

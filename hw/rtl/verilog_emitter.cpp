@@ -5,6 +5,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "hw/resources/resource_model.hpp"
+
 namespace rheosim::hw {
 
 namespace {
@@ -127,7 +129,8 @@ struct Emitter {
   // slices, without turning the slices), into more blocks than the tiling needs.
   void product(const std::string& p, int pw, const std::string& a, int wa, const std::string& b,
                int wb) {
-    const DspShape dsp;
+    // The blocks the schedule timed and the resource model counts (the built-in cost table's).
+    static const DspShape dsp = CostTable::builtin().fixed_point.dsp_shape;
     if (dsp_tiles(wa, wb, dsp) == 1) {
       decl << "  wire signed [" << pw - 1 << ":0] " << p << " = " << a << " * " << b << ";\n";
       return;

@@ -43,9 +43,10 @@ TEST(WordLength, MultiplierTilingsOf27x18Blocks) {
     int a, b;
     std::uint64_t blocks;
   };
-  // Worked by hand: 36 x 27 turned is 27 on A and 36 = 18 + 17 + 1 on B (the ideal ceil(36/18)
-  // = 2 would put 18 unsigned bits into a signed 18-bit port); 44 x 35 is 27 + 17 on A and
-  // 18 + 17 on B; 64 x 64 is 27 + 26 + 11 on A and 18 + 17 + 17 + 12 on B.
+  // Worked by hand, cutting from the bottom: 36 x 27 turned is 27 on A and 36 = 17 + 17 + a
+  // signed top of 2 on B (ceil(36/18) = 2 would put 18 unsigned bits into a signed 18-bit
+  // port); 44 x 35 is 26 + 18 on A and 17 + 18 on B; 64 x 64 is 26 + 26 + 12 on A and
+  // 17 + 17 + 17 + 13 on B.
   for (const Case& c :
        {Case{27, 18, 1}, Case{18, 27, 1}, Case{1, 1, 1}, Case{28, 18, 2}, Case{27, 19, 2},
         Case{27, 27, 2}, Case{36, 27, 3}, Case{27, 36, 3}, Case{35, 27, 2}, Case{44, 35, 4},
@@ -70,6 +71,7 @@ TEST(WordLength, CostTableHoldsTheBlockShapeAndRejectsBadOnes) {
   EXPECT_EQ(edited.fixed_point.adder_lut_per_bit, t.fixed_point.adder_lut_per_bit);
   for (const auto& [bad, key] :
        {std::pair<const char*, const char*>{R"({"fixed_point": {"dsp_a_bits": 0}})", "dsp_a_bits"},
+        {R"({"fixed_point": {"dsp_b_bits": 1}})", "dsp_b_bits"},
         {R"({"fixed_point": {"dsp_b_bits": 17.5}})", "dsp_b_bits"},
         {R"({"fixed_point": {"adder_lut_per_bit": -1}})", "adder_lut_per_bit"},
         {R"({"fixed_point": {"dsp_bits": 27}})", "dsp_bits"},
@@ -142,7 +144,7 @@ TEST(WordLength, DspBlocksOfUniformFormatsFollowTheTiling) {
   c.node_update_lanes = 2;
   const CostTable costs = CostTable::builtin();
   // Every class in one width W: 15 multipliers of W x W per circuit and 7 per lane (54 bits:
-  // 27 + 26 + 1 on the A port, 18 + 17 + 17 + 2 on the B port, 12 blocks).
+  // 26 + 26 + 2 on the A port, 17 + 17 + 17 + 3 on the B port, 12 blocks).
   for (const auto& [m, n, tiles] :
        {std::array<int, 3>{1, 17, 1}, {10, 17, 2}, {8, 56, 12}, {16, 16, 4}, {20, 34, 12}}) {
     c.fixed_point = uniform(m, n);

@@ -67,9 +67,9 @@ TEST(Synth, DspBlocksAreTheGraphsTilesAndGrowWithAProductsWidth) {
   const auto& w = wide["circuits"]["node_update_lane"];
   EXPECT_EQ(w["dsp"].get<int>(), 2 * 12) << w.dump();
   EXPECT_EQ(w["predicted_dsp"].get<int>(), 2 * 12);
-  // 36 x 27 products, wider than one block both ways: 27 bits on the A port and 36 = 18 + 17 +
-  // 1 on the B port, three blocks each (the emitter writes the tiling out; Yosys's own split of
-  // a wide product would take four).
+  // 36 x 27 products, wider than one block both ways: 27 bits on the A port and 36 = 17 + 17
+  // + a signed top of 2 on the B port, three blocks each (the emitter writes the tiling out;
+  // Yosys's own split of a wide product would take four).
   std::vector<std::string> sets = {"accelerator.fixed_point.material=Q4.32"};
   for (const char* c :
        {"position", "velocity", "damper_length", "force", "accumulator", "intermediate"})
