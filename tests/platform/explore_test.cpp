@@ -127,6 +127,12 @@ TEST(Sweep, SetSectionReachesEveryPointsRun) {
 }
 
 TEST(Sweep, FailingPointIsRecordedAndTheRestComplete) {
+#if defined(__SANITIZE_ADDRESS__)
+  // A run that fails in its elements (a collapse) leaves stale poison on the main stack after
+  // SystemC's coroutines ran, on stacks never announced to AddressSanitizer, which then aborts
+  // in the report: the failing run's report is checked in the plain build.
+  GTEST_SKIP() << "a failure after SystemC's coroutines is not followed by AddressSanitizer";
+#endif
   // The middle point passes every check up front and stops while it runs: pressed ten times
   // the cube's height, its elements collapse.
   const std::string file = write_sweep(

@@ -1006,6 +1006,12 @@ TEST(TruthfulMessages, APlotColumnResultsWillNotHaveIsFoundBeforeAnyPointRuns) {
 // The plot check must never refuse a column a report has: the reports of many configurations,
 // flattened as results.csv's columns are, hold only columns report_columns knows.
 TEST(TruthfulMessages, ReportColumnsHoldEveryFigureOfTheReports) {
+#if defined(__SANITIZE_ADDRESS__)
+  // A run that fails in its elements (a collapse) leaves stale poison on the main stack after
+  // SystemC's coroutines ran, on stacks never announced to AddressSanitizer, which then aborts
+  // in the report: the failing run's report is checked in the plain build.
+  GTEST_SKIP() << "a failure after SystemC's coroutines is not followed by AddressSanitizer";
+#endif
   const std::string bean = kSource + "/scenarios/press_bean.json";
   const std::string cube = write_json("columns_cube", small_base());
   nlohmann::json collapsing = small_base();
