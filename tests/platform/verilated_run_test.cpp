@@ -5,7 +5,6 @@
 // one-entry FIFO the units freeze, which checks that a frozen unit gates its circuit's clock.
 
 #include <fstream>
-#include <sstream>
 
 #include <gtest/gtest.h>
 
@@ -35,13 +34,6 @@ Run run(const std::string& name, const std::vector<std::string>& sets) {
   return r;
 }
 
-std::string file_text(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
 // Runs the scenario with each element circuit and compares what the accelerator computed and
 // when; returns the model's report.
 nlohmann::json expect_circuits_equal(const std::string& name, std::vector<std::string> sets) {
@@ -64,7 +56,7 @@ nlohmann::json expect_circuits_equal(const std::string& name, std::vector<std::s
   // The final state (positions, velocities, forces, D) and the probes of every step, as
   // written: the same bytes.
   for (const char* file : {"nodes_final.csv", "elements_final.csv", "probe.csv"}) {
-    const std::string a = file_text(m.dir + "/" + file), b = file_text(v.dir + "/" + file);
+    const std::string a = read_text(m.dir + "/" + file), b = read_text(v.dir + "/" + file);
     EXPECT_FALSE(a.empty()) << name << ": " << file;
     EXPECT_TRUE(a == b) << name << ": " << file << " differs";
   }
