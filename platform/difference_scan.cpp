@@ -136,7 +136,9 @@ class WideLanes {
         unordered_(_mm256_setzero_pd()),
         bits_(_mm256_setzero_pd()) {}
   RHEOSIM_TARGET_AVX2 void note(const double* a, const double* b) {
-    const __m256d x = _mm256_loadu_pd(a), y = _mm256_loadu_pd(b);
+    note(_mm256_loadu_pd(a), _mm256_loadu_pd(b));
+  }
+  RHEOSIM_TARGET_AVX2 void note(__m256d x, __m256d y) {
     bits_ = _mm256_or_pd(bits_, _mm256_xor_pd(x, y));
     const __m256d difference = _mm256_and_pd(_mm256_sub_pd(x, y), magnitude());
     unordered_ = _mm256_or_pd(unordered_, _mm256_cmp_pd(difference, difference, _CMP_UNORD_Q));
@@ -172,6 +174,23 @@ RHEOSIM_TARGET_AVX2 ArrayDifference difference_of_avx2(const double* a, const do
   for (std::size_t j = 0; j < count; j += kWidestScanValues)
     for (int k = 0; k < 2; ++k)
       lanes[k].note(a + j + 4 * k, b + j + 4 * k);
+  return WideLanes::combined(lanes[0], lanes[1]);
+}
+
+// The same through a map: b's values gathered, four at a time.
+RHEOSIM_TARGET_AVX2 ArrayDifference mapped_difference_of_avx2(const double* a, const double* b,
+                                                              const std::uint32_t* at,
+                                                              std::size_t count) {
+  WideLanes lanes[2];
+  for (std::size_t j = 0; j < count; j += kWidestScanValues)
+    for (int k = 0; k < 2; ++k) {
+      const std::size_t i = j + 4 * static_cast<std::size_t>(k);
+      // The indices as unsigned 32-bit offsets: a gather reads them as signed, so they are
+      // widened to 64 bits first (a table of 2^31 values or more stays right).
+      const __m256i index =
+          _mm256_cvtepu32_epi64(_mm_loadu_si128(reinterpret_cast<const __m128i*>(at + i)));
+      lanes[k].note(_mm256_loadu_pd(a + i), _mm256_i64gather_pd(b, index, 8));
+    }
   return WideLanes::combined(lanes[0], lanes[1]);
 }
 
@@ -215,6 +234,21 @@ ArrayDifference difference_of(const double* a, const double* b, std::size_t coun
     d = portable_difference_of(a, b, wide);
   for (std::size_t j = wide; j < count; ++j)
     d.note(a[j], b[j]);
+  return d;
+}
+
+ArrayDifference mapped_difference_of(const double* a, const double* b, const std::uint32_t* at,
+                                     std::size_t count, bool allow_avx2) {
+  std::size_t wide = 0;
+  ArrayDifference d;
+#ifdef RHEOSIM_SCAN_AVX2
+  if (use_avx2(allow_avx2))
+    wide = count - count % kWidestScanValues, d = mapped_difference_of_avx2(a, b, at, wide);
+#else
+  (void)allow_avx2;
+#endif
+  for (std::size_t j = wide; j < count; ++j)
+    d.note(a[j], b[at[j]]);
   return d;
 }
 

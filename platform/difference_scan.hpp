@@ -35,6 +35,10 @@ struct PointsDifference {
 // allow_avx2 false: the portable path, for the tests that hold both to the same result.
 ArrayDifference difference_of(const double* a, const double* b, std::size_t count,
                               bool allow_avx2 = true);
+// a[j] against b[at[j]]: the same through a map (where one model holds its values in an order
+// of its own); each at[j] must index b.
+ArrayDifference mapped_difference_of(const double* a, const double* b, const std::uint32_t* at,
+                                     std::size_t count, bool allow_avx2 = true);
 // x against gx, v against gv, f against gf, count reals each, in one pass: the six arrays are
 // read once (at 40^3 they are 1.5 MB each, beyond the cache).
 PointsDifference points_difference_of(const double* x, const double* gx, const double* v,

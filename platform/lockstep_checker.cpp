@@ -78,31 +78,6 @@ double LockstepChecker::element_force_magnitude_sum_N() {
 
 namespace {
 
-// The largest of the values noted, as a serial std::max from 0 gives it (a NaN is passed
-// over), kept in four lanes: four short dependency chains instead of one long one, which is
-// what a check over every point and element each step is bound by.
-class Largest {
- public:
-  void note(int lane, double value) { lane_[lane] = std::max(lane_[lane], value); }
-  double value() const {
-    return std::max(std::max(lane_[0], lane_[1]), std::max(lane_[2], lane_[3]));
-  }
-
- private:
-  double lane_[4] = {0.0, 0.0, 0.0, 0.0};
-};
-
-// Calls visit(j, lane) for j in [0, count), four at a time with the lanes unrolled.
-template <class Visit>
-void in_lanes(std::size_t count, Visit&& visit) {
-  std::size_t j = 0;
-  for (; j + 4 <= count; j += 4)
-    for (int lane = 0; lane < 4; ++lane)
-      visit(j + static_cast<std::size_t>(lane), lane);
-  for (; j < count; ++j)
-    visit(j, 0);
-}
-
 // A check every step reads both models' whole states, some 18 MB at 40^3, and took 0.36 ms a
 // step there on one thread while the golden model's other thread waited (its step: 1.3 ms).
 // Split over the golden model's threads (and with AVX2) the points' scan takes 0.09 instead
@@ -208,16 +183,7 @@ void LockstepChecker::compare(const double* x, const double* v, const double* fo
       over_pieces<ArrayDifference>(element_pool, elements, [&](std::size_t b, std::size_t e) {
         ArrayDifference d;
         if (at) {
-          Largest dd_max;
-          in_lanes(e - b, [&](std::size_t j, int lane) {
-            const double device = damper_length[b + j], golden = gd[at[b + j]];
-            std::uint64_t p, q;
-            std::memcpy(&p, &device, sizeof p);
-            std::memcpy(&q, &golden, sizeof q);
-            d.bits |= p ^ q;
-            dd_max.note(lane, std::abs(device - golden));
-          });
-          d.largest = dd_max.value();
+          d = mapped_difference_of(damper_length + b, gd, at + b, e - b);
         } else {
           // Both hold D in one order. Block by block: where a block's bits are equal (all of
           // them in the golden order) no value needs a look, every difference being 0, and

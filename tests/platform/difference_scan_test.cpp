@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -97,6 +98,40 @@ TEST(DifferenceScan, ManyDifferencesGiveTheLargestAndEveryBit) {
                     std::to_string(n) + ", NaN at " + std::to_string(nan_at) +
                         (avx2 ? ", AVX2" : ", portable"));
     }
+  }
+}
+
+// Through a map (the device's D in table order against the golden model's in its own): the
+// golden values are those the map names, so a scan against the golden array permuted here by
+// hand must agree with the plain loop, and a difference at any position is found where the
+// map takes it.
+TEST(DifferenceScan, AMappedScanComparesEachValueWithTheOneItsIndexNames) {
+  SKIP_WITHOUT_AVX2();
+  std::mt19937_64 rng(13);
+  for (const std::size_t n :
+       {std::size_t{0}, std::size_t{5}, std::size_t{8}, std::size_t{19}, std::size_t{4099}}) {
+    std::vector<std::uint32_t> at(n);
+    for (std::size_t j = 0; j < n; ++j)
+      at[j] = static_cast<std::uint32_t>(j);
+    std::shuffle(at.begin(), at.end(), rng);
+    const std::vector<double> golden = random_values(n, rng);
+    std::vector<double> in_device_order(n);
+    for (std::size_t j = 0; j < n; ++j)
+      in_device_order[j] = golden[at[j]];
+    for (std::size_t p = 0; p < n; p += 1 + n / 7)
+      for (const bool nan : {false, true}) {
+        std::vector<double> device = in_device_order;
+        device[p] = nan ? std::nan("") : device[p] + 0.5;
+        if (n > 1) device[(p + 1) % n] += 1e-9;
+        for (const bool avx2 : kPaths)
+          expect_same(mapped_difference_of(device.data(), golden.data(), at.data(), n, avx2),
+                      reference(device, in_device_order),
+                      "n " + std::to_string(n) + ", at " + std::to_string(p) +
+                          (nan ? ", NaN" : "") + (avx2 ? ", AVX2" : ", portable"));
+      }
+    for (const bool avx2 : kPaths)
+      expect_same(mapped_difference_of(in_device_order.data(), golden.data(), at.data(), n, avx2),
+                  ArrayDifference{}, "equal through the map, n " + std::to_string(n));
   }
 }
 
