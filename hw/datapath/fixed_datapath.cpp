@@ -269,6 +269,8 @@ class FixedDatapath final : public Datapath, public DatapathCircuits {
     vector_sums_.limit = vector_sums_.scale_bits <= 63
                              ? static_cast<std::uint64_t>(A.max_raw()) >> vector_sums_.scale_bits
                              : 0;
+    unchecked_sums_ = vector_sums_;
+    unchecked_sums_.checked = false;
   }
 
   void load_elements(const std::vector<std::uint8_t>& bytes, std::size_t count) override {
@@ -430,13 +432,14 @@ class FixedDatapath final : public Datapath, public DatapathCircuits {
     if (!circuits.ok()) return circuits;
     if (avx512_ && sum_start_.size() == 2 * points_ + 1) {
       // The sums that cannot saturate in AVX-512 lanes; the points that might, in order, by
-      // the fabric's own adders.
+      // the fabric's own adders. Where the largest term bounds every sum, none is checked.
+      const FixedPointSums sums = vector_sums_fit() ? unchecked_sums_ : vector_sums_;
       return in_chunk_ranges(
           points_, [&](std::size_t begin, std::size_t end, ChunkResult& chunk) -> ComputeStatus {
             chunk.misfits.resize(end - begin);
-            const std::size_t misfits = fixed_point_sums_avx512(
-                vector_sums_, sum_start_.data(), sum_offsets_.data(), terms_.data(), begin, end,
-                force_.data(), chunk.misfits.data());
+            const std::size_t misfits =
+                fixed_point_sums_avx512(sums, sum_start_.data(), sum_offsets_.data(), terms_.data(),
+                                        begin, end, force_.data(), chunk.misfits.data());
             for (std::size_t m = 0; m < misfits; ++m) {
               const ComputeStatus s = accumulate(chunk.misfits[m], chunk);
               if (!s.ok()) return s;
@@ -880,6 +883,7 @@ class FixedDatapath final : public Datapath, public DatapathCircuits {
             sum_offsets_.push_back(3 * (incidence_.entries[j] >> 1));
       }
     sum_start_.push_back(static_cast<std::uint32_t>(sum_offsets_.size()));
+    most_terms_at_a_point_ = incidence_.max_degree();
   }
 
   // Each element's material constants for the batch, after a LOAD of either table; an element
@@ -921,6 +925,15 @@ class FixedDatapath final : public Datapath, public DatapathCircuits {
     std::uint64_t bound = 0;
     return !__builtin_mul_overflow(largest, std::uint64_t{incidence_.max_degree()}, &bound) &&
            bound <= term_magnitude_limit_;
+  }
+
+  // Whether the AVX-512 sums need no checks at any point (fixed_point_sums_bounded): a pass
+  // over the terms (a few microseconds on the default scenario) saves the sums' magnitudes,
+  // two thirds of their instructions.
+  bool vector_sums_fit() const {
+    return fixed_point_sums_bounded(vector_sums_,
+                                    fixed_max_magnitude_avx512(terms_.data(), terms_.size()),
+                                    most_terms_at_a_point_);
   }
 
   // quick_accumulate's sums where all_sums_fit has shown them exact.
@@ -1134,8 +1147,9 @@ class FixedDatapath final : public Datapath, public DatapathCircuits {
   bool fast_sums_ = false;
   int term_scale_bits_ = 0;  // accumulator fraction bits - force fraction bits
   std::uint64_t term_magnitude_limit_ = 0;
-  FixedPointSums vector_sums_;
+  FixedPointSums vector_sums_, unchecked_sums_;         // the second: where vector_sums_fit()
   std::vector<std::uint32_t> sum_start_, sum_offsets_;  // build_sum_lists()
+  std::uint32_t most_terms_at_a_point_ = 0;             // build_sum_lists()
 
   FixedElementBatchPlan plan_;
   bool avx512_ = false;  // the processor runs the batches and the other AVX-512 helpers
@@ -1259,6 +1273,17 @@ FixedBatchMultiplier make_fixed_batch_multiplier(const FixedFormat& fa, const Fi
                                                  const FixedFormat& to, Rounding rounding,
                                                  bool& usable) {
   return batch_multiplier(fa, fb, to, rounding, usable);
+}
+
+bool fixed_point_sums_bounded(const FixedPointSums& sums, std::uint64_t largest,
+                              std::uint32_t most_terms) {
+  if (largest >= std::uint64_t{1} << 62) return false;
+  const std::uint64_t rounded =
+      sums.round_bits > 0
+          ? ((largest + static_cast<std::uint64_t>(sums.round_half)) >> sums.round_bits) + 1
+          : largest;
+  std::uint64_t bound = 0;
+  return !__builtin_mul_overflow(rounded, std::uint64_t{most_terms}, &bound) && bound <= sums.limit;
 }
 
 FixedNodeBatchPlan make_fixed_node_batch_plan(const FixedPointConfig& fixed) {

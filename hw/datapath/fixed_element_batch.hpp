@@ -190,11 +190,20 @@ unsigned fixed_damper_update_batch_avx512(const FixedNodeBatchPlan& plan, std::i
 // (where the accumulator has more fraction bits) it goes to force[3 i + c]. Points whose
 // magnitudes exceed it, or with a term of 2^62 or more where terms are rounded, are written to
 // misfits (in order), not to force; returns their number.
+// With `checked` false the caller has bounded every point's sum itself (the largest term's
+// magnitude, rounded, times the most terms at a point, within `limit`): no magnitudes are kept
+// and no point is a misfit.
 struct FixedPointSums {
   std::uint64_t limit = 0;
   int scale_bits = 0, round_bits = 0;
   std::int64_t round_half = 0;
+  bool checked = true;
 };
+// Whether the sums need no checks: the largest term's magnitude (`largest`), rounded into the
+// accumulator where that is coarser (at most ((t + half) >> bits) + 1), times the most terms
+// at a point within the limit, and below 2^62, where the rounding's bias cannot wrap a term.
+bool fixed_point_sums_bounded(const FixedPointSums& sums, std::uint64_t largest,
+                              std::uint32_t most_terms);
 std::size_t fixed_point_sums_avx512(const FixedPointSums& sums, const std::uint32_t* start,
                                     const std::uint32_t* offsets, const std::int64_t* terms,
                                     std::size_t begin, std::size_t end, std::int64_t* force,

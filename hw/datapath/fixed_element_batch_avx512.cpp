@@ -507,8 +507,9 @@ RHEOSIM_INLINE V load_term(const std::int64_t* t) {
 }
 
 // Point i's terms through fixed_point_sums_avx512: its sum, and whether it is a misfit.
-// Lane 3 holds another term's x: never stored, never judged.
-template <bool kRounded>
+// Lane 3 holds another term's x: never stored, never judged. kChecked false: the caller has
+// bounded the sums, and nothing is kept but the sums themselves (two instructions a term).
+template <bool kRounded, bool kChecked>
 RHEOSIM_INLINE bool point_sum(const FixedPointSums& p, const std::uint32_t* start,
                               const std::uint32_t* offsets, const std::int64_t* terms,
                               std::size_t i, V& sum) {
@@ -521,32 +522,37 @@ RHEOSIM_INLINE bool point_sum(const FixedPointSums& p, const std::uint32_t* star
   for (std::uint32_t j = start[2 * i], last = start[2 * i + 1]; j < last; ++j) {
     V term = load_term(terms + offsets[j]);
     if (kRounded) {
-      seen = _mm512_or_si512(seen, _mm512_add_epi64(_mm512_abs_epi64(term), big));
+      if (kChecked) seen = _mm512_or_si512(seen, _mm512_add_epi64(_mm512_abs_epi64(term), big));
       term = _mm512_sra_epi64(_mm512_add_epi64(term, half), by);
     }
     plus = _mm512_add_epi64(plus, term);
-    magnitude = _mm512_add_epi64(magnitude, _mm512_abs_epi64(term));
-    seen = _mm512_or_si512(seen, magnitude);
+    if (kChecked) {
+      magnitude = _mm512_add_epi64(magnitude, _mm512_abs_epi64(term));
+      seen = _mm512_or_si512(seen, magnitude);
+    }
   }
   for (std::uint32_t j = start[2 * i + 1], last = start[2 * i + 2]; j < last; ++j) {
     V term = load_term(terms + offsets[j]);
     if (kRounded) {
-      seen = _mm512_or_si512(seen, _mm512_add_epi64(_mm512_abs_epi64(term), big));
+      if (kChecked) seen = _mm512_or_si512(seen, _mm512_add_epi64(_mm512_abs_epi64(term), big));
       // -term rounded: (half - term) >> bits, subtracted as its negation is added.
       term = _mm512_sub_epi64(_mm512_setzero_si512(),
                               _mm512_sra_epi64(_mm512_sub_epi64(half, term), by));
     }
     minus = _mm512_add_epi64(minus, term);
-    magnitude = _mm512_add_epi64(magnitude, _mm512_abs_epi64(term));
-    seen = _mm512_or_si512(seen, magnitude);
+    if (kChecked) {
+      magnitude = _mm512_add_epi64(magnitude, _mm512_abs_epi64(term));
+      seen = _mm512_or_si512(seen, magnitude);
+    }
   }
   sum = _mm512_sub_epi64(plus, minus);
+  if (!kChecked) return true;
   const Mask beyond = _kor_mask8(
       _mm512_cmpgt_epu64_mask(magnitude, all(static_cast<std::int64_t>(p.limit))), negative(seen));
   return (beyond & 0x7) == 0;
 }
 
-template <bool kRounded>
+template <bool kRounded, bool kChecked>
 std::size_t point_sums(const FixedPointSums& p, const std::uint32_t* start,
                        const std::uint32_t* offsets, const std::int64_t* terms, std::size_t begin,
                        std::size_t end, std::int64_t* force, std::uint32_t* misfits) {
@@ -554,7 +560,7 @@ std::size_t point_sums(const FixedPointSums& p, const std::uint32_t* start,
   std::size_t misfit = 0;
   for (std::size_t i = begin; i < end; ++i) {
     V sum;
-    if (!point_sum<kRounded>(p, start, offsets, terms, i, sum)) {
+    if (!point_sum<kRounded, kChecked>(p, start, offsets, terms, i, sum)) {
       misfits[misfit++] = static_cast<std::uint32_t>(i);
       continue;
     }
@@ -567,9 +573,13 @@ std::size_t fixed_point_sums_avx512(const FixedPointSums& sums, const std::uint3
                                     const std::uint32_t* offsets, const std::int64_t* terms,
                                     std::size_t begin, std::size_t end, std::int64_t* force,
                                     std::uint32_t* misfits) {
+  if (!sums.checked)
+    return sums.round_bits > 0
+               ? point_sums<true, false>(sums, start, offsets, terms, begin, end, force, misfits)
+               : point_sums<false, false>(sums, start, offsets, terms, begin, end, force, misfits);
   return sums.round_bits > 0
-             ? point_sums<true>(sums, start, offsets, terms, begin, end, force, misfits)
-             : point_sums<false>(sums, start, offsets, terms, begin, end, force, misfits);
+             ? point_sums<true, true>(sums, start, offsets, terms, begin, end, force, misfits)
+             : point_sums<false, true>(sums, start, offsets, terms, begin, end, force, misfits);
 }
 
 void fixed_widen_avx512(const std::int64_t* from, std::size_t count, double resolution,

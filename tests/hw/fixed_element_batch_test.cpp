@@ -546,7 +546,7 @@ TEST(FixedElementBatch, SumsEqualTheGeneralOperationsAtEveryShift) {
 TEST(FixedElementBatch, FabricSumsEqualTheAddersInOrder) {
   if (!fixed_element_batch_available()) GTEST_SKIP() << "no AVX-512 F and DQ here";
   std::mt19937_64 rng(12);
-  int finished = 0, points_seen = 0;
+  int finished = 0, points_seen = 0, bounded_trials = 0;
   for (int trial = 0; trial < 300; ++trial) {
     FixedFormat force, accumulator;
     force.fraction_bits = static_cast<int>(rng() % 64);
@@ -594,6 +594,22 @@ TEST(FixedElementBatch, FabricSumsEqualTheAddersInOrder) {
     const std::size_t n = fixed_point_sums_avx512(sums, start.data(), offsets.data(), terms.data(),
                                                   0, points, got.data(), misfits.data());
     misfits.resize(n);
+    // Where the largest term bounds every sum, the sums without checks, too: no point may
+    // saturate then, and every sum must be the adders'.
+    std::uint64_t largest = 0;
+    for (const Raw t : terms)
+      largest = std::max(largest,
+                         t < 0 ? 0 - static_cast<std::uint64_t>(t) : static_cast<std::uint64_t>(t));
+    const bool bounded = fixed_point_sums_bounded(sums, largest, in.max_degree());
+    std::vector<Raw> unchecked(3 * points, -7);
+    if (bounded) {
+      ++bounded_trials;
+      FixedPointSums without_checks = sums;
+      without_checks.checked = false;
+      EXPECT_EQ(fixed_point_sums_avx512(without_checks, start.data(), offsets.data(), terms.data(),
+                                        0, points, unchecked.data(), misfits.data()),
+                0u);
+    }
     for (std::size_t i = 0; i < points; ++i) {
       bool saturated = false;
       Raw want[3] = {0, 0, 0};
@@ -611,6 +627,11 @@ TEST(FixedElementBatch, FabricSumsEqualTheAddersInOrder) {
       SCOPED_TRACE(force.to_string() + " into " + accumulator.to_string() + ", point " +
                    std::to_string(i));
       ++points_seen;
+      if (bounded) {
+        EXPECT_FALSE(saturated) << "a bound that holds let a point's adders saturate";
+        for (int c = 0; c < 3; ++c)
+          EXPECT_EQ(unchecked[3 * i + c], want[c]) << "component " << c << " without checks";
+      }
       if (saturated) {
         EXPECT_TRUE(misfit) << "a point whose adders saturate was summed in the lanes";
       } else if (!misfit) {
@@ -622,6 +643,7 @@ TEST(FixedElementBatch, FabricSumsEqualTheAddersInOrder) {
     if (HasFailure()) return;
   }
   EXPECT_GT(finished, points_seen / 3);
+  EXPECT_GT(bounded_trials, 20);
 }
 
 // The view's widening and the fabric's bound: raw values of every size (beyond 2^53 they
