@@ -391,11 +391,12 @@ class FixedDatapath final : public Datapath, public DatapathCircuits {
           std::size_t k = begin;
           // Eight at a time; a group with any lane the batch cannot finish is evaluated again,
           // element by element, by the scalar circuit, which counts and fails in order.
-          // Keeps a group's outputs or evaluates it again with the scalar circuit.
-          auto settle = [&](std::size_t first, unsigned marked, const Raw* terms,
-                            const Raw* rate) -> ComputeStatus {
+          // Keeps a group's outputs or evaluates it again with the scalar circuit. The batch
+          // writes its terms in place: they are read only by this pass's sums, which a pass
+          // that fails does not reach, and the scalar circuit writes over a marked group's.
+          // D's rates, which are state, wait for the group to be kept.
+          auto settle = [&](std::size_t first, unsigned marked, const Raw* rate) -> ComputeStatus {
             if (marked == 0) {
-              std::copy(terms, terms + 24, &terms_[3 * first]);
               std::copy(rate, rate + 8, &damper_rate_[first]);
               return {};
             }
@@ -407,18 +408,18 @@ class FixedDatapath final : public Datapath, public DatapathCircuits {
           };
           if (batch) {
             for (; k + 16 <= end; k += 16) {
-              Raw terms[48], rate[16];
-              const unsigned marked = element_pair_(plan_, data, k, terms, rate);
+              Raw rate[16];
+              const unsigned marked = element_pair_(plan_, data, k, &terms_[3 * k], rate);
               for (std::size_t g = 0; g < 2; ++g) {
                 const ComputeStatus s =
-                    settle(k + 8 * g, (marked >> (8 * g)) & 0xffu, terms + 24 * g, rate + 8 * g);
+                    settle(k + 8 * g, (marked >> (8 * g)) & 0xffu, rate + 8 * g);
                 if (!s.ok()) return s;
               }
             }
             for (; k + 8 <= end; k += 8) {
-              Raw terms[24], rate[8];
+              Raw rate[8];
               const ComputeStatus s =
-                  settle(k, element_batch_(plan_, data, k, terms, rate), terms, rate);
+                  settle(k, element_batch_(plan_, data, k, &terms_[3 * k], rate), rate);
               if (!s.ok()) return s;
             }
           }
