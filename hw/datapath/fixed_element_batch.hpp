@@ -127,8 +127,9 @@ bool fixed_element_batch_ifma_available();
 
 // Elements k .. k + 7: their force terms into terms[3 e + c] and damper rates into rate[e]
 // (e = 0..7), and a bit for each lane that needs the scalar circuit (whose outputs are then not
-// the circuit's); 0 when all eight are done. The caller keeps the outputs only then, so that a
-// group the scalar circuit stops in leaves the elements after the failure as they were.
+// the circuit's); 0 when all eight are done. The caller keeps the rates only then, so that a
+// group the scalar circuit stops in leaves the rates after the failure as they were; the terms
+// may be the datapath's own (read only by the pass's sums, which a failed pass never reaches).
 unsigned fixed_element_batch_avx512(const FixedElementBatchPlan& plan,
                                     const FixedElementBatchData& data, std::size_t k,
                                     std::int64_t terms[24], std::int64_t rate[8]);

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <random>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -644,6 +645,76 @@ TEST(FixedElementBatch, FabricSumsEqualTheAddersInOrder) {
   }
   EXPECT_GT(finished, points_seen / 3);
   EXPECT_GT(bounded_trials, 20);
+}
+
+// The bound at its edges, each against the fabric's adders: truncated terms that are
+// subtracted round up in magnitude (129 / 16 is 9 units of the accumulator, not 8), so 14 of
+// them fit an 8-bit accumulator (126) and 15 (135) do not; and a term of 2^63 - 1 rounded by a
+// bit fits the accumulator but wraps in the lanes' int64 bias, so it too must be checked.
+TEST(FixedElementBatch, SumsBoundHoldsExactlyWhereNoAdderSaturates) {
+  if (!fixed_element_batch_available()) GTEST_SKIP() << "no AVX-512 F and DQ here";
+  auto sums_for = [](const FixedFormat& force, const FixedFormat& accumulator, Rounding r) {
+    FixedPointSums sums;  // as FixedDatapath sets them
+    const int scale = accumulator.fraction_bits - force.fraction_bits;
+    sums.scale_bits = std::max(0, scale);
+    sums.round_bits = std::max(0, -scale);
+    sums.round_half =
+        sums.round_bits > 0 && r == Rounding::nearest ? Raw{1} << (sums.round_bits - 1) : 0;
+    sums.limit = static_cast<std::uint64_t>(accumulator.max_raw()) >> sums.scale_bits;
+    return sums;
+  };
+  // One point that starts `n` elements, each with the term `t` (x component; y, z zero).
+  auto check = [&](const FixedFormat& force, const FixedFormat& accumulator, Rounding r, Raw t,
+                   std::uint32_t n, bool subtracted) {
+    const FixedMode mode{r, Overflow::saturate};
+    Raw want = 0;
+    bool saturated = false;
+    for (std::uint32_t j = 0; j < n; ++j) {
+      const FixedResult step = subtracted
+                                   ? fixed_sub(want, accumulator, t, force, accumulator, mode)
+                                   : fixed_add(want, accumulator, t, force, accumulator, mode);
+      saturated |= step.overflowed;
+      want = step.raw;
+    }
+    const FixedPointSums sums = sums_for(force, accumulator, r);
+    const std::uint64_t magnitude =
+        t < 0 ? 0 - static_cast<std::uint64_t>(t) : static_cast<std::uint64_t>(t);
+    const bool bounded = fixed_point_sums_bounded(sums, magnitude, n);
+    std::vector<Raw> terms(3 * n + 1, 0);
+    std::vector<std::uint32_t> offsets(n);
+    for (std::uint32_t j = 0; j < n; ++j)
+      terms[3 * j] = t, offsets[j] = 3 * j;
+    const std::vector<std::uint32_t> start =
+        subtracted ? std::vector<std::uint32_t>{0, 0, n} : std::vector<std::uint32_t>{0, n, n};
+    FixedPointSums unchecked = sums;
+    unchecked.checked = false;
+    Raw got[3] = {-7, -7, -7};
+    std::uint32_t misfit = 0;
+    fixed_point_sums_avx512(unchecked, start.data(), offsets.data(), terms.data(), 0, 1, got,
+                            &misfit);
+    return std::make_tuple(bounded, saturated, got[0] == want);
+  };
+  FixedFormat force, accumulator;
+  force.integer_bits = 8, force.fraction_bits = 4;  // terms in 1/16 of the accumulator's unit
+  accumulator.integer_bits = 8, accumulator.fraction_bits = 0;
+  const auto [fits, fits_saturated, fits_equal] =
+      check(force, accumulator, Rounding::truncate, 129, 14, true);
+  EXPECT_FALSE(fits_saturated);
+  EXPECT_TRUE(fits) << "14 terms of 9 units fit 127";
+  EXPECT_TRUE(fits_equal);
+  const auto [beyond, beyond_saturated, beyond_equal] =
+      check(force, accumulator, Rounding::truncate, 129, 15, true);
+  EXPECT_TRUE(beyond_saturated);
+  EXPECT_FALSE(beyond) << "15 terms of 9 units do not fit 127";
+  (void)beyond_equal;
+  FixedFormat wide_force, wide_accumulator;
+  wide_force.integer_bits = 63, wide_force.fraction_bits = 1;
+  wide_accumulator.integer_bits = 64, wide_accumulator.fraction_bits = 0;
+  const auto [top, top_saturated, top_equal] =
+      check(wide_force, wide_accumulator, Rounding::nearest, INT64_MAX, 1, false);
+  EXPECT_FALSE(top_saturated) << "2^63 - 1 halves into the accumulator";
+  EXPECT_FALSE(top && !top_equal) << "a bound that lets the lanes' bias wrap the term";
+  EXPECT_FALSE(top);
 }
 
 // The view's widening and the fabric's bound: raw values of every size (beyond 2^53 they
