@@ -128,11 +128,36 @@ double median(std::vector<double> v) {
 
 }  // namespace
 
+// A bad argument ends the bench with its reason and the usage.
+int refuse(const std::string& why) {
+  std::fprintf(stderr,
+               "bench_fixed_formats: %s\nusage: bench_fixed_formats [REPEATS [DURATION_S "
+               "[SCENARIO [RHEOSIM]]]]\n",
+               why.c_str());
+  return 2;
+}
+
 int main(int argc, char** argv) {
-  const int repeats = argc > 1 ? std::max(1, std::atoi(argv[1])) : 3;
+  int repeats = 3;
+  if (argc > 1) {
+    char* end = nullptr;
+    const long n = std::strtol(argv[1], &end, 10);
+    if (end == argv[1] || *end != '\0' || n < 1 || n > 1000)
+      return refuse(std::string("REPEATS: '") + argv[1] + "' is not a whole number from 1 to 1000");
+    repeats = static_cast<int>(n);
+  }
   const std::string duration = argc > 2 ? argv[2] : "0.1";
+  if (argc > 2) {
+    char* end = nullptr;
+    const double d = std::strtod(argv[2], &end);
+    if (end == argv[2] || *end != '\0' || !(d > 0.0))
+      return refuse(std::string("DURATION_S: '") + argv[2] + "' is not a positive number");
+  }
   const std::string scenario = argc > 3 ? argv[3] : RHEOSIM_SCENARIOS_DIR "/push_release.json";
   const std::string exe = argc > 4 ? argv[4] : RHEOSIM_EXE;
+  if (!std::filesystem::is_regular_file(scenario))
+    return refuse("SCENARIO: '" + scenario + "' is not a readable file");
+  if (access(exe.c_str(), X_OK) != 0) return refuse("RHEOSIM: '" + exe + "' is not executable");
   const std::string out = (std::filesystem::temp_directory_path() /
                            ("rheosim_bench_fixed_formats_" + std::to_string(getpid())))
                               .string();

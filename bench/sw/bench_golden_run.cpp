@@ -17,6 +17,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -67,7 +68,7 @@ GoldenRates golden_rates(const std::string& scenario, const std::vector<std::str
 
 }  // namespace
 
-int main(int argc, char** argv) {
+int run_bench(int argc, char** argv) {
   const std::string dir = argc > 1 ? argv[1] : RHEOSIM_SCENARIOS_DIR;
   const std::string platen = dir + "/press_platen.json";
   const std::string out = (std::filesystem::temp_directory_path() / "rheosim_bench_run").string();
@@ -89,7 +90,15 @@ int main(int argc, char** argv) {
        {"object.lattice.nx=40", "object.lattice.ny=40", "object.lattice.nz=40",
         "time.duration_s=0.02"}},
   };
-  const int repeats = argc > 2 ? std::max(1, std::atoi(argv[2])) : 5;
+  int repeats = 5;
+  if (argc > 2) {
+    char* end = nullptr;
+    const long n = std::strtol(argv[2], &end, 10);
+    if (end == argv[2] || *end != '\0' || n < 1 || n > 1000)
+      throw std::invalid_argument(std::string("REPEATS: '") + argv[2] +
+                                  "' is not a whole number from 1 to 1000");
+    repeats = static_cast<int>(n);
+  }
   struct Measured {
     const Case* c;
     unsigned threads;
@@ -132,4 +141,16 @@ int main(int argc, char** argv) {
                 range(m.run_ratio).c_str(), median(m.whole_ratio), range(m.whole_ratio).c_str());
   std::filesystem::remove_all(out);
   return 0;
+}
+
+int main(int argc, char** argv) {
+  // A bad argument or an unreadable scenario ends the bench with its reason, not an abort.
+  try {
+    return run_bench(argc, argv);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr,
+                 "bench_golden_run: %s\nusage: bench_golden_run [SCENARIOS_DIR [REPEATS]]\n",
+                 e.what());
+    return 2;
+  }
 }
