@@ -269,8 +269,6 @@ class FixedDatapath final : public Datapath, public DatapathCircuits {
     vector_sums_.limit = vector_sums_.scale_bits <= 63
                              ? static_cast<std::uint64_t>(A.max_raw()) >> vector_sums_.scale_bits
                              : 0;
-    unchecked_sums_ = vector_sums_;
-    unchecked_sums_.checked = false;
   }
 
   void load_elements(const std::vector<std::uint8_t>& bytes, std::size_t count) override {
@@ -434,7 +432,8 @@ class FixedDatapath final : public Datapath, public DatapathCircuits {
     if (avx512_ && sum_start_.size() == 2 * points_ + 1) {
       // The sums that cannot saturate in AVX-512 lanes; the points that might, in order, by
       // the fabric's own adders. Where the largest term bounds every sum, none is checked.
-      const FixedPointSums sums = vector_sums_fit() ? unchecked_sums_ : vector_sums_;
+      FixedPointSums sums = vector_sums_;
+      sums.checked = !vector_sums_fit();
       return in_chunk_ranges(
           points_, [&](std::size_t begin, std::size_t end, ChunkResult& chunk) -> ComputeStatus {
             chunk.misfits.resize(end - begin);
@@ -873,6 +872,7 @@ class FixedDatapath final : public Datapath, public DatapathCircuits {
   void build_sum_lists() {
     sum_start_.clear();
     sum_offsets_.clear();
+    most_terms_at_a_point_ = incidence_.max_degree();
     if (incidence_.start.size() != points_ + 1) return;  // no wiring: nothing is summed
     sum_start_.reserve(2 * points_ + 1);
     sum_offsets_.reserve(incidence_.entries.size());
@@ -884,7 +884,6 @@ class FixedDatapath final : public Datapath, public DatapathCircuits {
             sum_offsets_.push_back(3 * (incidence_.entries[j] >> 1));
       }
     sum_start_.push_back(static_cast<std::uint32_t>(sum_offsets_.size()));
-    most_terms_at_a_point_ = incidence_.max_degree();
   }
 
   // Each element's material constants for the batch, after a LOAD of either table; an element
@@ -913,18 +912,15 @@ class FixedDatapath final : public Datapath, public DatapathCircuits {
   // Whether every point's terms have magnitudes adding up within the accumulator's range, from
   // the largest term times the largest number of terms at a point: then quick_accumulate's
   // test passes at every point, and exact_sum gives its sums without making it.
+  // (Where the AVX-512 sums run, vector_sums_fit decides instead.)
   bool all_sums_fit() const {
     std::uint64_t largest = 0;
-    if (avx512_ && sum_start_.size() == 2 * points_ + 1) {
-      largest = fixed_max_magnitude_avx512(terms_.data(), terms_.size());
-    } else {
-      for (Raw t : terms_) {
-        const auto u = static_cast<std::uint64_t>(t);
-        largest = std::max(largest, t < 0 ? 0 - u : u);
-      }
+    for (Raw t : terms_) {
+      const auto u = static_cast<std::uint64_t>(t);
+      largest = std::max(largest, t < 0 ? 0 - u : u);
     }
     std::uint64_t bound = 0;
-    return !__builtin_mul_overflow(largest, std::uint64_t{incidence_.max_degree()}, &bound) &&
+    return !__builtin_mul_overflow(largest, std::uint64_t{most_terms_at_a_point_}, &bound) &&
            bound <= term_magnitude_limit_;
   }
 
@@ -1148,7 +1144,7 @@ class FixedDatapath final : public Datapath, public DatapathCircuits {
   bool fast_sums_ = false;
   int term_scale_bits_ = 0;  // accumulator fraction bits - force fraction bits
   std::uint64_t term_magnitude_limit_ = 0;
-  FixedPointSums vector_sums_, unchecked_sums_;         // the second: where vector_sums_fit()
+  FixedPointSums vector_sums_;
   std::vector<std::uint32_t> sum_start_, sum_offsets_;  // build_sum_lists()
   std::uint32_t most_terms_at_a_point_ = 0;             // build_sum_lists()
 
