@@ -71,11 +71,7 @@ ResourceFigures resource_figures(const Scenario& scenario, const PlatformConfig&
           synthesized->element_circuit * static_cast<double>(e.element_circuit_count);
       e.accumulation = synthesized->bank_adder * static_cast<double>(e.accumulator_adders);
       e.node_update = synthesized->node_update_lane * static_cast<double>(e.node_update_lanes);
-      e.total = e.element_circuits;
-      e.total += e.accumulation;
-      e.total += e.node_update;
-      e.total += e.memories;
-      e.total += e.fixed;
+      e.sum_parts();
       figures.fit = fit_device(e.total, costs, config.resources.device);
     }
     return figures;

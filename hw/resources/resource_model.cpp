@@ -438,12 +438,16 @@ ResourceEstimate estimate_resources(const AcceleratorConfig& c, const ObjectSize
   e.memories.lut += port_bits * t.port_lut_per_bit;
   e.memories.ff += port_bits * t.port_ff_per_bit;
   e.fixed = t.fixed;
-  e.total = e.element_circuits;
-  e.total += e.accumulation;
-  e.total += e.node_update;
-  e.total += e.memories;
-  e.total += e.fixed;
+  e.sum_parts();
   return e;
+}
+
+void ResourceEstimate::sum_parts() {
+  total = element_circuits;
+  total += accumulation;
+  total += node_update;
+  total += memories;
+  total += fixed;
 }
 
 nlohmann::json ResourceEstimate::to_json() const {

@@ -76,6 +76,8 @@ struct ResourceEstimate {
   nlohmann::json schedule;  // the element circuit's schedule (CircuitSchedule::to_json)
   // The formats' default D and A (hw/timing/format_timing.hpp), which a scenario may override.
   std::uint32_t default_pipeline_depth_cycles = 0, default_adder_latency_cycles = 0;
+  // total from the parts (after any of them changes).
+  void sum_parts();
   nlohmann::json to_json() const;
 };
 
