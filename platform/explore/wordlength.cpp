@@ -79,6 +79,16 @@ hw::FixedPointConfig fixed_config(const Formats& f) {
   return config;
 }
 
+// Whether `op` of the element circuit's graph `g` is a product taking the value `name` (an
+// operation's result) as an operand.
+bool product_takes(const hw::OperatorGraph& g, const hw::GraphOp& op, const std::string& name) {
+  if (op.kind != hw::GraphOpKind::mul && op.kind != hw::GraphOpKind::mul_negated) return false;
+  for (int k = 0; k < 2; ++k)
+    if (op.operands[k] >= 0 && !g.is_input(op.operands[k]) && g.op_of(op.operands[k]).name == name)
+      return true;
+  return false;
+}
+
 // The DSP blocks of the element circuit's products that take the value `name` as an operand,
 // under `fixed`.
 std::uint64_t consumer_tiles(const std::string& name, const hw::FixedPointConfig& fixed,
@@ -86,12 +96,7 @@ std::uint64_t consumer_tiles(const std::string& name, const hw::FixedPointConfig
   const hw::OperatorGraph& g = hw::element_circuit_graph();
   std::uint64_t tiles = 0;
   for (const hw::GraphOp& op : g.ops) {
-    if (op.kind != hw::GraphOpKind::mul && op.kind != hw::GraphOpKind::mul_negated) continue;
-    bool uses = false;
-    for (int k = 0; k < 2; ++k)
-      uses |= op.operands[k] >= 0 && !g.is_input(op.operands[k]) &&
-              g.op_of(op.operands[k]).name == name;
-    if (!uses) continue;
+    if (!product_takes(g, op, name)) continue;
     const hw::GraphOpWidths w = hw::graph_op_widths(g, op, fixed);
     tiles += hw::dsp_tiles(w.a_bits, w.b_bits, shape);
   }
@@ -105,19 +110,16 @@ std::vector<std::string> product_operands() {
   std::vector<std::string> names;
   for (const hw::GraphOp& op : g.ops) {
     if (!op.refinable || std::find(names.begin(), names.end(), op.name) != names.end()) continue;
-    for (const hw::GraphOp& user : g.ops) {
-      if (user.kind != hw::GraphOpKind::mul && user.kind != hw::GraphOpKind::mul_negated) continue;
-      bool uses = false;
-      for (int k = 0; k < 2; ++k)
-        uses |= user.operands[k] >= 0 && !g.is_input(user.operands[k]) &&
-                g.op_of(user.operands[k]).name == op.name;
-      if (uses) {
-        names.push_back(op.name);
-        break;
-      }
-    }
+    if (std::any_of(g.ops.begin(), g.ops.end(),
+                    [&](const hw::GraphOp& user) { return product_takes(g, user, op.name); }))
+      names.push_back(op.name);
   }
   return names;
+}
+
+// The value of the operation `name` (a vector's first component).
+int value_named(const hw::OperatorGraph& g, const std::string& name) {
+  return g.find(name, g.find(name, -1) >= 0 ? -1 : 0);
 }
 
 // The element circuit's multipliers under `fixed` and the DSP blocks each takes.
@@ -406,7 +408,7 @@ nlohmann::json run_wordlength(const WordLengthSpec& spec, const WordLengthOption
     nlohmann::json op_integer_bits = nlohmann::json::object();
     for (const std::string& name : hw::refinable_operator_names()) {
       if (!op_ranges.is_object() || !op_ranges.contains(name)) continue;
-      const int v = g.find(name, g.find(name, -1) >= 0 ? -1 : 0);
+      const int v = value_named(g, name);
       const int cls = static_cast<int>(g.op_of(v).signal);
       const int m = integer_bits_for(op_ranges[name].get<double>(), spec.integer_margin);
       op_integer_bits[name] = m;
@@ -424,7 +426,7 @@ nlohmann::json run_wordlength(const WordLengthSpec& spec, const WordLengthOption
     operator_search["integer_bits_met"] = ranged_met;
     nlohmann::json steps = nlohmann::json::array();
     for (const std::string& name : product_operands()) {
-      const int v = g.find(name, g.find(name, -1) >= 0 ? -1 : 0);
+      const int v = value_named(g, name);
       const hw::FixedFormat now = hw::value_format(g, v, fixed_config(answer));
       const std::uint64_t tiles_now = consumer_tiles(name, fixed_config(answer), dsp);
       // The widest width of each smaller tile count, fewest tiles first.
