@@ -4,20 +4,21 @@
 
 namespace rheosim {
 
-const std::vector<std::string>& RunRecorder::output_files() {
-  static const std::vector<std::string> files = {
-      "report.json",           "probe.csv",
-      "nodes_final.csv",       "elements_final.csv",
-      "frames/frame_*.vtu",    "frames/frames.pvd",
-      "frames/frame_*.vtk",    "frames/frames.vtk.series",
-      "element_order.csv",     "nodes_final_raw.csv",
-      "elements_final_raw.csv"};
-  return files;
-}
-
 const std::vector<std::string>& RunRecorder::optional_files() {
   static const std::vector<std::string> files = {"element_order.csv", "nodes_final_raw.csv",
                                                  "elements_final_raw.csv"};
+  return files;
+}
+
+const std::vector<std::string>& RunRecorder::output_files() {
+  static const std::vector<std::string> files = [] {
+    std::vector<std::string> all = {"report.json",        "probe.csv",
+                                    "nodes_final.csv",    "elements_final.csv",
+                                    "frames/frame_*.vtu", "frames/frames.pvd",
+                                    "frames/frame_*.vtk", "frames/frames.vtk.series"};
+    all.insert(all.end(), optional_files().begin(), optional_files().end());
+    return all;
+  }();
   return files;
 }
 
