@@ -149,7 +149,7 @@ struct Emitter {
     };
     auto split = [&](const std::string& word, int w, int port, const std::string& tag) {
       std::vector<Chunk> chunks;
-      const int n = dsp_chunks(w, port);
+      const int n = static_cast<int>(dsp_chunks(w, port));
       for (int k = 0; k < n; ++k) {
         const int low = k * (port - 1);
         const std::string name = p + "_" + tag + num(k);
