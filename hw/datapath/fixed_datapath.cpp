@@ -261,14 +261,7 @@ class FixedDatapath final : public Datapath, public DatapathCircuits {
     // The AVX-512 sums also where the accumulator is coarser: each term rounded as the
     // fabric's adders round it (their sum of a partial sum and a term rounds the term alone,
     // the partial sum being a whole number of the accumulator's units).
-    vector_sums_.scale_bits = std::max(0, term_scale_bits_);
-    vector_sums_.round_bits = std::max(0, -term_scale_bits_);
-    vector_sums_.round_half = vector_sums_.round_bits > 0 && r == Rounding::nearest
-                                  ? std::int64_t(1) << (vector_sums_.round_bits - 1)
-                                  : 0;
-    vector_sums_.limit = vector_sums_.scale_bits <= 63
-                             ? static_cast<std::uint64_t>(A.max_raw()) >> vector_sums_.scale_bits
-                             : 0;
+    vector_sums_ = make_fixed_point_sums(F, A, r);
   }
 
   void load_elements(const std::vector<std::uint8_t>& bytes, std::size_t count) override {
@@ -1270,6 +1263,21 @@ FixedBatchMultiplier make_fixed_batch_multiplier(const FixedFormat& fa, const Fi
                                                  const FixedFormat& to, Rounding rounding,
                                                  bool& usable) {
   return batch_multiplier(fa, fb, to, rounding, usable);
+}
+
+FixedPointSums make_fixed_point_sums(const FixedFormat& force, const FixedFormat& accumulator,
+                                     Rounding rounding) {
+  const int scale = accumulator.fraction_bits - force.fraction_bits;
+  FixedPointSums sums;
+  sums.scale_bits = std::max(0, scale);
+  sums.round_bits = std::max(0, -scale);
+  sums.round_half = sums.round_bits > 0 && rounding == Rounding::nearest
+                        ? std::int64_t(1) << (sums.round_bits - 1)
+                        : 0;
+  sums.limit = sums.scale_bits <= 63
+                   ? static_cast<std::uint64_t>(accumulator.max_raw()) >> sums.scale_bits
+                   : 0;
+  return sums;
 }
 
 bool fixed_point_sums_bounded(const FixedPointSums& sums, std::uint64_t largest,

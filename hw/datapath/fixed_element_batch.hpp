@@ -200,6 +200,11 @@ struct FixedPointSums {
   std::int64_t round_half = 0;
   bool checked = true;
 };
+// The sums' settings for terms in `force` summed into `accumulator` (the datapath's own).
+struct FixedFormat;
+enum class Rounding;
+FixedPointSums make_fixed_point_sums(const FixedFormat& force, const FixedFormat& accumulator,
+                                     Rounding rounding);
 // Whether the sums need no checks: the largest term's magnitude (`largest`), rounded into the
 // accumulator where that is coarser (at most ((t + half) >> bits) + 1), times the most terms
 // at a point within the limit, and below 2^62, where the rounding's bias cannot wrap a term.

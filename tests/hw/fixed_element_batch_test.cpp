@@ -557,14 +557,8 @@ TEST(FixedElementBatch, FabricSumsEqualTheAddersInOrder) {
     accumulator.integer_bits = 2 + static_cast<int>(rng() % 63) - accumulator.fraction_bits;
     const Rounding rounding = trial % 2 ? Rounding::nearest : Rounding::truncate;
     const FixedMode mode{rounding, Overflow::saturate};
-    // The datapath's settings for these formats (FixedDatapath's constructor).
-    const int scale = accumulator.fraction_bits - force.fraction_bits;
-    FixedPointSums sums;
-    sums.scale_bits = std::max(0, scale);
-    sums.round_bits = std::max(0, -scale);
-    sums.round_half =
-        sums.round_bits > 0 && rounding == Rounding::nearest ? Raw{1} << (sums.round_bits - 1) : 0;
-    sums.limit = static_cast<std::uint64_t>(accumulator.max_raw()) >> sums.scale_bits;
+    // The datapath's settings for these formats.
+    const FixedPointSums sums = make_fixed_point_sums(force, accumulator, rounding);
     // 40 elements, 12 points, each element's ends at random.
     const std::size_t elements = 40, points = 12;
     std::vector<Raw> terms(3 * elements);
@@ -653,16 +647,6 @@ TEST(FixedElementBatch, FabricSumsEqualTheAddersInOrder) {
 // bit fits the accumulator but wraps in the lanes' int64 bias, so it too must be checked.
 TEST(FixedElementBatch, SumsBoundHoldsExactlyWhereNoAdderSaturates) {
   if (!fixed_element_batch_available()) GTEST_SKIP() << "no AVX-512 F and DQ here";
-  auto sums_for = [](const FixedFormat& force, const FixedFormat& accumulator, Rounding r) {
-    FixedPointSums sums;  // as FixedDatapath sets them
-    const int scale = accumulator.fraction_bits - force.fraction_bits;
-    sums.scale_bits = std::max(0, scale);
-    sums.round_bits = std::max(0, -scale);
-    sums.round_half =
-        sums.round_bits > 0 && r == Rounding::nearest ? Raw{1} << (sums.round_bits - 1) : 0;
-    sums.limit = static_cast<std::uint64_t>(accumulator.max_raw()) >> sums.scale_bits;
-    return sums;
-  };
   // One point that starts `n` elements, each with the term `t` (x component; y, z zero).
   auto check = [&](const FixedFormat& force, const FixedFormat& accumulator, Rounding r, Raw t,
                    std::uint32_t n, bool subtracted) {
@@ -676,7 +660,7 @@ TEST(FixedElementBatch, SumsBoundHoldsExactlyWhereNoAdderSaturates) {
       saturated |= step.overflowed;
       want = step.raw;
     }
-    const FixedPointSums sums = sums_for(force, accumulator, r);
+    const FixedPointSums sums = make_fixed_point_sums(force, accumulator, r);
     const std::uint64_t magnitude =
         t < 0 ? 0 - static_cast<std::uint64_t>(t) : static_cast<std::uint64_t>(t);
     const bool bounded = fixed_point_sums_bounded(sums, magnitude, n);
