@@ -8,6 +8,7 @@ target_link_libraries(bench_fixed_kernels PRIVATE rheosim_hw benchmark::benchmar
 # process).
 add_executable(bench_fixed_formats bench_fixed_formats.cpp)
 target_link_libraries(bench_fixed_formats PRIVATE nlohmann_json::nlohmann_json)
+target_include_directories(bench_fixed_formats PRIVATE ${PROJECT_SOURCE_DIR})  # bench/bench_args.hpp
 target_compile_definitions(bench_fixed_formats PRIVATE RHEOSIM_EXE="$<TARGET_FILE:rheosim>"
                            RHEOSIM_SCENARIOS_DIR="${PROJECT_SOURCE_DIR}/scenarios")
 add_dependencies(bench_fixed_formats rheosim)

@@ -25,11 +25,14 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <random>
 #include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
+
+#include "bench/bench_args.hpp"
 
 extern char** environ;
 
@@ -140,19 +143,14 @@ int refuse(const std::string& why) {
 int main(int argc, char** argv) {
   int repeats = 3;
   if (argc > 1) {
-    char* end = nullptr;
-    const long n = std::strtol(argv[1], &end, 10);
-    if (end == argv[1] || *end != '\0' || n < 1 || n > 1000)
+    const std::optional<long> n = rheosim::bench::whole_number(argv[1], 1, 1000);
+    if (!n)
       return refuse(std::string("REPEATS: '") + argv[1] + "' is not a whole number from 1 to 1000");
-    repeats = static_cast<int>(n);
+    repeats = static_cast<int>(*n);
   }
   const std::string duration = argc > 2 ? argv[2] : "0.1";
-  if (argc > 2) {
-    char* end = nullptr;
-    const double d = std::strtod(argv[2], &end);
-    if (end == argv[2] || *end != '\0' || !(d > 0.0))
-      return refuse(std::string("DURATION_S: '") + argv[2] + "' is not a positive number");
-  }
+  if (argc > 2 && !rheosim::bench::positive_number(argv[2]))
+    return refuse(std::string("DURATION_S: '") + argv[2] + "' is not a positive number");
   const std::string scenario = argc > 3 ? argv[3] : RHEOSIM_SCENARIOS_DIR "/push_release.json";
   const std::string exe = argc > 4 ? argv[4] : RHEOSIM_EXE;
   if (!std::filesystem::is_regular_file(scenario))

@@ -17,10 +17,12 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
+#include "bench/bench_args.hpp"
 #include "bench/sw/textbook_force_pass.hpp"
 #include "sw/golden/golden_run.hpp"
 #include "sw/scenario/config_object.hpp"
@@ -92,12 +94,11 @@ int run_bench(int argc, char** argv) {
   };
   int repeats = 5;
   if (argc > 2) {
-    char* end = nullptr;
-    const long n = std::strtol(argv[2], &end, 10);
-    if (end == argv[2] || *end != '\0' || n < 1 || n > 1000)
+    const std::optional<long> n = rheosim::bench::whole_number(argv[2], 1, 1000);
+    if (!n)
       throw std::invalid_argument(std::string("REPEATS: '") + argv[2] +
                                   "' is not a whole number from 1 to 1000");
-    repeats = static_cast<int>(n);
+    repeats = static_cast<int>(*n);
   }
   struct Measured {
     const Case* c;
