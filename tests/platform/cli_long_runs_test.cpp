@@ -97,13 +97,9 @@ bool wait_for_rows(const std::string& out, std::size_t rows,
 
 std::vector<std::vector<double>> numeric_rows(const std::string& path) {
   std::vector<std::vector<double>> rows;
-  std::istringstream in(read_text(path));
-  std::string line;
-  std::getline(in, line);  // header
-  while (std::getline(in, line)) {
+  for (const std::vector<std::string>& cells : csv_body(path)) {
     std::vector<double> row;
-    std::stringstream cells(line);
-    for (std::string cell; std::getline(cells, cell, ',');)
+    for (const std::string& cell : cells)
       row.push_back(std::strtod(cell.c_str(), nullptr));
     rows.push_back(row);
   }

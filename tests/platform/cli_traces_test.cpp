@@ -225,20 +225,12 @@ TEST(Traces, OutputsThatNameTheSameFileAreRefused) {
 }
 
 std::vector<std::map<std::string, std::string>> csv_rows(const std::string& path) {
-  std::istringstream in(read_text(path));
-  std::string line;
-  std::getline(in, line);
-  std::vector<std::string> header;
-  std::stringstream h(line);
-  for (std::string cell; std::getline(h, cell, ',');)
-    header.push_back(cell);
+  const std::vector<std::vector<std::string>> cells = csv_cells(path);
   std::vector<std::map<std::string, std::string>> rows;
-  while (std::getline(in, line)) {
+  for (std::size_t r = 1; r < cells.size(); ++r) {
     std::map<std::string, std::string> row;
-    std::stringstream cells(line);
-    std::size_t c = 0;
-    for (std::string cell; std::getline(cells, cell, ',') && c < header.size(); ++c)
-      row[header[c]] = cell;
+    for (std::size_t c = 0; c < cells[r].size() && c < cells[0].size(); ++c)
+      row[cells[0][c]] = cells[r][c];
     rows.push_back(row);
   }
   return rows;

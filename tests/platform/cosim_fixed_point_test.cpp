@@ -106,7 +106,7 @@ TEST(FixedPoint, AForceBeyondItsFormatStopsTheRunNamingElementStepAndTime) {
   EXPECT_GE(step, 199) << r.output;  // the indenter's first moving step, give or take one
   EXPECT_LE(step, 201) << r.output;
   char when[64];
-  std::snprintf(when, sizeof when, "(t = %.9g s)", step * 2e-5);
+  std::snprintf(when, sizeof when, "(t = %.9g s)", static_cast<double>(step) * 2e-5);
   EXPECT_NE(r.output.find(when), std::string::npos) << r.output;
   EXPECT_EQ(r.report["status"], "error");
 }
@@ -172,23 +172,6 @@ TEST(FixedPoint, DefaultFormatsHoldEveryShippedScenario) {
   }
 }
 
-// A CSV file's rows after the header, split at commas.
-std::vector<std::vector<std::string>> csv_rows(const std::string& path) {
-  std::vector<std::vector<std::string>> rows;
-  std::istringstream in(read_text(path));
-  std::string line;
-  std::getline(in, line);  // the header
-  while (std::getline(in, line)) {
-    std::vector<std::string> cells;
-    std::istringstream cellsin(line);
-    std::string cell;
-    while (std::getline(cellsin, cell, ','))
-      cells.push_back(cell);
-    rows.push_back(cells);
-  }
-  return rows;
-}
-
 // A hex two's-complement word of `width` bits, sign-extended.
 std::int64_t from_hex(const std::string& hex, int width) {
   EXPECT_EQ(hex.size(), static_cast<std::size_t>((width + 3) / 4)) << hex;
@@ -234,8 +217,8 @@ TEST(FixedPoint, RawStateHoldsTheDatapathWordsTheFloatOutputsRound) {
   EXPECT_EQ(formats["fx"], "Q20.44");
   EXPECT_EQ(formats["damper_length"], "Q8.52");
 
-  const auto nodes = csv_rows(r.out_dir + "/nodes_final.csv");
-  const auto raw_nodes = csv_rows(r.out_dir + "/nodes_final_raw.csv");
+  const auto nodes = csv_body(r.out_dir + "/nodes_final.csv");
+  const auto raw_nodes = csv_body(r.out_dir + "/nodes_final_raw.csv");
   ASSERT_EQ(raw_nodes.size(), nodes.size());
   ASSERT_EQ(nodes.size(), 4u * 3u * 3u);
   int bits_lost = 0;
@@ -260,9 +243,9 @@ TEST(FixedPoint, RawStateHoldsTheDatapathWordsTheFloatOutputsRound) {
 
   // Elements: in the scenario's order, D as elements_final.csv holds it, and the table
   // position the device kept it at, as element_order.csv lists it.
-  const auto elements = csv_rows(r.out_dir + "/elements_final.csv");
-  const auto raw_elements = csv_rows(r.out_dir + "/elements_final_raw.csv");
-  const auto order = csv_rows(r.out_dir + "/element_order.csv");
+  const auto elements = csv_body(r.out_dir + "/elements_final.csv");
+  const auto raw_elements = csv_body(r.out_dir + "/elements_final_raw.csv");
+  const auto order = csv_body(r.out_dir + "/element_order.csv");
   ASSERT_EQ(raw_elements.size(), elements.size());
   ASSERT_EQ(order.size(), elements.size());
   std::vector<int> seen(elements.size(), 0);
