@@ -1197,15 +1197,32 @@ FixedElementBatchPlan make_fixed_element_batch_plan(const FixedPointConfig& fixe
   auto formats_of = [&](const char* name, FixedFormat& a, FixedFormat& b, FixedFormat& to) {
     operation_formats(g, name, fixed, a, b, to);
   };
+  // Operations that the formats alone keep within range need no tests in the batch.
+  const GraphValueBounds bounds = graph_value_bounds(g, fixed);
+  auto value_of = [&](const char* name) { return g.find(name, g.find(name, -1) >= 0 ? -1 : 0); };
   auto adder = [&](const char* name) {
     FixedFormat a, b, to;
     formats_of(name, a, b, to);
-    return batch_adder(a, b, to, r, usable);
+    FixedBatchAdder k = batch_adder(a, b, to, r, usable);
+    // And within the lanes' int64: each scaled operand at most 2^60, their sum (of three at
+    // most) and the rounding's half below 2^63.
+    const int v = value_of(name);
+    const GraphOp& o = g.op_of(v);
+    bool in_int64 = true;
+    for (int j = 0; j < operand_count(o.kind); ++j) {
+      const int scale = j == 0 ? k.scale_a : j == 1 ? k.scale_b : 0;
+      in_int64 &= scale <= 60 && bounds.largest[static_cast<std::size_t>(o.operands[j])] <=
+                                     FixedWide(1) << (60 - scale);
+    }
+    k.bounded = bounds.saturation_free[static_cast<std::size_t>(v)] && in_int64;
+    return k;
   };
   auto multiplier = [&](const char* name) {
     FixedFormat a, b, to;
     formats_of(name, a, b, to);
-    return batch_multiplier(a, b, to, r, usable);
+    FixedBatchMultiplier k = batch_multiplier(a, b, to, r, usable);
+    k.bounded = bounds.saturation_free[static_cast<std::size_t>(value_of(name))];
+    return k;
   };
   plan.nearest = r == Rounding::nearest;
   plan.position_difference = adder("d");

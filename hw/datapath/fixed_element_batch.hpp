@@ -4,7 +4,8 @@
 // common case: no operation saturates and no check fails. Each lane computes the exact value
 // of every operation (128-bit products, int64 sums) and rounds it as the scalar kernels of
 // hw/numerics/fixed_kernels.hpp do; anything those kernels would saturate, send to a 128-bit
-// or general path, or report (a collapse, D outside (0, l)) marks the lane instead. The caller
+// or general path, or report (a collapse, D outside (0, l)) marks the lane instead (an operation
+// that the formats alone keep in range, by graph_value_bounds, is not tested at all). The caller
 // then evaluates the whole group again with the scalar circuit, which gives the saturation counts
 // and the failure in element order, so the outcome is that of the scalar circuit bit for bit.
 //
@@ -40,6 +41,11 @@ struct FixedBatchAdder {
   // Both scaled operands below 2^60 by their formats: neither the sum nor + half leaves int64.
   bool cannot_overflow = false;
   bool range_checked = true;  // false for a 64-bit destination: every int64 is in range
+  // The element circuit's formats alone keep the result within the destination and every
+  // partial sum within int64 (graph_value_bounds, hw/numerics/operator_graph.hpp): no test of
+  // any kind is needed, for any data the memories can hold. Only the element batch's plan sets
+  // it.
+  bool bounded = false;
   FixedShiftCount by_scale_a, by_scale_b, by_shift;  // scale_a, scale_b, |shift|
   // [min, max], or for a left shift [lo, hi] before it, as a FixedRange.
   FixedRange range;
@@ -55,6 +61,9 @@ struct FixedBatchMultiplier {
   std::int64_t half_hi = 0, half_lo = 0;
   std::int64_t hi = 0, lo = 0;
   bool range_checked = true;  // false for a 64-bit destination
+  // The element circuit's formats alone keep the rounded product within the destination
+  // (graph_value_bounds): no test of any kind is needed. Only the element batch's plan sets it.
+  bool bounded = false;
   // The IFMA form (AVX-512 IFMA's 52-bit multiply-adds of the operands' magnitudes, shifts
   // 1..63): 0 not taken; 1 where every lane's operands are found below 2^52; 2 always, the
   // operands' formats being at most 52 bits wide. It rounds magnitudes: 2^shift - 1 - half for

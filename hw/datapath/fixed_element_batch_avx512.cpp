@@ -110,6 +110,7 @@ RHEOSIM_INLINE V round_product(Wide p, const FixedBatchMultiplier& k, Marks& mar
     const V hi = _mm512_mask_add_epi64(p.hi, carry, p.hi, all(1));
     const V r = _mm512_or_si512(_mm512_srl_epi64(lo, count(k.by_shift)),
                                 _mm512_sll_epi64(hi, count(k.by_64_less_shift)));
+    if (k.bounded) return r;
     mark_unequal(marked, _mm512_sra_epi64(hi, count(k.by_shift)), _mm512_srai_epi64(r, 63));
     if (k.range_checked) mark_outside(marked, r, k.range);
     return r;
@@ -120,11 +121,13 @@ RHEOSIM_INLINE V round_product(Wide p, const FixedBatchMultiplier& k, Marks& mar
     const V high = _mm512_add_epi64(p.hi, all(k.half_hi));
     const V r = _mm512_sra_epi64(_mm512_mask_add_epi64(high, carry, high, all(1)),
                                  count(k.by_shift_less_64));
-    if (k.range_checked) mark_outside(marked, r, k.range);
+    if (k.range_checked && !k.bounded) mark_outside(marked, r, k.range);
     return r;
   }
-  mark_unequal(marked, p.hi, _mm512_srai_epi64(p.lo, 63));  // beyond int64
-  mark_outside(marked, p.lo, k.range);  // [min, max], or [lo, hi] before the left shift
+  if (!k.bounded) {
+    mark_unequal(marked, p.hi, _mm512_srai_epi64(p.lo, 63));  // beyond int64
+    mark_outside(marked, p.lo, k.range);  // [min, max], or [lo, hi] before the left shift
+  }
   if (k.shift == 0) return p.lo;
   return _mm512_sll_epi64(p.lo, count(k.by_minus_shift));
 }
@@ -151,7 +154,8 @@ RHEOSIM_INLINE V mul(V a, V b, const FixedBatchMultiplier& k, Marks& marked) {
         // h 2^(52 - s) <= 2^63 and l >> s <= 2^(52 - s): the sum does not wrap. As
         // h <= 2^52 - 2 (the largest product is (2^52 - 1)^2), from s = 40 on the sum stays
         // below 2^64 and the comparison with the bound below is all the test there is to make.
-        if (k.shift < 40) mark_negative(marked, _mm512_sub_epi64(all(k.high_limit), hi));
+        if (k.shift < 40 && !k.bounded)
+          mark_negative(marked, _mm512_sub_epi64(all(k.high_limit), hi));
         q = _mm512_add_epi64(_mm512_sll_epi64(hi, count(k.by_52_less_shift)),
                              _mm512_srl_epi64(lo, count(k.by_shift)));
       } else {
@@ -159,8 +163,9 @@ RHEOSIM_INLINE V mul(V a, V b, const FixedBatchMultiplier& k, Marks& marked) {
                              count(k.by_shift_less_52));
       }
       // q against max or |min| as unsigned magnitudes (q may reach 2^64 from s = 40 on).
-      mark(marked, _mm512_cmpgt_epu64_mask(
-                       q, _mm512_mask_blend_epi64(minus, all(k.max), all(k.magnitude_of_min))));
+      if (!k.bounded)
+        mark(marked, _mm512_cmpgt_epu64_mask(
+                         q, _mm512_mask_blend_epi64(minus, all(k.max), all(k.magnitude_of_min))));
       return _mm512_mask_sub_epi64(q, minus, _mm512_setzero_si512(), q);
     }
   }
@@ -193,7 +198,21 @@ RHEOSIM_INLINE V finish(V exact, const FixedBatchAdder& k, Marks& marked) {
   return exact;
 }
 
+// finish() where the formats keep the result in range: the rounding alone.
+RHEOSIM_INLINE V finish_bounded(V exact, const FixedBatchAdder& k) {
+  if (k.shift < 0) return _mm512_sll_epi64(exact, count(k.by_shift));
+  if (k.shift > 0) return _mm512_sra_epi64(_mm512_add_epi64(exact, all(k.half)), count(k.by_shift));
+  return exact;
+}
+RHEOSIM_INLINE V scaled(V x, int s, const FixedShiftCount& by) {
+  return s == 0 ? x : _mm512_sll_epi64(x, count(by));
+}
+
 RHEOSIM_INLINE V add(V a, V b, const FixedBatchAdder& k, Marks& marked) {
+  if (k.bounded)
+    return finish_bounded(
+        _mm512_add_epi64(scaled(a, k.scale_a, k.by_scale_a), scaled(b, k.scale_b, k.by_scale_b)),
+        k);
   const V x = scale(a, k.scale_a, k.by_scale_a, marked);
   const V y = scale(b, k.scale_b, k.by_scale_b, marked);
   const V s = _mm512_add_epi64(x, y);
@@ -203,6 +222,10 @@ RHEOSIM_INLINE V add(V a, V b, const FixedBatchAdder& k, Marks& marked) {
 }
 
 RHEOSIM_INLINE V sub(V a, V b, const FixedBatchAdder& k, Marks& marked) {
+  if (k.bounded)
+    return finish_bounded(
+        _mm512_sub_epi64(scaled(a, k.scale_a, k.by_scale_a), scaled(b, k.scale_b, k.by_scale_b)),
+        k);
   const V x = scale(a, k.scale_a, k.by_scale_a, marked);
   const V y = scale(b, k.scale_b, k.by_scale_b, marked);
   const V d = _mm512_sub_epi64(x, y);
@@ -215,6 +238,7 @@ RHEOSIM_INLINE V sub(V a, V b, const FixedBatchAdder& k, Marks& marked) {
 RHEOSIM_INLINE V add3(V a, V b, V c, const FixedBatchAdder& k, Marks& marked) {
   const V ab = _mm512_add_epi64(a, b);
   const V abc = _mm512_add_epi64(ab, c);
+  if (k.bounded) return finish_bounded(abc, k);
   if (!k.cannot_overflow)
     mark_negative(marked, _mm512_or_si512(_mm512_ternarylogic_epi64(a, b, ab, 0x42),
                                           _mm512_ternarylogic_epi64(ab, c, abc, 0x42)));

@@ -257,6 +257,115 @@ FixedFormat value_format(const OperatorGraph& graph, int value, const FixedPoint
   return fixed.format(op.signal);
 }
 
+namespace {
+
+// Bounds as unsigned 128-bit magnitudes; from 2^127 on they are this, which stands for
+// "unbounded": any result formed from it is unbounded too, however far it is then shifted
+// right. Every value's own bound is at most 2^63 (its format's), so a product of two is exact
+// (at most 2^126).
+__extension__ typedef unsigned __int128 Bound;
+constexpr int kBoundBits = 127;
+const Bound kUnbounded = Bound(1) << kBoundBits;
+
+int bit_length(Bound x) {
+  int n = 0;
+  for (; x > 0; x >>= 1)
+    ++n;
+  return n;
+}
+Bound capped(Bound x) {
+  return x < kUnbounded ? x : kUnbounded;
+}
+// x 2^n (n >= 0), capped.
+Bound shifted_up(Bound x, int n) {
+  if (x == 0) return 0;
+  return bit_length(x) + n > kBoundBits ? kUnbounded : x << n;
+}
+Bound plus(Bound a, Bound b) {
+  if (a >= kUnbounded || b >= kUnbounded) return kUnbounded;
+  return capped(a + b);  // both below 2^127: no wrap
+}
+Bound times(Bound a, Bound b) {
+  if (a == 0 || b == 0) return 0;
+  return bit_length(a) + bit_length(b) > 128 ? kUnbounded : capped(a * b);
+}
+// An exact magnitude bound in units of 2^-fraction_bits rounded into `to`: by a right shift at
+// most one unit up (either rounding, either sign), by a left shift exact.
+Bound rounded_into(Bound exact, int fraction_bits, const FixedFormat& to) {
+  if (exact >= kUnbounded) return kUnbounded;
+  const int shift = fraction_bits - to.fraction_bits;
+  if (shift <= 0) return shifted_up(exact, -shift);
+  return (shift >= 127 ? 0 : exact >> shift) + 1;
+}
+
+}  // namespace
+
+GraphValueBounds graph_value_bounds(const OperatorGraph& graph, const FixedPointConfig& fixed) {
+  GraphValueBounds b;
+  const auto count = static_cast<std::size_t>(graph.value_count());
+  b.largest.assign(count, 0);
+  b.saturation_free.assign(count, true);
+  auto largest_of = [&](const FixedFormat& f) { return Bound(1) << (f.width() - 1); };
+  for (int v = 0; v < graph.input_count(); ++v) {
+    const GraphInput& in = graph.inputs[static_cast<std::size_t>(v)];
+    b.largest[static_cast<std::size_t>(v)] =
+        in.control ? 1 : static_cast<FixedWide>(largest_of(value_format(graph, v, fixed)));
+  }
+  for (int v = graph.input_count(); v < graph.value_count(); ++v) {
+    const GraphOp& op = graph.op_of(v);
+    const auto at = static_cast<std::size_t>(v);
+    if (op.kind == GraphOpKind::less || op.kind == GraphOpKind::positive) {
+      b.largest[at] = 1;
+      continue;
+    }
+    const FixedFormat to = value_format(graph, v, fixed);
+    const int n = operand_count(op.kind);
+    FixedFormat f[3];
+    Bound m[3] = {0, 0, 0};
+    int fine = 0;
+    for (int j = 0; j < n; ++j) {
+      f[j] = value_format(graph, op.operands[j], fixed);
+      m[j] = static_cast<Bound>(b.largest[static_cast<std::size_t>(op.operands[j])]);
+      fine = std::max(fine, f[j].fraction_bits);
+    }
+    Bound exact = 0;
+    switch (op.kind) {
+      case GraphOpKind::add:
+      case GraphOpKind::sub:
+      case GraphOpKind::add3:
+      case GraphOpKind::accumulate:  // (first ? 0 : a) -/+ b: at most |a| + |b|
+        for (int j = 0; j < n; ++j)
+          exact = plus(exact, shifted_up(m[j], fine - f[j].fraction_bits));
+        exact = rounded_into(exact, fine, to);
+        break;
+      case GraphOpKind::mul:
+      case GraphOpKind::mul_negated:
+        exact = rounded_into(times(m[0], m[1]), f[0].fraction_bits + f[1].fraction_bits, to);
+        break;
+      case GraphOpKind::sqrt: {
+        // sqrt(a 2^-na) in units of 2^-n: sqrt(a 2^(2 n - na)), one more for the rounding and
+        // one for the long double's own.
+        const long double root = std::sqrt(
+            std::ldexp(static_cast<long double>(m[0]), 2 * to.fraction_bits - f[0].fraction_bits));
+        exact = root >= std::ldexp(1.0L, kBoundBits)
+                    ? kUnbounded
+                    : capped(static_cast<Bound>(std::ceil(root)) + 2);
+        break;
+      }
+      case GraphOpKind::reciprocal:
+        // 1 / b for b of at least one unit (0 and below fail): 2^(nb + n) at most, rounded.
+        exact = plus(shifted_up(1, f[0].fraction_bits + to.fraction_bits), 1);
+        break;
+      default:
+        exact = kUnbounded;
+        break;
+    }
+    b.saturation_free[at] = exact <= static_cast<Bound>(to.max_raw());
+    b.largest[at] = static_cast<FixedWide>(std::min(exact, largest_of(to)));
+  }
+  return b;
+}
+
 void validate_operator_formats(const FixedPointConfig& fixed) {
   const std::vector<std::string>& names = refinable_operator_names();
   for (const auto& [name, format] : fixed.operators) {

@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "hw/accelerator_config.hpp"
+#include "hw/numerics/fixed_point.hpp"
 
 namespace rheosim::hw {
 
@@ -97,6 +98,21 @@ const std::vector<std::string>& refinable_operator_names();
 FixedFormat value_format(const OperatorGraph& graph, int value, const FixedPointConfig& fixed);
 // The result format of the named operation of the element circuit.
 FixedFormat operator_format(const std::string& name, const FixedPointConfig& fixed);
+
+// Bounds on every value of a graph under `fixed`, carried from its inputs' formats (a word
+// holds at most 2^(w - 1) raw units in magnitude) through its operations: largest[v] bounds
+// value v's magnitude in raw units of its format (a result at most what its format holds, as
+// saturation keeps it; 2^125 stands for unbounded),
+// and saturation_free[v] is true for an operation whose exact result, rounded into its
+// format, stays within it for all operands within their bounds: its saturation logic can
+// never act. The bounds are those of the formats alone, so they hold for any input data the
+// memories can hold. (Inputs and comparisons: saturation_free true; their bound is 1 for a
+// one-bit value.)
+struct GraphValueBounds {
+  std::vector<FixedWide> largest;
+  std::vector<bool> saturation_free;
+};
+GraphValueBounds graph_value_bounds(const OperatorGraph& graph, const FixedPointConfig& fixed);
 
 // Throws std::invalid_argument naming "accelerator.fixed_point.operators.<name>" for a name no
 // refinable operation has, or a format its operation cannot compute with (a square root or
