@@ -99,15 +99,16 @@ FixedFormat value_format(const OperatorGraph& graph, int value, const FixedPoint
 // The result format of the named operation of the element circuit.
 FixedFormat operator_format(const std::string& name, const FixedPointConfig& fixed);
 
-// Bounds on every value of a graph under `fixed`, carried from its inputs' formats (a word
-// holds at most 2^(w - 1) raw units in magnitude) through its operations: largest[v] bounds
-// value v's magnitude in raw units of its format (a result at most what its format holds, as
-// saturation keeps it; 2^125 stands for unbounded),
-// and saturation_free[v] is true for an operation whose exact result, rounded into its
-// format, stays within it for all operands within their bounds: its saturation logic can
-// never act. The bounds are those of the formats alone, so they hold for any input data the
-// memories can hold. (Inputs and comparisons: saturation_free true; their bound is 1 for a
-// one-bit value.)
+// Bounds on every value of a graph under `fixed`, carried from its inputs' formats (a word of
+// w bits holds at most 2^(w - 1) raw units in magnitude) through its operations: largest[v]
+// bounds value v's magnitude in raw units of its format (at most 2^(w - 1): a result is at most
+// what its format holds, as saturation keeps it), and saturation_free[v] is true for an
+// operation whose exact result, rounded into its format, stays within it for all operands
+// within their bounds: its saturation logic can never act. The bounds are those of the formats
+// alone, so they hold for any data the memories can hold, given what the circuit demands of
+// it anyway: a square root's radicand is not negative and a reciprocal's divisor at least one
+// unit (for others the circuit reports a failure, and what such a unit does is not bounded).
+// Inputs and comparisons: saturation_free true; a one-bit value's bound is 1.
 struct GraphValueBounds {
   std::vector<FixedWide> largest;
   std::vector<bool> saturation_free;

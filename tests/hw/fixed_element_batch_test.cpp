@@ -746,6 +746,34 @@ TEST(FixedElementBatch, EveryFormatIsPlanned) {
 // Random format sets (random_formats) through every build of the batch: unmarked lanes equal
 // the general operations, and ordinary elements that the general operations finish cleanly are
 // mostly finished by the batch.
+// Which of the batch's operators go untested at the 1 um word-length answer, worked out by hand:
+// |x|, |v| < 1 (Q1), so |d|, |dv| <= 2, their products <= 4 and sums of three <= 12, l < 4, and
+// with D, L < 1 (Q1.36) l - D <= 5 and the stretch <= 6, all far within the intermediate
+// format's 512 (Q10.28). k1 (up to 512 in Q10.26) times a stretch of 6 is not, nor is anything
+// that takes 1/l (up to the format's 512) or follows it.
+TEST(FixedElementBatch, OperatorsThatTheFormatsKeepInRangeAreUntested) {
+  const FixedPointConfig fx =
+      formats({"Q1.29", "Q1.23", "Q1.36", "Q2.15", "Q3.15", "Q10.26", "Q10.28"}, Rounding::nearest);
+  const FixedElementBatchPlan p = make_fixed_element_batch_plan(fx);
+  for (const FixedBatchAdder* a :
+       {&p.position_difference, &p.velocity_difference, &p.intermediate_sum, &p.d_dot_dv_sum,
+        &p.length_difference, &p.stretch_difference})
+    EXPECT_TRUE(a->bounded);
+  EXPECT_FALSE(p.drive_sum.bounded);
+  EXPECT_TRUE(p.d_squared_product.bounded);
+  EXPECT_TRUE(p.d_dv_product.bounded);
+  for (const FixedBatchMultiplier* m :
+       {&p.spring_product, &p.damping_product, &p.length_rate_product, &p.damper_rate_product,
+        &p.force_magnitude_product, &p.force_over_length_product, &p.force_output})
+    EXPECT_FALSE(m->bounded);
+  // 64-bit positions: |d| < 2 fits the default intermediate (Q24.40), but x_end - x_start of
+  // two 64-bit words does not fit the lanes' int64, so the difference keeps its tests.
+  const FixedPointConfig wide = formats(
+      {"Q1.63", "Q8.52", "Q8.52", "Q20.44", "Q20.44", "Q24.40", "Q24.40"}, Rounding::nearest);
+  EXPECT_FALSE(make_fixed_element_batch_plan(wide).position_difference.bounded);
+  EXPECT_TRUE(make_fixed_element_batch_plan(wide).velocity_difference.bounded);
+}
+
 TEST(FixedElementBatch, UnmarkedLanesEqualTheGeneralOperationsInRandomFormats) {
   if (batches().empty()) GTEST_SKIP() << "no AVX-512 F and DQ or AVX2 here";
   std::mt19937_64 rng(2027);

@@ -149,6 +149,13 @@ TEST(OperatorGraph, ValueBoundsFollowTheFormatsClosedForms) {
                                  "inverse_length"));
   EXPECT_FALSE(free_of_saturation(with({{"length", "Q12.20"}, {"inverse_length", "Q21.20"}}),
                                   "inverse_length"));
+  // Where the rounding's unit decides: positions and d in Q0.20 (d saturates at -1/2, which it
+  // then reaches), d^2 = 1/4 exactly in Q0.40, and their sum 3/4 rounded to the nearest half
+  // is 1, beyond a Q1.1 sum's largest value 1/2.
+  FixedPointConfig halves =
+      with({{"d", "Q0.20"}, {"d_squared", "Q0.40"}, {"length_squared", "Q1.1"}});
+  halves.formats[static_cast<int>(FixedSignal::position)] = FixedFormat::parse("Q0.20");
+  EXPECT_FALSE(free_of_saturation(halves, "length_squared"));
   // 64-bit words: |d| reaches the intermediate format's 8 (Q4.60), so d^2 reaches 64: the
   // exact product of two 2^63 raw bounds, 2^126 in units of 2^-120, which Q8.56 holds and
   // Q7.56 (below 64) does not.
