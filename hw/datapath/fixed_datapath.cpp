@@ -1232,11 +1232,11 @@ FixedElementBatchPlan make_fixed_element_batch_plan(const FixedPointConfig& fixe
   plan.drive_sum = adder("drive");
   plan.length_difference = adder("voigt_length");
   plan.stretch_difference = adder("stretch");
-  plan.intermediate_product = multiplier("d_squared");
+  plan.d_squared_product = multiplier("d_squared");
   plan.d_dv_product = multiplier("d_dv");
   plan.length_rate_product = multiplier("length_rate");
   plan.force_over_length_product = multiplier("force_over_length");
-  plan.material_product = multiplier("spring_term");
+  plan.spring_product = multiplier("spring_term");
   plan.damping_product = multiplier("damping_term");
   plan.damper_rate_product = multiplier("damper_rate");
   plan.force_magnitude_product = multiplier("force_magnitude");
@@ -1264,8 +1264,8 @@ FixedElementBatchPlan make_fixed_element_batch_plan(const FixedPointConfig& fixe
   auto shifts_1_to_63 = [](const FixedBatchMultiplier& m) { return m.shift >= 1 && m.shift <= 63; };
   plan.avx2_usable = true;
   for (const FixedBatchMultiplier* m :
-       {&plan.intermediate_product, &plan.d_dv_product, &plan.length_rate_product,
-        &plan.force_over_length_product, &plan.material_product, &plan.damping_product,
+       {&plan.d_squared_product, &plan.d_dv_product, &plan.length_rate_product,
+        &plan.force_over_length_product, &plan.spring_product, &plan.damping_product,
         &plan.damper_rate_product, &plan.force_magnitude_product, &plan.force_output})
     plan.avx2_usable &= shifts_1_to_63(*m);
   return plan;

@@ -86,12 +86,12 @@ struct FixedElementBatchPlan {
   // One operator per operation of the element circuit's graph (hw/numerics/operator_graph.hpp),
   // each in its own formats: position_difference d, velocity_difference dv, intermediate_sum
   // length_squared, d_dot_dv_sum, drive_sum; length_difference voigt_length,
-  // stretch_difference; intermediate_product d_squared, d_dv_product, length_rate_product,
-  // force_over_length_product; material_product spring_term, damping_product,
+  // stretch_difference; d_squared_product d_squared, d_dv_product, length_rate_product,
+  // force_over_length_product; spring_product spring_term, damping_product,
   // damper_rate_product, force_magnitude_product; force_output force_terms.
   FixedBatchAdder position_difference, velocity_difference, intermediate_sum, length_difference;
   FixedBatchAdder d_dot_dv_sum, drive_sum, stretch_difference;
-  FixedBatchMultiplier intermediate_product, material_product, force_output;
+  FixedBatchMultiplier d_squared_product, spring_product, force_output;
   FixedBatchMultiplier d_dv_product, length_rate_product, force_over_length_product,
       damping_product, damper_rate_product, force_magnitude_product;
   // sqrt(a): floor(sqrt(a 2^root_shift)) (0 <= root_shift <= 126) carrying root_extra_bits
@@ -158,7 +158,8 @@ unsigned fixed_element_batch_pair_avx512_ifma(const FixedElementBatchPlan& plan,
 
 // The same eight and sixteen elements with AVX2 (two and four groups of four lanes), for
 // processors without AVX-512, where the plan is avx2_usable; their root and reciprocal mark
-// candidates from 2^50 on, and the node update, damper update and sums stay scalar.
+// candidates from 2^50 on, they test every operation (`bounded` is not read), and the node
+// update, damper update and sums stay scalar.
 bool fixed_element_batch_avx2_available();
 unsigned fixed_element_batch_avx2(const FixedElementBatchPlan& plan,
                                   const FixedElementBatchData& data, std::size_t k,

@@ -259,7 +259,7 @@ RHEOSIM_AVX2 unsigned element_groups(const FixedElementBatchPlan& p, const Fixed
                                      std::size_t k, std::int64_t* terms, std::int64_t* rate) {
   Marks m[G];
   Y d[G][3], dv[G][3], l[G], inv_l[G];
-  const FixedBatchMultiplier& product = p.intermediate_product;
+  const FixedBatchMultiplier& product = p.d_squared_product;
   for (int g = 0; g < G; ++g) {
     const std::size_t e = k + 4 * static_cast<std::size_t>(g);
     Y xs[3], xe[3], vs[3], ve[3];
@@ -289,7 +289,7 @@ RHEOSIM_AVX2 unsigned element_groups(const FixedElementBatchPlan& p, const Fixed
     const Y damper = load(t.damper + e);
     const Y voigt_length = sub(l[g], damper, p.length_difference, mg);
     const Y stretch = sub(voigt_length, load(t.natural_length + e), p.stretch_difference, mg);
-    const FixedBatchMultiplier& material = p.material_product;
+    const FixedBatchMultiplier& material = p.spring_product;
     const Y drive = add(mul(load(t.k1 + e), stretch, material, mg),
                         mul(load(t.c1 + e), ldot, p.damping_product, mg), p.drive_sum, mg);
     const Y damper_rate = mul(load(t.inv_c1_plus_c2 + e), drive, p.damper_rate_product, mg);

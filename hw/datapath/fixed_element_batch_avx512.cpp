@@ -2,7 +2,8 @@
 // with -mavx512f -mavx512dq; called only where the processor has both. The exact values are the
 // scalar kernels' (fixed_kernels.hpp): products in 128 bits as four 32 x 32-bit partial
 // products, sums in int64 with their overflow tested; every condition under which a scalar
-// kernel would saturate or leave its int64 path marks the lane.
+// kernel would saturate or leave its int64 path marks the lane, except in the operations the
+// plan finds `bounded` (the formats keep them in range, and in int64): those are not tested.
 
 // GCC 12 reports the intrinsics' own _mm512_undefined_epi32() sources as uninitialised where
 // they are inlined; the instructions never read them.
@@ -379,7 +380,7 @@ RHEOSIM_INLINE unsigned element_groups(const FixedElementBatchPlan& p,
                                        std::int64_t* terms, std::int64_t* rate) {
   Marks m[G];
   V d0[G], d1[G], d2[G], dv0[G], dv1[G], dv2[G], l[G], inv_l[G];
-  const FixedBatchMultiplier& product = p.intermediate_product;
+  const FixedBatchMultiplier& product = p.d_squared_product;
 #pragma GCC unroll 4
   for (int g = 0; g < G; ++g) {
     const std::size_t e = k + 8 * static_cast<std::size_t>(g);
@@ -415,10 +416,9 @@ RHEOSIM_INLINE unsigned element_groups(const FixedElementBatchPlan& p,
     const V voigt_length = sub(l[g], damper, p.length_difference, mg);
     const V stretch =
         sub(voigt_length, _mm512_loadu_si512(t.natural_length + e), p.stretch_difference, mg);
-    const FixedBatchMultiplier& material_product = p.material_product;
     const V k1 = _mm512_loadu_si512(t.k1 + e), c1 = _mm512_loadu_si512(t.c1 + e);
     const V c2 = _mm512_loadu_si512(t.c2 + e), inv = _mm512_loadu_si512(t.inv_c1_plus_c2 + e);
-    const V drive = add(mul(k1, stretch, material_product, mg),
+    const V drive = add(mul(k1, stretch, p.spring_product, mg),
                         mul(c1, ldot, p.damping_product, mg), p.drive_sum, mg);
     const V damper_rate = mul(inv, drive, p.damper_rate_product, mg);
     mark(mg, _mm512_cmpeq_epi64_mask(c2, all(INT64_MIN)));
