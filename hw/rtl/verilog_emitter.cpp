@@ -37,13 +37,17 @@ struct Emitter {
   std::uint32_t depth;
   std::ostringstream decl, comb, seq;
   std::vector<int> width, ready, last_use;
+  // Which operations can saturate at all (the square root and reciprocal keep their logic
+  // whatever the bounds: it also answers a negative radicand or a zero divisor).
+  GraphValueBounds bounds;
 
   Emitter(const CircuitSchedule& schedule, const FixedPointConfig& f)
       : s(schedule),
         g(*schedule.graph),
         fixed(f),
         nearest(f.mode.rounding == Rounding::nearest),
-        depth(schedule.depth) {}
+        depth(schedule.depth),
+        bounds(graph_value_bounds(*schedule.graph, f)) {}
 
   bool is_bit(int v) const {
     if (g.is_input(v)) return g.inputs[static_cast<std::size_t>(v)].control;
@@ -97,9 +101,12 @@ struct Emitter {
   }
 
   // Rounds the exact value `x` (ew bits, `from` fraction bits) into `to` and saturates it:
-  // statements into the always block, result in `r`, flag in `o`.
+  // statements into the always block, result in `r`, flag in `o`. An operation that the
+  // formats alone keep in range (`saturates` false: graph_value_bounds) gets no saturation
+  // logic, and its flag is a constant 0.
   void round_and_fit(std::ostringstream& b, const std::string& x, const std::string& r,
-                     const std::string& o, int ew, int from, const FixedFormat& to) {
+                     const std::string& o, int ew, int from, const FixedFormat& to,
+                     bool saturates = true) {
     const int shift = from - to.fraction_bits;
     if (shift > 0) {
       if (nearest)
@@ -112,9 +119,10 @@ struct Emitter {
     } else {
       b << "    " << r << " = " << x << ";\n";
     }
+    b << "    " << o << " = 1'b0;\n";
+    if (!saturates) return;
     const std::string max = "(" + pow2(to.width() - 1, ew) + " - " + num(ew) + "'sd1)";
     const std::string min = "(-" + pow2(to.width() - 1, ew) + ")";
-    b << "    " << o << " = 1'b0;\n";
     b << "    if (" << r << " > " << max << ") begin " << r << " = " << max << "; " << o
       << " = 1'b1; end\n";
     b << "    if (" << r << " < " << min << ") begin " << r << " = " << min << "; " << o
@@ -257,9 +265,18 @@ struct Emitter {
         throw std::logic_error("emit: unexpected operation");
     }
     const std::string xr = "x_" + name, rr = "r_" + name, orr = "f_" + name;
-    decl << "  reg signed [" << ew - 1 << ":0] " << xr << ", " << rr << ";\n  reg " << orr << ";\n";
+    const bool saturates = !bounds.saturation_free[static_cast<std::size_t>(v)];
+    if (saturates) {
+      decl << "  reg signed [" << ew - 1 << ":0] " << xr << ", " << rr << ";\n  reg " << orr
+           << ";\n";
+    } else {
+      // The rounded value's bits above the format are copies of its sign, never read.
+      decl << "  reg signed [" << ew - 1 << ":0] " << xr
+           << ";\n  /* verilator lint_off UNUSEDSIGNAL */ reg signed [" << ew - 1 << ":0] " << rr
+           << "; /* verilator lint_on UNUSEDSIGNAL */\n  reg " << orr << ";\n";
+    }
     b << "  always @* begin\n    " << xr << " = " << x << ";\n";
-    round_and_fit(b, xr, rr, orr, ew, from, to);
+    round_and_fit(b, xr, rr, orr, ew, from, to, saturates);
     b << "  end\n";
     comb << b.str();
     comb << "  assign " << c << " = " << rr << "[" << w - 1 << ":0];\n  assign " << co << " = "
