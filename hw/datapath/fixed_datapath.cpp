@@ -26,7 +26,7 @@ namespace {
 // operands' (the first again for a one-operand operation) and its result's.
 void operation_formats(const OperatorGraph& g, const char* name, const FixedPointConfig& fixed,
                        FixedFormat& a, FixedFormat& b, FixedFormat& to) {
-  const int v = g.find(name, g.find(name, -1) >= 0 ? -1 : 0);
+  const int v = g.find_first(name);
   const GraphOp& o = g.op_of(v);
   a = value_format(g, o.operands[0], fixed);
   b = o.operands[1] >= 0 ? value_format(g, o.operands[1], fixed) : a;
@@ -1199,14 +1199,13 @@ FixedElementBatchPlan make_fixed_element_batch_plan(const FixedPointConfig& fixe
   };
   // Operations that the formats alone keep within range need no tests in the batch.
   const GraphValueBounds bounds = graph_value_bounds(g, fixed);
-  auto value_of = [&](const char* name) { return g.find(name, g.find(name, -1) >= 0 ? -1 : 0); };
   auto adder = [&](const char* name) {
     FixedFormat a, b, to;
     formats_of(name, a, b, to);
     FixedBatchAdder k = batch_adder(a, b, to, r, usable);
     // And within the lanes' int64: each scaled operand at most 2^60, their sum (of three at
     // most) and the rounding's half below 2^63.
-    const int v = value_of(name);
+    const int v = g.find_first(name);
     const GraphOp& o = g.op_of(v);
     bool in_int64 = true;
     for (int j = 0; j < operand_count(o.kind); ++j) {
@@ -1221,7 +1220,7 @@ FixedElementBatchPlan make_fixed_element_batch_plan(const FixedPointConfig& fixe
     FixedFormat a, b, to;
     formats_of(name, a, b, to);
     FixedBatchMultiplier k = batch_multiplier(a, b, to, r, usable);
-    k.bounded = bounds.saturation_free[static_cast<std::size_t>(value_of(name))];
+    k.bounded = bounds.saturation_free[static_cast<std::size_t>(g.find_first(name))];
     return k;
   };
   plan.nearest = r == Rounding::nearest;

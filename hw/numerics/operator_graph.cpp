@@ -212,6 +212,11 @@ int OperatorGraph::find(const std::string& wanted, int component) const {
   return -1;
 }
 
+int OperatorGraph::find_first(const std::string& wanted) const {
+  const int scalar = find(wanted, -1);
+  return scalar >= 0 ? scalar : find(wanted, 0);
+}
+
 const OperatorGraph& element_circuit_graph() {
   static const OperatorGraph g = build_element_circuit();
   return g;
@@ -237,7 +242,7 @@ const std::vector<std::string>& refinable_operator_names() {
 
 FixedFormat operator_format(const std::string& name, const FixedPointConfig& fixed) {
   const OperatorGraph& g = element_circuit_graph();
-  const int v = g.find(name, -1) >= 0 ? g.find(name, -1) : g.find(name, 0);
+  const int v = g.find_first(name);
   if (v < 0 || g.is_input(v))
     throw std::invalid_argument("operator_format: no operation '" + name + "'");
   return value_format(g, v, fixed);

@@ -77,6 +77,9 @@ struct OperatorGraph {
   std::string value_name(int value) const;
   // The value id of an input or an operation's result by name and component; -1 if none.
   int find(const std::string& name, int component = -1) const;
+  // A named value whatever its shape: the scalar of that name, else a vector's first component
+  // (whose formats and bounds its other components share); -1 if none.
+  int find_first(const std::string& wanted) const;
 };
 
 // The element circuit of docs/numerics.md (FixedDatapath's sequence): inputs x_start, v_start,

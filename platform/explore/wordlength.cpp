@@ -117,11 +117,6 @@ std::vector<std::string> product_operands() {
   return names;
 }
 
-// The value of the operation `name` (a vector's first component).
-int value_named(const hw::OperatorGraph& g, const std::string& name) {
-  return g.find(name, g.find(name, -1) >= 0 ? -1 : 0);
-}
-
 // The element circuit's multipliers under `fixed` and the DSP blocks each takes.
 nlohmann::json element_multipliers(const hw::FixedPointConfig& fixed, const hw::DspShape& dsp) {
   nlohmann::json multipliers = nlohmann::json::array();
@@ -408,7 +403,7 @@ nlohmann::json run_wordlength(const WordLengthSpec& spec, const WordLengthOption
     nlohmann::json op_integer_bits = nlohmann::json::object();
     for (const std::string& name : hw::refinable_operator_names()) {
       if (!op_ranges.is_object() || !op_ranges.contains(name)) continue;
-      const int v = value_named(g, name);
+      const int v = g.find_first(name);
       const int cls = static_cast<int>(g.op_of(v).signal);
       const int m = integer_bits_for(op_ranges[name].get<double>(), spec.integer_margin);
       op_integer_bits[name] = m;
@@ -426,7 +421,7 @@ nlohmann::json run_wordlength(const WordLengthSpec& spec, const WordLengthOption
     operator_search["integer_bits_met"] = ranged_met;
     nlohmann::json steps = nlohmann::json::array();
     for (const std::string& name : product_operands()) {
-      const int v = value_named(g, name);
+      const int v = g.find_first(name);
       const hw::FixedFormat now = hw::value_format(g, v, fixed_config(answer));
       const std::uint64_t tiles_now = consumer_tiles(name, fixed_config(answer), dsp);
       // The widest width of each smaller tile count, fewest tiles first.

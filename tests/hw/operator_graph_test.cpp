@@ -119,7 +119,7 @@ TEST(OperatorGraph, UnknownOrUncomputableOperatorFormatsAreRefusedByName) {
 TEST(OperatorGraph, ValueBoundsFollowTheFormatsClosedForms) {
   const OperatorGraph& g = element_circuit_graph();
   auto free_of_saturation = [&](const FixedPointConfig& fixed, const char* name) {
-    const int v = g.find(name, g.find(name, -1) >= 0 ? -1 : 0);
+    const int v = g.find_first(name);
     return static_cast<bool>(
         graph_value_bounds(g, fixed).saturation_free[static_cast<std::size_t>(v)]);
   };
