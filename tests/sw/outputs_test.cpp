@@ -14,24 +14,12 @@
 #include "sw/golden/golden_run.hpp"
 #include "sw/io/run_recorder.hpp"
 #include "sw/util/progress.hpp"
+#include "tests/support/read_files.hpp"
 #include "tests/support/scenario_builder.hpp"
 #include "tests/support/temp_dir.hpp"
 
 namespace rheosim {
 namespace {
-
-std::vector<std::vector<std::string>> read_csv(const std::string& path) {
-  std::ifstream in(path);
-  std::vector<std::vector<std::string>> rows;
-  for (std::string line; std::getline(in, line);) {
-    std::vector<std::string> cells;
-    std::stringstream ss(line);
-    for (std::string cell; std::getline(ss, cell, ',');)
-      cells.push_back(cell);
-    rows.push_back(cells);
-  }
-  return rows;
-}
 
 nlohmann::json pressed() {
   nlohmann::json doc = testing::cube(3, 0.01, 1e-3, 200.0, 2.0, 60.0);
@@ -65,7 +53,7 @@ TEST_F(Outputs, FinalStateIsWrittenAtFullPrecision) {
   GoldenModel m(scenario_);
   for (std::int64_t n = 0; n < scenario_.time.steps(); ++n)
     m.step();
-  const auto nodes = read_csv(dir_ + "/nodes_final.csv");
+  const auto nodes = testing::csv_cells(dir_ + "/nodes_final.csv");
   ASSERT_EQ(nodes.size(), 1 + scenario_.object.node_count());
   EXPECT_EQ(nodes[0], (std::vector<std::string>{"node", "x", "y", "z", "vx", "vy", "vz"}));
   for (std::size_t i = 0; i < scenario_.object.node_count(); ++i) {
@@ -77,7 +65,7 @@ TEST_F(Outputs, FinalStateIsWrittenAtFullPrecision) {
       EXPECT_EQ(std::strtod(row[4 + c].c_str(), nullptr), m.velocities()[i][c]) << "point " << i;
     }
   }
-  const auto elements = read_csv(dir_ + "/elements_final.csv");
+  const auto elements = testing::csv_cells(dir_ + "/elements_final.csv");
   ASSERT_EQ(elements.size(), 1 + scenario_.object.element_count());
   EXPECT_EQ(elements[0], (std::vector<std::string>{"element", "a", "damper_length", "length"}));
   for (std::size_t k = 0; k < scenario_.object.element_count(); ++k) {
@@ -91,7 +79,7 @@ TEST_F(Outputs, FinalStateIsWrittenAtFullPrecision) {
 }
 
 TEST_F(Outputs, ProbeHasOneRowPerIntervalAndTheEnd) {
-  const auto probe = read_csv(dir_ + "/probe.csv");
+  const auto probe = testing::csv_cells(dir_ + "/probe.csv");
   // 1000 steps, a row every 5 steps: rows at steps 0, 5, ..., 995, and one at the end.
   ASSERT_EQ(probe.size(), 1u + 200u + 1u);
   EXPECT_EQ(probe[0], (std::vector<std::string>{"t_s", "displacement_m", "reaction_force_N"}));
@@ -115,7 +103,7 @@ TEST_F(Outputs, ReportHoldsSizesSpeedAndTheIndenterSummary) {
   EXPECT_GT(r["wall"]["element_evaluations_per_s"].get<double>(), 0.0);
   // The summary against the probe file and an independent run: the largest displacement
   // sampled, what remains at the end, and the difference.
-  const auto probe = read_csv(dir_ + "/probe.csv");
+  const auto probe = testing::csv_cells(dir_ + "/probe.csv");
   double max_sampled = 0.0;
   for (std::size_t row = 1; row < probe.size(); ++row)
     max_sampled = std::max(max_sampled, std::strtod(probe[row][1].c_str(), nullptr));
