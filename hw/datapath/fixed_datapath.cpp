@@ -4,6 +4,7 @@
 // rounds each into its signal's format, the egress converts back.
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <stdexcept>
 
@@ -420,7 +421,7 @@ class FixedDatapath final : public Datapath, public DatapathCircuits {
           }
           return {};
         },
-        elements_.size() >= kParallelElements);
+        /*parallel=*/true, /*grain=*/16, {ChunkState{&damper_rate_, 1}});
     if (!circuits.ok()) return circuits;
     if (avx512_ && sum_start_.size() == 2 * points_ + 1) {
       // The sums that cannot saturate in AVX-512 lanes; the points that might, in order, by
@@ -459,7 +460,8 @@ class FixedDatapath final : public Datapath, public DatapathCircuits {
       return point_update(i, d, speed, driving, chunk);
     };
     const ComputeStatus points = in_chunk_ranges(
-        points_, [&](std::size_t begin, std::size_t end, ChunkResult& chunk) -> ComputeStatus {
+        points_,
+        [&](std::size_t begin, std::size_t end, ChunkResult& chunk) -> ComputeStatus {
           // Eight points at a time where none of them is being driven (those take the drive
           // table); a group in which something would saturate is done again point by point.
           return in_groups_of_eight(
@@ -471,7 +473,8 @@ class FixedDatapath final : public Datapath, public DatapathCircuits {
                                       dt_over_m3_.data(), moves_.data(), dt_, i) == 0;
               },
               [&](std::size_t i) { return point(i, chunk); });
-        });
+        },
+        /*parallel=*/true, /*grain=*/8, {ChunkState{&x_, 3}, ChunkState{&v_, 3}});
     if (!points.ok()) return points;
     // D += dt Ddot, the element circuit's state update.
     auto element = [&](std::size_t k, ChunkResult& chunk) {
@@ -492,7 +495,7 @@ class FixedDatapath final : public Datapath, public DatapathCircuits {
               [&](std::size_t k) { return element(k, chunk); });
         },
         // Batched, D += dt Ddot takes a few microseconds: less than a wake-up of the pool.
-        !node_batch_);
+        !node_batch_, /*grain=*/8, {ChunkState{&damper_, 1}});
   }
 
   void store_state(std::vector<std::uint8_t>& bytes) const override {
@@ -1091,15 +1094,41 @@ class FixedDatapath final : public Datapath, public DatapathCircuits {
   // The same with body(begin, end, chunk) for a chunk's whole range, returning its first
   // failure.
   // `parallel` false keeps a pass on the calling thread: one cheaper than waking the workers.
+  // Chunks begin at multiples of `grain` (the element batch's sixteen, so that no chunk but
+  // the table's last ends in elements left to the scalar circuit).
+  // `state`: what the body writes of the datapath's state, `per_unit` values a unit. On the
+  // threads a chunk runs before those ahead of it have finished; each saves its share of the
+  // state first, and where an earlier chunk fails, the shares of those after it are put back,
+  // so that the state after a failed pass is also that of one unit after the other.
+  struct ChunkState {
+    std::vector<Raw>* values = nullptr;
+    std::size_t per_unit = 1;
+  };
   template <class RangeBody>
-  ComputeStatus in_chunk_ranges(std::size_t count, const RangeBody& body, bool parallel = true) {
+  ComputeStatus in_chunk_ranges(std::size_t count, const RangeBody& body, bool parallel = true,
+                                std::size_t grain = 1, std::array<ChunkState, 2> state = {}) {
     const std::size_t chunks =
         parallel && pool_ && count >= kParallelUnits ? 4 * pool_->threads() : 1;
     if (chunk_results_.size() < chunks) chunk_results_.resize(chunks);
+    const std::size_t grains = (count + grain - 1) / grain;
+    auto boundary = [&](std::size_t c) { return std::min(count, grain * (grains * c / chunks)); };
+    // The values of `state` from chunk c's range (saved_state_[s], at the same offsets).
+    auto share = [&](std::vector<Raw>& of, std::size_t s, std::size_t c) {
+      const std::size_t n = state[s].per_unit;
+      return std::make_pair(of.begin() + static_cast<std::ptrdiff_t>(n * boundary(c)),
+                            of.begin() + static_cast<std::ptrdiff_t>(n * boundary(c + 1)));
+    };
+    for (std::size_t s = 0; s < state.size(); ++s)
+      if (chunks > 1 && state[s].values) saved_state_[s].resize(state[s].values->size());
     auto run_chunk = [&](std::size_t c) {
       ChunkResult& chunk = chunk_results_[c];
       chunk.overflows = {};
-      chunk.status = body(count * c / chunks, count * (c + 1) / chunks, chunk);
+      for (std::size_t s = 0; s < state.size(); ++s)
+        if (c > 0 && state[s].values) {
+          const auto [first, last] = share(*state[s].values, s, c);
+          std::copy(first, last, share(saved_state_[s], s, c).first);
+        }
+      chunk.status = body(boundary(c), boundary(c + 1), chunk);
     };
     if (chunks > 1)
       pool_->for_each(chunks, run_chunk);
@@ -1109,7 +1138,14 @@ class FixedDatapath final : public Datapath, public DatapathCircuits {
       const ChunkResult& chunk = chunk_results_[c];
       for (int s = 0; s < kFixedSignalCount; ++s)
         overflows_.by_signal[s] += chunk.overflows.by_signal[s];
-      if (!chunk.status.ok()) return chunk.status;
+      if (chunk.status.ok()) continue;
+      for (std::size_t later = c + 1; later < chunks; ++later)
+        for (std::size_t s = 0; s < state.size(); ++s)
+          if (state[s].values) {
+            const auto [first, last] = share(saved_state_[s], s, later);
+            std::copy(first, last, share(*state[s].values, s, later).first);
+          }
+      return chunk.status;
     }
     return {};
   }
@@ -1172,14 +1208,15 @@ class FixedDatapath final : public Datapath, public DatapathCircuits {
   double dt_s_ = 0;
   Raw dt_ = 0, min_length_ = 0, direction_[3] = {0, 0, 0};
   // The passes' threads (none for one thread) and what each chunk of a pass found. Below
-  // kParallelUnits units a pass ends before the threads would wake.
+  // kParallelUnits units a pass ends before the threads would wake. The batched element
+  // circuits take about 10 ns an element on one thread: on two, the default scenario's 7560
+  // took 104 us a step where one thread took 137, and 7^3 points' 2.4k elements 37 where one
+  // took 43 (random format set 2 of bench_fixed_formats; the float64 engine, at about 3 ns an
+  // element, ran slower on two threads there and keeps its own threshold of 16384).
   static constexpr std::size_t kParallelUnits = 2048;
-  // The batched element circuits are fast enough that a smaller table's pass is over before
-  // the second thread has paid for waking and for moving its outputs to the first core: on
-  // the default scenario (8.6k elements) two threads took 0.99 s where one took 0.92.
-  static constexpr std::size_t kParallelElements = 16384;
   std::unique_ptr<ThreadPool> pool_;
   std::vector<ChunkResult> chunk_results_;
+  std::vector<Raw> saved_state_[2];  // in_chunk_ranges' shares of the state, by chunk
   PointIncidence incidence_;
   ComputeStatus ingress_status_;
   FixedOverflowCounts overflows_;

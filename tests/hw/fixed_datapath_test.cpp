@@ -605,9 +605,46 @@ TEST(FixedDatapath, TheFirstOverflowStopsThePassAsInTheReference) {
   expect_same_runs(t, config, 4);
 }
 
+// On two threads the element circuits run in chunks; where many of them saturate, the counts
+// are those of one circuit after the other, and where saturation is an error, the failure is
+// the first in element order, not the first that a thread happened to find.
+TEST(FixedDatapath, ThreadsCountAndFailAsOneCircuitAfterTheOther) {
+  const Tables t = random_object(8, 4, 0.5);  // 512 points, enough elements for the threads
+  AcceleratorConfig config =
+      fixed_config({"Q4.44", "Q1.44", "Q4.44", "Q-1.40", "Q0.40", "Q16.32", "Q8.32"});
+  config.simulation_threads = 2;
+  const FixedOverflowCounts counts = Reference(t, config).run(4).back().overflows;
+  ASSERT_GT(counts.by_signal[static_cast<int>(FixedSignal::force)], 100u);
+  expect_same_runs(t, config, 4);
+  config.fixed_point.mode.overflow = Overflow::error;
+  ASSERT_EQ(Reference(t, config).run(4).back().status.code, ErrorCode::fixed_overflow);
+  expect_same_runs(t, config, 4);
+}
+
+// The same for the node update's points (13^3 of them, enough for the threads), whose
+// velocities saturate there: the positions and velocities after the failing point are those
+// before the update, as one point after the other leaves them.
+TEST(FixedDatapath, ThreadsFailTheNodeUpdateAsOnePointAfterTheOther) {
+  Tables t = random_object(13, 4, 0.02);
+  // The top held still: velocities within 3 cm/s, until the forces speed some points up.
+  std::fill(t.drive_d.begin(), t.drive_d.end(), 0.0);
+  std::fill(t.drive_speed.begin(), t.drive_speed.end(), 0.0);
+  AcceleratorConfig config =
+      fixed_config({"Q4.44", "Q-4.44", "Q4.44", "Q12.36", "Q12.36", "Q16.32", "Q16.32"});
+  config.simulation_threads = 2;
+  config.fixed_point.mode.overflow = Overflow::error;
+  const ComputeStatus failed = Reference(t, config).run(4).back().status;
+  ASSERT_EQ(failed.code, ErrorCode::fixed_overflow);
+  ASSERT_EQ(failed.detail, error_detail(FixedSignal::velocity, ErrorSubject::point));
+  for (const FixedBatches batches : {FixedBatches::fastest, FixedBatches::none}) {
+    config.fixed_batches = batches;
+    expect_same_runs(t, config, 4);
+  }
+}
+
 TEST(FixedDatapath, BalancedSpatialTreeAndThreadsEqualTheGeneralOperations) {
-  // 16^3 points: about 19000 elements, enough for every pass to run on the threads (the
-  // element circuits' from 16384 elements).
+  // 16^3 points: about 19000 elements and 4096 points, enough for every pass to run on the
+  // threads (from 2048 units).
   const Tables t = random_object(16, 5, 0.05);
   AcceleratorConfig config = fixed_config(kExactFormats);
   config.fabric = Fabric::spatial;
