@@ -10,9 +10,13 @@ namespace rheosim {
 
 namespace {
 
-// How long a thread polls before it blocks: longer than the gap between a step's sections,
-// short enough that an idle pool gives its cores back at once.
-constexpr std::chrono::microseconds kSpin{20};
+// How long a thread polls before it blocks: longer than the gap between a step's sections
+// and, where a co-simulation's step has one section (the fixed-point datapath's element pass
+// of the default scenario, about 100 us apart), than a step; short enough that an idle pool
+// gives its cores back within a fraction of a millisecond. Blocking between such steps cost
+// a wake-up each time, and one run in four or five lost the second thread's gain (20 us:
+// 111-140 us a step, 200 us: 102-112).
+constexpr std::chrono::microseconds kSpin{200};
 
 void relax() {
 #if defined(__x86_64__) || defined(__i386__)
