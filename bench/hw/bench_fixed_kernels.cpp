@@ -1,8 +1,9 @@
 // The fixed-point element circuit's pieces in isolation, per element: the AVX-512 batch (with
 // and without IFMA) over a table of lattice-like elements, the datapath's whole step with each
 // of its vector batches and without, and the scalar operators on each of their paths, for the
-// default formats and the word-length search's answers (docs/numerics.md). For finding where the
-// co-simulation's time goes; bench_fixed_formats gives the whole run's figures.
+// default formats, the word-length search's answers (docs/numerics.md) and bench_fixed_formats'
+// slowest random set. For finding where the co-simulation's time goes; bench_fixed_formats
+// gives the whole run's figures.
 
 #include <cmath>
 #include <memory>
@@ -31,6 +32,8 @@ const FormatSet kSets[] = {
     {"default", {}},
     {"1um", {"Q1.29", "Q1.23", "Q1.36", "Q2.15", "Q3.15", "Q10.26", "Q10.28"}},
     {"1nm", {"Q1.39", "Q1.33", "Q1.42", "Q2.25", "Q3.25", "Q10.38", "Q10.38"}},
+    // bench_fixed_formats' slowest random set: its material constants beyond IFMA's 52 bits.
+    {"random2", {"Q7.50", "Q5.38", "Q3.52", "Q4.18", "Q4.56", "Q10.47", "Q18.42"}},
 };
 
 FixedPointConfig config_of(const FormatSet& set) {
