@@ -17,6 +17,11 @@ namespace {
 // a wake-up each time, and one run in four or five lost the second thread's gain (20 us:
 // 111-140 us a step, 200 us: 102-112).
 constexpr std::chrono::microseconds kSpin{200};
+// After this long the polling gives the core away at each round, to any other thread that is
+// ready: another pool's worker (the golden model and a float64 datapath each have one) must
+// not lose its core to this one's waiting. On 20^3 points in float64 on two threads, polling
+// 200 us without yielding took 598-649 us a step, 20 us 535-542, this 501-516.
+constexpr std::chrono::microseconds kSpinBeforeYielding{20};
 
 void relax() {
 #if defined(__x86_64__) || defined(__i386__)
@@ -29,11 +34,16 @@ void relax() {
 // Polls `done` until it holds or kSpin has passed; true if it holds.
 template <class Done>
 bool spin_until(const Done& done) {
-  const auto until = std::chrono::steady_clock::now() + kSpin;
+  const auto start = std::chrono::steady_clock::now();
+  const auto yielding = start + kSpinBeforeYielding, until = start + kSpin;
   for (int i = 0;; ++i) {
     if (done()) return true;
+    if (i % 64 == 63) {
+      const auto now = std::chrono::steady_clock::now();
+      if (now > until) return done();
+      if (now > yielding) std::this_thread::yield();
+    }
     relax();
-    if (i % 64 == 63 && std::chrono::steady_clock::now() > until) return done();
   }
 }
 
