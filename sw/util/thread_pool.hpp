@@ -13,9 +13,9 @@ namespace rheosim {
 // A fixed set of worker threads that run one parallel section at a time: for_each(n, task)
 // calls task(0) .. task(n - 1), each exactly once, spread over the workers and the calling
 // thread, and returns when all are done. Sections are short (one force pass) and follow each
-// other closely, so the workers are not created per section: between sections they spin for a
-// few tens of microseconds, then wait on a condition variable (a wake-up through it takes as
-// long as a small section).
+// other closely, so the workers are not created per section: between sections they poll for
+// up to 200 microseconds (yielding the core to any other ready thread after the first 20),
+// then wait on a condition variable (a wake-up through it takes as long as a small section).
 class ThreadPool {
  public:
   // `threads` counts the caller: 1 runs everything on the caller, with no worker.
