@@ -571,11 +571,11 @@ TEST(FixedDatapath, PointsMovingOutOfThePositionFormatSaturateAsInTheReference) 
   expect_same_runs(t, config, 4);
 }
 
-TEST(FixedDatapath, DamperLengthsLeavingTheirFormatSaturateAsInTheReference) {
-  // The object at 1.2 cm spacing; its longest elements' D set just below Q-5.44's limit of
-  // 1/64 m with a short L, so that their springs stretch and their dampers lengthen past the
-  // limit in the node update (none at the DMA ingress, and D stays below l).
-  Tables t = random_object(6, 8, 0.05);
+// The object at 1.2 cm spacing; its longest elements' D set just below Q-5.44's limit of 1/64 m
+// with a short L, so that their springs stretch and their dampers lengthen past the limit in
+// the node update (none at the DMA ingress, and D stays below l).
+Tables dampers_near_their_limit(int n) {
+  Tables t = random_object(n, 8, 0.05);
   for (std::vector<double>* values : {&t.x0, &t.x, &t.damper, &t.natural_length})
     for (double& value : *values)
       value *= 1.2;
@@ -588,8 +588,14 @@ TEST(FixedDatapath, DamperLengthsLeavingTheirFormatSaturateAsInTheReference) {
       t.natural_length[e] = 1e-4;
     }
   }
-  const AcceleratorConfig config =
-      fixed_config({"Q4.44", "Q4.44", "Q-5.44", "Q12.36", "Q12.36", "Q16.32", "Q16.32"});
+  return t;
+}
+const std::vector<std::string> kNarrowDamperFormats = {"Q4.44",  "Q4.44",  "Q-5.44", "Q12.36",
+                                                       "Q12.36", "Q16.32", "Q16.32"};
+
+TEST(FixedDatapath, DamperLengthsLeavingTheirFormatSaturateAsInTheReference) {
+  const Tables t = dampers_near_their_limit(6);
+  const AcceleratorConfig config = fixed_config(kNarrowDamperFormats);
   const FixedOverflowCounts counts = Reference(t, config).run(4).back().overflows;
   ASSERT_GT(counts.by_signal[static_cast<int>(FixedSignal::damper_length)], 0u);
   expect_same_runs(t, config, 4);
@@ -609,7 +615,9 @@ TEST(FixedDatapath, TheFirstOverflowStopsThePassAsInTheReference) {
 // are those of one circuit after the other, and where saturation is an error, the failure is
 // the first in element order, not the first that a thread happened to find.
 TEST(FixedDatapath, ThreadsCountAndFailAsOneCircuitAfterTheOther) {
-  const Tables t = random_object(8, 4, 0.5);  // 512 points, enough elements for the threads
+  // 512 points and 2128 elements: on two threads eight chunks of 256 to 272 elements.
+  const Tables t = random_object(8, 4, 0.5);
+  ASSERT_EQ(t.start.size(), 2128u);
   AcceleratorConfig config =
       fixed_config({"Q4.44", "Q1.44", "Q4.44", "Q-1.40", "Q0.40", "Q16.32", "Q8.32"});
   config.simulation_threads = 2;
@@ -617,7 +625,27 @@ TEST(FixedDatapath, ThreadsCountAndFailAsOneCircuitAfterTheOther) {
   ASSERT_GT(counts.by_signal[static_cast<int>(FixedSignal::force)], 100u);
   expect_same_runs(t, config, 4);
   config.fixed_point.mode.overflow = Overflow::error;
-  ASSERT_EQ(Reference(t, config).run(4).back().status.code, ErrorCode::fixed_overflow);
+  // The first failure in an element circuit, before the last chunk: chunks after it have
+  // run, and their rates must be put back.
+  const ComputeStatus failed = Reference(t, config).run(4).back().status;
+  ASSERT_EQ(failed.code, ErrorCode::fixed_overflow);
+  ASSERT_EQ(failed.detail, error_detail(FixedSignal::force, ErrorSubject::element));
+  ASSERT_LT(failed.index, 1856u);
+  expect_same_runs(t, config, 4);
+}
+
+// D's update on the threads (without the batches, which keep it on the caller's thread), its
+// lengths saturating there: D after the failing element is D before the update.
+TEST(FixedDatapath, ThreadsFailTheDamperUpdateAsOneElementAfterTheOther) {
+  const Tables t = dampers_near_their_limit(8);  // 2128 elements
+  AcceleratorConfig config = fixed_config(kNarrowDamperFormats);
+  config.simulation_threads = 2;
+  config.fixed_batches = FixedBatches::none;
+  config.fixed_point.mode.overflow = Overflow::error;
+  const ComputeStatus failed = Reference(t, config).run(4).back().status;
+  ASSERT_EQ(failed.code, ErrorCode::fixed_overflow);
+  ASSERT_EQ(failed.detail, error_detail(FixedSignal::damper_length, ErrorSubject::element));
+  ASSERT_LT(failed.index, 1856u);
   expect_same_runs(t, config, 4);
 }
 
@@ -636,6 +664,7 @@ TEST(FixedDatapath, ThreadsFailTheNodeUpdateAsOnePointAfterTheOther) {
   const ComputeStatus failed = Reference(t, config).run(4).back().status;
   ASSERT_EQ(failed.code, ErrorCode::fixed_overflow);
   ASSERT_EQ(failed.detail, error_detail(FixedSignal::velocity, ErrorSubject::point));
+  ASSERT_LT(failed.index, 1920u);  // before the last of eight chunks, from point 1920
   for (const FixedBatches batches : {FixedBatches::fastest, FixedBatches::none}) {
     config.fixed_batches = batches;
     expect_same_runs(t, config, 4);
