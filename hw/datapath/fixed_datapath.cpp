@@ -474,7 +474,9 @@ class FixedDatapath final : public Datapath, public DatapathCircuits {
               },
               [&](std::size_t i) { return point(i, chunk); });
         },
-        /*parallel=*/true, /*grain=*/8, {ChunkState{&x_, 3}, ChunkState{&v_, 3}});
+        /*parallel=*/true, /*grain=*/8,
+        node_update_can_fail() ? std::array<ChunkState, 2>{ChunkState{&x_, 3}, ChunkState{&v_, 3}}
+                               : std::array<ChunkState, 2>{});
     if (!points.ok()) return points;
     // D += dt Ddot, the element circuit's state update.
     auto element = [&](std::size_t k, ChunkResult& chunk) {
@@ -495,7 +497,9 @@ class FixedDatapath final : public Datapath, public DatapathCircuits {
               [&](std::size_t k) { return element(k, chunk); });
         },
         // Batched, D += dt Ddot takes a few microseconds: less than a wake-up of the pool.
-        !node_batch_, /*grain=*/8, {ChunkState{&damper_, 1}});
+        !node_batch_, /*grain=*/8,
+        node_update_can_fail() ? std::array<ChunkState, 2>{ChunkState{&damper_, 1}}
+                               : std::array<ChunkState, 2>{});
   }
 
   void store_state(std::vector<std::uint8_t>& bytes) const override {
@@ -851,6 +855,10 @@ class FixedDatapath final : public Datapath, public DatapathCircuits {
 
   // Counts saturations; with overflow = error the first one fails the command, naming the
   // lowest signal class that saturated and the element or point.
+  // Saturation is the node update's only failure, and a failure only where it is an error:
+  // otherwise its passes need not save the state they write.
+  bool node_update_can_fail() const { return fixed_.mode.overflow == Overflow::error; }
+
   ComputeStatus note(SignalMask saturated, ErrorSubject subject, std::size_t index,
                      FixedOverflowCounts& overflows) const {
     for (int s = 0; s < kFixedSignalCount; ++s)
@@ -1099,7 +1107,9 @@ class FixedDatapath final : public Datapath, public DatapathCircuits {
   // `state`: what the body writes of the datapath's state, `per_unit` values a unit. On the
   // threads a chunk runs before those ahead of it have finished; each saves its share of the
   // state first, and where an earlier chunk fails, the shares of those after it are put back,
-  // so that the state after a failed pass is also that of one unit after the other.
+  // so that the state after a failed pass is also that of one unit after the other. The
+  // forces are outputs, not state: after a failed pass the sums' are left as the lanes and
+  // threads wrote them (the AVX-512 sums write a whole range before its misfits are added).
   struct ChunkState {
     std::vector<Raw>* values = nullptr;
     std::size_t per_unit = 1;

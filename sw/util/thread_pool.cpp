@@ -17,7 +17,7 @@ namespace {
 // a wake-up each time, and one run in four or five lost the second thread's gain (20 us:
 // 111-140 us a step, 200 us: 102-112).
 constexpr std::chrono::microseconds kSpin{200};
-// After this long the polling gives the core away at each round, to any other thread that is
+// After this long the polling gives the core away every 64 polls, to any other thread that is
 // ready: another pool's worker (the golden model and a float64 datapath each have one) must
 // not lose its core to this one's waiting. On 20^3 points in float64 on two threads, polling
 // 200 us without yielding took 598-649 us a step, 20 us 535-542, this 501-516.
