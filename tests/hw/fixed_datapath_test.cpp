@@ -611,6 +611,18 @@ TEST(FixedDatapath, TheFirstOverflowStopsThePassAsInTheReference) {
   expect_same_runs(t, config, 4);
 }
 
+// The reference's first failure on a run that makes saturation an error: in `signal`, at an
+// element or point before `last_chunk` (where the last of the two threads' eight chunks
+// begins), so that chunks after it have run and their shares of the state must be put back.
+void expect_failure_before_the_last_chunk(const Tables& t, const AcceleratorConfig& config,
+                                          FixedSignal signal, ErrorSubject subject,
+                                          std::uint32_t last_chunk) {
+  const ComputeStatus failed = Reference(t, config).run(4).back().status;
+  ASSERT_EQ(failed.code, ErrorCode::fixed_overflow);
+  ASSERT_EQ(failed.detail, error_detail(signal, subject));
+  ASSERT_LT(failed.index, last_chunk);
+}
+
 // On two threads the element circuits run in chunks; where many of them saturate, the counts
 // are those of one circuit after the other, and where saturation is an error, the failure is
 // the first in element order, not the first that a thread happened to find.
@@ -625,12 +637,8 @@ TEST(FixedDatapath, ThreadsCountAndFailAsOneCircuitAfterTheOther) {
   ASSERT_GT(counts.by_signal[static_cast<int>(FixedSignal::force)], 100u);
   expect_same_runs(t, config, 4);
   config.fixed_point.mode.overflow = Overflow::error;
-  // The first failure in an element circuit, before the last chunk: chunks after it have
-  // run, and their rates must be put back.
-  const ComputeStatus failed = Reference(t, config).run(4).back().status;
-  ASSERT_EQ(failed.code, ErrorCode::fixed_overflow);
-  ASSERT_EQ(failed.detail, error_detail(FixedSignal::force, ErrorSubject::element));
-  ASSERT_LT(failed.index, 1856u);
+  ASSERT_NO_FATAL_FAILURE(expect_failure_before_the_last_chunk(t, config, FixedSignal::force,
+                                                               ErrorSubject::element, 1856));
   expect_same_runs(t, config, 4);
 }
 
@@ -642,10 +650,8 @@ TEST(FixedDatapath, ThreadsFailTheDamperUpdateAsOneElementAfterTheOther) {
   config.simulation_threads = 2;
   config.fixed_batches = FixedBatches::none;
   config.fixed_point.mode.overflow = Overflow::error;
-  const ComputeStatus failed = Reference(t, config).run(4).back().status;
-  ASSERT_EQ(failed.code, ErrorCode::fixed_overflow);
-  ASSERT_EQ(failed.detail, error_detail(FixedSignal::damper_length, ErrorSubject::element));
-  ASSERT_LT(failed.index, 1856u);
+  ASSERT_NO_FATAL_FAILURE(expect_failure_before_the_last_chunk(
+      t, config, FixedSignal::damper_length, ErrorSubject::element, 1856));
   expect_same_runs(t, config, 4);
 }
 
@@ -661,10 +667,8 @@ TEST(FixedDatapath, ThreadsFailTheNodeUpdateAsOnePointAfterTheOther) {
       fixed_config({"Q4.44", "Q-4.44", "Q4.44", "Q12.36", "Q12.36", "Q16.32", "Q16.32"});
   config.simulation_threads = 2;
   config.fixed_point.mode.overflow = Overflow::error;
-  const ComputeStatus failed = Reference(t, config).run(4).back().status;
-  ASSERT_EQ(failed.code, ErrorCode::fixed_overflow);
-  ASSERT_EQ(failed.detail, error_detail(FixedSignal::velocity, ErrorSubject::point));
-  ASSERT_LT(failed.index, 1920u);  // before the last of eight chunks, from point 1920
+  ASSERT_NO_FATAL_FAILURE(expect_failure_before_the_last_chunk(t, config, FixedSignal::velocity,
+                                                               ErrorSubject::point, 1920));
   for (const FixedBatches batches : {FixedBatches::fastest, FixedBatches::none}) {
     config.fixed_batches = batches;
     expect_same_runs(t, config, 4);
