@@ -456,6 +456,12 @@ class FixedDatapath final : public Datapath, public DatapathCircuits {
   ComputeStatus node_update(std::size_t drive_step, bool driving) override {
     const Raw d = driving ? drive_[2 * drive_step] : 0;
     const Raw speed = driving ? drive_[2 * drive_step + 1] : 0;
+    // Saturation is the node update's only failure, and a failure only where it is an error:
+    // otherwise its passes need not save the state they write.
+    const bool can_fail = fixed_.mode.overflow == Overflow::error;
+    auto kept = [can_fail](std::array<ChunkState, 2> state) {
+      return can_fail ? state : std::array<ChunkState, 2>{};
+    };
     auto point = [&](std::size_t i, ChunkResult& chunk) {
       return point_update(i, d, speed, driving, chunk);
     };
@@ -474,9 +480,7 @@ class FixedDatapath final : public Datapath, public DatapathCircuits {
               },
               [&](std::size_t i) { return point(i, chunk); });
         },
-        /*parallel=*/true, /*grain=*/8,
-        node_update_can_fail() ? std::array<ChunkState, 2>{ChunkState{&x_, 3}, ChunkState{&v_, 3}}
-                               : std::array<ChunkState, 2>{});
+        /*parallel=*/true, /*grain=*/8, kept({ChunkState{&x_, 3}, ChunkState{&v_, 3}}));
     if (!points.ok()) return points;
     // D += dt Ddot, the element circuit's state update.
     auto element = [&](std::size_t k, ChunkResult& chunk) {
@@ -497,9 +501,7 @@ class FixedDatapath final : public Datapath, public DatapathCircuits {
               [&](std::size_t k) { return element(k, chunk); });
         },
         // Batched, D += dt Ddot takes a few microseconds: less than a wake-up of the pool.
-        !node_batch_, /*grain=*/8,
-        node_update_can_fail() ? std::array<ChunkState, 2>{ChunkState{&damper_, 1}}
-                               : std::array<ChunkState, 2>{});
+        !node_batch_, /*grain=*/8, kept({ChunkState{&damper_, 1}}));
   }
 
   void store_state(std::vector<std::uint8_t>& bytes) const override {
@@ -703,6 +705,12 @@ class FixedDatapath final : public Datapath, public DatapathCircuits {
     }
     const Raw d = driving ? drive_[2 * drive_step] : 0;
     const Raw speed = driving ? drive_[2 * drive_step + 1] : 0;
+    // Saturation is the node update's only failure, and a failure only where it is an error:
+    // otherwise its passes need not save the state they write.
+    const bool can_fail = fixed_.mode.overflow == Overflow::error;
+    auto kept = [can_fail](std::array<ChunkState, 2> state) {
+      return can_fail ? state : std::array<ChunkState, 2>{};
+    };
     const SignalMask saturated = point_arithmetic(p, d, speed, driving, force, x, v);
     for (int c = 0; c < 3; ++c) {
       out.x[c] = word(x[c]);
@@ -855,10 +863,6 @@ class FixedDatapath final : public Datapath, public DatapathCircuits {
 
   // Counts saturations; with overflow = error the first one fails the command, naming the
   // lowest signal class that saturated and the element or point.
-  // Saturation is the node update's only failure, and a failure only where it is an error:
-  // otherwise its passes need not save the state they write.
-  bool node_update_can_fail() const { return fixed_.mode.overflow == Overflow::error; }
-
   ComputeStatus note(SignalMask saturated, ErrorSubject subject, std::size_t index,
                      FixedOverflowCounts& overflows) const {
     for (int s = 0; s < kFixedSignalCount; ++s)
