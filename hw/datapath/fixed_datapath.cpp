@@ -115,6 +115,9 @@ FixedBatchAdder batch_adder(const FixedFormat& fa, const FixedFormat& fb, const 
   set_count(a.by_shift, a.shift < 0 ? -a.shift : a.shift);
   return a;
 }
+// The longest shift the IFMA form takes (fixed_element_batch.hpp): beyond it, nothing of a
+// product of two 52-bit magnitudes is left but its rounding, and the 128-bit path is as good.
+constexpr int kIfmaLongestShift = 104;
 FixedBatchMultiplier batch_multiplier(const FixedFormat& fa, const FixedFormat& fb,
                                       const FixedFormat& to, Rounding rounding, bool& usable) {
   FixedBatchMultiplier m;
@@ -130,6 +133,15 @@ FixedBatchMultiplier batch_multiplier(const FixedFormat& fa, const FixedFormat& 
     const FixedWide half = nearest ? FixedWide(1) << (m.shift - 1) : 0;
     m.half_hi = static_cast<std::int64_t>(half >> 64);
     m.half_lo = static_cast<std::int64_t>(static_cast<std::uint64_t>(half));
+    if (m.shift <= kIfmaLongestShift) {
+      // The IFMA form's biases in digits of 2^52: the low one added to l, the high one to h.
+      const FixedWide digit = (FixedWide(1) << 52) - 1;
+      const FixedWide negative = (FixedWide(1) << m.shift) - 1 - half;
+      m.half = static_cast<std::int64_t>(half & digit);
+      m.half_high = static_cast<std::int64_t>(half >> 52);
+      m.half_negative = static_cast<std::int64_t>(negative & digit);
+      m.half_negative_high = static_cast<std::int64_t>(negative >> 52);
+    }
   } else if (m.shift < 0) {
     m.hi = static_cast<std::int64_t>(FixedWide(m.max) >> -m.shift);
     m.lo = static_cast<std::int64_t>(-((-FixedWide(m.min)) >> -m.shift));
@@ -137,7 +149,8 @@ FixedBatchMultiplier batch_multiplier(const FixedFormat& fa, const FixedFormat& 
   m.magnitude_of_min = static_cast<std::int64_t>(0 - static_cast<std::uint64_t>(m.min));
   m.range_checked = to.width() < 64;
   set_range(m.range, m.shift < 0 ? to.width() + m.shift : to.width());
-  if (m.shift >= 1 && m.shift <= 63) m.ifma = fa.width() <= 52 && fb.width() <= 52 ? 2 : 1;
+  if (m.shift >= 1 && m.shift <= kIfmaLongestShift)
+    m.ifma = fa.width() <= 52 && fb.width() <= 52 ? 2 : 1;
   m.high_limit = m.shift < 40 && m.shift >= 1 ? std::int64_t(1) << (m.shift + 11) : 0;
   set_count(m.by_shift, m.shift);
   set_count(m.by_52_less_shift, 52 - m.shift);

@@ -133,22 +133,42 @@ RHEOSIM_INLINE V round_product(Wide p, const FixedBatchMultiplier& k, Marks& mar
   return _mm512_sll_epi64(p.lo, count(k.by_minus_shift));
 }
 
+// What the element circuit knows of a product's operands where the batch computes it: nothing,
+// that b is not negative (a length or a reciprocal, in the lanes the batch keeps), or that a
+// and b are the one value (a square). The IFMA form skips the absolute values and signs that
+// this makes known; the general product is the same for all three.
+enum class Operands { any, nonnegative_b, square };
+
+template <Operands kOperands = Operands::any>
 RHEOSIM_INLINE V mul(V a, V b, const FixedBatchMultiplier& k, Marks& marked) {
 #if defined(__AVX512IFMA__)
   // Operands below 2^52 in magnitude (by their formats, or found so in all lanes; else the
   // general product): the magnitude's product |p| = h 2^52 + l (h, l < 2^52) from two 52-bit
   // multiply-adds. Truncating |p| + half gives the floor of p + half for p >= 0; for p < 0,
   // -(|p| + 2^s - 1 - half) >> s is that floor. The bias (below 2^s) is added to l by the
-  // multiply-add itself, and the shift is taken in the radix 2^52: for s <= 52,
-  // (h 2^52 + l) >> s = h 2^(52 - s) + (l >> s); for s > 52, (h + (l >> 52)) >> (s - 52).
+  // multiply-add itself (from s = 64 on, its digits from 2^52 up to h), and the shift is taken
+  // in the radix 2^52: for s <= 52, (h 2^52 + l) >> s = h 2^(52 - s) + (l >> s); for s > 52,
+  // (h + (l >> 52)) >> (s - 52).
   if (k.ifma != 0) {
-    const V ma = _mm512_abs_epi64(a), mb = _mm512_abs_epi64(b);
-    if (k.ifma == 2 ||
-        _mm512_test_epi64_mask(_mm512_or_si512(ma, mb), all(-(std::int64_t(1) << 52))) == 0) {
-      const Mask minus = negative(_mm512_xor_si512(a, b));  // a zero product: either way 0
-      const V bias = _mm512_mask_blend_epi64(minus, all(k.half), all(k.half_negative));
-      const V lo = _mm512_madd52lo_epu64(bias, ma, mb);
-      const V hi = _mm512_madd52hi_epu64(_mm512_setzero_si512(), ma, mb);
+    const V ma = _mm512_abs_epi64(a);
+    const V mb = kOperands == Operands::square          ? ma
+                 : kOperands == Operands::nonnegative_b ? b
+                                                        : _mm512_abs_epi64(b);
+    const V both = kOperands == Operands::square ? ma : _mm512_or_si512(ma, mb);
+    if (k.ifma == 2 || _mm512_test_epi64_mask(both, all(-(std::int64_t(1) << 52))) == 0) {
+      // The lanes whose product is negative (a zero product: either way 0).
+      const Mask minus = kOperands == Operands::square          ? Mask(0)
+                         : kOperands == Operands::nonnegative_b ? negative(a)
+                                                                : negative(_mm512_xor_si512(a, b));
+      auto by_sign = [&](std::int64_t positive, std::int64_t negative) {
+        return kOperands == Operands::square
+                   ? all(positive)
+                   : _mm512_mask_blend_epi64(minus, all(positive), all(negative));
+      };
+      const V lo = _mm512_madd52lo_epu64(by_sign(k.half, k.half_negative), ma, mb);
+      const V hi = _mm512_madd52hi_epu64(
+          k.shift < 64 ? _mm512_setzero_si512() : by_sign(k.half_high, k.half_negative_high), ma,
+          mb);
       V q;
       if (k.shift <= 52) {
         // h > 2^(s + 11) puts the result above 2^63, beyond either bound; otherwise
@@ -164,9 +184,8 @@ RHEOSIM_INLINE V mul(V a, V b, const FixedBatchMultiplier& k, Marks& marked) {
                              count(k.by_shift_less_52));
       }
       // q against max or |min| as unsigned magnitudes (q may reach 2^64 from s = 40 on).
-      if (!k.bounded)
-        mark(marked, _mm512_cmpgt_epu64_mask(
-                         q, _mm512_mask_blend_epi64(minus, all(k.max), all(k.magnitude_of_min))));
+      if (!k.bounded) mark(marked, _mm512_cmpgt_epu64_mask(q, by_sign(k.max, k.magnitude_of_min)));
+      if (kOperands == Operands::square) return q;
       return _mm512_mask_sub_epi64(q, minus, _mm512_setzero_si512(), q);
     }
   }
@@ -396,8 +415,10 @@ RHEOSIM_INLINE unsigned element_groups(const FixedElementBatchPlan& p,
   }
 #pragma GCC unroll 4
   for (int g = 0; g < G; ++g) {
-    const V squared = add3(mul(d0[g], d0[g], product, m[g]), mul(d1[g], d1[g], product, m[g]),
-                           mul(d2[g], d2[g], product, m[g]), p.intermediate_sum, m[g]);
+    constexpr Operands kSquare = Operands::square;
+    const V squared =
+        add3(mul<kSquare>(d0[g], d0[g], product, m[g]), mul<kSquare>(d1[g], d1[g], product, m[g]),
+             mul<kSquare>(d2[g], d2[g], product, m[g]), p.intermediate_sum, m[g]);
     l[g] = square_root(squared, p, m[g]);
   }
 #pragma GCC unroll 4
@@ -411,7 +432,8 @@ RHEOSIM_INLINE unsigned element_groups(const FixedElementBatchPlan& p,
     const V closing =
         add3(mul(d0[g], dv0[g], p.d_dv_product, mg), mul(d1[g], dv1[g], p.d_dv_product, mg),
              mul(d2[g], dv2[g], p.d_dv_product, mg), p.d_dot_dv_sum, mg);
-    const V ldot = mul(closing, inv_l[g], p.length_rate_product, mg);
+    constexpr Operands kByLength = Operands::nonnegative_b;  // 1 / l >= 0 where not marked
+    const V ldot = mul<kByLength>(closing, inv_l[g], p.length_rate_product, mg);
     const V damper = _mm512_loadu_si512(t.damper + e);
     const V voigt_length = sub(l[g], damper, p.length_difference, mg);
     const V stretch =
@@ -424,7 +446,7 @@ RHEOSIM_INLINE unsigned element_groups(const FixedElementBatchPlan& p,
     mark(mg, _mm512_cmpeq_epi64_mask(c2, all(INT64_MIN)));
     const V f = mul(_mm512_sub_epi64(_mm512_setzero_si512(), c2), damper_rate,
                     p.force_magnitude_product, mg);
-    const V f_over_l = mul(f, inv_l[g], p.force_over_length_product, mg);
+    const V f_over_l = mul<kByLength>(f, inv_l[g], p.force_over_length_product, mg);
     const V term[3] = {mul(f_over_l, d0[g], p.force_output, mg),
                        mul(f_over_l, d1[g], p.force_output, mg),
                        mul(f_over_l, d2[g], p.force_output, mg)};
