@@ -264,6 +264,9 @@ class FixedDatapath final : public Datapath, public DatapathCircuits {
     }
     node_plan_ = make_fixed_node_batch_plan(fixed_);
     node_batch_ = node_plan_.usable && avx512_;
+    point_update_ = ifma ? fixed_point_update_batch_avx512_ifma : fixed_point_update_batch_avx512;
+    damper_update_ =
+        ifma ? fixed_damper_update_batch_avx512_ifma : fixed_damper_update_batch_avx512;
 
     // Terms into sums exactly (the accumulator has at least the force's fraction bits): a
     // point whose terms' magnitudes add up within the accumulator's range saturates in no
@@ -487,9 +490,9 @@ class FixedDatapath final : public Datapath, public DatapathCircuits {
               begin, end, node_batch_ && dt_over_m3_.size() == 3 * points_,
               [&](std::size_t i) {
                 const bool drives = driving && driven_before_[i + 8] != driven_before_[i];
-                return !drives && fixed_point_update_batch_avx512(
-                                      node_plan_, x_.data(), v_.data(), force_.data(), ext_.data(),
-                                      dt_over_m3_.data(), moves_.data(), dt_, i) == 0;
+                return !drives &&
+                       point_update_(node_plan_, x_.data(), v_.data(), force_.data(), ext_.data(),
+                                     dt_over_m3_.data(), moves_.data(), dt_, i) == 0;
               },
               [&](std::size_t i) { return point(i, chunk); });
         },
@@ -508,8 +511,7 @@ class FixedDatapath final : public Datapath, public DatapathCircuits {
           return in_groups_of_eight(
               begin, end, node_batch_,
               [&](std::size_t k) {
-                return fixed_damper_update_batch_avx512(node_plan_, damper_.data(),
-                                                        damper_rate_.data(), dt_, k) == 0;
+                return damper_update_(node_plan_, damper_.data(), damper_rate_.data(), dt_, k) == 0;
               },
               [&](std::size_t k) { return element(k, chunk); });
         },
@@ -1213,6 +1215,8 @@ class FixedDatapath final : public Datapath, public DatapathCircuits {
                             Raw*, Raw*) = nullptr;
   FixedNodeBatchPlan node_plan_;
   bool node_batch_ = false;
+  decltype(&fixed_point_update_batch_avx512) point_update_ = nullptr;
+  decltype(&fixed_damper_update_batch_avx512) damper_update_ = nullptr;
   std::vector<Raw> dt_over_m3_, moves_;       // per component: dt/m, 1 where the point is not fixed
   std::vector<std::uint32_t> driven_before_;  // driven points below each index
   // The element table as the batch gathers it; an index beyond kMaxBatchIndex turns it off.

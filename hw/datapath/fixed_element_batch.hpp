@@ -192,6 +192,16 @@ unsigned fixed_point_update_batch_avx512(const FixedNodeBatchPlan& plan, std::in
 unsigned fixed_damper_update_batch_avx512(const FixedNodeBatchPlan& plan, std::int64_t* damper,
                                           const std::int64_t* damper_rate, std::int64_t dt,
                                           std::size_t k);
+// The same two with products of operands below 2^52 from IFMA (where the processor has it).
+unsigned fixed_point_update_batch_avx512_ifma(const FixedNodeBatchPlan& plan, std::int64_t* x,
+                                              std::int64_t* v, const std::int64_t* force,
+                                              const std::int64_t* external,
+                                              const std::int64_t* dt_over_m,
+                                              const std::int64_t* moves, std::int64_t dt,
+                                              std::size_t i);
+unsigned fixed_damper_update_batch_avx512_ifma(const FixedNodeBatchPlan& plan, std::int64_t* damper,
+                                               const std::int64_t* damper_rate, std::int64_t dt,
+                                               std::size_t k);
 
 // The fabric's sums of points begin .. end - 1 where no partial sum can saturate. Point i's
 // terms, 3 components from terms + offsets[j] (terms has one more value after its last

@@ -383,12 +383,16 @@ RHEOSIM_INLINE void store_interleaved(const V in[3], std::int64_t* out) {
 #define RHEOSIM_BATCH_MULTIPLY fixed_batch_multiply_avx512_ifma
 #define RHEOSIM_BATCH_SQUARE_ROOT fixed_batch_square_root_avx512_ifma
 #define RHEOSIM_BATCH_RECIPROCAL fixed_batch_reciprocal_avx512_ifma
+#define RHEOSIM_POINT_UPDATE fixed_point_update_batch_avx512_ifma
+#define RHEOSIM_DAMPER_UPDATE fixed_damper_update_batch_avx512_ifma
 #else
 #define RHEOSIM_ELEMENT_BATCH fixed_element_batch_avx512
 #define RHEOSIM_ELEMENT_BATCH_PAIR fixed_element_batch_pair_avx512
 #define RHEOSIM_BATCH_MULTIPLY fixed_batch_multiply_avx512
 #define RHEOSIM_BATCH_SQUARE_ROOT fixed_batch_square_root_avx512
 #define RHEOSIM_BATCH_RECIPROCAL fixed_batch_reciprocal_avx512
+#define RHEOSIM_POINT_UPDATE fixed_point_update_batch_avx512
+#define RHEOSIM_DAMPER_UPDATE fixed_damper_update_batch_avx512
 #endif
 // G groups of eight elements k + 8 g .. k + 8 g + 7, operation for operation as the scalar
 // circuit, side by side stage by stage so that their chains (root, reciprocal, products)
@@ -493,21 +497,11 @@ unsigned RHEOSIM_ELEMENT_BATCH_PAIR(const FixedElementBatchPlan& p, const FixedE
   return element_groups<2>(p, t, k, terms, rate);
 }
 
-// The rest once, in the build without IFMA.
-#if !defined(__AVX512IFMA__)
-unsigned fixed_batch_add_avx512(const FixedBatchAdder& k, const std::int64_t a[8],
-                                const std::int64_t b[8], bool subtract, std::int64_t out[8]) {
-  Marks marked;
-  const V x = _mm512_loadu_si512(a), y = _mm512_loadu_si512(b);
-  _mm512_storeu_si512(out, subtract ? sub(x, y, k, marked) : add(x, y, k, marked));
-  return marked.resolve();
-}
-
-unsigned fixed_point_update_batch_avx512(const FixedNodeBatchPlan& p, std::int64_t* x,
-                                         std::int64_t* v, const std::int64_t* force,
-                                         const std::int64_t* external,
-                                         const std::int64_t* dt_over_m, const std::int64_t* moves,
-                                         std::int64_t dt, std::size_t i) {
+// The node update and the damper update, their products from IFMA where the build has it.
+unsigned RHEOSIM_POINT_UPDATE(const FixedNodeBatchPlan& p, std::int64_t* x, std::int64_t* v,
+                              const std::int64_t* force, const std::int64_t* external,
+                              const std::int64_t* dt_over_m, const std::int64_t* moves,
+                              std::int64_t dt, std::size_t i) {
   const std::size_t j = 3 * i;
   V new_x[3], new_v[3];
   Mask update[3];
@@ -535,9 +529,8 @@ unsigned fixed_point_update_batch_avx512(const FixedNodeBatchPlan& p, std::int64
   return 0;
 }
 
-unsigned fixed_damper_update_batch_avx512(const FixedNodeBatchPlan& p, std::int64_t* damper,
-                                          const std::int64_t* damper_rate, std::int64_t dt,
-                                          std::size_t k) {
+unsigned RHEOSIM_DAMPER_UPDATE(const FixedNodeBatchPlan& p, std::int64_t* damper,
+                               const std::int64_t* damper_rate, std::int64_t dt, std::size_t k) {
   Marks marked;
   const V d = add(_mm512_loadu_si512(damper + k),
                   mul(_mm512_loadu_si512(damper_rate + k), all(dt), p.damper_increment, marked),
@@ -545,6 +538,16 @@ unsigned fixed_damper_update_batch_avx512(const FixedNodeBatchPlan& p, std::int6
   if (const Mask m = marked.resolve()) return m;
   _mm512_storeu_si512(damper + k, d);
   return 0;
+}
+
+// The rest once, in the build without IFMA.
+#if !defined(__AVX512IFMA__)
+unsigned fixed_batch_add_avx512(const FixedBatchAdder& k, const std::int64_t a[8],
+                                const std::int64_t b[8], bool subtract, std::int64_t out[8]) {
+  Marks marked;
+  const V x = _mm512_loadu_si512(a), y = _mm512_loadu_si512(b);
+  _mm512_storeu_si512(out, subtract ? sub(x, y, k, marked) : add(x, y, k, marked));
+  return marked.resolve();
 }
 
 // A term's three components, and the next value (lanes 0-3 of 8, the rest zero).
