@@ -265,8 +265,7 @@ class FixedDatapath final : public Datapath, public DatapathCircuits {
     node_plan_ = make_fixed_node_batch_plan(fixed_);
     node_batch_ = node_plan_.usable && avx512_;
     point_update_ = ifma ? fixed_point_update_batch_avx512_ifma : fixed_point_update_batch_avx512;
-    damper_update_ =
-        ifma ? fixed_damper_update_batch_avx512_ifma : fixed_damper_update_batch_avx512;
+    damper_update_ = ifma ? fixed_damper_update_avx512_ifma : fixed_damper_update_avx512;
 
     // Terms into sums exactly (the accumulator has at least the force's fraction bits): a
     // point whose terms' magnitudes add up within the accumulator's range saturates in no
@@ -508,12 +507,18 @@ class FixedDatapath final : public Datapath, public DatapathCircuits {
     return in_chunk_ranges(
         damper_.size(),
         [&](std::size_t begin, std::size_t end, ChunkResult& chunk) -> ComputeStatus {
-          return in_groups_of_eight(
-              begin, end, node_batch_,
-              [&](std::size_t k) {
-                return damper_update_(node_plan_, damper_.data(), damper_rate_.data(), dt_, k) == 0;
-              },
-              [&](std::size_t k) { return element(k, chunk); });
+          // Batched up to a group of eight in which something would saturate; that group one
+          // element at a time, and the batch again after it.
+          std::size_t k = begin;
+          while (node_batch_ && k + 8 <= end) {
+            k = damper_update_(node_plan_, damper_.data(), damper_rate_.data(), dt_, k, end);
+            if (k + 8 > end) break;
+            for (const std::size_t group = k; k < group + 8; ++k)
+              if (const ComputeStatus s = element(k, chunk); !s.ok()) return s;
+          }
+          for (; k < end; ++k)
+            if (const ComputeStatus s = element(k, chunk); !s.ok()) return s;
+          return {};
         },
         // Batched, D += dt Ddot takes a few microseconds: less than a wake-up of the pool.
         !node_batch_, /*grain=*/8, kept({ChunkState{&damper_, 1}}));
@@ -1216,7 +1221,7 @@ class FixedDatapath final : public Datapath, public DatapathCircuits {
   FixedNodeBatchPlan node_plan_;
   bool node_batch_ = false;
   decltype(&fixed_point_update_batch_avx512) point_update_ = nullptr;
-  decltype(&fixed_damper_update_batch_avx512) damper_update_ = nullptr;
+  decltype(&fixed_damper_update_avx512) damper_update_ = nullptr;
   std::vector<Raw> dt_over_m3_, moves_;       // per component: dt/m, 1 where the point is not fixed
   std::vector<std::uint32_t> driven_before_;  // driven points below each index
   // The element table as the batch gathers it; an index beyond kMaxBatchIndex turns it off.

@@ -188,10 +188,12 @@ unsigned fixed_point_update_batch_avx512(const FixedNodeBatchPlan& plan, std::in
                                          const std::int64_t* external,
                                          const std::int64_t* dt_over_m, const std::int64_t* moves,
                                          std::int64_t dt, std::size_t i);
-// D += dt Ddot for elements k .. k + 7; 0 when done, otherwise D is left as it was.
-unsigned fixed_damper_update_batch_avx512(const FixedNodeBatchPlan& plan, std::int64_t* damper,
-                                          const std::int64_t* damper_rate, std::int64_t dt,
-                                          std::size_t k);
+// D += dt Ddot for elements begin .. end - 1, eight at a time, up to the first group of eight
+// in which something would saturate (left as it was); returns where it stopped: that group's
+// first element, or the first of the fewer than eight after the last group.
+std::size_t fixed_damper_update_avx512(const FixedNodeBatchPlan& plan, std::int64_t* damper,
+                                       const std::int64_t* damper_rate, std::int64_t dt,
+                                       std::size_t begin, std::size_t end);
 // The same two with products of operands below 2^52 from IFMA (where the processor has it).
 unsigned fixed_point_update_batch_avx512_ifma(const FixedNodeBatchPlan& plan, std::int64_t* x,
                                               std::int64_t* v, const std::int64_t* force,
@@ -199,9 +201,9 @@ unsigned fixed_point_update_batch_avx512_ifma(const FixedNodeBatchPlan& plan, st
                                               const std::int64_t* dt_over_m,
                                               const std::int64_t* moves, std::int64_t dt,
                                               std::size_t i);
-unsigned fixed_damper_update_batch_avx512_ifma(const FixedNodeBatchPlan& plan, std::int64_t* damper,
-                                               const std::int64_t* damper_rate, std::int64_t dt,
-                                               std::size_t k);
+std::size_t fixed_damper_update_avx512_ifma(const FixedNodeBatchPlan& plan, std::int64_t* damper,
+                                            const std::int64_t* damper_rate, std::int64_t dt,
+                                            std::size_t begin, std::size_t end);
 
 // The fabric's sums of points begin .. end - 1 where no partial sum can saturate. Point i's
 // terms, 3 components from terms + offsets[j] (terms has one more value after its last

@@ -384,7 +384,7 @@ RHEOSIM_INLINE void store_interleaved(const V in[3], std::int64_t* out) {
 #define RHEOSIM_BATCH_SQUARE_ROOT fixed_batch_square_root_avx512_ifma
 #define RHEOSIM_BATCH_RECIPROCAL fixed_batch_reciprocal_avx512_ifma
 #define RHEOSIM_POINT_UPDATE fixed_point_update_batch_avx512_ifma
-#define RHEOSIM_DAMPER_UPDATE fixed_damper_update_batch_avx512_ifma
+#define RHEOSIM_DAMPER_UPDATE fixed_damper_update_avx512_ifma
 #else
 #define RHEOSIM_ELEMENT_BATCH fixed_element_batch_avx512
 #define RHEOSIM_ELEMENT_BATCH_PAIR fixed_element_batch_pair_avx512
@@ -392,7 +392,7 @@ RHEOSIM_INLINE void store_interleaved(const V in[3], std::int64_t* out) {
 #define RHEOSIM_BATCH_SQUARE_ROOT fixed_batch_square_root_avx512
 #define RHEOSIM_BATCH_RECIPROCAL fixed_batch_reciprocal_avx512
 #define RHEOSIM_POINT_UPDATE fixed_point_update_batch_avx512
-#define RHEOSIM_DAMPER_UPDATE fixed_damper_update_batch_avx512
+#define RHEOSIM_DAMPER_UPDATE fixed_damper_update_avx512
 #endif
 // G groups of eight elements k + 8 g .. k + 8 g + 7, operation for operation as the scalar
 // circuit, side by side stage by stage so that their chains (root, reciprocal, products)
@@ -529,15 +529,23 @@ unsigned RHEOSIM_POINT_UPDATE(const FixedNodeBatchPlan& p, std::int64_t* x, std:
   return 0;
 }
 
-unsigned RHEOSIM_DAMPER_UPDATE(const FixedNodeBatchPlan& p, std::int64_t* damper,
-                               const std::int64_t* damper_rate, std::int64_t dt, std::size_t k) {
-  Marks marked;
-  const V d = add(_mm512_loadu_si512(damper + k),
-                  mul(_mm512_loadu_si512(damper_rate + k), all(dt), p.damper_increment, marked),
-                  p.damper_sum, marked);
-  if (const Mask m = marked.resolve()) return m;
-  _mm512_storeu_si512(damper + k, d);
-  return 0;
+std::size_t RHEOSIM_DAMPER_UPDATE(const FixedNodeBatchPlan& plan, std::int64_t* damper,
+                                  const std::int64_t* damper_rate, std::int64_t dt,
+                                  std::size_t begin, std::size_t end) {
+  // The plan copied: D's stores cannot then change it, and its counts and flags stay in
+  // registers across the groups.
+  const FixedNodeBatchPlan p = plan;
+  const V step = all(dt);
+  std::size_t k = begin;
+  for (; k + 8 <= end; k += 8) {
+    Marks marked;
+    const V d = add(_mm512_loadu_si512(damper + k),
+                    mul(_mm512_loadu_si512(damper_rate + k), step, p.damper_increment, marked),
+                    p.damper_sum, marked);
+    if (marked.resolve() != 0) break;
+    _mm512_storeu_si512(damper + k, d);
+  }
+  return k;
 }
 
 // The rest once, in the build without IFMA.
