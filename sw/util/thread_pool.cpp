@@ -49,9 +49,9 @@ bool spin_until(const Done& done) {
 
 }  // namespace
 
-ThreadPool::ThreadPool(unsigned threads) {
+ThreadPool::ThreadPool(unsigned threads) : next_(threads > 0 ? threads : 1) {
   for (unsigned t = 1; t < threads; ++t)
-    workers_.emplace_back([this] { work(); });
+    workers_.emplace_back([this, t] { work(t); });
 }
 
 ThreadPool::~ThreadPool() {
@@ -69,22 +69,24 @@ unsigned ThreadPool::hardware_threads() {
   return n > 0 ? n : 1;
 }
 
-// Takes tasks until none are left. Called with the mutex unlocked.
-void ThreadPool::run_tasks() {
-  for (;;) {
-    std::size_t task;
-    {
+// Takes tasks until none are left: its own block's first, then the others' in turn. Called
+// with the mutex unlocked.
+void ThreadPool::run_tasks(unsigned self) {
+  const std::size_t threads = next_.size();
+  for (std::size_t b = 0; b < threads; ++b) {
+    const std::size_t block = (self + b) % threads;
+    const std::size_t first = tasks_ * block / threads, last = tasks_ * (block + 1) / threads;
+    for (;;) {
+      const std::size_t task = first + next_[block].fetch_add(1);
+      if (task >= last) break;
+      (*task_)(task);
       std::lock_guard<std::mutex> lock(mutex_);
-      if (next_ >= tasks_) return;
-      task = next_++;
+      if (++finished_ == tasks_) done_.notify_all();
     }
-    (*task_)(task);
-    std::lock_guard<std::mutex> lock(mutex_);
-    if (++finished_ == tasks_) done_.notify_all();
   }
 }
 
-void ThreadPool::work() {
+void ThreadPool::work(unsigned self) {
   std::size_t seen = 0;
   for (;;) {
     spin_until([&] { return stop_.load() || generation_.load() != seen; });
@@ -95,7 +97,7 @@ void ThreadPool::work() {
       seen = generation_;
       ++busy_;
     }
-    run_tasks();
+    run_tasks(self);
     std::lock_guard<std::mutex> lock(mutex_);
     if (--busy_ == 0) done_.notify_all();
   }
@@ -111,11 +113,13 @@ void ThreadPool::for_each(std::size_t tasks, const std::function<void(std::size_
     std::lock_guard<std::mutex> lock(mutex_);
     task_ = &task;
     tasks_ = tasks;
-    next_ = finished_ = 0;
+    for (std::atomic<std::size_t>& n : next_)
+      n = 0;
+    finished_ = 0;
     ++generation_;
   }
   start_.notify_all();
-  run_tasks();
+  run_tasks(0);
   // Wait until every task has finished and every worker has left this section, so that the
   // next section's counters are not touched by a late worker of this one.
   spin_until([&] { return finished_.load() == tasks && busy_.load() == 0; });

@@ -16,6 +16,9 @@ namespace rheosim {
 // other closely, so the workers are not created per section: between sections they poll for
 // up to 200 microseconds (yielding the core to any other ready thread after the first 20),
 // then wait on a condition variable (a wake-up through it takes as long as a small section).
+// Each thread starts on tasks of its own, the same block of consecutive tasks every section
+// (the caller the first), and takes from the other blocks when its own is done: a thread then
+// mostly works on the same data from section to section, which its core's caches still hold.
 class ThreadPool {
  public:
   // `threads` counts the caller: 1 runs everything on the caller, with no worker.
@@ -31,15 +34,18 @@ class ThreadPool {
   static unsigned hardware_threads();
 
  private:
-  void work();
-  void run_tasks();
+  void work(unsigned self);
+  void run_tasks(unsigned self);
 
   std::vector<std::thread> workers_;
   std::mutex mutex_;
   std::condition_variable start_, done_;
   const std::function<void(std::size_t)>* task_ = nullptr;
+  std::size_t tasks_ = 0;  // set under the mutex, before the section's generation
+  // Per thread, the next of its block's tasks to take (tasks_ t / threads() onwards for thread
+  // t): reset under the mutex, claimed by any thread without it.
+  std::vector<std::atomic<std::size_t>> next_;
   // Changed under the mutex only; atomic so that the spinning can read them without it.
-  std::size_t tasks_ = 0, next_ = 0;
   std::atomic<std::size_t> finished_{0};
   std::atomic<std::size_t> generation_{0};
   std::atomic<unsigned> busy_{0};
