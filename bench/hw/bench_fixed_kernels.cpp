@@ -82,6 +82,7 @@ Table make_table(const FixedPointConfig& fx, std::size_t elements) {
     t.natural.push_back(in(0.6 * l, FixedSignal::damper_length));
     t.damper.push_back(in(0.3 * l, FixedSignal::damper_length));
   }
+  t.x.push_back(0), t.v.push_back(0);  // the value the batch loads after the last point's
   return t;
 }
 

@@ -330,8 +330,9 @@ class FixedDatapath final : public Datapath, public DatapathCircuits {
         x0_[3 * i + c] = ingress(r.x0[c], FixedSignal::position, ErrorSubject::point, i);
       mode_[i] = r.mode;
     }
-    x_.assign(3 * count, 0);
-    v_.assign(3 * count, 0);
+    // One more value each: the AVX-512 batch loads four values a point, the last point's too.
+    x_.assign(3 * count + 1, 0);
+    v_.assign(3 * count + 1, 0);
     ext_.assign(3 * count, 0);
     force_.assign(3 * count, 0);
     incidence_ = build_point_incidence(element_ends(), points_);
@@ -566,10 +567,10 @@ class FixedDatapath final : public Datapath, public DatapathCircuits {
   std::size_t elements() const override { return elements_.size(); }
 
   DatapathView view() override {
-    widen(x_, FixedSignal::position, view_x_);
-    widen(v_, FixedSignal::velocity, view_v_);
-    widen(damper_, FixedSignal::damper_length, view_damper_);
-    widen(force_, FixedSignal::accumulator, view_force_);
+    widen(x_, 3 * points_, FixedSignal::position, view_x_);
+    widen(v_, 3 * points_, FixedSignal::velocity, view_v_);
+    widen(damper_, damper_.size(), FixedSignal::damper_length, view_damper_);
+    widen(force_, force_.size(), FixedSignal::accumulator, view_force_);
     // No rates: the lock-step checker does not read them (the host reads them on the bus),
     // and widening them every step cost as much as D's.
     return {&view_x_, &view_v_, &view_damper_, &view_force_, nullptr};
@@ -588,8 +589,8 @@ class FixedDatapath final : public Datapath, public DatapathCircuits {
     s.sums_format = format(FixedSignal::accumulator);
     s.damper_length_format = format(FixedSignal::damper_length);
     s.damper_rate_format = rate_format_;
-    s.x = x_;
-    s.v = v_;
+    s.x.assign(x_.begin(), x_.begin() + static_cast<std::ptrdiff_t>(3 * points_));
+    s.v.assign(v_.begin(), v_.begin() + static_cast<std::ptrdiff_t>(3 * points_));
     s.sums = force_;
     s.damper_length = damper_;
     s.damper_rate = damper_rate_;
@@ -813,15 +814,17 @@ class FixedDatapath final : public Datapath, public DatapathCircuits {
     for (Raw v : values)
       put_real(bytes, to_double(v, s), 8);
   }
-  void widen(const std::vector<Raw>& from, FixedSignal s, std::vector<double>& to) const {
-    to.resize(from.size());
+  // The first `count` values of `from`, as doubles.
+  void widen(const std::vector<Raw>& from, std::size_t count, FixedSignal s,
+             std::vector<double>& to) const {
+    to.resize(count);
     if (avx512_ &&
         sum_start_.size() == 2 * points_ + 1) {  // every step, for the lock-step checker: eight at
                                                  // a time where there is AVX-512
-      fixed_widen_avx512(from.data(), from.size(), resolution_[static_cast<int>(s)], to.data());
+      fixed_widen_avx512(from.data(), count, resolution_[static_cast<int>(s)], to.data());
       return;
     }
-    for (std::size_t j = 0; j < from.size(); ++j)
+    for (std::size_t j = 0; j < count; ++j)
       to[j] = to_double(from[j], s);
   }
 
@@ -970,10 +973,9 @@ class FixedDatapath final : public Datapath, public DatapathCircuits {
       --passes_before_sums_scan_;
       return false;
     }
-    const bool fit =
-        fixed_point_sums_bounded(vector_sums_,
-                                 fixed_max_magnitude_avx512(terms_.data(), terms_.size()),
-                                 most_terms_at_a_point_);
+    const bool fit = fixed_point_sums_bounded(
+        vector_sums_, fixed_max_magnitude_avx512(terms_.data(), terms_.size()),
+        most_terms_at_a_point_);
     if (!fit) passes_before_sums_scan_ = kSumsScanPause;
     return fit;
   }

@@ -116,8 +116,9 @@ struct FixedPointConfig;
 // The plan for a configuration's formats and rounding (min_length is the caller's: 0 here).
 FixedElementBatchPlan make_fixed_element_batch_plan(const FixedPointConfig& fixed);
 
-// The datapath's tables as the batch reads them: per element the offsets 3 start and 3 end of
-// its points' first components, its material's constants (copied per element, so that they
+// The datapath's tables as the batch reads them: x and v, with one value after the last
+// point's (the AVX-512 batch loads four values a point); per element the offsets 3 start and
+// 3 end of its points' first components, its material's constants (copied per element, so that they
 // are loaded rather than gathered), its natural length and its damper length.
 struct FixedElementBatchData {
   const std::int64_t* x = nullptr;

@@ -340,12 +340,12 @@ RHEOSIM_INLINE V reciprocal(V b, const FixedElementBatchPlan& p, Marks& marked) 
 }
 
 // Components 0, 1 and 2 of the eight points at base + at[0 .. 7] (each 3 * a point index),
-// one vector per component: eight loads of three values and a transpose, which take less
-// time here than three gathers.
+// one vector per component: eight loads of four values (the fourth the next point's, or the
+// value the tables keep after the last point's, and dropped) and a transpose, which take less
+// time here than three gathers. Plain loads: masked ones of three values took 6 % longer.
 RHEOSIM_INLINE void load_points(const std::int64_t* base, const std::int32_t* at, V out[3]) {
-  // Lanes 0-2 of a row; the masked load reads nothing past the point.
   auto row = [&](int e) {
-    return _mm512_castsi512_si256(_mm512_maskz_loadu_epi64(static_cast<Mask>(0x7), base + at[e]));
+    return _mm256_loadu_si256(reinterpret_cast<const __m256i*>(base + at[e]));
   };
   auto rows = [&](int e) {
     return _mm512_inserti64x4(_mm512_castsi256_si512(row(e)), row(e + 4), 1);

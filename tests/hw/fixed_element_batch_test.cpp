@@ -142,8 +142,9 @@ Counts check_batches(const BatchKind& kind, const FixedPointConfig& fx, double s
   Counts n;
   constexpr int kLanes = 16;
   for (int g = 0; g < groups; ++g) {
-    std::vector<Raw> x(6 * kLanes), v(6 * kLanes), k1(kLanes), c1(kLanes), c2(kLanes), inv(kLanes),
-        natural(kLanes), damper(kLanes), terms(3 * kLanes), rate(kLanes);
+    // x and v with the value after the last point's that the batch's tables keep.
+    std::vector<Raw> x(6 * kLanes + 1), v(6 * kLanes + 1), k1(kLanes), c1(kLanes), c2(kLanes),
+        inv(kLanes), natural(kLanes), damper(kLanes), terms(3 * kLanes), rate(kLanes);
     std::vector<std::int32_t> start3(kLanes), end3(kLanes);
     Lane lanes[kLanes];
     for (int e = 0; e < kLanes; ++e) {
