@@ -963,24 +963,12 @@ class FixedDatapath final : public Datapath, public DatapathCircuits {
 
   // Whether the AVX-512 sums need no checks at any point (fixed_point_sums_bounded): a pass
   // over the terms (a few microseconds on the default scenario) saves the sums' magnitudes,
-  // two thirds of their instructions. Where a pass finds that they do, the next
-  // kSumsScanPause passes take the checked sums (exact whatever the terms) without that pass:
-  // forces that come near the accumulator's range seldom leave it within a few steps, and at
-  // formats that hold such forces (the word-length search's answers) the pass was 1.3 % of a
-  // run that always ended in the checked sums.
-  bool vector_sums_fit() {
-    if (passes_before_sums_scan_ > 0) {
-      --passes_before_sums_scan_;
-      return false;
-    }
-    const bool fit = fixed_point_sums_bounded(
-        vector_sums_, fixed_max_magnitude_avx512(terms_.data(), terms_.size()),
-        most_terms_at_a_point_);
-    if (!fit) passes_before_sums_scan_ = kSumsScanPause;
-    return fit;
+  // two thirds of their instructions.
+  bool vector_sums_fit() const {
+    return fixed_point_sums_bounded(vector_sums_,
+                                    fixed_max_magnitude_avx512(terms_.data(), terms_.size()),
+                                    most_terms_at_a_point_);
   }
-  static constexpr int kSumsScanPause = 64;
-  int passes_before_sums_scan_ = 0;
 
   // quick_accumulate's sums where all_sums_fit has shown them exact.
   void exact_sum(std::size_t i) {
