@@ -392,7 +392,7 @@ class FixedDatapath final : public Datapath, public DatapathCircuits {
         x_.data(),          v_.data(),           start3_.data(),
         end3_.data(),       element_k1_.data(),  element_c1_.data(),
         element_c2_.data(), element_inv_.data(), natural_length_.data(),
-        damper_.data(),     one_material_};
+        damper_.data()};
     const ComputeStatus circuits = in_chunk_ranges(
         elements_.size(),
         [&](std::size_t begin, std::size_t end, ChunkResult& chunk) -> ComputeStatus {
@@ -937,12 +937,6 @@ class FixedDatapath final : public Datapath, public DatapathCircuits {
       element_c2_[k] = m.c2;
       element_inv_[k] = m.inv_c1_plus_c2;
     }
-    // One set of constants for all (one material, the common case): the AVX-512 batch then
-    // takes them as constants instead of loading four values an element.
-    one_material_ = batch_materials_ok_ && n > 0;
-    for (std::size_t k = 1; k < n && one_material_; ++k)
-      one_material_ = element_k1_[k] == element_k1_[0] && element_c1_[k] == element_c1_[0] &&
-                      element_c2_[k] == element_c2_[0] && element_inv_[k] == element_inv_[0];
     element_materials_stale_ = false;
   }
 
@@ -1238,7 +1232,7 @@ class FixedDatapath final : public Datapath, public DatapathCircuits {
   bool batch_indices_ok_ = true;
   std::vector<std::int32_t> start3_, end3_;
   std::vector<Raw> element_k1_, element_c1_, element_c2_, element_inv_;
-  bool element_materials_stale_ = true, batch_materials_ok_ = false, one_material_ = false;
+  bool element_materials_stale_ = true, batch_materials_ok_ = false;
   std::vector<Raw> natural_length_;
 
   std::size_t points_ = 0;

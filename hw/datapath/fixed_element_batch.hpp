@@ -131,10 +131,6 @@ struct FixedElementBatchData {
   const std::int64_t* inv_c1_plus_c2 = nullptr;
   const std::int64_t* natural_length = nullptr;
   const std::int64_t* damper = nullptr;
-  // Every element's constants are the first's: the AVX-512 batch broadcasts them instead of
-  // loading them (a quarter of its loads, and of the tables it keeps in cache). The AVX2 batch
-  // loads them all the same.
-  bool one_material = false;
 };
 
 // Whether this processor runs fixed_element_batch_avx512 (AVX-512 F and DQ), and

@@ -442,11 +442,8 @@ RHEOSIM_INLINE unsigned element_groups(const FixedElementBatchPlan& p,
     const V voigt_length = sub(l[g], damper, p.length_difference, mg);
     const V stretch =
         sub(voigt_length, _mm512_loadu_si512(t.natural_length + e), p.stretch_difference, mg);
-    auto constants = [&](const std::int64_t* of) {
-      return t.one_material ? all(of[0]) : _mm512_loadu_si512(of + e);
-    };
-    const V k1 = constants(t.k1), c1 = constants(t.c1);
-    const V c2 = constants(t.c2), inv = constants(t.inv_c1_plus_c2);
+    const V k1 = _mm512_loadu_si512(t.k1 + e), c1 = _mm512_loadu_si512(t.c1 + e);
+    const V c2 = _mm512_loadu_si512(t.c2 + e), inv = _mm512_loadu_si512(t.inv_c1_plus_c2 + e);
     const V drive = add(mul(k1, stretch, p.spring_product, mg),
                         mul(c1, ldot, p.damping_product, mg), p.drive_sum, mg);
     const V damper_rate = mul(inv, drive, p.damper_rate_product, mg);

@@ -470,28 +470,6 @@ TEST(FixedDatapath, DefaultFormatsEqualTheGeneralOperations) {
   expect_same_runs(t, config, 6);
 }
 
-TEST(FixedDatapath, OneMaterialForEveryElementEqualsTheGeneralOperations) {
-  // The batch takes one material's constants as constants: every element naming material 1,
-  // and then every element naming material 0 or 2 made equal. The three materials' constants
-  // differ, so a batch that took another's would differ from the reference.
-  Tables t = random_object(6, 12, 0.05);
-  for (std::uint32_t& m : t.material)
-    m = 1;
-  for (const std::vector<std::string>& formats : {std::vector<std::string>{}, kExactFormats}) {
-    SCOPED_TRACE(formats.empty() ? "default formats" : "narrow formats");
-    const AcceleratorConfig config = fixed_config(formats);
-    ASSERT_EQ(total_saturations(t, config, 4), 0u);
-    expect_same_runs(t, config, 4);
-  }
-  for (std::size_t e = 0; e < t.material.size(); ++e)
-    t.material[e] = e % 2 == 0 ? 0 : 2;
-  t.k1[2] = t.k1[0], t.c1[2] = t.c1[0], t.c2[2] = t.c2[0];
-  expect_same_runs(t, fixed_config({}), 4);
-  // And the two differing in k1 alone: two materials again.
-  t.k1[2] = 1.5 * t.k1[0];
-  expect_same_runs(t, fixed_config({}), 4);
-}
-
 TEST(FixedDatapath, NarrowFormatsEqualTheGeneralOperationsBitForBit) {
   const Tables t = random_object(6, 2, 0.05);
   for (const Rounding rounding : {Rounding::nearest, Rounding::truncate}) {
