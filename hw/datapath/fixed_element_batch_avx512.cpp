@@ -342,7 +342,7 @@ RHEOSIM_INLINE V reciprocal(V b, const FixedElementBatchPlan& p, Marks& marked) 
 // Components 0, 1 and 2 of the eight points at base + at[0 .. 7] (each 3 * a point index),
 // one vector per component: eight loads of four values (the fourth the next point's, or the
 // value the tables keep after the last point's, and dropped) and a transpose, which take less
-// time here than three gathers. Plain loads: masked ones of three values took 6 % longer.
+// time here than three gathers. Plain loads: masked ones of three values took 8 % longer.
 RHEOSIM_INLINE void load_points(const std::int64_t* base, const std::int32_t* at, V out[3]) {
   auto row = [&](int e) {
     return _mm256_loadu_si256(reinterpret_cast<const __m256i*>(base + at[e]));

@@ -95,6 +95,12 @@ void ThreadPool::work(unsigned self) {
       start_.wait(lock, [&] { return stop_ || generation_ != seen; });
       if (stop_) return;
       seen = generation_;
+      // A section that ended while this worker waited for the mutex is over: its caller may
+      // have returned, and the next section will reset the blocks' counters and its count of
+      // tasks under a worker that ran on with this one's. Only a worker counted busy before
+      // the section ends takes part in it (the caller waits for it), so the count and the
+      // blocks it reads stay this section's.
+      if (finished_ == tasks_) continue;
       ++busy_;
     }
     run_tasks(self);
@@ -121,7 +127,8 @@ void ThreadPool::for_each(std::size_t tasks, const std::function<void(std::size_
   start_.notify_all();
   run_tasks(0);
   // Wait until every task has finished and every worker has left this section, so that the
-  // next section's counters are not touched by a late worker of this one.
+  // next section's counters are not touched by a late worker of this one (a worker that
+  // comes to this section after it ended does not join it: work()).
   spin_until([&] { return finished_.load() == tasks && busy_.load() == 0; });
   std::unique_lock<std::mutex> lock(mutex_);
   done_.wait(lock, [&] { return finished_ == tasks_ && busy_ == 0; });

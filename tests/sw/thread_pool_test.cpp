@@ -38,43 +38,87 @@ TEST(ThreadPool, RunsEveryTaskOnceAndWaitsForAll) {
   }
 }
 
-// Which thread ran each task of one section of `tasks`, each taking `duration(i)`.
-template <class Duration>
-std::vector<std::thread::id> runners(ThreadPool& pool, std::size_t tasks, Duration duration) {
+// Which thread ran each task of one section of `tasks` (task(i) runs before its thread is
+// recorded).
+template <class Task>
+std::vector<std::thread::id> runners(ThreadPool& pool, std::size_t tasks, const Task& task) {
   std::vector<std::thread::id> by(tasks);
   std::mutex m;
   pool.for_each(tasks, [&](std::size_t i) {
-    std::this_thread::sleep_for(duration(i));
+    task(i);
     std::lock_guard<std::mutex> lock(m);
     by[i] = std::this_thread::get_id();
   });
   return by;
 }
 
+// Waits until `done` holds, or 10 s: a broken pool fails the test instead of hanging it.
+template <class Done>
+bool wait_for(const Done& done) {
+  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  while (!done()) {
+    if (std::chrono::steady_clock::now() > until) return false;
+    std::this_thread::yield();
+  }
+  return true;
+}
+
 TEST(ThreadPool, EachThreadStartsOnItsOwnBlockOfTasks) {
-  // Two threads, eight tasks of 5 ms: the caller's block is tasks 0-3, the worker's 4-7. The
-  // worker starts well within the 20 ms that the caller's block takes, so neither runs out of
-  // its own before the other has finished, and every section splits the same way (a pool
-  // that hands tasks out in order alternates them between the threads instead).
+  // Two threads, eight tasks: the caller's block is tasks 0-3, the worker's 4-7. Task 0 waits
+  // until task 4 has begun, and task 4 until task 1 has: with the blocks the caller runs 0
+  // and then 1 while the worker runs 4, every section. A pool that hands tasks out in order
+  // gives task 1 to the worker while the caller waits in task 0.
   ThreadPool pool(2);
   const std::thread::id caller = std::this_thread::get_id();
-  for (int section = 0; section < 3; ++section) {
-    const std::vector<std::thread::id> by =
-        runners(pool, 8, [](std::size_t) { return std::chrono::milliseconds(5); });
-    for (std::size_t i = 0; i < 8; ++i)
-      EXPECT_EQ(by[i] == caller, i < 4) << "section " << section << ", task " << i;
+  for (int section = 0; section < 20; ++section) {
+    std::atomic<bool> began[8] = {};
+    std::atomic<bool> timed_out{false};
+    const std::vector<std::thread::id> by = runners(pool, 8, [&](std::size_t i) {
+      began[i] = true;
+      if (i == 0 && !wait_for([&] { return began[4].load(); })) timed_out = true;
+      if (i == 4 && !wait_for([&] { return began[1].load(); })) timed_out = true;
+    });
+    ASSERT_FALSE(timed_out) << "section " << section;
+    EXPECT_EQ(by[0], caller) << "section " << section;
+    EXPECT_EQ(by[1], caller) << "section " << section;
+    EXPECT_NE(by[4], caller) << "section " << section;
   }
 }
 
 TEST(ThreadPool, AThreadDoneWithItsBlockTakesTheOthersTasks) {
-  // Task 4, the first of the worker's block, takes 50 ms and the others nothing: whichever
-  // thread runs it, the other runs tasks 5-7 meanwhile instead of leaving them to it.
+  // Task 4, the first of the worker's block, waits until tasks 5-7 have finished: whichever
+  // thread runs it, only the other can run them meanwhile, from a block not its own.
   ThreadPool pool(2);
-  for (int section = 0; section < 3; ++section) {
-    const std::vector<std::thread::id> by =
-        runners(pool, 8, [](std::size_t i) { return std::chrono::milliseconds(i == 4 ? 50 : 0); });
+  for (int section = 0; section < 20; ++section) {
+    std::atomic<int> finished_after_4{0};
+    std::atomic<bool> timed_out{false};
+    const std::vector<std::thread::id> by = runners(pool, 8, [&](std::size_t i) {
+      if (i == 4 && !wait_for([&] { return finished_after_4.load() == 3; })) timed_out = true;
+      if (i > 4) ++finished_after_4;
+    });
+    ASSERT_FALSE(timed_out) << "section " << section;
     for (std::size_t i = 5; i < 8; ++i)
       EXPECT_NE(by[i], by[4]) << "section " << section << ", task " << i;
+  }
+}
+
+TEST(ThreadPool, SectionsOfChangingSizeRunEachTaskOnce) {
+  // Short sections back to back, their sizes changing, with as many threads as tasks or more:
+  // a worker that arrives after a section has ended must not take part in the next with the
+  // last one's count of tasks (it would run a task twice and leave another out).
+  for (unsigned threads : {2u, 4u}) {
+    ThreadPool pool(threads);
+    const std::size_t sizes[] = {2, 7, 3, 5, 2, 8, 4};
+    for (int section = 0; section < 20000; ++section) {
+      const std::size_t tasks = sizes[static_cast<std::size_t>(section) % 7];
+      std::vector<std::atomic<int>> runs(tasks);
+      for (std::atomic<int>& r : runs)
+        r = 0;
+      pool.for_each(tasks, [&](std::size_t i) { runs[i].fetch_add(1); });
+      for (std::size_t i = 0; i < tasks; ++i)
+        ASSERT_EQ(runs[i].load(), 1)
+            << threads << " threads, section " << section << ", task " << i;
+    }
   }
 }
 
