@@ -726,12 +726,6 @@ class FixedDatapath final : public Datapath, public DatapathCircuits {
     }
     const Raw d = driving ? drive_[2 * drive_step] : 0;
     const Raw speed = driving ? drive_[2 * drive_step + 1] : 0;
-    // Saturation is the node update's only failure, and a failure only where it is an error:
-    // otherwise its passes need not save the state they write.
-    const bool can_fail = fixed_.mode.overflow == Overflow::error;
-    auto kept = [can_fail](std::array<ChunkState, 2> state) {
-      return can_fail ? state : std::array<ChunkState, 2>{};
-    };
     const SignalMask saturated = point_arithmetic(p, d, speed, driving, force, x, v);
     for (int c = 0; c < 3; ++c) {
       out.x[c] = word(x[c]);
