@@ -473,6 +473,12 @@ std::string read_config_text(const std::string& file, std::size_t max_bytes) {
 }
 
 nlohmann::json parse_json_text(const std::string& text, const std::string& source) {
+  // The parser takes a NUL byte for the end of its input and would accept a file cut short
+  // there, silently dropping what follows (and the repeated-key scan would then read text the
+  // parser never checked). JSON text has no NUL outside an escape, so it is refused here.
+  if (const std::size_t nul = text.find('\0'); nul != std::string::npos)
+    throw ConfigError(source + " is not valid JSON: " + position_of(text, nul) +
+                      ": a NUL byte (JSON text has none; inside a string write \\u0000)");
   if (kMaxJsonDepth > 0) {
     const std::size_t at = too_deep_at(text, kMaxJsonDepth);
     if (at != std::string::npos)

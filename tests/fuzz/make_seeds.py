@@ -2,7 +2,7 @@
 """Writes the seed corpus of the reader fuzz harness into DIR: every shipped scenario, sweep,
 feasibility and CSV file and regression baseline, and hostile cases (nesting, huge values,
 shell syntax in strings, absurd settings, overflowing intervals, 4 against 4.0, repeated keys,
-damaged baselines, a CSV with a byte-order mark)."""
+damaged baselines, a CSV with a byte-order mark, a document cut by a NUL byte)."""
 import json
 import pathlib
 import sys
@@ -58,6 +58,8 @@ cases.update({
     "baseline_no_figures.json": json.dumps({"case": "x", "figures": [1]}),
     "baseline_deep.json": '{"figures": ' + "[" * 100000 + "]" * 100000 + "}",
     "bom_curve.csv": "\ufeff" + "t_s,force_N,displacement_m\n0,1,0\n0.1,1,0.001\n0.2,1,0.002\n",
+    # The JSON parser ends its input at a NUL: what follows it must not pass unread.
+    "nul_cut.json": json.dumps(base) + "\0" + '{"time": 1, "time": " [\\]',
 })
 for name, text in cases.items():
     (out / name).write_bytes(text.encode("utf-8"))

@@ -279,5 +279,23 @@ TEST(JsonText, AKeyGivenTwiceNamesItsObjectAndBothPlaces) {
   EXPECT_NO_THROW(parse_json_text("[{\"k\": 1}, {\"k\": 2}]", "s"));
 }
 
+TEST(JsonText, ANulByteIsRefusedWhereItIsNotTakenForTheEndOfTheText) {
+  // The parser alone stops at a NUL and accepts what came before; the text after it (here a
+  // repeated key and an invalid escape, which the fuzzer found) must not pass unread.
+  const std::string cut("{\"a\": 1}\n\0{\"b\" [\\]", 18);
+  try {
+    parse_json_text(cut, "'f.json'");
+    ADD_FAILURE() << "accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(std::string(e.what()),
+              "'f.json' is not valid JSON: line 2, column 1: a NUL byte (JSON text has none; "
+              "inside a string write \\u0000)");
+  }
+  // Inside a string too, and written as the escape it is fine.
+  EXPECT_THROW(parse_json_text(std::string("{\"a\": \"x\0y\"}", 12), "s"), ConfigError);
+  EXPECT_EQ(parse_json_text("{\"a\": \"x\\u0000y\"}", "s")["a"].get<std::string>(),
+            std::string("x\0y", 3));
+}
+
 }  // namespace
 }  // namespace rheosim
