@@ -100,9 +100,14 @@ std::optional<RepeatedKey> first_repeated_key(const std::string& text) {
       if (!open.empty() && open.back().object && open.back().expect_key) {
         Open& o = open.back();
         const std::string raw = text.substr(i, end - i + 1);
-        const std::string key = raw.find('\\') == std::string::npos
-                                    ? raw.substr(1, raw.size() - 2)
-                                    : nlohmann::json::parse(raw).get<std::string>();
+        std::string key = raw.substr(1, raw.size() - 2);
+        // An escaped key is compared as the parser reads it. The text has been parsed whole,
+        // so this cannot fail; were the scan ever out of step, the key stays as written
+        // rather than ending the program.
+        if (raw.find('\\') != std::string::npos) {
+          const nlohmann::json decoded = nlohmann::json::parse(raw, nullptr, false);
+          if (decoded.is_string()) key = decoded.get<std::string>();
+        }
         const auto [at, added] = o.keys.emplace(key, i);
         if (!added) return RepeatedKey{o.path, key, at->second, i};
         o.key = key;
