@@ -250,6 +250,7 @@ class FixedDatapath final : public Datapath, public DatapathCircuits {
     for (int c = 0; c < kFixedSignalCount; ++c)
       resolution_[c] = fixed_.formats[c].resolution();
     plan_ = make_fixed_element_batch_plan(fixed_);
+    unscaled_plan_ = plan_;
     avx512_ = fixed_element_batch_available() && config.fixed_batches == FixedBatches::fastest;
     batch_ = plan_.usable && avx512_;
     const bool ifma = fixed_element_batch_ifma_available();
@@ -931,7 +932,40 @@ class FixedDatapath final : public Datapath, public DatapathCircuits {
       element_c2_[k] = m.c2;
       element_inv_[k] = m.inv_c1_plus_c2;
     }
+    const FixedElementBatchPlan& u = unscaled_plan_;
+    plan_.spring_product = scaled_material_product("spring_term", u.spring_product, element_k1_);
+    plan_.damping_product = scaled_material_product("damping_term", u.damping_product, element_c1_);
+    plan_.damper_rate_product =
+        scaled_material_product("damper_rate", u.damper_rate_product, element_inv_);
+    plan_.force_magnitude_product =
+        scaled_material_product("force_magnitude", u.force_magnitude_product, element_c2_);
     element_materials_stale_ = false;
+  }
+
+  // Materials given in round numbers (200 N/m, 60 N s/m) carry dozens of trailing zero bits in
+  // a wide material format, which keep them above the 52 bits of the batch's IFMA products. A
+  // batch column of material constants (the first operand of `product`) is divided by the
+  // largest 2^t that divides all its values, and the product's shift reduced by t: the same
+  // exact product, rounded the same way, from an operand t bits narrower. t stays below the
+  // shift (the rounding keeps its form) and within the fraction bits.
+  FixedBatchMultiplier scaled_material_product(const char* product,
+                                               const FixedBatchMultiplier& unscaled,
+                                               std::vector<Raw>& column) const {
+    FixedFormat material, other, to;
+    operation_formats(element_circuit_graph(), product, fixed_, material, other, to);
+    int t = std::min({unscaled.shift - 1, material.fraction_bits, material.width() - 2, 62});
+    for (const Raw value : column) {
+      if (value != 0) t = std::min(t, __builtin_ctzll(static_cast<std::uint64_t>(value)));
+    }
+    if (t <= 0) return unscaled;
+    for (Raw& value : column)
+      value >>= t;  // exact: the low t bits are zero
+    material.fraction_bits -= t;
+    bool usable = true;  // as the unscaled product: a shorter shift of the same kind
+    FixedBatchMultiplier scaled =
+        batch_multiplier(material, other, to, fixed_.mode.rounding, usable);
+    scaled.bounded = unscaled.bounded;  // the same values
+    return scaled;
   }
 
   // Whether every point's terms have magnitudes adding up within the accumulator's range, from
@@ -1209,6 +1243,8 @@ class FixedDatapath final : public Datapath, public DatapathCircuits {
   std::uint32_t most_terms_at_a_point_ = 0;             // build_sum_lists()
 
   FixedElementBatchPlan plan_;
+  // The plan before copy_element_materials scales its material products.
+  FixedElementBatchPlan unscaled_plan_;
   bool avx512_ = false;  // the processor runs the batches and the other AVX-512 helpers
   bool batch_ = false;
   unsigned (*element_batch_)(const FixedElementBatchPlan&, const FixedElementBatchData&,

@@ -703,6 +703,26 @@ std::vector<std::string> random_formats(std::mt19937_64& rng) {
   return out;
 }
 
+// The batch divides round material constants by their common power of two and shortens its
+// products' shifts to match (a 64-bit material format puts 200 N/m at 2^55.6, beyond IFMA's 52
+// bits). Round and unround constants, in both roundings, and a c2 at its format's minimum
+// (raw INT64_MIN, whose negation the batch cannot take in int64 unscaled): the reference's
+// bits, counts and failures.
+TEST(FixedDatapath, RoundMaterialConstantsInAWideFormatEqualTheGeneralOperations) {
+  Tables t = random_object(6, 5, 0.05);
+  const std::vector<std::string> formats = {"Q4.44",  "Q4.44",  "Q4.44", "Q12.36",
+                                            "Q12.36", "Q16.48", "Q16.32"};
+  for (const bool at_minimum : {false, true}) {
+    if (at_minimum) t.c2[1] = -32768.0;  // -2^15: the minimum of Q16.48
+    for (const Rounding rounding : {Rounding::nearest, Rounding::truncate}) {
+      SCOPED_TRACE(std::string(at_minimum ? "c2 at its minimum, " : "") + to_string(rounding));
+      AcceleratorConfig config = fixed_config(formats);
+      config.fixed_point.mode.rounding = rounding;
+      expect_same_runs(t, config, 4);
+    }
+  }
+}
+
 // Every way the datapath computes its bits: its vector batches on or off, and every scalar
 // operator on its own fastest path or forced onto its checked int64, 128-bit or general path
 // where it has one. On the word-length search's answers (docs/numerics.md) and on random format
