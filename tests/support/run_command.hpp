@@ -1,8 +1,12 @@
 #pragma once
 
-// Runs a shell command in a test and captures what it prints and its exit status.
+// Runs a program in a test, without a shell, and captures what it prints and its exit status.
+// Arguments go to the program as they are: a path with a space or a quote in it stays one
+// argument. A test that needs a shell runs {"/bin/sh", "-c", script, "sh", args...} with a
+// fixed script that reads its data from "$1", "$2", ...
 
 #include <array>
+#include <cerrno>
 #include <cstdio>
 #include <string>
 #include <vector>
@@ -21,6 +25,7 @@ struct CommandResult {
   std::string output;  // standard output and standard error, interleaved
 };
 
+// Runs a shell command line. Being removed: a path in `command` breaks on a space or a quote.
 inline CommandResult run_command(const std::string& command) {
   CommandResult result;
   FILE* pipe = popen((command + " 2>&1").c_str(), "r");
@@ -34,8 +39,17 @@ inline CommandResult run_command(const std::string& command) {
   return result;
 }
 
-// Runs argv (args[0] a path) without a shell, with standard output and error captured, and
-// optionally in a directory of its own: for arguments that a shell must never see.
+// The arguments joined by spaces, for a test's failure messages only: never run as a command.
+inline std::string command_text(const std::vector<std::string>& args) {
+  std::string text;
+  for (const std::string& a : args)
+    text += (text.empty() ? "" : " ") + a;
+  return text;
+}
+
+// Runs argv without a shell, with standard output and error captured, and optionally in a
+// directory of its own. args[0] is a path, or, without a '/', a name looked up on PATH (as for
+// "timeout" or "sed"). A child killed by a signal reports 128 + the signal, as a shell would.
 inline CommandResult run_argv(const std::vector<std::string>& args, const std::string& cwd = "") {
   CommandResult result;
   int fds[2];
@@ -56,17 +70,27 @@ inline CommandResult run_argv(const std::vector<std::string>& args, const std::s
     close(fds[0]);
     close(fds[1]);
     if (!cwd.empty() && chdir(cwd.c_str()) != 0) _exit(126);
-    execv(argv[0], argv.data());
+    if (args.empty()) _exit(127);
+    if (args[0].find('/') == std::string::npos)
+      execvp(argv[0], argv.data());
+    else
+      execv(argv[0], argv.data());
     _exit(127);
   }
   close(fds[1]);
   std::array<char, 4096> buffer{};
   ssize_t n = 0;
-  while ((n = read(fds[0], buffer.data(), buffer.size())) > 0)
+  while ((n = read(fds[0], buffer.data(), buffer.size())) != 0) {
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      break;
+    }
     result.output.append(buffer.data(), static_cast<std::size_t>(n));
+  }
   close(fds[0]);
   int status = 0;
-  waitpid(pid, &status, 0);
+  while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+  }
   result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
   return result;
 }
