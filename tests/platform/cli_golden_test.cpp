@@ -13,7 +13,7 @@
 
 namespace {
 
-using rheosim::testing::run_command;
+using rheosim::testing::run_argv;
 
 const std::string kExe = RHEOSIM_EXE;
 const std::string kScenarios = std::string(RHEOSIM_SOURCE_DIR) + "/scenarios";
@@ -34,8 +34,7 @@ const char* kExample =
 TEST(CliGolden, RunsTheIssueExampleAndWritesItsFiles) {
   const std::string out = rheosim::testing::test_temp_dir() + "/cli_example";
   std::filesystem::remove_all(out);
-  const auto r =
-      run_command(kExe + " golden " + temp_file("example.json", kExample) + " --out " + out);
+  const auto r = run_argv({kExe, "golden", temp_file("example.json", kExample), "--out", out});
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_NE(r.output.find("600000 of 600000 steps"), std::string::npos) << r.output;
   for (const char* f : {"nodes_final.csv", "elements_final.csv", "probe.csv", "report.json"})
@@ -44,8 +43,8 @@ TEST(CliGolden, RunsTheIssueExampleAndWritesItsFiles) {
 
 TEST(CliGolden, OverridesApplyFromTheCommandLine) {
   const std::string out = rheosim::testing::test_temp_dir() + "/cli_set";
-  const auto r = run_command(kExe + " golden " + temp_file("example.json", kExample) +
-                             " --set time.dt_s=1e-5 --set time.duration_s=0.5 -q --out " + out);
+  const auto r = run_argv({kExe, "golden", temp_file("example.json", kExample), "--set",
+                           "time.dt_s=1e-5", "--set", "time.duration_s=0.5", "-q", "--out", out});
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_EQ(r.output, "");  // quiet
   std::ifstream in(out + "/report.json");
@@ -56,20 +55,20 @@ TEST(CliGolden, OverridesApplyFromTheCommandLine) {
 
 TEST(CliGolden, BadInputExitsWithTwoAndNamesTheKey) {
   const std::string file = temp_file("example.json", kExample);
-  auto r = run_command(kExe + " golden " + file + " --set time.dtt_s=1");
+  auto r = run_argv({kExe, "golden", file, "--set", "time.dtt_s=1"});
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.output.find("time.dtt_s: unknown key (did you mean 'dt_s'?)"), std::string::npos)
       << r.output;
-  r = run_command(kExe + " golden " + file + " --set object.elements.0.c2=0");
+  r = run_argv({kExe, "golden", file, "--set", "object.elements.0.c2=0"});
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.output.find("object.elements[0]: c2 must be > 0"), std::string::npos) << r.output;
-  r = run_command(kExe + " golden /nonexistent.json");
+  r = run_argv({kExe, "golden", "/nonexistent.json"});
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.output.find("cannot read '/nonexistent.json'"), std::string::npos) << r.output;
-  r = run_command(kExe + " golden " + temp_file("broken.json", "{\"object\": "));
+  r = run_argv({kExe, "golden", temp_file("broken.json", "{\"object\": ")});
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.output.find("not valid JSON"), std::string::npos) << r.output;
-  r = run_command(kExe + " golden");
+  r = run_argv({kExe, "golden"});
   EXPECT_EQ(r.exit_code, 2) << r.output;
 }
 
@@ -78,7 +77,7 @@ TEST(CliGolden, FailedRunExitsWithOneAndSaysWhy) {
       R"({"object": {"nodes": [{"x": [0,0,0], "v": [1,0,0], "mass": 1}, {"x": [0.1,0,0], "v": [-1,0,0], "mass": 1}],
     "elements": [{"nodes": [0,1], "k1": 0.001, "c1": 0.001, "c2": 0.001, "damper_share": 0.5}]},
     "time": {"dt_s": 1e-4, "duration_s": 1}, "limits": {"min_length_ratio": 0.5}})";
-  const auto r = run_command(kExe + " golden " + temp_file("head_on.json", head_on));
+  const auto r = run_argv({kExe, "golden", temp_file("head_on.json", head_on)});
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.output.find("run stopped: element 0 (points 0 -> 1) collapsed"), std::string::npos)
       << r.output;
@@ -87,7 +86,7 @@ TEST(CliGolden, FailedRunExitsWithOneAndSaysWhy) {
 TEST(CliGolden, EveryShippedScenarioIsAccepted) {
   const std::vector<std::string> scenarios = rheosim::testing::shipped_scenarios(kScenarios);
   for (const std::string& file : scenarios) {
-    const auto r = run_command(kExe + " golden " + file + " -q --set time.duration_s=0.002");
+    const auto r = run_argv({kExe, "golden", file, "-q", "--set", "time.duration_s=0.002"});
     EXPECT_EQ(r.exit_code, 0) << file << "\n" << r.output;
   }
   EXPECT_GE(scenarios.size(), 3u);
@@ -100,8 +99,8 @@ TEST(CliGolden, DefaultScenarioShowsReturnAndResidual) {
   auto indenter_of = [](const std::string& name) {
     const std::string out = rheosim::testing::test_temp_dir() + "/cli_" + name;
     return std::async(std::launch::async, [name, out] {
-      const auto r = run_command(kExe + " golden " + kScenarios + "/" + name +
-                                 ".json -q --threads 1 --out " + out);
+      const auto r = run_argv({kExe, "golden", kScenarios + "/" + name + ".json", "-q", "--threads",
+                               "1", "--out", out});
       EXPECT_EQ(r.exit_code, 0) << r.output;
       std::ifstream in(out + "/report.json");
       return nlohmann::json::parse(in)["indenter"];
@@ -137,18 +136,29 @@ std::string file_text(const std::string& path) {
 TEST(CliGolden, ThreadCountChangesNoBitOfTheOutputs) {
   // 14^3 points give 23k elements, above the engine's threshold for threads; shuffled and
   // jittered, so the engine renumbers and reorders.
-  const std::string common =
-      " golden " + kScenarios +
-      "/press_platen.json -q --set object.lattice.nx=14 --set object.lattice.ny=14"
-      " --set object.lattice.nz=14 --set time.duration_s=0.0006"
-      " --set 'object.lattice.randomize={\"seed\": 5, \"position_jitter\": 0.1,"
-      " \"shuffle_elements\": true}'";
+  const std::vector<std::string> common = {
+      kExe,
+      "golden",
+      kScenarios + "/press_platen.json",
+      "-q",
+      "--set",
+      "object.lattice.nx=14",
+      "--set",
+      "object.lattice.ny=14",
+      "--set",
+      "object.lattice.nz=14",
+      "--set",
+      "time.duration_s=0.0006",
+      "--set",
+      "object.lattice.randomize={\"seed\": 5, \"position_jitter\": 0.1,"
+      " \"shuffle_elements\": true}"};
   std::string outputs[2];
   for (unsigned threads : {1u, 2u}) {
     const std::string out =
         rheosim::testing::test_temp_dir() + "/threads_" + std::to_string(threads);
-    const auto r =
-        run_command(kExe + common + " --threads " + std::to_string(threads) + " --out " + out);
+    std::vector<std::string> args = common;
+    args.insert(args.end(), {"--threads", std::to_string(threads), "--out", out});
+    const auto r = run_argv(args);
     ASSERT_EQ(r.exit_code, 0) << r.output;
     std::ifstream in(out + "/report.json");
     const nlohmann::json report = nlohmann::json::parse(in);

@@ -85,7 +85,7 @@ TEST(CliRun, ReadableReportAndWaveformTrace) {
   const std::string file = dir + "/trace.json";
   std::ofstream(file) << random_lattice(2, 4, 4, 4, 0.004).dump();
   const std::string vcd = dir + "/trace.vcd";
-  const CommandResult r = run_command(std::string(RHEOSIM_EXE) + " run " + file + " --vcd " + vcd);
+  const CommandResult r = run_argv({RHEOSIM_EXE, "run", file, "--vcd", vcd});
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_NE(r.output.find("element units: utilisation"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("1 kHz met"), std::string::npos) << r.output;
@@ -181,7 +181,7 @@ TEST(CliRun, EveryShippedScenarioRunsOnTheAccelerator) {
   const std::vector<std::string> scenarios = shipped_scenarios(kScenarios);
   for (const std::string& file : scenarios) {
     const CommandResult r =
-        run_command(std::string(RHEOSIM_EXE) + " run " + file + " -q --set time.duration_s=0.002");
+        run_argv({RHEOSIM_EXE, "run", file, "-q", "--set", "time.duration_s=0.002"});
     EXPECT_EQ(r.exit_code, 0) << file << "\n" << r.output;
   }
   EXPECT_GE(scenarios.size(), 3u);
@@ -221,11 +221,10 @@ TEST(CliRun, ThreadCountChangesNoBitOfTheCoSimulation) {
   for (unsigned threads : {1u, 2u}) {
     const std::string out = test_temp_dir() + "/cosim_threads_" + std::to_string(threads);
     const CommandResult r =
-        run_command(std::string(RHEOSIM_EXE) + " run " + kScenarios +
-                    "/press_platen.json -q --set object.lattice.nx=16 --set object.lattice.ny=16"
-                    " --set object.lattice.nz=16 --set time.duration_s=0.0006"
-                    " --set accelerator.order=input --threads " +
-                    std::to_string(threads) + " --out " + out);
+        run_argv({RHEOSIM_EXE, "run", kScenarios + "/press_platen.json", "-q", "--set",
+                  "object.lattice.nx=16", "--set", "object.lattice.ny=16", "--set",
+                  "object.lattice.nz=16", "--set", "time.duration_s=0.0006", "--set",
+                  "accelerator.order=input", "--threads", std::to_string(threads), "--out", out});
     ASSERT_EQ(r.exit_code, 0) << r.output;
     const nlohmann::json report = read_json_file(out + "/report.json");
     ASSERT_GE(report["lattice"]["elements"].get<double>(), 16384.0);
@@ -242,10 +241,9 @@ TEST(CliRun, ThreadCountChangesNoBitOfTheCoSimulation) {
 TEST(CliRun, PrintHierarchyShowsTheStructuralModulesAndDoesNotSimulate) {
   const std::string out = test_temp_dir() + "/hierarchy_out";
   const CommandResult r =
-      run_command(std::string(RHEOSIM_EXE) + " run " + kScenarios +
-                  "/push_release.json --print-hierarchy --out " + out +
-                  " --set accelerator.model=structural --set accelerator.element_units=7"
-                  " --set accelerator.banks=9");
+      run_argv({RHEOSIM_EXE, "run", kScenarios + "/push_release.json", "--print-hierarchy", "--out",
+                out, "--set", "accelerator.model=structural", "--set",
+                "accelerator.element_units=7", "--set", "accelerator.banks=9"});
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const auto lines = hierarchy_lines(r.output);
   EXPECT_EQ(count_kind(lines, "ElementUnit"), 7u) << r.output;
@@ -286,8 +284,8 @@ TEST(CliRun, PrintHierarchyShowsTheStructuralModulesAndDoesNotSimulate) {
 }
 
 TEST(CliRun, TheAnalyticModelHasNoComputeModules) {
-  const CommandResult r = run_command(std::string(RHEOSIM_EXE) + " run " + kScenarios +
-                                      "/push_release.json --print-hierarchy");
+  const CommandResult r =
+      run_argv({RHEOSIM_EXE, "run", kScenarios + "/push_release.json", "--print-hierarchy"});
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const auto lines = hierarchy_lines(r.output);
   EXPECT_EQ(count_kind(lines, "ElementUnit"), 0u);
@@ -296,9 +294,9 @@ TEST(CliRun, TheAnalyticModelHasNoComputeModules) {
 }
 
 TEST(CliRun, StructuralModelRefusesMoreModulesThanItBuilds) {
-  const CommandResult r = run_command(std::string(RHEOSIM_EXE) + " run " + kScenarios +
-                                      "/push_release.json -q --set accelerator.model=structural"
-                                      " --set accelerator.banks=100000");
+  const CommandResult r =
+      run_argv({RHEOSIM_EXE, "run", kScenarios + "/push_release.json", "-q", "--set",
+                "accelerator.model=structural", "--set", "accelerator.banks=100000"});
   EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_NE(r.output.find("accelerator.banks: must be <= 4096 with accelerator.model = structural"),
             std::string::npos)

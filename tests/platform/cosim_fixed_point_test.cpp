@@ -142,8 +142,8 @@ TEST(FixedPoint, ThreadsChangeNoBitAndNoCount) {
   std::string first_nodes;
   nlohmann::json first_counts;
   for (const char* threads : {"1", "2", "3"}) {
-    const CliRun r = run_rheosim("run", doc, std::string("threads_") + threads, sets,
-                                 std::string("--threads ") + threads);
+    const CliRun r =
+        run_rheosim("run", doc, std::string("threads_") + threads, sets, {"--threads", threads});
     ASSERT_EQ(r.exit_code, 0) << r.output;
     const std::string nodes = read_text(r.out_dir + "/nodes_final.csv");
     const nlohmann::json counts = r.report["numerics"]["overflows"];

@@ -105,7 +105,7 @@ TEST(CosimPerformance, ColoredOrderKeepsUnitsBusyOnTheLargeLattice) {
   auto with = [&](const char* order) {
     return run_rheosim(
         "run", cube(20, 0.0001), order,
-        {std::string("accelerator.order=") + order, "accelerator.adder_latency_cycles=14"}, "");
+        {std::string("accelerator.order=") + order, "accelerator.adder_latency_cycles=14"});
   };
   const CliRun colored = with("colored"), input = with("input");
   ASSERT_EQ(colored.exit_code, 0) << colored.output;

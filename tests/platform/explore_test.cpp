@@ -106,7 +106,7 @@ TEST(Sweep, SetSectionReachesEveryPointsRun) {
                           {"set", {{"accelerator.element_units", 3}, {"bus.width_bytes", 32}}},
                           {"axes", {{{"key", "accelerator.banks"}, {"values", {8, 16}}}}}});
   const std::string out = test_temp_dir() + "/set_out";
-  const CommandResult r = run_command(kExe + " sweep " + file + " -q -j 2 --out " + out);
+  const CommandResult r = run_argv({kExe, "sweep", file, "-q", "-j", "2", "--out", out});
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const auto rows = rows_of(out + "/results.csv");
   ASSERT_EQ(rows.size(), 3u);
@@ -143,7 +143,7 @@ TEST(Sweep, FailingPointIsRecordedAndTheRestComplete) {
           {"values",
            {{{0, 0}, {0.002, 0.0005}}, {{0, 0}, {0.001, 0.5}}, {{0, 0}, {0.002, 0.001}}}}}}}});
   const std::string out = test_temp_dir() + "/failing_out";
-  const CommandResult r = run_command(kExe + " sweep " + file + " -q -j 2 --out " + out);
+  const CommandResult r = run_argv({kExe, "sweep", file, "-q", "-j", "2", "--out", out});
   EXPECT_EQ(r.exit_code, 1) << r.output;
   EXPECT_NE(r.output.find("1 point(s) failed"), std::string::npos) << r.output;
   const auto rows = rows_of(out + "/results.csv");
@@ -195,7 +195,7 @@ TEST(Sweep, KilledSweepResumesWithoutLosingOrRepeatingPoints) {
     finished[killed[i][0]] = fs::last_write_time(out + "/points/" + killed[i][0] + "/report.json");
   }
   std::this_thread::sleep_for(std::chrono::milliseconds(50));  // let orphans, if any, die
-  const CommandResult again = run_command(kExe + " sweep " + file + " --out " + out);
+  const CommandResult again = run_argv({kExe, "sweep", file, "--out", out});
   ASSERT_EQ(again.exit_code, 0) << again.output;
   // A point whose run was already under way when the sweep was killed may finish on its own
   // (its process is not the sweep's to take down) and is then done too: at least the rows
@@ -225,14 +225,12 @@ TEST(Sweep, JobListRunsElsewhereAndIsCollected) {
       {{"base", small_base()}, {"axes", {{{"key", "bus.width_bytes"}, {"values", {8, 16, 32}}}}}});
   const std::string out = test_temp_dir() + "/jobs_out";
   const std::string list = test_temp_dir() + "/jobs.txt";
-  ASSERT_EQ(
-      run_command(kExe + " sweep " + file + " -q --out " + out + " --emit-jobs " + list).exit_code,
-      0);
+  ASSERT_EQ(run_argv({kExe, "sweep", file, "-q", "--out", out, "--emit-jobs", list}).exit_code, 0);
   const std::string commands = read_text(list);
   EXPECT_EQ(std::count(commands.begin(), commands.end(), '\n'), 3);
   EXPECT_FALSE(fs::exists(out + "/results.csv")) << "emitting jobs runs nothing";
-  ASSERT_EQ(run_command("sh " + list).exit_code, 0);  // as GNU parallel or Slurm would
-  const CommandResult collect = run_command(kExe + " sweep " + file + " --out " + out);
+  ASSERT_EQ(run_argv({"/bin/sh", list}).exit_code, 0);  // as GNU parallel or Slurm would
+  const CommandResult collect = run_argv({kExe, "sweep", file, "--out", out});
   ASSERT_EQ(collect.exit_code, 0) << collect.output;
   EXPECT_NE(collect.output.find("3 already done, 0 run"), std::string::npos) << collect.output;
   EXPECT_EQ(rows_of(out + "/results.csv").size(), 4u);
@@ -259,7 +257,7 @@ TEST(Sweep, PlotsAreDrawnAndNonEmpty) {
                                {"y", "timing.steps_per_s"},
                                {"pareto", true}}}}});
   const std::string out = test_temp_dir() + "/plots_out";
-  const CommandResult r = run_command(kExe + " sweep " + file + " -j 2 --out " + out);
+  const CommandResult r = run_argv({kExe, "sweep", file, "-j", "2", "--out", out});
   ASSERT_EQ(r.exit_code, 0) << r.output;
   for (const char* name : {"rate", "pareto"}) {
     const std::string png = read_text(out + "/plots/" + name + ".png");
@@ -287,7 +285,7 @@ TEST(Feasibility, LargestLatticeMeetsTheDeadlineAndTheNextDoesNot) {
                          {"cheapest_at_n", 4}};
   const std::string file = write_sweep("feasibility", spec);
   const std::string out = test_temp_dir() + "/feasibility_out";
-  const CommandResult r = run_command(kExe + " feasibility " + file + " -j 2 --out " + out);
+  const CommandResult r = run_argv({kExe, "feasibility", file, "-j", "2", "--out", out});
   ASSERT_EQ(r.exit_code, 0) << r.output;
   std::ifstream in(out + "/feasibility.json");
   const nlohmann::json result = nlohmann::json::parse(in);
@@ -326,7 +324,7 @@ TEST(Feasibility, EachRowNamesTheModelBehindItsTiming) {
       {"cheapest_at_n", 3}};
   const std::string out = test_temp_dir() + "/models_out";
   const CommandResult r =
-      run_command(kExe + " feasibility " + write_sweep("models", spec) + " -j 2 --out " + out);
+      run_argv({kExe, "feasibility", write_sweep("models", spec), "-j", "2", "--out", out});
   ASSERT_EQ(r.exit_code, 0) << r.output;
   std::ifstream in(out + "/feasibility.json");
   const nlohmann::json result = nlohmann::json::parse(in);
@@ -353,7 +351,7 @@ TEST(Feasibility, ListedConfigurationsMayDifferInTheirSettings) {
       {"cheapest_at_n", 3}};
   const std::string out = test_temp_dir() + "/mixed_out";
   const CommandResult r =
-      run_command(kExe + " feasibility " + write_sweep("mixed", spec) + " -j 2 --out " + out);
+      run_argv({kExe, "feasibility", write_sweep("mixed", spec), "-j", "2", "--out", out});
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const auto table = explore::read_csv_file(out + "/feasibility.csv");
   ASSERT_EQ(table.size(), 3u);
@@ -374,8 +372,8 @@ TEST(Feasibility, AMeshBaseRanksConfigurationsAtTheMesh) {
       {"deadlines_hz", {50000}},
       {"periods", 2}};
   const std::string out = test_temp_dir() + "/mesh_feasibility_out";
-  const CommandResult r = run_command(kExe + " feasibility " +
-                                      write_sweep("mesh_feasibility", spec) + " -j 2 --out " + out);
+  const CommandResult r = run_argv(
+      {kExe, "feasibility", write_sweep("mesh_feasibility", spec), "-j", "2", "--out", out});
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_NE(r.output.find("for the base's mesh"), std::string::npos) << r.output;
   std::ifstream in(out + "/feasibility.json");
@@ -407,8 +405,8 @@ TEST(Feasibility, AMeshBaseRanksConfigurationsAtTheMesh) {
   // A size range makes no sense for a mesh.
   nlohmann::json sized = spec;
   sized["lattice_n"] = {{"min", 3}, {"max", 5}};
-  const CommandResult refused = run_command(
-      kExe + " feasibility " + write_sweep("mesh_sized", sized) + " --out " + out + "2");
+  const CommandResult refused =
+      run_argv({kExe, "feasibility", write_sweep("mesh_sized", sized), "--out", out + "2"});
   EXPECT_EQ(refused.exit_code, 2) << refused.output;
   EXPECT_NE(refused.output.find("lattice_n: the base's object is a mesh"), std::string::npos)
       << refused.output;
@@ -416,8 +414,9 @@ TEST(Feasibility, AMeshBaseRanksConfigurationsAtTheMesh) {
 
 TEST(Sweep, TheMeshAgainstLatticeSweepComparesBothObjects) {
   const std::string out = test_temp_dir() + "/mesh_vs_lattice";
-  const CommandResult r = run_command(kExe + " sweep " + std::string(RHEOSIM_SOURCE_DIR) +
-                                      "/scenarios/sweep_mesh_vs_lattice.json -q -j 2 --out " + out);
+  const CommandResult r = run_argv(
+      {kExe, "sweep", std::string(RHEOSIM_SOURCE_DIR) + "/scenarios/sweep_mesh_vs_lattice.json",
+       "-q", "-j", "2", "--out", out});
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const auto table = rows_of(out + "/results.csv");
   ASSERT_EQ(table.size(), 13u);

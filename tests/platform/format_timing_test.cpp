@@ -226,8 +226,8 @@ TEST(FormatTiming, FixedPointsShortAddersRemoveRawHazards) {
 }
 
 TEST(FormatTiming, ResourcesCommandShowsTheWordLengths) {
-  const CommandResult r = run_command(std::string(RHEOSIM_EXE) + " resources " + kDefaultScenario +
-                                      " --json --set accelerator.number_format=fixed");
+  const CommandResult r = run_argv({RHEOSIM_EXE, "resources", kDefaultScenario, "--json", "--set",
+                                    "accelerator.number_format=fixed"});
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const nlohmann::json j = nlohmann::json::parse(r.output, nullptr, false);
   ASSERT_TRUE(j.is_object()) << r.output;
@@ -251,16 +251,21 @@ TEST(FormatTiming, ResourcesCommandShowsTheWordLengths) {
   }
   EXPECT_EQ(count, 16u * 11) << r.output;
   // Narrower intermediates: 32 x 32 bits, 2 x 2 blocks.
-  const std::string narrow_command =
-      std::string(RHEOSIM_EXE) + " resources " + kDefaultScenario +
-      " --set accelerator.number_format=fixed --set accelerator.fixed_point.intermediate=Q12.20";
-  const CommandResult narrow = run_command(narrow_command);
+  std::vector<std::string> narrow_command = {RHEOSIM_EXE,
+                                             "resources",
+                                             kDefaultScenario,
+                                             "--set",
+                                             "accelerator.number_format=fixed",
+                                             "--set",
+                                             "accelerator.fixed_point.intermediate=Q12.20"};
+  const CommandResult narrow = run_argv(narrow_command);
   ASSERT_EQ(narrow.exit_code, 0) << narrow.output;
   EXPECT_NE(narrow.output.find("intermediate Q12.20"), std::string::npos) << narrow.output;
   EXPECT_NE(narrow.output.find("32x32"), std::string::npos) << narrow.output;
   // A material constant (Q24.40, 64 bits) times an intermediate (32 bits): 3 x 2 blocks of
   // 27 x 18 (turned, 2 x 4 would be more).
-  const CommandResult narrow_json = run_command(narrow_command + " --json");
+  narrow_command.push_back("--json");
+  const CommandResult narrow_json = run_argv(narrow_command);
   ASSERT_EQ(narrow_json.exit_code, 0) << narrow_json.output;
   const nlohmann::json narrow_report = nlohmann::json::parse(narrow_json.output, nullptr, false);
   ASSERT_TRUE(narrow_report.contains("fixed_point")) << narrow_json.output;
@@ -275,8 +280,7 @@ TEST(FormatTiming, ResourcesCommandShowsTheWordLengths) {
   EXPECT_EQ(mixed, 16u * 4) << "k1 (..), c1 ldot, 1/(c1 + c2) (..) and c2 Ddot in each of 16 "
                                "circuits";
   // A float format reports no word lengths.
-  const CommandResult f64 =
-      run_command(std::string(RHEOSIM_EXE) + " resources " + kDefaultScenario + " --json");
+  const CommandResult f64 = run_argv({RHEOSIM_EXE, "resources", kDefaultScenario, "--json"});
   ASSERT_EQ(f64.exit_code, 0) << f64.output;
   EXPECT_FALSE(nlohmann::json::parse(f64.output, nullptr, false).contains("fixed_point"));
 }

@@ -29,11 +29,13 @@ const std::string kScenarios = std::string(RHEOSIM_SOURCE_DIR) + "/scenarios";
 nlohmann::json run_report(const std::string& file, const std::string& name,
                           const std::vector<std::string>& sets) {
   const std::string out = test_temp_dir() + "/" + name;
-  std::string cmd = std::string(RHEOSIM_EXE) + " run " + file + " -q --out " + out;
-  for (const std::string& s : sets)
-    cmd += " --set " + s;  // the tests' own fixed strings, no quoting needed
-  const CommandResult r = run_command(cmd);
-  EXPECT_EQ(r.exit_code, 0) << cmd << "\n" << r.output;
+  std::vector<std::string> args = {RHEOSIM_EXE, "run", file, "-q", "--out", out};
+  for (const std::string& s : sets) {
+    args.push_back("--set");
+    args.push_back(s);
+  }
+  const CommandResult r = run_argv(args);
+  EXPECT_EQ(r.exit_code, 0) << command_text(args) << "\n" << r.output;
   std::ifstream in(out + "/report.json");
   return in ? nlohmann::json::parse(in, nullptr, false) : nlohmann::json();
 }
@@ -254,25 +256,28 @@ TEST(TimingModels, ResultFifoBackpressureEqualsAnIndependentReference) {
 }
 
 TEST(TimingModels, ResultFifoIsRefusedWhereItIsNotModelled) {
-  const std::string base =
-      std::string(RHEOSIM_EXE) + " run " + kScenarios + "/push_release.json -q";
+  const std::vector<std::string> base = {RHEOSIM_EXE, "run", kScenarios + "/push_release.json",
+                                         "-q"};
   const struct {
-    const char* sets;
+    std::vector<std::string> sets;
     const char* message;
   } cases[] = {
-      {" --set accelerator.result_fifo_depth=4",
+      {{"--set", "accelerator.result_fifo_depth=4"},
        "accelerator.result_fifo_depth: a finite result FIFO (and its backpressure) is modelled "
        "by accelerator.model = structural only"},
-      {" --set accelerator.result_fifo_depth=4 --set accelerator.model=structural"
-       " --set accelerator.fabric=spatial",
+      {{"--set", "accelerator.result_fifo_depth=4", "--set", "accelerator.model=structural",
+        "--set", "accelerator.fabric=spatial"},
        "accelerator.result_fifo_depth: the result FIFO feeds the banked fabric"},
-      {" --set accelerator.result_fifo_depth=70000 --set accelerator.model=structural",
+      {{"--set", "accelerator.result_fifo_depth=70000", "--set", "accelerator.model=structural"},
        "accelerator.result_fifo_depth: must be in [0, 65536], got 70000"},
   };
   for (const auto& c : cases) {
-    const CommandResult r = run_command(base + c.sets);
-    EXPECT_EQ(r.exit_code, 2) << c.sets << "\n" << r.output;
-    EXPECT_NE(r.output.find(c.message), std::string::npos) << c.sets << "\n" << r.output;
+    std::vector<std::string> args = base;
+    args.insert(args.end(), c.sets.begin(), c.sets.end());
+    const CommandResult r = run_argv(args);
+    EXPECT_EQ(r.exit_code, 2) << command_text(c.sets) << "\n" << r.output;
+    EXPECT_NE(r.output.find(c.message), std::string::npos) << command_text(c.sets) << "\n"
+                                                           << r.output;
   }
 }
 
@@ -518,10 +523,9 @@ TEST(TimingModels, APollingHostGivesUpOnACommandPastItsTimeout) {
   // LOAD alone takes longer than a microsecond: the run fails naming the setting, and keeps
   // its report.
   const std::string out = test_temp_dir() + "/poll_timeout";
-  const CommandResult r = run_command(std::string(RHEOSIM_EXE) + " run " + kScenarios +
-                                      "/push_release.json -q --set host.completion=poll"
-                                      " --set host.poll_timeout_s=1e-6 --out " +
-                                      out);
+  const CommandResult r =
+      run_argv({RHEOSIM_EXE, "run", kScenarios + "/push_release.json", "-q", "--set",
+                "host.completion=poll", "--set", "host.poll_timeout_s=1e-6", "--out", out});
   EXPECT_EQ(r.exit_code, 1) << r.output;
   EXPECT_NE(r.output.find("the device did not complete its command within "
                           "host.poll_timeout_s (1e-06 s of polling)"),
@@ -531,30 +535,33 @@ TEST(TimingModels, APollingHostGivesUpOnACommandPastItsTimeout) {
 }
 
 TEST(TimingModels, AStreamedTableIsRefusedWhereNothingCouldHoldIt) {
-  const std::string base = std::string(RHEOSIM_EXE) + " run " + kScenarios +
-                           "/push_release.json -q --set accelerator.element_capacity=100";
+  const std::vector<std::string> base = {RHEOSIM_EXE, "run",   kScenarios + "/push_release.json",
+                                         "-q",        "--set", "accelerator.element_capacity=100"};
   const struct {
-    const char* sets;
+    std::vector<std::string> sets;
     const char* message;
   } cases[] = {
-      {" --set accelerator.fabric=spatial",
+      {{"--set", "accelerator.fabric=spatial"},
        "accelerator.element_capacity: the object's 7560 elements exceed "
        "accelerator.element_capacity (100), and the spatial fabric has a circuit per element"},
-      {" --set accelerator.overlap=streaming",
+      {{"--set", "accelerator.overlap=streaming"},
        "accelerator.overlap: the object's 7560 elements exceed accelerator.element_capacity "
        "(100); streaming overlap needs the whole table in local memory"},
   };
   for (const auto& c : cases) {
-    const CommandResult r = run_command(base + c.sets);
-    EXPECT_EQ(r.exit_code, 2) << c.sets << "\n" << r.output;
-    EXPECT_NE(r.output.find(c.message), std::string::npos) << c.sets << "\n" << r.output;
+    std::vector<std::string> args = base;
+    args.insert(args.end(), c.sets.begin(), c.sets.end());
+    const CommandResult r = run_argv(args);
+    EXPECT_EQ(r.exit_code, 2) << command_text(c.sets) << "\n" << r.output;
+    EXPECT_NE(r.output.find(c.message), std::string::npos) << command_text(c.sets) << "\n"
+                                                           << r.output;
   }
 }
 
 TEST(TimingModels, StreamingOnTheSpatialFabricIsRefused) {
-  const CommandResult r = run_command(std::string(RHEOSIM_EXE) + " run " + kScenarios +
-                                      "/push_release.json -q --set accelerator.overlap=streaming"
-                                      " --set accelerator.fabric=spatial");
+  const CommandResult r =
+      run_argv({RHEOSIM_EXE, "run", kScenarios + "/push_release.json", "-q", "--set",
+                "accelerator.overlap=streaming", "--set", "accelerator.fabric=spatial"});
   EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_NE(r.output.find("accelerator.overlap: streaming is modelled for the banked fabric"),
             std::string::npos)
@@ -570,13 +577,26 @@ namespace {
 TEST(TimingModels, StructuralTraceHoldsTheModulesSignals) {
   const std::string dir = test_temp_dir();
   const std::string vcd = dir + "/structural.vcd";
-  const std::string cmd = std::string(RHEOSIM_EXE) + " run " + kScenarios +
-                          "/push_release.json -q --out " + dir + "/structural_trace --vcd " + vcd +
-                          " --set accelerator.model=structural --set accelerator.banks=7"
-                          " --set accelerator.node_read_ports=9"
-                          " --set accelerator.initiation_interval=2 --set time.duration_s=0.003"
-                          " --set trace.window_s=0.01";
-  const CommandResult r = run_command(cmd);
+  const CommandResult r = run_argv({RHEOSIM_EXE,
+                                    "run",
+                                    kScenarios + "/push_release.json",
+                                    "-q",
+                                    "--out",
+                                    dir + "/structural_trace",
+                                    "--vcd",
+                                    vcd,
+                                    "--set",
+                                    "accelerator.model=structural",
+                                    "--set",
+                                    "accelerator.banks=7",
+                                    "--set",
+                                    "accelerator.node_read_ports=9",
+                                    "--set",
+                                    "accelerator.initiation_interval=2",
+                                    "--set",
+                                    "time.duration_s=0.003",
+                                    "--set",
+                                    "trace.window_s=0.01"});
   ASSERT_EQ(r.exit_code, 0) << r.output;
   std::ifstream report_file(dir + "/structural_trace/report.json");
   const nlohmann::json report = nlohmann::json::parse(report_file);
@@ -690,10 +710,9 @@ TEST(TimingModels, StructuralTraceHoldsTheModulesSignals) {
 TEST(TimingModels, StructuralTraceEndsWithItsWindow) {
   const std::string dir = test_temp_dir();
   const std::string vcd = dir + "/window.vcd";
-  const CommandResult r = run_command(std::string(RHEOSIM_EXE) + " run " + kScenarios +
-                                      "/push_release.json -q --vcd " + vcd +
-                                      " --set accelerator.model=structural"
-                                      " --set time.duration_s=0.003 --set trace.window_s=1e-3");
+  const CommandResult r = run_argv({RHEOSIM_EXE, "run", kScenarios + "/push_release.json", "-q",
+                                    "--vcd", vcd, "--set", "accelerator.model=structural", "--set",
+                                    "time.duration_s=0.003", "--set", "trace.window_s=1e-3"});
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const std::uint64_t window_ps = 1'000'000'000;
   std::size_t changes = 0, irq_changes = 0;
@@ -712,10 +731,10 @@ TEST(TimingModels, TraceStartPicksTheWindow) {
   // (besides the initial values at time 0), so a long run's trace stays small.
   for (const char* model : {"analytic", "structural"}) {
     const std::string vcd = test_temp_dir() + "/start_" + model + ".vcd";
-    const CommandResult r = run_command(
-        std::string(RHEOSIM_EXE) + " run " + kScenarios + "/push_release.json -q --vcd " + vcd +
-        " --set accelerator.model=" + model +
-        " --set time.duration_s=0.003 --set trace.start_s=1e-3 --set trace.window_s=1e-3");
+    const CommandResult r = run_argv(
+        {RHEOSIM_EXE, "run", kScenarios + "/push_release.json", "-q", "--vcd", vcd, "--set",
+         std::string("accelerator.model=") + model, "--set", "time.duration_s=0.003", "--set",
+         "trace.start_s=1e-3", "--set", "trace.window_s=1e-3"});
     ASSERT_EQ(r.exit_code, 0) << r.output;
     const std::uint64_t from_ps = 1'000'000'000, until_ps = 2'000'000'000;
     std::size_t changes = 0;

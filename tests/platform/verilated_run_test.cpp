@@ -116,38 +116,47 @@ TEST(VerilatedRun, IsBitExactWithTheModelOnEvaluatePasses) {
 }
 
 TEST(VerilatedRun, RefusesWhatItCannotRun) {
-  const std::string base = std::string(RHEOSIM_EXE) + " run " + kDefault +
-                           " -q --set time.duration_s=0.0004"
-                           " --set accelerator.element_circuit=verilated --out " +
-                           test_temp_dir() + "/refused";
-  const std::string fixed =
-      " --set accelerator.model=structural --set accelerator.number_format=fixed";
+  const std::vector<std::string> base = {RHEOSIM_EXE, "run",
+                                         kDefault,    "-q",
+                                         "--set",     "time.duration_s=0.0004",
+                                         "--set",     "accelerator.element_circuit=verilated",
+                                         "--out",     test_temp_dir() + "/refused"};
+  const std::vector<std::string> fixed = {"--set", "accelerator.model=structural", "--set",
+                                          "accelerator.number_format=fixed"};
+  const auto with_fixed = [&](std::vector<std::string> more) {
+    more.insert(more.begin(), fixed.begin(), fixed.end());
+    return more;
+  };
   struct Case {
-    std::string sets, message;
+    std::vector<std::string> sets;
+    std::string message;
   };
   std::vector<Case> cases = {
-      {" --set accelerator.number_format=fixed", "model = \"analytic\""},
-      {" --set accelerator.model=structural", "number_format = \"float64\""},
-      {fixed + " --set accelerator.fabric=spatial", "fabric = \"spatial\""},
+      {{"--set", "accelerator.number_format=fixed"}, "model = \"analytic\""},
+      {{"--set", "accelerator.model=structural"}, "number_format = \"float64\""},
+      {with_fixed({"--set", "accelerator.fabric=spatial"}), "fabric = \"spatial\""},
   };
   if (hw::verilated::available()) {
     // Another configuration's circuit is not the one compiled in: the refusal names the
     // formats it was built with.
-    cases.push_back({fixed + " --set accelerator.fixed_point.position=Q8.40",
+    cases.push_back({with_fixed({"--set", "accelerator.fixed_point.position=Q8.40"}),
                      "position = Q8.52, velocity = Q8.52"});
-    cases.push_back(
-        {fixed + " --set accelerator.pipeline_depth_cycles=200", "pipeline_depth_cycles 195"});
-    cases.push_back(
-        {fixed + " --set accelerator.fixed_point.rounding=truncate", "emits a different circuit"});
+    cases.push_back({with_fixed({"--set", "accelerator.pipeline_depth_cycles=200"}),
+                     "pipeline_depth_cycles 195"});
+    cases.push_back({with_fixed({"--set", "accelerator.fixed_point.rounding=truncate"}),
+                     "emits a different circuit"});
   } else {
     cases.push_back({fixed, "built without"});
   }
   for (const Case& c : cases) {
-    const CommandResult r = run_command(base + c.sets);
-    EXPECT_NE(r.exit_code, 0) << c.sets;
-    EXPECT_NE(r.output.find("accelerator.element_circuit"), std::string::npos) << c.sets << "\n"
+    std::vector<std::string> args = base;
+    args.insert(args.end(), c.sets.begin(), c.sets.end());
+    const CommandResult r = run_argv(args);
+    const std::string sets = command_text(c.sets);
+    EXPECT_NE(r.exit_code, 0) << sets;
+    EXPECT_NE(r.output.find("accelerator.element_circuit"), std::string::npos) << sets << "\n"
                                                                                << r.output;
-    EXPECT_NE(r.output.find(c.message), std::string::npos) << c.sets << "\n" << r.output;
+    EXPECT_NE(r.output.find(c.message), std::string::npos) << sets << "\n" << r.output;
   }
 }
 

@@ -92,7 +92,7 @@ TEST(WordLength, IntegerBitsHoldTheLargestMagnitudeWithTheMargin) {
 
 TEST(WordLength, RangesOfAFloatRunCoverTheState) {
   const nlohmann::json doc = tiny_scenario();
-  const CliRun r = run_rheosim("run", doc, "ranges", {}, "--ranges");
+  const CliRun r = run_rheosim("run", doc, "ranges", {}, {"--ranges"});
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const nlohmann::json& ranges = r.report["numerics"]["ranges"];
   ASSERT_TRUE(ranges.is_object()) << r.report["numerics"].dump();
@@ -132,7 +132,7 @@ TEST(WordLength, RangesOfAFloatRunCoverTheState) {
   EXPECT_LE(ops["force_over_length"].get<double>(), max["intermediate"].get<double>());
   // The element circuit's internals are measured, not just 1/l: on a lattice of 2 m spacing
   // the squared length of a face diagonal, 2 s^2 = 8 m^2, precedes its square root.
-  const CliRun wide = run_rheosim("run", doc, "wide", {"object.lattice.spacing_m=2"}, "--ranges");
+  const CliRun wide = run_rheosim("run", doc, "wide", {"object.lattice.spacing_m=2"}, {"--ranges"});
   ASSERT_EQ(wide.exit_code, 0) << wide.output;
   const nlohmann::json& wide_ranges = wide.report["numerics"]["ranges"];
   EXPECT_GE(wide_ranges["max_abs"]["intermediate"].get<double>(), 8.0 * (1 - 1e-6));
@@ -146,9 +146,10 @@ TEST(WordLength, AnswerMeetsTheBudgetAndThreeFewerBitsMissIt) {
   const std::string scenario = write_scenario("tiny", tiny_scenario());
   const std::string out = test_temp_dir() + "/search";
   const double budget_m = 1e-9;
-  const std::string command = kExe + " wordlength " + scenario +
-                              " --budget-m 1e-9 --start-fraction-bits 40 -j 2 -q --out " + out;
-  const CommandResult first = run_command(command);
+  const std::vector<std::string> command = {
+      kExe, "wordlength", scenario, "--budget-m", "1e-9",  "--start-fraction-bits",
+      "40", "-j",         "2",      "-q",         "--out", out};
+  const CommandResult first = run_argv(command);
   ASSERT_EQ(first.exit_code, 0) << first.output;
   const nlohmann::json result = read_json(out + "/wordlength.json");
   ASSERT_TRUE(result.is_object());
@@ -232,12 +233,12 @@ TEST(WordLength, AnswerMeetsTheBudgetAndThreeFewerBitsMissIt) {
   for (std::size_t r = 1; r < table.size(); ++r)
     answer_row = answer_row || table[r][col("evaluation")] == result["evaluation"];
   EXPECT_TRUE(answer_row);
-  if (run_command("command -v gnuplot").exit_code == 0) {
+  if (run_argv({"/bin/sh", "-c", "command -v gnuplot"}).exit_code == 0) {
     EXPECT_TRUE(fs::exists(out + "/plots/error_vs_total_bits.png"));
   }
 
   // The same command again reuses every evaluation and gives the same answer.
-  const CommandResult second = run_command(command);
+  const CommandResult second = run_argv(command);
   ASSERT_EQ(second.exit_code, 0) << second.output;
   const nlohmann::json again = read_json(out + "/wordlength.json");
   EXPECT_EQ(again["runs"].get<int>(), 0);
@@ -253,8 +254,8 @@ TEST(WordLength, PerOperatorSearchKeepsTheBudgetAndTakesProductsOntoFewerBlocks)
   const std::string out = test_temp_dir() + "/per_operator";
   const double budget_m = 1e-8;
   const CommandResult r =
-      run_command(kExe + " wordlength " + scenario +
-                  " --budget-m 1e-8 --start-fraction-bits 40 --per-operator -j 2 -q --out " + out);
+      run_argv({kExe, "wordlength", scenario, "--budget-m", "1e-8", "--start-fraction-bits", "40",
+                "--per-operator", "-j", "2", "-q", "--out", out});
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const nlohmann::json result = read_json(out + "/wordlength.json");
   ASSERT_TRUE(result.is_object());
@@ -335,9 +336,8 @@ TEST(WordLength, PerOperatorSearchRefusesOperatorFormatsGivenBeforehand) {
   doc["accelerator"]["number_format"] = "fixed";
   doc["accelerator"]["fixed_point"]["operators"]["d"] = "Q1.20";
   const std::string scenario = write_scenario("given", doc);
-  const CommandResult r =
-      run_command(kExe + " wordlength " + scenario + " --budget-m 1e-8 --per-operator -q --out " +
-                  test_temp_dir() + "/given");
+  const CommandResult r = run_argv({kExe, "wordlength", scenario, "--budget-m", "1e-8",
+                                    "--per-operator", "-q", "--out", test_temp_dir() + "/given"});
   EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_NE(r.output.find("accelerator.fixed_point.operators.d: --per-operator chooses"),
             std::string::npos)
@@ -384,8 +384,8 @@ TEST(WordLength, RunsStopAtTheFirstStepBeyondTheLimitAndSaySo) {
   const double limit = 0.5 * (first_error + later_error);
   char limit_text[32];
   std::snprintf(limit_text, sizeof limit_text, "%.17g", limit);
-  const CliRun stopped = run_rheosim("run", doc, "stopped", sets,
-                                     std::string("--stop-beyond-position-m ") + limit_text);
+  const CliRun stopped =
+      run_rheosim("run", doc, "stopped", sets, {"--stop-beyond-position-m", limit_text});
   EXPECT_EQ(stopped.exit_code, 3) << stopped.output;
   EXPECT_EQ(stopped.report["status"], "stopped");
   const nlohmann::json& stop = stopped.report["stop"];
@@ -410,14 +410,14 @@ TEST(WordLength, RunsStopAtTheFirstStepBeyondTheLimitAndSaySo) {
     }
   }
   // A limit above the largest error: the run goes to its end.
-  const CliRun within = run_rheosim("run", doc, "within", sets, "--stop-beyond-position-m 1");
+  const CliRun within = run_rheosim("run", doc, "within", sets, {"--stop-beyond-position-m", "1"});
   EXPECT_EQ(within.exit_code, 0) << within.output;
   EXPECT_EQ(within.report["status"], "ok");
   EXPECT_EQ(within.report["steps_done"].get<int>(), steps);
   // Velocities in Q-1.24 (within 0.25 m/s) saturate where the indenter drives its points at
   // 0.25 m/s: in the first step.
   const CliRun saturating =
-      run_rheosim("run", doc, "saturating", fixed_sets(24, "Q-1"), "--stop-at-saturation");
+      run_rheosim("run", doc, "saturating", fixed_sets(24, "Q-1"), {"--stop-at-saturation"});
   EXPECT_EQ(saturating.exit_code, 3) << saturating.output;
   EXPECT_EQ(saturating.report["status"], "stopped");
   EXPECT_EQ(saturating.report["stop"]["reason"], "saturation");
@@ -425,7 +425,7 @@ TEST(WordLength, RunsStopAtTheFirstStepBeyondTheLimitAndSaySo) {
   EXPECT_GT(saturating.report["stop"]["saturations"].get<int>(), 0);
   EXPECT_GT(saturating.report["numerics"]["overflows"]["total"].get<int>(), 0);
   // A limit that is no length is refused.
-  const CliRun bad = run_rheosim("run", doc, "bad", sets, "--stop-beyond-position-m -1");
+  const CliRun bad = run_rheosim("run", doc, "bad", sets, {"--stop-beyond-position-m", "-1"});
   EXPECT_EQ(bad.exit_code, 2) << bad.output;
   EXPECT_NE(bad.output.find("--stop-beyond-position-m"), std::string::npos) << bad.output;
 }
@@ -435,8 +435,8 @@ TEST(WordLength, RunsStopAtTheFirstStepBeyondTheLimitAndSaySo) {
 TEST(WordLength, ACandidateTheFirstStepsMissStopsThere) {
   const std::string scenario = write_scenario("tiny", tiny_scenario());
   const std::string out = test_temp_dir() + "/early";
-  const CommandResult r = run_command(kExe + " wordlength " + scenario +
-                                      " --budget-m 1e-15 --start-fraction-bits 20 -q --out " + out);
+  const CommandResult r = run_argv({kExe, "wordlength", scenario, "--budget-m", "1e-15",
+                                    "--start-fraction-bits", "20", "-q", "--out", out});
   EXPECT_EQ(r.exit_code, 1) << r.output;
   EXPECT_NE(r.output.find("miss the budget"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("stopped early at step 1 of 100"), std::string::npos) << r.output;
@@ -464,9 +464,11 @@ TEST(WordLength, ACandidateTheFirstStepsMissStopsThere) {
 TEST(WordLength, StoppedCandidatesAreReusedWhereTheySettleTheMiss) {
   const std::string scenario = write_scenario("tiny", tiny_scenario());
   const std::string out = test_temp_dir() + "/budgets";
-  const std::string command = kExe + " wordlength " + scenario +
-                              " --start-fraction-bits 40 -j 2 -q --out " + out + " --budget-m ";
-  const CommandResult nm = run_command(command + "1e-9");
+  const auto command = [&](const std::string& budget) {
+    return run_argv({kExe, "wordlength", scenario, "--start-fraction-bits", "40", "-j", "2", "-q",
+                     "--out", out, "--budget-m", budget});
+  };
+  const CommandResult nm = command("1e-9");
   ASSERT_EQ(nm.exit_code, 0) << nm.output;
   const nlohmann::json first = read_json(out + "/wordlength.json");
   ASSERT_GT(first["stopped_early"].get<int>(), 0);
@@ -474,7 +476,7 @@ TEST(WordLength, StoppedCandidatesAreReusedWhereTheySettleTheMiss) {
   std::map<std::string, nlohmann::json> before;
   for (const auto& entry : fs::directory_iterator(out + "/evaluations"))
     before[entry.path().filename().string()] = read_json(entry.path().string() + "/report.json");
-  const CommandResult um = run_command(command + "1e-6");
+  const CommandResult um = command("1e-6");
   ASSERT_EQ(um.exit_code, 0) << um.output;
   const nlohmann::json second = read_json(out + "/wordlength.json");
   EXPECT_GT(second["reused"].get<int>(), 0);
@@ -516,27 +518,27 @@ TEST(WordLength, BadInputIsRefusedNamingTheCulprit) {
   const std::string out = test_temp_dir() + "/refused";
   for (const char* budget : {"0", "-1e-6", "nan", "inf"}) {
     const CommandResult r =
-        run_command(kExe + " wordlength " + scenario + " --budget-m " + budget + " --out " + out);
+        run_argv({kExe, "wordlength", scenario, "--budget-m", budget, "--out", out});
     EXPECT_EQ(r.exit_code, 2) << budget << ": " << r.output;
     EXPECT_NE(r.output.find("--budget-m"), std::string::npos) << r.output;
   }
   EXPECT_FALSE(fs::exists(out + "/evaluations")) << "nothing ran";
   // An unknown key, a key the search chooses, a missing file.
-  CommandResult r = run_command(kExe + " wordlength " + scenario +
-                                " --budget-m 1e-6 --set accelerator.no_such_key=1 --out " + out);
+  CommandResult r = run_argv({kExe, "wordlength", scenario, "--budget-m", "1e-6", "--set",
+                              "accelerator.no_such_key=1", "--out", out});
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.output.find("no_such_key"), std::string::npos) << r.output;
-  r = run_command(kExe + " wordlength " + scenario +
-                  " --budget-m 1e-6 --set accelerator.fixed_point.force='\"Q8.8\"' --out " + out);
+  r = run_argv({kExe, "wordlength", scenario, "--budget-m", "1e-6", "--set",
+                "accelerator.fixed_point.force=\"Q8.8\"", "--out", out});
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.output.find("accelerator.fixed_point.force"), std::string::npos) << r.output;
-  r = run_command(kExe + " wordlength " + test_temp_dir() + "/missing.json --budget-m 1e-6 --out " +
-                  out);
+  r = run_argv(
+      {kExe, "wordlength", test_temp_dir() + "/missing.json", "--budget-m", "1e-6", "--out", out});
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.output.find("missing.json"), std::string::npos) << r.output;
   // Without the lock-step golden model there is no position error to search on.
-  r = run_command(kExe + " wordlength " + scenario +
-                  " --budget-m 1e-6 --set check.every_steps=0 --out " + out);
+  r = run_argv({kExe, "wordlength", scenario, "--budget-m", "1e-6", "--set", "check.every_steps=0",
+                "--out", out});
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.output.find("check.every_steps"), std::string::npos) << r.output;
   EXPECT_FALSE(fs::exists(out + "/wordlength.json"));

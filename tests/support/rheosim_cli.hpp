@@ -31,21 +31,23 @@ inline nlohmann::json read_json_file(const std::string& path) {
   return nlohmann::json::parse(in);
 }
 
-// `command` is "golden" or "run"; `name` keeps the files of several runs apart.
+// `command` is "golden" or "run"; `name` keeps the files of several runs apart. Each of `sets`
+// goes to the program as one --set argument; `extra` are further arguments, one entry each.
 inline CliRun run_rheosim(const std::string& command, const nlohmann::json& scenario,
                           const std::string& name, const std::vector<std::string>& sets = {},
-                          const std::string& extra = "") {
+                          const std::vector<std::string>& extra = {}) {
   const std::string dir = test_temp_dir();
   const std::string file = dir + "/" + name + ".json";
   std::ofstream(file) << scenario.dump(2);
   CliRun r;
   r.out_dir = dir + "/" + name + "_out";
-  std::string cmd =
-      std::string(RHEOSIM_EXE) + " " + command + " " + file + " -q --out " + r.out_dir;
-  for (const std::string& s : sets)
-    cmd += " --set '" + s + "'";
-  if (!extra.empty()) cmd += " " + extra;
-  const CommandResult c = run_command(cmd);
+  std::vector<std::string> args = {RHEOSIM_EXE, command, file, "-q", "--out", r.out_dir};
+  for (const std::string& s : sets) {
+    args.push_back("--set");
+    args.push_back(s);
+  }
+  args.insert(args.end(), extra.begin(), extra.end());
+  const CommandResult c = run_argv(args);
   r.exit_code = c.exit_code;
   r.output = c.output;
   std::ifstream in(r.out_dir + "/report.json");
