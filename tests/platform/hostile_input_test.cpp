@@ -151,9 +151,11 @@ TEST(NeverAShell, EmittedJobsAreOneLinePerPointWhateverTheyHold) {
   ASSERT_EQ(t.result.exit_code, 0) << t.result.output;
   const std::string commands = read_text(list);
   ASSERT_EQ(std::count(commands.begin(), commands.end(), '\n'), 2) << commands;
-  // The Slurm recipe: each line on its own, given to sh.
+  // The Slurm recipe: each line on its own, given to sh. (The line number and the list's path
+  // reach the outer shell as its positional parameters, not in its script.)
   for (int line = 1; line <= 2; ++line) {
-    const CommandResult r = run_command("sed -n " + std::to_string(line) + "p " + list + " | sh");
+    const CommandResult r = run_argv(
+        {"/bin/sh", "-c", "sed -n \"${1}p\" \"$2\" | sh", "sh", std::to_string(line), list});
     EXPECT_EQ(r.exit_code, 0) << r.output;
   }
   const Timed collect = rheosim({"sweep", file, "-q", "--out", out});
@@ -175,7 +177,7 @@ TEST(NeverAShell, KeyWithALineBreakIsRefusedNotEmitted) {
   EXPECT_EQ(t.result.exit_code, 2) << t.result.output;
   EXPECT_TRUE(contains(t.result.output, "unknown key")) << t.result.output;
   EXPECT_FALSE(fs::exists(list)) << "a refused sweep emits nothing";
-  if (fs::exists(list)) run_command("sed -n 2p " + list + " | sh");
+  if (fs::exists(list)) run_argv({"/bin/sh", "-c", "sed -n 2p \"$1\" | sh", "sh", list});
   EXPECT_FALSE(fs::exists(mark));
 }
 
@@ -267,7 +269,7 @@ TEST(Bounded, HardwareSettingsOutsideTheirRangesAreRefused) {
         "host.clock_hz=1e300", "host.haptic_rate_hz=1e-9", "host.quantum_s=1e300",
         "host.cycles_per_op=1e300", "trace.window_s=1e300"}) {
     // timeout: today the first of these hangs for hours.
-    const CommandResult r = run_command("timeout 20 " + kExe + " run " + base + " -q --set " + set);
+    const CommandResult r = run_argv({"timeout", "20", kExe, "run", base, "-q", "--set", set});
     EXPECT_EQ(r.exit_code, 2) << set << ": " << r.output;
     EXPECT_TRUE(contains(r.output, set.substr(0, set.find('=')) + ": must be in ["))
         << set << ": " << r.output;
@@ -302,8 +304,8 @@ TEST(Bounded, NonRegularAndHugeFilesAreRefused) {
   for (const auto& [file, message] : cases) {
     for (const char* command : {"golden", "sweep"}) {
       // timeout: today /dev/zero is read until memory runs out and a FIFO waits for a writer.
-      const CommandResult r = run_command("timeout 5 " + kExe + " " + command + " '" + file +
-                                          "' -q --out " + dir + "/file_out");
+      const CommandResult r =
+          run_argv({"timeout", "5", kExe, command, file, "-q", "--out", dir + "/file_out"});
       EXPECT_EQ(r.exit_code, 2) << command << " " << file << ": " << r.output;
       EXPECT_TRUE(contains(r.output, message)) << command << " " << file << ": " << r.output;
     }
@@ -414,8 +416,8 @@ TEST(SweepInput, HugeSweepIsRefusedUnlessAskedAndCreatesNothing) {
   const std::string out = test_temp_dir() + "/million_out";
   // timeout: today this creates half a million folders a minute before running any point.
   const auto start = Clock::now();
-  const CommandResult r = run_command("timeout 20 " + kExe + " sweep " +
-                                      write_json("million", sweep) + " -q --out " + out);
+  const CommandResult r =
+      run_argv({"timeout", "20", kExe, "sweep", write_json("million", sweep), "-q", "--out", out});
   EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_TRUE(contains(r.output, "1000000 points")) << r.output;
   EXPECT_TRUE(contains(r.output, "--max-points")) << r.output;
@@ -567,9 +569,10 @@ TEST(Outputs, FullDiskLeavesNoPartialFileAndNamesIt) {
   base["output"] = {{"probe_interval_s", 2e-5}};  // a probe row each: ~100 KB of probe.csv
   const std::string file = write_json("full_disk", base);
   const std::string out = test_temp_dir() + "/full_disk_out";
-  // A file size limit fails writes as a full disk does (SIGXFSZ ignored, EFBIG returned).
-  const CommandResult r = run_command("sh -c \"trap '' XFSZ; ulimit -f 64; exec " + kExe +
-                                      " golden " + file + " -q --out " + out + "\"");
+  // A file size limit fails writes as a full disk does (SIGXFSZ ignored, EFBIG returned). The
+  // shell sets the limit; the program and its arguments reach it as positional parameters.
+  const CommandResult r = run_argv({"/bin/sh", "-c", "trap '' XFSZ; ulimit -f 64; exec \"$@\"",
+                                    "sh", kExe, "golden", file, "-q", "--out", out});
   EXPECT_NE(r.exit_code, 0) << r.output;
   EXPECT_TRUE(contains(r.output, "cannot write '" + out + "/probe.csv': File too large"))
       << r.output;
