@@ -113,9 +113,13 @@ TEST(NeverAShell, PlotStringsAreDrawnAsTextAndNeverRun) {
   for (const char* name : {"series", "title", "newline", "xlabel", "ylabel", "label"})
     EXPECT_FALSE(fs::exists(mark(name))) << "gnuplot ran a command from the " << name;
   EXPECT_GT(fs::file_size(out + "/plots/rate.png"), 2000u) << "the plot is drawn all the same";
-  // The strings are there, as text.
+  // The strings are there, as text: in gnuplot's single quotes, where a quote is doubled (as
+  // one in the temporary directory's path would be).
   const std::string script = read_text(out + "/plots/rate.gp");
-  EXPECT_TRUE(contains(script, "`touch " + mark("title") + "`")) << script;
+  std::string title = "`touch " + mark("title") + "`";
+  for (std::size_t at = 0; (at = title.find('\'', at)) != std::string::npos; at += 2)
+    title.insert(at, 1, '\'');
+  EXPECT_TRUE(contains(script, title)) << script;
   EXPECT_TRUE(contains(read_text(out + "/plots/rate.svg"), "touch")) << "the title is shown";
 }
 

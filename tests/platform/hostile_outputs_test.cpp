@@ -547,8 +547,11 @@ TEST(FitOutputs, KilledWhilePlottingLeavesTheEarlierFitWhole) {
             0);
   const std::string earlier = fit_files_text(out);
   const std::string mark = test_temp_dir() + "/plotting";
-  const std::string slow = fake_gnuplot(
-      "gp_slow", kCutPng, kCutSvg, "printf x > \"$base.png\"; touch '" + mark + "'; exec sleep 60");
+  // The mark beside the fake's folder, found from the fake's own path ($0): no path in the
+  // script's text.
+  const std::string slow =
+      fake_gnuplot("gp_slow", kCutPng, kCutSvg,
+                   "printf x > \"$base.png\"; touch \"${0%/*}/../plotting\"; exec sleep 60");
   const pid_t pid = spawn(fit_args(write_file("kill_b.csv", creep_csv(400, 1, 30, 400)), out),
                           gnuplot_from(slow), -1);
   const auto deadline = Clock::now() + std::chrono::seconds(30);

@@ -43,7 +43,7 @@ std::string install_fake_yosys(const std::string& dir) {
   std::ofstream s(dir + "/bin/yosys");
   s << "#!/bin/sh\n"
     << "# called as: yosys -q -s synth_<module>.ys, in the folder of <module>.v\n"
-    << "echo \"$3\" >> '" << calls << "'\n"
+    << "echo \"$3\" >> \"${0%/*}/../yosys_calls\"\n"  // beside bin/, no path in the text
     << "m=${3#synth_}; m=${m%.ys}\n"
     << "test -f \"$m.v\" || exit 3\n"
     << "case \"$m\" in\n"
