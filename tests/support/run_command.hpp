@@ -7,7 +7,6 @@
 
 #include <array>
 #include <cerrno>
-#include <cstdio>
 #include <string>
 #include <vector>
 
@@ -24,20 +23,6 @@ struct CommandResult {
   int exit_code = -1;
   std::string output;  // standard output and standard error, interleaved
 };
-
-// Runs a shell command line. Being removed: a path in `command` breaks on a space or a quote.
-inline CommandResult run_command(const std::string& command) {
-  CommandResult result;
-  FILE* pipe = popen((command + " 2>&1").c_str(), "r");
-  if (!pipe) return result;
-  std::array<char, 4096> buffer{};
-  std::size_t n = 0;
-  while ((n = std::fread(buffer.data(), 1, buffer.size(), pipe)) > 0)
-    result.output.append(buffer.data(), n);
-  const int status = pclose(pipe);
-  result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-  return result;
-}
 
 // The arguments joined by spaces, for a test's failure messages only: never run as a command.
 inline std::string command_text(const std::vector<std::string>& args) {
