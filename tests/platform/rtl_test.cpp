@@ -172,6 +172,16 @@ TEST(Rtl, ATestbenchWithOneExpectedBitFlippedFails) {
             "RESULT " + std::to_string(n) + " vectors 1 mismatches");
 }
 
+// A directory for Verilator's build: the test's own, or, where that path holds a space (which
+// the GNU Make of verilated.mk refuses to build in), a fresh one under /tmp.
+std::string verilator_build_dir() {
+  const std::string own = test_temp_dir() + "/verilated";
+  if (own.find_first_of(" \t") == std::string::npos) return own;
+  std::string name = "/tmp/rheosim_verilated_XXXXXX";
+  if (mkdtemp(name.data()) == nullptr) return own;
+  return name;
+}
+
 // Verilator (5, `--binary`: its own timing and main) compiles tb_<module> in `dir` into
 // obj_<module>/tb; "" where that failed (the output says why).
 std::string verilate_testbench(const std::string& verilator, const std::string& dir,
@@ -200,7 +210,7 @@ std::string run_verilated(const std::string& binary, const std::string& dir) {
 TEST(Rtl, VerilatorRunsTheTestbenchesOfTheWordLengthAnswerWithoutAMismatch) {
   const std::string verilator = find_tool("verilator");
   if (verilator.empty()) GTEST_SKIP() << "verilator is not installed";
-  const std::string dir = test_temp_dir() + "/verilated";
+  const std::string dir = verilator_build_dir();
   const nlohmann::json m = emit(dir, wordlength_answer_formats());
   ASSERT_TRUE(m.is_object());
   std::string element_binary;
