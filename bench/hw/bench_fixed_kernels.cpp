@@ -32,7 +32,8 @@ const FormatSet kSets[] = {
     {"default", {}},
     {"1um", {"Q1.29", "Q1.23", "Q1.36", "Q2.15", "Q3.15", "Q10.26", "Q10.28"}},
     {"1nm", {"Q1.39", "Q1.33", "Q1.42", "Q2.25", "Q3.25", "Q10.38", "Q10.38"}},
-    // bench_fixed_formats' slowest random set: its material constants beyond IFMA's 52 bits.
+    // A random set of bench_fixed_formats whose material constants lie beyond IFMA's 52 bits
+    // in the batch alone; the datapath's step scales them down (copy_element_materials).
     {"random2", {"Q7.50", "Q5.38", "Q3.52", "Q4.18", "Q4.56", "Q10.47", "Q18.42"}},
 };
 
