@@ -255,13 +255,26 @@ TEST(TimingModels, ResultFifoBackpressureEqualsAnIndependentReference) {
   EXPECT_EQ(r["numerics"], a["numerics"]);
 }
 
+// Arguments added to a command that must refuse them: exit status 2 and the message.
+struct Refusal {
+  std::vector<std::string> sets;
+  const char* message;
+};
+void expect_refused(const std::vector<std::string>& base, const std::vector<Refusal>& cases) {
+  for (const Refusal& c : cases) {
+    std::vector<std::string> args = base;
+    args.insert(args.end(), c.sets.begin(), c.sets.end());
+    const CommandResult r = run_argv(args);
+    EXPECT_EQ(r.exit_code, 2) << command_text(c.sets) << "\n" << r.output;
+    EXPECT_NE(r.output.find(c.message), std::string::npos) << command_text(c.sets) << "\n"
+                                                           << r.output;
+  }
+}
+
 TEST(TimingModels, ResultFifoIsRefusedWhereItIsNotModelled) {
   const std::vector<std::string> base = {RHEOSIM_EXE, "run", kScenarios + "/push_release.json",
                                          "-q"};
-  const struct {
-    std::vector<std::string> sets;
-    const char* message;
-  } cases[] = {
+  const std::vector<Refusal> cases = {
       {{"--set", "accelerator.result_fifo_depth=4"},
        "accelerator.result_fifo_depth: a finite result FIFO (and its backpressure) is modelled "
        "by accelerator.model = structural only"},
@@ -271,14 +284,7 @@ TEST(TimingModels, ResultFifoIsRefusedWhereItIsNotModelled) {
       {{"--set", "accelerator.result_fifo_depth=70000", "--set", "accelerator.model=structural"},
        "accelerator.result_fifo_depth: must be in [0, 65536], got 70000"},
   };
-  for (const auto& c : cases) {
-    std::vector<std::string> args = base;
-    args.insert(args.end(), c.sets.begin(), c.sets.end());
-    const CommandResult r = run_argv(args);
-    EXPECT_EQ(r.exit_code, 2) << command_text(c.sets) << "\n" << r.output;
-    EXPECT_NE(r.output.find(c.message), std::string::npos) << command_text(c.sets) << "\n"
-                                                           << r.output;
-  }
+  expect_refused(base, cases);
 }
 
 TEST(TimingModels, SwIntegrateDmaOutTimeFollowsFromTheBytesAndTheBus) {
@@ -537,10 +543,7 @@ TEST(TimingModels, APollingHostGivesUpOnACommandPastItsTimeout) {
 TEST(TimingModels, AStreamedTableIsRefusedWhereNothingCouldHoldIt) {
   const std::vector<std::string> base = {RHEOSIM_EXE, "run",   kScenarios + "/push_release.json",
                                          "-q",        "--set", "accelerator.element_capacity=100"};
-  const struct {
-    std::vector<std::string> sets;
-    const char* message;
-  } cases[] = {
+  const std::vector<Refusal> cases = {
       {{"--set", "accelerator.fabric=spatial"},
        "accelerator.element_capacity: the object's 7560 elements exceed "
        "accelerator.element_capacity (100), and the spatial fabric has a circuit per element"},
@@ -548,14 +551,7 @@ TEST(TimingModels, AStreamedTableIsRefusedWhereNothingCouldHoldIt) {
        "accelerator.overlap: the object's 7560 elements exceed accelerator.element_capacity "
        "(100); streaming overlap needs the whole table in local memory"},
   };
-  for (const auto& c : cases) {
-    std::vector<std::string> args = base;
-    args.insert(args.end(), c.sets.begin(), c.sets.end());
-    const CommandResult r = run_argv(args);
-    EXPECT_EQ(r.exit_code, 2) << command_text(c.sets) << "\n" << r.output;
-    EXPECT_NE(r.output.find(c.message), std::string::npos) << command_text(c.sets) << "\n"
-                                                           << r.output;
-  }
+  expect_refused(base, cases);
 }
 
 TEST(TimingModels, StreamingOnTheSpatialFabricIsRefused) {
