@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include <fcntl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -38,7 +39,14 @@ inline std::string command_text(const std::vector<std::string>& args) {
 inline CommandResult run_argv(const std::vector<std::string>& args, const std::string& cwd = "") {
   CommandResult result;
   int fds[2];
-  if (pipe(fds) != 0) return result;
+  // Close-on-exec, as popen's pipe is: a child of another thread's run must not hold this
+  // pipe's write end open (the reader would wait for that child to end too).
+  if (pipe2(fds, O_CLOEXEC) != 0) return result;
+  // Said by the child where it cannot start the program (as a shell would say "not found");
+  // built before the fork, after which the child calls only async-signal-safe functions.
+  const std::string no_directory = "run_argv: cannot enter '" + cwd + "'\n";
+  const std::string no_program =
+      "run_argv: cannot run '" + (args.empty() ? std::string() : args[0]) + "'\n";
   std::vector<char*> argv;
   for (const std::string& a : args)
     argv.push_back(const_cast<char*>(a.c_str()));
@@ -54,12 +62,17 @@ inline CommandResult run_argv(const std::vector<std::string>& args, const std::s
     dup2(fds[1], STDERR_FILENO);
     close(fds[0]);
     close(fds[1]);
-    if (!cwd.empty() && chdir(cwd.c_str()) != 0) _exit(126);
-    if (args.empty()) _exit(127);
-    if (args[0].find('/') == std::string::npos)
-      execvp(argv[0], argv.data());
-    else
-      execv(argv[0], argv.data());
+    if (!cwd.empty() && chdir(cwd.c_str()) != 0) {
+      (void)!write(STDERR_FILENO, no_directory.data(), no_directory.size());
+      _exit(126);
+    }
+    if (!args.empty()) {
+      if (args[0].find('/') == std::string::npos)
+        execvp(argv[0], argv.data());
+      else
+        execv(argv[0], argv.data());
+    }
+    (void)!write(STDERR_FILENO, no_program.data(), no_program.size());
     _exit(127);
   }
   close(fds[1]);
@@ -74,8 +87,10 @@ inline CommandResult run_argv(const std::vector<std::string>& args, const std::s
   }
   close(fds[0]);
   int status = 0;
-  while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+  pid_t waited = -1;
+  while ((waited = waitpid(pid, &status, 0)) < 0 && errno == EINTR) {
   }
+  if (waited != pid) return result;  // exit_code -1: the outcome is unknown, not a success
   result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
   return result;
 }
