@@ -262,17 +262,22 @@ TEST(CsvText, AByteOrderMarkIsNotPartOfTheFirstCell) {
             "b");
 }
 
+// What parse_json_text says of `text` read as 'f.json', or "accepted".
+std::string refusal_of(const std::string& text) {
+  try {
+    parse_json_text(text, "'f.json'");
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "accepted";
+}
+
 TEST(JsonText, AKeyGivenTwiceNamesItsObjectAndBothPlaces) {
   const std::string text =
       "{\"loads\": [{\"a\": 1}, {\"type\": \"x\",\n \"path\": [], \"t\\u0079pe\": \"y\"}]}";
-  try {
-    parse_json_text(text, "'f.json'");
-    ADD_FAILURE() << "accepted";
-  } catch (const ConfigError& e) {
-    EXPECT_EQ(std::string(e.what()),
-              "'f.json' is not accepted: key \"type\" appears twice in 'loads[1]': at line 1, "
-              "column 23 and at line 2, column 14");
-  }
+  EXPECT_EQ(refusal_of(text),
+            "'f.json' is not accepted: key \"type\" appears twice in 'loads[1]': at line 1, "
+            "column 23 and at line 2, column 14");
   // The same key in different objects, and a key inside a string, are fine.
   EXPECT_NO_THROW(parse_json_text(
       "{\"a\": {\"k\": 1}, \"b\": {\"k\": 2}, \"c\": \"\\\"k\\\": 1, \\\"k\\\": 2\"}", "s"));
@@ -283,14 +288,9 @@ TEST(JsonText, ANulByteIsRefusedWhereItIsNotTakenForTheEndOfTheText) {
   // The parser alone stops at a NUL and accepts what came before; the text after it (here a
   // repeated key and an invalid escape, which the fuzzer found) must not pass unread.
   const std::string cut("{\"a\": 1}\n\0{\"b\" [\\]", 18);
-  try {
-    parse_json_text(cut, "'f.json'");
-    ADD_FAILURE() << "accepted";
-  } catch (const ConfigError& e) {
-    EXPECT_EQ(std::string(e.what()),
-              "'f.json' is not valid JSON: line 2, column 1: a NUL byte (JSON text has none; "
-              "inside a string write \\u0000)");
-  }
+  EXPECT_EQ(refusal_of(cut),
+            "'f.json' is not valid JSON: line 2, column 1: a NUL byte (JSON text has none; "
+            "inside a string write \\u0000)");
   // Inside a string too, and written as the escape it is fine.
   EXPECT_THROW(parse_json_text(std::string("{\"a\": \"x\0y\"}", 12), "s"), ConfigError);
   EXPECT_EQ(parse_json_text("{\"a\": \"x\\u0000y\"}", "s")["a"].get<std::string>(),
