@@ -34,6 +34,11 @@ void operation_formats(const OperatorGraph& g, const char* name, const FixedPoin
   to = value_format(g, v, fixed);
 }
 
+// A value's bound on its magnitude (graph_value_bounds: at most 2^63) as the batch takes it.
+std::uint64_t magnitude_bound(const GraphValueBounds& bounds, int value) {
+  return static_cast<std::uint64_t>(bounds.largest[static_cast<std::size_t>(value)]);
+}
+
 using Raw = std::int64_t;
 
 struct FixedElement {
@@ -933,12 +938,15 @@ class FixedDatapath final : public Datapath, public DatapathCircuits {
       element_inv_[k] = m.inv_c1_plus_c2;
     }
     const FixedElementBatchPlan& u = unscaled_plan_;
-    plan_.spring_product = scaled_material_product("spring_term", u.spring_product, element_k1_);
-    plan_.damping_product = scaled_material_product("damping_term", u.damping_product, element_c1_);
+    const GraphValueBounds bounds = graph_value_bounds(element_circuit_graph(), fixed_);
+    plan_.spring_product =
+        scaled_material_product("spring_term", u.spring_product, element_k1_, bounds);
+    plan_.damping_product =
+        scaled_material_product("damping_term", u.damping_product, element_c1_, bounds);
     plan_.damper_rate_product =
-        scaled_material_product("damper_rate", u.damper_rate_product, element_inv_);
+        scaled_material_product("damper_rate", u.damper_rate_product, element_inv_, bounds);
     plan_.force_magnitude_product =
-        scaled_material_product("force_magnitude", u.force_magnitude_product, element_c2_);
+        scaled_material_product("force_magnitude", u.force_magnitude_product, element_c2_, bounds);
     element_materials_stale_ = false;
   }
 
@@ -948,24 +956,36 @@ class FixedDatapath final : public Datapath, public DatapathCircuits {
   // largest 2^t that divides all its values, and the product's shift reduced by t: the same
   // exact product, rounded the same way, from an operand t bits narrower. t stays below the
   // shift (the rounding keeps its form) and within the fraction bits.
+  // The constants being known, the column's largest magnitude bounds the product's first
+  // operand where its format's would: small constants make the product exact in int64
+  // (fixed_batch_product_bounds) in formats whose bounds alone would not.
   FixedBatchMultiplier scaled_material_product(const char* product,
                                                const FixedBatchMultiplier& unscaled,
-                                               std::vector<Raw>& column) const {
+                                               std::vector<Raw>& column,
+                                               const GraphValueBounds& bounds) const {
+    const OperatorGraph& g = element_circuit_graph();
     FixedFormat material, other, to;
-    operation_formats(element_circuit_graph(), product, fixed_, material, other, to);
+    operation_formats(g, product, fixed_, material, other, to);
     int t = std::min({unscaled.shift - 1, material.fraction_bits, material.width() - 2, 62});
+    std::uint64_t largest = 0;
     for (const Raw value : column) {
       if (value != 0) t = std::min(t, __builtin_ctzll(static_cast<std::uint64_t>(value)));
+      const auto u = static_cast<std::uint64_t>(value);
+      largest = std::max(largest, value < 0 ? 0 - u : u);
     }
-    if (t <= 0) return unscaled;
-    for (Raw& value : column)
-      value >>= t;  // exact: the low t bits are zero
-    material.fraction_bits -= t;
-    bool usable = true;  // as the unscaled product: a shorter shift of the same kind
-    FixedBatchMultiplier scaled =
-        batch_multiplier(material, other, to, fixed_.mode.rounding, usable);
-    scaled.bounded = unscaled.bounded;  // the same values
-    return scaled;
+    FixedBatchMultiplier k = unscaled;
+    if (t > 0) {
+      for (Raw& value : column)
+        value >>= t;  // exact: the low t bits are zero
+      largest >>= t;
+      material.fraction_bits -= t;
+      bool usable = true;  // as the unscaled product: a shorter shift of the same kind
+      k = batch_multiplier(material, other, to, fixed_.mode.rounding, usable);
+      k.bounded = unscaled.bounded;  // the same values
+    }
+    fixed_batch_product_bounds(k, largest,
+                               magnitude_bound(bounds, g.op_of(g.find_first(product)).operands[1]));
+    return k;
   }
 
   // Whether every point's terms have magnitudes adding up within the accumulator's range, from
@@ -1326,7 +1346,11 @@ FixedElementBatchPlan make_fixed_element_batch_plan(const FixedPointConfig& fixe
     FixedFormat a, b, to;
     formats_of(name, a, b, to);
     FixedBatchMultiplier k = batch_multiplier(a, b, to, r, usable);
-    k.bounded = bounds.saturation_free[static_cast<std::size_t>(g.find_first(name))];
+    const int v = g.find_first(name);
+    k.bounded = bounds.saturation_free[static_cast<std::size_t>(v)];
+    const GraphOp& o = g.op_of(v);
+    fixed_batch_product_bounds(k, magnitude_bound(bounds, o.operands[0]),
+                               magnitude_bound(bounds, o.operands[1]));
     return k;
   };
   plan.nearest = r == Rounding::nearest;
@@ -1374,6 +1398,14 @@ FixedElementBatchPlan make_fixed_element_batch_plan(const FixedPointConfig& fixe
         &plan.damper_rate_product, &plan.force_magnitude_product, &plan.force_output})
     plan.avx2_usable &= shifts_1_to_63(*m);
   return plan;
+}
+
+void fixed_batch_product_bounds(FixedBatchMultiplier& k, std::uint64_t largest_a,
+                                std::uint64_t largest_b) {
+  __extension__ typedef unsigned __int128 Unsigned;
+  k.exact_in_int64 =
+      k.shift >= 1 && k.shift <= 63 &&
+      Unsigned{largest_a} * largest_b + static_cast<std::uint64_t>(k.half) < Unsigned{1} << 63;
 }
 
 FixedBatchAdder make_fixed_batch_adder(const FixedFormat& fa, const FixedFormat& fb,

@@ -64,6 +64,10 @@ struct FixedBatchMultiplier {
   // The element circuit's formats alone keep the rounded product within the destination
   // (graph_value_bounds): no test of any kind is needed. Only the element batch's plan sets it.
   bool bounded = false;
+  // Every product of the operands the batch keeps, plus half, lies within int64 (shifts 1..63,
+  // set by fixed_batch_product_bounds): the product is one 64-bit multiply and its rounding one
+  // add and one arithmetic shift, where the IFMA form takes a dozen instructions.
+  bool exact_in_int64 = false;
   // The IFMA form (AVX-512 IFMA's 52-bit multiply-adds of the operands' magnitudes, shifts
   // 1..104): 0 not taken; 1 where every lane's operands are found below 2^52; 2 always, the
   // operands' formats being at most 52 bits wide. It rounds magnitudes: 2^shift - 1 - half for
@@ -262,6 +266,11 @@ enum class Rounding;
 FixedBatchMultiplier make_fixed_batch_multiplier(const FixedFormat& fa, const FixedFormat& fb,
                                                  const FixedFormat& to, Rounding rounding,
                                                  bool& usable);
+// Sets k.exact_in_int64 where the shift is 1..63 and largest_a largest_b + half < 2^63: the
+// operands' magnitudes are at most largest_a and largest_b (in the lanes the batch keeps), so
+// that no exact product, nor its rounding's sum, leaves int64.
+void fixed_batch_product_bounds(FixedBatchMultiplier& k, std::uint64_t largest_a,
+                                std::uint64_t largest_b);
 // The batch's multiplier alone (both builds), for tests of every shift and operand size.
 unsigned fixed_batch_multiply_avx512(const FixedBatchMultiplier& k, const std::int64_t a[8],
                                      const std::int64_t b[8], std::int64_t out[8]);

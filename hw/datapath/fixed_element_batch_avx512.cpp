@@ -141,6 +141,14 @@ enum class Operands { any, nonnegative_b, square };
 
 template <Operands kOperands = Operands::any>
 RHEOSIM_INLINE V mul(V a, V b, const FixedBatchMultiplier& k, Marks& marked) {
+  if (k.exact_in_int64) {
+    // The operands' bounds keep a b + half within int64: its floor >> shift is the rounding,
+    // which fits in 64 bits and is marked only where it leaves the destination.
+    const V r = _mm512_sra_epi64(_mm512_add_epi64(_mm512_mullo_epi64(a, b), all(k.half)),
+                                 count(k.by_shift));
+    if (k.range_checked && !k.bounded) mark_outside(marked, r, k.range);
+    return r;
+  }
 #if defined(__AVX512IFMA__)
   // Operands below 2^52 in magnitude (by their formats, or found so in all lanes; else the
   // general product): the magnitude's product |p| = h 2^52 + l (h, l < 2^52) from two 52-bit

@@ -469,6 +469,89 @@ TEST(FixedElementBatch, ProductsEqualTheGeneralOperationAtEveryShift) {
       }
 }
 
+// Products whose operands' bounds keep them and their rounding's half within int64 take one
+// 64-bit multiply (fixed_batch_product_bounds). Bounds whose product lies on either side of
+// 2^63 are offered; wherever the batch takes them, operands at the bounds (the largest products,
+// both signs) and within them give fixed_mul's result and marks. A bound the helper takes too
+// freely shows as a wrong product at its ends.
+TEST(FixedElementBatch, ProductsWithinInt64ByTheirBoundsEqualTheGeneralOperation) {
+  if (!fixed_element_batch_available()) GTEST_SKIP() << "no AVX-512 F and DQ here";
+  using Multiply = unsigned (*)(const FixedBatchMultiplier&, const std::int64_t*,
+                                const std::int64_t*, std::int64_t*);
+  std::vector<std::pair<const char*, Multiply>> multipliers = {
+      {"avx512", fixed_batch_multiply_avx512}};
+  if (fixed_element_batch_ifma_available())
+    multipliers.push_back({"avx512 ifma", fixed_batch_multiply_avx512_ifma});
+  std::mt19937_64 rng(11);
+  auto unit = [&] { return std::ldexp(static_cast<double>(rng() >> 11), -53); };  // [0, 1)
+  // A magnitude of about 2^bits, at least 1 and at most 2^63.
+  auto about = [](double bits) {
+    return std::max<std::uint64_t>(1, static_cast<std::uint64_t>(std::exp2(std::min(bits, 63.0))));
+  };
+  int taken = 0, refused = 0;
+  for (const auto& [name, multiply] : multipliers)
+    for (const Rounding rounding : {Rounding::nearest, Rounding::truncate})
+      for (int trial = 0; trial < 20000; ++trial) {
+        FixedFormat a_format, b_format, to;
+        a_format.fraction_bits = static_cast<int>(rng() % 40);
+        a_format.integer_bits = 2 + static_cast<int>(rng() % 63) - a_format.fraction_bits;
+        b_format.fraction_bits = static_cast<int>(rng() % 40);
+        b_format.integer_bits = 2 + static_cast<int>(rng() % 63) - b_format.fraction_bits;
+        const int shift = 1 + static_cast<int>(rng() % 63);
+        to.fraction_bits = a_format.fraction_bits + b_format.fraction_bits - shift;
+        if (to.fraction_bits < 0 || to.fraction_bits > 63) continue;
+        to.integer_bits = 2 + static_cast<int>(rng() % 63) - to.fraction_bits;
+        bool usable = true;
+        FixedBatchMultiplier k =
+            make_fixed_batch_multiplier(a_format, b_format, to, rounding, usable);
+        ASSERT_TRUE(usable);
+        ASSERT_FALSE(k.exact_in_int64) << "set without bounds";
+        // Bounds within the operands' formats whose product is about 2^60 .. 2^65.
+        const auto format_bound = [](const FixedFormat& f) {
+          return std::uint64_t{1} << (f.width() - 1);
+        };
+        const double product_bits = 60.0 + 5.0 * unit();
+        const double a_bits = unit() * product_bits;
+        const std::uint64_t la = std::min(format_bound(a_format), about(a_bits));
+        const std::uint64_t lb = std::min(format_bound(b_format), about(product_bits - a_bits));
+        fixed_batch_product_bounds(k, la, lb);
+        const long double largest = static_cast<long double>(la) * lb + k.half;
+        if (!k.exact_in_int64) {
+          ++refused;
+          EXPECT_GE(largest, 0x1p62L) << "refused a product far within int64";
+          continue;
+        }
+        ++taken;
+        // Lanes 0..3 at the bounds, in all four pairs of signs (+bound clamped to the format's
+        // largest value); lanes 4..7 anywhere within them.
+        auto at = [](std::uint64_t bound, const FixedFormat& f, bool negative) {
+          const FixedWide value = negative ? -FixedWide(bound) : FixedWide(bound);
+          return static_cast<Raw>(std::clamp<FixedWide>(value, f.min_raw(), f.max_raw()));
+        };
+        auto inside = [&](std::uint64_t bound, const FixedFormat& f) {
+          const FixedWide value = FixedWide(rng() % bound) * (rng() % 2 ? 1 : -1);
+          return static_cast<Raw>(std::clamp<FixedWide>(value, f.min_raw(), f.max_raw()));
+        };
+        Raw a[8], b[8], out[8];
+        for (int e = 0; e < 8; ++e) {
+          a[e] = e < 4 ? at(la, a_format, e % 2 == 1) : inside(la, a_format);
+          b[e] = e < 4 ? at(lb, b_format, e == 1 || e == 2) : inside(lb, b_format);
+        }
+        const unsigned marked = multiply(k, a, b, out);
+        for (int e = 0; e < 8; ++e) {
+          const FixedResult want = fixed_mul(a[e], a_format, b[e], b_format, to, {rounding});
+          SCOPED_TRACE(std::string(name) + " " + a_format.to_string() + " x " +
+                       b_format.to_string() + " -> " + to.to_string() + ": " +
+                       std::to_string(a[e]) + " x " + std::to_string(b[e]));
+          EXPECT_EQ((marked >> e) & 1u, want.overflowed ? 1u : 0u);
+          if (!want.overflowed) EXPECT_EQ(out[e], want.raw);
+        }
+      }
+  // Both sides of 2^63 were offered and met.
+  EXPECT_GT(taken, 1000) << refused << " refused";
+  EXPECT_GT(refused, 1000) << taken << " taken";
+}
+
 // Sums and differences of operands of any two formats (alignments of 0..63 bits) into
 // destinations coarser or finer (shifts of -63..63), with operands that land on the
 // destination's ends and one unit beyond, against fixed_add and fixed_sub: a lane the batch
