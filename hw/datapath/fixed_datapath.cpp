@@ -151,7 +151,6 @@ FixedBatchMultiplier batch_multiplier(const FixedFormat& fa, const FixedFormat& 
     m.hi = static_cast<std::int64_t>(FixedWide(m.max) >> -m.shift);
     m.lo = static_cast<std::int64_t>(-((-FixedWide(m.min)) >> -m.shift));
   }
-  m.magnitude_of_min = static_cast<std::int64_t>(0 - static_cast<std::uint64_t>(m.min));
   m.range_checked = to.width() < 64;
   set_range(m.range, m.shift < 0 ? to.width() + m.shift : to.width());
   if (m.shift >= 1 && m.shift <= kIfmaLongestShift)

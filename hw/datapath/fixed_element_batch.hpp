@@ -71,10 +71,11 @@ struct FixedBatchMultiplier {
   // The IFMA form (AVX-512 IFMA's 52-bit multiply-adds of the operands' magnitudes, shifts
   // 1..104): 0 not taken; 1 where every lane's operands are found below 2^52; 2 always, the
   // operands' formats being at most 52 bits wide. It rounds magnitudes: 2^shift - 1 - half for
-  // a negative product, |min| its bound (2^63 wraps); from shift 40 down the high digit is
-  // bounded by 2^(shift + 11) for the shifted sum to stay within 64 bits.
+  // a negative product, max the bound of either sign (a negative product of exactly |min| is
+  // marked, though it fits); from shift 40 down the high digit is bounded by 2^(shift + 11) for
+  // the shifted sum to stay within 64 bits.
   int ifma = 0;
-  std::int64_t half_negative = 0, magnitude_of_min = 0, high_limit = 0;
+  std::int64_t half_negative = 0, high_limit = 0;
   // Shifts of 64 on (to 104): the biases' digits from 2^52 on, added to h (half and
   // half_negative are then their low 52 bits).
   std::int64_t half_high = 0, half_negative_high = 0;

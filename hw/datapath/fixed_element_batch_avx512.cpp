@@ -191,8 +191,10 @@ RHEOSIM_INLINE V mul(V a, V b, const FixedBatchMultiplier& k, Marks& marked) {
         q = _mm512_srl_epi64(_mm512_add_epi64(hi, _mm512_srli_epi64(lo, 52)),
                              count(k.by_shift_less_52));
       }
-      // q against max or |min| as unsigned magnitudes (q may reach 2^64 from s = 40 on).
-      if (!k.bounded) mark(marked, _mm512_cmpgt_epu64_mask(q, by_sign(k.max, k.magnitude_of_min)));
+      // q against max as unsigned magnitudes (q may reach 2^64 from s = 40 on), whatever the
+      // sign: a negative product of exactly |min| = max + 1 fits, and is marked all the same
+      // (the scalar circuit finishes its lane), for one comparison without a choice of bound.
+      if (!k.bounded) mark(marked, _mm512_cmpgt_epu64_mask(q, all(k.max)));
       if (kOperands == Operands::square) return q;
       return _mm512_mask_sub_epi64(q, minus, _mm512_setzero_si512(), q);
     }

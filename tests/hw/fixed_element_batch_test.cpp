@@ -461,10 +461,13 @@ TEST(FixedElementBatch, ProductsEqualTheGeneralOperationAtEveryShift) {
           SCOPED_TRACE(std::string(name) + " " + a_format.to_string() + " x " +
                        b_format.to_string() + " -> " + to.to_string() + ": " +
                        std::to_string(a[e]) + " x " + std::to_string(b[e]));
-          EXPECT_EQ((marked >> e) & 1u, want.overflowed ? 1u : 0u);
-          if (!want.overflowed) {
-            EXPECT_EQ(out[e], want.raw);
-          }
+          const unsigned lane_marked = (marked >> e) & 1u;
+          // The IFMA form bounds magnitudes by max for both signs: a product of exactly the
+          // destination's minimum may be marked too (the scalar circuit then finishes it).
+          const bool ifma_at_minimum = std::string(name) == "avx512 ifma" && !want.overflowed &&
+                                       want.raw == to.min_raw() && lane_marked == 1;
+          if (!ifma_at_minimum) EXPECT_EQ(lane_marked, want.overflowed ? 1u : 0u);
+          if (lane_marked == 0) EXPECT_EQ(out[e], want.raw);
         }
       }
 }
