@@ -957,7 +957,8 @@ class FixedDatapath final : public Datapath, public DatapathCircuits {
   // shift (the rounding keeps its form) and within the fraction bits.
   // The constants being known, the column's largest magnitude bounds the product's first
   // operand where its format's would: small constants make the product exact in int64
-  // (fixed_batch_product_bounds) in formats whose bounds alone would not.
+  // (fixed_batch_product_bounds) in formats whose bounds alone would not, and where they do
+  // not, give the second operand's limit below which it is (fixed_batch_operand_limit).
   FixedBatchMultiplier scaled_material_product(const char* product,
                                                const FixedBatchMultiplier& unscaled,
                                                std::vector<Raw>& column,
@@ -984,6 +985,7 @@ class FixedDatapath final : public Datapath, public DatapathCircuits {
     }
     fixed_batch_product_bounds(k, largest,
                                magnitude_bound(bounds, g.op_of(g.find_first(product)).operands[1]));
+    fixed_batch_operand_limit(k, largest);
     return k;
   }
 
@@ -1405,6 +1407,15 @@ void fixed_batch_product_bounds(FixedBatchMultiplier& k, std::uint64_t largest_a
   k.exact_in_int64 =
       k.shift >= 1 && k.shift <= 63 &&
       Unsigned{largest_a} * largest_b + static_cast<std::uint64_t>(k.half) < Unsigned{1} << 63;
+  constexpr std::uint64_t kIfmaDigit = std::uint64_t{1} << 52;
+  if (k.ifma == 1 && largest_a < kIfmaDigit && largest_b < kIfmaDigit) k.ifma = 2;
+}
+
+void fixed_batch_operand_limit(FixedBatchMultiplier& k, std::uint64_t largest_a) {
+  k.b_limit = 0;
+  if (k.exact_in_int64 || k.shift < 1 || k.shift > 63) return;
+  const std::uint64_t room = (std::uint64_t{1} << 63) - 1 - static_cast<std::uint64_t>(k.half);
+  k.b_limit = static_cast<std::int64_t>(room / std::max<std::uint64_t>(largest_a, 1));
 }
 
 FixedBatchAdder make_fixed_batch_adder(const FixedFormat& fa, const FixedFormat& fb,

@@ -68,6 +68,10 @@ struct FixedBatchMultiplier {
   // set by fixed_batch_product_bounds): the product is one 64-bit multiply and its rounding one
   // add and one arithmetic shift, where the IFMA form takes a dozen instructions.
   bool exact_in_int64 = false;
+  // Else, where not 0: the product is exact in int64 for any b up to b_limit in magnitude (the
+  // first operand being a column of constants, fixed_batch_operand_limit), and the batch takes
+  // the 64-bit multiply where every lane's b is found within it.
+  std::int64_t b_limit = 0;
   // The IFMA form (AVX-512 IFMA's 52-bit multiply-adds of the operands' magnitudes, shifts
   // 1..104): 0 not taken; 1 where every lane's operands are found below 2^52; 2 always, the
   // operands' formats being at most 52 bits wide. It rounds magnitudes: 2^shift - 1 - half for
@@ -267,11 +271,15 @@ enum class Rounding;
 FixedBatchMultiplier make_fixed_batch_multiplier(const FixedFormat& fa, const FixedFormat& fb,
                                                  const FixedFormat& to, Rounding rounding,
                                                  bool& usable);
-// Sets k.exact_in_int64 where the shift is 1..63 and largest_a largest_b + half < 2^63: the
-// operands' magnitudes are at most largest_a and largest_b (in the lanes the batch keeps), so
-// that no exact product, nor its rounding's sum, leaves int64.
+// The operands' magnitudes being at most largest_a and largest_b (in the lanes the batch keeps):
+// sets k.exact_in_int64 where the shift is 1..63 and largest_a largest_b + half < 2^63, so that
+// no exact product, nor its rounding's sum, leaves int64; and takes the IFMA form without its
+// test of each lane (ifma 2 for 1) where both are below 2^52.
 void fixed_batch_product_bounds(FixedBatchMultiplier& k, std::uint64_t largest_a,
                                 std::uint64_t largest_b);
+// Sets k.b_limit where k is not exact_in_int64 (shifts 1..63): the largest |b| for which
+// largest_a |b| + half < 2^63.
+void fixed_batch_operand_limit(FixedBatchMultiplier& k, std::uint64_t largest_a);
 // The batch's multiplier alone (both builds), for tests of every shift and operand size.
 unsigned fixed_batch_multiply_avx512(const FixedBatchMultiplier& k, const std::int64_t a[8],
                                      const std::int64_t b[8], std::int64_t out[8]);

@@ -139,11 +139,20 @@ RHEOSIM_INLINE V round_product(Wide p, const FixedBatchMultiplier& k, Marks& mar
 // this makes known; the general product is the same for all three.
 enum class Operands { any, nonnegative_b, square };
 
+// Whether every lane's b is within the multiplier's b_limit (none where it has none).
+template <Operands kOperands>
+RHEOSIM_INLINE bool within_limit(V b, const FixedBatchMultiplier& k) {
+  if (kOperands == Operands::square || k.b_limit == 0) return false;
+  const V magnitude = kOperands == Operands::nonnegative_b ? b : _mm512_abs_epi64(b);
+  return _mm512_cmpgt_epu64_mask(magnitude, all(k.b_limit)) == 0;
+}
+
 template <Operands kOperands = Operands::any>
 RHEOSIM_INLINE V mul(V a, V b, const FixedBatchMultiplier& k, Marks& marked) {
-  if (k.exact_in_int64) {
-    // The operands' bounds keep a b + half within int64: its floor >> shift is the rounding,
-    // which fits in 64 bits and is marked only where it leaves the destination.
+  if (k.exact_in_int64 || within_limit<kOperands>(b, k)) {
+    // The operands' bounds (or b's, found within its limit) keep a b + half within int64: its
+    // floor >> shift is the rounding, which fits in 64 bits and is marked only where it leaves
+    // the destination.
     const V r = _mm512_sra_epi64(_mm512_add_epi64(_mm512_mullo_epi64(a, b), all(k.half)),
                                  count(k.by_shift));
     if (k.range_checked && !k.bounded) mark_outside(marked, r, k.range);

@@ -472,12 +472,13 @@ TEST(FixedElementBatch, ProductsEqualTheGeneralOperationAtEveryShift) {
       }
 }
 
-// Products whose operands' bounds keep them and their rounding's half within int64 take one
-// 64-bit multiply (fixed_batch_product_bounds). Bounds whose product lies on either side of
-// 2^63 are offered; wherever the batch takes them, operands at the bounds (the largest products,
-// both signs) and within them give fixed_mul's result and marks. A bound the helper takes too
-// freely shows as a wrong product at its ends.
-TEST(FixedElementBatch, ProductsWithinInt64ByTheirBoundsEqualTheGeneralOperation) {
+// What the operands' bounds let a product skip (fixed_batch_product_bounds): one 64-bit
+// multiply where they keep it and its rounding's half within int64, IFMA's form without its
+// lane test where both are below 2^52, and (fixed_batch_operand_limit) the 64-bit multiply where
+// every lane's b is found within its limit. Bounds whose product lies from 2^60 to 2^106 are
+// offered; operands at the bounds (the largest products, both signs) and within them give
+// fixed_mul's result and marks. A bound taken too freely shows as a wrong product at its ends.
+TEST(FixedElementBatch, ProductsWithinTheirOperandsBoundsEqualTheGeneralOperation) {
   if (!fixed_element_batch_available()) GTEST_SKIP() << "no AVX-512 F and DQ here";
   using Multiply = unsigned (*)(const FixedBatchMultiplier&, const std::int64_t*,
                                 const std::int64_t*, std::int64_t*);
@@ -491,7 +492,7 @@ TEST(FixedElementBatch, ProductsWithinInt64ByTheirBoundsEqualTheGeneralOperation
   auto about = [](double bits) {
     return std::max<std::uint64_t>(1, static_cast<std::uint64_t>(std::exp2(std::min(bits, 63.0))));
   };
-  int taken = 0, refused = 0;
+  int exact = 0, refused = 0, ifma_by_bounds = 0, within_limit = 0;
   for (const auto& [name, multiply] : multipliers)
     for (const Rounding rounding : {Rounding::nearest, Rounding::truncate})
       for (int trial = 0; trial < 20000; ++trial) {
@@ -509,22 +510,30 @@ TEST(FixedElementBatch, ProductsWithinInt64ByTheirBoundsEqualTheGeneralOperation
             make_fixed_batch_multiplier(a_format, b_format, to, rounding, usable);
         ASSERT_TRUE(usable);
         ASSERT_FALSE(k.exact_in_int64) << "set without bounds";
-        // Bounds within the operands' formats whose product is about 2^60 .. 2^65.
+        const int ifma_of_formats = k.ifma;
+        // Bounds within the operands' formats whose product is about 2^60 .. 2^106.
         const auto format_bound = [](const FixedFormat& f) {
           return std::uint64_t{1} << (f.width() - 1);
         };
-        const double product_bits = 60.0 + 5.0 * unit();
+        const double product_bits = 60.0 + 46.0 * unit();
         const double a_bits = unit() * product_bits;
         const std::uint64_t la = std::min(format_bound(a_format), about(a_bits));
-        const std::uint64_t lb = std::min(format_bound(b_format), about(product_bits - a_bits));
+        std::uint64_t lb = std::min(format_bound(b_format), about(product_bits - a_bits));
         fixed_batch_product_bounds(k, la, lb);
+        fixed_batch_operand_limit(k, la);
         const long double largest = static_cast<long double>(la) * lb + k.half;
-        if (!k.exact_in_int64) {
+        if (k.exact_in_int64) {
+          ++exact;
+        } else {
           ++refused;
           EXPECT_GE(largest, 0x1p62L) << "refused a product far within int64";
-          continue;
+          ifma_by_bounds += ifma_of_formats == 1 && k.ifma == 2;
+          // Half the time every b within its limit.
+          if (k.b_limit > 0 && trial % 2 == 0) {
+            lb = std::min(lb, static_cast<std::uint64_t>(k.b_limit));
+            ++within_limit;
+          }
         }
-        ++taken;
         // Lanes 0..3 at the bounds, in all four pairs of signs (+bound clamped to the format's
         // largest value); lanes 4..7 anywhere within them.
         auto at = [](std::uint64_t bound, const FixedFormat& f, bool negative) {
@@ -546,13 +555,19 @@ TEST(FixedElementBatch, ProductsWithinInt64ByTheirBoundsEqualTheGeneralOperation
           SCOPED_TRACE(std::string(name) + " " + a_format.to_string() + " x " +
                        b_format.to_string() + " -> " + to.to_string() + ": " +
                        std::to_string(a[e]) + " x " + std::to_string(b[e]));
-          EXPECT_EQ((marked >> e) & 1u, want.overflowed ? 1u : 0u);
-          if (!want.overflowed) EXPECT_EQ(out[e], want.raw);
+          const unsigned lane_marked = (marked >> e) & 1u;
+          // As in the test above: the IFMA form may mark a product of exactly the minimum.
+          const bool ifma_at_minimum = std::string(name) == "avx512 ifma" && !want.overflowed &&
+                                       want.raw == to.min_raw() && lane_marked == 1;
+          if (!ifma_at_minimum) EXPECT_EQ(lane_marked, want.overflowed ? 1u : 0u);
+          if (lane_marked == 0) EXPECT_EQ(out[e], want.raw);
         }
       }
-  // Both sides of 2^63 were offered and met.
-  EXPECT_GT(taken, 1000) << refused << " refused";
-  EXPECT_GT(refused, 1000) << taken << " taken";
+  // Each way was offered often.
+  EXPECT_GT(exact, 1000) << refused << " refused";
+  EXPECT_GT(refused, 1000) << exact << " exact";
+  EXPECT_GT(ifma_by_bounds, 500);
+  EXPECT_GT(within_limit, 1000);
 }
 
 // Sums and differences of operands of any two formats (alignments of 0..63 bits) into
