@@ -43,20 +43,22 @@ RHEOSIM_INLINE __m128i count(const FixedShiftCount& c) {
 RHEOSIM_INLINE Mask negative(V x) {
   return _mm512_movepi64_mask(x);
 }
-// What marks lanes: a mask of them, and two vectors that gather tests without mask registers
-// (a test is then one or two vector instructions): lanes where `nonzero` is not 0, and lanes
-// where `negative` has its sign bit set.
+// What marks lanes: two vectors that gather tests without mask registers (a test is then one
+// or two vector instructions): lanes where `nonzero` is not 0, and lanes where `negative` has
+// its sign bit set.
 struct Marks {
-  Mask lanes = 0;
   V nonzero = _mm512_setzero_si512();
   V negative = _mm512_setzero_si512();
   Mask resolve() const {
-    return static_cast<Mask>(lanes | _mm512_test_epi64_mask(nonzero, nonzero) |
+    return static_cast<Mask>(_mm512_test_epi64_mask(nonzero, nonzero) |
                              _mm512_movepi64_mask(negative));
   }
 };
+// A comparison's lanes, merged into `nonzero` by a masked move. ORed into a mask register
+// instead, the marks formed one chain of k-register instructions a group, which held the
+// batch back by 3-6 %.
 RHEOSIM_INLINE void mark(Marks& marked, Mask more) {
-  marked.lanes = _kor_mask8(marked.lanes, more);
+  marked.nonzero = _mm512_mask_mov_epi64(marked.nonzero, more, _mm512_set1_epi64(-1));
 }
 RHEOSIM_INLINE void mark_nonzero(Marks& marked, V x) {
   marked.nonzero = _mm512_or_si512(marked.nonzero, x);
