@@ -54,11 +54,12 @@ struct Marks {
                              _mm512_movepi64_mask(negative));
   }
 };
-// A comparison's lanes, merged into `nonzero` by a masked move. ORed into a mask register
-// instead, the marks formed one chain of k-register instructions a group, which held the
-// batch back by 3-6 %.
+// A comparison's lanes set to all ones in `nonzero` (a masked ternary logic of constant 1s,
+// which needs no vector of ones). ORed into a mask register instead, the marks formed one
+// chain of k-register instructions a group, which held the batch back by 3-6 %.
 RHEOSIM_INLINE void mark(Marks& marked, Mask more) {
-  marked.nonzero = _mm512_mask_mov_epi64(marked.nonzero, more, _mm512_set1_epi64(-1));
+  marked.nonzero =
+      _mm512_mask_ternarylogic_epi64(marked.nonzero, more, marked.nonzero, marked.nonzero, 0xff);
 }
 RHEOSIM_INLINE void mark_nonzero(Marks& marked, V x) {
   marked.nonzero = _mm512_or_si512(marked.nonzero, x);
