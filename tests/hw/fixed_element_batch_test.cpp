@@ -381,6 +381,26 @@ TEST(FixedElementBatch, SquareRootAndReciprocalEqualTheGeneralOperationsAtTheirB
     }
 }
 
+// Eight lanes of a batch multiplier (`name`'s build) against fixed_mul: each lane marked
+// exactly where the product saturates, and an unmarked lane's result the general one. The IFMA
+// form bounds magnitudes by max for both signs, so that there a product of exactly the
+// destination's minimum may be marked too (the scalar circuit then finishes it).
+void expect_products_of_fixed_mul(const std::string& name, const FixedFormat& a_format,
+                                  const FixedFormat& b_format, const FixedFormat& to,
+                                  Rounding rounding, const Raw a[8], const Raw b[8],
+                                  const Raw out[8], unsigned marked) {
+  for (int e = 0; e < 8; ++e) {
+    const FixedResult want = fixed_mul(a[e], a_format, b[e], b_format, to, {rounding});
+    SCOPED_TRACE(name + " " + a_format.to_string() + " x " + b_format.to_string() + " -> " +
+                 to.to_string() + ": " + std::to_string(a[e]) + " x " + std::to_string(b[e]));
+    const unsigned lane_marked = (marked >> e) & 1u;
+    const bool ifma_at_minimum =
+        name == "avx512 ifma" && !want.overflowed && want.raw == to.min_raw() && lane_marked == 1;
+    if (!ifma_at_minimum) EXPECT_EQ(lane_marked, want.overflowed ? 1u : 0u);
+    if (lane_marked == 0) EXPECT_EQ(out[e], want.raw);
+  }
+}
+
 // Products of every shift (-63..126) into formats of every width, with operands from a few bits
 // to the full 64 (on both sides of IFMA's 2^52), against fixed_mul.
 TEST(FixedElementBatch, ProductsEqualTheGeneralOperationAtEveryShift) {
@@ -455,20 +475,8 @@ TEST(FixedElementBatch, ProductsEqualTheGeneralOperationAtEveryShift) {
             b[e] = Raw{1} << eb;
           }
         }
-        const unsigned marked = multiply(k, a, b, out);
-        for (int e = 0; e < 8; ++e) {
-          const FixedResult want = fixed_mul(a[e], a_format, b[e], b_format, to, {rounding});
-          SCOPED_TRACE(std::string(name) + " " + a_format.to_string() + " x " +
-                       b_format.to_string() + " -> " + to.to_string() + ": " +
-                       std::to_string(a[e]) + " x " + std::to_string(b[e]));
-          const unsigned lane_marked = (marked >> e) & 1u;
-          // The IFMA form bounds magnitudes by max for both signs: a product of exactly the
-          // destination's minimum may be marked too (the scalar circuit then finishes it).
-          const bool ifma_at_minimum = std::string(name) == "avx512 ifma" && !want.overflowed &&
-                                       want.raw == to.min_raw() && lane_marked == 1;
-          if (!ifma_at_minimum) EXPECT_EQ(lane_marked, want.overflowed ? 1u : 0u);
-          if (lane_marked == 0) EXPECT_EQ(out[e], want.raw);
-        }
+        expect_products_of_fixed_mul(name, a_format, b_format, to, rounding, a, b, out,
+                                     multiply(k, a, b, out));
       }
 }
 
@@ -549,19 +557,8 @@ TEST(FixedElementBatch, ProductsWithinTheirOperandsBoundsEqualTheGeneralOperatio
           a[e] = e < 4 ? at(la, a_format, e % 2 == 1) : inside(la, a_format);
           b[e] = e < 4 ? at(lb, b_format, e == 1 || e == 2) : inside(lb, b_format);
         }
-        const unsigned marked = multiply(k, a, b, out);
-        for (int e = 0; e < 8; ++e) {
-          const FixedResult want = fixed_mul(a[e], a_format, b[e], b_format, to, {rounding});
-          SCOPED_TRACE(std::string(name) + " " + a_format.to_string() + " x " +
-                       b_format.to_string() + " -> " + to.to_string() + ": " +
-                       std::to_string(a[e]) + " x " + std::to_string(b[e]));
-          const unsigned lane_marked = (marked >> e) & 1u;
-          // As in the test above: the IFMA form may mark a product of exactly the minimum.
-          const bool ifma_at_minimum = std::string(name) == "avx512 ifma" && !want.overflowed &&
-                                       want.raw == to.min_raw() && lane_marked == 1;
-          if (!ifma_at_minimum) EXPECT_EQ(lane_marked, want.overflowed ? 1u : 0u);
-          if (lane_marked == 0) EXPECT_EQ(out[e], want.raw);
-        }
+        expect_products_of_fixed_mul(name, a_format, b_format, to, rounding, a, b, out,
+                                     multiply(k, a, b, out));
       }
   // Each way was offered often.
   EXPECT_GT(exact, 1000) << refused << " refused";
