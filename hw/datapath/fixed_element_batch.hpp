@@ -2,12 +2,13 @@
 
 // The fixed-point element circuit, eight elements at a time with AVX-512 (F and DQ), for the
 // common case: no operation saturates and no check fails. Each lane computes the exact value
-// of every operation (128-bit products, int64 sums) and rounds it as the scalar kernels of
-// hw/numerics/fixed_kernels.hpp do; anything those kernels would saturate, send to a 128-bit
-// or general path, or report (a collapse, D outside (0, l)) marks the lane instead (an operation
-// that the formats alone keep in range, by graph_value_bounds, is not tested at all). The caller
-// then evaluates the whole group again with the scalar circuit, which gives the saturation counts
-// and the failure in element order, so the outcome is that of the scalar circuit bit for bit.
+// of every operation (products in int64 or 128 bits, sums in int64) and rounds it as the scalar
+// kernels of hw/numerics/fixed_kernels.hpp do; anything those kernels would saturate, send to a
+// 128-bit or general path, or report (a collapse, D outside (0, l)) marks the lane instead (an
+// operation that the formats alone keep in range, by graph_value_bounds, is not tested at all). The
+// caller then evaluates the whole group again with the scalar circuit, which gives the saturation
+// counts and the failure in element order, so the outcome is that of the scalar circuit bit for
+// bit.
 //
 // Only plain data crosses this header: the AVX-512 translation unit includes nothing with
 // inline functions that other units could share (their copies compiled for AVX-512 could be
@@ -74,7 +75,8 @@ struct FixedBatchMultiplier {
   std::int64_t b_limit = 0;
   // The IFMA form (AVX-512 IFMA's 52-bit multiply-adds of the operands' magnitudes, shifts
   // 1..104): 0 not taken; 1 where every lane's operands are found below 2^52; 2 always, the
-  // operands' formats being at most 52 bits wide. It rounds magnitudes: 2^shift - 1 - half for
+  // operands' formats being at most 52 bits wide or their bounds below 2^52
+  // (fixed_batch_product_bounds). It rounds magnitudes: 2^shift - 1 - half for
   // a negative product, max the bound of either sign (a negative product of exactly |min| is
   // marked, though it fits); from shift 40 down the high digit is bounded by 2^(shift + 11) for
   // the shifted sum to stay within 64 bits.

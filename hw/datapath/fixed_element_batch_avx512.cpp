@@ -1,9 +1,11 @@
 // The fixed-point element circuit, eight elements at a time (fixed_element_batch.hpp). Compiled
 // with -mavx512f -mavx512dq; called only where the processor has both. The exact values are the
-// scalar kernels' (fixed_kernels.hpp): products in 128 bits as four 32 x 32-bit partial
-// products, sums in int64 with their overflow tested; every condition under which a scalar
-// kernel would saturate or leave its int64 path marks the lane, except in the operations the
-// plan finds `bounded` (the formats keep them in range, and in int64): those are not tested.
+// scalar kernels' (fixed_kernels.hpp): products in one 64-bit multiply where the operands'
+// bounds keep them within int64, else from IFMA's 52-bit multiply-adds or in 128 bits as four
+// 32 x 32-bit partial products; sums in int64 with their overflow tested; every condition
+// under which a scalar kernel would saturate or leave its int64 path marks the lane, except in
+// the operations the plan finds `bounded` (the formats keep them in range, and in int64):
+// those are not tested.
 
 // GCC 12 reports the intrinsics' own _mm512_undefined_epi32() sources as uninitialised where
 // they are inlined; the instructions never read them.
@@ -162,8 +164,8 @@ RHEOSIM_INLINE V mul(V a, V b, const FixedBatchMultiplier& k, Marks& marked) {
     return r;
   }
 #if defined(__AVX512IFMA__)
-  // Operands below 2^52 in magnitude (by their formats, or found so in all lanes; else the
-  // general product): the magnitude's product |p| = h 2^52 + l (h, l < 2^52) from two 52-bit
+  // Operands below 2^52 in magnitude (by their formats or bounds, or found so in all lanes; else
+  // the general product): the magnitude's product |p| = h 2^52 + l (h, l < 2^52) from two 52-bit
   // multiply-adds. Truncating |p| + half gives the floor of p + half for p >= 0; for p < 0,
   // -(|p| + 2^s - 1 - half) >> s is that floor. The bias (below 2^s) is added to l by the
   // multiply-add itself (from s = 64 on, its digits from 2^52 up to h), and the shift is taken
@@ -418,7 +420,7 @@ RHEOSIM_INLINE void store_interleaved(const V in[3], std::int64_t* out) {
 #endif
 // G groups of eight elements k + 8 g .. k + 8 g + 7, operation for operation as the scalar
 // circuit, side by side stage by stage so that their chains (root, reciprocal, products)
-// overlap; the marks of group g in bits 8 g .. The marks stay in locals (mask registers).
+// overlap; the marks of group g in bits 8 g .. The marks stay in locals (vector registers).
 template <int G>
 RHEOSIM_INLINE unsigned element_groups(const FixedElementBatchPlan& p,
                                        const FixedElementBatchData& t, std::size_t k,

@@ -727,14 +727,15 @@ TEST(FixedDatapath, RoundMaterialConstantsInAWideFormatEqualTheGeneralOperations
 // column (all elements') times the other operand's bound stays within int64. Here one material
 // of three has unround constants near the top of Q10.26, and its one element, second in the
 // table, spans 3 m (within Q1.29) while the others of its group rest at 1 cm: its spring
-// product passes 2^64, and wrapped in int64 it would land in range unmarked. The first element
-// has 80 N/m, a constant that alone would let the products into int64: a bound taken from fewer
-// than all the constants, or from scaled constants taken too small, fails here.
+// product passes 2^64, and wrapped in int64 it would land in range unmarked. The other elements
+// have 80 N/m, a constant that alone would let the products into int64: a bound taken from fewer
+// than all the constants, from the positive ones, or from scaled constants taken too small,
+// fails here.
 TEST(FixedDatapath, MaterialProductsBeyondInt64AtTheirLargestConstantEqualTheGeneralOperations) {
   // Sixteen elements (two groups of the batch), each between two free points of its own, 1 cm
   // long and at rest but for element 1.
   Tables t = random_object(2, 12, 0.0);
-  t.k1[2] = 509.937;
+  t.k1[1] = 80.0;
   t.c1[2] = 311.171;
   t.c2[2] = 401.359;
   t.points = 32;
@@ -751,7 +752,7 @@ TEST(FixedDatapath, MaterialProductsBeyondInt64AtTheirLargestConstantEqualTheGen
         t.x.push_back(c == 0 ? 0.02 * e + end * (0.005 + far) : end * far);
     t.start.push_back(2 * e);
     t.end.push_back(2 * e + 1);
-    t.material.push_back(e == 1 ? 2 : 1 - e % 2);  // 80 N/m first: within int64 alone
+    t.material.push_back(e == 1 ? 2 : 1);  // 80 N/m elsewhere: within int64 alone
   }
   t.x0 = t.x;
   t.v.assign(3 * t.points, 0.0);
@@ -762,12 +763,15 @@ TEST(FixedDatapath, MaterialProductsBeyondInt64AtTheirLargestConstantEqualTheGen
   // intermediate's range would not saturate the forces (whose marks would hide it).
   const std::vector<std::string> formats = {"Q1.29",  "Q1.23",  "Q1.36", "Q16.15",
                                             "Q20.15", "Q10.26", "Q10.28"};
-  for (const Rounding rounding : {Rounding::nearest, Rounding::truncate}) {
-    SCOPED_TRACE(to_string(rounding));
-    AcceleratorConfig config = fixed_config(formats);
-    config.fixed_point.mode.rounding = rounding;
-    expect_same_runs(t, config, 3);
-  }
+  // Its spring constant of either sign: the column's largest magnitude is the negative one's.
+  for (const double k1 : {509.937, -509.937})
+    for (const Rounding rounding : {Rounding::nearest, Rounding::truncate}) {
+      SCOPED_TRACE(std::to_string(k1) + " N/m, " + to_string(rounding));
+      t.k1[2] = k1;
+      AcceleratorConfig config = fixed_config(formats);
+      config.fixed_point.mode.rounding = rounding;
+      expect_same_runs(t, config, 3);
+    }
 }
 
 // Every way the datapath computes its bits: its vector batches on or off, and every scalar

@@ -505,11 +505,15 @@ TEST(FixedElementBatch, ProductsWithinTheirOperandsBoundsEqualTheGeneralOperatio
     for (const Rounding rounding : {Rounding::nearest, Rounding::truncate})
       for (int trial = 0; trial < 20000; ++trial) {
         FixedFormat a_format, b_format, to;
-        a_format.fraction_bits = static_cast<int>(rng() % 40);
+        a_format.fraction_bits = static_cast<int>(rng() % 64);
         a_format.integer_bits = 2 + static_cast<int>(rng() % 63) - a_format.fraction_bits;
-        b_format.fraction_bits = static_cast<int>(rng() % 40);
+        b_format.fraction_bits = static_cast<int>(rng() % 64);
         b_format.integer_bits = 2 + static_cast<int>(rng() % 63) - b_format.fraction_bits;
-        const int shift = 1 + static_cast<int>(rng() % 63);
+        // Mostly the int64 path's shifts (1..63), and now and then one beyond them on either
+        // side (-8..0, 64..104), which neither bound may let into it.
+        const int shift = trial % 4 != 0 ? 1 + static_cast<int>(rng() % 63)
+                          : rng() % 2    ? -8 + static_cast<int>(rng() % 9)
+                                         : 64 + static_cast<int>(rng() % 41);
         to.fraction_bits = a_format.fraction_bits + b_format.fraction_bits - shift;
         if (to.fraction_bits < 0 || to.fraction_bits > 63) continue;
         to.integer_bits = 2 + static_cast<int>(rng() % 63) - to.fraction_bits;
@@ -532,11 +536,14 @@ TEST(FixedElementBatch, ProductsWithinTheirOperandsBoundsEqualTheGeneralOperatio
         const long double largest = static_cast<long double>(la) * lb + k.half;
         if (k.exact_in_int64) {
           ++exact;
+          EXPECT_TRUE(shift >= 1 && shift <= 63) << "the int64 path at shift " << shift;
         } else {
           ++refused;
-          EXPECT_GE(largest, 0x1p62L) << "refused a product far within int64";
+          if (shift >= 1 && shift <= 63)
+            EXPECT_GE(largest, 0x1p62L) << "refused a product far within int64";
           ifma_by_bounds += ifma_of_formats == 1 && k.ifma == 2;
-          // Half the time every b within its limit.
+          // Half the time every b within its limit (none outside shifts 1..63).
+          if (shift < 1 || shift > 63) EXPECT_EQ(k.b_limit, 0) << "a limit at shift " << shift;
           if (k.b_limit > 0 && trial % 2 == 0) {
             lb = std::min(lb, static_cast<std::uint64_t>(k.b_limit));
             ++within_limit;
