@@ -1401,21 +1401,28 @@ FixedElementBatchPlan make_fixed_element_batch_plan(const FixedPointConfig& fixe
   return plan;
 }
 
+namespace {
+// The largest |b| for which |a| b + half stays within int64 for every |a| up to largest_a: the
+// one bound both the int64 path's plan and its limit found at run time take. 0 where the shift
+// is not 1..63 (the path's rounding is an add and a right shift).
+std::uint64_t int64_operand_limit(const FixedBatchMultiplier& k, std::uint64_t largest_a) {
+  if (k.shift < 1 || k.shift > 63) return 0;
+  const std::uint64_t room = (std::uint64_t{1} << 63) - 1 - static_cast<std::uint64_t>(k.half);
+  return room / std::max<std::uint64_t>(largest_a, 1);
+}
+}  // namespace
+
 void fixed_batch_product_bounds(FixedBatchMultiplier& k, std::uint64_t largest_a,
                                 std::uint64_t largest_b) {
-  __extension__ typedef unsigned __int128 Unsigned;
-  k.exact_in_int64 =
-      k.shift >= 1 && k.shift <= 63 &&
-      Unsigned{largest_a} * largest_b + static_cast<std::uint64_t>(k.half) < Unsigned{1} << 63;
+  // a = 0 leaves any b's product within int64.
+  k.exact_in_int64 = k.shift >= 1 && k.shift <= 63 &&
+                     (largest_a == 0 || largest_b <= int64_operand_limit(k, largest_a));
   constexpr std::uint64_t kIfmaDigit = std::uint64_t{1} << 52;
   if (k.ifma == 1 && largest_a < kIfmaDigit && largest_b < kIfmaDigit) k.ifma = 2;
 }
 
 void fixed_batch_operand_limit(FixedBatchMultiplier& k, std::uint64_t largest_a) {
-  k.b_limit = 0;
-  if (k.exact_in_int64 || k.shift < 1 || k.shift > 63) return;
-  const std::uint64_t room = (std::uint64_t{1} << 63) - 1 - static_cast<std::uint64_t>(k.half);
-  k.b_limit = static_cast<std::int64_t>(room / std::max<std::uint64_t>(largest_a, 1));
+  k.b_limit = k.exact_in_int64 ? 0 : static_cast<std::int64_t>(int64_operand_limit(k, largest_a));
 }
 
 FixedBatchAdder make_fixed_batch_adder(const FixedFormat& fa, const FixedFormat& fb,
